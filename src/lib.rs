@@ -1,0 +1,7 @@
+//! flockfield: a flock of car-like robots steered by the Lyapunov-based control
+//! scheme of "Flocking of Multi-agents in Constrained Environments", splitting
+//! around obstacles and rejoining, simulated exactly and drawn live or headless.
+#![warn(missing_docs)]
+
+pub mod config;
+pub mod sim;

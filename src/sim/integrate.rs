@@ -1,0 +1,397 @@
+//! Adaptive integrators that never leave the domain of L.
+//!
+//! How it works: two embedded pairs with error control share one driver.
+//! - [`Method::Dopri5`]: explicit Dormand–Prince 5(4) with first-same-as-last
+//!   (Hairer, Nørsett & Wanner, *Solving ODEs I*, II.5), local extrapolation.
+//! - [`Method::Rosenbrock`]: the linearly implicit Rosenbrock 2(3) pair of
+//!   Shampine & Reichelt, "The MATLAB ODE Suite" (1997), i.e. `ode23s`, L-stable,
+//!   with a finite-difference Jacobian and an LU of W = I − h d J per step. The
+//!   `log` attraction is stiff (δ/f_4 ≈ 5·10³ /s at t = 0 in Table 1), where the
+//!   explicit pair would need steps under 10⁻³ s.
+//!
+//! A step is rejected and retried four times smaller whenever any stage or the
+//! trial state leaves D(L) (some W, V or U ≤ 0); a step is rejected as usual
+//! when the weighted RMS error exceeds 1. The driver gives up only when the
+//! step falls below a few ulps of t, reporting the barrier that stopped it.
+
+use std::fmt;
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::sim::control;
+use crate::sim::model::{DomainViolation, Model};
+use crate::sim::params::Method;
+use crate::sim::potential::Workspace;
+
+/// Largest factor by which one step may grow the next.
+const MAX_GROWTH: f64 = 5.0;
+/// Smallest factor by which an error rejection shrinks the step.
+const MIN_SHRINK: f64 = 0.2;
+/// Factor by which a domain rejection shrinks the step.
+const DOMAIN_SHRINK: f64 = 0.25;
+/// Safety factor on the optimal step.
+const SAFETY: f64 = 0.9;
+/// First step tried (s); the controller grows it within a few steps.
+const FIRST_STEP_SECS: f64 = 1e-4;
+
+/// Counters of an integrator's work.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct IntegratorStats {
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Steps rejected for their error estimate.
+    pub rejected_error: u64,
+    /// Steps rejected because a stage or the trial state left D(L).
+    pub rejected_domain: u64,
+    /// Evaluations of the vector field.
+    pub field_evals: u64,
+    /// Jacobians formed (Rosenbrock only).
+    pub jacobians: u64,
+}
+
+/// Why the integrator stopped.
+#[derive(Clone, Debug, PartialEq)]
+pub enum IntegrateError {
+    /// No step, however small, stays inside D(L).
+    LeftDomain {
+        /// Time of the last accepted state (s).
+        time_secs: f64,
+        /// The step at which it gave up (s).
+        step_secs: f64,
+        /// The barrier the last trial reached.
+        violation: DomainViolation,
+    },
+    /// The error estimate does not fall below the tolerance at any step size.
+    StepTooSmall {
+        /// Time of the last accepted state (s).
+        time_secs: f64,
+        /// The step at which it gave up (s).
+        step_secs: f64,
+    },
+}
+
+impl fmt::Display for IntegrateError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::LeftDomain {
+                time_secs,
+                step_secs,
+                violation,
+            } => write!(
+                f,
+                "at t = {time_secs:.6} s every step (down to {step_secs:.3e} s) leaves the domain of L: {violation}"
+            ),
+            Self::StepTooSmall { time_secs, step_secs } => write!(
+                f,
+                "at t = {time_secs:.6} s the error estimate stays above the tolerance down to a step of {step_secs:.3e} s"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for IntegrateError {}
+
+/// An adaptive integrator with its scratch space. The workspace holds the
+/// evaluation (L, gradient, controls) of the last accepted state.
+#[derive(Clone, Debug)]
+pub struct Integrator {
+    method: Method,
+    step_secs: f64,
+    stats: IntegratorStats,
+    ws: Workspace,
+    /// f at the current state (FSAL for Dopri5, F0 for Rosenbrock).
+    f0: Vec<f64>,
+    stages: Vec<Vec<f64>>,
+    trial: Vec<f64>,
+    next: Vec<f64>,
+    jacobian: DMatrix<f64>,
+    jacobian_fresh: bool,
+}
+
+impl Integrator {
+    /// Prepares to integrate from `state`; fails if it is outside D(L).
+    pub fn new(model: &Model, state: &[f64]) -> Result<Self, DomainViolation> {
+        let len = state.len();
+        let mut integrator = Self {
+            method: model.method,
+            step_secs: FIRST_STEP_SECS.min(model.max_step_secs),
+            stats: IntegratorStats::default(),
+            ws: Workspace::new(model.boid_count),
+            f0: vec![0.0; len],
+            stages: vec![vec![0.0; len]; 7],
+            trial: vec![0.0; len],
+            next: vec![0.0; len],
+            jacobian: DMatrix::zeros(0, 0),
+            jacobian_fresh: false,
+        };
+        integrator.restart(model, state)?;
+        Ok(integrator)
+    }
+
+    /// Re-evaluates at `state` after the model or the state changed, keeping the step size.
+    pub fn restart(&mut self, model: &Model, state: &[f64]) -> Result<(), DomainViolation> {
+        let len = state.len();
+        if self.f0.len() != len {
+            *self = Self {
+                f0: vec![0.0; len],
+                stages: vec![vec![0.0; len]; 7],
+                trial: vec![0.0; len],
+                next: vec![0.0; len],
+                ws: Workspace::new(model.boid_count),
+                ..self.clone()
+            };
+        }
+        self.method = model.method;
+        self.step_secs = self.step_secs.min(model.max_step_secs);
+        self.jacobian_fresh = false;
+        self.stats.field_evals += 1;
+        control::derivative(model, state, &mut self.ws, &mut self.f0)
+    }
+
+    /// The evaluation of L, its gradient and the controls at the last accepted state.
+    pub fn workspace(&self) -> &Workspace {
+        &self.ws
+    }
+
+    /// The closed-loop derivative at the last accepted state.
+    pub fn derivative(&self) -> &[f64] {
+        &self.f0
+    }
+
+    /// Work counters.
+    pub fn stats(&self) -> IntegratorStats {
+        self.stats
+    }
+
+    /// The step the controller will try next (s).
+    pub fn next_step_secs(&self) -> f64 {
+        self.step_secs
+    }
+
+    /// Takes one accepted step from `(t, state)` of at most `max_step_secs`,
+    /// updating both in place. Returns the step taken (s).
+    pub fn step(
+        &mut self,
+        model: &Model,
+        state: &mut [f64],
+        time_secs: &mut f64,
+        max_step_secs: f64,
+    ) -> Result<f64, IntegrateError> {
+        let limit = max_step_secs.min(model.max_step_secs);
+        let mut last_violation = None;
+        let mut rejected = false;
+        loop {
+            let h = self.step_secs.min(limit);
+            let h_min = 16.0 * f64::EPSILON * time_secs.abs().max(1.0);
+            if h < h_min {
+                return Err(match last_violation {
+                    Some(violation) => IntegrateError::LeftDomain {
+                        time_secs: *time_secs,
+                        step_secs: h,
+                        violation,
+                    },
+                    None => IntegrateError::StepTooSmall {
+                        time_secs: *time_secs,
+                        step_secs: h,
+                    },
+                });
+            }
+            let attempt = match self.method {
+                Method::Rosenbrock => self.try_rosenbrock(model, state, h),
+                Method::Dopri5 | Method::Auto => self.try_dopri5(model, state, h),
+            };
+            match attempt {
+                Err(violation) => {
+                    self.stats.rejected_domain += 1;
+                    last_violation = Some(violation);
+                    rejected = true;
+                    self.step_secs = h * DOMAIN_SHRINK;
+                }
+                Ok(error) if error.is_finite() && error <= 1.0 => {
+                    let (order, grow) = match self.method {
+                        Method::Rosenbrock => (3.0, MAX_GROWTH),
+                        _ => (5.0, MAX_GROWTH),
+                    };
+                    // No growth right after a rejection (Hairer's rule).
+                    let max_factor = if rejected { 1.0 } else { grow };
+                    let factor = if error == 0.0 {
+                        max_factor
+                    } else {
+                        (SAFETY * error.powf(-1.0 / order)).clamp(MIN_SHRINK, max_factor)
+                    };
+                    // A step clipped by the caller must not shrink the controller's proposal.
+                    self.step_secs = (h * factor).max(if h < self.step_secs { self.step_secs } else { 0.0 });
+                    state.copy_from_slice(&self.next);
+                    self.f0.copy_from_slice(&self.stages[6]);
+                    self.jacobian_fresh = false;
+                    *time_secs += h;
+                    self.stats.accepted += 1;
+                    return Ok(h);
+                }
+                Ok(error) => {
+                    self.stats.rejected_error += 1;
+                    let order = if self.method == Method::Rosenbrock { 3.0 } else { 5.0 };
+                    let factor = if error.is_finite() {
+                        (SAFETY * error.powf(-1.0 / order)).clamp(MIN_SHRINK, 1.0)
+                    } else {
+                        MIN_SHRINK
+                    };
+                    self.step_secs = h * factor;
+                    last_violation = None;
+                    rejected = true;
+                }
+            }
+        }
+    }
+
+    /// Weighted RMS norm of `error` against the tolerances at `y0` and `y1`.
+    fn error_norm(model: &Model, y0: &[f64], y1: &[f64], error: &[f64]) -> f64 {
+        let sum: f64 = y0
+            .iter()
+            .zip(y1)
+            .zip(error)
+            .map(|((a, b), e)| {
+                let scale = model.atol + model.rtol * a.abs().max(b.abs());
+                (e / scale).powi(2)
+            })
+            .sum();
+        (sum / error.len().max(1) as f64).sqrt()
+    }
+
+    fn eval(&mut self, model: &Model, state_index: Option<usize>, out_index: usize) -> Result<(), DomainViolation> {
+        self.stats.field_evals += 1;
+        let input = match state_index {
+            None => &self.trial,
+            Some(_) => &self.next,
+        };
+        control::derivative(model, input, &mut self.ws, &mut self.stages[out_index])
+    }
+
+    /// One Dormand–Prince trial of size h; leaves the 5th-order state in `next`
+    /// and f(next) in `stages[6]`; returns the error norm.
+    fn try_dopri5(&mut self, model: &Model, y: &[f64], h: f64) -> Result<f64, DomainViolation> {
+        const C: [[f64; 6]; 6] = [
+            [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+            [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+            [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
+            [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
+            [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+        ];
+        const E: [f64; 7] = [
+            71.0 / 57600.0,
+            0.0,
+            -71.0 / 16695.0,
+            71.0 / 1920.0,
+            -17253.0 / 339200.0,
+            22.0 / 525.0,
+            -1.0 / 40.0,
+        ];
+        self.stages[0].copy_from_slice(&self.f0);
+        for (stage, row) in C.iter().enumerate() {
+            // Stage `stage + 1` from stages 0..=stage.
+            let target_is_next = stage == 5;
+            {
+                let (done, _) = self.stages.split_at(stage + 1);
+                let out = if target_is_next { &mut self.next } else { &mut self.trial };
+                for (index, value) in out.iter_mut().enumerate() {
+                    let mut sum = 0.0;
+                    for (coefficient, k) in row.iter().zip(done) {
+                        sum += coefficient * k[index];
+                    }
+                    *value = y[index] + h * sum;
+                }
+            }
+            self.eval(model, target_is_next.then_some(0), stage + 1)?;
+        }
+        let len = y.len();
+        for index in 0..len {
+            let mut sum = 0.0;
+            for (coefficient, k) in E.iter().zip(&self.stages) {
+                sum += coefficient * k[index];
+            }
+            self.trial[index] = h * sum;
+        }
+        Ok(Self::error_norm(model, y, &self.next, &self.trial))
+    }
+
+    /// One Rosenbrock 2(3) trial of size h; leaves the 2nd-order state in
+    /// `next` and f(next) in `stages[6]`; returns the error norm.
+    fn try_rosenbrock(&mut self, model: &Model, y: &[f64], h: f64) -> Result<f64, DomainViolation> {
+        let d = 1.0 / (2.0 + std::f64::consts::SQRT_2);
+        let e32 = 6.0 + std::f64::consts::SQRT_2;
+        let len = y.len();
+        if !self.jacobian_fresh {
+            self.form_jacobian(model, y)?;
+        }
+        let mut w = -h * d * &self.jacobian;
+        for index in 0..len {
+            w[(index, index)] += 1.0;
+        }
+        let lu = w.lu();
+        let solve = |rhs: Vec<f64>| -> Option<Vec<f64>> {
+            lu.solve(&DVector::from_vec(rhs)).map(|x| x.as_slice().to_vec())
+        };
+        let singular = || DomainViolation {
+            boid: 0,
+            barrier: crate::sim::model::Barrier::NotFinite,
+            value: f64::NAN,
+            actual: f64::NAN,
+            limit: f64::NAN,
+        };
+        let f0 = self.f0.clone();
+        let k1 = solve(f0.clone()).ok_or_else(singular)?;
+        for index in 0..len {
+            self.trial[index] = y[index] + 0.5 * h * k1[index];
+        }
+        self.eval(model, None, 1)?;
+        let f1 = self.stages[1].clone();
+        let rhs2: Vec<f64> = f1.iter().zip(&k1).map(|(f, k)| f - k).collect();
+        let mut k2 = solve(rhs2).ok_or_else(singular)?;
+        for (k, k1) in k2.iter_mut().zip(&k1) {
+            *k += k1;
+        }
+        for index in 0..len {
+            self.next[index] = y[index] + h * k2[index];
+        }
+        self.eval(model, Some(0), 6)?;
+        let f2 = &self.stages[6];
+        let rhs3: Vec<f64> = (0..len)
+            .map(|index| f2[index] - e32 * (k2[index] - f1[index]) - 2.0 * (k1[index] - f0[index]))
+            .collect();
+        let k3 = solve(rhs3).ok_or_else(singular)?;
+        for index in 0..len {
+            self.trial[index] = h / 6.0 * (k1[index] - 2.0 * k2[index] + k3[index]);
+        }
+        Ok(Self::error_norm(model, y, &self.next, &self.trial))
+    }
+
+    /// Forward-difference Jacobian of the vector field at `y` (stays valid until `y` changes).
+    fn form_jacobian(&mut self, model: &Model, y: &[f64]) -> Result<(), DomainViolation> {
+        let len = y.len();
+        if self.jacobian.nrows() != len {
+            self.jacobian = DMatrix::zeros(len, len);
+        }
+        self.trial.copy_from_slice(y);
+        let sqrt_eps = f64::EPSILON.sqrt();
+        for column in 0..len {
+            let base = y[column];
+            let mut delta = sqrt_eps * base.abs().max(1e-3);
+            self.trial[column] = base + delta;
+            if self.eval(model, None, 1).is_err() {
+                // Next to a barrier: difference away from it.
+                delta = -delta;
+                self.trial[column] = base + delta;
+                self.eval(model, None, 1)?;
+            }
+            self.trial[column] = base;
+            let inv = 1.0 / delta;
+            for row in 0..len {
+                self.jacobian[(row, column)] = (self.stages[1][row] - self.f0[row]) * inv;
+            }
+        }
+        self.stats.jacobians += 1;
+        self.jacobian_fresh = true;
+        Ok(())
+    }
+}

@@ -1,0 +1,195 @@
+//! The simulation core: the paper's flock under the Lyapunov-based control scheme.
+//!
+//! How it works: a [`Scenario`] (file form) validates into a [`Model`] (dense
+//! parameters) and an initial state; a [`Flock`] advances that state with an
+//! adaptive [`Integrator`](integrate::Integrator) that never leaves the domain of
+//! L, folding each accepted step into running [`Metrics`]. Nothing here knows
+//! about threads, windows or GPUs; see `crate::runner` for the live thread.
+//!
+//! Paper: "Flocking of Multi-agents in Constrained Environments" (Sections 2–5).
+
+pub mod control;
+pub mod formation;
+pub mod integrate;
+pub mod metrics;
+pub mod model;
+pub mod params;
+pub mod potential;
+pub mod problem;
+pub mod scenario;
+pub mod state;
+
+use std::fmt;
+
+pub use formation::{FormationPreset, FormationSpec};
+pub use integrate::{IntegrateError, Integrator, IntegratorStats};
+pub use metrics::{Metrics, Passage, PassageSide};
+pub use model::{Barrier, DomainViolation, Model};
+pub use params::{Attraction, Method, SimParams};
+pub use potential::Workspace;
+pub use problem::{Problem, Problems};
+pub use scenario::{Scenario, SceneConfig, ValidScenario};
+pub use state::BoidState;
+
+/// Why a flock could not advance.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimError {
+    /// The integrator could not stay inside D(L) or meet its tolerance.
+    Integrate(IntegrateError),
+}
+
+impl fmt::Display for SimError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Integrate(error) => error.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for SimError {}
+
+impl From<IntegrateError> for SimError {
+    fn from(error: IntegrateError) -> Self {
+        Self::Integrate(error)
+    }
+}
+
+/// A flock being simulated: model, state, clock, integrator and metrics.
+///
+/// ```
+/// use flockfield::sim::{Flock, Scenario};
+///
+/// let scenario = Scenario::default().validate().expect("Table 1 is valid");
+/// let mut flock = Flock::new(&scenario).expect("Table 1 starts inside D(L)");
+/// let l0 = flock.lyapunov();
+/// flock.advance_to(1.0).expect("stays inside D(L)");
+/// assert_eq!(flock.time_secs(), 1.0);
+/// assert!(flock.lyapunov() < l0);
+/// ```
+#[derive(Clone, Debug)]
+pub struct Flock {
+    model: Model,
+    state: Vec<f64>,
+    time_secs: f64,
+    integrator: Integrator,
+    metrics: Metrics,
+}
+
+impl Flock {
+    /// Starts a flock at a validated scenario's initial state.
+    pub fn new(scenario: &ValidScenario) -> Result<Self, DomainViolation> {
+        Self::from_state(scenario.model.clone(), scenario.initial_state.clone(), 0.0)
+    }
+
+    /// Starts a flock at an arbitrary state and time.
+    pub fn from_state(model: Model, state: Vec<f64>, time_secs: f64) -> Result<Self, DomainViolation> {
+        model.check_domain(&state)?;
+        let integrator = Integrator::new(&model, &state)?;
+        let mut metrics = Metrics::new(&model);
+        metrics.observe(&model, &state, integrator.workspace(), time_secs);
+        Ok(Self {
+            model,
+            state,
+            time_secs,
+            integrator,
+            metrics,
+        })
+    }
+
+    /// The dense model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The state vector (5 numbers per boid).
+    pub fn state(&self) -> &[f64] {
+        &self.state
+    }
+
+    /// Boid `index` (0-based).
+    pub fn boid(&self, index: usize) -> Option<BoidState> {
+        BoidState::read(&self.state, index)
+    }
+
+    /// Simulated time (s).
+    pub fn time_secs(&self) -> f64 {
+        self.time_secs
+    }
+
+    /// L at the current state.
+    pub fn lyapunov(&self) -> f64 {
+        self.integrator.workspace().lyapunov
+    }
+
+    /// The evaluation (gradient, controls σ and η, targets) at the current state.
+    pub fn evaluation(&self) -> &Workspace {
+        self.integrator.workspace()
+    }
+
+    /// Running metrics.
+    pub fn metrics(&self) -> &Metrics {
+        &self.metrics
+    }
+
+    /// Integrator work counters.
+    pub fn integrator_stats(&self) -> IntegratorStats {
+        self.integrator.stats()
+    }
+
+    /// Takes one adaptive step of at most `max_step_secs`. Returns the step taken.
+    pub fn step(&mut self, max_step_secs: f64) -> Result<f64, SimError> {
+        let taken = self
+            .integrator
+            .step(&self.model, &mut self.state, &mut self.time_secs, max_step_secs)?;
+        self.metrics
+            .observe(&self.model, &self.state, self.integrator.workspace(), self.time_secs);
+        Ok(taken)
+    }
+
+    /// Advances to exactly `time_secs` (the last step is clipped to land on it).
+    pub fn advance_to(&mut self, time_secs: f64) -> Result<(), SimError> {
+        self.advance_to_with(time_secs, |_| {})
+    }
+
+    /// Advances to exactly `time_secs`, calling `on_step` after every accepted step.
+    pub fn advance_to_with(&mut self, time_secs: f64, mut on_step: impl FnMut(&Self)) -> Result<(), SimError> {
+        loop {
+            let remaining = time_secs - self.time_secs;
+            if remaining <= 4.0 * f64::EPSILON * time_secs.abs().max(1.0) {
+                // Land exactly: the rest is below rounding of t.
+                self.time_secs = self.time_secs.max(time_secs);
+                return Ok(());
+            }
+            self.step(remaining)?;
+            on_step(self);
+        }
+    }
+
+    /// Replaces the model (a live edit), refusing one whose domain excludes the
+    /// current state; then nothing changes.
+    pub fn set_model(&mut self, model: Model) -> Result<(), DomainViolation> {
+        if model.boid_count != self.model.boid_count {
+            return Err(DomainViolation {
+                boid: model.boid_count.min(self.model.boid_count),
+                barrier: Barrier::NotFinite,
+                value: f64::NAN,
+                actual: f64::NAN,
+                limit: f64::NAN,
+            });
+        }
+        model.check_domain(&self.state)?;
+        let mut integrator = self.integrator.clone();
+        integrator.restart(&model, &self.state)?;
+        let mut metrics = self.metrics.clone();
+        if metrics.passages.len() != Metrics::new(&model).passages.len() {
+            metrics = Metrics::new(&model);
+        }
+        // L jumps with the parameters; monotonicity is tracked from here on.
+        metrics.lyapunov = integrator.workspace().lyapunov;
+        metrics.observe(&model, &self.state, integrator.workspace(), self.time_secs);
+        self.model = model;
+        self.integrator = integrator;
+        self.metrics = metrics;
+        Ok(())
+    }
+}

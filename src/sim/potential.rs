@@ -1,0 +1,459 @@
+//! The Lyapunov function L (paper eq. 4.3) and its exact gradient, f_1i … f_5i.
+//!
+//! How it works, per boid i (0-based here, boid 0 is the leader):
+//! - target (t_i1, t_i2): the leader's fixed target, or the ghost target
+//!   (x_0 − a_i, y_0 − b_i) of a follower; Δx_i = x_i − t_i1, Δy_i = y_i − t_i2;
+//! - H_i = Δx² + Δy² + v² + ω²; H_N = ½ ln(H + 1) (`log`) or H / 2 (`quadratic`),
+//!   with c_i = ∂H_N/∂H · 2 = 1/(H+1) or 1;
+//! - G_i = ½ (Δx² + Δy² + (θ_i − t_i3)²);
+//! - R_i = Σ_k α_ik/W_ik + Σ_s γ_is/U_is + Σ_{j≠i} β_ij/V_ij (the repulsion sum);
+//! - L = Σ_i H_N,i + G_i R_i.
+//!
+//! The gradient (the paper's f-functions) follows by the chain rule:
+//! - f_1i = (c_i + R_i) Δx_i − G_i Σ_k α_ik/W_ik² (x_i − o_k1)
+//!   − Σ_{j≠i} (G_i β_ij + G_j β_ji)/V_ij² (x_i − x_j), and the leader also gets
+//!   −Σ_{i≥1} (c_i + R_i) Δx_i because every ghost target moves with it;
+//!   f_2i likewise in y;
+//! - f_3i = R_i (θ_i − t_i3);
+//! - f_4i = c_i + G_i γ_i1/U_i1² and f_5i = c_i + G_i γ_i2/U_i2², so that
+//!   ∂L/∂v_i = f_4i v_i and ∂L/∂ω_i = f_5i ω_i.
+//!
+//! The boid pairs are the O(n²) part. They are evaluated exactly (no cutoff: a
+//! cutoff would break dL/dt ≤ 0) in one pass over rows of structure-of-arrays
+//! data, with four independent accumulator lanes so the compiler vectorises it,
+//! and in parallel with rayon above [`PARALLEL_MIN_BOIDS`] boids.
+
+use rayon::prelude::*;
+
+use crate::sim::model::{Barrier, BetaTable, DomainViolation, Model};
+use crate::sim::params::Attraction;
+use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
+
+/// From this many boids on, the pair rows are shared among rayon's threads.
+/// Below it, the threads' start-up costs more than the rows (measured with
+/// `cargo bench --bench sim_step`, 2 cores).
+pub const PARALLEL_MIN_BOIDS: usize = 192;
+
+/// Scratch space and results of one evaluation, reused between calls.
+#[derive(Clone, Debug, Default)]
+pub struct Workspace {
+    /// L at the evaluated state.
+    pub lyapunov: f64,
+    /// Smallest V_ij over all pairs (∞ with fewer than two boids).
+    pub min_pair_v: f64,
+    /// Smallest obstacle clearance, centre distance − (ro_k + r_v) (∞ without obstacles).
+    pub min_obstacle_clearance: f64,
+    /// ∂L/∂x_i.
+    pub f1: Vec<f64>,
+    /// ∂L/∂y_i.
+    pub f2: Vec<f64>,
+    /// ∂L/∂θ_i.
+    pub f3: Vec<f64>,
+    /// f_4i (∂L/∂v_i = f_4i v_i).
+    pub f4: Vec<f64>,
+    /// f_5i (∂L/∂ω_i = f_5i ω_i).
+    pub f5: Vec<f64>,
+    /// σ_i, the translational acceleration (4.1).
+    pub sigma: Vec<f64>,
+    /// η_i, the rotational acceleration (4.2).
+    pub eta: Vec<f64>,
+    /// Target x of each boid (the ghost target for followers).
+    pub target_x: Vec<f64>,
+    /// Target y of each boid.
+    pub target_y: Vec<f64>,
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    g: Vec<f64>,
+    pair_rows: Vec<PairRow>,
+}
+
+/// What one boid's row of the pair loop yields.
+#[derive(Clone, Copy, Debug, Default)]
+struct PairRow {
+    /// Σ_j β_ij / V_ij.
+    repulsion: f64,
+    /// Σ_j (G_i β_ij + G_j β_ji)/V_ij² (x_i − x_j).
+    force_x: f64,
+    /// Same in y.
+    force_y: f64,
+    /// min_j V_ij.
+    min_v: f64,
+}
+
+impl Workspace {
+    /// A workspace sized for `boid_count` boids.
+    pub fn new(boid_count: usize) -> Self {
+        let mut workspace = Self::default();
+        workspace.resize(boid_count);
+        workspace
+    }
+
+    fn resize(&mut self, n: usize) {
+        for buffer in [
+            &mut self.f1,
+            &mut self.f2,
+            &mut self.f3,
+            &mut self.f4,
+            &mut self.f5,
+            &mut self.sigma,
+            &mut self.eta,
+            &mut self.target_x,
+            &mut self.target_y,
+            &mut self.xs,
+            &mut self.ys,
+            &mut self.g,
+        ] {
+            buffer.resize(n, 0.0);
+        }
+        self.pair_rows.resize(n, PairRow::default());
+    }
+}
+
+// ---------------------------------------------------------------------------
+
+/// Evaluates L and its gradient at `state`; fails if `state` is outside D(L).
+pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), DomainViolation> {
+    let n = model.boid_count;
+    ws.resize(n);
+    if state.len() != BOID_DIM * n {
+        return Err(not_finite(0));
+    }
+    let boid = |i: usize| &state[BOID_DIM * i..BOID_DIM * (i + 1)];
+    let leader = [state[X], state[Y]];
+
+    // Per-boid terms: targets, G_i, and the structure-of-arrays copies.
+    for i in 0..n {
+        let s = boid(i);
+        if s.iter().any(|value| !value.is_finite()) {
+            return Err(not_finite(i));
+        }
+        let [tx, ty] = model.target_of(i, leader);
+        ws.target_x[i] = tx;
+        ws.target_y[i] = ty;
+        let dx = s[X] - tx;
+        let dy = s[Y] - ty;
+        let dtheta = s[THETA] - model.final_theta[i];
+        ws.g[i] = 0.5 * (dx * dx + dy * dy + dtheta * dtheta);
+        ws.xs[i] = s[X];
+        ws.ys[i] = s[Y];
+    }
+
+    // The O(n²) pair rows.
+    let four_rv2 = 4.0 * model.protective_radius * model.protective_radius;
+    {
+        let (xs, ys, g, beta) = (&ws.xs, &ws.ys, &ws.g, &model.beta);
+        if n >= PARALLEL_MIN_BOIDS {
+            ws.pair_rows
+                .par_iter_mut()
+                .enumerate()
+                .for_each(|(i, row)| *row = pair_row(i, xs, ys, g, beta, four_rv2));
+        } else {
+            for (i, row) in ws.pair_rows.iter_mut().enumerate() {
+                *row = pair_row(i, xs, ys, g, beta, four_rv2);
+            }
+        }
+    }
+
+    let v_max2 = model.v_max * model.v_max;
+    let omega_max2 = model.omega_max * model.omega_max;
+    let m = model.obstacle_count();
+    let mut lyapunov = 0.0;
+    let mut min_pair_v = f64::INFINITY;
+    let mut min_obstacle_clearance = f64::INFINITY;
+    let mut leader_fx = 0.0;
+    let mut leader_fy = 0.0;
+    for i in 0..n {
+        let s = boid(i);
+        let row = ws.pair_rows[i];
+        if row.min_v <= 0.0 {
+            return Err(pair_violation(model, state, i));
+        }
+        min_pair_v = min_pair_v.min(row.min_v);
+        let dx = s[X] - ws.target_x[i];
+        let dy = s[Y] - ws.target_y[i];
+        let g = ws.g[i];
+
+        let u1 = 0.5 * (v_max2 - s[V] * s[V]);
+        if u1 <= 0.0 {
+            return Err(DomainViolation {
+                boid: i,
+                barrier: Barrier::Speed,
+                value: u1,
+                actual: s[V].abs(),
+                limit: model.v_max,
+            });
+        }
+        let u2 = 0.5 * (omega_max2 - s[OMEGA] * s[OMEGA]);
+        if u2 <= 0.0 {
+            return Err(DomainViolation {
+                boid: i,
+                barrier: Barrier::TurnRate,
+                value: u2,
+                actual: s[OMEGA].abs(),
+                limit: model.omega_max,
+            });
+        }
+        let [gamma1, gamma2] = model.gamma[i];
+        let mut repulsion = gamma1 / u1 + gamma2 / u2 + row.repulsion;
+
+        let mut fx = -row.force_x;
+        let mut fy = -row.force_y;
+        let alpha_row = &model.alpha[i * m..(i + 1) * m];
+        for (k, ((obstacle, ring), alpha)) in model
+            .obstacles
+            .iter()
+            .zip(&model.obstacle_rings)
+            .zip(alpha_row)
+            .enumerate()
+        {
+            let ox = s[X] - obstacle[0];
+            let oy = s[Y] - obstacle[1];
+            let distance2 = ox * ox + oy * oy;
+            let w = 0.5 * (distance2 - ring * ring);
+            if w <= 0.0 {
+                return Err(DomainViolation {
+                    boid: i,
+                    barrier: Barrier::Obstacle(k),
+                    value: w,
+                    actual: distance2.sqrt(),
+                    limit: *ring,
+                });
+            }
+            min_obstacle_clearance = min_obstacle_clearance.min(distance2.sqrt() - ring);
+            let inv_w = 1.0 / w;
+            repulsion += alpha * inv_w;
+            let coef = g * alpha * inv_w * inv_w;
+            fx -= coef * ox;
+            fy -= coef * oy;
+        }
+
+        let h = dx * dx + dy * dy + s[V] * s[V] + s[OMEGA] * s[OMEGA];
+        let (attraction, c) = match model.attraction {
+            Attraction::Log => (0.5 * h.ln_1p(), 1.0 / (h + 1.0)),
+            Attraction::Quadratic => (0.5 * h, 1.0),
+        };
+        lyapunov += attraction + g * repulsion;
+        let a = c + repulsion;
+        fx += a * dx;
+        fy += a * dy;
+        if i > 0 {
+            // The ghost target (x_0 − a_i, y_0 − b_i) moves with the leader.
+            leader_fx -= a * dx;
+            leader_fy -= a * dy;
+        }
+        ws.f1[i] = fx;
+        ws.f2[i] = fy;
+        ws.f3[i] = repulsion * (s[THETA] - model.final_theta[i]);
+        ws.f4[i] = c + g * gamma1 / (u1 * u1);
+        ws.f5[i] = c + g * gamma2 / (u2 * u2);
+    }
+    if n > 0 {
+        ws.f1[0] += leader_fx;
+        ws.f2[0] += leader_fy;
+    }
+    ws.lyapunov = lyapunov;
+    ws.min_pair_v = min_pair_v;
+    ws.min_obstacle_clearance = min_obstacle_clearance;
+    Ok(())
+}
+
+fn not_finite(boid: usize) -> DomainViolation {
+    DomainViolation {
+        boid,
+        barrier: Barrier::NotFinite,
+        value: f64::NAN,
+        actual: f64::NAN,
+        limit: f64::NAN,
+    }
+}
+
+/// The slow path: finds which pair of boid `i` overlaps.
+fn pair_violation(model: &Model, state: &[f64], i: usize) -> DomainViolation {
+    match model.check_domain(state) {
+        Err(violation) => violation,
+        // Rounding may put V at exactly 0 in one formula and not the other.
+        Ok(()) => DomainViolation {
+            boid: i,
+            barrier: Barrier::Boid(i),
+            value: 0.0,
+            actual: 2.0 * model.protective_radius,
+            limit: 2.0 * model.protective_radius,
+        },
+    }
+}
+
+/// Lanes of the pair loop: four independent accumulators vectorise.
+const LANES: usize = 4;
+
+/// Row i of the pair loop over j ≠ i.
+fn pair_row(i: usize, xs: &[f64], ys: &[f64], g: &[f64], beta: &BetaTable, four_rv2: f64) -> PairRow {
+    let n = xs.len();
+    let (xi, yi, gi) = (xs[i], ys[i], g[i]);
+    let mut acc = Lanes::default();
+    match beta {
+        BetaTable::Uniform(beta) => {
+            // j < i, then j > i: two contiguous ranges keep the loop branch-free.
+            acc.run(xi, yi, gi, &xs[..i], &ys[..i], &g[..i], None, four_rv2);
+            acc.run(xi, yi, gi, &xs[i + 1..], &ys[i + 1..], &g[i + 1..], None, four_rv2);
+            let row = acc.finish();
+            PairRow {
+                repulsion: beta * row.repulsion,
+                force_x: beta * row.force_x,
+                force_y: beta * row.force_y,
+                min_v: row.min_v,
+            }
+        }
+        BetaTable::Dense { rows, transposed } => {
+            let beta_row = &rows[i * n..(i + 1) * n];
+            let beta_col = &transposed[i * n..(i + 1) * n];
+            acc.run(
+                xi,
+                yi,
+                gi,
+                &xs[..i],
+                &ys[..i],
+                &g[..i],
+                Some((&beta_row[..i], &beta_col[..i])),
+                four_rv2,
+            );
+            acc.run(
+                xi,
+                yi,
+                gi,
+                &xs[i + 1..],
+                &ys[i + 1..],
+                &g[i + 1..],
+                Some((&beta_row[i + 1..], &beta_col[i + 1..])),
+                four_rv2,
+            );
+            acc.finish()
+        }
+    }
+}
+
+/// Four-lane accumulators of a pair row.
+#[derive(Default)]
+struct Lanes {
+    repulsion: [f64; LANES],
+    force_x: [f64; LANES],
+    force_y: [f64; LANES],
+    min_v: [f64; LANES],
+    started: bool,
+}
+
+impl Lanes {
+    /// Accumulates j over the given slices. With `betas = None` the gains are 1
+    /// (the caller scales by the uniform β); else `(β_ij, β_ji)` per j.
+    #[allow(clippy::too_many_arguments)] // Slices of one structure-of-arrays row.
+    #[inline]
+    fn run(
+        &mut self,
+        xi: f64,
+        yi: f64,
+        gi: f64,
+        xs: &[f64],
+        ys: &[f64],
+        g: &[f64],
+        betas: Option<(&[f64], &[f64])>,
+        four_rv2: f64,
+    ) {
+        if !self.started {
+            self.min_v = [f64::INFINITY; LANES];
+            self.started = true;
+        }
+        let len = xs.len().min(ys.len()).min(g.len());
+        let whole = len - len % LANES;
+        let one = |lane: usize, j: usize, acc: &mut Self| {
+            let dx = xi - xs[j];
+            let dy = yi - ys[j];
+            let v = 0.5 * (dx * dx + dy * dy - four_rv2);
+            let inv = 1.0 / v;
+            let (beta_ij, weight) = match betas {
+                None => (1.0, gi + g[j]),
+                Some((row, col)) => (row[j], gi * row[j] + g[j] * col[j]),
+            };
+            acc.repulsion[lane] += beta_ij * inv;
+            let coef = weight * inv * inv;
+            acc.force_x[lane] += coef * dx;
+            acc.force_y[lane] += coef * dy;
+            acc.min_v[lane] = acc.min_v[lane].min(v);
+        };
+        for base in (0..whole).step_by(LANES) {
+            for lane in 0..LANES {
+                one(lane, base + lane, self);
+            }
+        }
+        for j in whole..len {
+            one(j - whole, j, self);
+        }
+    }
+
+    fn finish(&self) -> PairRow {
+        PairRow {
+            repulsion: self.repulsion.iter().sum(),
+            force_x: self.force_x.iter().sum(),
+            force_y: self.force_y.iter().sum(),
+            min_v: if self.started {
+                self.min_v.iter().copied().fold(f64::INFINITY, f64::min)
+            } else {
+                f64::INFINITY
+            },
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+
+/// L at `state`, or why `state` is outside D(L).
+pub fn lyapunov(model: &Model, state: &[f64]) -> Result<f64, DomainViolation> {
+    let mut ws = Workspace::new(model.boid_count);
+    evaluate(model, state, &mut ws)?;
+    Ok(ws.lyapunov)
+}
+
+/// What boid `boid` would feel at `point` at rest (v = ω = 0) and with
+/// θ = t_i3: its attraction to its (ghost) target plus
+/// G_i(p) (Σ_k α_ik/W_ik(p) + Σ_{j≠i} β_ij/V_ij(p) + Σ_s γ_is/U_is), the other
+/// boids where `state` has them. `None` outside the domain (inside a ring).
+///
+/// This is the CPU twin of the heat-map shader.
+pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> Option<f64> {
+    let n = model.boid_count;
+    if boid >= n || state.len() != BOID_DIM * n {
+        return None;
+    }
+    let leader = [*state.get(X)?, *state.get(Y)?];
+    let [tx, ty] = model.target_of(boid, leader);
+    let dx = point[0] - tx;
+    let dy = point[1] - ty;
+    let h = dx * dx + dy * dy;
+    let attraction = match model.attraction {
+        Attraction::Log => 0.5 * h.ln_1p(),
+        Attraction::Quadratic => 0.5 * h,
+    };
+    let g = 0.5 * h;
+    let [gamma1, gamma2] = *model.gamma.get(boid)?;
+    let mut repulsion =
+        gamma1 / (0.5 * model.v_max * model.v_max) + gamma2 / (0.5 * model.omega_max * model.omega_max);
+    let m = model.obstacle_count();
+    for (k, (obstacle, ring)) in model.obstacles.iter().zip(&model.obstacle_rings).enumerate() {
+        let ox = point[0] - obstacle[0];
+        let oy = point[1] - obstacle[1];
+        let w = 0.5 * (ox * ox + oy * oy - ring * ring);
+        if w <= 0.0 {
+            return None;
+        }
+        repulsion += model.alpha.get(boid * m + k)? / w;
+    }
+    let four_rv2 = 4.0 * model.protective_radius * model.protective_radius;
+    for j in (0..n).filter(|&j| j != boid) {
+        let bx = point[0] - state[BOID_DIM * j + X];
+        let by = point[1] - state[BOID_DIM * j + Y];
+        let v = 0.5 * (bx * bx + by * by - four_rv2);
+        if v <= 0.0 {
+            return None;
+        }
+        repulsion += model.beta.get(n, boid, j) / v;
+    }
+    Some(attraction + g * repulsion)
+}

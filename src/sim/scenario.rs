@@ -1,0 +1,190 @@
+//! A scenario: the initial flock ([`SceneConfig`]) plus the live-tunable
+//! parameters ([`SimParams`]), exactly as a scenario file holds them.
+//!
+//! How it works: a file has two tables, `[scene]` (changing it means a reset)
+//! and `[params]` (editable while the flock moves). [`Scenario::validate`]
+//! expands the parameters into a [`Model`] and checks that the initial state
+//! lies in the domain of L, collecting every problem with its key.
+
+use serde::{Deserialize, Serialize};
+
+use crate::sim::model::Model;
+use crate::sim::params::{PerBoid, SimParams};
+use crate::sim::problem::{Problem, Problems};
+use crate::sim::state::{self, BoidState};
+
+/// The initial flock. Changing it means a reset.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SceneConfig {
+    /// Short name shown in the UI.
+    pub name: String,
+    /// One line about the scenario.
+    #[serde(skip_serializing_if = "String::is_empty")]
+    pub description: String,
+    /// Initial states, boid 1 (the leader) first (default: Table 1).
+    pub boids: Vec<BoidState>,
+}
+
+impl Default for SceneConfig {
+    fn default() -> Self {
+        // Table 1: θ = 0, v = 0.5, ω = 0.8 for every boid.
+        let positions = [
+            (8.0, 24.0),
+            (8.0, 27.0),
+            (8.0, 21.0),
+            (8.0, 30.0),
+            (2.0, 24.0),
+            (8.0, 18.0),
+            (2.0, 30.0),
+            (2.0, 27.0),
+            (2.0, 21.0),
+            (2.0, 18.0),
+        ];
+        Self {
+            name: "arrowhead".to_owned(),
+            description: String::new(),
+            boids: positions
+                .iter()
+                .map(|&(x, y)| BoidState {
+                    x,
+                    y,
+                    theta: 0.0,
+                    v: 0.5,
+                    omega: 0.8,
+                })
+                .collect(),
+        }
+    }
+}
+
+/// A whole scenario file.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Scenario {
+    /// The initial flock.
+    pub scene: SceneConfig,
+    /// The live-tunable parameters.
+    pub params: SimParams,
+}
+
+/// A scenario that passed validation, with its dense model and initial state vector.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ValidScenario {
+    /// The scenario as written.
+    pub scenario: Scenario,
+    /// Its dense model.
+    pub model: Model,
+    /// Its initial state vector (5 n numbers).
+    pub initial_state: Vec<f64>,
+}
+
+impl Scenario {
+    /// Number of boids.
+    pub fn boid_count(&self) -> usize {
+        self.scene.boids.len()
+    }
+
+    /// Validates the parameters and the initial state; keys are full paths (`params.gains.alpha`).
+    pub fn validate(&self) -> Result<ValidScenario, Problems> {
+        let n = self.boid_count();
+        let mut problems = Problems::default();
+        for (index, boid) in self.scene.boids.iter().enumerate() {
+            for (name, value) in [
+                ("x", boid.x),
+                ("y", boid.y),
+                ("theta", boid.theta),
+                ("v", boid.v),
+                ("omega", boid.omega),
+            ] {
+                if !value.is_finite() {
+                    problems.push(Problem::new(
+                        format!("scene.boids[{index}].{name}"),
+                        format!("is {value} for boid {}; it must be finite", index + 1),
+                    ));
+                }
+            }
+        }
+        if n == 0 {
+            problems.push(Problem::new(
+                "scene.boids",
+                "is empty; list at least one boid (the leader), e.g. boids = [{ x = 0.0, y = 0.0 }]",
+            ));
+        }
+        let model = match self.params.validate(n) {
+            Ok(model) => Some(model),
+            Err(param_problems) => {
+                problems.0.extend(param_problems.prefixed("params.").0);
+                None
+            }
+        };
+        let (Some(model), true) = (model, problems.is_empty()) else {
+            return Err(problems);
+        };
+        let initial_state = state::flatten(&self.scene.boids);
+        for violation in model.domain_violations(&initial_state) {
+            let boid = self.scene.boids.get(violation.boid).copied().unwrap_or_default();
+            problems.push(Problem::new(
+                format!("scene.boids[{}]", violation.boid),
+                format!(
+                    "(boid {} at x = {}, y = {}, v = {}, ω = {}) starts outside the domain of L: {}; {}",
+                    violation.boid + 1,
+                    boid.x,
+                    boid.y,
+                    boid.v,
+                    boid.omega,
+                    violation,
+                    violation.fix()
+                ),
+            ));
+        }
+        problems.into_result(ValidScenario {
+            scenario: self.clone(),
+            model,
+            initial_state,
+        })
+    }
+
+    /// A scaled-up version of Table 1 with `boid_count` boids: the leader at
+    /// (8, 24), followers on a square lattice 3 apart behind it (in the domain
+    /// of L for any n), a `grid` formation, one number per gain. For benchmarks.
+    pub fn scaled_table_1(boid_count: usize) -> Self {
+        let columns = (boid_count as f64).sqrt().ceil().max(1.0) as usize;
+        let mut boids = vec![BoidState {
+            x: 8.0,
+            y: 24.0,
+            theta: 0.0,
+            v: 0.5,
+            omega: 0.8,
+        }];
+        for index in 0..boid_count.saturating_sub(1) {
+            let row = (index / columns + 1) as f64;
+            let column = (index % columns) as f64 - (columns as f64 - 1.0) / 2.0;
+            boids.push(BoidState {
+                x: 8.0 - 3.0 * row,
+                y: 24.0 + 3.0 * column,
+                theta: 0.0,
+                v: 0.5,
+                omega: 0.8,
+            });
+        }
+        let mut params = SimParams::default();
+        params.gains.delta1 = PerBoid::All(2.0);
+        params.gains.delta2 = PerBoid::All(2.0);
+        params.formation = crate::sim::formation::FormationSpec {
+            preset: crate::sim::formation::FormationPreset::Grid,
+            columns,
+            ..Default::default()
+        };
+        // Far enough left that no boid of the lattice starts inside a ring.
+        params.obstacles.iter_mut().for_each(|obstacle| obstacle.x += 30.0);
+        Self {
+            scene: SceneConfig {
+                name: format!("scaled-{boid_count}"),
+                description: format!("Table 1 scaled up to {boid_count} boids"),
+                boids,
+            },
+            params,
+        }
+    }
+}
