@@ -3,5 +3,8 @@
 //! around obstacles and rejoining, simulated exactly and drawn live or headless.
 #![warn(missing_docs)]
 
+pub mod cli;
 pub mod config;
+pub mod runner;
 pub mod sim;
+pub mod simulate;

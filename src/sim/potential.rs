@@ -57,6 +57,8 @@ pub struct Workspace {
     pub sigma: Vec<f64>,
     /// η_i, the rotational acceleration (4.2).
     pub eta: Vec<f64>,
+    /// Boid i's own terms of L, H_N,i + G_i R_i (L is their sum).
+    pub terms: Vec<f64>,
     /// Target x of each boid (the ghost target for followers).
     pub target_x: Vec<f64>,
     /// Target y of each boid.
@@ -97,6 +99,7 @@ impl Workspace {
             &mut self.f5,
             &mut self.sigma,
             &mut self.eta,
+            &mut self.terms,
             &mut self.target_x,
             &mut self.target_y,
             &mut self.xs,
@@ -232,7 +235,9 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             Attraction::Log => (0.5 * h.ln_1p(), 1.0 / (h + 1.0)),
             Attraction::Quadratic => (0.5 * h, 1.0),
         };
-        lyapunov += attraction + g * repulsion;
+        let term = attraction + g * repulsion;
+        ws.terms[i] = term;
+        lyapunov += term;
         let a = c + repulsion;
         fx += a * dx;
         fy += a * dy;
@@ -456,4 +461,233 @@ pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> O
         repulsion += model.beta.get(n, boid, j) / v;
     }
     Some(attraction + g * repulsion)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::params::{PerBoid, PerPair};
+    use crate::sim::scenario::Scenario;
+    use crate::sim::state::BOID_DIM;
+
+    /// SplitMix64: a tiny deterministic generator for test states.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next_f64(&mut self) -> f64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^= z >> 31;
+            (z >> 11) as f64 / (1u64 << 53) as f64
+        }
+
+        fn uniform(&mut self, low: f64, high: f64) -> f64 {
+            low + (high - low) * self.next_f64()
+        }
+    }
+
+    /// A random state near Table 1's start, inside D(L).
+    fn random_state(model: &Model, base: &[f64], rng: &mut Rng) -> Vec<f64> {
+        random_state_within(model, base, rng, 1.0)
+    }
+
+    /// A random state inside D(L) with positions moved by at most `reach` from `base`.
+    fn random_state_within(model: &Model, base: &[f64], rng: &mut Rng, reach: f64) -> Vec<f64> {
+        for _ in 0..10_000 {
+            let mut state = base.to_vec();
+            for block in state.chunks_exact_mut(BOID_DIM) {
+                block[X] += rng.uniform(-reach, reach);
+                block[Y] += rng.uniform(-reach, reach);
+                block[THETA] = rng.uniform(-3.0, 3.0);
+                block[V] = rng.uniform(-0.9, 0.9) * model.v_max;
+                block[OMEGA] = rng.uniform(-0.9, 0.9) * model.omega_max;
+            }
+            // Keep a margin from the barriers, where finite differences of 1/W cannot resolve anything.
+            let mut ws = Workspace::new(model.boid_count);
+            if evaluate(model, &state, &mut ws).is_ok() && ws.min_pair_v > 0.1 && ws.min_obstacle_clearance > 0.1 {
+                return state;
+            }
+        }
+        panic!("no random state inside D(L) within {reach} of the base state");
+    }
+
+    /// Step of the finite differences along component `index`.
+    fn fd_step(state: &[f64], index: usize) -> f64 {
+        2e-5 * state[index].abs().max(1.0)
+    }
+
+    /// Relative error of `numeric` against `analytic`, where the rounding of
+    /// the differences of L (about ε |L| / h) counts as part of the scale.
+    fn relative_error(analytic: f64, numeric: f64, lyapunov: f64, h: f64) -> f64 {
+        let rounding = 10.0 * f64::EPSILON * lyapunov.abs() / h;
+        (numeric - analytic).abs() / (analytic.abs() + rounding / 1e-6)
+    }
+
+    /// Fourth-order central difference of L along component `index`.
+    fn numeric_derivative(model: &Model, state: &[f64], index: usize) -> f64 {
+        let h = fd_step(state, index);
+        let at = |offset: f64| {
+            let mut moved = state.to_vec();
+            moved[index] += offset;
+            lyapunov(model, &moved).unwrap()
+        };
+        (8.0 * (at(h) - at(-h)) - (at(2.0 * h) - at(-2.0 * h))) / (12.0 * h)
+    }
+
+    /// Compares f_1i … f_5i with finite differences of L at random states.
+    fn check_gradient(scenario: &Scenario, seed: u64, state_count: usize) {
+        let valid = scenario.validate().unwrap();
+        let model = &valid.model;
+        let mut rng = Rng(seed);
+        let mut ws = Workspace::new(model.boid_count);
+        let mut worst: f64 = 0.0;
+        for _ in 0..state_count {
+            let state = random_state(model, &valid.initial_state, &mut rng);
+            evaluate(model, &state, &mut ws).unwrap();
+            for i in 0..model.boid_count {
+                let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
+                let analytic = [
+                    ws.f1[i],
+                    ws.f2[i],
+                    ws.f3[i],
+                    ws.f4[i] * s[V],
+                    ws.f5[i] * s[OMEGA],
+                ];
+                for (component, expected) in analytic.iter().enumerate() {
+                    let index = BOID_DIM * i + component;
+                    let numeric = numeric_derivative(model, &state, index);
+                    let error = relative_error(*expected, numeric, ws.lyapunov, fd_step(&state, index));
+                    worst = worst.max(error);
+                    assert!(
+                        error <= 1e-6,
+                        "{:?}: boid {} component {component}: analytic {expected} vs numeric {numeric} (relative error {error:e})",
+                        model.attraction,
+                        i + 1
+                    );
+                }
+            }
+        }
+        assert!(worst > 0.0, "the comparison must have compared something");
+    }
+
+    #[test]
+    fn f_functions_are_the_gradient_of_l_for_both_attraction_forms() {
+        for attraction in [Attraction::Log, Attraction::Quadratic] {
+            let mut scenario = Scenario::default();
+            scenario.params.attraction = attraction;
+            check_gradient(&scenario, 7, 8);
+        }
+    }
+
+    #[test]
+    fn gradient_holds_with_per_pair_gains_and_nonzero_final_orientations() {
+        let mut rng = Rng(99);
+        let mut scenario = Scenario::default();
+        let n = scenario.boid_count();
+        let mut table = |columns: usize| -> Vec<Vec<f64>> {
+            (0..n).map(|_| (0..columns).map(|_| rng.uniform(0.005, 0.8)).collect()).collect()
+        };
+        scenario.params.gains.alpha = PerPair::Each(table(2));
+        scenario.params.gains.beta = PerPair::Each(table(n));
+        scenario.params.gains.gamma = PerPair::Each(table(2));
+        scenario.params.final_theta = PerBoid::Each((0..n).map(|i| 0.1 * i as f64 - 0.3).collect());
+        for attraction in [Attraction::Log, Attraction::Quadratic] {
+            scenario.params.attraction = attraction;
+            check_gradient(&scenario, 3, 4);
+        }
+    }
+
+    #[test]
+    fn gradient_holds_on_the_parallel_path() {
+        let scenario = Scenario::scaled_table_1(PARALLEL_MIN_BOIDS + 8);
+        let valid = scenario.validate().unwrap();
+        let model = &valid.model;
+        let mut rng = Rng(5);
+        // The lattice is 3 apart and 2 r_v = 2.34: small moves keep every pair apart.
+        let state = random_state_within(model, &valid.initial_state, &mut rng, 0.25);
+        let mut ws = Workspace::new(model.boid_count);
+        evaluate(model, &state, &mut ws).unwrap();
+        for i in [0, 1, 57, model.boid_count - 1] {
+            for (component, expected) in [ws.f1[i], ws.f2[i], ws.f3[i]].into_iter().enumerate() {
+                let index = BOID_DIM * i + component;
+                let numeric = numeric_derivative(model, &state, index);
+                let error = relative_error(expected, numeric, ws.lyapunov, fd_step(&state, index));
+                assert!(error <= 1e-6, "boid {i} component {component}: {expected} vs {numeric}");
+            }
+        }
+    }
+
+    #[test]
+    fn closed_loop_dissipates_exactly_delta_v_squared() {
+        let valid = Scenario::default().validate().unwrap();
+        let model = &valid.model;
+        let mut rng = Rng(11);
+        let mut ws = Workspace::new(model.boid_count);
+        let mut derivative = vec![0.0; valid.initial_state.len()];
+        for _ in 0..20 {
+            let state = random_state(model, &valid.initial_state, &mut rng);
+            crate::sim::control::derivative(model, &state, &mut ws, &mut derivative).unwrap();
+            let rate = crate::sim::control::lyapunov_rate(model, &state, &ws, &derivative);
+            let expected: f64 = -(0..model.boid_count)
+                .map(|i| {
+                    let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
+                    model.delta1[i] * s[V] * s[V] + model.delta2[i] * s[OMEGA] * s[OMEGA]
+                })
+                .sum::<f64>();
+            assert!(
+                (rate - expected).abs() <= 1e-9 * expected.abs().max(1.0),
+                "dL/dt = {rate}, −Σ δ v² = {expected}"
+            );
+        }
+    }
+
+    #[test]
+    fn evaluation_refuses_states_outside_the_domain() {
+        let valid = Scenario::default().validate().unwrap();
+        let model = &valid.model;
+        let mut ws = Workspace::new(model.boid_count);
+        let mut state = valid.initial_state.clone();
+        state[X] = 25.0;
+        state[Y] = 27.0;
+        let violation = evaluate(model, &state, &mut ws).unwrap_err();
+        assert_eq!((violation.boid, violation.barrier), (0, Barrier::Obstacle(0)));
+        let mut state = valid.initial_state.clone();
+        state[BOID_DIM + X] = 8.5;
+        state[BOID_DIM + Y] = 24.5;
+        let violation = evaluate(model, &state, &mut ws).unwrap_err();
+        assert!(matches!(violation.barrier, Barrier::Boid(_)), "{violation}");
+        let mut state = valid.initial_state.clone();
+        state[V] = 3.0;
+        assert_eq!(evaluate(model, &state, &mut ws).unwrap_err().barrier, Barrier::Speed);
+        let mut state = valid.initial_state.clone();
+        state[OMEGA] = -22.0;
+        assert_eq!(evaluate(model, &state, &mut ws).unwrap_err().barrier, Barrier::TurnRate);
+    }
+
+    #[test]
+    fn field_equals_the_own_terms_of_l_of_a_resting_boid() {
+        let valid = Scenario::default().validate().unwrap();
+        let model = &valid.model;
+        let mut ws = Workspace::new(model.boid_count);
+        for (i, point) in [(3, [14.0, 31.5]), (0, [20.0, 24.0]), (9, [-3.0, 12.0])] {
+            // Put boid i at rest at the point with θ = t_i3: its own terms of L are the field there.
+            let mut state = valid.initial_state.clone();
+            state[BOID_DIM * i + X] = point[0];
+            state[BOID_DIM * i + Y] = point[1];
+            state[BOID_DIM * i + THETA] = model.final_theta[i];
+            state[BOID_DIM * i + V] = 0.0;
+            state[BOID_DIM * i + OMEGA] = 0.0;
+            evaluate(model, &state, &mut ws).unwrap();
+            let field = field_at(model, &state, i, point).unwrap();
+            assert!(
+                (field - ws.terms[i]).abs() < 1e-12 * field.abs().max(1.0),
+                "boid {i}: field {field} vs its terms of L {}",
+                ws.terms[i]
+            );
+        }
+        assert!(field_at(model, &valid.initial_state, 0, [25.0, 28.0]).is_none(), "inside obstacle 1");
+        assert!(field_at(model, &valid.initial_state, 0, [8.0, 27.5]).is_none(), "inside boid 2's ring");
+    }
 }

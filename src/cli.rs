@@ -1,0 +1,159 @@
+//! The command line (clap derive; the doc comments are `--help`).
+// The CLI is where results go to stdout for the user.
+#![allow(clippy::print_stdout)]
+
+use std::io::IsTerminal as _;
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use anyhow::Context as _;
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::config;
+use crate::simulate::{self, SimulateError, SimulateOptions};
+
+/// Flocking of car-like robots under the Lyapunov-based control scheme:
+/// split/rejoin around obstacles, simulated exactly.
+#[derive(Debug, Parser)]
+#[command(name = "flockfield", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do (default: `run` on the built-in arrowhead scenario).
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run a scenario live (default: the built-in `arrowhead`) and print its summary.
+    Run {
+        /// A scenario file, or a built-in name (`arrowhead`, `circular`, `arrowhead-log`, `circular-log`).
+        scenario: Option<PathBuf>,
+    },
+    /// Integrate a scenario, write its trajectory (CSV) and summary (JSON).
+    Simulate {
+        /// A scenario file, or a built-in name.
+        scenario: PathBuf,
+        /// Simulated duration in seconds.
+        #[arg(long, default_value_t = SimulateOptions::default().t_end_secs)]
+        t_end: f64,
+        /// Seconds between trajectory samples.
+        #[arg(long, default_value_t = SimulateOptions::default().sample_dt_secs)]
+        sample_dt: f64,
+        /// Trajectory CSV (`t,boid,x,y,theta,v,omega,sigma,eta,L`).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Summary JSON (also printed to stdout).
+        #[arg(long)]
+        summary: Option<PathBuf>,
+        /// Relative tolerance of the integrator (default: the scenario's).
+        #[arg(long)]
+        rtol: Option<f64>,
+    },
+    /// List the built-in scenarios.
+    Scenarios,
+}
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
+    match cli.command.unwrap_or(Command::Run { scenario: None }) {
+        Command::Run { scenario } => {
+            let path = scenario.unwrap_or_else(|| PathBuf::from(config::DEFAULT_SCENARIO));
+            simulate_command(path, SimulateOptions::default())
+        }
+        Command::Simulate {
+            scenario,
+            t_end,
+            sample_dt,
+            out,
+            summary,
+            rtol,
+        } => simulate_command(
+            scenario,
+            SimulateOptions {
+                t_end_secs: t_end,
+                sample_dt_secs: sample_dt,
+                rtol,
+                out,
+                summary,
+            },
+        ),
+        Command::Scenarios => {
+            for builtin in config::BUILTIN_SCENARIOS {
+                let description = config::builtin(builtin.name)
+                    .and_then(Result::ok)
+                    .map(|valid| valid.scenario.scene.description)
+                    .unwrap_or_default();
+                println!("{:<14} {description}", builtin.name);
+            }
+            Ok(std::process::ExitCode::SUCCESS)
+        }
+    }
+}
+
+fn simulate_command(path: PathBuf, options: SimulateOptions) -> anyhow::Result<std::process::ExitCode> {
+    let scenario = config::load(&path)?;
+    let progress = DelayedProgress::new(options.t_end_secs);
+    let result = simulate::run(&scenario, &options, |t| progress.update(t));
+    progress.finish();
+    match result {
+        Ok(summary) => {
+            println!("{}", serde_json::to_string_pretty(&summary).context("summary to JSON")?);
+            Ok(std::process::ExitCode::SUCCESS)
+        }
+        Err(SimulateError::Stopped { error, summary }) => {
+            println!("{}", serde_json::to_string_pretty(&summary).context("summary to JSON")?);
+            log::error!(
+                "{}: the simulation stopped at t = {:.6} s: {error}; the files keep what was written up to then",
+                path.display(),
+                summary.t_end
+            );
+            Ok(std::process::ExitCode::from(2))
+        }
+        Err(error) => Err(error).with_context(|| format!("simulating {}", path.display())),
+    }
+}
+
+/// A progress bar on stderr that appears only when stderr is a terminal and
+/// the run has lasted more than a second.
+struct DelayedProgress {
+    bar: ProgressBar,
+    started: Instant,
+    terminal: bool,
+    shown: std::cell::Cell<bool>,
+}
+
+impl DelayedProgress {
+    const DELAY: Duration = Duration::from_secs(1);
+
+    fn new(t_end_secs: f64) -> Self {
+        let bar = ProgressBar::with_draw_target(Some((t_end_secs * 1000.0) as u64), ProgressDrawTarget::hidden());
+        if let Ok(style) =
+            ProgressStyle::with_template("{bar:40} {msg} sim-s  [{elapsed_precise} elapsed, {eta} left]")
+        {
+            bar.set_style(style);
+        }
+        Self {
+            bar,
+            started: Instant::now(),
+            terminal: std::io::stderr().is_terminal(),
+            shown: std::cell::Cell::new(false),
+        }
+    }
+
+    fn update(&self, t_secs: f64) {
+        if self.terminal && !self.shown.get() && self.started.elapsed() > Self::DELAY {
+            self.bar.set_draw_target(ProgressDrawTarget::stderr());
+            self.shown.set(true);
+        }
+        self.bar.set_position((t_secs * 1000.0) as u64);
+        if self.shown.get() {
+            self.bar.set_message(format!("{t_secs:.1}"));
+        }
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}

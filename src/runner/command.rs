@@ -1,0 +1,33 @@
+//! Commands from the UI (or a test) to the simulation.
+
+use crate::sim::{FormationSpec, Scenario, SimParams};
+
+/// Range of the simulation speed (sim-seconds per wall-second).
+pub const SPEED_RANGE: std::ops::RangeInclusive<f64> = 0.01..=1000.0;
+/// Range of the speed slider in the UI (sim-seconds per wall-second).
+pub const SPEED_SLIDER_RANGE: std::ops::RangeInclusive<f64> = 0.1..=50.0;
+
+/// A request to the simulation; each is answered by the next snapshot, or by a
+/// [`SimEvent::Refused`](crate::runner::SimEvent) that says why nothing changed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimCommand {
+    /// Replace every live parameter (gains, formation, obstacles, limits,
+    /// target, attraction, tolerances). Refused if the current state would be
+    /// outside the new domain of L.
+    SetParams(Box<SimParams>),
+    /// Replace only the formation (ghost-target offsets).
+    SetFormation(FormationSpec),
+    /// Pause (`true`) or resume (`false`).
+    Pause(bool),
+    /// Pause and take one accepted integrator step.
+    StepOnce,
+    /// Simulation speed in sim-seconds per wall-second, within [`SPEED_RANGE`].
+    SetSpeed(f64),
+    /// Back to the scenario's initial state, keeping the current parameters
+    /// (or the scenario's own, if the initial state is outside the current domain).
+    Reset,
+    /// Replace the scenario and reset to it.
+    Load(Box<Scenario>),
+    /// Stop the thread.
+    Shutdown,
+}

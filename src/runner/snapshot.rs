@@ -1,0 +1,61 @@
+//! What the simulation publishes after each batch of steps: plain CPU data.
+
+use std::sync::Arc;
+
+use crate::sim::{BoidState, Metrics, Model, SimParams};
+
+/// Whether the simulation advances on its own.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RunMode {
+    /// Advancing at the set speed.
+    #[default]
+    Running,
+    /// Waiting for commands.
+    Paused,
+}
+
+/// One boid as published.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BoidSnapshot {
+    /// Its state.
+    pub state: BoidState,
+    /// Translational acceleration σ_i.
+    pub sigma: f64,
+    /// Rotational acceleration η_i.
+    pub eta: f64,
+    /// Its target (the ghost target for a follower).
+    pub target: [f64; 2],
+}
+
+/// The newest state of the simulation.
+#[derive(Clone, Debug, Default)]
+pub struct SimSnapshot {
+    /// Strictly increasing with every publish.
+    pub sequence: u64,
+    /// Increases with every reset or load.
+    pub generation: u64,
+    /// Accepted integrator steps since the last reset.
+    pub step_index: u64,
+    /// Simulated time (s).
+    pub sim_time_secs: f64,
+    /// Running or paused.
+    pub mode: RunMode,
+    /// Sim-seconds per wall-second.
+    pub speed: f64,
+    /// Accepted steps per wall-second over the last second (0 in lockstep).
+    pub steps_per_sec: f64,
+    /// L at the current state.
+    pub lyapunov: f64,
+    /// The boids, leader first.
+    pub boids: Vec<BoidSnapshot>,
+    /// The dense model in force (obstacles, gains, r_v …).
+    pub model: Option<Arc<Model>>,
+    /// The live parameters in force.
+    pub params: Option<Arc<SimParams>>,
+    /// Name of the scenario.
+    pub scenario_name: String,
+    /// Running metrics since the last reset.
+    pub metrics: Option<Metrics>,
+    /// The error that stopped the simulation, if it is stopped by one.
+    pub error: Option<String>,
+}

@@ -1,0 +1,314 @@
+//! Batch runs: integrate a scenario to `t_end`, write the sampled trajectory as
+//! CSV and a JSON summary of the run's metrics.
+//!
+//! How it works: the flock advances sample time by sample time with the same
+//! adaptive integrator the live thread uses ([`Flock::advance_to`] lands
+//! exactly on each sample; the metrics see every accepted step in between).
+//! Output files are written under a temporary name beside the target and
+//! renamed when the run ends, so an interrupted run never leaves a half file
+//! under the final name; a run that leaves the domain of L keeps the rows it
+//! wrote, records the error in the summary and reports it.
+
+use std::io::{BufWriter, Write as _};
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use crate::config::write_atomically;
+use crate::sim::{Flock, IntegratorStats, Passage, SimError, ValidScenario};
+
+/// Options of a batch run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimulateOptions {
+    /// Simulated duration (s, default: 300, > 0).
+    pub t_end_secs: f64,
+    /// Time between CSV samples (s, default: 0.1, > 0).
+    pub sample_dt_secs: f64,
+    /// Overrides the scenario's relative tolerance.
+    pub rtol: Option<f64>,
+    /// Where to write the trajectory CSV (none: not written).
+    pub out: Option<PathBuf>,
+    /// Where to write the summary JSON (none: not written).
+    pub summary: Option<PathBuf>,
+}
+
+impl Default for SimulateOptions {
+    fn default() -> Self {
+        Self {
+            t_end_secs: 300.0,
+            sample_dt_secs: 0.1,
+            rtol: None,
+            out: None,
+            summary: None,
+        }
+    }
+}
+
+/// Header of the trajectory CSV.
+pub const CSV_HEADER: &str = "t,boid,x,y,theta,v,omega,sigma,eta,L";
+
+/// What a run produced, as written to the summary JSON.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[allow(non_snake_case)] // `max_L_increase` is the field's documented name.
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// `log` or `quadratic`.
+    pub attraction: String,
+    /// The integration method used.
+    pub method: String,
+    /// Time reached (s): the requested end, or where the run stopped.
+    pub t_end: f64,
+    /// First time from which the leader stays within rt1, the formation error
+    /// stays < rt1 and all |v|, |ω| < 1e-3 (null if never).
+    pub converged_at: Option<f64>,
+    /// min over time of centre distance − (ro_k + r_v) (null without obstacles).
+    pub min_obstacle_clearance: Option<f64>,
+    /// min over time of distance − 2 r_v (null with one boid).
+    pub min_boid_clearance: Option<f64>,
+    /// max over time of |v_i|.
+    pub max_abs_v: f64,
+    /// max over time of |ω_i|.
+    pub max_abs_omega: f64,
+    /// L at t = 0.
+    pub L_initial: f64,
+    /// L at `t_end`.
+    pub L_final: f64,
+    /// Largest rise of L between consecutive accepted steps.
+    pub max_L_increase: f64,
+    /// Formation error at `t_end`: max over followers of the distance to the ghost target.
+    pub final_formation_error: f64,
+    /// Leader's distance from its target centre at `t_end`.
+    pub final_leader_distance: f64,
+    /// Per boid: which way it passed the obstacles.
+    pub passages: Vec<Passage>,
+    /// Integrator work.
+    pub steps: StepCounts,
+    /// Why the run stopped early (null if it reached `t_end`).
+    pub error: Option<String>,
+}
+
+/// Integrator work counters, for the summary.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct StepCounts {
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Steps rejected for their error estimate.
+    pub rejected_error: u64,
+    /// Steps rejected because they left the domain of L.
+    pub rejected_domain: u64,
+    /// Vector-field evaluations.
+    pub field_evals: u64,
+}
+
+impl From<IntegratorStats> for StepCounts {
+    fn from(stats: IntegratorStats) -> Self {
+        Self {
+            accepted: stats.accepted,
+            rejected_error: stats.rejected_error,
+            rejected_domain: stats.rejected_domain,
+            field_evals: stats.field_evals,
+        }
+    }
+}
+
+/// Why a batch run failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SimulateError {
+    /// Bad options.
+    #[error("{0}")]
+    Options(String),
+    /// The initial state is outside D(L) (validation should have caught it).
+    #[error("the initial state is outside the domain of L: {0}")]
+    Start(#[from] crate::sim::DomainViolation),
+    /// The run left the domain of L; what was written so far is kept.
+    #[error("the simulation stopped: {error}")]
+    Stopped {
+        /// Why.
+        error: SimError,
+        /// The summary up to that point (also written to the summary file).
+        summary: Box<Summary>,
+    },
+    /// An output file could not be written.
+    #[error("{path}: cannot write: {source}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+/// Runs a scenario; `progress` is called with the simulated time after each sample.
+pub fn run(
+    scenario: &ValidScenario,
+    options: &SimulateOptions,
+    mut progress: impl FnMut(f64),
+) -> Result<Summary, SimulateError> {
+    if !(options.t_end_secs.is_finite() && options.t_end_secs > 0.0) {
+        return Err(SimulateError::Options(format!(
+            "--t-end is {}; it must be a finite number of seconds > 0",
+            options.t_end_secs
+        )));
+    }
+    if !(options.sample_dt_secs.is_finite() && options.sample_dt_secs > 0.0) {
+        return Err(SimulateError::Options(format!(
+            "--sample-dt is {}; it must be a finite number of seconds > 0",
+            options.sample_dt_secs
+        )));
+    }
+    let mut model = scenario.model.clone();
+    if let Some(rtol) = options.rtol {
+        if !(rtol.is_finite() && crate::sim::params::RTOL_RANGE.contains(&rtol)) {
+            return Err(SimulateError::Options(format!(
+                "--rtol is {rtol}; it must lie in [{:e}, {}]",
+                crate::sim::params::RTOL_RANGE.start(),
+                crate::sim::params::RTOL_RANGE.end()
+            )));
+        }
+        model.rtol = rtol;
+    }
+    let mut flock = Flock::from_state(model, scenario.initial_state.clone(), 0.0)?;
+    let initial_lyapunov = flock.lyapunov();
+
+    let mut csv = match &options.out {
+        Some(path) => Some(CsvWriter::create(path)?),
+        None => None,
+    };
+    let sample_count = (options.t_end_secs / options.sample_dt_secs * (1.0 + 1e-12)).floor() as u64;
+    let mut stop = None;
+    for sample in 0..=sample_count {
+        let t = if sample == 0 {
+            0.0
+        } else {
+            (sample as f64 * options.sample_dt_secs).min(options.t_end_secs)
+        };
+        if let Err(error) = flock.advance_to(t) {
+            stop = Some(error);
+            break;
+        }
+        if let Some(csv) = csv.as_mut() {
+            csv.write_sample(&flock)?;
+        }
+        progress(t);
+    }
+    // Past the last sample (t_end not a multiple of the sample step): the run still ends at t_end.
+    if stop.is_none()
+        && flock.time_secs() < options.t_end_secs
+        && let Err(error) = flock.advance_to(options.t_end_secs)
+    {
+        stop = Some(error);
+    }
+    if let Some(csv) = csv {
+        csv.finish()?;
+    }
+
+    let summary = summarize(scenario, &flock, initial_lyapunov, stop.as_ref());
+    if let Some(path) = &options.summary {
+        let json = serde_json::to_string_pretty(&summary).unwrap_or_default();
+        write_atomically(path, json.as_bytes()).map_err(|source| SimulateError::Write {
+            path: path.clone(),
+            source,
+        })?;
+    }
+    match stop {
+        Some(error) => Err(SimulateError::Stopped {
+            error,
+            summary: Box::new(summary),
+        }),
+        None => Ok(summary),
+    }
+}
+
+fn summarize(scenario: &ValidScenario, flock: &Flock, initial_lyapunov: f64, stop: Option<&SimError>) -> Summary {
+    let metrics = flock.metrics();
+    let finite = |value: f64| value.is_finite().then_some(value);
+    Summary {
+        scenario: scenario.scenario.scene.name.clone(),
+        attraction: flock.model().attraction.name().to_owned(),
+        method: format!("{:?}", flock.model().method).to_lowercase(),
+        t_end: flock.time_secs(),
+        converged_at: metrics.converged_since,
+        min_obstacle_clearance: finite(metrics.min_obstacle_clearance),
+        min_boid_clearance: finite(metrics.min_boid_clearance),
+        max_abs_v: metrics.max_abs_v,
+        max_abs_omega: metrics.max_abs_omega,
+        L_initial: initial_lyapunov,
+        L_final: flock.lyapunov(),
+        max_L_increase: metrics.max_l_increase,
+        final_formation_error: metrics.formation_error,
+        final_leader_distance: metrics.leader_distance,
+        passages: metrics.passages.clone(),
+        steps: flock.integrator_stats().into(),
+        error: stop.map(ToString::to_string),
+    }
+}
+
+// ---------------------------------------------------------------------------
+
+/// The trajectory CSV, written to a temporary file and renamed at the end.
+struct CsvWriter {
+    path: PathBuf,
+    file: BufWriter<tempfile::NamedTempFile>,
+}
+
+impl CsvWriter {
+    fn create(path: &Path) -> Result<Self, SimulateError> {
+        let directory = match path.parent() {
+            Some(parent) if !parent.as_os_str().is_empty() => parent,
+            _ => Path::new("."),
+        };
+        let write_error = |source| SimulateError::Write {
+            path: path.to_owned(),
+            source,
+        };
+        let temp = tempfile::Builder::new()
+            .prefix(".flockfield-")
+            .suffix(".csv.part")
+            .tempfile_in(directory)
+            .map_err(write_error)?;
+        let mut file = BufWriter::new(temp);
+        writeln!(file, "{CSV_HEADER}").map_err(write_error)?;
+        Ok(Self {
+            path: path.to_owned(),
+            file,
+        })
+    }
+
+    fn write_sample(&mut self, flock: &Flock) -> Result<(), SimulateError> {
+        let evaluation = flock.evaluation();
+        let t = flock.time_secs();
+        let lyapunov = flock.lyapunov();
+        for index in 0..flock.model().boid_count {
+            let Some(boid) = flock.boid(index) else { continue };
+            let sigma = evaluation.sigma.get(index).copied().unwrap_or(f64::NAN);
+            let eta = evaluation.eta.get(index).copied().unwrap_or(f64::NAN);
+            writeln!(
+                self.file,
+                "{t},{},{},{},{},{},{},{sigma},{eta},{lyapunov}",
+                index + 1,
+                boid.x,
+                boid.y,
+                boid.theta,
+                boid.v,
+                boid.omega
+            )
+            .map_err(|source| SimulateError::Write {
+                path: self.path.clone(),
+                source,
+            })?;
+        }
+        Ok(())
+    }
+
+    fn finish(self) -> Result<(), SimulateError> {
+        let path = self.path;
+        let write_error = |source| SimulateError::Write {
+            path: path.clone(),
+            source,
+        };
+        let temp = self.file.into_inner().map_err(|error| write_error(error.into_error()))?;
+        temp.persist(&path).map_err(|error| write_error(error.error))?;
+        Ok(())
+    }
+}
