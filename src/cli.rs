@@ -36,10 +36,10 @@ pub enum Command {
         /// A scenario file, or a built-in name.
         scenario: PathBuf,
         /// Simulated duration in seconds.
-        #[arg(long, default_value_t = SimulateOptions::default().t_end_secs)]
+        #[arg(long, default_value_t = SimulateOptions::default().t_end_secs, allow_negative_numbers = true)]
         t_end: f64,
         /// Seconds between trajectory samples.
-        #[arg(long, default_value_t = SimulateOptions::default().sample_dt_secs)]
+        #[arg(long, default_value_t = SimulateOptions::default().sample_dt_secs, allow_negative_numbers = true)]
         sample_dt: f64,
         /// Trajectory CSV (`t,boid,x,y,theta,v,omega,sigma,eta,L`).
         #[arg(long)]
@@ -48,7 +48,7 @@ pub enum Command {
         #[arg(long)]
         summary: Option<PathBuf>,
         /// Relative tolerance of the integrator (default: the scenario's).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         rtol: Option<f64>,
     },
     /// List the built-in scenarios.

@@ -61,12 +61,15 @@ pub enum IntegrateError {
         /// The barrier the last trial reached.
         violation: DomainViolation,
     },
-    /// The error estimate does not fall below the tolerance at any step size.
+    /// The error estimate does not fall below the tolerance at any step size
+    /// (the state is pressed against a barrier, where the field is singular).
     StepTooSmall {
         /// Time of the last accepted state (s).
         time_secs: f64,
         /// The step at which it gave up (s).
         step_secs: f64,
+        /// The barrier function closest to 0 there.
+        nearest: Option<DomainViolation>,
     },
 }
 
@@ -79,12 +82,22 @@ impl fmt::Display for IntegrateError {
                 violation,
             } => write!(
                 f,
-                "at t = {time_secs:.6} s every step (down to {step_secs:.3e} s) leaves the domain of L: {violation}"
+                "at t = {time_secs:.6} s no step (down to {step_secs:.3e} s) stays inside the domain of L within the tolerance: {violation}"
             ),
-            Self::StepTooSmall { time_secs, step_secs } => write!(
-                f,
-                "at t = {time_secs:.6} s the error estimate stays above the tolerance down to a step of {step_secs:.3e} s"
-            ),
+            Self::StepTooSmall {
+                time_secs,
+                step_secs,
+                nearest,
+            } => {
+                write!(
+                    f,
+                    "at t = {time_secs:.6} s no step (down to {step_secs:.3e} s) stays inside the domain of L within the tolerance"
+                )?;
+                match nearest {
+                    Some(nearest) => write!(f, ": {}", nearest.describe_approach()),
+                    None => Ok(()),
+                }
+            }
         }
     }
 }
@@ -193,6 +206,7 @@ impl Integrator {
                     None => IntegrateError::StepTooSmall {
                         time_secs: *time_secs,
                         step_secs: h,
+                        nearest: model.nearest_barrier(state),
                     },
                 });
             }
@@ -236,8 +250,8 @@ impl Integrator {
                     } else {
                         MIN_SHRINK
                     };
+                    // A violation seen earlier in this step still explains a failure.
                     self.step_secs = h * factor;
-                    last_violation = None;
                     rejected = true;
                 }
             }

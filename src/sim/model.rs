@@ -302,6 +302,38 @@ impl fmt::Display for DomainViolation {
 impl std::error::Error for DomainViolation {}
 
 impl DomainViolation {
+    /// Describes a barrier that is close to 0 but still positive.
+    pub fn describe_approach(&self) -> String {
+        let boid = self.boid + 1;
+        match self.barrier {
+            Barrier::Obstacle(k) => format!(
+                "boid {boid} is at the avoidance ring of obstacle {}: W_{boid},{} = {:.3e} (centre distance {:.6} vs ro + r_v = {:.6})",
+                k + 1,
+                k + 1,
+                self.value,
+                self.actual,
+                self.limit
+            ),
+            Barrier::Boid(j) => format!(
+                "boids {boid} and {} touch: V_{boid},{} = {:.3e} (distance {:.6} vs 2 r_v = {:.6})",
+                j + 1,
+                j + 1,
+                self.value,
+                self.actual,
+                self.limit
+            ),
+            Barrier::Speed => format!(
+                "boid {boid} is at the speed limit: U_{boid},1 = {:.3e} (|v| = {:.6} vs v_max = {:.6})",
+                self.value, self.actual, self.limit
+            ),
+            Barrier::TurnRate => format!(
+                "boid {boid} is at the turn-rate limit: U_{boid},2 = {:.3e} (|ω| = {:.6} vs ω_max = {:.6})",
+                self.value, self.actual, self.limit
+            ),
+            Barrier::NotFinite => format!("boid {boid} has a state component that is not a finite number"),
+        }
+    }
+
     /// How to get back inside the domain, for messages.
     pub fn fix(&self) -> String {
         match self.barrier {
@@ -355,6 +387,57 @@ impl Model {
             Some(violation) => Err(*violation),
             None => Ok(()),
         }
+    }
+
+    /// The barrier function (W, V or U) with the smallest value at `state`.
+    pub fn nearest_barrier(&self, state: &[f64]) -> Option<DomainViolation> {
+        let n = self.boid_count;
+        let mut nearest: Option<DomainViolation> = None;
+        let mut consider = |candidate: DomainViolation| {
+            if nearest.is_none_or(|best| candidate.value < best.value) {
+                nearest = Some(candidate);
+            }
+        };
+        let two_rv = 2.0 * self.protective_radius;
+        for i in 0..n {
+            let Some(s) = state.get(BOID_DIM * i..BOID_DIM * (i + 1)) else { continue };
+            consider(DomainViolation {
+                boid: i,
+                barrier: Barrier::Speed,
+                value: 0.5 * (self.v_max * self.v_max - s[V] * s[V]),
+                actual: s[V].abs(),
+                limit: self.v_max,
+            });
+            consider(DomainViolation {
+                boid: i,
+                barrier: Barrier::TurnRate,
+                value: 0.5 * (self.omega_max * self.omega_max - s[OMEGA] * s[OMEGA]),
+                actual: s[OMEGA].abs(),
+                limit: self.omega_max,
+            });
+            for (k, (obstacle, ring)) in self.obstacles.iter().zip(&self.obstacle_rings).enumerate() {
+                let distance = (s[X] - obstacle[0]).hypot(s[Y] - obstacle[1]);
+                consider(DomainViolation {
+                    boid: i,
+                    barrier: Barrier::Obstacle(k),
+                    value: 0.5 * (distance * distance - ring * ring),
+                    actual: distance,
+                    limit: *ring,
+                });
+            }
+            for j in i + 1..n {
+                let Some(b) = state.get(BOID_DIM * j..BOID_DIM * (j + 1)) else { continue };
+                let distance = (s[X] - b[X]).hypot(s[Y] - b[Y]);
+                consider(DomainViolation {
+                    boid: i,
+                    barrier: Barrier::Boid(j),
+                    value: 0.5 * (distance * distance - two_rv * two_rv),
+                    actual: distance,
+                    limit: two_rv,
+                });
+            }
+        }
+        nearest
     }
 
     /// Every barrier of D(L) that is ≤ 0 at `state` (empty inside the domain).
