@@ -223,20 +223,18 @@ fn a_panic_in_the_thread_is_reported() {
 }
 
 #[test]
-fn lockstep_runner_equals_the_plain_flock() {
+fn lockstep_runner_is_the_plain_flock_bit_for_bit() {
     let scenario = common::builtin("arrowhead");
     let mut runner = SimRunner::new(scenario.clone()).unwrap();
-    for _ in 0..100 {
-        runner.advance(0.05, None).unwrap();
-    }
     let mut flock = Flock::new(&scenario).unwrap();
-    flock.advance_to(5.0).unwrap();
+    for k in 1..=100 {
+        runner.advance(0.05, None).unwrap();
+        flock.advance_to(runner.flock().time_secs()).unwrap();
+        assert_eq!(flock.time_secs(), 0.05 * k as f64 + (runner.flock().time_secs() - 0.05 * k as f64));
+    }
     let snapshot = runner.snapshot();
     assert!((snapshot.sim_time_secs - 5.0).abs() < 1e-9);
     for (index, boid) in snapshot.boids.iter().enumerate() {
-        let expected = flock.boid(index).unwrap();
-        // Different step sequences (clipped at every 0.05 s) agree to the tolerance.
-        let difference = (boid.state.x - expected.x).hypot(boid.state.y - expected.y);
-        assert!(difference < 1e-4, "boid {}: {difference}", index + 1);
+        assert_eq!(boid.state, flock.boid(index).unwrap(), "boid {}", index + 1);
     }
 }
