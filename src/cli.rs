@@ -92,18 +92,27 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
     }
 }
 
-fn simulate_command(path: PathBuf, options: SimulateOptions) -> anyhow::Result<std::process::ExitCode> {
+fn simulate_command(
+    path: PathBuf,
+    options: SimulateOptions,
+) -> anyhow::Result<std::process::ExitCode> {
     let scenario = config::load(&path)?;
     let progress = DelayedProgress::new(options.t_end_secs);
     let result = simulate::run(&scenario, &options, |t| progress.update(t));
     progress.finish();
     match result {
         Ok(summary) => {
-            println!("{}", serde_json::to_string_pretty(&summary).context("summary to JSON")?);
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&summary).context("summary to JSON")?
+            );
             Ok(std::process::ExitCode::SUCCESS)
         }
         Err(SimulateError::Stopped { error, summary }) => {
-            println!("{}", serde_json::to_string_pretty(&summary).context("summary to JSON")?);
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&summary).context("summary to JSON")?
+            );
             log::error!(
                 "{}: the simulation stopped at t = {:.6} s: {error}; the files keep what was written up to then",
                 path.display(),
@@ -128,10 +137,13 @@ impl DelayedProgress {
     const DELAY: Duration = Duration::from_secs(1);
 
     fn new(t_end_secs: f64) -> Self {
-        let bar = ProgressBar::with_draw_target(Some((t_end_secs * 1000.0) as u64), ProgressDrawTarget::hidden());
-        if let Ok(style) =
-            ProgressStyle::with_template("{bar:40} {msg} sim-s  [{elapsed_precise} elapsed, {eta} left]")
-        {
+        let bar = ProgressBar::with_draw_target(
+            Some((t_end_secs * 1000.0) as u64),
+            ProgressDrawTarget::hidden(),
+        );
+        if let Ok(style) = ProgressStyle::with_template(
+            "{bar:40} {msg} sim-s  [{elapsed_precise} elapsed, {eta} left]",
+        ) {
             bar.set_style(style);
         }
         Self {

@@ -1,7 +1,8 @@
 //! Scenario files: loading (strict, every problem named with its file and key),
 //! saving (atomically) and the built-in scenarios embedded in the binary.
 //!
-//! The types themselves ([`Scenario`], [`SceneConfig`], [`SimParams`]) live in
+//! The types themselves ([`Scenario`], [`SceneConfig`](crate::sim::SceneConfig),
+//! [`SimParams`](crate::sim::SimParams)) live in
 //! `sim`, which must not depend on file handling; this module is the boundary.
 
 use std::io::Write as _;
@@ -86,7 +87,12 @@ pub fn builtin(name: &str) -> Option<Result<ValidScenario, ConfigError>> {
     BUILTIN_SCENARIOS
         .iter()
         .find(|builtin| builtin.name == name)
-        .map(|builtin| parse(builtin.text, Path::new(&format!("<built-in {}.toml>", builtin.name))))
+        .map(|builtin| {
+            parse(
+                builtin.text,
+                Path::new(&format!("<built-in {}.toml>", builtin.name)),
+            )
+        })
 }
 
 /// Parses and validates scenario text; `path` names it in errors.
@@ -95,10 +101,12 @@ pub fn parse(text: &str, path: &Path) -> Result<ValidScenario, ConfigError> {
         path: path.to_owned(),
         message: explain_parse_error(&error),
     })?;
-    scenario.validate().map_err(|problems| ConfigError::Invalid {
-        path: path.to_owned(),
-        problems,
-    })
+    scenario
+        .validate()
+        .map_err(|problems| ConfigError::Invalid {
+            path: path.to_owned(),
+            problems,
+        })
 }
 
 /// Loads a scenario: a file path, or the name of a built-in scenario
@@ -150,7 +158,9 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 fn explain_parse_error(error: &toml::de::Error) -> String {
     let message = error.to_string();
     let hint = if message.contains("untagged enum PerPair") {
-        Some("a gain is one number, a list with one number per boid, or a list of lists (one row per boid)")
+        Some(
+            "a gain is one number, a list with one number per boid, or a list of lists (one row per boid)",
+        )
     } else if message.contains("untagged enum PerBoid") {
         Some("this value is one number for all boids, or a list with one number per boid")
     } else {

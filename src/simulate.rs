@@ -220,7 +220,12 @@ pub fn run(
     }
 }
 
-fn summarize(scenario: &ValidScenario, flock: &Flock, initial_lyapunov: f64, stop: Option<&SimError>) -> Summary {
+fn summarize(
+    scenario: &ValidScenario,
+    flock: &Flock,
+    initial_lyapunov: f64,
+    stop: Option<&SimError>,
+) -> Summary {
     let metrics = flock.metrics();
     let finite = |value: f64| value.is_finite().then_some(value);
     Summary {
@@ -280,7 +285,9 @@ impl CsvWriter {
         let t = flock.time_secs();
         let lyapunov = flock.lyapunov();
         for index in 0..flock.model().boid_count {
-            let Some(boid) = flock.boid(index) else { continue };
+            let Some(boid) = flock.boid(index) else {
+                continue;
+            };
             let sigma = evaluation.sigma.get(index).copied().unwrap_or(f64::NAN);
             let eta = evaluation.eta.get(index).copied().unwrap_or(f64::NAN);
             writeln!(
@@ -307,8 +314,12 @@ impl CsvWriter {
             path: path.clone(),
             source,
         };
-        let temp = self.file.into_inner().map_err(|error| write_error(error.into_error()))?;
-        temp.persist(&path).map_err(|error| write_error(error.error))?;
+        let temp = self
+            .file
+            .into_inner()
+            .map_err(|error| write_error(error.into_error()))?;
+        temp.persist(&path)
+            .map_err(|error| write_error(error.error))?;
         Ok(())
     }
 }

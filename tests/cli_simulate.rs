@@ -1,5 +1,7 @@
 //! `flockfield simulate` end to end, through the binary.
 
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
 use std::process::Command;
 
 fn flockfield() -> Command {
@@ -12,32 +14,60 @@ fn simulate_writes_csv_and_summary() {
     let csv = dir.path().join("traj.csv");
     let summary = dir.path().join("summary.json");
     let output = flockfield()
-        .args(["simulate", "assets/scenarios/arrowhead.toml", "--t-end", "300", "--sample-dt", "0.5"])
+        .args([
+            "simulate",
+            "assets/scenarios/arrowhead.toml",
+            "--t-end",
+            "300",
+            "--sample-dt",
+            "0.5",
+        ])
         .arg("--out")
         .arg(&csv)
         .arg("--summary")
         .arg(&summary)
         .output()
         .unwrap();
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
 
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("t,boid,x,y,theta,v,omega,sigma,eta,L"));
     let rows: Vec<Vec<f64>> = lines
-        .map(|line| line.split(',').map(|field| field.parse().unwrap()).collect())
+        .map(|line| {
+            line.split(',')
+                .map(|field| field.parse().unwrap())
+                .collect()
+        })
         .collect();
-    assert_eq!(rows.len(), 601 * 10, "one row per boid per sample t = 0, 0.5, …, 300");
+    assert_eq!(
+        rows.len(),
+        601 * 10,
+        "one row per boid per sample t = 0, 0.5, …, 300"
+    );
     assert_eq!(rows[0][..7], [0.0, 1.0, 8.0, 24.0, 0.0, 0.5, 0.8]);
     assert_eq!(rows[9][1], 10.0);
-    assert!((rows[0][9] - 979.95888).abs() < 5e-6, "L(0) = {}", rows[0][9]);
+    assert!(
+        (rows[0][9] - 979.95888).abs() < 5e-6,
+        "L(0) = {}",
+        rows[0][9]
+    );
     assert_eq!(rows.last().unwrap()[0], 300.0);
     // L is non-increasing along the samples.
     for pair in rows.chunks(10).collect::<Vec<_>>().windows(2) {
-        assert!(pair[1][0][9] <= pair[0][0][9] * (1.0 + 1e-12), "L rose at t = {}", pair[1][0][0]);
+        assert!(
+            pair[1][0][9] <= pair[0][0][9] * (1.0 + 1e-12),
+            "L rose at t = {}",
+            pair[1][0][0]
+        );
     }
 
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     let stdout: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!(json, stdout, "the summary file and stdout agree");
     assert_eq!(json["t_end"], 300.0);
@@ -107,28 +137,44 @@ delta2 = 1.0
         .unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(!output.status.success(), "{stderr}");
-    assert!(stderr.contains("the simulation stopped at t = "), "{stderr}");
+    assert!(
+        stderr.contains("the simulation stopped at t = "),
+        "{stderr}"
+    );
     assert!(stderr.contains("stays inside the domain of L"), "{stderr}");
     assert!(stderr.contains("boid 1"), "{stderr}");
     let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
     assert!(rows > 1, "the rows written before the stop are kept");
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     assert!(json["error"].as_str().unwrap().contains("boid 1"));
     assert!(json["t_end"].as_f64().unwrap() < 10.0);
 }
 
 #[test]
 fn bad_input_gives_clear_errors() {
-    let output = flockfield().args(["simulate", "no-such-scenario.toml"]).output().unwrap();
+    let output = flockfield()
+        .args(["simulate", "no-such-scenario.toml"])
+        .output()
+        .unwrap();
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(stderr.contains("no-such-scenario.toml: cannot read"), "{stderr}");
+    assert!(
+        stderr.contains("no-such-scenario.toml: cannot read"),
+        "{stderr}"
+    );
 
-    let output = flockfield().args(["simulate", "arrowhead", "--t-end", "-1"]).output().unwrap();
+    let output = flockfield()
+        .args(["simulate", "arrowhead", "--t-end", "-1"])
+        .output()
+        .unwrap();
     assert!(!output.status.success());
     assert!(String::from_utf8_lossy(&output.stderr).contains("--t-end is -1"));
 
-    let output = flockfield().args(["simulate", "arrowhead", "--rtol", "0"]).output().unwrap();
+    let output = flockfield()
+        .args(["simulate", "arrowhead", "--rtol", "0"])
+        .output()
+        .unwrap();
     assert!(!output.status.success());
     assert!(String::from_utf8_lossy(&output.stderr).contains("--rtol is 0"));
 }
@@ -139,9 +185,19 @@ fn log_run_reports_the_stall() {
         .args(["simulate", "arrowhead-log", "--t-end", "60"])
         .output()
         .unwrap();
-    assert!(output.status.success(), "{}", String::from_utf8_lossy(&output.stderr));
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
     let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!(json["method"], "rosenbrock");
     assert!(json["converged_at"].is_null());
-    assert!(json["passages"].as_array().unwrap().iter().all(|p| p["side"] == "did_not_pass"));
+    assert!(
+        json["passages"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|p| p["side"] == "did_not_pass")
+    );
 }

@@ -1,5 +1,7 @@
 //! The simulation thread: commands, snapshots, refusals, shutdown and crashes.
 
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
 mod common;
 
 use std::sync::Arc;
@@ -10,14 +12,21 @@ use flockfield::runner::{RunMode, SimCommand, SimEvent, SimHandle, SimRunner, Si
 use flockfield::sim::{Flock, FormationPreset, FormationSpec, params::PerPair};
 
 /// Waits (up to 10 s) until the newest snapshot satisfies `condition`.
-fn wait_for(handle: &mut SimHandle, what: &str, condition: impl Fn(&SimSnapshot) -> bool) -> SimSnapshot {
+fn wait_for(
+    handle: &mut SimHandle,
+    what: &str,
+    condition: impl Fn(&SimSnapshot) -> bool,
+) -> SimSnapshot {
     let started = Instant::now();
     loop {
         let snapshot = handle.latest().clone();
         if condition(&snapshot) {
             return snapshot;
         }
-        assert!(started.elapsed() < Duration::from_secs(10), "timed out waiting for {what}");
+        assert!(
+            started.elapsed() < Duration::from_secs(10),
+            "timed out waiting for {what}"
+        );
         std::thread::sleep(Duration::from_millis(2));
     }
 }
@@ -26,10 +35,17 @@ fn wait_for(handle: &mut SimHandle, what: &str, condition: impl Fn(&SimSnapshot)
 fn next_event(handle: &SimHandle) -> SimEvent {
     let started = Instant::now();
     loop {
-        if let Some(event) = handle.drain_events(Duration::from_millis(2)).into_iter().next() {
+        if let Some(event) = handle
+            .drain_events(Duration::from_millis(2))
+            .into_iter()
+            .next()
+        {
             return event;
         }
-        assert!(started.elapsed() < Duration::from_secs(10), "timed out waiting for an event");
+        assert!(
+            started.elapsed() < Duration::from_secs(10),
+            "timed out waiting for an event"
+        );
         std::thread::sleep(Duration::from_millis(2));
     }
 }
@@ -46,15 +62,22 @@ fn runs_pauses_steps_and_resumes() {
     let paused = wait_for(&mut handle, "pause", |s| s.mode == RunMode::Paused);
     std::thread::sleep(Duration::from_millis(100));
     let still = handle.latest().clone();
-    assert_eq!(still.sim_time_secs, paused.sim_time_secs, "paused time must not advance");
+    assert_eq!(
+        still.sim_time_secs, paused.sim_time_secs,
+        "paused time must not advance"
+    );
 
     handle.send(SimCommand::StepOnce).unwrap();
-    let stepped = wait_for(&mut handle, "one step", |s| s.step_index == paused.step_index + 1);
+    let stepped = wait_for(&mut handle, "one step", |s| {
+        s.step_index == paused.step_index + 1
+    });
     assert!(stepped.sim_time_secs > paused.sim_time_secs);
     assert_eq!(stepped.mode, RunMode::Paused);
 
     handle.send(SimCommand::Pause(false)).unwrap();
-    wait_for(&mut handle, "resume", |s| s.mode == RunMode::Running && s.sim_time_secs > stepped.sim_time_secs);
+    wait_for(&mut handle, "resume", |s| {
+        s.mode == RunMode::Running && s.sim_time_secs > stepped.sim_time_secs
+    });
     assert!(handle.shutdown().is_none());
 }
 
@@ -64,7 +87,9 @@ fn speed_is_set_and_bad_speeds_are_refused() {
     handle.send(SimCommand::SetSpeed(20.0)).unwrap();
     wait_for(&mut handle, "speed 20", |s| s.speed == 20.0);
     handle.send(SimCommand::SetSpeed(f64::NAN)).unwrap();
-    assert!(matches!(next_event(&handle), SimEvent::Refused(message) if message.contains("speed NaN")));
+    assert!(
+        matches!(next_event(&handle), SimEvent::Refused(message) if message.contains("speed NaN"))
+    );
     handle.send(SimCommand::SetSpeed(-1.0)).unwrap();
     assert!(matches!(next_event(&handle), SimEvent::Refused(_)));
     assert_eq!(handle.latest().speed, 20.0);
@@ -78,8 +103,12 @@ fn parameter_and_formation_edits_apply_live() {
     params.gains.alpha = PerPair::All(0.9);
     params.limits.v_max = 2.5;
     params.target.x = 45.0;
-    handle.send(SimCommand::SetParams(Box::new(params.clone()))).unwrap();
-    let edited = wait_for(&mut handle, "the edit", |s| s.params.as_deref() == Some(&params));
+    handle
+        .send(SimCommand::SetParams(Box::new(params.clone())))
+        .unwrap();
+    let edited = wait_for(&mut handle, "the edit", |s| {
+        s.params.as_deref() == Some(&params)
+    });
     let model = edited.model.as_ref().unwrap();
     assert!(model.alpha.iter().all(|&a| a == 0.9));
     assert_eq!(model.v_max, 2.5);
@@ -98,7 +127,12 @@ fn parameter_and_formation_edits_apply_live() {
     });
     let leader = reformed.boids[0].state;
     for (index, boid) in reformed.boids.iter().enumerate().skip(1) {
-        assert_eq!(boid.target, [leader.x - 3.0 * index as f64, leader.y], "boid {}", index + 1);
+        assert_eq!(
+            boid.target,
+            [leader.x - 3.0 * index as f64, leader.y],
+            "boid {}",
+            index + 1
+        );
     }
     assert_eq!(reformed.sim_time_secs, paused.sim_time_secs);
 }
@@ -114,30 +148,52 @@ fn edits_that_leave_the_domain_are_refused_and_change_nothing() {
     let mut params = (**before.params.as_ref().unwrap()).clone();
     params.obstacles[0].x = leader.x;
     params.obstacles[0].y = leader.y + 1.0;
-    handle.send(SimCommand::SetParams(Box::new(params))).unwrap();
-    let SimEvent::Refused(message) = next_event(&handle) else { panic!("expected a refusal") };
+    handle
+        .send(SimCommand::SetParams(Box::new(params)))
+        .unwrap();
+    let SimEvent::Refused(message) = next_event(&handle) else {
+        panic!("expected a refusal")
+    };
     assert!(message.contains("outside the domain of L"), "{message}");
-    assert!(message.contains("boid 1 is inside the avoidance ring of obstacle 1"), "{message}");
+    assert!(
+        message.contains("boid 1 is inside the avoidance ring of obstacle 1"),
+        "{message}"
+    );
 
     // A speed limit below a boid's current speed.
     let mut params = (**before.params.as_ref().unwrap()).clone();
     params.limits.v_max = 0.1;
-    handle.send(SimCommand::SetParams(Box::new(params))).unwrap();
-    let SimEvent::Refused(message) = next_event(&handle) else { panic!("expected a refusal") };
+    handle
+        .send(SimCommand::SetParams(Box::new(params)))
+        .unwrap();
+    let SimEvent::Refused(message) = next_event(&handle) else {
+        panic!("expected a refusal")
+    };
     assert!(message.contains("speed limit"), "{message}");
 
     // A non-positive gain.
     let mut params = (**before.params.as_ref().unwrap()).clone();
     params.gains.beta = PerPair::All(-0.01);
-    handle.send(SimCommand::SetParams(Box::new(params))).unwrap();
-    let SimEvent::Refused(message) = next_event(&handle) else { panic!("expected a refusal") };
-    assert!(message.contains("`params.gains.beta` is -0.01"), "{message}");
+    handle
+        .send(SimCommand::SetParams(Box::new(params)))
+        .unwrap();
+    let SimEvent::Refused(message) = next_event(&handle) else {
+        panic!("expected a refusal")
+    };
+    assert!(
+        message.contains("`params.gains.beta` is -0.01"),
+        "{message}"
+    );
 
     // Larger boids that would overlap.
     let mut params = (**before.params.as_ref().unwrap()).clone();
     params.body.l1 = 4.0;
-    handle.send(SimCommand::SetParams(Box::new(params))).unwrap();
-    let SimEvent::Refused(message) = next_event(&handle) else { panic!("expected a refusal") };
+    handle
+        .send(SimCommand::SetParams(Box::new(params)))
+        .unwrap();
+    let SimEvent::Refused(message) = next_event(&handle) else {
+        panic!("expected a refusal")
+    };
     assert!(message.contains("overlap"), "{message}");
 
     let after = handle.latest().clone();
@@ -157,13 +213,18 @@ fn reset_and_load() {
     let circular = common::builtin("circular").scenario;
     handle.send(SimCommand::Load(Box::new(circular))).unwrap();
     let loaded = wait_for(&mut handle, "load", |s| s.scenario_name == "circular");
-    assert_eq!(loaded.params.as_ref().unwrap().formation.preset, FormationPreset::Circle);
+    assert_eq!(
+        loaded.params.as_ref().unwrap().formation.preset,
+        FormationPreset::Circle
+    );
 
     let mut broken = common::builtin("circular").scenario;
     broken.scene.boids[1].x = broken.scene.boids[0].x;
     broken.scene.boids[1].y = broken.scene.boids[0].y;
     handle.send(SimCommand::Load(Box::new(broken))).unwrap();
-    let SimEvent::Refused(message) = next_event(&handle) else { panic!("expected a refusal") };
+    let SimEvent::Refused(message) = next_event(&handle) else {
+        panic!("expected a refusal")
+    };
     assert!(message.contains("overlap"), "{message}");
     assert_eq!(handle.latest().scenario_name, "circular");
 }
@@ -189,7 +250,10 @@ fn snapshots_are_ordered_and_the_waker_runs() {
             seen += 1;
             assert!(snapshot.sim_time_secs >= last.sim_time_secs);
             assert!(snapshot.step_index >= last.step_index);
-            assert!(snapshot.lyapunov <= last.lyapunov * (1.0 + 1e-12), "L rose between snapshots");
+            assert!(
+                snapshot.lyapunov <= last.lyapunov * (1.0 + 1e-12),
+                "L rose between snapshots"
+            );
         }
         last = snapshot;
         std::thread::sleep(Duration::from_millis(1));
@@ -206,7 +270,10 @@ fn shutdown_joins_and_later_sends_fail() {
         assert!(handle.is_alive());
         handle.shutdown()
     };
-    assert!(commands_after.is_none(), "a clean shutdown reports no crash");
+    assert!(
+        commands_after.is_none(),
+        "a clean shutdown reports no crash"
+    );
     // Dropping a handle also joins (no thread left behind).
     let started = Instant::now();
     drop(spawn("circular"));
@@ -215,8 +282,15 @@ fn shutdown_joins_and_later_sends_fail() {
 
 #[test]
 fn a_panic_in_the_thread_is_reported() {
-    let handle = SimHandle::spawn(common::builtin("arrowhead"), Box::new(|| panic!("waker exploded"))).unwrap();
-    assert_eq!(next_event(&handle), SimEvent::Crashed("waker exploded".to_owned()));
+    let handle = SimHandle::spawn(
+        common::builtin("arrowhead"),
+        Box::new(|| panic!("waker exploded")),
+    )
+    .unwrap();
+    assert_eq!(
+        next_event(&handle),
+        SimEvent::Crashed("waker exploded".to_owned())
+    );
     assert_eq!(handle.crashed().as_deref(), Some("waker exploded"));
     let error = handle.send(SimCommand::Pause(true)).unwrap_err();
     assert!(error.to_string().contains("waker exploded"), "{error}");
@@ -230,7 +304,7 @@ fn lockstep_runner_is_the_plain_flock_bit_for_bit() {
     for k in 1..=100 {
         runner.advance(0.05, None).unwrap();
         flock.advance_to(runner.flock().time_secs()).unwrap();
-        assert_eq!(flock.time_secs(), 0.05 * k as f64 + (runner.flock().time_secs() - 0.05 * k as f64));
+        assert_eq!(flock.time_secs(), runner.flock().time_secs(), "step {k}");
     }
     let snapshot = runner.snapshot();
     assert!((snapshot.sim_time_secs - 5.0).abs() < 1e-9);

@@ -1,12 +1,19 @@
 //! The integrators against the numerical facts of the paper's scenarios.
 
+#![allow(clippy::unwrap_used, clippy::needless_range_loop)] // Test helpers: a panic is the failure report.
+
 mod common;
 
 use flockfield::sim::model::Barrier;
 use flockfield::sim::{DomainViolation, Flock, Method, Model, Workspace, control};
 
 /// Classic fixed-step RK4; returns the time at which a stage or a step left D(L).
-fn rk4_until_domain_exit(model: &Model, mut state: Vec<f64>, dt: f64, t_end: f64) -> Option<(f64, DomainViolation)> {
+fn rk4_until_domain_exit(
+    model: &Model,
+    mut state: Vec<f64>,
+    dt: f64,
+    t_end: f64,
+) -> Option<(f64, DomainViolation)> {
     let len = state.len();
     let mut ws = Workspace::new(model.boid_count);
     let mut k = vec![vec![0.0; len]; 4];
@@ -39,19 +46,33 @@ fn rk4_until_domain_exit(model: &Model, mut state: Vec<f64>, dt: f64, t_end: f64
 fn fixed_step_rk4_leaves_the_domain_where_the_facts_say() {
     // log: the stiff system leaves at its first step.
     let log = common::builtin("arrowhead-log");
-    let (t, _) = rk4_until_domain_exit(&log.model, log.initial_state.clone(), 0.01, 1.0).expect("RK4 must fail");
+    let (t, _) = rk4_until_domain_exit(&log.model, log.initial_state.clone(), 0.01, 1.0)
+        .expect("RK4 must fail");
     assert!(t <= 0.01, "log left the domain at t = {t}");
 
     // quadratic: in the step to t = 0.04 the leader, accelerating at about
     // 70 units/s², overshoots v_max (U_11 < 0) with dt = 0.01 …
     let quadratic = common::builtin("arrowhead");
     let (t, violation) =
-        rk4_until_domain_exit(&quadratic.model, quadratic.initial_state.clone(), 0.01, 1.0).expect("RK4 must fail");
-    assert!((0.025..=0.045).contains(&t), "quadratic left the domain at t = {t}");
-    assert_eq!((violation.boid, violation.barrier), (0, Barrier::Speed), "{violation}");
+        rk4_until_domain_exit(&quadratic.model, quadratic.initial_state.clone(), 0.01, 1.0)
+            .expect("RK4 must fail");
+    assert!(
+        (0.025..=0.045).contains(&t),
+        "quadratic left the domain at t = {t}"
+    );
+    assert_eq!(
+        (violation.boid, violation.barrier),
+        (0, Barrier::Speed),
+        "{violation}"
+    );
     // … and a smaller step survives there. (This RK4 also checks its stages, so
     // dt = 0.005 still fails in the step to 0.04; dt = 0.0025 does not.)
-    let survived = rk4_until_domain_exit(&quadratic.model, quadratic.initial_state.clone(), 0.0025, 0.5);
+    let survived = rk4_until_domain_exit(
+        &quadratic.model,
+        quadratic.initial_state.clone(),
+        0.0025,
+        0.5,
+    );
     assert!(survived.is_none(), "dt = 0.0025 left at {survived:?}");
 }
 
@@ -89,7 +110,10 @@ fn dopri5_and_rosenbrock_agree() {
         let explicit = run_with(name, Method::Dopri5, 1e-8, 5.0);
         let implicit = run_with(name, Method::Rosenbrock, 1e-8, 5.0);
         let difference = max_position_difference(&explicit, &implicit);
-        assert!(difference < 1e-4, "{name}: positions differ by {difference}");
+        assert!(
+            difference < 1e-4,
+            "{name}: positions differ by {difference}"
+        );
         let l = (explicit.lyapunov() - implicit.lyapunov()).abs();
         assert!(l < 1e-5 * explicit.lyapunov(), "{name}: L differs by {l}");
     }
@@ -103,7 +127,10 @@ fn tighter_tolerances_converge() {
         let finer = run_with("circular", method, 1e-11, 8.0);
         let coarse_error = max_position_difference(&coarse, &finer);
         let fine_error = max_position_difference(&fine, &finer);
-        assert!(fine_error < coarse_error, "{method:?}: {fine_error} ≥ {coarse_error}");
+        assert!(
+            fine_error < coarse_error,
+            "{method:?}: {fine_error} ≥ {coarse_error}"
+        );
         assert!(fine_error < 1e-4, "{method:?}: {fine_error}");
     }
 }
@@ -114,6 +141,11 @@ fn rosenbrock_takes_far_fewer_steps_on_the_stiff_log_system() {
     let explicit = run_with("arrowhead-log", Method::Dopri5, 1e-6, 200.0);
     let implicit = run_with("arrowhead-log", Method::Rosenbrock, 1e-6, 200.0);
     let (e, i) = (explicit.integrator_stats(), implicit.integrator_stats());
-    assert!(i.accepted * 20 < e.accepted, "Rosenbrock {} steps vs Dopri5 {}", i.accepted, e.accepted);
+    assert!(
+        i.accepted * 20 < e.accepted,
+        "Rosenbrock {} steps vs Dopri5 {}",
+        i.accepted,
+        e.accepted
+    );
     assert!(i.field_evals < e.field_evals, "{i:?} vs {e:?}");
 }

@@ -1,5 +1,7 @@
 //! The paper's Section 5 scenarios, asserted with numbers.
 
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
 mod common;
 
 use flockfield::sim::{Flock, PassageSide, potential};
@@ -15,8 +17,16 @@ const L0: [(&str, f64); 4] = [
 #[test]
 fn protective_radius_and_turn_rate_limit() {
     let model = common::builtin("arrowhead").model;
-    assert!((model.protective_radius - 1.171_537).abs() < 1e-6, "{}", model.protective_radius);
-    assert!((model.omega_max - 21.428_571).abs() < 1e-6, "{}", model.omega_max);
+    assert!(
+        (model.protective_radius - 1.171_537).abs() < 1e-6,
+        "{}",
+        model.protective_radius
+    );
+    assert!(
+        (model.omega_max - 21.428_571).abs() < 1e-6,
+        "{}",
+        model.omega_max
+    );
 }
 
 #[test]
@@ -24,7 +34,10 @@ fn lyapunov_at_t0_matches_the_independent_values() {
     for (name, expected) in L0 {
         let scenario = common::builtin(name);
         let l0 = potential::lyapunov(&scenario.model, &scenario.initial_state).unwrap();
-        assert!((l0 - expected).abs() < 5e-6, "{name}: L(0) = {l0}, expected {expected}");
+        assert!(
+            (l0 - expected).abs() < 5e-6,
+            "{name}: L(0) = {l0}, expected {expected}"
+        );
     }
 }
 
@@ -44,18 +57,46 @@ fn check_split_rejoin(name: &str, formed_by: Crossing) {
     let metrics = flock.metrics().clone();
 
     // L never increases (up to the integrator's rounding).
-    assert!(metrics.max_l_increase <= 1e-9 * l0, "{name}: L rose by {}", metrics.max_l_increase);
-    assert!(flock.lyapunov() < 1e-3, "{name}: L(300) = {}", flock.lyapunov());
+    assert!(
+        metrics.max_l_increase <= 1e-9 * l0,
+        "{name}: L rose by {}",
+        metrics.max_l_increase
+    );
+    assert!(
+        flock.lyapunov() < 1e-3,
+        "{name}: L(300) = {}",
+        flock.lyapunov()
+    );
 
     // Inside the domain throughout: no collision, limits respected.
-    assert!(metrics.min_obstacle_clearance > 0.0, "{name}: {}", metrics.min_obstacle_clearance);
-    assert!(metrics.min_boid_clearance > 0.0, "{name}: {}", metrics.min_boid_clearance);
-    assert!(metrics.max_abs_v < model.v_max, "{name}: max |v| = {}", metrics.max_abs_v);
-    assert!(metrics.max_abs_omega < model.omega_max, "{name}: max |ω| = {}", metrics.max_abs_omega);
+    assert!(
+        metrics.min_obstacle_clearance > 0.0,
+        "{name}: {}",
+        metrics.min_obstacle_clearance
+    );
+    assert!(
+        metrics.min_boid_clearance > 0.0,
+        "{name}: {}",
+        metrics.min_boid_clearance
+    );
+    assert!(
+        metrics.max_abs_v < model.v_max,
+        "{name}: max |v| = {}",
+        metrics.max_abs_v
+    );
+    assert!(
+        metrics.max_abs_omega < model.omega_max,
+        "{name}: max |ω| = {}",
+        metrics.max_abs_omega
+    );
 
     // The formation forms (formation error < 1.5, three times rt1) before the
     // first (arrowhead) or the last (circle) boid crosses the obstacles' line.
-    let crossings: Vec<f64> = metrics.passages.iter().filter_map(|p| p.time_secs).collect();
+    let crossings: Vec<f64> = metrics
+        .passages
+        .iter()
+        .filter_map(|p| p.time_secs)
+        .collect();
     let deadline = match formed_by {
         Crossing::First => crossings.iter().copied().fold(f64::INFINITY, f64::min),
         Crossing::Last => crossings.iter().copied().fold(f64::NEG_INFINITY, f64::max),
@@ -76,9 +117,15 @@ fn check_split_rejoin(name: &str, formed_by: Crossing) {
     // It splits: some boids above the upper disk, some below the lower one, some through the gap.
     let sides: Vec<PassageSide> = metrics.passages.iter().map(|p| p.side).collect();
     for side in [PassageSide::Above, PassageSide::Below, PassageSide::Gap] {
-        assert!(sides.contains(&side), "{name}: no boid passed {side:?}: {sides:?}");
+        assert!(
+            sides.contains(&side),
+            "{name}: no boid passed {side:?}: {sides:?}"
+        );
     }
-    assert!(!sides.contains(&PassageSide::DidNotPass), "{name}: {sides:?}");
+    assert!(
+        !sides.contains(&PassageSide::DidNotPass),
+        "{name}: {sides:?}"
+    );
 
     // It rejoins: once every boid is past x = 30 the formation error drops below 1 and stays there.
     let past = trace
@@ -96,12 +143,18 @@ fn check_split_rejoin(name: &str, formed_by: Crossing) {
     );
 
     // It parks: converged (leader within rt1, formation error < rt1, at rest) and θ → 0.
-    let converged = metrics.converged_since.unwrap_or_else(|| panic!("{name}: never converged"));
+    let converged = metrics
+        .converged_since
+        .unwrap_or_else(|| panic!("{name}: never converged"));
     assert!(converged < 300.0);
     assert!(metrics.leader_distance < model.target_radius);
     for i in 0..model.boid_count {
         let theta = flock.boid(i).unwrap().theta;
-        assert!(theta.abs() < 0.01, "{name}: θ_{} = {theta} at t = 300", i + 1);
+        assert!(
+            theta.abs() < 0.01,
+            "{name}: θ_{} = {theta} at t = 300",
+            i + 1
+        );
     }
 }
 
@@ -136,19 +189,30 @@ fn log_attraction_stalls_before_the_obstacles() {
     for (name, stall_max_x) in [("arrowhead-log", 12.0), ("circular-log", 12.0)] {
         let scenario = common::builtin(name);
         let barrier = leader_term_at_gap_centre(&scenario.model);
-        assert!((barrier - 84.6).abs() < 0.05, "{name}: G_1 Σ α/W at the gap = {barrier}");
+        assert!(
+            (barrier - 84.6).abs() < 0.05,
+            "{name}: G_1 Σ α/W at the gap = {barrier}"
+        );
         let mut flock = Flock::new(&scenario).unwrap();
         let l0 = flock.lyapunov();
         assert!(barrier > l0, "{name}: {barrier} ≤ L(0) = {l0}");
         let trace = common::trace(&mut flock, 200.0, 1.0);
-        let furthest = trace.leader_x.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let furthest = trace
+            .leader_x
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
         assert!(
             (8.0..stall_max_x).contains(&furthest),
             "{name}: the leader got to x = {furthest}"
         );
         assert!(flock.metrics().max_l_increase <= 1e-9 * l0);
         assert!(
-            flock.metrics().passages.iter().all(|p| p.side == PassageSide::DidNotPass),
+            flock
+                .metrics()
+                .passages
+                .iter()
+                .all(|p| p.side == PassageSide::DidNotPass),
             "{name}: a boid passed the obstacles"
         );
         assert!(flock.metrics().converged_since.is_none());
@@ -161,7 +225,11 @@ fn runs_are_bit_identical() {
     let run = || {
         let mut flock = Flock::new(&scenario).unwrap();
         flock.advance_to(40.0).unwrap();
-        flock.state().iter().map(|v| v.to_bits()).collect::<Vec<u64>>()
+        flock
+            .state()
+            .iter()
+            .map(|v| v.to_bits())
+            .collect::<Vec<u64>>()
     };
     assert_eq!(run(), run());
 }

@@ -140,7 +140,11 @@ impl SimRunner {
                 self.set_params(params)
             }
             SimCommand::Pause(paused) => {
-                self.mode = if paused { RunMode::Paused } else { RunMode::Running };
+                self.mode = if paused {
+                    RunMode::Paused
+                } else {
+                    RunMode::Running
+                };
                 None
             }
             SimCommand::StepOnce => {
@@ -210,7 +214,11 @@ impl SimRunner {
     }
 
     fn reset(&mut self) -> Option<SimEvent> {
-        let current = Flock::from_state((*self.model).clone(), self.scenario.initial_state.clone(), 0.0);
+        let current = Flock::from_state(
+            (*self.model).clone(),
+            self.scenario.initial_state.clone(),
+            0.0,
+        );
         match current {
             Ok(flock) => {
                 self.restart_with(flock);
@@ -249,7 +257,7 @@ impl SimRunner {
     /// `budget` (wall time) runs out first. Returns the accepted steps, or the
     /// error that paused the simulation.
     pub fn advance(&mut self, dt_sim_secs: f64, budget: Option<Duration>) -> Result<u64, SimEvent> {
-        if self.error.is_some() || !(dt_sim_secs > 0.0) {
+        if self.error.is_some() || dt_sim_secs.is_nan() || dt_sim_secs <= 0.0 {
             return Ok(0);
         }
         let started = Instant::now();
@@ -288,7 +296,10 @@ impl SimRunner {
                     state: flock.boid(index)?,
                     sigma: *evaluation.sigma.get(index)?,
                     eta: *evaluation.eta.get(index)?,
-                    target: [*evaluation.target_x.get(index)?, *evaluation.target_y.get(index)?],
+                    target: [
+                        *evaluation.target_x.get(index)?,
+                        *evaluation.target_y.get(index)?,
+                    ],
                 })
             })
             .collect();
@@ -347,19 +358,21 @@ impl SimHandle {
         let (input, output) = triple_buffer::triple_buffer(&runner.snapshot());
         let crash = Arc::new(Mutex::new(None));
         let thread_crash = crash.clone();
-        let thread = std::thread::Builder::new().name("sim".to_owned()).spawn(move || {
-            let crash_events = event_tx.clone();
-            let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || {
-                sim_loop(runner, command_rx, event_tx, input, waker);
-            }));
-            if let Err(payload) = result {
-                let message = panic_message(payload.as_ref());
-                if let Ok(mut slot) = thread_crash.lock() {
-                    *slot = Some(message.clone());
+        let thread = std::thread::Builder::new()
+            .name("sim".to_owned())
+            .spawn(move || {
+                let crash_events = event_tx.clone();
+                let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || {
+                    sim_loop(runner, command_rx, event_tx, input, waker);
+                }));
+                if let Err(payload) = result {
+                    let message = panic_message(payload.as_ref());
+                    if let Ok(mut slot) = thread_crash.lock() {
+                        *slot = Some(message.clone());
+                    }
+                    crash_events.try_send(SimEvent::Crashed(message)).ok();
                 }
-                crash_events.try_send(SimEvent::Crashed(message)).ok();
-            }
-        })?;
+            })?;
         Ok(Self {
             commands: command_tx,
             events: event_rx,
@@ -405,7 +418,9 @@ impl SimHandle {
 
     /// Whether the thread is still running.
     pub fn is_alive(&self) -> bool {
-        self.thread.as_ref().is_some_and(|thread| !thread.is_finished())
+        self.thread
+            .as_ref()
+            .is_some_and(|thread| !thread.is_finished())
     }
 
     /// Sends `Shutdown` and joins the thread; returns the panic message if it had crashed.
@@ -415,7 +430,9 @@ impl SimHandle {
 
     fn stop(&mut self) -> Option<String> {
         // A full queue still drains within a tick; wait for room.
-        self.commands.send_timeout(SimCommand::Shutdown, Duration::from_secs(1)).ok();
+        self.commands
+            .send_timeout(SimCommand::Shutdown, Duration::from_secs(1))
+            .ok();
         if let Some(thread) = self.thread.take()
             && let Err(payload) = thread.join()
         {
@@ -493,7 +510,11 @@ fn sim_loop(
         snapshots.write(runner.snapshot());
         waker();
 
-        let tick = if runner.mode() == RunMode::Running { TICK } else { PAUSED_TICK };
+        let tick = if runner.mode() == RunMode::Running {
+            TICK
+        } else {
+            PAUSED_TICK
+        };
         let wait = tick.saturating_sub(last_tick.elapsed());
         match commands.recv_timeout(wait) {
             Ok(command) => pending = Some(command),

@@ -116,7 +116,9 @@ impl FormationSpec {
         let spacing = self.spacing;
         match self.preset {
             FormationPreset::Custom => {}
-            FormationPreset::Circle => require_positive("radius", self.radius, "the circle radius κ", &mut problems),
+            FormationPreset::Circle => {
+                require_positive("radius", self.radius, "the circle radius κ", &mut problems)
+            }
             _ => require_positive("spacing", spacing, "the formation spacing", &mut problems),
         }
         if self.preset != FormationPreset::Custom && !self.offsets.is_empty() {
@@ -272,7 +274,9 @@ mod tests {
         let spec = FormationSpec {
             preset: FormationPreset::Circle,
             radius: 7.0,
-            angles_deg: Some(vec![20.0, 340.0, 60.0, 180.0, 300.0, 100.0, 140.0, 220.0, 260.0]),
+            angles_deg: Some(vec![
+                20.0, 340.0, 60.0, 180.0, 300.0, 100.0, 140.0, 220.0, 260.0,
+            ]),
             ..FormationSpec::default()
         };
         let offsets = spec.offsets(10).unwrap();
@@ -307,7 +311,13 @@ mod tests {
 
     #[test]
     fn custom_counts_are_checked() {
-        let problems = FormationSpec::custom(vec![[1.0, 2.0]]).offsets(4).unwrap_err();
-        assert!(problems.to_string().contains("has 1 entries but there are 3 followers"));
+        let problems = FormationSpec::custom(vec![[1.0, 2.0]])
+            .offsets(4)
+            .unwrap_err();
+        assert!(
+            problems
+                .to_string()
+                .contains("has 1 entries but there are 3 followers")
+        );
     }
 }

@@ -234,7 +234,11 @@ impl Integrator {
                         (SAFETY * error.powf(-1.0 / order)).clamp(MIN_SHRINK, max_factor)
                     };
                     // A step clipped by the caller must not shrink the controller's proposal.
-                    self.step_secs = (h * factor).max(if h < self.step_secs { self.step_secs } else { 0.0 });
+                    self.step_secs = (h * factor).max(if h < self.step_secs {
+                        self.step_secs
+                    } else {
+                        0.0
+                    });
                     state.copy_from_slice(&self.next);
                     self.f0.copy_from_slice(&self.stages[6]);
                     self.jacobian_fresh = false;
@@ -244,7 +248,11 @@ impl Integrator {
                 }
                 Ok(error) => {
                     self.stats.rejected_error += 1;
-                    let order = if self.method == Method::Rosenbrock { 3.0 } else { 5.0 };
+                    let order = if self.method == Method::Rosenbrock {
+                        3.0
+                    } else {
+                        5.0
+                    };
                     let factor = if error.is_finite() {
                         (SAFETY * error.powf(-1.0 / order)).clamp(MIN_SHRINK, 1.0)
                     } else {
@@ -272,7 +280,12 @@ impl Integrator {
         (sum / error.len().max(1) as f64).sqrt()
     }
 
-    fn eval(&mut self, model: &Model, state_index: Option<usize>, out_index: usize) -> Result<(), DomainViolation> {
+    fn eval(
+        &mut self,
+        model: &Model,
+        state_index: Option<usize>,
+        out_index: usize,
+    ) -> Result<(), DomainViolation> {
         self.stats.field_evals += 1;
         let input = match state_index {
             None => &self.trial,
@@ -288,9 +301,30 @@ impl Integrator {
             [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
             [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
             [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-            [19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0, 0.0, 0.0],
-            [9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0, 0.0],
-            [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0],
+            [
+                19372.0 / 6561.0,
+                -25360.0 / 2187.0,
+                64448.0 / 6561.0,
+                -212.0 / 729.0,
+                0.0,
+                0.0,
+            ],
+            [
+                9017.0 / 3168.0,
+                -355.0 / 33.0,
+                46732.0 / 5247.0,
+                49.0 / 176.0,
+                -5103.0 / 18656.0,
+                0.0,
+            ],
+            [
+                35.0 / 384.0,
+                0.0,
+                500.0 / 1113.0,
+                125.0 / 192.0,
+                -2187.0 / 6784.0,
+                11.0 / 84.0,
+            ],
         ];
         const E: [f64; 7] = [
             71.0 / 57600.0,
@@ -307,7 +341,11 @@ impl Integrator {
             let target_is_next = stage == 5;
             {
                 let (done, _) = self.stages.split_at(stage + 1);
-                let out = if target_is_next { &mut self.next } else { &mut self.trial };
+                let out = if target_is_next {
+                    &mut self.next
+                } else {
+                    &mut self.trial
+                };
                 for (index, value) in out.iter_mut().enumerate() {
                     let mut sum = 0.0;
                     for (coefficient, k) in row.iter().zip(done) {
@@ -344,7 +382,8 @@ impl Integrator {
         }
         let lu = w.lu();
         let solve = |rhs: Vec<f64>| -> Option<Vec<f64>> {
-            lu.solve(&DVector::from_vec(rhs)).map(|x| x.as_slice().to_vec())
+            lu.solve(&DVector::from_vec(rhs))
+                .map(|x| x.as_slice().to_vec())
         };
         let singular = || DomainViolation {
             boid: 0,
@@ -388,8 +427,7 @@ impl Integrator {
         }
         self.trial.copy_from_slice(y);
         let sqrt_eps = f64::EPSILON.sqrt();
-        for column in 0..len {
-            let base = y[column];
+        for (column, &base) in y.iter().enumerate() {
             let mut delta = sqrt_eps * base.abs().max(1e-3);
             self.trial[column] = base + delta;
             if self.eval(model, None, 1).is_err() {

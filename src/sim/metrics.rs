@@ -160,8 +160,16 @@ impl Metrics {
         if !self.passages.is_empty() {
             let m = model.obstacle_count() as f64;
             let line_x = model.obstacles.iter().map(|o| o[0]).sum::<f64>() / m;
-            let top = model.obstacles.iter().map(|o| o[1]).fold(f64::NEG_INFINITY, f64::max);
-            let bottom = model.obstacles.iter().map(|o| o[1]).fold(f64::INFINITY, f64::min);
+            let top = model
+                .obstacles
+                .iter()
+                .map(|o| o[1])
+                .fold(f64::NEG_INFINITY, f64::max);
+            let bottom = model
+                .obstacles
+                .iter()
+                .map(|o| o[1])
+                .fold(f64::INFINITY, f64::min);
             if self.started && self.previous_x.len() == n {
                 for (i, passage) in self.passages.iter_mut().enumerate() {
                     let (x0, y0) = (self.previous_x[i], self.previous_y[i]);
@@ -177,8 +185,10 @@ impl Metrics {
                             PassageSide::Gap
                         };
                         passage.y = Some(y);
-                        passage.time_secs =
-                            Some(self.previous_time_secs + fraction * (time_secs - self.previous_time_secs));
+                        passage.time_secs = Some(
+                            self.previous_time_secs
+                                + fraction * (time_secs - self.previous_time_secs),
+                        );
                     }
                 }
             }

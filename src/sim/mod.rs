@@ -2,7 +2,7 @@
 //!
 //! How it works: a [`Scenario`] (file form) validates into a [`Model`] (dense
 //! parameters) and an initial state; a [`Flock`] advances that state with an
-//! adaptive [`Integrator`](integrate::Integrator) that never leaves the domain of
+//! adaptive [`Integrator`] that never leaves the domain of
 //! L, folding each accepted step into running [`Metrics`]. Nothing here knows
 //! about threads, windows or GPUs; see `crate::runner` for the live thread.
 //!
@@ -82,7 +82,11 @@ impl Flock {
     }
 
     /// Starts a flock at an arbitrary state and time.
-    pub fn from_state(model: Model, state: Vec<f64>, time_secs: f64) -> Result<Self, DomainViolation> {
+    pub fn from_state(
+        model: Model,
+        state: Vec<f64>,
+        time_secs: f64,
+    ) -> Result<Self, DomainViolation> {
         model.check_domain(&state)?;
         let integrator = Integrator::new(&model, &state)?;
         let mut metrics = Metrics::new(&model);
@@ -138,11 +142,18 @@ impl Flock {
 
     /// Takes one adaptive step of at most `max_step_secs`. Returns the step taken.
     pub fn step(&mut self, max_step_secs: f64) -> Result<f64, SimError> {
-        let taken = self
-            .integrator
-            .step(&self.model, &mut self.state, &mut self.time_secs, max_step_secs)?;
-        self.metrics
-            .observe(&self.model, &self.state, self.integrator.workspace(), self.time_secs);
+        let taken = self.integrator.step(
+            &self.model,
+            &mut self.state,
+            &mut self.time_secs,
+            max_step_secs,
+        )?;
+        self.metrics.observe(
+            &self.model,
+            &self.state,
+            self.integrator.workspace(),
+            self.time_secs,
+        );
         Ok(taken)
     }
 
@@ -152,7 +163,11 @@ impl Flock {
     }
 
     /// Advances to exactly `time_secs`, calling `on_step` after every accepted step.
-    pub fn advance_to_with(&mut self, time_secs: f64, mut on_step: impl FnMut(&Self)) -> Result<(), SimError> {
+    pub fn advance_to_with(
+        &mut self,
+        time_secs: f64,
+        mut on_step: impl FnMut(&Self),
+    ) -> Result<(), SimError> {
         loop {
             let remaining = time_secs - self.time_secs;
             if remaining <= 4.0 * f64::EPSILON * time_secs.abs().max(1.0) {

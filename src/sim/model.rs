@@ -9,8 +9,8 @@
 use std::fmt;
 
 use crate::sim::params::{
-    Attraction, Method, SimParams, require_all_positive, require_finite, require_non_negative,
-    require_positive, RTOL_RANGE,
+    Attraction, Method, RTOL_RANGE, SimParams, require_all_positive, require_finite,
+    require_non_negative, require_positive,
 };
 use crate::sim::problem::{Problem, Problems};
 use crate::sim::state::{BOID_DIM, OMEGA, V, X, Y};
@@ -96,18 +96,46 @@ impl SimParams {
         let mut problems = Problems::default();
         let n = boid_count;
         if n == 0 {
-            problems.push(Problem::new("boids", "is empty; a flock needs at least one boid (the leader)"));
+            problems.push(Problem::new(
+                "boids",
+                "is empty; a flock needs at least one boid (the leader)",
+            ));
         }
         let body = &self.body;
         require_positive("body.l1", body.l1, "the axle distance l1", &mut problems);
         require_positive("body.l2", body.l2, "the axle length l2", &mut problems);
-        require_non_negative("body.epsilon1", body.epsilon1, "the clearance ε1", &mut problems);
-        require_non_negative("body.epsilon2", body.epsilon2, "the clearance ε2", &mut problems);
-        require_positive("limits.v_max", self.limits.v_max, "the maximum speed v_max", &mut problems);
-        require_positive("limits.rho_min", self.limits.rho_min, "the minimum turning radius ρ_min", &mut problems);
+        require_non_negative(
+            "body.epsilon1",
+            body.epsilon1,
+            "the clearance ε1",
+            &mut problems,
+        );
+        require_non_negative(
+            "body.epsilon2",
+            body.epsilon2,
+            "the clearance ε2",
+            &mut problems,
+        );
+        require_positive(
+            "limits.v_max",
+            self.limits.v_max,
+            "the maximum speed v_max",
+            &mut problems,
+        );
+        require_positive(
+            "limits.rho_min",
+            self.limits.rho_min,
+            "the minimum turning radius ρ_min",
+            &mut problems,
+        );
         require_finite("target.x", self.target.x, &mut problems);
         require_finite("target.y", self.target.y, &mut problems);
-        require_positive("target.radius", self.target.radius, "the target radius rt1", &mut problems);
+        require_positive(
+            "target.radius",
+            self.target.radius,
+            "the target radius rt1",
+            &mut problems,
+        );
 
         let final_theta = self.final_theta.expand("final_theta", n, &mut problems);
         if !problems.mentions("final_theta") {
@@ -115,7 +143,10 @@ impl SimParams {
                 if !theta.is_finite() {
                     problems.push(Problem::new(
                         "final_theta",
-                        format!("is {theta} for boid {}; it must be finite (radians)", index + 1),
+                        format!(
+                            "is {theta} for boid {}; it must be finite (radians)",
+                            index + 1
+                        ),
                     ));
                 }
             }
@@ -124,7 +155,9 @@ impl SimParams {
         let offsets = match self.formation.offsets(n) {
             Ok(offsets) => offsets,
             Err(formation_problems) => {
-                problems.0.extend(formation_problems.prefixed("formation.").0);
+                problems
+                    .0
+                    .extend(formation_problems.prefixed("formation.").0);
                 vec![[0.0, 0.0]; n]
             }
         };
@@ -147,15 +180,41 @@ impl SimParams {
         let obstacle_rings = obstacles.iter().map(|o| o[2] + protective_radius).collect();
 
         let gains = &self.gains;
-        let alpha = gains.alpha.expand("gains.alpha", n, m, "one per obstacle", &mut problems);
-        require_all_positive("gains.alpha", &alpha, m, "α (obstacle avoidance)", &mut problems);
-        let beta_dense = gains.beta.expand("gains.beta", n, n, "one per boid; the diagonal is ignored", &mut problems);
+        let alpha = gains
+            .alpha
+            .expand("gains.alpha", n, m, "one per obstacle", &mut problems);
+        require_all_positive(
+            "gains.alpha",
+            &alpha,
+            m,
+            "α (obstacle avoidance)",
+            &mut problems,
+        );
+        let beta_dense = gains.beta.expand(
+            "gains.beta",
+            n,
+            n,
+            "one per boid; the diagonal is ignored",
+            &mut problems,
+        );
         let beta_off_diagonal: Vec<f64> = beta_dense
             .iter()
             .enumerate()
-            .map(|(index, &value)| if index / n.max(1) == index % n.max(1) { 1.0 } else { value })
+            .map(|(index, &value)| {
+                if index / n.max(1) == index % n.max(1) {
+                    1.0
+                } else {
+                    value
+                }
+            })
             .collect();
-        require_all_positive("gains.beta", &beta_off_diagonal, n, "β (boid avoidance)", &mut problems);
+        require_all_positive(
+            "gains.beta",
+            &beta_off_diagonal,
+            n,
+            "β (boid avoidance)",
+            &mut problems,
+        );
         let beta = match gains.beta.uniform() {
             Some(value) => BetaTable::Uniform(value),
             None => {
@@ -175,13 +234,37 @@ impl SimParams {
                 }
             }
         };
-        let gamma_flat = gains.gamma.expand("gains.gamma", n, 2, "one for v, one for ω", &mut problems);
-        require_all_positive("gains.gamma", &gamma_flat, 2, "γ (speed-limit avoidance)", &mut problems);
-        let gamma = gamma_flat.chunks_exact(2).map(|pair| [pair[0], pair[1]]).collect();
+        let gamma_flat =
+            gains
+                .gamma
+                .expand("gains.gamma", n, 2, "one for v, one for ω", &mut problems);
+        require_all_positive(
+            "gains.gamma",
+            &gamma_flat,
+            2,
+            "γ (speed-limit avoidance)",
+            &mut problems,
+        );
+        let gamma = gamma_flat
+            .chunks_exact(2)
+            .map(|pair| [pair[0], pair[1]])
+            .collect();
         let delta1 = gains.delta1.expand("gains.delta1", n, &mut problems);
-        require_all_positive("gains.delta1", &delta1, 1, "δ1 (convergence)", &mut problems);
+        require_all_positive(
+            "gains.delta1",
+            &delta1,
+            1,
+            "δ1 (convergence)",
+            &mut problems,
+        );
         let delta2 = gains.delta2.expand("gains.delta2", n, &mut problems);
-        require_all_positive("gains.delta2", &delta2, 1, "δ2 (convergence)", &mut problems);
+        require_all_positive(
+            "gains.delta2",
+            &delta2,
+            1,
+            "δ2 (convergence)",
+            &mut problems,
+        );
 
         let integrator = &self.integrator;
         if !(integrator.rtol.is_finite() && RTOL_RANGE.contains(&integrator.rtol)) {
@@ -195,8 +278,18 @@ impl SimParams {
                 ),
             ));
         }
-        require_positive("integrator.atol", integrator.atol, "the absolute tolerance", &mut problems);
-        require_positive("integrator.max_step_secs", integrator.max_step_secs, "the largest step", &mut problems);
+        require_positive(
+            "integrator.atol",
+            integrator.atol,
+            "the absolute tolerance",
+            &mut problems,
+        );
+        require_positive(
+            "integrator.max_step_secs",
+            integrator.max_step_secs,
+            "the largest step",
+            &mut problems,
+        );
         let method = match (integrator.method, self.attraction) {
             (Method::Auto, Attraction::Log) => Method::Rosenbrock,
             (Method::Auto, Attraction::Quadratic) => Method::Dopri5,
@@ -294,7 +387,10 @@ impl fmt::Display for DomainViolation {
                 "boid {boid} is at or over the turn-rate limit: U_{boid},2 = {:.6} ≤ 0 (|ω| = {:.4} ≥ ω_max = v_max/ρ_min = {:.4})",
                 self.value, self.actual, self.limit
             ),
-            Barrier::NotFinite => write!(f, "boid {boid} has a state component that is not a finite number"),
+            Barrier::NotFinite => write!(
+                f,
+                "boid {boid} has a state component that is not a finite number"
+            ),
         }
     }
 }
@@ -330,7 +426,9 @@ impl DomainViolation {
                 "boid {boid} is at the turn-rate limit: U_{boid},2 = {:.3e} (|ω| = {:.6} vs ω_max = {:.6})",
                 self.value, self.actual, self.limit
             ),
-            Barrier::NotFinite => format!("boid {boid} has a state component that is not a finite number"),
+            Barrier::NotFinite => {
+                format!("boid {boid} has a state component that is not a finite number")
+            }
         }
     }
 
@@ -349,7 +447,11 @@ impl DomainViolation {
                 j + 1,
                 self.limit
             ),
-            Barrier::Speed => format!("give boid {} a |v| below v_max = {}", self.boid + 1, self.limit),
+            Barrier::Speed => format!(
+                "give boid {} a |v| below v_max = {}",
+                self.boid + 1,
+                self.limit
+            ),
             Barrier::TurnRate => format!(
                 "give boid {} an |ω| below ω_max = v_max/ρ_min = {:.4}",
                 self.boid + 1,
@@ -400,7 +502,9 @@ impl Model {
         };
         let two_rv = 2.0 * self.protective_radius;
         for i in 0..n {
-            let Some(s) = state.get(BOID_DIM * i..BOID_DIM * (i + 1)) else { continue };
+            let Some(s) = state.get(BOID_DIM * i..BOID_DIM * (i + 1)) else {
+                continue;
+            };
             consider(DomainViolation {
                 boid: i,
                 barrier: Barrier::Speed,
@@ -415,7 +519,8 @@ impl Model {
                 actual: s[OMEGA].abs(),
                 limit: self.omega_max,
             });
-            for (k, (obstacle, ring)) in self.obstacles.iter().zip(&self.obstacle_rings).enumerate() {
+            for (k, (obstacle, ring)) in self.obstacles.iter().zip(&self.obstacle_rings).enumerate()
+            {
                 let distance = (s[X] - obstacle[0]).hypot(s[Y] - obstacle[1]);
                 consider(DomainViolation {
                     boid: i,
@@ -426,7 +531,9 @@ impl Model {
                 });
             }
             for j in i + 1..n {
-                let Some(b) = state.get(BOID_DIM * j..BOID_DIM * (j + 1)) else { continue };
+                let Some(b) = state.get(BOID_DIM * j..BOID_DIM * (j + 1)) else {
+                    continue;
+                };
                 let distance = (s[X] - b[X]).hypot(s[Y] - b[Y]);
                 consider(DomainViolation {
                     boid: i,
@@ -486,7 +593,8 @@ impl Model {
                     limit: self.omega_max,
                 });
             }
-            for (k, (obstacle, ring)) in self.obstacles.iter().zip(&self.obstacle_rings).enumerate() {
+            for (k, (obstacle, ring)) in self.obstacles.iter().zip(&self.obstacle_rings).enumerate()
+            {
                 let distance = (s[X] - obstacle[0]).hypot(s[Y] - obstacle[1]);
                 let w = 0.5 * (distance * distance - ring * ring);
                 if w <= 0.0 {
@@ -503,7 +611,9 @@ impl Model {
         let two_rv = 2.0 * self.protective_radius;
         for i in 0..n {
             for j in i + 1..n {
-                let (Some(a), Some(b)) = (boid(i), boid(j)) else { continue };
+                let (Some(a), Some(b)) = (boid(i), boid(j)) else {
+                    continue;
+                };
                 let distance = (a[X] - b[X]).hypot(a[Y] - b[Y]);
                 let v = 0.5 * (distance * distance - two_rv * two_rv);
                 if v <= 0.0 {

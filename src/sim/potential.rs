@@ -291,7 +291,14 @@ fn pair_violation(model: &Model, state: &[f64], i: usize) -> DomainViolation {
 const LANES: usize = 4;
 
 /// Row i of the pair loop over j ≠ i.
-fn pair_row(i: usize, xs: &[f64], ys: &[f64], g: &[f64], beta: &BetaTable, four_rv2: f64) -> PairRow {
+fn pair_row(
+    i: usize,
+    xs: &[f64],
+    ys: &[f64],
+    g: &[f64],
+    beta: &BetaTable,
+    four_rv2: f64,
+) -> PairRow {
     let n = xs.len();
     let (xi, yi, gi) = (xs[i], ys[i], g[i]);
     let mut acc = Lanes::default();
@@ -299,7 +306,16 @@ fn pair_row(i: usize, xs: &[f64], ys: &[f64], g: &[f64], beta: &BetaTable, four_
         BetaTable::Uniform(beta) => {
             // j < i, then j > i: two contiguous ranges keep the loop branch-free.
             acc.run(xi, yi, gi, &xs[..i], &ys[..i], &g[..i], None, four_rv2);
-            acc.run(xi, yi, gi, &xs[i + 1..], &ys[i + 1..], &g[i + 1..], None, four_rv2);
+            acc.run(
+                xi,
+                yi,
+                gi,
+                &xs[i + 1..],
+                &ys[i + 1..],
+                &g[i + 1..],
+                None,
+                four_rv2,
+            );
             let row = acc.finish();
             PairRow {
                 repulsion: beta * row.repulsion,
@@ -438,10 +454,15 @@ pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> O
     };
     let g = 0.5 * h;
     let [gamma1, gamma2] = *model.gamma.get(boid)?;
-    let mut repulsion =
-        gamma1 / (0.5 * model.v_max * model.v_max) + gamma2 / (0.5 * model.omega_max * model.omega_max);
+    let mut repulsion = gamma1 / (0.5 * model.v_max * model.v_max)
+        + gamma2 / (0.5 * model.omega_max * model.omega_max);
     let m = model.obstacle_count();
-    for (k, (obstacle, ring)) in model.obstacles.iter().zip(&model.obstacle_rings).enumerate() {
+    for (k, (obstacle, ring)) in model
+        .obstacles
+        .iter()
+        .zip(&model.obstacle_rings)
+        .enumerate()
+    {
         let ox = point[0] - obstacle[0];
         let oy = point[1] - obstacle[1];
         let w = 0.5 * (ox * ox + oy * oy - ring * ring);
@@ -506,7 +527,10 @@ mod tests {
             }
             // Keep a margin from the barriers, where finite differences of 1/W cannot resolve anything.
             let mut ws = Workspace::new(model.boid_count);
-            if evaluate(model, &state, &mut ws).is_ok() && ws.min_pair_v > 0.1 && ws.min_obstacle_clearance > 0.1 {
+            if evaluate(model, &state, &mut ws).is_ok()
+                && ws.min_pair_v > 0.1
+                && ws.min_obstacle_clearance > 0.1
+            {
                 return state;
             }
         }
@@ -558,7 +582,8 @@ mod tests {
                 for (component, expected) in analytic.iter().enumerate() {
                     let index = BOID_DIM * i + component;
                     let numeric = numeric_derivative(model, &state, index);
-                    let error = relative_error(*expected, numeric, ws.lyapunov, fd_step(&state, index));
+                    let error =
+                        relative_error(*expected, numeric, ws.lyapunov, fd_step(&state, index));
                     worst = worst.max(error);
                     assert!(
                         error <= 1e-6,
@@ -587,7 +612,9 @@ mod tests {
         let mut scenario = Scenario::default();
         let n = scenario.boid_count();
         let mut table = |columns: usize| -> Vec<Vec<f64>> {
-            (0..n).map(|_| (0..columns).map(|_| rng.uniform(0.005, 0.8)).collect()).collect()
+            (0..n)
+                .map(|_| (0..columns).map(|_| rng.uniform(0.005, 0.8)).collect())
+                .collect()
         };
         scenario.params.gains.alpha = PerPair::Each(table(2));
         scenario.params.gains.beta = PerPair::Each(table(n));
@@ -614,7 +641,10 @@ mod tests {
                 let index = BOID_DIM * i + component;
                 let numeric = numeric_derivative(model, &state, index);
                 let error = relative_error(expected, numeric, ws.lyapunov, fd_step(&state, index));
-                assert!(error <= 1e-6, "boid {i} component {component}: {expected} vs {numeric}");
+                assert!(
+                    error <= 1e-6,
+                    "boid {i} component {component}: {expected} vs {numeric}"
+                );
             }
         }
     }
@@ -652,7 +682,10 @@ mod tests {
         state[X] = 25.0;
         state[Y] = 27.0;
         let violation = evaluate(model, &state, &mut ws).unwrap_err();
-        assert_eq!((violation.boid, violation.barrier), (0, Barrier::Obstacle(0)));
+        assert_eq!(
+            (violation.boid, violation.barrier),
+            (0, Barrier::Obstacle(0))
+        );
         let mut state = valid.initial_state.clone();
         state[BOID_DIM + X] = 8.5;
         state[BOID_DIM + Y] = 24.5;
@@ -660,10 +693,16 @@ mod tests {
         assert!(matches!(violation.barrier, Barrier::Boid(_)), "{violation}");
         let mut state = valid.initial_state.clone();
         state[V] = 3.0;
-        assert_eq!(evaluate(model, &state, &mut ws).unwrap_err().barrier, Barrier::Speed);
+        assert_eq!(
+            evaluate(model, &state, &mut ws).unwrap_err().barrier,
+            Barrier::Speed
+        );
         let mut state = valid.initial_state.clone();
         state[OMEGA] = -22.0;
-        assert_eq!(evaluate(model, &state, &mut ws).unwrap_err().barrier, Barrier::TurnRate);
+        assert_eq!(
+            evaluate(model, &state, &mut ws).unwrap_err().barrier,
+            Barrier::TurnRate
+        );
     }
 
     #[test]
@@ -687,7 +726,13 @@ mod tests {
                 ws.terms[i]
             );
         }
-        assert!(field_at(model, &valid.initial_state, 0, [25.0, 28.0]).is_none(), "inside obstacle 1");
-        assert!(field_at(model, &valid.initial_state, 0, [8.0, 27.5]).is_none(), "inside boid 2's ring");
+        assert!(
+            field_at(model, &valid.initial_state, 0, [25.0, 28.0]).is_none(),
+            "inside obstacle 1"
+        );
+        assert!(
+            field_at(model, &valid.initial_state, 0, [8.0, 27.5]).is_none(),
+            "inside boid 2's ring"
+        );
     }
 }

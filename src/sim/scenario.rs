@@ -123,7 +123,12 @@ impl Scenario {
         };
         let initial_state = state::flatten(&self.scene.boids);
         for violation in model.domain_violations(&initial_state) {
-            let boid = self.scene.boids.get(violation.boid).copied().unwrap_or_default();
+            let boid = self
+                .scene
+                .boids
+                .get(violation.boid)
+                .copied()
+                .unwrap_or_default();
             problems.push(Problem::new(
                 format!("scene.boids[{}]", violation.boid),
                 format!(
@@ -177,7 +182,10 @@ impl Scenario {
             ..Default::default()
         };
         // Far enough left that no boid of the lattice starts inside a ring.
-        params.obstacles.iter_mut().for_each(|obstacle| obstacle.x += 30.0);
+        params
+            .obstacles
+            .iter_mut()
+            .for_each(|obstacle| obstacle.x += 30.0);
         Self {
             scene: SceneConfig {
                 name: format!("scaled-{boid_count}"),

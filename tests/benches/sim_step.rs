@@ -1,1 +1,60 @@
-fn main() {}
+//! Benchmarks of the simulation core: one evaluation of every control for
+//! growing flocks, and whole scenario runs. `cargo bench --bench sim_step`.
+
+use std::hint::black_box;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use flockfield::config;
+use flockfield::sim::{Flock, Scenario, Workspace, control};
+
+fn control_evaluation(c: &mut Criterion) {
+    let mut group = c.benchmark_group("controls");
+    for boid_count in [10usize, 100, 1000] {
+        let valid = Scenario::scaled_table_1(boid_count)
+            .validate()
+            .expect("valid scaled scenario");
+        let mut ws = Workspace::new(boid_count);
+        let mut out = vec![0.0; valid.initial_state.len()];
+        group.throughput(Throughput::Elements((boid_count * boid_count) as u64));
+        group.bench_with_input(
+            BenchmarkId::from_parameter(boid_count),
+            &valid,
+            |b, valid| {
+                b.iter(|| {
+                    control::derivative(
+                        &valid.model,
+                        black_box(&valid.initial_state),
+                        &mut ws,
+                        &mut out,
+                    )
+                    .expect("inside D(L)");
+                    black_box(&out);
+                });
+            },
+        );
+    }
+    group.finish();
+}
+
+fn full_runs(c: &mut Criterion) {
+    let mut group = c.benchmark_group("full_run");
+    group.sample_size(10);
+    for (name, t_end) in [
+        ("arrowhead", 300.0),
+        ("circular", 300.0),
+        ("arrowhead-log", 200.0),
+    ] {
+        let valid = config::builtin(name).expect("built-in").expect("valid");
+        group.bench_function(format!("{name}_t{t_end}"), |b| {
+            b.iter(|| {
+                let mut flock = Flock::new(&valid).expect("inside D(L)");
+                flock.advance_to(t_end).expect("stays inside D(L)");
+                black_box(flock.lyapunov());
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, control_evaluation, full_runs);
+criterion_main!(benches);

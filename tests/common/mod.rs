@@ -34,7 +34,9 @@ pub fn trace(flock: &mut Flock, t_end: f64, dt: f64) -> Trace {
         if t > t_end + 1e-9 {
             break;
         }
-        flock.advance_to(t).unwrap_or_else(|error| panic!("{error}"));
+        flock
+            .advance_to(t)
+            .unwrap_or_else(|error| panic!("{error}"));
         trace.times.push(t);
         trace.formation_error.push(flock.metrics().formation_error);
         let xs: Vec<f64> = (0..n).map(|i| flock.boid(i).unwrap().x).collect();
