@@ -19,9 +19,11 @@
 //!   ∂L/∂v_i = f_4i v_i and ∂L/∂ω_i = f_5i ω_i.
 //!
 //! The boid pairs are the O(n²) part. They are evaluated exactly (no cutoff: a
-//! cutoff would break dL/dt ≤ 0) in one pass over rows of structure-of-arrays
-//! data, with four independent accumulator lanes so the compiler vectorises it,
-//! and in parallel with rayon above [`PARALLEL_MIN_BOIDS`] boids.
+//! cutoff would break dL/dt ≤ 0), each unordered pair once, over
+//! structure-of-arrays data with four independent accumulator lanes so the
+//! compiler vectorises it, and split among rayon's threads (zig-zag rows, equal
+//! shares of the triangle, per-task sums added at the end) above
+//! [`PARALLEL_MIN_BOIDS`] boids.
 
 use rayon::prelude::*;
 
@@ -67,6 +69,7 @@ pub struct Workspace {
     ys: Vec<f64>,
     g: Vec<f64>,
     pair_rows: Vec<PairRow>,
+    pair_tasks: Vec<PairSums>,
 }
 
 /// What one boid's row of the pair loop yields.
@@ -141,20 +144,48 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         ws.ys[i] = s[Y];
     }
 
-    // The O(n²) pair rows.
+    // The O(n²) pair terms, each unordered pair once.
     let four_rv2 = 4.0 * model.protective_radius * model.protective_radius;
+    let task_count = if n >= PARALLEL_MIN_BOIDS {
+        rayon::current_num_threads().max(1)
+    } else {
+        1
+    };
+    ws.pair_tasks.resize_with(task_count, PairSums::default);
     {
         let (xs, ys, g, beta) = (&ws.xs, &ws.ys, &ws.g, &model.beta);
-        if n >= PARALLEL_MIN_BOIDS {
-            ws.pair_rows
-                .par_iter_mut()
-                .enumerate()
-                .for_each(|(i, row)| *row = pair_row(i, xs, ys, g, beta, four_rv2));
+        let run = |(task, sums): (usize, &mut PairSums)| {
+            pair_task(task, task_count, xs, ys, g, beta, four_rv2, sums);
+        };
+        if task_count > 1 {
+            ws.pair_tasks.par_iter_mut().enumerate().for_each(run);
         } else {
-            for (i, row) in ws.pair_rows.iter_mut().enumerate() {
-                *row = pair_row(i, xs, ys, g, beta, four_rv2);
-            }
+            ws.pair_tasks.iter_mut().enumerate().for_each(run);
         }
+    }
+    let (repulsion_scale, force_scale) = match model.beta {
+        // In terms of w = 2 V: 1/V = 2/w, 1/V² = 4/w²; a uniform β factors out.
+        BetaTable::Uniform(beta) => (2.0 * beta, 4.0 * beta),
+        BetaTable::Dense { .. } => (2.0, 4.0),
+    };
+    let min_w = ws
+        .pair_tasks
+        .iter()
+        .map(|task| task.min_w)
+        .fold(f64::INFINITY, f64::min);
+    for (i, row) in ws.pair_rows.iter_mut().enumerate() {
+        let mut sum = PairRow::default();
+        for task in &ws.pair_tasks {
+            sum.repulsion += task.repulsion[i];
+            sum.force_x += task.force_x[i];
+            sum.force_y += task.force_y[i];
+        }
+        *row = PairRow {
+            repulsion: repulsion_scale * sum.repulsion,
+            force_x: force_scale * sum.force_x,
+            force_y: force_scale * sum.force_y,
+            min_v: 0.5 * min_w,
+        };
     }
 
     let v_max2 = model.v_max * model.v_max;
@@ -168,7 +199,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     for i in 0..n {
         let s = boid(i);
         let row = ws.pair_rows[i];
-        if row.min_v <= 0.0 {
+        if row.min_v <= 0.0 || row.min_v.is_nan() {
             return Err(pair_violation(model, state, i));
         }
         min_pair_v = min_pair_v.min(row.min_v);
@@ -287,138 +318,194 @@ fn pair_violation(model: &Model, state: &[f64], i: usize) -> DomainViolation {
     }
 }
 
-/// Lanes of the pair loop: four independent accumulators vectorise.
+/// Lanes of the pair loop: independent accumulators that the compiler vectorises.
 const LANES: usize = 4;
 
-/// Row i of the pair loop over j ≠ i.
-fn pair_row(
-    i: usize,
+/// Sums of one task of the symmetric pair loop, in terms of w = 2 V:
+/// Σ β/w and Σ weight/w² (x_i − x_j) per boid, and the smallest w.
+#[derive(Clone, Debug, Default)]
+struct PairSums {
+    repulsion: Vec<f64>,
+    force_x: Vec<f64>,
+    force_y: Vec<f64>,
+    min_w: f64,
+}
+
+/// Task `task` of `task_count`: rows i in a zig-zag order (t, 2T−1−t, 2T+t, …)
+/// so that the triangle j > i splits into equal shares; each pair adds to
+/// both its boids.
+#[allow(clippy::too_many_arguments)] // One structure-of-arrays view of the flock.
+fn pair_task(
+    task: usize,
+    task_count: usize,
     xs: &[f64],
     ys: &[f64],
     g: &[f64],
     beta: &BetaTable,
     four_rv2: f64,
-) -> PairRow {
+    sums: &mut PairSums,
+) {
     let n = xs.len();
-    let (xi, yi, gi) = (xs[i], ys[i], g[i]);
-    let mut acc = Lanes::default();
-    match beta {
-        BetaTable::Uniform(beta) => {
-            // j < i, then j > i: two contiguous ranges keep the loop branch-free.
-            acc.run(xi, yi, gi, &xs[..i], &ys[..i], &g[..i], None, four_rv2);
-            acc.run(
-                xi,
-                yi,
-                gi,
-                &xs[i + 1..],
-                &ys[i + 1..],
-                &g[i + 1..],
-                None,
-                four_rv2,
-            );
-            let row = acc.finish();
-            PairRow {
-                repulsion: beta * row.repulsion,
-                force_x: beta * row.force_x,
-                force_y: beta * row.force_y,
-                min_v: row.min_v,
+    for buffer in [&mut sums.repulsion, &mut sums.force_x, &mut sums.force_y] {
+        buffer.clear();
+        buffer.resize(n, 0.0);
+    }
+    let mut min_w = [f64::INFINITY; LANES];
+    let rows = (0..n).filter(|i| {
+        let (round, slot) = (i / task_count, i % task_count);
+        if round % 2 == 0 {
+            slot == task
+        } else {
+            slot == task_count - 1 - task
+        }
+    });
+    for i in rows {
+        let (xi, yi, gi) = (xs[i], ys[i], g[i]);
+        let others = i + 1..n;
+        let mut row = Lanes::new();
+        let (repulsion, force_x, force_y) = (
+            &mut sums.repulsion[others.clone()],
+            &mut sums.force_x[others.clone()],
+            &mut sums.force_y[others.clone()],
+        );
+        let (xs_j, ys_j, g_j) = (&xs[others.clone()], &ys[others.clone()], &g[others.clone()]);
+        match beta {
+            BetaTable::Uniform(_) => {
+                let (xc, xr) = xs_j.as_chunks::<LANES>();
+                let (yc, yr) = ys_j.as_chunks::<LANES>();
+                let (gc, gr) = g_j.as_chunks::<LANES>();
+                let (rc, rr) = repulsion.as_chunks_mut::<LANES>();
+                let (fxc, fxr) = force_x.as_chunks_mut::<LANES>();
+                let (fyc, fyr) = force_y.as_chunks_mut::<LANES>();
+                let chunks = xc
+                    .iter()
+                    .zip(yc)
+                    .zip(gc)
+                    .zip(rc.iter_mut().zip(fxc).zip(fyc));
+                for (((x, y), gj), ((r, fx), fy)) in chunks {
+                    for lane in 0..LANES {
+                        let pair = row.add(
+                            lane,
+                            xi - x[lane],
+                            yi - y[lane],
+                            1.0,
+                            1.0,
+                            gi + gj[lane],
+                            four_rv2,
+                        );
+                        r[lane] += pair.repulsion_ji;
+                        fx[lane] -= pair.force_x;
+                        fy[lane] -= pair.force_y;
+                    }
+                }
+                let rest = xr
+                    .iter()
+                    .zip(yr)
+                    .zip(gr)
+                    .zip(rr.iter_mut().zip(fxr).zip(fyr));
+                for (lane, (((x, y), gj), ((r, fx), fy))) in rest.enumerate() {
+                    let pair = row.add(lane, xi - x, yi - y, 1.0, 1.0, gi + gj, four_rv2);
+                    *r += pair.repulsion_ji;
+                    *fx -= pair.force_x;
+                    *fy -= pair.force_y;
+                }
+            }
+            BetaTable::Dense { rows, transposed } => {
+                let beta_ij = &rows[i * n + i + 1..(i + 1) * n];
+                let beta_ji = &transposed[i * n + i + 1..(i + 1) * n];
+                let pairs = xs_j
+                    .iter()
+                    .zip(ys_j)
+                    .zip(g_j)
+                    .zip(beta_ij.iter().zip(beta_ji));
+                let outputs = repulsion
+                    .iter_mut()
+                    .zip(force_x.iter_mut())
+                    .zip(force_y.iter_mut());
+                for (index, ((((x, y), gj), (b_ij, b_ji)), ((r, fx), fy))) in
+                    pairs.zip(outputs).enumerate()
+                {
+                    let weight = gi * b_ij + gj * b_ji;
+                    let pair = row.add(
+                        index % LANES,
+                        xi - x,
+                        yi - y,
+                        *b_ij,
+                        *b_ji,
+                        weight,
+                        four_rv2,
+                    );
+                    *r += pair.repulsion_ji;
+                    *fx -= pair.force_x;
+                    *fy -= pair.force_y;
+                }
             }
         }
-        BetaTable::Dense { rows, transposed } => {
-            let beta_row = &rows[i * n..(i + 1) * n];
-            let beta_col = &transposed[i * n..(i + 1) * n];
-            acc.run(
-                xi,
-                yi,
-                gi,
-                &xs[..i],
-                &ys[..i],
-                &g[..i],
-                Some((&beta_row[..i], &beta_col[..i])),
-                four_rv2,
-            );
-            acc.run(
-                xi,
-                yi,
-                gi,
-                &xs[i + 1..],
-                &ys[i + 1..],
-                &g[i + 1..],
-                Some((&beta_row[i + 1..], &beta_col[i + 1..])),
-                four_rv2,
-            );
-            acc.finish()
+        sums.repulsion[i] += row.repulsion.iter().sum::<f64>();
+        sums.force_x[i] += row.force_x.iter().sum::<f64>();
+        sums.force_y[i] += row.force_y.iter().sum::<f64>();
+        for (lane, value) in row.min_w.iter().enumerate() {
+            min_w[lane] = min_w[lane].min(*value);
         }
     }
+    sums.min_w = min_w.iter().copied().fold(f64::INFINITY, f64::min);
 }
 
-/// Four-lane accumulators of a pair row.
-#[derive(Default)]
+/// What one pair gives its second boid j.
+struct PairShare {
+    repulsion_ji: f64,
+    force_x: f64,
+    force_y: f64,
+}
+
+/// Per-lane accumulators of the first boid i of a row.
 struct Lanes {
     repulsion: [f64; LANES],
     force_x: [f64; LANES],
     force_y: [f64; LANES],
-    min_v: [f64; LANES],
-    started: bool,
+    min_w: [f64; LANES],
 }
 
 impl Lanes {
-    /// Accumulates j over the given slices. With `betas = None` the gains are 1
-    /// (the caller scales by the uniform β); else `(β_ij, β_ji)` per j.
-    #[allow(clippy::too_many_arguments)] // Slices of one structure-of-arrays row.
-    #[inline]
-    fn run(
-        &mut self,
-        xi: f64,
-        yi: f64,
-        gi: f64,
-        xs: &[f64],
-        ys: &[f64],
-        g: &[f64],
-        betas: Option<(&[f64], &[f64])>,
-        four_rv2: f64,
-    ) {
-        if !self.started {
-            self.min_v = [f64::INFINITY; LANES];
-            self.started = true;
-        }
-        let len = xs.len().min(ys.len()).min(g.len());
-        let whole = len - len % LANES;
-        let one = |lane: usize, j: usize, acc: &mut Self| {
-            let dx = xi - xs[j];
-            let dy = yi - ys[j];
-            let v = 0.5 * (dx * dx + dy * dy - four_rv2);
-            let inv = 1.0 / v;
-            let (beta_ij, weight) = match betas {
-                None => (1.0, gi + g[j]),
-                Some((row, col)) => (row[j], gi * row[j] + g[j] * col[j]),
-            };
-            acc.repulsion[lane] += beta_ij * inv;
-            let coef = weight * inv * inv;
-            acc.force_x[lane] += coef * dx;
-            acc.force_y[lane] += coef * dy;
-            acc.min_v[lane] = acc.min_v[lane].min(v);
-        };
-        for base in (0..whole).step_by(LANES) {
-            for lane in 0..LANES {
-                one(lane, base + lane, self);
-            }
-        }
-        for j in whole..len {
-            one(j - whole, j, self);
+    fn new() -> Self {
+        Self {
+            repulsion: [0.0; LANES],
+            force_x: [0.0; LANES],
+            force_y: [0.0; LANES],
+            min_w: [f64::INFINITY; LANES],
         }
     }
 
-    fn finish(&self) -> PairRow {
-        PairRow {
-            repulsion: self.repulsion.iter().sum(),
-            force_x: self.force_x.iter().sum(),
-            force_y: self.force_y.iter().sum(),
-            min_v: if self.started {
-                self.min_v.iter().copied().fold(f64::INFINITY, f64::min)
-            } else {
-                f64::INFINITY
-            },
+    /// One pair (i, j) in `lane`: adds i's share and returns j's. `weight` is
+    /// G_i β_ij + G_j β_ji, the same for both; with w = d² − 4 r_v² = 2 V.
+    #[allow(clippy::too_many_arguments)] // The scalars of one pair.
+    #[inline(always)]
+    fn add(
+        &mut self,
+        lane: usize,
+        dx: f64,
+        dy: f64,
+        beta_ij: f64,
+        beta_ji: f64,
+        weight: f64,
+        four_rv2: f64,
+    ) -> PairShare {
+        let w = dx * dx + dy * dy - four_rv2;
+        let inv = 1.0 / w;
+        self.repulsion[lane] += beta_ij * inv;
+        let coef = weight * inv * inv;
+        let (force_x, force_y) = (coef * dx, coef * dy);
+        self.force_x[lane] += force_x;
+        self.force_y[lane] += force_y;
+        self.min_w[lane] = if w < self.min_w[lane] {
+            w
+        } else {
+            self.min_w[lane]
+        };
+        PairShare {
+            repulsion_ji: beta_ji * inv,
+            force_x,
+            force_y,
         }
     }
 }
