@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::config;
+use crate::headless::{self, RenderOptions};
 use crate::simulate::{self, SimulateError, SimulateOptions};
 
 /// Flocking of car-like robots under the Lyapunov-based control scheme:
@@ -51,8 +52,42 @@ pub enum Command {
         #[arg(long, allow_negative_numbers = true)]
         rtol: Option<f64>,
     },
+    /// Render a scenario headless to PNG frames (no window or display needed).
+    Render {
+        /// A scenario file, or a built-in name.
+        scenario: PathBuf,
+        /// Output directory for frame_00000.png … and frames.csv.
+        #[arg(long)]
+        out: PathBuf,
+        /// Simulated duration in seconds.
+        #[arg(long, default_value_t = RenderOptions::default().t_end_secs, allow_negative_numbers = true)]
+        t_end: f64,
+        /// Frames per simulated second.
+        #[arg(long, default_value_t = RenderOptions::default().fps, allow_negative_numbers = true)]
+        fps: f64,
+        /// Frame size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_parser = headless::parse_size)]
+        size: [u32; 2],
+        /// Heat map: leader, flock, boid:N (1-based) or off.
+        #[arg(long, default_value_t = RenderOptions::default().field)]
+        field: String,
+        /// Trails of past positions.
+        #[arg(long, default_value = "on", value_parser = parse_on_off)]
+        trails: bool,
+        /// Render only these simulated times (seconds, comma-separated), e.g. 0,20,300.
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        frame_at: Option<Vec<f64>>,
+    },
     /// List the built-in scenarios.
     Scenarios,
+}
+
+fn parse_on_off(text: &str) -> Result<bool, String> {
+    match text {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        _ => Err(format!("`{text}`: use on or off")),
+    }
 }
 
 /// Runs the parsed command line.
@@ -79,6 +114,54 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
                 summary,
             },
         ),
+        Command::Render {
+            scenario,
+            out,
+            t_end,
+            fps,
+            size,
+            field,
+            trails,
+            frame_at,
+        } => {
+            let valid = config::load(&scenario)?;
+            let options = RenderOptions {
+                out_dir: out,
+                t_end_secs: t_end,
+                fps,
+                size,
+                field,
+                trails,
+                frame_at,
+            };
+            let total = headless::frame_times(&options)?.len();
+            let bar =
+                ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
+            if let Ok(style) = ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} frames  {per_sec}  [{elapsed_precise} elapsed, {eta} left]",
+            ) {
+                bar.set_style(style);
+            }
+            if !std::io::stderr().is_terminal() {
+                bar.set_draw_target(ProgressDrawTarget::hidden());
+            }
+            let report = headless::run(&valid, &options, |done, _| bar.set_position(done as u64));
+            bar.finish_and_clear();
+            let report = report.with_context(|| format!("rendering {}", scenario.display()))?;
+            let per_frame =
+                |total: Duration| total.as_secs_f64() * 1000.0 / report.frames.max(1) as f64;
+            println!(
+                "{} frames in {:.2} s ({:.1} frames/s) on {}: simulate {:.1} ms, render+readback {:.1} ms, waiting for PNG {:.1} ms per frame",
+                report.frames,
+                report.elapsed.as_secs_f64(),
+                report.frames as f64 / report.elapsed.as_secs_f64().max(1e-9),
+                report.adapter,
+                per_frame(report.simulate),
+                per_frame(report.render),
+                per_frame(report.encode_wait),
+            );
+            Ok(std::process::ExitCode::SUCCESS)
+        }
         Command::Scenarios => {
             for builtin in config::BUILTIN_SCENARIOS {
                 let description = config::builtin(builtin.name)

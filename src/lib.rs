@@ -5,6 +5,9 @@
 
 pub mod cli;
 pub mod config;
+pub mod headless;
+pub mod io;
+pub mod render;
 pub mod runner;
 pub mod sim;
 pub mod simulate;

@@ -191,6 +191,11 @@ impl Integrator {
         max_step_secs: f64,
     ) -> Result<f64, IntegrateError> {
         let limit = max_step_secs.min(model.max_step_secs);
+        if limit <= 16.0 * f64::EPSILON * time_secs.abs().max(1.0) {
+            // Below the resolution of t: only the clock moves (a caller landing on a time).
+            *time_secs += limit.max(0.0);
+            return Ok(limit.max(0.0));
+        }
         let mut last_violation = None;
         let mut rejected = false;
         loop {

@@ -571,6 +571,24 @@ pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> O
     Some(attraction + g * repulsion)
 }
 
+/// The flock's field at `point`: the minimum over boids of [`field_at`], or
+/// `None` inside any obstacle's or boid's ring. CPU twin of the heat map's flock mode.
+pub fn flock_field_at(model: &Model, state: &[f64], point: [f64; 2]) -> Option<f64> {
+    let four_rv2 = 4.0 * model.protective_radius * model.protective_radius;
+    for j in 0..model.boid_count {
+        let bx = point[0] - state.get(BOID_DIM * j + X)?;
+        let by = point[1] - state.get(BOID_DIM * j + Y)?;
+        if bx * bx + by * by <= four_rv2 {
+            return None;
+        }
+    }
+    (0..model.boid_count)
+        .map(|i| field_at(model, state, i, point))
+        .try_fold(f64::INFINITY, |best, field| {
+            field.map(|value| best.min(value))
+        })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

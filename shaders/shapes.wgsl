@@ -1,0 +1,116 @@
+// Instanced shapes: one unit quad, one instance per shape. The fragment shader
+// draws a rectangle, a disk, a ring, a 3×5 glyph or the colour bar from
+// signed distances, anti-aliased over one pixel.
+// Keep in sync with src/render/gpu_data.rs (ShapeInstance, ShapeGlobals).
+
+struct ShapeGlobals {
+    // ndc = world * ndc_from_world.xy + ndc_from_world.zw
+    ndc_from_world: vec4<f32>,
+    // width, height in pixels; unused; unused
+    viewport: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> globals: ShapeGlobals;
+
+const KIND_RECT: u32 = 0u;
+const KIND_DISK: u32 = 1u;
+const KIND_RING: u32 = 2u;
+const KIND_GLYPH: u32 = 3u;
+const KIND_COLORBAR: u32 = 4u;
+const SPACE_WORLD: u32 = 0u;
+
+struct Instance {
+    @location(0) center: vec2<f32>,
+    @location(1) half_size: vec2<f32>,
+    @location(2) rotation: vec2<f32>,
+    @location(3) color: vec4<f32>,
+    // kind, space (0 world, 1 pixels from the top left), glyph bits, unused
+    @location(4) kind: vec4<u32>,
+    // ring thickness (same units as half_size), unused…
+    @location(5) extra: vec4<f32>,
+}
+
+struct VertexOutput {
+    @builtin(position) position: vec4<f32>,
+    @location(0) local: vec2<f32>,
+    @location(1) @interpolate(flat) half_size: vec2<f32>,
+    @location(2) color: vec4<f32>,
+    @location(3) @interpolate(flat) kind: vec4<u32>,
+    @location(4) @interpolate(flat) extra: vec4<f32>,
+}
+
+@vertex
+fn vs_main(@builtin(vertex_index) vertex_index: u32, instance: Instance) -> VertexOutput {
+    // Two triangles of the quad [-1, 1]², from the vertex index alone.
+    var corners = array<vec2<f32>, 6>(
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0),
+    );
+    let corner = corners[vertex_index % 6u];
+    // One pixel of margin so the anti-aliased edge is not clipped.
+    var pixel_in_units = 1.0;
+    if instance.kind.y == SPACE_WORLD {
+        pixel_in_units = 2.0 / (globals.viewport.y * abs(globals.ndc_from_world.y));
+    }
+    let padded = instance.half_size + vec2<f32>(pixel_in_units);
+    let local = corner * padded;
+    let r = instance.rotation;
+    let offset = vec2<f32>(r.x * local.x - r.y * local.y, r.y * local.x + r.x * local.y);
+    let p = instance.center + offset;
+    var ndc: vec2<f32>;
+    if instance.kind.y == SPACE_WORLD {
+        ndc = p * globals.ndc_from_world.xy + globals.ndc_from_world.zw;
+    } else {
+        ndc = vec2<f32>(p.x / globals.viewport.x * 2.0 - 1.0, 1.0 - p.y / globals.viewport.y * 2.0);
+    }
+    var out: VertexOutput;
+    out.position = vec4<f32>(ndc, 0.0, 1.0);
+    out.local = local;
+    out.half_size = instance.half_size;
+    out.color = instance.color;
+    out.kind = instance.kind;
+    out.extra = instance.extra;
+    return out;
+}
+
+fn coverage(distance: f32) -> f32 {
+    // distance < 0 inside; one pixel of smoothing.
+    let width = max(fwidth(distance), 1e-6);
+    return clamp(0.5 - distance / width, 0.0, 1.0);
+}
+
+@fragment
+fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
+    let kind = in.kind.x;
+    var alpha = 0.0;
+    var rgb = in.color.rgb;
+    if kind == KIND_RECT {
+        let q = abs(in.local) - in.half_size;
+        alpha = coverage(max(q.x, q.y));
+    } else if kind == KIND_DISK {
+        alpha = coverage(length(in.local) - in.half_size.x);
+    } else if kind == KIND_RING {
+        let thickness = in.extra.x;
+        alpha = coverage(abs(length(in.local) - in.half_size.x + 0.5 * thickness) - 0.5 * thickness);
+    } else if kind == KIND_GLYPH {
+        // 3 columns × 5 rows, bit (row * 3 + column), row 0 at the top.
+        let uv = (in.local / in.half_size) * 0.5 + vec2<f32>(0.5);
+        if uv.x < 0.0 || uv.x >= 1.0 || uv.y < 0.0 || uv.y >= 1.0 {
+            discard;
+        }
+        let column = u32(uv.x * 3.0);
+        let row = u32(uv.y * 5.0);
+        let bit = (in.kind.z >> (row * 3u + column)) & 1u;
+        alpha = f32(bit);
+    } else if kind == KIND_COLORBAR {
+        let q = abs(in.local) - in.half_size;
+        alpha = coverage(max(q.x, q.y));
+        // Bottom (local.y = +h in pixel space, y down) is the low end.
+        let t = 0.5 - 0.5 * in.local.y / in.half_size.y;
+        rgb = srgb_to_linear(viridis_srgb(t));
+    }
+    if alpha <= 0.0 {
+        discard;
+    }
+    return vec4<f32>(rgb, in.color.a * alpha);
+}

@@ -1,0 +1,360 @@
+//! Headless rendering: run a scenario in lockstep and write PNG frames without
+//! a window, through the same renderer the window uses.
+//!
+//! How it works: the simulation advances to each frame time (in chunks of at
+//! most [`TRAIL_CHUNK_SECS`], so trails stay smooth between sparse frames);
+//! the snapshot is extracted, rendered into an offscreen `Rgba8UnormSrgb`
+//! texture and read back through a reused, row-padded buffer; a worker thread
+//! encodes and writes the PNG while the next frame renders. Frames and
+//! `frames.csv` are written under temporary names and renamed.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use crate::config::write_atomically;
+use crate::render::extract::{self, FieldMode, Trails, ViewSettings};
+use crate::render::{
+    Camera, GpuContext, OFFSCREEN_FORMAT, OffscreenTarget, RenderError, SceneRenderer,
+};
+use crate::runner::SimRunner;
+use crate::sim::ValidScenario;
+
+/// Longest stretch of simulated time between two trail samples (s).
+pub const TRAIL_CHUNK_SECS: f64 = 0.1;
+/// Points kept per trail.
+pub const TRAIL_CAPACITY: usize = 4096;
+
+/// Options of `flockfield render`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// Output directory (created if missing).
+    pub out_dir: PathBuf,
+    /// Simulated duration (s, default: 60).
+    pub t_end_secs: f64,
+    /// Frames per simulated second (default: 10).
+    pub fps: f64,
+    /// Frame size in pixels (default: 1280×720).
+    pub size: [u32; 2],
+    /// Heat-map mode, as `leader`, `flock`, `off` or `boid:N` (default: `leader`).
+    pub field: String,
+    /// Draw trails (default: on).
+    pub trails: bool,
+    /// Render only these times (s) instead of every 1/fps.
+    pub frame_at: Option<Vec<f64>>,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        Self {
+            out_dir: PathBuf::from("frames"),
+            t_end_secs: 60.0,
+            fps: 10.0,
+            size: [1280, 720],
+            field: "leader".to_owned(),
+            trails: true,
+            frame_at: None,
+        }
+    }
+}
+
+/// Parses `WIDTHxHEIGHT`.
+pub fn parse_size(text: &str) -> Result<[u32; 2], String> {
+    let error =
+        || format!("--size {text}: expected WIDTHxHEIGHT with positive integers, like 1280x720");
+    let (width, height) = text.split_once(['x', 'X']).ok_or_else(error)?;
+    let width: u32 = width.trim().parse().map_err(|_| error())?;
+    let height: u32 = height.trim().parse().map_err(|_| error())?;
+    if width == 0 || height == 0 {
+        return Err(error());
+    }
+    Ok([width, height])
+}
+
+/// Errors of headless rendering.
+#[derive(Debug, thiserror::Error)]
+pub enum HeadlessError {
+    /// Bad options.
+    #[error("{0}")]
+    Options(String),
+    /// The GPU side failed.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// A file could not be written.
+    #[error("{path}: cannot write: {source}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The simulation stopped.
+    #[error("the simulation stopped at t = {time_secs:.6} s: {message}")]
+    Simulation {
+        /// When.
+        time_secs: f64,
+        /// Why.
+        message: String,
+    },
+}
+
+/// What a headless run did, and where its time went.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RenderReport {
+    /// Frames written.
+    pub frames: usize,
+    /// The adapter used.
+    pub adapter: String,
+    /// Wall time of the whole run.
+    pub elapsed: Duration,
+    /// Time in the simulation.
+    pub simulate: Duration,
+    /// Time extracting, rendering and reading back (the GPU part).
+    pub render: Duration,
+    /// Time the render loop waited for the PNG worker (0 when encoding keeps up).
+    pub encode_wait: Duration,
+}
+
+/// The frame times: every 1/fps up to t_end, or the given list (sorted).
+pub fn frame_times(options: &RenderOptions) -> Result<Vec<f64>, HeadlessError> {
+    if let Some(times) = &options.frame_at {
+        if times.is_empty() || times.iter().any(|t| !(t.is_finite() && *t >= 0.0)) {
+            return Err(HeadlessError::Options(format!(
+                "--frame-at {times:?}: give finite times ≥ 0 in seconds, like 0,20,300"
+            )));
+        }
+        let mut sorted = times.clone();
+        sorted.sort_by(f64::total_cmp);
+        return Ok(sorted);
+    }
+    if !(options.t_end_secs.is_finite() && options.t_end_secs >= 0.0) {
+        return Err(HeadlessError::Options(format!(
+            "--t-end is {}; it must be a finite number of seconds ≥ 0",
+            options.t_end_secs
+        )));
+    }
+    if !(options.fps.is_finite() && options.fps > 0.0) {
+        return Err(HeadlessError::Options(format!(
+            "--fps is {}; it must be a finite number of frames per simulated second > 0",
+            options.fps
+        )));
+    }
+    let count = (options.t_end_secs * options.fps * (1.0 + 1e-12)).floor() as usize;
+    Ok((0..=count).map(|k| k as f64 / options.fps).collect())
+}
+
+/// A scenario running in lockstep with everything needed to draw it offscreen.
+pub struct HeadlessScene {
+    target: OffscreenTarget,
+    renderer: SceneRenderer,
+    runner: SimRunner,
+    snapshot: crate::runner::SimSnapshot,
+    trails: Trails,
+    camera: Camera,
+    view: ViewSettings,
+    range: [f32; 2],
+}
+
+impl HeadlessScene {
+    /// Sets up a `size` target on `gpu`, the camera fitted to the scene, the
+    /// colour range chosen from t = 0 (unless `view` fixes it).
+    pub fn new(
+        gpu: &GpuContext,
+        scenario: &ValidScenario,
+        size: [u32; 2],
+        view: ViewSettings,
+    ) -> Result<Self, HeadlessError> {
+        let [width, height] = size;
+        let target = OffscreenTarget::new(&gpu.device, width, height, OFFSCREEN_FORMAT)?;
+        let renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
+        let mut runner =
+            SimRunner::new(scenario.clone()).map_err(|violation| HeadlessError::Simulation {
+                time_secs: 0.0,
+                message: violation.to_string(),
+            })?;
+        let snapshot = runner.snapshot();
+        let mut trails = Trails::new(TRAIL_CAPACITY);
+        trails.record(&snapshot);
+        let aspect = width as f32 / height as f32;
+        let (min, max) = extract::scene_bounds(&scenario.model, &scenario.initial_state);
+        let camera = Camera::fit(min, max, aspect, 0.04);
+        let range = view
+            .field_log10_range
+            .unwrap_or_else(|| extract::auto_field_range(&snapshot, view.field, &camera, aspect));
+        Ok(Self {
+            target,
+            renderer,
+            runner,
+            snapshot,
+            trails,
+            camera,
+            view,
+            range,
+        })
+    }
+
+    /// Simulated time of the newest state.
+    pub fn time_secs(&self) -> f64 {
+        self.snapshot.sim_time_secs
+    }
+
+    /// The newest snapshot.
+    pub fn snapshot(&self) -> &crate::runner::SimSnapshot {
+        &self.snapshot
+    }
+
+    /// Advances the simulation to `t` (no-op if already there).
+    pub fn advance_to(&mut self, t: f64) -> Result<(), HeadlessError> {
+        while self.runner.flock().time_secs() < t {
+            let chunk = (t - self.runner.flock().time_secs()).min(TRAIL_CHUNK_SECS);
+            self.runner
+                .advance(chunk, None)
+                .map_err(|event| HeadlessError::Simulation {
+                    time_secs: self.runner.flock().time_secs(),
+                    message: event.to_string(),
+                })?;
+            self.snapshot = self.runner.snapshot();
+            self.trails.record(&self.snapshot);
+        }
+        Ok(())
+    }
+
+    /// The frame of the newest state.
+    pub fn frame(&self) -> extract::FrameData {
+        extract::extract(
+            &self.snapshot,
+            &self.view,
+            &self.camera,
+            &self.trails,
+            self.target.size(),
+            self.range,
+        )
+    }
+
+    /// Renders the newest state and reads it back as RGBA8 (sRGB) pixels.
+    pub fn render(&mut self, gpu: &GpuContext) -> Result<Vec<u8>, HeadlessError> {
+        let frame = self.frame();
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("headless/encoder"),
+            });
+        self.renderer.render(
+            &gpu.device,
+            &gpu.queue,
+            &mut encoder,
+            self.target.view(),
+            &frame,
+        );
+        self.target.copy_to_readback(&mut encoder);
+        gpu.queue.submit([encoder.finish()]);
+        Ok(self.target.read(&gpu.device)?)
+    }
+}
+
+/// A frame for the PNG worker.
+struct EncodeJob {
+    path: PathBuf,
+    width: u32,
+    height: u32,
+    pixels: Vec<u8>,
+}
+
+/// Renders a scenario to `DIR/frame_00000.png …` and `DIR/frames.csv`;
+/// `progress(done, total)` is called after each frame.
+pub fn run(
+    scenario: &ValidScenario,
+    options: &RenderOptions,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<RenderReport, HeadlessError> {
+    let started = Instant::now();
+    let field = FieldMode::parse(&options.field, scenario.model.boid_count)
+        .map_err(HeadlessError::Options)?;
+    let times = frame_times(options)?;
+    let [width, height] = options.size;
+    std::fs::create_dir_all(&options.out_dir).map_err(|source| HeadlessError::Write {
+        path: options.out_dir.clone(),
+        source,
+    })?;
+    let gpu = GpuContext::headless()?;
+    let view = ViewSettings {
+        field,
+        trails: options.trails,
+        ..ViewSettings::default()
+    };
+    let mut scene = HeadlessScene::new(&gpu, scenario, options.size, view)?;
+    let mut report = RenderReport {
+        adapter: gpu.adapter_description(),
+        ..RenderReport::default()
+    };
+    let (jobs, worker_jobs) = crossbeam_channel::bounded::<EncodeJob>(2);
+    let worker = std::thread::Builder::new()
+        .name("png-encoder".to_owned())
+        .spawn(move || -> Result<(), HeadlessError> {
+            for job in worker_jobs {
+                crate::io::png::write_rgba(&job.path, job.width, job.height, &job.pixels).map_err(
+                    |source| HeadlessError::Write {
+                        path: job.path,
+                        source,
+                    },
+                )?;
+            }
+            Ok(())
+        })
+        .map_err(|source| HeadlessError::Write {
+            path: options.out_dir.clone(),
+            source,
+        })?;
+
+    let mut csv = String::from("frame,t\n");
+    let mut failure = None;
+    for (index, &t) in times.iter().enumerate() {
+        let sim_started = Instant::now();
+        let advanced = scene.advance_to(t);
+        report.simulate += sim_started.elapsed();
+        if let Err(error) = advanced {
+            failure = Some(error);
+            break;
+        }
+        let render_started = Instant::now();
+        let pixels = scene.render(&gpu)?;
+        report.render += render_started.elapsed();
+
+        let wait_started = Instant::now();
+        let path = options.out_dir.join(format!("frame_{index:05}.png"));
+        if jobs
+            .send(EncodeJob {
+                path,
+                width,
+                height,
+                pixels,
+            })
+            .is_err()
+        {
+            // The worker stopped on an error; it is reported below.
+            break;
+        }
+        report.encode_wait += wait_started.elapsed();
+        csv.push_str(&format!("{index},{}\n", scene.time_secs()));
+        report.frames = index + 1;
+        progress(index + 1, times.len());
+    }
+    drop(jobs);
+    match worker.join() {
+        Ok(result) => result?,
+        Err(_) => {
+            return Err(HeadlessError::Options(
+                "the PNG encoder thread panicked".to_owned(),
+            ));
+        }
+    }
+    let csv_path = options.out_dir.join("frames.csv");
+    write_atomically(&csv_path, csv.as_bytes()).map_err(|source| HeadlessError::Write {
+        path: csv_path,
+        source,
+    })?;
+    report.elapsed = started.elapsed();
+    match failure {
+        Some(error) => Err(error),
+        None => Ok(report),
+    }
+}

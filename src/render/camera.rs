@@ -1,0 +1,130 @@
+//! The world-to-screen camera: a centre and a half height in world units; the
+//! width follows the target's aspect ratio, so shapes are never stretched.
+
+use glam::Vec2;
+
+/// A 2D camera over the world (y up).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// World point at the centre of the target.
+    pub center: Vec2,
+    /// Half the visible height (world units, > 0).
+    pub half_height: f32,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Self {
+            center: Vec2::ZERO,
+            half_height: 1.0,
+        }
+    }
+}
+
+/// Zoom limits (half height in world units).
+pub const HALF_HEIGHT_RANGE: std::ops::RangeInclusive<f32> = 0.05..=10_000.0;
+
+impl Camera {
+    /// The camera that shows `[min, max]` with a `margin` (fraction of the
+    /// extent on each side) on a target of `aspect` = width / height.
+    pub fn fit(min: Vec2, max: Vec2, aspect: f32, margin: f32) -> Self {
+        let aspect = if aspect.is_finite() && aspect > 0.0 {
+            aspect
+        } else {
+            1.0
+        };
+        let size = (max - min).max(Vec2::splat(1e-3));
+        let half_height = (0.5 * size.y).max(0.5 * size.x / aspect) * (1.0 + 2.0 * margin);
+        Self {
+            center: 0.5 * (min + max),
+            half_height: half_height.clamp(*HALF_HEIGHT_RANGE.start(), *HALF_HEIGHT_RANGE.end()),
+        }
+    }
+
+    /// (scale, offset) with ndc = world · scale + offset.
+    pub fn ndc_from_world(&self, aspect: f32) -> (Vec2, Vec2) {
+        let scale = Vec2::new(1.0 / (self.half_height * aspect), 1.0 / self.half_height);
+        (scale, -self.center * scale)
+    }
+
+    /// (scale, offset) with world = ndc · scale + offset.
+    pub fn world_from_ndc(&self, aspect: f32) -> (Vec2, Vec2) {
+        (
+            Vec2::new(self.half_height * aspect, self.half_height),
+            self.center,
+        )
+    }
+
+    /// The world point under a pixel (from the top left of a `size` target).
+    pub fn world_from_pixel(&self, pixel: Vec2, size: Vec2) -> Vec2 {
+        let aspect = size.x / size.y.max(1.0);
+        let ndc = Vec2::new(pixel.x / size.x * 2.0 - 1.0, 1.0 - pixel.y / size.y * 2.0);
+        let (scale, offset) = self.world_from_ndc(aspect);
+        ndc * scale + offset
+    }
+
+    /// The pixel (from the top left of a `size` target) of a world point.
+    pub fn pixel_from_world(&self, world: Vec2, size: Vec2) -> Vec2 {
+        let aspect = size.x / size.y.max(1.0);
+        let (scale, offset) = self.ndc_from_world(aspect);
+        let ndc = world * scale + offset;
+        Vec2::new((ndc.x + 1.0) * 0.5 * size.x, (1.0 - ndc.y) * 0.5 * size.y)
+    }
+
+    /// Zooms by `factor` (> 1 zooms in) keeping `anchor` (world) under the same pixel.
+    pub fn zoom_about(&mut self, anchor: Vec2, factor: f32) {
+        if !(factor.is_finite() && factor > 0.0) {
+            return;
+        }
+        let half_height =
+            (self.half_height / factor).clamp(*HALF_HEIGHT_RANGE.start(), *HALF_HEIGHT_RANGE.end());
+        let applied = self.half_height / half_height;
+        self.center = anchor + (self.center - anchor) / applied;
+        self.half_height = half_height;
+    }
+
+    /// Moves the view by `delta` world units.
+    pub fn pan(&mut self, delta: Vec2) {
+        if delta.is_finite() {
+            self.center += delta;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fit_contains_the_bounds_and_keeps_aspect() {
+        let camera = Camera::fit(
+            Vec2::new(0.0, 14.0),
+            Vec2::new(52.0, 34.0),
+            16.0 / 9.0,
+            0.05,
+        );
+        let size = Vec2::new(1280.0, 720.0);
+        for corner in [Vec2::new(0.0, 14.0), Vec2::new(52.0, 34.0)] {
+            let pixel = camera.pixel_from_world(corner, size);
+            assert!(
+                pixel.x >= 0.0 && pixel.x <= size.x && pixel.y >= 0.0 && pixel.y <= size.y,
+                "{pixel}"
+            );
+        }
+        // A world square is a pixel square.
+        let a = camera.pixel_from_world(Vec2::new(10.0, 20.0), size);
+        let b = camera.pixel_from_world(Vec2::new(11.0, 21.0), size);
+        assert!(((b.x - a.x) - (a.y - b.y)).abs() < 1e-3);
+    }
+
+    #[test]
+    fn pixel_and_world_round_trip_and_zoom_keeps_the_anchor() {
+        let mut camera = Camera::fit(Vec2::ZERO, Vec2::new(10.0, 5.0), 2.0, 0.0);
+        let size = Vec2::new(200.0, 100.0);
+        let world = Vec2::new(3.0, 4.0);
+        let pixel = camera.pixel_from_world(world, size);
+        assert!((camera.world_from_pixel(pixel, size) - world).length() < 1e-4);
+        camera.zoom_about(world, 3.0);
+        assert!((camera.pixel_from_world(world, size) - pixel).length() < 1e-3);
+    }
+}

@@ -1,0 +1,562 @@
+//! `SimSnapshot` → [`FrameData`]: the only place where simulation data (f64,
+//! nalgebra-free plain structs) turns into GPU data (f32, glam, bytemuck).
+//!
+//! How it works: the heat map gets the boids, their (ghost) targets, the
+//! obstacles and the per-boid gains as storage arrays; everything else is a
+//! list of instanced shapes in world or pixel space, drawn in order: obstacle
+//! disks and rings, the target, trails, ghost-target lines, protective
+//! circles, bodies with a front mark, then the colour bar.
+
+use std::collections::VecDeque;
+
+use glam::Vec2;
+
+use crate::render::camera::Camera;
+use crate::render::colormap::linear_rgba;
+use crate::render::font;
+use crate::render::gpu_data::{
+    FieldBoid, FieldGains, FieldObstacle, FieldParams, ShapeGlobals, ShapeInstance, kind, space,
+};
+use crate::runner::SimSnapshot;
+use crate::sim::model::BetaTable;
+use crate::sim::potential::{field_at, flock_field_at};
+use crate::sim::state::BOID_DIM;
+use crate::sim::{Attraction, Model};
+
+/// What the heat map shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FieldMode {
+    /// No heat map.
+    Off,
+    /// The field felt by one boid (0-based; 0, the leader, is the default).
+    Boid(usize),
+    /// The minimum over the flock (every valley, like the paper's Fig. 3).
+    Flock,
+}
+
+impl FieldMode {
+    /// Parses `leader`, `flock`, `off` or `boid:N` (N 1-based).
+    pub fn parse(text: &str, boid_count: usize) -> Result<Self, String> {
+        match text {
+            "leader" => Ok(Self::Boid(0)),
+            "flock" => Ok(Self::Flock),
+            "off" => Ok(Self::Off),
+            _ => {
+                let number = text
+                    .strip_prefix("boid:")
+                    .and_then(|n| n.parse::<usize>().ok())
+                    .ok_or_else(|| {
+                        format!("unknown field mode `{text}`: use leader, flock, off or boid:N")
+                    })?;
+                if (1..=boid_count).contains(&number) {
+                    Ok(Self::Boid(number - 1))
+                } else {
+                    Err(format!(
+                        "boid:{number} does not exist: the scenario has boids 1..={boid_count}"
+                    ))
+                }
+            }
+        }
+    }
+}
+
+/// How a frame is drawn (the UI's View section edits these).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ViewSettings {
+    /// Heat-map mode.
+    pub field: FieldMode,
+    /// log10 of the colour range's ends; `None`: chosen from the first frame.
+    pub field_log10_range: Option<[f32; 2]>,
+    /// Iso-contour lines.
+    pub contours: bool,
+    /// Contour lines per decade.
+    pub contours_per_decade: f32,
+    /// Past positions.
+    pub trails: bool,
+    /// The protective circles r_v.
+    pub protective_circles: bool,
+    /// Ghost targets and the lines to them.
+    pub ghost_targets: bool,
+    /// The colour bar with its scale.
+    pub colorbar: bool,
+    /// The boid drawn highlighted (0-based), if any.
+    pub highlighted: Option<usize>,
+}
+
+impl Default for ViewSettings {
+    fn default() -> Self {
+        Self {
+            field: FieldMode::Boid(0),
+            field_log10_range: None,
+            contours: true,
+            contours_per_decade: 4.0,
+            trails: true,
+            protective_circles: false,
+            ghost_targets: true,
+            colorbar: true,
+            highlighted: None,
+        }
+    }
+}
+
+/// Everything one frame uploads.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FrameData {
+    /// Target size in pixels.
+    pub viewport: [u32; 2],
+    /// Heat-map uniforms.
+    pub field_params: FieldParams,
+    /// Heat-map boids.
+    pub field_boids: Vec<FieldBoid>,
+    /// Heat-map per-boid gains.
+    pub field_gains: Vec<FieldGains>,
+    /// Heat-map obstacles.
+    pub field_obstacles: Vec<FieldObstacle>,
+    /// The α_ik table (n × m) then the β_ij table (n × n), or one 0 when the
+    /// per-boid gains say everything.
+    pub gain_tables: Vec<f32>,
+    /// Shape uniforms.
+    pub shape_globals: ShapeGlobals,
+    /// Shapes in draw order.
+    pub shapes: Vec<ShapeInstance>,
+}
+
+// ---------------------------------------------------------------------------
+
+/// Past positions of every boid, a bounded ring buffer each.
+#[derive(Clone, Debug, Default)]
+pub struct Trails {
+    capacity: usize,
+    generation: u64,
+    points: Vec<VecDeque<Vec2>>,
+}
+
+/// Smallest move (world units) that adds a trail point.
+const TRAIL_STEP: f32 = 0.1;
+
+impl Trails {
+    /// Trails keeping at most `capacity` points per boid.
+    pub fn new(capacity: usize) -> Self {
+        Self {
+            capacity: capacity.max(2),
+            generation: 0,
+            points: Vec::new(),
+        }
+    }
+
+    /// Adds the snapshot's positions (starting over after a reset or load).
+    pub fn record(&mut self, snapshot: &SimSnapshot) {
+        if snapshot.generation != self.generation || self.points.len() != snapshot.boids.len() {
+            self.generation = snapshot.generation;
+            self.points = vec![VecDeque::with_capacity(self.capacity); snapshot.boids.len()];
+        }
+        for (trail, boid) in self.points.iter_mut().zip(&snapshot.boids) {
+            let point = Vec2::new(boid.state.x as f32, boid.state.y as f32);
+            if !point.is_finite() {
+                continue;
+            }
+            if trail
+                .back()
+                .is_none_or(|last| last.distance(point) >= TRAIL_STEP)
+            {
+                if trail.len() == self.capacity {
+                    trail.pop_front();
+                }
+                trail.push_back(point);
+            }
+        }
+    }
+
+    /// The points of boid `index`, oldest first.
+    pub fn points(&self, index: usize) -> impl Iterator<Item = &Vec2> {
+        self.points.get(index).into_iter().flatten()
+    }
+}
+
+// ---------------------------------------------------------------------------
+
+/// The state vector of a snapshot's boids.
+pub fn state_of(snapshot: &SimSnapshot) -> Vec<f64> {
+    snapshot
+        .boids
+        .iter()
+        .flat_map(|boid| boid.state.to_array())
+        .collect()
+}
+
+/// What the scene spans: initial boids, targets (with the final ghost
+/// targets around the leader's target), obstacles with their rings.
+pub fn scene_bounds(model: &Model, state: &[f64]) -> (Vec2, Vec2) {
+    let mut min = Vec2::splat(f32::INFINITY);
+    let mut max = Vec2::splat(f32::NEG_INFINITY);
+    let mut add = |center: [f64; 2], radius: f64| {
+        let c = Vec2::new(center[0] as f32, center[1] as f32);
+        let r = radius as f32;
+        if c.is_finite() && r.is_finite() {
+            min = min.min(c - Vec2::splat(r));
+            max = max.max(c + Vec2::splat(r));
+        }
+    };
+    for block in state.chunks_exact(BOID_DIM) {
+        add([block[0], block[1]], model.protective_radius);
+    }
+    for i in 0..model.boid_count {
+        add(
+            model.target_of(i, model.target),
+            model.protective_radius.max(model.target_radius),
+        );
+    }
+    for (obstacle, ring) in model.obstacles.iter().zip(&model.obstacle_rings) {
+        add([obstacle[0], obstacle[1]], *ring);
+    }
+    if !min.is_finite() || !max.is_finite() {
+        return (Vec2::splat(-1.0), Vec2::splat(1.0));
+    }
+    (min, max)
+}
+
+/// A colour range (log10) that spans the field over the view: the 2nd and
+/// 98th percentiles of a coarse CPU sample of the same function the shader draws.
+pub fn auto_field_range(
+    snapshot: &SimSnapshot,
+    mode: FieldMode,
+    camera: &Camera,
+    aspect: f32,
+) -> [f32; 2] {
+    let Some(model) = snapshot.model.as_deref() else {
+        return [-1.0, 4.0];
+    };
+    let state = state_of(snapshot);
+    let (scale, offset) = camera.world_from_ndc(aspect);
+    let mut decades = Vec::new();
+    const SAMPLES: usize = 48;
+    for row in 0..SAMPLES {
+        for column in 0..SAMPLES {
+            let ndc = Vec2::new(
+                (column as f32 + 0.5) / SAMPLES as f32 * 2.0 - 1.0,
+                (row as f32 + 0.5) / SAMPLES as f32 * 2.0 - 1.0,
+            );
+            let world = ndc * scale + offset;
+            let point = [f64::from(world.x), f64::from(world.y)];
+            let value = match mode {
+                FieldMode::Off => None,
+                FieldMode::Boid(i) => field_at(
+                    model,
+                    &state,
+                    i.min(model.boid_count.saturating_sub(1)),
+                    point,
+                ),
+                FieldMode::Flock => flock_field_at(model, &state, point),
+            };
+            if let Some(value) = value.filter(|v| v.is_finite() && *v > 0.0) {
+                decades.push(value.log10() as f32);
+            }
+        }
+    }
+    if decades.len() < 2 {
+        return [-1.0, 4.0];
+    }
+    decades.sort_by(f32::total_cmp);
+    let at = |fraction: f32| decades[((decades.len() - 1) as f32 * fraction) as usize];
+    let (low, high) = (at(0.02).floor(), at(0.98).ceil());
+    if high > low {
+        [low, high]
+    } else {
+        [low, low + 1.0]
+    }
+}
+
+/// Builds a frame from a snapshot.
+pub fn extract(
+    snapshot: &SimSnapshot,
+    view: &ViewSettings,
+    camera: &Camera,
+    trails: &Trails,
+    viewport: [u32; 2],
+    field_log10_range: [f32; 2],
+) -> FrameData {
+    let size = Vec2::new(viewport[0].max(1) as f32, viewport[1].max(1) as f32);
+    let aspect = size.x / size.y;
+    let (world_scale, world_offset) = camera.world_from_ndc(aspect);
+    let (ndc_scale, ndc_offset) = camera.ndc_from_world(aspect);
+    let pixel_in_world = 2.0 * camera.half_height / size.y;
+    let mut frame = FrameData {
+        viewport,
+        shape_globals: ShapeGlobals {
+            ndc_from_world: [ndc_scale.x, ndc_scale.y, ndc_offset.x, ndc_offset.y],
+            viewport: [size.x, size.y, 0.0, 0.0],
+        },
+        ..FrameData::default()
+    };
+    let Some(model) = snapshot.model.as_deref() else {
+        return frame;
+    };
+    let n = snapshot.boids.len().min(model.boid_count);
+    let m = model.obstacle_count();
+    let v2 = |x: f64, y: f64| Vec2::new(x as f32, y as f32);
+
+    // --- Heat map.
+    let (mode, selected) = match view.field {
+        FieldMode::Off => (0, 0),
+        FieldMode::Boid(i) => (1, i.min(n.saturating_sub(1)) as u32),
+        FieldMode::Flock => (2, 0),
+    };
+    let alpha_uniform_rows = (0..n).all(|i| {
+        let row = &model.alpha[i * m..(i + 1) * m];
+        row.iter().all(|a| *a == row[0])
+    });
+    let beta_uniform_rows = match &model.beta {
+        BetaTable::Uniform(_) => true,
+        BetaTable::Dense { .. } => (0..n).all(|i| {
+            let first = model.beta.get(n, i, if i == 0 { 1 } else { 0 });
+            (0..n)
+                .filter(|&j| j != i)
+                .all(|j| model.beta.get(n, i, j) == first)
+        }),
+    };
+    let [low, high] = field_log10_range;
+    frame.field_params = FieldParams {
+        world_from_ndc: [world_scale.x, world_scale.y, world_offset.x, world_offset.y],
+        viewport: [size.x, size.y, 0.0, 0.0],
+        counts: [n as u32, m as u32, mode, selected],
+        flags: [
+            u32::from(model.attraction == Attraction::Quadratic),
+            u32::from(view.contours),
+            u32::from(alpha_uniform_rows && beta_uniform_rows),
+            0,
+        ],
+        limits: [
+            (4.0 * model.protective_radius * model.protective_radius) as f32,
+            low,
+            if high > low { high } else { low + 1.0 },
+            view.contours_per_decade,
+        ],
+    };
+    let u1 = 0.5 * model.v_max * model.v_max;
+    let u2 = 0.5 * model.omega_max * model.omega_max;
+    for (i, boid) in snapshot.boids.iter().take(n).enumerate() {
+        frame.field_boids.push(FieldBoid {
+            position: [boid.state.x as f32, boid.state.y as f32],
+            target: [boid.target[0] as f32, boid.target[1] as f32],
+        });
+        let [gamma1, gamma2] = model.gamma.get(i).copied().unwrap_or([0.0, 0.0]);
+        frame.field_gains.push(FieldGains {
+            alpha: model.alpha.get(i * m).copied().unwrap_or(0.0) as f32,
+            beta: model.beta.get(n, i, if i == 0 { 1 } else { 0 }) as f32,
+            constant: (gamma1 / u1 + gamma2 / u2) as f32,
+            pad: 0.0,
+        });
+    }
+    for (obstacle, ring) in model.obstacles.iter().zip(&model.obstacle_rings) {
+        frame.field_obstacles.push(FieldObstacle {
+            center: [obstacle[0] as f32, obstacle[1] as f32],
+            ring2: (ring * ring) as f32,
+            pad: 0.0,
+        });
+    }
+    // The tables only when some row is not uniform (the shader reads the per-boid gains otherwise).
+    if alpha_uniform_rows && beta_uniform_rows {
+        frame.gain_tables = vec![0.0];
+    } else {
+        frame.gain_tables = model.alpha.iter().map(|&a| a as f32).collect();
+        frame
+            .gain_tables
+            .extend((0..n * n).map(|index| model.beta.get(n, index / n, index % n) as f32));
+    }
+
+    // --- Shapes.
+    let line = 1.5 * pixel_in_world;
+    let shapes = &mut frame.shapes;
+    let world =
+        |center: Vec2, half_size: Vec2, rotation: Vec2, color: [f32; 4], shape_kind: u32| {
+            ShapeInstance {
+                center: center.to_array(),
+                half_size: half_size.to_array(),
+                rotation: rotation.to_array(),
+                color,
+                kind: [shape_kind, space::WORLD, 0, 0],
+                extra: [0.0; 4],
+            }
+        };
+    let ring = |center: Vec2, radius: f32, thickness: f32, color: [f32; 4]| ShapeInstance {
+        extra: [thickness, 0.0, 0.0, 0.0],
+        ..world(center, Vec2::splat(radius), Vec2::X, color, kind::RING)
+    };
+    let segment = |from: Vec2, to: Vec2, thickness: f32, color: [f32; 4]| {
+        let delta = to - from;
+        let length = delta.length();
+        let direction = delta.try_normalize().unwrap_or(Vec2::X);
+        world(
+            0.5 * (from + to),
+            Vec2::new(0.5 * length, 0.5 * thickness),
+            direction,
+            color,
+            kind::RECT,
+        )
+    };
+
+    for (obstacle, ring_radius) in model.obstacles.iter().zip(&model.obstacle_rings) {
+        let center = v2(obstacle[0], obstacle[1]);
+        shapes.push(world(
+            center,
+            Vec2::splat(obstacle[2] as f32),
+            Vec2::X,
+            linear_rgba([44, 46, 56], 1.0),
+            kind::DISK,
+        ));
+        shapes.push(ring(
+            center,
+            obstacle[2] as f32,
+            line,
+            linear_rgba([210, 214, 230], 1.0),
+        ));
+        shapes.push(ring(
+            center,
+            *ring_radius as f32,
+            line,
+            linear_rgba([210, 214, 230], 0.6),
+        ));
+    }
+    let target = v2(model.target[0], model.target[1]);
+    shapes.push(world(
+        target,
+        Vec2::splat(model.target_radius as f32),
+        Vec2::X,
+        linear_rgba([255, 70, 70], 0.35),
+        kind::DISK,
+    ));
+    shapes.push(ring(
+        target,
+        model.target_radius as f32,
+        line,
+        linear_rgba([255, 70, 70], 1.0),
+    ));
+
+    let leader_color = [255, 150, 20];
+    let follower_color = [236, 238, 246];
+    if view.trails {
+        for i in 0..n {
+            let color = if i == 0 { leader_color } else { follower_color };
+            let points: Vec<&Vec2> = trails.points(i).collect();
+            for pair in points.windows(2) {
+                shapes.push(segment(*pair[0], *pair[1], line, linear_rgba(color, 0.45)));
+            }
+        }
+    }
+    if view.ghost_targets {
+        for boid in snapshot.boids.iter().take(n).skip(1) {
+            let position = v2(boid.state.x, boid.state.y);
+            let ghost = v2(boid.target[0], boid.target[1]);
+            shapes.push(segment(
+                position,
+                ghost,
+                0.8 * line,
+                linear_rgba([0, 220, 255], 0.45),
+            ));
+            shapes.push(ring(ghost, 0.3, line, linear_rgba([0, 220, 255], 0.9)));
+        }
+    }
+    let body = Vec2::new(0.5 * model.l1 as f32, 0.5 * model.l2 as f32);
+    for (i, boid) in snapshot.boids.iter().take(n).enumerate() {
+        let position = v2(boid.state.x, boid.state.y);
+        let heading = Vec2::from_angle(boid.state.theta as f32);
+        if !position.is_finite() || !heading.is_finite() {
+            continue;
+        }
+        if view.protective_circles {
+            shapes.push(ring(
+                position,
+                model.protective_radius as f32,
+                line,
+                linear_rgba([255, 255, 255], 0.4),
+            ));
+        }
+        if view.highlighted == Some(i) {
+            shapes.push(ring(
+                position,
+                model.protective_radius as f32 + 2.0 * line,
+                2.0 * line,
+                linear_rgba([255, 230, 0], 1.0),
+            ));
+        }
+        let color = if i == 0 { leader_color } else { follower_color };
+        shapes.push(world(
+            position,
+            body,
+            heading,
+            linear_rgba(color, 1.0),
+            kind::RECT,
+        ));
+        // Front mark: a dark bar across the front axle.
+        let front = position + heading * (0.7 * body.x);
+        shapes.push(world(
+            front,
+            Vec2::new(0.18 * body.x, 0.85 * body.y),
+            heading,
+            linear_rgba([25, 25, 30], 1.0),
+            kind::RECT,
+        ));
+    }
+
+    if view.colorbar && mode != 0 {
+        colorbar(shapes, size, [low, high]);
+    }
+    frame
+}
+
+/// The colour bar at the right edge, with a tick and a label per decade.
+fn colorbar(shapes: &mut Vec<ShapeInstance>, size: Vec2, [low, high]: [f32; 2]) {
+    let scale = (size.y / 240.0).round().max(1.0);
+    let bar_half = Vec2::new(6.0 * scale, 0.4 * size.y);
+    let center = Vec2::new(size.x - 10.0 * scale - bar_half.x, 0.5 * size.y);
+    let pixel = |center: Vec2, half_size: Vec2, color: [f32; 4], shape_kind: u32, bits: u32| {
+        ShapeInstance {
+            center: center.to_array(),
+            half_size: half_size.to_array(),
+            rotation: [1.0, 0.0],
+            color,
+            kind: [shape_kind, space::PIXELS, bits, 0],
+            extra: [0.0; 4],
+        }
+    };
+    let label_width = 4.0 * 5.0 * scale;
+    shapes.push(pixel(
+        center - Vec2::new(0.5 * label_width + 2.0 * scale, 0.0),
+        bar_half + Vec2::new(0.5 * label_width + 6.0 * scale, 4.0 * scale),
+        linear_rgba([10, 10, 14], 0.6),
+        kind::RECT,
+        0,
+    ));
+    shapes.push(pixel(center, bar_half, [1.0; 4], kind::COLORBAR, 0));
+    let high = if high > low { high } else { low + 1.0 };
+    let first = low.ceil() as i32;
+    let last = high.floor() as i32;
+    let step = ((last - first) / 8 + 1).max(1);
+    for exponent in (first..=last).step_by(step as usize) {
+        let t = (exponent as f32 - low) / (high - low);
+        let y = center.y + bar_half.y - 2.0 * bar_half.y * t;
+        let tick_x = center.x - bar_half.x - 3.0 * scale;
+        shapes.push(pixel(
+            Vec2::new(tick_x, y),
+            Vec2::new(3.0 * scale, 0.5 * scale),
+            linear_rgba([235, 235, 235], 1.0),
+            kind::RECT,
+            0,
+        ));
+        let label = font::decade_label(exponent);
+        let glyph_half = Vec2::new(1.5 * scale, 2.5 * scale);
+        let advance = 4.0 * scale;
+        let right = tick_x - 4.0 * scale;
+        for (index, c) in label.chars().rev().enumerate() {
+            let Some(bits) = font::glyph(c) else { continue };
+            let x = right - glyph_half.x - advance * index as f32;
+            shapes.push(pixel(
+                Vec2::new(x, y),
+                glyph_half,
+                linear_rgba([235, 235, 235], 1.0),
+                kind::GLYPH,
+                bits,
+            ));
+        }
+    }
+}

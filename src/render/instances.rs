@@ -1,0 +1,132 @@
+//! Instanced shapes (rectangles, disks, rings, glyphs, the colour bar): one
+//! static six-vertex quad generated in the vertex shader, and an instance
+//! buffer (`step_mode: Instance`), drawn with one `draw(0..6, 0..count)`.
+
+use crate::render::extract::FrameData;
+use crate::render::gpu::GrowingBuffer;
+use crate::render::gpu_data::{ShapeGlobals, ShapeInstance};
+
+/// The shape pipeline and its buffers.
+pub struct ShapeRenderer {
+    pipeline: wgpu::RenderPipeline,
+    globals: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    instances: GrowingBuffer,
+    instance_count: u32,
+}
+
+/// The shader source: the colormap helpers, then the shapes.
+pub fn shader_source() -> String {
+    format!(
+        "{}\n{}",
+        include_str!("../../shaders/colormap.wgsl"),
+        include_str!("../../shaders/shapes.wgsl")
+    )
+}
+
+/// Vertex attributes of [`ShapeInstance`]. Keep in sync with shaders/shapes.wgsl (`Instance`).
+const ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
+    0 => Float32x2,
+    1 => Float32x2,
+    2 => Float32x2,
+    3 => Float32x4,
+    4 => Uint32x4,
+    5 => Float32x4,
+];
+
+impl ShapeRenderer {
+    /// Builds the pipeline for targets of `format`, alpha-blended.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("shapes/shader"),
+            source: wgpu::ShaderSource::Wgsl(shader_source().into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shapes/bind_group_layout"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("shapes/pipeline_layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shapes/pipeline"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<ShapeInstance>() as u64,
+                    step_mode: wgpu::VertexStepMode::Instance,
+                    attributes: &ATTRIBUTES,
+                })],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("shapes/globals"),
+            size: std::mem::size_of::<ShapeGlobals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shapes/bind_group"),
+            layout: &layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+        Self {
+            pipeline,
+            globals,
+            bind_group,
+            instances: GrowingBuffer::new(device, "shapes/instances", wgpu::BufferUsages::VERTEX),
+            instance_count: 0,
+        }
+    }
+
+    /// Uploads the frame's shapes.
+    pub fn prepare(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, frame: &FrameData) {
+        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&frame.shape_globals));
+        self.instances
+            .write(device, queue, bytemuck::cast_slice(&frame.shapes));
+        self.instance_count = frame.shapes.len() as u32;
+    }
+
+    /// Draws the shapes (after [`Self::prepare`]).
+    pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
+        if self.instance_count == 0 {
+            return;
+        }
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_vertex_buffer(0, self.instances.buffer().slice(..));
+        pass.draw(0..6, 0..self.instance_count);
+    }
+}

@@ -1,0 +1,132 @@
+//! The wgpu renderer: draws a simulation snapshot (through [`extract`]) into
+//! any texture view: the window's surface or an offscreen texture.
+//!
+//! How it works: [`SceneRenderer`] owns the long-lived pipelines of the heat
+//! map and of the instanced shapes; each frame, `prepare` uploads a
+//! [`FrameData`] and `paint` draws into a render pass, so the same code runs in
+//! its own pass (here), inside an egui paint callback, or offscreen.
+
+pub mod camera;
+pub mod colormap;
+pub mod extract;
+pub mod font;
+pub mod gpu;
+pub mod gpu_data;
+pub mod heatmap;
+pub mod instances;
+pub mod offscreen;
+
+pub use camera::Camera;
+pub use extract::{FieldMode, FrameData, Trails, ViewSettings};
+pub use gpu::GpuContext;
+pub use offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
+
+/// Rendering errors.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No GPU adapter (or no software one) is available.
+    #[error(
+        "no GPU adapter found ({0}). Install a Vulkan driver; without a GPU, Mesa's CPU driver lavapipe works: \
+         `apt-get install mesa-vulkan-drivers libvulkan1` (set WGPU_BACKEND=vulkan or gl to choose a backend)"
+    )]
+    NoAdapter(String),
+    /// The device could not be opened.
+    #[error(transparent)]
+    Device(#[from] wgpu::RequestDeviceError),
+    /// A bad target size.
+    #[error("{0}")]
+    Size(String),
+    /// Reading the image back failed.
+    #[error("reading the frame back from the GPU failed: {0}")]
+    Readback(String),
+}
+
+/// The scene's pipelines: heat map, then shapes on top.
+pub struct SceneRenderer {
+    heatmap: heatmap::HeatmapRenderer,
+    shapes: instances::ShapeRenderer,
+}
+
+impl SceneRenderer {
+    /// Pipelines for targets of `format`.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+        Self {
+            heatmap: heatmap::HeatmapRenderer::new(device, format),
+            shapes: instances::ShapeRenderer::new(device, format),
+        }
+    }
+
+    /// Uploads a frame.
+    pub fn prepare(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, frame: &FrameData) {
+        self.heatmap.prepare(device, queue, frame);
+        self.shapes.prepare(device, queue, frame);
+    }
+
+    /// Draws the prepared frame into a pass.
+    pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
+        self.heatmap.paint(pass);
+        self.shapes.paint(pass);
+    }
+
+    /// The single entry point: uploads `frame` and draws it into `target`, clearing it.
+    pub fn render(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        frame: &FrameData,
+    ) {
+        self.prepare(device, queue, frame);
+        encoder.push_debug_group("scene");
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene/pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.paint(&mut pass);
+        }
+        encoder.pop_debug_group();
+    }
+
+    /// Draws the raw heat-map value of `frame` into an R32Float `target` (for tests).
+    pub fn render_raw_field(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        frame: &FrameData,
+    ) {
+        self.heatmap.prepare(device, queue, frame);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("heatmap/raw_pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        self.heatmap.paint_raw(device, &mut pass);
+    }
+}
