@@ -72,7 +72,7 @@ pub enum Command {
         #[arg(long, default_value_t = RenderOptions::default().field)]
         field: String,
         /// Trails of past positions.
-        #[arg(long, default_value = "on", value_parser = parse_on_off)]
+        #[arg(long, default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
         trails: bool,
         /// Render only these simulated times (seconds, comma-separated), e.g. 0,20,300.
         #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]

@@ -175,8 +175,7 @@ impl HeadlessScene {
         let mut trails = Trails::new(TRAIL_CAPACITY);
         trails.record(&snapshot);
         let aspect = width as f32 / height as f32;
-        let (min, max) = extract::scene_bounds(&scenario.model, &scenario.initial_state);
-        let camera = Camera::fit(min, max, aspect, 0.04);
+        let camera = extract::fit_camera(&scenario.model, &scenario.initial_state, size, &view);
         let range = view
             .field_log10_range
             .unwrap_or_else(|| extract::auto_field_range(&snapshot, view.field, &camera, aspect));

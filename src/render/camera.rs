@@ -41,6 +41,16 @@ impl Camera {
         }
     }
 
+    /// Like [`Self::fit`] on a `size` target whose rightmost `inset_px` pixels
+    /// are covered (by the colour bar): the bounds fit into the rest.
+    pub fn fit_left_of(min: Vec2, max: Vec2, size: Vec2, inset_px: f32, margin: f32) -> Self {
+        let free_width = (size.x - inset_px).max(0.25 * size.x);
+        let mut camera = Self::fit(min, max, free_width / size.y.max(1.0), margin);
+        let world_per_pixel = 2.0 * camera.half_height / size.y.max(1.0);
+        camera.center.x += 0.5 * (size.x - free_width) * world_per_pixel;
+        camera
+    }
+
     /// (scale, offset) with ndc = world · scale + offset.
     pub fn ndc_from_world(&self, aspect: f32) -> (Vec2, Vec2) {
         let scale = Vec2::new(1.0 / (self.half_height * aspect), 1.0 / self.half_height);

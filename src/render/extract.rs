@@ -504,9 +504,31 @@ pub fn extract(
     frame
 }
 
+/// Pixel scale of the colour bar and its labels on a target `height` pixels high.
+fn colorbar_scale(height: f32) -> f32 {
+    (height / 240.0).round().max(1.0)
+}
+
+/// Pixels the colour bar covers at the right edge of a `size` target.
+pub fn colorbar_inset(size: Vec2) -> f32 {
+    62.0 * colorbar_scale(size.y)
+}
+
+/// The camera that shows the whole scene, left of the colour bar if it is drawn.
+pub fn fit_camera(model: &Model, state: &[f64], size: [u32; 2], view: &ViewSettings) -> Camera {
+    let size = Vec2::new(size[0].max(1) as f32, size[1].max(1) as f32);
+    let (min, max) = scene_bounds(model, state);
+    let inset = if view.colorbar && view.field != FieldMode::Off {
+        colorbar_inset(size)
+    } else {
+        0.0
+    };
+    Camera::fit_left_of(min, max, size, inset, 0.04)
+}
+
 /// The colour bar at the right edge, with a tick and a label per decade.
 fn colorbar(shapes: &mut Vec<ShapeInstance>, size: Vec2, [low, high]: [f32; 2]) {
-    let scale = (size.y / 240.0).round().max(1.0);
+    let scale = colorbar_scale(size.y);
     let bar_half = Vec2::new(6.0 * scale, 0.4 * size.y);
     let center = Vec2::new(size.x - 10.0 * scale - bar_half.x, 0.5 * size.y);
     let pixel = |center: Vec2, half_size: Vec2, color: [f32; 4], shape_kind: u32, bits: u32| {

@@ -270,7 +270,11 @@ impl SimRunner {
                 break;
             }
             let remaining = target - self.flock.time_secs();
-            if remaining <= 4.0 * f64::EPSILON * target.abs().max(1.0) {
+            if remaining <= 16.0 * f64::EPSILON * target.abs().max(1.0) {
+                // Below the resolution of t: land exactly on the target.
+                if let Err(error) = self.flock.advance_to(target) {
+                    return Err(self.stop_on(error.to_string()));
+                }
                 break;
             }
             match self.flock.step(remaining) {

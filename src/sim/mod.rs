@@ -170,7 +170,7 @@ impl Flock {
     ) -> Result<(), SimError> {
         loop {
             let remaining = time_secs - self.time_secs;
-            if remaining <= 4.0 * f64::EPSILON * time_secs.abs().max(1.0) {
+            if remaining <= 16.0 * f64::EPSILON * time_secs.abs().max(1.0) {
                 // Land exactly: the rest is below rounding of t.
                 self.time_secs = self.time_secs.max(time_secs);
                 return Ok(());

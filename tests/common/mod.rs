@@ -46,3 +46,106 @@ pub fn trace(flock: &mut Flock, t_end: f64, dt: f64) -> Trace {
     }
     trace
 }
+
+/// The GPU for tests: `None` (skip, with a warning) without an adapter, but a
+/// failure when `CI` is set — CI installs lavapipe, so a missing adapter is a bug there.
+pub fn gpu() -> Option<flockfield::render::GpuContext> {
+    match flockfield::render::GpuContext::headless() {
+        Ok(gpu) => Some(gpu),
+        Err(error) if std::env::var_os("CI").is_some() => {
+            panic!("CI is set but there is no GPU adapter: {error}")
+        }
+        Err(error) => {
+            eprintln!("warning: skipping a GPU test: {error}");
+            None
+        }
+    }
+}
+
+/// Which tolerance a snapshot comparison uses.
+#[derive(Clone, Copy, Debug)]
+pub enum Kind {
+    /// Rendered scenes (gradients, anti-aliased edges).
+    Scene,
+    /// The UI panel (text).
+    Ui,
+}
+
+/// Compares `pixels` (RGBA8, `size`) with `tests/snapshots/<name>.png`.
+///
+/// A pixel differs when a channel differs by more than the kind's threshold;
+/// the comparison fails when more pixels differ than the kind allows
+/// (Scene: 0.04 % of the pixels, Ui: 10). Stricter on CI than locally
+/// (lavapipe compiles shaders for the host CPU, so other machines differ a
+/// little). A missing reference fails; `UPDATE_SNAPSHOTS=1` writes references.
+/// On failure `<name>.new.png` and `<name>.diff.png` are written beside it.
+pub fn assert_snapshot(name: &str, size: [u32; 2], pixels: &[u8], kind: Kind) {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots");
+    let reference = dir.join(format!("{name}.png"));
+    let new = dir.join(format!("{name}.new.png"));
+    let diff_path = dir.join(format!("{name}.diff.png"));
+    if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+        std::fs::create_dir_all(&dir).unwrap();
+        flockfield::io::png::write_rgba(&reference, size[0], size[1], pixels).unwrap();
+        std::fs::remove_file(&new).ok();
+        std::fs::remove_file(&diff_path).ok();
+        return;
+    }
+    let Ok((width, height, expected)) = flockfield::io::png::read_rgba(&reference) else {
+        flockfield::io::png::write_rgba(&new, size[0], size[1], pixels).unwrap();
+        panic!(
+            "missing reference {}; look at {} and run `UPDATE_SNAPSHOTS=1 cargo test --test golden` to accept it",
+            reference.display(),
+            new.display()
+        );
+    };
+    assert_eq!(
+        [width, height],
+        size,
+        "{name}: size differs from the reference"
+    );
+    let strict = std::env::var_os("CI").is_some();
+    let (threshold, max_failed) = match kind {
+        Kind::Scene => (
+            if strict { 8 } else { 24 },
+            (pixels.len() / 4) as f64 * if strict { 0.0004 } else { 0.004 },
+        ),
+        Kind::Ui => (
+            if strict { 4 } else { 16 },
+            if strict { 10.0 } else { 100.0 },
+        ),
+    };
+    let mut failed = 0usize;
+    let mut diff = vec![0u8; pixels.len()];
+    for (index, (a, b)) in pixels
+        .chunks_exact(4)
+        .zip(expected.chunks_exact(4))
+        .enumerate()
+    {
+        let worst = a
+            .iter()
+            .zip(b)
+            .map(|(x, y)| x.abs_diff(*y))
+            .max()
+            .unwrap_or(0);
+        let out = &mut diff[4 * index..4 * index + 4];
+        if worst > threshold {
+            failed += 1;
+            out.copy_from_slice(&[255, 0, 255, 255]);
+        } else {
+            out.copy_from_slice(&[a[0] / 4, a[1] / 4, a[2] / 4, 255]);
+        }
+    }
+    if failed as f64 > max_failed {
+        flockfield::io::png::write_rgba(&new, size[0], size[1], pixels).unwrap();
+        flockfield::io::png::write_rgba(&diff_path, size[0], size[1], &diff).unwrap();
+        panic!(
+            "{name}: {failed} pixels differ by more than {threshold} (at most {max_failed:.0} may); see {} and {}; \
+             if the change is intended, run `UPDATE_SNAPSHOTS=1 cargo test --test golden`",
+            new.display(),
+            diff_path.display()
+        );
+    }
+    std::fs::remove_file(&new).ok();
+    std::fs::remove_file(&diff_path).ok();
+}

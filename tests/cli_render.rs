@@ -1,0 +1,133 @@
+//! `flockfield render` end to end, through the binary.
+
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
+mod common;
+
+use std::process::Command;
+
+fn flockfield() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_flockfield"))
+}
+
+#[test]
+fn render_writes_frames_and_their_times() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let output = flockfield()
+        .args([
+            "render", "circular", "--t-end", "2", "--fps", "2.5", "--size", "320x192", "--field",
+            "flock",
+        ])
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.path().join("frames.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines,
+        ["frame,t", "0,0", "1,0.4", "2,0.8", "3,1.2", "4,1.6", "5,2"]
+    );
+    for index in 0..6 {
+        let (width, height, pixels) =
+            flockfield::io::png::read_rgba(&dir.path().join(format!("frame_{index:05}.png")))
+                .unwrap();
+        assert_eq!((width, height), (320, 192));
+        assert_eq!(pixels.len(), 320 * 192 * 4);
+    }
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        names.len(),
+        7,
+        "six frames and frames.csv, no temporary files: {names:?}"
+    );
+}
+
+#[test]
+fn frame_at_renders_just_those_times() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let output = flockfield()
+        .args([
+            "render",
+            "arrowhead",
+            "--frame-at",
+            "20,0,5.5",
+            "--size",
+            "128x64",
+            "--trails",
+            "off",
+        ])
+        .arg("--out")
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let csv = std::fs::read_to_string(dir.path().join("frames.csv")).unwrap();
+    assert_eq!(csv, "frame,t\n0,0\n1,5.5\n2,20\n");
+}
+
+#[test]
+fn bad_options_give_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str]| {
+        let output = flockfield()
+            .args(args)
+            .arg("--out")
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert!(!output.status.success(), "{args:?} must fail");
+        String::from_utf8_lossy(&output.stderr).into_owned()
+    };
+    let stderr = run(&["render", "arrowhead", "--size", "12x"]);
+    assert!(stderr.contains("expected WIDTHxHEIGHT"), "{stderr}");
+    let stderr = run(&["render", "arrowhead", "--size", "0x100"]);
+    assert!(stderr.contains("expected WIDTHxHEIGHT"), "{stderr}");
+    let stderr = run(&["render", "arrowhead", "--field", "boid:11"]);
+    assert!(
+        stderr.contains("boid:11 does not exist: the scenario has boids 1..=10"),
+        "{stderr}"
+    );
+    let stderr = run(&["render", "arrowhead", "--field", "sideways"]);
+    assert!(stderr.contains("unknown field mode `sideways`"), "{stderr}");
+    let stderr = run(&["render", "arrowhead", "--fps", "0"]);
+    assert!(stderr.contains("--fps is 0"), "{stderr}");
+    let stderr = run(&["render", "arrowhead", "--trails", "maybe"]);
+    assert!(stderr.contains("use on or off"), "{stderr}");
+}
+
+#[test]
+fn no_adapter_is_a_clear_error_not_a_panic() {
+    // No backend at all: wgpu finds no adapter.
+    let dir = tempfile::tempdir().unwrap();
+    let output = flockfield()
+        .args(["render", "arrowhead", "--frame-at", "0"])
+        .arg("--out")
+        .arg(dir.path())
+        .env("WGPU_BACKEND", "metal")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(stderr.contains("no GPU adapter found"), "{stderr}");
+    assert!(stderr.contains("mesa-vulkan-drivers"), "{stderr}");
+}

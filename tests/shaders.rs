@@ -1,0 +1,144 @@
+//! Every shader parses and validates with naga (no GPU needed), and every GPU
+//! struct matches its WGSL layout: size and member offsets.
+
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
+use std::mem::{offset_of, size_of};
+
+use flockfield::render::gpu_data::{
+    FieldBoid, FieldGains, FieldObstacle, FieldParams, ShapeGlobals, ShapeInstance,
+};
+use flockfield::render::{heatmap, instances};
+
+fn validate(name: &str, source: &str) -> naga::Module {
+    let module = naga::front::wgsl::parse_str(source).unwrap_or_else(|error| {
+        panic!("{name}: {}", error.emit_to_string(source));
+    });
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    )
+    .validate(&module)
+    .unwrap_or_else(|error| panic!("{name}: {}", error.emit_to_string(source)));
+    module
+}
+
+#[test]
+fn every_shader_file_validates() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    let mut count = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "wgsl") {
+            let source = std::fs::read_to_string(&path).unwrap();
+            // Shaders use the colormap helpers; validate each as the pipelines build it.
+            let full = if path.ends_with("colormap.wgsl") {
+                source
+            } else {
+                format!("{}\n{source}", include_str!("../shaders/colormap.wgsl"))
+            };
+            validate(&path.display().to_string(), &full);
+            count += 1;
+        }
+    }
+    assert!(count >= 3, "found only {count} shaders");
+}
+
+/// (size, [(member, offset)]) of the WGSL struct `name`.
+fn layout_of(module: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(module.to_ctx()).unwrap();
+    for (handle, ty) in module.types.iter() {
+        if ty.name.as_deref() == Some(name)
+            && let naga::TypeInner::Struct { members, span } = &ty.inner
+        {
+            let _ = &layouter[handle];
+            return (
+                *span,
+                members
+                    .iter()
+                    .map(|m| (m.name.clone().unwrap_or_default(), m.offset))
+                    .collect(),
+            );
+        }
+    }
+    panic!("no struct {name}");
+}
+
+#[test]
+fn gpu_structs_match_their_wgsl_layouts() {
+    let heatmap = validate("heatmap", &heatmap::shader_source());
+    let shapes = validate("shapes", &instances::shader_source());
+
+    let check = |module: &naga::Module, wgsl: &str, size: usize, offsets: &[(&str, usize)]| {
+        let (span, members) = layout_of(module, wgsl);
+        assert_eq!(span as usize, size, "{wgsl}: size");
+        assert_eq!(members.len(), offsets.len(), "{wgsl}: member count");
+        for ((name, offset), (expected_name, expected)) in members.iter().zip(offsets) {
+            assert_eq!(name, expected_name, "{wgsl}: member order");
+            assert_eq!(*offset as usize, *expected, "{wgsl}.{name}: offset");
+        }
+    };
+    check(
+        &heatmap,
+        "FieldParams",
+        size_of::<FieldParams>(),
+        &[
+            ("world_from_ndc", offset_of!(FieldParams, world_from_ndc)),
+            ("viewport", offset_of!(FieldParams, viewport)),
+            ("counts", offset_of!(FieldParams, counts)),
+            ("flags", offset_of!(FieldParams, flags)),
+            ("limits", offset_of!(FieldParams, limits)),
+        ],
+    );
+    check(
+        &heatmap,
+        "FieldBoid",
+        size_of::<FieldBoid>(),
+        &[
+            ("position", offset_of!(FieldBoid, position)),
+            ("target_pos", offset_of!(FieldBoid, target)),
+        ],
+    );
+    check(
+        &heatmap,
+        "FieldGains",
+        size_of::<FieldGains>(),
+        &[
+            ("alpha", offset_of!(FieldGains, alpha)),
+            ("beta", offset_of!(FieldGains, beta)),
+            ("constant", offset_of!(FieldGains, constant)),
+            ("pad", offset_of!(FieldGains, pad)),
+        ],
+    );
+    check(
+        &heatmap,
+        "FieldObstacle",
+        size_of::<FieldObstacle>(),
+        &[
+            ("center", offset_of!(FieldObstacle, center)),
+            ("ring2", offset_of!(FieldObstacle, ring2)),
+            ("pad", offset_of!(FieldObstacle, pad)),
+        ],
+    );
+    check(
+        &shapes,
+        "ShapeGlobals",
+        size_of::<ShapeGlobals>(),
+        &[
+            ("ndc_from_world", offset_of!(ShapeGlobals, ndc_from_world)),
+            ("viewport", offset_of!(ShapeGlobals, viewport)),
+        ],
+    );
+    // The instance is a vertex buffer: its attributes follow the Rust order with these offsets.
+    let instance_offsets = [
+        offset_of!(ShapeInstance, center),
+        offset_of!(ShapeInstance, half_size),
+        offset_of!(ShapeInstance, rotation),
+        offset_of!(ShapeInstance, color),
+        offset_of!(ShapeInstance, kind),
+        offset_of!(ShapeInstance, extra),
+    ];
+    assert_eq!(instance_offsets, [0, 8, 16, 24, 40, 56]);
+    assert_eq!(size_of::<ShapeInstance>(), 72);
+}
