@@ -50,11 +50,12 @@ mod tests {
     #[test]
     fn viridis_ends_match_the_reference_colormap() {
         // matplotlib's viridis: #440154 at 0, #21918c at 0.5, #fde725 at 1.
-        for (t, expected) in [
+        let references: [(f32, [u8; 3]); 3] = [
             (0.0, [68, 1, 84]),
             (0.5, [33, 145, 140]),
             (1.0, [253, 231, 37]),
-        ] {
+        ];
+        for (t, expected) in references {
             let rgb = viridis_srgb(t);
             for (value, reference) in rgb.iter().zip(expected) {
                 assert!(

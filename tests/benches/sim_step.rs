@@ -56,5 +56,36 @@ fn full_runs(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, control_evaluation, full_runs);
+fn extract_frames(c: &mut Criterion) {
+    use flockfield::render::{Trails, ViewSettings, extract};
+    use flockfield::runner::SimRunner;
+    let mut group = c.benchmark_group("extract");
+    for boid_count in [10usize, 100, 1000] {
+        let valid = Scenario::scaled_table_1(boid_count)
+            .validate()
+            .expect("valid scaled scenario");
+        let mut runner = SimRunner::new(valid.clone()).expect("inside D(L)");
+        let snapshot = runner.snapshot();
+        let mut trails = Trails::new(256);
+        trails.record(&snapshot);
+        let view = ViewSettings::default();
+        let camera = extract::fit_camera(&valid.model, &valid.initial_state, [1280, 720], &view);
+        group.throughput(Throughput::Elements(boid_count as u64));
+        group.bench_function(BenchmarkId::from_parameter(boid_count), |b| {
+            b.iter(|| {
+                black_box(extract::extract(
+                    &snapshot,
+                    &view,
+                    &camera,
+                    &trails,
+                    [1280, 720],
+                    [0.0, 4.0],
+                ))
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, control_evaluation, full_runs, extract_frames);
 criterion_main!(benches);
