@@ -27,10 +27,13 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a scenario live (default: the built-in `arrowhead`) and print its summary.
+    /// Open the live window on a scenario (default: the built-in `arrowhead`).
     Run {
         /// A scenario file, or a built-in name (`arrowhead`, `circular`, `arrowhead-log`, `circular-log`).
         scenario: Option<PathBuf>,
+        /// Close after this many frames (for smoke tests).
+        #[arg(long, hide = true)]
+        max_frames: Option<u64>,
     },
     /// Integrate a scenario, write its trajectory (CSV) and summary (JSON).
     Simulate {
@@ -92,10 +95,19 @@ fn parse_on_off(text: &str) -> Result<bool, String> {
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
-    match cli.command.unwrap_or(Command::Run { scenario: None }) {
-        Command::Run { scenario } => {
+    match cli.command.unwrap_or(Command::Run {
+        scenario: None,
+        max_frames: None,
+    }) {
+        Command::Run {
+            scenario,
+            max_frames,
+        } => {
             let path = scenario.unwrap_or_else(|| PathBuf::from(config::DEFAULT_SCENARIO));
-            simulate_command(path, SimulateOptions::default())
+            let valid = config::load(&path)?;
+            crate::app::run(valid, crate::app::AppOptions { max_frames })
+                .with_context(|| format!("running {}", path.display()))?;
+            Ok(std::process::ExitCode::SUCCESS)
         }
         Command::Simulate {
             scenario,

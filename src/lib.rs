@@ -3,6 +3,7 @@
 //! around obstacles and rejoining, simulated exactly and drawn live or headless.
 #![warn(missing_docs)]
 
+pub mod app;
 pub mod cli;
 pub mod config;
 pub mod headless;
@@ -11,3 +12,4 @@ pub mod render;
 pub mod runner;
 pub mod sim;
 pub mod simulate;
+pub mod ui;

@@ -44,10 +44,16 @@ impl Camera {
     /// Like [`Self::fit`] on a `size` target whose rightmost `inset_px` pixels
     /// are covered (by the colour bar): the bounds fit into the rest.
     pub fn fit_left_of(min: Vec2, max: Vec2, size: Vec2, inset_px: f32, margin: f32) -> Self {
-        let free_width = (size.x - inset_px).max(0.25 * size.x);
+        Self::fit_between(min, max, size, [0.0, inset_px], margin)
+    }
+
+    /// Like [`Self::fit`] on a `size` target whose leftmost `insets_px[0]` and
+    /// rightmost `insets_px[1]` pixels are covered (panel, colour bar).
+    pub fn fit_between(min: Vec2, max: Vec2, size: Vec2, insets_px: [f32; 2], margin: f32) -> Self {
+        let free_width = (size.x - insets_px[0] - insets_px[1]).max(0.25 * size.x);
         let mut camera = Self::fit(min, max, free_width / size.y.max(1.0), margin);
         let world_per_pixel = 2.0 * camera.half_height / size.y.max(1.0);
-        camera.center.x += 0.5 * (size.x - free_width) * world_per_pixel;
+        camera.center.x += 0.5 * (insets_px[1] - insets_px[0]) * world_per_pixel;
         camera
     }
 

@@ -516,6 +516,17 @@ pub fn colorbar_inset(size: Vec2) -> f32 {
 
 /// The camera that shows the whole scene, left of the colour bar if it is drawn.
 pub fn fit_camera(model: &Model, state: &[f64], size: [u32; 2], view: &ViewSettings) -> Camera {
+    fit_camera_beside(model, state, size, view, 0.0)
+}
+
+/// Like [`fit_camera`], right of a panel `left_inset_px` pixels wide.
+pub fn fit_camera_beside(
+    model: &Model,
+    state: &[f64],
+    size: [u32; 2],
+    view: &ViewSettings,
+    left_inset_px: f32,
+) -> Camera {
     let size = Vec2::new(size[0].max(1) as f32, size[1].max(1) as f32);
     let (min, max) = scene_bounds(model, state);
     let inset = if view.colorbar && view.field != FieldMode::Off {
@@ -523,7 +534,7 @@ pub fn fit_camera(model: &Model, state: &[f64], size: [u32; 2], view: &ViewSetti
     } else {
         0.0
     };
-    Camera::fit_left_of(min, max, size, inset, 0.04)
+    Camera::fit_between(min, max, size, [left_inset_px, inset], 0.04)
 }
 
 /// The colour bar at the right edge, with a tick and a label per decade.

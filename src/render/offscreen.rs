@@ -11,6 +11,7 @@ pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unor
 pub struct OffscreenTarget {
     texture: wgpu::Texture,
     view: wgpu::TextureView,
+    linear_view: wgpu::TextureView,
     readback: wgpu::Buffer,
     width: u32,
     height: u32,
@@ -37,6 +38,10 @@ impl OffscreenTarget {
             .ok_or_else(|| RenderError::Size(format!("{format:?} cannot be read back")))?;
         let padded_row_bytes =
             (width * bytes_per_pixel).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        // An sRGB target is stored non-sRGB with an sRGB view, so that egui
+        // (which blends in gamma space) can draw through the plain view.
+        let storage_format = format.remove_srgb_suffix();
+        let view_formats = [format];
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("offscreen/texture"),
             size: wgpu::Extent3d {
@@ -47,11 +52,19 @@ impl OffscreenTarget {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format,
+            format: storage_format,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
+            view_formats: if storage_format == format {
+                &[]
+            } else {
+                &view_formats
+            },
         });
-        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let view = texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(format),
+            ..Default::default()
+        });
+        let linear_view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("offscreen/readback"),
             size: u64::from(padded_row_bytes) * u64::from(height),
@@ -61,6 +74,7 @@ impl OffscreenTarget {
         Ok(Self {
             texture,
             view,
+            linear_view,
             readback,
             width,
             height,
@@ -72,6 +86,11 @@ impl OffscreenTarget {
     /// The view to render into.
     pub fn view(&self) -> &wgpu::TextureView {
         &self.view
+    }
+
+    /// A non-sRGB view of the same texture (for egui).
+    pub fn linear_view(&self) -> &wgpu::TextureView {
+        &self.linear_view
     }
 
     /// (width, height) in pixels.

@@ -307,6 +307,19 @@ impl Default for IntegratorParams {
     }
 }
 
+/// UI range of the avoidance gains α, β, γ (dimensionless; validation only needs > 0).
+pub const GAIN_RANGE: std::ops::RangeInclusive<f64> = 1e-6..=100.0;
+/// UI range of the convergence gains δ1, δ2 (1/s).
+pub const DELTA_RANGE: std::ops::RangeInclusive<f64> = 0.01..=50.0;
+/// UI range of v_max (length units / s).
+pub const V_MAX_RANGE: std::ops::RangeInclusive<f64> = 0.1..=20.0;
+/// UI range of ρ_min (length units).
+pub const RHO_MIN_RANGE: std::ops::RangeInclusive<f64> = 0.01..=5.0;
+/// UI range of obstacle radii (length units).
+pub const OBSTACLE_RADIUS_RANGE: std::ops::RangeInclusive<f64> = 0.05..=20.0;
+/// UI range of the target radius rt1 (length units).
+pub const TARGET_RADIUS_RANGE: std::ops::RangeInclusive<f64> = 0.05..=10.0;
+
 /// Range of the relative tolerance (UI sliders and validation).
 pub const RTOL_RANGE: std::ops::RangeInclusive<f64> = 1e-12..=0.1;
 

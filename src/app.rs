@@ -1,0 +1,775 @@
+//! The interactive app: a winit window, the simulation thread, the wgpu scene
+//! renderer into the window's surface, and the egui panel on top.
+//!
+//! How it works: the main thread runs the winit loop. Each frame it drains the
+//! simulation's events (under a 2 ms budget), reads the newest snapshot from
+//! the triple buffer (never waiting), runs the egui panel, sends the panel's
+//! commands, extracts the frame and draws the scene, then egui with
+//! `LoadOp::Load`. The simulation thread's waker asks for a redraw through an
+//! `EventLoopProxy`. Events egui uses do not reach the scene. The same drawing
+//! code renders offscreen for tests and screenshots ([`render_app_offscreen`]).
+
+use std::path::Path;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use glam::Vec2;
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, EventLoop, EventLoopProxy};
+use winit::keyboard::{Key, NamedKey};
+use winit::window::{Window, WindowId};
+
+use crate::config;
+use crate::render::extract::{self, FieldMode, FrameData, Trails};
+use crate::render::{
+    Camera, GpuContext, OFFSCREEN_FORMAT, OffscreenTarget, RenderError, SceneRenderer,
+};
+use crate::runner::{RunMode, SimCommand, SimHandle, SimSnapshot};
+use crate::sim::{Scenario, SceneConfig, ValidScenario};
+use crate::ui::{self, UiAction, UiState};
+
+/// Errors that stop the app before or while it runs.
+#[derive(Debug, thiserror::Error)]
+pub enum AppError {
+    /// The event loop failed.
+    #[error("the window system failed: {0}")]
+    EventLoop(#[from] winit::error::EventLoopError),
+    /// The window could not be created.
+    #[error("cannot open a window: {0}")]
+    Window(#[from] winit::error::OsError),
+    /// No surface for the window.
+    #[error("cannot draw into the window: {0}")]
+    Surface(#[from] wgpu::CreateSurfaceError),
+    /// The GPU side failed.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// The simulation thread could not start.
+    #[error(transparent)]
+    Runner(#[from] crate::runner::RunnerError),
+}
+
+/// Width of the side panel (points), for fitting the camera beside it.
+const PANEL_WIDTH_POINTS: f32 = 340.0;
+
+/// The simulation thread asks for a redraw.
+#[derive(Clone, Copy, Debug)]
+pub struct Wake;
+
+/// Options of the window.
+#[derive(Clone, Debug, Default)]
+pub struct AppOptions {
+    /// Close by itself after this many frames (smoke tests).
+    pub max_frames: Option<u64>,
+}
+
+/// Opens the window on a scenario and runs until it is closed.
+pub fn run(scenario: ValidScenario, options: AppOptions) -> Result<(), AppError> {
+    let event_loop = EventLoop::<Wake>::with_user_event().build()?;
+    let proxy = event_loop.create_proxy();
+    let mut app = App {
+        scenario: Some(scenario),
+        proxy,
+        options,
+        window: None,
+        error: None,
+    };
+    event_loop.run_app(&mut app)?;
+    match app.error {
+        Some(error) => Err(error),
+        None => Ok(()),
+    }
+}
+
+struct App {
+    scenario: Option<ValidScenario>,
+    proxy: EventLoopProxy<Wake>,
+    options: AppOptions,
+    window: Option<Box<WindowState>>,
+    error: Option<AppError>,
+}
+
+impl ApplicationHandler<Wake> for App {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_some() {
+            return;
+        }
+        let Some(scenario) = self.scenario.take() else {
+            return;
+        };
+        match WindowState::new(event_loop, scenario, self.proxy.clone()) {
+            Ok(state) => self.window = Some(Box::new(state)),
+            Err(error) => {
+                self.error = Some(error);
+                event_loop.exit();
+            }
+        }
+    }
+
+    fn user_event(&mut self, _event_loop: &ActiveEventLoop, _event: Wake) {
+        if let Some(state) = &self.window {
+            state.window.request_redraw();
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let Some(state) = self.window.as_mut() else {
+            return;
+        };
+        if matches!(event, WindowEvent::CloseRequested) {
+            // Dropping the state sends Shutdown to the simulation and joins it.
+            self.window = None;
+            event_loop.exit();
+            return;
+        }
+        state.window_event(&event);
+        if let Some(max) = self.options.max_frames
+            && state.frame_count >= max
+        {
+            log::info!("closing after {max} frames");
+            self.window = None;
+            event_loop.exit();
+        }
+    }
+}
+
+/// A drag in progress.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Drag {
+    Pan,
+    Obstacle(usize),
+    Target,
+}
+
+/// Everything the open window holds.
+struct WindowState {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    gpu: GpuContext,
+    painter: Painter,
+    egui_state: egui_winit::State,
+    sim: SimHandle,
+    scene: SceneConfig,
+    ui: UiState,
+    panel_visible: bool,
+    camera: Camera,
+    trails: Trails,
+    range: Option<(FieldMode, u64, [f32; 2])>,
+    cursor: Vec2,
+    drag: Option<Drag>,
+    pending_drag: Option<Vec2>,
+    frame_count: u64,
+    fps_window: (Instant, u64),
+    snapshot: SimSnapshot,
+}
+
+impl WindowState {
+    fn new(
+        event_loop: &ActiveEventLoop,
+        scenario: ValidScenario,
+        proxy: EventLoopProxy<Wake>,
+    ) -> Result<Self, AppError> {
+        let attributes = Window::default_attributes()
+            .with_title(format!("flockfield — {}", scenario.scenario.scene.name))
+            .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 800.0));
+        let window = Arc::new(event_loop.create_window(attributes)?);
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle_from_env(
+                Box::new(event_loop.owned_display_handle()),
+            ));
+        let surface = instance.create_surface(window.clone())?;
+        let gpu = GpuContext::new(instance, Some(&surface))?;
+        let size = window.inner_size();
+        let capabilities = surface.get_capabilities(&gpu.adapter);
+        let format = capabilities
+            .formats
+            .iter()
+            .copied()
+            .find(wgpu::TextureFormat::is_srgb)
+            .or_else(|| capabilities.formats.first().copied())
+            .ok_or_else(|| {
+                RenderError::NoAdapter("the window's surface offers no format".to_owned())
+            })?;
+        // The surface is configured non-sRGB with an sRGB view: the scene writes
+        // linear colour through the sRGB view, egui (gamma space) the plain one.
+        let format = format.remove_srgb_suffix();
+        let config = wgpu::SurfaceConfiguration {
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            format,
+            width: size.width.max(1),
+            height: size.height.max(1),
+            present_mode: wgpu::PresentMode::AutoVsync,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: capabilities
+                .alpha_modes
+                .first()
+                .copied()
+                .unwrap_or(wgpu::CompositeAlphaMode::Auto),
+            view_formats: vec![format.add_srgb_suffix()],
+            color_space: wgpu::SurfaceColorSpace::default(),
+        };
+        surface.configure(&gpu.device, &config);
+        let painter = Painter::new(&gpu.device, format);
+        let egui_state = egui_winit::State::new(
+            painter.egui_ctx.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(gpu.device.limits().max_texture_dimension_2d as usize),
+        );
+        let scene = scenario.scenario.scene.clone();
+        let panel_px = PANEL_WIDTH_POINTS * window.scale_factor() as f32;
+        let camera = extract::fit_camera_beside(
+            &scenario.model,
+            &scenario.initial_state,
+            [config.width, config.height],
+            &Default::default(),
+            panel_px,
+        );
+        let sim = SimHandle::spawn(
+            scenario,
+            Box::new(move || {
+                proxy.send_event(Wake).ok();
+            }),
+        )?;
+        Ok(Self {
+            window,
+            surface,
+            config,
+            gpu,
+            painter,
+            egui_state,
+            sim,
+            scene,
+            ui: UiState::default(),
+            panel_visible: true,
+            camera,
+            trails: Trails::new(crate::headless::TRAIL_CAPACITY),
+            range: None,
+            cursor: Vec2::ZERO,
+            drag: None,
+            pending_drag: None,
+            frame_count: 0,
+            fps_window: (Instant::now(), 0),
+            snapshot: SimSnapshot::default(),
+        })
+    }
+
+    fn panel_px(&self) -> f32 {
+        if self.panel_visible {
+            PANEL_WIDTH_POINTS * self.window.scale_factor() as f32
+        } else {
+            0.0
+        }
+    }
+
+    fn size(&self) -> Vec2 {
+        Vec2::new(self.config.width as f32, self.config.height as f32)
+    }
+
+    fn world_under_cursor(&self) -> Vec2 {
+        self.camera.world_from_pixel(self.cursor, self.size())
+    }
+
+    fn window_event(&mut self, event: &WindowEvent) {
+        let response = self.egui_state.on_window_event(&self.window, event);
+        if response.repaint {
+            self.window.request_redraw();
+        }
+        match event {
+            // Minimised (zero size): nothing to draw until it comes back.
+            WindowEvent::Resized(size) if size.width > 0 && size.height > 0 => {
+                self.config.width = size.width;
+                self.config.height = size.height;
+                self.surface.configure(&self.gpu.device, &self.config);
+            }
+            WindowEvent::RedrawRequested => self.redraw(),
+            WindowEvent::CursorMoved { position, .. } => {
+                let cursor = Vec2::new(position.x as f32, position.y as f32);
+                let before = self.camera.world_from_pixel(self.cursor, self.size());
+                self.cursor = cursor;
+                match self.drag {
+                    Some(Drag::Pan) => {
+                        let after = self.camera.world_from_pixel(cursor, self.size());
+                        self.camera.pan(before - after);
+                    }
+                    Some(Drag::Obstacle(_) | Drag::Target) => {
+                        self.pending_drag = Some(self.world_under_cursor())
+                    }
+                    None => {}
+                }
+                if self.drag.is_some() {
+                    self.window.request_redraw();
+                }
+            }
+            WindowEvent::MouseInput {
+                state,
+                button: MouseButton::Left,
+                ..
+            } => match state {
+                ElementState::Pressed if !response.consumed => self.press(),
+                ElementState::Released => {
+                    self.drag = None;
+                }
+                ElementState::Pressed => {}
+            },
+            WindowEvent::MouseWheel { delta, .. } if !response.consumed => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => *y,
+                    MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
+                };
+                let anchor = self.world_under_cursor();
+                self.camera.zoom_about(anchor, 1.15f32.powf(lines));
+                self.window.request_redraw();
+            }
+            WindowEvent::KeyboardInput { event, .. }
+                if !response.consumed && event.state == ElementState::Pressed =>
+            {
+                let command = match &event.logical_key {
+                    Key::Named(NamedKey::Space) => {
+                        Some(SimCommand::Pause(self.snapshot.mode == RunMode::Running))
+                    }
+                    Key::Character(c) if c.eq_ignore_ascii_case("s") => Some(SimCommand::StepOnce),
+                    Key::Character(c) if c.eq_ignore_ascii_case("r") => Some(SimCommand::Reset),
+                    Key::Character(c) if c.eq_ignore_ascii_case("f") => {
+                        self.ui.view.field = match self.ui.view.field {
+                            FieldMode::Boid(_) => FieldMode::Flock,
+                            FieldMode::Flock => FieldMode::Off,
+                            FieldMode::Off => FieldMode::Boid(self.ui.selected),
+                        };
+                        None
+                    }
+                    Key::Character(c) if c.eq_ignore_ascii_case("h") => {
+                        self.panel_visible = !self.panel_visible;
+                        None
+                    }
+                    _ => None,
+                };
+                if let Some(command) = command {
+                    self.send(command);
+                }
+                self.window.request_redraw();
+            }
+            _ => {}
+        }
+    }
+
+    /// A left click on the scene: select a boid, grab an obstacle or the target, or pan.
+    fn press(&mut self) {
+        let world = self.world_under_cursor();
+        let Some(model) = self.snapshot.model.clone() else {
+            return;
+        };
+        let near = |x: f64, y: f64, radius: f64| {
+            world.distance(Vec2::new(x as f32, y as f32)) <= radius as f32
+        };
+        if let Some(index) = self
+            .snapshot
+            .boids
+            .iter()
+            .position(|b| near(b.state.x, b.state.y, model.protective_radius))
+        {
+            self.ui.selected = index;
+            if matches!(self.ui.view.field, FieldMode::Boid(_)) {
+                self.ui.view.field = FieldMode::Boid(index);
+            }
+            self.ui.view.highlighted = Some(index);
+        } else if let Some(k) = model.obstacles.iter().position(|o| near(o[0], o[1], o[2])) {
+            self.drag = Some(Drag::Obstacle(k));
+        } else if near(
+            model.target[0],
+            model.target[1],
+            model.target_radius.max(1.0),
+        ) {
+            self.drag = Some(Drag::Target);
+        } else {
+            self.drag = Some(Drag::Pan);
+        }
+    }
+
+    fn send(&mut self, command: SimCommand) {
+        if let Err(error) = self.sim.send(command) {
+            self.ui.message(error.to_string());
+        }
+    }
+
+    fn redraw(&mut self) {
+        for event in self.sim.drain_events(Duration::from_millis(2)) {
+            self.ui.event(&event);
+        }
+        self.snapshot = self.sim.latest().clone();
+        self.ui.sync(&self.snapshot);
+        self.ui.view.highlighted = Some(self.ui.selected);
+        self.trails.record(&self.snapshot);
+        // One drag edit per frame; a refused one shows its message and changes nothing.
+        if let (Some(world), Some(drag)) = (self.pending_drag.take(), self.drag) {
+            let mut params = self.ui.params.clone();
+            match drag {
+                Drag::Obstacle(k) => {
+                    if let Some(obstacle) = params.obstacles.get_mut(k) {
+                        obstacle.x = f64::from(world.x);
+                        obstacle.y = f64::from(world.y);
+                    }
+                }
+                Drag::Target => {
+                    params.target.x = f64::from(world.x);
+                    params.target.y = f64::from(world.y);
+                }
+                Drag::Pan => {}
+            }
+            self.send(SimCommand::SetParams(Box::new(params)));
+        }
+        if self.ui.follow_leader
+            && let Some(leader) = self.snapshot.boids.first()
+        {
+            self.camera.center = Vec2::new(leader.state.x as f32, leader.state.y as f32);
+        }
+
+        let raw_input = self.egui_state.take_egui_input(&self.window);
+        let panel_visible = self.panel_visible;
+        let (mut output, actions) =
+            self.painter
+                .run_ui(raw_input, &mut self.ui, &self.snapshot, panel_visible);
+        self.painter.update_textures(&self.gpu, &mut output);
+        self.egui_state
+            .handle_platform_output(&self.window, output.platform_output.clone());
+        for action in actions {
+            self.act(action);
+        }
+
+        let size = [self.config.width, self.config.height];
+        let frame = self.frame_data(size);
+        let surface_texture = match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(texture)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(texture) => texture,
+            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => return,
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                self.surface.configure(&self.gpu.device, &self.config);
+                self.window.request_redraw();
+                return;
+            }
+            wgpu::CurrentSurfaceTexture::Validation => return,
+        };
+        let srgb_view = surface_texture
+            .texture
+            .create_view(&wgpu::TextureViewDescriptor {
+                format: Some(self.config.format.add_srgb_suffix()),
+                ..Default::default()
+            });
+        let view = surface_texture
+            .texture
+            .create_view(&wgpu::TextureViewDescriptor::default());
+        let pixels_per_point = self.window.scale_factor() as f32;
+        self.painter.paint(
+            &self.gpu,
+            &srgb_view,
+            &view,
+            size,
+            &frame,
+            output,
+            pixels_per_point,
+        );
+        self.gpu.queue.present(surface_texture);
+
+        self.frame_count += 1;
+        let (since, frames) = &mut self.fps_window;
+        *frames += 1;
+        if since.elapsed() >= Duration::from_secs(1) {
+            self.ui.frames_per_sec = *frames as f64 / since.elapsed().as_secs_f64();
+            *since = Instant::now();
+            *frames = 0;
+        }
+        if self.snapshot.mode == RunMode::Running || self.drag.is_some() {
+            self.window.request_redraw();
+        }
+    }
+
+    fn frame_data(&mut self, size: [u32; 2]) -> FrameData {
+        let aspect = size[0] as f32 / size[1].max(1) as f32;
+        let key = (self.ui.view.field, self.snapshot.generation);
+        let range = match (self.ui.fixed_range, self.range) {
+            (Some(range), _) => range,
+            (None, Some((mode, generation, range))) if (mode, generation) == key => range,
+            _ => {
+                let range = extract::auto_field_range(
+                    &self.snapshot,
+                    self.ui.view.field,
+                    &self.camera,
+                    aspect,
+                );
+                self.range = Some((key.0, key.1, range));
+                range
+            }
+        };
+        extract::extract(
+            &self.snapshot,
+            &self.ui.view,
+            &self.camera,
+            &self.trails,
+            size,
+            range,
+        )
+    }
+
+    fn act(&mut self, action: UiAction) {
+        match action {
+            UiAction::Sim(command) => self.send(command),
+            UiAction::Open(path) => match config::load(&path) {
+                Ok(valid) => {
+                    self.camera = extract::fit_camera_beside(
+                        &valid.model,
+                        &valid.initial_state,
+                        [self.config.width, self.config.height],
+                        &self.ui.view,
+                        self.panel_px(),
+                    );
+                    self.scene = valid.scenario.scene.clone();
+                    self.window
+                        .set_title(&format!("flockfield — {}", valid.scenario.scene.name));
+                    self.send(SimCommand::Load(Box::new(valid.scenario)));
+                }
+                Err(error) => self.ui.message(error.to_string()),
+            },
+            UiAction::Save(path) => {
+                let scenario = Scenario {
+                    scene: self.scene.clone(),
+                    params: self.snapshot.params.as_deref().cloned().unwrap_or_default(),
+                };
+                match config::save(&scenario, &path) {
+                    Ok(()) => self.ui.message(format!("saved {}", path.display())),
+                    Err(error) => self.ui.message(error.to_string()),
+                }
+            }
+            UiAction::Screenshot(path) => {
+                let size = [self.config.width, self.config.height];
+                let frame = self.frame_data(size);
+                match screenshot(&self.gpu, &frame, size, &path) {
+                    Ok(()) => self.ui.message(format!("rendered {}", path.display())),
+                    Err(error) => self.ui.message(error),
+                }
+            }
+            UiAction::FitCamera => {
+                if let Some(model) = self.snapshot.model.as_deref() {
+                    let state = extract::state_of(&self.snapshot);
+                    self.camera = extract::fit_camera_beside(
+                        model,
+                        &state,
+                        [self.config.width, self.config.height],
+                        &self.ui.view,
+                        self.panel_px(),
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Renders the scene (without the panel) to a PNG file.
+fn screenshot(
+    gpu: &GpuContext,
+    frame: &FrameData,
+    size: [u32; 2],
+    path: &Path,
+) -> Result<(), String> {
+    let target = OffscreenTarget::new(&gpu.device, size[0], size[1], OFFSCREEN_FORMAT)
+        .map_err(|e| e.to_string())?;
+    // The window's renderer targets the surface format; offscreen needs its own pipelines.
+    let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("screenshot/encoder"),
+        });
+    renderer.render(&gpu.device, &gpu.queue, &mut encoder, target.view(), frame);
+    target.copy_to_readback(&mut encoder);
+    gpu.queue.submit([encoder.finish()]);
+    let pixels = target.read(&gpu.device).map_err(|e| e.to_string())?;
+    crate::io::png::write_rgba(path, size[0], size[1], &pixels)
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+// ---------------------------------------------------------------------------
+
+/// The scene renderer and egui, drawing into one target: the window's
+/// surface or an offscreen texture.
+pub struct Painter {
+    /// The scene's pipelines.
+    pub scene: SceneRenderer,
+    /// The egui context.
+    pub egui_ctx: egui::Context,
+    egui_renderer: egui_wgpu::Renderer,
+}
+
+impl Painter {
+    /// Pipelines for a target of `format` seen as sRGB (the scene) and as non-sRGB (egui).
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+        let egui_ctx = egui::Context::default();
+        egui_ctx.set_visuals(egui::Visuals::dark());
+        Self {
+            scene: SceneRenderer::new(device, format.add_srgb_suffix()),
+            egui_ctx,
+            egui_renderer: egui_wgpu::Renderer::new(
+                device,
+                format.remove_srgb_suffix(),
+                egui_wgpu::RendererOptions::PREDICTABLE,
+            ),
+        }
+    }
+
+    /// Runs the panel and the status line; returns egui's output and the panel's actions.
+    pub fn run_ui(
+        &self,
+        raw_input: egui::RawInput,
+        state: &mut UiState,
+        snapshot: &SimSnapshot,
+        panel_visible: bool,
+    ) -> (egui::FullOutput, Vec<UiAction>) {
+        let mut actions = Vec::new();
+        let output = self.egui_ctx.run_ui(raw_input, |ui| {
+            egui::Panel::bottom("status")
+                .show(ui, |ui| ui::stats_ui::status_ui(ui, state, snapshot));
+            if panel_visible {
+                egui::Panel::left("panel")
+                    .resizable(true)
+                    .default_size(PANEL_WIDTH_POINTS - 10.0)
+                    .show(ui, |ui| actions = ui::panel_ui(ui, state, snapshot));
+            }
+        });
+        (output, actions)
+    }
+
+    /// Draws the scene into `scene_target` (an sRGB view), then egui on top
+    /// into `ui_target` (a non-sRGB view of the same texture: egui blends in
+    /// gamma space), and submits.
+    #[allow(clippy::too_many_arguments)] // Two views of one target, and a frame's parts.
+    pub fn paint(
+        &mut self,
+        gpu: &GpuContext,
+        scene_target: &wgpu::TextureView,
+        ui_target: &wgpu::TextureView,
+        size: [u32; 2],
+        frame: &FrameData,
+        mut output: egui::FullOutput,
+        pixels_per_point: f32,
+    ) {
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("app/encoder"),
+            });
+        self.scene
+            .render(&gpu.device, &gpu.queue, &mut encoder, scene_target, frame);
+        self.update_textures(gpu, &mut output);
+        let paint_jobs = self.egui_ctx.tessellate(output.shapes, pixels_per_point);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: size,
+            pixels_per_point,
+        };
+        let commands = self.egui_renderer.update_buffers(
+            &gpu.device,
+            &gpu.queue,
+            &mut encoder,
+            &paint_jobs,
+            &screen,
+        );
+        {
+            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("egui/pass"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: ui_target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Load,
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.egui_renderer
+                .render(&mut pass.forget_lifetime(), &paint_jobs, &screen);
+        }
+        gpu.queue
+            .submit(commands.into_iter().chain([encoder.finish()]));
+    }
+
+    /// Applies egui's texture updates (the font atlas…) at once, so no frame
+    /// that is skipped (surface timeout, minimised) loses them.
+    pub fn update_textures(&mut self, gpu: &GpuContext, output: &mut egui::FullOutput) {
+        let mut textures = std::mem::take(&mut output.textures_delta);
+        for (id, deltas) in &textures.set {
+            for delta in deltas {
+                self.egui_renderer
+                    .update_texture(&gpu.device, &gpu.queue, *id, delta);
+            }
+        }
+        for id in &textures.free {
+            self.egui_renderer.free_texture(id);
+        }
+        textures.clear();
+    }
+}
+
+/// Renders the whole app (scene + panel + status line) offscreen, the same way
+/// the window does, after simulating to `t`: for tests and screenshots.
+pub fn render_app_offscreen(
+    gpu: &GpuContext,
+    scenario: &ValidScenario,
+    t: f64,
+    size: [u32; 2],
+) -> Result<Vec<u8>, crate::headless::HeadlessError> {
+    let mut scene = crate::headless::HeadlessScene::new(gpu, scenario, size, Default::default())?;
+    scene.advance_to(t)?;
+    let snapshot = scene.snapshot().clone();
+    let frame = scene.frame();
+    let mut painter = Painter::new(&gpu.device, OFFSCREEN_FORMAT);
+    let mut state = UiState::default();
+    state.sync(&snapshot);
+    let target = OffscreenTarget::new(&gpu.device, size[0], size[1], OFFSCREEN_FORMAT)?;
+    let input = || egui::RawInput {
+        screen_rect: Some(egui::Rect::from_min_size(
+            egui::Pos2::ZERO,
+            egui::vec2(size[0] as f32, size[1] as f32),
+        )),
+        time: Some(0.0),
+        ..Default::default()
+    };
+    // egui lays out on the first pass and fades new areas in: run passes until
+    // it settles (animation time 0), keeping every pass's texture updates.
+    painter
+        .egui_ctx
+        .all_styles_mut(|style| style.animation_time = 0.0);
+    let mut textures = egui::TexturesDelta::default();
+    let mut output = None;
+    for _ in 0..3 {
+        let (mut pass_output, _) = painter.run_ui(input(), &mut state, &snapshot, true);
+        textures.append(std::mem::take(&mut pass_output.textures_delta));
+        output = Some(pass_output);
+    }
+    let Some(mut output) = output else {
+        return Ok(Vec::new());
+    };
+    output.textures_delta = textures;
+    painter.paint(
+        gpu,
+        target.view(),
+        target.linear_view(),
+        size,
+        &frame,
+        output,
+        1.0,
+    );
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("app/readback"),
+        });
+    target.copy_to_readback(&mut encoder);
+    gpu.queue.submit([encoder.finish()]);
+    Ok(target.read(&gpu.device)?)
+}
