@@ -724,6 +724,13 @@ pub fn render_app_offscreen(
     size: [u32; 2],
 ) -> Result<Vec<u8>, crate::headless::HeadlessError> {
     let mut scene = crate::headless::HeadlessScene::new(gpu, scenario, size, Default::default())?;
+    scene.set_camera(extract::fit_camera_beside(
+        &scenario.model,
+        &scenario.initial_state,
+        size,
+        &Default::default(),
+        PANEL_WIDTH_POINTS,
+    ));
     scene.advance_to(t)?;
     let snapshot = scene.snapshot().clone();
     let frame = scene.frame();

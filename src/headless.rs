@@ -191,6 +191,11 @@ impl HeadlessScene {
         })
     }
 
+    /// Replaces the camera (e.g. to leave room for a panel).
+    pub fn set_camera(&mut self, camera: Camera) {
+        self.camera = camera;
+    }
+
     /// Simulated time of the newest state.
     pub fn time_secs(&self) -> f64 {
         self.snapshot.sim_time_secs

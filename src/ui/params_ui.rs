@@ -91,8 +91,9 @@ fn path_row(
     mut on_click: impl FnMut(PathBuf),
 ) {
     ui.horizontal(|ui| {
-        ui.label(label);
-        ui.add(egui::TextEdit::singleline(path).desired_width(130.0));
+        let name = ui.label(label);
+        ui.add(egui::TextEdit::singleline(path).desired_width(130.0))
+            .labelled_by(name.id);
         if ui.button(button).clicked() && !path.trim().is_empty() {
             on_click(PathBuf::from(path.trim()));
         }
@@ -225,14 +226,14 @@ fn per_pair_ui(ui: &mut egui::Ui, label: &str, value: &mut PerPair, boids: usize
             .unwrap_or(0.01),
     };
     ui.horizontal(|ui| {
+        let name = ui.label(format!("{label} (all)"));
         let drag = egui::DragValue::new(&mut all)
             .range(GAIN_RANGE)
             .speed(0.001)
             .max_decimals(6);
-        if ui.add(drag).changed() {
+        if ui.add(drag).labelled_by(name.id).changed() {
             *value = PerPair::All(all);
         }
-        ui.label(format!("{label} (all)"));
         if matches!(value, PerPair::Each(_)) {
             ui.weak("(a table; editing replaces it)");
         }

@@ -1,0 +1,71 @@
+//! The whole app: an offscreen render (scene + panel + status line) through
+//! the window's drawing code, and a smoke test of the real window under Xvfb.
+
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
+mod common;
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+#[test]
+fn app_offscreen_golden() {
+    let Some(gpu) = common::gpu() else { return };
+    let scenario = common::builtin("arrowhead");
+    let size = [640, 448];
+    let pixels = flockfield::app::render_app_offscreen(&gpu, &scenario, 20.0, size).unwrap();
+    common::assert_snapshot("app_arrowhead", size, &pixels, common::Kind::Scene);
+}
+
+#[test]
+fn window_opens_renders_and_closes_under_xvfb() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let xvfb = Command::new("Xvfb")
+        .args([":87", "-screen", "0", "1280x800x24", "-nolisten", "tcp"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn();
+    let Ok(mut xvfb) = xvfb else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but Xvfb is not installed"
+        );
+        eprintln!("warning: skipping the window smoke test: no Xvfb");
+        return;
+    };
+    // Wait for the display's socket.
+    let started = Instant::now();
+    while !std::path::Path::new("/tmp/.X11-unix/X87").exists()
+        && started.elapsed() < Duration::from_secs(10)
+    {
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let output = Command::new(env!("CARGO_BIN_EXE_flockfield"))
+        .args(["run", "arrowhead", "--max-frames", "15"])
+        .env("DISPLAY", ":87")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .unwrap();
+    xvfb.kill().ok();
+    xvfb.wait().ok();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "{stderr}");
+    assert!(stderr.contains("closing after 15 frames"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+/// Writes the README's app screenshot (`FLOCKFIELD_README_SHOT=path cargo test --test app readme`).
+#[test]
+fn readme_screenshot() {
+    let Some(path) = std::env::var_os("FLOCKFIELD_README_SHOT") else {
+        return;
+    };
+    let Some(gpu) = common::gpu() else { return };
+    let scenario = common::builtin("arrowhead");
+    let size = [1280, 800];
+    let pixels = flockfield::app::render_app_offscreen(&gpu, &scenario, 19.0, size).unwrap();
+    flockfield::io::png::write_rgba(std::path::Path::new(&path), size[0], size[1], &pixels)
+        .unwrap();
+}

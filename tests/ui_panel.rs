@@ -1,0 +1,156 @@
+//! The panel, driven by egui_kittest: each edit sends the right command, and
+//! the simulation reflects it.
+
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
+mod common;
+
+use egui::Key;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use flockfield::runner::{SimCommand, SimEvent, SimRunner, SimSnapshot};
+use flockfield::sim::params::PerPair;
+use flockfield::sim::{FormationPreset, SimParams};
+use flockfield::ui::{UiAction, UiState, panel_ui};
+
+struct Panel {
+    state: UiState,
+    snapshot: SimSnapshot,
+    actions: Vec<UiAction>,
+}
+
+fn harness(runner: &mut SimRunner) -> Harness<'static, Panel> {
+    let snapshot = runner.snapshot();
+    let mut state = UiState::default();
+    state.sync(&snapshot);
+    Harness::builder()
+        .with_size(egui::vec2(360.0, 1400.0))
+        // TODO(flockfield): give the combo boxes and the δ drag values accessible names, then drop this.
+        .with_accessibility_check(false)
+        .build_ui_state(
+            |ui, panel: &mut Panel| {
+                let actions = panel_ui(ui, &mut panel.state, &panel.snapshot);
+                panel.actions.extend(actions);
+            },
+            Panel {
+                state,
+                snapshot,
+                actions: Vec::new(),
+            },
+        )
+}
+
+fn take_params(harness: &mut Harness<'_, Panel>) -> SimParams {
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    actions
+        .into_iter()
+        .rev()
+        .find_map(|action| match action {
+            UiAction::Sim(SimCommand::SetParams(params)) => Some(*params),
+            _ => None,
+        })
+        .expect("the edit must send SetParams")
+}
+
+#[test]
+fn run_buttons_send_their_commands() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.state_mut().actions.clear();
+    for (button, expected) in [
+        ("Pause", SimCommand::Pause(true)),
+        ("Step", SimCommand::StepOnce),
+        ("Reset", SimCommand::Reset),
+    ] {
+        harness.get_by_label(button).click();
+        harness.run();
+        let actions = std::mem::take(&mut harness.state_mut().actions);
+        assert_eq!(actions, [UiAction::Sim(expected)], "{button}");
+    }
+}
+
+#[test]
+fn a_formation_preset_moves_the_ghost_targets() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.get_by_label("column").click();
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(params.formation.preset, FormationPreset::Column);
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    let snapshot = runner.snapshot();
+    let leader = snapshot.boids[0].state;
+    for (index, boid) in snapshot.boids.iter().enumerate().skip(1) {
+        assert_eq!(boid.target, [leader.x - 3.0 * index as f64, leader.y]);
+    }
+}
+
+#[test]
+fn typing_a_gain_sends_it_and_the_simulation_takes_it() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.state_mut().actions.clear();
+    let alpha = harness.get_by_label("alpha (all)");
+    alpha.focus();
+    harness.run();
+    let alpha = harness.get_by_label("alpha (all)");
+    alpha.type_text("0.9");
+    harness.key_press(Key::Enter);
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(params.gains.alpha, PerPair::All(0.9));
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    let model = runner.snapshot().model.unwrap();
+    assert!(model.alpha.iter().all(|&a| a == 0.9));
+}
+
+#[test]
+fn obstacles_are_added_and_removed() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    // Open the Obstacles section.
+    harness.get_by_label("Obstacles").click();
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.get_by_label("add obstacle").click();
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(params.obstacles.len(), 3);
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    assert_eq!(runner.snapshot().model.unwrap().obstacle_count(), 3);
+}
+
+#[test]
+fn a_refused_edit_shows_its_message_and_the_values_in_force() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    let mut params = harness.state().state.params.clone();
+    params.obstacles[0].x = 8.0;
+    params.obstacles[0].y = 25.0;
+    let event = runner
+        .apply(SimCommand::SetParams(Box::new(params)))
+        .expect("refused");
+    assert!(matches!(event, SimEvent::Refused(_)));
+    harness.state_mut().state.params.obstacles[0].x = 8.0;
+    harness.state_mut().state.event(&event);
+    harness.run();
+    let panel = harness.state();
+    assert_eq!(
+        panel.state.params.obstacles[0].x, 25.0,
+        "the panel is back on the values in force"
+    );
+    assert!(
+        panel
+            .state
+            .messages
+            .back()
+            .unwrap()
+            .contains("outside the domain of L")
+    );
+}
