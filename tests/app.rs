@@ -6,7 +6,6 @@
 mod common;
 
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
 
 #[test]
 fn app_offscreen_golden() {
@@ -22,9 +21,18 @@ fn window_opens_renders_and_closes_under_xvfb() {
     if common::gpu().is_none() {
         return;
     }
+    // -displayfd: Xvfb picks a free display and writes its number once it accepts connections.
     let xvfb = Command::new("Xvfb")
-        .args([":87", "-screen", "0", "1280x800x24", "-nolisten", "tcp"])
-        .stdout(Stdio::null())
+        .args([
+            "-displayfd",
+            "1",
+            "-screen",
+            "0",
+            "1280x800x24",
+            "-nolisten",
+            "tcp",
+        ])
+        .stdout(Stdio::piped())
         .stderr(Stdio::null())
         .spawn();
     let Ok(mut xvfb) = xvfb else {
@@ -35,16 +43,19 @@ fn window_opens_renders_and_closes_under_xvfb() {
         eprintln!("warning: skipping the window smoke test: no Xvfb");
         return;
     };
-    // Wait for the display's socket.
-    let started = Instant::now();
-    while !std::path::Path::new("/tmp/.X11-unix/X87").exists()
-        && started.elapsed() < Duration::from_secs(10)
+    let mut line = String::new();
     {
-        std::thread::sleep(Duration::from_millis(50));
+        use std::io::BufRead as _;
+        let stdout = xvfb.stdout.take().unwrap();
+        std::io::BufReader::new(stdout)
+            .read_line(&mut line)
+            .unwrap();
     }
+    let display = format!(":{}", line.trim());
+    assert!(display.len() > 1, "Xvfb did not report its display");
     let output = Command::new(env!("CARGO_BIN_EXE_flockfield"))
         .args(["run", "arrowhead", "--max-frames", "15"])
-        .env("DISPLAY", ":87")
+        .env("DISPLAY", &display)
         .env_remove("WAYLAND_DISPLAY")
         .output()
         .unwrap();
