@@ -25,8 +25,6 @@ fn harness(runner: &mut SimRunner) -> Harness<'static, Panel> {
     state.sync(&snapshot);
     Harness::builder()
         .with_size(egui::vec2(360.0, 1400.0))
-        // TODO(flockfield): give the combo boxes and the δ drag values accessible names, then drop this.
-        .with_accessibility_check(false)
         .build_ui_state(
             |ui, panel: &mut Panel| {
                 let actions = panel_ui(ui, &mut panel.state, &panel.snapshot);

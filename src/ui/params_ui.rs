@@ -48,7 +48,7 @@ pub fn run_ui(
                 actions.push(UiAction::Sim(SimCommand::SetSpeed(speed)));
             }
             ui.horizontal(|ui| {
-                ui.label("scenario");
+                let name = ui.label("scenario");
                 egui::ComboBox::from_id_salt("scenario")
                     .selected_text(snapshot.scenario_name.clone())
                     .show_ui(ui, |ui| {
@@ -63,7 +63,9 @@ pub fn run_ui(
                                 actions.push(UiAction::Open(PathBuf::from(builtin.name)));
                             }
                         }
-                    });
+                    })
+                    .response
+                    .labelled_by(name.id);
             });
             path_row(ui, "open file…", &mut state.open_path, "Open", |path| {
                 actions.push(UiAction::Open(path))
@@ -181,14 +183,14 @@ fn per_boid_ui(
         PerBoid::Each(values) => values.first().copied().unwrap_or(1.0),
     };
     ui.horizontal(|ui| {
+        let name = ui.label(format!("{label} (all)"));
         let drag = egui::DragValue::new(&mut all)
             .range(range.clone())
             .speed(0.01)
             .max_decimals(6);
-        if ui.add(drag).changed() {
+        if ui.add(drag).labelled_by(name.id).changed() {
             *value = PerBoid::All(all);
         }
-        ui.label(format!("{label} (all)"));
     });
     egui::CollapsingHeader::new(format!("{label} per boid")).show(ui, |ui| {
         let mut values = match value {
@@ -309,17 +311,18 @@ pub fn gains_ui(ui: &mut egui::Ui, state: &mut UiState) {
                 PerBoid::Each(values) => values.first().copied().unwrap_or(0.0),
             };
             ui.horizontal(|ui| {
+                let name = ui.label("final orientation t_i3 (rad)");
                 if ui
                     .add(
                         egui::DragValue::new(&mut leader_theta)
                             .speed(0.01)
                             .range(-std::f64::consts::PI..=std::f64::consts::PI),
                     )
+                    .labelled_by(name.id)
                     .changed()
                 {
                     params.final_theta = PerBoid::All(leader_theta);
                 }
-                ui.label("final orientation t_i3 (rad)");
             });
         });
 }
@@ -384,7 +387,7 @@ pub fn view_ui(
                 FieldMode::Boid(i) => format!("boid {}", i + 1),
             };
             ui.horizontal(|ui| {
-                ui.label("field");
+                let name = ui.label("field");
                 egui::ComboBox::from_id_salt("field")
                     .selected_text(label(view.field))
                     .show_ui(ui, |ui| {
@@ -395,7 +398,9 @@ pub fn view_ui(
                         );
                         ui.selectable_value(&mut view.field, FieldMode::Flock, "flock");
                         ui.selectable_value(&mut view.field, FieldMode::Off, "off");
-                    });
+                    })
+                    .response
+                    .labelled_by(name.id);
             });
             let mut fixed = state.fixed_range.is_some();
             ui.checkbox(&mut fixed, "fixed colour range (log10)");
@@ -431,10 +436,11 @@ pub fn view_ui(
                 }
             });
             ui.horizontal(|ui| {
-                ui.label("selected boid");
+                let name = ui.label("selected boid");
                 let mut number = state.selected + 1;
                 if ui
                     .add(egui::DragValue::new(&mut number).range(1..=boids.max(1)))
+                    .labelled_by(name.id)
                     .changed()
                 {
                     state.selected = number - 1;
