@@ -675,22 +675,8 @@ impl Painter {
             &screen,
         );
         {
-            let pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("egui/pass"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: ui_target,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Load,
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let pass =
+                crate::render::begin_pass(&mut encoder, ui_target, "egui/pass", wgpu::LoadOp::Load);
             self.egui_renderer
                 .render(&mut pass.forget_lifetime(), &paint_jobs, &screen);
         }

@@ -83,6 +83,16 @@ pub enum Command {
     },
     /// List the built-in scenarios.
     Scenarios,
+    /// Write a scaled-up Table 1 scenario with N boids (a lattice behind the
+    /// leader, `grid` formation, one number per gain), e.g. for benchmarks.
+    Generate {
+        /// Number of boids (≥ 1).
+        #[arg(long)]
+        boids: usize,
+        /// The scenario file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 fn parse_on_off(text: &str) -> Result<bool, String> {
@@ -172,6 +182,15 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
                 per_frame(report.render),
                 per_frame(report.encode_wait),
             );
+            Ok(std::process::ExitCode::SUCCESS)
+        }
+        Command::Generate { boids, out } => {
+            let scenario = crate::sim::Scenario::scaled_table_1(boids);
+            scenario.validate().map_err(|problems| {
+                anyhow::anyhow!("the generated scenario is not valid:\n{problems}")
+            })?;
+            config::save(&scenario, &out)?;
+            println!("wrote {} ({boids} boids)", out.display());
             Ok(std::process::ExitCode::SUCCESS)
         }
         Command::Scenarios => {

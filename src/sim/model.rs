@@ -493,26 +493,51 @@ impl Model {
 
     /// The barrier function (W, V or U) with the smallest value at `state`.
     pub fn nearest_barrier(&self, state: &[f64]) -> Option<DomainViolation> {
+        self.barriers(state)
+            .into_iter()
+            .filter(|barrier| barrier.barrier != Barrier::NotFinite)
+            .min_by(|a, b| a.value.total_cmp(&b.value))
+    }
+
+    /// Every barrier of D(L) that is ≤ 0 at `state` (empty inside the domain).
+    pub fn domain_violations(&self, state: &[f64]) -> Vec<DomainViolation> {
+        self.barriers(state)
+            .into_iter()
+            .filter(|barrier| barrier.barrier == Barrier::NotFinite || barrier.value <= 0.0)
+            .collect()
+    }
+
+    /// Every barrier function of D(L) at `state`: U_i1, U_i2, W_ik and V_ij
+    /// (i < j) with what they compare, boid by boid; a boid with a component
+    /// that is not finite gives one `NotFinite` entry instead.
+    fn barriers(&self, state: &[f64]) -> Vec<DomainViolation> {
         let n = self.boid_count;
-        let mut nearest: Option<DomainViolation> = None;
-        let mut consider = |candidate: DomainViolation| {
-            if nearest.is_none_or(|best| candidate.value < best.value) {
-                nearest = Some(candidate);
-            }
+        let block = |i: usize| {
+            state
+                .get(BOID_DIM * i..BOID_DIM * (i + 1))
+                .filter(|s| s.iter().all(|value| value.is_finite()))
         };
+        let mut barriers = Vec::new();
         let two_rv = 2.0 * self.protective_radius;
         for i in 0..n {
-            let Some(s) = state.get(BOID_DIM * i..BOID_DIM * (i + 1)) else {
+            let Some(s) = block(i) else {
+                barriers.push(DomainViolation {
+                    boid: i,
+                    barrier: Barrier::NotFinite,
+                    value: f64::NAN,
+                    actual: f64::NAN,
+                    limit: f64::NAN,
+                });
                 continue;
             };
-            consider(DomainViolation {
+            barriers.push(DomainViolation {
                 boid: i,
                 barrier: Barrier::Speed,
                 value: 0.5 * (self.v_max * self.v_max - s[V] * s[V]),
                 actual: s[V].abs(),
                 limit: self.v_max,
             });
-            consider(DomainViolation {
+            barriers.push(DomainViolation {
                 boid: i,
                 barrier: Barrier::TurnRate,
                 value: 0.5 * (self.omega_max * self.omega_max - s[OMEGA] * s[OMEGA]),
@@ -522,7 +547,7 @@ impl Model {
             for (k, (obstacle, ring)) in self.obstacles.iter().zip(&self.obstacle_rings).enumerate()
             {
                 let distance = (s[X] - obstacle[0]).hypot(s[Y] - obstacle[1]);
-                consider(DomainViolation {
+                barriers.push(DomainViolation {
                     boid: i,
                     barrier: Barrier::Obstacle(k),
                     value: 0.5 * (distance * distance - ring * ring),
@@ -530,12 +555,14 @@ impl Model {
                     limit: *ring,
                 });
             }
+        }
+        for i in 0..n {
             for j in i + 1..n {
-                let Some(b) = state.get(BOID_DIM * j..BOID_DIM * (j + 1)) else {
+                let (Some(a), Some(b)) = (block(i), block(j)) else {
                     continue;
                 };
-                let distance = (s[X] - b[X]).hypot(s[Y] - b[Y]);
-                consider(DomainViolation {
+                let distance = (a[X] - b[X]).hypot(a[Y] - b[Y]);
+                barriers.push(DomainViolation {
                     boid: i,
                     barrier: Barrier::Boid(j),
                     value: 0.5 * (distance * distance - two_rv * two_rv),
@@ -544,89 +571,6 @@ impl Model {
                 });
             }
         }
-        nearest
-    }
-
-    /// Every barrier of D(L) that is ≤ 0 at `state` (empty inside the domain).
-    pub fn domain_violations(&self, state: &[f64]) -> Vec<DomainViolation> {
-        let mut found = Vec::new();
-        let n = self.boid_count;
-        let boid = |i: usize| state.get(BOID_DIM * i..BOID_DIM * (i + 1));
-        for i in 0..n {
-            let Some(s) = boid(i) else {
-                found.push(DomainViolation {
-                    boid: i,
-                    barrier: Barrier::NotFinite,
-                    value: f64::NAN,
-                    actual: f64::NAN,
-                    limit: f64::NAN,
-                });
-                continue;
-            };
-            if s.iter().any(|value| !value.is_finite()) {
-                found.push(DomainViolation {
-                    boid: i,
-                    barrier: Barrier::NotFinite,
-                    value: f64::NAN,
-                    actual: f64::NAN,
-                    limit: f64::NAN,
-                });
-                continue;
-            }
-            let u1 = 0.5 * (self.v_max * self.v_max - s[V] * s[V]);
-            if u1 <= 0.0 {
-                found.push(DomainViolation {
-                    boid: i,
-                    barrier: Barrier::Speed,
-                    value: u1,
-                    actual: s[V].abs(),
-                    limit: self.v_max,
-                });
-            }
-            let u2 = 0.5 * (self.omega_max * self.omega_max - s[OMEGA] * s[OMEGA]);
-            if u2 <= 0.0 {
-                found.push(DomainViolation {
-                    boid: i,
-                    barrier: Barrier::TurnRate,
-                    value: u2,
-                    actual: s[OMEGA].abs(),
-                    limit: self.omega_max,
-                });
-            }
-            for (k, (obstacle, ring)) in self.obstacles.iter().zip(&self.obstacle_rings).enumerate()
-            {
-                let distance = (s[X] - obstacle[0]).hypot(s[Y] - obstacle[1]);
-                let w = 0.5 * (distance * distance - ring * ring);
-                if w <= 0.0 {
-                    found.push(DomainViolation {
-                        boid: i,
-                        barrier: Barrier::Obstacle(k),
-                        value: w,
-                        actual: distance,
-                        limit: *ring,
-                    });
-                }
-            }
-        }
-        let two_rv = 2.0 * self.protective_radius;
-        for i in 0..n {
-            for j in i + 1..n {
-                let (Some(a), Some(b)) = (boid(i), boid(j)) else {
-                    continue;
-                };
-                let distance = (a[X] - b[X]).hypot(a[Y] - b[Y]);
-                let v = 0.5 * (distance * distance - two_rv * two_rv);
-                if v <= 0.0 {
-                    found.push(DomainViolation {
-                        boid: i,
-                        barrier: Barrier::Boid(j),
-                        value: v,
-                        actual: distance,
-                        limit: two_rv,
-                    });
-                }
-            }
-        }
-        found
+        barriers
     }
 }
