@@ -13,8 +13,9 @@ pub fn encode_rgba(
         let mut encoder = ::png::Encoder::new(&mut bytes, width, height);
         encoder.set_color(::png::ColorType::Rgba);
         encoder.set_depth(::png::BitDepth::Eight);
-        // Fast: frames are many; a 1280×720 frame encodes in ~13 ms (release).
-        encoder.set_compression(::png::Compression::Fast);
+        // Fastest (fdeflate): frames are many and the encoder shares the two
+        // cores with lavapipe; Fast costs ~13 ms per 1280×720 frame here.
+        encoder.set_compression(::png::Compression::Fastest);
         let mut writer = encoder.write_header()?;
         writer.write_image_data(pixels)?;
         writer.finish()?;
