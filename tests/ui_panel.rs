@@ -152,3 +152,32 @@ fn a_refused_edit_shows_its_message_and_the_values_in_force() {
             .contains("outside the domain of L")
     );
 }
+
+#[test]
+fn save_scenario_writes_the_tuned_values_and_they_load_back() {
+    let mut runner = SimRunner::new(common::builtin("circular")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    // Tune a gain in the panel, apply it, then press Save.
+    harness.state_mut().actions.clear();
+    harness.get_by_label("beta (all)").focus();
+    harness.run();
+    harness.get_by_label("beta (all)").type_text("0.02");
+    harness.key_press(Key::Enter);
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("tuned.toml");
+    harness.state_mut().state.save_path = path.display().to_string();
+    harness.run();
+    harness.get_by_label("Save").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    assert_eq!(actions, [UiAction::Save(path.clone())]);
+    // What the app writes for that action: the scene plus the parameters in force.
+    flockfield::config::save(&runner.current_scenario(), &path).unwrap();
+    let loaded = flockfield::config::load(&path).unwrap();
+    assert_eq!(loaded.scenario, runner.current_scenario());
+    assert_eq!(loaded.scenario.params.gains.beta, PerPair::All(0.02));
+}
