@@ -1,7 +1,8 @@
 // The potential-field heat map: a full-screen triangle whose fragment shader
 // evaluates, per pixel, what a boid would feel there at rest with θ = t_i3:
 //   F_i(p) = H_N(p − t_i) + G_i(p) (Σ_k α_ik/W_ik(p) + Σ_{j≠i} β_ij/V_ij(p) + Σ_s γ_is/U_is(0)).
-// Modes: one boid's field, the flock's (minimum over boids), or off.
+// Modes: one boid's field (fs_boid), the flock's, the minimum over boids (fs_flock);
+// with the heat map off no pass runs and the scene pass clears to the background.
 // Keep in sync with src/render/gpu_data.rs (FieldParams, FieldBoid, FieldGains, FieldObstacle)
 // and with the CPU twin in src/sim/potential.rs (field_at, flock_field_at).
 
@@ -47,9 +48,6 @@ struct FieldObstacle {
 // One buffer: downlevel adapters allow 4 storage buffers per stage.
 @group(0) @binding(4) var<storage, read> tables: array<f32>;
 
-const MODE_OFF: u32 = 0u;
-const MODE_BOID: u32 = 1u;
-const MODE_FLOCK: u32 = 2u;
 // The value of fs_raw outside the domain of L.
 const OUTSIDE: f32 = -1.0;
 
@@ -204,24 +202,21 @@ fn flock_field(p: vec2<f32>) -> Field {
     return best;
 }
 
-fn field_at_pixel(frag: vec4<f32>) -> Field {
-    let p = world_of(frag);
-    if params.counts.z == MODE_FLOCK {
-        return flock_field(p);
-    }
-    return field_of(min(params.counts.w, params.counts.x - 1u), p);
+fn boid_field_at_pixel(frag: vec4<f32>) -> Field {
+    return field_of(min(params.counts.w, params.counts.x - 1u), world_of(frag));
 }
 
-@fragment
-fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
-    let background = vec3<f32>(0.06, 0.065, 0.08);
-    if params.counts.z == MODE_OFF || params.counts.x == 0u {
-        return vec4<f32>(srgb_to_linear(background), 1.0);
-    }
-    let field = field_at_pixel(in.position);
+fn flock_field_at_pixel(frag: vec4<f32>) -> Field {
+    return flock_field(world_of(frag));
+}
+
+// Colour of a pixel from its field value. The entry points are specialised per
+// mode (one pipeline each): llvmpipe runs both sides of a branch on a
+// uniform, so a shader holding both modes costs their sum.
+fn shade(field: Field, position: vec4<f32>) -> vec4<f32> {
     if !field.inside {
         // Outside the domain of L: saturated magenta stripes, which no colormap value takes.
-        let stripe = fract((in.position.x + in.position.y) / 12.0) < 0.5;
+        let stripe = fract((position.x + position.y) / 12.0) < 0.5;
         let magenta = select(vec3<f32>(0.55, 0.0, 0.43), vec3<f32>(1.0, 0.0, 0.78), stripe);
         return vec4<f32>(srgb_to_linear(magenta), 1.0);
     }
@@ -242,9 +237,27 @@ fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
     return vec4<f32>(srgb_to_linear(color), 1.0);
 }
 
+// The field felt by one boid (mode 1).
+@fragment
+fn fs_boid(in: VertexOutput) -> @location(0) vec4<f32> {
+    return shade(boid_field_at_pixel(in.position), in.position);
+}
+
+// The flock's field (mode 2).
+@fragment
+fn fs_flock(in: VertexOutput) -> @location(0) vec4<f32> {
+    return shade(flock_field_at_pixel(in.position), in.position);
+}
+
 // The raw field value (OUTSIDE outside the domain), for tests against the CPU twin.
 @fragment
-fn fs_raw(in: VertexOutput) -> @location(0) vec4<f32> {
-    let field = field_at_pixel(in.position);
+fn fs_raw_boid(in: VertexOutput) -> @location(0) vec4<f32> {
+    let field = boid_field_at_pixel(in.position);
+    return vec4<f32>(select(OUTSIDE, field.value, field.inside), 0.0, 0.0, 1.0);
+}
+
+@fragment
+fn fs_raw_flock(in: VertexOutput) -> @location(0) vec4<f32> {
+    let field = flock_field_at_pixel(in.position);
     return vec4<f32>(select(OUTSIDE, field.value, field.inside), 0.0, 0.0, 1.0);
 }

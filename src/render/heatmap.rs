@@ -14,8 +14,10 @@ use crate::render::gpu_data::FieldParams;
 
 /// The heat map's pipelines and buffers.
 pub struct HeatmapRenderer {
-    pipeline: wgpu::RenderPipeline,
-    raw_pipeline: Option<wgpu::RenderPipeline>,
+    /// The boid and the flock pipelines, indexed by [`mode_index`].
+    pipelines: [wgpu::RenderPipeline; 2],
+    raw_pipelines: [Option<wgpu::RenderPipeline>; 2],
+    mode: u32,
     layout: wgpu::BindGroupLayout,
     pipeline_layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
@@ -80,14 +82,24 @@ impl HeatmapRenderer {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = Self::pipeline(
-            device,
-            &pipeline_layout,
-            &module,
-            format,
-            "fs_main",
-            "heatmap/pipeline",
-        );
+        let pipelines = [
+            Self::pipeline(
+                device,
+                &pipeline_layout,
+                &module,
+                format,
+                "fs_boid",
+                "heatmap/boid_pipeline",
+            ),
+            Self::pipeline(
+                device,
+                &pipeline_layout,
+                &module,
+                format,
+                "fs_flock",
+                "heatmap/flock_pipeline",
+            ),
+        ];
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("heatmap/uniforms"),
             size: std::mem::size_of::<FieldParams>() as u64,
@@ -106,8 +118,9 @@ impl HeatmapRenderer {
             [&boids, &gains, &obstacles, &tables],
         );
         Self {
-            pipeline,
-            raw_pipeline: None,
+            pipelines,
+            raw_pipelines: [None, None],
+            mode: 0,
             layout,
             pipeline_layout,
             module,
@@ -180,6 +193,7 @@ impl HeatmapRenderer {
 
     /// Uploads the frame's field data.
     pub fn prepare(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, frame: &FrameData) {
+        self.mode = frame.field_params.counts[2];
         queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&frame.field_params));
         let mut grown = false;
         grown |= self
@@ -204,27 +218,51 @@ impl HeatmapRenderer {
         }
     }
 
-    /// Draws the heat map (after [`Self::prepare`]).
+    /// Whether the prepared frame has a heat map (its mode is not off).
+    pub fn is_on(&self) -> bool {
+        mode_index(self.mode).is_some()
+    }
+
+    /// Draws the heat map (after [`Self::prepare`]); nothing when the mode is off.
     pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
-        pass.set_pipeline(&self.pipeline);
+        let Some(index) = mode_index(self.mode) else {
+            return;
+        };
+        pass.set_pipeline(&self.pipelines[index]);
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.draw(0..3, 0..1);
     }
 
     /// Draws the raw field value into a [`RAW_FORMAT`] target (−1 outside the domain).
     pub fn paint_raw(&mut self, device: &wgpu::Device, pass: &mut wgpu::RenderPass<'_>) {
-        let pipeline = self.raw_pipeline.get_or_insert_with(|| {
+        let Some(index) = mode_index(self.mode) else {
+            return;
+        };
+        let (entry, label) = [
+            ("fs_raw_boid", "heatmap/raw_boid_pipeline"),
+            ("fs_raw_flock", "heatmap/raw_flock_pipeline"),
+        ][index];
+        let pipeline = self.raw_pipelines[index].get_or_insert_with(|| {
             Self::pipeline(
                 device,
                 &self.pipeline_layout,
                 &self.module,
                 RAW_FORMAT,
-                "fs_raw",
-                "heatmap/raw_pipeline",
+                entry,
+                label,
             )
         });
         pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
         pass.draw(0..3, 0..1);
+    }
+}
+
+/// The pipeline of a mode (`FieldParams::counts[2]`): 1 boid, 2 flock, else off.
+fn mode_index(mode: u32) -> Option<usize> {
+    match mode {
+        1 => Some(0),
+        2 => Some(1),
+        _ => None,
     }
 }

@@ -41,6 +41,14 @@ pub enum RenderError {
     Readback(String),
 }
 
+/// The background without a heat map: sRGB (0.06, 0.065, 0.08), as linear colour.
+pub const BACKGROUND: wgpu::Color = wgpu::Color {
+    r: 0.004_9,
+    g: 0.005_4,
+    b: 0.007_1,
+    a: 1.0,
+};
+
 /// The scene's pipelines: heat map, then shapes on top.
 pub struct SceneRenderer {
     heatmap: heatmap::HeatmapRenderer,
@@ -84,7 +92,7 @@ impl SceneRenderer {
                 encoder,
                 target,
                 "scene/pass",
-                wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                wgpu::LoadOp::Clear(BACKGROUND),
             );
             self.paint(&mut pass);
         }
