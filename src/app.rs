@@ -577,15 +577,9 @@ fn screenshot(
         .map_err(|e| e.to_string())?;
     // The window's renderer targets the surface format; offscreen needs its own pipelines.
     let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
-    let mut encoder = gpu
-        .device
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("screenshot/encoder"),
-        });
-    renderer.render(&gpu.device, &gpu.queue, &mut encoder, target.view(), frame);
-    target.copy_to_readback(&mut encoder);
-    gpu.queue.submit([encoder.finish()]);
-    let pixels = target.read(&gpu.device).map_err(|e| e.to_string())?;
+    let pixels = target
+        .render_and_read(gpu, &mut renderer, frame)
+        .map_err(|e| e.to_string())?;
     crate::io::png::write_rgba(path, size[0], size[1], &pixels)
         .map_err(|e| format!("{}: {e}", path.display()))
 }

@@ -237,21 +237,9 @@ impl HeadlessScene {
     /// Renders the newest state and reads it back as RGBA8 (sRGB) pixels.
     pub fn render(&mut self, gpu: &GpuContext) -> Result<Vec<u8>, HeadlessError> {
         let frame = self.frame();
-        let mut encoder = gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("headless/encoder"),
-            });
-        self.renderer.render(
-            &gpu.device,
-            &gpu.queue,
-            &mut encoder,
-            self.target.view(),
-            &frame,
-        );
-        self.target.copy_to_readback(&mut encoder);
-        gpu.queue.submit([encoder.finish()]);
-        Ok(self.target.read(&gpu.device)?)
+        Ok(self
+            .target
+            .render_and_read(gpu, &mut self.renderer, &frame)?)
     }
 }
 

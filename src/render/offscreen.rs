@@ -98,6 +98,24 @@ impl OffscreenTarget {
         [self.width, self.height]
     }
 
+    /// Renders `frame` with `renderer` into this target and reads it back (RGBA8, from the top).
+    pub fn render_and_read(
+        &self,
+        gpu: &crate::render::GpuContext,
+        renderer: &mut crate::render::SceneRenderer,
+        frame: &crate::render::FrameData,
+    ) -> Result<Vec<u8>, RenderError> {
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("offscreen/encoder"),
+            });
+        renderer.render(&gpu.device, &gpu.queue, &mut encoder, self.view(), frame);
+        self.copy_to_readback(&mut encoder);
+        gpu.queue.submit([encoder.finish()]);
+        self.read(&gpu.device)
+    }
+
     /// Records the copy of the texture into the read-back buffer.
     pub fn copy_to_readback(&self, encoder: &mut wgpu::CommandEncoder) {
         encoder.copy_texture_to_buffer(
