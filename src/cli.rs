@@ -115,8 +115,13 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
         } => {
             let path = scenario.unwrap_or_else(|| PathBuf::from(config::DEFAULT_SCENARIO));
             let valid = config::load(&path)?;
-            crate::app::run(valid, crate::app::AppOptions { max_frames })
-                .with_context(|| format!("running {}", path.display()))?;
+            crate::app::run(valid, crate::app::AppOptions { max_frames }).with_context(|| {
+                format!(
+                    "running {} (without a display, `flockfield render {} --out DIR` renders frames headless)",
+                    path.display(),
+                    path.display()
+                )
+            })?;
             Ok(std::process::ExitCode::SUCCESS)
         }
         Command::Simulate {
