@@ -181,3 +181,29 @@ fn save_scenario_writes_the_tuned_values_and_they_load_back() {
     assert_eq!(loaded.scenario, runner.current_scenario());
     assert_eq!(loaded.scenario.params.gains.beta, PerPair::All(0.02));
 }
+
+#[test]
+fn plots_show_the_recorded_history() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    for _ in 0..50 {
+        runner.advance(0.1, None).unwrap();
+        let snapshot = runner.snapshot();
+        let panel = harness.state_mut();
+        panel.state.sync(&snapshot);
+        panel.snapshot = snapshot;
+    }
+    assert!(
+        harness.state().state.history.len() >= 40,
+        "{}",
+        harness.state().state.history.len()
+    );
+    harness.get_by_label("Plots").click();
+    harness.run();
+    harness.get_by_label("boid 1 (select with a click)");
+    let log_l = harness.state().state.history.log_lyapunov.points();
+    assert!(
+        log_l.windows(2).all(|w| w[1][1] <= w[0][1] + 1e-12),
+        "L is non-increasing in the plot history"
+    );
+}

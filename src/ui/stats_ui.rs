@@ -162,17 +162,21 @@ impl History {
     }
 }
 
-fn plot(ui: &mut egui::Ui, id: &str, y_label: &str, lines: &[(&str, &Series)]) {
-    Plot::new(id)
+fn plot(ui: &mut egui::Ui, id: &str, y_label: &str, log_axis: bool, lines: &[(&str, &Series)]) {
+    let mut plot = Plot::new(id)
         .height(95.0)
         .legend(Legend::default())
         .y_axis_label(y_label)
-        .allow_scroll(false)
-        .show(ui, |plot_ui| {
-            for (name, series) in lines {
-                plot_ui.line(Line::new(*name, PlotPoints::from(series.points().to_vec())));
-            }
-        });
+        .allow_scroll(false);
+    if log_axis {
+        // The series holds log10 values: label the axis in powers of ten.
+        plot = plot.y_axis_formatter(|mark, _| format!("1e{:.0}", mark.value));
+    }
+    plot.show(ui, |plot_ui| {
+        for (name, series) in lines {
+            plot_ui.line(Line::new(*name, PlotPoints::from(series.points().to_vec())));
+        }
+    });
 }
 
 /// The plots of the selected boid and of the flock.
@@ -185,26 +189,30 @@ pub fn plots_ui(ui: &mut egui::Ui, state: &UiState) {
             plot(
                 ui,
                 "plot_l",
-                "log10 L",
-                &[("log10 L", &history.log_lyapunov)],
+                "L (log axis)",
+                true,
+                &[("L", &history.log_lyapunov)],
             );
-            plot(ui, "plot_theta", "θ", &[("θ", &history.theta)]);
+            plot(ui, "plot_theta", "θ", false, &[("θ", &history.theta)]);
             plot(
                 ui,
                 "plot_v",
                 "v, ω",
+                false,
                 &[("v", &history.v), ("ω", &history.omega)],
             );
             plot(
                 ui,
                 "plot_sigma",
                 "σ, η",
+                false,
                 &[("σ", &history.sigma), ("η", &history.eta)],
             );
             plot(
                 ui,
                 "plot_clearance",
                 "flock",
+                false,
                 &[
                     ("formation error", &history.formation_error),
                     ("min obstacle clearance", &history.min_obstacle_clearance),
