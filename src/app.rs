@@ -403,23 +403,30 @@ impl WindowState {
         self.ui.sync(&self.snapshot);
         self.ui.view.highlighted = Some(self.ui.selected);
         self.trails.record(&self.snapshot);
-        // One drag edit per frame; a refused one shows its message and changes nothing.
+        // One drag edit per frame. An obstacle drag stops at the boundary: the
+        // obstacle goes as far towards the cursor as keeps every boid outside
+        // its ring (the simulation still checks and refuses what is invalid).
         if let (Some(world), Some(drag)) = (self.pending_drag.take(), self.drag) {
             let mut params = self.ui.params.clone();
+            let cursor = [f64::from(world.x), f64::from(world.y)];
             match drag {
                 Drag::Obstacle(k) => {
-                    if let Some(obstacle) = params.obstacles.get_mut(k) {
-                        obstacle.x = f64::from(world.x);
-                        obstacle.y = f64::from(world.y);
+                    let state = extract::state_of(&self.snapshot);
+                    if let Some(position) =
+                        furthest_valid_obstacle_position(&params, &state, k, cursor)
+                        && let Some(obstacle) = params.obstacles.get_mut(k)
+                    {
+                        [obstacle.x, obstacle.y] = position;
                     }
                 }
                 Drag::Target => {
-                    params.target.x = f64::from(world.x);
-                    params.target.y = f64::from(world.y);
+                    [params.target.x, params.target.y] = cursor;
                 }
                 Drag::Pan => {}
             }
-            self.send(SimCommand::SetParams(Box::new(params)));
+            if params != self.ui.params {
+                self.send(SimCommand::SetParams(Box::new(params)));
+            }
         }
         if self.ui.follow_leader
             && let Some(leader) = self.snapshot.boids.first()
@@ -564,6 +571,49 @@ impl WindowState {
             }
         }
     }
+}
+
+/// The point on the segment from obstacle `k`'s centre towards `cursor` that is
+/// closest to the cursor while every boid of `state` stays outside the
+/// obstacle's ring (bisection on the segment); `None` if even the start is invalid.
+pub fn furthest_valid_obstacle_position(
+    params: &crate::sim::SimParams,
+    state: &[f64],
+    k: usize,
+    cursor: [f64; 2],
+) -> Option<[f64; 2]> {
+    let boid_count = state.len() / crate::sim::state::BOID_DIM;
+    let start = params.obstacles.get(k).map(|o| [o.x, o.y])?;
+    let valid_at = |t: f64| {
+        let mut moved = params.clone();
+        let position = [
+            start[0] + t * (cursor[0] - start[0]),
+            start[1] + t * (cursor[1] - start[1]),
+        ];
+        if let Some(obstacle) = moved.obstacles.get_mut(k) {
+            [obstacle.x, obstacle.y] = position;
+        }
+        let valid = moved
+            .validate(boid_count)
+            .is_ok_and(|model| model.check_domain(state).is_ok());
+        (valid, position)
+    };
+    if let (true, position) = valid_at(1.0) {
+        return Some(position);
+    }
+    if !valid_at(0.0).0 {
+        return None;
+    }
+    let (mut good, mut bad) = (0.0, 1.0);
+    for _ in 0..30 {
+        let middle = 0.5 * (good + bad);
+        if valid_at(middle).0 {
+            good = middle;
+        } else {
+            bad = middle;
+        }
+    }
+    Some(valid_at(good).1)
 }
 
 /// Renders the scene (without the panel) to a PNG file.

@@ -80,3 +80,27 @@ fn readme_screenshot() {
     flockfield::io::png::write_rgba(std::path::Path::new(&path), size[0], size[1], &pixels)
         .unwrap();
 }
+
+#[test]
+fn an_obstacle_drag_stops_at_the_boundary() {
+    let scenario = common::builtin("arrowhead");
+    let params = scenario.scenario.params.clone();
+    let state = scenario.initial_state.clone();
+    // Drag obstacle 1 from (25, 28) onto the leader at (8, 24).
+    let position =
+        flockfield::app::furthest_valid_obstacle_position(&params, &state, 0, [8.0, 24.0]).unwrap();
+    let mut moved = params.clone();
+    [moved.obstacles[0].x, moved.obstacles[0].y] = position;
+    let model = moved.validate(10).unwrap();
+    model
+        .check_domain(&state)
+        .expect("the stopped position is inside the domain");
+    // It stopped at a ring: some boid's clearance is (nearly) zero, and it moved towards the cursor.
+    let nearest = model.nearest_barrier(&state).unwrap();
+    assert!(nearest.value < 1e-6, "{}", nearest.describe_approach());
+    assert!(position[0] < 25.0 && position[0] > 8.0, "{position:?}");
+    // A drag to a free spot goes all the way.
+    let free = flockfield::app::furthest_valid_obstacle_position(&params, &state, 0, [30.0, 40.0])
+        .unwrap();
+    assert_eq!(free, [30.0, 40.0]);
+}
