@@ -573,9 +573,13 @@ impl WindowState {
     }
 }
 
+/// Closest a dragged obstacle's ring may come to a boid (length units).
+pub const DRAG_MARGIN: f64 = 0.05;
+
 /// The point on the segment from obstacle `k`'s centre towards `cursor` that is
-/// closest to the cursor while every boid of `state` stays outside the
-/// obstacle's ring (bisection on the segment); `None` if even the start is invalid.
+/// closest to the cursor while every boid of `state` stays [`DRAG_MARGIN`]
+/// outside the obstacle's ring (bisection on the segment); `None` if even the
+/// start is invalid.
 pub fn furthest_valid_obstacle_position(
     params: &crate::sim::SimParams,
     state: &[f64],
@@ -593,9 +597,14 @@ pub fn furthest_valid_obstacle_position(
         if let Some(obstacle) = moved.obstacles.get_mut(k) {
             [obstacle.x, obstacle.y] = position;
         }
-        let valid = moved
-            .validate(boid_count)
-            .is_ok_and(|model| model.check_domain(state).is_ok());
+        // Keep a margin: a boid pressed against a ring makes the field singular there.
+        let valid = moved.validate(boid_count).is_ok_and(|model| {
+            let ring = model.obstacle_rings.get(k).copied().unwrap_or(0.0);
+            model.check_domain(state).is_ok()
+                && state.chunks_exact(crate::sim::state::BOID_DIM).all(|boid| {
+                    (boid[0] - position[0]).hypot(boid[1] - position[1]) - ring >= DRAG_MARGIN
+                })
+        });
         (valid, position)
     };
     if let (true, position) = valid_at(1.0) {

@@ -95,9 +95,17 @@ fn an_obstacle_drag_stops_at_the_boundary() {
     model
         .check_domain(&state)
         .expect("the stopped position is inside the domain");
-    // It stopped at a ring: some boid's clearance is (nearly) zero, and it moved towards the cursor.
-    let nearest = model.nearest_barrier(&state).unwrap();
-    assert!(nearest.value < 1e-6, "{}", nearest.describe_approach());
+    // It stopped at the margin outside a boid's ring, and it moved towards the cursor.
+    let ring = model.obstacle_rings[0];
+    let clearance = state
+        .chunks_exact(5)
+        .map(|boid| (boid[0] - position[0]).hypot(boid[1] - position[1]) - ring)
+        .fold(f64::INFINITY, f64::min);
+    let margin = flockfield::app::DRAG_MARGIN;
+    assert!(
+        (margin..margin + 1e-6).contains(&clearance),
+        "clearance {clearance}"
+    );
     assert!(position[0] < 25.0 && position[0] > 8.0, "{position:?}");
     // A drag to a free spot goes all the way.
     let free = flockfield::app::furthest_valid_obstacle_position(&params, &state, 0, [30.0, 40.0])
