@@ -4,11 +4,7 @@
 
 mod common;
 
-use std::process::Command;
-
-fn flockfield() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_flockfield"))
-}
+use common::flockfield;
 
 #[test]
 fn render_writes_frames_and_their_times() {

@@ -2,11 +2,9 @@
 
 #![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
 
-use std::process::Command;
+mod common;
 
-fn flockfield() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_flockfield"))
-}
+use common::flockfield;
 
 #[test]
 fn simulate_writes_csv_and_summary() {

@@ -41,12 +41,6 @@ impl Camera {
         }
     }
 
-    /// Like [`Self::fit`] on a `size` target whose rightmost `inset_px` pixels
-    /// are covered (by the colour bar): the bounds fit into the rest.
-    pub fn fit_left_of(min: Vec2, max: Vec2, size: Vec2, inset_px: f32, margin: f32) -> Self {
-        Self::fit_between(min, max, size, [0.0, inset_px], margin)
-    }
-
     /// Like [`Self::fit`] on a `size` target whose leftmost `insets_px[0]` and
     /// rightmost `insets_px[1]` pixels are covered (panel, colour bar).
     pub fn fit_between(min: Vec2, max: Vec2, size: Vec2, insets_px: [f32; 2], margin: f32) -> Self {

@@ -218,11 +218,6 @@ impl HeatmapRenderer {
         }
     }
 
-    /// Whether the prepared frame has a heat map (its mode is not off).
-    pub fn is_on(&self) -> bool {
-        mode_index(self.mode).is_some()
-    }
-
     /// Draws the heat map (after [`Self::prepare`]); nothing when the mode is off.
     pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
         let Some(index) = mode_index(self.mode) else {

@@ -166,19 +166,9 @@ impl Integrator {
         &self.ws
     }
 
-    /// The closed-loop derivative at the last accepted state.
-    pub fn derivative(&self) -> &[f64] {
-        &self.f0
-    }
-
     /// Work counters.
     pub fn stats(&self) -> IntegratorStats {
         self.stats
-    }
-
-    /// The step the controller will try next (s).
-    pub fn next_step_secs(&self) -> f64 {
-        self.step_secs
     }
 
     /// Takes one accepted step from `(t, state)` of at most `max_step_secs`,

@@ -112,11 +112,6 @@ impl Metrics {
         }
     }
 
-    /// Whether the flock is converged at the last observed state.
-    pub fn is_converged_now(&self) -> bool {
-        self.converged_since.is_some()
-    }
-
     /// Folds in the accepted state at `time_secs`, whose evaluation is `ws`.
     pub fn observe(&mut self, model: &Model, state: &[f64], ws: &Workspace, time_secs: f64) {
         let n = model.boid_count;

@@ -4,6 +4,11 @@
 use flockfield::config;
 use flockfield::sim::{Flock, ValidScenario};
 
+/// The `flockfield` binary under test.
+pub fn flockfield() -> std::process::Command {
+    std::process::Command::new(env!("CARGO_BIN_EXE_flockfield"))
+}
+
 /// A built-in scenario, validated.
 pub fn builtin(name: &str) -> ValidScenario {
     config::builtin(name)
