@@ -1,55 +1,75 @@
 // The potential-field heat map: a full-screen triangle whose fragment shader
-// evaluates, per pixel, what a boid would feel there at rest with θ = t_i3:
-//   F_i(p) = H_N(p − t_i) + G_i(p) (Σ_k α_ik/W_ik(p) + Σ_{j≠i} β_ij/V_ij(p) + Σ_s γ_is/U_is(0)).
-// Modes: one boid's field (fs_boid), the flock's, the minimum over boids (fs_flock);
-// with the heat map off no pass runs and the scene pass clears to the background.
-// Keep in sync with src/render/gpu_data.rs (FieldParams, FieldBoid, FieldGains, FieldObstacle)
-// and with the CPU twin in src/sim/potential.rs (field_at, flock_field_at).
+// evaluates, per pixel p, what boid i would feel there at rest with θ = t_i3
+// (the paper's L (4.3) restricted to boid i's own terms):
+//   F_i(p) = H_N(|p − t_i|²) + G_i(p) R_i(p),  G_i(p) = ½|p − t_i|²,
+//   R_i(p) = Σ_k α_ik/W_k(p) + Σ_{j≠i} β_ij/V_j(p) + Σ_s γ_is/U_is(0).
+// fs_boid draws one boid's F_i, fs_flock the minimum over boids (every valley).
+// Which WGSL function is which Rust twin and which equation: src/render/heatmap.rs.
+// Keep in sync with src/render/gpu_data.rs (FieldParams, FieldBoid, FieldObstacle,
+// Attraction codes) and with the CPU twin in src/sim/potential.rs.
 
+// Everything that steers control flow is a pipeline-overridable constant,
+// never a uniform: Mesa 22.3's lavapipe recompiles (and leaks) a fragment
+// shader at every draw whose branches or loop bounds read a uniform
+// (src/render/heatmap.rs explains). Constant bounds also let the driver
+// unroll the loops.
+override BOID_COUNT: u32 = 1u;
+override OBSTACLE_COUNT: u32 = 0u;
+// ATTRACTION_LOG or ATTRACTION_QUADRATIC.
+override ATTRACTION: u32 = 1u;
+override CONTOURS: bool = true;
+// Every α row and every β row is uniform: the gains come from FieldBoid, the
+// sums are shared by all boids, and the tables are not read.
+override FACTORISED_GAINS: bool = true;
+// The boid whose field fs_boid draws (0-based).
+override SELECTED_BOID: u32 = 0u;
+
+const ATTRACTION_LOG: u32 = 0u;
+const ATTRACTION_QUADRATIC: u32 = 1u;
+
+// What arithmetic reads; nothing here decides a branch.
 struct FieldParams {
-    // world = ndc * world_from_ndc.xy + world_from_ndc.zw
-    world_from_ndc: vec4<f32>,
-    // width, height of the target in pixels; unused; unused
-    viewport: vec4<f32>,
-    // boid count, obstacle count, mode (0 off, 1 boid, 2 flock), selected boid
-    counts: vec4<u32>,
-    // attraction (0 log, 1 quadratic), contours (0/1), factorised gains (0/1), unused
-    flags: vec4<u32>,
-    // 4 r_v², log10 of the low end of the colour range, log10 of the high end, contour lines per decade
-    limits: vec4<f32>,
+    // world = ndc * world_from_ndc_scale + world_from_ndc_offset
+    world_from_ndc_scale: vec2<f32>,
+    world_from_ndc_offset: vec2<f32>,
+    // Width and height of the target in pixels.
+    viewport_px: vec2<f32>,
+    // (2 r_v)²: two boids' rings touch at this squared distance (V = 0).
+    boid_ring2: f32,
+    contours_per_decade: f32,
+    // log10 of the colour range's ends.
+    log10_range: vec2<f32>,
+    padding: vec2<f32>,
 }
 
 struct FieldBoid {
     position: vec2<f32>,
     target_pos: vec2<f32>,
-}
-
-struct FieldGains {
-    // α_i and β_i when every row is uniform (factorised), else unused.
+    // α_i and β_i when FACTORISED_GAINS, else unused.
     alpha: f32,
     beta: f32,
     // γ_i1/U_i1(0) + γ_i2/U_i2(0): the speed-limit terms at rest.
-    constant: f32,
-    pad: f32,
+    speed_terms: f32,
+    padding: f32,
 }
 
 struct FieldObstacle {
     center: vec2<f32>,
     // (ro_k + r_v)²
     ring2: f32,
-    pad: f32,
+    padding: f32,
 }
 
 @group(0) @binding(0) var<uniform> params: FieldParams;
 @group(0) @binding(1) var<storage, read> boids: array<FieldBoid>;
-@group(0) @binding(2) var<storage, read> gains: array<FieldGains>;
-@group(0) @binding(3) var<storage, read> obstacles: array<FieldObstacle>;
-// α_ik at i * m + k, then β_ij at n * m + i * n + j (read when the gains are not factorised).
-// One buffer: downlevel adapters allow 4 storage buffers per stage.
-@group(0) @binding(4) var<storage, read> tables: array<f32>;
+@group(0) @binding(2) var<storage, read> obstacles: array<FieldObstacle>;
+// α_ik at i * m + k, then β_ij at n * m + i * n + j (read unless FACTORISED_GAINS).
+@group(0) @binding(3) var<storage, read> tables: array<f32>;
 
-// The value of fs_raw outside the domain of L.
+// The value of fs_raw_* outside the domain of L.
 const OUTSIDE: f32 = -1.0;
+// "No boid": boid_terms skips nothing.
+const NO_BOID: u32 = 0xffffffffu;
 
 struct VertexOutput {
     @builtin(position) position: vec4<f32>,
@@ -66,16 +86,23 @@ fn vs_main(@builtin(vertex_index) vertex_index: u32) -> VertexOutput {
 }
 
 fn world_of(frag: vec4<f32>) -> vec2<f32> {
-    let ndc = vec2<f32>(frag.x / params.viewport.x * 2.0 - 1.0, 1.0 - frag.y / params.viewport.y * 2.0);
-    return ndc * params.world_from_ndc.xy + params.world_from_ndc.zw;
+    let ndc = vec2<f32>(frag.x / params.viewport_px.x * 2.0 - 1.0, 1.0 - frag.y / params.viewport_px.y * 2.0);
+    return ndc * params.world_from_ndc_scale + params.world_from_ndc_offset;
 }
 
-// The attraction H_N(h) and dH_N/dh.
+// The attraction H_N(h) and dH_N/dh (paper 3.1: ½ ln(h + 1), or the quadratic h/2).
 fn attraction_of(h: f32) -> vec2<f32> {
-    if params.flags.x == 0u {
+    if ATTRACTION == ATTRACTION_LOG {
         return vec2<f32>(0.5 * log(1.0 + h), 0.5 / (1.0 + h));
     }
     return vec2<f32>(0.5 * h, 0.5);
+}
+
+// A sum of barrier terms Σ w/B(p) and its gradient; `inside` is false in a ring (B ≤ 0).
+struct Sum {
+    value: f32,
+    gradient: vec2<f32>,
+    inside: bool,
 }
 
 // The field and its gradient (value, ∂/∂x, ∂/∂y); the gradient sizes the
@@ -91,66 +118,85 @@ fn outside() -> Field {
     return Field(OUTSIDE, vec2<f32>(0.0), false);
 }
 
-// Boid i's field at p, outside inside an obstacle's ring or another boid's ring.
-fn field_of(i: u32, p: vec2<f32>) -> Field {
-    let n = params.counts.x;
-    let m = params.counts.y;
-    let d = p - boids[i].target_pos;
-    let h = dot(d, d);
-    var repulsion = gains[i].constant;
-    var repulsion_gradient = vec2<f32>(0.0);
-    for (var k = 0u; k < m; k++) {
-        let q = p - obstacles[k].center;
-        let w = 0.5 * (dot(q, q) - obstacles[k].ring2);
-        if w <= 0.0 {
-            return outside();
-        }
-        var alpha = 0.0;
-        if params.flags.z != 0u {
-            alpha = gains[i].alpha;
-        } else {
-            alpha = tables[i * m + k];
-        }
-        repulsion += alpha / w;
-        repulsion_gradient -= alpha / (w * w) * q;
+// Adds w/B and its gradient for the barrier B(p) = ½(|q|² − ring2), q = p − centre (3.3, 3.4).
+fn add_barrier(sum: ptr<function, Sum>, q: vec2<f32>, ring2: f32, weight: f32) {
+    let b = 0.5 * (dot(q, q) - ring2);
+    if b <= 0.0 {
+        (*sum).inside = false;
+        return;
     }
-    for (var j = 0u; j < n; j++) {
-        if j == i {
+    (*sum).value += weight / b;
+    (*sum).gradient -= weight / (b * b) * q;
+}
+
+// Σ_k α_ik/W_k(p); with FACTORISED_GAINS the unweighted Σ_k 1/W_k (α_i multiplies it).
+fn obstacle_terms(p: vec2<f32>, i: u32) -> Sum {
+    var sum = Sum(0.0, vec2<f32>(0.0), true);
+    for (var k = 0u; k < OBSTACLE_COUNT; k++) {
+        var weight = 1.0;
+        if !FACTORISED_GAINS {
+            weight = tables[i * OBSTACLE_COUNT + k];
+        }
+        add_barrier(&sum, p - obstacles[k].center, obstacles[k].ring2, weight);
+    }
+    return sum;
+}
+
+// Σ_{j≠skip} β_ij/V_j(p), V_j(p) = ½(|p − p_j|² − (2 r_v)²); with
+// FACTORISED_GAINS the unweighted sum (β_i multiplies it).
+fn boid_terms(p: vec2<f32>, i: u32, skip: u32) -> Sum {
+    var sum = Sum(0.0, vec2<f32>(0.0), true);
+    for (var j = 0u; j < BOID_COUNT; j++) {
+        if j == skip {
             continue;
         }
-        let q = p - boids[j].position;
-        let v = 0.5 * (dot(q, q) - params.limits.x);
-        if v <= 0.0 {
-            return outside();
+        var weight = 1.0;
+        if !FACTORISED_GAINS {
+            weight = tables[BOID_COUNT * OBSTACLE_COUNT + i * BOID_COUNT + j];
         }
-        var beta = 0.0;
-        if params.flags.z != 0u {
-            beta = gains[i].beta;
-        } else {
-            beta = tables[n * m + i * n + j];
-        }
-        repulsion += beta / v;
-        repulsion_gradient -= beta / (v * v) * q;
+        add_barrier(&sum, p - boids[j].position, params.boid_ring2, weight);
     }
+    return sum;
+}
+
+// F_i(p) from the two sums (which exclude boid i's own ring).
+fn boid_field(i: u32, p: vec2<f32>, obstacle_sum: Sum, boid_sum: Sum) -> Field {
+    if !obstacle_sum.inside || !boid_sum.inside {
+        return outside();
+    }
+    var alpha = 1.0;
+    var beta = 1.0;
+    if FACTORISED_GAINS {
+        alpha = boids[i].alpha;
+        beta = boids[i].beta;
+    }
+    let d = p - boids[i].target_pos;
+    let h = dot(d, d);
+    let repulsion = alpha * obstacle_sum.value + beta * boid_sum.value + boids[i].speed_terms;
+    let repulsion_gradient = alpha * obstacle_sum.gradient + beta * boid_sum.gradient;
     let a = attraction_of(h);
     let g = 0.5 * h;
     return Field(a.x + g * repulsion, 2.0 * a.y * d + d * repulsion + g * repulsion_gradient, true);
 }
 
+// Boid i's field at p: outside inside an obstacle's ring or another boid's ring.
+// CPU twin: sim::potential::field_at.
+fn field_of(i: u32, p: vec2<f32>) -> Field {
+    return boid_field(i, p, obstacle_terms(p, i), boid_terms(p, i, i));
+}
+
 // The flock's field: the minimum over boids, outside inside any ring.
-// With row-uniform gains the sums factor: O(n + m) per pixel instead of O(n (n + m)).
+// CPU twin: sim::potential::flock_field_at. With FACTORISED_GAINS the sums
+// are shared: O(n + m) per pixel instead of O(n (n + m)).
 fn flock_field(p: vec2<f32>) -> Field {
-    let n = params.counts.x;
-    let m = params.counts.y;
     var best = Field(3.4e38, vec2<f32>(0.0), true);
-    if params.flags.z == 0u {
-        for (var i = 0u; i < n; i++) {
-            let q = p - boids[i].position;
-            if dot(q, q) <= params.limits.x {
-                return outside();
-            }
+    if !FACTORISED_GAINS {
+        // Inside any boid's own ring is outside too (field_of skips its own).
+        let all = boid_terms(p, 0u, NO_BOID);
+        if !all.inside {
+            return outside();
         }
-        for (var i = 0u; i < n; i++) {
+        for (var i = 0u; i < BOID_COUNT; i++) {
             let f = field_of(i, p);
             if !f.inside {
                 return outside();
@@ -161,49 +207,26 @@ fn flock_field(p: vec2<f32>) -> Field {
         }
         return best;
     }
-    var obstacle_sum = 0.0;
-    var obstacle_gradient = vec2<f32>(0.0);
-    for (var k = 0u; k < m; k++) {
-        let q = p - obstacles[k].center;
-        let w = 0.5 * (dot(q, q) - obstacles[k].ring2);
-        if w <= 0.0 {
-            return outside();
-        }
-        obstacle_sum += 1.0 / w;
-        obstacle_gradient -= q / (w * w);
+    let obstacle_sum = obstacle_terms(p, 0u);
+    let all = boid_terms(p, 0u, NO_BOID);
+    if !obstacle_sum.inside || !all.inside {
+        return outside();
     }
-    var boid_sum = 0.0;
-    var boid_gradient = vec2<f32>(0.0);
-    for (var j = 0u; j < n; j++) {
-        let q = p - boids[j].position;
-        let v = 0.5 * (dot(q, q) - params.limits.x);
-        if v <= 0.0 {
-            return outside();
-        }
-        boid_sum += 1.0 / v;
-        boid_gradient -= q / (v * v);
-    }
-    for (var i = 0u; i < n; i++) {
-        let d = p - boids[i].target_pos;
-        let h = dot(d, d);
+    for (var i = 0u; i < BOID_COUNT; i++) {
+        // The others: every boid's term less boid i's own.
         let q = p - boids[i].position;
-        let own_v = 0.5 * (dot(q, q) - params.limits.x);
-        let others = boid_sum - 1.0 / own_v;
-        let others_gradient = boid_gradient + q / (own_v * own_v);
-        let repulsion = gains[i].alpha * obstacle_sum + gains[i].beta * others + gains[i].constant;
-        let a = attraction_of(h);
-        let g = 0.5 * h;
-        let value = a.x + g * repulsion;
-        if value < best.value {
-            let repulsion_gradient = gains[i].alpha * obstacle_gradient + gains[i].beta * others_gradient;
-            best = Field(value, 2.0 * a.y * d + d * repulsion + g * repulsion_gradient, true);
+        let own = 0.5 * (dot(q, q) - params.boid_ring2);
+        let others = Sum(all.value - 1.0 / own, all.gradient + q / (own * own), true);
+        let f = boid_field(i, p, obstacle_sum, others);
+        if f.value < best.value {
+            best = f;
         }
     }
     return best;
 }
 
 fn boid_field_at_pixel(frag: vec4<f32>) -> Field {
-    return field_of(min(params.counts.w, params.counts.x - 1u), world_of(frag));
+    return field_of(SELECTED_BOID, world_of(frag));
 }
 
 fn flock_field_at_pixel(frag: vec4<f32>) -> Field {
@@ -211,8 +234,8 @@ fn flock_field_at_pixel(frag: vec4<f32>) -> Field {
 }
 
 // Colour of a pixel from its field value. The entry points are specialised per
-// mode (one pipeline each): llvmpipe runs both sides of a branch on a
-// uniform, so a shader holding both modes costs their sum.
+// mode (one pipeline each): llvmpipe runs both sides of a branch that it
+// cannot resolve at compile time, so a shader holding both modes costs their sum.
 fn shade(field: Field, position: vec4<f32>) -> vec4<f32> {
     if !field.inside {
         // Outside the domain of L: saturated magenta stripes, which no colormap value takes.
@@ -222,42 +245,50 @@ fn shade(field: Field, position: vec4<f32>) -> vec4<f32> {
     }
     let f = field.value;
     let decades = log(max(f, 1e-30)) / log(10.0);
-    let t = (decades - params.limits.y) / (params.limits.z - params.limits.y);
+    let low = params.log10_range.x;
+    let high = params.log10_range.y;
+    let t = (decades - low) / (high - low);
     var color = viridis_srgb(t);
-    if params.flags.y != 0u {
-        // Iso-contours at `limits.w` levels per decade, one pixel wide.
-        let c = decades * params.limits.w;
+    if CONTOURS {
+        // Iso-contours at `contours_per_decade` levels per decade, one pixel wide.
+        let c = decades * params.contours_per_decade;
         let distance = abs(fract(c + 0.5) - 0.5);
         // |∇c| times the size of a pixel in world units.
-        let pixel = 2.0 * params.world_from_ndc.y / params.viewport.y;
-        let width = max(params.limits.w * length(field.gradient) / (max(f, 1e-30) * log(10.0)) * pixel, 1e-6);
+        let pixel = 2.0 * params.world_from_ndc_scale.y / params.viewport_px.y;
+        let width = max(params.contours_per_decade * length(field.gradient) / (max(f, 1e-30) * log(10.0)) * pixel, 1e-6);
         let line = 1.0 - smoothstep(0.5 * width, 1.5 * width, distance);
         color = mix(color, color * 0.45, line);
     }
     return vec4<f32>(srgb_to_linear(color), 1.0);
 }
 
-// The field felt by one boid (mode 1).
+// The field felt by one boid.
 @fragment
 fn fs_boid(in: VertexOutput) -> @location(0) vec4<f32> {
     return shade(boid_field_at_pixel(in.position), in.position);
 }
 
-// The flock's field (mode 2).
+// The flock's field.
 @fragment
 fn fs_flock(in: VertexOutput) -> @location(0) vec4<f32> {
     return shade(flock_field_at_pixel(in.position), in.position);
 }
 
-// The raw field value (OUTSIDE outside the domain), for tests against the CPU twin.
+// The raw field value (OUTSIDE outside the domain), for tests against the CPU
+// twin: its f32 bits as four bytes, little-endian, into an Rgba8Unorm target
+// (k / 255 converts back to the byte k exactly).
+fn raw(field: Field) -> vec4<f32> {
+    let bits = bitcast<u32>(select(OUTSIDE, field.value, field.inside));
+    let bytes = vec4<u32>(bits, bits >> 8u, bits >> 16u, bits >> 24u) & vec4<u32>(0xffu);
+    return vec4<f32>(bytes) / 255.0;
+}
+
 @fragment
 fn fs_raw_boid(in: VertexOutput) -> @location(0) vec4<f32> {
-    let field = boid_field_at_pixel(in.position);
-    return vec4<f32>(select(OUTSIDE, field.value, field.inside), 0.0, 0.0, 1.0);
+    return raw(boid_field_at_pixel(in.position));
 }
 
 @fragment
 fn fs_raw_flock(in: VertexOutput) -> @location(0) vec4<f32> {
-    let field = flock_field_at_pixel(in.position);
-    return vec4<f32>(select(OUTSIDE, field.value, field.inside), 0.0, 0.0, 1.0);
+    return raw(flock_field_at_pixel(in.position));
 }

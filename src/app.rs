@@ -188,15 +188,16 @@ impl WindowState {
             .copied()
             .find(wgpu::TextureFormat::is_srgb)
             .or_else(|| capabilities.formats.first().copied())
-            .ok_or_else(|| {
-                RenderError::NoAdapter("the window's surface offers no format".to_owned())
+            .ok_or_else(|| RenderError::SurfaceFormat {
+                adapter: gpu.adapter_description(),
+                formats: "none".to_owned(),
             })?;
-        // The surface is configured non-sRGB with an sRGB view: the scene writes
-        // linear colour through the sRGB view, egui (gamma space) the plain one.
-        let format = format.remove_srgb_suffix();
+        // The scene writes linear colour through an sRGB view, egui draws
+        // through a non-sRGB one where the adapter allows (see `TargetFormats`).
+        let formats = gpu.target_formats(format);
         let config = wgpu::SurfaceConfiguration {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-            format,
+            format: formats.storage,
             width: size.width.max(1),
             height: size.height.max(1),
             present_mode: wgpu::PresentMode::AutoVsync,
@@ -206,11 +207,12 @@ impl WindowState {
                 .first()
                 .copied()
                 .unwrap_or(wgpu::CompositeAlphaMode::Auto),
-            view_formats: vec![format.add_srgb_suffix()],
+            view_formats: formats.view_formats(),
             color_space: wgpu::SurfaceColorSpace::default(),
         };
         surface.configure(&gpu.device, &config);
-        let painter = Painter::new(&gpu.device, format);
+        gpu.check_errors()?;
+        let painter = Painter::new(&gpu.device, formats);
         let egui_state = egui_winit::State::new(
             painter.egui_ctx.clone(),
             egui::ViewportId::ROOT,
@@ -459,26 +461,33 @@ impl WindowState {
             }
             wgpu::CurrentSurfaceTexture::Validation => return,
         };
-        let srgb_view = surface_texture
-            .texture
-            .create_view(&wgpu::TextureViewDescriptor {
-                format: Some(self.config.format.add_srgb_suffix()),
-                ..Default::default()
-            });
-        let view = surface_texture
-            .texture
-            .create_view(&wgpu::TextureViewDescriptor::default());
+        let view_of = |format| {
+            surface_texture
+                .texture
+                .create_view(&wgpu::TextureViewDescriptor {
+                    format: Some(format),
+                    ..Default::default()
+                })
+        };
+        let scene_view = view_of(self.painter.formats.scene);
+        let ui_view = view_of(self.painter.formats.ui);
         let pixels_per_point = self.window.scale_factor() as f32;
         self.painter.paint(
             &self.gpu,
-            &srgb_view,
-            &view,
+            &scene_view,
+            &ui_view,
             size,
             &frame,
             output,
             pixels_per_point,
         );
         self.gpu.queue.present(surface_texture);
+        // A rejected command leaves the window blank or stale: say so, in the
+        // status line and in the log (where a smoke test sees it).
+        if let Err(error) = self.gpu.check_errors() {
+            log::error!("{error}");
+            self.ui.message(error.to_string());
+        }
 
         self.frame_count += 1;
         let (since, frames) = &mut self.fps_window;
@@ -632,8 +641,8 @@ fn screenshot(
     size: [u32; 2],
     path: &Path,
 ) -> Result<(), String> {
-    let target = OffscreenTarget::new(&gpu.device, size[0], size[1], OFFSCREEN_FORMAT)
-        .map_err(|e| e.to_string())?;
+    let target =
+        OffscreenTarget::new(gpu, size[0], size[1], OFFSCREEN_FORMAT).map_err(|e| e.to_string())?;
     // The window's renderer targets the surface format; offscreen needs its own pipelines.
     let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
     let pixels = target
@@ -652,20 +661,23 @@ pub struct Painter {
     pub scene: SceneRenderer,
     /// The egui context.
     pub egui_ctx: egui::Context,
+    /// The formats of the target's views.
+    pub formats: crate::render::TargetFormats,
     egui_renderer: egui_wgpu::Renderer,
 }
 
 impl Painter {
-    /// Pipelines for a target of `format` seen as sRGB (the scene) and as non-sRGB (egui).
-    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+    /// Pipelines for a target whose views have `formats`.
+    pub fn new(device: &wgpu::Device, formats: crate::render::TargetFormats) -> Self {
         let egui_ctx = egui::Context::default();
         egui_ctx.set_visuals(egui::Visuals::dark());
         Self {
-            scene: SceneRenderer::new(device, format.add_srgb_suffix()),
+            scene: SceneRenderer::new(device, formats.scene),
             egui_ctx,
+            formats,
             egui_renderer: egui_wgpu::Renderer::new(
                 device,
-                format.remove_srgb_suffix(),
+                formats.ui,
                 egui_wgpu::RendererOptions::PREDICTABLE,
             ),
         }
@@ -694,8 +706,7 @@ impl Painter {
     }
 
     /// Draws the scene into `scene_target` (an sRGB view), then egui on top
-    /// into `ui_target` (a non-sRGB view of the same texture: egui blends in
-    /// gamma space), and submits.
+    /// into `ui_target` (the same texture seen in `formats.ui`), and submits.
     #[allow(clippy::too_many_arguments)] // Two views of one target, and a frame's parts.
     pub fn paint(
         &mut self,
@@ -754,68 +765,111 @@ impl Painter {
     }
 }
 
-/// Renders the whole app (scene + panel + status line) offscreen, the same way
-/// the window does, after simulating to `t`: for tests and screenshots.
+/// The whole app (scene + panel + status line) drawn offscreen, frame after
+/// frame, through the window's drawing code: for tests and screenshots.
+pub struct OffscreenApp {
+    scene: crate::headless::HeadlessScene,
+    painter: Painter,
+    target: OffscreenTarget,
+    state: UiState,
+    size: [u32; 2],
+    settled: bool,
+}
+
+impl OffscreenApp {
+    /// The app on `scenario` at t = 0, drawn into a `size` target.
+    pub fn new(
+        gpu: &GpuContext,
+        scenario: &ValidScenario,
+        size: [u32; 2],
+    ) -> Result<Self, crate::headless::HeadlessError> {
+        let mut scene =
+            crate::headless::HeadlessScene::new(gpu, scenario, size, Default::default())?;
+        scene.set_camera(extract::fit_camera_beside(
+            &scenario.model,
+            &scenario.initial_state,
+            size,
+            &Default::default(),
+            PANEL_WIDTH_POINTS,
+        ));
+        let target = OffscreenTarget::new(gpu, size[0], size[1], OFFSCREEN_FORMAT)?;
+        let painter = Painter::new(&gpu.device, target.formats());
+        // egui fades new areas in: with animation time 0 they appear at once.
+        painter
+            .egui_ctx
+            .all_styles_mut(|style| style.animation_time = 0.0);
+        Ok(Self {
+            scene,
+            painter,
+            target,
+            state: UiState::default(),
+            size,
+            settled: false,
+        })
+    }
+
+    /// Advances the simulation to `t`.
+    pub fn advance_to(&mut self, t: f64) -> Result<(), crate::headless::HeadlessError> {
+        self.scene.advance_to(t)
+    }
+
+    /// Draws the newest state with the panel and reads it back (RGBA8, sRGB).
+    pub fn render(&mut self, gpu: &GpuContext) -> Result<Vec<u8>, crate::headless::HeadlessError> {
+        let snapshot = self.scene.snapshot().clone();
+        self.state.sync(&snapshot);
+        let size = self.size;
+        let input = || egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(size[0] as f32, size[1] as f32),
+            )),
+            time: Some(0.0),
+            ..Default::default()
+        };
+        // egui lays out on its first pass: the first frame runs passes until
+        // it settles, keeping every pass's texture updates; later frames run one.
+        let passes = if self.settled { 1 } else { 3 };
+        self.settled = true;
+        let mut output = None;
+        for _ in 0..passes {
+            let (mut pass_output, _) =
+                self.painter
+                    .run_ui(input(), &mut self.state, &snapshot, true);
+            self.painter.update_textures(gpu, &mut pass_output);
+            output = Some(pass_output);
+        }
+        let Some(output) = output else {
+            return Ok(Vec::new());
+        };
+        let frame = self.scene.frame();
+        self.painter.paint(
+            gpu,
+            self.target.view(),
+            self.target.ui_view(),
+            size,
+            &frame,
+            output,
+            1.0,
+        );
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("app/readback"),
+            });
+        self.target.copy_to_readback(&mut encoder);
+        gpu.queue.submit([encoder.finish()]);
+        Ok(self.target.read(gpu)?)
+    }
+}
+
+/// Renders the whole app offscreen after simulating to `t` (one frame of [`OffscreenApp`]).
 pub fn render_app_offscreen(
     gpu: &GpuContext,
     scenario: &ValidScenario,
     t: f64,
     size: [u32; 2],
 ) -> Result<Vec<u8>, crate::headless::HeadlessError> {
-    let mut scene = crate::headless::HeadlessScene::new(gpu, scenario, size, Default::default())?;
-    scene.set_camera(extract::fit_camera_beside(
-        &scenario.model,
-        &scenario.initial_state,
-        size,
-        &Default::default(),
-        PANEL_WIDTH_POINTS,
-    ));
-    scene.advance_to(t)?;
-    let snapshot = scene.snapshot().clone();
-    let frame = scene.frame();
-    let mut painter = Painter::new(&gpu.device, OFFSCREEN_FORMAT);
-    let mut state = UiState::default();
-    state.sync(&snapshot);
-    let target = OffscreenTarget::new(&gpu.device, size[0], size[1], OFFSCREEN_FORMAT)?;
-    let input = || egui::RawInput {
-        screen_rect: Some(egui::Rect::from_min_size(
-            egui::Pos2::ZERO,
-            egui::vec2(size[0] as f32, size[1] as f32),
-        )),
-        time: Some(0.0),
-        ..Default::default()
-    };
-    // egui lays out on the first pass and fades new areas in: run passes until
-    // it settles (animation time 0), keeping every pass's texture updates.
-    painter
-        .egui_ctx
-        .all_styles_mut(|style| style.animation_time = 0.0);
-    let mut textures = egui::TexturesDelta::default();
-    let mut output = None;
-    for _ in 0..3 {
-        let (mut pass_output, _) = painter.run_ui(input(), &mut state, &snapshot, true);
-        textures.append(std::mem::take(&mut pass_output.textures_delta));
-        output = Some(pass_output);
-    }
-    let Some(mut output) = output else {
-        return Ok(Vec::new());
-    };
-    output.textures_delta = textures;
-    painter.paint(
-        gpu,
-        target.view(),
-        target.linear_view(),
-        size,
-        &frame,
-        output,
-        1.0,
-    );
-    let mut encoder = gpu
-        .device
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("app/readback"),
-        });
-    target.copy_to_readback(&mut encoder);
-    gpu.queue.submit([encoder.finish()]);
-    Ok(target.read(&gpu.device)?)
+    let mut app = OffscreenApp::new(gpu, scenario, size)?;
+    app.advance_to(t)?;
+    app.render(gpu)
 }

@@ -164,7 +164,7 @@ impl HeadlessScene {
         view: ViewSettings,
     ) -> Result<Self, HeadlessError> {
         let [width, height] = size;
-        let target = OffscreenTarget::new(&gpu.device, width, height, OFFSCREEN_FORMAT)?;
+        let target = OffscreenTarget::new(gpu, width, height, OFFSCREEN_FORMAT)?;
         let renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
         let mut runner =
             SimRunner::new(scenario.clone()).map_err(|violation| HeadlessError::Simulation {

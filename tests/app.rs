@@ -9,16 +9,25 @@ use std::process::{Command, Stdio};
 
 #[test]
 fn app_offscreen_golden() {
-    let Some(gpu) = common::gpu() else { return };
-    let scenario = common::builtin("arrowhead");
-    let size = [640, 448];
-    let pixels = flockfield::app::render_app_offscreen(&gpu, &scenario, 20.0, size).unwrap();
-    common::assert_snapshot("app_arrowhead", size, &pixels, common::Kind::Scene);
+    for (backend, gpu) in common::gpus() {
+        let scenario = common::builtin("arrowhead");
+        let size = [640, 448];
+        let pixels = flockfield::app::render_app_offscreen(&gpu, &scenario, 20.0, size).unwrap();
+        common::assert_snapshot_on(
+            backend,
+            "app_arrowhead",
+            common::Reference::PerBackend,
+            size,
+            &pixels,
+            common::Kind::Scene,
+        );
+    }
 }
 
 #[test]
 fn window_opens_renders_and_closes_under_xvfb() {
-    if common::gpu().is_none() {
+    let backends: Vec<&str> = common::gpus().into_iter().map(|(name, _)| name).collect();
+    if backends.is_empty() {
         return;
     }
     // -displayfd: Xvfb picks a free display and writes its number once it accepts connections.
@@ -53,18 +62,28 @@ fn window_opens_renders_and_closes_under_xvfb() {
     }
     let display = format!(":{}", line.trim());
     assert!(display.len() > 1, "Xvfb did not report its display");
-    let output = Command::new(env!("CARGO_BIN_EXE_flockfield"))
-        .args(["run", "arrowhead", "--max-frames", "15"])
-        .env("DISPLAY", &display)
-        .env_remove("WAYLAND_DISPLAY")
-        .output()
-        .unwrap();
+    let mut failures = Vec::new();
+    for backend in backends {
+        let output = Command::new(env!("CARGO_BIN_EXE_flockfield"))
+            .args(["run", "arrowhead", "--max-frames", "15"])
+            .env("DISPLAY", &display)
+            .env("WGPU_BACKEND", backend)
+            .env("RUST_LOG", "info")
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        let ok = output.status.success()
+            && stderr.contains("closing after 15 frames")
+            && !stderr.contains("panicked")
+            && !stderr.contains("rejected the drawing commands");
+        if !ok {
+            failures.push(format!("{backend}: {}\n{stderr}", output.status));
+        }
+    }
     xvfb.kill().ok();
     xvfb.wait().ok();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "{stderr}");
-    assert!(stderr.contains("closing after 15 frames"), "{stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
 
 /// Writes the README's app screenshot (`FLOCKFIELD_README_SHOT=path cargo test --test app readme`).

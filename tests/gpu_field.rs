@@ -27,7 +27,7 @@ fn compare(
     let mut scene = HeadlessScene::new(gpu, scenario, SIZE, view).unwrap();
     scene.advance_to(t).unwrap();
     let frame = scene.frame();
-    let target = OffscreenTarget::new(&gpu.device, SIZE[0], SIZE[1], RAW_FORMAT).unwrap();
+    let target = OffscreenTarget::new(gpu, SIZE[0], SIZE[1], RAW_FORMAT).unwrap();
     let mut renderer = SceneRenderer::new(&gpu.device, flockfield::render::OFFSCREEN_FORMAT);
     let mut encoder = gpu
         .device
@@ -35,10 +35,10 @@ fn compare(
     renderer.render_raw_field(&gpu.device, &gpu.queue, &mut encoder, target.view(), &frame);
     target.copy_to_readback(&mut encoder);
     gpu.queue.submit([encoder.finish()]);
-    let bytes = target.read(&gpu.device).unwrap();
+    let bytes = target.read(gpu).unwrap();
     let values: Vec<f32> = bytes
         .chunks_exact(4)
-        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .map(|b| flockfield::render::heatmap::raw_value([b[0], b[1], b[2], b[3]]))
         .collect();
 
     let snapshot = scene.snapshot();
@@ -48,7 +48,8 @@ fn compare(
         .iter()
         .flat_map(|b| b.state.to_array())
         .collect();
-    let [sx, sy, ox, oy] = frame.field_params.world_from_ndc.map(f64::from);
+    let [sx, sy] = frame.field_params.world_from_ndc_scale.map(f64::from);
+    let [ox, oy] = frame.field_params.world_from_ndc_offset.map(f64::from);
     // Distance from p to the nearest ring edge that counts for this mode.
     let ring_distance = |p: [f64; 2]| {
         let mut nearest = f64::INFINITY;
@@ -109,19 +110,21 @@ fn compare(
 
 #[test]
 fn gpu_field_equals_cpu_field_for_both_attraction_forms_and_all_modes() {
-    let Some(gpu) = common::gpu() else { return };
-    for name in ["arrowhead", "arrowhead-log", "circular"] {
-        let scenario = common::builtin(name);
-        for mode in [FieldMode::Boid(0), FieldMode::Boid(3), FieldMode::Flock] {
-            compare(&gpu, &scenario, 0.0, mode);
-            compare(&gpu, &scenario, 20.0, mode);
+    for (backend, gpu) in common::gpus() {
+        eprintln!("backend {backend}");
+        for name in ["arrowhead", "arrowhead-log", "circular"] {
+            let scenario = common::builtin(name);
+            for mode in [FieldMode::Boid(0), FieldMode::Boid(3), FieldMode::Flock] {
+                compare(&gpu, &scenario, 0.0, mode);
+                compare(&gpu, &scenario, 20.0, mode);
+            }
         }
     }
 }
 
 #[test]
 fn gpu_field_equals_cpu_field_with_per_pair_gains() {
-    let Some(gpu) = common::gpu() else { return };
+    let gpus = common::gpus();
     let mut scenario = common::builtin("arrowhead").scenario;
     let n = scenario.boid_count();
     scenario.params.gains.alpha =
@@ -136,7 +139,10 @@ fn gpu_field_equals_cpu_field_with_per_pair_gains() {
             .collect(),
     );
     let scenario = scenario.validate().unwrap();
-    for mode in [FieldMode::Boid(0), FieldMode::Boid(6), FieldMode::Flock] {
-        compare(&gpu, &scenario, 15.0, mode);
+    for (backend, gpu) in &gpus {
+        eprintln!("backend {backend}");
+        for mode in [FieldMode::Boid(0), FieldMode::Boid(6), FieldMode::Flock] {
+            compare(gpu, &scenario, 15.0, mode);
+        }
     }
 }

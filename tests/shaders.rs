@@ -6,7 +6,8 @@
 use std::mem::{offset_of, size_of};
 
 use flockfield::render::gpu_data::{
-    FieldBoid, FieldGains, FieldObstacle, FieldParams, ShapeGlobals, ShapeInstance,
+    AttractionCode, FieldBoid, FieldObstacle, FieldParams, FieldPipelineKey, FieldShader,
+    ShapeGlobals, ShapeInstance,
 };
 use flockfield::render::{heatmap, instances};
 
@@ -84,11 +85,22 @@ fn gpu_structs_match_their_wgsl_layouts() {
         "FieldParams",
         size_of::<FieldParams>(),
         &[
-            ("world_from_ndc", offset_of!(FieldParams, world_from_ndc)),
-            ("viewport", offset_of!(FieldParams, viewport)),
-            ("counts", offset_of!(FieldParams, counts)),
-            ("flags", offset_of!(FieldParams, flags)),
-            ("limits", offset_of!(FieldParams, limits)),
+            (
+                "world_from_ndc_scale",
+                offset_of!(FieldParams, world_from_ndc_scale),
+            ),
+            (
+                "world_from_ndc_offset",
+                offset_of!(FieldParams, world_from_ndc_offset),
+            ),
+            ("viewport_px", offset_of!(FieldParams, viewport_px)),
+            ("boid_ring2", offset_of!(FieldParams, boid_ring2)),
+            (
+                "contours_per_decade",
+                offset_of!(FieldParams, contours_per_decade),
+            ),
+            ("log10_range", offset_of!(FieldParams, log10_range)),
+            ("padding", offset_of!(FieldParams, padding)),
         ],
     );
     check(
@@ -98,17 +110,10 @@ fn gpu_structs_match_their_wgsl_layouts() {
         &[
             ("position", offset_of!(FieldBoid, position)),
             ("target_pos", offset_of!(FieldBoid, target)),
-        ],
-    );
-    check(
-        &heatmap,
-        "FieldGains",
-        size_of::<FieldGains>(),
-        &[
-            ("alpha", offset_of!(FieldGains, alpha)),
-            ("beta", offset_of!(FieldGains, beta)),
-            ("constant", offset_of!(FieldGains, constant)),
-            ("pad", offset_of!(FieldGains, pad)),
+            ("alpha", offset_of!(FieldBoid, alpha)),
+            ("beta", offset_of!(FieldBoid, beta)),
+            ("speed_terms", offset_of!(FieldBoid, speed_terms)),
+            ("padding", offset_of!(FieldBoid, padding)),
         ],
     );
     check(
@@ -118,7 +123,7 @@ fn gpu_structs_match_their_wgsl_layouts() {
         &[
             ("center", offset_of!(FieldObstacle, center)),
             ("ring2", offset_of!(FieldObstacle, ring2)),
-            ("pad", offset_of!(FieldObstacle, pad)),
+            ("padding", offset_of!(FieldObstacle, padding)),
         ],
     );
     check(
@@ -141,4 +146,63 @@ fn gpu_structs_match_their_wgsl_layouts() {
     ];
     assert_eq!(instance_offsets, [0, 8, 16, 24, 40, 56]);
     assert_eq!(size_of::<ShapeInstance>(), 72);
+}
+
+/// The value of a WGSL `const NAME: u32 = …u;` or the default of `override NAME: u32 = …u;`.
+fn wgsl_u32(module: &naga::Module, name: &str) -> Option<u32> {
+    let literal = |handle| match module.global_expressions[handle] {
+        naga::Expression::Literal(naga::Literal::U32(value)) => Some(value),
+        _ => None,
+    };
+    module
+        .constants
+        .iter()
+        .find(|(_, constant)| constant.name.as_deref() == Some(name))
+        .and_then(|(_, constant)| literal(constant.init))
+}
+
+#[test]
+fn heatmap_constants_and_overrides_match_the_rust_side() {
+    let heatmap = validate("heatmap", &heatmap::shader_source());
+    // The attraction codes.
+    for code in [AttractionCode::Log, AttractionCode::Quadratic] {
+        assert_eq!(
+            wgsl_u32(&heatmap, code.wgsl_name()),
+            Some(code as u32),
+            "{} in heatmap.wgsl",
+            code.wgsl_name()
+        );
+    }
+    // Every pipeline constant the Rust side sets is an `override` of the
+    // shader, and every `override` is set (none is left at its default).
+    let key = FieldPipelineKey {
+        shader: FieldShader::Boid,
+        boid_count: 10,
+        obstacle_count: 2,
+        attraction: AttractionCode::Log,
+        contours: true,
+        factorised_gains: true,
+        selected_boid: 3,
+    };
+    let mut set: Vec<&str> = key.constants().iter().map(|(name, _)| *name).collect();
+    let mut declared: Vec<String> = heatmap
+        .overrides
+        .iter()
+        .filter_map(|(_, o)| o.name.clone())
+        .collect();
+    set.sort_unstable();
+    declared.sort_unstable();
+    assert_eq!(
+        set, declared,
+        "pipeline constants vs heatmap.wgsl overrides"
+    );
+    // The shader's uniform struct has no member that a branch could read as a
+    // mode: the counts and flags live in the overrides (see render::heatmap).
+    let (_, members) = layout_of(&heatmap, "FieldParams");
+    for (name, _) in members {
+        assert!(
+            !name.contains("count") && !name.contains("flag") && !name.contains("mode"),
+            "FieldParams.{name}: control-flow values belong in the pipeline constants"
+        );
+    }
 }

@@ -15,7 +15,8 @@ use crate::render::camera::Camera;
 use crate::render::colormap::linear_rgba;
 use crate::render::font;
 use crate::render::gpu_data::{
-    FieldBoid, FieldGains, FieldObstacle, FieldParams, ShapeGlobals, ShapeInstance, kind, space,
+    AttractionCode, FieldBoid, FieldObstacle, FieldParams, FieldPipelineKey, FieldShader,
+    ShapeGlobals, ShapeInstance, kind, space,
 };
 use crate::runner::SimSnapshot;
 use crate::sim::model::BetaTable;
@@ -104,12 +105,12 @@ impl Default for ViewSettings {
 pub struct FrameData {
     /// Target size in pixels.
     pub viewport: [u32; 2],
+    /// The heat map's pipeline constants; `None` when it is off.
+    pub field_key: Option<FieldPipelineKey>,
     /// Heat-map uniforms.
     pub field_params: FieldParams,
-    /// Heat-map boids.
+    /// Heat-map boids with their per-boid gains.
     pub field_boids: Vec<FieldBoid>,
-    /// Heat-map per-boid gains.
-    pub field_gains: Vec<FieldGains>,
     /// Heat-map obstacles.
     pub field_obstacles: Vec<FieldObstacle>,
     /// The α_ik table (n × m) then the β_ij table (n × n), or one 0 when the
@@ -296,11 +297,6 @@ pub fn extract(
     let v2 = |x: f64, y: f64| Vec2::new(x as f32, y as f32);
 
     // --- Heat map.
-    let (mode, selected) = match view.field {
-        FieldMode::Off => (0, 0),
-        FieldMode::Boid(i) => (1, i.min(n.saturating_sub(1)) as u32),
-        FieldMode::Flock => (2, 0),
-    };
     let alpha_uniform_rows = (0..n).all(|i| {
         let row = &model.alpha[i * m..(i + 1) * m];
         row.iter().all(|a| *a == row[0])
@@ -314,48 +310,59 @@ pub fn extract(
                 .all(|j| model.beta.get(n, i, j) == first)
         }),
     };
+    let factorised_gains = alpha_uniform_rows && beta_uniform_rows;
+    let shader = match view.field {
+        FieldMode::Off => None,
+        FieldMode::Boid(i) => Some((FieldShader::Boid, i.min(n.saturating_sub(1)) as u32)),
+        FieldMode::Flock => Some((FieldShader::Flock, 0)),
+    };
+    frame.field_key = shader
+        .filter(|_| n > 0)
+        .map(|(shader, selected_boid)| FieldPipelineKey {
+            shader,
+            boid_count: n as u32,
+            obstacle_count: m as u32,
+            attraction: match model.attraction {
+                Attraction::Log => AttractionCode::Log,
+                Attraction::Quadratic => AttractionCode::Quadratic,
+            },
+            contours: view.contours,
+            factorised_gains,
+            selected_boid,
+        });
     let [low, high] = field_log10_range;
+    let high = if high > low { high } else { low + 1.0 };
     frame.field_params = FieldParams {
-        world_from_ndc: [world_scale.x, world_scale.y, world_offset.x, world_offset.y],
-        viewport: [size.x, size.y, 0.0, 0.0],
-        counts: [n as u32, m as u32, mode, selected],
-        flags: [
-            u32::from(model.attraction == Attraction::Quadratic),
-            u32::from(view.contours),
-            u32::from(alpha_uniform_rows && beta_uniform_rows),
-            0,
-        ],
-        limits: [
-            (4.0 * model.protective_radius * model.protective_radius) as f32,
-            low,
-            if high > low { high } else { low + 1.0 },
-            view.contours_per_decade,
-        ],
+        world_from_ndc_scale: world_scale.to_array(),
+        world_from_ndc_offset: world_offset.to_array(),
+        viewport_px: size.to_array(),
+        boid_ring2: (4.0 * model.protective_radius * model.protective_radius) as f32,
+        contours_per_decade: view.contours_per_decade,
+        log10_range: [low, high],
+        padding: [0.0; 2],
     };
     let u1 = 0.5 * model.v_max * model.v_max;
     let u2 = 0.5 * model.omega_max * model.omega_max;
     for (i, boid) in snapshot.boids.iter().take(n).enumerate() {
+        let [gamma1, gamma2] = model.gamma.get(i).copied().unwrap_or([0.0, 0.0]);
         frame.field_boids.push(FieldBoid {
             position: [boid.state.x as f32, boid.state.y as f32],
             target: [boid.target[0] as f32, boid.target[1] as f32],
-        });
-        let [gamma1, gamma2] = model.gamma.get(i).copied().unwrap_or([0.0, 0.0]);
-        frame.field_gains.push(FieldGains {
             alpha: model.alpha.get(i * m).copied().unwrap_or(0.0) as f32,
             beta: model.beta.get(n, i, if i == 0 { 1 } else { 0 }) as f32,
-            constant: (gamma1 / u1 + gamma2 / u2) as f32,
-            pad: 0.0,
+            speed_terms: (gamma1 / u1 + gamma2 / u2) as f32,
+            padding: 0.0,
         });
     }
     for (obstacle, ring) in model.obstacles.iter().zip(&model.obstacle_rings) {
         frame.field_obstacles.push(FieldObstacle {
             center: [obstacle[0] as f32, obstacle[1] as f32],
             ring2: (ring * ring) as f32,
-            pad: 0.0,
+            padding: 0.0,
         });
     }
     // The tables only when some row is not uniform (the shader reads the per-boid gains otherwise).
-    if alpha_uniform_rows && beta_uniform_rows {
+    if factorised_gains {
         frame.gain_tables = vec![0.0];
     } else {
         frame.gain_tables = model.alpha.iter().map(|&a| a as f32).collect();
@@ -498,7 +505,7 @@ pub fn extract(
         ));
     }
 
-    if view.colorbar && mode != 0 {
+    if view.colorbar && frame.field_key.is_some() {
         colorbar(shapes, size, [low, high]);
     }
     frame

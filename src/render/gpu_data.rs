@@ -3,20 +3,27 @@
 
 use bytemuck::{Pod, Zeroable};
 
-/// Heat-map uniforms. Keep in sync with shaders/heatmap.wgsl (`FieldParams`).
+/// Heat-map uniforms: only values that arithmetic reads. Everything that
+/// steers the shader's control flow is a pipeline constant instead
+/// ([`FieldPipelineKey`]; `render::heatmap` says why).
+/// Keep in sync with shaders/heatmap.wgsl (`FieldParams`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct FieldParams {
-    /// world = ndc · xy + zw.
-    pub world_from_ndc: [f32; 4],
-    /// Target width, height in pixels; unused; unused.
-    pub viewport: [f32; 4],
-    /// Boid count, obstacle count, mode (0 off, 1 boid, 2 flock), selected boid.
-    pub counts: [u32; 4],
-    /// Attraction (0 log, 1 quadratic), contours (0/1), factorised gains (0/1), unused.
-    pub flags: [u32; 4],
-    /// 4 r_v², log10 of the colour range's low end, of its high end, contour lines per decade.
-    pub limits: [f32; 4],
+    /// world = ndc · scale + offset: the scale.
+    pub world_from_ndc_scale: [f32; 2],
+    /// … and the offset.
+    pub world_from_ndc_offset: [f32; 2],
+    /// Target width and height in pixels.
+    pub viewport_px: [f32; 2],
+    /// (2 r_v)²: two boids' protective rings touch at this squared distance.
+    pub boid_ring2: f32,
+    /// Contour lines per decade of the field.
+    pub contours_per_decade: f32,
+    /// log10 of the colour range's low and high ends.
+    pub log10_range: [f32; 2],
+    /// Padding to WGSL's 16-byte struct size.
+    pub padding: [f32; 2],
 }
 
 /// A boid for the heat map. Keep in sync with shaders/heatmap.wgsl (`FieldBoid`).
@@ -27,20 +34,14 @@ pub struct FieldBoid {
     pub position: [f32; 2],
     /// Its (ghost) target (t_i1, t_i2).
     pub target: [f32; 2],
-}
-
-/// Per-boid gains for the heat map. Keep in sync with shaders/heatmap.wgsl (`FieldGains`).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
-pub struct FieldGains {
-    /// α_i when every α row is uniform.
+    /// α_i when every α row is uniform (factorised gains).
     pub alpha: f32,
     /// β_i when every β row is uniform.
     pub beta: f32,
-    /// γ_i1/U_i1(0) + γ_i2/U_i2(0).
-    pub constant: f32,
-    /// Padding to 16 bytes.
-    pub pad: f32,
+    /// γ_i1/U_i1(0) + γ_i2/U_i2(0): the speed-limit terms at rest.
+    pub speed_terms: f32,
+    /// Padding to WGSL's array stride.
+    pub padding: f32,
 }
 
 /// An obstacle for the heat map. Keep in sync with shaders/heatmap.wgsl (`FieldObstacle`).
@@ -52,7 +53,76 @@ pub struct FieldObstacle {
     /// (ro_k + r_v)².
     pub ring2: f32,
     /// Padding to 16 bytes.
-    pub pad: f32,
+    pub padding: f32,
+}
+
+/// The attraction form as the heat-map shader's `ATTRACTION` constant.
+/// Keep in sync with shaders/heatmap.wgsl (`ATTRACTION_*`; tests/shaders.rs checks).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum AttractionCode {
+    /// H_N = ½ ln(H + 1), the paper's printed form.
+    Log = 0,
+    /// H_N = H / 2.
+    #[default]
+    Quadratic = 1,
+}
+
+impl AttractionCode {
+    /// The WGSL constant's name.
+    pub const fn wgsl_name(self) -> &'static str {
+        match self {
+            Self::Log => "ATTRACTION_LOG",
+            Self::Quadratic => "ATTRACTION_QUADRATIC",
+        }
+    }
+}
+
+/// Which fragment entry point draws the field.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FieldShader {
+    /// One boid's field (`fs_boid`), of the boid `selected_boid` names.
+    Boid,
+    /// The minimum over the flock (`fs_flock`).
+    Flock,
+}
+
+/// The pipeline constants of a heat-map pipeline: one pipeline per distinct
+/// key, built when a frame first needs it. Keep in sync with the `override`
+/// declarations of shaders/heatmap.wgsl (tests/shaders.rs checks the names).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct FieldPipelineKey {
+    /// The entry point.
+    pub shader: FieldShader,
+    /// `BOID_COUNT`: n.
+    pub boid_count: u32,
+    /// `OBSTACLE_COUNT`: m.
+    pub obstacle_count: u32,
+    /// `ATTRACTION`.
+    pub attraction: AttractionCode,
+    /// `CONTOURS`: iso-contour lines.
+    pub contours: bool,
+    /// `FACTORISED_GAINS`: every α row and β row is uniform.
+    pub factorised_gains: bool,
+    /// `SELECTED_BOID`: the boid of [`FieldShader::Boid`] (0-based; 0 for the flock).
+    pub selected_boid: u32,
+}
+
+impl FieldPipelineKey {
+    /// The `override` names of heatmap.wgsl with this key's values.
+    pub fn constants(&self) -> [(&'static str, f64); 6] {
+        [
+            ("BOID_COUNT", f64::from(self.boid_count)),
+            ("OBSTACLE_COUNT", f64::from(self.obstacle_count)),
+            ("ATTRACTION", f64::from(self.attraction as u32)),
+            ("CONTOURS", f64::from(u8::from(self.contours))),
+            (
+                "FACTORISED_GAINS",
+                f64::from(u8::from(self.factorised_gains)),
+            ),
+            ("SELECTED_BOID", f64::from(self.selected_boid)),
+        ]
+    }
 }
 
 /// Shape uniforms. Keep in sync with shaders/shapes.wgsl (`ShapeGlobals`).

@@ -18,7 +18,7 @@ pub mod offscreen;
 
 pub use camera::Camera;
 pub use extract::{FieldMode, FrameData, Trails, ViewSettings};
-pub use gpu::GpuContext;
+pub use gpu::{GpuContext, TargetFormats};
 pub use offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
 
 /// Rendering errors.
@@ -30,9 +30,47 @@ pub enum RenderError {
          `apt-get install mesa-vulkan-drivers libvulkan1` (set WGPU_BACKEND=vulkan or gl to choose a backend)"
     )]
     NoAdapter(String),
+    /// The adapter lacks something flockfield needs.
+    #[error(
+        "the GPU adapter {adapter} cannot draw flockfield's frames: it lacks {missing}. \
+         Choose another adapter with WGPU_BACKEND=vulkan (or WGPU_ADAPTER_NAME=…); \
+         without a GPU, Mesa's lavapipe works: `apt-get install mesa-vulkan-drivers libvulkan1`"
+    )]
+    MissingCapability {
+        /// The adapter.
+        adapter: String,
+        /// What it lacks.
+        missing: String,
+    },
     /// The device could not be opened.
-    #[error(transparent)]
-    Device(#[from] wgpu::RequestDeviceError),
+    #[error("cannot open a device on the GPU adapter {adapter}: {source}")]
+    Device {
+        /// The adapter.
+        adapter: String,
+        /// Why.
+        source: wgpu::RequestDeviceError,
+    },
+    /// The window's surface offers nothing to draw into.
+    #[error(
+        "the window's surface offers no usable format on the GPU adapter {adapter} \
+         (formats offered: {formats}); try another backend with WGPU_BACKEND=vulkan or gl"
+    )]
+    SurfaceFormat {
+        /// The adapter.
+        adapter: String,
+        /// What the surface offers.
+        formats: String,
+    },
+    /// wgpu reported validation errors while a frame was made: the frame is not written.
+    #[error(
+        "the GPU adapter {adapter} rejected the drawing commands, so no frame was written:\n{message}"
+    )]
+    Validation {
+        /// The adapter.
+        adapter: String,
+        /// wgpu's messages.
+        message: String,
+    },
     /// A bad target size.
     #[error("{0}")]
     Size(String),
@@ -108,14 +146,14 @@ impl SceneRenderer {
         target: &wgpu::TextureView,
         frame: &FrameData,
     ) {
-        self.heatmap.prepare(device, queue, frame);
+        self.heatmap.prepare_raw(device, queue, frame);
         let mut pass = begin_pass(
             encoder,
             target,
             "heatmap/raw_pass",
             wgpu::LoadOp::Clear(wgpu::Color::BLACK),
         );
-        self.heatmap.paint_raw(device, &mut pass);
+        self.heatmap.paint_raw(&mut pass);
     }
 }
 

@@ -1,17 +1,18 @@
 //! An offscreen colour target and its read-back: rows padded to wgpu's
 //! 256-byte copy alignment, one buffer reused across frames.
 
-use crate::render::RenderError;
+use crate::render::{GpuContext, RenderError, TargetFormats};
 
-/// Format of offscreen targets: the shaders write linear colour, the target
-/// encodes sRGB, so the read-back bytes are ready for a PNG.
+/// Format the scene draws offscreen targets in: the shaders write linear
+/// colour, the view encodes sRGB, so the read-back bytes are ready for a PNG.
 pub const OFFSCREEN_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 
 /// An offscreen texture with its read-back buffer.
 pub struct OffscreenTarget {
     texture: wgpu::Texture,
     view: wgpu::TextureView,
-    linear_view: wgpu::TextureView,
+    ui_view: wgpu::TextureView,
+    formats: TargetFormats,
     readback: wgpu::Buffer,
     width: u32,
     height: u32,
@@ -20,13 +21,15 @@ pub struct OffscreenTarget {
 }
 
 impl OffscreenTarget {
-    /// A `width × height` target of `format` (RGBA8 or R32Float).
+    /// A `width × height` target of `format` on `gpu` (an sRGB colour format, or
+    /// any other, e.g. [`crate::render::heatmap::RAW_FORMAT`]).
     pub fn new(
-        device: &wgpu::Device,
+        gpu: &GpuContext,
         width: u32,
         height: u32,
         format: wgpu::TextureFormat,
     ) -> Result<Self, RenderError> {
+        let device = &gpu.device;
         let limit = device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > limit || height > limit {
             return Err(RenderError::Size(format!(
@@ -38,10 +41,19 @@ impl OffscreenTarget {
             .ok_or_else(|| RenderError::Size(format!("{format:?} cannot be read back")))?;
         let padded_row_bytes =
             (width * bytes_per_pixel).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
-        // An sRGB target is stored non-sRGB with an sRGB view, so that egui
-        // (which blends in gamma space) can draw through the plain view.
-        let storage_format = format.remove_srgb_suffix();
-        let view_formats = [format];
+        // An sRGB colour target gets an sRGB view for the scene and, where the
+        // adapter allows, a non-sRGB view for egui (see `TargetFormats`);
+        // any other format is drawn as it is.
+        let formats = if format.is_srgb() {
+            gpu.target_formats(format)
+        } else {
+            TargetFormats {
+                storage: format,
+                scene: format,
+                ui: format,
+            }
+        };
+        let view_formats = formats.view_formats();
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("offscreen/texture"),
             size: wgpu::Extent3d {
@@ -52,29 +64,30 @@ impl OffscreenTarget {
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: storage_format,
+            format: formats.storage,
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: if storage_format == format {
-                &[]
-            } else {
-                &view_formats
-            },
+            view_formats: &view_formats,
         });
-        let view = texture.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(format),
-            ..Default::default()
-        });
-        let linear_view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let view_of = |format| {
+            texture.create_view(&wgpu::TextureViewDescriptor {
+                format: Some(format),
+                ..Default::default()
+            })
+        };
+        let view = view_of(formats.scene);
+        let ui_view = view_of(formats.ui);
         let readback = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("offscreen/readback"),
             size: u64::from(padded_row_bytes) * u64::from(height),
             usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
             mapped_at_creation: false,
         });
+        gpu.check_errors()?;
         Ok(Self {
             texture,
             view,
-            linear_view,
+            ui_view,
+            formats,
             readback,
             width,
             height,
@@ -88,9 +101,14 @@ impl OffscreenTarget {
         &self.view
     }
 
-    /// A non-sRGB view of the same texture (for egui).
-    pub fn linear_view(&self) -> &wgpu::TextureView {
-        &self.linear_view
+    /// The view egui draws through (non-sRGB where the adapter allows; see `TargetFormats`).
+    pub fn ui_view(&self) -> &wgpu::TextureView {
+        &self.ui_view
+    }
+
+    /// The formats of the views.
+    pub fn formats(&self) -> TargetFormats {
+        self.formats
     }
 
     /// (width, height) in pixels.
@@ -113,7 +131,7 @@ impl OffscreenTarget {
         renderer.render(&gpu.device, &gpu.queue, &mut encoder, self.view(), frame);
         self.copy_to_readback(&mut encoder);
         gpu.queue.submit([encoder.finish()]);
-        self.read(&gpu.device)
+        self.read(gpu)
     }
 
     /// Records the copy of the texture into the read-back buffer.
@@ -141,8 +159,10 @@ impl OffscreenTarget {
         );
     }
 
-    /// Waits for the copy and returns the pixels, tightly packed, row by row from the top.
-    pub fn read(&self, device: &wgpu::Device) -> Result<Vec<u8>, RenderError> {
+    /// Waits for the copy and returns the pixels, tightly packed, row by row
+    /// from the top; fails if wgpu reported a validation error since the last check.
+    pub fn read(&self, gpu: &GpuContext) -> Result<Vec<u8>, RenderError> {
+        let device = &gpu.device;
         let slice = self.readback.slice(..);
         let (sender, receiver) = std::sync::mpsc::sync_channel(1);
         slice.map_async(wgpu::MapMode::Read, move |result| {
@@ -166,6 +186,7 @@ impl OffscreenTarget {
             }
         }
         self.readback.unmap();
+        gpu.check_errors()?;
         Ok(pixels)
     }
 }

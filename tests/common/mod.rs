@@ -67,6 +67,26 @@ pub fn gpu() -> Option<flockfield::render::GpuContext> {
     }
 }
 
+/// A GPU on each backend the CPU rasterizers offer: lavapipe (Vulkan) and
+/// llvmpipe (GL). With `CI` set both must exist (`.ci/run` installs them);
+/// locally a missing one is skipped with a warning.
+pub fn gpus() -> Vec<(&'static str, flockfield::render::GpuContext)> {
+    let mut found = Vec::new();
+    for (name, backends) in [
+        ("vulkan", wgpu::Backends::VULKAN),
+        ("gl", wgpu::Backends::GL),
+    ] {
+        match flockfield::render::GpuContext::headless_on(backends) {
+            Ok(gpu) => found.push((name, gpu)),
+            Err(error) if std::env::var_os("CI").is_some() => {
+                panic!("CI is set but there is no {name} adapter: {error}")
+            }
+            Err(error) => eprintln!("warning: skipping the {name} backend: {error}"),
+        }
+    }
+    found
+}
+
 /// Which tolerance a snapshot comparison uses.
 #[derive(Clone, Copy, Debug)]
 pub enum Kind {
@@ -85,11 +105,46 @@ pub enum Kind {
 /// little). A missing reference fails; `UPDATE_SNAPSHOTS=1` writes references.
 /// On failure `<name>.new.png` and `<name>.diff.png` are written beside it.
 pub fn assert_snapshot(name: &str, size: [u32; 2], pixels: &[u8], kind: Kind) {
+    assert_snapshot_on("vulkan", name, Reference::Shared, size, pixels, kind);
+}
+
+/// Whether a picture looks the same on every backend.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reference {
+    /// One reference, made on Vulkan (lavapipe, the CI rasterizer): the scene
+    /// draws the same on GL (llvmpipe) within the Scene tolerance.
+    Shared,
+    /// `<name>.<backend>.png` for backends other than Vulkan: egui's panel
+    /// blends in linear space on GL (no view formats; see `TargetFormats`).
+    PerBackend,
+}
+
+/// [`assert_snapshot`] for a frame drawn on `backend` ("vulkan" or "gl");
+/// failures write `<name>.<backend>.new.png` for backends other than Vulkan.
+pub fn assert_snapshot_on(
+    backend: &str,
+    name: &str,
+    reference_kind: Reference,
+    size: [u32; 2],
+    pixels: &[u8],
+    kind: Kind,
+) {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots");
-    let reference = dir.join(format!("{name}.png"));
-    let new = dir.join(format!("{name}.new.png"));
-    let diff_path = dir.join(format!("{name}.diff.png"));
+    let suffix = if backend == "vulkan" {
+        String::new()
+    } else {
+        format!(".{backend}")
+    };
+    let reference = match reference_kind {
+        Reference::Shared => dir.join(format!("{name}.png")),
+        Reference::PerBackend => dir.join(format!("{name}{suffix}.png")),
+    };
+    let new = dir.join(format!("{name}{suffix}.new.png"));
+    let diff_path = dir.join(format!("{name}{suffix}.diff.png"));
     if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+        if reference_kind == Reference::Shared && backend != "vulkan" {
+            return;
+        }
         std::fs::create_dir_all(&dir).unwrap();
         flockfield::io::png::write_rgba(&reference, size[0], size[1], pixels).unwrap();
         std::fs::remove_file(&new).ok();
@@ -145,7 +200,7 @@ pub fn assert_snapshot(name: &str, size: [u32; 2], pixels: &[u8], kind: Kind) {
         flockfield::io::png::write_rgba(&new, size[0], size[1], pixels).unwrap();
         flockfield::io::png::write_rgba(&diff_path, size[0], size[1], &diff).unwrap();
         panic!(
-            "{name}: {failed} pixels differ by more than {threshold} (at most {max_failed:.0} may); see {} and {}; \
+            "{name} on {backend}: {failed} pixels differ by more than {threshold} (at most {max_failed:.0} may); see {} and {}; \
              if the change is intended, run `UPDATE_SNAPSHOTS=1 cargo test --test golden`",
             new.display(),
             diff_path.display()
