@@ -159,11 +159,11 @@ pub fn run(
     }
     let mut model = scenario.model.clone();
     if let Some(rtol) = options.rtol {
-        if !(rtol.is_finite() && crate::sim::params::RTOL_RANGE.contains(&rtol)) {
+        let rule = &crate::sim::params::spec::RTOL.valid;
+        if !rule.accepts(rtol) {
             return Err(SimulateError::Options(format!(
-                "--rtol is {rtol}; it must lie in [{:e}, {}]",
-                crate::sim::params::RTOL_RANGE.start(),
-                crate::sim::params::RTOL_RANGE.end()
+                "--rtol is {rtol}; it must lie {}",
+                rule.describe()
             )));
         }
         model.rtol = rtol;

@@ -57,7 +57,7 @@ fn wrong_type() {
 #[test]
 fn mismatched_counts() {
     let message = load_error(&with_line(
-        "delta1 = [3.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0]",
+        "delta1 = { leader = 3.0, followers = 2.0 }",
         "delta1 = [3.0, 2.0, 2.0]",
     ));
     assert_contains(
@@ -101,7 +101,7 @@ fn non_positive_gains_and_dimensions() {
             "`params.gains.gamma` is -0.0001",
         ),
         (
-            "delta2 = [3.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0]",
+            "delta2 = { leader = 3.0, followers = 2.0 }",
             "delta2 = [3.0, 2.0, 2.0, 2.0, 0.0, 2.0, 2.0, 2.0, 2.0, 2.0]",
             "`params.gains.delta2` is 0 for boid 5",
         ),

@@ -4,7 +4,7 @@
 
 mod common;
 
-use flockfield::sim::model::Barrier;
+use flockfield::sim::domain::Barrier;
 use flockfield::sim::{DomainViolation, Flock, Method, Model, Workspace, control};
 
 /// Classic fixed-step RK4; returns the time at which a stage or a step left D(L).

@@ -92,10 +92,10 @@ fn typing_a_gain_sends_it_and_the_simulation_takes_it() {
     let mut harness = harness(&mut runner);
     harness.run();
     harness.state_mut().actions.clear();
-    let alpha = harness.get_by_label("alpha (all)");
+    let alpha = harness.get_by_label("α (all)");
     alpha.focus();
     harness.run();
-    let alpha = harness.get_by_label("alpha (all)");
+    let alpha = harness.get_by_label("α (all)");
     alpha.type_text("0.9");
     harness.key_press(Key::Enter);
     harness.run();
@@ -160,9 +160,9 @@ fn save_scenario_writes_the_tuned_values_and_they_load_back() {
     harness.run();
     // Tune a gain in the panel, apply it, then press Save.
     harness.state_mut().actions.clear();
-    harness.get_by_label("beta (all)").focus();
+    harness.get_by_label("β (all)").focus();
     harness.run();
-    harness.get_by_label("beta (all)").type_text("0.02");
+    harness.get_by_label("β (all)").type_text("0.02");
     harness.key_press(Key::Enter);
     harness.run();
     let params = take_params(&mut harness);

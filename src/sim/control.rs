@@ -7,7 +7,8 @@
 //! (the print's `l_l` is l_1). Substituted into the kinodynamics (2.1) they give
 //! dL/dt = −Σ_i (δ_i1 v_i² + δ_i2 ω_i²) ≤ 0.
 
-use crate::sim::model::{DomainViolation, Model};
+use crate::sim::domain::DomainViolation;
+use crate::sim::model::Model;
 use crate::sim::potential::{self, Workspace};
 use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
 

@@ -17,10 +17,11 @@
 use std::fmt;
 
 use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
 
 use crate::sim::control;
-use crate::sim::model::{DomainViolation, Model};
-use crate::sim::params::Method;
+use crate::sim::domain::DomainViolation;
+use crate::sim::model::Model;
 use crate::sim::potential::Workspace;
 
 /// Largest factor by which one step may grow the next.
@@ -34,6 +35,33 @@ const SAFETY: f64 = 0.9;
 /// First step tried (s); the controller grows it within a few steps.
 const FIRST_STEP_SECS: f64 = 1e-4;
 
+/// Which integrator advances the flock.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// `rosenbrock` for the stiff `log` attraction, `dopri5` for `quadratic`.
+    #[default]
+    Auto,
+    /// Explicit Dormand–Prince 5(4), adaptive.
+    Dopri5,
+    /// Linearly implicit Rosenbrock 2(3) (Shampine's ode23s), adaptive, L-stable.
+    Rosenbrock,
+}
+
+impl Method {
+    /// Every method, in the order a UI lists them.
+    pub const ALL: [Self; 3] = [Self::Auto, Self::Dopri5, Self::Rosenbrock];
+
+    /// Name as written in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "auto",
+            Self::Dopri5 => "dopri5",
+            Self::Rosenbrock => "rosenbrock",
+        }
+    }
+}
+
 /// Counters of an integrator's work.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct IntegratorStats {
@@ -43,6 +71,8 @@ pub struct IntegratorStats {
     pub rejected_error: u64,
     /// Steps rejected because a stage or the trial state left D(L).
     pub rejected_domain: u64,
+    /// Steps rejected because Rosenbrock's matrix was singular.
+    pub rejected_singular: u64,
     /// Evaluations of the vector field.
     pub field_evals: u64,
     /// Jacobians formed (Rosenbrock only).
@@ -61,6 +91,14 @@ pub enum IntegrateError {
         /// The barrier the last trial reached.
         violation: DomainViolation,
     },
+    /// Rosenbrock's linear system I − h d J is singular at every step size
+    /// tried (the Jacobian has an eigenvalue near 1/(h d)).
+    SingularMatrix {
+        /// Time of the last accepted state (s).
+        time_secs: f64,
+        /// The step at which it gave up (s).
+        step_secs: f64,
+    },
     /// The error estimate does not fall below the tolerance at any step size
     /// (the state is pressed against a barrier, where the field is singular).
     StepTooSmall {
@@ -73,6 +111,21 @@ pub enum IntegrateError {
     },
 }
 
+/// Why one trial step failed (the driver retries smaller).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum TrialFailure {
+    /// A stage or the trial state left D(L).
+    Domain(DomainViolation),
+    /// Rosenbrock's matrix W = I − h d J could not be factored.
+    Singular,
+}
+
+impl From<DomainViolation> for TrialFailure {
+    fn from(violation: DomainViolation) -> Self {
+        Self::Domain(violation)
+    }
+}
+
 impl fmt::Display for IntegrateError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -83,6 +136,14 @@ impl fmt::Display for IntegrateError {
             } => write!(
                 f,
                 "at t = {time_secs:.6} s no step (down to {step_secs:.3e} s) stays inside the domain of L within the tolerance: {violation}"
+            ),
+            Self::SingularMatrix {
+                time_secs,
+                step_secs,
+            } => write!(
+                f,
+                "at t = {time_secs:.6} s the Rosenbrock integrator's linear system I − h·d·J is singular \
+                 at every step down to {step_secs:.3e} s; try method = \"dopri5\" or a smaller rtol"
             ),
             Self::StepTooSmall {
                 time_secs,
@@ -186,17 +247,21 @@ impl Integrator {
             *time_secs += limit.max(0.0);
             return Ok(limit.max(0.0));
         }
-        let mut last_violation = None;
+        let mut last_failure = None;
         let mut rejected = false;
         loop {
             let h = self.step_secs.min(limit);
             let h_min = 16.0 * f64::EPSILON * time_secs.abs().max(1.0);
             if h < h_min {
-                return Err(match last_violation {
-                    Some(violation) => IntegrateError::LeftDomain {
+                return Err(match last_failure {
+                    Some(TrialFailure::Domain(violation)) => IntegrateError::LeftDomain {
                         time_secs: *time_secs,
                         step_secs: h,
                         violation,
+                    },
+                    Some(TrialFailure::Singular) => IntegrateError::SingularMatrix {
+                        time_secs: *time_secs,
+                        step_secs: h,
                     },
                     None => IntegrateError::StepTooSmall {
                         time_secs: *time_secs,
@@ -207,12 +272,18 @@ impl Integrator {
             }
             let attempt = match self.method {
                 Method::Rosenbrock => self.try_rosenbrock(model, state, h),
-                Method::Dopri5 | Method::Auto => self.try_dopri5(model, state, h),
+                Method::Dopri5 | Method::Auto => {
+                    self.try_dopri5(model, state, h).map_err(TrialFailure::from)
+                }
             };
             match attempt {
-                Err(violation) => {
-                    self.stats.rejected_domain += 1;
-                    last_violation = Some(violation);
+                Err(failure) => {
+                    if matches!(failure, TrialFailure::Domain(_)) {
+                        self.stats.rejected_domain += 1;
+                    } else {
+                        self.stats.rejected_singular += 1;
+                    }
+                    last_failure = Some(failure);
                     rejected = true;
                     self.step_secs = h * DOMAIN_SHRINK;
                 }
@@ -364,7 +435,7 @@ impl Integrator {
 
     /// One Rosenbrock 2(3) trial of size h; leaves the 2nd-order state in
     /// `next` and f(next) in `stages[6]`; returns the error norm.
-    fn try_rosenbrock(&mut self, model: &Model, y: &[f64], h: f64) -> Result<f64, DomainViolation> {
+    fn try_rosenbrock(&mut self, model: &Model, y: &[f64], h: f64) -> Result<f64, TrialFailure> {
         let d = 1.0 / (2.0 + std::f64::consts::SQRT_2);
         let e32 = 6.0 + std::f64::consts::SQRT_2;
         let len = y.len();
@@ -380,13 +451,7 @@ impl Integrator {
             lu.solve(&DVector::from_vec(rhs))
                 .map(|x| x.as_slice().to_vec())
         };
-        let singular = || DomainViolation {
-            boid: 0,
-            barrier: crate::sim::model::Barrier::NotFinite,
-            value: f64::NAN,
-            actual: f64::NAN,
-            limit: f64::NAN,
-        };
+        let singular = || TrialFailure::Singular;
         let f0 = self.f0.clone();
         let k1 = solve(f0.clone()).ok_or_else(singular)?;
         for index in 0..len {

@@ -8,8 +8,10 @@
 //!
 //! Paper: "Flocking of Multi-agents in Constrained Environments" (Sections 2–5).
 
+pub mod attraction;
 pub mod control;
-pub mod formation;
+pub mod domain;
+pub mod drag;
 pub mod integrate;
 pub mod metrics;
 pub mod model;
@@ -21,11 +23,12 @@ pub mod state;
 
 use std::fmt;
 
-pub use formation::{FormationPreset, FormationSpec};
-pub use integrate::{IntegrateError, Integrator, IntegratorStats};
+pub use attraction::Attraction;
+pub use domain::{Barrier, DomainViolation};
+pub use integrate::{IntegrateError, Integrator, IntegratorStats, Method};
 pub use metrics::{Metrics, Passage, PassageSide};
-pub use model::{Barrier, DomainViolation, Model};
-pub use params::{Attraction, Method, SimParams};
+pub use model::Model;
+pub use params::{FormationPreset, FormationSpec, SimParams};
 pub use potential::Workspace;
 pub use problem::{Problem, Problems};
 pub use scenario::{Scenario, SceneConfig, ValidScenario};
@@ -51,6 +54,44 @@ impl std::error::Error for SimError {}
 impl From<IntegrateError> for SimError {
     fn from(error: IntegrateError) -> Self {
         Self::Integrate(error)
+    }
+}
+
+/// Why [`Flock::set_model`] refused a model.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ModelRefused {
+    /// The model is for another number of boids.
+    BoidCount {
+        /// Boids in the flock.
+        flock: usize,
+        /// Boids the model was validated for.
+        model: usize,
+    },
+    /// The current state lies outside the new model's domain.
+    Domain(DomainViolation),
+}
+
+impl fmt::Display for ModelRefused {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::BoidCount { flock, model } => write!(
+                f,
+                "the parameters were validated for {model} boids but the flock has {flock}; \
+                 changing the flock size needs a reset with a new scenario"
+            ),
+            Self::Domain(violation) => write!(
+                f,
+                "the current state would be outside the domain of L: {violation}"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ModelRefused {}
+
+impl From<DomainViolation> for ModelRefused {
+    fn from(violation: DomainViolation) -> Self {
+        Self::Domain(violation)
     }
 }
 
@@ -180,16 +221,13 @@ impl Flock {
         }
     }
 
-    /// Replaces the model (a live edit), refusing one whose domain excludes the
-    /// current state; then nothing changes.
-    pub fn set_model(&mut self, model: Model) -> Result<(), DomainViolation> {
+    /// Replaces the model (a live edit), refusing one for another flock size
+    /// or whose domain excludes the current state; then nothing changes.
+    pub fn set_model(&mut self, model: Model) -> Result<(), ModelRefused> {
         if model.boid_count != self.model.boid_count {
-            return Err(DomainViolation {
-                boid: model.boid_count.min(self.model.boid_count),
-                barrier: Barrier::NotFinite,
-                value: f64::NAN,
-                actual: f64::NAN,
-                limit: f64::NAN,
+            return Err(ModelRefused::BoidCount {
+                flock: self.model.boid_count,
+                model: model.boid_count,
             });
         }
         model.check_domain(&self.state)?;

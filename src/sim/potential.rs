@@ -27,8 +27,9 @@
 
 use rayon::prelude::*;
 
-use crate::sim::model::{Barrier, BetaTable, DomainViolation, Model};
-use crate::sim::params::Attraction;
+use crate::sim::attraction::Attraction;
+use crate::sim::domain::{Barrier, DomainViolation};
+use crate::sim::model::{BetaTable, Model};
 use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
 
 /// From this many boids on, the pair rows are shared among rayon's threads.
@@ -122,7 +123,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     let n = model.boid_count;
     ws.resize(n);
     if state.len() != BOID_DIM * n {
-        return Err(not_finite(0));
+        return Err(DomainViolation::not_finite(0));
     }
     let boid = |i: usize| &state[BOID_DIM * i..BOID_DIM * (i + 1)];
     let leader = [state[X], state[Y]];
@@ -131,7 +132,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     for i in 0..n {
         let s = boid(i);
         if s.iter().any(|value| !value.is_finite()) {
-            return Err(not_finite(i));
+            return Err(DomainViolation::not_finite(i));
         }
         let [tx, ty] = model.target_of(i, leader);
         ws.target_x[i] = tx;
@@ -291,16 +292,6 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     ws.min_pair_v = min_pair_v;
     ws.min_obstacle_clearance = min_obstacle_clearance;
     Ok(())
-}
-
-fn not_finite(boid: usize) -> DomainViolation {
-    DomainViolation {
-        boid,
-        barrier: Barrier::NotFinite,
-        value: f64::NAN,
-        actual: f64::NAN,
-        limit: f64::NAN,
-    }
 }
 
 /// The slow path: finds which pair of boid `i` overlaps.

@@ -1,6 +1,44 @@
-//! A list of things wrong with a scenario or an edit, each naming the key.
+//! A list of things wrong with a scenario or an edit, each naming the key,
+//! and the rules a number must follow ([`Validity`]).
 
 use std::fmt;
+use std::ops::RangeInclusive;
+
+/// What a number must be to be valid (the model's rule, not a UI range).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Validity {
+    /// Finite and > 0.
+    Positive,
+    /// Finite and ≥ 0.
+    NonNegative,
+    /// Finite.
+    Finite,
+    /// Finite and within the range.
+    Within(RangeInclusive<f64>),
+}
+
+impl Validity {
+    /// Whether `value` follows the rule.
+    pub fn accepts(&self, value: f64) -> bool {
+        value.is_finite()
+            && match self {
+                Self::Positive => value > 0.0,
+                Self::NonNegative => value >= 0.0,
+                Self::Finite => true,
+                Self::Within(range) => range.contains(&value),
+            }
+    }
+
+    /// The rule in words: "a finite number > 0".
+    pub fn describe(&self) -> String {
+        match self {
+            Self::Positive => "a finite number > 0".to_owned(),
+            Self::NonNegative => "a finite number ≥ 0".to_owned(),
+            Self::Finite => "finite".to_owned(),
+            Self::Within(range) => format!("in [{:e}, {}]", range.start(), range.end()),
+        }
+    }
+}
 
 /// One thing wrong: the key (a dotted path as written in the scenario file)
 /// and a sentence with the offending value and what would be valid.
@@ -41,6 +79,58 @@ impl Problems {
     /// Whether nothing is wrong.
     pub fn is_empty(&self) -> bool {
         self.0.is_empty()
+    }
+
+    /// Adds a problem unless `value` follows `validity`; `what` names the
+    /// quantity ("the maximum speed v_max").
+    pub fn check(&mut self, key: &str, value: f64, validity: &Validity, what: &str) {
+        if validity.accepts(value) {
+            return;
+        }
+        let message = match validity {
+            Validity::Finite => format!("is {value}; it must be finite"),
+            Validity::Within(_) => format!("is {value}; {what} must lie {}", validity.describe()),
+            _ => format!("is {value}; {what} must be {}", validity.describe()),
+        };
+        self.push(Problem::new(key, message));
+    }
+
+    /// Adds one problem for the first entry of a row-major table with
+    /// `column_count` columns that does not follow `validity`, naming its boid
+    /// (and column). A NaN in a table that already failed to expand is not
+    /// reported twice.
+    pub fn check_table(
+        &mut self,
+        key: &str,
+        values: &[f64],
+        column_count: usize,
+        validity: &Validity,
+        what: &str,
+    ) {
+        let column_count = column_count.max(1);
+        let Some((index, value)) = values
+            .iter()
+            .enumerate()
+            .find(|(_, value)| !validity.accepts(**value))
+        else {
+            return;
+        };
+        if value.is_nan() && self.mentions(key) {
+            return;
+        }
+        let boid = index / column_count + 1;
+        let location = if column_count > 1 {
+            format!("boid {boid}, column {}", index % column_count + 1)
+        } else {
+            format!("boid {boid}")
+        };
+        self.push(Problem::new(
+            key,
+            format!(
+                "is {value} for {location}; {what} must be {}",
+                validity.describe()
+            ),
+        ));
     }
 
     /// Whether a problem with this key is already listed.

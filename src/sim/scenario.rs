@@ -176,8 +176,8 @@ impl Scenario {
         let mut params = SimParams::default();
         params.gains.delta1 = PerBoid::All(2.0);
         params.gains.delta2 = PerBoid::All(2.0);
-        params.formation = crate::sim::formation::FormationSpec {
-            preset: crate::sim::formation::FormationPreset::Grid,
+        params.formation = crate::sim::params::FormationSpec {
+            preset: crate::sim::params::FormationPreset::Grid,
             columns,
             ..Default::default()
         };

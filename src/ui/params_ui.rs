@@ -1,18 +1,16 @@
 //! The panel's editing sections: run controls, formation, gains and limits,
-//! obstacles, view. Slider and drag ranges come from the parameter
-//! definitions (`sim::params`, `sim::formation`, `runner::command`).
+//! body and integrator, obstacles, view. Every number's row is drawn from its
+//! declaration in `sim::params::spec` (label, range, tooltip), so a new
+//! parameter gets its row by being declared there.
 
 use std::path::PathBuf;
 
 use crate::config::BUILTIN_SCENARIOS;
 use crate::render::FieldMode;
 use crate::runner::{RunMode, SPEED_SLIDER_RANGE, SimCommand, SimSnapshot};
-use crate::sim::formation::{RADIUS_RANGE, SPACING_RANGE};
-use crate::sim::params::{
-    DELTA_RANGE, GAIN_RANGE, OBSTACLE_RADIUS_RANGE, Obstacle, PerBoid, PerPair, RHO_MIN_RANGE,
-    TARGET_RADIUS_RANGE, V_MAX_RANGE,
-};
-use crate::sim::{Attraction, FormationPreset, FormationSpec};
+use crate::sim::params::spec::{self, ParamSpec, Section, Slot};
+use crate::sim::params::{OBSTACLE_RADIUS_RANGE, Obstacle, PerBoid, PerPair};
+use crate::sim::{Attraction, FormationPreset, FormationSpec, Method, SimParams};
 use crate::ui::{UiAction, UiState};
 
 /// Play/pause, step, reset, speed, scenarios, save, screenshot.
@@ -104,6 +102,7 @@ fn path_row(
 
 /// Preset buttons with their parameters, and the (a_i, b_i) table.
 pub fn formation_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) {
+    let counts = Counts::of(state);
     egui::CollapsingHeader::new("Formation")
         .default_open(true)
         .show(ui, |ui| {
@@ -123,19 +122,19 @@ pub fn formation_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapsh
                     }
                 }
             });
-            match formation.preset {
-                FormationPreset::Circle => {
-                    ui.add(egui::Slider::new(&mut formation.radius, RADIUS_RANGE).text("radius κ"));
+            let preset = formation.preset;
+            for param in spec::LIVE
+                .iter()
+                .filter(|param| param.section == Section::Formation)
+            {
+                let shown = match param.key {
+                    "formation.radius" => preset == FormationPreset::Circle,
+                    "formation.columns" => preset == FormationPreset::Grid,
+                    _ => !matches!(preset, FormationPreset::Circle | FormationPreset::Custom),
+                };
+                if shown {
+                    param_ui(ui, param, &mut state.params, counts);
                 }
-                FormationPreset::Custom => {}
-                _ => {
-                    ui.add(
-                        egui::Slider::new(&mut formation.spacing, SPACING_RANGE).text("spacing"),
-                    );
-                }
-            }
-            if formation.preset == FormationPreset::Grid {
-                ui.add(egui::Slider::new(&mut formation.columns, 1..=12).text("columns"));
             }
             // The table shows the offsets in force; editing one turns the formation custom.
             let Some(model) = snapshot.model.as_deref() else {
@@ -166,49 +165,118 @@ pub fn formation_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapsh
                 });
             });
             if edited {
-                *formation = FormationSpec::custom(offsets);
+                state.params.formation = FormationSpec::custom(offsets);
             }
         });
 }
 
+/// How many boids and obstacles the per-boid and per-pair rows cover.
+#[derive(Clone, Copy, Debug)]
+pub struct Counts {
+    /// Boids in the flock.
+    pub boids: usize,
+    /// Obstacles.
+    pub obstacles: usize,
+}
+
+impl Counts {
+    /// The counts of the flock the panel shows.
+    pub fn of(state: &UiState) -> Self {
+        Self {
+            boids: state.history.boid_count().max(1),
+            obstacles: state.params.obstacles.len(),
+        }
+    }
+}
+
+/// The drag speed of a value in `range`: about 1/300 of its span.
+fn drag_speed(range: &std::ops::RangeInclusive<f64>, value: f64) -> f64 {
+    let span = (range.end() - range.start()).abs();
+    if span.is_finite() && span < 1e3 {
+        span / 300.0
+    } else {
+        (value.abs() * 0.01).max(0.01)
+    }
+}
+
+/// A drag value for one number of `param`, within its panel range.
+fn number_widget<'a>(param: &ParamSpec, value: &'a mut f64) -> egui::DragValue<'a> {
+    let range = param.panel.range.clone();
+    let speed = drag_speed(&range, *value);
+    egui::DragValue::new(value)
+        .range(range)
+        .speed(speed)
+        .max_decimals(6)
+}
+
+/// The row(s) of one parameter, drawn from its spec: a slider or drag value
+/// for a number, "all" plus a per-boid list for a per-boid or per-pair gain.
+/// Every widget is labelled with `param.label` (tests find it by that name).
+pub fn param_ui(ui: &mut egui::Ui, param: &ParamSpec, params: &mut SimParams, counts: Counts) {
+    let hover = param.describe();
+    match param.slot {
+        Slot::Scalar { get_mut, .. } => {
+            let value = get_mut(params);
+            if param.panel.slider {
+                ui.add(
+                    egui::Slider::new(value, param.panel.range.clone())
+                        .logarithmic(param.panel.logarithmic)
+                        .text(param.label),
+                )
+                .on_hover_text(hover);
+            } else {
+                ui.horizontal(|ui| {
+                    let name = ui.label(param.label);
+                    ui.add(number_widget(param, value))
+                        .labelled_by(name.id)
+                        .on_hover_text(hover);
+                });
+            }
+        }
+        Slot::Count { get_mut, .. } => {
+            let value = get_mut(params);
+            let range = param.panel.range.clone();
+            let range = (*range.start() as usize)..=(*range.end() as usize);
+            ui.add(egui::Slider::new(value, range).text(param.label))
+                .on_hover_text(hover);
+        }
+        Slot::PerBoid { get_mut, .. } => {
+            per_boid_ui(ui, param, get_mut(params), counts.boids, &hover);
+        }
+        Slot::PerPair { get_mut, .. } => {
+            per_pair_ui(ui, param, get_mut(params), counts.boids, &hover);
+        }
+    }
+}
+
 fn per_boid_ui(
     ui: &mut egui::Ui,
-    label: &str,
+    param: &ParamSpec,
     value: &mut PerBoid,
-    range: std::ops::RangeInclusive<f64>,
     boids: usize,
+    hover: &str,
 ) {
-    let mut all = match value {
-        PerBoid::All(v) => *v,
-        PerBoid::Each(values) => values.first().copied().unwrap_or(1.0),
-    };
+    let mut all = value.get(0).unwrap_or(param.default.scalar());
     ui.horizontal(|ui| {
-        let name = ui.label(format!("{label} (all)"));
-        let drag = egui::DragValue::new(&mut all)
-            .range(range.clone())
-            .speed(0.01)
-            .max_decimals(6);
-        if ui.add(drag).labelled_by(name.id).changed() {
+        let name = ui.label(format!("{} (all)", param.label));
+        if ui
+            .add(number_widget(param, &mut all))
+            .labelled_by(name.id)
+            .on_hover_text(hover)
+            .changed()
+        {
             *value = PerBoid::All(all);
         }
     });
-    egui::CollapsingHeader::new(format!("{label} per boid")).show(ui, |ui| {
-        let mut values = match value {
-            PerBoid::All(v) => vec![*v; boids],
-            PerBoid::Each(values) => values.clone(),
-        };
+    egui::CollapsingHeader::new(format!("{} per boid", param.label)).show(ui, |ui| {
+        let mut values: Vec<f64> = (0..boids)
+            .map(|index| value.get(index).unwrap_or(all))
+            .collect();
         let mut changed = false;
         for (index, v) in values.iter_mut().enumerate() {
             ui.horizontal(|ui| {
-                changed |= ui
-                    .add(
-                        egui::DragValue::new(v)
-                            .range(range.clone())
-                            .speed(0.01)
-                            .max_decimals(6),
-                    )
-                    .changed();
-                ui.label(format!("{label} boid {}", index + 1));
+                changed |= ui.add(number_widget(param, v)).changed();
+                ui.label(format!("{} boid {}", param.label, index + 1));
             });
         }
         if changed {
@@ -217,23 +285,30 @@ fn per_boid_ui(
     });
 }
 
-fn per_pair_ui(ui: &mut egui::Ui, label: &str, value: &mut PerPair, boids: usize) {
+fn per_pair_ui(
+    ui: &mut egui::Ui,
+    param: &ParamSpec,
+    value: &mut PerPair,
+    boids: usize,
+    hover: &str,
+) {
     let mut all = match value {
         PerPair::All(v) => *v,
-        PerPair::PerBoid(values) => values.first().copied().unwrap_or(0.01),
+        PerPair::PerBoid(values) => values.first().copied().unwrap_or(param.default.scalar()),
         PerPair::Each(rows) => rows
             .first()
             .and_then(|r| r.first())
             .copied()
-            .unwrap_or(0.01),
+            .unwrap_or(param.default.scalar()),
     };
     ui.horizontal(|ui| {
-        let name = ui.label(format!("{label} (all)"));
-        let drag = egui::DragValue::new(&mut all)
-            .range(GAIN_RANGE)
-            .speed(0.001)
-            .max_decimals(6);
-        if ui.add(drag).labelled_by(name.id).changed() {
+        let name = ui.label(format!("{} (all)", param.label));
+        if ui
+            .add(number_widget(param, &mut all))
+            .labelled_by(name.id)
+            .on_hover_text(hover)
+            .changed()
+        {
             *value = PerPair::All(all);
         }
         if matches!(value, PerPair::Each(_)) {
@@ -243,7 +318,7 @@ fn per_pair_ui(ui: &mut egui::Ui, label: &str, value: &mut PerPair, boids: usize
     if let PerPair::Each(_) = value {
         return;
     }
-    egui::CollapsingHeader::new(format!("{label} per boid")).show(ui, |ui| {
+    egui::CollapsingHeader::new(format!("{} per boid", param.label)).show(ui, |ui| {
         let mut values = match value {
             PerPair::PerBoid(values) => values.clone(),
             _ => vec![all; boids],
@@ -251,15 +326,8 @@ fn per_pair_ui(ui: &mut egui::Ui, label: &str, value: &mut PerPair, boids: usize
         let mut changed = false;
         for (index, v) in values.iter_mut().enumerate() {
             ui.horizontal(|ui| {
-                changed |= ui
-                    .add(
-                        egui::DragValue::new(v)
-                            .range(GAIN_RANGE)
-                            .speed(0.001)
-                            .max_decimals(6),
-                    )
-                    .changed();
-                ui.label(format!("{label} boid {}", index + 1));
+                changed |= ui.add(number_widget(param, v)).changed();
+                ui.label(format!("{} boid {}", param.label, index + 1));
             });
         }
         if changed {
@@ -268,62 +336,52 @@ fn per_pair_ui(ui: &mut egui::Ui, label: &str, value: &mut PerPair, boids: usize
     });
 }
 
-/// α, β, γ, δ1, δ2, v_max, ρ_min, the attraction form, the leader's target.
+/// The attraction form, then every gain, limit and the target (from their specs).
 pub fn gains_ui(ui: &mut egui::Ui, state: &mut UiState) {
-    let boids = state.history.boid_count().max(1);
+    let counts = Counts::of(state);
     egui::CollapsingHeader::new("Gains and limits")
         .default_open(true)
         .show(ui, |ui| {
             let params = &mut state.params;
             ui.horizontal(|ui| {
                 ui.label("attraction");
-                ui.selectable_value(&mut params.attraction, Attraction::Quadratic, "quadratic");
-                ui.selectable_value(&mut params.attraction, Attraction::Log, "log");
-            });
-            per_pair_ui(ui, "alpha", &mut params.gains.alpha, boids);
-            per_pair_ui(ui, "beta", &mut params.gains.beta, boids);
-            per_pair_ui(ui, "gamma", &mut params.gains.gamma, boids);
-            per_boid_ui(ui, "delta1", &mut params.gains.delta1, DELTA_RANGE, boids);
-            per_boid_ui(ui, "delta2", &mut params.gains.delta2, DELTA_RANGE, boids);
-            ui.add(egui::Slider::new(&mut params.limits.v_max, V_MAX_RANGE).text("v_max"));
-            ui.add(egui::Slider::new(&mut params.limits.rho_min, RHO_MIN_RANGE).text("rho_min"));
-            ui.horizontal(|ui| {
-                ui.label("target");
-                ui.add(
-                    egui::DragValue::new(&mut params.target.x)
-                        .speed(0.1)
-                        .prefix("x "),
-                );
-                ui.add(
-                    egui::DragValue::new(&mut params.target.y)
-                        .speed(0.1)
-                        .prefix("y "),
-                );
-                ui.add(
-                    egui::DragValue::new(&mut params.target.radius)
-                        .range(TARGET_RADIUS_RANGE)
-                        .speed(0.01)
-                        .prefix("r "),
-                );
-            });
-            let mut leader_theta = match &params.final_theta {
-                PerBoid::All(v) => *v,
-                PerBoid::Each(values) => values.first().copied().unwrap_or(0.0),
-            };
-            ui.horizontal(|ui| {
-                let name = ui.label("final orientation t_i3 (rad)");
-                if ui
-                    .add(
-                        egui::DragValue::new(&mut leader_theta)
-                            .speed(0.01)
-                            .range(-std::f64::consts::PI..=std::f64::consts::PI),
-                    )
-                    .labelled_by(name.id)
-                    .changed()
-                {
-                    params.final_theta = PerBoid::All(leader_theta);
+                for form in Attraction::ALL {
+                    ui.selectable_value(&mut params.attraction, form, form.name());
                 }
             });
+            for section in [Section::Gains, Section::Target] {
+                for param in spec::LIVE.iter().filter(|param| param.section == section) {
+                    param_ui(ui, param, params, counts);
+                }
+            }
+        });
+}
+
+/// Body dimensions and the integrator (collapsed: they are rarely tuned live).
+pub fn body_and_integrator_ui(ui: &mut egui::Ui, state: &mut UiState) {
+    let counts = Counts::of(state);
+    egui::CollapsingHeader::new("Body and integrator")
+        .default_open(false)
+        .show(ui, |ui| {
+            let params = &mut state.params;
+            for param in spec::LIVE
+                .iter()
+                .filter(|param| param.section == Section::Body)
+            {
+                param_ui(ui, param, params, counts);
+            }
+            ui.horizontal(|ui| {
+                ui.label("method");
+                for method in Method::ALL {
+                    ui.selectable_value(&mut params.integrator.method, method, method.name());
+                }
+            });
+            for param in spec::LIVE
+                .iter()
+                .filter(|param| param.section == Section::Integrator)
+            {
+                param_ui(ui, param, params, counts);
+            }
         });
 }
 

@@ -8,8 +8,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::sim::params::{require_finite, require_positive};
-use crate::sim::problem::{Problem, Problems};
+use crate::sim::params::spec;
+use crate::sim::problem::{Problem, Problems, Validity};
 
 /// The shape of a formation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -59,11 +59,6 @@ impl FormationPreset {
     }
 }
 
-/// Slider range of the preset spacing (length units).
-pub const SPACING_RANGE: std::ops::RangeInclusive<f64> = 0.5..=20.0;
-/// Slider range of the circle radius κ (length units).
-pub const RADIUS_RANGE: std::ops::RangeInclusive<f64> = 0.5..=30.0;
-
 /// How the ghost-target offsets are given.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -88,10 +83,10 @@ impl Default for FormationSpec {
     fn default() -> Self {
         Self {
             preset: FormationPreset::Arrowhead,
-            spacing: 3.0,
-            radius: 7.0,
+            spacing: spec::SPACING.default.scalar(),
+            radius: spec::RADIUS.default.scalar(),
             angles_deg: None,
-            columns: 3,
+            columns: spec::COLUMNS.default.scalar() as usize,
             offsets: Vec::new(),
         }
     }
@@ -114,12 +109,15 @@ impl FormationSpec {
         let follower_count = boid_count.saturating_sub(1);
         let mut problems = Problems::default();
         let spacing = self.spacing;
-        match self.preset {
-            FormationPreset::Custom => {}
-            FormationPreset::Circle => {
-                require_positive("radius", self.radius, "the circle radius κ", &mut problems)
-            }
-            _ => require_positive("spacing", spacing, "the formation spacing", &mut problems),
+        // The preset's own size (the other one is kept but unused).
+        let size = match self.preset {
+            FormationPreset::Custom => None,
+            FormationPreset::Circle => Some((&spec::RADIUS, self.radius)),
+            _ => Some((&spec::SPACING, spacing)),
+        };
+        if let Some((size_spec, value)) = size {
+            let key = size_spec.key.trim_start_matches("formation.");
+            problems.check(key, value, &size_spec.valid, size_spec.meaning);
         }
         if self.preset != FormationPreset::Custom && !self.offsets.is_empty() {
             problems.push(Problem::new(
@@ -167,7 +165,12 @@ impl FormationSpec {
                             ));
                         }
                         for (index, angle) in angles.iter().enumerate() {
-                            require_finite(&format!("angles_deg[{index}]"), *angle, &mut problems);
+                            problems.check(
+                                &format!("angles_deg[{index}]"),
+                                *angle,
+                                &Validity::Finite,
+                                "an angle",
+                            );
                         }
                         angles.iter().map(|degrees| degrees.to_radians()).collect()
                     }
@@ -232,7 +235,12 @@ impl FormationSpec {
                 }
                 for (index, offset) in self.offsets.iter().enumerate() {
                     for value in offset {
-                        require_finite(&format!("offsets[{index}]"), *value, &mut problems);
+                        problems.check(
+                            &format!("offsets[{index}]"),
+                            *value,
+                            &Validity::Finite,
+                            "an offset",
+                        );
                     }
                 }
                 followers.extend(self.offsets.iter().take(follower_count));

@@ -1,0 +1,365 @@
+//! Live-tunable simulation parameters ([`SimParams`]) and their validation into a
+//! dense [`Model`].
+//!
+//! How it works: everything a user may change while the flock moves (gains,
+//! formation, obstacles, limits, the leader's target, the attraction form, the
+//! integrator tolerances) lives here, as it is written in a scenario file. Each
+//! number has one declaration in [`spec`] (key, meaning, unit, default, validity,
+//! panel range): the `Default` impls below and [`SimParams::validate`] read it.
+//! Gains may be one number for all boids, one per boid, or one per pair
+//! ([`per_boid`]); they keep that shape so that a saved scenario round-trips
+//! exactly. `validate` turns them into the dense arrays the controller reads,
+//! refusing anything outside the domain of the paper's Lyapunov function with a
+//! message that names the key, the value and what would be valid.
+
+pub mod formation;
+pub mod per_boid;
+pub mod spec;
+
+use serde::{Deserialize, Serialize};
+
+pub use formation::{FormationPreset, FormationSpec};
+pub use per_boid::{LeaderAndFollowers, PerBoid, PerPair};
+
+use crate::sim::attraction::Attraction;
+use crate::sim::integrate::Method;
+use crate::sim::model::{BetaTable, Model};
+use crate::sim::problem::{Problem, Problems, Validity};
+use spec::{ParamSpec, Slot};
+
+// ---------------------------------------------------------------------------
+
+/// Boid body dimensions and clearance (paper Section 2; [`spec::L1`] …).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Body {
+    /// Axle distance l_1 ([`spec::L1`]).
+    pub l1: f64,
+    /// Axle length l_2 ([`spec::L2`]).
+    pub l2: f64,
+    /// Clearance ε_1 along the body ([`spec::EPSILON1`]).
+    pub epsilon1: f64,
+    /// Clearance ε_2 across the body ([`spec::EPSILON2`]).
+    pub epsilon2: f64,
+}
+
+impl Default for Body {
+    fn default() -> Self {
+        Self {
+            l1: spec::L1.default.scalar(),
+            l2: spec::L2.default.scalar(),
+            epsilon1: spec::EPSILON1.default.scalar(),
+            epsilon2: spec::EPSILON2.default.scalar(),
+        }
+    }
+}
+
+impl Body {
+    /// Radius of the protective circle, r_v = √((l1+2ε1)² + (l2+2ε2)²)/2.
+    pub fn protective_radius(&self) -> f64 {
+        (self.l1 + 2.0 * self.epsilon1).hypot(self.l2 + 2.0 * self.epsilon2) / 2.0
+    }
+}
+
+/// Speed limits (paper Section 3.2.3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Limits {
+    /// Maximum translational speed v_max ([`spec::V_MAX`]).
+    pub v_max: f64,
+    /// Minimum turning radius ρ_min ([`spec::RHO_MIN`]); ω_max = v_max / ρ_min.
+    pub rho_min: f64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            v_max: spec::V_MAX.default.scalar(),
+            rho_min: spec::RHO_MIN.default.scalar(),
+        }
+    }
+}
+
+/// The leader's target disk (paper Section 3.1.1).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Target {
+    /// Centre t_11 ([`spec::TARGET_X`]).
+    pub x: f64,
+    /// Centre t_12 ([`spec::TARGET_Y`]).
+    pub y: f64,
+    /// Radius rt_1 ([`spec::TARGET_RADIUS`]): the leader has arrived within it.
+    pub radius: f64,
+}
+
+impl Default for Target {
+    fn default() -> Self {
+        Self {
+            x: spec::TARGET_X.default.scalar(),
+            y: spec::TARGET_Y.default.scalar(),
+            radius: spec::TARGET_RADIUS.default.scalar(),
+        }
+    }
+}
+
+/// The panel's range of obstacle radii (length units; the model needs > 0).
+pub const OBSTACLE_RADIUS_RANGE: std::ops::RangeInclusive<f64> = 0.05..=20.0;
+
+/// A fixed disk-shaped obstacle (paper Definition 3.1).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    /// Centre o_k1 (length units).
+    pub x: f64,
+    /// Centre o_k2 (length units).
+    pub y: f64,
+    /// Radius ro_k (length units, > 0).
+    pub radius: f64,
+}
+
+/// Tuning and convergence gains (paper eq. 4.1–4.3).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Gains {
+    /// Obstacle avoidance α_ik ([`spec::ALPHA`]): number, per boid, or n × m table.
+    pub alpha: PerPair,
+    /// Boid avoidance β_ij ([`spec::BETA`]): number, per boid, or n × n table (diagonal ignored).
+    pub beta: PerPair,
+    /// Speed-limit avoidance γ_is ([`spec::GAMMA`]): number, per boid, or n × 2 table (v, ω).
+    pub gamma: PerPair,
+    /// Translational convergence δ_i1 ([`spec::DELTA1`]).
+    pub delta1: PerBoid,
+    /// Rotational convergence δ_i2 ([`spec::DELTA2`]).
+    pub delta2: PerBoid,
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        Self {
+            alpha: spec::ALPHA.default.per_pair(),
+            beta: spec::BETA.default.per_pair(),
+            gamma: spec::GAMMA.default.per_pair(),
+            delta1: spec::DELTA1.default.per_boid(),
+            delta2: spec::DELTA2.default.per_boid(),
+        }
+    }
+}
+
+/// Adaptive integrator settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct IntegratorParams {
+    /// Which method (default: `auto`).
+    pub method: Method,
+    /// Relative tolerance of the local error ([`spec::RTOL`]).
+    pub rtol: f64,
+    /// Absolute tolerance of the local error ([`spec::ATOL`]).
+    pub atol: f64,
+    /// Largest step ([`spec::MAX_STEP`]).
+    pub max_step_secs: f64,
+}
+
+impl Default for IntegratorParams {
+    fn default() -> Self {
+        Self {
+            method: Method::Auto,
+            rtol: spec::RTOL.default.scalar(),
+            atol: spec::ATOL.default.scalar(),
+            max_step_secs: spec::MAX_STEP.default.scalar(),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+
+/// Everything that may change while the simulation runs, without a reset.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimParams {
+    /// The attraction form (default: `quadratic`).
+    pub attraction: Attraction,
+    /// Final orientation t_i3 of each boid ([`spec::FINAL_THETA`]).
+    pub final_theta: PerBoid,
+    /// Body dimensions.
+    pub body: Body,
+    /// Speed limits.
+    pub limits: Limits,
+    /// The leader's target.
+    pub target: Target,
+    /// Ghost-target offsets (a_i, b_i) of the followers.
+    pub formation: FormationSpec,
+    /// Fixed obstacles (default: the two disks of Table 1).
+    pub obstacles: Vec<Obstacle>,
+    /// Gains.
+    pub gains: Gains,
+    /// Integrator settings.
+    pub integrator: IntegratorParams,
+}
+
+impl Default for SimParams {
+    fn default() -> Self {
+        Self {
+            attraction: Attraction::Quadratic,
+            final_theta: spec::FINAL_THETA.default.per_boid(),
+            body: Body::default(),
+            limits: Limits::default(),
+            target: Target::default(),
+            formation: FormationSpec::default(),
+            obstacles: vec![
+                Obstacle {
+                    x: 25.0,
+                    y: 28.0,
+                    radius: 1.5,
+                },
+                Obstacle {
+                    x: 25.0,
+                    y: 20.0,
+                    radius: 1.5,
+                },
+            ],
+            gains: Gains::default(),
+            integrator: IntegratorParams::default(),
+        }
+    }
+}
+
+impl SimParams {
+    /// Validates these parameters for `boid_count` boids and expands them.
+    ///
+    /// Keys in the problems are relative to the `[params]` table.
+    pub fn validate(&self, boid_count: usize) -> Result<Model, Problems> {
+        let mut problems = Problems::default();
+        let n = boid_count;
+        if n == 0 {
+            problems.push(Problem::new(
+                "boids",
+                "is empty; a flock needs at least one boid (the leader)",
+            ));
+        }
+        // Every scalar by its spec (the formation's sizes are the preset's to check).
+        for spec in spec::LIVE {
+            if let Slot::Scalar { get, .. } = spec.slot
+                && spec.section != spec::Section::Formation
+            {
+                problems.check(spec.key, *get(self), &spec.valid, spec.meaning);
+            }
+        }
+        let final_theta = expand_per_boid(&spec::FINAL_THETA, self, n, &mut problems);
+
+        let offsets = match self.formation.offsets(n) {
+            Ok(offsets) => offsets,
+            Err(formation_problems) => {
+                problems
+                    .0
+                    .extend(formation_problems.prefixed("formation.").0);
+                vec![[0.0, 0.0]; n]
+            }
+        };
+
+        let protective_radius = self.body.protective_radius();
+        let mut obstacles = Vec::with_capacity(self.obstacles.len());
+        for (index, obstacle) in self.obstacles.iter().enumerate() {
+            let key = format!("obstacles[{index}]");
+            let what = format!("the radius of obstacle {}", index + 1);
+            problems.check(&format!("{key}.x"), obstacle.x, &Validity::Finite, "x");
+            problems.check(&format!("{key}.y"), obstacle.y, &Validity::Finite, "y");
+            let radius_key = format!("{key}.radius");
+            problems.check(&radius_key, obstacle.radius, &Validity::Positive, &what);
+            obstacles.push([obstacle.x, obstacle.y, obstacle.radius]);
+        }
+        let m = obstacles.len();
+        let obstacle_rings = obstacles.iter().map(|o| o[2] + protective_radius).collect();
+
+        let alpha = expand_per_pair(&spec::ALPHA, self, n, m, &mut problems);
+        let beta_dense = expand_per_pair(&spec::BETA, self, n, m, &mut problems);
+        let beta = match self.gains.beta.uniform() {
+            Some(value) => BetaTable::Uniform(value),
+            None => BetaTable::dense(beta_dense, n),
+        };
+        let gamma = expand_per_pair(&spec::GAMMA, self, n, m, &mut problems)
+            .chunks_exact(2)
+            .map(|pair| [pair[0], pair[1]])
+            .collect();
+        let delta1 = expand_per_boid(&spec::DELTA1, self, n, &mut problems);
+        let delta2 = expand_per_boid(&spec::DELTA2, self, n, &mut problems);
+
+        let integrator = &self.integrator;
+        let method = match (integrator.method, self.attraction) {
+            (Method::Auto, Attraction::Log) => Method::Rosenbrock,
+            (Method::Auto, Attraction::Quadratic) => Method::Dopri5,
+            (method, _) => method,
+        };
+
+        problems.into_result(Model {
+            attraction: self.attraction,
+            boid_count: n,
+            l1: self.body.l1,
+            l2: self.body.l2,
+            protective_radius,
+            v_max: self.limits.v_max,
+            omega_max: self.limits.v_max / self.limits.rho_min,
+            target: [self.target.x, self.target.y],
+            target_radius: self.target.radius,
+            final_theta,
+            offsets,
+            obstacles,
+            obstacle_rings,
+            alpha,
+            beta,
+            gamma,
+            delta1,
+            delta2,
+            method,
+            rtol: integrator.rtol,
+            atol: integrator.atol,
+            max_step_secs: integrator.max_step_secs,
+        })
+    }
+}
+
+/// Expands a per-boid spec's value to `n` numbers and checks each by its rule.
+fn expand_per_boid(
+    spec: &ParamSpec,
+    params: &SimParams,
+    n: usize,
+    problems: &mut Problems,
+) -> Vec<f64> {
+    let Slot::PerBoid { get, .. } = spec.slot else {
+        return vec![f64::NAN; n];
+    };
+    let values = get(params).expand(spec.key, n, problems);
+    problems.check_table(spec.key, &values, 1, &spec.valid, spec.meaning);
+    values
+}
+
+/// Expands a per-pair spec's gain to its row-major table and checks each
+/// entry by its rule (the diagonal of a boid × boid table is not checked).
+fn expand_per_pair(
+    spec: &ParamSpec,
+    params: &SimParams,
+    n: usize,
+    m: usize,
+    problems: &mut Problems,
+) -> Vec<f64> {
+    let Slot::PerPair { get, columns, .. } = spec.slot else {
+        return Vec::new();
+    };
+    let column_count = columns.count(n, m);
+    let values = get(params).expand(spec.key, n, column_count, columns.describe(), problems);
+    let checked: Vec<f64> = match columns {
+        spec::Columns::Boids => values
+            .iter()
+            .enumerate()
+            .map(|(index, &value)| {
+                if index / n.max(1) == index % n.max(1) {
+                    1.0
+                } else {
+                    value
+                }
+            })
+            .collect(),
+        _ => values.clone(),
+    };
+    problems.check_table(spec.key, &checked, column_count, &spec.valid, spec.meaning);
+    values
+}
