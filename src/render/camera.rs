@@ -1,5 +1,8 @@
 //! The world-to-screen camera: a centre and a half height in world units; the
 //! width follows the target's aspect ratio, so shapes are never stretched.
+//! [`CameraController`] is the camera as a user moves it (pan, zoom, fit,
+//! follow), in pixels of the target; the window feeds it the pointer events
+//! that egui did not use.
 
 use glam::Vec2;
 
@@ -101,6 +104,76 @@ impl Camera {
     }
 }
 
+/// Lines of scrolling that zoom by one step.
+const ZOOM_PER_LINE: f32 = 1.15;
+
+/// The camera as the user moves it: pan by dragging, zoom about the pointer,
+/// fit to the scene, follow a point.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CameraController {
+    /// The camera in force.
+    pub camera: Camera,
+    /// Keep the followed point (the leader) at the centre.
+    pub follow: bool,
+    /// The pixel a pan drag last passed, while one is in progress.
+    pan_from: Option<Vec2>,
+}
+
+impl CameraController {
+    /// A controller starting at `camera`.
+    pub fn new(camera: Camera) -> Self {
+        Self {
+            camera,
+            ..Self::default()
+        }
+    }
+
+    /// Starts a pan drag at `pixel`.
+    pub fn begin_pan(&mut self, pixel: Vec2) {
+        self.pan_from = Some(pixel);
+    }
+
+    /// Whether a pan drag is in progress.
+    pub fn is_panning(&self) -> bool {
+        self.pan_from.is_some()
+    }
+
+    /// The pointer moved to `pixel` on a `size` target: pans if a pan drag is
+    /// in progress, so the world point under the pointer stays under it.
+    pub fn pointer_moved(&mut self, pixel: Vec2, size: Vec2) {
+        if let Some(from) = self.pan_from.replace(pixel) {
+            let before = self.camera.world_from_pixel(from, size);
+            let after = self.camera.world_from_pixel(pixel, size);
+            self.camera.pan(before - after);
+        }
+    }
+
+    /// Ends a pan drag.
+    pub fn end_pan(&mut self) {
+        self.pan_from = None;
+    }
+
+    /// Zooms by `lines` of scrolling (> 0 zooms in) about `pixel`.
+    pub fn zoom_at(&mut self, pixel: Vec2, size: Vec2, lines: f32) {
+        let anchor = self.camera.world_from_pixel(pixel, size);
+        self.camera.zoom_about(anchor, ZOOM_PER_LINE.powf(lines));
+    }
+
+    /// Replaces the camera (a fit to the scene).
+    pub fn fit_to(&mut self, camera: Camera) {
+        self.camera = camera;
+    }
+
+    /// Centres the camera on `point` when following is on.
+    pub fn follow_point(&mut self, point: Option<Vec2>) {
+        if self.follow
+            && let Some(point) = point.filter(|p| p.is_finite())
+        {
+            self.camera.center = point;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -136,5 +209,55 @@ mod tests {
         assert!((camera.world_from_pixel(pixel, size) - world).length() < 1e-4);
         camera.zoom_about(world, 3.0);
         assert!((camera.pixel_from_world(world, size) - pixel).length() < 1e-3);
+    }
+
+    #[test]
+    fn a_pan_drag_keeps_the_grabbed_point_under_the_pointer() {
+        let size = Vec2::new(400.0, 300.0);
+        let mut controller = CameraController::new(Camera::fit(
+            Vec2::ZERO,
+            Vec2::new(40.0, 30.0),
+            size.x / size.y,
+            0.0,
+        ));
+        let grab = Vec2::new(100.0, 100.0);
+        let world = controller.camera.world_from_pixel(grab, size);
+        controller.begin_pan(grab);
+        controller.pointer_moved(Vec2::new(160.0, 140.0), size);
+        controller.pointer_moved(Vec2::new(220.0, 180.0), size);
+        let pixel = controller.camera.pixel_from_world(world, size);
+        assert!((pixel - Vec2::new(220.0, 180.0)).length() < 1e-3, "{pixel}");
+        controller.end_pan();
+        let camera = controller.camera;
+        controller.pointer_moved(Vec2::new(10.0, 10.0), size);
+        assert_eq!(controller.camera, camera, "no pan after the drag ends");
+    }
+
+    #[test]
+    fn zoom_keeps_the_point_under_the_pointer_and_follow_centres() {
+        let size = Vec2::new(400.0, 300.0);
+        let mut controller = CameraController::new(Camera::fit(
+            Vec2::ZERO,
+            Vec2::new(40.0, 30.0),
+            size.x / size.y,
+            0.0,
+        ));
+        let pixel = Vec2::new(300.0, 50.0);
+        let world = controller.camera.world_from_pixel(pixel, size);
+        controller.zoom_at(pixel, size, 3.0);
+        assert!(controller.camera.half_height < 15.0, "zoomed in");
+        let after = controller.camera.pixel_from_world(world, size);
+        assert!((after - pixel).length() < 1e-2, "{after}");
+        controller.follow_point(Some(Vec2::new(5.0, 6.0)));
+        assert_ne!(
+            controller.camera.center,
+            Vec2::new(5.0, 6.0),
+            "follow is off"
+        );
+        controller.follow = true;
+        controller.follow_point(Some(Vec2::new(5.0, 6.0)));
+        assert_eq!(controller.camera.center, Vec2::new(5.0, 6.0));
+        controller.follow_point(Some(Vec2::new(f32::NAN, 0.0)));
+        assert_eq!(controller.camera.center, Vec2::new(5.0, 6.0), "NaN ignored");
     }
 }

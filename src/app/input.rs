@@ -1,0 +1,211 @@
+//! Pointer and keys on the scene (the events egui did not use): what a click
+//! picks, what a drag edits, what a key does. No window here: the window
+//! feeds events in and applies what comes out, so this is tested without one.
+
+use glam::Vec2;
+
+use crate::runner::SimSnapshot;
+use crate::sim::SimParams;
+use crate::sim::drag::obstacle_drag_stop;
+
+/// What lies under the pointer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pick {
+    /// A boid (0-based) within its protective circle.
+    Boid(usize),
+    /// An obstacle (0-based) within its disk.
+    Obstacle(usize),
+    /// The leader's target disk.
+    Target,
+    /// Nothing: the pointer pans.
+    Empty,
+}
+
+/// The thing under `world` in `snapshot`, boids first.
+pub fn pick(world: Vec2, snapshot: &SimSnapshot) -> Pick {
+    let Some(model) = snapshot.model.as_deref() else {
+        return Pick::Empty;
+    };
+    let near = |x: f64, y: f64, radius: f64| {
+        world.distance(Vec2::new(x as f32, y as f32)) <= radius as f32
+    };
+    if let Some(index) = snapshot
+        .boids
+        .iter()
+        .position(|b| near(b.state.x, b.state.y, model.protective_radius))
+    {
+        Pick::Boid(index)
+    } else if let Some(k) = model.obstacles.iter().position(|o| near(o[0], o[1], o[2])) {
+        Pick::Obstacle(k)
+    } else if near(
+        model.target[0],
+        model.target[1],
+        model.target_radius.max(1.0),
+    ) {
+        Pick::Target
+    } else {
+        Pick::Empty
+    }
+}
+
+/// What a drag in progress moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Drag {
+    /// The view (the camera pans).
+    Pan,
+    /// Obstacle k (0-based).
+    Obstacle(usize),
+    /// The leader's target.
+    Target,
+}
+
+/// The drag in progress and the newest pointer position it has not applied.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SceneDrag {
+    drag: Option<Drag>,
+    pending: Option<Vec2>,
+}
+
+impl SceneDrag {
+    /// A press on `picked`: starts dragging it (a boid is selected, not dragged).
+    pub fn press(&mut self, picked: Pick) -> Option<Drag> {
+        self.drag = match picked {
+            Pick::Boid(_) => None,
+            Pick::Obstacle(k) => Some(Drag::Obstacle(k)),
+            Pick::Target => Some(Drag::Target),
+            Pick::Empty => Some(Drag::Pan),
+        };
+        self.pending = None;
+        self.drag
+    }
+
+    /// The pointer moved to `world` (an obstacle or target drag remembers it).
+    pub fn moved(&mut self, world: Vec2) {
+        if matches!(self.drag, Some(Drag::Obstacle(_) | Drag::Target)) {
+            self.pending = Some(world);
+        }
+    }
+
+    /// The button went up.
+    pub fn release(&mut self) {
+        self.drag = None;
+        self.pending = None;
+    }
+
+    /// The drag in progress.
+    pub fn current(&self) -> Option<Drag> {
+        self.drag
+    }
+
+    /// The edit of the newest pointer position, once per frame: the target
+    /// goes to the pointer; an obstacle goes as far towards it as keeps every
+    /// boid of `state` outside its ring ([`obstacle_drag_stop`]). `None` when
+    /// nothing moved.
+    pub fn take_edit(&mut self, params: &SimParams, state: &[f64]) -> Option<SimParams> {
+        let world = self.pending.take()?;
+        let cursor = [f64::from(world.x), f64::from(world.y)];
+        let mut edited = params.clone();
+        match self.drag? {
+            Drag::Obstacle(k) => {
+                let position = obstacle_drag_stop(params, state, k, cursor)?;
+                let obstacle = edited.obstacles.get_mut(k)?;
+                [obstacle.x, obstacle.y] = position;
+            }
+            Drag::Target => [edited.target.x, edited.target.y] = cursor,
+            Drag::Pan => return None,
+        }
+        (edited != *params).then_some(edited)
+    }
+}
+
+/// What a key does on the scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum KeyCommand {
+    /// Space: play or pause.
+    PlayPause,
+    /// S: one integrator step.
+    Step,
+    /// R: reset.
+    Reset,
+    /// F: the next field mode (selected boid → flock → off).
+    CycleField,
+    /// H: hide or show the panel.
+    TogglePanel,
+}
+
+/// The command of a pressed key, if it has one.
+pub fn key_command(key: &winit::keyboard::Key) -> Option<KeyCommand> {
+    use winit::keyboard::{Key, NamedKey};
+    match key {
+        Key::Named(NamedKey::Space) => Some(KeyCommand::PlayPause),
+        Key::Character(c) => match c.to_ascii_lowercase().as_str() {
+            "s" => Some(KeyCommand::Step),
+            "r" => Some(KeyCommand::Reset),
+            "f" => Some(KeyCommand::CycleField),
+            "h" => Some(KeyCommand::TogglePanel),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::runner::SimRunner;
+    use crate::sim::Scenario;
+
+    fn snapshot() -> SimSnapshot {
+        let scenario = Scenario::default().validate().unwrap();
+        SimRunner::new(scenario).unwrap().snapshot()
+    }
+
+    #[test]
+    fn a_press_picks_boids_obstacles_the_target_or_empty_space() {
+        let snapshot = snapshot();
+        assert_eq!(pick(Vec2::new(8.0, 24.0), &snapshot), Pick::Boid(0));
+        assert_eq!(pick(Vec2::new(25.5, 28.0), &snapshot), Pick::Obstacle(0));
+        assert_eq!(pick(Vec2::new(50.0, 24.5), &snapshot), Pick::Target);
+        assert_eq!(pick(Vec2::new(40.0, 40.0), &snapshot), Pick::Empty);
+    }
+
+    #[test]
+    fn dragging_an_obstacle_onto_the_flock_stops_outside_it() {
+        let snapshot = snapshot();
+        let scenario = Scenario::default().validate().unwrap();
+        let params = scenario.scenario.params.clone();
+        let mut drag = SceneDrag::default();
+        assert_eq!(drag.press(Pick::Obstacle(0)), Some(Drag::Obstacle(0)));
+        assert_eq!(drag.take_edit(&params, &scenario.initial_state), None);
+        drag.moved(Vec2::new(8.0, 24.0));
+        let edited = drag
+            .take_edit(&params, &scenario.initial_state)
+            .expect("moved");
+        let moved = [edited.obstacles[0].x, edited.obstacles[0].y];
+        assert!(moved[0] > 8.0 && moved[0] < 25.0, "{moved:?}");
+        edited
+            .validate(snapshot.boids.len())
+            .unwrap()
+            .check_domain(&scenario.initial_state)
+            .expect("still inside the domain");
+        // Once per frame: nothing more until the pointer moves again.
+        assert_eq!(drag.take_edit(&params, &scenario.initial_state), None);
+        drag.release();
+        drag.moved(Vec2::new(30.0, 30.0));
+        assert_eq!(drag.take_edit(&params, &scenario.initial_state), None);
+    }
+
+    #[test]
+    fn the_target_follows_the_pointer_and_a_boid_press_does_not_drag() {
+        let scenario = Scenario::default().validate().unwrap();
+        let params = scenario.scenario.params.clone();
+        let mut drag = SceneDrag::default();
+        drag.press(Pick::Target);
+        drag.moved(Vec2::new(40.0, 30.0));
+        let edited = drag.take_edit(&params, &scenario.initial_state).unwrap();
+        assert_eq!([edited.target.x, edited.target.y], [40.0, 30.0]);
+        assert_eq!(drag.press(Pick::Boid(3)), None);
+        drag.moved(Vec2::new(1.0, 1.0));
+        assert_eq!(drag.take_edit(&params, &scenario.initial_state), None);
+    }
+}

@@ -1,0 +1,158 @@
+//! The whole app drawn offscreen through the window's drawing code (for
+//! tests and screenshots), and the scene alone to a PNG (the panel's
+//! "render PNG").
+
+use std::path::Path;
+
+use crate::app::PANEL_WIDTH_POINTS;
+use crate::app::painter::Painter;
+use crate::headless::{HeadlessError, HeadlessScene};
+use crate::render::extract;
+use crate::render::{
+    FrameData, GpuContext, OFFSCREEN_FORMAT, OffscreenTarget, RenderError, SceneRenderer,
+};
+use crate::sim::ValidScenario;
+use crate::ui::UiState;
+
+/// The whole app (scene + panel + status line) drawn offscreen, frame after
+/// frame, through the window's drawing code: for tests and screenshots.
+pub struct OffscreenApp {
+    scene: HeadlessScene,
+    painter: Painter,
+    target: OffscreenTarget,
+    state: UiState,
+    size: [u32; 2],
+    settled: bool,
+}
+
+impl OffscreenApp {
+    /// The app on `scenario` at t = 0, drawn into a `size` target.
+    pub fn new(
+        gpu: &GpuContext,
+        scenario: &ValidScenario,
+        size: [u32; 2],
+    ) -> Result<Self, HeadlessError> {
+        let mut scene = HeadlessScene::new(gpu, scenario, size, Default::default())?;
+        scene.set_camera(extract::fit_camera_beside(
+            &scenario.model,
+            &scenario.initial_state,
+            size,
+            &Default::default(),
+            PANEL_WIDTH_POINTS,
+        ));
+        let target = OffscreenTarget::new(gpu, size[0], size[1], OFFSCREEN_FORMAT)?;
+        let painter = Painter::new(&gpu.device, target.formats());
+        // egui fades new areas in: with animation time 0 they appear at once.
+        painter
+            .egui_ctx
+            .all_styles_mut(|style| style.animation_time = 0.0);
+        Ok(Self {
+            scene,
+            painter,
+            target,
+            state: UiState::default(),
+            size,
+            settled: false,
+        })
+    }
+
+    /// Advances the simulation to `t`.
+    pub fn advance_to(&mut self, t: f64) -> Result<(), HeadlessError> {
+        self.scene.advance_to(t)
+    }
+
+    /// Draws the newest state with the panel and reads it back (RGBA8, sRGB).
+    pub fn render(&mut self, gpu: &GpuContext) -> Result<Vec<u8>, HeadlessError> {
+        let snapshot = self.scene.snapshot().clone();
+        self.state.sync(&snapshot);
+        let size = self.size;
+        let input = || egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(size[0] as f32, size[1] as f32),
+            )),
+            time: Some(0.0),
+            ..Default::default()
+        };
+        // egui lays out on its first pass: the first frame runs passes until
+        // it settles, keeping every pass's texture updates; later frames run one.
+        let passes = if self.settled { 1 } else { 3 };
+        self.settled = true;
+        let mut output = None;
+        for _ in 0..passes {
+            let (mut pass_output, _) =
+                self.painter
+                    .run_ui(input(), &mut self.state, &snapshot, true);
+            self.painter.update_textures(gpu, &mut pass_output);
+            output = Some(pass_output);
+        }
+        let Some(output) = output else {
+            return Ok(Vec::new());
+        };
+        let frame = self.scene.frame();
+        self.painter.paint(
+            gpu,
+            self.target.view(),
+            self.target.ui_view(),
+            size,
+            &frame,
+            output,
+            1.0,
+        );
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("app/readback"),
+            });
+        self.target.copy_to_readback(&mut encoder);
+        gpu.queue.submit([encoder.finish()]);
+        Ok(self.target.read(gpu)?)
+    }
+}
+
+/// Renders the whole app offscreen after simulating to `t` (one frame of [`OffscreenApp`]).
+pub fn render_app_offscreen(
+    gpu: &GpuContext,
+    scenario: &ValidScenario,
+    t: f64,
+    size: [u32; 2],
+) -> Result<Vec<u8>, HeadlessError> {
+    let mut app = OffscreenApp::new(gpu, scenario, size)?;
+    app.advance_to(t)?;
+    app.render(gpu)
+}
+
+/// Renders the scene of `frame` (without the panel) to a PNG file.
+pub fn screenshot(
+    gpu: &GpuContext,
+    frame: &FrameData,
+    size: [u32; 2],
+    path: &Path,
+) -> Result<(), ScreenshotError> {
+    let target = OffscreenTarget::new(gpu, size[0], size[1], OFFSCREEN_FORMAT)?;
+    // The window's renderer targets the surface's format; offscreen needs its own pipelines.
+    let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
+    let pixels = target.render_and_read(gpu, &mut renderer, frame)?;
+    crate::io::png::write_rgba(path, size[0], size[1], &pixels).map_err(|source| {
+        ScreenshotError::Write {
+            path: path.to_owned(),
+            source,
+        }
+    })
+}
+
+/// Why a screenshot was not written.
+#[derive(Debug, thiserror::Error)]
+pub enum ScreenshotError {
+    /// The GPU side failed.
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// The file could not be written.
+    #[error("{path}: cannot write the PNG: {source}")]
+    Write {
+        /// The file.
+        path: std::path::PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}

@@ -1,0 +1,119 @@
+//! The scene renderer and egui drawing into one target, the same way for the
+//! window's surface and for an offscreen texture: the scene first, then the
+//! panel and the status line on top with `LoadOp::Load`.
+
+use crate::app::PANEL_WIDTH_POINTS;
+use crate::render::{FrameData, GpuContext, SceneRenderer, TargetFormats};
+use crate::runner::SimSnapshot;
+use crate::ui::{self, UiAction, UiState};
+
+/// The scene renderer and egui, drawing into one target: the window's
+/// surface or an offscreen texture.
+pub struct Painter {
+    /// The scene's pipelines.
+    pub scene: SceneRenderer,
+    /// The egui context.
+    pub egui_ctx: egui::Context,
+    /// The formats of the target's views.
+    pub formats: TargetFormats,
+    egui_renderer: egui_wgpu::Renderer,
+}
+
+impl Painter {
+    /// Pipelines for a target whose views have `formats`.
+    pub fn new(device: &wgpu::Device, formats: TargetFormats) -> Self {
+        let egui_ctx = egui::Context::default();
+        egui_ctx.set_visuals(egui::Visuals::dark());
+        Self {
+            scene: SceneRenderer::new(device, formats.scene),
+            egui_ctx,
+            formats,
+            egui_renderer: egui_wgpu::Renderer::new(
+                device,
+                formats.ui,
+                egui_wgpu::RendererOptions::PREDICTABLE,
+            ),
+        }
+    }
+
+    /// Runs the panel and the status line; returns egui's output and the panel's actions.
+    pub fn run_ui(
+        &self,
+        raw_input: egui::RawInput,
+        state: &mut UiState,
+        snapshot: &SimSnapshot,
+        panel_visible: bool,
+    ) -> (egui::FullOutput, Vec<UiAction>) {
+        let mut actions = Vec::new();
+        let output = self.egui_ctx.run_ui(raw_input, |ui| {
+            egui::Panel::bottom("status")
+                .show(ui, |ui| ui::stats_ui::status_ui(ui, state, snapshot));
+            if panel_visible {
+                egui::Panel::left("panel")
+                    .resizable(true)
+                    .default_size(PANEL_WIDTH_POINTS - 10.0)
+                    .show(ui, |ui| actions = ui::panel_ui(ui, state, snapshot));
+            }
+        });
+        (output, actions)
+    }
+
+    /// Draws the scene into `scene_target` (an sRGB view), then egui on top
+    /// into `ui_target` (the same texture seen in `formats.ui`), and submits.
+    #[allow(clippy::too_many_arguments)] // Two views of one target, and a frame's parts.
+    pub fn paint(
+        &mut self,
+        gpu: &GpuContext,
+        scene_target: &wgpu::TextureView,
+        ui_target: &wgpu::TextureView,
+        size: [u32; 2],
+        frame: &FrameData,
+        mut output: egui::FullOutput,
+        pixels_per_point: f32,
+    ) {
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("app/encoder"),
+            });
+        self.scene
+            .render(&gpu.device, &gpu.queue, &mut encoder, scene_target, frame);
+        self.update_textures(gpu, &mut output);
+        let paint_jobs = self.egui_ctx.tessellate(output.shapes, pixels_per_point);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: size,
+            pixels_per_point,
+        };
+        let commands = self.egui_renderer.update_buffers(
+            &gpu.device,
+            &gpu.queue,
+            &mut encoder,
+            &paint_jobs,
+            &screen,
+        );
+        {
+            let pass =
+                crate::render::begin_pass(&mut encoder, ui_target, "egui/pass", wgpu::LoadOp::Load);
+            self.egui_renderer
+                .render(&mut pass.forget_lifetime(), &paint_jobs, &screen);
+        }
+        gpu.queue
+            .submit(commands.into_iter().chain([encoder.finish()]));
+    }
+
+    /// Applies egui's texture updates (the font atlas…) at once, so no frame
+    /// that is skipped (surface timeout, minimised) loses them.
+    pub fn update_textures(&mut self, gpu: &GpuContext, output: &mut egui::FullOutput) {
+        let mut textures = std::mem::take(&mut output.textures_delta);
+        for (id, deltas) in &textures.set {
+            for delta in deltas {
+                self.egui_renderer
+                    .update_texture(&gpu.device, &gpu.queue, *id, delta);
+            }
+        }
+        for id in &textures.free {
+            self.egui_renderer.free_texture(id);
+        }
+        textures.clear();
+    }
+}

@@ -1,0 +1,458 @@
+//! The open window: its surface, the simulation thread, the panel and the
+//! camera, and the frame loop that joins them. Each frame is a list of named
+//! steps (see [`WindowState::redraw`]).
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use glam::Vec2;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, EventLoopProxy};
+use winit::window::Window;
+
+use crate::app::input::{self, Drag, KeyCommand, SceneDrag};
+use crate::app::offscreen::screenshot;
+use crate::app::painter::Painter;
+use crate::app::surface::{Acquired, WindowSurface};
+use crate::app::{AppError, PANEL_WIDTH_POINTS, Wake};
+use crate::config;
+use crate::render::extract::{self, FieldMode, FrameData, Trails};
+use crate::render::{CameraController, GpuContext};
+use crate::runner::{RunMode, SimCommand, SimHandle, SimSnapshot};
+use crate::sim::{Scenario, SceneConfig, ValidScenario};
+use crate::ui::{UiAction, UiState};
+
+/// Budget for draining the simulation's events each frame.
+const EVENT_BUDGET: Duration = Duration::from_millis(2);
+
+/// Frames drawn and the frame rate over the last second.
+#[derive(Clone, Copy, Debug)]
+struct FrameCounter {
+    count: u64,
+    window_start: Instant,
+    window_frames: u64,
+}
+
+impl FrameCounter {
+    fn new() -> Self {
+        Self {
+            count: 0,
+            window_start: Instant::now(),
+            window_frames: 0,
+        }
+    }
+
+    /// Counts a frame; returns the frame rate when a second has passed.
+    fn tick(&mut self) -> Option<f64> {
+        self.count += 1;
+        self.window_frames += 1;
+        let elapsed = self.window_start.elapsed();
+        if elapsed < Duration::from_secs(1) {
+            return None;
+        }
+        let rate = self.window_frames as f64 / elapsed.as_secs_f64();
+        self.window_start = Instant::now();
+        self.window_frames = 0;
+        Some(rate)
+    }
+}
+
+/// The colour range chosen for a (field mode, generation), held until either changes.
+type RangeCache = Option<(FieldMode, u64, [f32; 2])>;
+
+/// Everything the open window holds.
+pub struct WindowState {
+    window: Arc<Window>,
+    surface: WindowSurface,
+    gpu: GpuContext,
+    painter: Painter,
+    egui_state: egui_winit::State,
+    sim: SimHandle,
+    scene: SceneConfig,
+    ui: UiState,
+    panel_visible: bool,
+    camera: CameraController,
+    drag: SceneDrag,
+    cursor: Vec2,
+    trails: Trails,
+    range: RangeCache,
+    frames: FrameCounter,
+    snapshot: SimSnapshot,
+}
+
+impl WindowState {
+    /// Opens the window on `scenario` and starts its simulation thread.
+    pub fn new(
+        event_loop: &ActiveEventLoop,
+        scenario: ValidScenario,
+        proxy: EventLoopProxy<Wake>,
+    ) -> Result<Self, AppError> {
+        let attributes = Window::default_attributes()
+            .with_title(format!("flockfield — {}", scenario.scenario.scene.name))
+            .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 800.0));
+        let window = Arc::new(event_loop.create_window(attributes)?);
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle_from_env(
+                Box::new(event_loop.owned_display_handle()),
+            ));
+        let raw_surface = instance.create_surface(window.clone())?;
+        let gpu = GpuContext::new(instance, Some(&raw_surface))?;
+        let size = window.inner_size();
+        let surface = WindowSurface::new(&gpu, raw_surface, [size.width, size.height])?;
+        let painter = Painter::new(&gpu.device, surface.formats());
+        let egui_state = egui_winit::State::new(
+            painter.egui_ctx.clone(),
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(gpu.device.limits().max_texture_dimension_2d as usize),
+        );
+        let scene = scenario.scenario.scene.clone();
+        let panel_px = PANEL_WIDTH_POINTS * window.scale_factor() as f32;
+        let camera = CameraController::new(extract::fit_camera_beside(
+            &scenario.model,
+            &scenario.initial_state,
+            surface.size(),
+            &Default::default(),
+            panel_px,
+        ));
+        let sim = SimHandle::spawn(
+            scenario,
+            Box::new(move || {
+                proxy.send_event(Wake).ok();
+            }),
+        )?;
+        Ok(Self {
+            window,
+            surface,
+            gpu,
+            painter,
+            egui_state,
+            sim,
+            scene,
+            ui: UiState::default(),
+            panel_visible: true,
+            camera,
+            drag: SceneDrag::default(),
+            cursor: Vec2::ZERO,
+            trails: Trails::new(crate::headless::TRAIL_CAPACITY),
+            range: None,
+            frames: FrameCounter::new(),
+            snapshot: SimSnapshot::default(),
+        })
+    }
+
+    /// Frames drawn so far.
+    pub fn frame_count(&self) -> u64 {
+        self.frames.count
+    }
+
+    /// Asks for a redraw (the simulation published a state).
+    pub fn request_redraw(&self) {
+        self.window.request_redraw();
+    }
+
+    fn panel_px(&self) -> f32 {
+        if self.panel_visible {
+            PANEL_WIDTH_POINTS * self.window.scale_factor() as f32
+        } else {
+            0.0
+        }
+    }
+
+    fn size(&self) -> Vec2 {
+        let [width, height] = self.surface.size();
+        Vec2::new(width as f32, height as f32)
+    }
+
+    /// Handles one window event: egui first, then the scene gets what egui did not use.
+    pub fn window_event(&mut self, event: &WindowEvent) {
+        let response = self.egui_state.on_window_event(&self.window, event);
+        if response.repaint {
+            self.window.request_redraw();
+        }
+        match event {
+            WindowEvent::Resized(size) => {
+                self.surface.resize(&self.gpu, [size.width, size.height]);
+            }
+            WindowEvent::RedrawRequested => self.redraw(),
+            WindowEvent::CursorMoved { position, .. } => {
+                self.cursor = Vec2::new(position.x as f32, position.y as f32);
+                self.pointer_moved();
+            }
+            WindowEvent::MouseInput {
+                state,
+                button: MouseButton::Left,
+                ..
+            } => match state {
+                ElementState::Pressed if !response.consumed => self.press(),
+                ElementState::Released => {
+                    self.drag.release();
+                    self.camera.end_pan();
+                }
+                ElementState::Pressed => {}
+            },
+            WindowEvent::MouseWheel { delta, .. } if !response.consumed => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => *y,
+                    MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
+                };
+                self.camera.zoom_at(self.cursor, self.size(), lines);
+                self.window.request_redraw();
+            }
+            WindowEvent::KeyboardInput { event, .. }
+                if !response.consumed && event.state == ElementState::Pressed =>
+            {
+                if let Some(command) = input::key_command(&event.logical_key) {
+                    self.key(command);
+                }
+                self.window.request_redraw();
+            }
+            _ => {}
+        }
+    }
+
+    fn pointer_moved(&mut self) {
+        let size = self.size();
+        self.camera.pointer_moved(self.cursor, size);
+        self.drag
+            .moved(self.camera.camera.world_from_pixel(self.cursor, size));
+        if self.drag.current().is_some() {
+            self.window.request_redraw();
+        }
+    }
+
+    /// A left click on the scene: select a boid, grab an obstacle or the target, or pan.
+    fn press(&mut self) {
+        let world = self
+            .camera
+            .camera
+            .world_from_pixel(self.cursor, self.size());
+        let picked = input::pick(world, &self.snapshot);
+        if let input::Pick::Boid(index) = picked {
+            self.ui.selected = index;
+            if matches!(self.ui.view.field, FieldMode::Boid(_)) {
+                self.ui.view.field = FieldMode::Boid(index);
+            }
+        }
+        if self.drag.press(picked) == Some(Drag::Pan) {
+            self.camera.begin_pan(self.cursor);
+        }
+    }
+
+    fn key(&mut self, command: KeyCommand) {
+        match command {
+            KeyCommand::PlayPause => {
+                self.send(SimCommand::Pause(self.snapshot.mode == RunMode::Running));
+            }
+            KeyCommand::Step => self.send(SimCommand::StepOnce),
+            KeyCommand::Reset => self.send(SimCommand::Reset),
+            KeyCommand::CycleField => {
+                self.ui.view.field = match self.ui.view.field {
+                    FieldMode::Boid(_) => FieldMode::Flock,
+                    FieldMode::Flock => FieldMode::Off,
+                    FieldMode::Off => FieldMode::Boid(self.ui.selected),
+                };
+            }
+            KeyCommand::TogglePanel => self.panel_visible = !self.panel_visible,
+        }
+    }
+
+    fn send(&mut self, command: SimCommand) {
+        if let Err(error) = self.sim.send(command) {
+            self.ui.message(error.to_string());
+        }
+    }
+
+    /// One frame, step by step.
+    fn redraw(&mut self) {
+        self.receive_simulation();
+        self.apply_drag();
+        self.follow_leader();
+        let output = self.run_panel();
+        let frame = self.frame_data();
+        self.draw(&frame, output);
+        self.count_frame();
+        if self.snapshot.mode == RunMode::Running || self.drag.current().is_some() {
+            self.window.request_redraw();
+        }
+    }
+
+    /// The simulation's events and newest snapshot, into the panel and the trails.
+    fn receive_simulation(&mut self) {
+        for event in self.sim.drain_events(EVENT_BUDGET) {
+            self.ui.event(&event);
+        }
+        self.snapshot = self.sim.latest().clone();
+        self.ui.sync(&self.snapshot);
+        self.ui.view.highlighted = Some(self.ui.selected);
+        self.trails.record(&self.snapshot);
+    }
+
+    /// One drag edit per frame (the simulation still checks and refuses what is invalid).
+    fn apply_drag(&mut self) {
+        let state = extract::state_of(&self.snapshot);
+        if let Some(params) = self.drag.take_edit(&self.ui.params, &state) {
+            self.send(SimCommand::SetParams(Box::new(params)));
+        }
+    }
+
+    fn follow_leader(&mut self) {
+        self.camera.follow = self.ui.follow_leader;
+        let leader = self
+            .snapshot
+            .boids
+            .first()
+            .map(|leader| Vec2::new(leader.state.x as f32, leader.state.y as f32));
+        self.camera.follow_point(leader);
+    }
+
+    /// Runs egui (the panel and the status line) and applies what the panel asked for.
+    fn run_panel(&mut self) -> egui::FullOutput {
+        let raw_input = self.egui_state.take_egui_input(&self.window);
+        let (mut output, actions) =
+            self.painter
+                .run_ui(raw_input, &mut self.ui, &self.snapshot, self.panel_visible);
+        self.painter.update_textures(&self.gpu, &mut output);
+        self.egui_state
+            .handle_platform_output(&self.window, output.platform_output.clone());
+        for action in actions {
+            self.act(action);
+        }
+        output
+    }
+
+    /// Draws the scene and the panel into the surface and presents it.
+    fn draw(&mut self, frame: &FrameData, output: egui::FullOutput) {
+        let surface_frame = match self.surface.acquire(&self.gpu) {
+            Acquired::Frame(frame) => frame,
+            Acquired::Skip => return,
+            Acquired::Retry => {
+                self.window.request_redraw();
+                return;
+            }
+        };
+        let pixels_per_point = self.window.scale_factor() as f32;
+        self.painter.paint(
+            &self.gpu,
+            &surface_frame.scene_view,
+            &surface_frame.ui_view,
+            self.surface.size(),
+            frame,
+            output,
+            pixels_per_point,
+        );
+        self.gpu.queue.present(surface_frame.texture);
+        // A rejected command leaves the window blank or stale: say so, in the
+        // status line and in the log (where a smoke test sees it).
+        if let Err(error) = self.gpu.check_errors() {
+            log::error!("{error}");
+            self.ui.message(error.to_string());
+        }
+    }
+
+    fn count_frame(&mut self) {
+        if let Some(rate) = self.frames.tick() {
+            self.ui.frames_per_sec = rate;
+        }
+    }
+
+    /// The frame to draw: the snapshot through the camera, with the colour
+    /// range chosen once per field mode and generation (unless fixed).
+    fn frame_data(&mut self) -> FrameData {
+        let size = self.surface.size();
+        let aspect = size[0] as f32 / size[1].max(1) as f32;
+        let key = (self.ui.view.field, self.snapshot.generation);
+        let range = match (self.ui.fixed_range, self.range) {
+            (Some(range), _) => range,
+            (None, Some((mode, generation, range))) if (mode, generation) == key => range,
+            _ => {
+                let range = extract::auto_field_range(
+                    &self.snapshot,
+                    self.ui.view.field,
+                    &self.camera.camera,
+                    aspect,
+                );
+                self.range = Some((key.0, key.1, range));
+                range
+            }
+        };
+        extract::extract(
+            &self.snapshot,
+            &self.ui.view,
+            &self.camera.camera,
+            &self.trails,
+            size,
+            range,
+        )
+    }
+
+    fn fit_camera(&mut self) {
+        if let Some(model) = self.snapshot.model.as_deref() {
+            let state = extract::state_of(&self.snapshot);
+            self.camera.fit_to(extract::fit_camera_beside(
+                model,
+                &state,
+                self.surface.size(),
+                &self.ui.view,
+                self.panel_px(),
+            ));
+        }
+    }
+
+    fn act(&mut self, action: UiAction) {
+        match action {
+            UiAction::Sim(command) => self.send(command),
+            UiAction::Open(path) => self.open(&path),
+            UiAction::Save(path) => self.save(&path),
+            UiAction::Screenshot(path) => {
+                let frame = self.frame_data();
+                match screenshot(&self.gpu, &frame, self.surface.size(), &path) {
+                    Ok(()) => self.ui.message(format!("rendered {}", path.display())),
+                    Err(error) => self.ui.message(error.to_string()),
+                }
+            }
+            UiAction::FitCamera => self.fit_camera(),
+        }
+    }
+
+    fn open(&mut self, path: &std::path::Path) {
+        match config::load(path) {
+            Ok(valid) => {
+                self.camera.fit_to(extract::fit_camera_beside(
+                    &valid.model,
+                    &valid.initial_state,
+                    self.surface.size(),
+                    &self.ui.view,
+                    self.panel_px(),
+                ));
+                self.scene = valid.scenario.scene.clone();
+                self.window
+                    .set_title(&format!("flockfield — {}", valid.scenario.scene.name));
+                self.send(SimCommand::Load(Box::new(valid.scenario)));
+            }
+            Err(error) => self.ui.message(error.to_string()),
+        }
+    }
+
+    /// Saves the scene with the parameters in force; refuses when the
+    /// simulation has not published any yet (rather than saving defaults).
+    fn save(&mut self, path: &std::path::Path) {
+        let Some(params) = self.snapshot.params.as_deref() else {
+            self.ui.message(format!(
+                "not saved: the simulation has not reported its parameters yet; try {} again",
+                path.display()
+            ));
+            return;
+        };
+        let scenario = Scenario {
+            scene: self.scene.clone(),
+            params: params.clone(),
+        };
+        match config::save(&scenario, path) {
+            Ok(()) => self.ui.message(format!("saved {}", path.display())),
+            Err(error) => self.ui.message(error.to_string()),
+        }
+    }
+}
