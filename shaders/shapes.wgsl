@@ -4,10 +4,12 @@
 // Keep in sync with src/render/gpu_data.rs (ShapeInstance, ShapeGlobals).
 
 struct ShapeGlobals {
-    // ndc = world * ndc_from_world.xy + ndc_from_world.zw
-    ndc_from_world: vec4<f32>,
-    // width, height in pixels; unused; unused
-    viewport: vec4<f32>,
+    // ndc = world * ndc_from_world_scale + ndc_from_world_offset
+    ndc_from_world_scale: vec2<f32>,
+    ndc_from_world_offset: vec2<f32>,
+    // Width and height of the target in pixels.
+    viewport_px: vec2<f32>,
+    padding: vec2<f32>,
 }
 
 @group(0) @binding(0) var<uniform> globals: ShapeGlobals;
@@ -18,16 +20,22 @@ const KIND_RING: u32 = 2u;
 const KIND_GLYPH: u32 = 3u;
 const KIND_COLORBAR: u32 = 4u;
 const SPACE_WORLD: u32 = 0u;
+const SPACE_PIXELS: u32 = 1u;
 
 struct Instance {
     @location(0) center: vec2<f32>,
     @location(1) half_size: vec2<f32>,
     @location(2) rotation: vec2<f32>,
+    // Linear RGBA, straight alpha (multiplied by the coverage here).
     @location(3) color: vec4<f32>,
-    // kind, space (0 world, 1 pixels from the top left), glyph bits, unused
-    @location(4) kind: vec4<u32>,
-    // ring thickness (same units as half_size), unused…
-    @location(5) extra: vec4<f32>,
+    // KIND_*
+    @location(4) shape: u32,
+    // SPACE_WORLD or SPACE_PIXELS (from the top left)
+    @location(5) space: u32,
+    // 3×5 bitmap, bit (row * 3 + column), row 0 at the top
+    @location(6) glyph_bits: u32,
+    // Same units as half_size.
+    @location(7) ring_thickness: f32,
 }
 
 struct VertexOutput {
@@ -35,8 +43,9 @@ struct VertexOutput {
     @location(0) local: vec2<f32>,
     @location(1) @interpolate(flat) half_size: vec2<f32>,
     @location(2) color: vec4<f32>,
-    @location(3) @interpolate(flat) kind: vec4<u32>,
-    @location(4) @interpolate(flat) extra: vec4<f32>,
+    @location(3) @interpolate(flat) shape: u32,
+    @location(4) @interpolate(flat) glyph_bits: u32,
+    @location(5) @interpolate(flat) ring_thickness: f32,
 }
 
 @vertex
@@ -49,8 +58,8 @@ fn vs_main(@builtin(vertex_index) vertex_index: u32, instance: Instance) -> Vert
     let corner = corners[vertex_index % 6u];
     // One pixel of margin so the anti-aliased edge is not clipped.
     var pixel_in_units = 1.0;
-    if instance.kind.y == SPACE_WORLD {
-        pixel_in_units = 2.0 / (globals.viewport.y * abs(globals.ndc_from_world.y));
+    if instance.space == SPACE_WORLD {
+        pixel_in_units = 2.0 / (globals.viewport_px.y * abs(globals.ndc_from_world_scale.y));
     }
     let padded = instance.half_size + vec2<f32>(pixel_in_units);
     let local = corner * padded;
@@ -58,18 +67,19 @@ fn vs_main(@builtin(vertex_index) vertex_index: u32, instance: Instance) -> Vert
     let offset = vec2<f32>(r.x * local.x - r.y * local.y, r.y * local.x + r.x * local.y);
     let p = instance.center + offset;
     var ndc: vec2<f32>;
-    if instance.kind.y == SPACE_WORLD {
-        ndc = p * globals.ndc_from_world.xy + globals.ndc_from_world.zw;
+    if instance.space == SPACE_WORLD {
+        ndc = p * globals.ndc_from_world_scale + globals.ndc_from_world_offset;
     } else {
-        ndc = vec2<f32>(p.x / globals.viewport.x * 2.0 - 1.0, 1.0 - p.y / globals.viewport.y * 2.0);
+        ndc = vec2<f32>(p.x / globals.viewport_px.x * 2.0 - 1.0, 1.0 - p.y / globals.viewport_px.y * 2.0);
     }
     var out: VertexOutput;
     out.position = vec4<f32>(ndc, 0.0, 1.0);
     out.local = local;
     out.half_size = instance.half_size;
     out.color = instance.color;
-    out.kind = instance.kind;
-    out.extra = instance.extra;
+    out.shape = instance.shape;
+    out.glyph_bits = instance.glyph_bits;
+    out.ring_thickness = instance.ring_thickness;
     return out;
 }
 
@@ -81,7 +91,7 @@ fn coverage(distance: f32) -> f32 {
 
 @fragment
 fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
-    let kind = in.kind.x;
+    let kind = in.shape;
     var alpha = 0.0;
     var rgb = in.color.rgb;
     if kind == KIND_RECT {
@@ -90,7 +100,7 @@ fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
     } else if kind == KIND_DISK {
         alpha = coverage(length(in.local) - in.half_size.x);
     } else if kind == KIND_RING {
-        let thickness = in.extra.x;
+        let thickness = in.ring_thickness;
         alpha = coverage(abs(length(in.local) - in.half_size.x + 0.5 * thickness) - 0.5 * thickness);
     } else if kind == KIND_GLYPH {
         // 3 columns × 5 rows, bit (row * 3 + column), row 0 at the top.
@@ -100,7 +110,7 @@ fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
         }
         let column = u32(uv.x * 3.0);
         let row = u32(uv.y * 5.0);
-        let bit = (in.kind.z >> (row * 3u + column)) & 1u;
+        let bit = (in.glyph_bits >> (row * 3u + column)) & 1u;
         alpha = f32(bit);
     } else if kind == KIND_COLORBAR {
         let q = abs(in.local) - in.half_size;

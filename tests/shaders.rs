@@ -7,7 +7,7 @@ use std::mem::{offset_of, size_of};
 
 use flockfield::render::gpu_data::{
     AttractionCode, FieldBoid, FieldObstacle, FieldParams, FieldPipelineKey, FieldShader,
-    ShapeGlobals, ShapeInstance,
+    SHAPE_INSTANCE_ATTRIBUTES, ShapeGlobals, ShapeInstance, ShapeKind, Space,
 };
 use flockfield::render::{heatmap, instances};
 
@@ -131,21 +131,109 @@ fn gpu_structs_match_their_wgsl_layouts() {
         "ShapeGlobals",
         size_of::<ShapeGlobals>(),
         &[
-            ("ndc_from_world", offset_of!(ShapeGlobals, ndc_from_world)),
-            ("viewport", offset_of!(ShapeGlobals, viewport)),
+            (
+                "ndc_from_world_scale",
+                offset_of!(ShapeGlobals, ndc_from_world_scale),
+            ),
+            (
+                "ndc_from_world_offset",
+                offset_of!(ShapeGlobals, ndc_from_world_offset),
+            ),
+            ("viewport_px", offset_of!(ShapeGlobals, viewport_px)),
+            ("padding", offset_of!(ShapeGlobals, padding)),
         ],
     );
-    // The instance is a vertex buffer: its attributes follow the Rust order with these offsets.
-    let instance_offsets = [
-        offset_of!(ShapeInstance, center),
-        offset_of!(ShapeInstance, half_size),
-        offset_of!(ShapeInstance, rotation),
-        offset_of!(ShapeInstance, color),
-        offset_of!(ShapeInstance, kind),
-        offset_of!(ShapeInstance, extra),
-    ];
-    assert_eq!(instance_offsets, [0, 8, 16, 24, 40, 56]);
-    assert_eq!(size_of::<ShapeInstance>(), 72);
+}
+
+/// The vertex format that feeds a WGSL scalar or vector type.
+fn vertex_format_of(module: &naga::Module, ty: naga::Handle<naga::Type>) -> wgpu::VertexFormat {
+    use naga::{ScalarKind, TypeInner, VectorSize};
+    use wgpu::VertexFormat as F;
+    match module.types[ty].inner {
+        TypeInner::Scalar(scalar) => match scalar.kind {
+            ScalarKind::Float => F::Float32,
+            ScalarKind::Uint => F::Uint32,
+            ScalarKind::Sint => F::Sint32,
+            other => panic!("no vertex format for {other:?}"),
+        },
+        TypeInner::Vector { size, scalar } => match (scalar.kind, size) {
+            (ScalarKind::Float, VectorSize::Bi) => F::Float32x2,
+            (ScalarKind::Float, VectorSize::Tri) => F::Float32x3,
+            (ScalarKind::Float, VectorSize::Quad) => F::Float32x4,
+            (ScalarKind::Uint, VectorSize::Bi) => F::Uint32x2,
+            (ScalarKind::Uint, VectorSize::Quad) => F::Uint32x4,
+            other => panic!("no vertex format for {other:?}"),
+        },
+        ref other => panic!("no vertex format for {other:?}"),
+    }
+}
+
+#[test]
+fn shape_instances_match_the_wgsl_vertex_input_by_name() {
+    let shapes = validate("shapes", &instances::shader_source());
+    let members = shapes
+        .types
+        .iter()
+        .find_map(|(_, ty)| match &ty.inner {
+            naga::TypeInner::Struct { members, .. } if ty.name.as_deref() == Some("Instance") => {
+                Some(members.clone())
+            }
+            _ => None,
+        })
+        .expect("struct Instance in shapes.wgsl");
+    assert_eq!(
+        members.len(),
+        SHAPE_INSTANCE_ATTRIBUTES.len(),
+        "Instance members vs Rust attributes"
+    );
+    for member in &members {
+        let name = member.name.clone().unwrap_or_default();
+        let Some(naga::Binding::Location { location, .. }) = member.binding else {
+            panic!("Instance.{name} has no @location");
+        };
+        let (_, attribute) = SHAPE_INSTANCE_ATTRIBUTES
+            .iter()
+            .find(|(rust_name, _)| *rust_name == name)
+            .unwrap_or_else(|| panic!("Instance.{name} has no Rust attribute of that name"));
+        assert_eq!(attribute.shader_location, location, "{name}: location");
+        assert_eq!(
+            attribute.format,
+            vertex_format_of(&shapes, member.ty),
+            "{name}: format"
+        );
+    }
+    // The attributes tile the Rust struct: each starts where the previous ends.
+    let mut end = 0;
+    for (name, attribute) in SHAPE_INSTANCE_ATTRIBUTES {
+        assert_eq!(attribute.offset, end, "{name}: offset");
+        end += attribute.format.size();
+    }
+    assert_eq!(
+        end as usize,
+        size_of::<ShapeInstance>(),
+        "no bytes left over"
+    );
+}
+
+#[test]
+fn shape_codes_match_their_wgsl_constants() {
+    let shapes = validate("shapes", &instances::shader_source());
+    for kind in ShapeKind::ALL {
+        assert_eq!(
+            wgsl_u32(&shapes, kind.wgsl_name()),
+            Some(kind as u32),
+            "{}",
+            kind.wgsl_name()
+        );
+    }
+    for space in Space::ALL {
+        assert_eq!(
+            wgsl_u32(&shapes, space.wgsl_name()),
+            Some(space as u32),
+            "{}",
+            space.wgsl_name()
+        );
+    }
 }
 
 /// The value of a WGSL `const NAME: u32 = …u;` or the default of `override NAME: u32 = …u;`.

@@ -16,7 +16,7 @@ use crate::render::colormap::linear_rgba;
 use crate::render::font;
 use crate::render::gpu_data::{
     AttractionCode, FieldBoid, FieldObstacle, FieldParams, FieldPipelineKey, FieldShader,
-    ShapeGlobals, ShapeInstance, kind, space,
+    ShapeGlobals, ShapeInstance, ShapeKind, Space,
 };
 use crate::runner::SimSnapshot;
 use crate::sim::model::BetaTable;
@@ -284,8 +284,10 @@ pub fn extract(
     let mut frame = FrameData {
         viewport,
         shape_globals: ShapeGlobals {
-            ndc_from_world: [ndc_scale.x, ndc_scale.y, ndc_offset.x, ndc_offset.y],
-            viewport: [size.x, size.y, 0.0, 0.0],
+            ndc_from_world_scale: ndc_scale.to_array(),
+            ndc_from_world_offset: ndc_offset.to_array(),
+            viewport_px: size.to_array(),
+            padding: [0.0; 2],
         },
         ..FrameData::default()
     };
@@ -375,19 +377,21 @@ pub fn extract(
     let line = 1.5 * pixel_in_world;
     let shapes = &mut frame.shapes;
     let world =
-        |center: Vec2, half_size: Vec2, rotation: Vec2, color: [f32; 4], shape_kind: u32| {
+        |center: Vec2, half_size: Vec2, rotation: Vec2, color: [f32; 4], shape: ShapeKind| {
             ShapeInstance {
                 center: center.to_array(),
                 half_size: half_size.to_array(),
                 rotation: rotation.to_array(),
                 color,
-                kind: [shape_kind, space::WORLD, 0, 0],
-                extra: [0.0; 4],
+                shape: shape as u32,
+                space: Space::World as u32,
+                glyph_bits: 0,
+                ring_thickness: 0.0,
             }
         };
     let ring = |center: Vec2, radius: f32, thickness: f32, color: [f32; 4]| ShapeInstance {
-        extra: [thickness, 0.0, 0.0, 0.0],
-        ..world(center, Vec2::splat(radius), Vec2::X, color, kind::RING)
+        ring_thickness: thickness,
+        ..world(center, Vec2::splat(radius), Vec2::X, color, ShapeKind::Ring)
     };
     let segment = |from: Vec2, to: Vec2, thickness: f32, color: [f32; 4]| {
         let delta = to - from;
@@ -398,7 +402,7 @@ pub fn extract(
             Vec2::new(0.5 * length, 0.5 * thickness),
             direction,
             color,
-            kind::RECT,
+            ShapeKind::Rect,
         )
     };
 
@@ -409,7 +413,7 @@ pub fn extract(
             Vec2::splat(obstacle[2] as f32),
             Vec2::X,
             linear_rgba([44, 46, 56], 1.0),
-            kind::DISK,
+            ShapeKind::Disk,
         ));
         shapes.push(ring(
             center,
@@ -430,7 +434,7 @@ pub fn extract(
         Vec2::splat(model.target_radius as f32),
         Vec2::X,
         linear_rgba([255, 70, 70], 0.35),
-        kind::DISK,
+        ShapeKind::Disk,
     ));
     shapes.push(ring(
         target,
@@ -492,7 +496,7 @@ pub fn extract(
             body,
             heading,
             linear_rgba(color, 1.0),
-            kind::RECT,
+            ShapeKind::Rect,
         ));
         // Front mark: a dark bar across the front axle.
         let front = position + heading * (0.7 * body.x);
@@ -501,7 +505,7 @@ pub fn extract(
             Vec2::new(0.18 * body.x, 0.85 * body.y),
             heading,
             linear_rgba([25, 25, 30], 1.0),
-            kind::RECT,
+            ShapeKind::Rect,
         ));
     }
 
@@ -549,14 +553,16 @@ fn colorbar(shapes: &mut Vec<ShapeInstance>, size: Vec2, [low, high]: [f32; 2]) 
     let scale = colorbar_scale(size.y);
     let bar_half = Vec2::new(6.0 * scale, 0.4 * size.y);
     let center = Vec2::new(size.x - 10.0 * scale - bar_half.x, 0.5 * size.y);
-    let pixel = |center: Vec2, half_size: Vec2, color: [f32; 4], shape_kind: u32, bits: u32| {
+    let pixel = |center: Vec2, half_size: Vec2, color: [f32; 4], shape: ShapeKind, bits: u32| {
         ShapeInstance {
             center: center.to_array(),
             half_size: half_size.to_array(),
             rotation: [1.0, 0.0],
             color,
-            kind: [shape_kind, space::PIXELS, bits, 0],
-            extra: [0.0; 4],
+            shape: shape as u32,
+            space: Space::Pixels as u32,
+            glyph_bits: bits,
+            ring_thickness: 0.0,
         }
     };
     let label_width = 4.0 * 5.0 * scale;
@@ -564,10 +570,10 @@ fn colorbar(shapes: &mut Vec<ShapeInstance>, size: Vec2, [low, high]: [f32; 2]) 
         center - Vec2::new(0.5 * label_width + 2.0 * scale, 0.0),
         bar_half + Vec2::new(0.5 * label_width + 6.0 * scale, 4.0 * scale),
         linear_rgba([10, 10, 14], 0.6),
-        kind::RECT,
+        ShapeKind::Rect,
         0,
     ));
-    shapes.push(pixel(center, bar_half, [1.0; 4], kind::COLORBAR, 0));
+    shapes.push(pixel(center, bar_half, [1.0; 4], ShapeKind::Colorbar, 0));
     let high = if high > low { high } else { low + 1.0 };
     let first = low.ceil() as i32;
     let last = high.floor() as i32;
@@ -580,7 +586,7 @@ fn colorbar(shapes: &mut Vec<ShapeInstance>, size: Vec2, [low, high]: [f32; 2]) 
             Vec2::new(tick_x, y),
             Vec2::new(3.0 * scale, 0.5 * scale),
             linear_rgba([235, 235, 235], 1.0),
-            kind::RECT,
+            ShapeKind::Rect,
             0,
         ));
         let label = font::decade_label(exponent);
@@ -594,7 +600,7 @@ fn colorbar(shapes: &mut Vec<ShapeInstance>, size: Vec2, [low, high]: [f32; 2]) 
                 Vec2::new(x, y),
                 glyph_half,
                 linear_rgba([235, 235, 235], 1.0),
-                kind::GLYPH,
+                ShapeKind::Glyph,
                 bits,
             ));
         }

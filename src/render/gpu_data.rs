@@ -1,5 +1,8 @@
-//! `#[repr(C)]` GPU structs, padded to WGSL's layout rules by hand (no
-//! `Vec3A`/`Mat3A`); `tests/shaders.rs` checks them against naga's layouts.
+//! `#[repr(C)]` GPU structs with named fields, padded to WGSL's layout rules by
+//! hand (no `Vec3A`/`Mat3A`), and the codes the shaders compare against
+//! (`AttractionCode`, `ShapeKind`, `Space`); `tests/shaders.rs` checks every
+//! struct against naga's layout of its WGSL twin and every code against its
+//! WGSL constant.
 
 use bytemuck::{Pod, Zeroable};
 
@@ -129,13 +132,19 @@ impl FieldPipelineKey {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct ShapeGlobals {
-    /// ndc = world · xy + zw.
-    pub ndc_from_world: [f32; 4],
-    /// Target width, height in pixels; unused; unused.
-    pub viewport: [f32; 4],
+    /// ndc = world · scale + offset: the scale.
+    pub ndc_from_world_scale: [f32; 2],
+    /// … and the offset.
+    pub ndc_from_world_offset: [f32; 2],
+    /// Target width and height in pixels.
+    pub viewport_px: [f32; 2],
+    /// Padding to WGSL's 16-byte struct size.
+    pub padding: [f32; 2],
 }
 
-/// One instanced shape. Keep in sync with shaders/shapes.wgsl (`Instance`).
+/// One instanced shape: a vertex buffer entry (`step_mode: Instance`).
+/// Keep in sync with shaders/shapes.wgsl (`Instance`; tests/shaders.rs checks
+/// every attribute's location, offset and format by name).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct ShapeInstance {
@@ -145,32 +154,130 @@ pub struct ShapeInstance {
     pub half_size: [f32; 2],
     /// (cos, sin) of the rotation.
     pub rotation: [f32; 2],
-    /// Linear RGBA, premultiplied later by coverage.
+    /// Linear RGBA with straight (not premultiplied) alpha; the shader
+    /// multiplies the alpha by the shape's coverage.
     pub color: [f32; 4],
-    /// Kind, space, glyph bits, unused.
-    pub kind: [u32; 4],
-    /// Ring thickness, unused…
-    pub extra: [f32; 4],
+    /// What to draw: a [`ShapeKind`].
+    pub shape: u32,
+    /// Where `center` and `half_size` are measured: a [`Space`].
+    pub space: u32,
+    /// A glyph's 3×5 bitmap, bit (row · 3 + column), row 0 at the top.
+    pub glyph_bits: u32,
+    /// A ring's thickness (the units of `half_size`).
+    pub ring_thickness: f32,
 }
 
-/// Shape kinds. Keep in sync with shaders/shapes.wgsl (`KIND_*`).
-pub mod kind {
+/// Vertex attributes of [`ShapeInstance`], by field name (shapes.wgsl's
+/// `Instance` members carry the same names and locations).
+pub const SHAPE_INSTANCE_ATTRIBUTES: [(&str, wgpu::VertexAttribute); 8] = {
+    use std::mem::offset_of;
+    const fn attribute(
+        location: u32,
+        offset: usize,
+        format: wgpu::VertexFormat,
+    ) -> wgpu::VertexAttribute {
+        wgpu::VertexAttribute {
+            format,
+            offset: offset as u64,
+            shader_location: location,
+        }
+    }
+    use wgpu::VertexFormat::{Float32, Float32x2, Float32x4, Uint32};
+    [
+        (
+            "center",
+            attribute(0, offset_of!(ShapeInstance, center), Float32x2),
+        ),
+        (
+            "half_size",
+            attribute(1, offset_of!(ShapeInstance, half_size), Float32x2),
+        ),
+        (
+            "rotation",
+            attribute(2, offset_of!(ShapeInstance, rotation), Float32x2),
+        ),
+        (
+            "color",
+            attribute(3, offset_of!(ShapeInstance, color), Float32x4),
+        ),
+        (
+            "shape",
+            attribute(4, offset_of!(ShapeInstance, shape), Uint32),
+        ),
+        (
+            "space",
+            attribute(5, offset_of!(ShapeInstance, space), Uint32),
+        ),
+        (
+            "glyph_bits",
+            attribute(6, offset_of!(ShapeInstance, glyph_bits), Uint32),
+        ),
+        (
+            "ring_thickness",
+            attribute(7, offset_of!(ShapeInstance, ring_thickness), Float32),
+        ),
+    ]
+};
+
+/// What a [`ShapeInstance`] draws. Keep in sync with shaders/shapes.wgsl
+/// (`KIND_*`; tests/shaders.rs checks the values).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShapeKind {
     /// Filled rectangle.
-    pub const RECT: u32 = 0;
+    Rect = 0,
     /// Filled disk.
-    pub const DISK: u32 = 1;
-    /// Ring of `extra[0]` thickness inside radius `half_size.x`.
-    pub const RING: u32 = 2;
+    Disk = 1,
+    /// Ring of `ring_thickness` inside radius `half_size.x`.
+    Ring = 2,
     /// 3×5 bitmap glyph.
-    pub const GLYPH: u32 = 3;
+    Glyph = 3,
     /// The colour bar's gradient.
-    pub const COLORBAR: u32 = 4;
+    Colorbar = 4,
 }
 
-/// Coordinate spaces of shapes.
-pub mod space {
+impl ShapeKind {
+    /// Every kind.
+    pub const ALL: [Self; 5] = [
+        Self::Rect,
+        Self::Disk,
+        Self::Ring,
+        Self::Glyph,
+        Self::Colorbar,
+    ];
+
+    /// The WGSL constant's name.
+    pub const fn wgsl_name(self) -> &'static str {
+        match self {
+            Self::Rect => "KIND_RECT",
+            Self::Disk => "KIND_DISK",
+            Self::Ring => "KIND_RING",
+            Self::Glyph => "KIND_GLYPH",
+            Self::Colorbar => "KIND_COLORBAR",
+        }
+    }
+}
+
+/// Where a shape's coordinates are measured. Keep in sync with
+/// shaders/shapes.wgsl (`SPACE_*`; tests/shaders.rs checks the values).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Space {
     /// World units through the camera.
-    pub const WORLD: u32 = 0;
+    World = 0,
     /// Pixels from the top left of the target.
-    pub const PIXELS: u32 = 1;
+    Pixels = 1,
+}
+
+impl Space {
+    /// Every space.
+    pub const ALL: [Self; 2] = [Self::World, Self::Pixels];
+
+    /// The WGSL constant's name.
+    pub const fn wgsl_name(self) -> &'static str {
+        match self {
+            Self::World => "SPACE_WORLD",
+            Self::Pixels => "SPACE_PIXELS",
+        }
+    }
 }

@@ -4,7 +4,7 @@
 
 use crate::render::extract::FrameData;
 use crate::render::gpu::GrowingBuffer;
-use crate::render::gpu_data::{ShapeGlobals, ShapeInstance};
+use crate::render::gpu_data::{SHAPE_INSTANCE_ATTRIBUTES, ShapeGlobals, ShapeInstance};
 
 /// The shape pipeline and its buffers.
 pub struct ShapeRenderer {
@@ -24,15 +24,20 @@ pub fn shader_source() -> String {
     )
 }
 
-/// Vertex attributes of [`ShapeInstance`]. Keep in sync with shaders/shapes.wgsl (`Instance`).
-const ATTRIBUTES: [wgpu::VertexAttribute; 6] = wgpu::vertex_attr_array![
-    0 => Float32x2,
-    1 => Float32x2,
-    2 => Float32x2,
-    3 => Float32x4,
-    4 => Uint32x4,
-    5 => Float32x4,
-];
+/// Vertex attributes of [`ShapeInstance`], without their names.
+const ATTRIBUTES: [wgpu::VertexAttribute; SHAPE_INSTANCE_ATTRIBUTES.len()] = {
+    let mut attributes = [wgpu::VertexAttribute {
+        format: wgpu::VertexFormat::Float32,
+        offset: 0,
+        shader_location: 0,
+    }; SHAPE_INSTANCE_ATTRIBUTES.len()];
+    let mut index = 0;
+    while index < attributes.len() {
+        attributes[index] = SHAPE_INSTANCE_ATTRIBUTES[index].1;
+        index += 1;
+    }
+    attributes
+};
 
 impl ShapeRenderer {
     /// Builds the pipeline for targets of `format`, alpha-blended.
