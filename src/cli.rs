@@ -69,14 +69,14 @@ pub enum Command {
         #[arg(long, default_value_t = RenderOptions::default().fps, allow_negative_numbers = true)]
         fps: f64,
         /// Frame size, WIDTHxHEIGHT.
-        #[arg(long, default_value = "1280x720", value_parser = headless::parse_size)]
-        size: [u32; 2],
+        #[arg(long, default_value_t = FrameSize(RenderOptions::default().size))]
+        size: FrameSize,
         /// Heat map: leader, flock, boid:N (1-based) or off.
         #[arg(long, default_value_t = RenderOptions::default().field)]
         field: String,
-        /// Trails of past positions.
-        #[arg(long, default_value = "on", value_parser = parse_on_off, action = clap::ArgAction::Set)]
-        trails: bool,
+        /// Trails of past positions: on or off.
+        #[arg(long, default_value_t = OnOff(RenderOptions::default().trails))]
+        trails: OnOff,
         /// Render only these simulated times (seconds, comma-separated), e.g. 0,20,300.
         #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
         frame_at: Option<Vec<f64>>,
@@ -95,11 +95,43 @@ pub enum Command {
     },
 }
 
-fn parse_on_off(text: &str) -> Result<bool, String> {
-    match text {
-        "on" => Ok(true),
-        "off" => Ok(false),
-        _ => Err(format!("`{text}`: use on or off")),
+/// `WIDTHxHEIGHT` on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameSize(pub [u32; 2]);
+
+impl std::fmt::Display for FrameSize {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}x{}", self.0[0], self.0[1])
+    }
+}
+
+impl std::str::FromStr for FrameSize {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        headless::parse_size(text).map(Self)
+    }
+}
+
+/// `on` or `off` on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OnOff(pub bool);
+
+impl std::fmt::Display for OnOff {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0 { "on" } else { "off" })
+    }
+}
+
+impl std::str::FromStr for OnOff {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "on" => Ok(Self(true)),
+            "off" => Ok(Self(false)),
+            _ => Err(format!("`{text}`: use on or off")),
+        }
     }
 }
 
@@ -156,24 +188,20 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
                 out_dir: out,
                 t_end_secs: t_end,
                 fps,
-                size,
+                size: size.0,
                 field,
-                trails,
+                trails: trails.0,
                 frame_at,
             };
             let total = headless::frame_times(&options)?.len();
-            let bar =
-                ProgressBar::with_draw_target(Some(total as u64), ProgressDrawTarget::stderr());
-            if let Ok(style) = ProgressStyle::with_template(
+            let progress = DelayedProgress::new(
+                total as u64,
                 "{bar:40} {pos}/{len} frames  {per_sec}  [{elapsed_precise} elapsed, {eta} left]",
-            ) {
-                bar.set_style(style);
-            }
-            if !std::io::stderr().is_terminal() {
-                bar.set_draw_target(ProgressDrawTarget::hidden());
-            }
-            let report = headless::run(&valid, &options, |done, _| bar.set_position(done as u64));
-            bar.finish_and_clear();
+            );
+            let report = headless::run(&valid, &options, |done, _| {
+                progress.update(done as u64, None);
+            });
+            progress.finish();
             let report = report.with_context(|| format!("rendering {}", scenario.display()))?;
             let per_frame =
                 |total: Duration| total.as_secs_f64() * 1000.0 / report.frames.max(1) as f64;
@@ -216,8 +244,14 @@ fn simulate_command(
     options: SimulateOptions,
 ) -> anyhow::Result<std::process::ExitCode> {
     let scenario = config::load(&path)?;
-    let progress = DelayedProgress::new(options.t_end_secs);
-    let result = simulate::run(&scenario, &options, |t| progress.update(t));
+    // Positions in milliseconds of simulated time.
+    let progress = DelayedProgress::new(
+        (options.t_end_secs * 1000.0) as u64,
+        "{bar:40} {msg} sim-s  [{elapsed_precise} elapsed, {eta} left]",
+    );
+    let result = simulate::run(&scenario, &options, |t| {
+        progress.update((t * 1000.0) as u64, Some(format!("{t:.1}")));
+    });
     progress.finish();
     match result {
         Ok(summary) => {
@@ -243,8 +277,8 @@ fn simulate_command(
     }
 }
 
-/// A progress bar on stderr that appears only when stderr is a terminal and
-/// the run has lasted more than a second.
+/// A progress bar on stderr (the one builder of `simulate` and `render`) that
+/// appears only when stderr is a terminal and the run has lasted more than a second.
 struct DelayedProgress {
     bar: ProgressBar,
     started: Instant,
@@ -255,14 +289,10 @@ struct DelayedProgress {
 impl DelayedProgress {
     const DELAY: Duration = Duration::from_secs(1);
 
-    fn new(t_end_secs: f64) -> Self {
-        let bar = ProgressBar::with_draw_target(
-            Some((t_end_secs * 1000.0) as u64),
-            ProgressDrawTarget::hidden(),
-        );
-        if let Ok(style) = ProgressStyle::with_template(
-            "{bar:40} {msg} sim-s  [{elapsed_precise} elapsed, {eta} left]",
-        ) {
+    /// A bar of `length` steps drawn with indicatif's `template`.
+    fn new(length: u64, template: &str) -> Self {
+        let bar = ProgressBar::with_draw_target(Some(length), ProgressDrawTarget::hidden());
+        if let Ok(style) = ProgressStyle::with_template(template) {
             bar.set_style(style);
         }
         Self {
@@ -273,14 +303,15 @@ impl DelayedProgress {
         }
     }
 
-    fn update(&self, t_secs: f64) {
+    /// Moves to `position`, with `message` as the template's `{msg}`.
+    fn update(&self, position: u64, message: Option<String>) {
         if self.terminal && !self.shown.get() && self.started.elapsed() > Self::DELAY {
             self.bar.set_draw_target(ProgressDrawTarget::stderr());
             self.shown.set(true);
         }
-        self.bar.set_position((t_secs * 1000.0) as u64);
-        if self.shown.get() {
-            self.bar.set_message(format!("{t_secs:.1}"));
+        self.bar.set_position(position);
+        if let (true, Some(message)) = (self.shown.get(), message) {
+            self.bar.set_message(message);
         }
     }
 

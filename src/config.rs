@@ -8,42 +8,83 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::sim::{Problems, Scenario, ValidScenario};
+use serde::Deserialize as _;
+use toml::de::{DeTable, DeValue};
+
+use crate::sim::{Scenario, ValidScenario};
+
+/// One problem of a scenario file: where, which key, what.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FileProblem {
+    /// 1-based line of the key in the file, when known.
+    pub line: Option<usize>,
+    /// The dotted key (`params.gains.alpha`, `scene.boids[3]`).
+    pub key: String,
+    /// What is wrong and how to fix it.
+    pub message: String,
+}
+
+impl std::fmt::Display for FileProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.line {
+            Some(line) => write!(f, "line {line}: `{}` {}", self.key, self.message),
+            None => write!(f, "`{}` {}", self.key, self.message),
+        }
+    }
+}
+
+/// Every problem of a file, in file order.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct FileProblems(pub Vec<FileProblem>);
+
+impl std::fmt::Display for FileProblems {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        for (index, problem) in self.0.iter().enumerate() {
+            if index > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "  - {problem}")?;
+        }
+        Ok(())
+    }
+}
 
 /// What went wrong with a scenario file.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
     /// The file could not be read.
-    #[error("{path}: cannot read the scenario file: {source}")]
+    #[error("{path}: cannot read the scenario file: {error}{hint}")]
     Read {
         /// The file.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        error: std::io::Error,
+        /// What else the name could mean (the built-in scenarios), or empty.
+        hint: String,
     },
-    /// The file is not TOML of the scenario format.
-    #[error("{path}: not a valid scenario file: {message}")]
-    Parse {
+    /// The file is not TOML at all.
+    #[error("{path}: not a TOML file: {message}")]
+    Syntax {
         /// The file.
         path: PathBuf,
-        /// The parser's message, with line, column and key.
+        /// The parser's message, with line, column and a snippet.
         message: String,
     },
-    /// The file parses but its values are not valid.
+    /// The file parses but some keys or values are not valid.
     #[error("{path}: the scenario is not valid:\n{problems}")]
     Invalid {
         /// The file.
         path: PathBuf,
-        /// Every problem, each with its key.
-        problems: Problems,
+        /// Every problem, each with its line and key, in file order.
+        problems: FileProblems,
     },
     /// The file could not be written.
-    #[error("{path}: cannot write the scenario file: {source}")]
+    #[error("{path}: cannot write the scenario file: {error}")]
     Write {
         /// The file.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The scenario could not be turned into TOML.
     #[error("cannot serialise the scenario: {0}")]
@@ -95,18 +136,185 @@ pub fn builtin(name: &str) -> Option<Result<ValidScenario, ConfigError>> {
         })
 }
 
-/// Parses and validates scenario text; `path` names it in errors.
+/// Parses and validates scenario text; `path` names it in errors. Every
+/// problem of the file is reported at once, in file order: each key that does
+/// not deserialise (unknown, wrong type) is set aside and the rest read again,
+/// then the values that did are validated.
 pub fn parse(text: &str, path: &Path) -> Result<ValidScenario, ConfigError> {
-    let scenario: Scenario = toml::from_str(text).map_err(|error| ConfigError::Parse {
+    let mut tree = DeTable::parse(text).map_err(|error| ConfigError::Syntax {
         path: path.to_owned(),
-        message: explain_parse_error(&error),
+        message: error.to_string(),
     })?;
-    scenario
-        .validate()
-        .map_err(|problems| ConfigError::Invalid {
-            path: path.to_owned(),
-            problems,
-        })
+    let mut problems = Vec::new();
+    let scenario = loop {
+        match Scenario::deserialize(toml::de::Deserializer::from(tree.clone())) {
+            Ok(scenario) => break Some(scenario),
+            Err(error) => {
+                let at = error.span().map(|span| span.start);
+                let removed = at.and_then(|at| remove_entry_at(tree.get_mut(), at));
+                problems.push(FileProblem {
+                    line: at.map(|at| line_of(text, at)),
+                    key: removed.clone().unwrap_or_else(|| "?".to_owned()),
+                    message: explain_parse_error(error.message()),
+                });
+                if removed.is_none() || problems.len() > MAX_PARSE_PROBLEMS {
+                    break None;
+                }
+            }
+        }
+    };
+    match scenario.as_ref().map(Scenario::validate) {
+        Some(Ok(valid)) if problems.is_empty() => return Ok(valid),
+        Some(Err(validation)) => {
+            for problem in validation.0 {
+                let at = span_of_key(tree.get_ref(), &problem.key);
+                problems.push(FileProblem {
+                    line: at.map(|at| line_of(text, at)),
+                    key: problem.key,
+                    message: problem.message,
+                });
+            }
+        }
+        _ => {}
+    }
+    // File order; problems without a line go last, in the order found.
+    problems.sort_by_key(|problem| problem.line.unwrap_or(usize::MAX));
+    Err(ConfigError::Invalid {
+        path: path.to_owned(),
+        problems: FileProblems(problems),
+    })
+}
+
+/// Keys set aside before giving up (a file this broken is not worth more).
+const MAX_PARSE_PROBLEMS: usize = 64;
+
+/// 1-based line of byte `at` of `text`.
+fn line_of(text: &str, at: usize) -> usize {
+    text.get(..at)
+        .map_or(0, |before| before.matches('\n').count())
+        + 1
+}
+
+fn span_contains(span: std::ops::Range<usize>, at: usize) -> bool {
+    span.start <= at && at < span.end.max(span.start + 1)
+}
+
+/// One step of a path into the tree: a key, or an array index.
+#[derive(Clone, Debug)]
+enum Step {
+    Key(String),
+    Index(usize),
+}
+
+/// The path of the deepest key whose key or value spans byte `at`. Every
+/// table is searched: a table made by a `[header]` does not span its keys.
+fn entry_path_at(table: &DeTable<'_>, at: usize, path: &mut Vec<Step>, best: &mut Vec<Step>) {
+    for (key, value) in table.iter() {
+        path.push(Step::Key(key.get_ref().to_string()));
+        if (span_contains(key.span(), at) || span_contains(value.span(), at))
+            && path.len() > best.len()
+        {
+            best.clone_from(path);
+        }
+        match value.get_ref() {
+            DeValue::Table(inner) => entry_path_at(inner, at, path, best),
+            DeValue::Array(array) => {
+                for (index, item) in array.iter().enumerate() {
+                    if let DeValue::Table(inner) = item.get_ref() {
+                        path.push(Step::Index(index));
+                        entry_path_at(inner, at, path, best);
+                        path.pop();
+                    }
+                }
+            }
+            _ => {}
+        }
+        path.pop();
+    }
+}
+
+/// Removes the deepest key that spans byte `at`; returns its dotted path.
+fn remove_entry_at(table: &mut DeTable<'_>, at: usize) -> Option<String> {
+    let mut best = Vec::new();
+    entry_path_at(table, at, &mut Vec::new(), &mut best);
+    let (Step::Key(last), parents) = best.split_last()? else {
+        return None;
+    };
+    let parent = table_at(table, parents)?;
+    let key = parent.iter().find(|(k, _)| k.get_ref() == last)?.0.clone();
+    parent.remove(&key)?;
+    Some(dotted(&best))
+}
+
+/// The table that `steps` lead to.
+fn table_at<'a, 'i>(table: &'a mut DeTable<'i>, steps: &[Step]) -> Option<&'a mut DeTable<'i>> {
+    let Some((first, rest)) = steps.split_first() else {
+        return Some(table);
+    };
+    let Step::Key(name) = first else {
+        return None;
+    };
+    let key = table.iter().find(|(k, _)| k.get_ref() == name)?.0.clone();
+    match (table.get_mut(&key)?.get_mut(), rest.split_first()) {
+        (DeValue::Table(inner), _) => table_at(inner, rest),
+        (DeValue::Array(array), Some((Step::Index(index), rest))) => {
+            match array.get_mut(*index)?.get_mut() {
+                DeValue::Table(inner) => table_at(inner, rest),
+                _ => None,
+            }
+        }
+        _ => None,
+    }
+}
+
+/// `params.obstacles[0].radius` from its steps.
+fn dotted(steps: &[Step]) -> String {
+    let mut text = String::new();
+    for step in steps {
+        match step {
+            Step::Key(name) if text.is_empty() => text.push_str(name),
+            Step::Key(name) => {
+                text.push('.');
+                text.push_str(name);
+            }
+            Step::Index(index) => text.push_str(&format!("[{index}]")),
+        }
+    }
+    text
+}
+
+/// Where the dotted `key` (`params.obstacles[0].radius`, `scene.boids[3]`)
+/// starts in the file; the deepest part of it that exists.
+fn span_of_key(table: &DeTable<'_>, key: &str) -> Option<usize> {
+    let mut current: Option<&DeValue<'_>>;
+    let mut found = None;
+    let mut table = Some(table);
+    for part in key.split('.') {
+        let (name, indices) = match part.split_once('[') {
+            Some((name, rest)) => (name, Some(rest)),
+            None => (part, None),
+        };
+        let (entry_key, value) = table?.iter().find(|(k, _)| k.get_ref() == name)?;
+        found = Some(entry_key.span().start);
+        current = Some(value.get_ref());
+        for index in indices
+            .into_iter()
+            .flat_map(|rest| rest.split('['))
+            .filter_map(|index| index.trim_end_matches(']').parse::<usize>().ok())
+        {
+            let DeValue::Array(array) = current? else {
+                return found;
+            };
+            let item = array.get(index)?;
+            found = Some(item.span().start);
+            current = Some(item.get_ref());
+        }
+        table = match current {
+            Some(DeValue::Table(inner)) => Some(inner),
+            _ => None,
+        };
+    }
+    found
 }
 
 /// Loads a scenario: a file path, or the name of a built-in scenario
@@ -114,17 +322,46 @@ pub fn parse(text: &str, path: &Path) -> Result<ValidScenario, ConfigError> {
 pub fn load(path: &Path) -> Result<ValidScenario, ConfigError> {
     match std::fs::read_to_string(path) {
         Ok(text) => parse(&text, path),
-        Err(source) => {
+        Err(error) => {
             let name = path.to_str().unwrap_or_default();
+            let not_found = error.kind() == std::io::ErrorKind::NotFound;
             match builtin(name) {
-                Some(result) if source.kind() == std::io::ErrorKind::NotFound => result,
+                Some(result) if not_found => result,
                 _ => Err(ConfigError::Read {
                     path: path.to_owned(),
-                    source,
+                    hint: if not_found {
+                        builtin_hint(name)
+                    } else {
+                        String::new()
+                    },
+                    error,
                 }),
             }
         }
     }
+}
+
+/// "; it is not a built-in scenario either (built-ins: arrowhead, …): did you
+/// mean `arrowhead`?" for a name that is not a file.
+fn builtin_hint(name: &str) -> String {
+    let names: Vec<&str> = BUILTIN_SCENARIOS.iter().map(|b| b.name).collect();
+    let stem = Path::new(name)
+        .file_stem()
+        .and_then(|stem| stem.to_str())
+        .unwrap_or(name);
+    let nearest = names
+        .iter()
+        .map(|candidate| (strsim::levenshtein(stem, candidate), *candidate))
+        .min()
+        .filter(|(distance, candidate)| *distance <= 3.max(candidate.len() / 3));
+    let mut hint = format!(
+        "; it is not a built-in scenario either (built-ins: {})",
+        names.join(", ")
+    );
+    if let Some((_, candidate)) = nearest {
+        hint.push_str(&format!(": did you mean `{candidate}`?"));
+    }
+    hint
 }
 
 /// The scenario as TOML that [`parse`] reads back to an equal scenario.
@@ -136,9 +373,9 @@ pub fn to_toml(scenario: &Scenario) -> Result<String, ConfigError> {
 /// failed write never leaves a half file under the final name.
 pub fn save(scenario: &Scenario, path: &Path) -> Result<(), ConfigError> {
     let text = to_toml(scenario)?;
-    write_atomically(path, text.as_bytes()).map_err(|source| ConfigError::Write {
+    write_atomically(path, text.as_bytes()).map_err(|error| ConfigError::Write {
         path: path.to_owned(),
-        source,
+        error,
     })
 }
 
@@ -154,9 +391,9 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     Ok(())
 }
 
-/// The parser's message, with a hint where serde's own is terse.
-fn explain_parse_error(error: &toml::de::Error) -> String {
-    let message = error.to_string();
+/// The deserialiser's message, with a hint where serde's own is terse.
+fn explain_parse_error(message: &str) -> String {
+    let message = message.to_owned();
     let hint = if message.contains("untagged enum PerPair") {
         Some(
             "a gain is one number, a list with one number per boid, or a list of lists (one row per boid)",
@@ -167,7 +404,7 @@ fn explain_parse_error(error: &toml::de::Error) -> String {
         None
     };
     match hint {
-        Some(hint) => format!("{message}hint: {hint}"),
+        Some(hint) => format!("{message}; hint: {hint}"),
         None => message,
     }
 }

@@ -80,12 +80,12 @@ pub enum HeadlessError {
     #[error(transparent)]
     Render(#[from] RenderError),
     /// A file could not be written.
-    #[error("{path}: cannot write: {source}")]
+    #[error("{path}: cannot write: {error}")]
     Write {
         /// The file.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The simulation stopped.
     #[error("the simulation stopped at t = {time_secs:.6} s: {message}")]
@@ -263,9 +263,9 @@ pub fn run(
         .map_err(HeadlessError::Options)?;
     let times = frame_times(options)?;
     let [width, height] = options.size;
-    std::fs::create_dir_all(&options.out_dir).map_err(|source| HeadlessError::Write {
+    std::fs::create_dir_all(&options.out_dir).map_err(|error| HeadlessError::Write {
         path: options.out_dir.clone(),
-        source,
+        error,
     })?;
     let gpu = GpuContext::headless()?;
     let view = ViewSettings {
@@ -284,17 +284,17 @@ pub fn run(
         .spawn(move || -> Result<(), HeadlessError> {
             for job in worker_jobs {
                 crate::io::png::write_rgba(&job.path, job.width, job.height, &job.pixels).map_err(
-                    |source| HeadlessError::Write {
+                    |error| HeadlessError::Write {
                         path: job.path,
-                        source,
+                        error,
                     },
                 )?;
             }
             Ok(())
         })
-        .map_err(|source| HeadlessError::Write {
+        .map_err(|error| HeadlessError::Write {
             path: options.out_dir.clone(),
-            source,
+            error,
         })?;
 
     let mut csv = String::from("frame,t\n");
@@ -340,9 +340,9 @@ pub fn run(
         }
     }
     let csv_path = options.out_dir.join("frames.csv");
-    write_atomically(&csv_path, csv.as_bytes()).map_err(|source| HeadlessError::Write {
+    write_atomically(&csv_path, csv.as_bytes()).map_err(|error| HeadlessError::Write {
         path: csv_path,
-        source,
+        error,
     })?;
     report.elapsed = started.elapsed();
     match failure {

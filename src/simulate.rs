@@ -83,33 +83,9 @@ pub struct Summary {
     /// Per boid: which way it passed the obstacles.
     pub passages: Vec<Passage>,
     /// Integrator work.
-    pub steps: StepCounts,
+    pub steps: IntegratorStats,
     /// Why the run stopped early (null if it reached `t_end`).
     pub error: Option<String>,
-}
-
-/// Integrator work counters, for the summary.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-pub struct StepCounts {
-    /// Accepted steps.
-    pub accepted: u64,
-    /// Steps rejected for their error estimate.
-    pub rejected_error: u64,
-    /// Steps rejected because they left the domain of L.
-    pub rejected_domain: u64,
-    /// Vector-field evaluations.
-    pub field_evals: u64,
-}
-
-impl From<IntegratorStats> for StepCounts {
-    fn from(stats: IntegratorStats) -> Self {
-        Self {
-            accepted: stats.accepted,
-            rejected_error: stats.rejected_error,
-            rejected_domain: stats.rejected_domain,
-            field_evals: stats.field_evals,
-        }
-    }
 }
 
 /// Why a batch run failed.
@@ -129,13 +105,16 @@ pub enum SimulateError {
         /// The summary up to that point (also written to the summary file).
         summary: Box<Summary>,
     },
+    /// The summary could not be turned into JSON.
+    #[error("cannot write the summary as JSON: {0}")]
+    Json(#[from] serde_json::Error),
     /// An output file could not be written.
-    #[error("{path}: cannot write: {source}")]
+    #[error("{path}: cannot write: {error}")]
     Write {
         /// The file.
         path: PathBuf,
         /// Why.
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }
 
@@ -205,10 +184,10 @@ pub fn run(
 
     let summary = summarize(scenario, &flock, initial_lyapunov, stop.as_ref());
     if let Some(path) = &options.summary {
-        let json = serde_json::to_string_pretty(&summary).unwrap_or_default();
-        write_atomically(path, json.as_bytes()).map_err(|source| SimulateError::Write {
+        let json = serde_json::to_string_pretty(&summary)?;
+        write_atomically(path, json.as_bytes()).map_err(|error| SimulateError::Write {
             path: path.clone(),
-            source,
+            error,
         })?;
     }
     match stop {
@@ -244,7 +223,7 @@ fn summarize(
         final_formation_error: metrics.formation_error,
         final_leader_distance: metrics.leader_distance,
         passages: metrics.passages.clone(),
-        steps: flock.integrator_stats().into(),
+        steps: flock.integrator_stats(),
         error: stop.map(ToString::to_string),
     }
 }
@@ -263,9 +242,9 @@ impl CsvWriter {
             Some(parent) if !parent.as_os_str().is_empty() => parent,
             _ => Path::new("."),
         };
-        let write_error = |source| SimulateError::Write {
+        let write_error = |error| SimulateError::Write {
             path: path.to_owned(),
-            source,
+            error,
         };
         let temp = tempfile::Builder::new()
             .prefix(".flockfield-")
@@ -300,9 +279,9 @@ impl CsvWriter {
                 boid.v,
                 boid.omega
             )
-            .map_err(|source| SimulateError::Write {
+            .map_err(|error| SimulateError::Write {
                 path: self.path.clone(),
-                source,
+                error,
             })?;
         }
         Ok(())
@@ -310,9 +289,9 @@ impl CsvWriter {
 
     fn finish(self) -> Result<(), SimulateError> {
         let path = self.path;
-        let write_error = |source| SimulateError::Write {
+        let write_error = |error| SimulateError::Write {
             path: path.clone(),
-            source,
+            error,
         };
         let temp = self
             .file

@@ -34,8 +34,7 @@ fn render_writes_frames_and_their_times() {
     );
     for index in 0..6 {
         let (width, height, pixels) =
-            flockfield::io::png::read_rgba(&dir.path().join(format!("frame_{index:05}.png")))
-                .unwrap();
+            common::read_png(&dir.path().join(format!("frame_{index:05}.png")));
         assert_eq!((width, height), (320, 192));
         assert_eq!(pixels.len(), 320 * 192 * 4);
     }

@@ -28,12 +28,12 @@ fn render_on(backend: &str) -> (bool, String, Option<Vec<u8>>) {
         .output()
         .unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
-    let frame = flockfield::io::png::read_rgba(&dir.path().join("frame_00000.png"))
-        .ok()
-        .map(|(width, height, pixels)| {
-            assert_eq!((width, height), (640, 360));
-            pixels
-        });
+    let path = dir.path().join("frame_00000.png");
+    let frame = path.exists().then(|| {
+        let (width, height, pixels) = common::read_png(&path);
+        assert_eq!((width, height), (640, 360));
+        pixels
+    });
     (output.status.success(), stderr, frame)
 }
 

@@ -8,7 +8,9 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
-use flockfield::runner::{RunMode, SimCommand, SimEvent, SimHandle, SimRunner, SimSnapshot};
+use flockfield::runner::{
+    RunMode, RunnerError, SimCommand, SimEvent, SimHandle, SimRunner, SimSnapshot,
+};
 use flockfield::sim::{Flock, FormationPreset, FormationSpec, params::PerPair};
 
 /// Waits (up to 10 s) until the newest snapshot satisfies `condition`.
@@ -121,7 +123,11 @@ fn parameter_and_formation_edits_apply_live() {
         preset: FormationPreset::Column,
         ..FormationSpec::default()
     };
-    handle.send(SimCommand::SetFormation(column)).unwrap();
+    let mut reform = params.clone();
+    reform.formation = column;
+    handle
+        .send(SimCommand::SetParams(Box::new(reform)))
+        .unwrap();
     let reformed = wait_for(&mut handle, "the column", |s| {
         s.params.as_ref().unwrap().formation.preset == FormationPreset::Column
     });
@@ -264,15 +270,27 @@ fn snapshots_are_ordered_and_the_waker_runs() {
 
 #[test]
 fn shutdown_joins_and_later_sends_fail() {
+    // `shutdown` joins and reports a clean stop.
+    assert!(
+        spawn("arrowhead").shutdown().is_none(),
+        "a clean shutdown reports no crash"
+    );
+    // A Shutdown command stops the thread; the handle's later sends fail.
     let handle = spawn("arrowhead");
-    let commands_after = {
-        let handle = handle;
-        assert!(handle.is_alive());
-        handle.shutdown()
+    handle.send(SimCommand::Shutdown).unwrap();
+    let started = Instant::now();
+    let error = loop {
+        match handle.send(SimCommand::Pause(true)) {
+            Err(error) => break error,
+            Ok(()) if started.elapsed() < Duration::from_secs(5) => {
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            Ok(()) => panic!("sends still succeed 5 s after Shutdown"),
+        }
     };
     assert!(
-        commands_after.is_none(),
-        "a clean shutdown reports no crash"
+        matches!(error, RunnerError::Stopped(_)),
+        "{error}: the thread is gone"
     );
     // Dropping a handle also joins (no thread left behind).
     let started = Instant::now();

@@ -220,16 +220,39 @@ fn log_attraction_stalls_before_the_obstacles() {
 }
 
 #[test]
-fn runs_are_bit_identical() {
-    let scenario = common::builtin("circular");
+fn runs_are_bit_identical_on_the_parallel_path_and_across_save_restore() {
+    use flockfield::sim::potential::PARALLEL_MIN_BOIDS;
+    use flockfield::sim::{Checkpoint, Scenario};
+    let boid_count = 200;
+    assert!(
+        boid_count >= PARALLEL_MIN_BOIDS,
+        "the pair rows run on rayon"
+    );
+    let scenario = Scenario::scaled_table_1(boid_count).validate().unwrap();
+    let bits = |flock: &Flock| -> Vec<u64> { flock.state().iter().map(|v| v.to_bits()).collect() };
+    // Two runs of the same scenario give the same bits.
     let run = || {
         let mut flock = Flock::new(&scenario).unwrap();
-        flock.advance_to(40.0).unwrap();
-        flock
-            .state()
-            .iter()
-            .map(|v| v.to_bits())
-            .collect::<Vec<u64>>()
+        flock.advance_to(0.2).unwrap();
+        bits(&flock)
     };
     assert_eq!(run(), run());
+    // A run saved at t = 0.1 (through serde), restored and stepped on equals
+    // the run that went on without stopping (the lattice is tight: ~500 steps).
+    let mut straight = Flock::new(&scenario).unwrap();
+    straight.advance_to(0.1).unwrap();
+    let straight_at_1 = straight.checkpoint();
+    let saved = serde_json::to_string(&straight_at_1).unwrap();
+    straight.advance_to(0.2).unwrap();
+    let checkpoint: Checkpoint = serde_json::from_str(&saved).unwrap();
+    assert_eq!(checkpoint, straight_at_1, "serde round-trips every bit");
+    let mut restored = Flock::restore(scenario.model.clone(), &checkpoint).unwrap();
+    restored.advance_to(0.2).unwrap();
+    assert_eq!(bits(&restored), bits(&straight));
+    assert_eq!(restored.integrator_stats(), straight.integrator_stats());
+    // Without the integrator's step in the checkpoint the runs differ: the test can fail.
+    let mut cold =
+        Flock::from_state(scenario.model.clone(), checkpoint.state.clone(), 0.1).unwrap();
+    cold.advance_to(0.2).unwrap();
+    assert_ne!(bits(&cold), bits(&straight));
 }

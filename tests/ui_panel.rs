@@ -176,9 +176,13 @@ fn save_scenario_writes_the_tuned_values_and_they_load_back() {
     let actions = std::mem::take(&mut harness.state_mut().actions);
     assert_eq!(actions, [UiAction::Save(path.clone())]);
     // What the app writes for that action: the scene plus the parameters in force.
-    flockfield::config::save(&runner.current_scenario(), &path).unwrap();
+    let current = flockfield::sim::Scenario {
+        scene: common::builtin("circular").scenario.scene,
+        params: (**runner.snapshot().params.as_ref().unwrap()).clone(),
+    };
+    flockfield::config::save(&current, &path).unwrap();
     let loaded = flockfield::config::load(&path).unwrap();
-    assert_eq!(loaded.scenario, runner.current_scenario());
+    assert_eq!(loaded.scenario, current);
     assert_eq!(loaded.scenario.params.gains.beta, PerPair::All(0.02));
 }
 

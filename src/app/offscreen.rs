@@ -133,10 +133,10 @@ pub fn screenshot(
     // The window's renderer targets the surface's format; offscreen needs its own pipelines.
     let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
     let pixels = target.render_and_read(gpu, &mut renderer, frame)?;
-    crate::io::png::write_rgba(path, size[0], size[1], &pixels).map_err(|source| {
+    crate::io::png::write_rgba(path, size[0], size[1], &pixels).map_err(|error| {
         ScreenshotError::Write {
             path: path.to_owned(),
-            source,
+            error,
         }
     })
 }
@@ -148,11 +148,11 @@ pub enum ScreenshotError {
     #[error(transparent)]
     Render(#[from] RenderError),
     /// The file could not be written.
-    #[error("{path}: cannot write the PNG: {source}")]
+    #[error("{path}: cannot write the PNG: {error}")]
     Write {
         /// The file.
         path: std::path::PathBuf,
         /// Why.
-        source: std::io::Error,
+        error: std::io::Error,
     },
 }

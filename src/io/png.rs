@@ -28,25 +28,3 @@ pub fn write_rgba(path: &Path, width: u32, height: u32, pixels: &[u8]) -> std::i
     let bytes = encode_rgba(width, height, pixels).map_err(std::io::Error::other)?;
     crate::config::write_atomically(path, &bytes)
 }
-
-/// Reads a PNG file as (width, height, RGBA8 pixels).
-pub fn read_rgba(path: &Path) -> std::io::Result<(u32, u32, Vec<u8>)> {
-    let file = std::io::BufReader::new(std::fs::File::open(path)?);
-    let mut decoder = ::png::Decoder::new(file);
-    decoder.set_transformations(::png::Transformations::EXPAND | ::png::Transformations::ALPHA);
-    let mut reader = decoder.read_info().map_err(std::io::Error::other)?;
-    let mut pixels = vec![0; reader.output_buffer_size().unwrap_or(0)];
-    let info = reader
-        .next_frame(&mut pixels)
-        .map_err(std::io::Error::other)?;
-    pixels.truncate(info.buffer_size());
-    if info.color_type != ::png::ColorType::Rgba || info.bit_depth != ::png::BitDepth::Eight {
-        return Err(std::io::Error::other(format!(
-            "{}: expected 8-bit RGBA, found {:?} {:?}",
-            path.display(),
-            info.color_type,
-            info.bit_depth
-        )));
-    }
-    Ok((info.width, info.height, pixels))
-}

@@ -133,11 +133,6 @@ impl CameraController {
         self.pan_from = Some(pixel);
     }
 
-    /// Whether a pan drag is in progress.
-    pub fn is_panning(&self) -> bool {
-        self.pan_from.is_some()
-    }
-
     /// The pointer moved to `pixel` on a `size` target: pans if a pan drag is
     /// in progress, so the world point under the pointer stays under it.
     pub fn pointer_moved(&mut self, pixel: Vec2, size: Vec2) {

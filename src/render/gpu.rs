@@ -79,9 +79,9 @@ impl GpuContext {
             memory_hints: wgpu::MemoryHints::Performance,
             trace: wgpu::Trace::Off,
         }))
-        .map_err(|source| RenderError::Device {
+        .map_err(|error| RenderError::Device {
             adapter: description,
-            source,
+            error,
         })?;
         // Validation errors are bugs or missing capabilities: keep them for
         // `check_errors` (which fails the frame) instead of wgpu's default panic.
@@ -104,15 +104,13 @@ impl GpuContext {
     /// A context without a window (headless rendering, tests), on the
     /// backends `WGPU_BACKEND` names (all by default).
     pub fn headless() -> Result<Self, RenderError> {
-        let instance =
-            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-        Self::new(instance, None)
+        Self::headless_on(wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all()))
     }
 
     /// A context without a window on exactly `backends` (tests that run on
     /// Vulkan and on GL alike).
     pub fn headless_on(backends: wgpu::Backends) -> Result<Self, RenderError> {
-        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle();
+        let mut descriptor = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         descriptor.backends = backends;
         Self::new(wgpu::Instance::new(descriptor), None)
     }

@@ -43,12 +43,12 @@ pub enum RenderError {
         missing: String,
     },
     /// The device could not be opened.
-    #[error("cannot open a device on the GPU adapter {adapter}: {source}")]
+    #[error("cannot open a device on the GPU adapter {adapter}: {error}")]
     Device {
         /// The adapter.
         adapter: String,
         /// Why.
-        source: wgpu::RequestDeviceError,
+        error: wgpu::RequestDeviceError,
     },
     /// The window's surface offers nothing to draw into.
     #[error(
@@ -137,7 +137,9 @@ impl SceneRenderer {
         encoder.pop_debug_group();
     }
 
-    /// Draws the raw heat-map value of `frame` into an R32Float `target` (for tests).
+    /// Draws the raw heat-map value of `frame` into a `heatmap::RAW_FORMAT`
+    /// `target` (the GPU = CPU field test).
+    #[cfg(test)]
     pub fn render_raw_field(
         &mut self,
         device: &wgpu::Device,

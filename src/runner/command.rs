@@ -1,6 +1,6 @@
 //! Commands from the UI (or a test) to the simulation.
 
-use crate::sim::{FormationSpec, Scenario, SimParams};
+use crate::sim::{Scenario, SimParams};
 
 /// Range of the simulation speed (sim-seconds per wall-second).
 pub const SPEED_RANGE: std::ops::RangeInclusive<f64> = 0.01..=1000.0;
@@ -15,8 +15,6 @@ pub enum SimCommand {
     /// target, attraction, tolerances). Refused if the current state would be
     /// outside the new domain of L.
     SetParams(Box<SimParams>),
-    /// Replace only the formation (ghost-target offsets).
-    SetFormation(FormationSpec),
     /// Pause (`true`) or resume (`false`).
     Pause(bool),
     /// Pause and take one accepted integrator step.

@@ -31,7 +31,7 @@ use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TrySendError};
 pub use command::{SPEED_RANGE, SPEED_SLIDER_RANGE, SimCommand};
 pub use snapshot::{BoidSnapshot, RunMode, SimSnapshot};
 
-use crate::sim::{DomainViolation, Flock, Scenario, SimParams, ValidScenario};
+use crate::sim::{DomainViolation, Flock, SimParams, ValidScenario};
 
 /// Something the UI should show.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -116,14 +116,6 @@ impl SimRunner {
         &self.flock
     }
 
-    /// The scenario with the live parameters in force (what "save scenario" writes).
-    pub fn current_scenario(&self) -> Scenario {
-        Scenario {
-            scene: self.scenario.scenario.scene.clone(),
-            params: (*self.params).clone(),
-        }
-    }
-
     /// Running or paused.
     pub fn mode(&self) -> RunMode {
         self.mode
@@ -134,11 +126,6 @@ impl SimRunner {
     pub fn apply(&mut self, command: SimCommand) -> Option<SimEvent> {
         match command {
             SimCommand::SetParams(params) => self.set_params(*params),
-            SimCommand::SetFormation(formation) => {
-                let mut params = (*self.params).clone();
-                params.formation = formation;
-                self.set_params(params)
-            }
             SimCommand::Pause(paused) => {
                 self.mode = if paused {
                     RunMode::Paused
@@ -418,13 +405,6 @@ impl SimHandle {
     /// The panic message, if the thread panicked.
     pub fn crashed(&self) -> Option<String> {
         self.crash.lock().ok().and_then(|slot| slot.clone())
-    }
-
-    /// Whether the thread is still running.
-    pub fn is_alive(&self) -> bool {
-        self.thread
-            .as_ref()
-            .is_some_and(|thread| !thread.is_finished())
     }
 
     /// Sends `Shutdown` and joins the thread; returns the panic message if it had crashed.

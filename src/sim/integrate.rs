@@ -21,6 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::sim::control;
 use crate::sim::domain::DomainViolation;
+use crate::sim::method::Method;
 use crate::sim::model::Model;
 use crate::sim::potential::Workspace;
 
@@ -35,35 +36,8 @@ const SAFETY: f64 = 0.9;
 /// First step tried (s); the controller grows it within a few steps.
 const FIRST_STEP_SECS: f64 = 1e-4;
 
-/// Which integrator advances the flock.
+/// Counters of an integrator's work (written as-is into `simulate`'s summary).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Method {
-    /// `rosenbrock` for the stiff `log` attraction, `dopri5` for `quadratic`.
-    #[default]
-    Auto,
-    /// Explicit Dormand–Prince 5(4), adaptive.
-    Dopri5,
-    /// Linearly implicit Rosenbrock 2(3) (Shampine's ode23s), adaptive, L-stable.
-    Rosenbrock,
-}
-
-impl Method {
-    /// Every method, in the order a UI lists them.
-    pub const ALL: [Self; 3] = [Self::Auto, Self::Dopri5, Self::Rosenbrock];
-
-    /// Name as written in scenario files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Auto => "auto",
-            Self::Dopri5 => "dopri5",
-            Self::Rosenbrock => "rosenbrock",
-        }
-    }
-}
-
-/// Counters of an integrator's work.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct IntegratorStats {
     /// Accepted steps.
     pub accepted: u64,
@@ -230,6 +204,21 @@ impl Integrator {
     /// Work counters.
     pub fn stats(&self) -> IntegratorStats {
         self.stats
+    }
+
+    /// The step the controller will try next (s): with the state and the
+    /// time, all a restored integrator needs to continue bit for bit.
+    pub fn next_step_secs(&self) -> f64 {
+        self.step_secs
+    }
+
+    /// Continues with the controller's proposal `step_secs` and counters
+    /// `stats` (from a checkpoint); ignored unless finite and > 0.
+    pub fn resume_with(&mut self, step_secs: f64, stats: IntegratorStats) {
+        if step_secs.is_finite() && step_secs > 0.0 {
+            self.step_secs = step_secs;
+        }
+        self.stats = stats;
     }
 
     /// Takes one accepted step from `(t, state)` of at most `max_step_secs`,

@@ -13,6 +13,7 @@ pub mod control;
 pub mod domain;
 pub mod drag;
 pub mod integrate;
+pub mod method;
 pub mod metrics;
 pub mod model;
 pub mod params;
@@ -25,7 +26,8 @@ use std::fmt;
 
 pub use attraction::Attraction;
 pub use domain::{Barrier, DomainViolation};
-pub use integrate::{IntegrateError, Integrator, IntegratorStats, Method};
+pub use integrate::{IntegrateError, Integrator, IntegratorStats};
+pub use method::Method;
 pub use metrics::{Metrics, Passage, PassageSide};
 pub use model::Model;
 pub use params::{FormationPreset, FormationSpec, SimParams};
@@ -55,6 +57,21 @@ impl From<IntegrateError> for SimError {
     fn from(error: IntegrateError) -> Self {
         Self::Integrate(error)
     }
+}
+
+/// Everything a [`Flock`] needs to continue exactly where it was (with its
+/// model): the time, the state and the integrator's next step. Serialisable;
+/// a flock restored from it steps on bit for bit like the original.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Checkpoint {
+    /// Simulated time (s).
+    pub time_secs: f64,
+    /// The state vector (5 numbers per boid).
+    pub state: Vec<f64>,
+    /// The step the integrator tries next (s).
+    pub next_step_secs: f64,
+    /// The integrator's counters so far.
+    pub stats: IntegratorStats,
 }
 
 /// Why [`Flock::set_model`] refused a model.
@@ -139,6 +156,26 @@ impl Flock {
             integrator,
             metrics,
         })
+    }
+
+    /// Where the flock is, to continue from later ([`Flock::restore`]).
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint {
+            time_secs: self.time_secs,
+            state: self.state.clone(),
+            next_step_secs: self.integrator.next_step_secs(),
+            stats: self.integrator.stats(),
+        }
+    }
+
+    /// A flock with `model` that continues from `checkpoint` exactly as the
+    /// flock it was taken from would (the running metrics start over there).
+    pub fn restore(model: Model, checkpoint: &Checkpoint) -> Result<Self, DomainViolation> {
+        let mut flock = Self::from_state(model, checkpoint.state.clone(), checkpoint.time_secs)?;
+        flock
+            .integrator
+            .resume_with(checkpoint.next_step_secs, checkpoint.stats);
+        Ok(flock)
     }
 
     /// The dense model.

@@ -7,7 +7,7 @@
 //! domain of L that these numbers define is `sim::domain`.
 
 use crate::sim::attraction::Attraction;
-use crate::sim::integrate::Method;
+use crate::sim::method::Method;
 
 /// Boid-avoidance gains β_ij.
 #[derive(Clone, Debug, PartialEq)]

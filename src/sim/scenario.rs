@@ -8,6 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::sim::domain::Barrier;
 use crate::sim::model::Model;
 use crate::sim::params::{PerBoid, SimParams};
 use crate::sim::problem::{Problem, Problems};
@@ -79,6 +80,19 @@ pub struct ValidScenario {
     pub initial_state: Vec<f64>,
 }
 
+/// Whether `barrier` depends on any of the parameter `keys` (relative to `[params]`).
+fn depends_on(barrier: Barrier, keys: &[String]) -> bool {
+    let prefixes: &[&str] = match barrier {
+        Barrier::Speed => &["limits.v_max"],
+        Barrier::TurnRate => &["limits."],
+        Barrier::Obstacle(_) => &["obstacles", "body."],
+        Barrier::Boid(_) => &["body."],
+        Barrier::NotFinite => &[],
+    };
+    keys.iter()
+        .any(|key| prefixes.iter().any(|prefix| key.starts_with(prefix)))
+}
+
 impl Scenario {
     /// Number of boids.
     pub fn boid_count(&self) -> usize {
@@ -111,18 +125,31 @@ impl Scenario {
                 "is empty; list at least one boid (the leader), e.g. boids = [{ x = 0.0, y = 0.0 }]",
             ));
         }
-        let model = match self.params.validate(n) {
-            Ok(model) => Some(model),
+        // With invalid parameters the start is still checked, against the
+        // defaults of the invalid numbers, for the barriers they do not touch.
+        let (model, reset) = match self.params.validate(n) {
+            Ok(model) => (Some(model), Vec::new()),
             Err(param_problems) => {
+                let keys: Vec<String> = param_problems.0.iter().map(|p| p.key.clone()).collect();
                 problems.0.extend(param_problems.prefixed("params.").0);
-                None
+                let key_refs: Vec<&str> = keys.iter().map(String::as_str).collect();
+                let (repaired, kept) = self.params.with_defaults_for(&key_refs);
+                let model = if kept.is_empty() {
+                    repaired.validate(n).ok()
+                } else {
+                    None
+                };
+                (model, keys)
             }
         };
-        let (Some(model), true) = (model, problems.is_empty()) else {
+        let Some(model) = model else {
             return Err(problems);
         };
         let initial_state = state::flatten(&self.scene.boids);
         for violation in model.domain_violations(&initial_state) {
+            if violation.barrier == Barrier::NotFinite || depends_on(violation.barrier, &reset) {
+                continue;
+            }
             let boid = self
                 .scene
                 .boids
@@ -143,6 +170,9 @@ impl Scenario {
                 ),
             ));
         }
+        let Some(model) = reset.is_empty().then_some(model) else {
+            return Err(problems);
+        };
         problems.into_result(ValidScenario {
             scenario: self.clone(),
             model,

@@ -90,22 +90,8 @@ pub fn gpus() -> Vec<(&'static str, flockfield::render::GpuContext)> {
 /// Which tolerance a snapshot comparison uses.
 #[derive(Clone, Copy, Debug)]
 pub enum Kind {
-    /// Rendered scenes (gradients, anti-aliased edges).
+    /// Rendered scenes (gradients, anti-aliased edges) and the app over them.
     Scene,
-    /// The UI panel (text).
-    Ui,
-}
-
-/// Compares `pixels` (RGBA8, `size`) with `tests/snapshots/<name>.png`.
-///
-/// A pixel differs when a channel differs by more than the kind's threshold;
-/// the comparison fails when more pixels differ than the kind allows
-/// (Scene: 0.04 % of the pixels, Ui: 10). Stricter on CI than locally
-/// (lavapipe compiles shaders for the host CPU, so other machines differ a
-/// little). A missing reference fails; `UPDATE_SNAPSHOTS=1` writes references.
-/// On failure `<name>.new.png` and `<name>.diff.png` are written beside it.
-pub fn assert_snapshot(name: &str, size: [u32; 2], pixels: &[u8], kind: Kind) {
-    assert_snapshot_on("vulkan", name, Reference::Shared, size, pixels, kind);
 }
 
 /// Whether a picture looks the same on every backend.
@@ -119,93 +105,57 @@ pub enum Reference {
     PerBackend,
 }
 
-/// [`assert_snapshot`] for a frame drawn on `backend` ("vulkan" or "gl");
-/// failures write `<name>.<backend>.new.png` for backends other than Vulkan.
+/// Compares `pixels` (RGBA8, `size`) with `tests/snapshots/<name>.png`.
+pub fn assert_snapshot(name: &str, size: [u32; 2], pixels: &[u8], kind: Kind) {
+    assert_snapshot_on("vulkan", name, Reference::Shared, size, pixels, kind);
+}
+
+/// Compares a frame drawn on `backend` ("vulkan" or "gl") with its reference
+/// through egui_kittest's snapshot test (`try_image_snapshot_options`: dify's
+/// perceptual per-pixel threshold and a count of pixels allowed to fail).
+///
+/// Scene: threshold 2.0 and 0.04 % of the pixels on CI; locally (lavapipe
+/// JITs for the host CPU, so other machines differ a little) 4.0 and 0.4 %.
+/// A missing reference fails; `UPDATE_SNAPSHOTS=1` writes references (a
+/// shared one only from Vulkan). Failures leave `<name>.new.png` and
+/// `<name>.diff.png` beside the reference (git-ignored).
 pub fn assert_snapshot_on(
     backend: &str,
     name: &str,
-    reference_kind: Reference,
+    reference: Reference,
     size: [u32; 2],
     pixels: &[u8],
     kind: Kind,
 ) {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots");
-    let suffix = if backend == "vulkan" {
-        String::new()
-    } else {
-        format!(".{backend}")
+    let updating = std::env::var_os("UPDATE_SNAPSHOTS").is_some();
+    let file_name = match reference {
+        Reference::PerBackend if backend != "vulkan" => format!("{name}.{backend}"),
+        _ => name.to_owned(),
     };
-    let reference = match reference_kind {
-        Reference::Shared => dir.join(format!("{name}.png")),
-        Reference::PerBackend => dir.join(format!("{name}{suffix}.png")),
-    };
-    let new = dir.join(format!("{name}{suffix}.new.png"));
-    let diff_path = dir.join(format!("{name}{suffix}.diff.png"));
-    if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
-        if reference_kind == Reference::Shared && backend != "vulkan" {
-            return;
-        }
-        std::fs::create_dir_all(&dir).unwrap();
-        flockfield::io::png::write_rgba(&reference, size[0], size[1], pixels).unwrap();
-        std::fs::remove_file(&new).ok();
-        std::fs::remove_file(&diff_path).ok();
+    if updating && reference == Reference::Shared && backend != "vulkan" {
         return;
     }
-    let Ok((width, height, expected)) = flockfield::io::png::read_rgba(&reference) else {
-        flockfield::io::png::write_rgba(&new, size[0], size[1], pixels).unwrap();
-        panic!(
-            "missing reference {}; look at {} and run `UPDATE_SNAPSHOTS=1 cargo test --test golden` to accept it",
-            reference.display(),
-            new.display()
-        );
-    };
-    assert_eq!(
-        [width, height],
-        size,
-        "{name}: size differs from the reference"
-    );
     let strict = std::env::var_os("CI").is_some();
-    let (threshold, max_failed) = match kind {
-        Kind::Scene => (
-            if strict { 8 } else { 24 },
-            (pixels.len() / 4) as f64 * if strict { 0.0004 } else { 0.004 },
-        ),
-        Kind::Ui => (
-            if strict { 4 } else { 16 },
-            if strict { 10.0 } else { 100.0 },
-        ),
+    let pixel_count = (size[0] * size[1]) as f64;
+    let (threshold, failed_fraction) = match kind {
+        Kind::Scene if strict => (2.0, 0.0004),
+        Kind::Scene => (4.0, 0.004),
     };
-    let mut failed = 0usize;
-    let mut diff = vec![0u8; pixels.len()];
-    for (index, (a, b)) in pixels
-        .chunks_exact(4)
-        .zip(expected.chunks_exact(4))
-        .enumerate()
-    {
-        let worst = a
-            .iter()
-            .zip(b)
-            .map(|(x, y)| x.abs_diff(*y))
-            .max()
-            .unwrap_or(0);
-        let out = &mut diff[4 * index..4 * index + 4];
-        if worst > threshold {
-            failed += 1;
-            out.copy_from_slice(&[255, 0, 255, 255]);
-        } else {
-            out.copy_from_slice(&[a[0] / 4, a[1] / 4, a[2] / 4, 255]);
-        }
+    let image = image::RgbaImage::from_raw(size[0], size[1], pixels.to_vec())
+        .expect("pixels of the given size");
+    let options = egui_kittest::SnapshotOptions::new()
+        .threshold(threshold)
+        .max_failed_pixels((pixel_count * failed_fraction) as usize)
+        .output_path(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots"));
+    if let Err(error) = egui_kittest::try_image_snapshot_options(&image, &file_name, &options) {
+        panic!("{file_name} on {backend}: {error}");
     }
-    if failed as f64 > max_failed {
-        flockfield::io::png::write_rgba(&new, size[0], size[1], pixels).unwrap();
-        flockfield::io::png::write_rgba(&diff_path, size[0], size[1], &diff).unwrap();
-        panic!(
-            "{name} on {backend}: {failed} pixels differ by more than {threshold} (at most {max_failed:.0} may); see {} and {}; \
-             if the change is intended, run `UPDATE_SNAPSHOTS=1 cargo test --test golden`",
-            new.display(),
-            diff_path.display()
-        );
-    }
-    std::fs::remove_file(&new).ok();
-    std::fs::remove_file(&diff_path).ok();
+}
+
+/// Reads an RGBA8 PNG (frames written by `render`): (width, height, pixels).
+pub fn read_png(path: &std::path::Path) -> (u32, u32, Vec<u8>) {
+    let image = image::open(path)
+        .unwrap_or_else(|error| panic!("{}: {error}", path.display()))
+        .to_rgba8();
+    (image.width(), image.height(), image.into_raw())
 }

@@ -22,7 +22,7 @@ pub use formation::{FormationPreset, FormationSpec};
 pub use per_boid::{LeaderAndFollowers, PerBoid, PerPair};
 
 use crate::sim::attraction::Attraction;
-use crate::sim::integrate::Method;
+use crate::sim::method::Method;
 use crate::sim::model::{BetaTable, Model};
 use crate::sim::problem::{Problem, Problems, Validity};
 use spec::{ParamSpec, Slot};
@@ -314,6 +314,32 @@ impl SimParams {
             atol: integrator.atol,
             max_step_secs: integrator.max_step_secs,
         })
+    }
+}
+
+impl SimParams {
+    /// These parameters with every live number named in `keys` (as problems
+    /// name them: `gains.delta1`, `gains.beta[2]`) back at its default; the
+    /// keys that have no default to go back to are returned.
+    pub fn with_defaults_for<'k>(&self, keys: &[&'k str]) -> (Self, Vec<&'k str>) {
+        let mut repaired = self.clone();
+        let mut kept = Vec::new();
+        for key in keys {
+            let base = key.split('[').next().unwrap_or(key);
+            let Some(spec) = spec::find(base) else {
+                kept.push(*key);
+                continue;
+            };
+            match spec.slot {
+                Slot::Scalar { get_mut, .. } => *get_mut(&mut repaired) = spec.default.scalar(),
+                Slot::Count { get_mut, .. } => {
+                    *get_mut(&mut repaired) = spec.default.scalar() as usize;
+                }
+                Slot::PerBoid { get_mut, .. } => *get_mut(&mut repaired) = spec.default.per_boid(),
+                Slot::PerPair { get_mut, .. } => *get_mut(&mut repaired) = spec.default.per_pair(),
+            }
+        }
+        (repaired, kept)
     }
 }
 
