@@ -26,9 +26,9 @@ pub fn pick(world: Vec2, snapshot: &SimSnapshot) -> Pick {
     let Some(model) = snapshot.model.as_deref() else {
         return Pick::Empty;
     };
-    let near = |x: f64, y: f64, radius: f64| {
-        world.distance(Vec2::new(x as f32, y as f32)) <= radius as f32
-    };
+    // Compared in f64, the simulation's precision (f32 → f64 is exact).
+    let (wx, wy) = (f64::from(world.x), f64::from(world.y));
+    let near = |x: f64, y: f64, radius: f64| (wx - x).hypot(wy - y) <= radius;
     if let Some(index) = snapshot
         .boids
         .iter()

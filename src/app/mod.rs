@@ -1,7 +1,7 @@
 //! The interactive app: a winit window, the simulation thread, the wgpu scene
 //! renderer into the window's surface, and the egui panel on top.
 //!
-//! How it works: the main thread runs the winit loop ([`App`], wiring only).
+//! How it works: the main thread runs the winit loop (`App`, wiring only).
 //! Each frame [`window::WindowState`] drains the simulation's events (under a
 //! 2 ms budget), reads the newest snapshot from the triple buffer (never
 //! waiting), runs the egui panel, sends the panel's commands, extracts the

@@ -1,6 +1,6 @@
 //! The open window: its surface, the simulation thread, the panel and the
 //! camera, and the frame loop that joins them. Each frame is a list of named
-//! steps (see [`WindowState::redraw`]).
+//! steps (see `WindowState::redraw`).
 
 use std::sync::Arc;
 use std::time::{Duration, Instant};
@@ -300,12 +300,8 @@ impl WindowState {
 
     fn follow_leader(&mut self) {
         self.camera.follow = self.ui.follow_leader;
-        let leader = self
-            .snapshot
-            .boids
-            .first()
-            .map(|leader| Vec2::new(leader.state.x as f32, leader.state.y as f32));
-        self.camera.follow_point(leader);
+        self.camera
+            .follow_point(extract::boid_position(&self.snapshot, 0));
     }
 
     /// Runs egui (the panel and the status line) and applies what the panel asked for.

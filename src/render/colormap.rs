@@ -1,4 +1,6 @@
-//! CPU twins of shaders/colormap.wgsl, for tests and the UI's colour bar.
+//! CPU twins of shaders/colormap.wgsl (the colour bar itself is drawn on the
+//! GPU by shapes.wgsl): `extract` turns its sRGB colours into linear ones with
+//! them, and the unit tests check the viridis fit against the reference map.
 // Keep in sync with shaders/colormap.wgsl.
 
 /// Viridis in sRGB, t ∈ [0, 1] (clamped).

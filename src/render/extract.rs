@@ -176,6 +176,12 @@ impl Trails {
 
 // ---------------------------------------------------------------------------
 
+/// Where boid `index` (0-based) of a snapshot is, in render coordinates.
+pub fn boid_position(snapshot: &SimSnapshot, index: usize) -> Option<Vec2> {
+    let boid = snapshot.boids.get(index)?;
+    Some(Vec2::new(boid.state.x as f32, boid.state.y as f32)).filter(|p| p.is_finite())
+}
+
 /// The state vector of a snapshot's boids.
 pub fn state_of(snapshot: &SimSnapshot) -> Vec<f64> {
     snapshot

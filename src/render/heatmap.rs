@@ -97,9 +97,9 @@ pub fn shader_source() -> String {
     )
 }
 
-/// Format of the raw-value target of [`HeatmapRenderer::paint_raw`]: each
+/// Format of the raw-value target of `HeatmapRenderer::paint_raw`: each
 /// pixel holds the f32 field value's bits, little-endian (GL cannot render
-/// into R32Float, and every backend renders RGBA8). Decode with [`raw_value`].
+/// into R32Float, and every backend renders RGBA8). Decode with `raw_value`.
 pub const RAW_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 /// The field value of one read-back pixel of a [`RAW_FORMAT`] target (−1 outside the domain).

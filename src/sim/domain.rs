@@ -2,7 +2,7 @@
 //! function W_ik, V_ij, U_i1, U_i2 is > 0. How far a state is from its edge,
 //! and which barrier it reaches.
 //!
-//! How it works: [`Model::barriers`] lists every barrier function at a state
+//! How it works: `Model::barriers` lists every barrier function at a state
 //! with the quantity it compares (a distance, |v| or |ω|) and its limit;
 //! [`Model::check_domain`] reports the first that is ≤ 0. One table
 //! (`Barrier::words`) words each barrier for every message. How far an edit

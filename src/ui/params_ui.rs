@@ -249,6 +249,46 @@ pub fn param_ui(ui: &mut egui::Ui, param: &ParamSpec, params: &mut SimParams, co
     }
 }
 
+/// The "(all)" row of a per-boid or per-pair value; true when edited.
+fn all_row_ui(
+    ui: &mut egui::Ui,
+    param: &ParamSpec,
+    all: &mut f64,
+    hover: &str,
+    note: Option<&str>,
+) -> bool {
+    ui.horizontal(|ui| {
+        let name = ui.label(format!("{} (all)", param.label));
+        let changed = ui
+            .add(number_widget(param, all))
+            .labelled_by(name.id)
+            .on_hover_text(hover)
+            .changed();
+        if let Some(note) = note {
+            ui.weak(note);
+        }
+        changed
+    })
+    .inner
+}
+
+/// One row per boid under a collapsed "per boid" header; true when one was edited.
+fn per_boid_rows_ui(ui: &mut egui::Ui, param: &ParamSpec, values: &mut [f64]) -> bool {
+    egui::CollapsingHeader::new(format!("{} per boid", param.label))
+        .show(ui, |ui| {
+            let mut changed = false;
+            for (index, v) in values.iter_mut().enumerate() {
+                ui.horizontal(|ui| {
+                    changed |= ui.add(number_widget(param, v)).changed();
+                    ui.label(format!("{} boid {}", param.label, index + 1));
+                });
+            }
+            changed
+        })
+        .body_returned
+        .unwrap_or(false)
+}
+
 fn per_boid_ui(
     ui: &mut egui::Ui,
     param: &ParamSpec,
@@ -257,32 +297,15 @@ fn per_boid_ui(
     hover: &str,
 ) {
     let mut all = value.get(0).unwrap_or(param.default.scalar());
-    ui.horizontal(|ui| {
-        let name = ui.label(format!("{} (all)", param.label));
-        if ui
-            .add(number_widget(param, &mut all))
-            .labelled_by(name.id)
-            .on_hover_text(hover)
-            .changed()
-        {
-            *value = PerBoid::All(all);
-        }
-    });
-    egui::CollapsingHeader::new(format!("{} per boid", param.label)).show(ui, |ui| {
-        let mut values: Vec<f64> = (0..boids)
-            .map(|index| value.get(index).unwrap_or(all))
-            .collect();
-        let mut changed = false;
-        for (index, v) in values.iter_mut().enumerate() {
-            ui.horizontal(|ui| {
-                changed |= ui.add(number_widget(param, v)).changed();
-                ui.label(format!("{} boid {}", param.label, index + 1));
-            });
-        }
-        if changed {
-            *value = PerBoid::Each(values);
-        }
-    });
+    if all_row_ui(ui, param, &mut all, hover, None) {
+        *value = PerBoid::All(all);
+    }
+    let mut values: Vec<f64> = (0..boids)
+        .map(|index| value.get(index).unwrap_or(all))
+        .collect();
+    if per_boid_rows_ui(ui, param, &mut values) {
+        *value = PerBoid::Each(values);
+    }
 }
 
 fn per_pair_ui(
@@ -301,39 +324,21 @@ fn per_pair_ui(
             .copied()
             .unwrap_or(param.default.scalar()),
     };
-    ui.horizontal(|ui| {
-        let name = ui.label(format!("{} (all)", param.label));
-        if ui
-            .add(number_widget(param, &mut all))
-            .labelled_by(name.id)
-            .on_hover_text(hover)
-            .changed()
-        {
-            *value = PerPair::All(all);
-        }
-        if matches!(value, PerPair::Each(_)) {
-            ui.weak("(a table; editing replaces it)");
-        }
-    });
-    if let PerPair::Each(_) = value {
+    let table = matches!(value, PerPair::Each(_));
+    let note = table.then_some("(a table; editing replaces it)");
+    if all_row_ui(ui, param, &mut all, hover, note) {
+        *value = PerPair::All(all);
+    }
+    if table {
         return;
     }
-    egui::CollapsingHeader::new(format!("{} per boid", param.label)).show(ui, |ui| {
-        let mut values = match value {
-            PerPair::PerBoid(values) => values.clone(),
-            _ => vec![all; boids],
-        };
-        let mut changed = false;
-        for (index, v) in values.iter_mut().enumerate() {
-            ui.horizontal(|ui| {
-                changed |= ui.add(number_widget(param, v)).changed();
-                ui.label(format!("{} boid {}", param.label, index + 1));
-            });
-        }
-        if changed {
-            *value = PerPair::PerBoid(values);
-        }
-    });
+    let mut values = match value {
+        PerPair::PerBoid(values) => values.clone(),
+        _ => vec![all; boids],
+    };
+    if per_boid_rows_ui(ui, param, &mut values) {
+        *value = PerPair::PerBoid(values);
+    }
 }
 
 /// The attraction form, then every gain, limit and the target (from their specs).
