@@ -238,19 +238,11 @@ struct CsvWriter {
 
 impl CsvWriter {
     fn create(path: &Path) -> Result<Self, SimulateError> {
-        let directory = match path.parent() {
-            Some(parent) if !parent.as_os_str().is_empty() => parent,
-            _ => Path::new("."),
-        };
         let write_error = |error| SimulateError::Write {
             path: path.to_owned(),
             error,
         };
-        let temp = tempfile::Builder::new()
-            .prefix(".flockfield-")
-            .suffix(".csv.part")
-            .tempfile_in(directory)
-            .map_err(write_error)?;
+        let temp = crate::config::temporary_beside(path, ".csv.part").map_err(write_error)?;
         let mut file = BufWriter::new(temp);
         writeln!(file, "{CSV_HEADER}").map_err(write_error)?;
         Ok(Self {

@@ -147,8 +147,9 @@ fn a_refused_edit_shows_its_message_and_the_values_in_force() {
         panel
             .state
             .messages
-            .back()
+            .newest()
             .unwrap()
+            .text
             .contains("outside the domain of L")
     );
 }
@@ -205,7 +206,7 @@ fn plots_show_the_recorded_history() {
     harness.get_by_label("Plots").click();
     harness.run();
     harness.get_by_label("boid 1 (select with a click)");
-    let log_l = harness.state().state.history.log_lyapunov.points();
+    let log_l = harness.state().state.history.flock.log_lyapunov.points();
     assert!(
         log_l.windows(2).all(|w| w[1][1] <= w[0][1] + 1e-12),
         "L is non-increasing in the plot history"

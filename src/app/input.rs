@@ -21,6 +21,14 @@ pub enum Pick {
     Empty,
 }
 
+/// Whether the leader's target disk (at least 1 unit around) is under `world`.
+pub fn target_under(world: Vec2, snapshot: &SimSnapshot) -> bool {
+    snapshot.model.as_deref().is_some_and(|model| {
+        let (wx, wy) = (f64::from(world.x), f64::from(world.y));
+        (wx - model.target[0]).hypot(wy - model.target[1]) <= model.target_radius.max(1.0)
+    })
+}
+
 /// The thing under `world` in `snapshot`, boids first.
 pub fn pick(world: Vec2, snapshot: &SimSnapshot) -> Pick {
     let Some(model) = snapshot.model.as_deref() else {
@@ -37,11 +45,7 @@ pub fn pick(world: Vec2, snapshot: &SimSnapshot) -> Pick {
         Pick::Boid(index)
     } else if let Some(k) = model.obstacles.iter().position(|o| near(o[0], o[1], o[2])) {
         Pick::Obstacle(k)
-    } else if near(
-        model.target[0],
-        model.target[1],
-        model.target_radius.max(1.0),
-    ) {
+    } else if target_under(world, snapshot) {
         Pick::Target
     } else {
         Pick::Empty
@@ -67,9 +71,12 @@ pub struct SceneDrag {
 }
 
 impl SceneDrag {
-    /// A press on `picked`: starts dragging it (a boid is selected, not dragged).
-    pub fn press(&mut self, picked: Pick) -> Option<Drag> {
+    /// A press on `picked`: starts dragging it. A boid is selected, not
+    /// dragged, unless the target lies under it too (`on_target`: the leader
+    /// parked on its target): then a drag moves the target.
+    pub fn press(&mut self, picked: Pick, on_target: bool) -> Option<Drag> {
         self.drag = match picked {
+            Pick::Boid(_) if on_target => Some(Drag::Target),
             Pick::Boid(_) => None,
             Pick::Obstacle(k) => Some(Drag::Obstacle(k)),
             Pick::Target => Some(Drag::Target),
@@ -175,7 +182,10 @@ mod tests {
         let scenario = Scenario::default().validate().unwrap();
         let params = scenario.scenario.params.clone();
         let mut drag = SceneDrag::default();
-        assert_eq!(drag.press(Pick::Obstacle(0)), Some(Drag::Obstacle(0)));
+        assert_eq!(
+            drag.press(Pick::Obstacle(0), false),
+            Some(Drag::Obstacle(0))
+        );
         assert_eq!(drag.take_edit(&params, &scenario.initial_state), None);
         drag.moved(Vec2::new(8.0, 24.0));
         let edited = drag
@@ -200,12 +210,39 @@ mod tests {
         let scenario = Scenario::default().validate().unwrap();
         let params = scenario.scenario.params.clone();
         let mut drag = SceneDrag::default();
-        drag.press(Pick::Target);
+        drag.press(Pick::Target, true);
         drag.moved(Vec2::new(40.0, 30.0));
         let edited = drag.take_edit(&params, &scenario.initial_state).unwrap();
         assert_eq!([edited.target.x, edited.target.y], [40.0, 30.0]);
-        assert_eq!(drag.press(Pick::Boid(3)), None);
+        assert_eq!(drag.press(Pick::Boid(3), false), None);
         drag.moved(Vec2::new(1.0, 1.0));
         assert_eq!(drag.take_edit(&params, &scenario.initial_state), None);
+    }
+
+    #[test]
+    fn a_drag_on_the_leader_parked_on_its_target_moves_the_target() {
+        let scenario = Scenario::default().validate().unwrap();
+        let mut runner = SimRunner::new(scenario.clone()).unwrap();
+        runner.advance(300.0, None).unwrap();
+        let snapshot = runner.snapshot();
+        let leader = snapshot.boids[0].state;
+        let world = Vec2::new(leader.x as f32, leader.y as f32);
+        assert_eq!(
+            pick(world, &snapshot),
+            Pick::Boid(0),
+            "the leader is on top"
+        );
+        assert!(target_under(world, &snapshot), "and the target under it");
+        let mut drag = SceneDrag::default();
+        assert_eq!(drag.press(Pick::Boid(0), true), Some(Drag::Target));
+        drag.moved(Vec2::new(45.0, 30.0));
+        let state: Vec<f64> = snapshot
+            .boids
+            .iter()
+            .flat_map(|b| b.state.to_array())
+            .collect();
+        let params = scenario.scenario.params;
+        let edited = drag.take_edit(&params, &state).unwrap();
+        assert_eq!([edited.target.x, edited.target.y], [45.0, 30.0]);
     }
 }

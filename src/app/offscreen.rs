@@ -4,7 +4,6 @@
 
 use std::path::Path;
 
-use crate::app::PANEL_WIDTH_POINTS;
 use crate::app::painter::Painter;
 use crate::headless::{HeadlessError, HeadlessScene};
 use crate::render::extract;
@@ -18,6 +17,8 @@ use crate::ui::UiState;
 /// frame, through the window's drawing code: for tests and screenshots.
 pub struct OffscreenApp {
     scene: HeadlessScene,
+    /// The scenario at t = 0: the window fits its camera to that on opening.
+    start: ValidScenario,
     painter: Painter,
     target: OffscreenTarget,
     state: UiState,
@@ -32,14 +33,7 @@ impl OffscreenApp {
         scenario: &ValidScenario,
         size: [u32; 2],
     ) -> Result<Self, HeadlessError> {
-        let mut scene = HeadlessScene::new(gpu, scenario, size, Default::default())?;
-        scene.set_camera(extract::fit_camera_beside(
-            &scenario.model,
-            &scenario.initial_state,
-            size,
-            &Default::default(),
-            PANEL_WIDTH_POINTS,
-        ));
+        let scene = HeadlessScene::new(gpu, scenario, size, Default::default())?;
         let target = OffscreenTarget::new(gpu, size[0], size[1], OFFSCREEN_FORMAT)?;
         let painter = Painter::new(&gpu.device, target.formats());
         // egui fades new areas in: with animation time 0 they appear at once.
@@ -48,6 +42,7 @@ impl OffscreenApp {
             .all_styles_mut(|style| style.animation_time = 0.0);
         Ok(Self {
             scene,
+            start: scenario.clone(),
             painter,
             target,
             state: UiState::default(),
@@ -78,17 +73,28 @@ impl OffscreenApp {
         // it settles, keeping every pass's texture updates; later frames run one.
         let passes = if self.settled { 1 } else { 3 };
         self.settled = true;
-        let mut output = None;
+        let mut frame = None;
         for _ in 0..passes {
-            let (mut pass_output, _) =
-                self.painter
-                    .run_ui(input(), &mut self.state, &snapshot, true);
-            self.painter.update_textures(gpu, &mut pass_output);
-            output = Some(pass_output);
+            let mut pass = self
+                .painter
+                .run_ui(input(), &mut self.state, &snapshot, true);
+            self.painter.update_textures(gpu, &mut pass.output);
+            frame = Some(pass);
         }
-        let Some(output) = output else {
+        let Some(frame) = frame else {
             return Ok(Vec::new());
         };
+        if passes > 1 {
+            // Fit the scene at t = 0 into the part egui left for it, as the window does.
+            self.scene.set_camera(extract::fit_camera_in(
+                &self.start.model,
+                &self.start.initial_state,
+                size,
+                &self.state.view,
+                frame.scene,
+            ));
+        }
+        let output = frame.output;
         let frame = self.scene.frame();
         self.painter.paint(
             gpu,

@@ -3,9 +3,21 @@
 //! panel and the status line on top with `LoadOp::Load`.
 
 use crate::app::PANEL_WIDTH_POINTS;
-use crate::render::{FrameData, GpuContext, SceneRenderer, TargetFormats};
+use glam::Vec2;
+
+use crate::render::{FrameData, GpuContext, SceneRenderer, ScreenRect, TargetFormats};
 use crate::runner::SimSnapshot;
 use crate::ui::{self, UiAction, UiState};
+
+/// One pass of egui.
+pub struct UiFrame {
+    /// egui's output (shapes, textures, platform output).
+    pub output: egui::FullOutput,
+    /// What the panel asked for.
+    pub actions: Vec<UiAction>,
+    /// The pixels that the panel and the status line leave to the scene.
+    pub scene: ScreenRect,
+}
 
 /// The scene renderer and egui, drawing into one target: the window's
 /// surface or an offscreen texture.
@@ -36,26 +48,36 @@ impl Painter {
         }
     }
 
-    /// Runs the panel and the status line; returns egui's output and the panel's actions.
+    /// Runs the panel and the status line: egui's output, the panel's
+    /// actions, and the part of the target that egui leaves to the scene.
     pub fn run_ui(
         &self,
         raw_input: egui::RawInput,
         state: &mut UiState,
         snapshot: &SimSnapshot,
         panel_visible: bool,
-    ) -> (egui::FullOutput, Vec<UiAction>) {
+    ) -> UiFrame {
         let mut actions = Vec::new();
+        let mut scene_points = egui::Rect::NOTHING;
         let output = self.egui_ctx.run_ui(raw_input, |ui| {
             egui::Panel::bottom("status")
-                .show(ui, |ui| ui::stats_ui::status_ui(ui, state, snapshot));
+                .show(ui, |ui| ui::status_ui::status_ui(ui, state, snapshot));
             if panel_visible {
                 egui::Panel::left("panel")
                     .resizable(true)
                     .default_size(PANEL_WIDTH_POINTS - 10.0)
                     .show(ui, |ui| actions = ui::panel_ui(ui, state, snapshot));
             }
+            scene_points = ui.available_rect_before_wrap();
         });
-        (output, actions)
+        UiFrame {
+            scene: ScreenRect {
+                min: Vec2::new(scene_points.min.x, scene_points.min.y) * output.pixels_per_point,
+                max: Vec2::new(scene_points.max.x, scene_points.max.y) * output.pixels_per_point,
+            },
+            output,
+            actions,
+        }
     }
 
     /// Draws the scene into `scene_target` (an sRGB view), then egui on top

@@ -17,10 +17,10 @@ use crate::app::surface::{Acquired, WindowSurface};
 use crate::app::{AppError, PANEL_WIDTH_POINTS, Wake};
 use crate::config;
 use crate::render::extract::{self, FieldMode, FrameData, Trails};
-use crate::render::{CameraController, GpuContext};
+use crate::render::{CameraController, GpuContext, ScreenRect};
 use crate::runner::{RunMode, SimCommand, SimHandle, SimSnapshot};
 use crate::sim::{Scenario, SceneConfig, ValidScenario};
-use crate::ui::{UiAction, UiState};
+use crate::ui::{Level, UiAction, UiState};
 
 /// Budget for draining the simulation's events each frame.
 const EVENT_BUDGET: Duration = Duration::from_millis(2);
@@ -72,6 +72,10 @@ pub struct WindowState {
     ui: UiState,
     panel_visible: bool,
     camera: CameraController,
+    /// The pixels the panel and the status line left to the scene last frame.
+    scene_rect: ScreenRect,
+    /// Fit the camera once egui has laid out the first frame.
+    fit_pending: bool,
     drag: SceneDrag,
     cursor: Vec2,
     trails: Trails,
@@ -109,14 +113,22 @@ impl WindowState {
             Some(gpu.device.limits().max_texture_dimension_2d as usize),
         );
         let scene = scenario.scenario.scene.clone();
-        let panel_px = PANEL_WIDTH_POINTS * window.scale_factor() as f32;
-        let camera = CameraController::new(extract::fit_camera_beside(
+        // Until egui has laid out the panel: the window less the panel's default width.
+        let [width, height] = surface.size();
+        let full = Vec2::new(width as f32, height as f32);
+        let scene_rect = ScreenRect {
+            min: Vec2::new(PANEL_WIDTH_POINTS * window.scale_factor() as f32, 0.0),
+            max: full,
+        };
+        let camera = CameraController::new(extract::fit_camera_in(
             &scenario.model,
             &scenario.initial_state,
             surface.size(),
             &Default::default(),
-            panel_px,
+            scene_rect,
         ));
+        // Keys reach the app at once (a bare X server gives no focus by itself).
+        window.focus_window();
         let sim = SimHandle::spawn(
             scenario,
             Box::new(move || {
@@ -134,6 +146,8 @@ impl WindowState {
             ui: UiState::default(),
             panel_visible: true,
             camera,
+            scene_rect,
+            fit_pending: true,
             drag: SceneDrag::default(),
             cursor: Vec2::ZERO,
             trails: Trails::new(crate::headless::TRAIL_CAPACITY),
@@ -153,14 +167,6 @@ impl WindowState {
         self.window.request_redraw();
     }
 
-    fn panel_px(&self) -> f32 {
-        if self.panel_visible {
-            PANEL_WIDTH_POINTS * self.window.scale_factor() as f32
-        } else {
-            0.0
-        }
-    }
-
     fn size(&self) -> Vec2 {
         let [width, height] = self.surface.size();
         Vec2::new(width as f32, height as f32)
@@ -173,27 +179,31 @@ impl WindowState {
             self.window.request_redraw();
         }
         match event {
-            WindowEvent::Resized(size) => {
-                self.surface.resize(&self.gpu, [size.width, size.height]);
-            }
+            WindowEvent::Resized(size) => self.resized([size.width, size.height]),
             WindowEvent::RedrawRequested => self.redraw(),
             WindowEvent::CursorMoved { position, .. } => {
                 self.cursor = Vec2::new(position.x as f32, position.y as f32);
                 self.pointer_moved();
             }
+            // Pointer buttons and the wheel go by where the pointer is now,
+            // not by what egui wanted last frame (it lags a move between
+            // the panel and the scene by one frame).
             WindowEvent::MouseInput {
                 state,
                 button: MouseButton::Left,
                 ..
             } => match state {
-                ElementState::Pressed if !response.consumed => self.press(),
+                ElementState::Pressed if !self.pointer_over_ui() => {
+                    self.window.focus_window();
+                    self.press();
+                }
                 ElementState::Released => {
                     self.drag.release();
                     self.camera.end_pan();
                 }
                 ElementState::Pressed => {}
             },
-            WindowEvent::MouseWheel { delta, .. } if !response.consumed => {
+            WindowEvent::MouseWheel { delta, .. } if !self.pointer_over_ui() => {
                 let lines = match delta {
                     MouseScrollDelta::LineDelta(_, y) => *y,
                     MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
@@ -211,6 +221,36 @@ impl WindowState {
             }
             _ => {}
         }
+    }
+
+    /// Whether an egui area (the panel, the status line, a window, a menu) is under the pointer.
+    fn pointer_over_ui(&self) -> bool {
+        let points = self.cursor / self.window.scale_factor() as f32;
+        self.painter
+            .egui_ctx
+            .layer_id_at(egui::pos2(points.x, points.y))
+            .is_some()
+    }
+
+    /// The window's new size: the view keeps its centre and scale.
+    fn resized(&mut self, size: [u32; 2]) {
+        let old_size = self.size();
+        let old_scene = self.visible_scene();
+        self.surface.resize(&self.gpu, size);
+        let new_size = self.size();
+        // The panel keeps its width and the status line its height.
+        self.scene_rect = ScreenRect {
+            min: self.scene_rect.min,
+            max: self.scene_rect.max + (new_size - old_size),
+        };
+        let new_scene = self.visible_scene();
+        self.camera
+            .resized(old_size, old_scene, new_size, new_scene);
+    }
+
+    /// The part of the window where the scene shows (not under a panel or the colour bar).
+    fn visible_scene(&self) -> ScreenRect {
+        extract::visible_scene(self.surface.size(), self.scene_rect, &self.ui.view)
     }
 
     fn pointer_moved(&mut self) {
@@ -236,7 +276,8 @@ impl WindowState {
                 self.ui.view.field = FieldMode::Boid(index);
             }
         }
-        if self.drag.press(picked) == Some(Drag::Pan) {
+        let on_target = input::target_under(world, &self.snapshot);
+        if self.drag.press(picked, on_target) == Some(Drag::Pan) {
             self.camera.begin_pan(self.cursor);
         }
     }
@@ -261,7 +302,7 @@ impl WindowState {
 
     fn send(&mut self, command: SimCommand) {
         if let Err(error) = self.sim.send(command) {
-            self.ui.message(error.to_string());
+            self.ui.message(error.to_string(), Level::Error);
         }
     }
 
@@ -279,12 +320,17 @@ impl WindowState {
         }
     }
 
-    /// The simulation's events and newest snapshot, into the panel and the trails.
+    /// The simulation's events and newest snapshot, into the panel and the
+    /// trails; a reset or a load fits the camera to the restarted flock.
     fn receive_simulation(&mut self) {
         for event in self.sim.drain_events(EVENT_BUDGET) {
             self.ui.event(&event);
         }
+        let generation = self.snapshot.generation;
         self.snapshot = self.sim.latest().clone();
+        if self.snapshot.generation != generation {
+            self.fit_pending = true;
+        }
         self.ui.sync(&self.snapshot);
         self.ui.view.highlighted = Some(self.ui.selected);
         self.trails.record(&self.snapshot);
@@ -300,23 +346,29 @@ impl WindowState {
 
     fn follow_leader(&mut self) {
         self.camera.follow = self.ui.follow_leader;
+        let (size, visible) = (self.size(), self.visible_scene());
         self.camera
-            .follow_point(extract::boid_position(&self.snapshot, 0));
+            .follow_point(extract::boid_position(&self.snapshot, 0), size, visible);
     }
 
-    /// Runs egui (the panel and the status line) and applies what the panel asked for.
+    /// Runs egui (the panel and the status line), notes the part it leaves to
+    /// the scene, and applies what the panel asked for.
     fn run_panel(&mut self) -> egui::FullOutput {
         let raw_input = self.egui_state.take_egui_input(&self.window);
-        let (mut output, actions) =
+        let mut frame =
             self.painter
                 .run_ui(raw_input, &mut self.ui, &self.snapshot, self.panel_visible);
-        self.painter.update_textures(&self.gpu, &mut output);
+        self.scene_rect = frame.scene;
+        if std::mem::take(&mut self.fit_pending) {
+            self.fit_camera();
+        }
+        self.painter.update_textures(&self.gpu, &mut frame.output);
         self.egui_state
-            .handle_platform_output(&self.window, output.platform_output.clone());
-        for action in actions {
+            .handle_platform_output(&self.window, frame.output.platform_output.clone());
+        for action in frame.actions {
             self.act(action);
         }
-        output
+        frame.output
     }
 
     /// Draws the scene and the panel into the surface and presents it.
@@ -344,7 +396,7 @@ impl WindowState {
         // status line and in the log (where a smoke test sees it).
         if let Err(error) = self.gpu.check_errors() {
             log::error!("{error}");
-            self.ui.message(error.to_string());
+            self.ui.message(error.to_string(), Level::Error);
         }
     }
 
@@ -384,15 +436,16 @@ impl WindowState {
         )
     }
 
+    /// Fits the camera to the flock as it is, its targets and the obstacles, in the visible scene.
     fn fit_camera(&mut self) {
         if let Some(model) = self.snapshot.model.as_deref() {
             let state = extract::state_of(&self.snapshot);
-            self.camera.fit_to(extract::fit_camera_beside(
+            self.camera.fit_to(extract::fit_camera_in(
                 model,
                 &state,
                 self.surface.size(),
                 &self.ui.view,
-                self.panel_px(),
+                self.scene_rect,
             ));
         }
     }
@@ -405,8 +458,10 @@ impl WindowState {
             UiAction::Screenshot(path) => {
                 let frame = self.frame_data();
                 match screenshot(&self.gpu, &frame, self.surface.size(), &path) {
-                    Ok(()) => self.ui.message(format!("rendered {}", path.display())),
-                    Err(error) => self.ui.message(error.to_string()),
+                    Ok(()) => self
+                        .ui
+                        .message(format!("rendered {}", path.display()), Level::Info),
+                    Err(error) => self.ui.message(error.to_string(), Level::Error),
                 }
             }
             UiAction::FitCamera => self.fit_camera(),
@@ -416,19 +471,13 @@ impl WindowState {
     fn open(&mut self, path: &std::path::Path) {
         match config::load(path) {
             Ok(valid) => {
-                self.camera.fit_to(extract::fit_camera_beside(
-                    &valid.model,
-                    &valid.initial_state,
-                    self.surface.size(),
-                    &self.ui.view,
-                    self.panel_px(),
-                ));
+                // The camera fits the new flock when its first snapshot arrives.
                 self.scene = valid.scenario.scene.clone();
                 self.window
                     .set_title(&format!("flockfield — {}", valid.scenario.scene.name));
                 self.send(SimCommand::Load(Box::new(valid.scenario)));
             }
-            Err(error) => self.ui.message(error.to_string()),
+            Err(error) => self.ui.message(error.to_string(), Level::Error),
         }
     }
 
@@ -436,10 +485,13 @@ impl WindowState {
     /// simulation has not published any yet (rather than saving defaults).
     fn save(&mut self, path: &std::path::Path) {
         let Some(params) = self.snapshot.params.as_deref() else {
-            self.ui.message(format!(
-                "not saved: the simulation has not reported its parameters yet; try {} again",
-                path.display()
-            ));
+            self.ui.message(
+                format!(
+                    "not saved: the simulation has not reported its parameters yet; try {} again",
+                    path.display()
+                ),
+                Level::Error,
+            );
             return;
         };
         let scenario = Scenario {
@@ -447,8 +499,10 @@ impl WindowState {
             params: params.clone(),
         };
         match config::save(&scenario, path) {
-            Ok(()) => self.ui.message(format!("saved {}", path.display())),
-            Err(error) => self.ui.message(error.to_string()),
+            Ok(()) => self
+                .ui
+                .message(format!("saved {}", path.display()), Level::Info),
+            Err(error) => self.ui.message(error.to_string(), Level::Error),
         }
     }
 }

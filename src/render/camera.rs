@@ -24,6 +24,51 @@ impl Default for Camera {
     }
 }
 
+/// A rectangle of a target in pixels from its top left (the part of the
+/// window where the scene shows: not under the panel, the status line or the
+/// colour bar).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScreenRect {
+    /// Top-left corner.
+    pub min: Vec2,
+    /// Bottom-right corner.
+    pub max: Vec2,
+}
+
+impl ScreenRect {
+    /// The whole `size` target.
+    pub fn full(size: Vec2) -> Self {
+        Self {
+            min: Vec2::ZERO,
+            max: size,
+        }
+    }
+
+    /// Its centre.
+    pub fn center(&self) -> Vec2 {
+        0.5 * (self.min + self.max)
+    }
+
+    /// Width and height.
+    pub fn size(&self) -> Vec2 {
+        self.max - self.min
+    }
+
+    /// Whether `pixel` lies in it.
+    pub fn contains(&self, pixel: Vec2) -> bool {
+        pixel.cmpge(self.min).all() && pixel.cmplt(self.max).all()
+    }
+
+    /// At least a quarter of `size` each way (a window narrower than its
+    /// panel still shows the scene, partly under the panel).
+    pub fn at_least_a_quarter_of(self, size: Vec2) -> Self {
+        Self {
+            min: self.min,
+            max: self.min + self.size().max(0.25 * size),
+        }
+    }
+}
+
 /// Zoom limits (half height in world units).
 pub const HALF_HEIGHT_RANGE: std::ops::RangeInclusive<f32> = 0.05..=10_000.0;
 
@@ -44,14 +89,37 @@ impl Camera {
         }
     }
 
-    /// Like [`Self::fit`] on a `size` target whose leftmost `insets_px[0]` and
-    /// rightmost `insets_px[1]` pixels are covered (panel, colour bar).
-    pub fn fit_between(min: Vec2, max: Vec2, size: Vec2, insets_px: [f32; 2], margin: f32) -> Self {
-        let free_width = (size.x - insets_px[0] - insets_px[1]).max(0.25 * size.x);
-        let mut camera = Self::fit(min, max, free_width / size.y.max(1.0), margin);
-        let world_per_pixel = 2.0 * camera.half_height / size.y.max(1.0);
-        camera.center.x += 0.5 * (insets_px[1] - insets_px[0]) * world_per_pixel;
+    /// Like [`Self::fit`], showing `[min, max]` inside the `visible` part of a
+    /// `size` target (the rest is covered: panel, status line, colour bar).
+    pub fn fit_in(min: Vec2, max: Vec2, size: Vec2, visible: ScreenRect, margin: f32) -> Self {
+        let size = size.max(Vec2::ONE);
+        let visible = visible.at_least_a_quarter_of(size);
+        let free = visible.size().max(Vec2::ONE);
+        let fitted = Self::fit(min, max, free.x / free.y, margin);
+        // `fitted` spans the visible height; the whole target is taller.
+        let world_per_pixel = 2.0 * fitted.half_height / free.y;
+        let mut camera = Self {
+            center: fitted.center,
+            half_height: (0.5 * world_per_pixel * size.y)
+                .clamp(*HALF_HEIGHT_RANGE.start(), *HALF_HEIGHT_RANGE.end()),
+        };
+        camera.put_at_pixel(fitted.center, visible.center(), size);
         camera
+    }
+
+    /// World units per pixel on a target `height_px` high.
+    pub fn world_per_pixel(&self, height_px: f32) -> f32 {
+        2.0 * self.half_height / height_px.max(1.0)
+    }
+
+    /// Moves the camera so that `world` shows at `pixel` of a `size` target.
+    pub fn put_at_pixel(&mut self, world: Vec2, pixel: Vec2, size: Vec2) {
+        let world_per_pixel = self.world_per_pixel(size.y);
+        let from_center = pixel - 0.5 * size;
+        let center = world - Vec2::new(from_center.x, -from_center.y) * world_per_pixel;
+        if center.is_finite() {
+            self.center = center;
+        }
     }
 
     /// (scale, offset) with ndc = world · scale + offset.
@@ -159,13 +227,34 @@ impl CameraController {
         self.camera = camera;
     }
 
-    /// Centres the camera on `point` when following is on.
-    pub fn follow_point(&mut self, point: Option<Vec2>) {
+    /// Puts `point` at the centre of the `visible` part of a `size` target when following is on.
+    pub fn follow_point(&mut self, point: Option<Vec2>, size: Vec2, visible: ScreenRect) {
         if self.follow
             && let Some(point) = point.filter(|p| p.is_finite())
         {
-            self.camera.center = point;
+            self.camera.put_at_pixel(point, visible.center(), size);
         }
+    }
+
+    /// The target went from `old_size` (its scene in `old_visible`) to
+    /// `new_size` (`new_visible`): the world point at the visible centre stays
+    /// there and the scale stays, so what was in view stays in view.
+    pub fn resized(
+        &mut self,
+        old_size: Vec2,
+        old_visible: ScreenRect,
+        new_size: Vec2,
+        new_visible: ScreenRect,
+    ) {
+        if old_size.min_element() < 1.0 || new_size.min_element() < 1.0 {
+            return;
+        }
+        let anchor = self.camera.world_from_pixel(old_visible.center(), old_size);
+        let world_per_pixel = self.camera.world_per_pixel(old_size.y);
+        self.camera.half_height = (0.5 * world_per_pixel * new_size.y)
+            .clamp(*HALF_HEIGHT_RANGE.start(), *HALF_HEIGHT_RANGE.end());
+        self.camera
+            .put_at_pixel(anchor, new_visible.center(), new_size);
     }
 }
 
@@ -243,16 +332,75 @@ mod tests {
         assert!(controller.camera.half_height < 15.0, "zoomed in");
         let after = controller.camera.pixel_from_world(world, size);
         assert!((after - pixel).length() < 1e-2, "{after}");
-        controller.follow_point(Some(Vec2::new(5.0, 6.0)));
+        let full = ScreenRect::full(size);
+        controller.follow_point(Some(Vec2::new(5.0, 6.0)), size, full);
         assert_ne!(
             controller.camera.center,
             Vec2::new(5.0, 6.0),
             "follow is off"
         );
         controller.follow = true;
-        controller.follow_point(Some(Vec2::new(5.0, 6.0)));
-        assert_eq!(controller.camera.center, Vec2::new(5.0, 6.0));
-        controller.follow_point(Some(Vec2::new(f32::NAN, 0.0)));
-        assert_eq!(controller.camera.center, Vec2::new(5.0, 6.0), "NaN ignored");
+        controller.follow_point(Some(Vec2::new(5.0, 6.0)), size, full);
+        assert!((controller.camera.center - Vec2::new(5.0, 6.0)).length() < 1e-4);
+        let before = controller.camera;
+        controller.follow_point(Some(Vec2::new(f32::NAN, 0.0)), size, full);
+        assert_eq!(controller.camera, before, "NaN ignored");
+    }
+
+    /// A 900×600 window with a 340 px panel on the left and a 40 px status line.
+    fn window_with_panel() -> (Vec2, ScreenRect) {
+        let size = Vec2::new(900.0, 600.0);
+        let visible = ScreenRect {
+            min: Vec2::new(340.0, 0.0),
+            max: Vec2::new(900.0, 560.0),
+        };
+        (size, visible)
+    }
+
+    #[test]
+    fn fit_puts_the_scene_inside_the_visible_part_of_the_window() {
+        let (size, visible) = window_with_panel();
+        let (min, max) = (Vec2::new(0.0, 14.0), Vec2::new(52.0, 34.0));
+        let camera = Camera::fit_in(min, max, size, visible, 0.0);
+        for corner in [min, max, Vec2::new(min.x, max.y), Vec2::new(max.x, min.y)] {
+            let pixel = camera.pixel_from_world(corner, size);
+            assert!(
+                pixel.x >= visible.min.x - 0.5
+                    && pixel.x <= visible.max.x + 0.5
+                    && pixel.y >= visible.min.y - 0.5
+                    && pixel.y <= visible.max.y + 0.5,
+                "{corner} at {pixel}, outside {visible:?}"
+            );
+        }
+        let center = camera.pixel_from_world(0.5 * (min + max), size);
+        assert!((center - visible.center()).length() < 0.5, "{center}");
+    }
+
+    #[test]
+    fn following_centres_the_leader_in_the_visible_part_and_resizing_keeps_the_view() {
+        let (size, visible) = window_with_panel();
+        let mut controller = CameraController::new(Camera::fit_in(
+            Vec2::ZERO,
+            Vec2::new(50.0, 30.0),
+            size,
+            visible,
+            0.04,
+        ));
+        controller.follow = true;
+        let leader = Vec2::new(12.0, 24.0);
+        controller.follow_point(Some(leader), size, visible);
+        let pixel = controller.camera.pixel_from_world(leader, size);
+        assert!((pixel - visible.center()).length() < 0.5, "{pixel}");
+        // Grow the window: the same world point stays at the visible centre, same scale.
+        let scale = controller.camera.world_per_pixel(size.y);
+        let new_size = Vec2::new(1400.0, 900.0);
+        let new_visible = ScreenRect {
+            min: Vec2::new(340.0, 0.0),
+            max: Vec2::new(1400.0, 860.0),
+        };
+        controller.resized(size, visible, new_size, new_visible);
+        let pixel = controller.camera.pixel_from_world(leader, new_size);
+        assert!((pixel - new_visible.center()).length() < 0.5, "{pixel}");
+        assert!((controller.camera.world_per_pixel(new_size.y) - scale).abs() < 1e-5);
     }
 }

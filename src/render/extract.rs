@@ -11,7 +11,7 @@ use std::collections::VecDeque;
 
 use glam::Vec2;
 
-use crate::render::camera::Camera;
+use crate::render::camera::{Camera, ScreenRect};
 use crate::render::colormap::linear_rgba;
 use crate::render::font;
 use crate::render::gpu_data::{
@@ -533,25 +533,37 @@ pub fn colorbar_inset(size: Vec2) -> f32 {
 
 /// The camera that shows the whole scene, left of the colour bar if it is drawn.
 pub fn fit_camera(model: &Model, state: &[f64], size: [u32; 2], view: &ViewSettings) -> Camera {
-    fit_camera_beside(model, state, size, view, 0.0)
+    let full = ScreenRect::full(Vec2::new(size[0].max(1) as f32, size[1].max(1) as f32));
+    fit_camera_in(model, state, size, view, full)
 }
 
-/// Like [`fit_camera`], right of a panel `left_inset_px` pixels wide.
-pub fn fit_camera_beside(
-    model: &Model,
-    state: &[f64],
-    size: [u32; 2],
-    view: &ViewSettings,
-    left_inset_px: f32,
-) -> Camera {
+/// The part of `scene` (the pixels no panel covers) that the colour bar leaves free.
+pub fn visible_scene(size: [u32; 2], scene: ScreenRect, view: &ViewSettings) -> ScreenRect {
     let size = Vec2::new(size[0].max(1) as f32, size[1].max(1) as f32);
-    let (min, max) = scene_bounds(model, state);
     let inset = if view.colorbar && view.field != FieldMode::Off {
         colorbar_inset(size)
     } else {
         0.0
     };
-    Camera::fit_between(min, max, size, [left_inset_px, inset], 0.04)
+    ScreenRect {
+        min: scene.min,
+        max: Vec2::new(scene.max.x.min(size.x - inset), scene.max.y),
+    }
+}
+
+/// The camera that shows the whole scene inside `scene` (the part of a
+/// `size` target that no panel covers), left of the colour bar.
+pub fn fit_camera_in(
+    model: &Model,
+    state: &[f64],
+    size: [u32; 2],
+    view: &ViewSettings,
+    scene: ScreenRect,
+) -> Camera {
+    let visible = visible_scene(size, scene, view);
+    let size = Vec2::new(size[0].max(1) as f32, size[1].max(1) as f32);
+    let (min, max) = scene_bounds(model, state);
+    Camera::fit_in(min, max, size, visible, 0.04)
 }
 
 /// The colour bar at the right edge, with a tick and a label per decade.

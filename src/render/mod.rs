@@ -16,7 +16,7 @@ pub mod heatmap;
 pub mod instances;
 pub mod offscreen;
 
-pub use camera::{Camera, CameraController};
+pub use camera::{Camera, CameraController, ScreenRect};
 pub use extract::{FieldMode, FrameData, Trails, ViewSettings};
 pub use gpu::{GpuContext, TargetFormats};
 pub use offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};

@@ -29,7 +29,7 @@ use std::time::{Duration, Instant};
 use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TrySendError};
 
 pub use command::{SPEED_RANGE, SPEED_SLIDER_RANGE, SimCommand};
-pub use snapshot::{BoidSnapshot, RunMode, SimSnapshot};
+pub use snapshot::{BoidSnapshot, Clearance, RunMode, SimSnapshot};
 
 use crate::sim::{DomainViolation, Flock, SimParams, ValidScenario};
 
@@ -77,6 +77,7 @@ pub enum RunnerError {
 #[derive(Debug)]
 pub struct SimRunner {
     scenario: ValidScenario,
+    scenario_params: Arc<SimParams>,
     params: Arc<SimParams>,
     model: Arc<crate::sim::Model>,
     flock: Flock,
@@ -97,6 +98,7 @@ impl SimRunner {
     pub fn new(scenario: ValidScenario) -> Result<Self, DomainViolation> {
         let flock = Flock::new(&scenario)?;
         Ok(Self {
+            scenario_params: Arc::new(scenario.scenario.params.clone()),
             params: Arc::new(scenario.scenario.params.clone()),
             model: Arc::new(scenario.model.clone()),
             scenario,
@@ -160,7 +162,8 @@ impl SimRunner {
             SimCommand::Load(scenario) => match scenario.validate() {
                 Ok(valid) => match Flock::new(&valid) {
                     Ok(flock) => {
-                        self.params = Arc::new(valid.scenario.params.clone());
+                        self.scenario_params = Arc::new(valid.scenario.params.clone());
+                        self.params = self.scenario_params.clone();
                         self.model = Arc::new(valid.model.clone());
                         self.scenario = valid;
                         self.restart_with(flock);
@@ -213,7 +216,7 @@ impl SimRunner {
             }
             Err(violation) => match Flock::new(&self.scenario) {
                 Ok(flock) => {
-                    self.params = Arc::new(self.scenario.scenario.params.clone());
+                    self.params = self.scenario_params.clone();
                     self.model = Arc::new(self.scenario.model.clone());
                     self.restart_with(flock);
                     Some(SimEvent::Refused(format!(
@@ -299,6 +302,7 @@ impl SimRunner {
             generation: self.generation,
             step_index: self.step_index,
             sim_time_secs: flock.time_secs(),
+            last_step_secs: flock.last_step_secs(),
             mode: self.mode,
             speed: self.speed,
             steps_per_sec: self.steps_per_sec,
@@ -306,6 +310,11 @@ impl SimRunner {
             boids,
             model: Some(self.model.clone()),
             params: Some(self.params.clone()),
+            scenario_params: Some(self.scenario_params.clone()),
+            clearance: {
+                let (obstacle, boid) = flock.clearances();
+                Clearance { obstacle, boid }
+            },
             scenario_name: self.scenario.scenario.scene.name.clone(),
             metrics: Some(flock.metrics().clone()),
             error: self.error.clone(),

@@ -27,6 +27,24 @@ pub struct BoidSnapshot {
     pub target: [f64; 2],
 }
 
+/// The smallest clearances at the current state (∞ when there is nothing to clear).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clearance {
+    /// Centre distance − (ro + r_v), over boids and obstacles.
+    pub obstacle: f64,
+    /// Distance − 2 r_v, over pairs of boids.
+    pub boid: f64,
+}
+
+impl Default for Clearance {
+    fn default() -> Self {
+        Self {
+            obstacle: f64::INFINITY,
+            boid: f64::INFINITY,
+        }
+    }
+}
+
 /// The newest state of the simulation.
 #[derive(Clone, Debug, Default)]
 pub struct SimSnapshot {
@@ -38,6 +56,8 @@ pub struct SimSnapshot {
     pub step_index: u64,
     /// Simulated time (s).
     pub sim_time_secs: f64,
+    /// The last accepted integrator step (s; 0 before the first).
+    pub last_step_secs: f64,
     /// Running or paused.
     pub mode: RunMode,
     /// Sim-seconds per wall-second.
@@ -52,6 +72,10 @@ pub struct SimSnapshot {
     pub model: Option<Arc<Model>>,
     /// The live parameters in force.
     pub params: Option<Arc<SimParams>>,
+    /// The parameters the scenario was loaded with (what "reset values" goes back to).
+    pub scenario_params: Option<Arc<SimParams>>,
+    /// The smallest clearances now (the metrics hold the minima since reset).
+    pub clearance: Clearance,
     /// Name of the scenario.
     pub scenario_name: String,
     /// Running metrics since the last reset.

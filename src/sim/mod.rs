@@ -129,6 +129,7 @@ pub struct Flock {
     model: Model,
     state: Vec<f64>,
     time_secs: f64,
+    last_step_secs: f64,
     integrator: Integrator,
     metrics: Metrics,
 }
@@ -153,6 +154,7 @@ impl Flock {
             model,
             state,
             time_secs,
+            last_step_secs: 0.0,
             integrator,
             metrics,
         })
@@ -198,6 +200,22 @@ impl Flock {
         self.time_secs
     }
 
+    /// The last accepted step (s; 0 before the first).
+    pub fn last_step_secs(&self) -> f64 {
+        self.last_step_secs
+    }
+
+    /// The smallest clearances now: (obstacle, boid) with obstacle =
+    /// centre distance − (ro + r_v) and boid = distance − 2 r_v (∞ without
+    /// obstacles or with one boid).
+    pub fn clearances(&self) -> (f64, f64) {
+        let evaluation = self.integrator.workspace();
+        let two_rv = 2.0 * self.model.protective_radius;
+        // V = ½ (d² − (2 r_v)²), so d = √(2 V + (2 r_v)²).
+        let boid = (2.0 * evaluation.min_pair_v + two_rv * two_rv).sqrt() - two_rv;
+        (evaluation.min_obstacle_clearance, boid)
+    }
+
     /// L at the current state.
     pub fn lyapunov(&self) -> f64 {
         self.integrator.workspace().lyapunov
@@ -226,6 +244,7 @@ impl Flock {
             &mut self.time_secs,
             max_step_secs,
         )?;
+        self.last_step_secs = taken;
         self.metrics.observe(
             &self.model,
             &self.state,

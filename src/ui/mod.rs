@@ -3,14 +3,19 @@
 //!
 //! How it works: [`UiState`] keeps an editable copy of the live parameters.
 //! Each frame it adopts the snapshot's parameters when they changed there (a
-//! load, a reset, an accepted edit); a widget change sends the whole edited
-//! copy as `SetParams`; a refused edit re-adopts the snapshot's values, so the
-//! panel never shows a value that is not in force.
+//! load, a reset, an accepted edit); a committed widget edit sends the whole
+//! edited copy as `SetParams`; a refused edit re-adopts the snapshot's values,
+//! so the panel never shows a value that is not in force. Every accepted edit
+//! pushes the values it replaced on an undo stack (Ctrl+Z / Ctrl+Shift+Z);
+//! loading a scenario starts the stacks over.
 
+pub mod history;
+pub mod messages;
+pub mod number;
 pub mod params_ui;
-pub mod stats_ui;
+pub mod plots_ui;
+pub mod status_ui;
 
-use std::collections::VecDeque;
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -18,7 +23,8 @@ use crate::render::ViewSettings;
 use crate::runner::{DEFAULT_SPEED, SimCommand, SimEvent, SimSnapshot};
 use crate::sim::SimParams;
 
-pub use stats_ui::History;
+pub use history::History;
+pub use messages::{Level, Messages};
 
 /// What the panel asks for.
 #[derive(Clone, Debug, PartialEq)]
@@ -35,14 +41,26 @@ pub enum UiAction {
     FitCamera,
 }
 
-/// Messages kept for the status area.
-const MESSAGE_CAPACITY: usize = 8;
+/// Edits kept for undo.
+const UNDO_DEPTH: usize = 100;
+
+/// Which way the edit in flight moves through the undo history.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Travel {
+    Undo,
+    Redo,
+}
 
 /// The panel's state between frames.
 pub struct UiState {
     /// The editable copy of the live parameters.
     pub params: SimParams,
     synced: Option<Arc<SimParams>>,
+    synced_generation: u64,
+    synced_scenario: String,
+    undo: Vec<Arc<SimParams>>,
+    redo: Vec<Arc<SimParams>>,
+    travel: Option<Travel>,
     /// How the scene is drawn.
     pub view: ViewSettings,
     /// Requested speed (sim-seconds per second).
@@ -53,8 +71,10 @@ pub struct UiState {
     pub follow_leader: bool,
     /// Plot history.
     pub history: History,
-    /// Recent messages (refusals, errors, confirmations), newest last.
-    pub messages: VecDeque<String>,
+    /// The status line's messages.
+    pub messages: Messages,
+    /// The plots in their own resizable window.
+    pub plots_window: bool,
     /// Path field of "open".
     pub open_path: String,
     /// Path field of "save scenario".
@@ -72,12 +92,18 @@ impl Default for UiState {
         Self {
             params: SimParams::default(),
             synced: None,
+            synced_generation: u64::MAX,
+            synced_scenario: String::new(),
+            undo: Vec::new(),
+            redo: Vec::new(),
+            travel: None,
             view: ViewSettings::default(),
             speed: DEFAULT_SPEED,
             selected: 0,
             follow_leader: false,
             history: History::default(),
-            messages: VecDeque::new(),
+            messages: Messages::default(),
+            plots_window: false,
             open_path: String::new(),
             save_path: "scenario.toml".to_owned(),
             screenshot_path: "flockfield.png".to_owned(),
@@ -96,39 +122,95 @@ impl UiState {
                 .as_ref()
                 .is_none_or(|synced| !Arc::ptr_eq(synced, params))
         {
+            let loaded = snapshot.scenario_name != self.synced_scenario
+                || (snapshot.generation != self.synced_generation && self.synced.is_some());
+            match (self.synced.take(), loaded) {
+                (Some(previous), false) => {
+                    self.remember(previous);
+                    self.messages.edit_accepted();
+                }
+                _ => {
+                    // A new scenario (or a reset to the scenario's values): a new history.
+                    self.undo.clear();
+                    self.redo.clear();
+                }
+            }
+            self.travel = None;
             self.params = (**params).clone();
             self.synced = Some(params.clone());
         }
+        self.synced_generation = snapshot.generation;
+        self.synced_scenario.clone_from(&snapshot.scenario_name);
         self.selected = self.selected.min(snapshot.boids.len().saturating_sub(1));
         self.speed = snapshot.speed;
-        self.history.record(snapshot, self.selected);
+        self.history.record(snapshot);
+    }
+
+    /// Files the values an accepted edit replaced on the right stack.
+    fn remember(&mut self, previous: Arc<SimParams>) {
+        let stack = match self.travel {
+            Some(Travel::Undo) => &mut self.redo,
+            Some(Travel::Redo) => &mut self.undo,
+            None => {
+                self.redo.clear();
+                &mut self.undo
+            }
+        };
+        if stack.len() == UNDO_DEPTH {
+            stack.remove(0);
+        }
+        stack.push(previous);
+    }
+
+    /// The command that undoes the newest accepted edit, if any.
+    pub fn undo(&mut self) -> Option<SimCommand> {
+        let previous = self.undo.pop()?;
+        self.travel = Some(Travel::Undo);
+        Some(SimCommand::SetParams(Box::new((*previous).clone())))
+    }
+
+    /// The command that redoes the newest undone edit, if any.
+    pub fn redo(&mut self) -> Option<SimCommand> {
+        let next = self.redo.pop()?;
+        self.travel = Some(Travel::Redo);
+        Some(SimCommand::SetParams(Box::new((*next).clone())))
+    }
+
+    /// Edits that can be undone and redone.
+    pub fn undo_depth(&self) -> (usize, usize) {
+        (self.undo.len(), self.redo.len())
     }
 
     /// Shows an event; a refused edit puts the panel back on the values in force.
     pub fn event(&mut self, event: &SimEvent) {
-        if let SimEvent::Refused(_) = event
-            && let Some(synced) = &self.synced
-        {
-            self.params = (**synced).clone();
-        }
-        self.message(event.to_string());
+        let level = match event {
+            SimEvent::Refused(_) => {
+                if let Some(synced) = &self.synced {
+                    self.params = (**synced).clone();
+                }
+                // An undo or redo that is refused moves nothing.
+                self.travel = None;
+                Level::Refusal
+            }
+            SimEvent::Error(_) | SimEvent::Crashed(_) => Level::Error,
+        };
+        self.messages.push(event.to_string(), level);
     }
 
-    /// Adds a message to the status area.
-    pub fn message(&mut self, text: impl Into<String>) {
-        if self.messages.len() == MESSAGE_CAPACITY {
-            self.messages.pop_front();
-        }
-        self.messages.push_back(text.into());
+    /// Adds a message to the status line.
+    pub fn message(&mut self, text: impl Into<String>, level: Level) {
+        self.messages.push(text, level);
     }
 }
 
 /// The whole side panel's contents; returns what the user asked for.
 pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) -> Vec<UiAction> {
     let mut actions = Vec::new();
+    undo_shortcuts(ui, state, &mut actions);
     egui::ScrollArea::vertical().show(ui, |ui| {
         params_ui::run_ui(ui, state, snapshot, &mut actions);
         let before = state.params.clone();
+        params_ui::edit_history_ui(ui, state, snapshot, &mut actions);
         params_ui::formation_ui(ui, state, snapshot);
         params_ui::gains_ui(ui, state);
         params_ui::obstacles_ui(ui, state);
@@ -139,7 +221,32 @@ pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) 
             ))));
         }
         params_ui::view_ui(ui, state, snapshot, &mut actions);
-        stats_ui::plots_ui(ui, state);
+        plots_ui::plots_ui(ui, state);
     });
     actions
+}
+
+/// Ctrl+Z undoes, Ctrl+Shift+Z (or Ctrl+Y) redoes, unless a text field has
+/// the keyboard (it undoes its own typing).
+fn undo_shortcuts(ui: &mut egui::Ui, state: &mut UiState, actions: &mut Vec<UiAction>) {
+    if ui.memory(|memory| memory.focused().is_some()) {
+        return;
+    }
+    let undo = egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::Z);
+    let redo = egui::KeyboardShortcut::new(
+        egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+        egui::Key::Z,
+    );
+    let redo_y = egui::KeyboardShortcut::new(egui::Modifiers::COMMAND, egui::Key::Y);
+    // The longer shortcut first: Ctrl+Shift+Z also matches Ctrl+Z.
+    let command = if ui.input_mut(|i| i.consume_shortcut(&redo) || i.consume_shortcut(&redo_y)) {
+        state.redo()
+    } else if ui.input_mut(|i| i.consume_shortcut(&undo)) {
+        state.undo()
+    } else {
+        None
+    };
+    if let Some(command) = command {
+        actions.push(UiAction::Sim(command));
+    }
 }

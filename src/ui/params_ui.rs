@@ -1,7 +1,10 @@
-//! The panel's editing sections: run controls, formation, gains and limits,
-//! body and integrator, obstacles, view. Every number's row is drawn from its
-//! declaration in `sim::params::spec` (label, range, tooltip), so a new
-//! parameter gets its row by being declared there.
+//! The panel's editing sections: run controls, undo/redo, formation, gains
+//! and limits, body and integrator, obstacles, view. Every number's row is
+//! drawn from its declaration in `sim::params::spec` (label, range, rule,
+//! tooltip), so a new parameter gets its row by being declared there. Numbers
+//! are [`number_field`]s: typed values apply on Enter or when the field loses
+//! focus and are checked against the model's rule (refused with a note, never
+//! clamped); drags and sliders apply live within the panel's range.
 
 use std::path::PathBuf;
 
@@ -10,8 +13,10 @@ use crate::render::FieldMode;
 use crate::runner::{RunMode, SPEED_SLIDER_RANGE, SimCommand, SimSnapshot};
 use crate::sim::params::spec::{self, ParamSpec, Section, Slot};
 use crate::sim::params::{OBSTACLE_RADIUS_RANGE, Obstacle, PerBoid, PerPair};
+use crate::sim::problem::Validity;
 use crate::sim::{Attraction, FormationPreset, FormationSpec, Method, SimParams};
-use crate::ui::{UiAction, UiState};
+use crate::ui::number::{NumberRule, labelled_number_field, number_field};
+use crate::ui::{Level, UiAction, UiState};
 
 /// Play/pause, step, reset, speed, scenarios, save, screenshot.
 pub fn run_ui(
@@ -100,74 +105,139 @@ fn path_row(
     });
 }
 
-/// Preset buttons with their parameters, and the (a_i, b_i) table.
+/// Undo, redo and "reset values": the way back for a person tuning by hand.
+pub fn edit_history_ui(
+    ui: &mut egui::Ui,
+    state: &mut UiState,
+    snapshot: &SimSnapshot,
+    actions: &mut Vec<UiAction>,
+) {
+    let (undo, redo) = state.undo_depth();
+    ui.horizontal(|ui| {
+        if ui
+            .add_enabled(undo > 0, egui::Button::new("Undo"))
+            .on_hover_text("Ctrl+Z: the values before the last accepted edit")
+            .clicked()
+            && let Some(command) = state.undo()
+        {
+            actions.push(UiAction::Sim(command));
+        }
+        if ui
+            .add_enabled(redo > 0, egui::Button::new("Redo"))
+            .on_hover_text("Ctrl+Shift+Z")
+            .clicked()
+            && let Some(command) = state.redo()
+        {
+            actions.push(UiAction::Sim(command));
+        }
+        let scenario = snapshot.scenario_params.as_deref();
+        let differs = scenario.is_some_and(|scenario| *scenario != state.params);
+        if ui
+            .add_enabled(differs, egui::Button::new("Reset values"))
+            .on_hover_text(
+                "Every value back to the scenario's (the flock keeps moving; R resets it)",
+            )
+            .clicked()
+            && let Some(scenario) = scenario
+        {
+            actions.push(UiAction::Sim(SimCommand::SetParams(Box::new(
+                scenario.clone(),
+            ))));
+        }
+    });
+}
+
+/// Preset buttons (with `custom` among them), every preset's size row, and
+/// the (a_i, b_i) table. The layout never changes while typing: rows that do
+/// not apply to the preset in force are shown greyed, not removed.
 pub fn formation_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) {
     let counts = Counts::of(state);
+    let mut notes = Vec::new();
     egui::CollapsingHeader::new("Formation")
         .default_open(true)
         .show(ui, |ui| {
+            let offsets_in_force: Vec<[f64; 2]> = snapshot
+                .model
+                .as_deref()
+                .map(|model| model.offsets.iter().skip(1).copied().collect())
+                .unwrap_or_default();
             let formation = &mut state.params.formation;
             ui.horizontal_wrapped(|ui| {
                 for preset in FormationPreset::ALL {
-                    if preset == FormationPreset::Custom {
+                    let selected = formation.preset == preset;
+                    let response = ui.selectable_label(selected, preset.name());
+                    if !response.clicked() || selected {
                         continue;
                     }
-                    if ui
-                        .selectable_label(formation.preset == preset, preset.name())
-                        .clicked()
-                    {
+                    if preset == FormationPreset::Custom {
+                        // The offsets in force become the custom table.
+                        *formation = FormationSpec::custom(offsets_in_force.clone());
+                    } else {
                         formation.preset = preset;
                         formation.offsets.clear();
                         formation.angles_deg = None;
                     }
                 }
             });
-            let preset = formation.preset;
+            let preset = state.params.formation.preset;
             for param in spec::LIVE
                 .iter()
                 .filter(|param| param.section == Section::Formation)
             {
-                let shown = match param.key {
+                let applies = match param.key {
                     "formation.radius" => preset == FormationPreset::Circle,
                     "formation.columns" => preset == FormationPreset::Grid,
                     _ => !matches!(preset, FormationPreset::Circle | FormationPreset::Custom),
                 };
-                if shown {
-                    param_ui(ui, param, &mut state.params, counts);
+                if param.key == "formation.columns" && !applies {
+                    continue;
                 }
-            }
-            // The table shows the offsets in force; editing one turns the formation custom.
-            let Some(model) = snapshot.model.as_deref() else {
-                return;
-            };
-            let mut offsets: Vec<[f64; 2]> = model.offsets.iter().skip(1).copied().collect();
-            let mut edited = false;
-            egui::CollapsingHeader::new("offsets (a_i, b_i)").show(ui, |ui| {
-                egui::Grid::new("offsets").num_columns(3).show(ui, |ui| {
-                    for (index, offset) in offsets.iter_mut().enumerate() {
-                        ui.label(format!("boid {}", index + 2));
-                        edited |= ui
-                            .add(
-                                egui::DragValue::new(&mut offset[0])
-                                    .speed(0.05)
-                                    .prefix("a "),
-                            )
-                            .changed();
-                        edited |= ui
-                            .add(
-                                egui::DragValue::new(&mut offset[1])
-                                    .speed(0.05)
-                                    .prefix("b "),
-                            )
-                            .changed();
-                        ui.end_row();
-                    }
+                ui.add_enabled_ui(applies, |ui| {
+                    param_ui(ui, param, &mut state.params, counts, &mut notes);
                 });
-            });
-            if edited {
-                state.params.formation = FormationSpec::custom(offsets);
+            }
+            offsets_ui(ui, &mut state.params, &offsets_in_force, &mut notes);
+        });
+    for note in notes {
+        state.message(note, Level::Refusal);
+    }
+}
+
+/// The (a_i, b_i) table of the offsets in force; a committed edit turns the formation custom.
+fn offsets_ui(
+    ui: &mut egui::Ui,
+    params: &mut SimParams,
+    in_force: &[[f64; 2]],
+    notes: &mut Vec<String>,
+) {
+    let mut offsets = in_force.to_vec();
+    let mut edited = false;
+    let drag = -1e3..=1e3;
+    egui::CollapsingHeader::new("offsets (a_i, b_i)").show(ui, |ui| {
+        egui::Grid::new("offsets").num_columns(3).show(ui, |ui| {
+            for (index, offset) in offsets.iter_mut().enumerate() {
+                ui.label(format!("boid {}", index + 2));
+                for (axis, value) in ["a", "b"].iter().zip(offset.iter_mut()) {
+                    let name = format!("{axis}_{}", index + 2);
+                    let rule = NumberRule {
+                        name: &name,
+                        valid: &Validity::Finite,
+                        drag: &drag,
+                        mixed: false,
+                    };
+                    ui.horizontal(|ui| {
+                        let (_, edit) = labelled_number_field(ui, &name, value, rule);
+                        edited |= edit.changed;
+                        notes.extend(edit.refused);
+                    });
+                }
+                ui.end_row();
             }
         });
+    });
+    if edited {
+        params.formation = FormationSpec::custom(offsets);
+    }
 }
 
 /// How many boids and obstacles the per-boid and per-pair rows cover.
@@ -189,49 +259,49 @@ impl Counts {
     }
 }
 
-/// The drag speed of a value in `range`: about 1/300 of its span.
-fn drag_speed(range: &std::ops::RangeInclusive<f64>, value: f64) -> f64 {
-    let span = (range.end() - range.start()).abs();
-    if span.is_finite() && span < 1e3 {
-        span / 300.0
-    } else {
-        (value.abs() * 0.01).max(0.01)
+/// The rule of `param`'s numbers, named `name` in messages.
+fn rule_of<'a>(param: &'a ParamSpec, name: &'a str, mixed: bool) -> NumberRule<'a> {
+    NumberRule {
+        name,
+        valid: &param.valid,
+        drag: &param.panel.range,
+        mixed,
     }
 }
 
-/// A drag value for one number of `param`, within its panel range.
-fn number_widget<'a>(param: &ParamSpec, value: &'a mut f64) -> egui::DragValue<'a> {
-    let range = param.panel.range.clone();
-    let speed = drag_speed(&range, *value);
-    egui::DragValue::new(value)
-        .range(range)
-        .speed(speed)
-        .max_decimals(6)
-}
-
-/// The row(s) of one parameter, drawn from its spec: a slider or drag value
-/// for a number, "all" plus a per-boid list for a per-boid or per-pair gain.
-/// Every widget is labelled with `param.label` (tests find it by that name).
-pub fn param_ui(ui: &mut egui::Ui, param: &ParamSpec, params: &mut SimParams, counts: Counts) {
+/// The row(s) of one parameter, drawn from its spec: a number field (with a
+/// slider beside it for the parameters that have one), or "all" plus a
+/// per-boid list for a per-boid or per-pair gain. Every field is labelled
+/// with `param.label` (tests find it by that name); refused typed values add
+/// a note.
+pub fn param_ui(
+    ui: &mut egui::Ui,
+    param: &ParamSpec,
+    params: &mut SimParams,
+    counts: Counts,
+    notes: &mut Vec<String>,
+) {
     let hover = param.describe();
     match param.slot {
         Slot::Scalar { get_mut, .. } => {
             let value = get_mut(params);
-            if param.panel.slider {
-                ui.add(
-                    egui::Slider::new(value, param.panel.range.clone())
+            ui.horizontal(|ui| {
+                let name = ui.label(param.label);
+                let (response, edit) = number_field(ui, value, rule_of(param, param.label, false));
+                response.labelled_by(name.id).on_hover_text(&hover);
+                notes.extend(edit.refused);
+                if param.panel.slider {
+                    // The slider's travel is the panel range; typing goes beyond it.
+                    let mut slid =
+                        value.clamp(*param.panel.range.start(), *param.panel.range.end());
+                    let slider = egui::Slider::new(&mut slid, param.panel.range.clone())
                         .logarithmic(param.panel.logarithmic)
-                        .text(param.label),
-                )
-                .on_hover_text(hover);
-            } else {
-                ui.horizontal(|ui| {
-                    let name = ui.label(param.label);
-                    ui.add(number_widget(param, value))
-                        .labelled_by(name.id)
-                        .on_hover_text(hover);
-                });
-            }
+                        .show_value(false);
+                    if ui.add(slider).on_hover_text(&hover).changed() {
+                        *value = slid;
+                    }
+                }
+            });
         }
         Slot::Count { get_mut, .. } => {
             let value = get_mut(params);
@@ -241,46 +311,52 @@ pub fn param_ui(ui: &mut egui::Ui, param: &ParamSpec, params: &mut SimParams, co
                 .on_hover_text(hover);
         }
         Slot::PerBoid { get_mut, .. } => {
-            per_boid_ui(ui, param, get_mut(params), counts.boids, &hover);
+            per_boid_ui(ui, param, get_mut(params), counts.boids, &hover, notes);
         }
         Slot::PerPair { get_mut, .. } => {
-            per_pair_ui(ui, param, get_mut(params), counts.boids, &hover);
+            per_pair_ui(ui, param, get_mut(params), counts.boids, &hover, notes);
         }
     }
 }
 
-/// The "(all)" row of a per-boid or per-pair value; true when edited.
+/// The "(all)" row of a per-boid or per-pair value (`mixed` when the boids
+/// differ); returns the value typed or dragged for all.
 fn all_row_ui(
     ui: &mut egui::Ui,
     param: &ParamSpec,
-    all: &mut f64,
+    shared: Option<f64>,
     hover: &str,
-    note: Option<&str>,
-) -> bool {
+    notes: &mut Vec<String>,
+) -> Option<f64> {
+    let mut all = shared.unwrap_or(param.default.scalar());
+    let label = format!("{} (all)", param.label);
     ui.horizontal(|ui| {
-        let name = ui.label(format!("{} (all)", param.label));
-        let changed = ui
-            .add(number_widget(param, all))
-            .labelled_by(name.id)
-            .on_hover_text(hover)
-            .changed();
-        if let Some(note) = note {
-            ui.weak(note);
-        }
-        changed
+        let name = ui.label(&label);
+        let (response, edit) = number_field(ui, &mut all, rule_of(param, &label, shared.is_none()));
+        response.labelled_by(name.id).on_hover_text(hover);
+        notes.extend(edit.refused);
+        edit.changed.then_some(all)
     })
     .inner
 }
 
 /// One row per boid under a collapsed "per boid" header; true when one was edited.
-fn per_boid_rows_ui(ui: &mut egui::Ui, param: &ParamSpec, values: &mut [f64]) -> bool {
+fn per_boid_rows_ui(
+    ui: &mut egui::Ui,
+    param: &ParamSpec,
+    values: &mut [f64],
+    notes: &mut Vec<String>,
+) -> bool {
     egui::CollapsingHeader::new(format!("{} per boid", param.label))
         .show(ui, |ui| {
             let mut changed = false;
             for (index, v) in values.iter_mut().enumerate() {
+                let name = format!("{} boid {}", param.label, index + 1);
                 ui.horizontal(|ui| {
-                    changed |= ui.add(number_widget(param, v)).changed();
-                    ui.label(format!("{} boid {}", param.label, index + 1));
+                    let (_, edit) =
+                        labelled_number_field(ui, &name, v, rule_of(param, &name, false));
+                    changed |= edit.changed;
+                    notes.extend(edit.refused);
                 });
             }
             changed
@@ -295,15 +371,16 @@ fn per_boid_ui(
     value: &mut PerBoid,
     boids: usize,
     hover: &str,
+    notes: &mut Vec<String>,
 ) {
-    let mut all = value.get(0).unwrap_or(param.default.scalar());
-    if all_row_ui(ui, param, &mut all, hover, None) {
+    if let Some(all) = all_row_ui(ui, param, value.uniform(boids), hover, notes) {
         *value = PerBoid::All(all);
     }
+    let fallback = param.default.scalar();
     let mut values: Vec<f64> = (0..boids)
-        .map(|index| value.get(index).unwrap_or(all))
+        .map(|index| value.get(index).unwrap_or(fallback))
         .collect();
-    if per_boid_rows_ui(ui, param, &mut values) {
+    if per_boid_rows_ui(ui, param, &mut values, notes) {
         *value = PerBoid::Each(values);
     }
 }
@@ -314,29 +391,32 @@ fn per_pair_ui(
     value: &mut PerPair,
     boids: usize,
     hover: &str,
+    notes: &mut Vec<String>,
 ) {
-    let mut all = match value {
-        PerPair::All(v) => *v,
-        PerPair::PerBoid(values) => values.first().copied().unwrap_or(param.default.scalar()),
-        PerPair::Each(rows) => rows
-            .first()
-            .and_then(|r| r.first())
-            .copied()
-            .unwrap_or(param.default.scalar()),
+    let shared = match value {
+        PerPair::All(v) => Some(*v),
+        PerPair::PerBoid(values) => PerBoid::Each(values.clone()).uniform(boids),
+        PerPair::Each(rows) => {
+            let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+            PerBoid::Each(flat).uniform(boids)
+        }
     };
-    let table = matches!(value, PerPair::Each(_));
-    let note = table.then_some("(a table; editing replaces it)");
-    if all_row_ui(ui, param, &mut all, hover, note) {
+    if let Some(all) = all_row_ui(ui, param, shared, hover, notes) {
         *value = PerPair::All(all);
     }
-    if table {
+    if let PerPair::Each(_) = value {
+        ui.weak(format!(
+            "{}: a table in the file; setting (all) replaces it",
+            param.label
+        ));
         return;
     }
+    let fallback = shared.unwrap_or(param.default.scalar());
     let mut values = match value {
         PerPair::PerBoid(values) => values.clone(),
-        _ => vec![all; boids],
+        _ => vec![fallback; boids],
     };
-    if per_boid_rows_ui(ui, param, &mut values) {
+    if per_boid_rows_ui(ui, param, &mut values, notes) {
         *value = PerPair::PerBoid(values);
     }
 }
@@ -344,6 +424,7 @@ fn per_pair_ui(
 /// The attraction form, then every gain, limit and the target (from their specs).
 pub fn gains_ui(ui: &mut egui::Ui, state: &mut UiState) {
     let counts = Counts::of(state);
+    let mut notes = Vec::new();
     egui::CollapsingHeader::new("Gains and limits")
         .default_open(true)
         .show(ui, |ui| {
@@ -356,15 +437,19 @@ pub fn gains_ui(ui: &mut egui::Ui, state: &mut UiState) {
             });
             for section in [Section::Gains, Section::Target] {
                 for param in spec::LIVE.iter().filter(|param| param.section == section) {
-                    param_ui(ui, param, params, counts);
+                    param_ui(ui, param, params, counts, &mut notes);
                 }
             }
         });
+    for note in notes {
+        state.message(note, Level::Refusal);
+    }
 }
 
 /// Body dimensions and the integrator (collapsed: they are rarely tuned live).
 pub fn body_and_integrator_ui(ui: &mut egui::Ui, state: &mut UiState) {
     let counts = Counts::of(state);
+    let mut notes = Vec::new();
     egui::CollapsingHeader::new("Body and integrator")
         .default_open(false)
         .show(ui, |ui| {
@@ -373,7 +458,7 @@ pub fn body_and_integrator_ui(ui: &mut egui::Ui, state: &mut UiState) {
                 .iter()
                 .filter(|param| param.section == Section::Body)
             {
-                param_ui(ui, param, params, counts);
+                param_ui(ui, param, params, counts, &mut notes);
             }
             ui.horizontal(|ui| {
                 ui.label("method");
@@ -385,37 +470,50 @@ pub fn body_and_integrator_ui(ui: &mut egui::Ui, state: &mut UiState) {
                 .iter()
                 .filter(|param| param.section == Section::Integrator)
             {
-                param_ui(ui, param, params, counts);
+                param_ui(ui, param, params, counts, &mut notes);
             }
         });
+    for note in notes {
+        state.message(note, Level::Refusal);
+    }
 }
 
 /// Obstacles: centre and radius, add and remove.
 pub fn obstacles_ui(ui: &mut egui::Ui, state: &mut UiState) {
+    let mut notes = Vec::new();
     egui::CollapsingHeader::new("Obstacles")
         .default_open(false)
         .show(ui, |ui| {
             let obstacles = &mut state.params.obstacles;
             let mut remove = None;
+            let coordinate = -1e6..=1e6;
             for (index, obstacle) in obstacles.iter_mut().enumerate() {
                 ui.horizontal(|ui| {
                     ui.label(format!("{}", index + 1));
-                    ui.add(
-                        egui::DragValue::new(&mut obstacle.x)
-                            .speed(0.1)
-                            .prefix("x "),
-                    );
-                    ui.add(
-                        egui::DragValue::new(&mut obstacle.y)
-                            .speed(0.1)
-                            .prefix("y "),
-                    );
-                    ui.add(
-                        egui::DragValue::new(&mut obstacle.radius)
-                            .range(OBSTACLE_RADIUS_RANGE)
-                            .speed(0.02)
-                            .prefix("r "),
-                    );
+                    let fields = [
+                        ("x", &mut obstacle.x, Validity::Finite, &coordinate),
+                        ("y", &mut obstacle.y, Validity::Finite, &coordinate),
+                        (
+                            "r",
+                            &mut obstacle.radius,
+                            Validity::Positive,
+                            &OBSTACLE_RADIUS_RANGE,
+                        ),
+                    ];
+                    for (axis, value, valid, drag) in fields {
+                        let name = format!("obstacle {} {axis}", index + 1);
+                        let rule = NumberRule {
+                            name: &name,
+                            valid: &valid,
+                            drag,
+                            mixed: false,
+                        };
+                        let (response, edit) = number_field(ui, value, rule);
+                        // Shown as "x", "y", "r"; named in full for screen readers and tests.
+                        let label = ui.label(axis);
+                        response.labelled_by(label.id);
+                        notes.extend(edit.refused);
+                    }
                     if ui.button("remove").clicked() {
                         remove = Some(index);
                     }
@@ -429,6 +527,9 @@ pub fn obstacles_ui(ui: &mut egui::Ui, state: &mut UiState) {
                 state.params.obstacles.push(Obstacle { x, y, radius: 1.5 });
             }
         });
+    for note in notes {
+        state.message(note, Level::Refusal);
+    }
 }
 
 /// Field mode, colour range, contours, trails, circles, ghost targets, camera.

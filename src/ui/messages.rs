@@ -1,0 +1,148 @@
+//! The status line's messages: confirmations and refusals go away, errors stay
+//! until dismissed.
+//!
+//! How it works: each message has a [`Level`]. An `Info` message (saved,
+//! rendered) lasts [`INFO_SECS`]; a `Refusal` (a refused or clamped edit)
+//! lasts [`REFUSAL_SECS`] or until the next accepted edit; an `Error` (a file
+//! that does not load, a simulation error) stays until its close button is
+//! clicked. Times are egui's input time, taken when a message is first shown,
+//! so the panel code needs no clock.
+
+use std::collections::VecDeque;
+
+/// How long a confirmation shows (s).
+pub const INFO_SECS: f64 = 4.0;
+/// How long a refusal shows unless an edit is accepted first (s).
+pub const REFUSAL_SECS: f64 = 10.0;
+/// Messages kept at most; the oldest goes first.
+const CAPACITY: usize = 8;
+
+/// What kind of message.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Level {
+    /// A confirmation: "saved scenario.toml".
+    Info,
+    /// A refused or adjusted edit.
+    Refusal,
+    /// Something that failed and needs the user: stays until dismissed.
+    Error,
+}
+
+/// One message of the status line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Message {
+    /// The text (may have several lines).
+    pub text: String,
+    /// Its kind.
+    pub level: Level,
+    /// egui time when it was first shown (s).
+    shown_at: Option<f64>,
+    /// A long message shows in full.
+    pub expanded: bool,
+}
+
+/// The messages in the status line, oldest first.
+#[derive(Clone, Debug, Default)]
+pub struct Messages {
+    items: VecDeque<Message>,
+}
+
+impl Messages {
+    /// Adds a message.
+    pub fn push(&mut self, text: impl Into<String>, level: Level) {
+        if self.items.len() == CAPACITY {
+            self.items.pop_front();
+        }
+        self.items.push_back(Message {
+            text: text.into(),
+            level,
+            shown_at: None,
+            expanded: false,
+        });
+    }
+
+    /// An edit was accepted: its refusals and confirmations are old news.
+    pub fn edit_accepted(&mut self) {
+        self.items.retain(|message| message.level == Level::Error);
+    }
+
+    /// Drops what has expired by egui time `now` and stamps new messages.
+    pub fn tick(&mut self, now: f64) {
+        for message in &mut self.items {
+            message.shown_at.get_or_insert(now);
+        }
+        self.items.retain(|message| {
+            let age = now - message.shown_at.unwrap_or(now);
+            match message.level {
+                Level::Info => age < INFO_SECS,
+                Level::Refusal => age < REFUSAL_SECS,
+                Level::Error => true,
+            }
+        });
+    }
+
+    /// Removes the message at `index` (its close button).
+    pub fn dismiss(&mut self, index: usize) {
+        self.items.remove(index);
+    }
+
+    /// The messages, oldest first.
+    pub fn iter(&self) -> impl Iterator<Item = &Message> {
+        self.items.iter()
+    }
+
+    /// The messages, to expand or collapse one.
+    pub fn iter_mut(&mut self) -> impl Iterator<Item = &mut Message> {
+        self.items.iter_mut()
+    }
+
+    /// The newest message.
+    pub fn newest(&self) -> Option<&Message> {
+        self.items.back()
+    }
+
+    /// How many.
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn confirmations_expire_refusals_clear_on_an_edit_and_errors_stay() {
+        let mut messages = Messages::default();
+        messages.push("saved scenario.toml", Level::Info);
+        messages.push("α: 0 is not allowed", Level::Refusal);
+        messages.push("bad.toml: the scenario is not valid", Level::Error);
+        messages.tick(100.0);
+        assert_eq!(messages.len(), 3);
+        messages.tick(100.0 + INFO_SECS + 0.1);
+        let texts: Vec<&str> = messages.iter().map(|m| m.text.as_str()).collect();
+        assert_eq!(texts.len(), 2, "{texts:?}");
+        messages.edit_accepted();
+        assert_eq!(messages.len(), 1);
+        messages.tick(1e6);
+        assert_eq!(messages.len(), 1, "an error stays until dismissed");
+        messages.dismiss(0);
+        assert!(messages.is_empty());
+    }
+
+    #[test]
+    fn a_refusal_expires_by_itself_too() {
+        let mut messages = Messages::default();
+        messages.push("refused", Level::Refusal);
+        messages.tick(0.0);
+        messages.tick(REFUSAL_SECS - 0.1);
+        assert_eq!(messages.len(), 1);
+        messages.tick(REFUSAL_SECS + 0.1);
+        assert!(messages.is_empty());
+    }
+}
