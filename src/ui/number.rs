@@ -100,6 +100,22 @@ pub fn number_field(
             parsed
         }),
     );
+    // egui 0.37 applies the typed text in the frame after Escape took the
+    // focus away (it checks for Escape only in the frame of the key): remember
+    // the Escape for one frame and drop what that next frame would apply.
+    let escape_id = response.id.with("escaped");
+    let escaped = ui
+        .data_mut(|data| data.remove_temp::<bool>(escape_id))
+        .unwrap_or(false);
+    if (response.has_focus() || response.lost_focus())
+        && ui.input(|input| input.key_pressed(egui::Key::Escape))
+    {
+        ui.data_mut(|data| data.insert_temp(escape_id, true));
+    }
+    if escaped || ui.input(|input| input.key_pressed(egui::Key::Escape)) {
+        attempted.set(None);
+        unparsed.replace(None);
+    }
     let mut edit = NumberEdit::default();
     if let Some(text) = unparsed.into_inner()
         && text != "mixed"

@@ -85,7 +85,7 @@ pub fn status_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot)
         };
         ui.horizontal(|ui| {
             if message.level == Level::Error
-                && ui.small_button("✕").on_hover_text("dismiss").clicked()
+                && ui.small_button("×").on_hover_text("dismiss").clicked()
             {
                 dismissed = Some(index);
             }
