@@ -228,19 +228,19 @@ fn undo_redo_and_reset_values_bring_the_values_back() {
     harness.key_press_modifiers(egui::Modifiers::COMMAND, Key::Z);
     harness.run();
     let undo = sent_params(&mut harness);
-    assert_eq!(undo, [edited.clone()]);
+    assert_eq!(undo, std::slice::from_ref(&edited));
     apply(&mut runner, &mut harness, edited.clone());
     // Ctrl+Shift+Z redoes it.
     harness.key_press_modifiers(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, Key::Z);
     harness.run();
     let redo = sent_params(&mut harness);
-    assert_eq!(redo, [edited_twice.clone()]);
+    assert_eq!(redo, std::slice::from_ref(&edited_twice));
     apply(&mut runner, &mut harness, edited_twice);
     // "Reset values" goes back to the scenario's.
     harness.get_by_label("Reset values").click();
     harness.run();
     let reset = sent_params(&mut harness);
-    assert_eq!(reset, [original.clone()]);
+    assert_eq!(reset, std::slice::from_ref(&original));
     apply(&mut runner, &mut harness, original.clone());
     assert_eq!(harness.state().state.params, original);
     // The Undo button undoes the reset.
@@ -297,8 +297,7 @@ fn the_status_line_shows_clearances_now_and_since_reset_and_the_step_while_pause
     runner.apply(SimCommand::StepOnce);
     let mut harness = harness_on(&mut runner);
     harness.run();
-    let now = harness.get_by_label_contains("clearance now: obstacle");
-    drop(now);
+    harness.get_by_label_contains("clearance now: obstacle");
     harness.get_by_label_contains("min since reset: obstacle ");
     let time = harness.get_by_label_contains("(paused; last step h =");
     let node = time.accesskit_node();

@@ -12,6 +12,7 @@
 //! (`render::CameraController`). [`surface`] owns the window's surface. The
 //! same drawing code renders offscreen for tests and screenshots ([`offscreen`]).
 
+pub mod focus;
 pub mod input;
 pub mod offscreen;
 pub mod painter;

@@ -10,6 +10,7 @@ use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
 use winit::event_loop::{ActiveEventLoop, EventLoopProxy};
 use winit::window::Window;
 
+use crate::app::focus::FocusRequester;
 use crate::app::input::{self, Drag, KeyCommand, SceneDrag};
 use crate::app::offscreen::screenshot;
 use crate::app::painter::Painter;
@@ -63,6 +64,7 @@ type RangeCache = Option<(FieldMode, u64, [f32; 2])>;
 /// Everything the open window holds.
 pub struct WindowState {
     window: Arc<Window>,
+    focus: FocusRequester,
     surface: WindowSurface,
     gpu: GpuContext,
     painter: Painter,
@@ -127,8 +129,7 @@ impl WindowState {
             &Default::default(),
             scene_rect,
         ));
-        // Keys reach the app at once (a bare X server gives no focus by itself).
-        window.focus_window();
+        let focus = FocusRequester::new(&window);
         let sim = SimHandle::spawn(
             scenario,
             Box::new(move || {
@@ -137,6 +138,7 @@ impl WindowState {
         )?;
         Ok(Self {
             window,
+            focus,
             surface,
             gpu,
             painter,
@@ -194,7 +196,7 @@ impl WindowState {
                 ..
             } => match state {
                 ElementState::Pressed if !self.pointer_over_ui() => {
-                    self.window.focus_window();
+                    self.focus.request(&self.window);
                     self.press();
                 }
                 ElementState::Released => {
@@ -223,13 +225,18 @@ impl WindowState {
         }
     }
 
-    /// Whether an egui area (the panel, the status line, a window, a menu) is under the pointer.
+    /// Whether egui is under the pointer: the panel or the status line (outside
+    /// the rectangle they left to the scene last frame), or a window, menu or
+    /// tooltip of egui over the scene (any layer above the background, where
+    /// the panels themselves live).
     fn pointer_over_ui(&self) -> bool {
         let points = self.cursor / self.window.scale_factor() as f32;
-        self.painter
+        let floating = self
+            .painter
             .egui_ctx
             .layer_id_at(egui::pos2(points.x, points.y))
-            .is_some()
+            .is_some_and(|layer| layer.order != egui::Order::Background);
+        floating || !self.scene_rect.contains(self.cursor)
     }
 
     /// The window's new size: the view keeps its centre and scale.
@@ -358,9 +365,20 @@ impl WindowState {
         let mut frame =
             self.painter
                 .run_ui(raw_input, &mut self.ui, &self.snapshot, self.panel_visible);
+        if frame.scene != self.scene_rect && !self.fit_pending {
+            // The panel was shown, hidden or resized: keep the scene's centre in view.
+            let old_visible = self.visible_scene();
+            self.scene_rect = frame.scene;
+            let new_visible = self.visible_scene();
+            self.camera.recentred(self.size(), old_visible, new_visible);
+        }
         self.scene_rect = frame.scene;
         if std::mem::take(&mut self.fit_pending) {
             self.fit_camera();
+        }
+        if self.frames.count == 0 {
+            // Keys reach the app at once, with or without a window manager.
+            self.focus.request(&self.window);
         }
         self.painter.update_textures(&self.gpu, &mut frame.output);
         self.egui_state

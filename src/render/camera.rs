@@ -204,11 +204,13 @@ impl CameraController {
     /// The pointer moved to `pixel` on a `size` target: pans if a pan drag is
     /// in progress, so the world point under the pointer stays under it.
     pub fn pointer_moved(&mut self, pixel: Vec2, size: Vec2) {
-        if let Some(from) = self.pan_from.replace(pixel) {
-            let before = self.camera.world_from_pixel(from, size);
-            let after = self.camera.world_from_pixel(pixel, size);
-            self.camera.pan(before - after);
-        }
+        let Some(from) = self.pan_from else {
+            return;
+        };
+        let before = self.camera.world_from_pixel(from, size);
+        let after = self.camera.world_from_pixel(pixel, size);
+        self.camera.pan(before - after);
+        self.pan_from = Some(pixel);
     }
 
     /// Ends a pan drag.
@@ -236,9 +238,19 @@ impl CameraController {
         }
     }
 
+    /// The visible part of a `size` target moved (the panel was shown, hidden or
+    /// resized): the world point at its centre moves to the new centre, at the same scale.
+    pub fn recentred(&mut self, size: Vec2, old_visible: ScreenRect, new_visible: ScreenRect) {
+        if size.min_element() < 1.0 || old_visible == new_visible {
+            return;
+        }
+        let anchor = self.camera.world_from_pixel(old_visible.center(), size);
+        self.camera.put_at_pixel(anchor, new_visible.center(), size);
+    }
+
     /// The target went from `old_size` (its scene in `old_visible`) to
-    /// `new_size` (`new_visible`): the world point at the visible centre stays
-    /// there and the scale stays, so what was in view stays in view.
+    /// `new_size` (`new_visible`): what was in view stays in view — the world
+    /// rectangle that `old_visible` showed fits `new_visible`, centred there.
     pub fn resized(
         &mut self,
         old_size: Vec2,
@@ -249,8 +261,11 @@ impl CameraController {
         if old_size.min_element() < 1.0 || new_size.min_element() < 1.0 {
             return;
         }
+        let old_visible = old_visible.at_least_a_quarter_of(old_size);
+        let new_visible = new_visible.at_least_a_quarter_of(new_size);
         let anchor = self.camera.world_from_pixel(old_visible.center(), old_size);
-        let world_per_pixel = self.camera.world_per_pixel(old_size.y);
+        let extent = old_visible.size() * self.camera.world_per_pixel(old_size.y);
+        let world_per_pixel = (extent / new_visible.size().max(Vec2::ONE)).max_element();
         self.camera.half_height = (0.5 * world_per_pixel * new_size.y)
             .clamp(*HALF_HEIGHT_RANGE.start(), *HALF_HEIGHT_RANGE.end());
         self.camera
@@ -313,8 +328,19 @@ mod tests {
         assert!((pixel - Vec2::new(220.0, 180.0)).length() < 1e-3, "{pixel}");
         controller.end_pan();
         let camera = controller.camera;
-        controller.pointer_moved(Vec2::new(10.0, 10.0), size);
+        for pixel in [
+            Vec2::new(10.0, 10.0),
+            Vec2::new(200.0, 150.0),
+            Vec2::new(5.0, 7.0),
+        ] {
+            controller.pointer_moved(pixel, size);
+        }
         assert_eq!(controller.camera, camera, "no pan after the drag ends");
+        // Nor before a drag begins.
+        let mut fresh = CameraController::new(camera);
+        fresh.pointer_moved(Vec2::new(1.0, 1.0), size);
+        fresh.pointer_moved(Vec2::new(300.0, 200.0), size);
+        assert_eq!(fresh.camera, camera, "moving the pointer alone never pans");
     }
 
     #[test]
@@ -391,16 +417,47 @@ mod tests {
         controller.follow_point(Some(leader), size, visible);
         let pixel = controller.camera.pixel_from_world(leader, size);
         assert!((pixel - visible.center()).length() < 0.5, "{pixel}");
-        // Grow the window: the same world point stays at the visible centre, same scale.
-        let scale = controller.camera.world_per_pixel(size.y);
-        let new_size = Vec2::new(1400.0, 900.0);
-        let new_visible = ScreenRect {
-            min: Vec2::new(340.0, 0.0),
-            max: Vec2::new(1400.0, 860.0),
-        };
-        controller.resized(size, visible, new_size, new_visible);
-        let pixel = controller.camera.pixel_from_world(leader, new_size);
-        assert!((pixel - new_visible.center()).length() < 0.5, "{pixel}");
-        assert!((controller.camera.world_per_pixel(new_size.y) - scale).abs() < 1e-5);
+        // Resize: the world point at the visible centre stays there, and
+        // every corner of what was in view is still in view.
+        let corners: Vec<Vec2> = [
+            visible.min,
+            visible.max,
+            Vec2::new(visible.min.x, visible.max.y),
+            Vec2::new(visible.max.x, visible.min.y),
+        ]
+        .iter()
+        .map(|pixel| controller.camera.world_from_pixel(*pixel, size))
+        .collect();
+        for (new_size, new_visible) in [
+            (
+                Vec2::new(1400.0, 900.0),
+                ScreenRect {
+                    min: Vec2::new(340.0, 0.0),
+                    max: Vec2::new(1400.0, 860.0),
+                },
+            ),
+            (
+                Vec2::new(700.0, 500.0),
+                ScreenRect {
+                    min: Vec2::new(340.0, 0.0),
+                    max: Vec2::new(700.0, 460.0),
+                },
+            ),
+        ] {
+            let mut resized = controller;
+            resized.resized(size, visible, new_size, new_visible);
+            let pixel = resized.camera.pixel_from_world(leader, new_size);
+            assert!((pixel - new_visible.center()).length() < 0.5, "{pixel}");
+            for corner in &corners {
+                let pixel = resized.camera.pixel_from_world(*corner, new_size);
+                assert!(
+                    pixel.x >= new_visible.min.x - 0.5
+                        && pixel.x <= new_visible.max.x + 0.5
+                        && pixel.y >= new_visible.min.y - 0.5
+                        && pixel.y <= new_visible.max.y + 0.5,
+                    "{corner} at {pixel} is out of view after resizing to {new_size}"
+                );
+            }
+        }
     }
 }
