@@ -209,9 +209,9 @@ impl HeadlessScene {
     /// Advances the simulation to `t` (no-op if already there).
     pub fn advance_to(&mut self, t: f64) -> Result<(), HeadlessError> {
         while self.runner.flock().time_secs() < t {
-            let chunk = (t - self.runner.flock().time_secs()).min(TRAIL_CHUNK_SECS);
+            let next = (self.runner.flock().time_secs() + TRAIL_CHUNK_SECS).min(t);
             self.runner
-                .advance(chunk, None)
+                .advance_to(next)
                 .map_err(|event| HeadlessError::Simulation {
                     time_secs: self.runner.flock().time_secs(),
                     message: event.to_string(),

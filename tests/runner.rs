@@ -319,13 +319,31 @@ fn lockstep_runner_is_the_plain_flock_bit_for_bit() {
     let scenario = common::builtin("arrowhead");
     let mut runner = SimRunner::new(scenario.clone()).unwrap();
     let mut flock = Flock::new(&scenario).unwrap();
+    // Lockstep frames land exactly on their times (the last step clipped).
     for k in 1..=100 {
-        runner.advance(0.05, None).unwrap();
-        flock.advance_to(runner.flock().time_secs()).unwrap();
-        assert_eq!(flock.time_secs(), runner.flock().time_secs(), "step {k}");
+        runner.advance_to(0.05 * f64::from(k)).unwrap();
+        flock.advance_to(0.05 * f64::from(k)).unwrap();
+        assert_eq!(flock.time_secs(), runner.flock().time_secs(), "frame {k}");
     }
     let snapshot = runner.snapshot();
     assert!((snapshot.sim_time_secs - 5.0).abs() < 1e-9);
+    for (index, boid) in snapshot.boids.iter().enumerate() {
+        assert_eq!(boid.state, flock.boid(index).unwrap(), "boid {}", index + 1);
+    }
+    // Live ticks take whole steps (none clipped to the tick), so the run does
+    // not depend on the ticks: the same as stepping the flock freely.
+    let mut runner = SimRunner::new(scenario.clone()).unwrap();
+    let mut flock = Flock::new(&scenario).unwrap();
+    let mut taken = 0;
+    for _ in 1..=100 {
+        taken += runner.advance(0.05, None).unwrap();
+    }
+    for _ in 0..taken {
+        flock.step(f64::INFINITY).unwrap();
+    }
+    assert!(runner.flock().time_secs() >= 5.0);
+    assert_eq!(flock.time_secs(), runner.flock().time_secs());
+    let snapshot = runner.snapshot();
     for (index, boid) in snapshot.boids.iter().enumerate() {
         assert_eq!(boid.state, flock.boid(index).unwrap(), "boid {}", index + 1);
     }

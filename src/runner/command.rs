@@ -21,6 +21,11 @@ pub enum SimCommand {
     StepOnce,
     /// Simulation speed in sim-seconds per wall-second, within [`SPEED_RANGE`].
     SetSpeed(f64),
+    /// Show the state at this sim time (clamped to the recorded span), exactly,
+    /// paused; play or an edit from there continues as a new branch.
+    Seek(f64),
+    /// Prediction on or off, its horizon and budget.
+    SetPrediction(crate::runner::PredictionSettings),
     /// Back to the scenario's initial state, keeping the current parameters
     /// (or the scenario's own, if the initial state is outside the current domain).
     Reset,

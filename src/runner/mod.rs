@@ -21,6 +21,8 @@
 //! by the caller; headless rendering and the tests use it, so they are deterministic.
 
 pub mod command;
+pub mod history;
+pub mod predict;
 pub mod snapshot;
 
 use std::sync::{Arc, Mutex};
@@ -29,9 +31,12 @@ use std::time::{Duration, Instant};
 use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TrySendError};
 
 pub use command::{SPEED_RANGE, SPEED_SLIDER_RANGE, SimCommand};
+pub use history::{EventKind, History, Keyframe, Timeline};
+pub use predict::{Prediction, PredictionRequest, Predictor};
 pub use snapshot::{BoidSnapshot, Clearance, RunMode, SimSnapshot};
 
 use crate::sim::{DomainViolation, Flock, SimParams, ValidScenario};
+use history::EventKind as HistoryEventKind;
 
 /// Something the UI should show.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -88,6 +93,35 @@ pub struct SimRunner {
     step_index: u64,
     steps_per_sec: f64,
     error: Option<String>,
+    history: History,
+    /// The live end while the user looks at the past (a scrub).
+    head: Option<Keyframe>,
+    branch: u64,
+    branch_time_secs: f64,
+    timeline: Option<Arc<Timeline>>,
+    prediction: PredictionSettings,
+    prediction_due: bool,
+}
+
+/// Whether and how far the window predicts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PredictionSettings {
+    /// Predict after every change.
+    pub enabled: bool,
+    /// How far past the state (s).
+    pub horizon_secs: f64,
+    /// Wall time at most per prediction.
+    pub budget: Duration,
+}
+
+impl Default for PredictionSettings {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            horizon_secs: predict::DEFAULT_HORIZON_SECS,
+            budget: predict::DEFAULT_BUDGET,
+        }
+    }
 }
 
 /// Default simulation speed (sim-seconds per wall-second).
@@ -97,10 +131,16 @@ impl SimRunner {
     /// A runner at the scenario's initial state, running at [`DEFAULT_SPEED`].
     pub fn new(scenario: ValidScenario) -> Result<Self, DomainViolation> {
         let flock = Flock::new(&scenario)?;
+        let params = Arc::new(scenario.scenario.params.clone());
+        let model = Arc::new(scenario.model.clone());
+        let history = History::new(
+            Keyframe::of(&flock, params.clone(), model.clone(), 0),
+            history::DEFAULT_CAP_BYTES,
+        );
         Ok(Self {
-            scenario_params: Arc::new(scenario.scenario.params.clone()),
-            params: Arc::new(scenario.scenario.params.clone()),
-            model: Arc::new(scenario.model.clone()),
+            scenario_params: params.clone(),
+            params,
+            model,
             scenario,
             flock,
             mode: RunMode::Running,
@@ -110,6 +150,13 @@ impl SimRunner {
             step_index: 0,
             steps_per_sec: 0.0,
             error: None,
+            history,
+            head: None,
+            branch: 0,
+            branch_time_secs: 0.0,
+            timeline: None,
+            prediction: PredictionSettings::default(),
+            prediction_due: true,
         })
     }
 
@@ -118,17 +165,53 @@ impl SimRunner {
         &self.flock
     }
 
+    /// The recorded run.
+    pub fn history(&self) -> &History {
+        &self.history
+    }
+
     /// Running or paused.
     pub fn mode(&self) -> RunMode {
         self.mode
     }
 
+    /// Whether the state or the values changed since the last prediction
+    /// request (and prediction is on); clears the flag.
+    pub fn take_prediction_due(&mut self) -> bool {
+        std::mem::take(&mut self.prediction_due) && self.prediction.enabled
+    }
+
+    /// The prediction settings.
+    pub fn prediction_settings(&self) -> PredictionSettings {
+        self.prediction
+    }
+
+    /// A prediction request from the state and the values in force now (its id is 0).
+    pub fn prediction_request(&self) -> PredictionRequest {
+        PredictionRequest {
+            id: 0,
+            checkpoint: self.flock.checkpoint(),
+            params: self.params.clone(),
+            model: self.model.clone(),
+            horizon_secs: self.prediction.horizon_secs,
+            budget: self.prediction.budget,
+        }
+    }
+
+    /// Predicts from now, on this thread (lockstep use: headless frames, tests).
+    pub fn predict_now(&self) -> Prediction {
+        predict::predict(&self.prediction_request(), &|| false, &mut |_| {})
+    }
+
     /// Applies one command (not `Shutdown`, which the thread handles);
     /// returns the event to show, if any.
     pub fn apply(&mut self, command: SimCommand) -> Option<SimEvent> {
-        match command {
+        let event = match command {
             SimCommand::SetParams(params) => self.set_params(*params),
             SimCommand::Pause(paused) => {
+                if !paused {
+                    self.branch_if_scrubbed();
+                }
                 self.mode = if paused {
                     RunMode::Paused
                 } else {
@@ -137,10 +220,15 @@ impl SimRunner {
                 None
             }
             SimCommand::StepOnce => {
+                self.branch_if_scrubbed();
                 self.mode = RunMode::Paused;
+                self.prediction_due = true;
                 match self.flock.step(f64::INFINITY) {
                     Ok(_) => {
                         self.step_index += 1;
+                        self.history
+                            .record_step(&self.flock, &self.params, &self.model);
+                        self.timeline = None;
                         None
                     }
                     Err(error) => Some(self.stop_on(error.to_string())),
@@ -157,6 +245,12 @@ impl SimRunner {
                         SPEED_RANGE.end()
                     )))
                 }
+            }
+            SimCommand::Seek(time_secs) => self.seek(time_secs),
+            SimCommand::SetPrediction(settings) => {
+                self.prediction = settings;
+                self.prediction_due = true;
+                None
             }
             SimCommand::Reset => self.reset(),
             SimCommand::Load(scenario) => match scenario.validate() {
@@ -178,7 +272,17 @@ impl SimRunner {
                 ))),
             },
             SimCommand::Shutdown => None,
+        };
+        if let Some(event) = &event {
+            let kind = match event {
+                SimEvent::Refused(_) => HistoryEventKind::Refused,
+                SimEvent::Error(_) | SimEvent::Crashed(_) => HistoryEventKind::Error,
+            };
+            self.history
+                .record_event(self.flock.time_secs(), kind, event.to_string());
+            self.timeline = None;
         }
+        event
     }
 
     fn set_params(&mut self, params: SimParams) -> Option<SimEvent> {
@@ -191,16 +295,98 @@ impl SimRunner {
                 )));
             }
         };
+        // Checked before branching: a refused edit at a scrubbed state changes nothing.
+        if let Err(violation) = model.check_domain(self.flock.state()) {
+            return Some(SimEvent::Refused(format!(
+                "the edit would put the current state outside the domain of L ({violation}); nothing changed"
+            )));
+        }
+        self.branch_if_scrubbed();
         match self.flock.set_model(model.clone()) {
             Ok(()) => {
                 self.params = Arc::new(params);
                 self.model = Arc::new(model);
+                self.history.record_edit(
+                    self.flock.time_secs(),
+                    self.params.clone(),
+                    self.model.clone(),
+                    "edit".to_owned(),
+                );
+                self.timeline = None;
+                self.prediction_due = true;
                 None
             }
-            Err(violation) => Some(SimEvent::Refused(format!(
-                "the edit would put the current state outside the domain of L ({violation}); nothing changed"
+            Err(refused) => Some(SimEvent::Refused(format!(
+                "the edit would put the current state outside the domain of L ({refused}); nothing changed"
             ))),
         }
+    }
+
+    /// Shows the state at `time_secs` (clamped to the recorded span): exactly,
+    /// from the nearest keyframe; the simulation pauses there. The live end
+    /// is kept, so seeking to it (or past it) goes back there bit for bit.
+    fn seek(&mut self, time_secs: f64) -> Option<SimEvent> {
+        if !time_secs.is_finite() {
+            return Some(SimEvent::Refused(format!(
+                "cannot seek to t = {time_secs}: give a finite time"
+            )));
+        }
+        let head = self.head.take().unwrap_or_else(|| {
+            Keyframe::of(
+                &self.flock,
+                self.params.clone(),
+                self.model.clone(),
+                self.history.edit_count(),
+            )
+        });
+        self.mode = RunMode::Paused;
+        self.prediction_due = true;
+        self.error = None;
+        if time_secs >= head.time_secs() {
+            return match Flock::restore((*head.model).clone(), &head.checkpoint) {
+                Ok(flock) => {
+                    self.flock = flock;
+                    self.params = head.params.clone();
+                    self.model = head.model.clone();
+                    None
+                }
+                Err(violation) => Some(SimEvent::Error(format!(
+                    "cannot return to the live state: {violation}"
+                ))),
+            };
+        }
+        match self.history.replay_to(time_secs) {
+            Ok((flock, params, model)) => {
+                self.flock = flock;
+                self.params = params;
+                self.model = model;
+                self.head = Some(head);
+                None
+            }
+            Err(message) => {
+                self.head = Some(head);
+                Some(SimEvent::Error(format!(
+                    "cannot show t = {time_secs:.3} s: {message}"
+                )))
+            }
+        }
+    }
+
+    /// Looking at the past and going on from there: the run continues from
+    /// this state as a new branch; what came after it is dropped.
+    fn branch_if_scrubbed(&mut self) {
+        if self.head.take().is_none() {
+            return;
+        }
+        self.history.branch_at(Keyframe::of(
+            &self.flock,
+            self.params.clone(),
+            self.model.clone(),
+            0,
+        ));
+        self.branch += 1;
+        self.branch_time_secs = self.flock.time_secs();
+        self.timeline = None;
     }
 
     fn reset(&mut self) -> Option<SimEvent> {
@@ -235,6 +421,13 @@ impl SimRunner {
         self.generation += 1;
         self.step_index = 0;
         self.error = None;
+        self.head = None;
+        self.history = History::new(
+            Keyframe::of(&self.flock, self.params.clone(), self.model.clone(), 0),
+            history::DEFAULT_CAP_BYTES,
+        );
+        self.timeline = None;
+        self.prediction_due = true;
     }
 
     fn stop_on(&mut self, message: String) -> SimEvent {
@@ -243,13 +436,17 @@ impl SimRunner {
         SimEvent::Error(message)
     }
 
-    /// Advances the simulation by `dt_sim_secs` of simulated time, or less if
-    /// `budget` (wall time) runs out first. Returns the accepted steps, or the
-    /// error that paused the simulation.
+    /// Advances the live simulation by about `dt_sim_secs` of simulated time
+    /// in whole integrator steps (the last one may end past the target; no
+    /// step is clipped to it, so the run does not depend on the ticks and a
+    /// prediction or a replay retraces it bit for bit), or less if `budget`
+    /// (wall time) runs out first. Returns the accepted steps, or the error
+    /// that paused the simulation.
     pub fn advance(&mut self, dt_sim_secs: f64, budget: Option<Duration>) -> Result<u64, SimEvent> {
         if self.error.is_some() || dt_sim_secs.is_nan() || dt_sim_secs <= 0.0 {
             return Ok(0);
         }
+        self.branch_if_scrubbed();
         let started = Instant::now();
         let target = self.flock.time_secs() + dt_sim_secs;
         let mut steps = 0;
@@ -259,29 +456,65 @@ impl SimRunner {
             {
                 break;
             }
-            let remaining = target - self.flock.time_secs();
-            if remaining <= 16.0 * f64::EPSILON * target.abs().max(1.0) {
-                // Below the resolution of t: land exactly on the target.
-                if let Err(error) = self.flock.advance_to(target) {
-                    return Err(self.stop_on(error.to_string()));
+            match self.flock.step(f64::INFINITY) {
+                Ok(_) => {
+                    steps += 1;
+                    self.history
+                        .record_step(&self.flock, &self.params, &self.model);
                 }
-                break;
-            }
-            match self.flock.step(remaining) {
-                Ok(_) => steps += 1,
                 Err(error) => {
                     self.step_index += steps;
-                    return Err(self.stop_on(error.to_string()));
+                    let event = self.stop_on(error.to_string());
+                    self.history.record_event(
+                        self.flock.time_secs(),
+                        HistoryEventKind::Error,
+                        event.to_string(),
+                    );
+                    self.timeline = None;
+                    return Err(event);
                 }
             }
         }
         self.step_index += steps;
+        if steps > 0 {
+            self.timeline = None;
+        }
         Ok(steps)
+    }
+
+    /// Advances to exactly `time_secs` (lockstep: headless frames land on
+    /// their times; the last step is clipped, and a keyframe there keeps the
+    /// history exact).
+    pub fn advance_to(&mut self, time_secs: f64) -> Result<(), SimEvent> {
+        if self.error.is_some() || time_secs <= self.flock.time_secs() {
+            return Ok(());
+        }
+        self.branch_if_scrubbed();
+        let before = self.flock.integrator_stats().accepted;
+        let result = self.flock.advance_to(time_secs);
+        self.step_index += self.flock.integrator_stats().accepted - before;
+        self.history
+            .record_step(&self.flock, &self.params, &self.model);
+        self.history
+            .record_keyframe(&self.flock, &self.params, &self.model);
+        self.timeline = None;
+        result.map_err(|error| self.stop_on(error.to_string()))
+    }
+
+    /// The timeline of the recorded run (rebuilt when the history changed).
+    fn timeline(&mut self) -> Arc<Timeline> {
+        if let Some(timeline) = &self.timeline {
+            return timeline.clone();
+        }
+        let timeline = Arc::new(self.history.timeline());
+        self.timeline = Some(timeline.clone());
+        timeline
     }
 
     /// The newest state as a snapshot (and counts a publish).
     pub fn snapshot(&mut self) -> SimSnapshot {
         self.sequence += 1;
+        let timeline = self.timeline();
         let flock = &self.flock;
         let evaluation = flock.evaluation();
         let boids = (0..flock.model().boid_count)
@@ -318,14 +551,25 @@ impl SimRunner {
             scenario_name: self.scenario.scenario.scene.name.clone(),
             metrics: Some(flock.metrics().clone()),
             error: self.error.clone(),
+            timeline: Some(timeline),
+            head_secs: self
+                .head
+                .as_ref()
+                .map_or(flock.time_secs(), Keyframe::time_secs),
+            scrubbed: self.head.is_some(),
+            branch: self.branch,
+            branch_time_secs: self.branch_time_secs,
+            prediction: None,
+            prediction_settings: self.prediction,
         }
     }
 }
 
 // ---------------------------------------------------------------------------
 
-/// Called by the simulation thread after each publish.
-pub type Waker = Box<dyn Fn() + Send>;
+/// Called by the simulation thread after each publish, and by the prediction
+/// thread after each prediction.
+pub type Waker = Box<dyn Fn() + Send + Sync>;
 
 /// Capacity of the command queue.
 const COMMAND_CAPACITY: usize = 64;
@@ -342,6 +586,7 @@ const STEP_BUDGET: Duration = Duration::from_millis(6);
 
 /// The live simulation on its own thread.
 pub struct SimHandle {
+    predictions: predict::PredictionOutput,
     commands: Sender<SimCommand>,
     events: Receiver<SimEvent>,
     snapshots: triple_buffer::Output<SimSnapshot>,
@@ -358,12 +603,16 @@ impl SimHandle {
         let (input, output) = triple_buffer::triple_buffer(&runner.snapshot());
         let crash = Arc::new(Mutex::new(None));
         let thread_crash = crash.clone();
+        let waker: Arc<Waker> = Arc::new(waker);
+        let prediction_waker = waker.clone();
+        let predictor = Predictor::spawn(Box::new(move || prediction_waker()))?;
+        let predictions = predictor.output();
         let thread = std::thread::Builder::new()
             .name("sim".to_owned())
             .spawn(move || {
                 let crash_events = event_tx.clone();
                 let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(move || {
-                    sim_loop(runner, command_rx, event_tx, input, waker);
+                    sim_loop(runner, predictor, command_rx, event_tx, input, &waker);
                 }));
                 if let Err(payload) = result {
                     let message = panic_message(payload.as_ref());
@@ -374,6 +623,7 @@ impl SimHandle {
                 }
             })?;
         Ok(Self {
+            predictions,
             commands: command_tx,
             events: event_rx,
             snapshots: output,
@@ -396,6 +646,16 @@ impl SimHandle {
     /// The newest published snapshot.
     pub fn latest(&mut self) -> &SimSnapshot {
         self.snapshots.read()
+    }
+
+    /// The newest prediction (or its progress), as soon as it is published.
+    pub fn prediction(&self) -> Option<Arc<Prediction>> {
+        self.predictions.latest()
+    }
+
+    /// The prediction thread's work counters.
+    pub fn prediction_stats(&self) -> &predict::PredictorStats {
+        self.predictions.stats()
     }
 
     /// Events received so far, for at most `budget` of wall time.
@@ -455,10 +715,11 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 
 fn sim_loop(
     mut runner: SimRunner,
+    mut predictor: Predictor,
     commands: Receiver<SimCommand>,
     events: Sender<SimEvent>,
     mut snapshots: triple_buffer::Input<SimSnapshot>,
-    waker: Waker,
+    waker: &Waker,
 ) {
     let mut last_tick = Instant::now();
     let mut pending: Option<SimCommand> = None;
@@ -481,6 +742,19 @@ fn sim_loop(
             if let Some(event) = runner.apply(command) {
                 events.try_send(event).ok();
             }
+        }
+        // The state or the values changed: predict from here (the newest request wins).
+        if runner.take_prediction_due() {
+            let request = runner.prediction_request();
+            predictor.request(
+                request.checkpoint,
+                request.params,
+                request.model,
+                request.horizon_secs,
+                request.budget,
+            );
+        } else if !runner.prediction_settings().enabled {
+            predictor.cancel();
         }
 
         let now = Instant::now();

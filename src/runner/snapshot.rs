@@ -2,6 +2,7 @@
 
 use std::sync::Arc;
 
+use crate::runner::{Prediction, Timeline};
 use crate::sim::{BoidState, Metrics, Model, SimParams};
 
 /// Whether the simulation advances on its own.
@@ -82,4 +83,18 @@ pub struct SimSnapshot {
     pub metrics: Option<Metrics>,
     /// The error that stopped the simulation, if it is stopped by one.
     pub error: Option<String>,
+    /// The recorded run (rebuilt only when it changes).
+    pub timeline: Option<Arc<Timeline>>,
+    /// The end of the recorded run: the live state's time (s).
+    pub head_secs: f64,
+    /// The state shown is in the past (a scrub); play or an edit branches.
+    pub scrubbed: bool,
+    /// Increases whenever the run continues from the past as a new branch.
+    pub branch: u64,
+    /// Where the newest branch left the old run (s).
+    pub branch_time_secs: f64,
+    /// The newest prediction from the state and values in force (or its progress).
+    pub prediction: Option<Arc<Prediction>>,
+    /// Whether and how far the simulation predicts.
+    pub prediction_settings: crate::runner::PredictionSettings,
 }

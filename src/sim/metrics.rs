@@ -8,8 +8,18 @@
 //! crosses it left to right, its y (interpolated between the two steps) is
 //! compared with the obstacle centres: above all of them, below all of them,
 //! or between (through the gap).
+//!
+//! Moments ([`Moments`]), the rules the timeline, the prediction and the
+//! `simulate` summary share: the formation has *formed* the first time its
+//! error falls below [`FORMATION_TOLERANCE`]; the flock has *split* when the
+//! boids that crossed the obstacles' line did so on two sides (the moment is
+//! the first crossing); it has *passed* when the last boid crossed; it has
+//! *rejoined* at the first time after the split and the passage at which the
+//! formation error is below the tolerance again; the leader has *arrived* the
+//! first time it is within its target radius; the flock has *converged* from
+//! `converged_since` on.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::sim::model::Model;
 use crate::sim::potential::Workspace;
@@ -18,8 +28,26 @@ use crate::sim::state::{BOID_DIM, OMEGA, V, X, Y};
 /// Speeds under this count as stopped for [`Metrics::converged_since`] (1/s).
 pub const REST_SPEED: f64 = 1e-3;
 
+/// Formation error (length units) under which the formation counts as formed
+/// or rejoined: a third of Table 1's slot spacing.
+pub const FORMATION_TOLERANCE: f64 = 1.0;
+
+/// When the run's notable moments happened (s), each once; see the module doc.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Moments {
+    /// The formation error first fell below [`FORMATION_TOLERANCE`].
+    pub formed_at: Option<f64>,
+    /// The first boid crossed the obstacles' line, and the crossings went two ways.
+    pub split_at: Option<f64>,
+    /// The last boid crossed the obstacles' line.
+    pub passed_at: Option<f64>,
+    /// After the split and the passage, the formation error fell below the tolerance.
+    pub rejoined_at: Option<f64>,
+    /// The leader first came within its target radius.
+    pub arrived_at: Option<f64>,
+}
 /// How a boid passed the obstacles.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PassageSide {
     /// Above (larger y than) every obstacle centre.
@@ -33,7 +61,7 @@ pub enum PassageSide {
 }
 
 /// One boid's passage.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Passage {
     /// The boid, 1-based.
     pub boid: usize,
@@ -45,12 +73,15 @@ pub struct Passage {
     pub y: Option<f64>,
 }
 
-/// Running metrics over accepted steps.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// Running metrics over accepted steps (serialisable whole, for checkpoints;
+/// the infinite and undefined values go as strings).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     /// min over time of centre distance − (ro_k + r_v) (∞ without obstacles).
+    #[serde(with = "crate::sim::state::any_f64")]
     pub min_obstacle_clearance: f64,
     /// min over time of distance − 2 r_v (∞ with one boid).
+    #[serde(with = "crate::sim::state::any_f64")]
     pub min_boid_clearance: f64,
     /// max over time of |v_i|.
     pub max_abs_v: f64,
@@ -65,16 +96,15 @@ pub struct Metrics {
     /// Current distance of the leader from its target centre.
     pub leader_distance: f64,
     /// Current L.
+    #[serde(with = "crate::sim::state::any_f64")]
     pub lyapunov: f64,
     /// Per-boid passages (empty without obstacles).
     pub passages: Vec<Passage>,
-    #[serde(skip)]
+    /// The run's moments so far.
+    pub moments: Moments,
     previous_x: Vec<f64>,
-    #[serde(skip)]
     previous_y: Vec<f64>,
-    #[serde(skip)]
     previous_time_secs: f64,
-    #[serde(skip)]
     started: bool,
 }
 
@@ -105,11 +135,19 @@ impl Metrics {
             leader_distance: 0.0,
             lyapunov: f64::NAN,
             passages,
+            moments: Moments::default(),
             previous_x: Vec::new(),
             previous_y: Vec::new(),
             previous_time_secs: 0.0,
             started: false,
         }
+    }
+
+    /// Bytes these metrics hold (for history budgets).
+    pub fn size_bytes(&self) -> usize {
+        std::mem::size_of::<Self>()
+            + self.passages.len() * std::mem::size_of::<Passage>()
+            + (self.previous_x.len() + self.previous_y.len()) * std::mem::size_of::<f64>()
     }
 
     /// Folds in the accepted state at `time_secs`, whose evaluation is `ws`.
@@ -196,5 +234,38 @@ impl Metrics {
         }
         self.previous_time_secs = time_secs;
         self.started = true;
+        self.note_moments(model, time_secs);
+    }
+
+    /// Updates [`Self::moments`] after an observation at `time_secs`.
+    fn note_moments(&mut self, model: &Model, time_secs: f64) {
+        let moments = &mut self.moments;
+        if moments.formed_at.is_none() && self.formation_error < FORMATION_TOLERANCE {
+            moments.formed_at = Some(time_secs);
+        }
+        if moments.arrived_at.is_none() && self.leader_distance < model.target_radius {
+            moments.arrived_at = Some(time_secs);
+        }
+        let crossed: Vec<&Passage> = self
+            .passages
+            .iter()
+            .filter(|p| p.side != PassageSide::DidNotPass)
+            .collect();
+        if moments.split_at.is_none() && crossed.iter().any(|p| p.side != crossed[0].side) {
+            moments.split_at = crossed.iter().filter_map(|p| p.time_secs).reduce(f64::min);
+        }
+        if moments.passed_at.is_none()
+            && !self.passages.is_empty()
+            && crossed.len() == self.passages.len()
+        {
+            moments.passed_at = crossed.iter().filter_map(|p| p.time_secs).reduce(f64::max);
+        }
+        if moments.rejoined_at.is_none()
+            && moments.split_at.is_some()
+            && moments.passed_at.is_some()
+            && self.formation_error < FORMATION_TOLERANCE
+        {
+            moments.rejoined_at = Some(time_secs);
+        }
     }
 }

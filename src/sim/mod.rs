@@ -60,8 +60,9 @@ impl From<IntegrateError> for SimError {
 }
 
 /// Everything a [`Flock`] needs to continue exactly where it was (with its
-/// model): the time, the state and the integrator's next step. Serialisable;
-/// a flock restored from it steps on bit for bit like the original.
+/// model): the time, the state, the integrator's next step and the running
+/// metrics. Serialisable; a flock restored from it steps on bit for bit like
+/// the original and reports the same metrics.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Checkpoint {
     /// Simulated time (s).
@@ -70,8 +71,21 @@ pub struct Checkpoint {
     pub state: Vec<f64>,
     /// The step the integrator tries next (s).
     pub next_step_secs: f64,
+    /// The last step taken (s).
+    pub last_step_secs: f64,
     /// The integrator's counters so far.
     pub stats: IntegratorStats,
+    /// The running metrics so far.
+    pub metrics: Metrics,
+}
+
+impl Checkpoint {
+    /// Bytes this checkpoint holds (for history budgets).
+    pub fn size_bytes(&self) -> usize {
+        std::mem::size_of::<Self>()
+            + self.state.len() * std::mem::size_of::<f64>()
+            + self.metrics.size_bytes()
+    }
 }
 
 /// Why [`Flock::set_model`] refused a model.
@@ -166,17 +180,23 @@ impl Flock {
             time_secs: self.time_secs,
             state: self.state.clone(),
             next_step_secs: self.integrator.next_step_secs(),
+            last_step_secs: self.last_step_secs,
             stats: self.integrator.stats(),
+            metrics: self.metrics.clone(),
         }
     }
 
     /// A flock with `model` that continues from `checkpoint` exactly as the
-    /// flock it was taken from would (the running metrics start over there).
+    /// flock it was taken from would, with its metrics so far.
     pub fn restore(model: Model, checkpoint: &Checkpoint) -> Result<Self, DomainViolation> {
         let mut flock = Self::from_state(model, checkpoint.state.clone(), checkpoint.time_secs)?;
         flock
             .integrator
             .resume_with(checkpoint.next_step_secs, checkpoint.stats);
+        flock.last_step_secs = checkpoint.last_step_secs;
+        if checkpoint.metrics.passages.len() == flock.metrics.passages.len() {
+            flock.metrics = checkpoint.metrics.clone();
+        }
         Ok(flock)
     }
 

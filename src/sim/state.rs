@@ -61,3 +61,45 @@ impl BoidState {
 pub fn flatten(boids: &[BoidState]) -> Vec<f64> {
     boids.iter().flat_map(|boid| boid.to_array()).collect()
 }
+
+/// Serde for an `f64` that may be infinite or NaN: a number when finite, else
+/// the string `inf`, `-inf` or `nan` (JSON has no such numbers).
+pub mod any_f64 {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    /// A number or one of the strings.
+    #[derive(Serialize, Deserialize)]
+    #[serde(untagged)]
+    enum Repr {
+        Number(f64),
+        Text(String),
+    }
+
+    /// Writes `value`.
+    pub fn serialize<S: Serializer>(value: &f64, serializer: S) -> Result<S::Ok, S::Error> {
+        if value.is_finite() {
+            serializer.serialize_f64(*value)
+        } else if value.is_nan() {
+            serializer.serialize_str("nan")
+        } else if *value > 0.0 {
+            serializer.serialize_str("inf")
+        } else {
+            serializer.serialize_str("-inf")
+        }
+    }
+
+    /// Reads a value written by [`serialize`].
+    pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+        match Repr::deserialize(deserializer)? {
+            Repr::Number(value) => Ok(value),
+            Repr::Text(text) => match text.as_str() {
+                "inf" => Ok(f64::INFINITY),
+                "-inf" => Ok(f64::NEG_INFINITY),
+                "nan" => Ok(f64::NAN),
+                other => Err(serde::de::Error::custom(format!(
+                    "`{other}` is not a number (inf, -inf or nan)"
+                ))),
+            },
+        }
+    }
+}

@@ -1,0 +1,709 @@
+//! What-if prediction: the whole future from a state under given values,
+//! integrated off the window's thread, latest wins.
+//!
+//! How it works: [`predict`] restores a flock from a [`Checkpoint`] and takes
+//! the same whole integrator steps the live simulation takes (the live run
+//! never clips a step to a tick), so a prediction from state S with values P
+//! equals the live run continuing from S with P bit for bit. It samples the
+//! paths and the plotted series every [`SAMPLE_SECS`], stops when the flock
+//! has converged, at the horizon, on an error, when its wall-time budget is
+//! spent (it says how far it got), or when a newer request cancels it (checked
+//! at every step). [`Predictor`] runs it on a thread named `predict`: a
+//! request replaces the pending one and cancels the running one; the newest
+//! result (and, for long runs, its progress) is published for the window.
+//! The outcome says when the flock converges, the tightest approaches and
+//! where, the passages, the extremes, and — when the leader stalls short of its
+//! target — where, and which term of L holds it there.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::{Duration, Instant};
+
+use crate::sim::metrics::{Moments, Passage};
+use crate::sim::potential::field_at;
+use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
+use crate::sim::{Attraction, Checkpoint, Flock, Model, SimParams};
+
+/// Sim time between the samples of a prediction (s).
+pub const SAMPLE_SECS: f64 = 0.1;
+/// Default horizon: this long past the start, unless the flock converges first (s).
+pub const DEFAULT_HORIZON_SECS: f64 = 300.0;
+/// Default wall-time budget of one prediction.
+pub const DEFAULT_BUDGET: Duration = Duration::from_secs(3);
+/// How often a long prediction publishes its progress.
+const PROGRESS_EVERY: Duration = Duration::from_millis(60);
+/// Sim time kept after convergence, so the path ends at rest (s).
+const AFTER_CONVERGENCE_SECS: f64 = 2.0;
+/// Samples of each per-boid series at most (a large flock keeps fewer).
+const BOID_SERIES_BUDGET: usize = 400_000;
+
+/// What to predict.
+#[derive(Clone, Debug)]
+pub struct PredictionRequest {
+    /// Increases with every request; the newest wins.
+    pub id: u64,
+    /// Where to start.
+    pub checkpoint: Checkpoint,
+    /// The values in force.
+    pub params: Arc<SimParams>,
+    /// Their model.
+    pub model: Arc<Model>,
+    /// How far past the start at most (s).
+    pub horizon_secs: f64,
+    /// Wall time at most.
+    pub budget: Duration,
+}
+
+/// Why a prediction ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Ending {
+    /// Still running (a progress report).
+    Running,
+    /// The flock converged (and rested [`AFTER_CONVERGENCE_SECS`] more).
+    Converged,
+    /// The horizon was reached unconverged.
+    Horizon,
+    /// The wall-time budget ran out first.
+    Budget,
+    /// The integrator stopped: the flock would leave the domain of L.
+    Error(String),
+    /// A newer request replaced it.
+    Cancelled,
+}
+
+/// The tightest approach of a boid to an obstacle or to another boid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Approach {
+    /// The clearance (distance − ring).
+    pub clearance: f64,
+    /// When (s).
+    pub time_secs: f64,
+    /// The boid (0-based).
+    pub boid: usize,
+    /// The obstacle or the other boid (0-based).
+    pub other: usize,
+    /// Where the boid was.
+    pub position: [f64; 2],
+}
+
+/// Why the leader stops short of its target.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stall {
+    /// Where the leader is.
+    pub position: [f64; 2],
+    /// How far from its target.
+    pub distance: f64,
+    /// The leader's largest term of L there, in words ("the obstacle term G_1 Σ α_1k/W_1k").
+    pub holding_term: String,
+    /// That term's value.
+    pub holding_value: f64,
+    /// The highest value of the leader's own terms of L on the straight way to
+    /// its target (with the others where they are), and where.
+    pub barrier_value: f64,
+    /// Where on that way.
+    pub barrier_at: [f64; 2],
+    /// L now: no trajectory can climb above it.
+    pub lyapunov: f64,
+}
+
+impl Stall {
+    /// The stall in words.
+    pub fn describe(&self) -> String {
+        let mut text = format!(
+            "the leader stalls at ({:.2}, {:.2}), {:.2} from its target; its largest term of L there is {} = {:.4}",
+            self.position[0],
+            self.position[1],
+            self.distance,
+            self.holding_term,
+            self.holding_value
+        );
+        if self.barrier_value > self.lyapunov {
+            text.push_str(&format!(
+                "; on the way to the target its own terms reach {:.4} at ({:.2}, {:.2}), above L = {:.4}, which cannot increase",
+                self.barrier_value, self.barrier_at[0], self.barrier_at[1], self.lyapunov
+            ));
+        }
+        text
+    }
+}
+
+/// What a prediction says about the run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// When the flock converged (s), if it did.
+    pub converged_at: Option<f64>,
+    /// The moments (split, rejoin, arrival …) in the predicted future.
+    pub moments: Moments,
+    /// Tightest approach to an obstacle.
+    pub obstacle_approach: Option<Approach>,
+    /// Tightest approach between two boids.
+    pub boid_approach: Option<Approach>,
+    /// Which way each boid passes the obstacles.
+    pub passages: Vec<Passage>,
+    /// max |v| (length/s).
+    pub max_abs_v: f64,
+    /// max |ω| (rad/s).
+    pub max_abs_omega: f64,
+    /// The leader's distance from its target at the end.
+    pub final_leader_distance: f64,
+    /// Set when the leader stops short of its target.
+    pub stall: Option<Stall>,
+}
+
+/// The series a prediction plots (dashed, after the live ones).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PredictedSeries {
+    /// Sample times (s).
+    pub times: Vec<f64>,
+    /// log10 L.
+    pub log_lyapunov: Vec<f64>,
+    /// Formation error.
+    pub formation_error: Vec<f64>,
+    /// Per boid: θ, v, ω, σ, η at the sample times (empty for a large flock past the budget).
+    pub boids: Vec<[Vec<f64>; 5]>,
+}
+
+/// A prediction (or its progress).
+#[derive(Clone, Debug)]
+pub struct Prediction {
+    /// The request it answers.
+    pub id: u64,
+    /// Where it started (s).
+    pub start_secs: f64,
+    /// How far it got (s).
+    pub end_secs: f64,
+    /// Why it ended.
+    pub ending: Ending,
+    /// Per boid, its position at every sample (leader first).
+    pub paths: Vec<Vec<[f32; 2]>>,
+    /// The plotted series.
+    pub series: PredictedSeries,
+    /// What it says.
+    pub outcome: Outcome,
+    /// The values it ran under.
+    pub params: Arc<SimParams>,
+    /// Where it ended, to continue from (tests compare it with the live run).
+    pub end: Checkpoint,
+    /// Integrator steps taken.
+    pub steps: u64,
+    /// Wall time spent.
+    pub wall: Duration,
+}
+
+impl Prediction {
+    /// Whether it is done (not a progress report).
+    pub fn is_final(&self) -> bool {
+        self.ending != Ending::Running
+    }
+}
+
+/// Predicts from `request`. `cancelled` is asked at every step; `progress`
+/// gets a copy every [`PROGRESS_EVERY`] of wall time.
+pub fn predict(
+    request: &PredictionRequest,
+    cancelled: &dyn Fn() -> bool,
+    progress: &mut dyn FnMut(&Prediction),
+) -> Prediction {
+    let started = Instant::now();
+    let model = &request.model;
+    let n = model.boid_count;
+    let start_secs = request.checkpoint.time_secs;
+    let empty = |ending| Prediction {
+        id: request.id,
+        start_secs,
+        end_secs: start_secs,
+        ending,
+        paths: vec![Vec::new(); n],
+        series: PredictedSeries::default(),
+        outcome: Outcome {
+            converged_at: None,
+            moments: Moments::default(),
+            obstacle_approach: None,
+            boid_approach: None,
+            passages: Vec::new(),
+            max_abs_v: 0.0,
+            max_abs_omega: 0.0,
+            final_leader_distance: f64::NAN,
+            stall: None,
+        },
+        params: request.params.clone(),
+        end: request.checkpoint.clone(),
+        steps: 0,
+        wall: started.elapsed(),
+    };
+    let mut flock = match Flock::restore((**model).clone(), &request.checkpoint) {
+        Ok(flock) => flock,
+        Err(violation) => return empty(Ending::Error(violation.to_string())),
+    };
+    let mut prediction = empty(Ending::Running);
+    // The moments already behind the start are not predicted ones.
+    let moments_before = flock.metrics().moments;
+    let keep_boid_series =
+        n * 5 * ((request.horizon_secs / SAMPLE_SECS) as usize + 1) <= BOID_SERIES_BUDGET;
+    if keep_boid_series {
+        prediction.series.boids = vec![Default::default(); n];
+    }
+    let horizon_end = start_secs + request.horizon_secs;
+    let mut sampler = Sampler::new(start_secs);
+    sampler.sample(&flock, &mut prediction, model);
+    let mut last_progress = Instant::now();
+    let mut converged_until: Option<f64> = None;
+    let ending = loop {
+        if cancelled() {
+            break Ending::Cancelled;
+        }
+        if flock.time_secs() >= horizon_end {
+            break Ending::Horizon;
+        }
+        if started.elapsed() > request.budget {
+            break Ending::Budget;
+        }
+        if let Some(until) = converged_until
+            && flock.time_secs() >= until
+        {
+            break Ending::Converged;
+        }
+        if let Err(error) = flock.step(f64::INFINITY) {
+            break Ending::Error(error.to_string());
+        }
+        prediction.steps += 1;
+        if converged_until.is_none()
+            && let Some(since) = flock.metrics().converged_since
+        {
+            converged_until = Some(since + AFTER_CONVERGENCE_SECS);
+        }
+        sampler.sample(&flock, &mut prediction, model);
+        if last_progress.elapsed() >= PROGRESS_EVERY {
+            last_progress = Instant::now();
+            finish(&mut prediction, &flock, &moments_before, started);
+            progress(&prediction);
+        }
+    };
+    sampler.sample_now(&flock, &mut prediction, model);
+    finish(&mut prediction, &flock, &moments_before, started);
+    prediction.outcome.stall = match ending {
+        Ending::Horizon | Ending::Budget => stall_of(&flock, model, &prediction),
+        _ => None,
+    };
+    prediction.ending = ending;
+    prediction
+}
+
+/// Fills in how far the prediction got and its outcome so far.
+fn finish(prediction: &mut Prediction, flock: &Flock, before: &Moments, started: Instant) {
+    let metrics = flock.metrics();
+    prediction.end_secs = flock.time_secs();
+    prediction.end = flock.checkpoint();
+    prediction.wall = started.elapsed();
+    let outcome = &mut prediction.outcome;
+    outcome.converged_at = metrics.converged_since;
+    // The moments that happen in the predicted future (not those before its start).
+    let after = |now: Option<f64>, then: Option<f64>| if then.is_some() { None } else { now };
+    outcome.moments = Moments {
+        formed_at: after(metrics.moments.formed_at, before.formed_at),
+        split_at: after(metrics.moments.split_at, before.split_at),
+        passed_at: after(metrics.moments.passed_at, before.passed_at),
+        rejoined_at: after(metrics.moments.rejoined_at, before.rejoined_at),
+        arrived_at: after(metrics.moments.arrived_at, before.arrived_at),
+    };
+    outcome.passages.clone_from(&metrics.passages);
+    outcome.final_leader_distance = metrics.leader_distance;
+}
+
+/// Takes a sample every [`SAMPLE_SECS`].
+struct Sampler {
+    next_secs: f64,
+}
+
+impl Sampler {
+    fn new(start_secs: f64) -> Self {
+        Self {
+            next_secs: start_secs,
+        }
+    }
+
+    fn sample(&mut self, flock: &Flock, prediction: &mut Prediction, model: &Model) {
+        if flock.time_secs() >= self.next_secs {
+            self.sample_now(flock, prediction, model);
+            self.next_secs = flock.time_secs() + SAMPLE_SECS;
+        }
+    }
+
+    fn sample_now(&mut self, flock: &Flock, prediction: &mut Prediction, model: &Model) {
+        let state = flock.state();
+        let evaluation = flock.evaluation();
+        let t = flock.time_secs();
+        if prediction.series.times.last() == Some(&t) {
+            return;
+        }
+        prediction.series.times.push(t);
+        prediction
+            .series
+            .log_lyapunov
+            .push(flock.lyapunov().max(1e-300).log10());
+        prediction
+            .series
+            .formation_error
+            .push(flock.metrics().formation_error);
+        let outcome = &mut prediction.outcome;
+        for (i, boid) in state.chunks_exact(BOID_DIM).enumerate() {
+            if let Some(path) = prediction.paths.get_mut(i) {
+                path.push([boid[X] as f32, boid[Y] as f32]);
+            }
+            outcome.max_abs_v = outcome.max_abs_v.max(boid[V].abs());
+            outcome.max_abs_omega = outcome.max_abs_omega.max(boid[OMEGA].abs());
+            if let Some(series) = prediction.series.boids.get_mut(i) {
+                let sigma = evaluation.sigma.get(i).copied().unwrap_or(f64::NAN);
+                let eta = evaluation.eta.get(i).copied().unwrap_or(f64::NAN);
+                for (values, value) in
+                    series
+                        .iter_mut()
+                        .zip([boid[THETA], boid[V], boid[OMEGA], sigma, eta])
+                {
+                    values.push(value);
+                }
+            }
+        }
+        note_approaches(outcome, model, state, t);
+    }
+}
+
+/// Updates the tightest approaches with the state at `t`.
+fn note_approaches(outcome: &mut Outcome, model: &Model, state: &[f64], t: f64) {
+    let boids: Vec<&[f64]> = state.chunks_exact(BOID_DIM).collect();
+    for (i, boid) in boids.iter().enumerate() {
+        for (k, (obstacle, ring)) in model
+            .obstacles
+            .iter()
+            .zip(&model.obstacle_rings)
+            .enumerate()
+        {
+            let clearance = (boid[X] - obstacle[0]).hypot(boid[Y] - obstacle[1]) - ring;
+            if outcome
+                .obstacle_approach
+                .is_none_or(|best| clearance < best.clearance)
+            {
+                outcome.obstacle_approach = Some(Approach {
+                    clearance,
+                    time_secs: t,
+                    boid: i,
+                    other: k,
+                    position: [boid[X], boid[Y]],
+                });
+            }
+        }
+    }
+    let two_rv = 2.0 * model.protective_radius;
+    for i in 0..boids.len() {
+        for j in i + 1..boids.len() {
+            let clearance = (boids[i][X] - boids[j][X]).hypot(boids[i][Y] - boids[j][Y]) - two_rv;
+            if outcome
+                .boid_approach
+                .is_none_or(|best| clearance < best.clearance)
+            {
+                outcome.boid_approach = Some(Approach {
+                    clearance,
+                    time_secs: t,
+                    boid: i,
+                    other: j,
+                    position: [boids[i][X], boids[i][Y]],
+                });
+            }
+        }
+    }
+}
+
+/// How many of the last samples judge a stall: the last 20 % of the run.
+const STALL_WINDOW_FRACTION: f64 = 0.2;
+/// The leader's distance must fall by at least this fraction over the window not to stall.
+const STALL_PROGRESS_FRACTION: f64 = 0.01;
+
+/// The stall of the leader at the end of `prediction`, if it stalled: its
+/// distance from the target fell by less than 1 % over the last 20 % of the run.
+fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Stall> {
+    let path = prediction.paths.first()?;
+    let samples = path.len();
+    if samples < 10 {
+        return None;
+    }
+    let window_start = ((1.0 - STALL_WINDOW_FRACTION) * samples as f64) as usize;
+    let distance =
+        |p: [f32; 2]| (f64::from(p[0]) - model.target[0]).hypot(f64::from(p[1]) - model.target[1]);
+    let (before, now) = (distance(path[window_start]), distance(path[samples - 1]));
+    if now < model.target_radius || before - now > STALL_PROGRESS_FRACTION * before {
+        return None;
+    }
+    let state = flock.state();
+    let leader = state.get(..BOID_DIM)?;
+    let (dx, dy) = (leader[X] - model.target[0], leader[Y] - model.target[1]);
+    let h = dx * dx + dy * dy + leader[V] * leader[V] + leader[OMEGA] * leader[OMEGA];
+    let g = 0.5 * (dx * dx + dy * dy + (leader[THETA] - model.final_theta.first()?).powi(2));
+    let attraction = match model.attraction {
+        Attraction::Log => 0.5 * h.ln_1p(),
+        Attraction::Quadratic => 0.5 * h,
+    };
+    let mut obstacles = 0.0;
+    for (k, (obstacle, ring)) in model
+        .obstacles
+        .iter()
+        .zip(&model.obstacle_rings)
+        .enumerate()
+    {
+        let w = 0.5
+            * ((leader[X] - obstacle[0]).powi(2) + (leader[Y] - obstacle[1]).powi(2) - ring * ring);
+        obstacles += model.alpha.get(k).copied().unwrap_or(0.0) / w;
+    }
+    let two_rv2 = 4.0 * model.protective_radius * model.protective_radius;
+    let mut boids = 0.0;
+    for j in 1..model.boid_count {
+        let other = state.get(BOID_DIM * j..BOID_DIM * (j + 1))?;
+        let v = 0.5 * ((leader[X] - other[X]).powi(2) + (leader[Y] - other[Y]).powi(2) - two_rv2);
+        boids += model.beta.get(model.boid_count, 0, j) / v;
+    }
+    let [gamma1, gamma2] = *model.gamma.first()?;
+    let speeds = gamma1 / (0.5 * (model.v_max * model.v_max - leader[V] * leader[V]))
+        + gamma2 / (0.5 * (model.omega_max * model.omega_max - leader[OMEGA] * leader[OMEGA]));
+    let terms = [
+        ("the attraction H_N,1", attraction),
+        ("the obstacle term G_1 Σ_k α_1k/W_1k", g * obstacles),
+        ("the boid term G_1 Σ_j β_1j/V_1j", g * boids),
+        ("the speed-limit term G_1 Σ_s γ_1s/U_1s", g * speeds),
+    ];
+    let (holding_term, holding_value) = terms.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1))?;
+    // The barrier: the leader's own terms of L along the straight way on.
+    let (mut barrier_value, mut barrier_at) = (f64::NEG_INFINITY, [leader[X], leader[Y]]);
+    const PROBES: usize = 400;
+    for index in 0..=PROBES {
+        let f = index as f64 / PROBES as f64;
+        let p = [
+            leader[X] + f * (model.target[0] - leader[X]),
+            leader[Y] + f * (model.target[1] - leader[Y]),
+        ];
+        match field_at(model, state, 0, p) {
+            Some(value) if value > barrier_value => {
+                barrier_value = value;
+                barrier_at = p;
+            }
+            Some(_) => {}
+            None => {
+                // Inside a ring: an infinite barrier.
+                barrier_value = f64::INFINITY;
+                barrier_at = p;
+                break;
+            }
+        }
+    }
+    Some(Stall {
+        position: [leader[X], leader[Y]],
+        distance: now,
+        holding_term: holding_term.to_owned(),
+        holding_value,
+        barrier_value,
+        barrier_at,
+        lyapunov: flock.lyapunov(),
+    })
+}
+
+// ---------------------------------------------------------------------------
+
+/// Work counters of a [`Predictor`] (for tests and the status line).
+#[derive(Debug, Default)]
+pub struct PredictorStats {
+    /// Predictions started.
+    pub started: AtomicU64,
+    /// Predictions cancelled by a newer request.
+    pub cancelled: AtomicU64,
+    /// Predictions that ran to their end.
+    pub finished: AtomicU64,
+    /// Predictions published (final or progress).
+    pub published: AtomicU64,
+}
+
+/// The pending request and whether the thread should stop.
+#[derive(Default)]
+struct Inbox {
+    request: Option<PredictionRequest>,
+    stop: bool,
+}
+
+/// Shared between the handle and the thread.
+struct Shared {
+    inbox: Mutex<Inbox>,
+    wake: Condvar,
+    newest: AtomicU64,
+    output: Mutex<Option<Arc<Prediction>>>,
+    stats: PredictorStats,
+}
+
+/// Called after every publish (the window asks for a repaint).
+pub type PredictionWaker = Box<dyn Fn() + Send>;
+
+/// Where the newest prediction is published: the window reads it from here
+/// at once (not through the simulation's next snapshot, which may be 100 ms
+/// away while paused).
+#[derive(Clone)]
+pub struct PredictionOutput {
+    shared: Arc<Shared>,
+}
+
+impl PredictionOutput {
+    /// The newest published prediction (or progress), if any.
+    pub fn latest(&self) -> Option<Arc<Prediction>> {
+        self.shared
+            .output
+            .lock()
+            .ok()
+            .and_then(|output| output.clone())
+    }
+
+    /// Work counters.
+    pub fn stats(&self) -> &PredictorStats {
+        &self.shared.stats
+    }
+}
+
+/// The predictor thread: the newest request wins, the window never waits.
+pub struct Predictor {
+    shared: Arc<Shared>,
+    next_id: u64,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Predictor {
+    /// Starts the thread named `predict`; `waker` runs after each publish.
+    pub fn spawn(waker: PredictionWaker) -> std::io::Result<Self> {
+        let shared = Arc::new(Shared {
+            inbox: Mutex::new(Inbox::default()),
+            wake: Condvar::new(),
+            newest: AtomicU64::new(0),
+            output: Mutex::new(None),
+            stats: PredictorStats::default(),
+        });
+        let thread_shared = shared.clone();
+        let thread = std::thread::Builder::new()
+            .name("predict".to_owned())
+            .spawn(move || worker(&thread_shared, &waker))?;
+        Ok(Self {
+            shared,
+            next_id: 0,
+            thread: Some(thread),
+        })
+    }
+
+    /// Asks for a prediction from `checkpoint` under `params`/`model`; it
+    /// replaces any pending request and cancels the running one. Returns its id.
+    pub fn request(
+        &mut self,
+        checkpoint: Checkpoint,
+        params: Arc<SimParams>,
+        model: Arc<Model>,
+        horizon_secs: f64,
+        budget: Duration,
+    ) -> u64 {
+        self.next_id += 1;
+        let id = self.next_id;
+        self.shared.newest.store(id, Ordering::SeqCst);
+        if let Ok(mut inbox) = self.shared.inbox.lock() {
+            inbox.request = Some(PredictionRequest {
+                id,
+                checkpoint,
+                params,
+                model,
+                horizon_secs,
+                budget,
+            });
+        }
+        self.shared.wake.notify_one();
+        id
+    }
+
+    /// Cancels whatever runs or waits (prediction turned off).
+    pub fn cancel(&mut self) {
+        self.next_id += 1;
+        self.shared.newest.store(self.next_id, Ordering::SeqCst);
+        if let Ok(mut inbox) = self.shared.inbox.lock() {
+            inbox.request = None;
+        }
+        if let Ok(mut output) = self.shared.output.lock() {
+            *output = None;
+        }
+    }
+
+    /// The newest published prediction (or progress), if any.
+    pub fn latest(&self) -> Option<Arc<Prediction>> {
+        self.output().latest()
+    }
+
+    /// Where its predictions are published.
+    pub fn output(&self) -> PredictionOutput {
+        PredictionOutput {
+            shared: self.shared.clone(),
+        }
+    }
+
+    /// Work counters.
+    pub fn stats(&self) -> &PredictorStats {
+        &self.shared.stats
+    }
+}
+
+impl Drop for Predictor {
+    fn drop(&mut self) {
+        self.shared.newest.store(u64::MAX, Ordering::SeqCst);
+        if let Ok(mut inbox) = self.shared.inbox.lock() {
+            inbox.stop = true;
+        }
+        self.shared.wake.notify_one();
+        if let Some(thread) = self.thread.take()
+            && thread.join().is_err()
+        {
+            log::error!("the prediction thread panicked");
+        }
+    }
+}
+
+fn worker(shared: &Shared, waker: &PredictionWaker) {
+    loop {
+        let request = {
+            let Ok(mut inbox) = shared.inbox.lock() else {
+                return;
+            };
+            loop {
+                if inbox.stop {
+                    return;
+                }
+                if let Some(request) = inbox.request.take() {
+                    break request;
+                }
+                inbox = match shared.wake.wait(inbox) {
+                    Ok(inbox) => inbox,
+                    Err(_) => return,
+                };
+            }
+        };
+        if request.id != shared.newest.load(Ordering::SeqCst) {
+            continue;
+        }
+        shared.stats.started.fetch_add(1, Ordering::Relaxed);
+        let id = request.id;
+        let cancelled = || shared.newest.load(Ordering::Relaxed) != id;
+        let publish = |prediction: &Prediction| {
+            if shared.newest.load(Ordering::SeqCst) == prediction.id
+                && let Ok(mut output) = shared.output.lock()
+            {
+                *output = Some(Arc::new(prediction.clone()));
+                shared.stats.published.fetch_add(1, Ordering::Relaxed);
+                drop(output);
+                waker();
+            }
+        };
+        let mut progress = |prediction: &Prediction| publish(prediction);
+        let prediction = predict(&request, &cancelled, &mut progress);
+        if prediction.ending == Ending::Cancelled {
+            shared.stats.cancelled.fetch_add(1, Ordering::Relaxed);
+            continue;
+        }
+        shared.stats.finished.fetch_add(1, Ordering::Relaxed);
+        publish(&prediction);
+    }
+}
