@@ -77,6 +77,9 @@ pub enum Command {
         /// Trails of past positions: on or off.
         #[arg(long, default_value_t = OnOff(RenderOptions::default().trails))]
         trails: OnOff,
+        /// The predicted paths and markers (from each frame's state): on or off.
+        #[arg(long, default_value_t = OnOff(RenderOptions::default().prediction))]
+        prediction: OnOff,
         /// Render only these simulated times (seconds, comma-separated), e.g. 0,20,300.
         #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
         frame_at: Option<Vec<f64>>,
@@ -181,6 +184,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             size,
             field,
             trails,
+            prediction,
             frame_at,
         } => {
             let valid = config::load(&scenario)?;
@@ -191,6 +195,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
                 size: size.0,
                 field,
                 trails: trails.0,
+                prediction: prediction.0,
                 frame_at,
             };
             let total = headless::frame_times(&options)?.len();

@@ -41,6 +41,8 @@ pub struct RenderOptions {
     pub trails: bool,
     /// Render only these times (s) instead of every 1/fps.
     pub frame_at: Option<Vec<f64>>,
+    /// Draw the prediction from each frame's state (paths and markers).
+    pub prediction: bool,
 }
 
 impl Default for RenderOptions {
@@ -53,6 +55,7 @@ impl Default for RenderOptions {
             field: "leader".to_owned(),
             trails: true,
             frame_at: None,
+            prediction: false,
         }
     }
 }
@@ -152,6 +155,10 @@ pub struct HeadlessScene {
     camera: Camera,
     view: ViewSettings,
     range: [f32; 2],
+    /// The prediction from the newest state, when asked for.
+    prediction: Option<std::sync::Arc<crate::runner::Prediction>>,
+    /// The pinned run drawn dimmed (A).
+    pinned: Option<std::sync::Arc<crate::runner::Prediction>>,
 }
 
 impl HeadlessScene {
@@ -188,7 +195,39 @@ impl HeadlessScene {
             camera,
             view,
             range,
+            prediction: None,
+            pinned: None,
         })
+    }
+
+    /// Predicts from the newest state (as the window does after a change);
+    /// the frames draw it until the next call or advance.
+    pub fn predict(&mut self) -> &crate::runner::Prediction {
+        let prediction = std::sync::Arc::new(self.runner.predict_now());
+        self.snapshot.prediction = Some(prediction.clone());
+        self.prediction.insert(prediction)
+    }
+
+    /// Draws `pinned` dimmed beside the prediction (A/B).
+    pub fn set_pinned(&mut self, pinned: Option<std::sync::Arc<crate::runner::Prediction>>) {
+        self.pinned = pinned;
+    }
+
+    /// The prediction drawn now, if any.
+    pub fn prediction(&self) -> Option<&std::sync::Arc<crate::runner::Prediction>> {
+        self.prediction.as_ref()
+    }
+
+    /// The lockstep runner (to send commands, as the window's panel does).
+    pub fn runner_mut(&mut self) -> &mut SimRunner {
+        &mut self.runner
+    }
+
+    /// Takes a new snapshot after commands were applied to the runner.
+    pub fn refresh(&mut self) {
+        self.snapshot = self.runner.snapshot();
+        self.snapshot.prediction = self.prediction.clone();
+        self.trails.record(&self.snapshot);
     }
 
     /// Replaces the camera (e.g. to leave room for a panel).
@@ -216,6 +255,7 @@ impl HeadlessScene {
                     time_secs: self.runner.flock().time_secs(),
                     message: event.to_string(),
                 })?;
+            self.prediction = None;
             self.snapshot = self.runner.snapshot();
             self.trails.record(&self.snapshot);
         }
@@ -229,6 +269,10 @@ impl HeadlessScene {
             &self.view,
             &self.camera,
             &self.trails,
+            extract::PathOverlay {
+                prediction: self.prediction.as_deref(),
+                pinned: self.pinned.as_deref(),
+            },
             self.target.size(),
             self.range,
         )
@@ -306,6 +350,9 @@ pub fn run(
         if let Err(error) = advanced {
             failure = Some(error);
             break;
+        }
+        if options.prediction {
+            scene.predict();
         }
         let render_started = Instant::now();
         let pixels = scene.render(&gpu)?;

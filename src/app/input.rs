@@ -138,6 +138,8 @@ pub enum KeyCommand {
     CycleField,
     /// H: hide or show the panel.
     TogglePanel,
+    /// P: presentation mode (the scene alone) on or off.
+    Presentation,
 }
 
 /// The command of a pressed key, if it has one.
@@ -150,6 +152,7 @@ pub fn key_command(key: &winit::keyboard::Key) -> Option<KeyCommand> {
             "r" => Some(KeyCommand::Reset),
             "f" => Some(KeyCommand::CycleField),
             "h" => Some(KeyCommand::TogglePanel),
+            "p" => Some(KeyCommand::Presentation),
             _ => None,
         },
         _ => None,

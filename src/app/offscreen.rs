@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use crate::app::painter::Painter;
+use crate::app::painter::{Chrome, Painter};
 use crate::headless::{HeadlessError, HeadlessScene};
 use crate::render::extract;
 use crate::render::{
@@ -56,8 +56,23 @@ impl OffscreenApp {
         self.scene.advance_to(t)
     }
 
-    /// Draws the newest state with the panel and reads it back (RGBA8, sRGB).
+    /// The panel's state (to pin a run, as a click on "Pin B as A" does).
+    pub fn ui_state(&mut self) -> &mut UiState {
+        &mut self.state
+    }
+
+    /// The scene and its lockstep runner.
+    pub fn scene(&mut self) -> &mut HeadlessScene {
+        &mut self.scene
+    }
+
+    /// Draws the newest state with the panel and reads it back (RGBA8, sRGB);
+    /// as in the window, the prediction from that state shows (unless it is off).
     pub fn render(&mut self, gpu: &GpuContext) -> Result<Vec<u8>, HeadlessError> {
+        if self.scene.snapshot().prediction_settings.enabled && self.scene.prediction().is_none() {
+            self.scene.predict();
+        }
+        self.scene.set_pinned(self.state.pinned.clone());
         let snapshot = self.scene.snapshot().clone();
         self.state.sync(&snapshot);
         let size = self.size;
@@ -77,7 +92,7 @@ impl OffscreenApp {
         for _ in 0..passes {
             let mut pass = self
                 .painter
-                .run_ui(input(), &mut self.state, &snapshot, true);
+                .run_ui(input(), &mut self.state, &snapshot, Chrome::ALL);
             self.painter.update_textures(gpu, &mut pass.output);
             frame = Some(pass);
         }

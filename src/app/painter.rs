@@ -9,6 +9,32 @@ use crate::render::{FrameData, GpuContext, SceneRenderer, ScreenRect, TargetForm
 use crate::runner::SimSnapshot;
 use crate::ui::{self, UiAction, UiState};
 
+/// Which parts of egui show around the scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Chrome {
+    /// The side panel.
+    pub panel: bool,
+    /// The status line.
+    pub status: bool,
+    /// The timeline above the status line.
+    pub timeline: bool,
+}
+
+impl Chrome {
+    /// Everything shown.
+    pub const ALL: Self = Self {
+        panel: true,
+        status: true,
+        timeline: true,
+    };
+    /// Presentation mode: the scene alone.
+    pub const NONE: Self = Self {
+        panel: false,
+        status: false,
+        timeline: false,
+    };
+}
+
 /// One pass of egui.
 pub struct UiFrame {
     /// egui's output (shapes, textures, platform output).
@@ -55,18 +81,25 @@ impl Painter {
         raw_input: egui::RawInput,
         state: &mut UiState,
         snapshot: &SimSnapshot,
-        panel_visible: bool,
+        chrome: Chrome,
     ) -> UiFrame {
         let mut actions = Vec::new();
         let mut scene_points = egui::Rect::NOTHING;
         let output = self.egui_ctx.run_ui(raw_input, |ui| {
-            egui::Panel::bottom("status")
-                .show(ui, |ui| ui::status_ui::status_ui(ui, state, snapshot));
-            if panel_visible {
+            if chrome.status {
+                egui::Panel::bottom("status")
+                    .show(ui, |ui| ui::status_ui::status_ui(ui, state, snapshot));
+            }
+            if chrome.timeline {
+                egui::Panel::bottom("timeline").show(ui, |ui| {
+                    actions.extend(ui::timeline_ui::timeline_ui(ui, state, snapshot))
+                });
+            }
+            if chrome.panel {
                 egui::Panel::left("panel")
                     .resizable(true)
                     .default_size(PANEL_WIDTH_POINTS - 10.0)
-                    .show(ui, |ui| actions = ui::panel_ui(ui, state, snapshot));
+                    .show(ui, |ui| actions.extend(ui::panel_ui(ui, state, snapshot)));
             }
             scene_points = ui.available_rect_before_wrap();
         });

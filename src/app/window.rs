@@ -13,7 +13,7 @@ use winit::window::Window;
 use crate::app::focus::FocusRequester;
 use crate::app::input::{self, Drag, KeyCommand, SceneDrag};
 use crate::app::offscreen::screenshot;
-use crate::app::painter::Painter;
+use crate::app::painter::{Chrome, Painter};
 use crate::app::surface::{Acquired, WindowSurface};
 use crate::app::{AppError, PANEL_WIDTH_POINTS, Wake};
 use crate::config;
@@ -73,6 +73,8 @@ pub struct WindowState {
     scene: SceneConfig,
     ui: UiState,
     panel_visible: bool,
+    /// Presentation mode: no panel, status line, timeline or colour bar.
+    presentation: bool,
     camera: CameraController,
     /// The pixels the panel and the status line left to the scene last frame.
     scene_rect: ScreenRect,
@@ -147,6 +149,7 @@ impl WindowState {
             scene,
             ui: UiState::default(),
             panel_visible: true,
+            presentation: false,
             camera,
             scene_rect,
             fit_pending: true,
@@ -304,6 +307,7 @@ impl WindowState {
                 };
             }
             KeyCommand::TogglePanel => self.panel_visible = !self.panel_visible,
+            KeyCommand::Presentation => self.presentation = !self.presentation,
         }
     }
 
@@ -335,6 +339,9 @@ impl WindowState {
         }
         let generation = self.snapshot.generation;
         self.snapshot = self.sim.latest().clone();
+        if self.snapshot.prediction_settings.enabled {
+            self.snapshot.prediction = self.sim.prediction();
+        }
         if self.snapshot.generation != generation {
             self.fit_pending = true;
         }
@@ -362,9 +369,17 @@ impl WindowState {
     /// the scene, and applies what the panel asked for.
     fn run_panel(&mut self) -> egui::FullOutput {
         let raw_input = self.egui_state.take_egui_input(&self.window);
-        let mut frame =
-            self.painter
-                .run_ui(raw_input, &mut self.ui, &self.snapshot, self.panel_visible);
+        let chrome = if self.presentation {
+            Chrome::NONE
+        } else {
+            Chrome {
+                panel: self.panel_visible,
+                ..Chrome::ALL
+            }
+        };
+        let mut frame = self
+            .painter
+            .run_ui(raw_input, &mut self.ui, &self.snapshot, chrome);
         if frame.scene != self.scene_rect && !self.fit_pending {
             // The panel was shown, hidden or resized: keep the scene's centre in view.
             let old_visible = self.visible_scene();
@@ -444,11 +459,23 @@ impl WindowState {
                 range
             }
         };
+        let view = if self.presentation {
+            extract::ViewSettings {
+                colorbar: false,
+                ..self.ui.view.clone()
+            }
+        } else {
+            self.ui.view.clone()
+        };
         extract::extract(
             &self.snapshot,
-            &self.ui.view,
+            &view,
             &self.camera.camera,
             &self.trails,
+            extract::PathOverlay {
+                prediction: self.snapshot.prediction.as_deref(),
+                pinned: self.ui.pinned.as_deref(),
+            },
             size,
             range,
         )
@@ -483,6 +510,27 @@ impl WindowState {
                 }
             }
             UiAction::FitCamera => self.fit_camera(),
+            UiAction::SavePinned(path) => self.save_pinned(&path),
+            UiAction::ClearAbandoned => self.trails.clear_abandoned(),
+            UiAction::Presentation(on) => self.presentation = on,
+        }
+    }
+
+    /// Saves the pinned run (A) as a scenario: its start state and values.
+    fn save_pinned(&mut self, path: &std::path::Path) {
+        let Some(pinned) = self.ui.pinned.clone() else {
+            self.ui.message(
+                "nothing is pinned: pin a prediction as A first",
+                Level::Error,
+            );
+            return;
+        };
+        let scenario = crate::ui::prediction_ui::pinned_scenario(&self.scene, &pinned);
+        match config::save(&scenario, path) {
+            Ok(()) => self
+                .ui
+                .message(format!("saved A as {}", path.display()), Level::Info),
+            Err(error) => self.ui.message(error.to_string(), Level::Error),
         }
     }
 

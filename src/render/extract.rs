@@ -18,7 +18,7 @@ use crate::render::gpu_data::{
     AttractionCode, FieldBoid, FieldObstacle, FieldParams, FieldPipelineKey, FieldShader,
     ShapeGlobals, ShapeInstance, ShapeKind, Space,
 };
-use crate::runner::SimSnapshot;
+use crate::runner::{Prediction, SimSnapshot};
 use crate::sim::model::BetaTable;
 use crate::sim::potential::{field_at, flock_field_at};
 use crate::sim::state::BOID_DIM;
@@ -82,6 +82,8 @@ pub struct ViewSettings {
     pub colorbar: bool,
     /// The boid drawn highlighted (0-based), if any.
     pub highlighted: Option<usize>,
+    /// The predicted paths and their markers (and the pinned run's).
+    pub predicted_paths: bool,
 }
 
 impl Default for ViewSettings {
@@ -96,8 +98,35 @@ impl Default for ViewSettings {
             ghost_targets: true,
             colorbar: true,
             highlighted: None,
+            predicted_paths: true,
         }
     }
+}
+
+/// The runs drawn as paths over the scene: the prediction from the state
+/// shown (B), the pinned run (A, dimmed).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PathOverlay<'a> {
+    /// The newest prediction.
+    pub prediction: Option<&'a Prediction>,
+    /// The pinned run.
+    pub pinned: Option<&'a Prediction>,
+}
+
+/// Colours of the overlay's markers (sRGB), also the panel's legend.
+pub mod marker_colors {
+    /// The predicted split.
+    pub const SPLIT: [u8; 3] = [255, 80, 220];
+    /// The predicted rejoin.
+    pub const REJOIN: [u8; 3] = [90, 240, 120];
+    /// The leader's predicted arrival.
+    pub const ARRIVAL: [u8; 3] = [255, 225, 60];
+    /// The tightest predicted approach to an obstacle.
+    pub const OBSTACLE_APPROACH: [u8; 3] = [255, 60, 60];
+    /// The tightest predicted approach of two boids.
+    pub const BOID_APPROACH: [u8; 3] = [255, 150, 40];
+    /// The pinned run's paths.
+    pub const PINNED: [u8; 3] = [140, 170, 255];
 }
 
 /// Everything one frame uploads.
@@ -124,12 +153,19 @@ pub struct FrameData {
 
 // ---------------------------------------------------------------------------
 
-/// Past positions of every boid, a bounded ring buffer each.
+/// Past positions of every boid with their times, a bounded ring buffer
+/// each. A scrub back shows the points up to the state's time; when the run
+/// branches there, the points after it become the abandoned future, drawn
+/// faintly until cleared.
 #[derive(Clone, Debug, Default)]
 pub struct Trails {
     capacity: usize,
     generation: u64,
-    points: Vec<VecDeque<Vec2>>,
+    branch: u64,
+    /// The time of the state shown (the trails end there).
+    until_secs: f64,
+    points: Vec<VecDeque<(f64, Vec2)>>,
+    abandoned: Vec<Vec<Vec2>>,
 }
 
 /// Smallest move (world units) that adds a trail point.
@@ -140,37 +176,87 @@ impl Trails {
     pub fn new(capacity: usize) -> Self {
         Self {
             capacity: capacity.max(2),
-            generation: 0,
-            points: Vec::new(),
+            ..Self::default()
         }
     }
 
-    /// Adds the snapshot's positions (starting over after a reset or load).
+    /// Adds the snapshot's positions (starting over after a reset or load;
+    /// keeping what lies ahead of a scrubbed state; splitting it off as the
+    /// abandoned future when the run branches).
     pub fn record(&mut self, snapshot: &SimSnapshot) {
         if snapshot.generation != self.generation || self.points.len() != snapshot.boids.len() {
             self.generation = snapshot.generation;
+            self.branch = snapshot.branch;
             self.points = vec![VecDeque::with_capacity(self.capacity); snapshot.boids.len()];
+            self.abandoned.clear();
         }
+        let t = snapshot.sim_time_secs;
+        if snapshot.branch != self.branch {
+            self.branch = snapshot.branch;
+            let cut = snapshot.branch_time_secs;
+            self.abandoned = self
+                .points
+                .iter_mut()
+                .map(|trail| {
+                    let keep = trail.partition_point(|(time, _)| *time <= cut);
+                    trail.drain(keep..).map(|(_, point)| point).collect()
+                })
+                .collect();
+        }
+        self.until_secs = t;
         for (trail, boid) in self.points.iter_mut().zip(&snapshot.boids) {
             let point = Vec2::new(boid.state.x as f32, boid.state.y as f32);
             if !point.is_finite() {
                 continue;
             }
-            if trail
-                .back()
-                .is_none_or(|last| last.distance(point) >= TRAIL_STEP)
-            {
+            let Some(&(last_time, last)) = trail.back() else {
+                trail.push_back((t, point));
+                continue;
+            };
+            if t > last_time && last.distance(point) >= TRAIL_STEP {
                 if trail.len() == self.capacity {
                     trail.pop_front();
                 }
-                trail.push_back(point);
+                trail.push_back((t, point));
             }
         }
     }
 
-    /// The points of boid `index`, oldest first.
+    /// The points of boid `index` up to the state shown, oldest first.
     pub fn points(&self, index: usize) -> impl Iterator<Item = &Vec2> {
-        self.points.get(index).into_iter().flatten()
+        let until = self.until_secs;
+        self.points
+            .get(index)
+            .into_iter()
+            .flatten()
+            .take_while(move |(time, _)| *time <= until)
+            .map(|(_, point)| point)
+    }
+
+    /// The points recorded past the state shown (a scrub back), oldest first.
+    pub fn ahead(&self, index: usize) -> impl Iterator<Item = &Vec2> {
+        let until = self.until_secs;
+        self.points
+            .get(index)
+            .into_iter()
+            .flatten()
+            .skip_while(move |(time, _)| *time <= until)
+            .map(|(_, point)| point)
+    }
+
+    /// The abandoned future of boid `index` (the run branched before it).
+    pub fn abandoned(&self, index: usize) -> &[Vec2] {
+        self.abandoned.get(index).map_or(&[], Vec::as_slice)
+    }
+
+    /// Whether an abandoned future is drawn.
+    pub fn has_abandoned(&self) -> bool {
+        self.abandoned.iter().any(|path| !path.is_empty())
+    }
+
+    /// Stops drawing the abandoned future.
+    pub fn clear_abandoned(&mut self) {
+        self.abandoned.clear();
     }
 }
 
@@ -279,6 +365,7 @@ pub fn extract(
     view: &ViewSettings,
     camera: &Camera,
     trails: &Trails,
+    overlay: PathOverlay<'_>,
     viewport: [u32; 2],
     field_log10_range: [f32; 2],
 ) -> FrameData {
@@ -460,6 +547,38 @@ pub fn extract(
             }
         }
     }
+    if view.trails {
+        // The future abandoned by a branch, and what was recorded ahead of a
+        // scrubbed state (when no prediction draws it).
+        let faint = linear_rgba([236, 238, 246], 0.16);
+        for i in 0..n {
+            for pair in trails.abandoned(i).windows(2) {
+                shapes.push(segment(pair[0], pair[1], line, faint));
+            }
+            if overlay.prediction.is_none() || !view.predicted_paths {
+                let ahead: Vec<&Vec2> = trails.ahead(i).collect();
+                for pair in ahead.windows(2) {
+                    shapes.push(segment(*pair[0], *pair[1], line, faint));
+                }
+            }
+        }
+    }
+    if view.predicted_paths {
+        let now = snapshot.sim_time_secs;
+        if let Some(pinned) = overlay.pinned {
+            let color = |_: usize, _: f32| linear_rgba(marker_colors::PINNED, 0.35);
+            predicted_paths(shapes, pinned, pinned.start_secs, pixel_in_world, &color);
+            markers(shapes, pinned, pixel_in_world, 0.45);
+        }
+        if let Some(prediction) = overlay.prediction {
+            let color = |i: usize, age: f32| {
+                let rgb = if i == 0 { leader_color } else { follower_color };
+                linear_rgba(rgb, 0.75 - 0.6 * age)
+            };
+            predicted_paths(shapes, prediction, now, pixel_in_world, &color);
+            markers(shapes, prediction, pixel_in_world, 1.0);
+        }
+    }
     if view.ghost_targets {
         for boid in snapshot.boids.iter().take(n).skip(1) {
             let position = v2(boid.state.x, boid.state.y);
@@ -519,6 +638,125 @@ pub fn extract(
         colorbar(shapes, size, [low, high]);
     }
     frame
+}
+
+/// A world-space segment `thickness` wide.
+fn world_segment(from: Vec2, to: Vec2, thickness: f32, color: [f32; 4]) -> ShapeInstance {
+    let delta = to - from;
+    ShapeInstance {
+        center: (0.5 * (from + to)).to_array(),
+        half_size: [0.5 * delta.length(), 0.5 * thickness],
+        rotation: delta.try_normalize().unwrap_or(Vec2::X).to_array(),
+        color,
+        shape: ShapeKind::Rect as u32,
+        space: Space::World as u32,
+        glyph_bits: 0,
+        ring_thickness: 0.0,
+    }
+}
+
+/// Smallest length (pixels) of one drawn piece of a predicted path.
+const PATH_PIECE_PX: f32 = 3.0;
+
+/// One thin line per boid from `from_secs` on, coloured by `color(boid,
+/// age)` (age 0 at the start of the prediction, 1 at its end), in pieces of
+/// at least [`PATH_PIECE_PX`].
+fn predicted_paths(
+    shapes: &mut Vec<ShapeInstance>,
+    prediction: &Prediction,
+    from_secs: f64,
+    pixel_in_world: f32,
+    color: &dyn Fn(usize, f32) -> [f32; 4],
+) {
+    let first = prediction.sample_at(from_secs);
+    let times = &prediction.series.times;
+    let span = (prediction.end_secs - prediction.start_secs).max(1e-9);
+    let piece = PATH_PIECE_PX * pixel_in_world;
+    for (i, path) in prediction.paths.iter().enumerate() {
+        let mut last: Option<Vec2> = None;
+        for (sample, point) in path.iter().enumerate().skip(first) {
+            let point = Vec2::from_array(*point);
+            if !point.is_finite() {
+                continue;
+            }
+            let Some(from) = last else {
+                last = Some(point);
+                continue;
+            };
+            if from.distance(point) < piece && sample + 1 < path.len() {
+                continue;
+            }
+            let age = times
+                .get(sample)
+                .map_or(1.0, |t| ((t - prediction.start_secs) / span) as f32);
+            shapes.push(world_segment(
+                from,
+                point,
+                pixel_in_world,
+                color(i, age.clamp(0.0, 1.0)),
+            ));
+            last = Some(point);
+        }
+    }
+}
+
+/// The prediction's markers: split and rejoin (rings at the flock's centre),
+/// the leader's arrival (a disk), the tightest approaches (crosses).
+fn markers(
+    shapes: &mut Vec<ShapeInstance>,
+    prediction: &Prediction,
+    pixel_in_world: f32,
+    alpha: f32,
+) {
+    let outcome = &prediction.outcome;
+    let radius = 9.0 * pixel_in_world;
+    let thickness = 2.5 * pixel_in_world;
+    let ring = |center: [f32; 2], color: [u8; 3]| ShapeInstance {
+        center,
+        half_size: [radius, radius],
+        rotation: [1.0, 0.0],
+        color: linear_rgba(color, alpha),
+        shape: ShapeKind::Ring as u32,
+        space: Space::World as u32,
+        glyph_bits: 0,
+        ring_thickness: thickness,
+    };
+    let moment_at = |t: Option<f64>| t.map(|t| prediction.sample_at(t));
+    if let Some(center) = moment_at(outcome.moments.split_at).and_then(|s| prediction.centroid(s)) {
+        shapes.push(ring(center, marker_colors::SPLIT));
+    }
+    if let Some(center) =
+        moment_at(outcome.moments.rejoined_at).and_then(|s| prediction.centroid(s))
+    {
+        shapes.push(ring(center, marker_colors::REJOIN));
+    }
+    if let Some(center) =
+        moment_at(outcome.moments.arrived_at).and_then(|s| prediction.position(0, s))
+    {
+        shapes.push(ShapeInstance {
+            half_size: [0.6 * radius, 0.6 * radius],
+            shape: ShapeKind::Disk as u32,
+            ..ring(center, marker_colors::ARRIVAL)
+        });
+    }
+    let cross = |shapes: &mut Vec<ShapeInstance>, at: [f64; 2], color: [u8; 3]| {
+        let center = Vec2::new(at[0] as f32, at[1] as f32);
+        for direction in [Vec2::new(1.0, 1.0), Vec2::new(1.0, -1.0)] {
+            let arm = direction.normalize_or_zero() * (0.8 * radius);
+            shapes.push(world_segment(
+                center - arm,
+                center + arm,
+                thickness,
+                linear_rgba(color, alpha),
+            ));
+        }
+    };
+    if let Some(approach) = &outcome.obstacle_approach {
+        cross(shapes, approach.position, marker_colors::OBSTACLE_APPROACH);
+    }
+    if let Some(approach) = &outcome.boid_approach {
+        cross(shapes, approach.position, marker_colors::BOID_APPROACH);
+    }
 }
 
 /// Pixel scale of the colour bar and its labels on a target `height` pixels high.

@@ -26,6 +26,8 @@ pub enum SimCommand {
     Seek(f64),
     /// Prediction on or off, its horizon and budget.
     SetPrediction(crate::runner::PredictionSettings),
+    /// Presenter pacing on or off: slower while the flock splits and rejoins.
+    SetPacing(bool),
     /// Back to the scenario's initial state, keeping the current parameters
     /// (or the scenario's own, if the initial state is outside the current domain).
     Reset,

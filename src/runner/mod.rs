@@ -101,7 +101,18 @@ pub struct SimRunner {
     timeline: Option<Arc<Timeline>>,
     prediction: PredictionSettings,
     prediction_due: bool,
+    /// Past this time the last prediction has nothing more to say: predict again.
+    predicted_until: f64,
+    pacing: bool,
+    /// When the predicted manoeuvre (split to rejoin) happens, with margins.
+    manoeuvre: Option<(f64, f64)>,
 }
+
+/// Presenter pacing: the speed while the flock splits and rejoins, as a fraction.
+pub const PACING_FACTOR: f64 = 0.25;
+/// Pacing slows down this long before the predicted split and speeds up this
+/// long after the rejoin (s).
+pub const PACING_MARGIN_SECS: f64 = 2.0;
 
 /// Whether and how far the window predicts.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -157,6 +168,9 @@ impl SimRunner {
             timeline: None,
             prediction: PredictionSettings::default(),
             prediction_due: true,
+            predicted_until: f64::INFINITY,
+            pacing: false,
+            manoeuvre: None,
         })
     }
 
@@ -178,7 +192,60 @@ impl SimRunner {
     /// Whether the state or the values changed since the last prediction
     /// request (and prediction is on); clears the flag.
     pub fn take_prediction_due(&mut self) -> bool {
-        std::mem::take(&mut self.prediction_due) && self.prediction.enabled
+        if self.flock.time_secs() > self.predicted_until {
+            self.prediction_due = true;
+        }
+        let due = std::mem::take(&mut self.prediction_due) && self.prediction.enabled;
+        if due {
+            self.predicted_until = self.flock.time_secs() + self.prediction.horizon_secs;
+        }
+        due
+    }
+
+    /// Notes when the newest prediction says the flock splits and rejoins
+    /// (for presenter pacing).
+    pub fn note_prediction(&mut self, prediction: &Prediction) {
+        if !prediction.is_final() {
+            return;
+        }
+        let moments = &prediction.outcome.moments;
+        let live = &self.flock.metrics().moments;
+        let split = moments.split_at.or(live.split_at);
+        let rejoin = moments.rejoined_at.or(moments.passed_at);
+        self.manoeuvre = split.map(|split| {
+            (
+                split - PACING_MARGIN_SECS,
+                rejoin.unwrap_or(prediction.end_secs) + PACING_MARGIN_SECS,
+            )
+        });
+    }
+
+    /// Whether pacing slows the simulation at this moment.
+    pub fn paced(&self) -> bool {
+        if !self.pacing {
+            return false;
+        }
+        let t = self.flock.time_secs();
+        let live = &self.flock.metrics().moments;
+        let live_manoeuvre = live.split_at.is_some_and(|split| {
+            t >= split
+                && live
+                    .rejoined_at
+                    .is_none_or(|rejoin| t <= rejoin + PACING_MARGIN_SECS)
+        });
+        live_manoeuvre
+            || self
+                .manoeuvre
+                .is_some_and(|(from, to)| (from..=to).contains(&t))
+    }
+
+    /// The speed the simulation runs at now (pacing included).
+    pub fn effective_speed(&self) -> f64 {
+        if self.paced() {
+            self.speed * PACING_FACTOR
+        } else {
+            self.speed
+        }
     }
 
     /// The prediction settings.
@@ -247,6 +314,10 @@ impl SimRunner {
                 }
             }
             SimCommand::Seek(time_secs) => self.seek(time_secs),
+            SimCommand::SetPacing(on) => {
+                self.pacing = on;
+                None
+            }
             SimCommand::SetPrediction(settings) => {
                 self.prediction = settings;
                 self.prediction_due = true;
@@ -418,6 +489,7 @@ impl SimRunner {
 
     fn restart_with(&mut self, flock: Flock) {
         self.flock = flock;
+        self.manoeuvre = None;
         self.generation += 1;
         self.step_index = 0;
         self.error = None;
@@ -561,6 +633,8 @@ impl SimRunner {
             branch_time_secs: self.branch_time_secs,
             prediction: None,
             prediction_settings: self.prediction,
+            pacing: self.pacing,
+            paced: self.paced(),
         }
     }
 }
@@ -756,12 +830,18 @@ fn sim_loop(
         } else if !runner.prediction_settings().enabled {
             predictor.cancel();
         }
+        if let Some(prediction) = predictor.latest() {
+            runner.note_prediction(&prediction);
+        }
 
         let now = Instant::now();
         let wall_dt = (now - last_tick).min(MAX_WALL_DT);
         last_tick = now;
         if runner.mode() == RunMode::Running {
-            match runner.advance(wall_dt.as_secs_f64() * runner.speed, Some(STEP_BUDGET)) {
+            match runner.advance(
+                wall_dt.as_secs_f64() * runner.effective_speed(),
+                Some(STEP_BUDGET),
+            ) {
                 Ok(steps) => rate_window_steps += steps,
                 Err(event) => {
                     events.try_send(event).ok();

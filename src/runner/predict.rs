@@ -182,6 +182,8 @@ pub struct Prediction {
     pub outcome: Outcome,
     /// The values it ran under.
     pub params: Arc<SimParams>,
+    /// The state it started from (a pinned run saves it as a scenario).
+    pub start: Checkpoint,
     /// Where it ended, to continue from (tests compare it with the live run).
     pub end: Checkpoint,
     /// Integrator steps taken.
@@ -194,6 +196,65 @@ impl Prediction {
     /// Whether it is done (not a progress report).
     pub fn is_final(&self) -> bool {
         self.ending != Ending::Running
+    }
+
+    /// The index of the first sample at or after `time_secs` (the last one past the end).
+    pub fn sample_at(&self, time_secs: f64) -> usize {
+        self.series
+            .times
+            .partition_point(|&t| t < time_secs)
+            .min(self.series.times.len().saturating_sub(1))
+    }
+
+    /// Where boid `index` is at sample `sample`.
+    pub fn position(&self, index: usize, sample: usize) -> Option<[f32; 2]> {
+        self.paths.get(index)?.get(sample).copied()
+    }
+
+    /// The flock's centroid at sample `sample`.
+    pub fn centroid(&self, sample: usize) -> Option<[f32; 2]> {
+        let points: Vec<[f32; 2]> = self
+            .paths
+            .iter()
+            .filter_map(|path| path.get(sample).copied())
+            .collect();
+        if points.is_empty() {
+            return None;
+        }
+        let count = points.len() as f32;
+        let sum = points
+            .iter()
+            .fold([0.0, 0.0], |sum, p| [sum[0] + p[0], sum[1] + p[1]]);
+        Some([sum[0] / count, sum[1] / count])
+    }
+
+    /// A line about how far it got: `converged at 41.2 s`, `t = 120 of 300 s…`.
+    pub fn progress_text(&self) -> String {
+        let span = self.end_secs - self.start_secs;
+        let wall_ms = self.wall.as_secs_f64() * 1e3;
+        match &self.ending {
+            Ending::Running => format!(
+                "predicting… {span:.1} s ahead so far ({wall_ms:.0} ms, {} steps)",
+                self.steps
+            ),
+            Ending::Converged => format!(
+                "converged {:.1} s ahead ({wall_ms:.0} ms, {} steps)",
+                self.outcome
+                    .converged_at
+                    .map_or(span, |t| t - self.start_secs),
+                self.steps
+            ),
+            Ending::Horizon => format!(
+                "not converged within the horizon ({span:.0} s; {wall_ms:.0} ms, {} steps)",
+                self.steps
+            ),
+            Ending::Budget => format!(
+                "the time budget ran out {span:.1} s ahead ({wall_ms:.0} ms, {} steps)",
+                self.steps
+            ),
+            Ending::Error(message) => format!("stops {span:.1} s ahead: {message}"),
+            Ending::Cancelled => "replaced by a newer prediction".to_owned(),
+        }
     }
 }
 
@@ -227,6 +288,7 @@ pub fn predict(
             stall: None,
         },
         params: request.params.clone(),
+        start: request.checkpoint.clone(),
         end: request.checkpoint.clone(),
         steps: 0,
         wall: started.elapsed(),

@@ -97,4 +97,8 @@ pub struct SimSnapshot {
     pub prediction: Option<Arc<Prediction>>,
     /// Whether and how far the simulation predicts.
     pub prediction_settings: crate::runner::PredictionSettings,
+    /// Presenter pacing is on.
+    pub pacing: bool,
+    /// The speed is slowed now (pacing, during the manoeuvre).
+    pub paced: bool,
 }

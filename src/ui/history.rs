@@ -40,6 +40,17 @@ impl Series {
     pub fn points(&self) -> &[[f64; 2]] {
         &self.points
     }
+
+    /// The points up to time `t` (a scrub back shows the past of that moment).
+    pub fn until(&self, t: f64) -> &[[f64; 2]] {
+        &self.points[..self.points.partition_point(|p| p[0] <= t)]
+    }
+
+    /// Drops the points after `t` (the run branched there).
+    fn truncate_after(&mut self, t: f64) {
+        let keep = self.points.partition_point(|p| p[0] <= t);
+        self.points.truncate(keep);
+    }
 }
 
 /// One boid's series.
@@ -58,6 +69,11 @@ pub struct BoidSeries {
 }
 
 impl BoidSeries {
+    /// The series in the order θ, v, ω, σ, η (a prediction's order).
+    pub fn all(&self) -> [&Series; 5] {
+        [&self.theta, &self.v, &self.omega, &self.sigma, &self.eta]
+    }
+
     fn all_mut(&mut self) -> [&mut Series; 5] {
         [
             &mut self.theta,
@@ -126,9 +142,13 @@ impl SampleClock {
 }
 
 /// Bounded plot history of the flock and of every boid, since the last reset.
+/// A scrub back shows it up to the state's time; a branch drops what came after.
 #[derive(Clone, Debug)]
 pub struct History {
     generation: u64,
+    branch: u64,
+    /// The time of the state shown: the plots end there.
+    pub until_secs: f64,
     flock_clock: SampleClock,
     boid_clock: SampleClock,
     /// The flock's series.
@@ -141,6 +161,8 @@ impl Default for History {
     fn default() -> Self {
         Self {
             generation: u64::MAX,
+            branch: 0,
+            until_secs: f64::INFINITY,
             flock_clock: SampleClock::default(),
             boid_clock: SampleClock::default(),
             flock: FlockSeries::default(),
@@ -180,11 +202,27 @@ impl History {
         if snapshot.generation != self.generation || snapshot.boids.len() != self.boids.len() {
             *self = Self {
                 generation: snapshot.generation,
+                branch: snapshot.branch,
                 boids: vec![BoidSeries::default(); snapshot.boids.len()],
                 ..Self::default()
             };
         }
         let t = snapshot.sim_time_secs;
+        if snapshot.branch != self.branch {
+            self.branch = snapshot.branch;
+            let cut = snapshot.branch_time_secs;
+            for series in self.flock.all_mut() {
+                series.truncate_after(cut);
+            }
+            for boid in &mut self.boids {
+                boid.all_mut()
+                    .into_iter()
+                    .for_each(|series| series.truncate_after(cut));
+            }
+            self.flock_clock.last_secs = self.flock_clock.last_secs.min(cut);
+            self.boid_clock.last_secs = self.boid_clock.last_secs.min(cut);
+        }
+        self.until_secs = t;
         if self.flock_clock.due(t) {
             let metrics = snapshot.metrics.as_ref();
             let values = [

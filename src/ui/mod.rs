@@ -14,13 +14,15 @@ pub mod messages;
 pub mod number;
 pub mod params_ui;
 pub mod plots_ui;
+pub mod prediction_ui;
 pub mod status_ui;
+pub mod timeline_ui;
 
 use std::path::PathBuf;
 use std::sync::Arc;
 
 use crate::render::ViewSettings;
-use crate::runner::{DEFAULT_SPEED, SimCommand, SimEvent, SimSnapshot};
+use crate::runner::{DEFAULT_SPEED, Prediction, SimCommand, SimEvent, SimSnapshot};
 use crate::sim::SimParams;
 
 pub use history::History;
@@ -39,6 +41,12 @@ pub enum UiAction {
     Screenshot(PathBuf),
     /// Fit the camera to the scene again.
     FitCamera,
+    /// Save the pinned run (A) as a scenario file: its start state and values.
+    SavePinned(PathBuf),
+    /// Stop drawing the future a branch left behind.
+    ClearAbandoned,
+    /// Presentation mode on or off: no panel, status line, timeline or colour bar.
+    Presentation(bool),
 }
 
 /// Edits kept for undo.
@@ -85,6 +93,12 @@ pub struct UiState {
     pub fixed_range: Option<[f32; 2]>,
     /// Frames per second of the window, for the status line.
     pub frames_per_sec: f64,
+    /// The pinned run (A) to compare predictions with.
+    pub pinned: Option<Arc<Prediction>>,
+    /// Path field of "save A as".
+    pub pinned_path: String,
+    /// The time the timeline's drag sent last (no repeats while the pointer rests).
+    pub last_seek: Option<f64>,
 }
 
 impl Default for UiState {
@@ -109,6 +123,9 @@ impl Default for UiState {
             screenshot_path: "flockfield.png".to_owned(),
             fixed_range: None,
             frames_per_sec: 0.0,
+            pinned: None,
+            pinned_path: "pinned.toml".to_owned(),
+            last_seek: None,
         }
     }
 }
@@ -209,6 +226,7 @@ pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) 
     undo_shortcuts(ui, state, &mut actions);
     egui::ScrollArea::vertical().show(ui, |ui| {
         params_ui::run_ui(ui, state, snapshot, &mut actions);
+        prediction_ui::prediction_ui(ui, state, snapshot, &mut actions);
         let before = state.params.clone();
         params_ui::edit_history_ui(ui, state, snapshot, &mut actions);
         params_ui::formation_ui(ui, state, snapshot);
@@ -221,7 +239,7 @@ pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) 
             ))));
         }
         params_ui::view_ui(ui, state, snapshot, &mut actions);
-        plots_ui::plots_ui(ui, state);
+        plots_ui::plots_ui(ui, state, snapshot.prediction.as_deref());
     });
     actions
 }

@@ -88,7 +88,7 @@ pub fn run_ui(
         });
 }
 
-fn path_row(
+pub(crate) fn path_row(
     ui: &mut egui::Ui,
     label: &str,
     path: &mut String,

@@ -2,7 +2,9 @@
 //! v, ω, σ, η, and the flock's formation error and clearances; in the panel,
 //! or larger in a resizable window of their own.
 
-use egui_plot::{GridMark, Line, Plot, PlotPoints};
+use egui_plot::{GridMark, Line, LineStyle, Plot, PlotPoints};
+
+use crate::runner::Prediction;
 
 use crate::ui::UiState;
 use crate::ui::history::Series;
@@ -27,6 +29,14 @@ fn axis_label(mark: GridMark) -> String {
     }
 }
 
+/// One line of a plot: its recorded past (up to the state shown) and its
+/// predicted future (drawn dashed).
+struct PlotLine<'a> {
+    name: &'a str,
+    past: &'a [[f64; 2]],
+    future: Vec<[f64; 2]>,
+}
+
 /// One plot with its key above the data (never over it).
 fn plot(
     ui: &mut egui::Ui,
@@ -34,12 +44,15 @@ fn plot(
     y_label: &str,
     height: f32,
     log_axis: bool,
-    lines: &[(&str, &Series)],
+    lines: &[PlotLine<'_>],
 ) {
     ui.horizontal_wrapped(|ui| {
         ui.weak(y_label);
-        for ((name, _), color) in lines.iter().zip(LINE_COLORS) {
-            ui.colored_label(color, format!("— {name}"));
+        for (line, color) in lines.iter().zip(LINE_COLORS) {
+            ui.colored_label(color, format!("— {}", line.name));
+        }
+        if lines.iter().any(|line| !line.future.is_empty()) {
+            ui.weak("(- - predicted)");
         }
     });
     let mut plot = Plot::new(id)
@@ -53,15 +66,54 @@ fn plot(
         plot.y_axis_formatter(|mark, _| axis_label(mark))
     };
     plot.show(ui, |plot_ui| {
-        for ((name, series), color) in lines.iter().zip(LINE_COLORS) {
-            plot_ui.line(Line::new(*name, PlotPoints::from(series.points().to_vec())).color(color));
+        for (line, color) in lines.iter().zip(LINE_COLORS) {
+            plot_ui.line(Line::new(line.name, PlotPoints::from(line.past.to_vec())).color(color));
+            if !line.future.is_empty() {
+                plot_ui.line(
+                    Line::new(line.name, PlotPoints::from(line.future.clone()))
+                        .color(color.gamma_multiply(0.8))
+                        .style(LineStyle::dashed_dense()),
+                );
+            }
         }
     });
 }
 
+/// Points of a predicted series from `from_secs` on, at most ~600.
+fn future(
+    prediction: Option<&Prediction>,
+    from_secs: f64,
+    values: impl Fn(&Prediction) -> Option<&[f64]>,
+) -> Vec<[f64; 2]> {
+    let Some(prediction) = prediction else {
+        return Vec::new();
+    };
+    let Some(values) = values(prediction) else {
+        return Vec::new();
+    };
+    let times = &prediction.series.times;
+    let first = times.partition_point(|&t| t < from_secs);
+    let stride = (times.len().saturating_sub(first) / 600).max(1);
+    times
+        .iter()
+        .zip(values)
+        .skip(first)
+        .step_by(stride)
+        .filter(|(_, v)| v.is_finite())
+        .map(|(&t, &v)| [t, v])
+        .collect()
+}
+
 /// Every plot, each `height` points high.
-fn all_plots(ui: &mut egui::Ui, state: &UiState, height: f32, id_prefix: &str) {
+fn all_plots(
+    ui: &mut egui::Ui,
+    state: &UiState,
+    prediction: Option<&Prediction>,
+    height: f32,
+    id_prefix: &str,
+) {
     let history = &state.history;
+    let until = history.until_secs;
     let flock = &history.flock;
     let id = |name: &str| format!("{id_prefix}_{name}");
     plot(
@@ -70,27 +122,34 @@ fn all_plots(ui: &mut egui::Ui, state: &UiState, height: f32, id_prefix: &str) {
         "L (log axis)",
         height,
         true,
-        &[("L", &flock.log_lyapunov)],
+        &[PlotLine {
+            name: "L",
+            past: flock.log_lyapunov.until(until),
+            future: future(prediction, until, |p| Some(&p.series.log_lyapunov)),
+        }],
     );
     let empty = Series::default();
-    let boid = history.boid(state.selected);
-    let series = |pick: fn(&crate::ui::history::BoidSeries) -> &Series| boid.map_or(&empty, pick);
-    ui.label(format!("boid {} (select with a click)", state.selected + 1));
-    plot(
-        ui,
-        &id("theta"),
-        "θ (rad)",
-        height,
-        false,
-        &[("θ", series(|b| &b.theta))],
-    );
+    let selected = state.selected;
+    let boid = history.boid(selected);
+    let line = |name: &'static str, index: usize| {
+        let series = boid.map_or(&empty, |b| b.all()[index]);
+        PlotLine {
+            name,
+            past: series.until(until),
+            future: future(prediction, until, |p| {
+                p.series.boids.get(selected).map(|b| b[index].as_slice())
+            }),
+        }
+    };
+    ui.label(format!("boid {} (select with a click)", selected + 1));
+    plot(ui, &id("theta"), "θ (rad)", height, false, &[line("θ", 0)]);
     plot(
         ui,
         &id("v"),
         "velocities",
         height,
         false,
-        &[("v", series(|b| &b.v)), ("ω", series(|b| &b.omega))],
+        &[line("v", 1), line("ω", 2)],
     );
     plot(
         ui,
@@ -98,7 +157,7 @@ fn all_plots(ui: &mut egui::Ui, state: &UiState, height: f32, id_prefix: &str) {
         "accelerations",
         height,
         false,
-        &[("σ", series(|b| &b.sigma)), ("η", series(|b| &b.eta))],
+        &[line("σ", 3), line("η", 4)],
     );
     plot(
         ui,
@@ -107,21 +166,33 @@ fn all_plots(ui: &mut egui::Ui, state: &UiState, height: f32, id_prefix: &str) {
         height,
         false,
         &[
-            ("formation error", &flock.formation_error),
-            ("obstacle clearance", &flock.obstacle_clearance),
-            ("boid clearance", &flock.boid_clearance),
+            PlotLine {
+                name: "formation error",
+                past: flock.formation_error.until(until),
+                future: future(prediction, until, |p| Some(&p.series.formation_error)),
+            },
+            PlotLine {
+                name: "obstacle clearance",
+                past: flock.obstacle_clearance.until(until),
+                future: Vec::new(),
+            },
+            PlotLine {
+                name: "boid clearance",
+                past: flock.boid_clearance.until(until),
+                future: Vec::new(),
+            },
         ],
     );
 }
 
 /// The plots: in the panel, and in their own resizable window when asked.
-pub fn plots_ui(ui: &mut egui::Ui, state: &mut UiState) {
+pub fn plots_ui(ui: &mut egui::Ui, state: &mut UiState, prediction: Option<&Prediction>) {
     egui::CollapsingHeader::new("Plots")
         .default_open(false)
         .show(ui, |ui| {
             ui.checkbox(&mut state.plots_window, "in a window");
             if !state.plots_window {
-                all_plots(ui, state, 95.0, "panel");
+                all_plots(ui, state, prediction, 95.0, "panel");
             }
         });
     if state.plots_window {
@@ -133,7 +204,7 @@ pub fn plots_ui(ui: &mut egui::Ui, state: &mut UiState) {
             .show(ui.ctx(), |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     let height = (ui.available_width() * 0.35).clamp(90.0, 320.0);
-                    all_plots(ui, state, height, "window");
+                    all_plots(ui, state, prediction, height, "window");
                 });
             });
         state.plots_window = open;

@@ -62,6 +62,29 @@ fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
             ui.separator();
             ui.label(format!("formation error {:.3}", metrics.formation_error));
         }
+        if snapshot.paced {
+            ui.separator();
+            ui.colored_label(
+                egui::Color32::from_rgb(255, 80, 220),
+                "slowed for the split and rejoin",
+            );
+        }
+        if let Some(timeline) = &snapshot.timeline {
+            ui.separator();
+            let mib = |bytes: usize| bytes as f64 / (1024.0 * 1024.0);
+            if timeline.thinned {
+                ui.colored_label(
+                    egui::Color32::from_rgb(255, 200, 90),
+                    format!(
+                        "history at its cap ({:.0} MiB): older keyframes thinned",
+                        mib(timeline.cap_bytes)
+                    ),
+                )
+                .on_hover_text("scrubbing the oldest part replays from keyframes further apart");
+            } else {
+                ui.weak(format!("history {:.2} MiB", mib(timeline.bytes)));
+            }
+        }
     });
 }
 

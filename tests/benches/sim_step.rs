@@ -78,6 +78,7 @@ fn extract_frames(c: &mut Criterion) {
                     &view,
                     &camera,
                     &trails,
+                    extract::PathOverlay::default(),
                     [1280, 720],
                     [0.0, 4.0],
                 ))

@@ -1,0 +1,365 @@
+//! The what-if section: prediction on/off and its horizon and budget, how far
+//! the newest prediction got, the predicted outcome (B) beside the pinned
+//! run (A) with their differences, pin/clear/save A, and the legend of the
+//! scene's markers.
+
+use crate::render::extract::marker_colors;
+use crate::runner::predict::{Ending, Outcome};
+use crate::runner::{Prediction, PredictionSettings, SimCommand, SimSnapshot};
+use crate::sim::metrics::PassageSide;
+use crate::sim::state::{BOID_DIM, BoidState};
+use crate::sim::{Scenario, SceneConfig};
+use crate::ui::params_ui::path_row;
+use crate::ui::{UiAction, UiState};
+
+/// One row of the outcome table: a label and a number (or text) per run.
+struct Row {
+    label: &'static str,
+    value: fn(&Prediction) -> Option<f64>,
+    unit: &'static str,
+}
+
+/// The numeric rows, in order.
+const ROWS: [Row; 9] = [
+    Row {
+        label: "converged at",
+        value: |p| p.outcome.converged_at,
+        unit: "s",
+    },
+    Row {
+        label: "split at",
+        value: |p| p.outcome.moments.split_at,
+        unit: "s",
+    },
+    Row {
+        label: "rejoined at",
+        value: |p| p.outcome.moments.rejoined_at,
+        unit: "s",
+    },
+    Row {
+        label: "leader arrives at",
+        value: |p| p.outcome.moments.arrived_at,
+        unit: "s",
+    },
+    Row {
+        label: "min obstacle clearance",
+        value: |p| p.outcome.obstacle_approach.map(|a| a.clearance),
+        unit: "",
+    },
+    Row {
+        label: "min boid clearance",
+        value: |p| p.outcome.boid_approach.map(|a| a.clearance),
+        unit: "",
+    },
+    Row {
+        label: "max |v|",
+        value: |p| Some(p.outcome.max_abs_v),
+        unit: "",
+    },
+    Row {
+        label: "max |ω|",
+        value: |p| Some(p.outcome.max_abs_omega),
+        unit: "",
+    },
+    Row {
+        label: "leader to target at end",
+        value: |p| Some(p.outcome.final_leader_distance).filter(|d| d.is_finite()),
+        unit: "",
+    },
+];
+
+fn number(value: Option<f64>, unit: &str) -> String {
+    match value {
+        Some(v) if v.is_finite() => {
+            if unit.is_empty() {
+                format!("{v:.3}")
+            } else {
+                format!("{v:.2} {unit}")
+            }
+        }
+        _ => "—".to_owned(),
+    }
+}
+
+/// `+1.25` / `−0.50`, or blank when either side has no value.
+fn difference(b: Option<f64>, a: Option<f64>) -> String {
+    match (b, a) {
+        (Some(b), Some(a)) if b.is_finite() && a.is_finite() => {
+            let d = b - a;
+            if d == 0.0 {
+                "0".to_owned()
+            } else {
+                format!("{d:+.3}")
+            }
+        }
+        (Some(_), None) => "new".to_owned(),
+        (None, Some(_)) => "gone".to_owned(),
+        _ => String::new(),
+    }
+}
+
+/// Where the tightest approaches happen, for the table's notes.
+fn approaches_text(outcome: &Outcome) -> Vec<String> {
+    let mut lines = Vec::new();
+    if let Some(a) = outcome.obstacle_approach {
+        lines.push(format!(
+            "tightest to an obstacle: boid {} by obstacle {} at t = {:.1} s, ({:.1}, {:.1})",
+            a.boid + 1,
+            a.other + 1,
+            a.time_secs,
+            a.position[0],
+            a.position[1]
+        ));
+    }
+    if let Some(a) = outcome.boid_approach {
+        lines.push(format!(
+            "tightest of two boids: {} and {} at t = {:.1} s, ({:.1}, {:.1})",
+            a.boid + 1,
+            a.other + 1,
+            a.time_secs,
+            a.position[0],
+            a.position[1]
+        ));
+    }
+    lines
+}
+
+/// `above 1,2,5 · below 3,4 · between 6` from the passages.
+pub fn passages_text(outcome: &Outcome) -> String {
+    let mut groups: Vec<(&str, Vec<String>)> = vec![
+        ("above", Vec::new()),
+        ("below", Vec::new()),
+        ("between", Vec::new()),
+    ];
+    for passage in &outcome.passages {
+        if passage.time_secs.is_none() {
+            continue;
+        }
+        let slot = match passage.side {
+            PassageSide::Above => 0,
+            PassageSide::Below => 1,
+            PassageSide::Gap => 2,
+            PassageSide::DidNotPass => continue,
+        };
+        groups[slot].1.push(passage.boid.to_string());
+    }
+    let parts: Vec<String> = groups
+        .into_iter()
+        .filter(|(_, boids)| !boids.is_empty())
+        .map(|(side, boids)| format!("{side} {}", boids.join(",")))
+        .collect();
+    if parts.is_empty() {
+        "no boid crosses the obstacles' line".to_owned()
+    } else {
+        parts.join(" · ")
+    }
+}
+
+fn ending_text(prediction: &Prediction) -> &'static str {
+    match prediction.ending {
+        Ending::Running => "running…",
+        Ending::Converged => "converged",
+        Ending::Horizon => "horizon",
+        Ending::Budget => "budget ran out",
+        Ending::Error(_) => "stopped",
+        Ending::Cancelled => "cancelled",
+    }
+}
+
+/// The what-if section of the panel.
+pub fn prediction_ui(
+    ui: &mut egui::Ui,
+    state: &mut UiState,
+    snapshot: &SimSnapshot,
+    actions: &mut Vec<UiAction>,
+) {
+    egui::CollapsingHeader::new("What-if (prediction, A/B)")
+        .default_open(true)
+        .show(ui, |ui| {
+            settings_ui(ui, snapshot.prediction_settings, actions);
+            let prediction = snapshot.prediction.as_deref();
+            match prediction {
+                Some(p) => {
+                    if !p.is_final() {
+                        ui.horizontal(|ui| {
+                            ui.spinner();
+                            ui.label(p.progress_text());
+                        });
+                        let span = p.end_secs - p.start_secs;
+                        let horizon = snapshot.prediction_settings.horizon_secs.max(1e-9);
+                        ui.add(egui::ProgressBar::new((span / horizon) as f32).desired_height(6.0));
+                    } else {
+                        ui.label(format!("B: {}", p.progress_text()));
+                    }
+                }
+                None if snapshot.prediction_settings.enabled => {
+                    ui.label("waiting for the first prediction…");
+                }
+                None => {
+                    ui.weak("prediction is off");
+                }
+            }
+            ui.horizontal(|ui| {
+                if ui
+                    .add_enabled(prediction.is_some(), egui::Button::new("Pin B as A"))
+                    .on_hover_text("keep this prediction as A, to compare the next edits with")
+                    .clicked()
+                {
+                    state.pinned = snapshot.prediction.clone();
+                }
+                if ui
+                    .add_enabled(state.pinned.is_some(), egui::Button::new("Clear A"))
+                    .clicked()
+                {
+                    state.pinned = None;
+                }
+                if ui
+                    .button("Clear abandoned")
+                    .on_hover_text("stop drawing the future a branch left behind")
+                    .clicked()
+                {
+                    actions.push(UiAction::ClearAbandoned);
+                }
+            });
+            ui.horizontal(|ui| {
+                let mut pacing = snapshot.pacing;
+                if ui
+                    .checkbox(&mut pacing, "presenter pacing")
+                    .on_hover_text("slow down while the flock splits and rejoins (as predicted), speed up in between")
+                    .changed()
+                {
+                    actions.push(UiAction::Sim(SimCommand::SetPacing(pacing)));
+                }
+                if snapshot.paced {
+                    ui.colored_label(egui::Color32::from_rgb(255, 80, 220), "slowed");
+                }
+                if ui
+                    .button("Presentation mode")
+                    .on_hover_text("hide the panel, the status line and the colour bar (P brings them back)")
+                    .clicked()
+                {
+                    actions.push(UiAction::Presentation(true));
+                }
+            });
+            outcome_table(ui, prediction, state.pinned.as_deref());
+            if state.pinned.is_some() {
+                path_row(ui, "save A as", &mut state.pinned_path, "Save A", |path| {
+                    actions.push(UiAction::SavePinned(path));
+                });
+            }
+            legend(ui);
+        });
+}
+
+fn settings_ui(ui: &mut egui::Ui, settings: PredictionSettings, actions: &mut Vec<UiAction>) {
+    let mut edited = settings;
+    ui.checkbox(&mut edited.enabled, "predict after every change");
+    ui.horizontal(|ui| {
+        let name = ui.label("horizon (s)");
+        ui.add(
+            egui::DragValue::new(&mut edited.horizon_secs)
+                .range(1.0..=3600.0)
+                .speed(1.0),
+        )
+        .labelled_by(name.id);
+        let name = ui.label("budget (s)");
+        let mut budget = edited.budget.as_secs_f64();
+        ui.add(
+            egui::DragValue::new(&mut budget)
+                .range(0.05..=60.0)
+                .speed(0.05),
+        )
+        .labelled_by(name.id);
+        edited.budget = std::time::Duration::from_secs_f64(budget);
+    });
+    if edited != settings {
+        actions.push(UiAction::Sim(SimCommand::SetPrediction(edited)));
+    }
+}
+
+/// B (the newest prediction) beside A (pinned) with B − A.
+fn outcome_table(ui: &mut egui::Ui, b: Option<&Prediction>, a: Option<&Prediction>) {
+    let Some(shown) = b.or(a) else {
+        return;
+    };
+    egui::Grid::new("outcome")
+        .striped(true)
+        .num_columns(if a.is_some() { 4 } else { 2 })
+        .show(ui, |ui| {
+            ui.strong("outcome");
+            ui.strong("B (now)");
+            if a.is_some() {
+                ui.strong("A (pinned)");
+                ui.strong("B - A");
+            }
+            ui.end_row();
+            ui.label("ends");
+            ui.label(b.map_or("—", ending_text));
+            if let Some(a) = a {
+                ui.label(ending_text(a));
+                ui.label("");
+            }
+            ui.end_row();
+            for row in &ROWS {
+                let vb = b.and_then(row.value);
+                ui.label(row.label);
+                ui.label(number(vb, row.unit));
+                if let Some(a) = a {
+                    let va = (row.value)(a);
+                    ui.label(number(va, row.unit));
+                    ui.label(difference(vb, va));
+                }
+                ui.end_row();
+            }
+        });
+    let outcome = &shown.outcome;
+    for line in approaches_text(outcome) {
+        ui.small(line);
+    }
+    ui.small(format!("passages: {}", passages_text(outcome)));
+    if let Some(a) = a
+        && b.is_some()
+    {
+        ui.small(format!("A's passages: {}", passages_text(&a.outcome)));
+    }
+    if let Some(stall) = &outcome.stall {
+        ui.colored_label(egui::Color32::from_rgb(255, 190, 90), stall.describe());
+    }
+    if let Some(Ending::Error(message)) = b.map(|b| &b.ending) {
+        ui.colored_label(egui::Color32::from_rgb(255, 120, 120), message.as_str());
+    }
+}
+
+fn legend(ui: &mut egui::Ui) {
+    let swatch = |ui: &mut egui::Ui, rgb: [u8; 3], text: &str| {
+        ui.colored_label(egui::Color32::from_rgb(rgb[0], rgb[1], rgb[2]), text);
+    };
+    ui.horizontal_wrapped(|ui| {
+        ui.weak("markers:");
+        swatch(ui, marker_colors::SPLIT, "(o) split");
+        swatch(ui, marker_colors::REJOIN, "(o) rejoin");
+        swatch(ui, marker_colors::ARRIVAL, "(•) arrival");
+        swatch(ui, marker_colors::OBSTACLE_APPROACH, "x obstacle");
+        swatch(ui, marker_colors::BOID_APPROACH, "x boids");
+        swatch(ui, marker_colors::PINNED, "— A");
+    });
+}
+
+/// The pinned run as a scenario: its start state (as the scene's boids, from
+/// t = 0 again) and the values it ran under.
+pub fn pinned_scenario(scene: &SceneConfig, pinned: &Prediction) -> Scenario {
+    let boids = (0..pinned.start.state.len() / BOID_DIM)
+        .filter_map(|index| BoidState::read(&pinned.start.state, index))
+        .collect();
+    Scenario {
+        scene: SceneConfig {
+            name: format!("{} (A)", scene.name),
+            description: format!(
+                "pinned run: the state of {} at t = {:.3} s with the values then in force",
+                scene.name, pinned.start_secs
+            ),
+            boids,
+        },
+        params: (*pinned.params).clone(),
+    }
+}

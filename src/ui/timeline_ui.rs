@@ -1,0 +1,287 @@
+//! The timeline along the bottom of the window: the recorded span, the
+//! predicted span after it, keyframes, edits, refusals and errors, the run's
+//! moments (split, rejoin, arrival, convergence; predicted ones hollow), the
+//! branch point, the live end and a handle to drag.
+//!
+//! How it works: the bar maps sim time to x over the recorded span and the
+//! prediction after it. A click or a drag sends `Seek(t)` (the simulation
+//! shows that state exactly, from the nearest keyframe); ←/→ step through the
+//! keyframes, Home and End jump to the start and to the live end (when no
+//! text field has the keyboard).
+
+use crate::runner::{EventKind, SimCommand, SimSnapshot, Timeline};
+use crate::sim::metrics::Moments;
+use crate::ui::{UiAction, UiState};
+
+/// Height of the bar (points).
+pub const BAR_HEIGHT: f32 = 26.0;
+
+const RECORDED: egui::Color32 = egui::Color32::from_rgb(70, 90, 130);
+const PREDICTED: egui::Color32 = egui::Color32::from_rgb(60, 70, 60);
+const HANDLE: egui::Color32 = egui::Color32::from_rgb(255, 230, 0);
+const LIVE: egui::Color32 = egui::Color32::from_rgb(255, 255, 255);
+
+/// Colour of an event's marker.
+fn event_color(kind: EventKind) -> egui::Color32 {
+    match kind {
+        EventKind::Edit => egui::Color32::from_rgb(110, 190, 255),
+        EventKind::Refused => egui::Color32::from_rgb(255, 170, 70),
+        EventKind::Error => egui::Color32::from_rgb(255, 80, 80),
+        EventKind::Branch => egui::Color32::from_rgb(200, 140, 255),
+    }
+}
+
+/// The moments with their names and colours (those of the scene's markers).
+fn moments(
+    moments: &Moments,
+    converged_at: Option<f64>,
+) -> [(&'static str, Option<f64>, egui::Color32); 4] {
+    use crate::render::extract::marker_colors as c;
+    let color = |rgb: [u8; 3]| egui::Color32::from_rgb(rgb[0], rgb[1], rgb[2]);
+    [
+        ("split", moments.split_at, color(c::SPLIT)),
+        ("rejoin", moments.rejoined_at, color(c::REJOIN)),
+        ("arrival", moments.arrived_at, color(c::ARRIVAL)),
+        ("converged", converged_at, egui::Color32::WHITE),
+    ]
+}
+
+/// The time span the bar shows: the recorded run and the prediction after it.
+pub fn shown_span(timeline: &Timeline, snapshot: &SimSnapshot) -> (f64, f64) {
+    let start = timeline.start_secs;
+    let mut end = timeline.head_secs.max(snapshot.head_secs);
+    if let Some(prediction) = &snapshot.prediction {
+        end = end.max(prediction.end_secs);
+    }
+    (start, end.max(start + 1.0))
+}
+
+/// The keyframe time to go to from `now` with ← (`-1`) or → (`+1`).
+pub fn neighbour_keyframe(timeline: &Timeline, head_secs: f64, now: f64, direction: i32) -> f64 {
+    const EPS: f64 = 1e-9;
+    if direction < 0 {
+        timeline
+            .keyframe_times
+            .iter()
+            .rev()
+            .copied()
+            .find(|&t| t < now - EPS)
+            .unwrap_or(timeline.start_secs)
+    } else {
+        timeline
+            .keyframe_times
+            .iter()
+            .copied()
+            .find(|&t| t > now + EPS)
+            .unwrap_or(head_secs)
+            .min(head_secs)
+    }
+}
+
+/// The timeline bar and its row of buttons; returns the seeks asked for.
+pub fn timeline_ui(
+    ui: &mut egui::Ui,
+    state: &mut UiState,
+    snapshot: &SimSnapshot,
+) -> Vec<UiAction> {
+    let mut actions = Vec::new();
+    let Some(timeline) = snapshot.timeline.clone() else {
+        return actions;
+    };
+    let now = snapshot.sim_time_secs;
+    let head = snapshot.head_secs;
+    let seek = |t: f64, actions: &mut Vec<UiAction>| {
+        actions.push(UiAction::Sim(SimCommand::Seek(t)));
+    };
+    // Keys, unless a text field has the keyboard.
+    if ui.memory(|memory| memory.focused().is_none()) {
+        let key = |key| ui.input_mut(|i| i.consume_key(egui::Modifiers::NONE, key));
+        if key(egui::Key::ArrowLeft) {
+            seek(neighbour_keyframe(&timeline, head, now, -1), &mut actions);
+        } else if key(egui::Key::ArrowRight) {
+            seek(neighbour_keyframe(&timeline, head, now, 1), &mut actions);
+        } else if key(egui::Key::Home) {
+            seek(timeline.start_secs, &mut actions);
+        } else if key(egui::Key::End) {
+            seek(head, &mut actions);
+        }
+    }
+    ui.horizontal(|ui| {
+        if ui
+            .small_button("|<")
+            .on_hover_text("the start (Home)")
+            .clicked()
+        {
+            seek(timeline.start_secs, &mut actions);
+        }
+        if ui
+            .small_button("<")
+            .on_hover_text("previous keyframe (←)")
+            .clicked()
+        {
+            seek(neighbour_keyframe(&timeline, head, now, -1), &mut actions);
+        }
+        if ui
+            .small_button(">")
+            .on_hover_text("next keyframe (→)")
+            .clicked()
+        {
+            seek(neighbour_keyframe(&timeline, head, now, 1), &mut actions);
+        }
+        if ui
+            .small_button(">|")
+            .on_hover_text("the live end (End)")
+            .clicked()
+        {
+            seek(head, &mut actions);
+        }
+        ui.monospace(format!("t = {now:8.2} s"));
+        if snapshot.scrubbed {
+            ui.colored_label(
+                HANDLE,
+                format!("viewing the past (live end {head:.2} s): play or edit to branch here"),
+            );
+        } else {
+            ui.weak(format!(
+                "recorded {:.1}–{:.1} s",
+                timeline.start_secs, timeline.head_secs
+            ));
+        }
+        if snapshot.branch > 0 {
+            ui.weak(format!(
+                "· branch {} from {:.2} s",
+                snapshot.branch, snapshot.branch_time_secs
+            ));
+        }
+    });
+    bar(ui, state, snapshot, &timeline, &mut actions);
+    actions
+}
+
+fn bar(
+    ui: &mut egui::Ui,
+    state: &mut UiState,
+    snapshot: &SimSnapshot,
+    timeline: &Timeline,
+    actions: &mut Vec<UiAction>,
+) {
+    let width = ui.available_width().max(50.0);
+    let (rect, response) =
+        ui.allocate_exact_size(egui::vec2(width, BAR_HEIGHT), egui::Sense::click_and_drag());
+    response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, "timeline"));
+    let (start, end) = shown_span(timeline, snapshot);
+    let x_of = |t: f64| rect.left() + ((t - start) / (end - start)) as f32 * rect.width();
+    let t_of = |x: f32| start + f64::from((x - rect.left()) / rect.width()) * (end - start);
+    let head = snapshot.head_secs;
+
+    if (response.dragged() || response.clicked() || response.drag_started())
+        && let Some(pointer) = response.interact_pointer_pos()
+    {
+        let t = t_of(pointer.x).clamp(timeline.start_secs, head);
+        if state.last_seek.is_none_or(|last| (last - t).abs() > 1e-9) || response.clicked() {
+            state.last_seek = Some(t);
+            actions.push(UiAction::Sim(SimCommand::Seek(t)));
+        }
+    }
+    if response.drag_stopped() {
+        state.last_seek = None;
+    }
+
+    let painter = ui.painter_at(rect);
+    let mid = rect.center().y;
+    painter.rect_filled(rect, 3.0, egui::Color32::from_gray(28));
+    let band = |from: f64, to: f64, color: egui::Color32| {
+        let left = x_of(from);
+        let band =
+            egui::Rect::from_x_y_ranges(left..=x_of(to).max(left + 1.0), (mid - 5.0)..=(mid + 5.0));
+        painter.rect_filled(band, 2.0, color);
+    };
+    band(timeline.start_secs, timeline.head_secs.max(head), RECORDED);
+    let prediction = snapshot.prediction.as_deref();
+    if let Some(p) = prediction
+        && p.end_secs > p.start_secs
+    {
+        band(p.start_secs, p.end_secs, PREDICTED);
+    }
+    // Keyframes: small ticks below.
+    let step = (timeline.keyframe_times.len() / (rect.width() as usize / 3).max(1)).max(1);
+    for &t in timeline.keyframe_times.iter().step_by(step) {
+        let x = x_of(t);
+        painter.line_segment(
+            [
+                egui::pos2(x, rect.bottom() - 4.0),
+                egui::pos2(x, rect.bottom()),
+            ],
+            egui::Stroke::new(1.0, egui::Color32::from_gray(110)),
+        );
+    }
+    // Events: triangles above.
+    let mut hover: Vec<String> = Vec::new();
+    let pointer_x = response.hover_pos().map(|p| p.x);
+    for (t, kind, text) in &timeline.events {
+        let x = x_of(*t);
+        let color = event_color(*kind);
+        painter.add(egui::Shape::convex_polygon(
+            vec![
+                egui::pos2(x - 4.0, rect.top()),
+                egui::pos2(x + 4.0, rect.top()),
+                egui::pos2(x, rect.top() + 7.0),
+            ],
+            color,
+            egui::Stroke::NONE,
+        ));
+        if pointer_x.is_some_and(|px| (px - x).abs() <= 4.0) {
+            hover.push(format!("{t:.2} s: {text}"));
+        }
+    }
+    // Moments: recorded ones filled, predicted ones hollow.
+    for (name, t, color) in moments(&timeline.moments, timeline.converged_at) {
+        if let Some(t) = t {
+            let x = x_of(t);
+            painter.circle_filled(egui::pos2(x, mid), 4.0, color);
+            if pointer_x.is_some_and(|px| (px - x).abs() <= 4.0) {
+                hover.push(format!("{t:.2} s: {name}"));
+            }
+        }
+    }
+    if let Some(p) = prediction {
+        for (name, t, color) in moments(&p.outcome.moments, p.outcome.converged_at) {
+            if let Some(t) = t.filter(|&t| t > timeline.head_secs.max(head) || snapshot.scrubbed) {
+                let x = x_of(t);
+                painter.circle_stroke(egui::pos2(x, mid), 4.0, egui::Stroke::new(1.5, color));
+                if pointer_x.is_some_and(|px| (px - x).abs() <= 4.0) {
+                    hover.push(format!("{t:.2} s: predicted {name}"));
+                }
+            }
+        }
+    }
+    // The branch point.
+    if snapshot.branch > 0 {
+        let x = x_of(snapshot.branch_time_secs);
+        painter.line_segment(
+            [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
+            egui::Stroke::new(1.5, event_color(EventKind::Branch)),
+        );
+    }
+    // The live end and the handle.
+    let live = x_of(head);
+    painter.line_segment(
+        [
+            egui::pos2(live, rect.top() + 2.0),
+            egui::pos2(live, rect.bottom() - 2.0),
+        ],
+        egui::Stroke::new(1.0, LIVE),
+    );
+    let handle = x_of(snapshot.sim_time_secs);
+    painter.rect_filled(
+        egui::Rect::from_center_size(egui::pos2(handle, mid), egui::vec2(5.0, BAR_HEIGHT - 4.0)),
+        1.5,
+        HANDLE,
+    );
+    if let Some(px) = pointer_x {
+        hover.insert(0, format!("t = {:.2} s", t_of(px).clamp(start, end)));
+    }
+    if response.hovered() && !hover.is_empty() {
+        response.on_hover_text(hover.join("\n"));
+    }
+}
