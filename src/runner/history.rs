@@ -17,8 +17,10 @@ use std::sync::Arc;
 
 use crate::sim::{Checkpoint, Flock, Metrics, Model, SimParams};
 
-/// Sim time between keyframes (s).
-pub const KEYFRAME_SPACING_SECS: f64 = 1.0;
+/// Sim time between keyframes (s). A keyframe of 10 boids is ~2 KB (the
+/// state and the running metrics), so 10 minutes take ~0.6 MB; a scrub
+/// replays at most this much sim time (~0.1 ms for 10 boids).
+pub const KEYFRAME_SPACING_SECS: f64 = 2.0;
 /// Default memory cap of a history (bytes).
 pub const DEFAULT_CAP_BYTES: usize = 64 * 1024 * 1024;
 
@@ -327,9 +329,20 @@ impl History {
             params = edit.params.clone();
             model = edit.model.clone();
         }
-        flock
-            .advance_to(time_secs)
-            .map_err(|error| error.to_string())?;
+        // The live run's whole steps while they stay within the time (the
+        // sum t + h computed as the live step computed it, so a step that
+        // landed on the time lands there again), then one clipped step.
+        while flock.time_secs() < time_secs {
+            if flock.time_secs() + flock.next_step_secs() <= time_secs {
+                flock
+                    .step(f64::INFINITY)
+                    .map_err(|error| error.to_string())?;
+            } else {
+                flock
+                    .advance_to(time_secs)
+                    .map_err(|error| error.to_string())?;
+            }
+        }
         Ok((flock, params, model))
     }
 

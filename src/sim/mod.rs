@@ -200,6 +200,13 @@ impl Flock {
         Ok(flock)
     }
 
+    /// The whole step the integrator tries next (s), within the model's largest step.
+    pub fn next_step_secs(&self) -> f64 {
+        self.integrator
+            .next_step_secs()
+            .min(self.model.max_step_secs)
+    }
+
     /// The dense model.
     pub fn model(&self) -> &Model {
         &self.model
