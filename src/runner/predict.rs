@@ -228,33 +228,36 @@ impl Prediction {
         Some([sum[0] / count, sum[1] / count])
     }
 
-    /// A line about how far it got: `converged at 41.2 s`, `t = 120 of 300 s…`.
+    /// A line about how far it got: `converged 41.2 s ahead`, `predicting…
+    /// 120.0 s ahead so far (850 ms, 9000 steps)`. Final ones leave the wall
+    /// time to [`Prediction::cost_text`] (it differs run to run).
     pub fn progress_text(&self) -> String {
         let span = self.end_secs - self.start_secs;
-        let wall_ms = self.wall.as_secs_f64() * 1e3;
         match &self.ending {
             Ending::Running => format!(
-                "predicting… {span:.1} s ahead so far ({wall_ms:.0} ms, {} steps)",
-                self.steps
+                "predicting… {span:.1} s ahead so far ({})",
+                self.cost_text()
             ),
             Ending::Converged => format!(
-                "converged {:.1} s ahead ({wall_ms:.0} ms, {} steps)",
+                "converged {:.1} s ahead",
                 self.outcome
                     .converged_at
-                    .map_or(span, |t| t - self.start_secs),
-                self.steps
+                    .map_or(span, |t| t - self.start_secs)
             ),
-            Ending::Horizon => format!(
-                "not converged within the horizon ({span:.0} s; {wall_ms:.0} ms, {} steps)",
-                self.steps
-            ),
-            Ending::Budget => format!(
-                "the time budget ran out {span:.1} s ahead ({wall_ms:.0} ms, {} steps)",
-                self.steps
-            ),
+            Ending::Horizon => format!("not converged within the horizon ({span:.0} s)"),
+            Ending::Budget => format!("the time budget ran out {span:.1} s ahead"),
             Ending::Error(message) => format!("stops {span:.1} s ahead: {message}"),
             Ending::Cancelled => "replaced by a newer prediction".to_owned(),
         }
+    }
+
+    /// What it cost: `6 ms, 413 steps`.
+    pub fn cost_text(&self) -> String {
+        format!(
+            "{:.0} ms, {} steps",
+            self.wall.as_secs_f64() * 1e3,
+            self.steps
+        )
     }
 }
 

@@ -189,7 +189,8 @@ pub fn prediction_ui(
                         let horizon = snapshot.prediction_settings.horizon_secs.max(1e-9);
                         ui.add(egui::ProgressBar::new((span / horizon) as f32).desired_height(6.0));
                     } else {
-                        ui.label(format!("B: {}", p.progress_text()));
+                        ui.label(format!("B: {}", p.progress_text()))
+                            .on_hover_text(format!("took {}", p.cost_text()));
                     }
                 }
                 None if snapshot.prediction_settings.enabled => {

@@ -174,7 +174,8 @@ fn bar(
     let t_of = |x: f32| start + f64::from((x - rect.left()) / rect.width()) * (end - start);
     let head = snapshot.head_secs;
 
-    if (response.dragged() || response.clicked() || response.drag_started())
+    // A press seeks at once, a drag follows the pointer.
+    if (response.is_pointer_button_down_on() || response.dragged() || response.clicked())
         && let Some(pointer) = response.interact_pointer_pos()
     {
         let t = t_of(pointer.x).clamp(timeline.start_secs, head);
