@@ -31,9 +31,9 @@ pub const DEFAULT_HORIZON_SECS: f64 = 300.0;
 /// Default wall-time budget of one prediction.
 pub const DEFAULT_BUDGET: Duration = Duration::from_secs(3);
 /// How often a long prediction publishes its progress.
-const PROGRESS_EVERY: Duration = Duration::from_millis(60);
+pub const PROGRESS_EVERY: Duration = Duration::from_millis(60);
 /// Sim time kept after convergence, so the path ends at rest (s).
-const AFTER_CONVERGENCE_SECS: f64 = 2.0;
+pub const AFTER_CONVERGENCE_SECS: f64 = 2.0;
 /// Samples of each per-boid series at most (a large flock keeps fewer).
 const BOID_SERIES_BUDGET: usize = 400_000;
 
