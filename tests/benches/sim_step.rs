@@ -88,5 +88,35 @@ fn extract_frames(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, control_evaluation, full_runs, extract_frames);
+/// What-if latency: a whole prediction from the state after an edit (t = 0
+/// here), to convergence (+2 s at rest), samples and outcome included; the
+/// window shows it as soon as it is published.
+fn predictions(c: &mut Criterion) {
+    use flockfield::runner::SimRunner;
+    use flockfield::runner::predict::predict;
+    let mut group = c.benchmark_group("predict");
+    group.sample_size(10);
+    for name in ["arrowhead", "circular", "arrowhead-log"] {
+        let valid = config::builtin(name).expect("built-in").expect("valid");
+        let runner = SimRunner::new(valid).expect("inside D(L)");
+        let request = runner.prediction_request();
+        group.bench_function(name, |b| {
+            b.iter(|| black_box(predict(&request, &|| false, &mut |_| {})));
+        });
+    }
+    // A large flock under the default 3 s budget: how far it gets is printed.
+    let valid = Scenario::scaled_table_1(200).validate().expect("valid");
+    let runner = SimRunner::new(valid).expect("inside D(L)");
+    let mut request = runner.prediction_request();
+    request.budget = std::time::Duration::from_millis(100);
+    let reached = predict(&request, &|| false, &mut |_| {});
+    eprintln!(
+        "predict/200 boids in a 100 ms budget: {:.1} s of sim time ({:?})",
+        reached.end_secs - reached.start_secs,
+        reached.ending
+    );
+    group.finish();
+}
+
+criterion_group!(benches, control_evaluation, full_runs, extract_frames, predictions);
 criterion_main!(benches);
