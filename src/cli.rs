@@ -34,6 +34,15 @@ pub enum Command {
         /// Close after this many frames (for smoke tests).
         #[arg(long, hide = true)]
         max_frames: Option<u64>,
+        /// Predict the whole future after every change (the what-if paths): on or off.
+        #[arg(long, default_value_t = OnOff(true))]
+        prediction: OnOff,
+        /// Presenter pacing (slower while the flock splits and rejoins): on or off.
+        #[arg(long, default_value_t = OnOff(false))]
+        pacing: OnOff,
+        /// Start in presentation mode (no panel, status line, timeline or colour bar; P toggles).
+        #[arg(long)]
+        presentation: bool,
     },
     /// Integrate a scenario, write its trajectory (CSV) and summary (JSON).
     Simulate {
@@ -143,14 +152,28 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
     match cli.command.unwrap_or(Command::Run {
         scenario: None,
         max_frames: None,
+        prediction: OnOff(true),
+        pacing: OnOff(false),
+        presentation: false,
     }) {
         Command::Run {
             scenario,
             max_frames,
+            prediction,
+            pacing,
+            presentation,
         } => {
             let path = scenario.unwrap_or_else(|| PathBuf::from(config::DEFAULT_SCENARIO));
             let valid = config::load(&path)?;
-            crate::app::run(valid, crate::app::AppOptions { max_frames }).with_context(|| {
+            crate::app::run(
+                valid,
+                crate::app::AppOptions {
+                    max_frames,
+                    prediction: prediction.0,
+                    pacing: pacing.0,
+                    presentation,
+                },
+            ).with_context(|| {
                 format!(
                     "running {} (without a display, `flockfield render {} --out DIR` renders frames headless)",
                     path.display(),

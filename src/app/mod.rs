@@ -59,10 +59,27 @@ pub const PANEL_WIDTH_POINTS: f32 = 340.0;
 pub struct Wake;
 
 /// Options of the window.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct AppOptions {
     /// Close by itself after this many frames (smoke tests).
     pub max_frames: Option<u64>,
+    /// Predict after every change.
+    pub prediction: bool,
+    /// Presenter pacing.
+    pub pacing: bool,
+    /// Start in presentation mode.
+    pub presentation: bool,
+}
+
+impl Default for AppOptions {
+    fn default() -> Self {
+        Self {
+            max_frames: None,
+            prediction: true,
+            pacing: false,
+            presentation: false,
+        }
+    }
 }
 
 /// Opens the window on a scenario and runs until it is closed.
@@ -100,7 +117,7 @@ impl ApplicationHandler<Wake> for App {
         let Some(scenario) = self.scenario.take() else {
             return;
         };
-        match WindowState::new(event_loop, scenario, self.proxy.clone()) {
+        match WindowState::new(event_loop, scenario, self.proxy.clone(), &self.options) {
             Ok(state) => self.window = Some(Box::new(state)),
             Err(error) => {
                 self.error = Some(error);

@@ -94,6 +94,7 @@ impl WindowState {
         event_loop: &ActiveEventLoop,
         scenario: ValidScenario,
         proxy: EventLoopProxy<Wake>,
+        options: &crate::app::AppOptions,
     ) -> Result<Self, AppError> {
         let attributes = Window::default_attributes()
             .with_title(format!("flockfield — {}", scenario.scenario.scene.name))
@@ -138,6 +139,17 @@ impl WindowState {
                 proxy.send_event(Wake).ok();
             }),
         )?;
+        if !options.prediction {
+            sim.send(SimCommand::SetPrediction(
+                crate::runner::PredictionSettings {
+                    enabled: false,
+                    ..Default::default()
+                },
+            ))?;
+        }
+        if options.pacing {
+            sim.send(SimCommand::SetPacing(true))?;
+        }
         Ok(Self {
             window,
             focus,
@@ -149,7 +161,7 @@ impl WindowState {
             scene,
             ui: UiState::default(),
             panel_visible: true,
-            presentation: false,
+            presentation: options.presentation,
             camera,
             scene_rect,
             fit_pending: true,
@@ -436,6 +448,15 @@ impl WindowState {
     fn count_frame(&mut self) {
         if let Some(rate) = self.frames.tick() {
             self.ui.frames_per_sec = rate;
+            let published = self
+                .sim
+                .prediction_stats()
+                .published
+                .load(std::sync::atomic::Ordering::Relaxed);
+            log::debug!(
+                "{rate:.1} frames/s; {published} predictions published so far; t = {:.2} s",
+                self.snapshot.sim_time_secs
+            );
         }
     }
 

@@ -118,5 +118,11 @@ fn predictions(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, control_evaluation, full_runs, extract_frames, predictions);
+criterion_group!(
+    benches,
+    control_evaluation,
+    full_runs,
+    extract_frames,
+    predictions
+);
 criterion_main!(benches);
