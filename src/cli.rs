@@ -43,6 +43,9 @@ pub enum Command {
         /// Start in presentation mode (no panel, status line, timeline or colour bar; P toggles).
         #[arg(long)]
         presentation: bool,
+        /// Simulation speed at the start, in sim-seconds per second (0.01 to 1000).
+        #[arg(long, default_value_t = crate::runner::DEFAULT_SPEED)]
+        speed: f64,
     },
     /// Integrate a scenario, write its trajectory (CSV) and summary (JSON).
     Simulate {
@@ -155,6 +158,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
         prediction: OnOff(true),
         pacing: OnOff(false),
         presentation: false,
+        speed: crate::runner::DEFAULT_SPEED,
     }) {
         Command::Run {
             scenario,
@@ -162,7 +166,15 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             prediction,
             pacing,
             presentation,
+            speed,
         } => {
+            if !(speed.is_finite() && crate::runner::SPEED_RANGE.contains(&speed)) {
+                anyhow::bail!(
+                    "--speed {speed}: give sim-seconds per second from {} to {}",
+                    crate::runner::SPEED_RANGE.start(),
+                    crate::runner::SPEED_RANGE.end()
+                );
+            }
             let path = scenario.unwrap_or_else(|| PathBuf::from(config::DEFAULT_SCENARIO));
             let valid = config::load(&path)?;
             crate::app::run(
@@ -172,6 +184,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
                     prediction: prediction.0,
                     pacing: pacing.0,
                     presentation,
+                    speed,
                 },
             ).with_context(|| {
                 format!(

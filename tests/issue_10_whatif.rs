@@ -350,3 +350,23 @@ fn a_large_flock_predicts_under_its_budget_and_says_how_far_it_got() {
     assert!(progress >= 1, "no progress was reported");
     let _ = PredictionSettings::default();
 }
+
+#[test]
+fn live_ticks_of_whole_steps_keep_the_speed_right_when_steps_are_long() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    run_live(&mut runner, 250.0);
+    let max_step = runner.flock().model().max_step_secs;
+    assert!(
+        runner.flock().next_step_secs() > 0.05,
+        "the steps are short here"
+    );
+    let start = runner.flock().time_secs();
+    for tick in 1..=300 {
+        runner.advance(0.01, None).unwrap();
+        let ahead = runner.flock().time_secs() - (start + 0.01 * f64::from(tick));
+        assert!(
+            (-(max_step + 0.01)..=max_step + 1e-9).contains(&ahead),
+            "tick {tick}: {ahead} s off the clock"
+        );
+    }
+}

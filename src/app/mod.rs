@@ -69,6 +69,8 @@ pub struct AppOptions {
     pub pacing: bool,
     /// Start in presentation mode.
     pub presentation: bool,
+    /// Simulation speed at the start (sim-seconds per second).
+    pub speed: f64,
 }
 
 impl Default for AppOptions {
@@ -78,6 +80,7 @@ impl Default for AppOptions {
             prediction: true,
             pacing: false,
             presentation: false,
+            speed: crate::runner::DEFAULT_SPEED,
         }
     }
 }

@@ -150,6 +150,9 @@ impl WindowState {
         if options.pacing {
             sim.send(SimCommand::SetPacing(true))?;
         }
+        if options.speed != crate::runner::DEFAULT_SPEED {
+            sim.send(SimCommand::SetSpeed(options.speed))?;
+        }
         Ok(Self {
             window,
             focus,
@@ -448,13 +451,15 @@ impl WindowState {
     fn count_frame(&mut self) {
         if let Some(rate) = self.frames.tick() {
             self.ui.frames_per_sec = rate;
-            let published = self
-                .sim
-                .prediction_stats()
-                .published
-                .load(std::sync::atomic::Ordering::Relaxed);
+            let stats = self.sim.prediction_stats();
+            let load = |counter: &std::sync::atomic::AtomicU64| {
+                counter.load(std::sync::atomic::Ordering::Relaxed)
+            };
             log::debug!(
-                "{rate:.1} frames/s; {published} predictions published so far; t = {:.2} s",
+                "{rate:.1} frames/s; predictions so far: {} started, {} finished, {} cancelled; t = {:.2} s",
+                load(&stats.started),
+                load(&stats.finished),
+                load(&stats.cancelled),
                 self.snapshot.sim_time_secs
             );
         }

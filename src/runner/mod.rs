@@ -104,6 +104,9 @@ pub struct SimRunner {
     /// Past this time the last prediction has nothing more to say: predict again.
     predicted_until: f64,
     pacing: bool,
+    /// Where the live run should be by the wall clock (s); whole steps may
+    /// end past it, and the next ticks wait until it catches up.
+    clock_secs: f64,
     /// When the predicted manoeuvre (split to rejoin) happens, with margins.
     manoeuvre: Option<(f64, f64)>,
 }
@@ -170,6 +173,7 @@ impl SimRunner {
             prediction_due: true,
             predicted_until: f64::INFINITY,
             pacing: false,
+            clock_secs: 0.0,
             manoeuvre: None,
         })
     }
@@ -508,10 +512,11 @@ impl SimRunner {
         SimEvent::Error(message)
     }
 
-    /// Advances the live simulation by about `dt_sim_secs` of simulated time
-    /// in whole integrator steps (the last one may end past the target; no
-    /// step is clipped to it, so the run does not depend on the ticks and a
-    /// prediction or a replay retraces it bit for bit), or less if `budget`
+    /// Advances the live simulation's clock by `dt_sim_secs` and the flock
+    /// to it in whole integrator steps (the last one may end past the clock,
+    /// and the next calls take no step until the clock has caught up; no
+    /// step is clipped to a tick, so the run does not depend on the ticks and
+    /// a prediction or a replay retraces it bit for bit), or less if `budget`
     /// (wall time) runs out first. Returns the accepted steps, or the error
     /// that paused the simulation.
     pub fn advance(&mut self, dt_sim_secs: f64, budget: Option<Duration>) -> Result<u64, SimEvent> {
@@ -520,12 +525,22 @@ impl SimRunner {
         }
         self.branch_if_scrubbed();
         let started = Instant::now();
-        let target = self.flock.time_secs() + dt_sim_secs;
+        let now = self.flock.time_secs();
+        // A clock far from the flock (a seek, a reset, a load, a lag) starts
+        // over from the flock; one within a step of it keeps the overshoot
+        // of the last whole step, so the speed is right on average.
+        if !(self.clock_secs >= now - self.model.max_step_secs && self.clock_secs <= now) {
+            self.clock_secs = now;
+        }
+        self.clock_secs += dt_sim_secs;
+        let target = self.clock_secs;
         let mut steps = 0;
         while self.flock.time_secs() < target {
             if let Some(budget) = budget
                 && started.elapsed() > budget
             {
+                // Lag instead of spiralling: the clock waits for the flock.
+                self.clock_secs = self.flock.time_secs();
                 break;
             }
             match self.flock.step(f64::INFINITY) {
