@@ -126,3 +126,65 @@ fn no_adapter_is_a_clear_error_not_a_panic() {
     assert!(stderr.contains("no GPU adapter found"), "{stderr}");
     assert!(stderr.contains("mesa-vulkan-drivers"), "{stderr}");
 }
+
+#[test]
+fn render_prediction_on_draws_the_predicted_paths_from_each_frame() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let render = |prediction: &str| {
+        let dir = tempfile::tempdir().unwrap();
+        let output = flockfield()
+            .args([
+                "render",
+                "arrowhead",
+                "--frame-at",
+                "4,30",
+                "--size",
+                "320x180",
+                "--field",
+                "off",
+                "--prediction",
+                prediction,
+            ])
+            .arg("--out")
+            .arg(dir.path())
+            .output()
+            .unwrap();
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        (0..2)
+            .map(|index| common::read_png(&dir.path().join(format!("frame_{index:05}.png"))).2)
+            .collect::<Vec<_>>()
+    };
+    let on = render("on");
+    let off = render("off");
+    for (index, (on, off)) in on.iter().zip(&off).enumerate() {
+        let changed = on
+            .chunks_exact(4)
+            .zip(off.chunks_exact(4))
+            .filter(|(a, b)| a != b)
+            .count();
+        assert!(changed > 300, "frame {index}: the prediction changed {changed} pixels");
+    }
+    // Each frame draws the prediction from its own state: the frames differ where it is drawn.
+    let changed = |frame: usize| {
+        on[frame]
+            .chunks_exact(4)
+            .zip(off[frame].chunks_exact(4))
+            .filter(|(a, b)| a != b)
+            .count()
+    };
+    assert_ne!(changed(0), changed(1));
+
+    let output = flockfield()
+        .args(["render", "arrowhead", "--prediction", "maybe", "--out", "x"])
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("--prediction"), "{stderr}");
+}

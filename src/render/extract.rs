@@ -568,7 +568,7 @@ pub fn extract(
         if let Some(pinned) = overlay.pinned {
             let color = |_: usize, _: f32| linear_rgba(marker_colors::PINNED, 0.35);
             predicted_paths(shapes, pinned, pinned.start_secs, pixel_in_world, &color);
-            markers(shapes, pinned, pixel_in_world, 0.45);
+            markers(shapes, pinned, pinned.start_secs, pixel_in_world, 0.45);
         }
         if let Some(prediction) = overlay.prediction {
             let color = |i: usize, age: f32| {
@@ -576,7 +576,7 @@ pub fn extract(
                 linear_rgba(rgb, 0.75 - 0.6 * age)
             };
             predicted_paths(shapes, prediction, now, pixel_in_world, &color);
-            markers(shapes, prediction, pixel_in_world, 1.0);
+            markers(shapes, prediction, now, pixel_in_world, 1.0);
         }
     }
     if view.ghost_targets {
@@ -700,11 +700,13 @@ fn predicted_paths(
     }
 }
 
-/// The prediction's markers: split and rejoin (rings at the flock's centre),
-/// the leader's arrival (a disk), the tightest approaches (crosses).
+/// The prediction's markers still ahead of `from_secs`: split and rejoin
+/// (rings at the flock's centre), the leader's arrival (a disk), the
+/// tightest approaches (crosses).
 fn markers(
     shapes: &mut Vec<ShapeInstance>,
     prediction: &Prediction,
+    from_secs: f64,
     pixel_in_world: f32,
     alpha: f32,
 ) {
@@ -721,7 +723,10 @@ fn markers(
         glyph_bits: 0,
         ring_thickness: thickness,
     };
-    let moment_at = |t: Option<f64>| t.map(|t| prediction.sample_at(t));
+    let moment_at = |t: Option<f64>| {
+        t.filter(|&t| t >= from_secs)
+            .map(|t| prediction.sample_at(t))
+    };
     if let Some(center) = moment_at(outcome.moments.split_at).and_then(|s| prediction.centroid(s)) {
         shapes.push(ring(center, marker_colors::SPLIT));
     }
@@ -751,10 +756,13 @@ fn markers(
             ));
         }
     };
-    if let Some(approach) = &outcome.obstacle_approach {
+    let ahead = |approach: &Option<crate::runner::predict::Approach>| {
+        approach.filter(|a| a.time_secs >= from_secs)
+    };
+    if let Some(approach) = ahead(&outcome.obstacle_approach) {
         cross(shapes, approach.position, marker_colors::OBSTACLE_APPROACH);
     }
-    if let Some(approach) = &outcome.boid_approach {
+    if let Some(approach) = ahead(&outcome.boid_approach) {
         cross(shapes, approach.position, marker_colors::BOID_APPROACH);
     }
 }

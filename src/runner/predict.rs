@@ -238,12 +238,13 @@ impl Prediction {
                 "predicting… {span:.1} s ahead so far ({})",
                 self.cost_text()
             ),
-            Ending::Converged => format!(
-                "converged {:.1} s ahead",
-                self.outcome
-                    .converged_at
-                    .map_or(span, |t| t - self.start_secs)
-            ),
+            Ending::Converged => match self.outcome.converged_at {
+                Some(t) if t < self.start_secs => {
+                    format!("already converged (since t = {t:.1} s)")
+                }
+                Some(t) => format!("converged {:.1} s ahead", t - self.start_secs),
+                None => format!("converged {span:.1} s ahead"),
+            },
             Ending::Horizon => format!("not converged within the horizon ({span:.0} s)"),
             Ending::Budget => format!("the time budget ran out {span:.1} s ahead"),
             Ending::Error(message) => format!("stops {span:.1} s ahead: {message}"),
