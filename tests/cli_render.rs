@@ -168,7 +168,10 @@ fn render_prediction_on_draws_the_predicted_paths_from_each_frame() {
             .zip(off.chunks_exact(4))
             .filter(|(a, b)| a != b)
             .count();
-        assert!(changed > 300, "frame {index}: the prediction changed {changed} pixels");
+        assert!(
+            changed > 300,
+            "frame {index}: the prediction changed {changed} pixels"
+        );
     }
     // Each frame draws the prediction from its own state: the frames differ where it is drawn.
     let changed = |frame: usize| {

@@ -118,11 +118,66 @@ fn predictions(c: &mut Criterion) {
     group.finish();
 }
 
+/// What the window waits for: from an edit sent to the simulation thread
+/// until its prediction (to convergence) is published, through the real
+/// threads (`sim` and `predict`), the flock paused at t = 0 or running.
+fn edit_to_prediction(c: &mut Criterion) {
+    use flockfield::runner::{SimCommand, SimHandle};
+    use flockfield::sim::params::PerPair;
+    use std::time::{Duration, Instant};
+    let mut group = c.benchmark_group("edit_to_prediction");
+    group.sample_size(20);
+    for (name, paused) in [
+        ("arrowhead", true),
+        ("arrowhead", false),
+        ("circular", true),
+    ] {
+        let valid = config::builtin(name).expect("built-in").expect("valid");
+        let params = valid.scenario.params.clone();
+        let mut handle = SimHandle::spawn(valid, Box::new(|| {})).expect("starts");
+        handle.send(SimCommand::Pause(paused)).expect("sent");
+        let mut k = 0u32;
+        let label = format!("{name}_{}", if paused { "paused" } else { "running" });
+        group.bench_function(label, |b| {
+            b.iter_custom(|iterations| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iterations {
+                    k += 1;
+                    let mut edited = params.clone();
+                    let alpha = 0.5 + 0.001 * f64::from(k % 500);
+                    edited.gains.alpha = PerPair::All(alpha);
+                    let sent = Instant::now();
+                    while handle
+                        .send(SimCommand::SetParams(Box::new(edited.clone())))
+                        .is_err()
+                    {
+                        std::thread::sleep(Duration::from_micros(100));
+                    }
+                    loop {
+                        if let Some(p) = handle.prediction()
+                            && p.is_final()
+                            && p.params.gains.alpha == PerPair::All(alpha)
+                        {
+                            break;
+                        }
+                        std::thread::sleep(Duration::from_micros(50));
+                    }
+                    total += sent.elapsed();
+                }
+                total
+            });
+        });
+        black_box(handle.latest());
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     control_evaluation,
     full_runs,
     extract_frames,
-    predictions
+    predictions,
+    edit_to_prediction
 );
 criterion_main!(benches);
