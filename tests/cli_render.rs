@@ -163,24 +163,14 @@ fn render_prediction_on_draws_the_predicted_paths_from_each_frame() {
     let on = render("on");
     let off = render("off");
     for (index, (on, off)) in on.iter().zip(&off).enumerate() {
-        let changed = on
-            .chunks_exact(4)
-            .zip(off.chunks_exact(4))
-            .filter(|(a, b)| a != b)
-            .count();
+        let changed = common::changed_pixels(on, off);
         assert!(
             changed > 300,
             "frame {index}: the prediction changed {changed} pixels"
         );
     }
     // Each frame draws the prediction from its own state: the frames differ where it is drawn.
-    let changed = |frame: usize| {
-        on[frame]
-            .chunks_exact(4)
-            .zip(off[frame].chunks_exact(4))
-            .filter(|(a, b)| a != b)
-            .count()
-    };
+    let changed = |frame: usize| common::changed_pixels(&on[frame], &off[frame]);
     assert_ne!(changed(0), changed(1));
 
     let output = flockfield()

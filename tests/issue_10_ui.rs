@@ -271,11 +271,7 @@ fn the_prediction_overlay_golden() {
         let prediction = scene.predict().clone();
         assert!(prediction.outcome.moments.split_at.is_some());
         let with = scene.render(&gpu).unwrap();
-        let changed = without
-            .chunks_exact(4)
-            .zip(with.chunks_exact(4))
-            .filter(|(a, b)| a != b)
-            .count();
+        let changed = common::changed_pixels(&without, &with);
         assert!(
             changed > 2000,
             "{backend}: the overlay changed {changed} pixels"

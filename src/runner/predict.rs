@@ -434,6 +434,26 @@ impl Sampler {
     }
 }
 
+/// Keeps the approach of boid `boid` (at `state`) to `other` if it is the tightest yet.
+fn tighter(
+    best: &mut Option<Approach>,
+    clearance: f64,
+    time_secs: f64,
+    boid: usize,
+    other: usize,
+    state: &[f64],
+) {
+    if best.is_none_or(|best| clearance < best.clearance) {
+        *best = Some(Approach {
+            clearance,
+            time_secs,
+            boid,
+            other,
+            position: [state[X], state[Y]],
+        });
+    }
+}
+
 /// Updates the tightest approaches with the state at `t`.
 fn note_approaches(outcome: &mut Outcome, model: &Model, state: &[f64], t: f64) {
     let boids: Vec<&[f64]> = state.chunks_exact(BOID_DIM).collect();
@@ -445,36 +465,14 @@ fn note_approaches(outcome: &mut Outcome, model: &Model, state: &[f64], t: f64) 
             .enumerate()
         {
             let clearance = (boid[X] - obstacle[0]).hypot(boid[Y] - obstacle[1]) - ring;
-            if outcome
-                .obstacle_approach
-                .is_none_or(|best| clearance < best.clearance)
-            {
-                outcome.obstacle_approach = Some(Approach {
-                    clearance,
-                    time_secs: t,
-                    boid: i,
-                    other: k,
-                    position: [boid[X], boid[Y]],
-                });
-            }
+            tighter(&mut outcome.obstacle_approach, clearance, t, i, k, boid);
         }
     }
     let two_rv = 2.0 * model.protective_radius;
     for i in 0..boids.len() {
         for j in i + 1..boids.len() {
             let clearance = (boids[i][X] - boids[j][X]).hypot(boids[i][Y] - boids[j][Y]) - two_rv;
-            if outcome
-                .boid_approach
-                .is_none_or(|best| clearance < best.clearance)
-            {
-                outcome.boid_approach = Some(Approach {
-                    clearance,
-                    time_secs: t,
-                    boid: i,
-                    other: j,
-                    position: [boids[i][X], boids[i][Y]],
-                });
-            }
+            tighter(&mut outcome.boid_approach, clearance, t, i, j, boids[i]);
         }
     }
 }

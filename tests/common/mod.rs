@@ -159,3 +159,11 @@ pub fn read_png(path: &std::path::Path) -> (u32, u32, Vec<u8>) {
         .to_rgba8();
     (image.width(), image.height(), image.into_raw())
 }
+
+/// How many RGBA8 pixels differ between two images of one size.
+pub fn changed_pixels(a: &[u8], b: &[u8]) -> usize {
+    a.chunks_exact(4)
+        .zip(b.chunks_exact(4))
+        .filter(|(a, b)| a != b)
+        .count()
+}
