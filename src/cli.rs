@@ -96,6 +96,46 @@ pub enum Command {
         #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
         frame_at: Option<Vec<f64>>,
     },
+    /// Map the parameter space: every cell of a grid over one to three
+    /// parameters is a full `simulate` run; writes DIR/sweep.csv,
+    /// DIR/sweep.png (one or two axes) and DIR/summary.json.
+    Sweep {
+        /// A scenario file, or a built-in name.
+        scenario: PathBuf,
+        /// An axis, NAME=FROM:TO:COUNT[:log] (NAME as in the scenario file:
+        /// gains.alpha, limits.v_max, gains.alpha.3 for boid 3, obstacles.1.radius); one to three.
+        #[arg(long = "vary", required = true)]
+        vary: Vec<String>,
+        /// Output directory (created).
+        #[arg(long)]
+        out: PathBuf,
+        /// Simulated seconds per cell.
+        #[arg(long, default_value_t = 300.0, allow_negative_numbers = true)]
+        t_end: f64,
+        /// Worker threads (default: every core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Run the cells K, K+N, K+2N, … only (0 ≤ K < N), for batch systems.
+        #[arg(long, default_value = "0/1")]
+        shard: String,
+        /// The metric of the picture: converged_at, min_obstacle_clearance,
+        /// min_boid_clearance, max_abs_v, max_abs_omega, final_formation_error,
+        /// final_leader_distance or steps.
+        #[arg(long, default_value = "converged_at")]
+        metric: String,
+        /// Refuse grids of more cells than this.
+        #[arg(long, default_value_t = crate::sweep::DEFAULT_MAX_CELLS)]
+        max_cells: usize,
+    },
+    /// Join the directories of a sharded sweep (`sweep --shard K/N`) into one.
+    SweepMerge {
+        /// The shards' directories.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output directory (created).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// List the built-in scenarios.
     Scenarios,
     /// Write a scaled-up Table 1 scenario with N boids (a lattice behind the
@@ -267,6 +307,28 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             println!("wrote {} ({boids} boids)", out.display());
             Ok(std::process::ExitCode::SUCCESS)
         }
+        Command::Sweep {
+            scenario,
+            vary,
+            out,
+            t_end,
+            jobs,
+            shard,
+            metric,
+            max_cells,
+        } => sweep_command(
+            &scenario, &vary, out, t_end, jobs, &shard, &metric, max_cells,
+        ),
+        Command::SweepMerge { dirs, out } => {
+            let summary = crate::sweep::merge_dirs(&dirs, &out)?;
+            println!(
+                "merged {} shards: {} cells into {}",
+                dirs.len(),
+                summary.rows,
+                out.display()
+            );
+            Ok(std::process::ExitCode::SUCCESS)
+        }
         Command::Scenarios => {
             for builtin in config::BUILTIN_SCENARIOS {
                 let description = config::builtin(builtin.name)
@@ -290,7 +352,8 @@ fn simulate_command(
         (options.t_end_secs * 1000.0) as u64,
         "{bar:40} {msg} sim-s  [{elapsed_precise} elapsed, {eta} left]",
     );
-    let result = simulate::run(&scenario, &options, |t| {
+    let result = simulate::run(&scenario, &options, |flock| {
+        let t = flock.time_secs();
         progress.update((t * 1000.0) as u64, Some(format!("{t:.1}")));
     });
     progress.finish();
@@ -315,6 +378,75 @@ fn simulate_command(
             Ok(std::process::ExitCode::from(2))
         }
         Err(error) => Err(error).with_context(|| format!("simulating {}", path.display())),
+    }
+}
+
+#[allow(clippy::too_many_arguments)] // One per option of the command.
+fn sweep_command(
+    path: &std::path::Path,
+    vary: &[String],
+    out: PathBuf,
+    t_end: f64,
+    jobs: Option<usize>,
+    shard: &str,
+    metric: &str,
+    max_cells: usize,
+) -> anyhow::Result<std::process::ExitCode> {
+    use crate::sweep::{self, Metric, Shard, Sweep, SweepError, SweepOptions};
+    let scenario = config::load(path)?;
+    let metric = Metric::parse(metric).map_err(anyhow::Error::msg)?;
+    let shard = Shard::parse(shard).map_err(anyhow::Error::msg)?;
+    let jobs = match jobs {
+        Some(0) => anyhow::bail!("--jobs 0: give at least 1 worker thread"),
+        Some(jobs) => jobs,
+        None => std::thread::available_parallelism().map_or(1, usize::from),
+    };
+    let sweep = Sweep::new(scenario, vary, t_end, metric, max_cells)?;
+    let total = (shard.index..sweep.cell_count())
+        .step_by(shard.count)
+        .count();
+    let progress = DelayedProgress::new(
+        total as u64,
+        "{bar:40} {pos}/{len} cells  {per_sec}  [{elapsed_precise} elapsed, {eta} left]",
+    );
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let handler_stop = stop.clone();
+    if let Err(error) = ctrlc::set_handler(move || {
+        handler_stop.store(true, std::sync::atomic::Ordering::SeqCst);
+    }) {
+        log::warn!("Ctrl-C will not keep the finished rows: {error}");
+    }
+    let options = SweepOptions {
+        out_dir: out.clone(),
+        jobs,
+        shard,
+    };
+    let result = sweep::run(&sweep, &options, &stop, &|done, _| {
+        progress.update(done as u64, None);
+    });
+    progress.finish();
+    match result {
+        Ok(summary) => {
+            println!(
+                "{} cells in {:.2} s ({:.0} cells/s on {jobs} threads) into {}: {}",
+                summary.rows,
+                summary.wall_secs,
+                summary.cells_per_sec,
+                out.display(),
+                summary
+                    .outcomes
+                    .iter()
+                    .map(|(outcome, count)| format!("{count} {outcome}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+            Ok(std::process::ExitCode::SUCCESS)
+        }
+        Err(error @ SweepError::Interrupted { .. }) => {
+            log::error!("{error}");
+            Ok(std::process::ExitCode::from(130))
+        }
+        Err(error) => Err(error.into()),
     }
 }
 

@@ -12,4 +12,5 @@ pub mod render;
 pub mod runner;
 pub mod sim;
 pub mod simulate;
+pub mod sweep;
 pub mod ui;

@@ -118,11 +118,12 @@ pub enum SimulateError {
     },
 }
 
-/// Runs a scenario; `progress` is called with the simulated time after each sample.
+/// Runs a scenario; `progress` is called with the flock after each sample
+/// (t = 0, DT, 2·DT, …).
 pub fn run(
     scenario: &ValidScenario,
     options: &SimulateOptions,
-    mut progress: impl FnMut(f64),
+    mut progress: impl FnMut(&Flock),
 ) -> Result<Summary, SimulateError> {
     if !(options.t_end_secs.is_finite() && options.t_end_secs > 0.0) {
         return Err(SimulateError::Options(format!(
@@ -169,7 +170,7 @@ pub fn run(
         if let Some(csv) = csv.as_mut() {
             csv.write_sample(&flock)?;
         }
-        progress(t);
+        progress(&flock);
     }
     // Past the last sample (t_end not a multiple of the sample step): the run still ends at t_end.
     if stop.is_none()

@@ -1,0 +1,926 @@
+//! Gain sweeps: every cell of a grid over one to three parameters is a full
+//! `simulate` run of the scenario with those values; the rows go to
+//! `sweep.csv`, a picture of one metric to `sweep.png`, the best cells and the
+//! timing to `summary.json`.
+//!
+//! How it works: cells are numbered row-major (the last axis fastest) and
+//! are independent and deterministic, so a cell gives the same row whatever
+//! runs it. Cells run in chunks over rayon's threads; each chunk's rows are
+//! appended in cell order to a temporary file and flushed, so memory stays
+//! flat in the number of cells and an interrupt keeps every finished chunk
+//! (renamed `sweep.partial.csv`). `--shard K/N` runs the cells K, K+N, K+2N…;
+//! `merge` joins shards of one sweep (same id: a hash of the scenario, the
+//! axes and the times) into the file an unsharded run writes, byte for byte.
+
+pub mod axis;
+pub mod picture;
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+pub use axis::Axis;
+
+use crate::sim::metrics::PassageSide;
+use crate::sim::{Scenario, ValidScenario};
+use crate::simulate::{self, SimulateError, SimulateOptions, Summary};
+
+/// Cells a sweep may have unless `--max-cells` says otherwise.
+pub const DEFAULT_MAX_CELLS: usize = 1_000_000;
+/// Cells per chunk (rows are written and flushed after each).
+const CHUNK: usize = 64;
+/// The stall rule looks at the last fifth of the horizon.
+pub const STALL_WINDOW_FRACTION: f64 = 0.2;
+/// The leader "stops decreasing" when it gains less than this fraction of
+/// its distance over the window (or less than 1e-3).
+pub const STALL_PROGRESS_FRACTION: f64 = 0.01;
+
+/// What a cell's run came to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// `converged_at` is set.
+    Converged,
+    /// Not converged, the leader short of its target (farther than its
+    /// radius rt1), and its distance stopped decreasing over the last 20 % of
+    /// the horizon (it gained less than 1 % of it, or 1e-3).
+    Stalled,
+    /// The run stopped: it would have left the domain of L.
+    Error,
+    /// Neither: still getting closer, or arrived with the formation not yet
+    /// settled, at the end of the horizon.
+    Unfinished,
+}
+
+impl Outcome {
+    /// Its name in the CSV.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Converged => "converged",
+            Self::Stalled => "stalled",
+            Self::Error => "error",
+            Self::Unfinished => "unfinished",
+        }
+    }
+}
+
+/// A metric a picture shows and the summary ranks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Metric {
+    /// When the flock converged (smaller is better).
+    ConvergedAt,
+    /// The tightest obstacle clearance (larger is better).
+    MinObstacleClearance,
+    /// The tightest boid clearance (larger is better).
+    MinBoidClearance,
+    /// The largest |v| (smaller is better).
+    MaxAbsV,
+    /// The largest |ω| (smaller is better).
+    MaxAbsOmega,
+    /// The formation error at the end (smaller is better).
+    FinalFormationError,
+    /// The leader's distance from its target at the end (smaller is better).
+    FinalLeaderDistance,
+    /// Accepted integrator steps (smaller is cheaper).
+    Steps,
+}
+
+impl Metric {
+    /// Every metric, in CSV order.
+    pub const ALL: [Self; 8] = [
+        Self::ConvergedAt,
+        Self::MinObstacleClearance,
+        Self::MinBoidClearance,
+        Self::MaxAbsV,
+        Self::MaxAbsOmega,
+        Self::FinalFormationError,
+        Self::FinalLeaderDistance,
+        Self::Steps,
+    ];
+
+    /// Its CSV column name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::ConvergedAt => "converged_at",
+            Self::MinObstacleClearance => "min_obstacle_clearance",
+            Self::MinBoidClearance => "min_boid_clearance",
+            Self::MaxAbsV => "max_abs_v",
+            Self::MaxAbsOmega => "max_abs_omega",
+            Self::FinalFormationError => "final_formation_error",
+            Self::FinalLeaderDistance => "final_leader_distance",
+            Self::Steps => "steps",
+        }
+    }
+
+    /// Parses a column name.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|metric| metric.name() == text)
+            .ok_or_else(|| {
+                let names: Vec<&str> = Self::ALL.iter().map(|m| m.name()).collect();
+                format!(
+                    "--metric {text}: no such metric; give one of {}",
+                    names.join(", ")
+                )
+            })
+    }
+
+    /// Whether larger values are better.
+    pub fn larger_is_better(self) -> bool {
+        matches!(self, Self::MinObstacleClearance | Self::MinBoidClearance)
+    }
+
+    /// Its value in a row, if it has one.
+    pub fn of(self, row: &Row) -> Option<f64> {
+        let s = &row.summary;
+        let value = match self {
+            Self::ConvergedAt => s.converged_at?,
+            Self::MinObstacleClearance => s.min_obstacle_clearance?,
+            Self::MinBoidClearance => s.min_boid_clearance?,
+            Self::MaxAbsV => s.max_abs_v,
+            Self::MaxAbsOmega => s.max_abs_omega,
+            Self::FinalFormationError => s.final_formation_error,
+            Self::FinalLeaderDistance => s.final_leader_distance,
+            Self::Steps => s.steps.accepted as f64,
+        };
+        value.is_finite().then_some(value)
+    }
+}
+
+/// Which cells this run does: every `count`-th from `index`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// K (0-based).
+    pub index: usize,
+    /// N.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole sweep.
+    pub const ALL: Self = Self { index: 0, count: 1 };
+
+    /// Parses `K/N` (0 ≤ K < N).
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let error = || format!("--shard {text}: give K/N with whole numbers 0 ≤ K < N, like 0/4");
+        let (k, n) = text.split_once('/').ok_or_else(error)?;
+        let index: usize = k.trim().parse().map_err(|_| error())?;
+        let count: usize = n.trim().parse().map_err(|_| error())?;
+        if count == 0 || index >= count {
+            return Err(error());
+        }
+        Ok(Self { index, count })
+    }
+}
+
+/// A sweep to run.
+#[derive(Clone, Debug)]
+pub struct Sweep {
+    /// The scenario every cell starts from.
+    pub scenario: ValidScenario,
+    /// One to three axes.
+    pub axes: Vec<Axis>,
+    /// Simulated seconds per cell.
+    pub t_end_secs: f64,
+    /// Metric of the picture.
+    pub metric: Metric,
+}
+
+/// One cell's result.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    /// The cell's number (row-major, the last axis fastest).
+    pub cell: usize,
+    /// The axes' values.
+    pub values: Vec<f64>,
+    /// What the run came to.
+    pub outcome: Outcome,
+    /// `simulate`'s summary.
+    pub summary: Summary,
+}
+
+/// What the picture and the summary keep of a row: its cell, outcome and
+/// metrics (NaN where a metric has no value), ~80 bytes a cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Point {
+    /// The cell's number.
+    pub cell: usize,
+    /// What the run came to.
+    pub outcome: Outcome,
+    /// [`Metric::ALL`]'s values, in order.
+    pub metrics: [f64; 8],
+}
+
+impl Point {
+    /// The compact form of `row`.
+    pub fn of(row: &Row) -> Self {
+        Self {
+            cell: row.cell,
+            outcome: row.outcome,
+            metrics: Metric::ALL.map(|metric| metric.of(row).unwrap_or(f64::NAN)),
+        }
+    }
+
+    /// The value of `metric`, if it has one.
+    pub fn metric(&self, metric: Metric) -> Option<f64> {
+        let index = Metric::ALL.iter().position(|m| *m == metric)?;
+        Some(self.metrics[index]).filter(|v| v.is_finite())
+    }
+}
+
+/// Why a sweep did not run or did not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// Bad options.
+    #[error("{0}")]
+    Options(String),
+    /// A file could not be read or written.
+    #[error("{path}: {error}")]
+    File {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        error: String,
+    },
+    /// Ctrl-C: the finished rows were kept.
+    #[error("interrupted after {done} of {total} cells; the finished rows are in {path}")]
+    Interrupted {
+        /// Cells done.
+        done: usize,
+        /// Cells this run had.
+        total: usize,
+        /// Where they are.
+        path: PathBuf,
+    },
+}
+
+fn file_error(path: &Path, error: impl std::fmt::Display) -> SweepError {
+    SweepError::File {
+        path: path.to_owned(),
+        error: error.to_string(),
+    }
+}
+
+impl Sweep {
+    /// A sweep of `scenario` over `axes` (parsed `NAME=FROM:TO:COUNT[:log]`),
+    /// refusing more than `max_cells` cells.
+    pub fn new(
+        scenario: ValidScenario,
+        axes: &[String],
+        t_end_secs: f64,
+        metric: Metric,
+        max_cells: usize,
+    ) -> Result<Self, SweepError> {
+        if axes.is_empty() || axes.len() > 3 {
+            return Err(SweepError::Options(format!(
+                "give one to three --vary axes (got {})",
+                axes.len()
+            )));
+        }
+        if !(t_end_secs.is_finite() && t_end_secs > 0.0) {
+            return Err(SweepError::Options(format!(
+                "--t-end is {t_end_secs}; it must be a finite number of seconds > 0"
+            )));
+        }
+        let boids = scenario.model.boid_count;
+        let obstacles = scenario.scenario.params.obstacles.len();
+        let axes = axes
+            .iter()
+            .map(|text| Axis::parse(text, boids, obstacles))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(SweepError::Options)?;
+        for (i, a) in axes.iter().enumerate() {
+            if axes[..i].iter().any(|b| b.name == a.name) {
+                return Err(SweepError::Options(format!(
+                    "--vary {}: the parameter is on two axes",
+                    a.name
+                )));
+            }
+        }
+        let cells = axes
+            .iter()
+            .try_fold(1usize, |cells, axis| cells.checked_mul(axis.count))
+            .unwrap_or(usize::MAX);
+        if cells > max_cells {
+            return Err(SweepError::Options(format!(
+                "the grid has {cells} cells, over the limit of {max_cells}; use fewer values or raise --max-cells"
+            )));
+        }
+        Ok(Self {
+            scenario,
+            axes,
+            t_end_secs,
+            metric,
+        })
+    }
+
+    /// Cells in the whole grid.
+    pub fn cell_count(&self) -> usize {
+        self.axes.iter().map(|axis| axis.count).product()
+    }
+
+    /// The per-axis indices of `cell` (row-major, the last axis fastest).
+    pub fn indices(&self, cell: usize) -> Vec<usize> {
+        let mut rest = cell;
+        let mut indices = vec![0; self.axes.len()];
+        for (slot, axis) in indices.iter_mut().zip(&self.axes).rev() {
+            *slot = rest % axis.count;
+            rest /= axis.count;
+        }
+        indices
+    }
+
+    /// The axes' values of `cell`.
+    pub fn values(&self, cell: usize) -> Vec<f64> {
+        self.indices(cell)
+            .iter()
+            .zip(&self.axes)
+            .map(|(&k, axis)| axis.value(k))
+            .collect()
+    }
+
+    /// The scenario of `cell`: the sweep's scenario with the cell's values.
+    pub fn cell_scenario(&self, cell: usize) -> Scenario {
+        let mut scenario = self.scenario.scenario.clone();
+        let boids = self.scenario.model.boid_count;
+        for (axis, value) in self.axes.iter().zip(self.values(cell)) {
+            axis.apply(&mut scenario.params, value, boids);
+        }
+        scenario
+    }
+
+    /// The `simulate` options a cell runs with: samples every fifth of the
+    /// horizon (the stall rule reads the leader's distance at 80 %).
+    pub fn simulate_options(&self) -> SimulateOptions {
+        SimulateOptions {
+            t_end_secs: self.t_end_secs,
+            sample_dt_secs: STALL_WINDOW_FRACTION * self.t_end_secs,
+            rtol: None,
+            out: None,
+            summary: None,
+        }
+    }
+
+    /// Runs one cell (deterministic: the same cell gives the same row).
+    pub fn run_cell(&self, cell: usize) -> Row {
+        let values = self.values(cell);
+        let scenario = self.cell_scenario(cell);
+        let empty = |error: String| Summary {
+            scenario: scenario.scene.name.clone(),
+            attraction: String::new(),
+            method: String::new(),
+            t_end: 0.0,
+            converged_at: None,
+            min_obstacle_clearance: None,
+            min_boid_clearance: None,
+            max_abs_v: f64::NAN,
+            max_abs_omega: f64::NAN,
+            L_initial: f64::NAN,
+            L_final: f64::NAN,
+            max_L_increase: f64::NAN,
+            final_formation_error: f64::NAN,
+            final_leader_distance: f64::NAN,
+            passages: Vec::new(),
+            steps: Default::default(),
+            error: Some(error),
+        };
+        let valid = match scenario.validate() {
+            Ok(valid) => valid,
+            Err(problems) => {
+                return Row {
+                    cell,
+                    values,
+                    outcome: Outcome::Error,
+                    summary: empty(format!(
+                        "the cell's values are not valid: {}",
+                        problems.to_string().replace('\n', "; ")
+                    )),
+                };
+            }
+        };
+        let options = self.simulate_options();
+        let mut samples = 0usize;
+        let mut distance_at_window = f64::NAN;
+        let window_sample =
+            ((1.0 - STALL_WINDOW_FRACTION) / STALL_WINDOW_FRACTION).round() as usize;
+        let result = simulate::run(&valid, &options, |flock| {
+            if samples == window_sample {
+                distance_at_window = flock.metrics().leader_distance;
+            }
+            samples += 1;
+        });
+        let summary = match result {
+            Ok(summary) => summary,
+            Err(SimulateError::Stopped { summary, .. }) => *summary,
+            Err(error) => empty(error.to_string()),
+        };
+        let outcome = if summary.error.is_some() {
+            Outcome::Error
+        } else if summary.converged_at.is_some() {
+            Outcome::Converged
+        } else {
+            // Stalled: short of its target, and no longer getting closer.
+            let gained = distance_at_window - summary.final_leader_distance;
+            let needed = (STALL_PROGRESS_FRACTION * distance_at_window).max(1e-3);
+            let short = summary.final_leader_distance > valid.model.target_radius;
+            if short && gained < needed {
+                Outcome::Stalled
+            } else {
+                Outcome::Unfinished
+            }
+        };
+        Row {
+            cell,
+            values,
+            outcome,
+            summary,
+        }
+    }
+
+    /// The sweep's id: a hash of the scenario (as saved), the axes and the
+    /// horizon. Shards of one sweep share it.
+    pub fn id(&self) -> String {
+        let scenario = toml::to_string(&self.scenario.scenario).unwrap_or_default();
+        let axes: Vec<String> = self.axes.iter().map(Axis::spec_text).collect();
+        let text = format!("{scenario}\n{}\n{}", axes.join(" "), self.t_end_secs);
+        // FNV-1a, 64 bits: stable across builds and machines.
+        let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+        for byte in text.bytes() {
+            hash ^= u64::from(byte);
+            hash = hash.wrapping_mul(0x0100_0000_01b3);
+        }
+        format!("{hash:016x}")
+    }
+
+    /// The CSV header.
+    pub fn csv_header(&self) -> String {
+        let mut columns: Vec<String> = vec!["cell".to_owned()];
+        columns.extend(self.axes.iter().map(|axis| axis.name.clone()));
+        columns.extend(
+            [
+                "outcome",
+                "converged_at",
+                "min_obstacle_clearance",
+                "min_boid_clearance",
+                "max_abs_v",
+                "max_abs_omega",
+                "L_initial",
+                "L_final",
+                "max_L_increase",
+                "final_formation_error",
+                "final_leader_distance",
+                "passages_above",
+                "passages_gap",
+                "passages_below",
+                "passages_did_not_pass",
+                "steps",
+                "error",
+            ]
+            .map(str::to_owned),
+        );
+        columns.join(",")
+    }
+}
+
+/// A number for the CSV: the shortest text that reads back to it; empty for none.
+fn number(value: Option<f64>) -> String {
+    match value {
+        Some(v) if v.is_finite() => format!("{v}"),
+        _ => String::new(),
+    }
+}
+
+impl Row {
+    /// The CSV line (no newline).
+    pub fn csv(&self) -> String {
+        let s = &self.summary;
+        let count = |side: PassageSide| s.passages.iter().filter(|p| p.side == side).count();
+        let mut fields: Vec<String> = vec![self.cell.to_string()];
+        fields.extend(self.values.iter().map(|v| number(Some(*v))));
+        fields.push(self.outcome.name().to_owned());
+        fields.extend(
+            [
+                s.converged_at,
+                s.min_obstacle_clearance,
+                s.min_boid_clearance,
+                Some(s.max_abs_v),
+                Some(s.max_abs_omega),
+                Some(s.L_initial),
+                Some(s.L_final),
+                Some(s.max_L_increase),
+                Some(s.final_formation_error),
+                Some(s.final_leader_distance),
+            ]
+            .map(number),
+        );
+        for side in [
+            PassageSide::Above,
+            PassageSide::Gap,
+            PassageSide::Below,
+            PassageSide::DidNotPass,
+        ] {
+            fields.push(count(side).to_string());
+        }
+        fields.push(s.steps.accepted.to_string());
+        let error = s.error.clone().unwrap_or_default();
+        fields.push(if error.contains([',', '"', '\n']) {
+            format!("\"{}\"", error.replace('"', "\"\"").replace('\n', " "))
+        } else {
+            error
+        });
+        fields.join(",")
+    }
+}
+
+/// What `summary.json` holds.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SweepSummary {
+    /// The sweep's id (shards of one sweep share it).
+    pub id: String,
+    /// The scenario's name.
+    pub scenario: String,
+    /// The axes as given.
+    pub axes: Vec<String>,
+    /// Simulated seconds per cell.
+    pub t_end: f64,
+    /// The picture's metric.
+    pub metric: Metric,
+    /// Cells in the whole grid.
+    pub cells: usize,
+    /// The shard this directory holds.
+    pub shard: Shard,
+    /// Cells in this directory.
+    pub rows: usize,
+    /// Cells per outcome.
+    pub outcomes: std::collections::BTreeMap<String, usize>,
+    /// The best cell per metric: its number, values and the metric's value.
+    pub best: std::collections::BTreeMap<String, Best>,
+    /// Wall time (s).
+    pub wall_secs: f64,
+    /// Cells per second of wall time.
+    pub cells_per_sec: f64,
+    /// Worker threads.
+    pub jobs: usize,
+}
+
+/// The best cell for a metric.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Best {
+    /// The cell's number.
+    pub cell: usize,
+    /// Its axes' values.
+    pub values: Vec<f64>,
+    /// The metric there.
+    pub value: f64,
+}
+
+/// The best cell per metric (among cells that did not stop on an error;
+/// `converged_at` among converged ones).
+pub fn best_cells(sweep: &Sweep, points: &[Point]) -> std::collections::BTreeMap<String, Best> {
+    let mut best = std::collections::BTreeMap::new();
+    for metric in Metric::ALL {
+        let candidate = points
+            .iter()
+            .filter(|point| point.outcome != Outcome::Error)
+            .filter_map(|point| point.metric(metric).map(|value| (point, value)))
+            .reduce(|a, b| {
+                let better = if metric.larger_is_better() {
+                    b.1 > a.1
+                } else {
+                    b.1 < a.1
+                };
+                if better { b } else { a }
+            });
+        if let Some((row, value)) = candidate {
+            best.insert(
+                metric.name().to_owned(),
+                Best {
+                    cell: row.cell,
+                    values: sweep.values(row.cell),
+                    value,
+                },
+            );
+        }
+    }
+    best
+}
+
+/// Progress of a running sweep (cells done of the run's total).
+pub type Progress<'a> = dyn Fn(usize, usize) + 'a;
+
+/// Runs the cells of `shard` on `jobs` threads, calling `sink` with each
+/// chunk's rows (in cell order) and `progress` after it, and stopping after
+/// the current chunk once `stop` is set; returns the compact points.
+pub fn run_cells(
+    sweep: &Sweep,
+    shard: Shard,
+    jobs: usize,
+    stop: &AtomicBool,
+    progress: &Progress<'_>,
+    sink: &mut dyn FnMut(&[Row]) -> Result<(), SweepError>,
+) -> Result<Vec<Point>, SweepError> {
+    let cells: Vec<usize> = (shard.index..sweep.cell_count())
+        .step_by(shard.count)
+        .collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .thread_name(|i| format!("sweep-{i}"))
+        .build()
+        .map_err(|error| {
+            SweepError::Options(format!("cannot start the worker threads: {error}"))
+        })?;
+    let mut points: Vec<Point> = Vec::with_capacity(cells.len());
+    for chunk in cells.chunks(CHUNK) {
+        if stop.load(Ordering::Relaxed) {
+            break;
+        }
+        let done: Vec<Row> =
+            pool.install(|| chunk.par_iter().map(|&cell| sweep.run_cell(cell)).collect());
+        sink(&done)?;
+        // Only the compact points stay in memory (for the picture and the summary).
+        points.extend(done.iter().map(Point::of));
+        progress(points.len(), cells.len());
+    }
+    Ok(points)
+}
+
+/// Options of `flockfield sweep`.
+#[derive(Clone, Debug)]
+pub struct SweepOptions {
+    /// Output directory (created).
+    pub out_dir: PathBuf,
+    /// Worker threads.
+    pub jobs: usize,
+    /// Which cells.
+    pub shard: Shard,
+}
+
+/// Runs a sweep into `options.out_dir`: `sweep.csv`, `sweep.png` (one or two
+/// axes), `summary.json`. `stop` interrupts it after the current chunk.
+pub fn run(
+    sweep: &Sweep,
+    options: &SweepOptions,
+    stop: &AtomicBool,
+    progress: &Progress<'_>,
+) -> Result<SweepSummary, SweepError> {
+    let started = Instant::now();
+    std::fs::create_dir_all(&options.out_dir).map_err(|e| file_error(&options.out_dir, e))?;
+    // The swept scenario beside the rows: a merge (or a person) rebuilds the sweep from it.
+    let scenario_path = options.out_dir.join(SCENARIO_FILE);
+    crate::config::save(&sweep.scenario.scenario, &scenario_path)
+        .map_err(|e| file_error(&scenario_path, e))?;
+    let csv_path = options.out_dir.join("sweep.csv");
+    let temp = crate::config::temporary_beside(&csv_path, ".csv.part")
+        .map_err(|e| file_error(&csv_path, e))?;
+    let mut file = std::io::BufWriter::new(temp);
+    writeln!(file, "{}", sweep.csv_header()).map_err(|e| file_error(&csv_path, e))?;
+    let rows = run_cells(
+        sweep,
+        options.shard,
+        options.jobs,
+        stop,
+        progress,
+        &mut |chunk| {
+            for row in chunk {
+                writeln!(file, "{}", row.csv()).map_err(|e| file_error(&csv_path, e))?;
+            }
+            file.flush().map_err(|e| file_error(&csv_path, e))
+        },
+    )?;
+    let total = (options.shard.index..sweep.cell_count())
+        .step_by(options.shard.count)
+        .count();
+    let temp = file
+        .into_inner()
+        .map_err(|e| file_error(&csv_path, e.error()))?;
+    if rows.len() < total {
+        let partial = options.out_dir.join("sweep.partial.csv");
+        temp.persist(&partial)
+            .map_err(|e| file_error(&partial, e.error))?;
+        return Err(SweepError::Interrupted {
+            done: rows.len(),
+            total,
+            path: partial,
+        });
+    }
+    temp.persist(&csv_path)
+        .map_err(|e| file_error(&csv_path, e.error))?;
+    let wall = started.elapsed();
+    finish(
+        sweep,
+        options.shard,
+        &rows,
+        &options.out_dir,
+        wall,
+        options.jobs,
+    )
+}
+
+/// Writes `sweep.png` and `summary.json` for `rows`.
+fn finish(
+    sweep: &Sweep,
+    shard: Shard,
+    rows: &[Point],
+    out_dir: &Path,
+    wall: Duration,
+    jobs: usize,
+) -> Result<SweepSummary, SweepError> {
+    if sweep.axes.len() <= 2 {
+        let path = out_dir.join("sweep.png");
+        picture::write(sweep, rows, &path)?;
+    }
+    let mut outcomes = std::collections::BTreeMap::new();
+    for outcome in [
+        Outcome::Converged,
+        Outcome::Stalled,
+        Outcome::Error,
+        Outcome::Unfinished,
+    ] {
+        outcomes.insert(
+            outcome.name().to_owned(),
+            rows.iter().filter(|row| row.outcome == outcome).count(),
+        );
+    }
+    let summary = SweepSummary {
+        id: sweep.id(),
+        scenario: sweep.scenario.scenario.scene.name.clone(),
+        axes: sweep.axes.iter().map(Axis::spec_text).collect(),
+        t_end: sweep.t_end_secs,
+        metric: sweep.metric,
+        cells: sweep.cell_count(),
+        shard,
+        rows: rows.len(),
+        outcomes,
+        best: best_cells(sweep, rows),
+        wall_secs: wall.as_secs_f64(),
+        cells_per_sec: rows.len() as f64 / wall.as_secs_f64().max(1e-9),
+        jobs,
+    };
+    let path = out_dir.join("summary.json");
+    let json = serde_json::to_string_pretty(&summary).map_err(|e| file_error(&path, e))?;
+    crate::config::write_atomically(&path, json.as_bytes()).map_err(|e| file_error(&path, e))?;
+    Ok(summary)
+}
+
+/// The swept scenario's file in a sweep's directory.
+pub const SCENARIO_FILE: &str = "scenario.toml";
+
+/// Joins the shard directories `dirs` of one sweep into `out_dir` (the
+/// `sweep.csv` an unsharded run writes, its picture and summary), the sweep
+/// rebuilt from the first directory's scenario and summary. Refuses shards
+/// of different sweeps, repeated or missing shards.
+pub fn merge_dirs(dirs: &[PathBuf], out_dir: &Path) -> Result<SweepSummary, SweepError> {
+    let first = dirs
+        .first()
+        .ok_or_else(|| SweepError::Options("give the shards' directories to merge".to_owned()))?;
+    let path = first.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| file_error(&path, e))?;
+    let summary: SweepSummary = serde_json::from_str(&text).map_err(|e| file_error(&path, e))?;
+    let scenario_path = first.join(SCENARIO_FILE);
+    let scenario =
+        crate::config::load(&scenario_path).map_err(|e| file_error(&scenario_path, e))?;
+    let sweep = Sweep::new(
+        scenario,
+        &summary.axes,
+        summary.t_end,
+        summary.metric,
+        usize::MAX,
+    )?;
+    merge(&sweep, dirs, out_dir)
+}
+
+/// Joins the shard directories `dirs` of `sweep` into `out_dir`.
+pub fn merge(sweep: &Sweep, dirs: &[PathBuf], out_dir: &Path) -> Result<SweepSummary, SweepError> {
+    let started = Instant::now();
+    let id = sweep.id();
+    let mut shards: Vec<(Shard, PathBuf)> = Vec::new();
+    for dir in dirs {
+        let path = dir.join("summary.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| file_error(&path, e))?;
+        let summary: SweepSummary =
+            serde_json::from_str(&text).map_err(|e| file_error(&path, e))?;
+        if summary.id != id {
+            return Err(SweepError::Options(format!(
+                "{}: shard of another sweep (id {}, axes {}); this sweep is {id} ({})",
+                dir.display(),
+                summary.id,
+                summary.axes.join(" "),
+                sweep
+                    .axes
+                    .iter()
+                    .map(Axis::spec_text)
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            )));
+        }
+        if let Some((_, other)) = shards.iter().find(|(s, _)| *s == summary.shard) {
+            return Err(SweepError::Options(format!(
+                "{} and {} are the same shard {}/{}",
+                other.display(),
+                dir.display(),
+                summary.shard.index,
+                summary.shard.count
+            )));
+        }
+        shards.push((summary.shard, dir.clone()));
+    }
+    let count = shards.first().map_or(1, |(s, _)| s.count);
+    if let Some((s, dir)) = shards.iter().find(|(s, _)| s.count != count) {
+        return Err(SweepError::Options(format!(
+            "{}: shard {}/{} of a split into {} shards; the others are of {count}",
+            dir.display(),
+            s.index,
+            s.count,
+            s.count
+        )));
+    }
+    let missing: Vec<String> = (0..count)
+        .filter(|k| !shards.iter().any(|(s, _)| s.index == *k))
+        .map(|k| format!("{k}/{count}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(SweepError::Options(format!(
+            "shards missing: {} (give every shard's directory)",
+            missing.join(", ")
+        )));
+    }
+    // Every shard's rows, back in cell order (re-read from the CSVs, one line per cell).
+    let mut lines: Vec<(usize, String)> = Vec::with_capacity(sweep.cell_count());
+    let header = sweep.csv_header();
+    for (_, dir) in &shards {
+        let path = dir.join("sweep.csv");
+        let text = std::fs::read_to_string(&path).map_err(|e| file_error(&path, e))?;
+        let mut it = text.lines();
+        if it.next() != Some(header.as_str()) {
+            return Err(file_error(&path, "its header is not this sweep's"));
+        }
+        for line in it {
+            let cell: usize = line
+                .split(',')
+                .next()
+                .and_then(|c| c.parse().ok())
+                .ok_or_else(|| {
+                    file_error(&path, format!("a row without its cell number: {line}"))
+                })?;
+            lines.push((cell, line.to_owned()));
+        }
+    }
+    lines.sort_by_key(|(cell, _)| *cell);
+    if lines.len() != sweep.cell_count()
+        || lines.iter().enumerate().any(|(i, (cell, _))| i != *cell)
+    {
+        return Err(SweepError::Options(format!(
+            "the shards hold {} rows for {} cells; a shard is incomplete",
+            lines.len(),
+            sweep.cell_count()
+        )));
+    }
+    std::fs::create_dir_all(out_dir).map_err(|e| file_error(out_dir, e))?;
+    let mut csv = header.clone();
+    csv.push('\n');
+    for (_, line) in &lines {
+        csv.push_str(line);
+        csv.push('\n');
+    }
+    let csv_path = out_dir.join("sweep.csv");
+    crate::config::write_atomically(&csv_path, csv.as_bytes())
+        .map_err(|e| file_error(&csv_path, e))?;
+    // The picture and the summary need the rows as numbers: run nothing, parse them.
+    let rows: Vec<Point> = lines
+        .iter()
+        .map(|(cell, line)| parse_point(sweep, *cell, line))
+        .collect();
+    finish(sweep, Shard::ALL, &rows, out_dir, started.elapsed(), 1)
+}
+
+/// The point of a CSV line (the numbers the picture and the summary use).
+fn parse_point(sweep: &Sweep, cell: usize, line: &str) -> Point {
+    let fields: Vec<&str> = line.split(',').collect();
+    let a = sweep.axes.len();
+    let num = |i: usize| {
+        fields
+            .get(i)
+            .and_then(|f| f.parse::<f64>().ok())
+            .unwrap_or(f64::NAN)
+    };
+    let outcome = match fields.get(1 + a).copied() {
+        Some("converged") => Outcome::Converged,
+        Some("stalled") => Outcome::Stalled,
+        Some("unfinished") => Outcome::Unfinished,
+        _ => Outcome::Error,
+    };
+    let base = 2 + a;
+    // Column offsets of the metrics after `outcome`, in Metric::ALL's order.
+    let columns = [0, 1, 2, 3, 4, 8, 9, 14];
+    Point {
+        cell,
+        outcome,
+        metrics: columns.map(|offset| num(base + offset)),
+    }
+}
