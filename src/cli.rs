@@ -102,7 +102,7 @@ pub enum Command {
     Sweep {
         /// A scenario file, or a built-in name.
         scenario: PathBuf,
-        /// An axis, NAME=FROM:TO:COUNT[:log] (NAME as in the scenario file:
+        /// An axis, `NAME=FROM:TO:COUNT[:log]` (NAME as in the scenario file:
         /// gains.alpha, limits.v_max, gains.alpha.3 for boid 3, obstacles.1.radius); one to three.
         #[arg(long = "vary", required = true)]
         vary: Vec<String>,
