@@ -23,6 +23,9 @@ use crate::runner::{RunMode, SimCommand, SimHandle, SimSnapshot};
 use crate::sim::{Scenario, SceneConfig, ValidScenario};
 use crate::ui::{Level, UiAction, UiState};
 
+/// Cells a sweep from the panel may have.
+const SWEEP_MAX_CELLS: usize = 40_000;
+
 /// Budget for draining the simulation's events each frame.
 const EVENT_BUDGET: Duration = Duration::from_millis(2);
 
@@ -539,6 +542,59 @@ impl WindowState {
             UiAction::SavePinned(path) => self.save_pinned(&path),
             UiAction::ClearAbandoned => self.trails.clear_abandoned(),
             UiAction::Presentation(on) => self.presentation = on,
+            UiAction::StartSweep(request) => self.start_sweep(&request),
+            UiAction::CancelSweep => {
+                if let Some(job) = &self.ui.sweep.job {
+                    job.cancel();
+                }
+            }
+        }
+    }
+
+    /// Starts a sweep from the scenario's start with the values in force, on
+    /// every core but one (the window and the simulation keep theirs).
+    fn start_sweep(&mut self, request: &crate::ui::sweep_ui::SweepRequest) {
+        let Some(params) = self.snapshot.params.as_deref() else {
+            return;
+        };
+        let scenario = Scenario {
+            scene: self.scene.clone(),
+            params: params.clone(),
+        };
+        let result = scenario
+            .validate()
+            .map_err(|problems| format!("the sweep's scenario is not valid:\n{problems}"))
+            .and_then(|valid| {
+                crate::sweep::Sweep::new(
+                    valid,
+                    &request.axes,
+                    request.t_end_secs,
+                    request.metric,
+                    SWEEP_MAX_CELLS,
+                )
+                .map_err(|error| error.to_string())
+            });
+        let sweep = match result {
+            Ok(sweep) => sweep,
+            Err(message) => {
+                self.ui.message(message, Level::Refusal);
+                return;
+            }
+        };
+        let jobs = std::thread::available_parallelism()
+            .map_or(1, usize::from)
+            .saturating_sub(1)
+            .max(1);
+        let window = self.window.clone();
+        match crate::sweep::background::SweepJob::start(
+            sweep,
+            jobs,
+            Box::new(move || window.request_redraw()),
+        ) {
+            Ok(job) => self.ui.sweep.job = Some(job),
+            Err(error) => self
+                .ui
+                .message(format!("cannot start the sweep: {error}"), Level::Error),
         }
     }
 

@@ -13,6 +13,7 @@
 //! axes and the times) into the file an unsharded run writes, byte for byte.
 
 pub mod axis;
+pub mod background;
 pub mod picture;
 
 use std::io::Write as _;

@@ -16,6 +16,7 @@ pub mod params_ui;
 pub mod plots_ui;
 pub mod prediction_ui;
 pub mod status_ui;
+pub mod sweep_ui;
 pub mod timeline_ui;
 
 use std::path::PathBuf;
@@ -47,6 +48,10 @@ pub enum UiAction {
     ClearAbandoned,
     /// Presentation mode on or off: no panel, status line, timeline or colour bar.
     Presentation(bool),
+    /// Start a sweep from the scenario's start with the values in force.
+    StartSweep(sweep_ui::SweepRequest),
+    /// Stop the running sweep.
+    CancelSweep,
 }
 
 /// Edits kept for undo.
@@ -99,6 +104,8 @@ pub struct UiState {
     pub pinned_path: String,
     /// The time the timeline's drag sent last (no repeats while the pointer rests).
     pub last_seek: Option<f64>,
+    /// The Sweep section.
+    pub sweep: sweep_ui::SweepPanel,
 }
 
 impl Default for UiState {
@@ -126,6 +133,7 @@ impl Default for UiState {
             pinned: None,
             pinned_path: "pinned.toml".to_owned(),
             last_seek: None,
+            sweep: sweep_ui::SweepPanel::default(),
         }
     }
 }
@@ -239,6 +247,7 @@ pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) 
             ))));
         }
         params_ui::view_ui(ui, state, snapshot, &mut actions);
+        sweep_ui::sweep_ui(ui, state, snapshot, &mut actions);
         plots_ui::plots_ui(ui, state, snapshot.prediction.as_deref());
     });
     actions

@@ -1,0 +1,349 @@
+//! The Sweep section: one or two parameters with their ranges, a metric and
+//! a horizon; Run starts the sweep behind the window (from the scenario's
+//! start with the values in force), Cancel stops it; the map fills in as
+//! cells finish, a hover shows a cell's summary, a click applies its values
+//! to the live flock as one edit (refused like any other if invalid now).
+
+use std::sync::Arc;
+
+use crate::render::colormap::viridis_srgb;
+use crate::runner::{SimCommand, SimSnapshot};
+use crate::sim::params::spec::{self, Slot};
+use crate::sweep::background::SweepJob;
+use crate::sweep::{Metric, Outcome};
+use crate::ui::{UiAction, UiState};
+
+/// One axis as edited in the panel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AxisEdit {
+    /// The parameter's key (`gains.alpha`).
+    pub name: String,
+    /// First value.
+    pub from: f64,
+    /// Last value.
+    pub to: f64,
+    /// Values.
+    pub count: usize,
+    /// Log spacing.
+    pub log: bool,
+}
+
+impl AxisEdit {
+    /// The `--vary` text of this axis.
+    pub fn text(&self) -> String {
+        format!(
+            "{}={}:{}:{}{}",
+            self.name,
+            self.from,
+            self.to,
+            self.count,
+            if self.log { ":log" } else { "" }
+        )
+    }
+}
+
+/// The section's state.
+#[derive(Clone, Debug)]
+pub struct SweepPanel {
+    /// The first axis (columns of the map).
+    pub first: AxisEdit,
+    /// The second axis (rows), when on.
+    pub second: Option<AxisEdit>,
+    /// The map's metric.
+    pub metric: Metric,
+    /// Simulated seconds per cell.
+    pub t_end_secs: f64,
+    /// The sweep running or last run.
+    pub job: Option<Arc<SweepJob>>,
+}
+
+impl Default for SweepPanel {
+    fn default() -> Self {
+        Self {
+            first: AxisEdit {
+                name: "gains.alpha".to_owned(),
+                from: 0.2,
+                to: 2.0,
+                count: 12,
+                log: false,
+            },
+            second: Some(AxisEdit {
+                name: "gains.beta".to_owned(),
+                from: 0.002,
+                to: 0.05,
+                count: 12,
+                log: true,
+            }),
+            metric: Metric::ConvergedAt,
+            t_end_secs: 300.0,
+            job: None,
+        }
+    }
+}
+
+/// A sweep the panel asks the window to start.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepRequest {
+    /// The axes as `--vary` texts, columns first then rows.
+    pub axes: Vec<String>,
+    /// Simulated seconds per cell.
+    pub t_end_secs: f64,
+    /// The map's metric.
+    pub metric: Metric,
+}
+
+/// The parameters a panel axis may vary: every declared live number (not
+/// whole numbers), and the obstacles' centres and radii.
+pub fn axis_names(obstacle_count: usize) -> Vec<String> {
+    let mut names: Vec<String> = spec::LIVE
+        .iter()
+        .filter(|spec| !matches!(spec.slot, Slot::Count { .. }))
+        .map(|spec| spec.key.to_owned())
+        .collect();
+    for k in 1..=obstacle_count {
+        for field in ["x", "y", "radius"] {
+            names.push(format!("obstacles.{k}.{field}"));
+        }
+    }
+    names
+}
+
+fn axis_ui(ui: &mut egui::Ui, id: &str, axis: &mut AxisEdit, names: &[String]) {
+    ui.horizontal(|ui| {
+        let label = ui.label("parameter");
+        egui::ComboBox::from_id_salt(id)
+            .selected_text(axis.name.clone())
+            .show_ui(ui, |ui| {
+                for name in names {
+                    ui.selectable_value(&mut axis.name, name.clone(), name);
+                }
+            })
+            .response
+            .labelled_by(label.id);
+        ui.checkbox(&mut axis.log, "log");
+    });
+    ui.horizontal(|ui| {
+        let name = ui.label("from");
+        ui.add(egui::DragValue::new(&mut axis.from).speed(0.01))
+            .labelled_by(name.id);
+        let name = ui.label("to");
+        ui.add(egui::DragValue::new(&mut axis.to).speed(0.01))
+            .labelled_by(name.id);
+        let name = ui.label("values");
+        ui.add(egui::DragValue::new(&mut axis.count).range(1..=200))
+            .labelled_by(name.id);
+    });
+}
+
+/// The Sweep section.
+pub fn sweep_ui(
+    ui: &mut egui::Ui,
+    state: &mut UiState,
+    snapshot: &SimSnapshot,
+    actions: &mut Vec<UiAction>,
+) {
+    egui::CollapsingHeader::new("Sweep (map the gains)")
+        .default_open(false)
+        .show(ui, |ui| {
+            let obstacles = snapshot.params.as_ref().map_or(0, |p| p.obstacles.len());
+            let names = axis_names(obstacles);
+            let panel = &mut state.sweep;
+            ui.label("columns");
+            axis_ui(ui, "sweep_first", &mut panel.first, &names);
+            let mut two = panel.second.is_some();
+            ui.checkbox(&mut two, "rows: a second parameter");
+            if two && panel.second.is_none() {
+                panel.second = SweepPanel::default().second;
+            } else if !two {
+                panel.second = None;
+            }
+            if let Some(second) = &mut panel.second {
+                axis_ui(ui, "sweep_second", second, &names);
+            }
+            ui.horizontal(|ui| {
+                let name = ui.label("metric");
+                egui::ComboBox::from_id_salt("sweep_metric")
+                    .selected_text(panel.metric.name())
+                    .show_ui(ui, |ui| {
+                        for metric in Metric::ALL {
+                            ui.selectable_value(&mut panel.metric, metric, metric.name());
+                        }
+                    })
+                    .response
+                    .labelled_by(name.id);
+                let name = ui.label("t end (s)");
+                ui.add(egui::DragValue::new(&mut panel.t_end_secs).range(1.0..=3600.0))
+                    .labelled_by(name.id);
+            });
+            let running = panel
+                .job
+                .as_ref()
+                .and_then(|job| job.with_view(|view| !view.finished))
+                .unwrap_or(false);
+            ui.horizontal(|ui| {
+                if ui
+                    .add_enabled(!running, egui::Button::new("Run sweep"))
+                    .on_hover_text("every cell is a whole run from the scenario's start with the values in force and the cell's values")
+                    .clicked()
+                {
+                    let mut axes = vec![panel.first.text()];
+                    if let Some(second) = &panel.second {
+                        axes.insert(0, second.text());
+                    }
+                    actions.push(UiAction::StartSweep(SweepRequest {
+                        axes,
+                        t_end_secs: panel.t_end_secs,
+                        metric: panel.metric,
+                    }));
+                }
+                if ui.add_enabled(running, egui::Button::new("Cancel")).clicked() {
+                    actions.push(UiAction::CancelSweep);
+                }
+            });
+            let Some(job) = panel.job.clone() else {
+                return;
+            };
+            map_ui(ui, state, &job, actions);
+        });
+}
+
+/// The map of the running or finished sweep.
+fn map_ui(ui: &mut egui::Ui, state: &UiState, job: &SweepJob, actions: &mut Vec<UiAction>) {
+    let sweep = &job.sweep;
+    let metric = state.sweep.metric;
+    let Some((done, wall, finished, cancelled, error)) =
+        job.with_view(|v| (v.done, v.wall, v.finished, v.cancelled, v.error.clone()))
+    else {
+        return;
+    };
+    let total = sweep.cell_count();
+    let rate = done as f64 / wall.as_secs_f64().max(1e-9);
+    let status = if cancelled {
+        format!("cancelled: {done} of {total} cells")
+    } else if finished {
+        format!(
+            "{total} cells in {:.1} s ({rate:.0} cells/s)",
+            wall.as_secs_f64()
+        )
+    } else {
+        format!("{done} of {total} cells ({rate:.0} cells/s)")
+    };
+    ui.label(status);
+    if !finished {
+        ui.add(egui::ProgressBar::new(done as f32 / total.max(1) as f32).desired_height(6.0));
+    }
+    if let Some(error) = error {
+        ui.colored_label(egui::Color32::from_rgb(255, 110, 110), error);
+    }
+    let columns = sweep.axes.last().map_or(1, |a| a.count);
+    let rows = if sweep.axes.len() >= 2 {
+        sweep.axes[0].count
+    } else {
+        1
+    };
+    let width = ui.available_width().max(60.0);
+    let cell_w = width / columns as f32;
+    let cell_h = (cell_w).clamp(6.0, 24.0);
+    let (rect, response) = ui.allocate_exact_size(
+        egui::vec2(width, cell_h * rows as f32),
+        egui::Sense::click(),
+    );
+    response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Grid, true, "sweep map"));
+    let painter = ui.painter_at(rect);
+    let values: Vec<f64> = job
+        .with_view(|v| {
+            v.points
+                .iter()
+                .flatten()
+                .filter_map(|p| p.metric(metric))
+                .collect()
+        })
+        .unwrap_or_default();
+    let (low, high) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(*v), hi.max(*v))
+        });
+    let span = if high > low { high - low } else { 1.0 };
+    let cell_at = |pos: egui::Pos2| -> Option<usize> {
+        if !rect.contains(pos) {
+            return None;
+        }
+        let column = (((pos.x - rect.left()) / cell_w) as usize).min(columns - 1);
+        let row_from_top = (((pos.y - rect.top()) / cell_h) as usize).min(rows - 1);
+        let row = rows - 1 - row_from_top;
+        Some(row * columns + column)
+    };
+    job.with_view(|view| {
+        for cell in 0..total {
+            let indices = sweep.indices(cell);
+            let column = *indices.last().unwrap_or(&0);
+            let row = if sweep.axes.len() >= 2 { indices[0] } else { 0 };
+            let min = egui::pos2(
+                rect.left() + column as f32 * cell_w,
+                rect.top() + (rows - 1 - row) as f32 * cell_h,
+            );
+            let cell_rect = egui::Rect::from_min_size(min, egui::vec2(cell_w - 1.0, cell_h - 1.0));
+            let color = match view.points.get(cell).copied().flatten() {
+                None => egui::Color32::from_gray(35),
+                Some(point) => match point.metric(metric) {
+                    Some(value) => {
+                        let [r, g, b] = viridis_srgb(((value - low) / span) as f32)
+                            .map(|c| (c.clamp(0.0, 1.0) * 255.0) as u8);
+                        egui::Color32::from_rgb(r, g, b)
+                    }
+                    None if point.outcome == Outcome::Error => egui::Color32::from_rgb(150, 50, 50),
+                    None => egui::Color32::from_gray(80),
+                },
+            };
+            painter.rect_filled(cell_rect, 0.0, color);
+        }
+    });
+    ui.small(format!(
+        "{}: {} … {} (dark red: stopped, grey: no value)",
+        metric.name(),
+        crate::sweep::picture::label(low),
+        crate::sweep::picture::label(high)
+    ));
+    let hovered = response.hover_pos().and_then(cell_at);
+    let clicked = if response.clicked() {
+        response.interact_pointer_pos().and_then(cell_at)
+    } else {
+        None
+    };
+    if let Some(cell) = hovered {
+        let text = job
+            .with_view(|view| match view.rows.get(cell).and_then(Option::as_ref) {
+                Some(row) => {
+                    let values: Vec<String> = sweep
+                        .axes
+                        .iter()
+                        .zip(&row.values)
+                        .map(|(axis, v)| format!("{} = {}", axis.name, crate::sweep::picture::label(*v)))
+                        .collect();
+                    let s = &row.summary;
+                    format!(
+                        "{}\n{}; converged at {}; min clearances: obstacle {}, boid {}; leader {:.3} from its target; {} steps\nclick: apply these values",
+                        values.join(", "),
+                        row.outcome.name(),
+                        s.converged_at.map_or("—".to_owned(), |t| format!("{t:.1} s")),
+                        s.min_obstacle_clearance.map_or("—".to_owned(), |c| format!("{c:.3}")),
+                        s.min_boid_clearance.map_or("—".to_owned(), |c| format!("{c:.3}")),
+                        s.final_leader_distance,
+                        s.steps.accepted
+                    )
+                }
+                None => "not run yet".to_owned(),
+            })
+            .unwrap_or_default();
+        response.clone().on_hover_text(text);
+    }
+    if let Some(cell) = clicked {
+        let mut params = state.params.clone();
+        let boids = sweep.scenario.model.boid_count;
+        for (axis, value) in sweep.axes.iter().zip(sweep.values(cell)) {
+            axis.apply(&mut params, value, boids);
+        }
+        actions.push(UiAction::Sim(SimCommand::SetParams(Box::new(params))));
+    }
+}
