@@ -189,7 +189,7 @@ fn log_run_reports_the_stall() {
         String::from_utf8_lossy(&output.stderr)
     );
     let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
-    assert_eq!(json["method"], "rosenbrock");
+    assert_eq!(json["method"], "rodas4");
     assert!(json["converged_at"].is_null());
     assert!(
         json["passages"]

@@ -106,9 +106,14 @@ fn max_position_difference(a: &Flock, b: &Flock) -> f64 {
 
 #[test]
 fn dopri5_and_rosenbrock_agree() {
-    for name in ["arrowhead", "arrowhead-log"] {
+    for (name, method) in [
+        ("arrowhead", Method::Rosenbrock),
+        ("arrowhead-log", Method::Rosenbrock),
+        ("arrowhead", Method::Rodas4),
+        ("arrowhead-log", Method::Rodas4),
+    ] {
         let explicit = run_with(name, Method::Dopri5, 1e-8, 5.0);
-        let implicit = run_with(name, Method::Rosenbrock, 1e-8, 5.0);
+        let implicit = run_with(name, method, 1e-8, 5.0);
         let difference = max_position_difference(&explicit, &implicit);
         assert!(
             difference < 1e-4,
@@ -121,7 +126,7 @@ fn dopri5_and_rosenbrock_agree() {
 
 #[test]
 fn tighter_tolerances_converge() {
-    for method in [Method::Dopri5, Method::Rosenbrock] {
+    for method in [Method::Dopri5, Method::Rosenbrock, Method::Rodas4] {
         let coarse = run_with("circular", method, 1e-5, 8.0);
         let fine = run_with("circular", method, 1e-9, 8.0);
         let finer = run_with("circular", method, 1e-11, 8.0);
@@ -148,4 +153,52 @@ fn rosenbrock_takes_far_fewer_steps_on_the_stiff_log_system() {
         e.accepted
     );
     assert!(i.field_evals < e.field_evals, "{i:?} vs {e:?}");
+}
+
+/// The state of a run with `atol` tightened with `rtol` (for global errors).
+fn state_with(name: &str, method: Method, rtol: f64, t_end: f64) -> (Vec<f64>, u64) {
+    let mut scenario = common::builtin(name);
+    scenario.model.method = method;
+    scenario.model.rtol = rtol;
+    scenario.model.atol = scenario.model.atol.min(1e-3 * rtol);
+    let mut flock = Flock::new(&scenario).unwrap();
+    flock.advance_to(t_end).unwrap();
+    (flock.state().to_vec(), flock.integrator_stats().accepted)
+}
+
+#[test]
+fn rodas4_is_accurate_where_the_second_order_pair_is_not() {
+    // Against Dopri5 at rtol 1e-13 (262 793 steps to t = 40; 10 s here), at rtol 1e-10.
+    let t = 10.0;
+    let (reference, _) = state_with("arrowhead-log", Method::Dopri5, 1e-13, t);
+    let error = |state: &[f64]| {
+        reference
+            .iter()
+            .zip(state)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    let (rodas, rodas_steps) = state_with("arrowhead-log", Method::Rodas4, 1e-10, t);
+    let (ros, ros_steps) = state_with("arrowhead-log", Method::Rosenbrock, 1e-10, t);
+    let (rodas_error, ros_error) = (error(&rodas), error(&ros));
+    assert!(rodas_error <= 1e-7, "Rodas4's global error {rodas_error:e}");
+    assert!(
+        rodas_error * 10.0 < ros_error,
+        "Rodas4 {rodas_error:e} ({rodas_steps} steps) vs Rosenbrock 2(3) {ros_error:e} ({ros_steps} steps)"
+    );
+    assert!(rodas_steps < ros_steps, "{rodas_steps} vs {ros_steps}");
+}
+
+#[test]
+fn auto_gives_the_log_system_rodas4_and_it_is_cheaper_than_the_second_order_pair() {
+    let scenario = common::builtin("arrowhead-log");
+    assert_eq!(scenario.model.method, Method::Rodas4);
+    let rodas = run_with("arrowhead-log", Method::Rodas4, 1e-6, 200.0);
+    let ros = run_with("arrowhead-log", Method::Rosenbrock, 1e-6, 200.0);
+    let (a, b) = (rodas.integrator_stats(), ros.integrator_stats());
+    assert!(a.accepted * 3 < b.accepted, "{a:?} vs {b:?}");
+    assert!(a.field_evals * 3 < b.field_evals, "{a:?} vs {b:?}");
+    // The same stall (the printed scheme's finding), to the tolerance.
+    let d = max_position_difference(&rodas, &ros);
+    assert!(d < 1e-2, "the stalls differ by {d}");
 }

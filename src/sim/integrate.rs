@@ -261,6 +261,7 @@ impl Integrator {
             }
             let attempt = match self.method {
                 Method::Rosenbrock => self.try_rosenbrock(model, state, h),
+                Method::Rodas4 => self.try_rodas4(model, state, h),
                 Method::Dopri5 | Method::Auto => {
                     self.try_dopri5(model, state, h).map_err(TrialFailure::from)
                 }
@@ -277,10 +278,7 @@ impl Integrator {
                     self.step_secs = h * DOMAIN_SHRINK;
                 }
                 Ok(error) if error.is_finite() && error <= 1.0 => {
-                    let (order, grow) = match self.method {
-                        Method::Rosenbrock => (3.0, MAX_GROWTH),
-                        _ => (5.0, MAX_GROWTH),
-                    };
+                    let (order, grow) = (self.method.error_order(), MAX_GROWTH);
                     // No growth right after a rejection (Hairer's rule).
                     let max_factor = if rejected { 1.0 } else { grow };
                     let factor = if error == 0.0 {
@@ -303,11 +301,7 @@ impl Integrator {
                 }
                 Ok(error) => {
                     self.stats.rejected_error += 1;
-                    let order = if self.method == Method::Rosenbrock {
-                        3.0
-                    } else {
-                        5.0
-                    };
+                    let order = self.method.error_order();
                     let factor = if error.is_finite() {
                         (SAFETY * error.powf(-1.0 / order)).clamp(MIN_SHRINK, 1.0)
                     } else {
@@ -465,6 +459,111 @@ impl Integrator {
         for index in 0..len {
             self.trial[index] = h / 6.0 * (k1[index] - 2.0 * k2[index] + k3[index]);
         }
+        Ok(Self::error_norm(model, y, &self.next, &self.trial))
+    }
+
+    /// One RODAS 4(3) trial of size h (Hairer & Wanner, *Solving ODEs II*,
+    /// VI.4, the coefficients of their `rodas.f`; autonomous field, so no
+    /// ∂f/∂t terms): stages (I/(γh) − J) k_i = f(y + Σ a_ij k_j) + Σ (c_ij/h) k_j,
+    /// y₁ = y + a5·k + k5 + k6 (stiffly accurate), error k6. Leaves y₁ in
+    /// `next` and f(y₁) in `stages[6]`; returns the error norm.
+    fn try_rodas4(&mut self, model: &Model, y: &[f64], h: f64) -> Result<f64, TrialFailure> {
+        const GAMMA: f64 = 0.25;
+        const A: [[f64; 4]; 4] = [
+            [1.544, 0.0, 0.0, 0.0],
+            [0.946_678_528_081_582_6, 0.255_701_169_898_328_4, 0.0, 0.0],
+            [
+                3.314_825_187_068_521,
+                2.896_124_015_972_201,
+                0.998_641_913_997_781_7,
+                0.0,
+            ],
+            [
+                1.221_224_509_226_641,
+                6.019_134_481_288_629,
+                12.537_083_329_320_87,
+                -0.687_886_036_105_895,
+            ],
+        ];
+        const C: [[f64; 5]; 5] = [
+            [-5.6688, 0.0, 0.0, 0.0, 0.0],
+            [
+                -2.430_093_356_833_875,
+                -0.206_359_915_709_191_5,
+                0.0,
+                0.0,
+                0.0,
+            ],
+            [
+                -0.107_352_905_815_137_5,
+                -9.594_562_251_023_355,
+                -20.470_286_148_096_16,
+                0.0,
+                0.0,
+            ],
+            [
+                7.496_443_313_967_647,
+                -10.246_804_314_643_52,
+                -33.999_903_528_199_05,
+                11.708_908_932_061_6,
+                0.0,
+            ],
+            [
+                8.083_246_795_921_522,
+                -7.981_132_988_064_893,
+                -31.521_594_328_743_71,
+                16.319_305_431_231_36,
+                -6.058_818_238_834_054,
+            ],
+        ];
+        let len = y.len();
+        if !self.jacobian_fresh {
+            self.form_jacobian(model, y)?;
+        }
+        let mut w = -&self.jacobian;
+        let diagonal = 1.0 / (GAMMA * h);
+        for index in 0..len {
+            w[(index, index)] += diagonal;
+        }
+        let lu = w.lu();
+        let solve = |rhs: Vec<f64>| -> Result<Vec<f64>, TrialFailure> {
+            lu.solve(&DVector::from_vec(rhs))
+                .map(|x| x.as_slice().to_vec())
+                .ok_or(TrialFailure::Singular)
+        };
+        let mut k: Vec<Vec<f64>> = Vec::with_capacity(6);
+        k.push(solve(self.f0.clone())?);
+        for stage in 1..6 {
+            // The stage's state: y + Σ a_ij k_j; the last stage adds k5 to stage 5's state.
+            let row = &A[(stage - 1).min(3)];
+            for index in 0..len {
+                let mut value = y[index];
+                for (j, coefficient) in row.iter().enumerate().take(stage.min(4)) {
+                    value += coefficient * k[j][index];
+                }
+                if stage == 5 {
+                    value += k[4][index];
+                }
+                self.trial[index] = value;
+            }
+            self.eval(model, None, 1)?;
+            let c = &C[stage - 1];
+            let rhs: Vec<f64> = (0..len)
+                .map(|index| {
+                    let mut value = self.stages[1][index];
+                    for (j, coefficient) in c.iter().enumerate().take(stage) {
+                        value += coefficient / h * k[j][index];
+                    }
+                    value
+                })
+                .collect();
+            k.push(solve(rhs)?);
+        }
+        for index in 0..len {
+            self.next[index] = self.trial[index] + k[5][index];
+            self.trial[index] = k[5][index];
+        }
+        self.eval(model, Some(0), 6)?;
         Ok(Self::error_norm(model, y, &self.next, &self.trial))
     }
 

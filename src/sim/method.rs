@@ -6,18 +6,30 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
-    /// `rosenbrock` for the stiff `log` attraction, `dopri5` for `quadratic`.
+    /// `rodas4` for the stiff `log` attraction, `dopri5` for `quadratic`.
     #[default]
     Auto,
     /// Explicit Dormand–Prince 5(4), adaptive.
     Dopri5,
     /// Linearly implicit Rosenbrock 2(3) (Shampine's ode23s), adaptive, L-stable.
     Rosenbrock,
+    /// Hairer & Wanner's RODAS, a Rosenbrock 4(3) method, adaptive, L-stable
+    /// and stiffly accurate.
+    Rodas4,
 }
 
 impl Method {
     /// Every method, in the order a UI lists them.
-    pub const ALL: [Self; 3] = [Self::Auto, Self::Dopri5, Self::Rosenbrock];
+    pub const ALL: [Self; 4] = [Self::Auto, Self::Dopri5, Self::Rosenbrock, Self::Rodas4];
+
+    /// The order of the error estimate's exponent (1 / this in the step controller).
+    pub fn error_order(self) -> f64 {
+        match self {
+            Self::Rosenbrock => 3.0,
+            Self::Rodas4 => 4.0,
+            Self::Auto | Self::Dopri5 => 5.0,
+        }
+    }
 
     /// Name as written in scenario files.
     pub fn name(self) -> &'static str {
@@ -25,6 +37,7 @@ impl Method {
             Self::Auto => "auto",
             Self::Dopri5 => "dopri5",
             Self::Rosenbrock => "rosenbrock",
+            Self::Rodas4 => "rodas4",
         }
     }
 }

@@ -285,7 +285,7 @@ impl SimParams {
 
         let integrator = &self.integrator;
         let method = match (integrator.method, self.attraction) {
-            (Method::Auto, Attraction::Log) => Method::Rosenbrock,
+            (Method::Auto, Attraction::Log) => Method::Rodas4,
             (Method::Auto, Attraction::Quadratic) => Method::Dopri5,
             (method, _) => method,
         };
