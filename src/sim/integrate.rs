@@ -559,9 +559,9 @@ impl Integrator {
                 .collect();
             k.push(solve(rhs)?);
         }
-        for index in 0..len {
-            self.next[index] = self.trial[index] + k[5][index];
-            self.trial[index] = k[5][index];
+        for ((next, trial), k6) in self.next.iter_mut().zip(self.trial.iter_mut()).zip(&k[5]) {
+            *next = *trial + k6;
+            *trial = *k6;
         }
         self.eval(model, Some(0), 6)?;
         Ok(Self::error_norm(model, y, &self.next, &self.trial))
