@@ -61,9 +61,6 @@ impl FrameCounter {
     }
 }
 
-/// The colour range chosen for a (field mode, generation), held until either changes.
-type RangeCache = Option<(FieldMode, u64, [f32; 2])>;
-
 /// Everything the open window holds.
 pub struct WindowState {
     window: Arc<Window>,
@@ -86,7 +83,7 @@ pub struct WindowState {
     drag: SceneDrag,
     cursor: Vec2,
     trails: Trails,
-    range: RangeCache,
+    range: extract::RangeFollower,
     frames: FrameCounter,
     snapshot: SimSnapshot,
 }
@@ -174,7 +171,7 @@ impl WindowState {
             drag: SceneDrag::default(),
             cursor: Vec2::ZERO,
             trails: Trails::new(crate::headless::TRAIL_CAPACITY),
-            range: None,
+            range: extract::RangeFollower::default(),
             frames: FrameCounter::new(),
             snapshot: SimSnapshot::default(),
         })
@@ -469,24 +466,18 @@ impl WindowState {
     }
 
     /// The frame to draw: the snapshot through the camera, with the colour
-    /// range chosen once per field mode and generation (unless fixed).
+    /// range following the field (`RangeFollower`) unless fixed.
     fn frame_data(&mut self) -> FrameData {
         let size = self.surface.size();
         let aspect = size[0] as f32 / size[1].max(1) as f32;
-        let key = (self.ui.view.field, self.snapshot.generation);
-        let range = match (self.ui.fixed_range, self.range) {
-            (Some(range), _) => range,
-            (None, Some((mode, generation, range))) if (mode, generation) == key => range,
-            _ => {
-                let range = extract::auto_field_range(
-                    &self.snapshot,
-                    self.ui.view.field,
-                    &self.camera.camera,
-                    aspect,
-                );
-                self.range = Some((key.0, key.1, range));
-                range
-            }
+        let range = match self.ui.fixed_range {
+            Some(range) => range,
+            None => self.range.update(
+                &self.snapshot,
+                self.ui.view.field,
+                &self.camera.camera,
+                aspect,
+            ),
         };
         let view = if self.presentation {
             extract::ViewSettings {

@@ -168,6 +168,66 @@ pub struct Trails {
     abandoned: Vec<Vec<Vec2>>,
 }
 
+/// The automatic colour range, following the field: it is chosen again
+/// whenever what sets the field's scale changes (the model — attraction,
+/// gains, formation, obstacles — the field mode, or a reset), from the 2nd
+/// to the 98th percentile of a grid of samples rounded out to decades (so no
+/// single pixel moves it), and the range drawn moves to it over a few frames
+/// instead of jumping.
+#[derive(Clone, Debug, Default)]
+pub struct RangeFollower {
+    /// What the target was chosen for: (mode, generation, model pointer).
+    key: Option<(FieldMode, u64, usize)>,
+    target: [f32; 2],
+    shown: Option<[f32; 2]>,
+}
+
+/// The fraction of the way to the new range each frame covers.
+const RANGE_EASING: f32 = 0.35;
+
+impl RangeFollower {
+    /// The range to draw this frame.
+    pub fn update(
+        &mut self,
+        snapshot: &SimSnapshot,
+        mode: FieldMode,
+        camera: &Camera,
+        aspect: f32,
+    ) -> [f32; 2] {
+        let model = snapshot
+            .model
+            .as_ref()
+            .map_or(0, |model| std::sync::Arc::as_ptr(model) as usize);
+        let key = (mode, snapshot.generation, model);
+        if self.key != Some(key) {
+            let reset = self.key.is_none_or(|(old_mode, generation, _)| {
+                old_mode != mode || generation != snapshot.generation
+            });
+            self.key = Some(key);
+            self.target = auto_field_range(snapshot, mode, camera, aspect);
+            if reset {
+                // A new mode or a restarted run: no easing from an unrelated range.
+                self.shown = Some(self.target);
+            }
+        }
+        let shown = self.shown.get_or_insert(self.target);
+        for (value, target) in shown.iter_mut().zip(self.target) {
+            let step = target - *value;
+            *value = if step.abs() < 1e-3 {
+                target
+            } else {
+                *value + RANGE_EASING * step
+            };
+        }
+        *shown
+    }
+
+    /// The range it is moving to.
+    pub fn target(&self) -> [f32; 2] {
+        self.target
+    }
+}
+
 /// Smallest move (world units) that adds a trail point.
 const TRAIL_STEP: f32 = 0.1;
 
