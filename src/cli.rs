@@ -67,13 +67,17 @@ pub enum Command {
         #[arg(long, allow_negative_numbers = true)]
         rtol: Option<f64>,
     },
-    /// Render a scenario headless to PNG frames (no window or display needed).
+    /// Render a scenario headless to PNG frames and/or an animated GIF (no
+    /// window or display needed).
     Render {
         /// A scenario file, or a built-in name.
         scenario: PathBuf,
         /// Output directory for frame_00000.png … and frames.csv.
+        #[arg(long, required_unless_present = "gif")]
+        out: Option<PathBuf>,
+        /// An animated GIF of the same frames (played at one sim-second per second).
         #[arg(long)]
-        out: PathBuf,
+        gif: Option<PathBuf>,
         /// Simulated duration in seconds.
         #[arg(long, default_value_t = RenderOptions::default().t_end_secs, allow_negative_numbers = true)]
         t_end: f64,
@@ -255,6 +259,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
         Command::Render {
             scenario,
             out,
+            gif,
             t_end,
             fps,
             size,
@@ -266,6 +271,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             let valid = config::load(&scenario)?;
             let options = RenderOptions {
                 out_dir: out,
+                gif,
                 t_end_secs: t_end,
                 fps,
                 size: size.0,
@@ -287,7 +293,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             let per_frame =
                 |total: Duration| total.as_secs_f64() * 1000.0 / report.frames.max(1) as f64;
             println!(
-                "{} frames in {:.2} s ({:.1} frames/s) on {}: simulate {:.1} ms, render+readback {:.1} ms, waiting for PNG {:.1} ms per frame",
+                "{} frames in {:.2} s ({:.1} frames/s) on {}: simulate {:.1} ms, render+readback {:.1} ms, waiting for the encoders {:.1} ms per frame",
                 report.frames,
                 report.elapsed.as_secs_f64(),
                 report.frames as f64 / report.elapsed.as_secs_f64().max(1e-9),

@@ -27,8 +27,10 @@ pub const TRAIL_CAPACITY: usize = 4096;
 /// Options of `flockfield render`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderOptions {
-    /// Output directory (created if missing).
-    pub out_dir: PathBuf,
+    /// Output directory for PNG frames and `frames.csv` (created if missing), if any.
+    pub out_dir: Option<PathBuf>,
+    /// An animated GIF of the same frames, if any.
+    pub gif: Option<PathBuf>,
     /// Simulated duration (s, default: 60).
     pub t_end_secs: f64,
     /// Frames per simulated second (default: 10).
@@ -48,7 +50,8 @@ pub struct RenderOptions {
 impl Default for RenderOptions {
     fn default() -> Self {
         Self {
-            out_dir: PathBuf::from("frames"),
+            out_dir: Some(PathBuf::from("frames")),
+            gif: None,
             t_end_secs: 60.0,
             fps: 10.0,
             size: [1280, 720],
@@ -307,10 +310,18 @@ pub fn run(
         .map_err(HeadlessError::Options)?;
     let times = frame_times(options)?;
     let [width, height] = options.size;
-    std::fs::create_dir_all(&options.out_dir).map_err(|error| HeadlessError::Write {
-        path: options.out_dir.clone(),
-        error,
-    })?;
+    if options.out_dir.is_none() && options.gif.is_none() {
+        return Err(HeadlessError::Options(
+            "nothing to write: give --out DIR for PNG frames, --gif FILE for an animation, or both"
+                .to_owned(),
+        ));
+    }
+    if let Some(dir) = &options.out_dir {
+        std::fs::create_dir_all(dir).map_err(|error| HeadlessError::Write {
+            path: dir.clone(),
+            error,
+        })?;
+    }
     let gpu = GpuContext::headless()?;
     let view = ViewSettings {
         field,
@@ -322,25 +333,52 @@ pub fn run(
         adapter: gpu.adapter_description(),
         ..RenderReport::default()
     };
-    let (jobs, worker_jobs) = crossbeam_channel::bounded::<EncodeJob>(2);
-    let worker = std::thread::Builder::new()
-        .name("png-encoder".to_owned())
-        .spawn(move || -> Result<(), HeadlessError> {
-            for job in worker_jobs {
-                crate::io::png::write_rgba(&job.path, job.width, job.height, &job.pixels).map_err(
-                    |error| HeadlessError::Write {
-                        path: job.path,
-                        error,
-                    },
-                )?;
-            }
-            Ok(())
-        })
-        .map_err(|error| HeadlessError::Write {
-            path: options.out_dir.clone(),
-            error,
-        })?;
-
+    let spawn_error = |error| HeadlessError::Write {
+        path: options
+            .out_dir
+            .clone()
+            .or_else(|| options.gif.clone())
+            .unwrap_or_default(),
+        error,
+    };
+    let mut png = match &options.out_dir {
+        Some(_) => {
+            let (jobs, worker_jobs) = crossbeam_channel::bounded::<EncodeJob>(2);
+            let worker = std::thread::Builder::new()
+                .name("png-encoder".to_owned())
+                .spawn(move || -> Result<(), HeadlessError> {
+                    for job in worker_jobs {
+                        crate::io::png::write_rgba(&job.path, job.width, job.height, &job.pixels)
+                            .map_err(|error| HeadlessError::Write {
+                            path: job.path,
+                            error,
+                        })?;
+                    }
+                    Ok(())
+                })
+                .map_err(spawn_error)?;
+            Some((jobs, worker))
+        }
+        None => None,
+    };
+    let mut gif = match &options.gif {
+        Some(path) => {
+            let (jobs, worker_jobs) = crossbeam_channel::bounded::<EncodeJob>(2);
+            let path = path.clone();
+            // Frames play at one simulated second per second.
+            let delay_cs = (100.0 / options.fps).round().clamp(2.0, 65_535.0) as u16;
+            let worker = std::thread::Builder::new()
+                .name("gif-encoder".to_owned())
+                .spawn(move || {
+                    let frames = worker_jobs.into_iter().map(|job| job.pixels);
+                    crate::io::gif::write_frames(&path, [width, height], delay_cs, frames)
+                        .map_err(|error| HeadlessError::Write { path, error })
+                })
+                .map_err(spawn_error)?;
+            Some((jobs, worker))
+        }
+        None => None,
+    };
     let mut csv = String::from("frame,t\n");
     let mut failure = None;
     for (index, &t) in times.iter().enumerate() {
@@ -359,17 +397,33 @@ pub fn run(
         report.render += render_started.elapsed();
 
         let wait_started = Instant::now();
-        let path = options.out_dir.join(format!("frame_{index:05}.png"));
-        if jobs
-            .send(EncodeJob {
-                path,
+        let mut stopped = false;
+        let mut pixels = Some(pixels);
+        if let Some((jobs, _)) = &gif {
+            let pixels = if png.is_some() {
+                pixels.clone()
+            } else {
+                pixels.take()
+            };
+            let job = EncodeJob {
+                path: PathBuf::new(),
                 width,
                 height,
-                pixels,
-            })
-            .is_err()
-        {
-            // The worker stopped on an error; it is reported below.
+                pixels: pixels.unwrap_or_default(),
+            };
+            // A worker that stopped on an error is reported below.
+            stopped |= jobs.send(job).is_err();
+        }
+        if let (Some((jobs, _)), Some(dir)) = (&png, &options.out_dir) {
+            let job = EncodeJob {
+                path: dir.join(format!("frame_{index:05}.png")),
+                width,
+                height,
+                pixels: pixels.take().unwrap_or_default(),
+            };
+            stopped |= jobs.send(job).is_err();
+        }
+        if stopped {
             break;
         }
         report.encode_wait += wait_started.elapsed();
@@ -377,20 +431,27 @@ pub fn run(
         report.frames = index + 1;
         progress(index + 1, times.len());
     }
-    drop(jobs);
-    match worker.join() {
-        Ok(result) => result?,
-        Err(_) => {
-            return Err(HeadlessError::Options(
-                "the PNG encoder thread panicked".to_owned(),
-            ));
+    for (name, worker) in [("PNG", png.take()), ("GIF", gif.take())] {
+        let Some((jobs, worker)) = worker else {
+            continue;
+        };
+        drop(jobs);
+        match worker.join() {
+            Ok(result) => result?,
+            Err(_) => {
+                return Err(HeadlessError::Options(format!(
+                    "the {name} encoder thread panicked"
+                )));
+            }
         }
     }
-    let csv_path = options.out_dir.join("frames.csv");
-    write_atomically(&csv_path, csv.as_bytes()).map_err(|error| HeadlessError::Write {
-        path: csv_path,
-        error,
-    })?;
+    if let Some(dir) = &options.out_dir {
+        let csv_path = dir.join("frames.csv");
+        write_atomically(&csv_path, csv.as_bytes()).map_err(|error| HeadlessError::Write {
+            path: csv_path,
+            error,
+        })?;
+    }
     report.elapsed = started.elapsed();
     match failure {
         Some(error) => Err(error),

@@ -181,3 +181,80 @@ fn render_prediction_on_draws_the_predicted_paths_from_each_frame() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(stderr.contains("--prediction"), "{stderr}");
 }
+
+#[test]
+fn render_gif_writes_the_same_frames_as_an_animation() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let gif_path = dir.path().join("run.gif");
+    let output = flockfield()
+        .args([
+            "render",
+            "arrowhead",
+            "--frame-at",
+            "0,5,10",
+            "--size",
+            "160x90",
+        ])
+        .arg("--out")
+        .arg(dir.path().join("frames"))
+        .arg("--gif")
+        .arg(&gif_path)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(&gif_path).unwrap())
+        .unwrap();
+    assert_eq!((decoder.width(), decoder.height()), (160, 90));
+    let mut frames = Vec::new();
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        assert_eq!((frame.width, frame.height), (160, 90));
+        frames.push(frame.buffer.to_vec());
+    }
+    assert_eq!(frames.len(), 3);
+    // Each GIF frame is its PNG frame within the palette's rounding.
+    for (index, gif_frame) in frames.iter().enumerate() {
+        let (_, _, png) =
+            common::read_png(&dir.path().join(format!("frames/frame_{index:05}.png")));
+        let mean: f64 = gif_frame
+            .iter()
+            .zip(&png)
+            .map(|(a, b)| f64::from(a.abs_diff(*b)))
+            .sum::<f64>()
+            / png.len() as f64;
+        assert!(mean < 4.0, "frame {index}: mean difference {mean}");
+    }
+    // A GIF alone (no frames), and nothing at all is refused.
+    let alone = dir.path().join("alone.gif");
+    let output = flockfield()
+        .args([
+            "render",
+            "arrowhead",
+            "--frame-at",
+            "0",
+            "--size",
+            "64x36",
+            "--gif",
+        ])
+        .arg(&alone)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(alone.exists());
+    let output = flockfield().args(["render", "arrowhead"]).output().unwrap();
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("--out"));
+}

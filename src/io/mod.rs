@@ -1,3 +1,4 @@
 //! File formats.
 
+pub mod gif;
 pub mod png;
