@@ -221,18 +221,6 @@ impl HeadlessScene {
         self.prediction.as_ref()
     }
 
-    /// The lockstep runner (to send commands, as the window's panel does).
-    pub fn runner_mut(&mut self) -> &mut SimRunner {
-        &mut self.runner
-    }
-
-    /// Takes a new snapshot after commands were applied to the runner.
-    pub fn refresh(&mut self) {
-        self.snapshot = self.runner.snapshot();
-        self.snapshot.prediction = self.prediction.clone();
-        self.trails.record(&self.snapshot);
-    }
-
     /// Replaces the camera (e.g. to leave room for a panel).
     pub fn set_camera(&mut self, camera: Camera) {
         self.camera = camera;

@@ -11,9 +11,7 @@ use std::time::{Duration, Instant};
 
 use flockfield::runner::history::{DEFAULT_CAP_BYTES, History, Keyframe};
 use flockfield::runner::predict::{self, Ending};
-use flockfield::runner::{
-    EventKind, PredictionSettings, Predictor, SimCommand, SimEvent, SimRunner,
-};
+use flockfield::runner::{EventKind, Predictor, SimCommand, SimEvent, SimRunner};
 use flockfield::sim::params::PerPair;
 use flockfield::sim::{Flock, SimParams};
 
@@ -348,7 +346,6 @@ fn a_large_flock_predicts_under_its_budget_and_says_how_far_it_got() {
         prediction.progress_text()
     );
     assert!(progress >= 1, "no progress was reported");
-    let _ = PredictionSettings::default();
 }
 
 #[test]

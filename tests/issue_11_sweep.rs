@@ -9,7 +9,6 @@ mod common;
 
 use std::path::Path;
 use std::process::Output;
-use std::sync::atomic::AtomicBool;
 
 use common::flockfield;
 use flockfield::sweep::{Metric, Outcome, Sweep};
@@ -397,5 +396,4 @@ fn ctrl_c_keeps_the_finished_rows_under_a_partial_name() {
     for (index, line) in partial.lines().skip(1).enumerate() {
         assert!(line.starts_with(&format!("{index},")), "{line}");
     }
-    let _ = AtomicBool::new(false);
 }

@@ -546,18 +546,6 @@ pub fn extract(
         ring_thickness: thickness,
         ..world(center, Vec2::splat(radius), Vec2::X, color, ShapeKind::Ring)
     };
-    let segment = |from: Vec2, to: Vec2, thickness: f32, color: [f32; 4]| {
-        let delta = to - from;
-        let length = delta.length();
-        let direction = delta.try_normalize().unwrap_or(Vec2::X);
-        world(
-            0.5 * (from + to),
-            Vec2::new(0.5 * length, 0.5 * thickness),
-            direction,
-            color,
-            ShapeKind::Rect,
-        )
-    };
 
     for (obstacle, ring_radius) in model.obstacles.iter().zip(&model.obstacle_rings) {
         let center = v2(obstacle[0], obstacle[1]);
@@ -603,7 +591,12 @@ pub fn extract(
             let color = if i == 0 { leader_color } else { follower_color };
             let points: Vec<&Vec2> = trails.points(i).collect();
             for pair in points.windows(2) {
-                shapes.push(segment(*pair[0], *pair[1], line, linear_rgba(color, 0.45)));
+                shapes.push(world_segment(
+                    *pair[0],
+                    *pair[1],
+                    line,
+                    linear_rgba(color, 0.45),
+                ));
             }
         }
     }
@@ -613,12 +606,12 @@ pub fn extract(
         let faint = linear_rgba([236, 238, 246], 0.16);
         for i in 0..n {
             for pair in trails.abandoned(i).windows(2) {
-                shapes.push(segment(pair[0], pair[1], line, faint));
+                shapes.push(world_segment(pair[0], pair[1], line, faint));
             }
             if overlay.prediction.is_none() || !view.predicted_paths {
                 let ahead: Vec<&Vec2> = trails.ahead(i).collect();
                 for pair in ahead.windows(2) {
-                    shapes.push(segment(*pair[0], *pair[1], line, faint));
+                    shapes.push(world_segment(*pair[0], *pair[1], line, faint));
                 }
             }
         }
@@ -643,7 +636,7 @@ pub fn extract(
         for boid in snapshot.boids.iter().take(n).skip(1) {
             let position = v2(boid.state.x, boid.state.y);
             let ghost = v2(boid.target[0], boid.target[1]);
-            shapes.push(segment(
+            shapes.push(world_segment(
                 position,
                 ghost,
                 0.8 * line,
