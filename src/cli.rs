@@ -408,9 +408,7 @@ fn sweep_command(
         None => std::thread::available_parallelism().map_or(1, usize::from),
     };
     let sweep = Sweep::new(scenario, vary, t_end, metric, max_cells)?;
-    let total = (shard.index..sweep.cell_count())
-        .step_by(shard.count)
-        .count();
+    let total = sweep.cells_of(shard).count();
     let progress = DelayedProgress::new(
         total as u64,
         "{bar:40} {pos}/{len} cells  {per_sec}  [{elapsed_precise} elapsed, {eta} left]",

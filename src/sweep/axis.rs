@@ -54,14 +54,26 @@ pub struct Axis {
     pub target: Target,
 }
 
+/// The declared live numbers an axis may vary (not the whole numbers), in panel order.
+pub fn sweepable_keys() -> impl Iterator<Item = &'static str> {
+    spec::LIVE
+        .iter()
+        .filter(|spec| !matches!(spec.slot, Slot::Count { .. }))
+        .map(|spec| spec.key)
+}
+
+/// An axis as `NAME=FROM:TO:COUNT[:log]` (what `--vary` takes).
+pub fn axis_text(name: &str, from: f64, to: f64, count: usize, log: bool) -> String {
+    format!(
+        "{name}={from}:{to}:{count}{}",
+        if log { ":log" } else { "" }
+    )
+}
+
 /// The names an axis may take, for messages: every declared live number,
 /// the per-boid form and the obstacles' numbers.
 pub fn valid_names(boid_count: usize, obstacle_count: usize) -> String {
-    let mut names: Vec<String> = spec::LIVE
-        .iter()
-        .filter(|spec| !matches!(spec.slot, Slot::Count { .. }))
-        .map(|spec| spec.key.to_owned())
-        .collect();
+    let mut names: Vec<String> = sweepable_keys().map(str::to_owned).collect();
     names.push(format!(
         "a per-boid one with its boid (1..={boid_count}), like gains.alpha.3"
     ));
@@ -205,14 +217,7 @@ impl Axis {
 
     /// The axis as typed back (for the sweep id and the summary).
     pub fn spec_text(&self) -> String {
-        format!(
-            "{}={}:{}:{}{}",
-            self.name,
-            self.from,
-            self.to,
-            self.count,
-            if self.log { ":log" } else { "" }
-        )
+        axis_text(&self.name, self.from, self.to, self.count, self.log)
     }
 
     /// Writes `value` into `params` (a flock of `boid_count` boids).

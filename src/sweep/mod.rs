@@ -326,6 +326,11 @@ impl Sweep {
         self.axes.iter().map(|axis| axis.count).product()
     }
 
+    /// The cells a shard runs: K, K + N, K + 2N, …
+    pub fn cells_of(&self, shard: Shard) -> impl Iterator<Item = usize> {
+        (shard.index..self.cell_count()).step_by(shard.count.max(1))
+    }
+
     /// The per-axis indices of `cell` (row-major, the last axis fastest).
     pub fn indices(&self, cell: usize) -> Vec<usize> {
         let mut rest = cell;
@@ -626,9 +631,7 @@ pub fn run_cells(
     progress: &Progress<'_>,
     sink: &mut dyn FnMut(&[Row]) -> Result<(), SweepError>,
 ) -> Result<Vec<Point>, SweepError> {
-    let cells: Vec<usize> = (shard.index..sweep.cell_count())
-        .step_by(shard.count)
-        .collect();
+    let cells: Vec<usize> = sweep.cells_of(shard).collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .thread_name(|i| format!("sweep-{i}"))
@@ -694,9 +697,7 @@ pub fn run(
             file.flush().map_err(|e| file_error(&csv_path, e))
         },
     )?;
-    let total = (options.shard.index..sweep.cell_count())
-        .step_by(options.shard.count)
-        .count();
+    let total = sweep.cells_of(options.shard).count();
     let temp = file
         .into_inner()
         .map_err(|e| file_error(&csv_path, e.error()))?;
@@ -893,35 +894,46 @@ pub fn merge(sweep: &Sweep, dirs: &[PathBuf], out_dir: &Path) -> Result<SweepSum
     crate::config::write_atomically(&csv_path, csv.as_bytes())
         .map_err(|e| file_error(&csv_path, e))?;
     // The picture and the summary need the rows as numbers: run nothing, parse them.
+    let columns = PointColumns::of(&header);
     let rows: Vec<Point> = lines
         .iter()
-        .map(|(cell, line)| parse_point(sweep, *cell, line))
+        .map(|(cell, line)| columns.parse(*cell, line))
         .collect();
     finish(sweep, Shard::ALL, &rows, out_dir, started.elapsed(), 1)
 }
 
-/// The point of a CSV line (the numbers the picture and the summary use).
-fn parse_point(sweep: &Sweep, cell: usize, line: &str) -> Point {
-    let fields: Vec<&str> = line.split(',').collect();
-    let a = sweep.axes.len();
-    let num = |i: usize| {
-        fields
-            .get(i)
-            .and_then(|f| f.parse::<f64>().ok())
-            .unwrap_or(f64::NAN)
-    };
-    let outcome = match fields.get(1 + a).copied() {
-        Some("converged") => Outcome::Converged,
-        Some("stalled") => Outcome::Stalled,
-        Some("unfinished") => Outcome::Unfinished,
-        _ => Outcome::Error,
-    };
-    let base = 2 + a;
-    // Column offsets of the metrics after `outcome`, in Metric::ALL's order.
-    let columns = [0, 1, 2, 3, 4, 8, 9, 14];
-    Point {
-        cell,
-        outcome,
-        metrics: columns.map(|offset| num(base + offset)),
+/// Where the picture's and the summary's numbers are in a row, found by
+/// name in the sweep's header.
+struct PointColumns {
+    outcome: Option<usize>,
+    metrics: [Option<usize>; 8],
+}
+
+impl PointColumns {
+    fn of(header: &str) -> Self {
+        let column = |name: &str| header.split(',').position(|c| c == name);
+        Self {
+            outcome: column("outcome"),
+            metrics: Metric::ALL.map(|metric| column(metric.name())),
+        }
+    }
+
+    /// The point of a CSV line.
+    fn parse(&self, cell: usize, line: &str) -> Point {
+        let fields: Vec<&str> = line.split(',').collect();
+        let field = |index: Option<usize>| index.and_then(|i| fields.get(i).copied());
+        let outcome = [Outcome::Converged, Outcome::Stalled, Outcome::Unfinished]
+            .into_iter()
+            .find(|outcome| field(self.outcome) == Some(outcome.name()))
+            .unwrap_or(Outcome::Error);
+        Point {
+            cell,
+            outcome,
+            metrics: self.metrics.map(|index| {
+                field(index)
+                    .and_then(|f| f.parse::<f64>().ok())
+                    .unwrap_or(f64::NAN)
+            }),
+        }
     }
 }

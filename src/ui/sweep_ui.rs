@@ -8,7 +8,6 @@ use std::sync::Arc;
 
 use crate::render::colormap::viridis_srgb;
 use crate::runner::{SimCommand, SimSnapshot};
-use crate::sim::params::spec::{self, Slot};
 use crate::sweep::background::SweepJob;
 use crate::sweep::{Metric, Outcome};
 use crate::ui::{UiAction, UiState};
@@ -31,14 +30,7 @@ pub struct AxisEdit {
 impl AxisEdit {
     /// The `--vary` text of this axis.
     pub fn text(&self) -> String {
-        format!(
-            "{}={}:{}:{}{}",
-            self.name,
-            self.from,
-            self.to,
-            self.count,
-            if self.log { ":log" } else { "" }
-        )
+        crate::sweep::axis::axis_text(&self.name, self.from, self.to, self.count, self.log)
     }
 }
 
@@ -95,10 +87,8 @@ pub struct SweepRequest {
 /// The parameters a panel axis may vary: every declared live number (not
 /// whole numbers), and the obstacles' centres and radii.
 pub fn axis_names(obstacle_count: usize) -> Vec<String> {
-    let mut names: Vec<String> = spec::LIVE
-        .iter()
-        .filter(|spec| !matches!(spec.slot, Slot::Count { .. }))
-        .map(|spec| spec.key.to_owned())
+    let mut names: Vec<String> = crate::sweep::axis::sweepable_keys()
+        .map(str::to_owned)
         .collect();
     for k in 1..=obstacle_count {
         for field in ["x", "y", "radius"] {
