@@ -367,3 +367,24 @@ fn live_ticks_of_whole_steps_keep_the_speed_right_when_steps_are_long() {
         );
     }
 }
+
+#[test]
+fn a_tick_that_adds_no_keyframe_or_event_shares_the_timeline_lists() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    run_live(&mut runner, 3.0);
+    let before = runner.snapshot().timeline.unwrap();
+    // One step: the head moves, the keyframes (every 2 s) and events do not.
+    runner.apply(SimCommand::StepOnce);
+    let after = runner.snapshot().timeline.unwrap();
+    assert!(after.head_secs > before.head_secs);
+    assert!(Arc::ptr_eq(&before.keyframe_times, &after.keyframe_times));
+    assert!(Arc::ptr_eq(&before.events, &after.events));
+    // A new keyframe and an event are published.
+    run_live(&mut runner, 2.5);
+    let mut params = params_of(&mut runner);
+    params.gains.alpha = PerPair::All(0.7);
+    runner.apply(SimCommand::SetParams(Box::new(params)));
+    let later = runner.snapshot().timeline.unwrap();
+    assert!(later.keyframe_times.len() > after.keyframe_times.len());
+    assert!(later.events.len() > after.events.len());
+}

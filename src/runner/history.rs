@@ -102,10 +102,11 @@ pub struct Timeline {
     pub start_secs: f64,
     /// The recorded run's end: the newest state of the current branch (s).
     pub head_secs: f64,
-    /// Times of the keyframes (s), oldest first.
-    pub keyframe_times: Vec<f64>,
-    /// Edits, refusals, errors and branch points, oldest first: (time, kind, text).
-    pub events: Vec<(f64, EventKind, String)>,
+    /// Times of the keyframes (s), oldest first (shared until they change).
+    pub keyframe_times: Arc<Vec<f64>>,
+    /// Edits, refusals, errors and branch points, oldest first: (time, kind,
+    /// text) (shared until they change).
+    pub events: Arc<Vec<(f64, EventKind, String)>>,
     /// The moments of the run up to its end.
     pub moments: crate::sim::metrics::Moments,
     /// When the run converged, if it did.
@@ -130,6 +131,10 @@ pub struct History {
     head_metrics: Metrics,
     bytes: usize,
     thinned: bool,
+    /// The timeline's lists as last published; dropped when the keyframes
+    /// or the events change, so a tick that only moves the head copies neither.
+    published_keyframes: Option<Arc<Vec<f64>>>,
+    published_events: Option<Arc<Vec<(f64, EventKind, String)>>>,
 }
 
 impl History {
@@ -148,6 +153,8 @@ impl History {
             head_metrics,
             bytes,
             thinned: false,
+            published_keyframes: None,
+            published_events: None,
         }
     }
 
@@ -183,6 +190,7 @@ impl History {
             let keyframe = Keyframe::of(flock, params.clone(), model.clone(), self.edits.len());
             self.bytes += keyframe.size_bytes();
             self.keyframes.push(keyframe);
+            self.published_keyframes = None;
             self.thin();
         }
     }
@@ -202,6 +210,7 @@ impl History {
         let keyframe = Keyframe::of(flock, params.clone(), model.clone(), self.edits.len());
         self.bytes += keyframe.size_bytes();
         self.keyframes.push(keyframe);
+        self.published_keyframes = None;
         self.thin();
     }
 
@@ -230,6 +239,7 @@ impl History {
 
     fn push_event(&mut self, time_secs: f64, kind: EventKind, text: String) {
         self.bytes += std::mem::size_of::<TimedEvent>() + text.len();
+        self.published_events = None;
         self.events.push(TimedEvent {
             time_secs,
             kind,
@@ -244,6 +254,7 @@ impl History {
             let older = self.keyframes.len() / 2;
             let mut index = 0usize;
             let mut freed = 0usize;
+            self.published_keyframes = None;
             self.keyframes.retain(|keyframe| {
                 let keep = index == 0 || index >= older || index.is_multiple_of(2);
                 if !keep {
@@ -275,6 +286,7 @@ impl History {
             .retain(|k| k.time_secs() < time || k.time_secs() <= start_time);
         self.edits.retain(|edit| edit.time_secs <= time);
         self.events.retain(|event| event.time_secs <= time);
+        self.published_events = None;
         self.bytes = self.bytes.saturating_sub(dropped_keyframes);
         let mut keyframe = keyframe;
         keyframe.edits_before = self.edits.len();
@@ -282,6 +294,7 @@ impl History {
         self.head_secs = time;
         self.head_metrics.clone_from(&keyframe.checkpoint.metrics);
         self.keyframes.push(keyframe);
+        self.published_keyframes = None;
         self.push_event(
             time,
             EventKind::Branch,
@@ -346,22 +359,31 @@ impl History {
         Ok((flock, params, model))
     }
 
-    /// The keyframe times (s), oldest first.
-    pub fn keyframe_times(&self) -> Vec<f64> {
-        self.keyframes.iter().map(Keyframe::time_secs).collect()
-    }
-
     /// What the timeline shows.
-    pub fn timeline(&self) -> Timeline {
+    pub fn timeline(&mut self) -> Timeline {
+        let keyframe_times = self
+            .published_keyframes
+            .get_or_insert_with(|| {
+                Arc::new(self.keyframes.iter().map(Keyframe::time_secs).collect())
+            })
+            .clone();
+        let events = &self.events;
+        let events = self
+            .published_events
+            .get_or_insert_with(|| {
+                Arc::new(
+                    events
+                        .iter()
+                        .map(|event| (event.time_secs, event.kind, event.text.clone()))
+                        .collect(),
+                )
+            })
+            .clone();
         Timeline {
             start_secs: self.start().time_secs(),
             head_secs: self.head_secs,
-            keyframe_times: self.keyframe_times(),
-            events: self
-                .events
-                .iter()
-                .map(|event| (event.time_secs, event.kind, event.text.clone()))
-                .collect(),
+            keyframe_times,
+            events,
             moments: self.head_metrics.moments,
             converged_at: self.head_metrics.converged_since,
             bytes: self.bytes,

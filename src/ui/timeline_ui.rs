@@ -219,7 +219,7 @@ fn bar(
     // Events: triangles above.
     let mut hover: Vec<String> = Vec::new();
     let pointer_x = response.hover_pos().map(|p| p.x);
-    for (t, kind, text) in &timeline.events {
+    for (t, kind, text) in timeline.events.iter() {
         let x = x_of(*t);
         let color = event_color(*kind);
         painter.add(egui::Shape::convex_polygon(
