@@ -814,6 +814,7 @@ fn sim_loop(
     let mut pending: Option<SimCommand> = None;
     let mut rate_window_start = Instant::now();
     let mut rate_window_steps = 0u64;
+    let mut predicting = true;
     loop {
         // Commands first, so an edit applies before the next step.
         loop {
@@ -842,8 +843,11 @@ fn sim_loop(
                 request.horizon_secs,
                 request.budget,
             );
-        } else if !runner.prediction_settings().enabled {
+            predicting = true;
+        } else if predicting && !runner.prediction_settings().enabled {
+            // Turned off: stop what runs and clear what was shown, once.
             predictor.cancel();
+            predicting = false;
         }
         if let Some(prediction) = predictor.latest() {
             runner.note_prediction(&prediction);
