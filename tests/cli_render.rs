@@ -21,11 +21,7 @@ fn render_writes_frames_and_their_times() {
         .arg(dir.path())
         .output()
         .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    common::assert_success(&output);
     let csv = std::fs::read_to_string(dir.path().join("frames.csv")).unwrap();
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(
@@ -70,11 +66,7 @@ fn frame_at_renders_just_those_times() {
         .arg(dir.path())
         .output()
         .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    common::assert_success(&output);
     let csv = std::fs::read_to_string(dir.path().join("frames.csv")).unwrap();
     assert_eq!(csv, "frame,t\n0,0\n1,5.5\n2,20\n");
 }
@@ -151,11 +143,7 @@ fn render_prediction_on_draws_the_predicted_paths_from_each_frame() {
             .arg(dir.path())
             .output()
             .unwrap();
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
+        common::assert_success(&output);
         (0..2)
             .map(|index| common::read_png(&dir.path().join(format!("frame_{index:05}.png"))).2)
             .collect::<Vec<_>>()
@@ -204,11 +192,7 @@ fn render_gif_writes_the_same_frames_as_an_animation() {
         .arg(&gif_path)
         .output()
         .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    common::assert_success(&output);
     let mut options = gif::DecodeOptions::new();
     options.set_color_output(gif::ColorOutput::RGBA);
     let mut decoder = options
@@ -248,11 +232,7 @@ fn render_gif_writes_the_same_frames_as_an_animation() {
         .arg(&alone)
         .output()
         .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    common::assert_success(&output);
     assert!(alone.exists());
     let output = flockfield().args(["render", "arrowhead"]).output().unwrap();
     assert!(!output.status.success());

@@ -26,11 +26,7 @@ fn simulate_writes_csv_and_summary() {
         .arg(&summary)
         .output()
         .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    common::assert_success(&output);
 
     let text = std::fs::read_to_string(&csv).unwrap();
     let mut lines = text.lines();
@@ -183,11 +179,7 @@ fn log_run_reports_the_stall() {
         .args(["simulate", "arrowhead-log", "--t-end", "60"])
         .output()
         .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    common::assert_success(&output);
     let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
     assert_eq!(json["method"], "rodas4");
     assert!(json["converged_at"].is_null());

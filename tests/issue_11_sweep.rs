@@ -74,7 +74,7 @@ fn two_cells_equal_simulate_runs_of_scenario_files_with_their_values() {
             .arg(&json)
             .output()
             .unwrap();
-        assert!(output.status.success(), "{}", stderr(&output));
+        common::assert_success(&output);
         let summary: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
         let header = sweep.csv_header();
@@ -128,7 +128,7 @@ fn shards_merge_into_the_unsharded_sweep_byte_for_byte_whatever_the_jobs() {
             .arg(out)
             .output()
             .unwrap();
-        assert!(output.status.success(), "{}", stderr(&output));
+        common::assert_success(&output);
     };
     run(&root.join("whole"), &["--jobs", "2"]);
     run(&root.join("whole1"), &["--jobs", "1"]);
@@ -158,7 +158,7 @@ fn shards_merge_into_the_unsharded_sweep_byte_for_byte_whatever_the_jobs() {
         .arg(root.join("merged"))
         .output()
         .unwrap();
-    assert!(output.status.success(), "{}", stderr(&output));
+    common::assert_success(&output);
     assert_eq!(read(&root.join("merged/sweep.csv")), whole);
     assert!(root.join("merged/sweep.png").exists());
     let summary: serde_json::Value =
@@ -189,7 +189,7 @@ fn shards_merge_into_the_unsharded_sweep_byte_for_byte_whatever_the_jobs() {
         .arg(root.join("other"))
         .output()
         .unwrap();
-    assert!(output.status.success(), "{}", stderr(&output));
+    common::assert_success(&output);
     let merge = |dirs: &[&str]| {
         let mut command = flockfield();
         command.arg("sweep-merge");

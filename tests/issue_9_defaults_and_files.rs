@@ -44,11 +44,7 @@ fn generate_writes_a_valid_flock_of_any_size() {
             .arg(&path)
             .output()
             .unwrap();
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
+        common::assert_success(&output);
         let valid = config::load(&path).unwrap();
         assert_eq!(valid.model.boid_count, n);
     }
@@ -104,11 +100,7 @@ fn written_files_are_not_private() {
         .arg(&summary)
         .output()
         .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    common::assert_success(&output);
     assert_eq!(mode_of(&csv), expected, "simulate --out");
     assert_eq!(mode_of(&summary), expected, "simulate --summary");
     // A PNG.

@@ -167,3 +167,12 @@ pub fn changed_pixels(a: &[u8], b: &[u8]) -> usize {
         .filter(|(a, b)| a != b)
         .count()
 }
+
+/// Fails with the command's stderr unless it succeeded.
+pub fn assert_success(output: &std::process::Output) {
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
