@@ -388,3 +388,27 @@ fn a_tick_that_adds_no_keyframe_or_event_shares_the_timeline_lists() {
     assert!(later.keyframe_times.len() > after.keyframe_times.len());
     assert!(later.events.len() > after.events.len());
 }
+
+#[test]
+fn lockstep_frames_keep_only_their_landing_times_and_scrub_back_exactly() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut states = Vec::new();
+    for frame in 1..=300 {
+        runner.advance_to(0.1 * f64::from(frame)).unwrap();
+        states.push(runner.flock().checkpoint());
+    }
+    // 30 s of frames every 0.1 s: keyframes every 2 s plus 8 bytes a landing,
+    // not a keyframe a frame.
+    let bytes = runner.history().bytes();
+    assert!(bytes < 60 * 1024, "{bytes} bytes for 300 frames");
+    // Any frame, between keyframes, comes back bit for bit.
+    for frame in [7usize, 133, 255] {
+        let recorded = &states[frame - 1];
+        runner.apply(SimCommand::Seek(recorded.time_secs));
+        assert_eq!(
+            runner.flock().checkpoint().state,
+            recorded.state,
+            "frame {frame}"
+        );
+    }
+}

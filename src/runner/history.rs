@@ -126,6 +126,9 @@ pub struct History {
     cap_bytes: usize,
     keyframes: Vec<Keyframe>,
     edits: Vec<Edit>,
+    /// Times where a lockstep run landed with a clipped step (headless
+    /// frames); the replay clips there too.
+    landings: Vec<f64>,
     events: Vec<TimedEvent>,
     head_secs: f64,
     head_metrics: Metrics,
@@ -148,6 +151,7 @@ impl History {
             cap_bytes,
             keyframes: vec![start],
             edits: Vec::new(),
+            landings: Vec::new(),
             events: Vec::new(),
             head_secs,
             head_metrics,
@@ -195,23 +199,15 @@ impl History {
         }
     }
 
-    /// Records a keyframe now, due or not (after a clipped step: the replay
-    /// continues from here exactly).
-    pub fn record_keyframe(&mut self, flock: &Flock, params: &Arc<SimParams>, model: &Arc<Model>) {
-        self.head_secs = flock.time_secs();
-        self.head_metrics.clone_from(flock.metrics());
-        if self
-            .keyframes
-            .last()
-            .is_some_and(|k| k.time_secs() == flock.time_secs())
-        {
-            return;
+    /// The flock landed on its time with a clipped step (a lockstep frame):
+    /// the time is kept (8 bytes) so the replay clips there too, and a
+    /// keyframe is recorded when one is due.
+    pub fn record_landing(&mut self, flock: &Flock, params: &Arc<SimParams>, model: &Arc<Model>) {
+        if self.landings.last() != Some(&flock.time_secs()) {
+            self.landings.push(flock.time_secs());
+            self.bytes += std::mem::size_of::<f64>();
         }
-        let keyframe = Keyframe::of(flock, params.clone(), model.clone(), self.edits.len());
-        self.bytes += keyframe.size_bytes();
-        self.keyframes.push(keyframe);
-        self.published_keyframes = None;
-        self.thin();
+        self.record_step(flock, params, model);
     }
 
     /// An edit was accepted at the flock's current time.
@@ -285,6 +281,7 @@ impl History {
         self.keyframes
             .retain(|k| k.time_secs() < time || k.time_secs() <= start_time);
         self.edits.retain(|edit| edit.time_secs <= time);
+        self.landings.retain(|&landing| landing <= time);
         self.events.retain(|event| event.time_secs <= time);
         self.published_events = None;
         self.bytes = self.bytes.saturating_sub(dropped_keyframes);
@@ -324,15 +321,29 @@ impl History {
         )?;
         let mut params = keyframe.params.clone();
         let mut model = keyframe.model.clone();
-        for edit in self.edits.iter().skip(keyframe.edits_before) {
-            if edit.time_secs > time_secs {
-                break;
-            }
-            while flock.time_secs() < edit.time_secs {
-                flock
-                    .step(f64::INFINITY)
-                    .map_err(|error| error.to_string())?;
-            }
+        // The stops after the keyframe, in time order: each lockstep landing,
+        // then each edit where it happened (a landing first at equal times).
+        let from = keyframe.time_secs();
+        let landings = self
+            .landings
+            .iter()
+            .filter(|&&t| t > from && t <= time_secs)
+            .map(|&t| (t, None));
+        let edits = self
+            .edits
+            .iter()
+            .skip(keyframe.edits_before)
+            .take_while(|edit| edit.time_secs <= time_secs)
+            .map(|edit| (edit.time_secs, Some(edit)));
+        let mut stops: Vec<(f64, Option<&Edit>)> = landings.chain(edits).collect();
+        stops.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.is_some().cmp(&b.1.is_some())));
+        for (stop, edit) in stops {
+            let Some(edit) = edit else {
+                // A landing: the lockstep run's own `advance_to`, clipped the same way.
+                flock.advance_to(stop).map_err(|error| error.to_string())?;
+                continue;
+            };
+            retrace_to(&mut flock, stop)?;
             flock.set_model((*edit.model).clone()).map_err(|refused| {
                 format!(
                     "the edit at t = {:.3} s no longer applies: {refused}",
@@ -342,20 +353,7 @@ impl History {
             params = edit.params.clone();
             model = edit.model.clone();
         }
-        // The live run's whole steps while they stay within the time (the
-        // sum t + h computed as the live step computed it, so a step that
-        // landed on the time lands there again), then one clipped step.
-        while flock.time_secs() < time_secs {
-            if flock.time_secs() + flock.next_step_secs() <= time_secs {
-                flock
-                    .step(f64::INFINITY)
-                    .map_err(|error| error.to_string())?;
-            } else {
-                flock
-                    .advance_to(time_secs)
-                    .map_err(|error| error.to_string())?;
-            }
-        }
+        retrace_to(&mut flock, time_secs)?;
         Ok((flock, params, model))
     }
 
@@ -391,6 +389,25 @@ impl History {
             thinned: self.thinned,
         }
     }
+}
+
+/// Advances `flock` to `time_secs` as the recorded run did: its whole steps
+/// while they stay within the time (the sum t + h computed as the live step
+/// computed it, so a step that landed on the time lands there again), then
+/// one clipped step.
+fn retrace_to(flock: &mut Flock, time_secs: f64) -> Result<(), String> {
+    while flock.time_secs() < time_secs {
+        if flock.time_secs() + flock.next_step_secs() <= time_secs {
+            flock
+                .step(f64::INFINITY)
+                .map_err(|error| error.to_string())?;
+        } else {
+            flock
+                .advance_to(time_secs)
+                .map_err(|error| error.to_string())?;
+        }
+    }
+    Ok(())
 }
 
 /// Rough bytes of a parameter set (its tables).

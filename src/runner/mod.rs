@@ -570,8 +570,8 @@ impl SimRunner {
     }
 
     /// Advances to exactly `time_secs` (lockstep: headless frames land on
-    /// their times; the last step is clipped, and a keyframe there keeps the
-    /// history exact).
+    /// their times; the last step is clipped, and the history keeps the
+    /// landing so a replay clips there too).
     pub fn advance_to(&mut self, time_secs: f64) -> Result<(), SimEvent> {
         if self.error.is_some() || time_secs <= self.flock.time_secs() {
             return Ok(());
@@ -581,9 +581,7 @@ impl SimRunner {
         let result = self.flock.advance_to(time_secs);
         self.step_index += self.flock.integrator_stats().accepted - before;
         self.history
-            .record_step(&self.flock, &self.params, &self.model);
-        self.history
-            .record_keyframe(&self.flock, &self.params, &self.model);
+            .record_landing(&self.flock, &self.params, &self.model);
         self.timeline = None;
         result.map_err(|error| self.stop_on(error.to_string()))
     }
