@@ -196,8 +196,11 @@ fn auto_gives_the_log_system_rodas4_and_it_is_cheaper_than_the_second_order_pair
     let rodas = run_with("arrowhead-log", Method::Rodas4, 1e-6, 200.0);
     let ros = run_with("arrowhead-log", Method::Rosenbrock, 1e-6, 200.0);
     let (a, b) = (rodas.integrator_stats(), ros.integrator_stats());
-    assert!(a.accepted * 3 < b.accepted, "{a:?} vs {b:?}");
-    assert!(a.field_evals * 3 < b.field_evals, "{a:?} vs {b:?}");
+    // Steps (and so LUs and Jacobians) 5× fewer; full field evaluations (six
+    // stages against three, plus about three per Jacobian) 2.9× fewer.
+    assert!(a.accepted * 4 < b.accepted, "{a:?} vs {b:?}");
+    assert!(a.jacobians * 4 < b.jacobians, "{a:?} vs {b:?}");
+    assert!(a.field_evals * 2 < b.field_evals, "{a:?} vs {b:?}");
     // The same stall (the printed scheme's finding), to the tolerance.
     let d = max_position_difference(&rodas, &ros);
     assert!(d < 1e-2, "the stalls differ by {d}");

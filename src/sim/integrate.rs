@@ -1,13 +1,19 @@
 //! Adaptive integrators that never leave the domain of L.
 //!
-//! How it works: two embedded pairs with error control share one driver.
+//! How it works: three embedded pairs with error control share one driver.
 //! - [`Method::Dopri5`]: explicit Dormand–Prince 5(4) with first-same-as-last
 //!   (Hairer, Nørsett & Wanner, *Solving ODEs I*, II.5), local extrapolation.
 //! - [`Method::Rosenbrock`]: the linearly implicit Rosenbrock 2(3) pair of
 //!   Shampine & Reichelt, "The MATLAB ODE Suite" (1997), i.e. `ode23s`, L-stable,
-//!   with a finite-difference Jacobian and an LU of W = I − h d J per step. The
-//!   `log` attraction is stiff (δ/f_4 ≈ 5·10³ /s at t = 0 in Table 1), where the
-//!   explicit pair would need steps under 10⁻³ s.
+//!   with an LU of W = I − h d J per step. The `log` attraction is stiff
+//!   (δ/f_4 ≈ 5·10³ /s at t = 0 in Table 1), where the explicit pair would need
+//!   steps under 10⁻³ s.
+//! - [`Method::Rodas4`]: Hairer & Wanner's RODAS 4(3), L-stable and stiffly
+//!   accurate, six stages and one LU per step (what `auto` gives `log` runs).
+//!
+//! The Rosenbrock methods' Jacobian is the structured finite difference of
+//! [`crate::sim::jacobian`]: about three field evaluations per Jacobian
+//! instead of 5 n.
 //!
 //! A step is rejected and retried four times smaller whenever any stage or the
 //! trial state leaves D(L) (some W, V or U ≤ 0); a step is rejected as usual
@@ -21,6 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::sim::control;
 use crate::sim::domain::DomainViolation;
+use crate::sim::jacobian::FieldJacobian;
 use crate::sim::method::Method;
 use crate::sim::model::Model;
 use crate::sim::potential::Workspace;
@@ -154,21 +161,9 @@ pub struct Integrator {
     next: Vec<f64>,
     jacobian: DMatrix<f64>,
     jacobian_fresh: bool,
-    /// Scratch of the finite-difference Jacobian's two halves (one per thread).
-    jacobian_scratch: [JacobianScratch; 2],
+    /// Forms `jacobian` (with its own scratch).
+    jacobian_former: FieldJacobian,
 }
-
-/// One thread's scratch while it forms Jacobian columns.
-#[derive(Clone, Debug, Default)]
-struct JacobianScratch {
-    ws: Workspace,
-    trial: Vec<f64>,
-    out: Vec<f64>,
-}
-
-/// Columns from which the Jacobian's two halves are formed on two threads
-/// (below it, one thread: the join costs more than it saves).
-const PARALLEL_JACOBIAN_COLUMNS: usize = 30;
 
 impl Integrator {
     /// Prepares to integrate from `state`; fails if it is outside D(L).
@@ -185,7 +180,7 @@ impl Integrator {
             next: vec![0.0; len],
             jacobian: DMatrix::zeros(0, 0),
             jacobian_fresh: false,
-            jacobian_scratch: Default::default(),
+            jacobian_former: FieldJacobian::default(),
         };
         integrator.restart(model, state)?;
         Ok(integrator)
@@ -582,85 +577,17 @@ impl Integrator {
         Ok(Self::error_norm(model, y, &self.next, &self.trial))
     }
 
-    /// Forward-difference Jacobian of the vector field at `y` (stays valid
-    /// until `y` changes). Each column is f(y + δ e_j) − f(y) over δ, δ the
-    /// square root of ε times |y_j| (at least 1e-3 of it), stepping away from a
-    /// barrier when the forward point leaves D(L). Large systems form the two
-    /// halves of the columns on two threads; every column is computed the
-    /// same way either way, so the result does not depend on it.
+    /// The Jacobian of the vector field at `y` (stays valid until `y`
+    /// changes), by the structured forward difference of
+    /// [`FieldJacobian`](crate::sim::jacobian::FieldJacobian): each column
+    /// f(y + δ e_j) − f(y) over δ, δ the square root of ε times |y_j| (at least
+    /// 1e-3 of it), stepping away from a barrier when the forward point leaves
+    /// D(L), with only what y_j touches evaluated again.
     fn form_jacobian(&mut self, model: &Model, y: &[f64]) -> Result<(), DomainViolation> {
-        let len = y.len();
-        if self.jacobian.nrows() != len {
-            self.jacobian = DMatrix::zeros(len, len);
-        }
-        for scratch in &mut self.jacobian_scratch {
-            if scratch.trial.len() != len {
-                scratch.trial = vec![0.0; len];
-                scratch.out = vec![0.0; len];
-                scratch.ws = Workspace::new(model.boid_count);
-            }
-            scratch.trial.copy_from_slice(y);
-        }
-        let f0 = &self.f0;
-        let split = if len >= PARALLEL_JACOBIAN_COLUMNS {
-            len / 2
-        } else {
-            len
-        };
-        let (left, right) = self.jacobian.as_mut_slice().split_at_mut(split * len);
-        let [first, second] = &mut self.jacobian_scratch;
-        let columns = |from: usize, block: &mut [f64], scratch: &mut JacobianScratch| {
-            let mut evals = 0u64;
-            for (offset, column) in block.chunks_exact_mut(len).enumerate() {
-                let index = from + offset;
-                let base = y[index];
-                let mut delta = f64::EPSILON.sqrt() * base.abs().max(1e-3);
-                scratch.trial[index] = base + delta;
-                evals += 1;
-                if control::derivative(model, &scratch.trial, &mut scratch.ws, &mut scratch.out)
-                    .is_err()
-                {
-                    // Next to a barrier: difference away from it.
-                    delta = -delta;
-                    scratch.trial[index] = base + delta;
-                    evals += 1;
-                    let result = control::derivative(
-                        model,
-                        &scratch.trial,
-                        &mut scratch.ws,
-                        &mut scratch.out,
-                    );
-                    if let Err(violation) = result {
-                        scratch.trial[index] = base;
-                        return Err((violation, evals));
-                    }
-                }
-                scratch.trial[index] = base;
-                let inv = 1.0 / delta;
-                for ((entry, f), f0) in column.iter_mut().zip(&scratch.out).zip(f0) {
-                    *entry = (f - f0) * inv;
-                }
-            }
-            Ok(evals)
-        };
-        let (a, b) = if right.is_empty() {
-            (columns(0, left, first), Ok(0))
-        } else {
-            rayon::join(|| columns(0, left, first), || columns(split, right, second))
-        };
-        let mut failure = None;
-        for result in [a, b] {
-            match result {
-                Ok(evals) => self.stats.field_evals += evals,
-                Err((violation, evals)) => {
-                    self.stats.field_evals += evals;
-                    failure.get_or_insert(violation);
-                }
-            }
-        }
-        if let Some(violation) = failure {
-            return Err(violation);
-        }
+        let before = self.jacobian_former.full_evaluations();
+        let result = self.jacobian_former.form(model, y, &mut self.jacobian);
+        self.stats.field_evals += self.jacobian_former.full_evaluations() - before;
+        result?;
         self.stats.jacobians += 1;
         self.jacobian_fresh = true;
         Ok(())

@@ -13,6 +13,7 @@ pub mod control;
 pub mod domain;
 pub mod drag;
 pub mod integrate;
+pub mod jacobian;
 pub mod method;
 pub mod metrics;
 pub mod model;
