@@ -23,6 +23,12 @@ override CONTOURS: bool = true;
 override FACTORISED_GAINS: bool = true;
 // The boid whose field fs_boid draws (0-based).
 override SELECTED_BOID: u32 = 0u;
+// The colour map (COLORMAP_* of colormap.wgsl).
+override COLORMAP: u32 = 0u;
+// Outside the domain of L as saturated stripes (else a faint tint).
+override HATCH: bool = false;
+// The paper style: a light tint outside, grey contour lines.
+override PAPER: bool = false;
 
 const ATTRACTION_LOG: u32 = 0u;
 const ATTRACTION_QUADRATIC: u32 = 1u;
@@ -238,17 +244,22 @@ fn flock_field_at_pixel(frag: vec4<f32>) -> Field {
 // cannot resolve at compile time, so a shader holding both modes costs their sum.
 fn shade(field: Field, position: vec4<f32>) -> vec4<f32> {
     if !field.inside {
-        // Outside the domain of L: saturated magenta stripes, which no colormap value takes.
-        let stripe = fract((position.x + position.y) / 12.0) < 0.5;
-        let magenta = select(vec3<f32>(0.55, 0.0, 0.43), vec3<f32>(1.0, 0.0, 0.78), stripe);
-        return vec4<f32>(srgb_to_linear(magenta), 1.0);
+        if HATCH {
+            // Saturated magenta stripes, which no colormap value takes.
+            let stripe = fract((position.x + position.y) / 12.0) < 0.5;
+            let magenta = select(vec3<f32>(0.55, 0.0, 0.43), vec3<f32>(1.0, 0.0, 0.78), stripe);
+            return vec4<f32>(srgb_to_linear(magenta), 1.0);
+        }
+        // A faint tint of the background (the shapes draw the rings' outlines).
+        let tint = select(vec3<f32>(0.22, 0.21, 0.25), vec3<f32>(0.91, 0.89, 0.92), PAPER);
+        return vec4<f32>(srgb_to_linear(tint), 1.0);
     }
     let f = field.value;
     let decades = log(max(f, 1e-30)) / log(10.0);
     let low = params.log10_range.x;
     let high = params.log10_range.y;
     let t = (decades - low) / (high - low);
-    var color = viridis_srgb(t);
+    var color = colormap_srgb(COLORMAP, t);
     if CONTOURS {
         // Iso-contours at `contours_per_decade` levels per decade, one pixel wide.
         let c = decades * params.contours_per_decade;
@@ -257,7 +268,8 @@ fn shade(field: Field, position: vec4<f32>) -> vec4<f32> {
         let pixel = 2.0 * params.world_from_ndc_scale.y / params.viewport_px.y;
         let width = max(params.contours_per_decade * length(field.gradient) / (max(f, 1e-30) * log(10.0)) * pixel, 1e-6);
         let line = 1.0 - smoothstep(0.5 * width, 1.5 * width, distance);
-        color = mix(color, color * 0.45, line);
+        let ink = select(color * 0.45, vec3<f32>(0.35), PAPER);
+        color = mix(color, ink, line);
     }
     return vec4<f32>(srgb_to_linear(color), 1.0);
 }

@@ -13,12 +13,15 @@ struct ShapeGlobals {
 }
 
 @group(0) @binding(0) var<uniform> globals: ShapeGlobals;
+// The text atlas (R8, coverage), read texel for texel (src/render/text.rs).
+@group(0) @binding(1) var atlas: texture_2d<f32>;
 
 const KIND_RECT: u32 = 0u;
 const KIND_DISK: u32 = 1u;
 const KIND_RING: u32 = 2u;
 const KIND_GLYPH: u32 = 3u;
 const KIND_COLORBAR: u32 = 4u;
+const KIND_TEXT: u32 = 5u;
 const SPACE_WORLD: u32 = 0u;
 const SPACE_PIXELS: u32 = 1u;
 
@@ -112,12 +115,22 @@ fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
         let row = u32(uv.y * 5.0);
         let bit = (in.glyph_bits >> (row * 3u + column)) & 1u;
         alpha = f32(bit);
+    } else if kind == KIND_TEXT {
+        // Pixel-aligned quads: local + half_size is the texel within the glyph.
+        let inside = in.local + in.half_size;
+        if any(inside < vec2<f32>(0.0)) || any(inside >= 2.0 * in.half_size) {
+            discard;
+        }
+        let origin = vec2<u32>(in.glyph_bits & 0xffffu, in.glyph_bits >> 16u);
+        let texel = vec2<i32>(origin) + vec2<i32>(floor(inside));
+        alpha = textureLoad(atlas, texel, 0).r;
     } else if kind == KIND_COLORBAR {
         let q = abs(in.local) - in.half_size;
         alpha = coverage(max(q.x, q.y));
         // Bottom (local.y = +h in pixel space, y down) is the low end.
         let t = 0.5 - 0.5 * in.local.y / in.half_size.y;
-        rgb = srgb_to_linear(viridis_srgb(t));
+        // glyph_bits holds the colour map (COLORMAP_*).
+        rgb = srgb_to_linear(colormap_srgb(in.glyph_bits, t));
     }
     if alpha <= 0.0 {
         discard;

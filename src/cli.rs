@@ -99,6 +99,24 @@ pub enum Command {
         /// Render only these simulated times (seconds, comma-separated), e.g. 0,20,300.
         #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
         frame_at: Option<Vec<f64>>,
+        /// dark, or paper (white background, light-grey field, dark lines: for figures).
+        #[arg(long, default_value_t = RenderOptions::default().style)]
+        style: String,
+        /// The heat map's colour map: viridis, magma or inferno.
+        #[arg(long, default_value_t = RenderOptions::default().colormap)]
+        colormap: String,
+        /// Outside the domain of L: tint (a faint tint, outlined) or hatch (magenta stripes).
+        #[arg(long, default_value_t = RenderOptions::default().outside)]
+        outside: String,
+        /// Each boid's number next to it: on or off.
+        #[arg(long, default_value_t = OnOff(RenderOptions::default().labels))]
+        labels: OnOff,
+        /// A legend at the bottom left: on or off.
+        #[arg(long, default_value_t = OnOff(RenderOptions::default().legend))]
+        legend: OnOff,
+        /// The simulated time at the top left: on or off.
+        #[arg(long, default_value_t = OnOff(RenderOptions::default().timestamp))]
+        timestamp: OnOff,
     },
     /// Map the parameter space: every cell of a grid over one to three
     /// parameters is a full `simulate` run; writes DIR/sweep.csv,
@@ -267,6 +285,12 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             trails,
             prediction,
             frame_at,
+            style,
+            colormap,
+            outside,
+            labels,
+            legend,
+            timestamp,
         } => {
             let valid = config::load(&scenario)?;
             let options = RenderOptions {
@@ -279,6 +303,12 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
                 trails: trails.0,
                 prediction: prediction.0,
                 frame_at,
+                style,
+                colormap,
+                outside,
+                labels: labels.0,
+                legend: legend.0,
+                timestamp: timestamp.0,
             };
             let total = headless::frame_times(&options)?.len();
             let progress = DelayedProgress::new(

@@ -12,7 +12,8 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use crate::config::write_atomically;
-use crate::render::extract::{self, FieldMode, Trails, ViewSettings};
+use crate::render::colormap::Colormap;
+use crate::render::extract::{self, FieldMode, Style, Trails, ViewSettings};
 use crate::render::{
     Camera, GpuContext, OFFSCREEN_FORMAT, OffscreenTarget, RenderError, SceneRenderer,
 };
@@ -45,6 +46,18 @@ pub struct RenderOptions {
     pub frame_at: Option<Vec<f64>>,
     /// Draw the prediction from each frame's state (paths and markers).
     pub prediction: bool,
+    /// `dark` or `paper` (default: dark).
+    pub style: String,
+    /// `viridis`, `magma` or `inferno` (default: viridis; the paper style draws greys).
+    pub colormap: String,
+    /// Outside the domain of L: `tint` (default) or `hatch`.
+    pub outside: String,
+    /// Each boid's number next to it (default: off).
+    pub labels: bool,
+    /// A legend at the bottom left (default: off).
+    pub legend: bool,
+    /// The simulated time at the top left (default: on).
+    pub timestamp: bool,
 }
 
 impl Default for RenderOptions {
@@ -59,6 +72,12 @@ impl Default for RenderOptions {
             trails: true,
             frame_at: None,
             prediction: false,
+            style: "dark".to_owned(),
+            colormap: "viridis".to_owned(),
+            outside: "tint".to_owned(),
+            labels: false,
+            legend: false,
+            timestamp: true,
         }
     }
 }
@@ -314,6 +333,20 @@ pub fn run(
     let view = ViewSettings {
         field,
         trails: options.trails,
+        style: Style::parse(&options.style).map_err(HeadlessError::Options)?,
+        colormap: Colormap::parse(&options.colormap).map_err(HeadlessError::Options)?,
+        hatch_outside: match options.outside.as_str() {
+            "tint" => false,
+            "hatch" => true,
+            other => {
+                return Err(HeadlessError::Options(format!(
+                    "unknown --outside `{other}`: use tint or hatch"
+                )));
+            }
+        },
+        labels: options.labels,
+        legend: options.legend,
+        timestamp: options.timestamp,
         ..ViewSettings::default()
     };
     let mut scene = HeadlessScene::new(&gpu, scenario, options.size, view)?;

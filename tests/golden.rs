@@ -40,3 +40,65 @@ fn arrowhead_golden() {
 fn circular_golden() {
     check("circular");
 }
+
+/// The looks of issue 12, each at one state: the paper style, numbers and
+/// the legend on, another colour map with the hatched outside, and one
+/// 640 × 360 frame with the time stamp.
+#[test]
+fn style_goldens() {
+    use flockfield::render::colormap::Colormap;
+    use flockfield::render::extract::Style;
+    let looks: [(&str, [u32; 2], ViewSettings); 4] = [
+        (
+            "look_paper",
+            SIZE,
+            ViewSettings {
+                style: Style::Paper,
+                ..ViewSettings::default()
+            },
+        ),
+        (
+            "look_labels",
+            SIZE,
+            ViewSettings {
+                labels: true,
+                legend: true,
+                ..ViewSettings::default()
+            },
+        ),
+        (
+            "look_magma_hatch",
+            SIZE,
+            ViewSettings {
+                colormap: Colormap::Magma,
+                hatch_outside: true,
+                ..ViewSettings::default()
+            },
+        ),
+        (
+            "look_640x360",
+            [640, 360],
+            ViewSettings {
+                labels: true,
+                timestamp: true,
+                ..ViewSettings::default()
+            },
+        ),
+    ];
+    for (backend, gpu) in common::gpus() {
+        let scenario = common::builtin("arrowhead");
+        for (name, size, view) in &looks {
+            let mut scene = HeadlessScene::new(&gpu, &scenario, *size, view.clone()).unwrap();
+            scene.advance_to(20.0).unwrap();
+            let pixels = scene.render(&gpu).unwrap();
+            common::assert_snapshot_on(
+                backend,
+                name,
+                common::Reference::Shared,
+                *size,
+                &pixels,
+                common::Kind::Scene,
+            );
+        }
+    }
+}

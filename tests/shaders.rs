@@ -271,6 +271,9 @@ fn heatmap_constants_and_overrides_match_the_rust_side() {
         contours: true,
         factorised_gains: true,
         selected_boid: 3,
+        colormap: 1,
+        hatch: false,
+        paper: true,
     };
     let mut set: Vec<&str> = key.constants().iter().map(|(name, _)| *name).collect();
     let mut declared: Vec<String> = heatmap

@@ -12,12 +12,13 @@ use std::collections::VecDeque;
 use glam::Vec2;
 
 use crate::render::camera::{Camera, ScreenRect};
-use crate::render::colormap::linear_rgba;
+use crate::render::colormap::{Colormap, linear_rgba};
 use crate::render::font;
 use crate::render::gpu_data::{
     AttractionCode, FieldBoid, FieldObstacle, FieldParams, FieldPipelineKey, FieldShader,
     ShapeGlobals, ShapeInstance, ShapeKind, Space,
 };
+use crate::render::text::{self, Align, TextRun};
 use crate::runner::{Prediction, SimSnapshot};
 use crate::sim::model::BetaTable;
 use crate::sim::potential::{field_at, flock_field_at};
@@ -84,6 +85,65 @@ pub struct ViewSettings {
     pub highlighted: Option<usize>,
     /// The predicted paths and their markers (and the pinned run's).
     pub predicted_paths: bool,
+    /// The heat map's colour map (the paper style uses light greys instead).
+    pub colormap: Colormap,
+    /// Dark (the window's) or paper (white, dark lines, for figures).
+    pub style: Style,
+    /// Outside the domain of L as saturated stripes instead of a faint tint.
+    pub hatch_outside: bool,
+    /// Each boid's number next to it.
+    pub labels: bool,
+    /// The simulated time at the top left (headless frames and videos).
+    pub timestamp: bool,
+    /// A legend at the bottom left.
+    pub legend: bool,
+}
+
+/// The look of a frame.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Style {
+    /// Dark background, the colour map at full strength (the window's).
+    #[default]
+    Dark,
+    /// White background, light-grey field, dark lines: like the paper's Figs. 4 and 6.
+    Paper,
+}
+
+impl Style {
+    /// The name in the CLI and the panel.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Dark => "dark",
+            Self::Paper => "paper",
+        }
+    }
+
+    /// Parses `dark` or `paper`.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        [Self::Dark, Self::Paper]
+            .into_iter()
+            .find(|style| style.name() == text)
+            .ok_or_else(|| format!("unknown style `{text}`: use dark or paper"))
+    }
+
+    /// The colour the frame is cleared to (linear).
+    pub fn background(self) -> [f64; 4] {
+        match self {
+            // sRGB (0.06, 0.065, 0.08).
+            Self::Dark => [0.004_9, 0.005_4, 0.007_1, 1.0],
+            Self::Paper => [1.0, 1.0, 1.0, 1.0],
+        }
+    }
+}
+
+impl ViewSettings {
+    /// The colour map the heat map uses (the paper style's own greys).
+    pub fn effective_colormap(&self) -> Colormap {
+        match self.style {
+            Style::Dark => self.colormap,
+            Style::Paper => Colormap::Paper,
+        }
+    }
 }
 
 impl Default for ViewSettings {
@@ -99,6 +159,12 @@ impl Default for ViewSettings {
             colorbar: true,
             highlighted: None,
             predicted_paths: true,
+            colormap: Colormap::Viridis,
+            style: Style::Dark,
+            hatch_outside: false,
+            labels: false,
+            timestamp: false,
+            legend: false,
         }
     }
 }
@@ -149,6 +215,10 @@ pub struct FrameData {
     pub shape_globals: ShapeGlobals,
     /// Shapes in draw order.
     pub shapes: Vec<ShapeInstance>,
+    /// The colour the target is cleared to (linear RGBA).
+    pub background: [f64; 4],
+    /// Text, drawn over the shapes.
+    pub texts: Vec<TextRun>,
 }
 
 // ---------------------------------------------------------------------------
@@ -442,6 +512,7 @@ pub fn extract(
             viewport_px: size.to_array(),
             padding: [0.0; 2],
         },
+        background: view.style.background(),
         ..FrameData::default()
     };
     let Some(model) = snapshot.model.as_deref() else {
@@ -484,6 +555,9 @@ pub fn extract(
             contours: view.contours,
             factorised_gains,
             selected_boid,
+            colormap: view.effective_colormap() as u32,
+            hatch: view.hatch_outside,
+            paper: view.style == Style::Paper,
         });
     let [low, high] = field_log10_range;
     let high = if high > low { high } else { low + 1.0 };
@@ -547,27 +621,42 @@ pub fn extract(
         ..world(center, Vec2::splat(radius), Vec2::X, color, ShapeKind::Ring)
     };
 
+    let palette = Palette::of(view.style);
     for (obstacle, ring_radius) in model.obstacles.iter().zip(&model.obstacle_rings) {
         let center = v2(obstacle[0], obstacle[1]);
         shapes.push(world(
             center,
             Vec2::splat(obstacle[2] as f32),
             Vec2::X,
-            linear_rgba([44, 46, 56], 1.0),
+            linear_rgba(palette.obstacle_fill, 1.0),
             ShapeKind::Disk,
         ));
         shapes.push(ring(
             center,
             obstacle[2] as f32,
             line,
-            linear_rgba([210, 214, 230], 1.0),
+            linear_rgba(palette.ink, 1.0),
         ));
+        // The avoidance ring ro_k + r_v: the domain's outline around the disk.
         shapes.push(ring(
             center,
             *ring_radius as f32,
             line,
-            linear_rgba([210, 214, 230], 0.6),
+            linear_rgba(palette.ink, 0.6),
         ));
+    }
+    if let (FieldMode::Boid(selected), false) = (view.field, view.hatch_outside) {
+        // The domain's outline for one boid's field: 2 r_v around every other boid.
+        for (i, boid) in snapshot.boids.iter().take(n).enumerate() {
+            if i != selected {
+                shapes.push(ring(
+                    v2(boid.state.x, boid.state.y),
+                    2.0 * model.protective_radius as f32,
+                    0.8 * line,
+                    linear_rgba(palette.ink, 0.35),
+                ));
+            }
+        }
     }
     let target = v2(model.target[0], model.target[1]);
     shapes.push(world(
@@ -581,21 +670,19 @@ pub fn extract(
         target,
         model.target_radius as f32,
         line,
-        linear_rgba([255, 70, 70], 1.0),
+        linear_rgba([230, 50, 50], 1.0),
     ));
 
-    let leader_color = [255, 150, 20];
-    let follower_color = [236, 238, 246];
+    let color_of = |i: usize| palette.boid(i);
     if view.trails {
         for i in 0..n {
-            let color = if i == 0 { leader_color } else { follower_color };
             let points: Vec<&Vec2> = trails.points(i).collect();
             for pair in points.windows(2) {
                 shapes.push(world_segment(
                     *pair[0],
                     *pair[1],
                     line,
-                    linear_rgba(color, 0.45),
+                    linear_rgba(color_of(i), 0.55),
                 ));
             }
         }
@@ -603,7 +690,7 @@ pub fn extract(
     if view.trails {
         // The future abandoned by a branch, and what was recorded ahead of a
         // scrubbed state (when no prediction draws it).
-        let faint = linear_rgba([236, 238, 246], 0.16);
+        let faint = linear_rgba(palette.ink, 0.16);
         for i in 0..n {
             for pair in trails.abandoned(i).windows(2) {
                 shapes.push(world_segment(pair[0], pair[1], line, faint));
@@ -624,40 +711,36 @@ pub fn extract(
             markers(shapes, pinned, pinned.start_secs, pixel_in_world, 0.45);
         }
         if let Some(prediction) = overlay.prediction {
-            let color = |i: usize, age: f32| {
-                let rgb = if i == 0 { leader_color } else { follower_color };
-                linear_rgba(rgb, 0.75 - 0.6 * age)
-            };
+            let color = |i: usize, age: f32| linear_rgba(color_of(i), 0.75 - 0.6 * age);
             predicted_paths(shapes, prediction, now, pixel_in_world, &color);
             markers(shapes, prediction, now, pixel_in_world, 1.0);
         }
     }
     if view.ghost_targets {
-        for boid in snapshot.boids.iter().take(n).skip(1) {
+        for (i, boid) in snapshot.boids.iter().enumerate().take(n).skip(1) {
             let position = v2(boid.state.x, boid.state.y);
             let ghost = v2(boid.target[0], boid.target[1]);
             shapes.push(world_segment(
                 position,
                 ghost,
                 0.8 * line,
-                linear_rgba([0, 220, 255], 0.45),
+                linear_rgba(color_of(i), 0.45),
             ));
-            shapes.push(ring(ghost, 0.3, line, linear_rgba([0, 220, 255], 0.9)));
+            shapes.push(ring(ghost, 0.3, line, linear_rgba(color_of(i), 0.95)));
         }
     }
-    let body = Vec2::new(0.5 * model.l1 as f32, 0.5 * model.l2 as f32);
     for (i, boid) in snapshot.boids.iter().take(n).enumerate() {
         let position = v2(boid.state.x, boid.state.y);
-        let heading = Vec2::from_angle(boid.state.theta as f32);
-        if !position.is_finite() || !heading.is_finite() {
+        if !position.is_finite() || !boid.state.theta.is_finite() {
             continue;
         }
         if view.protective_circles {
+            // The r_v disk the paper protects, as a thin circle.
             shapes.push(ring(
                 position,
                 model.protective_radius as f32,
-                line,
-                linear_rgba([255, 255, 255], 0.4),
+                0.8 * line,
+                linear_rgba(palette.ink, 0.5),
             ));
         }
         if view.highlighted == Some(i) {
@@ -668,27 +751,63 @@ pub fn extract(
                 linear_rgba([255, 230, 0], 1.0),
             ));
         }
-        let color = if i == 0 { leader_color } else { follower_color };
-        shapes.push(world(
-            position,
-            body,
-            heading,
-            linear_rgba(color, 1.0),
-            ShapeKind::Rect,
-        ));
-        // Front mark: a dark bar across the front axle.
-        let front = position + heading * (0.7 * body.x);
-        shapes.push(world(
-            front,
-            Vec2::new(0.18 * body.x, 0.85 * body.y),
-            heading,
-            linear_rgba([25, 25, 30], 1.0),
-            ShapeKind::Rect,
-        ));
+        let robot = Robot {
+            center: position,
+            theta: boid.state.theta as f32,
+            steering: steering_angle(boid.state.v, boid.state.omega, model.l1),
+            l1: model.l1 as f32,
+            l2: model.l2 as f32,
+        };
+        shapes.extend(robot.shapes(color_of(i), i == 0, &palette, pixel_in_world));
+    }
+    let texts = &mut frame.texts;
+    if view.labels {
+        let px = text_pixels(size.y);
+        for (i, boid) in snapshot.boids.iter().take(n).enumerate() {
+            let position = v2(boid.state.x, boid.state.y);
+            if !position.is_finite() {
+                continue;
+            }
+            // Up and to the right of the robot, clear of its body.
+            let reach = 0.5 * (model.l1.hypot(model.l2) as f32) + 2.0 * pixel_in_world;
+            let anchor = position + Vec2::splat(reach * std::f32::consts::FRAC_1_SQRT_2);
+            let ndc = anchor * ndc_scale + ndc_offset;
+            let pixel = Vec2::new((ndc.x + 1.0) * 0.5 * size.x, (1.0 - ndc.y) * 0.5 * size.y);
+            texts.push(TextRun {
+                text: format!("{}", i + 1),
+                px,
+                at: [pixel.x, pixel.y - 0.5 * px],
+                align: Align::Left,
+                color: linear_rgba(color_of(i), 1.0),
+                backdrop: Some(linear_rgba(palette.label_backdrop, 0.55)),
+            });
+        }
     }
 
+    if view.timestamp {
+        let px = text_pixels(size.y);
+        texts.push(TextRun {
+            text: format!("t = {:.1} s", snapshot.sim_time_secs),
+            px,
+            at: [(0.6 * px).round(), (1.1 * px).round()],
+            align: Align::Left,
+            color: linear_rgba(palette.text, 1.0),
+            backdrop: Some(linear_rgba(palette.label_backdrop, 0.55)),
+        });
+    }
+    if view.legend {
+        legend(shapes, texts, size, &palette, n);
+    }
     if view.colorbar && frame.field_key.is_some() {
-        colorbar(shapes, size, [low, high]);
+        colorbar(
+            shapes,
+            texts,
+            size,
+            [low, high],
+            view.effective_colormap(),
+            &palette,
+            colorbar_title(view.field, model.attraction),
+        );
     }
     frame
 }
@@ -820,14 +939,44 @@ fn markers(
     }
 }
 
-/// Pixel scale of the colour bar and its labels on a target `height` pixels high.
-fn colorbar_scale(height: f32) -> f32 {
-    (height / 240.0).round().max(1.0)
+/// Pixel height of the scene's text (colour-bar labels, numbers, time) on a
+/// target `height` pixels high.
+pub fn text_pixels(height: f32) -> f32 {
+    (height / 48.0).clamp(9.0, 28.0).round()
 }
 
-/// Pixels the colour bar covers at the right edge of a `size` target.
+/// Pixels the colour bar covers at the right edge of a `size` target: the
+/// margin, the bar, its ticks and the widest label it can have.
 pub fn colorbar_inset(size: Vec2) -> f32 {
-    62.0 * colorbar_scale(size.y)
+    let px = text_pixels(size.y);
+    let layout = ColorbarLayout::new(size);
+    layout.margin + layout.bar_width + layout.tick + layout.gap + text::measure("1e-10", px)
+}
+
+/// Where the colour bar's parts go (pixels).
+struct ColorbarLayout {
+    px: f32,
+    margin: f32,
+    bar_width: f32,
+    tick: f32,
+    gap: f32,
+    top: f32,
+    bottom: f32,
+}
+
+impl ColorbarLayout {
+    fn new(size: Vec2) -> Self {
+        let px = text_pixels(size.y);
+        Self {
+            px,
+            margin: (0.6 * px).round(),
+            bar_width: (0.8 * px).round(),
+            tick: (0.35 * px).round(),
+            gap: (0.3 * px).round(),
+            top: (2.4 * px).round(),
+            bottom: size.y - (1.4 * px).round(),
+        }
+    }
 }
 
 /// The camera that shows the whole scene, left of the colour bar if it is drawn.
@@ -865,11 +1014,19 @@ pub fn fit_camera_in(
     Camera::fit_in(min, max, size, visible, 0.04)
 }
 
-/// The colour bar at the right edge, with a tick and a label per decade.
-fn colorbar(shapes: &mut Vec<ShapeInstance>, size: Vec2, [low, high]: [f32; 2]) {
-    let scale = colorbar_scale(size.y);
-    let bar_half = Vec2::new(6.0 * scale, 0.4 * size.y);
-    let center = Vec2::new(size.x - 10.0 * scale - bar_half.x, 0.5 * size.y);
+/// The colour bar at the right edge: the gradient, a tick and a label per
+/// decade, and above it what it shows.
+#[allow(clippy::too_many_arguments)] // The bar's inputs, each used once.
+fn colorbar(
+    shapes: &mut Vec<ShapeInstance>,
+    texts: &mut Vec<TextRun>,
+    size: Vec2,
+    [low, high]: [f32; 2],
+    colormap: Colormap,
+    palette: &Palette,
+    title: String,
+) {
+    let layout = ColorbarLayout::new(size);
     let pixel = |center: Vec2, half_size: Vec2, color: [f32; 4], shape: ShapeKind, bits: u32| {
         ShapeInstance {
             center: center.to_array(),
@@ -882,44 +1039,349 @@ fn colorbar(shapes: &mut Vec<ShapeInstance>, size: Vec2, [low, high]: [f32; 2]) 
             ring_thickness: 0.0,
         }
     };
-    let label_width = 4.0 * 5.0 * scale;
+    let right = size.x - layout.margin;
+    let bar_center = Vec2::new(
+        right - 0.5 * layout.bar_width,
+        0.5 * (layout.top + layout.bottom),
+    );
+    let bar_half = Vec2::new(0.5 * layout.bar_width, 0.5 * (layout.bottom - layout.top));
+    let text_color = linear_rgba(palette.text, 1.0);
     shapes.push(pixel(
-        center - Vec2::new(0.5 * label_width + 2.0 * scale, 0.0),
-        bar_half + Vec2::new(0.5 * label_width + 6.0 * scale, 4.0 * scale),
-        linear_rgba([10, 10, 14], 0.6),
+        bar_center,
+        bar_half + Vec2::splat(1.0),
+        linear_rgba(palette.ink, 0.8),
         ShapeKind::Rect,
         0,
     ));
-    shapes.push(pixel(center, bar_half, [1.0; 4], ShapeKind::Colorbar, 0));
+    shapes.push(pixel(
+        bar_center,
+        bar_half,
+        [1.0; 4],
+        ShapeKind::Colorbar,
+        colormap as u32,
+    ));
+    let backdrop = Some(linear_rgba(palette.label_backdrop, 0.55));
     let high = if high > low { high } else { low + 1.0 };
     let first = low.ceil() as i32;
     let last = high.floor() as i32;
     let step = ((last - first) / 8 + 1).max(1);
+    let tick_right = right - layout.bar_width;
     for exponent in (first..=last).step_by(step as usize) {
         let t = (exponent as f32 - low) / (high - low);
-        let y = center.y + bar_half.y - 2.0 * bar_half.y * t;
-        let tick_x = center.x - bar_half.x - 3.0 * scale;
+        let y = (layout.bottom - (layout.bottom - layout.top) * t).round();
         shapes.push(pixel(
-            Vec2::new(tick_x, y),
-            Vec2::new(3.0 * scale, 0.5 * scale),
-            linear_rgba([235, 235, 235], 1.0),
+            Vec2::new(tick_right - 0.5 * layout.tick, y),
+            Vec2::new(0.5 * layout.tick, 0.5),
+            text_color,
             ShapeKind::Rect,
             0,
         ));
-        let label = font::decade_label(exponent);
-        let glyph_half = Vec2::new(1.5 * scale, 2.5 * scale);
-        let advance = 4.0 * scale;
-        let right = tick_x - 4.0 * scale;
-        for (index, c) in label.chars().rev().enumerate() {
-            let Some(bits) = font::glyph(c) else { continue };
-            let x = right - glyph_half.x - advance * index as f32;
-            shapes.push(pixel(
-                Vec2::new(x, y),
-                glyph_half,
-                linear_rgba([235, 235, 235], 1.0),
-                ShapeKind::Glyph,
-                bits,
-            ));
+        texts.push(TextRun {
+            text: font::decade_label(exponent),
+            px: layout.px,
+            at: [tick_right - layout.tick - layout.gap, y],
+            align: Align::Right,
+            color: text_color,
+            backdrop,
+        });
+    }
+    texts.push(TextRun {
+        text: title,
+        px: layout.px,
+        at: [right, (1.1 * layout.px).round()],
+        align: Align::Right,
+        color: text_color,
+        backdrop,
+    });
+}
+
+/// The legend at the bottom left: a swatch and a name per kind of thing drawn.
+fn legend(
+    shapes: &mut Vec<ShapeInstance>,
+    texts: &mut Vec<TextRun>,
+    size: Vec2,
+    palette: &Palette,
+    boid_count: usize,
+) {
+    let px = text_pixels(size.y);
+    let mut rows: Vec<([u8; 3], &str, ShapeKind)> = vec![
+        (palette.leader, "leader", ShapeKind::Rect),
+        (
+            palette.boid(1),
+            "followers (each its colour)",
+            ShapeKind::Rect,
+        ),
+        (palette.boid(1), "ghost target", ShapeKind::Ring),
+        ([230, 50, 50], "target", ShapeKind::Disk),
+        (
+            palette.obstacle_fill,
+            "obstacle (ring: ro + r_v)",
+            ShapeKind::Disk,
+        ),
+    ];
+    if boid_count < 2 {
+        rows.drain(1..3);
+    }
+    let line = (1.5 * px).round();
+    let left = (0.6 * px).round();
+    let bottom = size.y - (0.6 * px).round();
+    let width = rows
+        .iter()
+        .map(|(_, name, _)| text::measure(name, px))
+        .fold(0.0, f32::max)
+        + 1.8 * px;
+    let height = line * rows.len() as f32;
+    let pixel = |center: Vec2, half_size: Vec2, color: [f32; 4], shape: ShapeKind| ShapeInstance {
+        center: center.to_array(),
+        half_size: half_size.to_array(),
+        rotation: [1.0, 0.0],
+        color,
+        shape: shape as u32,
+        space: Space::Pixels as u32,
+        glyph_bits: 0,
+        ring_thickness: (0.15 * px).max(1.0),
+    };
+    shapes.push(pixel(
+        Vec2::new(left + 0.5 * width, bottom - 0.5 * height),
+        Vec2::new(0.5 * width + 0.4 * px, 0.5 * height + 0.2 * px),
+        linear_rgba(palette.label_backdrop, 0.55),
+        ShapeKind::Rect,
+    ));
+    for (row, (color, name, shape)) in rows.iter().enumerate() {
+        let y = bottom - height + line * (row as f32 + 0.5);
+        let swatch = Vec2::new(left + 0.5 * px, y);
+        shapes.push(pixel(
+            swatch,
+            Vec2::splat(0.4 * px),
+            linear_rgba(*color, 1.0),
+            *shape,
+        ));
+        texts.push(TextRun {
+            text: (*name).to_owned(),
+            px,
+            at: [left + 1.4 * px, y],
+            align: Align::Left,
+            color: linear_rgba(palette.text, 1.0),
+            backdrop: None,
+        });
+    }
+}
+
+/// What the colour bar shows, in words.
+fn colorbar_title(field: FieldMode, attraction: Attraction) -> String {
+    let whose = match field {
+        FieldMode::Boid(0) => "the leader's L".to_owned(),
+        FieldMode::Boid(i) => format!("boid {}'s L", i + 1),
+        FieldMode::Flock | FieldMode::Off => "min over the flock of L".to_owned(),
+    };
+    let form = match attraction {
+        Attraction::Log => "log",
+        Attraction::Quadratic => "quadratic",
+    };
+    format!("{whose} ({form} attraction), log scale")
+}
+
+// ---------------------------------------------------------------------------
+
+/// The colours of a style (sRGB).
+#[derive(Clone, Debug)]
+pub struct Palette {
+    /// Lines: obstacle edges, rings, outlines of the domain.
+    pub ink: [u8; 3],
+    /// Text (the colour bar's labels).
+    pub text: [u8; 3],
+    /// Behind labels.
+    pub label_backdrop: [u8; 3],
+    /// Obstacle disks.
+    pub obstacle_fill: [u8; 3],
+    /// The leader's body.
+    pub leader: [u8; 3],
+    /// The followers' bodies, trails, ghost targets and numbers (cycled).
+    pub followers: &'static [[u8; 3]],
+    /// Wheels and windscreens.
+    pub wheels: [u8; 3],
+    /// A thin rim around each wheel and the followers' outline, so that dark
+    /// wheels read on a dark background.
+    pub rim: [u8; 3],
+    /// The outline of the leader's body.
+    pub leader_outline: [u8; 3],
+}
+
+/// Light, distinct hues that read on every colour map and on the dark
+/// background (ColorBrewer's Set3 less its orange, which is the leader's).
+const FOLLOWERS_DARK: [[u8; 3]; 10] = [
+    [141, 211, 199],
+    [255, 255, 179],
+    [190, 186, 218],
+    [251, 128, 114],
+    [128, 177, 211],
+    [179, 222, 105],
+    [252, 205, 229],
+    [217, 217, 217],
+    [188, 128, 189],
+    [204, 235, 197],
+];
+
+/// Dark, distinct hues for white paper (Tableau 10 less its orange).
+const FOLLOWERS_PAPER: [[u8; 3]; 9] = [
+    [31, 119, 180],
+    [44, 160, 44],
+    [214, 39, 40],
+    [148, 103, 189],
+    [140, 86, 75],
+    [227, 119, 194],
+    [127, 127, 127],
+    [188, 189, 34],
+    [23, 190, 207],
+];
+
+impl Palette {
+    /// The palette of `style`.
+    pub fn of(style: Style) -> Self {
+        match style {
+            Style::Dark => Self {
+                ink: [210, 214, 230],
+                text: [235, 235, 235],
+                label_backdrop: [10, 10, 14],
+                obstacle_fill: [44, 46, 56],
+                leader: [255, 140, 0],
+                followers: &FOLLOWERS_DARK,
+                wheels: [22, 22, 26],
+                rim: [170, 172, 184],
+                leader_outline: [255, 255, 255],
+            },
+            Style::Paper => Self {
+                ink: [30, 30, 34],
+                text: [20, 20, 24],
+                label_backdrop: [255, 255, 255],
+                obstacle_fill: [150, 152, 160],
+                leader: [255, 127, 14],
+                followers: &FOLLOWERS_PAPER,
+                wheels: [20, 20, 24],
+                rim: [20, 20, 24],
+                leader_outline: [0, 0, 0],
+            },
         }
+    }
+
+    /// Boid `i`'s colour (0 is the leader).
+    pub fn boid(&self, i: usize) -> [u8; 3] {
+        if i == 0 {
+            self.leader
+        } else {
+            self.followers[(i - 1) % self.followers.len()]
+        }
+    }
+}
+
+/// The largest steering angle drawn (rad): a car's front wheels turn about
+/// 40° at most, and the picture should not suggest more.
+pub const MAX_STEERING: f32 = 0.7;
+
+/// The steering angle φ of the front wheels that the state implies.
+///
+/// Model (2.1) moves (x, y), the middle of the body, as
+/// ẋ = v cos θ − (l_1/2) ω sin θ, ẏ = v sin θ + (l_1/2) ω cos θ: that is the
+/// midpoint of a body whose rear axle moves at v along θ (it sits l_1/2
+/// behind). A car-like (bicycle) robot with wheelbase l_1 and its front wheels
+/// turned by φ turns at θ̇ = v tan φ / l_1, and θ̇ = ω, so tan φ = l_1 ω / v.
+/// At v = 0 a turn needs φ = ±90°; the drawing clamps to ±[`MAX_STEERING`].
+pub fn steering_angle(v: f64, omega: f64, l1: f64) -> f32 {
+    let turn = l1 * omega;
+    let phi = if v.abs() < 1e-12 {
+        if turn == 0.0 {
+            0.0
+        } else {
+            std::f64::consts::FRAC_PI_2.copysign(turn)
+        }
+    } else {
+        (turn / v).atan()
+    };
+    if phi.is_finite() {
+        (phi as f32).clamp(-MAX_STEERING, MAX_STEERING)
+    } else {
+        0.0
+    }
+}
+
+/// One car-like robot to scale: its body l_1 long (the axle distance) and
+/// l_2 wide (the axle length), a wheel at each end of both axles, the front
+/// pair turned by the steering angle.
+#[derive(Clone, Copy, Debug)]
+pub struct Robot {
+    /// The middle of the body (world).
+    pub center: Vec2,
+    /// Heading θ.
+    pub theta: f32,
+    /// Steering angle φ of the front wheels ([`steering_angle`]).
+    pub steering: f32,
+    /// Axle distance.
+    pub l1: f32,
+    /// Axle length.
+    pub l2: f32,
+}
+
+impl Robot {
+    /// Index of the rear-left, rear-right, front-left and front-right wheels in [`Self::shapes`].
+    pub const WHEELS: [usize; 4] = [6, 7, 8, 9];
+
+    /// Its shapes, in draw order: the outline, the body, the four wheels'
+    /// rims, the four wheels (on top, as on a top-down toy robot), the
+    /// windscreen (toward the front). `pixel` is a pixel in world units.
+    pub fn shapes(
+        &self,
+        color: [u8; 3],
+        leader: bool,
+        palette: &Palette,
+        pixel: f32,
+    ) -> [ShapeInstance; 11] {
+        let heading = Vec2::from_angle(self.theta);
+        let side = heading.perp();
+        let half = Vec2::new(0.5 * self.l1, 0.5 * self.l2);
+        // Wheels: a third of the wheelbase long, a ninth wide, at least a few pixels.
+        let wheel = Vec2::new(
+            (self.l1 / 6.0).max(1.5 * pixel),
+            (self.l1 / 18.0).max(0.75 * pixel),
+        );
+        let rect = |center: Vec2, half_size: Vec2, rotation: Vec2, color: [f32; 4]| ShapeInstance {
+            center: center.to_array(),
+            half_size: half_size.to_array(),
+            rotation: rotation.to_array(),
+            color,
+            shape: ShapeKind::Rect as u32,
+            space: Space::World as u32,
+            glyph_bits: 0,
+            ring_thickness: 0.0,
+        };
+        let dark = linear_rgba(palette.wheels, 1.0);
+        let front_rotation = Vec2::from_angle(self.theta + self.steering);
+        let at = |along: f32, across: f32| self.center + heading * along + side * across;
+        let outline = if leader {
+            linear_rgba(palette.leader_outline, 1.0)
+        } else {
+            linear_rgba(palette.rim, 1.0)
+        };
+        let border = 1.2 * pixel;
+        let rim = linear_rgba(palette.rim, 1.0);
+        let rimmed = wheel + Vec2::splat(0.8 * pixel);
+        [
+            rect(self.center, half + Vec2::splat(border), heading, outline),
+            rect(self.center, half, heading, linear_rgba(color, 1.0)),
+            rect(at(-half.x, half.y), rimmed, heading, rim),
+            rect(at(-half.x, -half.y), rimmed, heading, rim),
+            rect(at(half.x, half.y), rimmed, front_rotation, rim),
+            rect(at(half.x, -half.y), rimmed, front_rotation, rim),
+            rect(at(-half.x, half.y), wheel, heading, dark),
+            rect(at(-half.x, -half.y), wheel, heading, dark),
+            rect(at(half.x, half.y), wheel, front_rotation, dark),
+            rect(at(half.x, -half.y), wheel, front_rotation, dark),
+            // The windscreen: a dark band across the front third.
+            rect(
+                at(0.28 * self.l1, 0.0),
+                Vec2::new(0.07 * self.l1, 0.36 * self.l2),
+                heading,
+                linear_rgba(palette.wheels, 0.85),
+            ),
+        ]
     }
 }

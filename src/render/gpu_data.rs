@@ -109,11 +109,17 @@ pub struct FieldPipelineKey {
     pub factorised_gains: bool,
     /// `SELECTED_BOID`: the boid of [`FieldShader::Boid`] (0-based; 0 for the flock).
     pub selected_boid: u32,
+    /// `COLORMAP`: the colour map (`Colormap as u32`, colormap.wgsl's `COLORMAP_*`).
+    pub colormap: u32,
+    /// `HATCH`: outside the domain of L as saturated stripes.
+    pub hatch: bool,
+    /// `PAPER`: the paper style (light tint outside, grey contours).
+    pub paper: bool,
 }
 
 impl FieldPipelineKey {
     /// The `override` names of heatmap.wgsl with this key's values.
-    pub fn constants(&self) -> [(&'static str, f64); 6] {
+    pub fn constants(&self) -> [(&'static str, f64); 9] {
         [
             ("BOID_COUNT", f64::from(self.boid_count)),
             ("OBSTACLE_COUNT", f64::from(self.obstacle_count)),
@@ -124,6 +130,9 @@ impl FieldPipelineKey {
                 f64::from(u8::from(self.factorised_gains)),
             ),
             ("SELECTED_BOID", f64::from(self.selected_boid)),
+            ("COLORMAP", f64::from(self.colormap)),
+            ("HATCH", f64::from(u8::from(self.hatch))),
+            ("PAPER", f64::from(u8::from(self.paper))),
         ]
     }
 }
@@ -232,18 +241,21 @@ pub enum ShapeKind {
     Ring = 2,
     /// 3×5 bitmap glyph.
     Glyph = 3,
-    /// The colour bar's gradient.
+    /// The colour bar's gradient (`glyph_bits`: the colour map).
     Colorbar = 4,
+    /// A glyph of the text atlas (`glyph_bits`: its texel origin, x | y << 16).
+    Text = 5,
 }
 
 impl ShapeKind {
     /// Every kind.
-    pub const ALL: [Self; 5] = [
+    pub const ALL: [Self; 6] = [
         Self::Rect,
         Self::Disk,
         Self::Ring,
         Self::Glyph,
         Self::Colorbar,
+        Self::Text,
     ];
 
     /// The WGSL constant's name.
@@ -254,6 +266,7 @@ impl ShapeKind {
             Self::Ring => "KIND_RING",
             Self::Glyph => "KIND_GLYPH",
             Self::Colorbar => "KIND_COLORBAR",
+            Self::Text => "KIND_TEXT",
         }
     }
 }

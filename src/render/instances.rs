@@ -5,6 +5,7 @@
 use crate::render::extract::FrameData;
 use crate::render::gpu::GrowingBuffer;
 use crate::render::gpu_data::{SHAPE_INSTANCE_ATTRIBUTES, ShapeGlobals, ShapeInstance};
+use crate::render::text::{ATLAS_SIZE, TextAtlas};
 
 /// The shape pipeline and its buffers.
 pub struct ShapeRenderer {
@@ -13,6 +14,10 @@ pub struct ShapeRenderer {
     bind_group: wgpu::BindGroup,
     instances: GrowingBuffer,
     instance_count: u32,
+    atlas: TextAtlas,
+    atlas_texture: wgpu::Texture,
+    /// The frame's shapes and its text's glyph quads (reused).
+    scratch: Vec<ShapeInstance>,
 }
 
 /// The shader source: the colormap helpers, then the shapes.
@@ -48,16 +53,28 @@ impl ShapeRenderer {
         });
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("shapes/bind_group_layout"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
                 },
-                count: None,
-            }],
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+            ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("shapes/pipeline_layout"),
@@ -99,13 +116,34 @@ impl ShapeRenderer {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let atlas_texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("shapes/text_atlas"),
+            size: wgpu::Extent3d {
+                width: ATLAS_SIZE,
+                height: ATLAS_SIZE,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::R8Unorm,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let atlas_view = atlas_texture.create_view(&wgpu::TextureViewDescriptor::default());
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("shapes/bind_group"),
             layout: &layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: globals.as_entire_binding(),
-            }],
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: globals.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&atlas_view),
+                },
+            ],
         });
         Self {
             pipeline,
@@ -113,15 +151,43 @@ impl ShapeRenderer {
             bind_group,
             instances: GrowingBuffer::new(device, "shapes/instances", wgpu::BufferUsages::VERTEX),
             instance_count: 0,
+            atlas: TextAtlas::new(),
+            atlas_texture,
+            scratch: Vec::new(),
         }
     }
 
-    /// Uploads the frame's shapes.
+    /// Uploads the frame's shapes, lays out its text (glyph quads drawn
+    /// last) and uploads the atlas if new glyphs went into it.
     pub fn prepare(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, frame: &FrameData) {
         queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&frame.shape_globals));
+        self.scratch.clear();
+        self.scratch.extend_from_slice(&frame.shapes);
+        self.atlas.layout_all(&frame.texts, &mut self.scratch);
+        if let Some(texels) = self.atlas.take_changed() {
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &self.atlas_texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                texels,
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(ATLAS_SIZE),
+                    rows_per_image: Some(ATLAS_SIZE),
+                },
+                wgpu::Extent3d {
+                    width: ATLAS_SIZE,
+                    height: ATLAS_SIZE,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
         self.instances
-            .write(device, queue, bytemuck::cast_slice(&frame.shapes));
-        self.instance_count = frame.shapes.len() as u32;
+            .write(device, queue, bytemuck::cast_slice(&self.scratch));
+        self.instance_count = self.scratch.len() as u32;
     }
 
     /// Draws the shapes (after [`Self::prepare`]).

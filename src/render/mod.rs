@@ -15,6 +15,7 @@ pub mod gpu_data;
 pub mod heatmap;
 pub mod instances;
 pub mod offscreen;
+pub mod text;
 
 pub use camera::{Camera, CameraController, ScreenRect};
 pub use extract::{FieldMode, FrameData, Trails, ViewSettings};
@@ -87,6 +88,14 @@ pub const BACKGROUND: wgpu::Color = wgpu::Color {
     a: 1.0,
 };
 
+/// The colour `frame` is cleared to (its style's; [`BACKGROUND`] if unset).
+fn background_of(frame: &FrameData) -> wgpu::Color {
+    match frame.background {
+        [r, g, b, a] if a > 0.0 => wgpu::Color { r, g, b, a },
+        _ => BACKGROUND,
+    }
+}
+
 /// The scene's pipelines: heat map, then shapes on top.
 pub struct SceneRenderer {
     heatmap: heatmap::HeatmapRenderer,
@@ -130,7 +139,7 @@ impl SceneRenderer {
                 encoder,
                 target,
                 "scene/pass",
-                wgpu::LoadOp::Clear(BACKGROUND),
+                wgpu::LoadOp::Clear(background_of(frame)),
             );
             self.paint(&mut pass);
         }

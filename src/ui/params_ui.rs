@@ -10,6 +10,8 @@ use std::path::PathBuf;
 
 use crate::config::BUILTIN_SCENARIOS;
 use crate::render::FieldMode;
+use crate::render::colormap::Colormap;
+use crate::render::extract::Style;
 use crate::runner::{RunMode, SPEED_SLIDER_RANGE, SimCommand, SimSnapshot};
 use crate::sim::params::spec::{self, ParamSpec, Section, Slot};
 use crate::sim::params::{OBSTACLE_RADIUS_RANGE, Obstacle, PerBoid, PerPair};
@@ -588,6 +590,33 @@ pub fn view_ui(
             } else {
                 state.fixed_range = None;
             }
+            ui.horizontal(|ui| {
+                let name = ui.label("colour map");
+                egui::ComboBox::from_id_salt("colormap")
+                    .selected_text(view.colormap.name())
+                    .show_ui(ui, |ui| {
+                        for map in Colormap::CHOICES {
+                            ui.selectable_value(&mut view.colormap, map, map.name());
+                        }
+                    })
+                    .response
+                    .labelled_by(name.id);
+                let name = ui.label("style");
+                egui::ComboBox::from_id_salt("style")
+                    .selected_text(view.style.name())
+                    .show_ui(ui, |ui| {
+                        for style in [Style::Dark, Style::Paper] {
+                            ui.selectable_value(&mut view.style, style, style.name());
+                        }
+                    })
+                    .response
+                    .labelled_by(name.id);
+            });
+            ui.checkbox(&mut view.hatch_outside, "hatch outside D(L)");
+            ui.horizontal(|ui| {
+                ui.checkbox(&mut view.labels, "numbers");
+                ui.checkbox(&mut view.legend, "legend");
+            });
             ui.checkbox(&mut view.contours, "contours");
             ui.checkbox(&mut view.trails, "trails");
             ui.checkbox(&mut view.protective_circles, "r_v circles");
