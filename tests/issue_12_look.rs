@@ -230,3 +230,63 @@ fn the_colour_bar_is_compact_and_says_what_it_shows() {
     let inset = extract::colorbar_inset(Vec2::new(1280.0, 720.0));
     assert!(inset <= 0.06 * 1280.0, "{inset}");
 }
+
+/// Mean and largest per-channel difference of two RGBA8 images (0–255).
+fn differences(a: &[u8], b: &[u8]) -> (f64, u8) {
+    let total: u64 = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| u64::from(x.abs_diff(*y)))
+        .sum();
+    let largest = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| x.abs_diff(*y))
+        .max()
+        .unwrap_or(0);
+    (total as f64 / a.len() as f64, largest)
+}
+
+#[test]
+fn a_lower_resolution_heat_map_shows_the_same_field() {
+    use flockfield::render::{OFFSCREEN_FORMAT, OffscreenTarget, SceneRenderer};
+    let scenario = common::builtin("arrowhead");
+    let mut runner = SimRunner::new(scenario).unwrap();
+    let snapshot = runner.snapshot();
+    let view = ViewSettings {
+        contours: false,
+        trails: false,
+        ..ViewSettings::default()
+    };
+    for (backend, gpu) in common::gpus() {
+        let target = OffscreenTarget::new(&gpu, 640, 360, OFFSCREEN_FORMAT).unwrap();
+        let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
+        let mut frame = frame_of(&snapshot, &view);
+        let full = target.render_and_read(&gpu, &mut renderer, &frame).unwrap();
+        let mut previous_mean = 0.0;
+        for scale in [2, 4] {
+            frame.field_scale = scale;
+            let low = target.render_and_read(&gpu, &mut renderer, &frame).unwrap();
+            let (mean, _) = differences(&full, &low);
+            eprintln!("{backend}: 1/{scale}: mean difference {mean:.3}");
+            // Not the full-resolution path, and the same world: only the
+            // edges of rings and robots blur.
+            assert!(mean > 0.0, "{backend}: 1/{scale} drew every pixel");
+            assert!(
+                mean < 1.0,
+                "{backend}: 1/{scale} differs by {mean} on average"
+            );
+            assert!(mean > previous_mean, "{backend}: 1/{scale} is no coarser");
+            previous_mean = mean;
+        }
+        // A shifted world would differ far more: the same frame one field step off.
+        let mut shifted = frame_of(&snapshot, &view);
+        shifted.field_params.world_from_ndc_offset[0] += 2.0;
+        let moved = target
+            .render_and_read(&gpu, &mut renderer, &shifted)
+            .unwrap();
+        let shifted_mean = differences(&full, &moved).0;
+        eprintln!("{backend}: shifted by 2: mean difference {shifted_mean:.3}");
+        assert!(shifted_mean > 2.5 * previous_mean);
+    }
+}

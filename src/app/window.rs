@@ -18,6 +18,7 @@ use crate::app::surface::{Acquired, WindowSurface};
 use crate::app::{AppError, PANEL_WIDTH_POINTS, Wake};
 use crate::config;
 use crate::render::extract::{self, FieldMode, FrameData, Trails};
+use crate::render::upsample::FieldScaler;
 use crate::render::{CameraController, GpuContext, ScreenRect};
 use crate::runner::{RunMode, SimCommand, SimHandle, SimSnapshot};
 use crate::sim::{Scenario, SceneConfig, ValidScenario};
@@ -85,6 +86,7 @@ pub struct WindowState {
     trails: Trails,
     range: extract::RangeFollower,
     frames: FrameCounter,
+    field_scaler: FieldScaler,
     snapshot: SimSnapshot,
 }
 
@@ -173,6 +175,7 @@ impl WindowState {
             trails: Trails::new(crate::headless::TRAIL_CAPACITY),
             range: extract::RangeFollower::default(),
             frames: FrameCounter::new(),
+            field_scaler: FieldScaler::default(),
             snapshot: SimSnapshot::default(),
         })
     }
@@ -451,6 +454,13 @@ impl WindowState {
     fn count_frame(&mut self) {
         if let Some(rate) = self.frames.tick() {
             self.ui.frames_per_sec = rate;
+            let field = match self.ui.view.field {
+                extract::FieldMode::Off => None,
+                mode => Some(format!("{mode:?}")),
+            };
+            self.ui.field_scale =
+                self.field_scaler
+                    .update(rate, self.surface.size(), field.as_deref());
             let stats = self.sim.prediction_stats();
             let load = |counter: &std::sync::atomic::AtomicU64| {
                 counter.load(std::sync::atomic::Ordering::Relaxed)
@@ -487,7 +497,7 @@ impl WindowState {
         } else {
             self.ui.view.clone()
         };
-        extract::extract(
+        let mut frame = extract::extract(
             &self.snapshot,
             &view,
             &self.camera.camera,
@@ -498,7 +508,9 @@ impl WindowState {
             },
             size,
             range,
-        )
+        );
+        frame.field_scale = self.ui.field_scale;
+        frame
     }
 
     /// Fits the camera to the flock as it is, its targets and the obstacles, in the visible scene.

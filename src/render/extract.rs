@@ -219,6 +219,9 @@ pub struct FrameData {
     pub background: [f64; 4],
     /// Text, drawn over the shapes.
     pub texts: Vec<TextRun>,
+    /// The heat map at 1/`field_scale` of the resolution (0 or 1: every
+    /// pixel; the window raises it when its frame rate drops).
+    pub field_scale: u32,
 }
 
 // ---------------------------------------------------------------------------

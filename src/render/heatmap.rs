@@ -271,16 +271,33 @@ impl HeatmapRenderer {
 
     /// Uploads the frame's field data and builds its pipeline if it is new.
     pub fn prepare(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, frame: &FrameData) {
+        self.prepare_with(device, queue, frame, frame.field_params);
+    }
+
+    /// [`Self::prepare`] with other uniforms (a lower-resolution target's).
+    pub fn prepare_with(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        frame: &FrameData,
+        params: FieldParams,
+    ) {
         self.key = frame.field_key;
         let Some(key) = frame.field_key else {
             return;
         };
         self.ensure_pipeline(device, key, Output::Color);
-        self.upload(device, queue, frame);
+        self.upload(device, queue, frame, params);
     }
 
-    fn upload(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, frame: &FrameData) {
-        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&frame.field_params));
+    fn upload(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        frame: &FrameData,
+        params: FieldParams,
+    ) {
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&params));
         let mut grown = false;
         grown |= self
             .boids
@@ -326,7 +343,7 @@ impl HeatmapRenderer {
             return;
         };
         self.ensure_pipeline(device, key, Output::Raw);
-        self.upload(device, queue, frame);
+        self.upload(device, queue, frame, frame.field_params);
     }
 
     /// Draws the raw field value into a [`RAW_FORMAT`] target (−1 outside the

@@ -16,6 +16,7 @@ pub mod heatmap;
 pub mod instances;
 pub mod offscreen;
 pub mod text;
+pub mod upsample;
 
 pub use camera::{Camera, CameraController, ScreenRect};
 pub use extract::{FieldMode, FrameData, Trails, ViewSettings};
@@ -100,6 +101,7 @@ fn background_of(frame: &FrameData) -> wgpu::Color {
 pub struct SceneRenderer {
     heatmap: heatmap::HeatmapRenderer,
     shapes: instances::ShapeRenderer,
+    upsampler: upsample::Upsampler,
 }
 
 impl SceneRenderer {
@@ -108,6 +110,7 @@ impl SceneRenderer {
         Self {
             heatmap: heatmap::HeatmapRenderer::new(device, format),
             shapes: instances::ShapeRenderer::new(device, format),
+            upsampler: upsample::Upsampler::new(device, format),
         }
     }
 
@@ -123,7 +126,9 @@ impl SceneRenderer {
         self.shapes.paint(pass);
     }
 
-    /// The single entry point: uploads `frame` and draws it into `target`, clearing it.
+    /// The single entry point: uploads `frame` and draws it into `target`,
+    /// clearing it. With `frame.field_scale` s > 1 the heat map is drawn at
+    /// 1/s of the resolution and stretched (see [`upsample`]).
     pub fn render(
         &mut self,
         device: &wgpu::Device,
@@ -132,8 +137,41 @@ impl SceneRenderer {
         target: &wgpu::TextureView,
         frame: &FrameData,
     ) {
-        self.prepare(device, queue, frame);
-        encoder.push_debug_group("scene");
+        let scale = frame.field_scale.max(1);
+        if scale == 1 || frame.field_key.is_none() {
+            self.prepare(device, queue, frame);
+            encoder.push_debug_group("scene");
+            {
+                let mut pass = begin_pass(
+                    encoder,
+                    target,
+                    "scene/pass",
+                    wgpu::LoadOp::Clear(background_of(frame)),
+                );
+                self.paint(&mut pass);
+            }
+            encoder.pop_debug_group();
+            return;
+        }
+        // The same world on a target 1/s as large.
+        let [width, height] = frame.viewport;
+        let mut params = frame.field_params;
+        params.viewport_px = [
+            width.max(1) as f32 / scale as f32,
+            height.max(1) as f32 / scale as f32,
+        ];
+        self.heatmap.prepare_with(device, queue, frame, params);
+        self.shapes.prepare(device, queue, frame);
+        encoder.push_debug_group("scene (low-resolution field)");
+        if let Some(low) = self.upsampler.target(device, queue, [width, height], scale) {
+            let mut pass = begin_pass(
+                encoder,
+                low,
+                "scene/field_pass",
+                wgpu::LoadOp::Clear(background_of(frame)),
+            );
+            self.heatmap.paint(&mut pass);
+        }
         {
             let mut pass = begin_pass(
                 encoder,
@@ -141,7 +179,8 @@ impl SceneRenderer {
                 "scene/pass",
                 wgpu::LoadOp::Clear(background_of(frame)),
             );
-            self.paint(&mut pass);
+            self.upsampler.paint(&mut pass);
+            self.shapes.paint(&mut pass);
         }
         encoder.pop_debug_group();
     }

@@ -98,6 +98,8 @@ pub struct UiState {
     pub fixed_range: Option<[f32; 2]>,
     /// Frames per second of the window, for the status line.
     pub frames_per_sec: f64,
+    /// The heat map's resolution divisor the window chose (1: every pixel).
+    pub field_scale: u32,
     /// The pinned run (A) to compare predictions with.
     pub pinned: Option<Arc<Prediction>>,
     /// Path field of "save A as".
@@ -130,6 +132,7 @@ impl Default for UiState {
             screenshot_path: "flockfield.png".to_owned(),
             fixed_range: None,
             frames_per_sec: 0.0,
+            field_scale: 1,
             pinned: None,
             pinned_path: "pinned.toml".to_owned(),
             last_seek: None,

@@ -44,6 +44,12 @@ fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
         ui.label(format!("{:.0} steps/s", snapshot.steps_per_sec));
         ui.separator();
         ui.label(format!("{:.0} frames/s", state.frames_per_sec));
+        if state.field_scale > 1 {
+            ui.label(format!(
+                "(heat map at 1/{} resolution: below 30 frames/s)",
+                state.field_scale
+            ));
+        }
         ui.separator();
         ui.label(format!("L = {:.4}", snapshot.lyapunov));
         ui.separator();

@@ -1,0 +1,284 @@
+//! The heat map at a lower resolution: the window's fallback when it draws
+//! fewer than 30 frames/s (headless frames always evaluate every pixel).
+//!
+//! How it works: the heat map is drawn into a texture 1/s of the target's
+//! width and height (its `viewport_px` set to the target's size over s, so
+//! the same world lands on it), and a full-screen triangle stretches that
+//! texture over the target with bilinear filtering before the shapes, which
+//! stay at full resolution. The field costs 1/s² as much.
+
+use bytemuck::{Pod, Zeroable};
+
+/// `UpsampleParams` of shaders/upsample.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+struct UpsampleParams {
+    uv_from_pixel: [f32; 2],
+    padding: [f32; 2],
+}
+
+/// The low-resolution target and the pipeline that stretches it.
+pub struct Upsampler {
+    format: wgpu::TextureFormat,
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    sampler: wgpu::Sampler,
+    uniforms: wgpu::Buffer,
+    /// The texture, its view, its size and the bind group that reads it.
+    target: Option<(wgpu::Texture, wgpu::TextureView, [u32; 2], wgpu::BindGroup)>,
+}
+
+impl Upsampler {
+    /// The pipeline for targets of `format`.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Self {
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("upsample/shader"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/upsample.wgsl").into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("upsample/bind_group_layout"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("upsample/pipeline_layout"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("upsample/pipeline"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("upsample/sampler"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            ..Default::default()
+        });
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("upsample/uniforms"),
+            size: std::mem::size_of::<UpsampleParams>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Self {
+            format,
+            pipeline,
+            layout,
+            sampler,
+            uniforms,
+            target: None,
+        }
+    }
+
+    /// The texture size for a `size` target at 1/`scale`.
+    pub fn low_size(size: [u32; 2], scale: u32) -> [u32; 2] {
+        let scale = scale.max(1);
+        [
+            size[0].div_ceil(scale).max(1),
+            size[1].div_ceil(scale).max(1),
+        ]
+    }
+
+    /// The low-resolution view for a `size` target at 1/`scale` (made or
+    /// remade when the size changes), with the UV mapping uploaded.
+    pub fn target(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        size: [u32; 2],
+        scale: u32,
+    ) -> Option<&wgpu::TextureView> {
+        let low = Self::low_size(size, scale);
+        if self
+            .target
+            .as_ref()
+            .is_none_or(|(_, _, have, _)| *have != low)
+        {
+            let texture = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("upsample/field"),
+                size: wgpu::Extent3d {
+                    width: low[0],
+                    height: low[1],
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: self.format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            });
+            let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+            let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("upsample/bind_group"),
+                layout: &self.layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: self.uniforms.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(&view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::Sampler(&self.sampler),
+                    },
+                ],
+            });
+            self.target = Some((texture, view, low, bind_group));
+        }
+        let scale = scale.max(1) as f32;
+        let params = UpsampleParams {
+            uv_from_pixel: [1.0 / (scale * low[0] as f32), 1.0 / (scale * low[1] as f32)],
+            padding: [0.0; 2],
+        };
+        queue.write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&params));
+        self.target.as_ref().map(|(_, view, _, _)| view)
+    }
+
+    /// Stretches the low-resolution field over the pass's target.
+    pub fn paint(&self, pass: &mut wgpu::RenderPass<'_>) {
+        if let Some((_, _, _, bind_group)) = &self.target {
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, bind_group, &[]);
+            pass.draw(0..3, 0..1);
+        }
+    }
+}
+
+/// The coarsest heat map the window falls back to (1/4 of the width and height).
+pub const MAX_FIELD_SCALE: u32 = 4;
+
+/// The window's choice of heat-map resolution: every second, from the frame
+/// rate. Below 30 frames/s it draws the field at one step coarser (1/2,
+/// 1/3, 1/4 of the width and height). At 50 frames/s or more it tries one
+/// step finer again, unless that step was already seen below 30 since the
+/// view (size, field) last changed, so it never flips between two scales
+/// every second. (A rule that stopped when a step gained little misjudged
+/// on this 2-core machine, where one second's rate varies by ±15 % with the
+/// prediction thread's load.)
+#[derive(Clone, Debug, Default)]
+pub struct FieldScaler {
+    scale: u32,
+    /// The last frame rate seen at each scale (index scale − 1).
+    seen: [Option<f64>; MAX_FIELD_SCALE as usize],
+    /// What the rates were measured for (the target size and the field).
+    view: Option<([u32; 2], String)>,
+}
+
+impl FieldScaler {
+    /// The current divisor (1: every pixel).
+    pub fn scale(&self) -> u32 {
+        self.scale.max(1)
+    }
+
+    /// Takes one second's frame rate for a `size` target showing `field`
+    /// (any label of the field mode; `None` when the heat map is off) and
+    /// returns the divisor for the next second.
+    pub fn update(&mut self, frames_per_sec: f64, size: [u32; 2], field: Option<&str>) -> u32 {
+        let Some(field) = field else {
+            self.scale = 1;
+            return 1;
+        };
+        let view = (size, field.to_owned());
+        if self.view.as_ref() != Some(&view) {
+            self.view = Some(view);
+            self.seen = Default::default();
+        }
+        let scale = self.scale();
+        self.seen[(scale - 1) as usize] = Some(frames_per_sec);
+        self.scale = if frames_per_sec < 30.0 && scale < MAX_FIELD_SCALE {
+            scale + 1
+        } else if frames_per_sec >= 50.0
+            && scale > 1
+            && self.seen[(scale - 2) as usize].is_none_or(|rate| rate >= 30.0)
+        {
+            scale - 1
+        } else {
+            scale
+        };
+        self.scale
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_scale_falls_back_when_slow_and_does_not_flip() {
+        let mut scaler = FieldScaler::default();
+        let size = [1280, 800];
+        assert_eq!(scaler.scale(), 1);
+        // 9 frames/s at full resolution: one step coarser each second.
+        assert_eq!(scaler.update(9.0, size, Some("leader")), 2);
+        assert_eq!(scaler.update(28.0, size, Some("leader")), 3);
+        // Fast enough at 1/3: 1/2 was seen at 28, so it stays.
+        assert_eq!(scaler.update(60.0, size, Some("leader")), 3);
+        assert_eq!(scaler.update(60.0, size, Some("leader")), 3);
+        // A new view forgets what was seen: it tries finer again.
+        assert_eq!(scaler.update(60.0, size, Some("flock")), 2);
+        assert_eq!(scaler.update(55.0, size, Some("flock")), 1);
+        assert_eq!(scaler.update(59.0, size, Some("flock")), 1);
+        // Never coarser than 1/4; the field off is always full resolution.
+        for rate in [2.0, 7.0, 14.0, 24.0, 25.0, 25.0] {
+            scaler.update(rate, size, Some("flock"));
+        }
+        assert_eq!(scaler.scale(), MAX_FIELD_SCALE);
+        assert_eq!(scaler.update(2.0, size, None), 1);
+        assert_eq!(Upsampler::low_size([1280, 801], 2), [640, 401]);
+    }
+}
