@@ -73,11 +73,14 @@ pub enum Command {
         /// A scenario file, or a built-in name.
         scenario: PathBuf,
         /// Output directory for frame_00000.png … and frames.csv.
-        #[arg(long, required_unless_present = "gif")]
+        #[arg(long, required_unless_present_any = ["gif", "mp4"])]
         out: Option<PathBuf>,
         /// An animated GIF of the same frames (played at one sim-second per second).
         #[arg(long)]
         gif: Option<PathBuf>,
+        /// An H.264 MP4 of the same frames (one sim-second per second; even width and height).
+        #[arg(long)]
+        mp4: Option<PathBuf>,
         /// Simulated duration in seconds.
         #[arg(long, default_value_t = RenderOptions::default().t_end_secs, allow_negative_numbers = true)]
         t_end: f64,
@@ -278,6 +281,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             scenario,
             out,
             gif,
+            mp4,
             t_end,
             fps,
             size,
@@ -296,6 +300,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             let options = RenderOptions {
                 out_dir: out,
                 gif,
+                mp4,
                 t_end_secs: t_end,
                 fps,
                 size: size.0,

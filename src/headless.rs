@@ -32,6 +32,8 @@ pub struct RenderOptions {
     pub out_dir: Option<PathBuf>,
     /// An animated GIF of the same frames, if any.
     pub gif: Option<PathBuf>,
+    /// An H.264 MP4 of the same frames, if any.
+    pub mp4: Option<PathBuf>,
     /// Simulated duration (s, default: 60).
     pub t_end_secs: f64,
     /// Frames per simulated second (default: 10).
@@ -65,6 +67,7 @@ impl Default for RenderOptions {
         Self {
             out_dir: Some(PathBuf::from("frames")),
             gif: None,
+            mp4: None,
             t_end_secs: 60.0,
             fps: 10.0,
             size: [1280, 720],
@@ -317,11 +320,15 @@ pub fn run(
         .map_err(HeadlessError::Options)?;
     let times = frame_times(options)?;
     let [width, height] = options.size;
-    if options.out_dir.is_none() && options.gif.is_none() {
+    if options.out_dir.is_none() && options.gif.is_none() && options.mp4.is_none() {
         return Err(HeadlessError::Options(
-            "nothing to write: give --out DIR for PNG frames, --gif FILE for an animation, or both"
+            "nothing to write: give --out DIR for PNG frames, --gif FILE or --mp4 FILE for a video, or several"
                 .to_owned(),
         ));
+    }
+    if options.mp4.is_some() {
+        crate::io::mp4::check_size(options.size)
+            .map_err(|message| HeadlessError::Options(format!("--mp4: {message}")))?;
     }
     if let Some(dir) = &options.out_dir {
         std::fs::create_dir_all(dir).map_err(|error| HeadlessError::Write {
@@ -359,6 +366,7 @@ pub fn run(
             .out_dir
             .clone()
             .or_else(|| options.gif.clone())
+            .or_else(|| options.mp4.clone())
             .unwrap_or_default(),
         error,
     };
@@ -400,6 +408,23 @@ pub fn run(
         }
         None => None,
     };
+    let mut mp4 = match &options.mp4 {
+        Some(path) => {
+            let (jobs, worker_jobs) = crossbeam_channel::bounded::<EncodeJob>(2);
+            let path = path.clone();
+            let fps = options.fps;
+            let worker = std::thread::Builder::new()
+                .name("mp4-encoder".to_owned())
+                .spawn(move || {
+                    let frames = worker_jobs.into_iter().map(|job| job.pixels);
+                    crate::io::mp4::write_frames(&path, [width, height], fps, frames)
+                        .map_err(|error| HeadlessError::Write { path, error })
+                })
+                .map_err(spawn_error)?;
+            Some((jobs, worker))
+        }
+        None => None,
+    };
     let mut csv = String::from("frame,t\n");
     let mut failure = None;
     for (index, &t) in times.iter().enumerate() {
@@ -420,6 +445,20 @@ pub fn run(
         let wait_started = Instant::now();
         let mut stopped = false;
         let mut pixels = Some(pixels);
+        if let Some((jobs, _)) = &mp4 {
+            let pixels = if png.is_some() || gif.is_some() {
+                pixels.clone()
+            } else {
+                pixels.take()
+            };
+            let job = EncodeJob {
+                path: PathBuf::new(),
+                width,
+                height,
+                pixels: pixels.unwrap_or_default(),
+            };
+            stopped |= jobs.send(job).is_err();
+        }
         if let Some((jobs, _)) = &gif {
             let pixels = if png.is_some() {
                 pixels.clone()
@@ -452,7 +491,11 @@ pub fn run(
         report.frames = index + 1;
         progress(index + 1, times.len());
     }
-    for (name, worker) in [("PNG", png.take()), ("GIF", gif.take())] {
+    for (name, worker) in [
+        ("PNG", png.take()),
+        ("GIF", gif.take()),
+        ("MP4", mp4.take()),
+    ] {
         let Some((jobs, worker)) = worker else {
             continue;
         };

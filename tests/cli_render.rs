@@ -238,3 +238,134 @@ fn render_gif_writes_the_same_frames_as_an_animation() {
     assert!(!output.status.success());
     assert!(String::from_utf8_lossy(&output.stderr).contains("--out"));
 }
+
+/// The H.264 samples of an MP4 as Annex B, one packet per NAL unit: the
+/// `avcC` parameter sets first, then the `mdat` box's length-prefixed NAL
+/// units (a test-sized demuxer: enough for what `render --mp4` writes).
+fn annex_b_packets(mp4: &[u8]) -> Vec<Vec<u8>> {
+    let start = |nal: &[u8]| [&[0u8, 0, 0, 1][..], nal].concat();
+    let mut packets = Vec::new();
+    // avcC: version, profile, compatibility, level, 0xFF (length size), then SPS and PPS lists.
+    let avcc = mp4
+        .windows(4)
+        .position(|w| w == b"avcC")
+        .expect("an avcC box")
+        + 4;
+    let mut at = avcc + 5;
+    let sps_count = usize::from(mp4[at] & 0x1f);
+    at += 1;
+    for _ in 0..sps_count {
+        let len = usize::from(u16::from_be_bytes([mp4[at], mp4[at + 1]]));
+        packets.push(start(&mp4[at + 2..at + 2 + len]));
+        at += 2 + len;
+    }
+    let pps_count = usize::from(mp4[at]);
+    at += 1;
+    for _ in 0..pps_count {
+        let len = usize::from(u16::from_be_bytes([mp4[at], mp4[at + 1]]));
+        packets.push(start(&mp4[at + 2..at + 2 + len]));
+        at += 2 + len;
+    }
+    // Top-level boxes: size (u32, big-endian), type.
+    let mut offset = 0;
+    while offset + 8 <= mp4.len() {
+        let size = u32::from_be_bytes(mp4[offset..offset + 4].try_into().unwrap()) as usize;
+        let kind = &mp4[offset + 4..offset + 8];
+        assert!(size >= 8, "box size {size}");
+        if kind == b"mdat" {
+            let mut nal = offset + 8;
+            while nal + 4 <= offset + size {
+                let len = u32::from_be_bytes(mp4[nal..nal + 4].try_into().unwrap()) as usize;
+                packets.push(start(&mp4[nal + 4..nal + 4 + len]));
+                nal += 4 + len;
+            }
+        }
+        offset += size;
+    }
+    packets
+}
+
+#[test]
+fn render_mp4_writes_the_same_frames_as_h264() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mp4_path = dir.path().join("run.mp4");
+    let output = flockfield()
+        .args([
+            "render",
+            "arrowhead",
+            "--frame-at",
+            "0,5,10,15",
+            "--size",
+            "320x180",
+        ])
+        .arg("--out")
+        .arg(dir.path().join("frames"))
+        .arg("--mp4")
+        .arg(&mp4_path)
+        .output()
+        .unwrap();
+    common::assert_success(&output);
+    let bytes = std::fs::read(&mp4_path).unwrap();
+    assert_eq!(&bytes[4..8], b"ftyp");
+    // Fast start: the index (moov) before the data (mdat).
+    let moov = bytes.windows(4).position(|w| w == b"moov").unwrap();
+    let mdat = bytes.windows(4).position(|w| w == b"mdat").unwrap();
+    assert!(moov < mdat, "moov at {moov}, mdat at {mdat}");
+    // Decoded by openh264's decoder: 4 frames of 320 × 180, each near its PNG.
+    let mut decoder = openh264::decoder::Decoder::new().unwrap();
+    let mut frames = Vec::new();
+    for packet in annex_b_packets(&bytes) {
+        if let Some(picture) = decoder.decode(&packet).unwrap() {
+            use openh264::formats::YUVSource as _;
+            assert_eq!(picture.dimensions(), (320, 180));
+            let mut rgba = vec![0u8; 320 * 180 * 4];
+            picture.write_rgba8(&mut rgba);
+            frames.push(rgba);
+        }
+    }
+    for picture in decoder.flush_remaining().unwrap() {
+        let mut rgba = vec![0u8; 320 * 180 * 4];
+        picture.write_rgba8(&mut rgba);
+        frames.push(rgba);
+    }
+    assert_eq!(frames.len(), 4);
+    for (index, frame) in frames.iter().enumerate() {
+        let (_, _, png) =
+            common::read_png(&dir.path().join(format!("frames/frame_{index:05}.png")));
+        let mean: f64 = frame
+            .iter()
+            .zip(&png)
+            .enumerate()
+            .filter(|(byte, _)| byte % 4 != 3)
+            .map(|(_, (a, b))| f64::from(a.abs_diff(*b)))
+            .sum::<f64>()
+            / (png.len() as f64 * 0.75);
+        // Lossy 4:2:0 at ~0.12 bit per pixel: a few levels on average.
+        assert!(mean < 7.0, "frame {index}: mean difference {mean}");
+        eprintln!("frame {index}: mean difference {mean:.2}");
+    }
+    // An odd size is refused before anything renders, with the fix.
+    let output = flockfield()
+        .args([
+            "render",
+            "arrowhead",
+            "--frame-at",
+            "0",
+            "--size",
+            "321x180",
+            "--mp4",
+        ])
+        .arg(dir.path().join("odd.mp4"))
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("even width and height") && stderr.contains("322x180"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("odd.mp4").exists());
+}

@@ -1,4 +1,5 @@
 //! File formats.
 
 pub mod gif;
+pub mod mp4;
 pub mod png;
