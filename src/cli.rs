@@ -78,6 +78,10 @@ pub enum Command {
         /// An animated GIF of the same frames (played at one sim-second per second).
         #[arg(long)]
         gif: Option<PathBuf>,
+        /// The GIF's colours: global (one palette; each frame stores only what changed: small
+        /// files) or frame (a palette per frame, every frame whole).
+        #[arg(long, default_value_t = RenderOptions::default().gif_palette)]
+        gif_palette: String,
         /// An H.264 MP4 of the same frames (one sim-second per second; even width and height).
         #[arg(long)]
         mp4: Option<PathBuf>,
@@ -281,6 +285,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             scenario,
             out,
             gif,
+            gif_palette,
             mp4,
             t_end,
             fps,
@@ -300,6 +305,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             let options = RenderOptions {
                 out_dir: out,
                 gif,
+                gif_palette,
                 mp4,
                 t_end_secs: t_end,
                 fps,

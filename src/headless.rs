@@ -32,6 +32,9 @@ pub struct RenderOptions {
     pub out_dir: Option<PathBuf>,
     /// An animated GIF of the same frames, if any.
     pub gif: Option<PathBuf>,
+    /// The GIF's palette: `global` (default: one palette, only what changed
+    /// stored) or `frame` (a palette per frame).
+    pub gif_palette: String,
     /// An H.264 MP4 of the same frames, if any.
     pub mp4: Option<PathBuf>,
     /// Simulated duration (s, default: 60).
@@ -67,6 +70,7 @@ impl Default for RenderOptions {
         Self {
             out_dir: Some(PathBuf::from("frames")),
             gif: None,
+            gif_palette: "global".to_owned(),
             mp4: None,
             t_end_secs: 60.0,
             fps: 10.0,
@@ -394,13 +398,15 @@ pub fn run(
         Some(path) => {
             let (jobs, worker_jobs) = crossbeam_channel::bounded::<EncodeJob>(2);
             let path = path.clone();
+            let palette = crate::io::gif::Palette::parse(&options.gif_palette)
+                .map_err(|message| HeadlessError::Options(format!("--gif-palette: {message}")))?;
             // Frames play at one simulated second per second.
             let delay_cs = (100.0 / options.fps).round().clamp(2.0, 65_535.0) as u16;
             let worker = std::thread::Builder::new()
                 .name("gif-encoder".to_owned())
                 .spawn(move || {
                     let frames = worker_jobs.into_iter().map(|job| job.pixels);
-                    crate::io::gif::write_frames(&path, [width, height], delay_cs, frames)
+                    crate::io::gif::write_frames(&path, [width, height], delay_cs, palette, frames)
                         .map_err(|error| HeadlessError::Write { path, error })
                 })
                 .map_err(spawn_error)?;

@@ -170,6 +170,34 @@ fn render_prediction_on_draws_the_predicted_paths_from_each_frame() {
     assert!(stderr.contains("--prediction"), "{stderr}");
 }
 
+/// The frames of a GIF as a viewer shows them: each drawn over the one
+/// before at its offset, transparent pixels keeping what was there.
+fn decode_gif(path: &std::path::Path, [width, height]: [u16; 2]) -> Vec<Vec<u8>> {
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let mut decoder = options
+        .read_info(std::fs::File::open(path).unwrap())
+        .unwrap();
+    assert_eq!((decoder.width(), decoder.height()), (width, height));
+    let (width, height) = (usize::from(width), usize::from(height));
+    let mut canvas = vec![0u8; width * height * 4];
+    let mut frames = Vec::new();
+    while let Some(frame) = decoder.read_next_frame().unwrap() {
+        let (left, top) = (usize::from(frame.left), usize::from(frame.top));
+        let w = usize::from(frame.width);
+        assert!(left + w <= width && top + usize::from(frame.height) <= height);
+        for (index, pixel) in frame.buffer.chunks_exact(4).enumerate() {
+            if pixel[3] == 0 {
+                continue;
+            }
+            let (x, y) = (left + index % w, top + index / w);
+            canvas[(y * width + x) * 4..(y * width + x) * 4 + 4].copy_from_slice(pixel);
+        }
+        frames.push(canvas.clone());
+    }
+    frames
+}
+
 #[test]
 fn render_gif_writes_the_same_frames_as_an_animation() {
     if common::gpu().is_none() {
@@ -193,30 +221,50 @@ fn render_gif_writes_the_same_frames_as_an_animation() {
         .output()
         .unwrap();
     common::assert_success(&output);
-    let mut options = gif::DecodeOptions::new();
-    options.set_color_output(gif::ColorOutput::RGBA);
-    let mut decoder = options
-        .read_info(std::fs::File::open(&gif_path).unwrap())
+    // The default (one palette, changed rectangles) and a palette per frame.
+    let per_frame = dir.path().join("per_frame.gif");
+    let output = flockfield()
+        .args([
+            "render",
+            "arrowhead",
+            "--frame-at",
+            "0,5,10",
+            "--size",
+            "160x90",
+            "--gif-palette",
+            "frame",
+            "--gif",
+        ])
+        .arg(&per_frame)
+        .output()
         .unwrap();
-    assert_eq!((decoder.width(), decoder.height()), (160, 90));
-    let mut frames = Vec::new();
-    while let Some(frame) = decoder.read_next_frame().unwrap() {
-        assert_eq!((frame.width, frame.height), (160, 90));
-        frames.push(frame.buffer.to_vec());
+    common::assert_success(&output);
+    for (path, tolerance) in [(&gif_path, 4.0), (&per_frame, 4.0)] {
+        let frames = decode_gif(path, [160, 90]);
+        assert_eq!(frames.len(), 3);
+        // Each GIF frame is its PNG frame within the palette's rounding.
+        for (index, gif_frame) in frames.iter().enumerate() {
+            let (_, _, png) =
+                common::read_png(&dir.path().join(format!("frames/frame_{index:05}.png")));
+            let mean: f64 = gif_frame
+                .iter()
+                .zip(&png)
+                .map(|(a, b)| f64::from(a.abs_diff(*b)))
+                .sum::<f64>()
+                / png.len() as f64;
+            eprintln!(
+                "{}: frame {index}: mean difference {mean:.2}",
+                path.display()
+            );
+            assert!(mean < tolerance, "frame {index}: mean difference {mean}");
+        }
     }
-    assert_eq!(frames.len(), 3);
-    // Each GIF frame is its PNG frame within the palette's rounding.
-    for (index, gif_frame) in frames.iter().enumerate() {
-        let (_, _, png) =
-            common::read_png(&dir.path().join(format!("frames/frame_{index:05}.png")));
-        let mean: f64 = gif_frame
-            .iter()
-            .zip(&png)
-            .map(|(a, b)| f64::from(a.abs_diff(*b)))
-            .sum::<f64>()
-            / png.len() as f64;
-        assert!(mean < 4.0, "frame {index}: mean difference {mean}");
-    }
+    // One palette and only what changed: smaller.
+    let (global, whole) = (
+        std::fs::metadata(&gif_path).unwrap().len(),
+        std::fs::metadata(&per_frame).unwrap().len(),
+    );
+    assert!(global < whole, "{global} vs {whole} bytes");
     // A GIF alone (no frames), and nothing at all is refused.
     let alone = dir.path().join("alone.gif");
     let output = flockfield()

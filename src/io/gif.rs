@@ -1,13 +1,49 @@
-//! Animated GIFs of rendered frames (the `gif` crate): one palette per frame,
-//! quantised by NeuQuant (`Frame::from_rgba_speed`), looping forever; written
-//! to a temporary name and renamed when complete. Quantising is the cost
-//! (~100 ms a 1280×720 frame here), so frames are quantised in batches on
-//! rayon's threads and written in order.
+//! Animated GIFs of rendered frames (the `gif` crate), looping forever;
+//! written to a temporary name and renamed when complete.
+//!
+//! How it works, with either palette:
+//! - [`Palette::Global`] (the default): one NeuQuant palette of 255 colours
+//!   from the first frame, and each later frame stores only the rectangle
+//!   that changed, with the pixels that did not change transparent (index
+//!   255) over the frame before. Small files: most of a frame is the same
+//!   palette index as before.
+//! - [`Palette::PerFrame`]: a NeuQuant palette per frame
+//!   (`Frame::from_rgba_speed`), every frame whole: the truest colours, the
+//!   largest files.
+//!
+//! Quantising is the cost (~100 ms a 1280×720 frame here for a palette), so
+//! frames are quantised in batches on rayon's threads and written in order.
 
 use std::io::{BufWriter, Write as _};
 use std::path::Path;
 
+use std::borrow::Cow;
+
 use rayon::prelude::*;
+
+/// How a GIF's colours are chosen.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Palette {
+    /// One palette from the first frame; later frames store what changed.
+    #[default]
+    Global,
+    /// A palette per frame, every frame whole.
+    PerFrame,
+}
+
+impl Palette {
+    /// Parses `global` or `frame`.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        match text {
+            "global" => Ok(Self::Global),
+            "frame" => Ok(Self::PerFrame),
+            _ => Err(format!("unknown GIF palette `{text}`: use global or frame")),
+        }
+    }
+}
+
+/// The transparent index of [`Palette::Global`] frames (the palette has 255 colours).
+const TRANSPARENT: u8 = 255;
 
 /// NeuQuant's speed (1 best … 30 fastest): 10 is the crate's default balance.
 const QUANTISER_SPEED: i32 = 10;
@@ -20,6 +56,7 @@ pub fn write_frames(
     path: &Path,
     size: [u32; 2],
     delay_cs: u16,
+    palette: Palette,
     frames: impl Iterator<Item = Vec<u8>>,
 ) -> std::io::Result<()> {
     let invalid = |message: String| std::io::Error::new(std::io::ErrorKind::InvalidInput, message);
@@ -37,32 +74,84 @@ pub fn write_frames(
     })?;
     let temp = crate::config::temporary_beside(path, ".gif.part")?;
     let mut writer = BufWriter::new(temp);
-    {
-        let mut encoder = gif::Encoder::new(&mut writer, width, height, &[])
-            .map_err(|error| std::io::Error::other(error.to_string()))?;
-        encoder
-            .set_repeat(gif::Repeat::Infinite)
-            .map_err(|error| std::io::Error::other(error.to_string()))?;
-        let mut batch: Vec<Vec<u8>> = Vec::with_capacity(BATCH);
-        let mut frames = frames.peekable();
-        while let Some(pixels) = frames.next() {
-            batch.push(pixels);
-            if batch.len() < BATCH && frames.peek().is_some() {
-                continue;
+    let other = |error: gif::EncodingError| std::io::Error::other(error.to_string());
+    match palette {
+        Palette::PerFrame => {
+            let mut encoder = gif::Encoder::new(&mut writer, width, height, &[]).map_err(other)?;
+            encoder.set_repeat(gif::Repeat::Infinite).map_err(other)?;
+            let mut batch: Vec<Vec<u8>> = Vec::with_capacity(BATCH);
+            let mut frames = frames.peekable();
+            while let Some(pixels) = frames.next() {
+                batch.push(pixels);
+                if batch.len() < BATCH && frames.peek().is_some() {
+                    continue;
+                }
+                let quantised: Vec<gif::Frame<'static>> = batch
+                    .par_drain(..)
+                    .map(|mut pixels| {
+                        let mut frame = gif::Frame::from_rgba_speed(
+                            width,
+                            height,
+                            &mut pixels,
+                            QUANTISER_SPEED,
+                        );
+                        frame.delay = delay_cs;
+                        frame
+                    })
+                    .collect();
+                for frame in &quantised {
+                    encoder.write_frame(frame).map_err(other)?;
+                }
             }
-            let quantised: Vec<gif::Frame<'static>> = batch
-                .par_drain(..)
-                .map(|mut pixels| {
-                    let mut frame =
-                        gif::Frame::from_rgba_speed(width, height, &mut pixels, QUANTISER_SPEED);
-                    frame.delay = delay_cs;
-                    frame
-                })
-                .collect();
-            for frame in &quantised {
-                encoder
-                    .write_frame(frame)
-                    .map_err(|error| std::io::Error::other(error.to_string()))?;
+        }
+        Palette::Global => {
+            let mut frames = frames.peekable();
+            let Some(first) = frames.peek() else {
+                return Err(invalid("no frames to write".to_owned()));
+            };
+            let quantiser = color_quant::NeuQuant::new(QUANTISER_SPEED, 255, first);
+            let mut colours = quantiser.color_map_rgb();
+            colours.extend_from_slice(&[0, 0, 0]);
+            let mut encoder =
+                gif::Encoder::new(&mut writer, width, height, &colours).map_err(other)?;
+            encoder.set_repeat(gif::Repeat::Infinite).map_err(other)?;
+            let row = usize::from(width);
+            let mut previous: Option<Vec<u8>> = None;
+            let mut batch: Vec<Vec<u8>> = Vec::with_capacity(BATCH);
+            while let Some(pixels) = frames.next() {
+                batch.push(pixels);
+                if batch.len() < BATCH && frames.peek().is_some() {
+                    continue;
+                }
+                let indexed: Vec<Vec<u8>> = batch
+                    .par_drain(..)
+                    .map(|pixels| {
+                        pixels
+                            .par_chunks(4 * row)
+                            .flat_map_iter(|line| {
+                                // Runs of one colour are common (the background,
+                                // bodies): look a run's colour up once.
+                                let mut last: Option<(&[u8], u8)> = None;
+                                line.chunks_exact(4)
+                                    .map(|pixel| match last {
+                                        Some((colour, index)) if colour == pixel => index,
+                                        _ => {
+                                            let index = quantiser.index_of(pixel) as u8;
+                                            last = Some((pixel, index));
+                                            index
+                                        }
+                                    })
+                                    .collect::<Vec<u8>>()
+                            })
+                            .collect()
+                    })
+                    .collect();
+                for indices in indexed {
+                    let frame =
+                        changed_part(&indices, previous.as_deref(), width, height, delay_cs);
+                    encoder.write_frame(&frame).map_err(other)?;
+                    previous = Some(indices);
+                }
             }
         }
     }
@@ -70,4 +159,59 @@ pub fn write_frames(
     let temp = writer.into_inner().map_err(|error| error.into_error())?;
     temp.persist(path).map_err(|error| error.error)?;
     Ok(())
+}
+
+/// The part of `indices` that differs from `previous` (the whole frame if
+/// none): its bounding rectangle, with unchanged pixels transparent.
+fn changed_part(
+    indices: &[u8],
+    previous: Option<&[u8]>,
+    width: u16,
+    height: u16,
+    delay_cs: u16,
+) -> gif::Frame<'static> {
+    let row = usize::from(width);
+    let mut frame = gif::Frame {
+        delay: delay_cs,
+        dispose: gif::DisposalMethod::Keep,
+        transparent: Some(TRANSPARENT),
+        ..gif::Frame::default()
+    };
+    let Some(previous) = previous else {
+        frame.width = width;
+        frame.height = height;
+        frame.buffer = Cow::Owned(indices.to_vec());
+        return frame;
+    };
+    let changed = |index: usize| indices[index] != previous[index];
+    let rows: Vec<usize> = (0..usize::from(height))
+        .filter(|y| (0..row).any(|x| changed(y * row + x)))
+        .collect();
+    let (Some(&top), Some(&bottom)) = (rows.first(), rows.last()) else {
+        // Nothing changed: one transparent pixel keeps the frame's time.
+        frame.width = 1;
+        frame.height = 1;
+        frame.buffer = Cow::Owned(vec![TRANSPARENT]);
+        return frame;
+    };
+    let columns = |x: usize| (top..=bottom).any(|y| changed(y * row + x));
+    let left = (0..row).find(|&x| columns(x)).unwrap_or(0);
+    let right = (0..row).rev().find(|&x| columns(x)).unwrap_or(row - 1);
+    let mut buffer = Vec::with_capacity((right - left + 1) * (bottom - top + 1));
+    for y in top..=bottom {
+        for x in left..=right {
+            let index = y * row + x;
+            buffer.push(if changed(index) {
+                indices[index]
+            } else {
+                TRANSPARENT
+            });
+        }
+    }
+    frame.left = left as u16;
+    frame.top = top as u16;
+    frame.width = (right - left + 1) as u16;
+    frame.height = (bottom - top + 1) as u16;
+    frame.buffer = Cow::Owned(buffer);
+    frame
 }
