@@ -212,3 +212,26 @@ fn plots_show_the_recorded_history() {
         "L is non-increasing in the plot history"
     );
 }
+
+#[test]
+fn record_starts_and_stop_stops() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.get_by_label("Record").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    assert_eq!(
+        actions,
+        [UiAction::Record(std::path::PathBuf::from("flockfield.mp4"))]
+    );
+    // While recording (the window sets the start time), the row offers Stop.
+    harness.state_mut().state.recording_since = Some(2.5);
+    harness.run();
+    assert!(harness.query_by_label("Record").is_none());
+    harness.get_by_label("Stop").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    assert_eq!(actions, [UiAction::StopRecording]);
+}

@@ -16,6 +16,7 @@ pub mod focus;
 pub mod input;
 pub mod offscreen;
 pub mod painter;
+pub mod recording;
 pub mod surface;
 pub mod window;
 

@@ -14,6 +14,7 @@ use crate::app::focus::FocusRequester;
 use crate::app::input::{self, Drag, KeyCommand, SceneDrag};
 use crate::app::offscreen::screenshot;
 use crate::app::painter::{Chrome, Painter};
+use crate::app::recording::{Recording, RecordingJob};
 use crate::app::surface::{Acquired, WindowSurface};
 use crate::app::{AppError, PANEL_WIDTH_POINTS, Wake};
 use crate::config;
@@ -87,6 +88,8 @@ pub struct WindowState {
     range: extract::RangeFollower,
     frames: FrameCounter,
     field_scaler: FieldScaler,
+    recording: Option<Recording>,
+    recording_jobs: Vec<RecordingJob>,
     snapshot: SimSnapshot,
 }
 
@@ -176,6 +179,8 @@ impl WindowState {
             range: extract::RangeFollower::default(),
             frames: FrameCounter::new(),
             field_scaler: FieldScaler::default(),
+            recording: None,
+            recording_jobs: Vec::new(),
             snapshot: SimSnapshot::default(),
         })
     }
@@ -344,6 +349,7 @@ impl WindowState {
         let frame = self.frame_data();
         self.draw(&frame, output);
         self.count_frame();
+        self.poll_recordings();
         if self.snapshot.mode == RunMode::Running || self.drag.current().is_some() {
             self.window.request_redraw();
         }
@@ -550,6 +556,50 @@ impl WindowState {
                 if let Some(job) = &self.ui.sweep.job {
                     job.cancel();
                 }
+            }
+            UiAction::Record(path) => match Recording::start(&self.snapshot, &self.scene, &path) {
+                Ok(recording) => {
+                    self.ui.recording_since = Some(recording.start_secs);
+                    self.recording = Some(recording);
+                }
+                Err(message) => self.ui.message(message, Level::Refusal),
+            },
+            UiAction::StopRecording => {
+                self.ui.recording_since = None;
+                if let Some(recording) = self.recording.take() {
+                    let size = [
+                        self.scene_rect.size().x.max(16.0) as u32,
+                        self.scene_rect.size().y.max(16.0) as u32,
+                    ];
+                    match recording.finish(&self.ui.view, size, self.snapshot.sim_time_secs) {
+                        Ok(job) => {
+                            self.ui.message(
+                                format!("rendering {} …", job.path.display()),
+                                Level::Info,
+                            );
+                            self.recording_jobs.push(job);
+                        }
+                        Err(message) => self.ui.message(message, Level::Refusal),
+                    }
+                }
+            }
+        }
+    }
+
+    /// Reports recordings that finished rendering.
+    fn poll_recordings(&mut self) {
+        let mut done = Vec::new();
+        self.recording_jobs.retain_mut(|job| match job.poll() {
+            Some(result) => {
+                done.push(result);
+                false
+            }
+            None => true,
+        });
+        for result in done {
+            match result {
+                Ok(message) => self.ui.message(message, Level::Info),
+                Err(message) => self.ui.message(message, Level::Error),
             }
         }
     }

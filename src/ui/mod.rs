@@ -52,6 +52,10 @@ pub enum UiAction {
     StartSweep(sweep_ui::SweepRequest),
     /// Stop the running sweep.
     CancelSweep,
+    /// Start recording a video into this file (`.mp4` or `.gif`).
+    Record(PathBuf),
+    /// Stop recording: render the video.
+    StopRecording,
 }
 
 /// Edits kept for undo.
@@ -94,6 +98,10 @@ pub struct UiState {
     pub save_path: String,
     /// Path field of "render PNG".
     pub screenshot_path: String,
+    /// Path field of "record video".
+    pub record_path: String,
+    /// The sim time a recording in progress started at.
+    pub recording_since: Option<f64>,
     /// Colour range fixed by the user (log10), if any.
     pub fixed_range: Option<[f32; 2]>,
     /// Frames per second of the window, for the status line.
@@ -130,6 +138,8 @@ impl Default for UiState {
             open_path: String::new(),
             save_path: "scenario.toml".to_owned(),
             screenshot_path: "flockfield.png".to_owned(),
+            record_path: "flockfield.mp4".to_owned(),
+            recording_since: None,
             fixed_range: None,
             frames_per_sec: 0.0,
             field_scale: 1,

@@ -87,6 +87,26 @@ pub fn run_ui(
                     actions.push(UiAction::Screenshot(path));
                 },
             );
+            match state.recording_since {
+                None => path_row(
+                    ui,
+                    "record video",
+                    &mut state.record_path,
+                    "Record",
+                    |path| actions.push(UiAction::Record(path)),
+                ),
+                Some(since) => {
+                    ui.horizontal(|ui| {
+                        ui.label(format!(
+                            "recording {} since t = {since:.1} s",
+                            state.record_path
+                        ));
+                        if ui.button("Stop").clicked() {
+                            actions.push(UiAction::StopRecording);
+                        }
+                    });
+                }
+            }
         });
 }
 

@@ -1,0 +1,179 @@
+//! The window's Record button: a video of the live run, made reproducibly.
+//!
+//! How it works: Record notes the sim time, the flock's state and the
+//! values in force; Stop hands them to a background thread that renders the
+//! span between the two headless and in lockstep — `flockfield render` from
+//! that state, with the view as it is (field, style, colour map, numbers,
+//! legend) — at [`RECORD_FPS`] frames per sim-second into an MP4 or a GIF
+//! (by the file's extension). So a recording is the same file every time,
+//! whatever the window's frame rate was; edits made while recording are
+//! not in it (it replays the values of the moment Record was pressed).
+
+use std::path::{Path, PathBuf};
+use std::thread::JoinHandle;
+
+use crate::headless::{self, RenderOptions, RenderReport};
+use crate::render::extract::{FieldMode, ViewSettings};
+use crate::runner::SimSnapshot;
+use crate::sim::{BoidState, Scenario, SceneConfig, SimParams};
+
+/// Frames per simulated second of a recording.
+pub const RECORD_FPS: f64 = 10.0;
+
+/// A recording in progress: where the video goes and what it starts from.
+#[derive(Clone, Debug)]
+pub struct Recording {
+    /// The video file (`.mp4` or `.gif`).
+    pub path: PathBuf,
+    /// The sim time at Record.
+    pub start_secs: f64,
+    /// The flock at Record, with the values then in force.
+    pub scenario: Scenario,
+}
+
+impl Recording {
+    /// Starts from `snapshot` (its state and values) into `path`; refuses a
+    /// path that is neither `.mp4` nor `.gif`, or a snapshot without values.
+    pub fn start(snapshot: &SimSnapshot, scene: &SceneConfig, path: &Path) -> Result<Self, String> {
+        video_kind(path)?;
+        let params: &SimParams = snapshot
+            .params
+            .as_deref()
+            .ok_or("the simulation has not reported its values yet: try again")?;
+        let boids: Vec<BoidState> = snapshot.boids.iter().map(|boid| boid.state).collect();
+        Ok(Self {
+            path: path.to_path_buf(),
+            start_secs: snapshot.sim_time_secs,
+            scenario: Scenario {
+                scene: SceneConfig {
+                    name: format!("{} (recorded)", scene.name),
+                    description: format!(
+                        "the state of {} at t = {:.3} s with the values then in force",
+                        scene.name, snapshot.sim_time_secs
+                    ),
+                    boids,
+                },
+                params: params.clone(),
+            },
+        })
+    }
+
+    /// What `render` is asked for when the recording stops at `stop_secs`,
+    /// for a view `size` pixels large.
+    pub fn options(
+        &self,
+        view: &ViewSettings,
+        size: [u32; 2],
+        stop_secs: f64,
+    ) -> Result<RenderOptions, String> {
+        let duration = stop_secs - self.start_secs;
+        if duration.is_nan() || duration <= 0.0 {
+            return Err("nothing recorded: the simulation did not move while recording".to_owned());
+        }
+        let is_gif = video_kind(&self.path)? == "gif";
+        // H.264 wants even sides; the view's size rounded down.
+        let size = [(size[0] & !1).max(16), (size[1] & !1).max(16)];
+        Ok(RenderOptions {
+            out_dir: None,
+            gif: is_gif.then(|| self.path.clone()),
+            mp4: (!is_gif).then(|| self.path.clone()),
+            t_end_secs: duration,
+            fps: RECORD_FPS,
+            size,
+            field: match view.field {
+                FieldMode::Off => "off".to_owned(),
+                FieldMode::Flock => "flock".to_owned(),
+                FieldMode::Boid(0) => "leader".to_owned(),
+                FieldMode::Boid(i) => format!("boid:{}", i + 1),
+            },
+            trails: view.trails,
+            style: view.style.name().to_owned(),
+            colormap: view.colormap.name().to_owned(),
+            outside: if view.hatch_outside { "hatch" } else { "tint" }.to_owned(),
+            labels: view.labels,
+            legend: view.legend,
+            timestamp: true,
+            ..RenderOptions::default()
+        })
+    }
+
+    /// Stops at `stop_secs`: renders the video on a background thread.
+    pub fn finish(
+        self,
+        view: &ViewSettings,
+        size: [u32; 2],
+        stop_secs: f64,
+    ) -> Result<RecordingJob, String> {
+        let options = self.options(view, size, stop_secs)?;
+        let valid = self
+            .scenario
+            .validate()
+            .map_err(|problems| format!("cannot record from this state:\n{problems}"))?;
+        let path = self.path.clone();
+        let handle = std::thread::Builder::new()
+            .name("recording".to_owned())
+            .spawn(move || {
+                headless::run(&valid, &options, |_, _| {}).map_err(|error| error.to_string())
+            })
+            .map_err(|error| format!("cannot start the recording: {error}"))?;
+        Ok(RecordingJob {
+            path,
+            span: [self.start_secs, stop_secs],
+            handle: Some(handle),
+        })
+    }
+}
+
+/// A recording being rendered.
+#[derive(Debug)]
+pub struct RecordingJob {
+    /// The video file.
+    pub path: PathBuf,
+    /// Sim times it covers.
+    pub span: [f64; 2],
+    handle: Option<JoinHandle<Result<RenderReport, String>>>,
+}
+
+impl RecordingJob {
+    /// `None` while it renders; then what to tell the user.
+    pub fn poll(&mut self) -> Option<Result<String, String>> {
+        if !self.handle.as_ref()?.is_finished() {
+            return None;
+        }
+        let handle = self.handle.take()?;
+        Some(match handle.join() {
+            Ok(Ok(report)) => Ok(format!(
+                "recorded {}: {} frames, t = {:.1}–{:.1} s",
+                self.path.display(),
+                report.frames,
+                self.span[0],
+                self.span[1]
+            )),
+            Ok(Err(message)) => Err(format!(
+                "recording {} failed: {message}",
+                self.path.display()
+            )),
+            Err(_) => Err(format!(
+                "recording {} failed: its thread panicked",
+                self.path.display()
+            )),
+        })
+    }
+}
+
+/// `mp4` or `gif` from the file's extension, else why not.
+fn video_kind(path: &Path) -> Result<&'static str, String> {
+    match path
+        .extension()
+        .and_then(|extension| extension.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("mp4") => Ok("mp4"),
+        Some("gif") => Ok("gif"),
+        _ => Err(format!(
+            "record into a .mp4 or a .gif file, not {}",
+            path.display()
+        )),
+    }
+}
