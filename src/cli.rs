@@ -320,6 +320,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
                 labels: labels.0,
                 legend: legend.0,
                 timestamp: timestamp.0,
+                ..RenderOptions::default()
             };
             let total = headless::frame_times(&options)?.len();
             let progress = DelayedProgress::new(

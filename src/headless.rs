@@ -63,6 +63,8 @@ pub struct RenderOptions {
     pub legend: bool,
     /// The simulated time at the top left (default: on).
     pub timestamp: bool,
+    /// Added to the time shown (default: 0; a recording's start).
+    pub timestamp_offset_secs: f64,
 }
 
 impl Default for RenderOptions {
@@ -85,6 +87,7 @@ impl Default for RenderOptions {
             labels: false,
             legend: false,
             timestamp: true,
+            timestamp_offset_secs: 0.0,
         }
     }
 }
@@ -358,6 +361,7 @@ pub fn run(
         labels: options.labels,
         legend: options.legend,
         timestamp: options.timestamp,
+        timestamp_offset_secs: options.timestamp_offset_secs,
         ..ViewSettings::default()
     };
     let mut scene = HeadlessScene::new(&gpu, scenario, options.size, view)?;

@@ -39,6 +39,7 @@ fn a_recording_asks_render_for_the_span_and_the_view() {
     assert_eq!(options.fps, RECORD_FPS);
     assert_eq!(options.style, "paper");
     assert!(options.labels && options.timestamp);
+    assert_eq!(options.timestamp_offset_secs, snapshot.sim_time_secs);
     assert_eq!(options.field, "leader");
     let error = recording
         .options(&view, [640, 360], snapshot.sim_time_secs)

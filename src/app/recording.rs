@@ -93,6 +93,8 @@ impl Recording {
             labels: view.labels,
             legend: view.legend,
             timestamp: true,
+            // The video's clock reads the live run's.
+            timestamp_offset_secs: self.start_secs,
             ..RenderOptions::default()
         })
     }

@@ -95,6 +95,8 @@ pub struct ViewSettings {
     pub labels: bool,
     /// The simulated time at the top left (headless frames and videos).
     pub timestamp: bool,
+    /// Added to the time shown (a recording starts its run at 0 from a later state).
+    pub timestamp_offset_secs: f64,
     /// A legend at the bottom left.
     pub legend: bool,
 }
@@ -164,6 +166,7 @@ impl Default for ViewSettings {
             hatch_outside: false,
             labels: false,
             timestamp: false,
+            timestamp_offset_secs: 0.0,
             legend: false,
         }
     }
@@ -790,7 +793,10 @@ pub fn extract(
     if view.timestamp {
         let px = text_pixels(size.y);
         texts.push(TextRun {
-            text: format!("t = {:.1} s", snapshot.sim_time_secs),
+            text: format!(
+                "t = {:.1} s",
+                snapshot.sim_time_secs + view.timestamp_offset_secs
+            ),
             px,
             at: [(0.6 * px).round(), (1.1 * px).round()],
             align: Align::Left,
