@@ -29,6 +29,8 @@ override COLORMAP: u32 = 0u;
 override HATCH: bool = false;
 // The paper style: a light tint outside, grey contour lines.
 override PAPER: bool = false;
+// The boids and obstacles are read from the uniform copies (see uniform_boids).
+override UNIFORM_SCENE: bool = false;
 
 const ATTRACTION_LOG: u32 = 0u;
 const ATTRACTION_QUADRATIC: u32 = 1u;
@@ -71,6 +73,51 @@ struct FieldObstacle {
 @group(0) @binding(2) var<storage, read> obstacles: array<FieldObstacle>;
 // α_ik at i * m + k, then β_ij at n * m + i * n + j (read unless FACTORISED_GAINS).
 @group(0) @binding(3) var<storage, read> tables: array<f32>;
+// The same boids and obstacles in uniform memory, read instead of the
+// storage arrays when they fit (UNIFORM_SCENE): lavapipe loads a storage
+// array per pixel lane, a uniform once, which halves the field's cost there.
+// Boid j: (position, target) at 2j, (alpha, beta, speed_terms, 0) at 2j + 1.
+const UNIFORM_BOIDS_MAX: u32 = 512u;
+const UNIFORM_OBSTACLES_MAX: u32 = 256u;
+@group(0) @binding(4) var<uniform> uniform_boids: array<vec4<f32>, 1024>;
+// Obstacle k: (centre, ring2, 0).
+@group(0) @binding(5) var<uniform> uniform_obstacles: array<vec4<f32>, 256>;
+
+fn boid_position(j: u32) -> vec2<f32> {
+    if UNIFORM_SCENE {
+        return uniform_boids[2u * j].xy;
+    }
+    return boids[j].position;
+}
+
+fn boid_target(j: u32) -> vec2<f32> {
+    if UNIFORM_SCENE {
+        return uniform_boids[2u * j].zw;
+    }
+    return boids[j].target_pos;
+}
+
+// (alpha, beta, speed_terms) of boid j.
+fn boid_gains(j: u32) -> vec3<f32> {
+    if UNIFORM_SCENE {
+        return uniform_boids[2u * j + 1u].xyz;
+    }
+    return vec3<f32>(boids[j].alpha, boids[j].beta, boids[j].speed_terms);
+}
+
+fn obstacle_center(k: u32) -> vec2<f32> {
+    if UNIFORM_SCENE {
+        return uniform_obstacles[k].xy;
+    }
+    return obstacles[k].center;
+}
+
+fn obstacle_ring2(k: u32) -> f32 {
+    if UNIFORM_SCENE {
+        return uniform_obstacles[k].z;
+    }
+    return obstacles[k].ring2;
+}
 
 // The value of fs_raw_* outside the domain of L.
 const OUTSIDE: f32 = -1.0;
@@ -143,7 +190,7 @@ fn obstacle_terms(p: vec2<f32>, i: u32) -> Sum {
         if !FACTORISED_GAINS {
             weight = tables[i * OBSTACLE_COUNT + k];
         }
-        add_barrier(&sum, p - obstacles[k].center, obstacles[k].ring2, weight);
+        add_barrier(&sum, p - obstacle_center(k), obstacle_ring2(k), weight);
     }
     return sum;
 }
@@ -160,7 +207,7 @@ fn boid_terms(p: vec2<f32>, i: u32, skip: u32) -> Sum {
         if !FACTORISED_GAINS {
             weight = tables[BOID_COUNT * OBSTACLE_COUNT + i * BOID_COUNT + j];
         }
-        add_barrier(&sum, p - boids[j].position, params.boid_ring2, weight);
+        add_barrier(&sum, p - boid_position(j), params.boid_ring2, weight);
     }
     return sum;
 }
@@ -173,12 +220,12 @@ fn boid_field(i: u32, p: vec2<f32>, obstacle_sum: Sum, boid_sum: Sum) -> Field {
     var alpha = 1.0;
     var beta = 1.0;
     if FACTORISED_GAINS {
-        alpha = boids[i].alpha;
-        beta = boids[i].beta;
+        alpha = boid_gains(i).x;
+        beta = boid_gains(i).y;
     }
-    let d = p - boids[i].target_pos;
+    let d = p - boid_target(i);
     let h = dot(d, d);
-    let repulsion = alpha * obstacle_sum.value + beta * boid_sum.value + boids[i].speed_terms;
+    let repulsion = alpha * obstacle_sum.value + beta * boid_sum.value + boid_gains(i).z;
     let repulsion_gradient = alpha * obstacle_sum.gradient + beta * boid_sum.gradient;
     let a = attraction_of(h);
     let g = 0.5 * h;
@@ -220,7 +267,7 @@ fn flock_field(p: vec2<f32>) -> Field {
     }
     for (var i = 0u; i < BOID_COUNT; i++) {
         // The others: every boid's term less boid i's own.
-        let q = p - boids[i].position;
+        let q = p - boid_position(i);
         let own = 0.5 * (dot(q, q) - params.boid_ring2);
         let others = Sum(all.value - 1.0 / own, all.gradient + q / (own * own), true);
         let f = boid_field(i, p, obstacle_sum, others);

@@ -274,6 +274,7 @@ fn heatmap_constants_and_overrides_match_the_rust_side() {
         colormap: 1,
         hatch: false,
         paper: true,
+        uniform_scene: true,
     };
     let mut set: Vec<&str> = key.constants().iter().map(|(name, _)| *name).collect();
     let mut declared: Vec<String> = heatmap

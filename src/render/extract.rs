@@ -16,7 +16,7 @@ use crate::render::colormap::{Colormap, linear_rgba};
 use crate::render::font;
 use crate::render::gpu_data::{
     AttractionCode, FieldBoid, FieldObstacle, FieldParams, FieldPipelineKey, FieldShader,
-    ShapeGlobals, ShapeInstance, ShapeKind, Space,
+    ShapeGlobals, ShapeInstance, ShapeKind, Space, UNIFORM_BOIDS_MAX, UNIFORM_OBSTACLES_MAX,
 };
 use crate::render::text::{self, Align, TextRun};
 use crate::runner::{Prediction, SimSnapshot};
@@ -564,6 +564,7 @@ pub fn extract(
             colormap: view.effective_colormap() as u32,
             hatch: view.hatch_outside,
             paper: view.style == Style::Paper,
+            uniform_scene: n <= UNIFORM_BOIDS_MAX && m <= UNIFORM_OBSTACLES_MAX,
         });
     let [low, high] = field_log10_range;
     let high = if high > low { high } else { low + 1.0 };

@@ -115,11 +115,19 @@ pub struct FieldPipelineKey {
     pub hatch: bool,
     /// `PAPER`: the paper style (light tint outside, grey contours).
     pub paper: bool,
+    /// `UNIFORM_SCENE`: the boids and obstacles fit the uniform copies
+    /// ([`UNIFORM_BOIDS_MAX`], [`UNIFORM_OBSTACLES_MAX`]) and are read from them.
+    pub uniform_scene: bool,
 }
+
+/// Boids the heat map's uniform copy holds (heatmap.wgsl `UNIFORM_BOIDS_MAX`).
+pub const UNIFORM_BOIDS_MAX: usize = 512;
+/// Obstacles the uniform copy holds (heatmap.wgsl `UNIFORM_OBSTACLES_MAX`).
+pub const UNIFORM_OBSTACLES_MAX: usize = 256;
 
 impl FieldPipelineKey {
     /// The `override` names of heatmap.wgsl with this key's values.
-    pub fn constants(&self) -> [(&'static str, f64); 9] {
+    pub fn constants(&self) -> [(&'static str, f64); 10] {
         [
             ("BOID_COUNT", f64::from(self.boid_count)),
             ("OBSTACLE_COUNT", f64::from(self.obstacle_count)),
@@ -133,6 +141,7 @@ impl FieldPipelineKey {
             ("COLORMAP", f64::from(self.colormap)),
             ("HATCH", f64::from(u8::from(self.hatch))),
             ("PAPER", f64::from(u8::from(self.paper))),
+            ("UNIFORM_SCENE", f64::from(u8::from(self.uniform_scene))),
         ]
     }
 }

@@ -45,12 +45,28 @@
 //! is inlined, the loops still unroll, and memory stays flat
 //! (`tests/issue_7_memory.rs`). A new key (another boid count, the other
 //! attraction, contours toggled, another selected boid) builds one pipeline.
+//!
+//! # The flock in uniform memory (3–5× faster on lavapipe)
+//!
+//! The boids and obstacles are uploaded twice: as storage arrays and as
+//! fixed-size uniform copies (up to [`UNIFORM_BOIDS_MAX`] boids and
+//! [`UNIFORM_OBSTACLES_MAX`] obstacles, `UNIFORM_SCENE` set). lavapipe loads a
+//! storage array element separately for every pixel lane, but a uniform
+//! element once for all of them, and those loads were half of the field's
+//! cost. Measured at 1280×720 on this 2-core machine (the arrowhead, idle): the
+//! leader's field went from 101 to 30 ms a frame, the flock's from 237 to 48;
+//! the values, and so the goldens, are bit for bit the same. The uniform copies
+//! only feed arithmetic (no branch reads them), so nothing is inlined (see
+//! above). Larger flocks read the storage arrays, which a test also checks
+//! against the CPU field.
 
 use std::collections::HashMap;
 
 use crate::render::extract::FrameData;
 use crate::render::gpu::GrowingBuffer;
-use crate::render::gpu_data::{FieldParams, FieldPipelineKey, FieldShader};
+use crate::render::gpu_data::{
+    FieldParams, FieldPipelineKey, FieldShader, UNIFORM_BOIDS_MAX, UNIFORM_OBSTACLES_MAX,
+};
 
 /// Pipelines kept; the least recently used goes when a new one would exceed it.
 const PIPELINE_CACHE_SIZE: usize = 12;
@@ -85,8 +101,16 @@ pub struct HeatmapRenderer {
     boids: GrowingBuffer,
     obstacles: GrowingBuffer,
     tables: GrowingBuffer,
+    /// The boids and obstacles again, in uniform memory (`UNIFORM_SCENE`).
+    uniform_boids: wgpu::Buffer,
+    uniform_obstacles: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
 }
+
+/// Bytes of the uniform boid copy: two vec4 per boid.
+const UNIFORM_BOIDS_BYTES: u64 = (UNIFORM_BOIDS_MAX * 32) as u64;
+/// Bytes of the uniform obstacle copy: one vec4 per obstacle.
+const UNIFORM_OBSTACLES_BYTES: u64 = (UNIFORM_OBSTACLES_MAX * 16) as u64;
 
 /// The shader source: the colormap helpers, then the heat map.
 pub fn shader_source() -> String {
@@ -134,6 +158,8 @@ impl HeatmapRenderer {
                 entry(1, storage),
                 entry(2, storage),
                 entry(3, storage),
+                entry(4, wgpu::BufferBindingType::Uniform),
+                entry(5, wgpu::BufferBindingType::Uniform),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -151,8 +177,22 @@ impl HeatmapRenderer {
         let boids = GrowingBuffer::new(device, "heatmap/boids", storage_usage);
         let obstacles = GrowingBuffer::new(device, "heatmap/obstacles", storage_usage);
         let tables = GrowingBuffer::new(device, "heatmap/tables", storage_usage);
-        let bind_group =
-            Self::bind_group(device, &layout, &uniforms, [&boids, &obstacles, &tables]);
+        let uniform_copy = |label, size| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            })
+        };
+        let uniform_boids = uniform_copy("heatmap/uniform_boids", UNIFORM_BOIDS_BYTES);
+        let uniform_obstacles = uniform_copy("heatmap/uniform_obstacles", UNIFORM_OBSTACLES_BYTES);
+        let bind_group = Self::bind_group(
+            device,
+            &layout,
+            [&uniforms, &uniform_boids, &uniform_obstacles],
+            [&boids, &obstacles, &tables],
+        );
         Self {
             format,
             layout,
@@ -165,6 +205,8 @@ impl HeatmapRenderer {
             boids,
             obstacles,
             tables,
+            uniform_boids,
+            uniform_obstacles,
             bind_group,
         }
     }
@@ -249,13 +291,23 @@ impl HeatmapRenderer {
     fn bind_group(
         device: &wgpu::Device,
         layout: &wgpu::BindGroupLayout,
-        uniforms: &wgpu::Buffer,
+        [uniforms, uniform_boids, uniform_obstacles]: [&wgpu::Buffer; 3],
         storage: [&GrowingBuffer; 3],
     ) -> wgpu::BindGroup {
-        let mut entries = vec![wgpu::BindGroupEntry {
-            binding: 0,
-            resource: uniforms.as_entire_binding(),
-        }];
+        let mut entries = vec![
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniforms.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: uniform_boids.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 5,
+                resource: uniform_obstacles.as_entire_binding(),
+            },
+        ];
         for (index, buffer) in storage.iter().enumerate() {
             entries.push(wgpu::BindGroupEntry {
                 binding: index as u32 + 1,
@@ -308,11 +360,34 @@ impl HeatmapRenderer {
         grown |= self
             .tables
             .write(device, queue, bytemuck::cast_slice(&frame.gain_tables));
+        if frame.field_key.is_some_and(|key| key.uniform_scene) {
+            let mut boids: Vec<[f32; 4]> = Vec::with_capacity(2 * frame.field_boids.len());
+            for boid in &frame.field_boids {
+                boids.push([
+                    boid.position[0],
+                    boid.position[1],
+                    boid.target[0],
+                    boid.target[1],
+                ]);
+                boids.push([boid.alpha, boid.beta, boid.speed_terms, 0.0]);
+            }
+            let obstacles: Vec<[f32; 4]> = frame
+                .field_obstacles
+                .iter()
+                .map(|obstacle| [obstacle.center[0], obstacle.center[1], obstacle.ring2, 0.0])
+                .collect();
+            if !boids.is_empty() {
+                queue.write_buffer(&self.uniform_boids, 0, bytemuck::cast_slice(&boids));
+            }
+            if !obstacles.is_empty() {
+                queue.write_buffer(&self.uniform_obstacles, 0, bytemuck::cast_slice(&obstacles));
+            }
+        }
         if grown {
             self.bind_group = Self::bind_group(
                 device,
                 &self.layout,
-                &self.uniforms,
+                [&self.uniforms, &self.uniform_boids, &self.uniform_obstacles],
                 [&self.boids, &self.obstacles, &self.tables],
             );
         }
@@ -395,13 +470,28 @@ mod tests {
 
     /// Renders the raw field of `scene` and compares every pixel with the CPU twin.
     fn compare(gpu: &GpuContext, scenario: &ValidScenario, t: f64, mode: FieldMode) {
+        compare_with(gpu, scenario, t, mode, true);
+    }
+
+    /// With `uniform_scene` false the shader reads the storage arrays (the
+    /// path of flocks too large for the uniform copies).
+    fn compare_with(
+        gpu: &GpuContext,
+        scenario: &ValidScenario,
+        t: f64,
+        mode: FieldMode,
+        uniform_scene: bool,
+    ) {
         let view = ViewSettings {
             field: mode,
             ..ViewSettings::default()
         };
         let mut scene = HeadlessScene::new(gpu, scenario, SIZE, view).unwrap();
         scene.advance_to(t).unwrap();
-        let frame = scene.frame();
+        let mut frame = scene.frame();
+        let key = frame.field_key.as_mut().unwrap();
+        assert!(key.uniform_scene, "ten boids fit the uniform copies");
+        key.uniform_scene = uniform_scene;
         let target = OffscreenTarget::new(gpu, SIZE[0], SIZE[1], RAW_FORMAT).unwrap();
         let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
         let mut encoder = gpu
@@ -494,6 +584,17 @@ mod tests {
                     compare(&gpu, &scenario, 0.0, mode);
                     compare(&gpu, &scenario, 20.0, mode);
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn gpu_field_equals_cpu_field_from_the_storage_arrays_too() {
+        for (backend, gpu) in gpus() {
+            eprintln!("backend {backend}");
+            let scenario = builtin("arrowhead-log");
+            for mode in [FieldMode::Boid(0), FieldMode::Flock] {
+                compare_with(&gpu, &scenario, 20.0, mode, false);
             }
         }
     }
