@@ -265,16 +265,29 @@ fn flock_field(p: vec2<f32>) -> Field {
     if !obstacle_sum.inside || !all.inside {
         return outside();
     }
+    // The values first (no gradients), then the gradient of the smallest only:
+    // the value of each boid is the same expression as in boid_field.
+    var best_value = 3.4e38;
+    var best_boid = 0u;
     for (var i = 0u; i < BOID_COUNT; i++) {
         // The others: every boid's term less boid i's own.
         let q = p - boid_position(i);
         let own = 0.5 * (dot(q, q) - params.boid_ring2);
-        let others = Sum(all.value - 1.0 / own, all.gradient + q / (own * own), true);
-        let f = boid_field(i, p, obstacle_sum, others);
-        if f.value < best.value {
-            best = f;
+        let others_value = all.value - 1.0 / own;
+        let gains = boid_gains(i);
+        let d = p - boid_target(i);
+        let h = dot(d, d);
+        let repulsion = gains.x * obstacle_sum.value + gains.y * others_value + gains.z;
+        let value = attraction_of(h).x + 0.5 * h * repulsion;
+        if value < best_value {
+            best_value = value;
+            best_boid = i;
         }
     }
+    let q = p - boid_position(best_boid);
+    let own = 0.5 * (dot(q, q) - params.boid_ring2);
+    let others = Sum(all.value - 1.0 / own, all.gradient + q / (own * own), true);
+    best = boid_field(best_boid, p, obstacle_sum, others);
     return best;
 }
 
