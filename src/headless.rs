@@ -65,6 +65,11 @@ pub struct RenderOptions {
     pub timestamp: bool,
     /// Added to the time shown (default: 0; a recording's start).
     pub timestamp_offset_secs: f64,
+    /// The camera (default: fitted to the scene; a recording's: the window's view).
+    pub camera: Option<Camera>,
+    /// The colour range, log10 (default: chosen from the first frame; a
+    /// recording's: the window's).
+    pub field_log10_range: Option<[f32; 2]>,
 }
 
 impl Default for RenderOptions {
@@ -88,6 +93,8 @@ impl Default for RenderOptions {
             legend: false,
             timestamp: true,
             timestamp_offset_secs: 0.0,
+            camera: None,
+            field_log10_range: None,
         }
     }
 }
@@ -362,9 +369,13 @@ pub fn run(
         legend: options.legend,
         timestamp: options.timestamp,
         timestamp_offset_secs: options.timestamp_offset_secs,
+        field_log10_range: options.field_log10_range,
         ..ViewSettings::default()
     };
     let mut scene = HeadlessScene::new(&gpu, scenario, options.size, view)?;
+    if let Some(camera) = options.camera {
+        scene.set_camera(camera);
+    }
     let mut report = RenderReport {
         adapter: gpu.adapter_description(),
         ..RenderReport::default()

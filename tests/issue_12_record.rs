@@ -29,9 +29,22 @@ fn a_recording_asks_render_for_the_span_and_the_view() {
     let view = ViewSettings {
         style: Style::Paper,
         labels: true,
+        field_log10_range: Some([0.5, 3.5]),
         ..ViewSettings::default()
     };
-    let options = recording.options(&view, [801, 599], 5.0).unwrap();
+    let camera = flockfield::render::Camera {
+        center: glam::Vec2::new(10.0, 20.0),
+        half_height: 7.0,
+    };
+    let options = recording
+        .options(&view, [801, 599], 5.0, Some(camera))
+        .unwrap();
+    assert_eq!(options.camera, Some(camera), "the window's view");
+    assert_eq!(
+        options.field_log10_range,
+        Some([0.5, 3.5]),
+        "the window's colours"
+    );
     assert_eq!(options.mp4.as_deref(), Some("clip.mp4".as_ref()));
     assert!(options.gif.is_none() && options.out_dir.is_none());
     assert_eq!(options.size, [800, 598], "even sides for H.264");
@@ -42,11 +55,11 @@ fn a_recording_asks_render_for_the_span_and_the_view() {
     assert_eq!(options.timestamp_offset_secs, snapshot.sim_time_secs);
     assert_eq!(options.field, "leader");
     let error = recording
-        .options(&view, [640, 360], snapshot.sim_time_secs)
+        .options(&view, [640, 360], snapshot.sim_time_secs, None)
         .unwrap_err();
     assert!(error.contains("nothing recorded"), "{error}");
     let gif = Recording::start(&snapshot, &scene, "clip.GIF".as_ref()).unwrap();
-    let options = gif.options(&view, [640, 360], 5.0).unwrap();
+    let options = gif.options(&view, [640, 360], 5.0, None).unwrap();
     assert!(options.gif.is_some() && options.mp4.is_none());
 }
 
@@ -69,6 +82,7 @@ fn stop_renders_the_same_video_every_time() {
                 &ViewSettings::default(),
                 [160, 90],
                 snapshot.sim_time_secs + 1.0,
+                None,
             )
             .unwrap();
         let message = loop {

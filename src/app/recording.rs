@@ -3,8 +3,8 @@
 //! How it works: Record notes the sim time, the flock's state and the
 //! values in force; Stop hands them to a background thread that renders the
 //! span between the two headless and in lockstep — `flockfield render` from
-//! that state, with the view as it is (field, style, colour map, numbers,
-//! legend) — at [`RECORD_FPS`] frames per sim-second into an MP4 or a GIF
+//! that state, with the view as it is (the window's pan and zoom, field,
+//! style, colour map, numbers, legend) — at [`RECORD_FPS`] frames per sim-second into an MP4 or a GIF
 //! (by the file's extension). So a recording is the same file every time,
 //! whatever the window's frame rate was; edits made while recording are
 //! not in it (it replays the values of the moment Record was pressed).
@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 use std::thread::JoinHandle;
 
 use crate::headless::{self, RenderOptions, RenderReport};
+use crate::render::Camera;
 use crate::render::extract::{FieldMode, ViewSettings};
 use crate::runner::SimSnapshot;
 use crate::sim::{BoidState, Scenario, SceneConfig, SimParams};
@@ -59,12 +60,14 @@ impl Recording {
     }
 
     /// What `render` is asked for when the recording stops at `stop_secs`,
-    /// for a view `size` pixels large.
+    /// for a view `size` pixels large seen through `camera` (`None`: fitted
+    /// to the scene).
     pub fn options(
         &self,
         view: &ViewSettings,
         size: [u32; 2],
         stop_secs: f64,
+        camera: Option<Camera>,
     ) -> Result<RenderOptions, String> {
         let duration = stop_secs - self.start_secs;
         if duration.is_nan() || duration <= 0.0 {
@@ -95,6 +98,8 @@ impl Recording {
             timestamp: true,
             // The video's clock reads the live run's.
             timestamp_offset_secs: self.start_secs,
+            camera,
+            field_log10_range: view.field_log10_range,
             ..RenderOptions::default()
         })
     }
@@ -105,8 +110,9 @@ impl Recording {
         view: &ViewSettings,
         size: [u32; 2],
         stop_secs: f64,
+        camera: Option<Camera>,
     ) -> Result<RecordingJob, String> {
-        let options = self.options(view, size, stop_secs)?;
+        let options = self.options(view, size, stop_secs, camera)?;
         let valid = self
             .scenario
             .validate()

@@ -571,7 +571,15 @@ impl WindowState {
                         self.scene_rect.size().x.max(16.0) as u32,
                         self.scene_rect.size().y.max(16.0) as u32,
                     ];
-                    match recording.finish(&self.ui.view, size, self.snapshot.sim_time_secs) {
+                    let camera = self.scene_camera();
+                    // The colours of the window: its range, fixed or followed.
+                    let view = extract::ViewSettings {
+                        field_log10_range: Some(
+                            self.ui.fixed_range.unwrap_or_else(|| self.range.target()),
+                        ),
+                        ..self.ui.view.clone()
+                    };
+                    match recording.finish(&view, size, self.snapshot.sim_time_secs, Some(camera)) {
                         Ok(job) => {
                             self.ui.message(
                                 format!("rendering {} …", job.path.display()),
@@ -583,6 +591,22 @@ impl WindowState {
                     }
                 }
             }
+        }
+    }
+
+    /// The window's camera as seen by a target the size of the scene's
+    /// rectangle (the part the panel, timeline and status line leave): the
+    /// same world point at its centre, the same world per pixel.
+    fn scene_camera(&self) -> crate::render::Camera {
+        let camera = self.camera.camera;
+        let size = self.surface.size();
+        let surface = Vec2::new(size[0].max(1) as f32, size[1].max(1) as f32);
+        let pixel = 2.0 * camera.half_height / surface.y;
+        let rect_center = 0.5 * (self.scene_rect.min + self.scene_rect.max);
+        let offset = rect_center - 0.5 * surface;
+        crate::render::Camera {
+            center: camera.center + Vec2::new(offset.x * pixel, -offset.y * pixel),
+            half_height: 0.5 * pixel * self.scene_rect.size().y.max(1.0),
         }
     }
 
