@@ -1,6 +1,6 @@
 // Instanced shapes: one unit quad, one instance per shape. The fragment shader
-// draws a rectangle, a disk, a ring, a 3×5 glyph or the colour bar from
-// signed distances, anti-aliased over one pixel.
+// draws a rectangle, a disk, a ring or the colour bar from signed distances,
+// anti-aliased over one pixel, and text glyphs from the atlas.
 // Keep in sync with src/render/gpu_data.rs (ShapeInstance, ShapeGlobals).
 
 struct ShapeGlobals {
@@ -19,7 +19,6 @@ struct ShapeGlobals {
 const KIND_RECT: u32 = 0u;
 const KIND_DISK: u32 = 1u;
 const KIND_RING: u32 = 2u;
-const KIND_GLYPH: u32 = 3u;
 const KIND_COLORBAR: u32 = 4u;
 const KIND_TEXT: u32 = 5u;
 const SPACE_WORLD: u32 = 0u;
@@ -35,7 +34,7 @@ struct Instance {
     @location(4) shape: u32,
     // SPACE_WORLD or SPACE_PIXELS (from the top left)
     @location(5) space: u32,
-    // 3×5 bitmap, bit (row * 3 + column), row 0 at the top
+    // The kind's payload: a colour bar's colour map, a text glyph's atlas texel (x | y << 16)
     @location(6) glyph_bits: u32,
     // Same units as half_size.
     @location(7) ring_thickness: f32,
@@ -105,16 +104,6 @@ fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
     } else if kind == KIND_RING {
         let thickness = in.ring_thickness;
         alpha = coverage(abs(length(in.local) - in.half_size.x + 0.5 * thickness) - 0.5 * thickness);
-    } else if kind == KIND_GLYPH {
-        // 3 columns × 5 rows, bit (row * 3 + column), row 0 at the top.
-        let uv = (in.local / in.half_size) * 0.5 + vec2<f32>(0.5);
-        if uv.x < 0.0 || uv.x >= 1.0 || uv.y < 0.0 || uv.y >= 1.0 {
-            discard;
-        }
-        let column = u32(uv.x * 3.0);
-        let row = u32(uv.y * 5.0);
-        let bit = (in.glyph_bits >> (row * 3u + column)) & 1u;
-        alpha = f32(bit);
     } else if kind == KIND_TEXT {
         // Pixel-aligned quads: local + half_size is the texel within the glyph.
         let inside = in.local + in.half_size;

@@ -1037,18 +1037,7 @@ fn colorbar(
     title: String,
 ) {
     let layout = ColorbarLayout::new(size);
-    let pixel = |center: Vec2, half_size: Vec2, color: [f32; 4], shape: ShapeKind, bits: u32| {
-        ShapeInstance {
-            center: center.to_array(),
-            half_size: half_size.to_array(),
-            rotation: [1.0, 0.0],
-            color,
-            shape: shape as u32,
-            space: Space::Pixels as u32,
-            glyph_bits: bits,
-            ring_thickness: 0.0,
-        }
-    };
+    let pixel = ShapeInstance::in_pixels;
     let right = size.x - layout.margin;
     let bar_center = Vec2::new(
         right - 0.5 * layout.bar_width,
@@ -1141,15 +1130,10 @@ fn legend(
         .fold(0.0, f32::max)
         + 1.8 * px;
     let height = line * rows.len() as f32;
+    // The ring swatch's thickness scales with the text.
     let pixel = |center: Vec2, half_size: Vec2, color: [f32; 4], shape: ShapeKind| ShapeInstance {
-        center: center.to_array(),
-        half_size: half_size.to_array(),
-        rotation: [1.0, 0.0],
-        color,
-        shape: shape as u32,
-        space: Space::Pixels as u32,
-        glyph_bits: 0,
         ring_thickness: (0.15 * px).max(1.0),
+        ..ShapeInstance::in_pixels(center, half_size, color, shape, 0)
     };
     shapes.push(pixel(
         Vec2::new(left + 0.5 * width, bottom - 0.5 * height),

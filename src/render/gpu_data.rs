@@ -179,10 +179,34 @@ pub struct ShapeInstance {
     pub shape: u32,
     /// Where `center` and `half_size` are measured: a [`Space`].
     pub space: u32,
-    /// A glyph's 3×5 bitmap, bit (row · 3 + column), row 0 at the top.
+    /// The kind's payload: the colour map of a colour bar, a text glyph's
+    /// texel origin in the atlas (x | y << 16).
     pub glyph_bits: u32,
     /// A ring's thickness (the units of `half_size`).
     pub ring_thickness: f32,
+}
+
+impl ShapeInstance {
+    /// An unrotated shape in pixel space (from the top left): the colour bar,
+    /// text, the legend. `bits` is the kind's `glyph_bits` payload (0 if none).
+    pub fn in_pixels(
+        center: glam::Vec2,
+        half_size: glam::Vec2,
+        color: [f32; 4],
+        shape: ShapeKind,
+        bits: u32,
+    ) -> Self {
+        Self {
+            center: center.to_array(),
+            half_size: half_size.to_array(),
+            rotation: [1.0, 0.0],
+            color,
+            shape: shape as u32,
+            space: Space::Pixels as u32,
+            glyph_bits: bits,
+            ring_thickness: 0.0,
+        }
+    }
 }
 
 /// Vertex attributes of [`ShapeInstance`], by field name (shapes.wgsl's
@@ -248,8 +272,6 @@ pub enum ShapeKind {
     Disk = 1,
     /// Ring of `ring_thickness` inside radius `half_size.x`.
     Ring = 2,
-    /// 3×5 bitmap glyph.
-    Glyph = 3,
     /// The colour bar's gradient (`glyph_bits`: the colour map).
     Colorbar = 4,
     /// A glyph of the text atlas (`glyph_bits`: its texel origin, x | y << 16).
@@ -258,11 +280,10 @@ pub enum ShapeKind {
 
 impl ShapeKind {
     /// Every kind.
-    pub const ALL: [Self; 6] = [
+    pub const ALL: [Self; 5] = [
         Self::Rect,
         Self::Disk,
         Self::Ring,
-        Self::Glyph,
         Self::Colorbar,
         Self::Text,
     ];
@@ -273,7 +294,6 @@ impl ShapeKind {
             Self::Rect => "KIND_RECT",
             Self::Disk => "KIND_DISK",
             Self::Ring => "KIND_RING",
-            Self::Glyph => "KIND_GLYPH",
             Self::Colorbar => "KIND_COLORBAR",
             Self::Text => "KIND_TEXT",
         }

@@ -15,7 +15,7 @@ use std::collections::HashMap;
 use ab_glyph::{Font as _, FontRef, GlyphId, PxScale, ScaleFont as _};
 use glam::Vec2;
 
-use crate::render::gpu_data::{ShapeInstance, ShapeKind, Space};
+use crate::render::gpu_data::{ShapeInstance, ShapeKind};
 
 /// Width and height of the atlas in texels. Keep in sync with shaders/shapes.wgsl.
 pub const ATLAS_SIZE: u32 = 1024;
@@ -216,18 +216,7 @@ impl TextAtlas {
         .round();
         // The baseline puts the line's middle (between ascent and descent) at `at.y`.
         let baseline = (run.at[1] + 0.5 * (ascent + descent)).round();
-        let quad = |center: Vec2, half: Vec2, color: [f32; 4], shape: ShapeKind, bits: u32| {
-            ShapeInstance {
-                center: center.to_array(),
-                half_size: half.to_array(),
-                rotation: [1.0, 0.0],
-                color,
-                shape: shape as u32,
-                space: Space::Pixels as u32,
-                glyph_bits: bits,
-                ring_thickness: 0.0,
-            }
-        };
+        let quad = ShapeInstance::in_pixels;
         if let Some(backdrop) = run.backdrop {
             let pad = (0.2 * px as f32).max(2.0);
             let top = baseline - ascent;
