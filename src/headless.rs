@@ -466,22 +466,13 @@ pub fn run(
         let wait_started = Instant::now();
         let mut stopped = false;
         let mut pixels = Some(pixels);
-        if let Some((jobs, _)) = &mp4 {
-            let pixels = if png.is_some() || gif.is_some() {
-                pixels.clone()
-            } else {
-                pixels.take()
-            };
-            let job = EncodeJob {
-                path: PathBuf::new(),
-                width,
-                height,
-                pixels: pixels.unwrap_or_default(),
-            };
-            stopped |= jobs.send(job).is_err();
-        }
-        if let Some((jobs, _)) = &gif {
-            let pixels = if png.is_some() {
+        // The videos get the frame first, a copy each while another encoder
+        // (a later video, or the PNG worker) still needs it.
+        let mut still_needed =
+            [&mp4, &gif].into_iter().flatten().count() + usize::from(png.is_some());
+        for (jobs, _) in [&mp4, &gif].into_iter().flatten() {
+            still_needed -= 1;
+            let pixels = if still_needed > 0 {
                 pixels.clone()
             } else {
                 pixels.take()
