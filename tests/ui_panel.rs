@@ -235,3 +235,49 @@ fn record_starts_and_stop_stops() {
     let actions = std::mem::take(&mut harness.state_mut().actions);
     assert_eq!(actions, [UiAction::StopRecording]);
 }
+
+/// The "…" beside the path fields opens the platform's file dialog where one
+/// can be shown; where none can (CI, Xvfb without a session bus) the row is
+/// the path field and its button only, as before.
+#[test]
+fn file_dialog_buttons_open_the_dialog_for_their_row() {
+    use flockfield::ui::dialogs::DialogPurpose;
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    assert!(harness.query_all_by_label("…").next().is_none());
+
+    harness.state_mut().state.file_dialogs = true;
+    harness.run();
+    let buttons: Vec<_> = harness.query_all_by_label("…").collect();
+    assert_eq!(buttons.len(), 4, "Open, Save, Render PNG, Record");
+    let order = [
+        DialogPurpose::Open,
+        DialogPurpose::Save,
+        DialogPurpose::Screenshot,
+        DialogPurpose::Record,
+    ];
+    for (k, purpose) in order.into_iter().enumerate() {
+        harness.state_mut().actions.clear();
+        harness.query_all_by_label("…").nth(k).unwrap().click();
+        harness.run();
+        let actions = std::mem::take(&mut harness.state_mut().actions);
+        assert_eq!(actions, [UiAction::Browse(purpose)]);
+    }
+
+    // While a dialog is open the others wait: a click sends nothing.
+    harness.state_mut().state.dialog_open = Some(DialogPurpose::Save);
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.query_all_by_label("…").next().unwrap().click();
+    harness.run();
+    assert!(harness.state_mut().actions.is_empty());
+    // The typed path still works beside it.
+    harness.get_by_label("Record").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    assert_eq!(
+        actions,
+        [UiAction::Record(std::path::PathBuf::from("flockfield.mp4"))]
+    );
+}

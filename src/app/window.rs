@@ -23,6 +23,7 @@ use crate::render::upsample::FieldScaler;
 use crate::render::{CameraController, GpuContext, ScreenRect};
 use crate::runner::{RunMode, SimCommand, SimHandle, SimSnapshot};
 use crate::sim::{Scenario, SceneConfig, ValidScenario};
+use crate::ui::dialogs::{DialogPurpose, FileDialogs, dialogs_available};
 use crate::ui::{Level, UiAction, UiState};
 
 /// Cells a sweep from the panel may have.
@@ -90,6 +91,8 @@ pub struct WindowState {
     field_scaler: FieldScaler,
     recording: Option<Recording>,
     recording_jobs: Vec<RecordingJob>,
+    /// The platform's file dialogs (Open, Save, Render PNG, Record).
+    dialogs: FileDialogs,
     snapshot: SimSnapshot,
 }
 
@@ -138,6 +141,12 @@ impl WindowState {
             scene_rect,
         ));
         let focus = FocusRequester::new(&window);
+        let mut ui = UiState::default();
+        ui.file_dialogs = dialogs_available();
+        let dialog_proxy = proxy.clone();
+        let dialogs = FileDialogs::new(Arc::new(move || {
+            dialog_proxy.send_event(Wake).ok();
+        }));
         let sim = SimHandle::spawn(
             scenario,
             Box::new(move || {
@@ -167,7 +176,7 @@ impl WindowState {
             egui_state,
             sim,
             scene,
-            ui: UiState::default(),
+            ui,
             panel_visible: true,
             presentation: options.presentation,
             camera,
@@ -181,6 +190,7 @@ impl WindowState {
             field_scaler: FieldScaler::default(),
             recording: None,
             recording_jobs: Vec::new(),
+            dialogs,
             snapshot: SimSnapshot::default(),
         })
     }
@@ -350,6 +360,7 @@ impl WindowState {
         self.draw(&frame, output);
         self.count_frame();
         self.poll_recordings();
+        self.poll_dialogs();
         if self.snapshot.mode == RunMode::Running || self.drag.current().is_some() {
             self.window.request_redraw();
         }
@@ -564,6 +575,16 @@ impl WindowState {
                 }
                 Err(message) => self.ui.message(message, Level::Refusal),
             },
+            UiAction::Browse(purpose) => {
+                let current = match purpose {
+                    DialogPurpose::Open => &self.ui.open_path,
+                    DialogPurpose::Save => &self.ui.save_path,
+                    DialogPurpose::Screenshot => &self.ui.screenshot_path,
+                    DialogPurpose::Record => &self.ui.record_path,
+                };
+                self.dialogs.request(purpose, &current.clone());
+                self.ui.dialog_open = self.dialogs.open_now();
+            }
             UiAction::StopRecording => {
                 self.ui.recording_since = None;
                 if let Some(recording) = self.recording.take() {
@@ -608,6 +629,30 @@ impl WindowState {
             center: camera.center + Vec2::new(offset.x * pixel, -offset.y * pixel),
             half_height: 0.5 * pixel * self.scene_rect.size().y.max(1.0),
         }
+    }
+
+    /// Acts on the file the dialog chose: the path goes into its field and
+    /// the field's button is pressed. A cancelled dialog changes nothing.
+    fn poll_dialogs(&mut self) {
+        let Some(answer) = self.dialogs.poll() else {
+            return;
+        };
+        self.ui.dialog_open = None;
+        let Some(path) = answer.path else {
+            self.ui.message(
+                format!("{}: no file chosen", answer.purpose.title()),
+                Level::Info,
+            );
+            return;
+        };
+        let text = path.display().to_string();
+        match answer.purpose {
+            DialogPurpose::Open => self.ui.open_path = text,
+            DialogPurpose::Save => self.ui.save_path = text,
+            DialogPurpose::Screenshot => self.ui.screenshot_path = text,
+            DialogPurpose::Record => self.ui.record_path = text,
+        }
+        self.act(answer.purpose.action(path));
     }
 
     /// Reports recordings that finished rendering.

@@ -9,6 +9,7 @@
 //! pushes the values it replaced on an undo stack (Ctrl+Z / Ctrl+Shift+Z);
 //! loading a scenario starts the stacks over.
 
+pub mod dialogs;
 pub mod history;
 pub mod messages;
 pub mod number;
@@ -56,6 +57,8 @@ pub enum UiAction {
     Record(PathBuf),
     /// Stop recording: render the video.
     StopRecording,
+    /// Open the platform's file dialog for this purpose (see [`dialogs`]).
+    Browse(dialogs::DialogPurpose),
 }
 
 /// Edits kept for undo.
@@ -102,6 +105,10 @@ pub struct UiState {
     pub record_path: String,
     /// The sim time a recording in progress started at.
     pub recording_since: Option<f64>,
+    /// Whether the platform's file dialog can be shown ("…" beside the path fields).
+    pub file_dialogs: bool,
+    /// The file dialog open now, if any (its "…" buttons wait).
+    pub dialog_open: Option<dialogs::DialogPurpose>,
     /// Colour range fixed by the user (log10), if any.
     pub fixed_range: Option<[f32; 2]>,
     /// Frames per second of the window, for the status line.
@@ -140,6 +147,8 @@ impl Default for UiState {
             screenshot_path: "flockfield.png".to_owned(),
             record_path: "flockfield.mp4".to_owned(),
             recording_since: None,
+            file_dialogs: false,
+            dialog_open: None,
             fixed_range: None,
             frames_per_sec: 0.0,
             field_scale: 1,

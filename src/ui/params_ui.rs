@@ -17,6 +17,7 @@ use crate::sim::params::spec::{self, ParamSpec, Section, Slot};
 use crate::sim::params::{OBSTACLE_RADIUS_RANGE, Obstacle, PerBoid, PerPair};
 use crate::sim::problem::Validity;
 use crate::sim::{Attraction, FormationPreset, FormationSpec, Method, SimParams};
+use crate::ui::dialogs::DialogPurpose;
 use crate::ui::number::{NumberRule, labelled_number_field, number_field};
 use crate::ui::{Level, UiAction, UiState};
 
@@ -72,28 +73,38 @@ pub fn run_ui(
                     .response
                     .labelled_by(name.id);
             });
-            path_row(ui, "open file…", &mut state.open_path, "Open", |path| {
-                actions.push(UiAction::Open(path))
-            });
-            path_row(ui, "save scenario", &mut state.save_path, "Save", |path| {
-                actions.push(UiAction::Save(path))
-            });
-            path_row(
-                ui,
-                "render PNG",
-                &mut state.screenshot_path,
-                "Render",
-                |path| {
-                    actions.push(UiAction::Screenshot(path));
-                },
-            );
+            let dialogs = DialogButtons::of(state);
+            let rows = [
+                (
+                    "open file…",
+                    &mut state.open_path,
+                    "Open",
+                    DialogPurpose::Open,
+                ),
+                (
+                    "save scenario",
+                    &mut state.save_path,
+                    "Save",
+                    DialogPurpose::Save,
+                ),
+                (
+                    "render PNG",
+                    &mut state.screenshot_path,
+                    "Render",
+                    DialogPurpose::Screenshot,
+                ),
+            ];
+            for (label, path, button, purpose) in rows {
+                dialogs.row(ui, label, path, button, purpose, actions);
+            }
             match state.recording_since {
-                None => path_row(
+                None => dialogs.row(
                     ui,
                     "record video",
                     &mut state.record_path,
                     "Record",
-                    |path| actions.push(UiAction::Record(path)),
+                    DialogPurpose::Record,
+                    actions,
                 ),
                 Some(since) => {
                     ui.horizontal(|ui| {
@@ -110,13 +121,82 @@ pub fn run_ui(
         });
 }
 
+/// The "…" buttons that open the platform's file dialog at the end of a path
+/// row; none where no dialog can be shown (the path field stays the way).
+#[derive(Clone, Copy)]
+struct DialogButtons {
+    available: bool,
+    open: Option<DialogPurpose>,
+}
+
+impl DialogButtons {
+    fn of(state: &UiState) -> Self {
+        Self {
+            available: state.file_dialogs,
+            open: state.dialog_open,
+        }
+    }
+
+    /// A path row whose button sends `purpose`'s action for the typed path,
+    /// and whose "…" (where a dialog can be shown) opens the dialog instead.
+    fn row(
+        self,
+        ui: &mut egui::Ui,
+        label: &str,
+        path: &mut String,
+        button: &str,
+        purpose: DialogPurpose,
+        actions: &mut Vec<UiAction>,
+    ) {
+        let mut chosen = None;
+        let browse = path_row_with(
+            ui,
+            label,
+            path,
+            button,
+            |p| chosen = Some(p),
+            |ui| {
+                if !self.available {
+                    return false;
+                }
+                let hover = match self.open {
+                    None => format!("{} (the system's file dialog)", purpose.title()),
+                    Some(open) => format!("a dialog is open: {}", open.title()),
+                };
+                ui.add_enabled(self.open.is_none(), egui::Button::new("…"))
+                    .on_hover_text(hover.clone())
+                    .on_disabled_hover_text(hover)
+                    .clicked()
+            },
+        );
+        if let Some(path) = chosen {
+            actions.push(purpose.action(path));
+        }
+        if browse {
+            actions.push(UiAction::Browse(purpose));
+        }
+    }
+}
+
 pub(crate) fn path_row(
     ui: &mut egui::Ui,
     label: &str,
     path: &mut String,
     button: &str,
-    mut on_click: impl FnMut(PathBuf),
+    on_click: impl FnMut(PathBuf),
 ) {
+    path_row_with(ui, label, path, button, on_click, |_| false);
+}
+
+/// A path row with something more at its end (the dialog's button).
+fn path_row_with(
+    ui: &mut egui::Ui,
+    label: &str,
+    path: &mut String,
+    button: &str,
+    mut on_click: impl FnMut(PathBuf),
+    end: impl FnOnce(&mut egui::Ui) -> bool,
+) -> bool {
     ui.horizontal(|ui| {
         let name = ui.label(label);
         ui.add(egui::TextEdit::singleline(path).desired_width(130.0))
@@ -124,7 +204,9 @@ pub(crate) fn path_row(
         if ui.button(button).clicked() && !path.trim().is_empty() {
             on_click(PathBuf::from(path.trim()));
         }
-    });
+        end(ui)
+    })
+    .inner
 }
 
 /// Undo, redo and "reset values": the way back for a person tuning by hand.
