@@ -430,10 +430,8 @@ pub fn scene_bounds(model: &Model, state: &[f64]) -> (Vec2, Vec2) {
         add([block[0], block[1]], model.protective_radius);
     }
     for i in 0..model.boid_count {
-        add(
-            model.target_of(i, model.target),
-            model.protective_radius.max(model.target_radius),
-        );
+        let [x, y, _] = model.turned_target_of(i, model.target, model.final_formation_angle());
+        add([x, y], model.protective_radius.max(model.target_radius));
     }
     for (obstacle, ring) in model.obstacles.iter().zip(&model.obstacle_rings) {
         add([obstacle[0], obstacle[1]], *ring);

@@ -38,13 +38,23 @@ pub fn derivative(
             d[OMEGA] = eta;
         }
     }
+    if let crate::sim::model::Rotation::Formation { rate, .. } = model.rotation {
+        // ψ' = −k_ψ ∂L/∂ψ: the formation heading descends L.
+        if let Some(d) = out.get_mut(BOID_DIM * model.boid_count) {
+            *d = -rate * ws.f_psi;
+        }
+    }
     Ok(())
 }
 
 /// dL/dt along the closed loop at the last evaluated state: Σ_i f_1i ẋ_i + f_2i ẏ_i +
-/// f_3i θ̇_i + f_4i v_i σ_i + f_5i ω_i η_i. Equals −Σ (δ_i1 v_i² + δ_i2 ω_i²).
+/// f_3i θ̇_i + f_4i v_i σ_i + f_5i ω_i η_i (+ ∂L/∂ψ ψ' with a turning formation).
+/// Equals −Σ (δ_i1 v_i² + δ_i2 ω_i²) (− k_ψ (∂L/∂ψ)²).
 pub fn lyapunov_rate(model: &Model, state: &[f64], ws: &Workspace, derivative: &[f64]) -> f64 {
-    (0..model.boid_count)
+    let psi = derivative
+        .get(BOID_DIM * model.boid_count)
+        .map_or(0.0, |d| ws.f_psi * d);
+    psi + (0..model.boid_count)
         .map(|i| {
             let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
             let d = &derivative[BOID_DIM * i..BOID_DIM * (i + 1)];
@@ -54,5 +64,5 @@ pub fn lyapunov_rate(model: &Model, state: &[f64], ws: &Workspace, derivative: &
                 + ws.f4[i] * s[V] * d[V]
                 + ws.f5[i] * s[OMEGA] * d[OMEGA]
         })
-        .sum()
+        .sum::<f64>()
 }

@@ -322,7 +322,7 @@ impl FieldJacobian {
         self.full_evaluations
     }
 
-    /// Writes dF/dy at `y` into `jacobian` (resized to 5n × 5n).
+    /// Writes dF/dy at `y` into `jacobian` (resized to its length squared).
     pub fn form(
         &mut self,
         model: &Model,
@@ -330,6 +330,14 @@ impl FieldJacobian {
         jacobian: &mut DMatrix<f64>,
     ) -> Result<(), DomainViolation> {
         let len = y.len();
+        if model.rotation != crate::sim::model::Rotation::Fixed {
+            // A turning formation couples every follower to the leader's
+            // heading (or ψ): the sums above do not cover it, so every
+            // column is a full evaluation.
+            self.full_evaluations += len as u64 + 1;
+            *jacobian = dense_forward_difference(model, y)?;
+            return Ok(());
+        }
         if jacobian.nrows() != len || jacobian.ncols() != len {
             *jacobian = DMatrix::zeros(len, len);
         }

@@ -158,9 +158,10 @@ impl Flock {
     /// Starts a flock at an arbitrary state and time.
     pub fn from_state(
         model: Model,
-        state: Vec<f64>,
+        mut state: Vec<f64>,
         time_secs: f64,
     ) -> Result<Self, DomainViolation> {
+        model.adapt_state(&mut state);
         model.check_domain(&state)?;
         let integrator = Integrator::new(&model, &state)?;
         let mut metrics = Metrics::new(&model);
@@ -314,16 +315,20 @@ impl Flock {
                 model: model.boid_count,
             });
         }
-        model.check_domain(&self.state)?;
+        // Turning on a formation heading adds ψ to the state, turning it off drops it.
+        let mut state = self.state.clone();
+        model.adapt_state(&mut state);
+        model.check_domain(&state)?;
         let mut integrator = self.integrator.clone();
-        integrator.restart(&model, &self.state)?;
+        integrator.restart(&model, &state)?;
         let mut metrics = self.metrics.clone();
         if metrics.passages.len() != Metrics::new(&model).passages.len() {
             metrics = Metrics::new(&model);
         }
         // L jumps with the parameters; monotonicity is tracked from here on.
         metrics.lyapunov = integrator.workspace().lyapunov;
-        metrics.observe(&model, &self.state, integrator.workspace(), self.time_secs);
+        metrics.observe(&model, &state, integrator.workspace(), self.time_secs);
+        self.state = state;
         self.model = model;
         self.integrator = integrator;
         self.metrics = metrics;

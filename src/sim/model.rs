@@ -49,6 +49,37 @@ impl BetaTable {
     }
 }
 
+/// How the ghost-target offsets turn with the flock (`formation.rotate`); see
+/// `sim::potential` for the equations.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Rotation {
+    /// The paper's offsets: t_i = (x_1 − a_i, y_1 − b_i), t_i3 as given.
+    #[default]
+    Fixed,
+    /// Turned by the leader's heading θ_1: t_i = x_1 − R(θ_1)(a_i, b_i),
+    /// t_i3 = θ_1 + t_i3. Kept to show why it does not converge.
+    LeaderHeading,
+    /// Turned by a formation heading ψ, a state of its own (the last entry of
+    /// the state vector) with ψ' = −rate ∂L/∂ψ and the term ½ stiffness (ψ − t_13)²
+    /// in L: t_i = x_1 − R(ψ)(a_i, b_i), t_i3 = ψ + t_i3.
+    Formation {
+        /// κ_ψ: how hard ψ is pulled towards the leader's final heading t_13.
+        stiffness: f64,
+        /// k_ψ (1/s per unit of ∂L/∂ψ): how fast ψ descends L.
+        rate: f64,
+    },
+}
+
+impl Rotation {
+    /// Entries the state vector has beyond the boids' five each (ψ: 1).
+    pub fn extra_states(self) -> usize {
+        match self {
+            Self::Formation { .. } => 1,
+            _ => 0,
+        }
+    }
+}
+
 /// Dense, validated model parameters (0-based boid indices; boid 0 is the leader).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
@@ -96,12 +127,73 @@ pub struct Model {
     pub atol: f64,
     /// Largest step (s).
     pub max_step_secs: f64,
+    /// How the offsets turn with the flock.
+    pub rotation: Rotation,
 }
 
 impl Model {
     /// Number of obstacles m.
     pub fn obstacle_count(&self) -> usize {
         self.obstacles.len()
+    }
+
+    /// Length of the state vector: five per boid, plus ψ with a turning formation.
+    pub fn state_len(&self) -> usize {
+        crate::sim::state::BOID_DIM * self.boid_count + self.rotation.extra_states()
+    }
+
+    /// Makes `state` this model's length: a formation heading ψ is added
+    /// (starting at the leader's heading: the formation faces where the leader
+    /// does) or dropped. A state of the right length is left as it is.
+    pub fn adapt_state(&self, state: &mut Vec<f64>) {
+        let boids = crate::sim::state::BOID_DIM * self.boid_count;
+        if state.len() == self.state_len() || state.len() < boids {
+            return;
+        }
+        state.truncate(boids);
+        if self.rotation.extra_states() == 1 {
+            let leader_heading = state.get(crate::sim::state::THETA).copied().unwrap_or(0.0);
+            state.push(leader_heading);
+        }
+    }
+
+    /// The angle φ the offsets are turned by at `state` (0 when `Fixed`).
+    pub fn formation_angle(&self, state: &[f64]) -> f64 {
+        match self.rotation {
+            Rotation::Fixed => 0.0,
+            Rotation::LeaderHeading => state.get(crate::sim::state::THETA).copied().unwrap_or(0.0),
+            Rotation::Formation { .. } => state
+                .get(crate::sim::state::BOID_DIM * self.boid_count)
+                .copied()
+                .unwrap_or(0.0),
+        }
+    }
+
+    /// The angle the offsets are turned by once the flock has converged
+    /// (the leader at t_13 and, with `Formation`, ψ = t_13; 0 when `Fixed`).
+    pub fn final_formation_angle(&self) -> f64 {
+        match self.rotation {
+            Rotation::Fixed => 0.0,
+            _ => self.final_theta.first().copied().unwrap_or(0.0),
+        }
+    }
+
+    /// Boid `i`'s target (ghost target for followers) and final heading t_i3
+    /// with the offsets turned by `angle` (see [`Rotation`]); with `Fixed`
+    /// exactly [`Model::target_of`] and `final_theta[i]`.
+    pub fn turned_target_of(&self, i: usize, leader: [f64; 2], angle: f64) -> [f64; 3] {
+        let theta = self.final_theta.get(i).copied().unwrap_or(0.0);
+        if i == 0 || self.rotation == Rotation::Fixed {
+            let [x, y] = self.target_of(i, leader);
+            return [x, y, theta];
+        }
+        let [a, b] = self.offsets.get(i).copied().unwrap_or([0.0, 0.0]);
+        let (sin, cos) = angle.sin_cos();
+        [
+            leader[0] - (cos * a - sin * b),
+            leader[1] - (sin * a + cos * b),
+            angle + theta,
+        ]
     }
 
     /// The target (ghost target for followers) of boid `i` given the leader's position.

@@ -29,7 +29,7 @@ use rayon::prelude::*;
 
 use crate::sim::attraction::Attraction;
 use crate::sim::domain::{Barrier, DomainViolation};
-use crate::sim::model::{BetaTable, Model};
+use crate::sim::model::{BetaTable, Model, Rotation};
 use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
 
 /// From this many boids on, the pair rows are shared among rayon's threads.
@@ -66,6 +66,10 @@ pub struct Workspace {
     pub target_x: Vec<f64>,
     /// Target y of each boid.
     pub target_y: Vec<f64>,
+    /// Final heading t_i3 of each boid (turned with the formation, see `Rotation`).
+    pub target_theta: Vec<f64>,
+    /// ∂L/∂ψ, the formation heading's gradient (0 unless `Rotation::Formation`).
+    pub f_psi: f64,
     xs: Vec<f64>,
     ys: Vec<f64>,
     g: Vec<f64>,
@@ -106,6 +110,7 @@ impl Workspace {
             &mut self.terms,
             &mut self.target_x,
             &mut self.target_y,
+            &mut self.target_theta,
             &mut self.xs,
             &mut self.ys,
             &mut self.g,
@@ -122,11 +127,13 @@ impl Workspace {
 pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), DomainViolation> {
     let n = model.boid_count;
     ws.resize(n);
-    if state.len() != BOID_DIM * n {
+    if state.len() != model.state_len() || !state[BOID_DIM * n..].iter().all(|v| v.is_finite()) {
         return Err(DomainViolation::not_finite(0));
     }
     let boid = |i: usize| &state[BOID_DIM * i..BOID_DIM * (i + 1)];
     let leader = [state[X], state[Y]];
+    let turning = model.rotation != Rotation::Fixed;
+    let angle = model.formation_angle(state);
 
     // Per-boid terms: targets, G_i, and the structure-of-arrays copies.
     for i in 0..n {
@@ -134,12 +141,13 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         if s.iter().any(|value| !value.is_finite()) {
             return Err(DomainViolation::not_finite(i));
         }
-        let [tx, ty] = model.target_of(i, leader);
+        let [tx, ty, ttheta] = model.turned_target_of(i, leader, angle);
         ws.target_x[i] = tx;
         ws.target_y[i] = ty;
+        ws.target_theta[i] = ttheta;
         let dx = s[X] - tx;
         let dy = s[Y] - ty;
-        let dtheta = s[THETA] - model.final_theta[i];
+        let dtheta = s[THETA] - ttheta;
         ws.g[i] = 0.5 * (dx * dx + dy * dy + dtheta * dtheta);
         ws.xs[i] = s[X];
         ws.ys[i] = s[Y];
@@ -197,6 +205,9 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     let mut min_obstacle_clearance = f64::INFINITY;
     let mut leader_fx = 0.0;
     let mut leader_fy = 0.0;
+    // ∂L/∂φ through the followers' turned targets (see `Rotation`).
+    let mut angle_force = 0.0;
+    let (angle_sin, angle_cos) = angle.sin_cos();
     for i in 0..n {
         let s = boid(i);
         let row = ws.pair_rows[i];
@@ -273,20 +284,40 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         let a = c + repulsion;
         fx += a * dx;
         fy += a * dy;
+        let dtheta = s[THETA] - ws.target_theta[i];
         if i > 0 {
             // The ghost target (x_0 − a_i, y_0 − b_i) moves with the leader.
             leader_fx -= a * dx;
             leader_fy -= a * dy;
+            if turning {
+                // Δ_i = x_i − x_1 + R(φ) o_i and Δθ_i = θ_i − φ − t_i3:
+                // ∂Δ_i/∂φ = R'(φ) o_i, ∂Δθ_i/∂φ = −1.
+                let [oa, ob] = model.offsets[i];
+                let turn_x = -angle_sin * oa - angle_cos * ob;
+                let turn_y = angle_cos * oa - angle_sin * ob;
+                angle_force += a * (dx * turn_x + dy * turn_y) - repulsion * dtheta;
+            }
         }
         ws.f1[i] = fx;
         ws.f2[i] = fy;
-        ws.f3[i] = repulsion * (s[THETA] - model.final_theta[i]);
+        ws.f3[i] = repulsion * dtheta;
         ws.f4[i] = c + g * gamma1 / (u1 * u1);
         ws.f5[i] = c + g * gamma2 / (u2 * u2);
     }
     if n > 0 {
         ws.f1[0] += leader_fx;
         ws.f2[0] += leader_fy;
+    }
+    ws.f_psi = 0.0;
+    match model.rotation {
+        Rotation::Fixed => {}
+        Rotation::LeaderHeading => ws.f3[0] += angle_force,
+        Rotation::Formation { stiffness, .. } => {
+            // ½ κ_ψ (ψ − t_13)²: ψ turns towards the leader's final heading.
+            let lag = angle - model.final_theta[0];
+            lyapunov += 0.5 * stiffness * lag * lag;
+            ws.f_psi = stiffness * lag + angle_force;
+        }
     }
     ws.lyapunov = lyapunov;
     ws.min_pair_v = min_pair_v;
@@ -518,11 +549,11 @@ pub fn lyapunov(model: &Model, state: &[f64]) -> Result<f64, DomainViolation> {
 /// This is the CPU twin of the heat-map shader.
 pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> Option<f64> {
     let n = model.boid_count;
-    if boid >= n || state.len() != BOID_DIM * n {
+    if boid >= n || state.len() != model.state_len() {
         return None;
     }
     let leader = [*state.get(X)?, *state.get(Y)?];
-    let [tx, ty] = model.target_of(boid, leader);
+    let [tx, ty, _] = model.turned_target_of(boid, leader, model.formation_angle(state));
     let dx = point[0] - tx;
     let dy = point[1] - ty;
     let h = dx * dx + dy * dy;
@@ -621,6 +652,10 @@ mod tests {
                 block[V] = rng.uniform(-0.9, 0.9) * model.v_max;
                 block[OMEGA] = rng.uniform(-0.9, 0.9) * model.omega_max;
             }
+            // The formation heading ψ, where the model has one.
+            for psi in state.iter_mut().skip(BOID_DIM * model.boid_count) {
+                *psi = rng.uniform(-3.0, 3.0);
+            }
             // Keep a margin from the barriers, where finite differences of 1/W cannot resolve anything.
             let mut ws = Workspace::new(model.boid_count);
             if evaluate(model, &state, &mut ws).is_ok()
@@ -689,8 +724,112 @@ mod tests {
                     );
                 }
             }
+            if model.rotation.extra_states() == 1 {
+                let index = BOID_DIM * model.boid_count;
+                let numeric = numeric_derivative(model, &state, index);
+                let error = relative_error(ws.f_psi, numeric, ws.lyapunov, fd_step(&state, index));
+                worst = worst.max(error);
+                assert!(
+                    error <= 1e-6,
+                    "{:?}: ∂L/∂ψ analytic {} vs numeric {numeric} (relative error {error:e})",
+                    model.attraction,
+                    ws.f_psi
+                );
+            }
         }
         assert!(worst > 0.0, "the comparison must have compared something");
+    }
+
+    /// Table 1 with its offsets turning (`rotate`), non-zero final headings
+    /// (the leader's π/2) and per-pair gains.
+    fn turning_scenario(rotate: crate::sim::params::FormationRotate) -> Scenario {
+        let mut scenario = Scenario::default();
+        let n = scenario.boid_count();
+        scenario.params.formation.rotate = rotate;
+        scenario.params.formation.rotate_stiffness = 3.0;
+        scenario.params.formation.rotate_rate = 0.7;
+        let mut thetas: Vec<f64> = (0..n).map(|i| 0.1 * i as f64 - 0.3).collect();
+        thetas[0] = std::f64::consts::FRAC_PI_2;
+        scenario.params.final_theta = PerBoid::Each(thetas);
+        scenario
+    }
+
+    #[test]
+    fn gradient_holds_with_turning_offsets() {
+        use crate::sim::params::FormationRotate;
+        for rotate in [FormationRotate::Formation, FormationRotate::LeaderHeading] {
+            for attraction in [Attraction::Log, Attraction::Quadratic] {
+                let mut scenario = turning_scenario(rotate);
+                scenario.params.attraction = attraction;
+                check_gradient(&scenario, 21, 6);
+            }
+        }
+    }
+
+    #[test]
+    fn turning_offsets_dissipate_exactly() {
+        use crate::sim::params::FormationRotate;
+        for rotate in [FormationRotate::Formation, FormationRotate::LeaderHeading] {
+            let valid = turning_scenario(rotate).validate().unwrap();
+            let model = &valid.model;
+            assert_eq!(valid.initial_state.len(), model.state_len());
+            let mut rng = Rng(17);
+            let mut ws = Workspace::new(model.boid_count);
+            let mut derivative = vec![0.0; valid.initial_state.len()];
+            for _ in 0..20 {
+                let state = random_state(model, &valid.initial_state, &mut rng);
+                crate::sim::control::derivative(model, &state, &mut ws, &mut derivative).unwrap();
+                let rate = crate::sim::control::lyapunov_rate(model, &state, &ws, &derivative);
+                let boids: f64 = (0..model.boid_count)
+                    .map(|i| {
+                        let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
+                        model.delta1[i] * s[V] * s[V] + model.delta2[i] * s[OMEGA] * s[OMEGA]
+                    })
+                    .sum();
+                let heading = match model.rotation {
+                    Rotation::Formation { rate, .. } => rate * ws.f_psi * ws.f_psi,
+                    _ => 0.0,
+                };
+                let expected = -(boids + heading);
+                assert!(
+                    (rate - expected).abs() <= 1e-9 * expected.abs().max(1.0),
+                    "{rotate:?}: dL/dt = {rate}, −Σ δ v² − k_ψ (∂L/∂ψ)² = {expected}"
+                );
+            }
+        }
+    }
+
+    /// At ψ = 0 = t_13 a turning formation is the paper's, bit for bit: the
+    /// same targets, the same L, the same f's.
+    #[test]
+    fn a_formation_heading_of_zero_is_the_paper_bit_for_bit() {
+        let fixed = Scenario::default().validate().unwrap();
+        let mut scenario = Scenario::default();
+        scenario.params.formation.rotate = crate::sim::params::FormationRotate::Formation;
+        let turning = scenario.validate().unwrap();
+        assert_eq!(turning.initial_state.len(), fixed.initial_state.len() + 1);
+        let mut rng = Rng(23);
+        let (mut a, mut b) = (Workspace::new(10), Workspace::new(10));
+        for _ in 0..5 {
+            let state = random_state(&fixed.model, &fixed.initial_state, &mut rng);
+            let mut with_psi = state.clone();
+            with_psi.push(0.0);
+            evaluate(&fixed.model, &state, &mut a).unwrap();
+            evaluate(&turning.model, &with_psi, &mut b).unwrap();
+            assert_eq!(a.lyapunov.to_bits(), b.lyapunov.to_bits());
+            for (x, y) in [
+                (&a.f1, &b.f1),
+                (&a.f2, &b.f2),
+                (&a.f3, &b.f3),
+                (&a.f4, &b.f4),
+                (&a.f5, &b.f5),
+                (&a.target_x, &b.target_x),
+                (&a.target_y, &b.target_y),
+            ] {
+                let bits = |v: &Vec<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(x), bits(y));
+            }
+        }
     }
 
     #[test]

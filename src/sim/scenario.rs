@@ -76,7 +76,7 @@ pub struct ValidScenario {
     pub scenario: Scenario,
     /// Its dense model.
     pub model: Model,
-    /// Its initial state vector (5 n numbers).
+    /// Its initial state vector (5 n numbers, and ψ with a turning formation).
     pub initial_state: Vec<f64>,
 }
 
@@ -145,7 +145,8 @@ impl Scenario {
         let Some(model) = model else {
             return Err(problems);
         };
-        let initial_state = state::flatten(&self.scene.boids);
+        let mut initial_state = state::flatten(&self.scene.boids);
+        model.adapt_state(&mut initial_state);
         for violation in model.domain_violations(&initial_state) {
             if violation.barrier == Barrier::NotFinite || depends_on(violation.barrier, &reset) {
                 continue;

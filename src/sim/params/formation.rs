@@ -59,6 +59,33 @@ impl FormationPreset {
     }
 }
 
+/// How the offsets turn with the flock (`formation.rotate`; equations in `sim::potential`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FormationRotate {
+    /// The paper's offsets, never turned.
+    #[default]
+    Fixed,
+    /// Turned by a formation heading ψ of its own that descends L towards t_13.
+    Formation,
+    /// Turned by the leader's heading θ_1 (shows why that alone does not converge).
+    LeaderHeading,
+}
+
+impl FormationRotate {
+    /// Every choice, in the order a UI lists them.
+    pub const ALL: [Self; 3] = [Self::Fixed, Self::Formation, Self::LeaderHeading];
+
+    /// Name as written in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Fixed => "fixed",
+            Self::Formation => "formation",
+            Self::LeaderHeading => "leader_heading",
+        }
+    }
+}
+
 /// How the ghost-target offsets are given.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -77,6 +104,12 @@ pub struct FormationSpec {
     /// Offsets (a_i, b_i) of boids 2..n for `custom` (length units).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub offsets: Vec<[f64; 2]>,
+    /// How the offsets turn with the flock (default: `fixed`, the paper's).
+    pub rotate: FormationRotate,
+    /// κ_ψ of `rotate = "formation"` (default: 100, > 0).
+    pub rotate_stiffness: f64,
+    /// k_ψ of `rotate = "formation"` (1/s, default: 0.1, > 0).
+    pub rotate_rate: f64,
 }
 
 impl Default for FormationSpec {
@@ -88,6 +121,9 @@ impl Default for FormationSpec {
             angles_deg: None,
             columns: spec::COLUMNS.default.scalar() as usize,
             offsets: Vec::new(),
+            rotate: FormationRotate::Fixed,
+            rotate_stiffness: spec::ROTATE_STIFFNESS.default.scalar(),
+            rotate_rate: spec::ROTATE_RATE.default.scalar(),
         }
     }
 }

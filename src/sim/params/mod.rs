@@ -18,12 +18,12 @@ pub mod spec;
 
 use serde::{Deserialize, Serialize};
 
-pub use formation::{FormationPreset, FormationSpec};
+pub use formation::{FormationPreset, FormationRotate, FormationSpec};
 pub use per_boid::{LeaderAndFollowers, PerBoid, PerPair};
 
 use crate::sim::attraction::Attraction;
 use crate::sim::method::Method;
-use crate::sim::model::{BetaTable, Model};
+use crate::sim::model::{BetaTable, Model, Rotation};
 use crate::sim::problem::{Problem, Problems, Validity};
 use spec::{ParamSpec, Slot};
 
@@ -283,6 +283,22 @@ impl SimParams {
         let delta1 = expand_per_boid(&spec::DELTA1, self, n, &mut problems);
         let delta2 = expand_per_boid(&spec::DELTA2, self, n, &mut problems);
 
+        let rotation = match self.formation.rotate {
+            FormationRotate::Fixed => Rotation::Fixed,
+            FormationRotate::LeaderHeading => Rotation::LeaderHeading,
+            FormationRotate::Formation => {
+                for spec in [&spec::ROTATE_STIFFNESS, &spec::ROTATE_RATE] {
+                    if let Slot::Scalar { get, .. } = spec.slot {
+                        problems.check(spec.key, *get(self), &spec.valid, spec.meaning);
+                    }
+                }
+                Rotation::Formation {
+                    stiffness: self.formation.rotate_stiffness,
+                    rate: self.formation.rotate_rate,
+                }
+            }
+        };
+
         let integrator = &self.integrator;
         let method = match (integrator.method, self.attraction) {
             (Method::Auto, Attraction::Log) => Method::Rodas4,
@@ -313,6 +329,7 @@ impl SimParams {
             rtol: integrator.rtol,
             atol: integrator.atol,
             max_step_secs: integrator.max_step_secs,
+            rotation,
         })
     }
 }

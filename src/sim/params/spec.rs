@@ -249,6 +249,38 @@ pub const COLUMNS: ParamSpec = ParamSpec {
     },
 };
 
+/// κ_ψ of `rotate = "formation"`: the pull of the formation heading ψ towards t_13.
+pub const ROTATE_STIFFNESS: ParamSpec = ParamSpec {
+    key: "formation.rotate_stiffness",
+    label: "turn stiffness κ_ψ",
+    meaning: "the formation heading's stiffness κ_ψ",
+    unit: "",
+    default: DefaultValue::All(100.0),
+    valid: Validity::Positive,
+    panel: log_drag(0.01..=1e4),
+    section: Section::Formation,
+    slot: Slot::Scalar {
+        get: |p| &p.formation.rotate_stiffness,
+        get_mut: |p| &mut p.formation.rotate_stiffness,
+    },
+};
+
+/// k_ψ of `rotate = "formation"`: ψ' = −k_ψ ∂L/∂ψ.
+pub const ROTATE_RATE: ParamSpec = ParamSpec {
+    key: "formation.rotate_rate",
+    label: "turn rate k_ψ",
+    meaning: "the formation heading's rate k_ψ",
+    unit: "1/s",
+    default: DefaultValue::All(0.1),
+    valid: Validity::Positive,
+    panel: log_drag(1e-3..=10.0),
+    section: Section::Formation,
+    slot: Slot::Scalar {
+        get: |p| &p.formation.rotate_rate,
+        get_mut: |p| &mut p.formation.rotate_rate,
+    },
+};
+
 // --- Gains and limits ------------------------------------------------------
 
 /// Obstacle avoidance α_ik (eq. 4.3).
@@ -553,6 +585,8 @@ pub const LIVE: &[&ParamSpec] = &[
     &SPACING,
     &RADIUS,
     &COLUMNS,
+    &ROTATE_STIFFNESS,
+    &ROTATE_RATE,
     &ALPHA,
     &BETA,
     &GAMMA,
@@ -578,6 +612,7 @@ pub const LIVE: &[&ParamSpec] = &[
 pub const OTHER_KEYS: &[&str] = &[
     "attraction",
     "formation.preset",
+    "formation.rotate",
     "formation.angles_deg",
     "formation.offsets",
     "obstacles",
