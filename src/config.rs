@@ -101,7 +101,7 @@ pub struct BuiltinScenario {
 }
 
 /// The scenarios of `assets/scenarios/`, embedded so the binary runs from any directory.
-pub const BUILTIN_SCENARIOS: [BuiltinScenario; 4] = [
+pub const BUILTIN_SCENARIOS: [BuiltinScenario; 7] = [
     BuiltinScenario {
         name: "arrowhead",
         text: include_str!("../assets/scenarios/arrowhead.toml"),
@@ -117,6 +117,18 @@ pub const BUILTIN_SCENARIOS: [BuiltinScenario; 4] = [
     BuiltinScenario {
         name: "circular-log",
         text: include_str!("../assets/scenarios/circular-log.toml"),
+    },
+    BuiltinScenario {
+        name: "turn",
+        text: include_str!("../assets/scenarios/turn.toml"),
+    },
+    BuiltinScenario {
+        name: "turn-fixed",
+        text: include_str!("../assets/scenarios/turn-fixed.toml"),
+    },
+    BuiltinScenario {
+        name: "turn-leader",
+        text: include_str!("../assets/scenarios/turn-leader.toml"),
     },
 ];
 

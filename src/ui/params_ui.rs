@@ -13,6 +13,7 @@ use crate::render::FieldMode;
 use crate::render::colormap::Colormap;
 use crate::render::extract::Style;
 use crate::runner::{RunMode, SPEED_SLIDER_RANGE, SimCommand, SimSnapshot};
+use crate::sim::params::FormationRotate;
 use crate::sim::params::spec::{self, ParamSpec, Section, Slot};
 use crate::sim::params::{OBSTACLE_RADIUS_RANGE, Obstacle, PerBoid, PerPair};
 use crate::sim::problem::Validity;
@@ -283,7 +284,26 @@ pub fn formation_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapsh
                     }
                 }
             });
+            ui.horizontal(|ui| {
+                let name = ui.label("turns");
+                let rotate = &mut state.params.formation.rotate;
+                egui::ComboBox::from_id_salt("formation.rotate")
+                    .selected_text(rotate.name())
+                    .show_ui(ui, |ui| {
+                        for choice in FormationRotate::ALL {
+                            ui.selectable_value(rotate, choice, choice.name());
+                        }
+                    })
+                    .response
+                    .labelled_by(name.id)
+                    .on_hover_text(
+                        "fixed: the paper's offsets; formation: turned by a formation heading ψ \
+                         that descends L towards the leader's final heading; leader_heading: \
+                         turned by the leader's heading (stalls, see the README)",
+                    );
+            });
             let preset = state.params.formation.preset;
+            let rotate = state.params.formation.rotate;
             for param in spec::LIVE
                 .iter()
                 .filter(|param| param.section == Section::Formation)
@@ -291,6 +311,9 @@ pub fn formation_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapsh
                 let applies = match param.key {
                     "formation.radius" => preset == FormationPreset::Circle,
                     "formation.columns" => preset == FormationPreset::Grid,
+                    "formation.rotate_stiffness" | "formation.rotate_rate" => {
+                        rotate == FormationRotate::Formation
+                    }
                     _ => !matches!(preset, FormationPreset::Circle | FormationPreset::Custom),
                 };
                 if param.key == "formation.columns" && !applies {
