@@ -23,7 +23,7 @@ use crate::render::upsample::FieldScaler;
 use crate::render::{CameraController, GpuContext, ScreenRect};
 use crate::runner::{RunMode, SimCommand, SimHandle, SimSnapshot};
 use crate::sim::{Scenario, SceneConfig, ValidScenario};
-use crate::ui::dialogs::{DialogPurpose, FileDialogs, dialogs_available};
+use crate::ui::dialogs::{FileDialogs, dialogs_available};
 use crate::ui::{Level, UiAction, UiState};
 
 /// Cells a sweep from the panel may have.
@@ -576,13 +576,7 @@ impl WindowState {
                 Err(message) => self.ui.message(message, Level::Refusal),
             },
             UiAction::Browse(purpose) => {
-                let current = match purpose {
-                    DialogPurpose::Open => &self.ui.open_path,
-                    DialogPurpose::Save => &self.ui.save_path,
-                    DialogPurpose::Screenshot => &self.ui.screenshot_path,
-                    DialogPurpose::Record => &self.ui.record_path,
-                };
-                self.dialogs.request(purpose, &current.clone());
+                self.dialogs.request(purpose, self.ui.path_field(purpose));
                 self.ui.dialog_open = self.dialogs.open_now();
             }
             UiAction::StopRecording => {
@@ -645,13 +639,7 @@ impl WindowState {
             );
             return;
         };
-        let text = path.display().to_string();
-        match answer.purpose {
-            DialogPurpose::Open => self.ui.open_path = text,
-            DialogPurpose::Save => self.ui.save_path = text,
-            DialogPurpose::Screenshot => self.ui.screenshot_path = text,
-            DialogPurpose::Record => self.ui.record_path = text,
-        }
+        *self.ui.path_field(answer.purpose) = path.display().to_string();
         self.act(answer.purpose.action(path));
     }
 

@@ -182,13 +182,24 @@ impl Model {
     /// with the offsets turned by `angle` (see [`Rotation`]); with `Fixed`
     /// exactly [`Model::target_of`] and `final_theta[i]`.
     pub fn turned_target_of(&self, i: usize, leader: [f64; 2], angle: f64) -> [f64; 3] {
+        self.turned_target_with(i, leader, angle, angle.sin_cos())
+    }
+
+    /// [`Model::turned_target_of`] with `angle.sin_cos()` given (a loop over
+    /// the boids forms it once).
+    pub fn turned_target_with(
+        &self,
+        i: usize,
+        leader: [f64; 2],
+        angle: f64,
+        (sin, cos): (f64, f64),
+    ) -> [f64; 3] {
         let theta = self.final_theta.get(i).copied().unwrap_or(0.0);
         if i == 0 || self.rotation == Rotation::Fixed {
             let [x, y] = self.target_of(i, leader);
             return [x, y, theta];
         }
         let [a, b] = self.offsets.get(i).copied().unwrap_or([0.0, 0.0]);
-        let (sin, cos) = angle.sin_cos();
         [
             leader[0] - (cos * a - sin * b),
             leader[1] - (sin * a + cos * b),

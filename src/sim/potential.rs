@@ -134,6 +134,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     let leader = [state[X], state[Y]];
     let turning = model.rotation != Rotation::Fixed;
     let angle = model.formation_angle(state);
+    let (angle_sin, angle_cos) = angle.sin_cos();
 
     // Per-boid terms: targets, G_i, and the structure-of-arrays copies.
     for i in 0..n {
@@ -141,7 +142,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         if s.iter().any(|value| !value.is_finite()) {
             return Err(DomainViolation::not_finite(i));
         }
-        let [tx, ty, ttheta] = model.turned_target_of(i, leader, angle);
+        let [tx, ty, ttheta] = model.turned_target_with(i, leader, angle, (angle_sin, angle_cos));
         ws.target_x[i] = tx;
         ws.target_y[i] = ty;
         ws.target_theta[i] = ttheta;
@@ -207,7 +208,6 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     let mut leader_fy = 0.0;
     // ∂L/∂φ through the followers' turned targets (see `Rotation`).
     let mut angle_force = 0.0;
-    let (angle_sin, angle_cos) = angle.sin_cos();
     for i in 0..n {
         let s = boid(i);
         let row = ws.pair_rows[i];

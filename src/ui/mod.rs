@@ -248,6 +248,16 @@ impl UiState {
     pub fn message(&mut self, text: impl Into<String>, level: Level) {
         self.messages.push(text, level);
     }
+
+    /// The path field of the row a file dialog serves.
+    pub fn path_field(&mut self, purpose: dialogs::DialogPurpose) -> &mut String {
+        match purpose {
+            dialogs::DialogPurpose::Open => &mut self.open_path,
+            dialogs::DialogPurpose::Save => &mut self.save_path,
+            dialogs::DialogPurpose::Screenshot => &mut self.screenshot_path,
+            dialogs::DialogPurpose::Record => &mut self.record_path,
+        }
+    }
 }
 
 /// The whole side panel's contents; returns what the user asked for.
