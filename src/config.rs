@@ -101,7 +101,7 @@ pub struct BuiltinScenario {
 }
 
 /// The scenarios of `assets/scenarios/`, embedded so the binary runs from any directory.
-pub const BUILTIN_SCENARIOS: [BuiltinScenario; 7] = [
+pub const BUILTIN_SCENARIOS: [BuiltinScenario; 8] = [
     BuiltinScenario {
         name: "arrowhead",
         text: include_str!("../assets/scenarios/arrowhead.toml"),
@@ -129,6 +129,10 @@ pub const BUILTIN_SCENARIOS: [BuiltinScenario; 7] = [
     BuiltinScenario {
         name: "turn-leader",
         text: include_str!("../assets/scenarios/turn-leader.toml"),
+    },
+    BuiltinScenario {
+        name: "handover",
+        text: include_str!("../assets/scenarios/handover.toml"),
     },
 ];
 
@@ -175,7 +179,11 @@ pub fn parse(text: &str, path: &Path) -> Result<ValidScenario, ConfigError> {
             }
         }
     };
-    match scenario.as_ref().map(Scenario::validate) {
+    let source = path.display().to_string();
+    match scenario
+        .as_ref()
+        .map(|scenario| scenario.validate_from(&source))
+    {
         Some(Ok(valid)) if problems.is_empty() => return Ok(valid),
         Some(Err(validation)) => {
             for problem in validation.0 {

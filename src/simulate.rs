@@ -86,6 +86,11 @@ pub struct Summary {
     pub steps: IntegratorStats,
     /// Why the run stopped early (null if it reached `t_end`).
     pub error: Option<String>,
+    /// The scheduled events that applied, in order: time, entry, what
+    /// changed, L just before and just after (L is a new function after each).
+    pub events: Vec<crate::sim::AppliedEvent>,
+    /// The boid leading at `t_end` (1-based).
+    pub final_leader: usize,
 }
 
 /// Why a batch run failed.
@@ -138,6 +143,7 @@ pub fn run(
         )));
     }
     let mut model = scenario.model.clone();
+    let mut params = scenario.scenario.params.clone();
     if let Some(rtol) = options.rtol {
         let rule = &crate::sim::params::spec::RTOL.valid;
         if !rule.accepts(rtol) {
@@ -146,9 +152,14 @@ pub fn run(
                 rule.describe()
             )));
         }
-        model.rtol = rtol;
+        // Through the parameters, so that a scheduled event keeps it.
+        params.integrator.rtol = rtol;
+        model = params
+            .validate(model.boid_count)
+            .map_err(|problems| SimulateError::Options(format!("--rtol: {problems}")))?;
     }
-    let mut flock = Flock::from_state(model, scenario.initial_state.clone(), 0.0)?;
+    let mut flock = Flock::from_state(model, scenario.initial_state.clone(), 0.0)?
+        .with_events(std::sync::Arc::new(params), scenario.schedule.clone());
     let initial_lyapunov = flock.lyapunov();
 
     let mut csv = match &options.out {
@@ -226,6 +237,8 @@ fn summarize(
         passages: metrics.passages.clone(),
         steps: flock.integrator_stats(),
         error: stop.map(ToString::to_string),
+        events: flock.applied_events().to_vec(),
+        final_leader: flock.model().leader + 1,
     }
 }
 

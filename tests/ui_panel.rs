@@ -180,6 +180,7 @@ fn save_scenario_writes_the_tuned_values_and_they_load_back() {
     let current = flockfield::sim::Scenario {
         scene: common::builtin("circular").scenario.scene,
         params: (**runner.snapshot().params.as_ref().unwrap()).clone(),
+        events: Vec::new(),
     };
     flockfield::config::save(&current, &path).unwrap();
     let loaded = flockfield::config::load(&path).unwrap();

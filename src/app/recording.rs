@@ -55,6 +55,11 @@ impl Recording {
                     boids,
                 },
                 params: params.clone(),
+                events: snapshot
+                    .schedule
+                    .as_ref()
+                    .map(|schedule| schedule.specs_after(snapshot.sim_time_secs))
+                    .unwrap_or_default(),
             },
         })
     }

@@ -670,6 +670,7 @@ impl WindowState {
         let scenario = Scenario {
             scene: self.scene.clone(),
             params: params.clone(),
+            events: self.scenario_events(),
         };
         let result = scenario
             .validate()
@@ -726,6 +727,15 @@ impl WindowState {
         }
     }
 
+    /// The scenario's scheduled events, as its file wrote them.
+    fn scenario_events(&self) -> Vec<crate::sim::EventSpec> {
+        self.snapshot
+            .schedule
+            .as_ref()
+            .map(|schedule| schedule.specs_after(0.0))
+            .unwrap_or_default()
+    }
+
     fn open(&mut self, path: &std::path::Path) {
         match config::load(path) {
             Ok(valid) => {
@@ -755,6 +765,7 @@ impl WindowState {
         let scenario = Scenario {
             scene: self.scene.clone(),
             params: params.clone(),
+            events: self.scenario_events(),
         };
         match config::save(&scenario, path) {
             Ok(()) => self

@@ -15,6 +15,10 @@ pub enum SimCommand {
     /// target, attraction, tolerances). Refused if the current state would be
     /// outside the new domain of L.
     SetParams(Box<SimParams>),
+    /// Hand the lead to this boid (0-based): it takes over the leader's
+    /// target and the formation keeps its shape around it (see
+    /// `sim::params::handover`).
+    Handover(usize),
     /// Pause (`true`) or resume (`false`).
     Pause(bool),
     /// Pause and take one accepted integrator step.

@@ -74,6 +74,17 @@ pub enum EventKind {
     Error,
     /// The run continued from here as a new branch (what came after was dropped).
     Branch,
+    /// A scheduled event of the scenario applied (`[[events]]`).
+    Scheduled,
+    /// Leadership passed to another boid (live or scheduled): L is a new function from here.
+    Handover,
+}
+
+impl EventKind {
+    /// Whether L is a new function from this event on (its value may jump).
+    pub fn changes_lyapunov(self) -> bool {
+        matches!(self, Self::Edit | Self::Scheduled | Self::Handover)
+    }
 }
 
 /// One timed event of the history.
@@ -218,13 +229,25 @@ impl History {
         model: Arc<Model>,
         text: String,
     ) {
+        self.record_edit_as(time_secs, params, model, EventKind::Edit, text);
+    }
+
+    /// An accepted edit shown as `kind` (a live handover is an edit the replay applies).
+    pub fn record_edit_as(
+        &mut self,
+        time_secs: f64,
+        params: Arc<SimParams>,
+        model: Arc<Model>,
+        kind: EventKind,
+        text: String,
+    ) {
         self.bytes += std::mem::size_of::<Edit>() + params_size(&params) + text.len();
         self.edits.push(Edit {
             time_secs,
             params,
             model,
         });
-        self.push_event(time_secs, EventKind::Edit, text);
+        self.push_event(time_secs, kind, text);
         self.thin();
     }
 
@@ -344,16 +367,25 @@ impl History {
                 continue;
             };
             retrace_to(&mut flock, stop)?;
-            flock.set_model((*edit.model).clone()).map_err(|refused| {
-                format!(
-                    "the edit at t = {:.3} s no longer applies: {refused}",
-                    edit.time_secs
-                )
-            })?;
+            flock
+                .set_values(edit.params.clone(), (*edit.model).clone())
+                .map_err(|refused| {
+                    format!(
+                        "the edit at t = {:.3} s no longer applies: {refused}",
+                        edit.time_secs
+                    )
+                })?;
             params = edit.params.clone();
             model = edit.model.clone();
         }
         retrace_to(&mut flock, time_secs)?;
+        if flock.applied_events().len() != keyframe.checkpoint.applied.len() {
+            // Scheduled events applied on the way: their values are in force.
+            model = Arc::new(flock.model().clone());
+            if let Some(in_force) = flock.params() {
+                params = in_force.clone();
+            }
+        }
         Ok((flock, params, model))
     }
 

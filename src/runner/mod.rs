@@ -278,7 +278,10 @@ impl SimRunner {
     /// returns the event to show, if any.
     pub fn apply(&mut self, command: SimCommand) -> Option<SimEvent> {
         let event = match command {
-            SimCommand::SetParams(params) => self.set_params(*params),
+            SimCommand::SetParams(params) => {
+                self.set_params(*params, HistoryEventKind::Edit, "edit".to_owned())
+            }
+            SimCommand::Handover(boid) => self.handover(boid),
             SimCommand::Pause(paused) => {
                 if !paused {
                     self.branch_if_scrubbed();
@@ -292,11 +295,13 @@ impl SimRunner {
             }
             SimCommand::StepOnce => {
                 self.branch_if_scrubbed();
+                let applied_before = self.flock.applied_events().len();
                 self.mode = RunMode::Paused;
                 self.prediction_due = true;
                 match self.flock.step(f64::INFINITY) {
                     Ok(_) => {
                         self.step_index += 1;
+                        self.take_applied_events(applied_before);
                         self.history
                             .record_step(&self.flock, &self.params, &self.model);
                         self.timeline = None;
@@ -360,7 +365,60 @@ impl SimRunner {
         event
     }
 
-    fn set_params(&mut self, params: SimParams) -> Option<SimEvent> {
+    /// Hands the lead to `boid` (0-based), as an edit the history replays.
+    fn handover(&mut self, boid: usize) -> Option<SimEvent> {
+        let n = self.flock.model().boid_count;
+        let from = self.params.leader;
+        if boid + 1 == from {
+            return Some(SimEvent::Refused(format!("boid {from} already leads")));
+        }
+        match self.params.handed_over(boid, n) {
+            Ok(params) => self.set_params(
+                params,
+                HistoryEventKind::Handover,
+                format!("leader: boid {from} → boid {} (live)", boid + 1),
+            ),
+            Err(problems) => Some(SimEvent::Refused(format!(
+                "no handover to boid {}: {}",
+                boid + 1,
+                problems.prefixed("params.")
+            ))),
+        }
+    }
+
+    /// Brings the runner's values up to the flock's after scheduled events
+    /// applied (since `applied_before` of them had), and puts them on the timeline.
+    fn take_applied_events(&mut self, applied_before: usize) {
+        let applied = self.flock.applied_events();
+        if applied.len() <= applied_before {
+            return;
+        }
+        for event in applied.get(applied_before..).unwrap_or_default() {
+            let kind = if event.handover {
+                HistoryEventKind::Handover
+            } else {
+                HistoryEventKind::Scheduled
+            };
+            let text = format!(
+                "events[{}]: {} (L {:.4} → {:.4})",
+                event.entry, event.text, event.lyapunov_before, event.lyapunov_after
+            );
+            self.history.record_event(event.time_secs, kind, text);
+        }
+        self.model = Arc::new(self.flock.model().clone());
+        if let Some(params) = self.flock.params() {
+            self.params = params.clone();
+        }
+        self.timeline = None;
+        self.prediction_due = true;
+    }
+
+    fn set_params(
+        &mut self,
+        params: SimParams,
+        kind: HistoryEventKind,
+        text: String,
+    ) -> Option<SimEvent> {
         let model = match params.validate(self.flock.model().boid_count) {
             Ok(model) => model,
             Err(problems) => {
@@ -377,15 +435,17 @@ impl SimRunner {
             )));
         }
         self.branch_if_scrubbed();
-        match self.flock.set_model(model.clone()) {
+        let params = Arc::new(params);
+        match self.flock.set_values(params.clone(), model) {
             Ok(()) => {
-                self.params = Arc::new(params);
-                self.model = Arc::new(model);
-                self.history.record_edit(
+                self.params = params;
+                self.model = Arc::new(self.flock.model().clone());
+                self.history.record_edit_as(
                     self.flock.time_secs(),
                     self.params.clone(),
                     self.model.clone(),
-                    "edit".to_owned(),
+                    kind,
+                    text,
                 );
                 self.timeline = None;
                 self.prediction_due = true;
@@ -469,7 +529,8 @@ impl SimRunner {
             (*self.model).clone(),
             self.scenario.initial_state.clone(),
             0.0,
-        );
+        )
+        .map(|flock| flock.with_events(self.params.clone(), self.scenario.schedule.clone()));
         match current {
             Ok(flock) => {
                 self.restart_with(flock);
@@ -543,9 +604,11 @@ impl SimRunner {
                 self.clock_secs = self.flock.time_secs();
                 break;
             }
+            let applied_before = self.flock.applied_events().len();
             match self.flock.step(f64::INFINITY) {
                 Ok(_) => {
                     steps += 1;
+                    self.take_applied_events(applied_before);
                     self.history
                         .record_step(&self.flock, &self.params, &self.model);
                 }
@@ -578,8 +641,10 @@ impl SimRunner {
         }
         self.branch_if_scrubbed();
         let before = self.flock.integrator_stats().accepted;
+        let applied_before = self.flock.applied_events().len();
         let result = self.flock.advance_to(time_secs);
         self.step_index += self.flock.integrator_stats().accepted - before;
+        self.take_applied_events(applied_before);
         self.history
             .record_landing(&self.flock, &self.params, &self.model);
         self.timeline = None;
@@ -628,6 +693,7 @@ impl SimRunner {
             boids,
             model: Some(self.model.clone()),
             params: Some(self.params.clone()),
+            schedule: Some(self.scenario.schedule.clone()),
             scenario_params: Some(self.scenario_params.clone()),
             clearance: {
                 let (obstacle, boid) = flock.clearances();

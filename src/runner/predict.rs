@@ -184,6 +184,8 @@ pub struct Prediction {
     pub params: Arc<SimParams>,
     /// The state it started from (a pinned run saves it as a scenario).
     pub start: Checkpoint,
+    /// The scheduled events it ran under (applied at their times).
+    pub schedule: Arc<crate::sim::Schedule>,
     /// Where it ended, to continue from (tests compare it with the live run).
     pub end: Checkpoint,
     /// Integrator steps taken.
@@ -293,6 +295,7 @@ pub fn predict(
         },
         params: request.params.clone(),
         start: request.checkpoint.clone(),
+        schedule: request.checkpoint.schedule.clone(),
         end: request.checkpoint.clone(),
         steps: 0,
         wall: started.elapsed(),
@@ -311,7 +314,7 @@ pub fn predict(
     }
     let horizon_end = start_secs + request.horizon_secs;
     let mut sampler = Sampler::new(start_secs);
-    sampler.sample(&flock, &mut prediction, model);
+    sampler.sample(&flock, &mut prediction, flock.model());
     let mut last_progress = Instant::now();
     let mut converged_until: Option<f64> = None;
     let ending = loop {
@@ -338,17 +341,17 @@ pub fn predict(
         {
             converged_until = Some(since + AFTER_CONVERGENCE_SECS);
         }
-        sampler.sample(&flock, &mut prediction, model);
+        sampler.sample(&flock, &mut prediction, flock.model());
         if last_progress.elapsed() >= PROGRESS_EVERY {
             last_progress = Instant::now();
             finish(&mut prediction, &flock, &moments_before, started);
             progress(&prediction);
         }
     };
-    sampler.sample_now(&flock, &mut prediction, model);
+    sampler.sample_now(&flock, &mut prediction, flock.model());
     finish(&mut prediction, &flock, &moments_before, started);
     prediction.outcome.stall = match ending {
-        Ending::Horizon | Ending::Budget => stall_of(&flock, model, &prediction),
+        Ending::Horizon | Ending::Budget => stall_of(&flock, flock.model(), &prediction),
         _ => None,
     };
     prediction.ending = ending;
@@ -485,7 +488,8 @@ const STALL_PROGRESS_FRACTION: f64 = 0.01;
 /// The stall of the leader at the end of `prediction`, if it stalled: its
 /// distance from the target fell by less than 1 % over the last 20 % of the run.
 fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Stall> {
-    let path = prediction.paths.first()?;
+    let lead = model.leader;
+    let path = prediction.paths.get(lead)?;
     let samples = path.len();
     if samples < 10 {
         return None;
@@ -498,10 +502,10 @@ fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Sta
         return None;
     }
     let state = flock.state();
-    let leader = state.get(..BOID_DIM)?;
+    let leader = state.get(BOID_DIM * lead..BOID_DIM * (lead + 1))?;
     let (dx, dy) = (leader[X] - model.target[0], leader[Y] - model.target[1]);
     let h = dx * dx + dy * dy + leader[V] * leader[V] + leader[OMEGA] * leader[OMEGA];
-    let g = 0.5 * (dx * dx + dy * dy + (leader[THETA] - model.final_theta.first()?).powi(2));
+    let g = 0.5 * (dx * dx + dy * dy + (leader[THETA] - model.leader_final_theta()).powi(2));
     let attraction = match model.attraction {
         Attraction::Log => 0.5 * h.ln_1p(),
         Attraction::Quadratic => 0.5 * h,
@@ -515,25 +519,33 @@ fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Sta
     {
         let w = 0.5
             * ((leader[X] - obstacle[0]).powi(2) + (leader[Y] - obstacle[1]).powi(2) - ring * ring);
-        obstacles += model.alpha.get(k).copied().unwrap_or(0.0) / w;
+        let m = model.obstacle_count();
+        obstacles += model.alpha.get(lead * m + k).copied().unwrap_or(0.0) / w;
     }
     let two_rv2 = 4.0 * model.protective_radius * model.protective_radius;
     let mut boids = 0.0;
-    for j in 1..model.boid_count {
+    for j in (0..model.boid_count).filter(|&j| j != lead) {
         let other = state.get(BOID_DIM * j..BOID_DIM * (j + 1))?;
         let v = 0.5 * ((leader[X] - other[X]).powi(2) + (leader[Y] - other[Y]).powi(2) - two_rv2);
-        boids += model.beta.get(model.boid_count, 0, j) / v;
+        boids += model.beta.get(model.boid_count, lead, j) / v;
     }
-    let [gamma1, gamma2] = *model.gamma.first()?;
+    let [gamma1, gamma2] = *model.gamma.get(lead)?;
     let speeds = gamma1 / (0.5 * (model.v_max * model.v_max - leader[V] * leader[V]))
         + gamma2 / (0.5 * (model.omega_max * model.omega_max - leader[OMEGA] * leader[OMEGA]));
+    let l = lead + 1;
     let terms = [
-        ("the attraction H_N,1", attraction),
-        ("the obstacle term G_1 Σ_k α_1k/W_1k", g * obstacles),
-        ("the boid term G_1 Σ_j β_1j/V_1j", g * boids),
-        ("the speed-limit term G_1 Σ_s γ_1s/U_1s", g * speeds),
+        (format!("the attraction H_N,{l}"), attraction),
+        (
+            format!("the obstacle term G_{l} Σ_k α_{l}k/W_{l}k"),
+            g * obstacles,
+        ),
+        (format!("the boid term G_{l} Σ_j β_{l}j/V_{l}j"), g * boids),
+        (
+            format!("the speed-limit term G_{l} Σ_s γ_{l}s/U_{l}s"),
+            g * speeds,
+        ),
     ];
-    let (holding_term, holding_value) = terms.iter().copied().max_by(|a, b| a.1.total_cmp(&b.1))?;
+    let (holding_term, holding_value) = terms.into_iter().max_by(|a, b| a.1.total_cmp(&b.1))?;
     // The barrier: the leader's own terms of L along the straight way on.
     let (mut barrier_value, mut barrier_at) = (f64::NEG_INFINITY, [leader[X], leader[Y]]);
     const PROBES: usize = 400;
@@ -543,7 +555,7 @@ fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Sta
             leader[X] + f * (model.target[0] - leader[X]),
             leader[Y] + f * (model.target[1] - leader[Y]),
         ];
-        match field_at(model, state, 0, p) {
+        match field_at(model, state, lead, p) {
             Some(value) if value > barrier_value => {
                 barrier_value = value;
                 barrier_at = p;
@@ -560,7 +572,7 @@ fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Sta
     Some(Stall {
         position: [leader[X], leader[Y]],
         distance: now,
-        holding_term: holding_term.to_owned(),
+        holding_term,
         holding_value,
         barrier_value,
         barrier_at,

@@ -73,6 +73,8 @@ pub struct SimSnapshot {
     pub model: Option<Arc<Model>>,
     /// The live parameters in force.
     pub params: Option<Arc<SimParams>>,
+    /// The scenario's scheduled events (`[[events]]`), all of them.
+    pub schedule: Option<Arc<crate::sim::Schedule>>,
     /// The parameters the scenario was loaded with (what "reset values" goes back to).
     pub scenario_params: Option<Arc<SimParams>>,
     /// The smallest clearances now (the metrics hold the minima since reset).

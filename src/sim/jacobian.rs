@@ -216,7 +216,7 @@ fn evaluate(model: &Model, y: &[f64], sums: &mut Sums) -> Result<(), Outside> {
     if y.len() != BOID_DIM * n || y.iter().any(|value| !value.is_finite()) {
         return Err(Outside);
     }
-    let leader = [y[X], y[Y]];
+    let leader = model.leader_position(y);
     for i in 0..n {
         let s = &y[BOID_DIM * i..BOID_DIM * (i + 1)];
         let [tx, ty] = model.target_of(i, leader);
@@ -273,7 +273,7 @@ fn finish_all(model: &Model, y: &[f64], sums: &mut Sums) -> Result<(), Outside> 
                 sums.obstacle_y[i],
             ],
         )?;
-        if i > 0 {
+        if i != model.leader {
             leader_sum[0] -= done.a * sums.dx[i];
             leader_sum[1] -= done.a * sums.dy[i];
         }
@@ -284,7 +284,7 @@ fn finish_all(model: &Model, y: &[f64], sums: &mut Sums) -> Result<(), Outside> 
     for i in 0..n {
         let s = &y[BOID_DIM * i..BOID_DIM * (i + 1)];
         let mut f = sums.f[i];
-        if i == 0 {
+        if i == model.leader {
             f[0] += leader_sum[0];
             f[1] += leader_sum[1];
         }
@@ -387,7 +387,7 @@ impl FieldJacobian {
         let (j, component) = (index / BOID_DIM, index % BOID_DIM);
         self.state[index] = value;
         self.change.fill(0.0);
-        if j == 0 && (component == X || component == Y) {
+        if j == model.leader && (component == X || component == Y) {
             // Every ghost target moves with the leader.
             self.full_evaluations += 1;
             evaluate(model, &self.state, &mut self.trial)?;
@@ -400,7 +400,7 @@ impl FieldJacobian {
         let (base, y, base_state) = (&self.base, &self.state, &self.base_state);
         let n = model.boid_count;
         let s = &y[BOID_DIM * j..BOID_DIM * (j + 1)];
-        let [tx, ty] = model.target_of(j, [y[X], y[Y]]);
+        let [tx, ty] = model.target_of(j, model.leader_position(y));
         let (dx, dy, dtheta) = (s[X] - tx, s[Y] - ty, s[THETA] - model.final_theta[j]);
         let g = 0.5 * (dx * dx + dy * dy + dtheta * dtheta);
         let obstacle = if component == X || component == Y {
@@ -452,7 +452,7 @@ impl FieldJacobian {
                 let change_x = change_a * base.dx[i] - change[1];
                 let change_y = change_a * base.dy[i] - change[2];
                 self.gradient_change[i] = [change_x, change_y, change_a * base.dtheta[i]];
-                if i > 0 {
+                if i != model.leader {
                     leader_change[0] -= change_a * base.dx[i];
                     leader_change[1] -= change_a * base.dy[i];
                 }
@@ -463,7 +463,7 @@ impl FieldJacobian {
             }
         }
         let done = finish(model, j, s, [dx, dy, dtheta, g], pair, obstacle)?;
-        if j > 0 {
+        if j != model.leader {
             // a_j Δx_j in the ghost-target sum, as a difference.
             let change_a = done.a - base.a[j];
             leader_change[0] -= change_a * dx + base.a[j] * (dx - base.dx[j]);
@@ -471,7 +471,7 @@ impl FieldJacobian {
         }
         // The moved boid: its new rows minus the old.
         let mut f = done.f;
-        if j == 0 {
+        if j == model.leader {
             f[0] += base.leader_sum[0] + leader_change[0];
             f[1] += base.leader_sum[1] + leader_change[1];
         }
@@ -490,7 +490,7 @@ impl FieldJacobian {
             } else {
                 [0.0; 3]
             };
-            if i == 0 {
+            if i == model.leader {
                 change[0] += leader_change[0];
                 change[1] += leader_change[1];
             }

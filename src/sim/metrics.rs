@@ -171,7 +171,7 @@ impl Metrics {
             max_speed = max_speed.max(s[V].abs());
             max_turn = max_turn.max(s[OMEGA].abs());
             let distance = (s[X] - ws.target_x[i]).hypot(s[Y] - ws.target_y[i]);
-            if i == 0 {
+            if model.is_leader(i) {
                 self.leader_distance = distance;
             } else {
                 formation_error = formation_error.max(distance);

@@ -12,6 +12,7 @@ pub mod attraction;
 pub mod control;
 pub mod domain;
 pub mod drag;
+pub mod events;
 pub mod integrate;
 pub mod jacobian;
 pub mod method;
@@ -24,9 +25,11 @@ pub mod scenario;
 pub mod state;
 
 use std::fmt;
+use std::sync::Arc;
 
 pub use attraction::Attraction;
 pub use domain::{Barrier, DomainViolation};
+pub use events::{AppliedEvent, EventSpec, Schedule};
 pub use integrate::{IntegrateError, Integrator, IntegratorStats};
 pub use method::Method;
 pub use metrics::{Metrics, Passage, PassageSide};
@@ -42,12 +45,20 @@ pub use state::BoidState;
 pub enum SimError {
     /// The integrator could not stay inside D(L) or meet its tolerance.
     Integrate(IntegrateError),
+    /// A scheduled event could not apply (the run stops at its time).
+    Event {
+        /// When (s).
+        time_secs: f64,
+        /// The file (or built-in), the entry and the reason, in words.
+        message: String,
+    },
 }
 
 impl fmt::Display for SimError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::Integrate(error) => error.fmt(f),
+            Self::Event { message, .. } => f.write_str(message),
         }
     }
 }
@@ -78,6 +89,59 @@ pub struct Checkpoint {
     pub stats: IntegratorStats,
     /// The running metrics so far.
     pub metrics: Metrics,
+    /// Scheduled events applied so far (the next one to apply is this index).
+    #[serde(default)]
+    pub events_done: usize,
+    /// The events applied so far, oldest first.
+    #[serde(default)]
+    pub applied: Vec<AppliedEvent>,
+    /// The parameters in force (scheduled events apply on top of them).
+    #[serde(default, with = "shared::option")]
+    pub params: Option<Arc<SimParams>>,
+    /// The scheduled events.
+    #[serde(default, with = "shared::plain")]
+    pub schedule: Arc<Schedule>,
+}
+
+/// Serde for shared (`Arc`) fields, written as their contents.
+mod shared {
+    use std::sync::Arc;
+
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub mod plain {
+        use super::*;
+
+        pub fn serialize<S: Serializer, T: Serialize>(
+            value: &Arc<T>,
+            serializer: S,
+        ) -> Result<S::Ok, S::Error> {
+            T::serialize(value, serializer)
+        }
+
+        pub fn deserialize<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+            deserializer: D,
+        ) -> Result<Arc<T>, D::Error> {
+            T::deserialize(deserializer).map(Arc::new)
+        }
+    }
+
+    pub mod option {
+        use super::*;
+
+        pub fn serialize<S: Serializer, T: Serialize>(
+            value: &Option<Arc<T>>,
+            serializer: S,
+        ) -> Result<S::Ok, S::Error> {
+            value.as_deref().serialize(serializer)
+        }
+
+        pub fn deserialize<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+            deserializer: D,
+        ) -> Result<Option<Arc<T>>, D::Error> {
+            Option::<T>::deserialize(deserializer).map(|value| value.map(Arc::new))
+        }
+    }
 }
 
 impl Checkpoint {
@@ -86,6 +150,11 @@ impl Checkpoint {
         std::mem::size_of::<Self>()
             + self.state.len() * std::mem::size_of::<f64>()
             + self.metrics.size_bytes()
+            + self
+                .applied
+                .iter()
+                .map(|event| std::mem::size_of::<AppliedEvent>() + event.text.len())
+                .sum::<usize>()
     }
 }
 
@@ -147,15 +216,41 @@ pub struct Flock {
     last_step_secs: f64,
     integrator: Integrator,
     metrics: Metrics,
+    /// The parameters in force, for scheduled events to apply on top of
+    /// (`None` for a flock started from a bare model: then it has no events).
+    params: Option<Arc<SimParams>>,
+    schedule: Arc<Schedule>,
+    /// Scheduled events applied so far (an index into `schedule`).
+    events_done: usize,
+    applied: Vec<AppliedEvent>,
 }
 
 impl Flock {
-    /// Starts a flock at a validated scenario's initial state.
+    /// Starts a flock at a validated scenario's initial state, with its
+    /// parameters and its scheduled events.
     pub fn new(scenario: &ValidScenario) -> Result<Self, DomainViolation> {
-        Self::from_state(scenario.model.clone(), scenario.initial_state.clone(), 0.0)
+        Self::from_state(scenario.model.clone(), scenario.initial_state.clone(), 0.0).map(|flock| {
+            flock.with_events(
+                Arc::new(scenario.scenario.params.clone()),
+                scenario.schedule.clone(),
+            )
+        })
     }
 
-    /// Starts a flock at an arbitrary state and time.
+    /// This flock with `params` in force (they must be the ones its model was
+    /// validated from) and `schedule`'s events still to come: those before
+    /// the flock's time are behind it and skipped, one at its time applies
+    /// now (if it cannot, its first step reports why).
+    pub fn with_events(mut self, params: Arc<SimParams>, schedule: Arc<Schedule>) -> Self {
+        self.events_done = schedule.count_before(self.time_secs);
+        self.params = Some(params);
+        self.schedule = schedule;
+        self.apply_due_events().ok();
+        self
+    }
+
+    /// Starts a flock at an arbitrary state and time, without events
+    /// (add them with [`Flock::with_events`]).
     pub fn from_state(
         model: Model,
         mut state: Vec<f64>,
@@ -173,6 +268,10 @@ impl Flock {
             last_step_secs: 0.0,
             integrator,
             metrics,
+            params: None,
+            schedule: Arc::default(),
+            events_done: 0,
+            applied: Vec::new(),
         })
     }
 
@@ -185,6 +284,10 @@ impl Flock {
             last_step_secs: self.last_step_secs,
             stats: self.integrator.stats(),
             metrics: self.metrics.clone(),
+            events_done: self.events_done,
+            applied: self.applied.clone(),
+            params: self.params.clone(),
+            schedule: self.schedule.clone(),
         }
     }
 
@@ -192,6 +295,10 @@ impl Flock {
     /// flock it was taken from would, with its metrics so far.
     pub fn restore(model: Model, checkpoint: &Checkpoint) -> Result<Self, DomainViolation> {
         let mut flock = Self::from_state(model, checkpoint.state.clone(), checkpoint.time_secs)?;
+        flock.params.clone_from(&checkpoint.params);
+        flock.schedule = checkpoint.schedule.clone();
+        flock.events_done = checkpoint.events_done;
+        flock.applied.clone_from(&checkpoint.applied);
         flock
             .integrator
             .resume_with(checkpoint.next_step_secs, checkpoint.stats);
@@ -207,6 +314,70 @@ impl Flock {
         self.integrator
             .next_step_secs()
             .min(self.model.max_step_secs)
+            .min(self.until_next_event())
+    }
+
+    /// Sim time to the next scheduled event (∞ without one).
+    fn until_next_event(&self) -> f64 {
+        self.next_event_secs()
+            .map_or(f64::INFINITY, |at| (at - self.time_secs).max(0.0))
+    }
+
+    /// When the next scheduled event applies, if one is left.
+    pub fn next_event_secs(&self) -> Option<f64> {
+        self.schedule
+            .events
+            .get(self.events_done)
+            .map(|event| event.at_secs)
+    }
+
+    /// The scheduled events applied so far, oldest first.
+    pub fn applied_events(&self) -> &[AppliedEvent] {
+        &self.applied
+    }
+
+    /// Applies every scheduled event due at the current time, in order (see
+    /// `sim::events`); the first that cannot apply stops there with why.
+    fn apply_due_events(&mut self) -> Result<(), SimError> {
+        let schedule = self.schedule.clone();
+        while let Some(event) = schedule.events.get(self.events_done) {
+            if event.at_secs > self.time_secs {
+                break;
+            }
+            let n = self.model.boid_count;
+            let Some(before) = self.params.clone() else {
+                return Err(SimError::Event {
+                    time_secs: self.time_secs,
+                    message:
+                        "a scheduled event is due but the flock has no parameters to apply it to"
+                            .to_owned(),
+                });
+            };
+            let now = self.time_secs;
+            let refused = |reason: String| SimError::Event {
+                time_secs: now,
+                message: format!(
+                    "{}: events[{}] (at = {} s) was refused, so the run stops at t = {now:.3} s: {reason}",
+                    schedule.source, event.entry, event.at_secs
+                ),
+            };
+            let (params, model) = event.apply(&before, n).map_err(|problems| {
+                refused(format!("its change is not valid here:\n{problems}"))
+            })?;
+            let lyapunov_before = self.lyapunov();
+            self.set_values(Arc::new(params), model)
+                .map_err(|why| refused(why.to_string()))?;
+            self.events_done += 1;
+            self.applied.push(AppliedEvent {
+                time_secs: self.time_secs,
+                entry: event.entry,
+                text: event.describe(&before),
+                handover: self.model.leader + 1 != before.leader,
+                lyapunov_before,
+                lyapunov_after: self.lyapunov(),
+            });
+        }
+        Ok(())
     }
 
     /// The dense model.
@@ -266,7 +437,13 @@ impl Flock {
     }
 
     /// Takes one adaptive step of at most `max_step_secs`. Returns the step taken.
+    /// A step that reaches a scheduled event's time is clipped to land on
+    /// it exactly, and the event applies before this returns.
     pub fn step(&mut self, max_step_secs: f64) -> Result<f64, SimError> {
+        // An event that could not apply is tried again (a live edit may have made room).
+        self.apply_due_events()?;
+        let event_at = self.next_event_secs();
+        let max_step_secs = max_step_secs.min(self.until_next_event());
         let taken = self.integrator.step(
             &self.model,
             &mut self.state,
@@ -280,6 +457,13 @@ impl Flock {
             self.integrator.workspace(),
             self.time_secs,
         );
+        if let Some(at) = event_at
+            && self.time_secs >= at - 16.0 * f64::EPSILON * at.abs().max(1.0)
+        {
+            // Land exactly: the rest is below rounding of t.
+            self.time_secs = self.time_secs.max(at);
+            self.apply_due_events()?;
+        }
         Ok(taken)
     }
 
@@ -306,8 +490,23 @@ impl Flock {
         }
     }
 
+    /// The parameters in force (`None` for a flock started from a bare model).
+    pub fn params(&self) -> Option<&Arc<SimParams>> {
+        self.params.as_ref()
+    }
+
+    /// Replaces the parameters and their model (a live edit), as
+    /// [`Flock::set_model`] does; scheduled events then apply on top of `params`.
+    pub fn set_values(&mut self, params: Arc<SimParams>, model: Model) -> Result<(), ModelRefused> {
+        self.set_model(model)?;
+        self.params = Some(params);
+        Ok(())
+    }
+
     /// Replaces the model (a live edit), refusing one for another flock size
-    /// or whose domain excludes the current state; then nothing changes.
+    /// or whose domain excludes the current state; then nothing changes. The
+    /// parameters in force stay as they were: a flock with scheduled events
+    /// takes [`Flock::set_values`].
     pub fn set_model(&mut self, model: Model) -> Result<(), ModelRefused> {
         if model.boid_count != self.model.boid_count {
             return Err(ModelRefused::BoidCount {

@@ -80,7 +80,7 @@ impl Rotation {
     }
 }
 
-/// Dense, validated model parameters (0-based boid indices; boid 0 is the leader).
+/// Dense, validated model parameters (0-based boid indices; boid `leader` leads).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Model {
     /// The attraction form.
@@ -103,7 +103,7 @@ pub struct Model {
     pub target_radius: f64,
     /// Final orientations t_i3 (radians), one per boid.
     pub final_theta: Vec<f64>,
-    /// Ghost-target offsets (a_i, b_i), one per boid; entry 0 is unused.
+    /// Ghost-target offsets (a_i, b_i) from the leader, one per boid; the leader's is unused.
     pub offsets: Vec<[f64; 2]>,
     /// Obstacles as (o_k1, o_k2, ro_k).
     pub obstacles: Vec<[f64; 3]>,
@@ -129,6 +129,9 @@ pub struct Model {
     pub max_step_secs: f64,
     /// How the offsets turn with the flock.
     pub rotation: Rotation,
+    /// The leading boid (0-based; 0 unless leadership was handed over): its
+    /// target is `target`, every other boid's is a ghost target around it.
+    pub leader: usize,
 }
 
 impl Model {
@@ -142,6 +145,39 @@ impl Model {
         crate::sim::state::BOID_DIM * self.boid_count + self.rotation.extra_states()
     }
 
+    /// Whether boid `i` leads.
+    pub fn is_leader(&self, i: usize) -> bool {
+        i == self.leader
+    }
+
+    /// The leader's position (x, y) in `state` (the origin if `state` is short).
+    pub fn leader_position(&self, state: &[f64]) -> [f64; 2] {
+        let base = crate::sim::state::BOID_DIM * self.leader;
+        [
+            state
+                .get(base + crate::sim::state::X)
+                .copied()
+                .unwrap_or(0.0),
+            state
+                .get(base + crate::sim::state::Y)
+                .copied()
+                .unwrap_or(0.0),
+        ]
+    }
+
+    /// The leader's heading θ in `state` (0 if `state` is short).
+    pub fn leader_heading(&self, state: &[f64]) -> f64 {
+        state
+            .get(crate::sim::state::BOID_DIM * self.leader + crate::sim::state::THETA)
+            .copied()
+            .unwrap_or(0.0)
+    }
+
+    /// The leader's final heading t_13 (radians).
+    pub fn leader_final_theta(&self) -> f64 {
+        self.final_theta.get(self.leader).copied().unwrap_or(0.0)
+    }
+
     /// Makes `state` this model's length: a formation heading ψ is added
     /// (starting at the leader's heading: the formation faces where the leader
     /// does) or dropped. A state of the right length is left as it is.
@@ -152,7 +188,7 @@ impl Model {
         }
         state.truncate(boids);
         if self.rotation.extra_states() == 1 {
-            let leader_heading = state.get(crate::sim::state::THETA).copied().unwrap_or(0.0);
+            let leader_heading = self.leader_heading(state);
             state.push(leader_heading);
         }
     }
@@ -161,7 +197,7 @@ impl Model {
     pub fn formation_angle(&self, state: &[f64]) -> f64 {
         match self.rotation {
             Rotation::Fixed => 0.0,
-            Rotation::LeaderHeading => state.get(crate::sim::state::THETA).copied().unwrap_or(0.0),
+            Rotation::LeaderHeading => self.leader_heading(state),
             Rotation::Formation { .. } => state
                 .get(crate::sim::state::BOID_DIM * self.boid_count)
                 .copied()
@@ -174,7 +210,7 @@ impl Model {
     pub fn final_formation_angle(&self) -> f64 {
         match self.rotation {
             Rotation::Fixed => 0.0,
-            _ => self.final_theta.first().copied().unwrap_or(0.0),
+            _ => self.leader_final_theta(),
         }
     }
 
@@ -195,7 +231,7 @@ impl Model {
         (sin, cos): (f64, f64),
     ) -> [f64; 3] {
         let theta = self.final_theta.get(i).copied().unwrap_or(0.0);
-        if i == 0 || self.rotation == Rotation::Fixed {
+        if i == self.leader || self.rotation == Rotation::Fixed {
             let [x, y] = self.target_of(i, leader);
             return [x, y, theta];
         }
@@ -209,7 +245,7 @@ impl Model {
 
     /// The target (ghost target for followers) of boid `i` given the leader's position.
     pub fn target_of(&self, i: usize, leader: [f64; 2]) -> [f64; 2] {
-        if i == 0 {
+        if i == self.leader {
             self.target
         } else {
             let offset = self.offsets.get(i).copied().unwrap_or([0.0, 0.0]);

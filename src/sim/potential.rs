@@ -1,6 +1,7 @@
 //! The Lyapunov function L (paper eq. 4.3) and its exact gradient, f_1i … f_5i.
 //!
-//! How it works, per boid i (0-based here, boid 0 is the leader):
+//! How it works, per boid i (0-based here; boid L = `Model::leader` leads, 0
+//! unless leadership was handed over, and the equations below write it as 0):
 //! - target (t_i1, t_i2): the leader's fixed target, or the ghost target
 //!   (x_0 − a_i, y_0 − b_i) of a follower; Δx_i = x_i − t_i1, Δy_i = y_i − t_i2;
 //! - H_i = Δx² + Δy² + v² + ω²; H_N = ½ ln(H + 1) (`log`) or H / 2 (`quadratic`),
@@ -131,7 +132,8 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         return Err(DomainViolation::not_finite(0));
     }
     let boid = |i: usize| &state[BOID_DIM * i..BOID_DIM * (i + 1)];
-    let leader = [state[X], state[Y]];
+    let leader_index = model.leader;
+    let leader = model.leader_position(state);
     let turning = model.rotation != Rotation::Fixed;
     let angle = model.formation_angle(state);
     let (angle_sin, angle_cos) = angle.sin_cos();
@@ -285,8 +287,8 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         fx += a * dx;
         fy += a * dy;
         let dtheta = s[THETA] - ws.target_theta[i];
-        if i > 0 {
-            // The ghost target (x_0 − a_i, y_0 − b_i) moves with the leader.
+        if i != leader_index {
+            // The ghost target (x_L − a_i, y_L − b_i) moves with the leader.
             leader_fx -= a * dx;
             leader_fy -= a * dy;
             if turning {
@@ -304,17 +306,21 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         ws.f4[i] = c + g * gamma1 / (u1 * u1);
         ws.f5[i] = c + g * gamma2 / (u2 * u2);
     }
-    if n > 0 {
-        ws.f1[0] += leader_fx;
-        ws.f2[0] += leader_fy;
+    if leader_index < n {
+        ws.f1[leader_index] += leader_fx;
+        ws.f2[leader_index] += leader_fy;
     }
     ws.f_psi = 0.0;
     match model.rotation {
         Rotation::Fixed => {}
-        Rotation::LeaderHeading => ws.f3[0] += angle_force,
+        Rotation::LeaderHeading => {
+            if let Some(f3) = ws.f3.get_mut(leader_index) {
+                *f3 += angle_force;
+            }
+        }
         Rotation::Formation { stiffness, .. } => {
             // ½ κ_ψ (ψ − t_13)²: ψ turns towards the leader's final heading.
-            let lag = angle - model.final_theta[0];
+            let lag = angle - model.leader_final_theta();
             lyapunov += 0.5 * stiffness * lag * lag;
             ws.f_psi = stiffness * lag + angle_force;
         }
@@ -552,7 +558,7 @@ pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> O
     if boid >= n || state.len() != model.state_len() {
         return None;
     }
-    let leader = [*state.get(X)?, *state.get(Y)?];
+    let leader = model.leader_position(state);
     let [tx, ty, _] = model.turned_target_of(boid, leader, model.formation_angle(state));
     let dx = point[0] - tx;
     let dy = point[1] - ty;

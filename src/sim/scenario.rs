@@ -67,6 +67,9 @@ pub struct Scenario {
     pub scene: SceneConfig,
     /// The live-tunable parameters.
     pub params: SimParams,
+    /// Scheduled changes and handovers (`[[events]]`, see `sim::events`).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub events: Vec<crate::sim::events::EventSpec>,
 }
 
 /// A scenario that passed validation, with its dense model and initial state vector.
@@ -78,6 +81,8 @@ pub struct ValidScenario {
     pub model: Model,
     /// Its initial state vector (5 n numbers, and ψ with a turning formation).
     pub initial_state: Vec<f64>,
+    /// Its scheduled events, validated against its parameters (empty without `[[events]]`).
+    pub schedule: std::sync::Arc<crate::sim::events::Schedule>,
 }
 
 /// Whether `barrier` depends on any of the parameter `keys` (relative to `[params]`).
@@ -99,8 +104,15 @@ impl Scenario {
         self.scene.boids.len()
     }
 
-    /// Validates the parameters and the initial state; keys are full paths (`params.gains.alpha`).
+    /// Validates the parameters, the events and the initial state; keys are
+    /// full paths (`params.gains.alpha`, `events[0].leader`).
     pub fn validate(&self) -> Result<ValidScenario, Problems> {
+        self.validate_from(&format!("scenario `{}`", self.scene.name))
+    }
+
+    /// [`Scenario::validate`], naming `source` (the file) in the messages of
+    /// scheduled events refused during the run.
+    pub fn validate_from(&self, source: &str) -> Result<ValidScenario, Problems> {
         let n = self.boid_count();
         let mut problems = Problems::default();
         for (index, boid) in self.scene.boids.iter().enumerate() {
@@ -174,10 +186,19 @@ impl Scenario {
         let Some(model) = reset.is_empty().then_some(model) else {
             return Err(problems);
         };
+        let schedule =
+            match crate::sim::events::Schedule::new(source, &self.events, &self.params, n) {
+                Ok(schedule) => schedule,
+                Err(event_problems) => {
+                    problems.0.extend(event_problems.0);
+                    crate::sim::events::Schedule::default()
+                }
+            };
         problems.into_result(ValidScenario {
             scenario: self.clone(),
             model,
             initial_state,
+            schedule: std::sync::Arc::new(schedule),
         })
     }
 
@@ -218,6 +239,7 @@ impl Scenario {
             .iter_mut()
             .for_each(|obstacle| obstacle.x += 30.0);
         Self {
+            events: Vec::new(),
             scene: SceneConfig {
                 name: format!("scaled-{boid_count}"),
                 description: format!("Table 1 scaled up to {boid_count} boids"),

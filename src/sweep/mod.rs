@@ -395,6 +395,8 @@ impl Sweep {
             passages: Vec::new(),
             steps: Default::default(),
             error: Some(error),
+            events: Vec::new(),
+            final_leader: scenario.params.leader,
         };
         let valid = match scenario.validate() {
             Ok(valid) => valid,

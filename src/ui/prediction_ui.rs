@@ -346,6 +346,11 @@ fn legend(ui: &mut egui::Ui) {
     });
 }
 
+/// The pinned run's events still to come after its start, from its start.
+fn pinned_events(pinned: &Prediction) -> Vec<crate::sim::EventSpec> {
+    pinned.schedule.specs_after(pinned.start_secs)
+}
+
 /// The pinned run as a scenario: its start state (as the scene's boids, from
 /// t = 0 again) and the values it ran under.
 pub fn pinned_scenario(scene: &SceneConfig, pinned: &Prediction) -> Scenario {
@@ -362,5 +367,6 @@ pub fn pinned_scenario(scene: &SceneConfig, pinned: &Prediction) -> Scenario {
             boids,
         },
         params: (*pinned.params).clone(),
+        events: pinned_events(pinned),
     }
 }

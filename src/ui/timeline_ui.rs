@@ -28,6 +28,8 @@ fn event_color(kind: EventKind) -> egui::Color32 {
         EventKind::Refused => egui::Color32::from_rgb(255, 170, 70),
         EventKind::Error => egui::Color32::from_rgb(255, 80, 80),
         EventKind::Branch => egui::Color32::from_rgb(200, 140, 255),
+        EventKind::Scheduled => egui::Color32::from_rgb(120, 230, 140),
+        EventKind::Handover => egui::Color32::from_rgb(255, 215, 0),
     }
 }
 

@@ -138,10 +138,22 @@ impl FormationSpec {
         }
     }
 
-    /// The offsets (a_i, b_i) for all `boid_count` boids; entry 0 (the leader) is (0, 0).
+    /// The offsets (a_i, b_i) for all `boid_count` boids with boid 1 leading;
+    /// entry 0 (the leader) is (0, 0).
     ///
     /// Keys in problems are relative to the formation table (`spacing`, `offsets`, …).
     pub fn offsets(&self, boid_count: usize) -> Result<Vec<[f64; 2]>, Problems> {
+        self.offsets_led_by(boid_count, 0)
+    }
+
+    /// The offsets (a_i, b_i) for all `boid_count` boids with boid `leader`
+    /// (0-based) leading: the preset's (or the list's) follower slots go to the
+    /// other boids in their order, and the leader's entry is (0, 0).
+    pub fn offsets_led_by(
+        &self,
+        boid_count: usize,
+        leader: usize,
+    ) -> Result<Vec<[f64; 2]>, Problems> {
         let follower_count = boid_count.saturating_sub(1);
         let mut problems = Problems::default();
         let spacing = self.spacing;
@@ -283,10 +295,10 @@ impl FormationSpec {
             }
         }
         let mut offsets = Vec::with_capacity(boid_count);
-        if boid_count > 0 {
-            offsets.push([0.0, 0.0]);
-        }
         offsets.extend(followers);
+        if boid_count > 0 {
+            offsets.insert(leader.min(offsets.len()), [0.0, 0.0]);
+        }
         problems.into_result(offsets)
     }
 }

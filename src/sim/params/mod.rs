@@ -13,6 +13,7 @@
 //! message that names the key, the value and what would be valid.
 
 pub mod formation;
+pub mod handover;
 pub mod per_boid;
 pub mod spec;
 
@@ -194,6 +195,10 @@ pub struct SimParams {
     pub gains: Gains,
     /// Integrator settings.
     pub integrator: IntegratorParams,
+    /// The leading boid (1-based, default: 1): it drives to `target`, every
+    /// other boid to its ghost target around it; a handover changes it
+    /// ([`SimParams::handed_over`]).
+    pub leader: usize,
 }
 
 impl Default for SimParams {
@@ -219,6 +224,7 @@ impl Default for SimParams {
             ],
             gains: Gains::default(),
             integrator: IntegratorParams::default(),
+            leader: 1,
         }
     }
 }
@@ -244,9 +250,20 @@ impl SimParams {
                 problems.check(spec.key, *get(self), &spec.valid, spec.meaning);
             }
         }
-        let final_theta = expand_per_boid(&spec::FINAL_THETA, self, n, &mut problems);
+        if !(1..=n.max(1)).contains(&self.leader) {
+            problems.push(Problem::new(
+                "leader",
+                format!(
+                    "is {}; name the leading boid by its number, 1..={}",
+                    self.leader,
+                    n.max(1)
+                ),
+            ));
+        }
+        let leader = self.leader.saturating_sub(1).min(n.saturating_sub(1));
+        let final_theta = expand_per_boid(&spec::FINAL_THETA, self, n, leader, &mut problems);
 
-        let offsets = match self.formation.offsets(n) {
+        let offsets = match self.formation.offsets_led_by(n, leader) {
             Ok(offsets) => offsets,
             Err(formation_problems) => {
                 problems
@@ -280,8 +297,8 @@ impl SimParams {
             .chunks_exact(2)
             .map(|pair| [pair[0], pair[1]])
             .collect();
-        let delta1 = expand_per_boid(&spec::DELTA1, self, n, &mut problems);
-        let delta2 = expand_per_boid(&spec::DELTA2, self, n, &mut problems);
+        let delta1 = expand_per_boid(&spec::DELTA1, self, n, leader, &mut problems);
+        let delta2 = expand_per_boid(&spec::DELTA2, self, n, leader, &mut problems);
 
         let rotation = match self.formation.rotate {
             FormationRotate::Fixed => Rotation::Fixed,
@@ -330,6 +347,7 @@ impl SimParams {
             atol: integrator.atol,
             max_step_secs: integrator.max_step_secs,
             rotation,
+            leader,
         })
     }
 }
@@ -365,12 +383,13 @@ fn expand_per_boid(
     spec: &ParamSpec,
     params: &SimParams,
     n: usize,
+    leader: usize,
     problems: &mut Problems,
 ) -> Vec<f64> {
     let Slot::PerBoid { get, .. } = spec.slot else {
         return vec![f64::NAN; n];
     };
-    let values = get(params).expand(spec.key, n, problems);
+    let values = get(params).expand(spec.key, n, leader, problems);
     problems.check_table(spec.key, &values, 1, &spec.valid, spec.meaning);
     values
 }

@@ -24,9 +24,9 @@ pub enum PerBoid {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LeaderAndFollowers {
-    /// Boid 1's value.
+    /// The leader's value (boid 1's, or the boid `params.leader` names).
     pub leader: f64,
-    /// The value of boids 2..n.
+    /// The value of every other boid.
     pub followers: f64,
 }
 
@@ -72,13 +72,20 @@ impl PerBoid {
         }
     }
 
-    /// Expands to `boid_count` values, or explains why it cannot.
-    pub fn expand(&self, key: &str, boid_count: usize, problems: &mut Problems) -> Vec<f64> {
+    /// Expands to `boid_count` values, or explains why it cannot; a
+    /// `{ leader, followers }` pair gives boid `leader` (0-based) the leader's value.
+    pub fn expand(
+        &self,
+        key: &str,
+        boid_count: usize,
+        leader: usize,
+        problems: &mut Problems,
+    ) -> Vec<f64> {
         match self {
             Self::All(value) => vec![*value; boid_count],
             Self::Split(split) => (0..boid_count)
                 .map(|i| {
-                    if i == 0 {
+                    if i == leader {
                         split.leader
                     } else {
                         split.followers

@@ -617,6 +617,7 @@ pub const OTHER_KEYS: &[&str] = &[
     "formation.offsets",
     "obstacles",
     "integrator.method",
+    "leader",
 ];
 
 /// The spec of `key` (as written under `[params]`), if it is a live number.
