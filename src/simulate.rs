@@ -168,6 +168,7 @@ pub fn run(
     };
     let sample_count = (options.t_end_secs / options.sample_dt_secs * (1.0 + 1e-12)).floor() as u64;
     let mut stop = None;
+    let mut last_row_secs = f64::NEG_INFINITY;
     for sample in 0..=sample_count {
         let t = if sample == 0 {
             0.0
@@ -175,9 +176,16 @@ pub fn run(
             (sample as f64 * options.sample_dt_secs).min(options.t_end_secs)
         };
         if let Err(error) = flock.advance_to(t) {
+            // The state where it stopped (an event's time, the last accepted step) is a row too.
+            if let Some(csv) = csv.as_mut()
+                && flock.time_secs() > last_row_secs
+            {
+                csv.write_sample(&flock)?;
+            }
             stop = Some(error);
             break;
         }
+        last_row_secs = flock.time_secs();
         if let Some(csv) = csv.as_mut() {
             csv.write_sample(&flock)?;
         }

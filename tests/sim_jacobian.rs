@@ -86,11 +86,13 @@ fn check(model: &Model, y: &[f64], label: &str) {
     }
     let worst = fast_errors.iter().copied().fold(0.0, f64::max);
     assert!(worst < 2e-3, "{label}: worst column {worst:e}");
-    // The structure is real: a follower's v column touches only itself and the leader.
+    // The structure is real: a follower's v column touches only itself and the leader (σ, ω rows).
     let column = BOID_DIM * 2 + V;
+    assert_ne!(model.leader, 2, "boid 3 is a follower here");
+    let leader_v = BOID_DIM * model.leader + V;
     for (row, value) in fast.column(column).iter().enumerate() {
         let boid = row / BOID_DIM;
-        if boid != 2 && row != V && row != V + 1 {
+        if boid != 2 && row != leader_v && row != leader_v + 1 {
             assert_eq!(*value, 0.0, "{label}: row {row} of v_3's column");
         }
     }
@@ -105,6 +107,28 @@ fn structured_jacobian_matches_full_differences_on_the_paper_scenarios() {
             check(&model, &y, &format!("{name} t={t}"));
         }
     }
+}
+
+/// With boid 5 leading (after the `handover` scenario's event) the full
+/// columns are boid 5's position, and the ghost-target sums land on it.
+#[test]
+fn structured_jacobian_matches_with_another_leader() {
+    for t in [201.0, 215.0] {
+        let (model, y) = at("handover", t);
+        assert_eq!(model.leader, 4, "boid 5 leads from t = 200");
+        check(&model, &y, &format!("handover t={t}"));
+    }
+    // And a leader in the middle of the state vector from the start, away from rest.
+    let (model, y) = at("arrowhead-log", 30.0);
+    let params = flockfield::sim::SimParams {
+        attraction: flockfield::sim::Attraction::Log,
+        ..flockfield::sim::SimParams::default()
+    }
+    .handed_over(6, model.boid_count)
+    .unwrap();
+    let handed = params.validate(model.boid_count).unwrap();
+    assert_eq!(handed.leader, 6);
+    check(&handed, &y, "boid 7 leads, t=30");
 }
 
 #[test]

@@ -140,6 +140,8 @@ pub enum KeyCommand {
     TogglePanel,
     /// P: presentation mode (the scene alone) on or off.
     Presentation,
+    /// L: hand the lead to the selected boid.
+    Handover,
 }
 
 /// The command of a pressed key, if it has one.
@@ -153,6 +155,7 @@ pub fn key_command(key: &winit::keyboard::Key) -> Option<KeyCommand> {
             "f" => Some(KeyCommand::CycleField),
             "h" => Some(KeyCommand::TogglePanel),
             "p" => Some(KeyCommand::Presentation),
+            "l" => Some(KeyCommand::Handover),
             _ => None,
         },
         _ => None,

@@ -341,6 +341,7 @@ impl WindowState {
             }
             KeyCommand::TogglePanel => self.panel_visible = !self.panel_visible,
             KeyCommand::Presentation => self.presentation = !self.presentation,
+            KeyCommand::Handover => self.send(SimCommand::Handover(self.ui.selected)),
         }
     }
 
@@ -396,8 +397,11 @@ impl WindowState {
     fn follow_leader(&mut self) {
         self.camera.follow = self.ui.follow_leader;
         let (size, visible) = (self.size(), self.visible_scene());
-        self.camera
-            .follow_point(extract::boid_position(&self.snapshot, 0), size, visible);
+        self.camera.follow_point(
+            extract::boid_position(&self.snapshot, self.snapshot.leader()),
+            size,
+            visible,
+        );
     }
 
     /// Runs egui (the panel and the status line), notes the part it leaves to

@@ -678,7 +678,8 @@ pub fn extract(
         linear_rgba([230, 50, 50], 1.0),
     ));
 
-    let color_of = |i: usize| palette.boid(i);
+    let leader = model.leader;
+    let color_of = |i: usize| palette.boid_led_by(i, leader);
     if view.trails {
         for i in 0..n {
             let points: Vec<&Vec2> = trails.points(i).collect();
@@ -722,7 +723,10 @@ pub fn extract(
         }
     }
     if view.ghost_targets {
-        for (i, boid) in snapshot.boids.iter().enumerate().take(n).skip(1) {
+        for (i, boid) in snapshot.boids.iter().enumerate().take(n) {
+            if i == leader {
+                continue;
+            }
             let position = v2(boid.state.x, boid.state.y);
             let ghost = v2(boid.target[0], boid.target[1]);
             shapes.push(world_segment(
@@ -763,7 +767,7 @@ pub fn extract(
             l1: model.l1 as f32,
             l2: model.l2 as f32,
         };
-        shapes.extend(robot.shapes(color_of(i), i == 0, &palette, pixel_in_world));
+        shapes.extend(robot.shapes(color_of(i), i == leader, &palette, pixel_in_world));
     }
     let texts = &mut frame.texts;
     if view.labels {
@@ -814,7 +818,7 @@ pub fn extract(
             [low, high],
             view.effective_colormap(),
             &palette,
-            colorbar_title(view.field, model.attraction),
+            colorbar_title(view.field, model.attraction, model.leader),
         );
     }
     frame
@@ -1160,9 +1164,9 @@ fn legend(
 }
 
 /// What the colour bar shows, in words.
-fn colorbar_title(field: FieldMode, attraction: Attraction) -> String {
+fn colorbar_title(field: FieldMode, attraction: Attraction, leader: usize) -> String {
     let whose = match field {
-        FieldMode::Boid(0) => "the leader's L".to_owned(),
+        FieldMode::Boid(i) if i == leader => "the leader's L".to_owned(),
         FieldMode::Boid(i) => format!("boid {}'s L", i + 1),
         FieldMode::Flock | FieldMode::Off => "min over the flock of L".to_owned(),
     };
@@ -1258,11 +1262,18 @@ impl Palette {
 
     /// Boid `i`'s colour (0 is the leader).
     pub fn boid(&self, i: usize) -> [u8; 3] {
-        if i == 0 {
-            self.leader
-        } else {
-            self.followers[(i - 1) % self.followers.len()]
+        self.boid_led_by(i, 0)
+    }
+
+    /// Boid `i`'s colour with boid `leader` leading: the leader's colour goes
+    /// with the lead, and the old leader (boid 0) takes the colour the new one
+    /// had, so every other boid keeps its own.
+    pub fn boid_led_by(&self, i: usize, leader: usize) -> [u8; 3] {
+        if i == leader {
+            return self.leader;
         }
+        let slot = if i == 0 { leader } else { i };
+        self.followers[(slot.max(1) - 1) % self.followers.len()]
     }
 }
 

@@ -104,3 +104,10 @@ pub struct SimSnapshot {
     /// The speed is slowed now (pacing, during the manoeuvre).
     pub paced: bool,
 }
+
+impl SimSnapshot {
+    /// The leading boid (0-based; 0 before the first snapshot with a model).
+    pub fn leader(&self) -> usize {
+        self.model.as_ref().map_or(0, |model| model.leader)
+    }
+}

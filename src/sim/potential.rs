@@ -772,6 +772,52 @@ mod tests {
         }
     }
 
+    /// Leadership handed over to boid 5 (offsets re-based, the leader's
+    /// coupling on boid index 4): the f's are still the gradient of L, with
+    /// fixed and with turning offsets, and dL/dt = −Σ δ v² exactly.
+    #[test]
+    fn gradient_holds_with_another_leader() {
+        use crate::sim::params::FormationRotate;
+        for rotate in [
+            FormationRotate::Fixed,
+            FormationRotate::Formation,
+            FormationRotate::LeaderHeading,
+        ] {
+            let mut scenario = turning_scenario(rotate);
+            scenario.params = scenario.params.handed_over(4, 10).unwrap();
+            assert_eq!(scenario.validate().unwrap().model.leader, 4);
+            for attraction in [Attraction::Log, Attraction::Quadratic] {
+                scenario.params.attraction = attraction;
+                check_gradient(&scenario, 31, 4);
+            }
+            let valid = scenario.validate().unwrap();
+            let model = &valid.model;
+            let mut rng = Rng(5);
+            let mut ws = Workspace::new(model.boid_count);
+            let mut derivative = vec![0.0; valid.initial_state.len()];
+            for _ in 0..10 {
+                let state = random_state(model, &valid.initial_state, &mut rng);
+                crate::sim::control::derivative(model, &state, &mut ws, &mut derivative).unwrap();
+                let rate = crate::sim::control::lyapunov_rate(model, &state, &ws, &derivative);
+                let boids: f64 = (0..model.boid_count)
+                    .map(|i| {
+                        let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
+                        model.delta1[i] * s[V] * s[V] + model.delta2[i] * s[OMEGA] * s[OMEGA]
+                    })
+                    .sum();
+                let heading = match model.rotation {
+                    Rotation::Formation { rate, .. } => rate * ws.f_psi * ws.f_psi,
+                    _ => 0.0,
+                };
+                let expected = -(boids + heading);
+                assert!(
+                    (rate - expected).abs() <= 1e-9 * expected.abs().max(1.0),
+                    "{rotate:?}: dL/dt = {rate} vs {expected}"
+                );
+            }
+        }
+    }
+
     #[test]
     fn turning_offsets_dissipate_exactly() {
         use crate::sim::params::FormationRotate;

@@ -280,7 +280,12 @@ pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) 
         }
         params_ui::view_ui(ui, state, snapshot, &mut actions);
         sweep_ui::sweep_ui(ui, state, snapshot, &mut actions);
-        plots_ui::plots_ui(ui, state, snapshot.prediction.as_deref());
+        let marks = snapshot
+            .timeline
+            .as_ref()
+            .map(|timeline| plots_ui::marks_of(&timeline.events))
+            .unwrap_or_default();
+        plots_ui::plots_ui(ui, state, snapshot.prediction.as_deref(), &marks);
     });
     actions
 }

@@ -766,6 +766,18 @@ pub fn view_ui(
                         state.view.field = FieldMode::Boid(state.selected);
                     }
                 }
+                let leads = snapshot.leader() == state.selected;
+                let button = ui
+                    .add_enabled(!leads, egui::Button::new("make leader"))
+                    .on_hover_text(
+                        "hand the lead to the selected boid (key L): it takes over the \
+                         target, the formation keeps its shape around it, the gains stay \
+                         with each boid; L is a new function from then on",
+                    )
+                    .on_disabled_hover_text("the selected boid leads");
+                if button.clicked() {
+                    actions.push(UiAction::Sim(SimCommand::Handover(state.selected)));
+                }
             });
         });
 }

@@ -2,9 +2,9 @@
 //! v, ω, σ, η, and the flock's formation error and clearances; in the panel,
 //! or larger in a resizable window of their own.
 
-use egui_plot::{GridMark, Line, LineStyle, Plot, PlotPoints};
+use egui_plot::{GridMark, Line, LineStyle, Plot, PlotPoints, VLine};
 
-use crate::runner::Prediction;
+use crate::runner::{EventKind, Prediction};
 
 use crate::ui::UiState;
 use crate::ui::history::Series;
@@ -45,6 +45,7 @@ fn plot(
     height: f32,
     log_axis: bool,
     lines: &[PlotLine<'_>],
+    marks: &[Mark],
 ) {
     ui.horizontal_wrapped(|ui| {
         ui.weak(y_label);
@@ -66,6 +67,13 @@ fn plot(
         plot.y_axis_formatter(|mark, _| axis_label(mark))
     };
     plot.show(ui, |plot_ui| {
+        for mark in marks {
+            plot_ui.vline(
+                VLine::new(mark.text.clone(), mark.time_secs)
+                    .color(mark.color)
+                    .style(LineStyle::dashed_loose()),
+            );
+        }
         for (line, color) in lines.iter().zip(LINE_COLORS) {
             plot_ui.line(Line::new(line.name, PlotPoints::from(line.past.to_vec())).color(color));
             if !line.future.is_empty() {
@@ -104,11 +112,37 @@ fn future(
         .collect()
 }
 
+/// A moment marked on a plot: a handover or a scheduled event (L is a new
+/// function from there on, so its value jumps).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mark {
+    /// When (s).
+    pub time_secs: f64,
+    /// What, in words (the plot's legend shows it).
+    pub text: String,
+    /// The timeline's colour of its kind.
+    pub color: egui::Color32,
+}
+
+/// The marks of a recorded run's events: every handover and scheduled event.
+pub fn marks_of(events: &[(f64, EventKind, String)]) -> Vec<Mark> {
+    events
+        .iter()
+        .filter(|(_, kind, _)| matches!(kind, EventKind::Handover | EventKind::Scheduled))
+        .map(|(time_secs, kind, text)| Mark {
+            time_secs: *time_secs,
+            text: text.clone(),
+            color: crate::ui::timeline_ui::event_color(*kind),
+        })
+        .collect()
+}
+
 /// Every plot, each `height` points high.
 fn all_plots(
     ui: &mut egui::Ui,
     state: &UiState,
     prediction: Option<&Prediction>,
+    marks: &[Mark],
     height: f32,
     id_prefix: &str,
 ) {
@@ -127,6 +161,7 @@ fn all_plots(
             past: flock.log_lyapunov.until(until),
             future: future(prediction, until, |p| Some(&p.series.log_lyapunov)),
         }],
+        marks,
     );
     let empty = Series::default();
     let selected = state.selected;
@@ -142,7 +177,15 @@ fn all_plots(
         }
     };
     ui.label(format!("boid {} (select with a click)", selected + 1));
-    plot(ui, &id("theta"), "θ (rad)", height, false, &[line("θ", 0)]);
+    plot(
+        ui,
+        &id("theta"),
+        "θ (rad)",
+        height,
+        false,
+        &[line("θ", 0)],
+        &[],
+    );
     plot(
         ui,
         &id("v"),
@@ -150,6 +193,7 @@ fn all_plots(
         height,
         false,
         &[line("v", 1), line("ω", 2)],
+        &[],
     );
     plot(
         ui,
@@ -158,6 +202,7 @@ fn all_plots(
         height,
         false,
         &[line("σ", 3), line("η", 4)],
+        &[],
     );
     plot(
         ui,
@@ -182,17 +227,23 @@ fn all_plots(
                 future: Vec::new(),
             },
         ],
+        marks,
     );
 }
 
 /// The plots: in the panel, and in their own resizable window when asked.
-pub fn plots_ui(ui: &mut egui::Ui, state: &mut UiState, prediction: Option<&Prediction>) {
+pub fn plots_ui(
+    ui: &mut egui::Ui,
+    state: &mut UiState,
+    prediction: Option<&Prediction>,
+    marks: &[Mark],
+) {
     egui::CollapsingHeader::new("Plots")
         .default_open(false)
         .show(ui, |ui| {
             ui.checkbox(&mut state.plots_window, "in a window");
             if !state.plots_window {
-                all_plots(ui, state, prediction, 95.0, "panel");
+                all_plots(ui, state, prediction, marks, 95.0, "panel");
             }
         });
     if state.plots_window {
@@ -204,7 +255,7 @@ pub fn plots_ui(ui: &mut egui::Ui, state: &mut UiState, prediction: Option<&Pred
             .show(ui.ctx(), |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     let height = (ui.available_width() * 0.35).clamp(90.0, 320.0);
-                    all_plots(ui, state, prediction, height, "window");
+                    all_plots(ui, state, prediction, marks, height, "window");
                 });
             });
         state.plots_window = open;

@@ -22,7 +22,7 @@ const HANDLE: egui::Color32 = egui::Color32::from_rgb(255, 230, 0);
 const LIVE: egui::Color32 = egui::Color32::from_rgb(255, 255, 255);
 
 /// Colour of an event's marker.
-fn event_color(kind: EventKind) -> egui::Color32 {
+pub fn event_color(kind: EventKind) -> egui::Color32 {
     match kind {
         EventKind::Edit => egui::Color32::from_rgb(110, 190, 255),
         EventKind::Refused => egui::Color32::from_rgb(255, 170, 70),
