@@ -282,3 +282,33 @@ fn file_dialog_buttons_open_the_dialog_for_their_row() {
         [UiAction::Record(std::path::PathBuf::from("flockfield.mp4"))]
     );
 }
+
+#[test]
+fn make_leader_hands_the_lead_to_the_selected_boid() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.state_mut().state.selected = 4;
+    harness.run();
+    harness.get_by_label("make leader").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    assert_eq!(actions, [UiAction::Sim(SimCommand::Handover(4))]);
+    // Applied, boid 5 leads: the button is off for it, and on for boid 1.
+    assert_eq!(runner.apply(SimCommand::Handover(4)), None);
+    harness.state_mut().snapshot = runner.snapshot();
+    harness.run();
+    harness.get_by_label("make leader").click();
+    harness.run();
+    assert!(
+        harness.state_mut().actions.is_empty(),
+        "boid 5 already leads"
+    );
+    harness.state_mut().state.selected = 0;
+    harness.run();
+    harness.get_by_label("make leader").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    assert_eq!(actions, [UiAction::Sim(SimCommand::Handover(0))]);
+}
