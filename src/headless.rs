@@ -198,6 +198,8 @@ pub struct HeadlessScene {
     prediction: Option<std::sync::Arc<crate::runner::Prediction>>,
     /// The pinned run drawn dimmed (A).
     pinned: Option<std::sync::Arc<crate::runner::Prediction>>,
+    /// The field shown is the leader's, whichever boid leads (`--field leader`).
+    field_follows_leader: bool,
 }
 
 impl HeadlessScene {
@@ -236,7 +238,21 @@ impl HeadlessScene {
             range,
             prediction: None,
             pinned: None,
+            field_follows_leader: false,
         })
+    }
+
+    /// Shows the leader's field, whichever boid leads after a handover
+    /// (`--field leader`), or the field `view` names.
+    pub fn set_field_follows_leader(&mut self, follows: bool) {
+        self.field_follows_leader = follows;
+        self.follow_leader_field();
+    }
+
+    fn follow_leader_field(&mut self) {
+        if self.field_follows_leader {
+            self.view.field = FieldMode::Boid(self.snapshot.leader());
+        }
     }
 
     /// Predicts from the newest state (as the window does after a change);
@@ -285,6 +301,7 @@ impl HeadlessScene {
             self.prediction = None;
             self.snapshot = self.runner.snapshot();
             self.trails.record(&self.snapshot);
+            self.follow_leader_field();
         }
         Ok(())
     }
@@ -373,6 +390,7 @@ pub fn run(
         ..ViewSettings::default()
     };
     let mut scene = HeadlessScene::new(&gpu, scenario, options.size, view)?;
+    scene.set_field_follows_leader(options.field == "leader");
     if let Some(camera) = options.camera {
         scene.set_camera(camera);
     }
