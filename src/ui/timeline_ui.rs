@@ -1,5 +1,6 @@
 //! The timeline along the bottom of the window: the recorded span, the
-//! predicted span after it, keyframes, edits, refusals and errors, the run's
+//! predicted span after it, keyframes, edits, refusals, errors, handovers and
+//! scheduled events (those still ahead hollow), the run's
 //! moments (split, rejoin, arrival, convergence; predicted ones hollow), the
 //! branch point, the live end and a handle to drag.
 //!
@@ -235,6 +236,41 @@ fn bar(
         ));
         if pointer_x.is_some_and(|px| (px - x).abs() <= 4.0) {
             hover.push(format!("{t:.2} s: {text}"));
+        }
+    }
+    // Scheduled events still ahead of the recorded run: hollow triangles.
+    if let Some(schedule) = &snapshot.schedule {
+        let recorded_until = timeline.head_secs.max(head);
+        for event in schedule
+            .events
+            .iter()
+            .filter(|event| event.at_secs > recorded_until && event.at_secs <= end)
+        {
+            let x = x_of(event.at_secs);
+            let kind = if event.leader.is_some() {
+                EventKind::Handover
+            } else {
+                EventKind::Scheduled
+            };
+            painter.add(egui::Shape::convex_polygon(
+                vec![
+                    egui::pos2(x - 4.0, rect.top()),
+                    egui::pos2(x + 4.0, rect.top()),
+                    egui::pos2(x, rect.top() + 7.0),
+                ],
+                egui::Color32::TRANSPARENT,
+                egui::Stroke::new(1.5, event_color(kind)),
+            ));
+            if pointer_x.is_some_and(|px| (px - x).abs() <= 4.0) {
+                let what = match event.leader {
+                    Some(leader) => format!("boid {} takes the lead", leader + 1),
+                    None => "parameter changes".to_owned(),
+                };
+                hover.push(format!(
+                    "{:.2} s: scheduled events[{}]: {what}",
+                    event.at_secs, event.entry
+                ));
+            }
         }
     }
     // Moments: recorded ones filled, predicted ones hollow.
