@@ -15,6 +15,10 @@
 // unroll the loops.
 override BOID_COUNT: u32 = 1u;
 override OBSTACLE_COUNT: u32 = 0u;
+// Wall segments, read from the tables array from WALLS_AT on: (a, b, (h + r_v)²)
+// each, then α_wall at WALLS_AT + 5 WALL_COUNT + i * WALL_COUNT + k unless FACTORISED_GAINS.
+override WALL_COUNT: u32 = 0u;
+override WALLS_AT: u32 = 0u;
 // ATTRACTION_LOG or ATTRACTION_QUADRATIC.
 override ATTRACTION: u32 = 1u;
 override CONTOURS: bool = true;
@@ -58,7 +62,8 @@ struct FieldBoid {
     beta: f32,
     // γ_i1/U_i1(0) + γ_i2/U_i2(0): the speed-limit terms at rest.
     speed_terms: f32,
-    padding: f32,
+    // α_wall,i when FACTORISED_GAINS, else unused.
+    alpha_wall: f32,
 }
 
 struct FieldObstacle {
@@ -76,7 +81,7 @@ struct FieldObstacle {
 // The same boids and obstacles in uniform memory, read instead of the
 // storage arrays when they fit (UNIFORM_SCENE): lavapipe loads a storage
 // array per pixel lane, a uniform once, which halves the field's cost there.
-// Boid j: (position, target) at 2j, (alpha, beta, speed_terms, 0) at 2j + 1.
+// Boid j: (position, target) at 2j, (alpha, beta, speed_terms, alpha_wall) at 2j + 1.
 const UNIFORM_BOIDS_MAX: u32 = 512u;
 const UNIFORM_OBSTACLES_MAX: u32 = 256u;
 @group(0) @binding(4) var<uniform> uniform_boids: array<vec4<f32>, 1024>;
@@ -97,12 +102,12 @@ fn boid_target(j: u32) -> vec2<f32> {
     return boids[j].target_pos;
 }
 
-// (alpha, beta, speed_terms) of boid j.
-fn boid_gains(j: u32) -> vec3<f32> {
+// (alpha, beta, speed_terms, alpha_wall) of boid j.
+fn boid_gains(j: u32) -> vec4<f32> {
     if UNIFORM_SCENE {
-        return uniform_boids[2u * j + 1u].xyz;
+        return uniform_boids[2u * j + 1u];
     }
-    return vec3<f32>(boids[j].alpha, boids[j].beta, boids[j].speed_terms);
+    return vec4<f32>(boids[j].alpha, boids[j].beta, boids[j].speed_terms, boids[j].alpha_wall);
 }
 
 fn obstacle_center(k: u32) -> vec2<f32> {
@@ -195,6 +200,29 @@ fn obstacle_terms(p: vec2<f32>, i: u32) -> Sum {
     return sum;
 }
 
+// Σ_k α_wall,ik/W_wall,k(p), W = ½(|p − c_k(p)|² − (h_k + r_v)²) with c_k(p) the
+// nearest point of segment k, ∂W/∂p = p − c_k(p); with FACTORISED_GAINS the
+// unweighted sum. CPU twin: the wall loop of field_at and sim::wall::offset.
+fn wall_terms(p: vec2<f32>, i: u32) -> Sum {
+    var sum = Sum(0.0, vec2<f32>(0.0), true);
+    for (var k = 0u; k < WALL_COUNT; k++) {
+        let at = WALLS_AT + 5u * k;
+        let a = vec2<f32>(tables[at], tables[at + 1u]);
+        let u = vec2<f32>(tables[at + 2u], tables[at + 3u]) - a;
+        let length2 = dot(u, u);
+        var tau = 0.0;
+        if length2 > 0.0 {
+            tau = clamp(dot(p - a, u) / length2, 0.0, 1.0);
+        }
+        var weight = 1.0;
+        if !FACTORISED_GAINS {
+            weight = tables[WALLS_AT + 5u * WALL_COUNT + i * WALL_COUNT + k];
+        }
+        add_barrier(&sum, p - (a + tau * u), tables[at + 4u], weight);
+    }
+    return sum;
+}
+
 // Σ_{j≠skip} β_ij/V_j(p), V_j(p) = ½(|p − p_j|² − (2 r_v)²); with
 // FACTORISED_GAINS the unweighted sum (β_i multiplies it).
 fn boid_terms(p: vec2<f32>, i: u32, skip: u32) -> Sum {
@@ -212,21 +240,25 @@ fn boid_terms(p: vec2<f32>, i: u32, skip: u32) -> Sum {
     return sum;
 }
 
-// F_i(p) from the two sums (which exclude boid i's own ring).
-fn boid_field(i: u32, p: vec2<f32>, obstacle_sum: Sum, boid_sum: Sum) -> Field {
-    if !obstacle_sum.inside || !boid_sum.inside {
+// F_i(p) from the sums (the boids' exclude boid i's own ring).
+fn boid_field(i: u32, p: vec2<f32>, obstacle_sum: Sum, wall_sum: Sum, boid_sum: Sum) -> Field {
+    if !obstacle_sum.inside || !wall_sum.inside || !boid_sum.inside {
         return outside();
     }
     var alpha = 1.0;
     var beta = 1.0;
+    var alpha_wall = 1.0;
     if FACTORISED_GAINS {
         alpha = boid_gains(i).x;
         beta = boid_gains(i).y;
+        alpha_wall = boid_gains(i).w;
     }
     let d = p - boid_target(i);
     let h = dot(d, d);
-    let repulsion = alpha * obstacle_sum.value + beta * boid_sum.value + boid_gains(i).z;
-    let repulsion_gradient = alpha * obstacle_sum.gradient + beta * boid_sum.gradient;
+    let repulsion = alpha * obstacle_sum.value + alpha_wall * wall_sum.value
+        + beta * boid_sum.value + boid_gains(i).z;
+    let repulsion_gradient = alpha * obstacle_sum.gradient + alpha_wall * wall_sum.gradient
+        + beta * boid_sum.gradient;
     let a = attraction_of(h);
     let g = 0.5 * h;
     return Field(a.x + g * repulsion, 2.0 * a.y * d + d * repulsion + g * repulsion_gradient, true);
@@ -235,7 +267,7 @@ fn boid_field(i: u32, p: vec2<f32>, obstacle_sum: Sum, boid_sum: Sum) -> Field {
 // Boid i's field at p: outside inside an obstacle's ring or another boid's ring.
 // CPU twin: sim::potential::field_at.
 fn field_of(i: u32, p: vec2<f32>) -> Field {
-    return boid_field(i, p, obstacle_terms(p, i), boid_terms(p, i, i));
+    return boid_field(i, p, obstacle_terms(p, i), wall_terms(p, i), boid_terms(p, i, i));
 }
 
 // The flock's field: the minimum over boids, outside inside any ring.
@@ -261,8 +293,9 @@ fn flock_field(p: vec2<f32>) -> Field {
         return best;
     }
     let obstacle_sum = obstacle_terms(p, 0u);
+    let wall_sum = wall_terms(p, 0u);
     let all = boid_terms(p, 0u, NO_BOID);
-    if !obstacle_sum.inside || !all.inside {
+    if !obstacle_sum.inside || !wall_sum.inside || !all.inside {
         return outside();
     }
     // The values first (no gradients), then the gradient of the smallest only:
@@ -277,7 +310,8 @@ fn flock_field(p: vec2<f32>) -> Field {
         let gains = boid_gains(i);
         let d = p - boid_target(i);
         let h = dot(d, d);
-        let repulsion = gains.x * obstacle_sum.value + gains.y * others_value + gains.z;
+        let repulsion = gains.x * obstacle_sum.value + gains.w * wall_sum.value
+            + gains.y * others_value + gains.z;
         let value = attraction_of(h).x + 0.5 * h * repulsion;
         if value < best_value {
             best_value = value;
@@ -287,7 +321,7 @@ fn flock_field(p: vec2<f32>) -> Field {
     let q = p - boid_position(best_boid);
     let own = 0.5 * (dot(q, q) - params.boid_ring2);
     let others = Sum(all.value - 1.0 / own, all.gradient + q / (own * own), true);
-    best = boid_field(best_boid, p, obstacle_sum, others);
+    best = boid_field(best_boid, p, obstacle_sum, wall_sum, others);
     return best;
 }
 

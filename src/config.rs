@@ -101,7 +101,7 @@ pub struct BuiltinScenario {
 }
 
 /// The scenarios of `assets/scenarios/`, embedded so the binary runs from any directory.
-pub const BUILTIN_SCENARIOS: [BuiltinScenario; 8] = [
+pub const BUILTIN_SCENARIOS: [BuiltinScenario; 9] = [
     BuiltinScenario {
         name: "arrowhead",
         text: include_str!("../assets/scenarios/arrowhead.toml"),
@@ -133,6 +133,10 @@ pub const BUILTIN_SCENARIOS: [BuiltinScenario; 8] = [
     BuiltinScenario {
         name: "handover",
         text: include_str!("../assets/scenarios/handover.toml"),
+    },
+    BuiltinScenario {
+        name: "tunnel",
+        text: include_str!("../assets/scenarios/tunnel.toml"),
     },
 ];
 

@@ -64,6 +64,8 @@ pub struct Summary {
     pub converged_at: Option<f64>,
     /// min over time of centre distance − (ro_k + r_v) (null without obstacles).
     pub min_obstacle_clearance: Option<f64>,
+    /// min over time of the distance to a wall's segment − (h_k + r_v) (null without walls).
+    pub min_wall_clearance: Option<f64>,
     /// min over time of distance − 2 r_v (null with one boid).
     pub min_boid_clearance: Option<f64>,
     /// max over time of |v_i|.
@@ -234,6 +236,7 @@ fn summarize(
         t_end: flock.time_secs(),
         converged_at: metrics.converged_since,
         min_obstacle_clearance: finite(metrics.min_obstacle_clearance),
+        min_wall_clearance: finite(metrics.min_wall_clearance),
         min_boid_clearance: finite(metrics.min_boid_clearance),
         max_abs_v: metrics.max_abs_v,
         max_abs_omega: metrics.max_abs_omega,

@@ -113,7 +113,7 @@ fn gpu_structs_match_their_wgsl_layouts() {
             ("alpha", offset_of!(FieldBoid, alpha)),
             ("beta", offset_of!(FieldBoid, beta)),
             ("speed_terms", offset_of!(FieldBoid, speed_terms)),
-            ("padding", offset_of!(FieldBoid, padding)),
+            ("alpha_wall", offset_of!(FieldBoid, alpha_wall)),
         ],
     );
     check(
@@ -267,6 +267,8 @@ fn heatmap_constants_and_overrides_match_the_rust_side() {
         shader: FieldShader::Boid,
         boid_count: 10,
         obstacle_count: 2,
+        wall_count: 1,
+        walls_at: 0,
         attraction: AttractionCode::Log,
         contours: true,
         factorised_gains: true,

@@ -67,6 +67,12 @@ fn column_errors(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Vec<f64> {
 }
 
 fn check(model: &Model, y: &[f64], label: &str) {
+    check_within(model, y, label, 2e-3);
+}
+
+/// [`check`] with the worst column allowed `worst_limit` against central
+/// differences (a forward difference loses digits next to a barrier).
+fn check_within(model: &Model, y: &[f64], label: &str, worst_limit: f64) {
     let fast = structured(model, y);
     assert!(fast.iter().all(|v| v.is_finite()), "{label}: not finite");
     let plain = dense_forward_difference(model, y).unwrap();
@@ -85,7 +91,7 @@ fn check(model: &Model, y: &[f64], label: &str) {
         );
     }
     let worst = fast_errors.iter().copied().fold(0.0, f64::max);
-    assert!(worst < 2e-3, "{label}: worst column {worst:e}");
+    assert!(worst < worst_limit, "{label}: worst column {worst:e}");
     // The structure is real: a follower's v column touches only itself and the leader (σ, ω rows).
     let column = BOID_DIM * 2 + V;
     assert_ne!(model.leader, 2, "boid 3 is a follower here");
@@ -129,6 +135,19 @@ fn structured_jacobian_matches_with_another_leader() {
     let handed = params.validate(model.boid_count).unwrap();
     assert_eq!(handed.leader, 6);
     check(&handed, &y, "boid 7 leads, t=30");
+}
+
+/// Walls add to the obstacle sums of the moved boid (in the corridor and past its end caps).
+#[test]
+fn structured_jacobian_matches_with_walls() {
+    for t in [8.0, 15.0, 30.0] {
+        let (model, y) = at("tunnel", t);
+        assert_eq!(model.wall_count(), 2);
+        // In the corridor every boid is within 0.6 of a wall's ring: the
+        // plain forward difference is off by ~1e-2 there too, and the
+        // structured one must be as good as it in every column.
+        check_within(&model, &y, &format!("tunnel t={t}"), 5e-2);
+    }
 }
 
 #[test]

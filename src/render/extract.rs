@@ -436,6 +436,10 @@ pub fn scene_bounds(model: &Model, state: &[f64]) -> (Vec2, Vec2) {
     for (obstacle, ring) in model.obstacles.iter().zip(&model.obstacle_rings) {
         add([obstacle[0], obstacle[1]], *ring);
     }
+    for (wall, ring) in model.walls.iter().zip(&model.wall_rings) {
+        add([wall[0], wall[1]], *ring);
+        add([wall[2], wall[3]], *ring);
+    }
     if !min.is_finite() || !max.is_finite() {
         return (Vec2::splat(-1.0), Vec2::splat(1.0));
     }
@@ -540,7 +544,13 @@ pub fn extract(
                 .all(|j| model.beta.get(n, i, j) == first)
         }),
     };
-    let factorised_gains = alpha_uniform_rows && beta_uniform_rows;
+    let wall_count = model.wall_count();
+    let alpha_wall_uniform_rows = (0..n).all(|i| {
+        let row = &model.alpha_wall[i * wall_count..(i + 1) * wall_count];
+        row.iter().all(|a| *a == row[0])
+    });
+    let factorised_gains = alpha_uniform_rows && beta_uniform_rows && alpha_wall_uniform_rows;
+    let walls_at = if factorised_gains { 0 } else { n * m + n * n };
     let shader = match view.field {
         FieldMode::Off => None,
         FieldMode::Boid(i) => Some((FieldShader::Boid, i.min(n.saturating_sub(1)) as u32)),
@@ -552,6 +562,8 @@ pub fn extract(
             shader,
             boid_count: n as u32,
             obstacle_count: m as u32,
+            wall_count: wall_count as u32,
+            walls_at: walls_at as u32,
             attraction: match model.attraction {
                 Attraction::Log => AttractionCode::Log,
                 Attraction::Quadratic => AttractionCode::Quadratic,
@@ -585,7 +597,7 @@ pub fn extract(
             alpha: model.alpha.get(i * m).copied().unwrap_or(0.0) as f32,
             beta: model.beta.get(n, i, if i == 0 { 1 } else { 0 }) as f32,
             speed_terms: (gamma1 / u1 + gamma2 / u2) as f32,
-            padding: 0.0,
+            alpha_wall: model.alpha_wall.get(i * wall_count).copied().unwrap_or(0.0) as f32,
         });
     }
     for (obstacle, ring) in model.obstacles.iter().zip(&model.obstacle_rings) {
@@ -596,13 +608,28 @@ pub fn extract(
         });
     }
     // The tables only when some row is not uniform (the shader reads the per-boid gains otherwise).
+    // Then the walls: (a_x, a_y, b_x, b_y, (h + r_v)²) each, and their gains unless factorised.
     if factorised_gains {
-        frame.gain_tables = vec![0.0];
+        frame.gain_tables.clear();
     } else {
         frame.gain_tables = model.alpha.iter().map(|&a| a as f32).collect();
         frame
             .gain_tables
             .extend((0..n * n).map(|index| model.beta.get(n, index / n, index % n) as f32));
+    }
+    for (wall, ring) in model.walls.iter().zip(&model.wall_rings) {
+        frame
+            .gain_tables
+            .extend([wall[0], wall[1], wall[2], wall[3], ring * ring].map(|v| v as f32));
+    }
+    if !factorised_gains {
+        frame
+            .gain_tables
+            .extend(model.alpha_wall.iter().map(|&a| a as f32));
+    }
+    if frame.gain_tables.is_empty() {
+        // A storage binding is never empty.
+        frame.gain_tables.push(0.0);
     }
 
     // --- Shapes.
@@ -649,6 +676,36 @@ pub fn extract(
             line,
             linear_rgba(palette.ink, 0.6),
         ));
+    }
+    for (wall, ring_radius) in model.walls.iter().zip(&model.wall_rings) {
+        // A capsule: the segment thickened by h, its outline, and the avoidance ring h + r_v.
+        let (a, b) = (v2(wall[0], wall[1]), v2(wall[2], wall[3]));
+        let half_thickness = wall[4] as f32;
+        let fill = linear_rgba(palette.obstacle_fill, 1.0);
+        shapes.push(world_segment(a, b, 2.0 * half_thickness, fill));
+        for end in [a, b] {
+            shapes.push(world(
+                end,
+                Vec2::splat(half_thickness),
+                Vec2::X,
+                fill,
+                ShapeKind::Disk,
+            ));
+        }
+        capsule_outline(
+            shapes,
+            [a, b],
+            half_thickness,
+            line,
+            linear_rgba(palette.ink, 1.0),
+        );
+        capsule_outline(
+            shapes,
+            [a, b],
+            *ring_radius as f32,
+            line,
+            linear_rgba(palette.ink, 0.6),
+        );
     }
     if let (FieldMode::Boid(selected), false) = (view.field, view.hatch_outside) {
         // The domain's outline for one boid's field: 2 r_v around every other boid.
@@ -822,6 +879,35 @@ pub fn extract(
         );
     }
     frame
+}
+
+/// Pieces of each half-circle of a capsule's outline.
+const CAP_PIECES: usize = 12;
+
+/// The outline of the capsule around the segment `a`–`b` at `radius`: two
+/// sides and two half-circles, as world segments `thickness` wide.
+fn capsule_outline(
+    shapes: &mut Vec<ShapeInstance>,
+    [a, b]: [Vec2; 2],
+    radius: f32,
+    thickness: f32,
+    color: [f32; 4],
+) {
+    let along = (b - a).try_normalize().unwrap_or(Vec2::X);
+    let across = along.perp() * radius;
+    shapes.push(world_segment(a + across, b + across, thickness, color));
+    shapes.push(world_segment(a - across, b - across, thickness, color));
+    for (end, outward) in [(a, -along), (b, along)] {
+        // From +across round the outside to −across.
+        let point = |k: usize| {
+            let angle = std::f32::consts::PI * k as f32 / CAP_PIECES as f32;
+            let (sin, cos) = angle.sin_cos();
+            end + across * cos + outward * radius * sin
+        };
+        for k in 0..CAP_PIECES {
+            shapes.push(world_segment(point(k), point(k + 1), thickness, color));
+        }
+    }
 }
 
 /// A world-space segment `thickness` wide.

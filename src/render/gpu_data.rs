@@ -43,8 +43,8 @@ pub struct FieldBoid {
     pub beta: f32,
     /// γ_i1/U_i1(0) + γ_i2/U_i2(0): the speed-limit terms at rest.
     pub speed_terms: f32,
-    /// Padding to WGSL's array stride.
-    pub padding: f32,
+    /// α_wall,i when every wall-gain row is uniform (factorised gains).
+    pub alpha_wall: f32,
 }
 
 /// An obstacle for the heat map. Keep in sync with shaders/heatmap.wgsl (`FieldObstacle`).
@@ -101,6 +101,11 @@ pub struct FieldPipelineKey {
     pub boid_count: u32,
     /// `OBSTACLE_COUNT`: m.
     pub obstacle_count: u32,
+    /// `WALL_COUNT`: the walls.
+    pub wall_count: u32,
+    /// `WALLS_AT`: where the walls (a, b, (h + r_v)², then the α_wall table
+    /// unless factorised) start in the tables array.
+    pub walls_at: u32,
     /// `ATTRACTION`.
     pub attraction: AttractionCode,
     /// `CONTOURS`: iso-contour lines.
@@ -127,10 +132,12 @@ pub const UNIFORM_OBSTACLES_MAX: usize = 256;
 
 impl FieldPipelineKey {
     /// The `override` names of heatmap.wgsl with this key's values.
-    pub fn constants(&self) -> [(&'static str, f64); 10] {
+    pub fn constants(&self) -> [(&'static str, f64); 12] {
         [
             ("BOID_COUNT", f64::from(self.boid_count)),
             ("OBSTACLE_COUNT", f64::from(self.obstacle_count)),
+            ("WALL_COUNT", f64::from(self.wall_count)),
+            ("WALLS_AT", f64::from(self.walls_at)),
             ("ATTRACTION", f64::from(self.attraction as u32)),
             ("CONTOURS", f64::from(u8::from(self.contours))),
             (

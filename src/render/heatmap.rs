@@ -369,7 +369,7 @@ impl HeatmapRenderer {
                     boid.target[0],
                     boid.target[1],
                 ]);
-                boids.push([boid.alpha, boid.beta, boid.speed_terms, 0.0]);
+                boids.push([boid.alpha, boid.beta, boid.speed_terms, boid.alpha_wall]);
             }
             let obstacles: Vec<[f32; 4]> = frame
                 .field_obstacles
@@ -521,6 +521,10 @@ mod tests {
             for (o, ring) in model.obstacles.iter().zip(&model.obstacle_rings) {
                 nearest = nearest.min(((p[0] - o[0]).hypot(p[1] - o[1]) - ring).abs());
             }
+            for (wall, ring) in model.walls.iter().zip(&model.wall_rings) {
+                let [qx, qy] = crate::sim::wall::offset(wall, p);
+                nearest = nearest.min((qx.hypot(qy) - ring).abs());
+            }
             for (j, block) in state.chunks_exact(BOID_DIM).enumerate() {
                 if mode == FieldMode::Boid(j) {
                     continue;
@@ -621,6 +625,41 @@ mod tests {
             for mode in [FieldMode::Boid(0), FieldMode::Boid(6), FieldMode::Flock] {
                 compare(gpu, &scenario, 15.0, mode);
             }
+        }
+    }
+
+    /// Table 1 with two walls (one across the flock's way, one crossing the
+    /// view diagonally, its end caps in the picture), uniform and per-pair wall gains.
+    #[test]
+    fn gpu_field_equals_cpu_field_with_walls() {
+        use crate::sim::params::Wall;
+        let gpus = gpus();
+        let mut scenario = builtin("arrowhead").scenario;
+        let n = scenario.boid_count();
+        scenario.params.walls = vec![
+            Wall {
+                from: [30.0, 26.0],
+                to: [40.0, 26.0],
+                half_thickness: 0.25,
+            },
+            Wall {
+                from: [14.0, 10.0],
+                to: [20.0, 16.0],
+                half_thickness: 0.5,
+            },
+        ];
+        let uniform = scenario.validate().unwrap();
+        scenario.params.gains.alpha_wall =
+            PerPair::Each((0..n).map(|i| vec![0.02 + 0.01 * i as f64, 0.08]).collect());
+        let per_pair = scenario.validate().unwrap();
+        for (backend, gpu) in &gpus {
+            eprintln!("backend {backend}");
+            for scenario in [&uniform, &per_pair] {
+                for mode in [FieldMode::Boid(0), FieldMode::Boid(6), FieldMode::Flock] {
+                    compare(gpu, scenario, 15.0, mode);
+                }
+            }
+            compare_with(gpu, &uniform, 15.0, FieldMode::Flock, false);
         }
     }
 }

@@ -18,6 +18,8 @@ use crate::sim::state::{BOID_DIM, OMEGA, V, X, Y};
 pub enum Barrier {
     /// W_ik ≤ 0: inside the avoidance ring of obstacle k (0-based).
     Obstacle(usize),
+    /// W_wall,ik ≤ 0: inside the avoidance ring of wall k (0-based).
+    Wall(usize),
     /// V_ij ≤ 0: the protective circles of boid i and boid j (0-based) overlap.
     Boid(usize),
     /// U_i1 ≤ 0: |v_i| ≥ v_max.
@@ -56,6 +58,15 @@ impl Barrier {
                 quantity: "centre distance",
                 reached_comparison: "<",
                 limit_name: "ro + r_v",
+            },
+            Self::Wall(k) => BarrierWords {
+                subject: format!("boid {b}"),
+                reached: format!("is inside the avoidance ring of wall {}", k + 1),
+                approached: format!("is at the avoidance ring of wall {}", k + 1),
+                function: format!("W_wall{b},{}", k + 1),
+                quantity: "distance to the segment",
+                reached_comparison: "<",
+                limit_name: "h + r_v",
             },
             Self::Boid(j) => BarrierWords {
                 subject: format!("boids {b} and {}", j + 1),
@@ -173,6 +184,11 @@ impl DomainViolation {
                 k + 1,
                 self.limit
             ),
+            Barrier::Wall(k) => format!(
+                "move boid {boid} or wall {} so that the boid is more than {:.4} from the wall's segment (half-thickness + r_v)",
+                k + 1,
+                self.limit
+            ),
             Barrier::Boid(j) => format!(
                 "move boids {boid} and {} more than 2 r_v = {:.4} apart",
                 j + 1,
@@ -251,6 +267,17 @@ impl Model {
                     boid: i,
                     barrier: Barrier::Obstacle(k),
                     value: 0.5 * (distance * distance - ring * ring),
+                    actual: distance,
+                    limit: *ring,
+                });
+            }
+            for (k, (wall, ring)) in self.walls.iter().zip(&self.wall_rings).enumerate() {
+                let [ox, oy] = crate::sim::wall::offset(wall, [s[X], s[Y]]);
+                let distance = ox.hypot(oy);
+                barriers.push(DomainViolation {
+                    boid: i,
+                    barrier: Barrier::Wall(k),
+                    value: 0.5 * (ox * ox + oy * oy - ring * ring),
                     actual: distance,
                     limit: *ring,
                 });

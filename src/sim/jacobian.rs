@@ -125,7 +125,7 @@ fn pair_share(
     Ok([2.0 * beta_ij * inv, coef * dx, coef * dy, 2.0 * inv])
 }
 
-/// Boid i's obstacle sums at (x, y).
+/// Boid i's obstacle and wall sums at (x, y).
 fn obstacle_sums(model: &Model, i: usize, x: f64, y: f64) -> Result<[f64; 3], Outside> {
     let m = model.obstacle_count();
     let mut sums = [0.0; 3];
@@ -138,6 +138,25 @@ fn obstacle_sums(model: &Model, i: usize, x: f64, y: f64) -> Result<[f64; 3], Ou
     {
         let ox = x - obstacle[0];
         let oy = y - obstacle[1];
+        let w = 0.5 * (ox * ox + oy * oy - ring * ring);
+        if w <= 0.0 || w.is_nan() {
+            return Err(Outside);
+        }
+        let inv = 1.0 / w;
+        sums[0] += alpha * inv;
+        sums[1] += alpha * inv * inv * ox;
+        sums[2] += alpha * inv * inv * oy;
+    }
+    // Walls: the same sums with p − c(p) for x − o (see `sim::wall`).
+    let wall_count = model.wall_count();
+    let alpha_wall_row = &model.alpha_wall[i * wall_count..(i + 1) * wall_count];
+    for ((wall, ring), alpha) in model
+        .walls
+        .iter()
+        .zip(&model.wall_rings)
+        .zip(alpha_wall_row)
+    {
+        let [ox, oy] = crate::sim::wall::offset(wall, [x, y]);
         let w = 0.5 * (ox * ox + oy * oy - ring * ring);
         if w <= 0.0 || w.is_nan() {
             return Err(Outside);

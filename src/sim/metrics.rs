@@ -80,6 +80,9 @@ pub struct Metrics {
     /// min over time of centre distance − (ro_k + r_v) (∞ without obstacles).
     #[serde(with = "crate::sim::state::any_f64")]
     pub min_obstacle_clearance: f64,
+    /// Smallest distance to a wall's segment − (h + r_v) so far (∞ without walls).
+    #[serde(with = "crate::sim::state::any_f64")]
+    pub min_wall_clearance: f64,
     /// min over time of distance − 2 r_v (∞ with one boid).
     #[serde(with = "crate::sim::state::any_f64")]
     pub min_boid_clearance: f64,
@@ -126,6 +129,7 @@ impl Metrics {
         };
         Self {
             min_obstacle_clearance: f64::INFINITY,
+            min_wall_clearance: f64::INFINITY,
             min_boid_clearance: f64::INFINITY,
             max_abs_v: 0.0,
             max_abs_omega: 0.0,
@@ -158,6 +162,7 @@ impl Metrics {
         }
         self.lyapunov = ws.lyapunov;
         self.min_obstacle_clearance = self.min_obstacle_clearance.min(ws.min_obstacle_clearance);
+        self.min_wall_clearance = self.min_wall_clearance.min(ws.min_wall_clearance);
         if ws.min_pair_v.is_finite() {
             let two_rv = 2.0 * model.protective_radius;
             let distance = (2.0 * ws.min_pair_v + two_rv * two_rv).sqrt();

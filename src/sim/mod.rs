@@ -23,6 +23,7 @@ pub mod potential;
 pub mod problem;
 pub mod scenario;
 pub mod state;
+pub mod wall;
 
 use std::fmt;
 use std::sync::Arc;

@@ -111,6 +111,12 @@ pub struct Model {
     pub obstacle_rings: Vec<f64>,
     /// α_ik at `i * m + k`.
     pub alpha: Vec<f64>,
+    /// Wall segments as (a_x, a_y, b_x, b_y, h): end points and half-thickness (see `sim::wall`).
+    pub walls: Vec<[f64; 5]>,
+    /// Avoidance-ring radius h_k + r_v of each wall.
+    pub wall_rings: Vec<f64>,
+    /// α_wall,ik at `i * w + k` (w walls).
+    pub alpha_wall: Vec<f64>,
     /// β_ij.
     pub beta: BetaTable,
     /// (γ_i1, γ_i2) per boid.
@@ -138,6 +144,11 @@ impl Model {
     /// Number of obstacles m.
     pub fn obstacle_count(&self) -> usize {
         self.obstacles.len()
+    }
+
+    /// Number of walls w.
+    pub fn wall_count(&self) -> usize {
+        self.walls.len()
     }
 
     /// Length of the state vector: five per boid, plus ψ with a turning formation.

@@ -7,7 +7,10 @@
 //! - H_i = Δx² + Δy² + v² + ω²; H_N = ½ ln(H + 1) (`log`) or H / 2 (`quadratic`),
 //!   with c_i = ∂H_N/∂H · 2 = 1/(H+1) or 1;
 //! - G_i = ½ (Δx² + Δy² + (θ_i − t_i3)²);
-//! - R_i = Σ_k α_ik/W_ik + Σ_s γ_is/U_is + Σ_{j≠i} β_ij/V_ij (the repulsion sum);
+//! - R_i = Σ_k α_ik/W_ik + Σ_s γ_is/U_is + Σ_{j≠i} β_ij/V_ij (the repulsion sum),
+//!   plus Σ_k α_wall,ik/W_wall,ik for the walls (`sim::wall`: W = ½(|p − c_k(p)|² −
+//!   (h_k + r_v)²), whose gradient p − c_k(p) enters f_1, f_2 exactly as a disk's
+//!   (x_i − o_k) does);
 //! - L = Σ_i H_N,i + G_i R_i.
 //!
 //! The gradient (the paper's f-functions) follows by the chain rule:
@@ -47,6 +50,8 @@ pub struct Workspace {
     pub min_pair_v: f64,
     /// Smallest obstacle clearance, centre distance − (ro_k + r_v) (∞ without obstacles).
     pub min_obstacle_clearance: f64,
+    /// Smallest wall clearance, distance to the segment − (h_k + r_v) (∞ without walls).
+    pub min_wall_clearance: f64,
     /// ∂L/∂x_i.
     pub f1: Vec<f64>,
     /// ∂L/∂y_i.
@@ -206,6 +211,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     let mut lyapunov = 0.0;
     let mut min_pair_v = f64::INFINITY;
     let mut min_obstacle_clearance = f64::INFINITY;
+    let mut min_wall_clearance = f64::INFINITY;
     let mut leader_fx = 0.0;
     let mut leader_fy = 0.0;
     // ∂L/∂φ through the followers' turned targets (see `Rotation`).
@@ -274,6 +280,35 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             fx -= coef * ox;
             fy -= coef * oy;
         }
+        // Walls: W = ½ (|p − c(p)|² − (h + r_v)²), ∂W/∂p = p − c(p) (see `sim::wall`).
+        let wall_count = model.wall_count();
+        let alpha_wall_row = &model.alpha_wall[i * wall_count..(i + 1) * wall_count];
+        for (k, ((wall, ring), alpha)) in model
+            .walls
+            .iter()
+            .zip(&model.wall_rings)
+            .zip(alpha_wall_row)
+            .enumerate()
+        {
+            let [ox, oy] = crate::sim::wall::offset(wall, [s[X], s[Y]]);
+            let distance2 = ox * ox + oy * oy;
+            let w = 0.5 * (distance2 - ring * ring);
+            if w <= 0.0 {
+                return Err(DomainViolation {
+                    boid: i,
+                    barrier: Barrier::Wall(k),
+                    value: w,
+                    actual: distance2.sqrt(),
+                    limit: *ring,
+                });
+            }
+            min_wall_clearance = min_wall_clearance.min(distance2.sqrt() - ring);
+            let inv_w = 1.0 / w;
+            repulsion += alpha * inv_w;
+            let coef = g * alpha * inv_w * inv_w;
+            fx -= coef * ox;
+            fy -= coef * oy;
+        }
 
         let h = dx * dx + dy * dy + s[V] * s[V] + s[OMEGA] * s[OMEGA];
         let (attraction, c) = match model.attraction {
@@ -328,6 +363,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     ws.lyapunov = lyapunov;
     ws.min_pair_v = min_pair_v;
     ws.min_obstacle_clearance = min_obstacle_clearance;
+    ws.min_wall_clearance = min_wall_clearance;
     Ok(())
 }
 
@@ -586,6 +622,15 @@ pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> O
         }
         repulsion += model.alpha.get(boid * m + k)? / w;
     }
+    let wall_count = model.wall_count();
+    for (k, (wall, ring)) in model.walls.iter().zip(&model.wall_rings).enumerate() {
+        let [ox, oy] = crate::sim::wall::offset(wall, point);
+        let w = 0.5 * (ox * ox + oy * oy - ring * ring);
+        if w <= 0.0 {
+            return None;
+        }
+        repulsion += model.alpha_wall.get(boid * wall_count + k)? / w;
+    }
     let four_rv2 = 4.0 * model.protective_radius * model.protective_radius;
     for j in (0..n).filter(|&j| j != boid) {
         let bx = point[0] - state[BOID_DIM * j + X];
@@ -813,6 +858,109 @@ mod tests {
                 assert!(
                     (rate - expected).abs() <= 1e-9 * expected.abs().max(1.0),
                     "{rotate:?}: dL/dt = {rate} vs {expected}"
+                );
+            }
+        }
+    }
+
+    /// Table 1 with three walls: one above the flock (its middle nearest), one
+    /// whose end cap is nearest to the lower boids, one a point (zero length),
+    /// per-pair wall gains.
+    fn walled_scenario() -> Scenario {
+        use crate::sim::params::Wall;
+        let mut scenario = Scenario::default();
+        let n = scenario.boid_count();
+        scenario.params.walls = vec![
+            Wall {
+                from: [-4.0, 35.0],
+                to: [14.0, 35.5],
+                half_thickness: 0.3,
+            },
+            Wall {
+                from: [13.0, 16.0],
+                to: [22.0, 12.0],
+                half_thickness: 0.5,
+            },
+            Wall {
+                from: [-3.0, 24.0],
+                to: [-3.0, 24.0],
+                half_thickness: 0.4,
+            },
+        ];
+        scenario.params.gains.alpha_wall = PerPair::Each(
+            (0..n)
+                .map(|i| vec![0.05, 0.02 + 0.01 * i as f64, 0.3])
+                .collect(),
+        );
+        scenario
+    }
+
+    #[test]
+    fn gradient_holds_with_walls() {
+        let scenario = walled_scenario();
+        let valid = scenario.validate().unwrap();
+        // The walls are felt: L differs from the run without them.
+        let bare = Scenario::default().validate().unwrap();
+        assert!(
+            lyapunov(&valid.model, &valid.initial_state).unwrap()
+                > lyapunov(&bare.model, &bare.initial_state).unwrap()
+        );
+        for attraction in [Attraction::Log, Attraction::Quadratic] {
+            let mut scenario = walled_scenario();
+            scenario.params.attraction = attraction;
+            check_gradient(&scenario, 41, 6);
+        }
+        // dL/dt = −Σ δ v² exactly with walls.
+        let model = &valid.model;
+        let mut rng = Rng(43);
+        let mut ws = Workspace::new(model.boid_count);
+        let mut derivative = vec![0.0; valid.initial_state.len()];
+        for _ in 0..10 {
+            let state = random_state(model, &valid.initial_state, &mut rng);
+            crate::sim::control::derivative(model, &state, &mut ws, &mut derivative).unwrap();
+            assert!(ws.min_wall_clearance.is_finite());
+            let rate = crate::sim::control::lyapunov_rate(model, &state, &ws, &derivative);
+            let expected: f64 = -(0..model.boid_count)
+                .map(|i| {
+                    let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
+                    model.delta1[i] * s[V] * s[V] + model.delta2[i] * s[OMEGA] * s[OMEGA]
+                })
+                .sum::<f64>();
+            assert!(
+                (rate - expected).abs() <= 1e-9 * expected.abs().max(1.0),
+                "dL/dt = {rate} vs {expected}"
+            );
+        }
+    }
+
+    /// Points on both sides of an end cap's line (τ = 0) and in the middle:
+    /// the wall's gradient is C¹ across the line, so central differences of W
+    /// a step away from it agree with p − c(p).
+    #[test]
+    fn a_walls_gradient_is_exact_at_the_middle_and_at_the_caps() {
+        let wall = [0.0, 0.0, 10.0, 0.0, 0.5];
+        let ring = 1.5;
+        let w = |p: [f64; 2]| {
+            let [ox, oy] = crate::sim::wall::offset(&wall, p);
+            0.5 * (ox * ox + oy * oy - ring * ring)
+        };
+        for p in [
+            [5.0, 3.0],
+            [-0.2, 2.5],
+            [0.2, 2.5],
+            [-2.0, -1.5],
+            [11.0, 2.0],
+        ] {
+            let h = 1e-5;
+            let numeric = [
+                (w([p[0] + h, p[1]]) - w([p[0] - h, p[1]])) / (2.0 * h),
+                (w([p[0], p[1] + h]) - w([p[0], p[1] - h])) / (2.0 * h),
+            ];
+            let analytic = crate::sim::wall::offset(&wall, p);
+            for (a, b) in analytic.iter().zip(numeric) {
+                assert!(
+                    (a - b).abs() <= 1e-8 * a.abs().max(1.0),
+                    "{p:?}: {a} vs {b}"
                 );
             }
         }

@@ -91,6 +91,7 @@ fn depends_on(barrier: Barrier, keys: &[String]) -> bool {
         Barrier::Speed => &["limits.v_max"],
         Barrier::TurnRate => &["limits."],
         Barrier::Obstacle(_) => &["obstacles", "body."],
+        Barrier::Wall(_) => &["walls", "body."],
         Barrier::Boid(_) => &["body."],
         Barrier::NotFinite => &[],
     };

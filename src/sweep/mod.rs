@@ -384,6 +384,7 @@ impl Sweep {
             t_end: 0.0,
             converged_at: None,
             min_obstacle_clearance: None,
+            min_wall_clearance: None,
             min_boid_clearance: None,
             max_abs_v: f64::NAN,
             max_abs_omega: f64::NAN,

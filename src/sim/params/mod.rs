@@ -118,6 +118,18 @@ pub struct Obstacle {
     pub radius: f64,
 }
 
+/// A wall segment (a capsule): the minimum-distance barrier of `sim::wall`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wall {
+    /// One end point a_k (length units).
+    pub from: [f64; 2],
+    /// The other end point b_k (length units; equal to `from` makes a disk).
+    pub to: [f64; 2],
+    /// Half-thickness h_k (length units, > 0): the wall is every point within h_k of the segment.
+    pub half_thickness: f64,
+}
+
 /// Tuning and convergence gains (paper eq. 4.1–4.3).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -128,6 +140,8 @@ pub struct Gains {
     pub beta: PerPair,
     /// Speed-limit avoidance γ_is ([`spec::GAMMA`]): number, per boid, or n × 2 table (v, ω).
     pub gamma: PerPair,
+    /// Wall avoidance α_wall,ik ([`spec::ALPHA_WALL`]): number, per boid, or n × walls table.
+    pub alpha_wall: PerPair,
     /// Translational convergence δ_i1 ([`spec::DELTA1`]).
     pub delta1: PerBoid,
     /// Rotational convergence δ_i2 ([`spec::DELTA2`]).
@@ -140,6 +154,7 @@ impl Default for Gains {
             alpha: spec::ALPHA.default.per_pair(),
             beta: spec::BETA.default.per_pair(),
             gamma: spec::GAMMA.default.per_pair(),
+            alpha_wall: spec::ALPHA_WALL.default.per_pair(),
             delta1: spec::DELTA1.default.per_boid(),
             delta2: spec::DELTA2.default.per_boid(),
         }
@@ -191,6 +206,8 @@ pub struct SimParams {
     pub formation: FormationSpec,
     /// Fixed obstacles (default: the two disks of Table 1).
     pub obstacles: Vec<Obstacle>,
+    /// Wall segments (default: none).
+    pub walls: Vec<Wall>,
     /// Gains.
     pub gains: Gains,
     /// Integrator settings.
@@ -222,6 +239,7 @@ impl Default for SimParams {
                     radius: 1.5,
                 },
             ],
+            walls: Vec::new(),
             gains: Gains::default(),
             integrator: IntegratorParams::default(),
             leader: 1,
@@ -287,13 +305,45 @@ impl SimParams {
         let m = obstacles.len();
         let obstacle_rings = obstacles.iter().map(|o| o[2] + protective_radius).collect();
 
-        let alpha = expand_per_pair(&spec::ALPHA, self, n, m, &mut problems);
-        let beta_dense = expand_per_pair(&spec::BETA, self, n, m, &mut problems);
+        let mut walls = Vec::with_capacity(self.walls.len());
+        for (index, wall) in self.walls.iter().enumerate() {
+            let key = format!("walls[{index}]");
+            for (end, point) in [("from", wall.from), ("to", wall.to)] {
+                for value in point {
+                    problems.check(
+                        &format!("{key}.{end}"),
+                        value,
+                        &Validity::Finite,
+                        "an end point",
+                    );
+                }
+            }
+            problems.check(
+                &format!("{key}.half_thickness"),
+                wall.half_thickness,
+                &Validity::Positive,
+                &format!("the half-thickness of wall {}", index + 1),
+            );
+            walls.push([
+                wall.from[0],
+                wall.from[1],
+                wall.to[0],
+                wall.to[1],
+                wall.half_thickness,
+            ]);
+        }
+        let wall_rings = walls.iter().map(|w| w[4] + protective_radius).collect();
+
+        let wall_count = walls.len();
+        let columns = (m, wall_count);
+        let alpha = expand_per_pair(&spec::ALPHA, self, n, columns, &mut problems);
+        let alpha_wall = expand_per_pair(&spec::ALPHA_WALL, self, n, columns, &mut problems);
+        let beta_dense = expand_per_pair(&spec::BETA, self, n, columns, &mut problems);
         let beta = match self.gains.beta.uniform() {
             Some(value) => BetaTable::Uniform(value),
             None => BetaTable::dense(beta_dense, n),
         };
-        let gamma = expand_per_pair(&spec::GAMMA, self, n, m, &mut problems)
+        let gamma = expand_per_pair(&spec::GAMMA, self, n, columns, &mut problems)
             .chunks_exact(2)
             .map(|pair| [pair[0], pair[1]])
             .collect();
@@ -338,6 +388,9 @@ impl SimParams {
             obstacles,
             obstacle_rings,
             alpha,
+            walls,
+            wall_rings,
+            alpha_wall,
             beta,
             gamma,
             delta1,
@@ -400,13 +453,13 @@ fn expand_per_pair(
     spec: &ParamSpec,
     params: &SimParams,
     n: usize,
-    m: usize,
+    (m, wall_count): (usize, usize),
     problems: &mut Problems,
 ) -> Vec<f64> {
     let Slot::PerPair { get, columns, .. } = spec.slot else {
         return Vec::new();
     };
-    let column_count = columns.count(n, m);
+    let column_count = columns.count(n, m, wall_count);
     let values = get(params).expand(spec.key, n, column_count, columns.describe(), problems);
     let checked: Vec<f64> = match columns {
         spec::Columns::Boids => values

@@ -62,15 +62,18 @@ pub enum Columns {
     Boids,
     /// One column for v, one for ω (γ_is).
     SpeedLimits,
+    /// One column per wall (α_wall,ik).
+    Walls,
 }
 
 impl Columns {
-    /// How many columns for `boid_count` boids and `obstacle_count` obstacles.
-    pub fn count(self, boid_count: usize, obstacle_count: usize) -> usize {
+    /// How many columns for `boid_count` boids, `obstacle_count` obstacles and `wall_count` walls.
+    pub fn count(self, boid_count: usize, obstacle_count: usize, wall_count: usize) -> usize {
         match self {
             Self::Obstacles => obstacle_count,
             Self::Boids => boid_count,
             Self::SpeedLimits => 2,
+            Self::Walls => wall_count,
         }
     }
 
@@ -80,6 +83,7 @@ impl Columns {
             Self::Obstacles => "one per obstacle",
             Self::Boids => "one per boid; the diagonal is ignored",
             Self::SpeedLimits => "one for v, one for ω",
+            Self::Walls => "one per wall",
         }
     }
 }
@@ -314,6 +318,26 @@ pub const BETA: ParamSpec = ParamSpec {
         get: |p| &p.gains.beta,
         get_mut: |p| &mut p.gains.beta,
         columns: Columns::Boids,
+    },
+};
+
+/// Wall avoidance α_wall,ik: the weight of 1/W_wall,ik in R_i. Walls repel far
+/// more than disks at the same gain (the term is weighted by G_i, which grows
+/// with the squared distance to the target, all along the wall), hence the
+/// small default; see the README's "Walls".
+pub const ALPHA_WALL: ParamSpec = ParamSpec {
+    key: "gains.alpha_wall",
+    label: "α_wall",
+    meaning: "α_wall (wall avoidance)",
+    unit: "",
+    default: DefaultValue::All(0.05),
+    valid: Validity::Positive,
+    panel: log_drag(GAIN_RANGE),
+    section: Section::Gains,
+    slot: Slot::PerPair {
+        get: |p| &p.gains.alpha_wall,
+        get_mut: |p| &mut p.gains.alpha_wall,
+        columns: Columns::Walls,
     },
 };
 
@@ -588,6 +612,7 @@ pub const LIVE: &[&ParamSpec] = &[
     &ROTATE_STIFFNESS,
     &ROTATE_RATE,
     &ALPHA,
+    &ALPHA_WALL,
     &BETA,
     &GAMMA,
     &DELTA1,
@@ -616,6 +641,7 @@ pub const OTHER_KEYS: &[&str] = &[
     "formation.angles_deg",
     "formation.offsets",
     "obstacles",
+    "walls",
     "integrator.method",
     "leader",
 ];
