@@ -41,6 +41,13 @@ fn circular_golden() {
     check("circular");
 }
 
+/// The walls (capsules, their rings, the field's turned-away valleys) and
+/// the re-formed arrowhead after the scheduled event.
+#[test]
+fn tunnel_golden() {
+    check("tunnel");
+}
+
 /// The looks of issue 12, each at one state: the paper style, numbers and
 /// the legend on, another colour map with the hatched outside, and one
 /// 640 × 360 frame with the time stamp.
