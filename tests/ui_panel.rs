@@ -124,6 +124,45 @@ fn obstacles_are_added_and_removed() {
 }
 
 #[test]
+fn walls_are_added_edited_and_removed() {
+    let mut runner = SimRunner::new(common::builtin("tunnel")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.get_by_label("Walls").click();
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.get_by_label("add wall").click();
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(params.walls.len(), 3);
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    assert_eq!(runner.snapshot().model.unwrap().wall_count(), 3);
+    // Type a new half-thickness for wall 1 (its field is labelled "h").
+    harness.state_mut().snapshot = runner.snapshot();
+    harness.run();
+    harness.query_all_by_label("h").next().unwrap().focus();
+    harness.run();
+    harness
+        .query_all_by_label("h")
+        .next()
+        .unwrap()
+        .type_text("5");
+    harness.key_press(Key::Enter);
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(params.walls[0].half_thickness, 5.0);
+    // Remove the new wall (the third "remove" of the Walls section's rows).
+    harness.state_mut().actions.clear();
+    let removes: Vec<_> = harness.query_all_by_label("remove").collect();
+    // The obstacles section is closed: every "remove" shown is a wall's.
+    assert_eq!(removes.len(), 3);
+    removes[2].click();
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(params.walls.len(), 2);
+}
+
+#[test]
 fn a_refused_edit_shows_its_message_and_the_values_in_force() {
     let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
     let mut harness = harness(&mut runner);

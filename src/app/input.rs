@@ -6,7 +6,7 @@ use glam::Vec2;
 
 use crate::runner::SimSnapshot;
 use crate::sim::SimParams;
-use crate::sim::drag::obstacle_drag_stop;
+use crate::sim::drag::{obstacle_drag_stop, wall_end_drag_stop};
 
 /// What lies under the pointer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -15,11 +15,17 @@ pub enum Pick {
     Boid(usize),
     /// An obstacle (0-based) within its disk.
     Obstacle(usize),
+    /// An end of a wall (0-based wall; end 0 is `from`, 1 is `to`), within
+    /// its half-thickness (at least [`WALL_END_PICK`]).
+    WallEnd(usize, usize),
     /// The leader's target disk.
     Target,
     /// Nothing: the pointer pans.
     Empty,
 }
+
+/// Least distance (world units) at which a wall's end is picked, for thin walls.
+pub const WALL_END_PICK: f64 = 0.6;
 
 /// Whether the leader's target disk (at least 1 unit around) is under `world`.
 pub fn target_under(world: Vec2, snapshot: &SimSnapshot) -> bool {
@@ -45,6 +51,17 @@ pub fn pick(world: Vec2, snapshot: &SimSnapshot) -> Pick {
         Pick::Boid(index)
     } else if let Some(k) = model.obstacles.iter().position(|o| near(o[0], o[1], o[2])) {
         Pick::Obstacle(k)
+    } else if let Some((k, end)) = model.walls.iter().enumerate().find_map(|(k, w)| {
+        let radius = w[4].max(WALL_END_PICK);
+        if near(w[0], w[1], radius) {
+            Some((k, 0))
+        } else if near(w[2], w[3], radius) {
+            Some((k, 1))
+        } else {
+            None
+        }
+    }) {
+        Pick::WallEnd(k, end)
     } else if target_under(world, snapshot) {
         Pick::Target
     } else {
@@ -59,6 +76,8 @@ pub enum Drag {
     Pan,
     /// Obstacle k (0-based).
     Obstacle(usize),
+    /// End `end` of wall k (0-based).
+    WallEnd(usize, usize),
     /// The leader's target.
     Target,
 }
@@ -79,6 +98,7 @@ impl SceneDrag {
             Pick::Boid(_) if on_target => Some(Drag::Target),
             Pick::Boid(_) => None,
             Pick::Obstacle(k) => Some(Drag::Obstacle(k)),
+            Pick::WallEnd(k, end) => Some(Drag::WallEnd(k, end)),
             Pick::Target => Some(Drag::Target),
             Pick::Empty => Some(Drag::Pan),
         };
@@ -88,7 +108,10 @@ impl SceneDrag {
 
     /// The pointer moved to `world` (an obstacle or target drag remembers it).
     pub fn moved(&mut self, world: Vec2) {
-        if matches!(self.drag, Some(Drag::Obstacle(_) | Drag::Target)) {
+        if matches!(
+            self.drag,
+            Some(Drag::Obstacle(_) | Drag::WallEnd(..) | Drag::Target)
+        ) {
             self.pending = Some(world);
         }
     }
@@ -117,6 +140,15 @@ impl SceneDrag {
                 let position = obstacle_drag_stop(params, state, k, cursor)?;
                 let obstacle = edited.obstacles.get_mut(k)?;
                 [obstacle.x, obstacle.y] = position;
+            }
+            Drag::WallEnd(k, end) => {
+                let position = wall_end_drag_stop(params, state, k, end, cursor)?;
+                let wall = edited.walls.get_mut(k)?;
+                if end == 0 {
+                    wall.from = position;
+                } else {
+                    wall.to = position;
+                }
             }
             Drag::Target => [edited.target.x, edited.target.y] = cursor,
             Drag::Pan => return None,
@@ -209,6 +241,43 @@ mod tests {
         drag.release();
         drag.moved(Vec2::new(30.0, 30.0));
         assert_eq!(drag.take_edit(&params, &scenario.initial_state), None);
+    }
+
+    #[test]
+    fn a_wall_end_is_picked_and_dragged_up_to_the_margin_outside_the_flock() {
+        let scenario = crate::config::builtin("tunnel").unwrap().unwrap();
+        let snapshot = SimRunner::new(scenario.clone()).unwrap().snapshot();
+        assert_eq!(pick(Vec2::new(20.2, 26.1), &snapshot), Pick::WallEnd(0, 0));
+        assert_eq!(pick(Vec2::new(35.0, 22.0), &snapshot), Pick::WallEnd(1, 1));
+        assert_eq!(pick(Vec2::new(27.0, 26.0), &snapshot), Pick::Empty);
+        let params = scenario.scenario.params.clone();
+        let state = &scenario.initial_state;
+        let mut drag = SceneDrag::default();
+        assert_eq!(
+            drag.press(Pick::WallEnd(0, 0), false),
+            Some(Drag::WallEnd(0, 0))
+        );
+        // Towards boid 2 at (8, 27): the end stops where the wall's ring is
+        // DRAG_MARGIN from the nearest boid.
+        drag.moved(Vec2::new(8.0, 27.0));
+        let edited = drag.take_edit(&params, state).expect("moved");
+        let from = edited.walls[0].from;
+        assert!(from[0] > 8.0 && from[0] < 20.0, "{from:?}");
+        assert_eq!(edited.walls[0].to, params.walls[0].to);
+        let model = edited.validate(10).unwrap();
+        model.check_domain(state).expect("still inside the domain");
+        let nearest = state
+            .chunks_exact(crate::sim::state::BOID_DIM)
+            .map(|boid| {
+                let [ox, oy] = crate::sim::wall::offset(&model.walls[0], [boid[0], boid[1]]);
+                ox.hypot(oy) - model.wall_rings[0]
+            })
+            .fold(f64::INFINITY, f64::min);
+        let margin = crate::sim::drag::DRAG_MARGIN;
+        assert!(
+            (margin - 1e-9..margin + 1e-3).contains(&nearest),
+            "{nearest}"
+        );
     }
 
     #[test]

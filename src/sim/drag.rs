@@ -28,23 +28,84 @@ pub fn obstacle_drag_stop(
     k: usize,
     cursor: [f64; 2],
 ) -> Option<[f64; 2]> {
-    let boid_count = state.len() / BOID_DIM;
     let start = params.obstacles.get(k).map(|o| [o.x, o.y])?;
+    drag_stop(
+        params,
+        state,
+        [start, cursor],
+        |moved, position| {
+            if let Some(obstacle) = moved.obstacles.get_mut(k) {
+                [obstacle.x, obstacle.y] = position;
+            }
+        },
+        |model, boid| {
+            let ring = model.obstacle_rings.get(k).copied().unwrap_or(0.0);
+            model
+                .obstacles
+                .get(k)
+                .is_some_and(|o| (boid[0] - o[0]).hypot(boid[1] - o[1]) - ring >= DRAG_MARGIN)
+        },
+    )
+}
+
+/// How far end `end` (0: `from`, 1: `to`) of wall `k` may be dragged towards
+/// `cursor`, by the rule of [`obstacle_drag_stop`]: every boid stays
+/// [`DRAG_MARGIN`] outside the wall's ring (measured to the moved segment).
+pub fn wall_end_drag_stop(
+    params: &SimParams,
+    state: &[f64],
+    k: usize,
+    end: usize,
+    cursor: [f64; 2],
+) -> Option<[f64; 2]> {
+    let wall = params.walls.get(k)?;
+    let start = if end == 0 { wall.from } else { wall.to };
+    drag_stop(
+        params,
+        state,
+        [start, cursor],
+        |moved, position| {
+            if let Some(wall) = moved.walls.get_mut(k) {
+                if end == 0 {
+                    wall.from = position;
+                } else {
+                    wall.to = position;
+                }
+            }
+        },
+        |model, boid| {
+            let ring = model.wall_rings.get(k).copied().unwrap_or(0.0);
+            model.walls.get(k).is_some_and(|wall| {
+                let [ox, oy] = crate::sim::wall::offset(wall, boid);
+                ox.hypot(oy) - ring >= DRAG_MARGIN
+            })
+        },
+    )
+}
+
+/// The bisection of the drag stops: the point of `start`–`cursor` closest to
+/// the cursor at which `apply` gives valid parameters, `state` lies in their
+/// domain and `clear(model, boid position)` holds for every boid.
+fn drag_stop(
+    params: &SimParams,
+    state: &[f64],
+    [start, cursor]: [[f64; 2]; 2],
+    apply: impl Fn(&mut SimParams, [f64; 2]),
+    clear: impl Fn(&crate::sim::Model, [f64; 2]) -> bool,
+) -> Option<[f64; 2]> {
+    let boid_count = state.len() / BOID_DIM;
     let mut moved = params.clone();
     let mut valid_at = |t: f64| {
         let position = [
             start[0] + t * (cursor[0] - start[0]),
             start[1] + t * (cursor[1] - start[1]),
         ];
-        if let Some(obstacle) = moved.obstacles.get_mut(k) {
-            [obstacle.x, obstacle.y] = position;
-        }
+        apply(&mut moved, position);
         let valid = moved.validate(boid_count).is_ok_and(|model| {
-            let ring = model.obstacle_rings.get(k).copied().unwrap_or(0.0);
             model.check_domain(state).is_ok()
-                && state.chunks_exact(BOID_DIM).all(|boid| {
-                    (boid[X] - position[0]).hypot(boid[Y] - position[1]) - ring >= DRAG_MARGIN
-                })
+                && state
+                    .chunks_exact(BOID_DIM)
+                    .all(|boid| clear(&model, [boid[X], boid[Y]]))
         });
         (valid, position)
     };

@@ -15,7 +15,9 @@ use crate::render::extract::Style;
 use crate::runner::{RunMode, SPEED_SLIDER_RANGE, SimCommand, SimSnapshot};
 use crate::sim::params::FormationRotate;
 use crate::sim::params::spec::{self, ParamSpec, Section, Slot};
-use crate::sim::params::{OBSTACLE_RADIUS_RANGE, Obstacle, PerBoid, PerPair};
+use crate::sim::params::{
+    OBSTACLE_RADIUS_RANGE, Obstacle, PerBoid, PerPair, WALL_HALF_THICKNESS_RANGE, Wall,
+};
 use crate::sim::problem::Validity;
 use crate::sim::{Attraction, FormationPreset, FormationSpec, Method, SimParams};
 use crate::ui::dialogs::DialogPurpose;
@@ -652,6 +654,70 @@ pub fn obstacles_ui(ui: &mut egui::Ui, state: &mut UiState) {
             if ui.button("add obstacle").clicked() {
                 let (x, y) = (state.params.target.x - 10.0, state.params.target.y + 8.0);
                 state.params.obstacles.push(Obstacle { x, y, radius: 1.5 });
+            }
+        });
+    for note in notes {
+        state.message(note, Level::Refusal);
+    }
+}
+
+/// Walls: end points and half-thickness, add and remove.
+pub fn walls_ui(ui: &mut egui::Ui, state: &mut UiState) {
+    let mut notes = Vec::new();
+    egui::CollapsingHeader::new("Walls")
+        .default_open(false)
+        .show(ui, |ui| {
+            let walls = &mut state.params.walls;
+            let mut remove = None;
+            let coordinate = -1e6..=1e6;
+            for (index, wall) in walls.iter_mut().enumerate() {
+                ui.horizontal_wrapped(|ui| {
+                    ui.label(format!("{}", index + 1));
+                    let [from_x, from_y] = &mut wall.from;
+                    let [to_x, to_y] = &mut wall.to;
+                    let fields = [
+                        ("from x", from_x, Validity::Finite, &coordinate),
+                        ("from y", from_y, Validity::Finite, &coordinate),
+                        ("to x", to_x, Validity::Finite, &coordinate),
+                        ("to y", to_y, Validity::Finite, &coordinate),
+                        (
+                            "h",
+                            &mut wall.half_thickness,
+                            Validity::Positive,
+                            &WALL_HALF_THICKNESS_RANGE,
+                        ),
+                    ];
+                    for (axis, value, valid, drag) in fields {
+                        let name = format!("wall {} {axis}", index + 1);
+                        let rule = NumberRule {
+                            name: &name,
+                            valid: &valid,
+                            drag,
+                            mixed: false,
+                        };
+                        let (response, edit) = number_field(ui, value, rule);
+                        // Shown short; named in full for screen readers and tests.
+                        let label = ui.label(axis);
+                        response.labelled_by(label.id);
+                        notes.extend(edit.refused);
+                    }
+                    if ui.button("remove").clicked() {
+                        remove = Some(index);
+                    }
+                });
+            }
+            if let Some(index) = remove {
+                walls.remove(index);
+            }
+            if ui.button("add wall").clicked() {
+                // Short of the target, across the way in (a live edit: refused
+                // if it would cross a boid's ring).
+                let (x, y) = (state.params.target.x - 10.0, state.params.target.y + 8.0);
+                state.params.walls.push(Wall {
+                    from: [x - 3.0, y],
+                    to: [x + 3.0, y],
+                    half_thickness: 0.25,
+                });
             }
         });
     for note in notes {

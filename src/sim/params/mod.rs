@@ -106,6 +106,9 @@ impl Default for Target {
 /// The panel's range of obstacle radii (length units; the model needs > 0).
 pub const OBSTACLE_RADIUS_RANGE: std::ops::RangeInclusive<f64> = 0.05..=20.0;
 
+/// The panel's range of wall half-thicknesses (length units; the model needs > 0).
+pub const WALL_HALF_THICKNESS_RANGE: std::ops::RangeInclusive<f64> = 0.01..=10.0;
+
 /// A fixed disk-shaped obstacle (paper Definition 3.1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
