@@ -101,7 +101,7 @@ pub struct BuiltinScenario {
 }
 
 /// The scenarios of `assets/scenarios/`, embedded so the binary runs from any directory.
-pub const BUILTIN_SCENARIOS: [BuiltinScenario; 9] = [
+pub const BUILTIN_SCENARIOS: [BuiltinScenario; 10] = [
     BuiltinScenario {
         name: "arrowhead",
         text: include_str!("../assets/scenarios/arrowhead.toml"),
@@ -137,6 +137,10 @@ pub const BUILTIN_SCENARIOS: [BuiltinScenario; 9] = [
     BuiltinScenario {
         name: "tunnel",
         text: include_str!("../assets/scenarios/tunnel.toml"),
+    },
+    BuiltinScenario {
+        name: "crossing",
+        text: include_str!("../assets/scenarios/crossing.toml"),
     },
 ];
 

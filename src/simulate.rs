@@ -78,6 +78,9 @@ pub struct Summary {
     pub L_final: f64,
     /// Largest rise of L between consecutive accepted steps.
     pub max_L_increase: f64,
+    /// Largest ∂L/∂t over the accepted steps: how fast the moving obstacles
+    /// alone raised L (null when no obstacle moves; dL/dt = −Σ δ v² + ∂L/∂t).
+    pub max_dL_dt_motion: Option<f64>,
     /// Formation error at `t_end`: max over followers of the distance to the ghost target.
     pub final_formation_error: f64,
     /// Leader's distance from its target centre at `t_end`.
@@ -243,6 +246,10 @@ fn summarize(
         L_initial: initial_lyapunov,
         L_final: flock.lyapunov(),
         max_L_increase: metrics.max_l_increase,
+        max_dL_dt_motion: flock
+            .model()
+            .moving()
+            .then_some(metrics.max_l_rate_from_motion),
         final_formation_error: metrics.formation_error,
         final_leader_distance: metrics.leader_distance,
         passages: metrics.passages.clone(),

@@ -54,11 +54,7 @@ fn generate_writes_a_valid_flock_of_any_size() {
 fn adding_and_removing_obstacles_keeps_the_default_gains_valid() {
     let valid = common::builtin("arrowhead");
     let mut params = valid.scenario.params.clone();
-    params.obstacles.push(Obstacle {
-        x: 40.0,
-        y: 35.0,
-        radius: 1.0,
-    });
+    params.obstacles.push(Obstacle::fixed(40.0, 35.0, 1.0));
     let model = params.validate(10).unwrap();
     assert_eq!(model.alpha.len(), 10 * 3, "α covers the new obstacle");
     params.obstacles.clear();

@@ -49,7 +49,11 @@ pub fn pick(world: Vec2, snapshot: &SimSnapshot) -> Pick {
         .position(|b| near(b.state.x, b.state.y, model.protective_radius))
     {
         Pick::Boid(index)
-    } else if let Some(k) = model.obstacles.iter().position(|o| near(o[0], o[1], o[2])) {
+    } else if let Some(k) = model
+        .obstacles_at(snapshot.sim_time_secs)
+        .iter()
+        .position(|o| near(o[0], o[1], o[2]))
+    {
         Pick::Obstacle(k)
     } else if let Some((k, end)) = model.walls.iter().enumerate().find_map(|(k, w)| {
         let radius = w[4].max(WALL_END_PICK);

@@ -20,7 +20,7 @@ use crate::render::gpu_data::{
 };
 use crate::render::text::{self, Align, TextRun};
 use crate::runner::{Prediction, SimSnapshot};
-use crate::sim::model::BetaTable;
+use crate::sim::model::{BetaTable, Motion};
 use crate::sim::potential::{field_at, flock_field_at};
 use crate::sim::state::BOID_DIM;
 use crate::sim::{Attraction, Model};
@@ -404,13 +404,15 @@ pub fn boid_position(snapshot: &SimSnapshot, index: usize) -> Option<Vec2> {
     Some(Vec2::new(boid.state.x as f32, boid.state.y as f32)).filter(|p| p.is_finite())
 }
 
-/// The state vector of a snapshot's boids.
+/// The state vector of a snapshot: its boids, then ψ and the clock where the model has them.
 pub fn state_of(snapshot: &SimSnapshot) -> Vec<f64> {
-    snapshot
+    let mut state: Vec<f64> = snapshot
         .boids
         .iter()
         .flat_map(|boid| boid.state.to_array())
-        .collect()
+        .collect();
+    state.extend_from_slice(&snapshot.extra_state);
+    state
 }
 
 /// What the scene spans: initial boids, targets (with the final ghost
@@ -600,7 +602,9 @@ pub fn extract(
             alpha_wall: model.alpha_wall.get(i * wall_count).copied().unwrap_or(0.0) as f32,
         });
     }
-    for (obstacle, ring) in model.obstacles.iter().zip(&model.obstacle_rings) {
+    // Moving obstacles where they are at the snapshot's time.
+    let obstacles_now = model.obstacles_at(snapshot.sim_time_secs);
+    for (obstacle, ring) in obstacles_now.iter().zip(&model.obstacle_rings) {
         frame.field_obstacles.push(FieldObstacle {
             center: [obstacle[0] as f32, obstacle[1] as f32],
             ring2: (ring * ring) as f32,
@@ -654,7 +658,8 @@ pub fn extract(
     };
 
     let palette = Palette::of(view.style);
-    for (obstacle, ring_radius) in model.obstacles.iter().zip(&model.obstacle_rings) {
+    moving_obstacle_paths(shapes, model, snapshot.sim_time_secs, line, &palette);
+    for (obstacle, ring_radius) in obstacles_now.iter().zip(&model.obstacle_rings) {
         let center = v2(obstacle[0], obstacle[1]);
         shapes.push(world(
             center,
@@ -911,6 +916,69 @@ fn capsule_outline(
 }
 
 /// A world-space segment `thickness` wide.
+/// Where each moving obstacle goes: its path (a line 30 s on, the bounce's
+/// segment, the orbit's circle) faintly, under the disk, and an arrow of
+/// what it covers in the next 2 s from its avoidance ring.
+fn moving_obstacle_paths(
+    shapes: &mut Vec<ShapeInstance>,
+    model: &Model,
+    t: f64,
+    line: f32,
+    palette: &Palette,
+) {
+    let v2 = |p: [f64; 2]| Vec2::new(p[0] as f32, p[1] as f32);
+    let faint = linear_rgba(palette.ink, 0.3);
+    let strong = linear_rgba(palette.ink, 0.85);
+    for (k, motion) in model.obstacle_motion.iter().enumerate() {
+        let Some(([x, y, radius], velocity)) = model.obstacle_at(k, t) else {
+            continue;
+        };
+        let start = model.obstacles[k];
+        match *motion {
+            Motion::Fixed => continue,
+            Motion::Linear { velocity } => shapes.push(world_segment(
+                v2([start[0], start[1]]),
+                v2([x + velocity[0] * 30.0, y + velocity[1] * 30.0]),
+                line,
+                faint,
+            )),
+            Motion::Bounce { to, .. } => {
+                shapes.push(world_segment(v2([start[0], start[1]]), v2(to), line, faint));
+            }
+            Motion::Orbit { centre, radius, .. } => {
+                const SIDES: usize = 64;
+                let point = |j: usize| {
+                    let angle = std::f64::consts::TAU * j as f64 / SIDES as f64;
+                    v2([
+                        centre[0] + radius * angle.cos(),
+                        centre[1] + radius * angle.sin(),
+                    ])
+                };
+                for j in 0..SIDES {
+                    shapes.push(world_segment(point(j), point(j + 1), line, faint));
+                }
+            }
+        }
+        let speed = velocity[0].hypot(velocity[1]);
+        if speed > 0.0 && speed.is_finite() {
+            let (ux, uy) = (velocity[0] / speed, velocity[1] / speed);
+            let edge = model.obstacle_rings.get(k).copied().unwrap_or(radius);
+            let from = [x + ux * edge, y + uy * edge];
+            let tip = [from[0] + velocity[0] * 2.0, from[1] + velocity[1] * 2.0];
+            shapes.push(world_segment(v2(from), v2(tip), 2.0 * line, strong));
+            // The head: two short strokes back from the tip.
+            let head = (0.25 * speed * 2.0).clamp(0.3, 1.0);
+            for side in [-1.0, 1.0] {
+                let back = [
+                    tip[0] - head * (ux * 0.8 - side * uy * 0.6),
+                    tip[1] - head * (uy * 0.8 + side * ux * 0.6),
+                ];
+                shapes.push(world_segment(v2(tip), v2(back), 2.0 * line, strong));
+            }
+        }
+    }
+}
+
 fn world_segment(from: Vec2, to: Vec2, thickness: f32, color: [f32; 4]) -> ShapeInstance {
     let delta = to - from;
     ShapeInstance {

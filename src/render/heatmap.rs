@@ -508,17 +508,17 @@ mod tests {
 
         let snapshot = scene.snapshot();
         let model = snapshot.model.as_deref().unwrap();
-        let state: Vec<f64> = snapshot
-            .boids
-            .iter()
-            .flat_map(|b| b.state.to_array())
-            .collect();
+        let state = crate::render::extract::state_of(snapshot);
         let [sx, sy] = frame.field_params.world_from_ndc_scale.map(f64::from);
         let [ox, oy] = frame.field_params.world_from_ndc_offset.map(f64::from);
         // Distance from p to the nearest ring edge that counts for this mode.
         let ring_distance = |p: [f64; 2]| {
             let mut nearest = f64::INFINITY;
-            for (o, ring) in model.obstacles.iter().zip(&model.obstacle_rings) {
+            for (o, ring) in model
+                .obstacles_at(snapshot.sim_time_secs)
+                .iter()
+                .zip(&model.obstacle_rings)
+            {
                 nearest = nearest.min(((p[0] - o[0]).hypot(p[1] - o[1]) - ring).abs());
             }
             for (wall, ring) in model.walls.iter().zip(&model.wall_rings) {
@@ -660,6 +660,22 @@ mod tests {
                 }
             }
             compare_with(gpu, &uniform, 15.0, FieldMode::Flock, false);
+        }
+    }
+
+    /// `crossing` at t = 20 and 30: the moving disk where it is then (on the
+    /// flock's way), in the GPU field as in the CPU's.
+    #[test]
+    fn gpu_field_equals_cpu_field_with_a_moving_obstacle() {
+        let scenario = builtin("crossing");
+        assert!(scenario.model.moving());
+        for (backend, gpu) in gpus() {
+            eprintln!("backend {backend}");
+            for t in [20.0, 30.0] {
+                for mode in [FieldMode::Boid(0), FieldMode::Flock] {
+                    compare(&gpu, &scenario, t, mode);
+                }
+            }
         }
     }
 }

@@ -690,10 +690,16 @@ impl SimRunner {
             speed: self.speed,
             steps_per_sec: self.steps_per_sec,
             lyapunov: flock.lyapunov(),
+            lyapunov_rate: flock.lyapunov_rate_parts(),
             boids,
             model: Some(self.model.clone()),
             params: Some(self.params.clone()),
             schedule: Some(self.scenario.schedule.clone()),
+            extra_state: flock
+                .state()
+                .get(crate::sim::state::BOID_DIM * flock.model().boid_count..)
+                .unwrap_or_default()
+                .to_vec(),
             scenario_params: Some(self.scenario_params.clone()),
             clearance: {
                 let (obstacle, boid) = flock.clearances();

@@ -67,12 +67,16 @@ pub struct SimSnapshot {
     pub steps_per_sec: f64,
     /// L at the current state.
     pub lyapunov: f64,
+    /// dL/dt now, as (the controls' dissipation ≤ 0, ∂L/∂t of the moving obstacles).
+    pub lyapunov_rate: (f64, f64),
     /// The boids, leader first.
     pub boids: Vec<BoidSnapshot>,
     /// The dense model in force (obstacles, gains, r_v …).
     pub model: Option<Arc<Model>>,
     /// The live parameters in force.
     pub params: Option<Arc<SimParams>>,
+    /// The state's entries after the boids' (ψ, the clock τ), if the model has them.
+    pub extra_state: Vec<f64>,
     /// The scenario's scheduled events (`[[events]]`), all of them.
     pub schedule: Option<Arc<crate::sim::Schedule>>,
     /// The parameters the scenario was loaded with (what "reset values" goes back to).

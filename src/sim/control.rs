@@ -38,6 +38,12 @@ pub fn derivative(
             d[OMEGA] = eta;
         }
     }
+    if let Some(clock) = model.clock_index()
+        && let Some(d) = out.get_mut(clock)
+    {
+        // τ' = 1: the clock of the moving obstacles.
+        *d = 1.0;
+    }
     if let crate::sim::model::Rotation::Formation { rate, .. } = model.rotation {
         // ψ' = −k_ψ ∂L/∂ψ: the formation heading descends L.
         if let Some(d) = out.get_mut(BOID_DIM * model.boid_count) {
@@ -51,18 +57,24 @@ pub fn derivative(
 /// f_3i θ̇_i + f_4i v_i σ_i + f_5i ω_i η_i (+ ∂L/∂ψ ψ' with a turning formation).
 /// Equals −Σ (δ_i1 v_i² + δ_i2 ω_i²) (− k_ψ (∂L/∂ψ)²).
 pub fn lyapunov_rate(model: &Model, state: &[f64], ws: &Workspace, derivative: &[f64]) -> f64 {
-    let psi = derivative
-        .get(BOID_DIM * model.boid_count)
+    let psi = model
+        .psi_index()
+        .and_then(|index| derivative.get(index))
         .map_or(0.0, |d| ws.f_psi * d);
-    psi + (0..model.boid_count)
-        .map(|i| {
-            let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
-            let d = &derivative[BOID_DIM * i..BOID_DIM * (i + 1)];
-            ws.f1[i] * d[X]
-                + ws.f2[i] * d[Y]
-                + ws.f3[i] * d[THETA]
-                + ws.f4[i] * s[V] * d[V]
-                + ws.f5[i] * s[OMEGA] * d[OMEGA]
-        })
-        .sum::<f64>()
+    let clock = model
+        .clock_index()
+        .and_then(|index| derivative.get(index))
+        .map_or(0.0, |d| ws.f_tau * d);
+    psi + clock
+        + (0..model.boid_count)
+            .map(|i| {
+                let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
+                let d = &derivative[BOID_DIM * i..BOID_DIM * (i + 1)];
+                ws.f1[i] * d[X]
+                    + ws.f2[i] * d[Y]
+                    + ws.f3[i] * d[THETA]
+                    + ws.f4[i] * s[V] * d[V]
+                    + ws.f5[i] * s[OMEGA] * d[OMEGA]
+            })
+            .sum::<f64>()
 }

@@ -260,8 +260,11 @@ impl Model {
                 actual: s[OMEGA].abs(),
                 limit: self.omega_max,
             });
-            for (k, (obstacle, ring)) in self.obstacles.iter().zip(&self.obstacle_rings).enumerate()
-            {
+            let time = self.time_of(state);
+            for (k, ring) in self.obstacle_rings.iter().enumerate() {
+                let Some((obstacle, _)) = self.obstacle_at(k, time) else {
+                    continue;
+                };
                 let distance = (s[X] - obstacle[0]).hypot(s[Y] - obstacle[1]);
                 barriers.push(DomainViolation {
                     boid: i,

@@ -349,10 +349,12 @@ impl FieldJacobian {
         jacobian: &mut DMatrix<f64>,
     ) -> Result<(), DomainViolation> {
         let len = y.len();
-        if model.rotation != crate::sim::model::Rotation::Fixed {
+        if model.rotation != crate::sim::model::Rotation::Fixed || model.moving() {
             // A turning formation couples every follower to the leader's
-            // heading (or ψ): the sums above do not cover it, so every
-            // column is a full evaluation.
+            // heading (or ψ), and moving obstacles add the clock's column
+            // (∂F/∂t, which a Rosenbrock step of the non-autonomous system
+            // needs): the sums above cover neither, so every column is a
+            // full evaluation.
             self.full_evaluations += len as u64 + 1;
             *jacobian = dense_forward_difference(model, y)?;
             return Ok(());

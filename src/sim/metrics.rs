@@ -92,6 +92,8 @@ pub struct Metrics {
     pub max_abs_omega: f64,
     /// Largest rise of L between consecutive accepted steps (0 if it never rose).
     pub max_l_increase: f64,
+    /// Largest ∂L/∂t seen, the moving obstacles' share of dL/dt (0 when none moves).
+    pub max_l_rate_from_motion: f64,
     /// Start of the current stretch in which the flock is converged, if any.
     pub converged_since: Option<f64>,
     /// Current formation error: max over followers of the distance to the ghost target.
@@ -115,7 +117,7 @@ impl Metrics {
     /// Empty metrics for a model.
     pub fn new(model: &Model) -> Self {
         let n = model.boid_count;
-        let passages = if model.obstacle_count() == 0 {
+        let passages = if model.fixed_obstacles().next().is_none() {
             Vec::new()
         } else {
             (0..n)
@@ -134,6 +136,7 @@ impl Metrics {
             max_abs_v: 0.0,
             max_abs_omega: 0.0,
             max_l_increase: 0.0,
+            max_l_rate_from_motion: 0.0,
             converged_since: None,
             formation_error: 0.0,
             leader_distance: 0.0,
@@ -161,6 +164,7 @@ impl Metrics {
             self.max_l_increase = self.max_l_increase.max(ws.lyapunov - self.lyapunov);
         }
         self.lyapunov = ws.lyapunov;
+        self.max_l_rate_from_motion = self.max_l_rate_from_motion.max(ws.f_tau);
         self.min_obstacle_clearance = self.min_obstacle_clearance.min(ws.min_obstacle_clearance);
         self.min_wall_clearance = self.min_wall_clearance.min(ws.min_wall_clearance);
         if ws.min_pair_v.is_finite() {
@@ -196,18 +200,11 @@ impl Metrics {
         };
 
         if !self.passages.is_empty() {
-            let m = model.obstacle_count() as f64;
-            let line_x = model.obstacles.iter().map(|o| o[0]).sum::<f64>() / m;
-            let top = model
-                .obstacles
-                .iter()
-                .map(|o| o[1])
-                .fold(f64::NEG_INFINITY, f64::max);
-            let bottom = model
-                .obstacles
-                .iter()
-                .map(|o| o[1])
-                .fold(f64::INFINITY, f64::min);
+            // The passage line is the fixed disks' (a moving disk is not a gate).
+            let fixed: Vec<[f64; 3]> = model.fixed_obstacles().collect();
+            let line_x = fixed.iter().map(|o| o[0]).sum::<f64>() / fixed.len() as f64;
+            let top = fixed.iter().map(|o| o[1]).fold(f64::NEG_INFINITY, f64::max);
+            let bottom = fixed.iter().map(|o| o[1]).fold(f64::INFINITY, f64::min);
             if self.started && self.previous_x.len() == n {
                 for (i, passage) in self.passages.iter_mut().enumerate() {
                     let (x0, y0) = (self.previous_x[i], self.previous_y[i]);

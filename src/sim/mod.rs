@@ -46,6 +46,21 @@ pub use state::BoidState;
 pub enum SimError {
     /// The integrator could not stay inside D(L) or meet its tolerance.
     Integrate(IntegrateError),
+    /// The integrator could not stay inside D(L) while a moving obstacle
+    /// closed in on a boid: it ran into the flock faster than the controls
+    /// could take the boid away.
+    Overrun {
+        /// What the integrator found.
+        cause: IntegrateError,
+        /// The moving obstacle nearest a boid's ring (0-based).
+        obstacle: usize,
+        /// That boid (0-based).
+        boid: usize,
+        /// The obstacle's speed then (length units / s).
+        speed: f64,
+        /// The boid's clearance from the obstacle's ring then.
+        clearance: f64,
+    },
     /// A scheduled event could not apply (the run stops at its time).
     Event {
         /// When (s).
@@ -59,6 +74,20 @@ impl fmt::Display for SimError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::Integrate(error) => error.fmt(f),
+            Self::Overrun {
+                cause,
+                obstacle,
+                boid,
+                speed,
+                clearance,
+            } => write!(
+                f,
+                "{cause}; moving obstacle {} (speed {speed:.3}) is {clearance:.3e} from boid {}'s ring: \
+                 it runs into the flock faster than the controls can take the boid away \
+                 (slow the obstacle, change its path, or raise limits.v_max)",
+                obstacle + 1,
+                boid + 1
+            ),
             Self::Event { message, .. } => f.write_str(message),
         }
     }
@@ -257,7 +286,7 @@ impl Flock {
         mut state: Vec<f64>,
         time_secs: f64,
     ) -> Result<Self, DomainViolation> {
-        model.adapt_state(&mut state);
+        model.adapt_state(&mut state, time_secs);
         model.check_domain(&state)?;
         let integrator = Integrator::new(&model, &state)?;
         let mut metrics = Metrics::new(&model);
@@ -422,6 +451,26 @@ impl Flock {
         self.integrator.workspace().lyapunov
     }
 
+    /// dL/dt at the current state in its two parts: the controls' dissipation
+    /// −Σ (δ_i1 v_i² + δ_i2 ω_i²) (− k_ψ (∂L/∂ψ)² with a turning formation),
+    /// never positive, and ∂L/∂t, the moving obstacles' share (0 when none moves).
+    pub fn lyapunov_rate_parts(&self) -> (f64, f64) {
+        let model = self.model();
+        let state = self.state();
+        let ws = self.evaluation();
+        let mut dissipation = 0.0;
+        for i in 0..model.boid_count {
+            let s = &state[state::BOID_DIM * i..state::BOID_DIM * (i + 1)];
+            dissipation -= model.delta1[i] * s[state::V] * s[state::V]
+                + model.delta2[i] * s[state::OMEGA] * s[state::OMEGA];
+        }
+        if let model::Rotation::Formation { rate, .. } = model.rotation {
+            dissipation -= rate * ws.f_psi * ws.f_psi;
+        }
+        let explicit = if model.moving() { ws.f_tau } else { 0.0 };
+        (dissipation, explicit)
+    }
+
     /// The evaluation (gradient, controls σ and η, targets) at the current state.
     pub fn evaluation(&self) -> &Workspace {
         self.integrator.workspace()
@@ -445,12 +494,15 @@ impl Flock {
         self.apply_due_events()?;
         let event_at = self.next_event_secs();
         let max_step_secs = max_step_secs.min(self.until_next_event());
-        let taken = self.integrator.step(
-            &self.model,
-            &mut self.state,
-            &mut self.time_secs,
-            max_step_secs,
-        )?;
+        let taken = self
+            .integrator
+            .step(
+                &self.model,
+                &mut self.state,
+                &mut self.time_secs,
+                max_step_secs,
+            )
+            .map_err(|cause| self.explain_stop(cause))?;
         self.last_step_secs = taken;
         self.metrics.observe(
             &self.model,
@@ -466,6 +518,40 @@ impl Flock {
             self.apply_due_events()?;
         }
         Ok(taken)
+    }
+
+    /// The integrator's stop, with the moving obstacle to blame when one is
+    /// within 1e-3 of a boid's ring.
+    fn explain_stop(&self, cause: IntegrateError) -> SimError {
+        let model = &self.model;
+        let t = self.time_secs;
+        let mut nearest: Option<(usize, usize, f64, f64)> = None;
+        for (k, motion) in model.obstacle_motion.iter().enumerate() {
+            if *motion == model::Motion::Fixed {
+                continue;
+            }
+            let Some(([ox, oy, radius], velocity)) = model.obstacle_at(k, t) else {
+                continue;
+            };
+            for i in 0..model.boid_count {
+                let x = self.state[state::BOID_DIM * i + state::X];
+                let y = self.state[state::BOID_DIM * i + state::Y];
+                let clearance = (x - ox).hypot(y - oy) - (radius + model.protective_radius);
+                if nearest.is_none_or(|(_, _, _, c)| clearance < c) {
+                    nearest = Some((k, i, velocity[0].hypot(velocity[1]), clearance));
+                }
+            }
+        }
+        match nearest {
+            Some((obstacle, boid, speed, clearance)) if clearance < 1e-3 => SimError::Overrun {
+                cause,
+                obstacle,
+                boid,
+                speed,
+                clearance,
+            },
+            _ => SimError::Integrate(cause),
+        }
     }
 
     /// Advances to exactly `time_secs` (the last step is clipped to land on it).
@@ -517,7 +603,7 @@ impl Flock {
         }
         // Turning on a formation heading adds ψ to the state, turning it off drops it.
         let mut state = self.state.clone();
-        model.adapt_state(&mut state);
+        model.adapt_state_from(&mut state, Some(&self.model), self.time_secs);
         model.check_domain(&state)?;
         let mut integrator = self.integrator.clone();
         integrator.restart(&model, &state)?;

@@ -109,6 +109,8 @@ pub struct Model {
     pub obstacles: Vec<[f64; 3]>,
     /// Avoidance-ring radius ro_k + r_v of each obstacle.
     pub obstacle_rings: Vec<f64>,
+    /// How each obstacle moves; `obstacles` holds where it is at t = 0.
+    pub obstacle_motion: Vec<Motion>,
     /// α_ik at `i * m + k`.
     pub alpha: Vec<f64>,
     /// Wall segments as (a_x, a_y, b_x, b_y, h): end points and half-thickness (see `sim::wall`).
@@ -151,9 +153,62 @@ impl Model {
         self.walls.len()
     }
 
-    /// Length of the state vector: five per boid, plus ψ with a turning formation.
+    /// Whether an obstacle moves: then L depends on t, and the state carries
+    /// the clock τ (τ' = 1) as its last entry, so every evaluation knows t.
+    pub fn moving(&self) -> bool {
+        self.obstacle_motion.iter().any(|m| *m != Motion::Fixed)
+    }
+
+    /// The state index of the formation heading ψ, if the model has one.
+    pub fn psi_index(&self) -> Option<usize> {
+        (self.rotation.extra_states() == 1).then_some(crate::sim::state::BOID_DIM * self.boid_count)
+    }
+
+    /// The state index of the clock τ, if an obstacle moves.
+    pub fn clock_index(&self) -> Option<usize> {
+        self.moving()
+            .then_some(crate::sim::state::BOID_DIM * self.boid_count + self.rotation.extra_states())
+    }
+
+    /// The time a state is at (its clock; 0 for a model without moving obstacles).
+    pub fn time_of(&self, state: &[f64]) -> f64 {
+        self.clock_index()
+            .and_then(|index| state.get(index).copied())
+            .unwrap_or(0.0)
+    }
+
+    /// Obstacle k as (o_k1, o_k2, ro_k) at time `t`, and its velocity.
+    pub fn obstacle_at(&self, k: usize, t: f64) -> Option<([f64; 3], [f64; 2])> {
+        let [x, y, radius] = *self.obstacles.get(k)?;
+        let motion = self.obstacle_motion.get(k).copied().unwrap_or_default();
+        let ([ox, oy], velocity) = motion.at([x, y], t);
+        Some(([ox, oy, radius], velocity))
+    }
+
+    /// The obstacles that do not move, as (o_k1, o_k2, ro_k).
+    pub fn fixed_obstacles(&self) -> impl Iterator<Item = [f64; 3]> + '_ {
+        self.obstacles
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| {
+                self.obstacle_motion.get(*k).copied().unwrap_or_default() == Motion::Fixed
+            })
+            .map(|(_, o)| *o)
+    }
+
+    /// Every obstacle as (o_k1, o_k2, ro_k) at time `t`.
+    pub fn obstacles_at(&self, t: f64) -> Vec<[f64; 3]> {
+        (0..self.obstacle_count())
+            .filter_map(|k| self.obstacle_at(k, t).map(|(o, _)| o))
+            .collect()
+    }
+
+    /// Length of the state vector: five per boid, plus ψ with a turning
+    /// formation, plus the clock τ when an obstacle moves.
     pub fn state_len(&self) -> usize {
-        crate::sim::state::BOID_DIM * self.boid_count + self.rotation.extra_states()
+        crate::sim::state::BOID_DIM * self.boid_count
+            + self.rotation.extra_states()
+            + usize::from(self.moving())
     }
 
     /// Whether boid `i` leads.
@@ -189,18 +244,41 @@ impl Model {
         self.final_theta.get(self.leader).copied().unwrap_or(0.0)
     }
 
-    /// Makes `state` this model's length: a formation heading ψ is added
-    /// (starting at the leader's heading: the formation faces where the leader
-    /// does) or dropped. A state of the right length is left as it is.
-    pub fn adapt_state(&self, state: &mut Vec<f64>) {
+    /// Makes `state` (at time `t`) this model's length: a formation heading ψ
+    /// is added (starting at the leader's heading: the formation faces where
+    /// the leader does) or dropped, and the clock τ = t is added or dropped.
+    /// A state of the right length keeps its ψ; its clock is set to `t`.
+    pub fn adapt_state(&self, state: &mut Vec<f64>, t: f64) {
+        self.adapt_state_from(state, None, t);
+    }
+
+    /// [`Model::adapt_state`] for a state laid out for `old` (a live edit):
+    /// its ψ is kept if both have one.
+    pub fn adapt_state_from(&self, state: &mut Vec<f64>, old: Option<&Model>, t: f64) {
         let boids = crate::sim::state::BOID_DIM * self.boid_count;
-        if state.len() == self.state_len() || state.len() < boids {
+        if state.len() < boids {
             return;
         }
+        if old.is_none() && state.len() == self.state_len() {
+            if let Some(clock) = self.clock_index()
+                && let Some(tau) = state.get_mut(clock)
+            {
+                *tau = t;
+            }
+            return;
+        }
+        let psi = match old {
+            Some(old) => old.psi_index().and_then(|index| state.get(index).copied()),
+            // Of unknown layout: ψ starts again at the leader's heading.
+            None => None,
+        };
         state.truncate(boids);
-        if self.rotation.extra_states() == 1 {
-            let leader_heading = self.leader_heading(state);
-            state.push(leader_heading);
+        if self.psi_index().is_some() {
+            let psi = psi.unwrap_or_else(|| self.leader_heading(state));
+            state.push(psi);
+        }
+        if self.moving() {
+            state.push(t);
         }
     }
 
@@ -261,6 +339,83 @@ impl Model {
         } else {
             let offset = self.offsets.get(i).copied().unwrap_or([0.0, 0.0]);
             [leader[0] - offset[0], leader[1] - offset[1]]
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+
+/// How an obstacle moves (`params.obstacles[k].velocity` / `orbit`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Motion {
+    /// It stays where it is (the paper's).
+    #[default]
+    Fixed,
+    /// o(t) = o(0) + v t.
+    Linear {
+        /// Velocity (length units / s).
+        velocity: [f64; 2],
+    },
+    /// Back and forth between o(0) and `to` at |v|: a triangle wave.
+    Bounce {
+        /// The other end.
+        to: [f64; 2],
+        /// Speed (length units / s, > 0).
+        speed: f64,
+    },
+    /// o(t) = c + r (cos(φ_0 + ω t), sin(φ_0 + ω t)), ω = 2π / period.
+    Orbit {
+        /// Centre.
+        centre: [f64; 2],
+        /// Radius.
+        radius: f64,
+        /// Angular rate (rad / s).
+        rate: f64,
+        /// Angle at t = 0.
+        phase: f64,
+    },
+}
+
+impl Motion {
+    /// Position and velocity at `t` of an obstacle that starts at `start`.
+    pub fn at(self, start: [f64; 2], t: f64) -> ([f64; 2], [f64; 2]) {
+        match self {
+            Self::Fixed => (start, [0.0, 0.0]),
+            Self::Linear { velocity } => (
+                [start[0] + velocity[0] * t, start[1] + velocity[1] * t],
+                velocity,
+            ),
+            Self::Bounce { to, speed } => {
+                let (dx, dy) = (to[0] - start[0], to[1] - start[1]);
+                let length = dx.hypot(dy);
+                if length == 0.0 || speed <= 0.0 {
+                    return (start, [0.0, 0.0]);
+                }
+                // Distance travelled, folded into [0, 2 L): out, then back.
+                let travelled = (speed * t).rem_euclid(2.0 * length);
+                let (along, sign) = if travelled <= length {
+                    (travelled, 1.0)
+                } else {
+                    (2.0 * length - travelled, -1.0)
+                };
+                let (ux, uy) = (dx / length, dy / length);
+                (
+                    [start[0] + ux * along, start[1] + uy * along],
+                    [sign * speed * ux, sign * speed * uy],
+                )
+            }
+            Self::Orbit {
+                centre,
+                radius,
+                rate,
+                phase,
+            } => {
+                let (sin, cos) = (phase + rate * t).sin_cos();
+                (
+                    [centre[0] + radius * cos, centre[1] + radius * sin],
+                    [-radius * rate * sin, radius * rate * cos],
+                )
+            }
         }
     }
 }

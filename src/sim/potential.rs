@@ -12,6 +12,10 @@
 //!   (h_k + r_v)²), whose gradient p − c_k(p) enters f_1, f_2 exactly as a disk's
 //!   (x_i − o_k) does);
 //! - L = Σ_i H_N,i + G_i R_i.
+//! - A moving obstacle (`Model::obstacle_motion`) sits at o_k(τ), τ the clock
+//!   (the state's last entry, τ' = 1), so W_ik depends on t and
+//!   ∂L/∂t = Σ_i G_i Σ_k α_ik/W_ik² (x_i − o_k(t))·o_k'(t) (`Workspace::f_tau`);
+//!   then dL/dt = −Σ (δ_i1 v_i² + δ_i2 ω_i²) + ∂L/∂t, which may be positive.
 //!
 //! The gradient (the paper's f-functions) follows by the chain rule:
 //! - f_1i = (c_i + R_i) Δx_i − G_i Σ_k α_ik/W_ik² (x_i − o_k1)
@@ -33,7 +37,7 @@ use rayon::prelude::*;
 
 use crate::sim::attraction::Attraction;
 use crate::sim::domain::{Barrier, DomainViolation};
-use crate::sim::model::{BetaTable, Model, Rotation};
+use crate::sim::model::{BetaTable, Model, Motion, Rotation};
 use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
 
 /// From this many boids on, the pair rows are shared among rayon's threads.
@@ -52,6 +56,8 @@ pub struct Workspace {
     pub min_obstacle_clearance: f64,
     /// Smallest wall clearance, distance to the segment − (h_k + r_v) (∞ without walls).
     pub min_wall_clearance: f64,
+    /// ∂L/∂t: how fast L changes with the moving obstacles alone (0 when none moves).
+    pub f_tau: f64,
     /// ∂L/∂x_i.
     pub f1: Vec<f64>,
     /// ∂L/∂y_i.
@@ -212,6 +218,8 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     let mut min_pair_v = f64::INFINITY;
     let mut min_obstacle_clearance = f64::INFINITY;
     let mut min_wall_clearance = f64::INFINITY;
+    let mut f_tau = 0.0;
+    let time = model.time_of(state);
     let mut leader_fx = 0.0;
     let mut leader_fy = 0.0;
     // ∂L/∂φ through the followers' turned targets (see `Rotation`).
@@ -260,8 +268,15 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             .zip(alpha_row)
             .enumerate()
         {
-            let ox = s[X] - obstacle[0];
-            let oy = s[Y] - obstacle[1];
+            // A moving obstacle where it is at τ, with its velocity o'(τ).
+            let (centre, velocity) = match model.obstacle_motion.get(k) {
+                Some(motion) if *motion != Motion::Fixed => {
+                    motion.at([obstacle[0], obstacle[1]], time)
+                }
+                _ => ([obstacle[0], obstacle[1]], [0.0, 0.0]),
+            };
+            let ox = s[X] - centre[0];
+            let oy = s[Y] - centre[1];
             let distance2 = ox * ox + oy * oy;
             let w = 0.5 * (distance2 - ring * ring);
             if w <= 0.0 {
@@ -279,6 +294,8 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             let coef = g * alpha * inv_w * inv_w;
             fx -= coef * ox;
             fy -= coef * oy;
+            // ∂(G α/W)/∂t = −G α/W² ∂W/∂t with ∂W/∂t = −(x − o)·o'.
+            f_tau += coef * (ox * velocity[0] + oy * velocity[1]);
         }
         // Walls: W = ½ (|p − c(p)|² − (h + r_v)²), ∂W/∂p = p − c(p) (see `sim::wall`).
         let wall_count = model.wall_count();
@@ -364,6 +381,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     ws.min_pair_v = min_pair_v;
     ws.min_obstacle_clearance = min_obstacle_clearance;
     ws.min_wall_clearance = min_wall_clearance;
+    ws.f_tau = f_tau;
     Ok(())
 }
 
@@ -608,12 +626,9 @@ pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> O
     let mut repulsion = gamma1 / (0.5 * model.v_max * model.v_max)
         + gamma2 / (0.5 * model.omega_max * model.omega_max);
     let m = model.obstacle_count();
-    for (k, (obstacle, ring)) in model
-        .obstacles
-        .iter()
-        .zip(&model.obstacle_rings)
-        .enumerate()
-    {
+    let time = model.time_of(state);
+    for (k, ring) in model.obstacle_rings.iter().enumerate() {
+        let (obstacle, _) = model.obstacle_at(k, time)?;
         let ox = point[0] - obstacle[0];
         let oy = point[1] - obstacle[1];
         let w = 0.5 * (ox * ox + oy * oy - ring * ring);
@@ -931,6 +946,84 @@ mod tests {
                 "dL/dt = {rate} vs {expected}"
             );
         }
+    }
+
+    /// Table 1 with a disk on each kind of path: a line, back and forth, an orbit.
+    fn moving_scenario() -> Scenario {
+        use crate::sim::params::{Obstacle, Orbit};
+        let mut scenario = Scenario::default();
+        scenario.params.obstacles.push(Obstacle {
+            velocity: Some([0.3, -1.0]),
+            ..Obstacle::fixed(30.0, 45.0, 1.5)
+        });
+        scenario.params.obstacles.push(Obstacle {
+            velocity: Some([1.0, 0.5]),
+            bounce_to: Some([20.0, 8.0]),
+            ..Obstacle::fixed(14.0, 5.0, 1.0)
+        });
+        scenario.params.obstacles.push(Obstacle {
+            orbit: Some(Orbit {
+                centre: [-8.0, 24.0],
+                radius: 4.0,
+                period: -20.0,
+            }),
+            ..Obstacle::fixed(-8.0, 28.0, 1.0)
+        });
+        scenario
+    }
+
+    /// With moving obstacles the f's are still the gradient of L in the boids'
+    /// numbers, ∂L/∂t (the clock's entry) matches a finite difference in t,
+    /// and dL/dt = −Σ δ v² + ∂L/∂t exactly.
+    #[test]
+    fn moving_obstacles_give_the_exact_time_derivative_of_l() {
+        for attraction in [Attraction::Log, Attraction::Quadratic] {
+            let mut scenario = moving_scenario();
+            scenario.params.attraction = attraction;
+            check_gradient(&scenario, 51, 4);
+        }
+        let valid = moving_scenario().validate().unwrap();
+        let model = &valid.model;
+        assert!(model.moving());
+        let clock = model.clock_index().unwrap();
+        assert_eq!(clock, valid.initial_state.len() - 1);
+        let mut rng = Rng(53);
+        let mut ws = Workspace::new(model.boid_count);
+        let mut derivative = vec![0.0; valid.initial_state.len()];
+        let mut compared = 0;
+        for _ in 0..12 {
+            let mut state = random_state(model, &valid.initial_state, &mut rng);
+            state[clock] = rng.uniform(0.0, 30.0);
+            if evaluate(model, &state, &mut ws).is_err() {
+                continue;
+            }
+            let numeric = numeric_derivative(model, &state, clock);
+            let error = relative_error(ws.f_tau, numeric, ws.lyapunov, fd_step(&state, clock));
+            assert!(
+                error <= 1e-6,
+                "∂L/∂t {} vs numeric {numeric} ({error:e})",
+                ws.f_tau
+            );
+            crate::sim::control::derivative(model, &state, &mut ws, &mut derivative).unwrap();
+            assert_eq!(derivative[clock], 1.0);
+            let rate = crate::sim::control::lyapunov_rate(model, &state, &ws, &derivative);
+            let boids: f64 = (0..model.boid_count)
+                .map(|i| {
+                    let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
+                    model.delta1[i] * s[V] * s[V] + model.delta2[i] * s[OMEGA] * s[OMEGA]
+                })
+                .sum();
+            let expected = -boids + ws.f_tau;
+            assert!(
+                (rate - expected).abs() <= 1e-9 * expected.abs().max(1.0),
+                "dL/dt = {rate} vs −Σ δ v² + ∂L/∂t = {expected}"
+            );
+            compared += 1;
+        }
+        assert!(
+            compared >= 6,
+            "only {compared} states were inside the domain"
+        );
     }
 
     /// Points on both sides of an end cap's line (τ = 0) and in the middle:

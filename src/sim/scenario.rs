@@ -159,7 +159,7 @@ impl Scenario {
             return Err(problems);
         };
         let mut initial_state = state::flatten(&self.scene.boids);
-        model.adapt_state(&mut initial_state);
+        model.adapt_state(&mut initial_state, 0.0);
         for violation in model.domain_violations(&initial_state) {
             if violation.barrier == Barrier::NotFinite || depends_on(violation.barrier, &reset) {
                 continue;

@@ -96,15 +96,21 @@ pub struct FlockSeries {
     pub obstacle_clearance: Series,
     /// Boid clearance now (distance − 2 r_v, smallest over pairs).
     pub boid_clearance: Series,
+    /// dL/dt (NaN unless an obstacle moves).
+    pub lyapunov_rate: Series,
+    /// ∂L/∂t, the moving obstacles' share of dL/dt (NaN unless an obstacle moves).
+    pub lyapunov_rate_motion: Series,
 }
 
 impl FlockSeries {
-    fn all_mut(&mut self) -> [&mut Series; 4] {
+    fn all_mut(&mut self) -> [&mut Series; 6] {
         [
             &mut self.log_lyapunov,
             &mut self.formation_error,
             &mut self.obstacle_clearance,
             &mut self.boid_clearance,
+            &mut self.lyapunov_rate,
+            &mut self.lyapunov_rate_motion,
         ]
     }
 }
@@ -225,11 +231,20 @@ impl History {
         self.until_secs = t;
         if self.flock_clock.due(t) {
             let metrics = snapshot.metrics.as_ref();
+            let moving = snapshot.model.as_ref().is_some_and(|m| m.moving());
+            let (dissipation, explicit) = snapshot.lyapunov_rate;
+            let (rate, rate_motion) = if moving {
+                (dissipation + explicit, explicit)
+            } else {
+                (f64::NAN, f64::NAN)
+            };
             let values = [
                 snapshot.lyapunov.max(1e-300).log10(),
                 metrics.map_or(f64::NAN, |m| m.formation_error),
                 snapshot.clearance.obstacle,
                 snapshot.clearance.boid,
+                rate,
+                rate_motion,
             ];
             for (series, value) in self.flock.all_mut().into_iter().zip(values) {
                 series.push(t, value);

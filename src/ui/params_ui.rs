@@ -653,7 +653,7 @@ pub fn obstacles_ui(ui: &mut egui::Ui, state: &mut UiState) {
             }
             if ui.button("add obstacle").clicked() {
                 let (x, y) = (state.params.target.x - 10.0, state.params.target.y + 8.0);
-                state.params.obstacles.push(Obstacle { x, y, radius: 1.5 });
+                state.params.obstacles.push(Obstacle::fixed(x, y, 1.5));
             }
         });
     for note in notes {

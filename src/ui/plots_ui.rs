@@ -163,6 +163,29 @@ fn all_plots(
         }],
         marks,
     );
+    // With a moving obstacle L may rise: dL/dt = −Σ δ v² + ∂L/∂t, both shown.
+    if !flock.lyapunov_rate_motion.until(until).is_empty() {
+        plot(
+            ui,
+            &id("l_rate"),
+            "dL/dt and ∂L/∂t (moving obstacles)",
+            height,
+            false,
+            &[
+                PlotLine {
+                    name: "dL/dt",
+                    past: flock.lyapunov_rate.until(until),
+                    future: Vec::new(),
+                },
+                PlotLine {
+                    name: "∂L/∂t",
+                    past: flock.lyapunov_rate_motion.until(until),
+                    future: Vec::new(),
+                },
+            ],
+            marks,
+        );
+    }
     let empty = Series::default();
     let selected = state.selected;
     let boid = history.boid(selected);

@@ -24,7 +24,7 @@ pub use per_boid::{LeaderAndFollowers, PerBoid, PerPair};
 
 use crate::sim::attraction::Attraction;
 use crate::sim::method::Method;
-use crate::sim::model::{BetaTable, Model, Rotation};
+use crate::sim::model::{BetaTable, Model, Motion, Rotation};
 use crate::sim::problem::{Problem, Problems, Validity};
 use spec::{ParamSpec, Slot};
 
@@ -119,6 +119,42 @@ pub struct Obstacle {
     pub y: f64,
     /// Radius ro_k (length units, > 0).
     pub radius: f64,
+    /// Moves at this velocity (length units / s) from (x, y): o_k(t) = o_k + v t,
+    /// or back and forth between (x, y) and `bounce_to` at that speed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 2]>,
+    /// With `velocity`: the other end of a back-and-forth path.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bounce_to: Option<[f64; 2]>,
+    /// Moves round a circle instead, starting at (x, y)'s angle.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orbit: Option<Orbit>,
+}
+
+/// A circular path of a moving obstacle.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Orbit {
+    /// Its centre (length units).
+    pub centre: [f64; 2],
+    /// Its radius (length units, > 0).
+    pub radius: f64,
+    /// Time of one turn (s, ≠ 0; negative turns clockwise).
+    pub period: f64,
+}
+
+impl Obstacle {
+    /// A fixed disk.
+    pub fn fixed(x: f64, y: f64, radius: f64) -> Self {
+        Self {
+            x,
+            y,
+            radius,
+            velocity: None,
+            bounce_to: None,
+            orbit: None,
+        }
+    }
 }
 
 /// A wall segment (a capsule): the minimum-distance barrier of `sim::wall`.
@@ -231,16 +267,8 @@ impl Default for SimParams {
             target: Target::default(),
             formation: FormationSpec::default(),
             obstacles: vec![
-                Obstacle {
-                    x: 25.0,
-                    y: 28.0,
-                    radius: 1.5,
-                },
-                Obstacle {
-                    x: 25.0,
-                    y: 20.0,
-                    radius: 1.5,
-                },
+                Obstacle::fixed(25.0, 28.0, 1.5),
+                Obstacle::fixed(25.0, 20.0, 1.5),
             ],
             walls: Vec::new(),
             gains: Gains::default(),
@@ -296,6 +324,7 @@ impl SimParams {
 
         let protective_radius = self.body.protective_radius();
         let mut obstacles = Vec::with_capacity(self.obstacles.len());
+        let mut obstacle_motion = Vec::with_capacity(self.obstacles.len());
         for (index, obstacle) in self.obstacles.iter().enumerate() {
             let key = format!("obstacles[{index}]");
             let what = format!("the radius of obstacle {}", index + 1);
@@ -304,6 +333,7 @@ impl SimParams {
             let radius_key = format!("{key}.radius");
             problems.check(&radius_key, obstacle.radius, &Validity::Positive, &what);
             obstacles.push([obstacle.x, obstacle.y, obstacle.radius]);
+            obstacle_motion.push(motion_of(obstacle, &key, &mut problems));
         }
         let m = obstacles.len();
         let obstacle_rings = obstacles.iter().map(|o| o[2] + protective_radius).collect();
@@ -390,6 +420,7 @@ impl SimParams {
             offsets,
             obstacles,
             obstacle_rings,
+            obstacle_motion,
             alpha,
             walls,
             wall_rings,
@@ -431,6 +462,100 @@ impl SimParams {
             }
         }
         (repaired, kept)
+    }
+}
+
+/// How obstacle `key` moves, checked: `velocity` (with `bounce_to`) or `orbit`.
+fn motion_of(obstacle: &Obstacle, key: &str, problems: &mut Problems) -> Motion {
+    let finite = |problems: &mut Problems, name: &str, values: &[f64]| {
+        for value in values {
+            problems.check(&format!("{key}.{name}"), *value, &Validity::Finite, name);
+        }
+    };
+    match (obstacle.velocity, obstacle.bounce_to, obstacle.orbit) {
+        (None, None, None) => Motion::Fixed,
+        (Some(_), _, Some(_)) => {
+            problems.push(Problem::new(
+                format!("{key}.orbit"),
+                "is given with `velocity`; an obstacle moves in a line or round a circle, not both: remove one",
+            ));
+            Motion::Fixed
+        }
+        (None, Some(_), _) => {
+            problems.push(Problem::new(
+                format!("{key}.bounce_to"),
+                "needs a `velocity` (its speed is the speed back and forth): add velocity = [vx, vy]",
+            ));
+            Motion::Fixed
+        }
+        (Some(velocity), None, None) => {
+            finite(problems, "velocity", &velocity);
+            Motion::Linear { velocity }
+        }
+        (Some(velocity), Some(to), None) => {
+            finite(problems, "velocity", &velocity);
+            finite(problems, "bounce_to", &to);
+            let speed = velocity[0].hypot(velocity[1]);
+            let (dx, dy) = (to[0] - obstacle.x, to[1] - obstacle.y);
+            let length = dx.hypot(dy);
+            if speed.is_nan() || speed <= 0.0 {
+                problems.push(Problem::new(
+                    format!("{key}.velocity"),
+                    "is zero; a bouncing obstacle needs a speed > 0",
+                ));
+            } else if length.is_nan() || length == 0.0 {
+                problems.push(Problem::new(
+                    format!("{key}.bounce_to"),
+                    "is the obstacle's own (x, y); give the other end of its path",
+                ));
+            } else if (velocity[0] * dx + velocity[1] * dy) / (speed * length) < 1.0 - 1e-9 {
+                problems.push(Problem::new(
+                    format!("{key}.velocity"),
+                    format!(
+                        "does not point from (x, y) to bounce_to; it starts towards bounce_to: give velocity = [{:.6}, {:.6}] for the same speed",
+                        speed * dx / length,
+                        speed * dy / length
+                    ),
+                ));
+            }
+            Motion::Bounce { to, speed }
+        }
+        (None, None, Some(orbit)) => {
+            finite(problems, "orbit.centre", &orbit.centre);
+            problems.check(
+                &format!("{key}.orbit.radius"),
+                orbit.radius,
+                &Validity::Positive,
+                "the orbit's radius",
+            );
+            let from_centre = (obstacle.x - orbit.centre[0]).hypot(obstacle.y - orbit.centre[1]);
+            if orbit.radius > 0.0
+                && (from_centre - orbit.radius).abs() > 1e-9 * orbit.radius.max(1.0)
+            {
+                problems.push(Problem::new(
+                    format!("{key}.orbit.radius"),
+                    format!(
+                        "is {} but the obstacle's (x, y) is {from_centre} from the orbit's centre; it starts at (x, y): put (x, y) on the circle or set radius = {from_centre}",
+                        orbit.radius
+                    ),
+                ));
+            }
+            if !(orbit.period.is_finite() && orbit.period != 0.0) {
+                problems.push(Problem::new(
+                    format!("{key}.orbit.period"),
+                    format!(
+                        "is {}; give the time of one turn in seconds (negative turns clockwise)",
+                        orbit.period
+                    ),
+                ));
+            }
+            Motion::Orbit {
+                centre: orbit.centre,
+                radius: orbit.radius,
+                rate: std::f64::consts::TAU / orbit.period,
+                phase: (obstacle.y - orbit.centre[1]).atan2(obstacle.x - orbit.centre[0]),
+            }
+        }
     }
 }
 
