@@ -124,6 +124,42 @@ fn obstacles_are_added_and_removed() {
 }
 
 #[test]
+fn a_moving_obstacle_edited_in_the_panel_keeps_its_path() {
+    // `crossing`'s third disk bounces instead, so its path has a second end to move.
+    let mut valid = common::builtin("crossing");
+    valid.scenario.params.obstacles[2].bounce_to = Some([30.0, 5.0]);
+    let valid = valid.scenario.validate().unwrap();
+    let mut runner = SimRunner::new(valid).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.get_by_label("Obstacles").click();
+    harness.run();
+    // It says it moves, and how.
+    let moves: Vec<_> = harness.query_all_by_label("moves").collect();
+    assert_eq!(moves.len(), 1, "only the third disk moves");
+    drop(moves);
+    harness.state_mut().actions.clear();
+    // Type a new x for obstacle 3: the third "x" (the other sections are closed).
+    let xs = harness.query_all_by_label("x").count();
+    assert_eq!(xs, 3, "one x per obstacle");
+    harness.query_all_by_label("x").nth(2).unwrap().focus();
+    harness.run();
+    harness
+        .query_all_by_label("x")
+        .nth(2)
+        .unwrap()
+        .type_text("34");
+    harness.key_press(Key::Enter);
+    harness.run();
+    let params = take_params(&mut harness);
+    let moved = &params.obstacles[2];
+    assert_eq!([moved.x, moved.y], [34.0, 45.0]);
+    assert_eq!(moved.velocity, Some([0.0, -1.0]));
+    assert_eq!(moved.bounce_to, Some([34.0, 5.0]), "the path moved with it");
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+}
+
+#[test]
 fn walls_are_added_edited_and_removed() {
     let mut runner = SimRunner::new(common::builtin("tunnel")).unwrap();
     let mut harness = harness(&mut runner);

@@ -143,7 +143,7 @@ impl SceneDrag {
             Drag::Obstacle(k) => {
                 let position = obstacle_drag_stop(params, state, k, cursor)?;
                 let obstacle = edited.obstacles.get_mut(k)?;
-                [obstacle.x, obstacle.y] = position;
+                *obstacle = obstacle.moved_to(position);
             }
             Drag::WallEnd(k, end) => {
                 let position = wall_end_drag_stop(params, state, k, end, cursor)?;

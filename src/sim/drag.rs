@@ -21,31 +21,40 @@ const DRAG_BISECTION_STEPS: usize = 30;
 /// point of that segment closest to the cursor at which the parameters are
 /// valid, `state` lies in their domain, and every boid stays [`DRAG_MARGIN`]
 /// outside the obstacle's ring (bisection along the segment). `None` if even
-/// the start is not.
+/// the start is not. Returns the obstacle's new start (x, y): for a moving
+/// obstacle, the segment runs from where it is at the state's clock, and its
+/// path moves with it ([`SimParams`]' `Obstacle::moved_to`).
 pub fn obstacle_drag_stop(
     params: &SimParams,
     state: &[f64],
     k: usize,
     cursor: [f64; 2],
 ) -> Option<[f64; 2]> {
-    let start = params.obstacles.get(k).map(|o| [o.x, o.y])?;
-    drag_stop(
+    let obstacle = params.obstacles.get(k)?.clone();
+    // A moving obstacle is dragged where it is now (at the state's clock):
+    // its whole path moves with it, so its start moves by the same amount.
+    let boid_count = state.len() / BOID_DIM;
+    let model = params.validate(boid_count).ok()?;
+    let time = model.time_of(state);
+    let ([now_x, now_y, _], _) = model.obstacle_at(k, time)?;
+    let (shift_x, shift_y) = (obstacle.x - now_x, obstacle.y - now_y);
+    let now = drag_stop(
         params,
         state,
-        [start, cursor],
+        [[now_x, now_y], cursor],
         |moved, position| {
-            if let Some(obstacle) = moved.obstacles.get_mut(k) {
-                [obstacle.x, obstacle.y] = position;
+            if let Some(moved) = moved.obstacles.get_mut(k) {
+                *moved = obstacle.moved_to([position[0] + shift_x, position[1] + shift_y]);
             }
         },
         |model, boid| {
             let ring = model.obstacle_rings.get(k).copied().unwrap_or(0.0);
             model
-                .obstacles
-                .get(k)
-                .is_some_and(|o| (boid[0] - o[0]).hypot(boid[1] - o[1]) - ring >= DRAG_MARGIN)
+                .obstacle_at(k, time)
+                .is_some_and(|(o, _)| (boid[0] - o[0]).hypot(boid[1] - o[1]) - ring >= DRAG_MARGIN)
         },
-    )
+    )?;
+    Some([now[0] + shift_x, now[1] + shift_y])
 }
 
 /// How far end `end` (0: `from`, 1: `to`) of wall `k` may be dragged towards
@@ -160,5 +169,31 @@ mod tests {
         assert_eq!(free, [30.0, 40.0]);
         // No such obstacle.
         assert_eq!(obstacle_drag_stop(params, state, 7, [30.0, 40.0]), None);
+    }
+
+    /// A moving obstacle is dragged where it is now; its path moves with it.
+    #[test]
+    fn a_moving_obstacle_is_dragged_where_it_is_and_keeps_its_motion() {
+        let text = "[scene]\nname = \"m\"\nboids = [{ x = 0.0, y = 0.0, theta = 0.0, v = 0.0, omega = 0.0 }]\n\
+                    [params.target]\nx = 50.0\ny = 0.0\nradius = 0.5\n\
+                    [[params.obstacles]]\nx = 20.0\ny = 20.0\nradius = 1.0\n\
+                    velocity = [0.0, -1.0]\nbounce_to = [20.0, 10.0]\n";
+        let scenario: Scenario = toml::from_str(text).unwrap();
+        let valid = scenario.validate().unwrap();
+        let params = &valid.scenario.params;
+        // At t = 4 it is at (20, 16); drag it to (25, 16).
+        let mut state = valid.initial_state.clone();
+        let clock = valid.model.clock_index().unwrap();
+        state[clock] = 4.0;
+        let start = obstacle_drag_stop(params, &state, 0, [25.0, 16.0]).unwrap();
+        assert_eq!(start, [25.0, 20.0], "the start moves by the drag");
+        let moved = params.obstacles[0].moved_to(start);
+        assert_eq!(moved.bounce_to, Some([25.0, 10.0]));
+        assert_eq!(moved.velocity, Some([0.0, -1.0]));
+        let mut edited = params.clone();
+        edited.obstacles[0] = moved;
+        let model = edited.validate(1).unwrap();
+        let (now, _) = model.obstacle_at(0, 4.0).unwrap();
+        assert!((now[0] - 25.0).abs() < 1e-12 && (now[1] - 16.0).abs() < 1e-12);
     }
 }

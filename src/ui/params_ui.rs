@@ -607,7 +607,30 @@ pub fn body_and_integrator_ui(ui: &mut egui::Ui, state: &mut UiState) {
     }
 }
 
-/// Obstacles: centre and radius, add and remove.
+/// A moving obstacle's path in words (`None` for a fixed one).
+fn path_in_words(obstacle: &Obstacle) -> Option<String> {
+    let from = format!("from ({}, {})", obstacle.x, obstacle.y);
+    match (obstacle.velocity, obstacle.bounce_to, obstacle.orbit) {
+        (Some(v), None, _) => Some(format!(
+            "{from} at velocity ({}, {}); edit its path in the file",
+            v[0], v[1]
+        )),
+        (Some(v), Some(to), _) => Some(format!(
+            "back and forth {from} to ({}, {}) at speed {:.3}; edit its path in the file",
+            to[0],
+            to[1],
+            v[0].hypot(v[1])
+        )),
+        (None, _, Some(orbit)) => Some(format!(
+            "round ({}, {}), radius {}, one turn in {} s, {from}; edit its path in the file",
+            orbit.centre[0], orbit.centre[1], orbit.radius, orbit.period
+        )),
+        _ => None,
+    }
+}
+
+/// Obstacles: centre and radius (a moving one's start, its path moving with
+/// it), add and remove.
 pub fn obstacles_ui(ui: &mut egui::Ui, state: &mut UiState) {
     let mut notes = Vec::new();
     egui::CollapsingHeader::new("Obstacles")
@@ -619,6 +642,7 @@ pub fn obstacles_ui(ui: &mut egui::Ui, state: &mut UiState) {
             for (index, obstacle) in obstacles.iter_mut().enumerate() {
                 ui.horizontal(|ui| {
                     ui.label(format!("{}", index + 1));
+                    let before = [obstacle.x, obstacle.y];
                     let fields = [
                         ("x", &mut obstacle.x, Validity::Finite, &coordinate),
                         ("y", &mut obstacle.y, Validity::Finite, &coordinate),
@@ -642,6 +666,15 @@ pub fn obstacles_ui(ui: &mut egui::Ui, state: &mut UiState) {
                         let label = ui.label(axis);
                         response.labelled_by(label.id);
                         notes.extend(edit.refused);
+                    }
+                    let start = [obstacle.x, obstacle.y];
+                    if start != before {
+                        // A moving disk's path moves with its start.
+                        [obstacle.x, obstacle.y] = before;
+                        *obstacle = obstacle.moved_to(start);
+                    }
+                    if let Some(path) = path_in_words(obstacle) {
+                        ui.weak("moves").on_hover_text(path);
                     }
                     if ui.button("remove").clicked() {
                         remove = Some(index);

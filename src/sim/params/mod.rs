@@ -144,6 +144,24 @@ pub struct Orbit {
 }
 
 impl Obstacle {
+    /// The same obstacle with its start at `start` and its whole path (the
+    /// bounce's other end, the orbit's centre) moved with it.
+    pub fn moved_to(&self, start: [f64; 2]) -> Self {
+        let delta = [start[0] - self.x, start[1] - self.y];
+        Self {
+            x: start[0],
+            y: start[1],
+            bounce_to: self
+                .bounce_to
+                .map(|to| [to[0] + delta[0], to[1] + delta[1]]),
+            orbit: self.orbit.map(|orbit| Orbit {
+                centre: [orbit.centre[0] + delta[0], orbit.centre[1] + delta[1]],
+                ..orbit
+            }),
+            ..*self
+        }
+    }
+
     /// A fixed disk.
     pub fn fixed(x: f64, y: f64, radius: f64) -> Self {
         Self {
