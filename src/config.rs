@@ -101,7 +101,7 @@ pub struct BuiltinScenario {
 }
 
 /// The scenarios of `assets/scenarios/`, embedded so the binary runs from any directory.
-pub const BUILTIN_SCENARIOS: [BuiltinScenario; 10] = [
+pub const BUILTIN_SCENARIOS: [BuiltinScenario; 11] = [
     BuiltinScenario {
         name: "arrowhead",
         text: include_str!("../assets/scenarios/arrowhead.toml"),
@@ -141,6 +141,10 @@ pub const BUILTIN_SCENARIOS: [BuiltinScenario; 10] = [
     BuiltinScenario {
         name: "crossing",
         text: include_str!("../assets/scenarios/crossing.toml"),
+    },
+    BuiltinScenario {
+        name: "lane-merge",
+        text: include_str!("../assets/scenarios/lane-merge.toml"),
     },
 ];
 

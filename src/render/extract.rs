@@ -432,7 +432,8 @@ pub fn scene_bounds(model: &Model, state: &[f64]) -> (Vec2, Vec2) {
         add([block[0], block[1]], model.protective_radius);
     }
     for i in 0..model.boid_count {
-        let [x, y, _] = model.turned_target_of(i, model.target, model.final_formation_angle());
+        let [x, y, _] =
+            model.turned_target_of(i, model.head_of(i).target, model.final_formation_angle());
         add([x, y], model.protective_radius.max(model.target_radius));
     }
     for (obstacle, ring) in model.obstacles.iter().zip(&model.obstacle_rings) {
@@ -725,23 +726,37 @@ pub fn extract(
             }
         }
     }
-    let target = v2(model.target[0], model.target[1]);
-    shapes.push(world(
-        target,
-        Vec2::splat(model.target_radius as f32),
-        Vec2::X,
-        linear_rgba([255, 70, 70], 0.35),
-        ShapeKind::Disk,
-    ));
-    shapes.push(ring(
-        target,
-        model.target_radius as f32,
-        line,
-        linear_rgba([230, 50, 50], 1.0),
-    ));
+    let heads = if model.flocks.is_empty() {
+        vec![model.head_of(0)]
+    } else {
+        model.flocks.clone()
+    };
+    for head in &heads {
+        let target = v2(head.target[0], head.target[1]);
+        shapes.push(world(
+            target,
+            Vec2::splat(head.target_radius as f32),
+            Vec2::X,
+            linear_rgba([255, 70, 70], 0.35),
+            ShapeKind::Disk,
+        ));
+        shapes.push(ring(
+            target,
+            head.target_radius as f32,
+            line,
+            linear_rgba([230, 50, 50], 1.0),
+        ));
+    }
 
     let leader = model.leader;
-    let color_of = |i: usize| palette.boid_led_by(i, leader);
+    let several = model.flock_count() > 1;
+    let color_of = |i: usize| {
+        if several {
+            palette.boid_in_flock(i, model.flock_index(i), model.is_leader(i))
+        } else {
+            palette.boid_led_by(i, leader)
+        }
+    };
     if view.trails {
         for i in 0..n {
             let points: Vec<&Vec2> = trails.points(i).collect();
@@ -786,7 +801,7 @@ pub fn extract(
     }
     if view.ghost_targets {
         for (i, boid) in snapshot.boids.iter().enumerate().take(n) {
-            if i == leader {
+            if model.is_leader(i) {
                 continue;
             }
             let position = v2(boid.state.x, boid.state.y);
@@ -829,7 +844,7 @@ pub fn extract(
             l1: model.l1 as f32,
             l2: model.l2 as f32,
         };
-        shapes.extend(robot.shapes(color_of(i), i == leader, &palette, pixel_in_world));
+        shapes.extend(robot.shapes(color_of(i), model.is_leader(i), &palette, pixel_in_world));
     }
     let texts = &mut frame.texts;
     if view.labels {
@@ -1428,6 +1443,24 @@ impl Palette {
         }
         let slot = if i == 0 { leader } else { i };
         self.followers[(slot.max(1) - 1) % self.followers.len()]
+    }
+
+    /// Boid `i`'s colour with several flocks: each flock's leader its own
+    /// colour (flock 1's is the one leader's), its followers the palette's
+    /// colours drawn halfway towards it, so a flock reads as one family.
+    pub fn boid_in_flock(&self, i: usize, flock: usize, leads: bool) -> [u8; 3] {
+        const OTHER_LEADERS: [[u8; 3]; 4] =
+            [[30, 100, 230], [30, 160, 70], [170, 60, 200], [200, 40, 90]];
+        let head = if flock == 0 {
+            self.leader
+        } else {
+            OTHER_LEADERS[(flock - 1) % OTHER_LEADERS.len()]
+        };
+        if leads {
+            return head;
+        }
+        let own = self.followers[i % self.followers.len()];
+        [0, 1, 2].map(|c| ((u16::from(own[c]) + u16::from(head[c])) / 2) as u8)
     }
 }
 

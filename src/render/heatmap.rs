@@ -678,4 +678,18 @@ mod tests {
             }
         }
     }
+
+    /// `lane-merge` at t = 15: two flocks (boid 8's ghost target around boid
+    /// 6) among four walls, in the GPU field as in the CPU's.
+    #[test]
+    fn gpu_field_equals_cpu_field_with_several_flocks() {
+        let scenario = builtin("lane-merge");
+        assert_eq!(scenario.model.flock_count(), 2);
+        for (backend, gpu) in gpus() {
+            eprintln!("backend {backend}");
+            for mode in [FieldMode::Boid(0), FieldMode::Boid(7), FieldMode::Flock] {
+                compare(&gpu, &scenario, 15.0, mode);
+            }
+        }
+    }
 }

@@ -349,7 +349,10 @@ impl FieldJacobian {
         jacobian: &mut DMatrix<f64>,
     ) -> Result<(), DomainViolation> {
         let len = y.len();
-        if model.rotation != crate::sim::model::Rotation::Fixed || model.moving() {
+        if model.rotation != crate::sim::model::Rotation::Fixed
+            || model.moving()
+            || model.flock_count() > 1
+        {
             // A turning formation couples every follower to the leader's
             // heading (or ψ), and moving obstacles add the clock's column
             // (∂F/∂t, which a Rosenbrock step of the non-autonomous system

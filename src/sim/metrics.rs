@@ -98,7 +98,7 @@ pub struct Metrics {
     pub converged_since: Option<f64>,
     /// Current formation error: max over followers of the distance to the ghost target.
     pub formation_error: f64,
-    /// Current distance of the leader from its target centre.
+    /// Current distance of the leader from its target centre (the farthest leader with several flocks).
     pub leader_distance: f64,
     /// Current L.
     #[serde(with = "crate::sim::state::any_f64")]
@@ -175,21 +175,26 @@ impl Metrics {
         let mut formation_error: f64 = 0.0;
         let mut max_speed: f64 = 0.0;
         let mut max_turn: f64 = 0.0;
+        let mut leader_distance: f64 = 0.0;
+        // Every flock's leader within its own target's radius.
+        let mut leaders_arrived = true;
         for i in 0..n {
             let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
             max_speed = max_speed.max(s[V].abs());
             max_turn = max_turn.max(s[OMEGA].abs());
             let distance = (s[X] - ws.target_x[i]).hypot(s[Y] - ws.target_y[i]);
             if model.is_leader(i) {
-                self.leader_distance = distance;
+                leader_distance = leader_distance.max(distance);
+                leaders_arrived &= distance < model.head_of(i).target_radius;
             } else {
                 formation_error = formation_error.max(distance);
             }
         }
+        self.leader_distance = leader_distance;
         self.formation_error = formation_error;
         self.max_abs_v = self.max_abs_v.max(max_speed);
         self.max_abs_omega = self.max_abs_omega.max(max_turn);
-        let converged = self.leader_distance < model.target_radius
+        let converged = leaders_arrived
             && formation_error < model.target_radius
             && max_speed < REST_SPEED
             && max_turn < REST_SPEED;
@@ -246,6 +251,7 @@ impl Metrics {
             moments.formed_at = Some(time_secs);
         }
         if moments.arrived_at.is_none() && self.leader_distance < model.target_radius {
+            // (With several flocks: the farthest leader within flock 1's radius.)
             moments.arrived_at = Some(time_secs);
         }
         let crossed: Vec<&Passage> = self

@@ -139,10 +139,72 @@ pub struct Model {
     pub rotation: Rotation,
     /// The leading boid (0-based; 0 unless leadership was handed over): its
     /// target is `target`, every other boid's is a ghost target around it.
+    /// With several flocks: flock 1's leader (`flocks[0]`).
     pub leader: usize,
+    /// Which flock each boid is in (0-based; all 0 with one flock).
+    pub flock_of: Vec<usize>,
+    /// Each flock's leader and target; `flocks[0]` is `leader`, `target`, `target_radius`.
+    pub flocks: Vec<FlockHead>,
+}
+
+/// One flock's leader and target.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlockHead {
+    /// Its leading boid (0-based).
+    pub leader: usize,
+    /// Its leader's target centre.
+    pub target: [f64; 2],
+    /// Its leader's target radius.
+    pub target_radius: f64,
 }
 
 impl Model {
+    /// Number of flocks (1 unless `[[params.flocks]]` adds more).
+    pub fn flock_count(&self) -> usize {
+        self.flocks.len().max(1)
+    }
+
+    /// Boid `i`'s flock (0-based).
+    pub fn flock_index(&self, i: usize) -> usize {
+        self.flock_of.get(i).copied().unwrap_or(0)
+    }
+
+    /// Boid `i`'s flock's head (its leader and target).
+    pub fn head_of(&self, i: usize) -> FlockHead {
+        self.flocks
+            .get(self.flock_index(i))
+            .copied()
+            .unwrap_or(FlockHead {
+                leader: self.leader,
+                target: self.target,
+                target_radius: self.target_radius,
+            })
+    }
+
+    /// The leader boid `i` follows (itself if it leads).
+    pub fn leader_of(&self, i: usize) -> usize {
+        if self.flocks.len() <= 1 {
+            self.leader
+        } else {
+            self.head_of(i).leader
+        }
+    }
+
+    /// The position (x, y) of the leader boid `i` follows.
+    pub fn leader_position_of(&self, i: usize, state: &[f64]) -> [f64; 2] {
+        let base = crate::sim::state::BOID_DIM * self.leader_of(i);
+        [
+            state
+                .get(base + crate::sim::state::X)
+                .copied()
+                .unwrap_or(0.0),
+            state
+                .get(base + crate::sim::state::Y)
+                .copied()
+                .unwrap_or(0.0),
+        ]
+    }
+
     /// Number of obstacles m.
     pub fn obstacle_count(&self) -> usize {
         self.obstacles.len()
@@ -211,9 +273,9 @@ impl Model {
             + usize::from(self.moving())
     }
 
-    /// Whether boid `i` leads.
+    /// Whether boid `i` leads (its flock).
     pub fn is_leader(&self, i: usize) -> bool {
-        i == self.leader
+        i == self.leader_of(i)
     }
 
     /// The leader's position (x, y) in `state` (the origin if `state` is short).
@@ -320,7 +382,7 @@ impl Model {
         (sin, cos): (f64, f64),
     ) -> [f64; 3] {
         let theta = self.final_theta.get(i).copied().unwrap_or(0.0);
-        if i == self.leader || self.rotation == Rotation::Fixed {
+        if self.rotation == Rotation::Fixed || self.is_leader(i) {
             let [x, y] = self.target_of(i, leader);
             return [x, y, theta];
         }
@@ -332,10 +394,13 @@ impl Model {
         ]
     }
 
-    /// The target (ghost target for followers) of boid `i` given the leader's position.
+    /// The target (ghost target for followers) of boid `i` given the position
+    /// of the leader it follows ([`Model::leader_position_of`]).
     pub fn target_of(&self, i: usize, leader: [f64; 2]) -> [f64; 2] {
         if i == self.leader {
             self.target
+        } else if self.flocks.len() > 1 && self.is_leader(i) {
+            self.head_of(i).target
         } else {
             let offset = self.offsets.get(i).copied().unwrap_or([0.0, 0.0]);
             [leader[0] - offset[0], leader[1] - offset[1]]

@@ -87,6 +87,8 @@ pub struct Workspace {
     g: Vec<f64>,
     pair_rows: Vec<PairRow>,
     pair_tasks: Vec<PairSums>,
+    /// −Σ_{i follows L} a_i Δ_i per flock: what its ghost targets add to its leader's f_1, f_2.
+    flock_pull: Vec<[f64; 2]>,
 }
 
 /// What one boid's row of the pair loop yields.
@@ -145,6 +147,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     let boid = |i: usize| &state[BOID_DIM * i..BOID_DIM * (i + 1)];
     let leader_index = model.leader;
     let leader = model.leader_position(state);
+    let several = model.flock_count() > 1;
     let turning = model.rotation != Rotation::Fixed;
     let angle = model.formation_angle(state);
     let (angle_sin, angle_cos) = angle.sin_cos();
@@ -155,7 +158,12 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         if s.iter().any(|value| !value.is_finite()) {
             return Err(DomainViolation::not_finite(i));
         }
-        let [tx, ty, ttheta] = model.turned_target_with(i, leader, angle, (angle_sin, angle_cos));
+        let followed = if several {
+            model.leader_position_of(i, state)
+        } else {
+            leader
+        };
+        let [tx, ty, ttheta] = model.turned_target_with(i, followed, angle, (angle_sin, angle_cos));
         ws.target_x[i] = tx;
         ws.target_y[i] = ty;
         ws.target_theta[i] = ttheta;
@@ -222,6 +230,8 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     let time = model.time_of(state);
     let mut leader_fx = 0.0;
     let mut leader_fy = 0.0;
+    ws.flock_pull.clear();
+    ws.flock_pull.resize(model.flock_count(), [0.0, 0.0]);
     // ∂L/∂φ through the followers' turned targets (see `Rotation`).
     let mut angle_force = 0.0;
     for i in 0..n {
@@ -339,7 +349,14 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         fx += a * dx;
         fy += a * dy;
         let dtheta = s[THETA] - ws.target_theta[i];
-        if i != leader_index {
+        if several {
+            // Each flock's ghost targets move with that flock's leader.
+            if !model.is_leader(i) {
+                let pull = &mut ws.flock_pull[model.flock_index(i)];
+                pull[0] -= a * dx;
+                pull[1] -= a * dy;
+            }
+        } else if i != leader_index {
             // The ghost target (x_L − a_i, y_L − b_i) moves with the leader.
             leader_fx -= a * dx;
             leader_fy -= a * dy;
@@ -358,7 +375,14 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         ws.f4[i] = c + g * gamma1 / (u1 * u1);
         ws.f5[i] = c + g * gamma2 / (u2 * u2);
     }
-    if leader_index < n {
+    if several {
+        for (head, pull) in model.flocks.iter().zip(&ws.flock_pull) {
+            if head.leader < n {
+                ws.f1[head.leader] += pull[0];
+                ws.f2[head.leader] += pull[1];
+            }
+        }
+    } else if leader_index < n {
         ws.f1[leader_index] += leader_fx;
         ws.f2[leader_index] += leader_fy;
     }
@@ -612,7 +636,7 @@ pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> O
     if boid >= n || state.len() != model.state_len() {
         return None;
     }
-    let leader = model.leader_position(state);
+    let leader = model.leader_position_of(boid, state);
     let [tx, ty, _] = model.turned_target_of(boid, leader, model.formation_angle(state));
     let dx = point[0] - tx;
     let dy = point[1] - ty;
@@ -828,6 +852,72 @@ mod tests {
                 let mut scenario = turning_scenario(rotate);
                 scenario.params.attraction = attraction;
                 check_gradient(&scenario, 21, 6);
+            }
+        }
+    }
+
+    /// Table 1 split into two flocks: boids 6–10 are flock 2, led by boid 6 to
+    /// (40, 10) in a wedge; the disks stay, β between every pair.
+    fn two_flock_scenario() -> Scenario {
+        use crate::sim::params::{FlockSpec, FormationPreset, FormationSpec, Target};
+        let mut scenario = Scenario::default();
+        scenario.params.flocks = vec![FlockSpec {
+            boids: vec![6, 7, 8, 9, 10],
+            leader: 6,
+            target: Target {
+                x: 40.0,
+                y: 10.0,
+                radius: 0.5,
+            },
+            formation: FormationSpec {
+                preset: FormationPreset::Wedge,
+                ..FormationSpec::default()
+            },
+        }];
+        scenario
+    }
+
+    /// Several flocks: each leader gets its own followers' ghost-target sum
+    /// and no other's; the f's are the gradient of L (both attractions, the
+    /// lane-merge built-in with its walls too), and dL/dt = −Σ δ v² exactly.
+    #[test]
+    fn gradient_and_dissipation_hold_with_several_flocks() {
+        let lane_merge = crate::config::builtin("lane-merge")
+            .unwrap()
+            .unwrap()
+            .scenario;
+        for base in [two_flock_scenario(), lane_merge] {
+            let mut scenario = base;
+            for attraction in [Attraction::Log, Attraction::Quadratic] {
+                scenario.params.attraction = attraction;
+                check_gradient(&scenario, 61, 4);
+            }
+            let valid = scenario.validate().unwrap();
+            let model = &valid.model;
+            assert_eq!(model.flock_count(), 2);
+            assert_eq!(model.leader_of(7), 5, "boid 8 follows boid 6");
+            assert_eq!(model.leader_of(3), 0, "boid 4 follows boid 1");
+            let mut rng = Rng(63);
+            let mut ws = Workspace::new(model.boid_count);
+            let mut derivative = vec![0.0; valid.initial_state.len()];
+            for _ in 0..10 {
+                let state = random_state(model, &valid.initial_state, &mut rng);
+                crate::sim::control::derivative(model, &state, &mut ws, &mut derivative).unwrap();
+                let rate = crate::sim::control::lyapunov_rate(model, &state, &ws, &derivative);
+                let expected: f64 = -(0..model.boid_count)
+                    .map(|i| {
+                        let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
+                        model.delta1[i] * s[V] * s[V] + model.delta2[i] * s[OMEGA] * s[OMEGA]
+                    })
+                    .sum::<f64>();
+                assert!(
+                    (rate - expected).abs() <= 1e-9 * expected.abs().max(1.0),
+                    "dL/dt = {rate} vs {expected}"
+                );
+                // Flock 2's followers chase slots around boid 6, not boid 1.
+                let [a, b] = model.offsets[7];
+                assert_eq!(ws.target_x[7], state[BOID_DIM * 5 + X] - a);
+                assert_eq!(ws.target_y[7], state[BOID_DIM * 5 + Y] - b);
             }
         }
     }

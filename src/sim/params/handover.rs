@@ -40,6 +40,16 @@ impl SimParams {
         if old == new_leader {
             return Ok(self.clone());
         }
+        if !self.flocks.is_empty() {
+            return Err(Problems(vec![Problem::new(
+                "leader",
+                format!(
+                    "is {}, but this scenario has {} flocks; a handover is built for one flock: remove [[params.flocks]] to hand over",
+                    new_leader + 1,
+                    self.flocks.len() + 1
+                ),
+            )]));
+        }
         let offsets = self
             .formation
             .offsets_led_by(n, old)

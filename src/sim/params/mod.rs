@@ -24,7 +24,7 @@ pub use per_boid::{LeaderAndFollowers, PerBoid, PerPair};
 
 use crate::sim::attraction::Attraction;
 use crate::sim::method::Method;
-use crate::sim::model::{BetaTable, Model, Motion, Rotation};
+use crate::sim::model::{BetaTable, FlockHead, Model, Motion, Rotation};
 use crate::sim::problem::{Problem, Problems, Validity};
 use spec::{ParamSpec, Slot};
 
@@ -273,6 +273,27 @@ pub struct SimParams {
     /// other boid to its ghost target around it; a handover changes it
     /// ([`SimParams::handed_over`]).
     pub leader: usize,
+    /// Flocks 2, 3, … (default: none, one flock). Each names its boids, its
+    /// leader, its target and its formation; the boids no entry names are
+    /// flock 1, led by `leader` to `target` in `formation`.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub flocks: Vec<FlockSpec>,
+}
+
+/// One more flock (`[[params.flocks]]`): flock 2 is the first entry.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlockSpec {
+    /// Its boids (1-based numbers), the leader among them.
+    pub boids: Vec<usize>,
+    /// Its leading boid (1-based).
+    pub leader: usize,
+    /// Where its leader drives.
+    pub target: Target,
+    /// Its followers' offsets from its leader (the preset's slots go to its
+    /// followers in the order of `boids`).
+    #[serde(default)]
+    pub formation: FormationSpec,
 }
 
 impl Default for SimParams {
@@ -292,6 +313,7 @@ impl Default for SimParams {
             gains: Gains::default(),
             integrator: IntegratorParams::default(),
             leader: 1,
+            flocks: Vec::new(),
         }
     }
 }
@@ -328,17 +350,32 @@ impl SimParams {
             ));
         }
         let leader = self.leader.saturating_sub(1).min(n.saturating_sub(1));
-        let final_theta = expand_per_boid(&spec::FINAL_THETA, self, n, leader, &mut problems);
-
-        let offsets = match self.formation.offsets_led_by(n, leader) {
-            Ok(offsets) => offsets,
-            Err(formation_problems) => {
-                problems
-                    .0
-                    .extend(formation_problems.prefixed("formation.").0);
-                vec![[0.0, 0.0]; n]
+        let (flock_of, flocks) = self.flocks_of(n, leader, &mut problems);
+        let leaders: Vec<usize> = flocks.iter().map(|flock| flock.leader).collect();
+        let mut final_theta = expand_per_boid(&spec::FINAL_THETA, self, n, leader, &mut problems);
+        let mut offsets = vec![[0.0, 0.0]; n];
+        for (f, head) in flocks.iter().enumerate() {
+            let members: Vec<usize> = (0..n).filter(|i| flock_of[*i] == f).collect();
+            let (formation, prefix) = if f == 0 {
+                (&self.formation, "formation.".to_owned())
+            } else {
+                (
+                    &self.flocks[f - 1].formation,
+                    format!("flocks[{}].formation.", f - 1),
+                )
+            };
+            let led_by = members.iter().position(|i| *i == head.leader).unwrap_or(0);
+            match formation.offsets_led_by(members.len(), led_by) {
+                Ok(slots) => {
+                    for (member, slot) in members.iter().zip(slots) {
+                        offsets[*member] = slot;
+                    }
+                }
+                Err(formation_problems) => {
+                    problems.0.extend(formation_problems.prefixed(&prefix).0);
+                }
             }
-        };
+        }
 
         let protective_radius = self.body.protective_radius();
         let mut obstacles = Vec::with_capacity(self.obstacles.len());
@@ -398,8 +435,32 @@ impl SimParams {
             .chunks_exact(2)
             .map(|pair| [pair[0], pair[1]])
             .collect();
-        let delta1 = expand_per_boid(&spec::DELTA1, self, n, leader, &mut problems);
-        let delta2 = expand_per_boid(&spec::DELTA2, self, n, leader, &mut problems);
+        let mut delta1 = expand_per_boid(&spec::DELTA1, self, n, leader, &mut problems);
+        let mut delta2 = expand_per_boid(&spec::DELTA2, self, n, leader, &mut problems);
+        // A `{ leader, followers }` pair gives every flock's leader the leader's value.
+        for (values, per_boid) in [
+            (&mut final_theta, &self.final_theta),
+            (&mut delta1, &self.gains.delta1),
+            (&mut delta2, &self.gains.delta2),
+        ] {
+            if let PerBoid::Split(split) = per_boid {
+                for &other in leaders.iter().skip(1) {
+                    if let Some(value) = values.get_mut(other) {
+                        *value = split.leader;
+                    }
+                }
+            }
+        }
+        if flocks.len() > 1 && self.formation.rotate != FormationRotate::Fixed {
+            problems.push(Problem::new(
+                "formation.rotate",
+                format!(
+                    "is \"{}\" with {} flocks; turning formations are built for one flock: set rotate = \"fixed\" or remove [[params.flocks]]",
+                    self.formation.rotate.name(),
+                    flocks.len()
+                ),
+            ));
+        }
 
         let rotation = match self.formation.rotate {
             FormationRotate::Fixed => Rotation::Fixed,
@@ -453,7 +514,85 @@ impl SimParams {
             max_step_secs: integrator.max_step_secs,
             rotation,
             leader,
+            flock_of,
+            flocks,
         })
+    }
+
+    /// Which flock each boid is in and each flock's leader and target, checked:
+    /// flock 1 is every boid no `[[params.flocks]]` entry names.
+    fn flocks_of(
+        &self,
+        n: usize,
+        leader: usize,
+        problems: &mut Problems,
+    ) -> (Vec<usize>, Vec<FlockHead>) {
+        let mut flock_of = vec![0; n];
+        let mut heads = vec![FlockHead {
+            leader,
+            target: [self.target.x, self.target.y],
+            target_radius: self.target.radius,
+        }];
+        for (index, flock) in self.flocks.iter().enumerate() {
+            let key = format!("flocks[{index}]");
+            let number = index + 2;
+            if flock.boids.is_empty() {
+                problems.push(Problem::new(
+                    format!("{key}.boids"),
+                    format!("is empty; name flock {number}'s boids by their numbers, 1..={n}"),
+                ));
+            }
+            for &boid in &flock.boids {
+                if !(1..=n).contains(&boid) {
+                    problems.push(Problem::new(
+                        format!("{key}.boids"),
+                        format!("names boid {boid}; the scenario has boids 1..={n}"),
+                    ));
+                } else if flock_of[boid - 1] != 0 {
+                    problems.push(Problem::new(
+                        format!("{key}.boids"),
+                        format!(
+                            "names boid {boid}, which is already in flock {}; a boid is in one flock",
+                            flock_of[boid - 1] + 1
+                        ),
+                    ));
+                } else if boid - 1 == leader {
+                    problems.push(Problem::new(
+                        format!("{key}.boids"),
+                        format!("names boid {boid}, flock 1's leader (params.leader); lead flock 1 with another boid"),
+                    ));
+                } else {
+                    flock_of[boid - 1] = index + 1;
+                }
+            }
+            if !flock.boids.contains(&flock.leader) {
+                problems.push(Problem::new(
+                    format!("{key}.leader"),
+                    format!(
+                        "is {}, not one of the flock's boids {:?}; name one of them",
+                        flock.leader, flock.boids
+                    ),
+                ));
+            }
+            for (name, value, valid) in [
+                ("target.x", flock.target.x, Validity::Finite),
+                ("target.y", flock.target.y, Validity::Finite),
+                ("target.radius", flock.target.radius, Validity::Positive),
+            ] {
+                problems.check(
+                    &format!("{key}.{name}"),
+                    value,
+                    &valid,
+                    &format!("flock {number}'s {name}"),
+                );
+            }
+            heads.push(FlockHead {
+                leader: flock.leader.saturating_sub(1).min(n.saturating_sub(1)),
+                target: [flock.target.x, flock.target.y],
+                target_radius: flock.target.radius,
+            });
+        }
+        (flock_of, heads)
     }
 }
 
