@@ -83,7 +83,8 @@ pub struct Summary {
     pub max_dL_dt_motion: Option<f64>,
     /// Formation error at `t_end`: max over followers of the distance to the ghost target.
     pub final_formation_error: f64,
-    /// Leader's distance from its target centre at `t_end`.
+    /// Leader's distance from its target centre at `t_end` (the farthest
+    /// leader's with several flocks).
     pub final_leader_distance: f64,
     /// Per boid: which way it passed the obstacles.
     pub passages: Vec<Passage>,
@@ -94,8 +95,65 @@ pub struct Summary {
     /// The scheduled events that applied, in order: time, entry, what
     /// changed, L just before and just after (L is a new function after each).
     pub events: Vec<crate::sim::AppliedEvent>,
-    /// The boid leading at `t_end` (1-based).
+    /// The boid leading at `t_end` (1-based; flock 1's with several flocks).
     pub final_leader: usize,
+    /// With several flocks, each flock at `t_end` (absent with one).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub flocks: Vec<FlockSummary>,
+}
+
+/// One flock at the end of a run (a summary with several flocks).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FlockSummary {
+    /// The flock's number (1-based).
+    pub flock: usize,
+    /// Its boids (1-based).
+    pub boids: Vec<usize>,
+    /// Its leader (1-based).
+    pub leader: usize,
+    /// Its leader's distance from its target centre.
+    pub leader_distance: f64,
+    /// Whether its leader is within its target's radius.
+    pub arrived: bool,
+    /// Max over its followers of the distance to their ghost targets.
+    pub formation_error: f64,
+}
+
+/// Each flock at the flock's current state (empty with one flock).
+pub fn flock_summaries(flock: &crate::sim::Flock) -> Vec<FlockSummary> {
+    use crate::sim::state::{BOID_DIM, X, Y};
+    let model = flock.model();
+    if model.flock_count() <= 1 {
+        return Vec::new();
+    }
+    let state = flock.state();
+    let ws = flock.evaluation();
+    let miss = |i: usize| {
+        (state[BOID_DIM * i + X] - ws.target_x[i]).hypot(state[BOID_DIM * i + Y] - ws.target_y[i])
+    };
+    model
+        .flocks
+        .iter()
+        .enumerate()
+        .map(|(f, head)| {
+            let members: Vec<usize> = (0..model.boid_count)
+                .filter(|i| model.flock_index(*i) == f)
+                .collect();
+            let leader_distance = miss(head.leader);
+            FlockSummary {
+                flock: f + 1,
+                boids: members.iter().map(|i| i + 1).collect(),
+                leader: head.leader + 1,
+                leader_distance,
+                arrived: leader_distance < head.target_radius,
+                formation_error: members
+                    .iter()
+                    .filter(|i| **i != head.leader)
+                    .map(|i| miss(*i))
+                    .fold(0.0, f64::max),
+            }
+        })
+        .collect()
 }
 
 /// Why a batch run failed.
@@ -257,6 +315,7 @@ fn summarize(
         error: stop.map(ToString::to_string),
         events: flock.applied_events().to_vec(),
         final_leader: flock.model().leader + 1,
+        flocks: flock_summaries(flock),
     }
 }
 

@@ -48,6 +48,13 @@ fn tunnel_golden() {
     check("tunnel");
 }
 
+/// Two flocks (each leader's shape and colour, its followers in its
+/// colour family, both targets) through the funnel of walls, merged at the end.
+#[test]
+fn lane_merge_golden() {
+    check("lane-merge");
+}
+
 /// The looks of issue 12, each at one state: the paper style, numbers and
 /// the legend on, another colour map with the hatched outside, and one
 /// 640 × 360 frame with the time stamp.

@@ -86,6 +86,16 @@ fn lane_merge_both_flocks_park_one_behind_the_other_and_l_never_rises() {
     assert!(summary.min_wall_clearance.unwrap() > 0.0);
     assert!(summary.max_L_increase <= 1e-9);
     assert!(summary.error.is_none());
+    // The summary speaks of each flock.
+    assert_eq!(summary.flocks.len(), 2);
+    assert_eq!(summary.flocks[1].leader, 6);
+    assert_eq!(summary.flocks[1].boids, vec![6, 7, 8, 9, 10]);
+    assert!(
+        summary
+            .flocks
+            .iter()
+            .all(|f| f.arrived && f.formation_error < 0.1)
+    );
 }
 
 /// Table 1 with `flocks` appended to its `[params]` (before its first table).

@@ -160,6 +160,35 @@ fn a_moving_obstacle_edited_in_the_panel_keeps_its_path() {
 }
 
 #[test]
+fn a_second_flocks_target_is_edited_in_the_flocks_section() {
+    let mut runner = SimRunner::new(common::builtin("lane-merge")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.get_by_label("Flocks").click();
+    harness.run();
+    harness.state_mut().actions.clear();
+    // The last "target x" is flock 2's (flock 1's is in the Target row above).
+    harness
+        .query_all_by_label("target x")
+        .last()
+        .unwrap()
+        .focus();
+    harness.run();
+    harness
+        .query_all_by_label("target x")
+        .last()
+        .unwrap()
+        .type_text("50");
+    harness.key_press(Key::Enter);
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(params.flocks[0].target.x, 50.0);
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    let model = runner.snapshot().model.unwrap();
+    assert_eq!(model.flocks[1].target, [50.0, 24.0]);
+}
+
+#[test]
 fn walls_are_added_edited_and_removed() {
     let mut runner = SimRunner::new(common::builtin("tunnel")).unwrap();
     let mut harness = harness(&mut runner);

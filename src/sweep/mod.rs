@@ -399,6 +399,7 @@ impl Sweep {
             error: Some(error),
             events: Vec::new(),
             final_leader: scenario.params.leader,
+            flocks: Vec::new(),
         };
         let valid = match scenario.validate() {
             Ok(valid) => valid,

@@ -273,6 +273,7 @@ pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) 
         params_ui::gains_ui(ui, state);
         params_ui::obstacles_ui(ui, state);
         params_ui::walls_ui(ui, state);
+        params_ui::flocks_ui(ui, state);
         params_ui::body_and_integrator_ui(ui, state);
         if state.params != before {
             actions.push(UiAction::Sim(SimCommand::SetParams(Box::new(

@@ -758,6 +758,66 @@ pub fn walls_ui(ui: &mut egui::Ui, state: &mut UiState) {
     }
 }
 
+/// Flocks 2, 3, … (shown only when the scenario has them): each flock's
+/// boids and leader, and its target, edited live like flock 1's.
+pub fn flocks_ui(ui: &mut egui::Ui, state: &mut UiState) {
+    if state.params.flocks.is_empty() {
+        return;
+    }
+    let mut notes = Vec::new();
+    egui::CollapsingHeader::new("Flocks")
+        .default_open(false)
+        .show(ui, |ui| {
+            ui.label(format!(
+                "flock 1: led by boid {} to the Target above",
+                state.params.leader
+            ));
+            let coordinate = -1e6..=1e6;
+            for (index, flock) in state.params.flocks.iter_mut().enumerate() {
+                let number = index + 2;
+                let boids: Vec<String> = flock.boids.iter().map(ToString::to_string).collect();
+                ui.label(format!(
+                    "flock {number}: boids {}, led by boid {} ({})",
+                    boids.join(", "),
+                    flock.leader,
+                    flock.formation.preset.name()
+                ));
+                ui.horizontal(|ui| {
+                    let fields = [
+                        (
+                            "target x",
+                            &mut flock.target.x,
+                            Validity::Finite,
+                            &coordinate,
+                        ),
+                        (
+                            "target y",
+                            &mut flock.target.y,
+                            Validity::Finite,
+                            &coordinate,
+                        ),
+                    ];
+                    for (axis, value, valid, drag) in fields {
+                        let name = format!("flock {number} {axis}");
+                        let rule = NumberRule {
+                            name: &name,
+                            valid: &valid,
+                            drag,
+                            mixed: false,
+                        };
+                        let (response, edit) = number_field(ui, value, rule);
+                        let label = ui.label(axis);
+                        response.labelled_by(label.id);
+                        notes.extend(edit.refused);
+                    }
+                });
+            }
+        });
+    for note in notes {
+        state.message(note, Level::Refusal);
+    }
+}
+
 /// Field mode, colour range, contours, trails, circles, ghost targets, camera.
 pub fn view_ui(
     ui: &mut egui::Ui,
