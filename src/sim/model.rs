@@ -169,6 +169,14 @@ impl Model {
         self.flock_of.get(i).copied().unwrap_or(0)
     }
 
+    /// The target of boid `i`, a leader of a flock other than flock 1 (kept
+    /// out of line: the one-flock path of [`Model::target_of`] stays small).
+    #[cold]
+    #[inline(never)]
+    fn other_flock_target(&self, i: usize) -> [f64; 2] {
+        self.head_of(i).target
+    }
+
     /// Boid `i`'s flock's head (its leader and target).
     pub fn head_of(&self, i: usize) -> FlockHead {
         self.flocks
@@ -374,6 +382,7 @@ impl Model {
 
     /// [`Model::turned_target_of`] with `angle.sin_cos()` given (a loop over
     /// the boids forms it once).
+    #[inline]
     pub fn turned_target_with(
         &self,
         i: usize,
@@ -396,11 +405,12 @@ impl Model {
 
     /// The target (ghost target for followers) of boid `i` given the position
     /// of the leader it follows ([`Model::leader_position_of`]).
+    #[inline]
     pub fn target_of(&self, i: usize, leader: [f64; 2]) -> [f64; 2] {
         if i == self.leader {
             self.target
         } else if self.flocks.len() > 1 && self.is_leader(i) {
-            self.head_of(i).target
+            self.other_flock_target(i)
         } else {
             let offset = self.offsets.get(i).copied().unwrap_or([0.0, 0.0]);
             [leader[0] - offset[0], leader[1] - offset[1]]

@@ -89,6 +89,8 @@ pub struct Workspace {
     pair_tasks: Vec<PairSums>,
     /// −Σ_{i follows L} a_i Δ_i per flock: what its ghost targets add to its leader's f_1, f_2.
     flock_pull: Vec<[f64; 2]>,
+    /// Each obstacle's centre and velocity at the evaluated τ (formed once per evaluation).
+    obstacles_now: Vec<[f64; 4]>,
 }
 
 /// What one boid's row of the pair loop yields.
@@ -230,6 +232,20 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     let time = model.time_of(state);
     let mut leader_fx = 0.0;
     let mut leader_fy = 0.0;
+    // The obstacles where they are at τ, once (not once per boid).
+    let moving = model.moving();
+    let mut obstacles_now = std::mem::take(&mut ws.obstacles_now);
+    obstacles_now.clear();
+    obstacles_now.extend((0..m).map(|k| {
+        let [x, y, _] = model.obstacles[k];
+        match model.obstacle_motion.get(k) {
+            Some(motion) if moving && *motion != Motion::Fixed => {
+                let ([cx, cy], [vx, vy]) = motion.at([x, y], time);
+                [cx, cy, vx, vy]
+            }
+            _ => [x, y, 0.0, 0.0],
+        }
+    }));
     ws.flock_pull.clear();
     ws.flock_pull.resize(model.flock_count(), [0.0, 0.0]);
     // ∂L/∂φ through the followers' turned targets (see `Rotation`).
@@ -271,22 +287,15 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         let mut fx = -row.force_x;
         let mut fy = -row.force_y;
         let alpha_row = &model.alpha[i * m..(i + 1) * m];
-        for (k, ((obstacle, ring), alpha)) in model
-            .obstacles
+        for (k, ((now, ring), alpha)) in obstacles_now
             .iter()
             .zip(&model.obstacle_rings)
             .zip(alpha_row)
             .enumerate()
         {
             // A moving obstacle where it is at τ, with its velocity o'(τ).
-            let (centre, velocity) = match model.obstacle_motion.get(k) {
-                Some(motion) if *motion != Motion::Fixed => {
-                    motion.at([obstacle[0], obstacle[1]], time)
-                }
-                _ => ([obstacle[0], obstacle[1]], [0.0, 0.0]),
-            };
-            let ox = s[X] - centre[0];
-            let oy = s[Y] - centre[1];
+            let ox = s[X] - now[0];
+            let oy = s[Y] - now[1];
             let distance2 = ox * ox + oy * oy;
             let w = 0.5 * (distance2 - ring * ring);
             if w <= 0.0 {
@@ -304,8 +313,10 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             let coef = g * alpha * inv_w * inv_w;
             fx -= coef * ox;
             fy -= coef * oy;
-            // ∂(G α/W)/∂t = −G α/W² ∂W/∂t with ∂W/∂t = −(x − o)·o'.
-            f_tau += coef * (ox * velocity[0] + oy * velocity[1]);
+            if moving {
+                // ∂(G α/W)/∂t = −G α/W² ∂W/∂t with ∂W/∂t = −(x − o)·o'.
+                f_tau += coef * (ox * now[2] + oy * now[3]);
+            }
         }
         // Walls: W = ½ (|p − c(p)|² − (h + r_v)²), ∂W/∂p = p − c(p) (see `sim::wall`).
         let wall_count = model.wall_count();
@@ -375,6 +386,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         ws.f4[i] = c + g * gamma1 / (u1 * u1);
         ws.f5[i] = c + g * gamma2 / (u2 * u2);
     }
+    ws.obstacles_now = obstacles_now;
     if several {
         for (head, pull) in model.flocks.iter().zip(&ws.flock_pull) {
             if head.leader < n {
