@@ -163,6 +163,46 @@ fn a_disk_faster_than_the_flock_stops_the_run_naming_it() {
 }
 
 #[test]
+fn a_wall_moves_too_and_one_sweeping_onto_the_flock_stops_the_run_naming_it() {
+    let text = config::BUILTIN_SCENARIOS
+        .iter()
+        .find(|builtin| builtin.name == "crossing")
+        .unwrap()
+        .text;
+    let wall = |velocity: &str| {
+        format!(
+            "{text}\n[[params.walls]]\nfrom = [5.0, 60.0]\nto = [12.0, 60.0]\nhalf_thickness = 0.25\nvelocity = {velocity}\n"
+        )
+    };
+    // A slow wall drifting down stays clear of the flock for a while and is where its path says.
+    let slow = config::parse(&wall("[0.0, -0.2]"), Path::new("wall.toml")).unwrap();
+    let mut flock = Flock::new(&slow).unwrap();
+    flock.advance_to(10.0).unwrap();
+    let (now, velocity) = flock.model().wall_at(0, flock.time_secs()).unwrap();
+    assert_eq!(velocity, [0.0, -0.2]);
+    assert!(
+        (now[1] - 58.0).abs() < 1e-12 && (now[3] - 58.0).abs() < 1e-12,
+        "{now:?}"
+    );
+    // A fast one sweeping onto the start: the run stops naming the wall.
+    let fast = config::parse(&wall("[0.0, -10.0]"), Path::new("wall.toml")).unwrap();
+    let result = simulate::run(
+        &fast,
+        &SimulateOptions {
+            t_end_secs: 20.0,
+            ..SimulateOptions::default()
+        },
+        |_| {},
+    );
+    let Err(SimulateError::Stopped { error, .. }) = result else {
+        panic!("the run must stop: {result:?}");
+    };
+    let message = error.to_string();
+    assert!(message.contains("moving wall 1"), "{message}");
+    assert!(message.contains("speed 10.000"), "{message}");
+}
+
+#[test]
 fn a_path_that_cannot_be_followed_is_refused_at_load() {
     let cases = [
         (

@@ -7,6 +7,7 @@ use glam::Vec2;
 use crate::runner::SimSnapshot;
 use crate::sim::SimParams;
 use crate::sim::drag::{obstacle_drag_stop, wall_end_drag_stop};
+use crate::sim::model::Motion;
 
 /// What lies under the pointer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -56,6 +57,14 @@ pub fn pick(world: Vec2, snapshot: &SimSnapshot) -> Pick {
     {
         Pick::Obstacle(k)
     } else if let Some((k, end)) = model.walls.iter().enumerate().find_map(|(k, w)| {
+        // A moving wall's ends are edited in the panel (its start), not dragged.
+        if model
+            .wall_motion
+            .get(k)
+            .is_some_and(|m| *m != Motion::Fixed)
+        {
+            return None;
+        }
         let radius = w[4].max(WALL_END_PICK);
         if near(w[0], w[1], radius) {
             Some((k, 0))

@@ -622,7 +622,8 @@ pub fn extract(
             .gain_tables
             .extend((0..n * n).map(|index| model.beta.get(n, index / n, index % n) as f32));
     }
-    for (wall, ring) in model.walls.iter().zip(&model.wall_rings) {
+    let walls_now = model.walls_at(snapshot.sim_time_secs);
+    for (wall, ring) in walls_now.iter().zip(&model.wall_rings) {
         frame
             .gain_tables
             .extend([wall[0], wall[1], wall[2], wall[3], ring * ring].map(|v| v as f32));
@@ -683,7 +684,7 @@ pub fn extract(
             linear_rgba(palette.ink, 0.6),
         ));
     }
-    for (wall, ring_radius) in model.walls.iter().zip(&model.wall_rings) {
+    for (wall, ring_radius) in walls_now.iter().zip(&model.wall_rings) {
         // A capsule: the segment thickened by h, its outline, and the avoidance ring h + r_v.
         let (a, b) = (v2(wall[0], wall[1]), v2(wall[2], wall[3]));
         let half_thickness = wall[4] as f32;
@@ -974,23 +975,50 @@ fn moving_obstacle_paths(
                 }
             }
         }
-        let speed = velocity[0].hypot(velocity[1]);
-        if speed > 0.0 && speed.is_finite() {
-            let (ux, uy) = (velocity[0] / speed, velocity[1] / speed);
-            let edge = model.obstacle_rings.get(k).copied().unwrap_or(radius);
-            let from = [x + ux * edge, y + uy * edge];
-            let tip = [from[0] + velocity[0] * 2.0, from[1] + velocity[1] * 2.0];
-            shapes.push(world_segment(v2(from), v2(tip), 2.0 * line, strong));
-            // The head: two short strokes back from the tip.
-            let head = (0.25 * speed * 2.0).clamp(0.3, 1.0);
-            for side in [-1.0, 1.0] {
-                let back = [
-                    tip[0] - head * (ux * 0.8 - side * uy * 0.6),
-                    tip[1] - head * (uy * 0.8 + side * ux * 0.6),
-                ];
-                shapes.push(world_segment(v2(tip), v2(back), 2.0 * line, strong));
-            }
+        let edge = model.obstacle_rings.get(k).copied().unwrap_or(radius);
+        motion_arrow(shapes, [x, y], edge, velocity, 2.0 * line, strong);
+    }
+    // A moving wall: the arrow from its middle's ring.
+    for (k, motion) in model.wall_motion.iter().enumerate() {
+        if *motion == Motion::Fixed {
+            continue;
         }
+        let Some((wall, velocity)) = model.wall_at(k, t) else {
+            continue;
+        };
+        let middle = [0.5 * (wall[0] + wall[2]), 0.5 * (wall[1] + wall[3])];
+        let edge = model.wall_rings.get(k).copied().unwrap_or(wall[4]);
+        motion_arrow(shapes, middle, edge, velocity, 2.0 * line, strong);
+    }
+}
+
+/// An arrow of what a moving thing covers in the next 2 s, from `edge` out
+/// of `centre` along its velocity.
+fn motion_arrow(
+    shapes: &mut Vec<ShapeInstance>,
+    centre: [f64; 2],
+    edge: f64,
+    velocity: [f64; 2],
+    width: f32,
+    color: [f32; 4],
+) {
+    let v2 = |p: [f64; 2]| Vec2::new(p[0] as f32, p[1] as f32);
+    let speed = velocity[0].hypot(velocity[1]);
+    if speed.is_nan() || speed <= 0.0 || speed.is_infinite() {
+        return;
+    }
+    let (ux, uy) = (velocity[0] / speed, velocity[1] / speed);
+    let from = [centre[0] + ux * edge, centre[1] + uy * edge];
+    let tip = [from[0] + velocity[0] * 2.0, from[1] + velocity[1] * 2.0];
+    shapes.push(world_segment(v2(from), v2(tip), width, color));
+    // The head: two short strokes back from the tip.
+    let head = (0.25 * speed * 2.0).clamp(0.3, 1.0);
+    for side in [-1.0, 1.0] {
+        let back = [
+            tip[0] - head * (ux * 0.8 - side * uy * 0.6),
+            tip[1] - head * (uy * 0.8 + side * ux * 0.6),
+        ];
+        shapes.push(world_segment(v2(tip), v2(back), width, color));
     }
 }
 

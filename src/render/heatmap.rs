@@ -521,7 +521,11 @@ mod tests {
             {
                 nearest = nearest.min(((p[0] - o[0]).hypot(p[1] - o[1]) - ring).abs());
             }
-            for (wall, ring) in model.walls.iter().zip(&model.wall_rings) {
+            for (wall, ring) in model
+                .walls_at(snapshot.sim_time_secs)
+                .iter()
+                .zip(&model.wall_rings)
+            {
                 let [qx, qy] = crate::sim::wall::offset(wall, p);
                 nearest = nearest.min((qx.hypot(qy) - ring).abs());
             }
@@ -637,16 +641,8 @@ mod tests {
         let mut scenario = builtin("arrowhead").scenario;
         let n = scenario.boid_count();
         scenario.params.walls = vec![
-            Wall {
-                from: [30.0, 26.0],
-                to: [40.0, 26.0],
-                half_thickness: 0.25,
-            },
-            Wall {
-                from: [14.0, 10.0],
-                to: [20.0, 16.0],
-                half_thickness: 0.5,
-            },
+            Wall::fixed([30.0, 26.0], [40.0, 26.0], 0.25),
+            Wall::fixed([14.0, 10.0], [20.0, 16.0], 0.5),
         ];
         let uniform = scenario.validate().unwrap();
         scenario.params.gains.alpha_wall =
@@ -663,11 +659,18 @@ mod tests {
         }
     }
 
-    /// `crossing` at t = 20 and 30: the moving disk where it is then (on the
-    /// flock's way), in the GPU field as in the CPU's.
+    /// `crossing` (and a moving wall) at t = 20 and 30: the moving disk and
+    /// wall where they are then, in the GPU field as in the CPU's.
     #[test]
     fn gpu_field_equals_cpu_field_with_a_moving_obstacle() {
-        let scenario = builtin("crossing");
+        use crate::sim::params::Wall;
+        // And a wall sliding down across the view.
+        let mut crossing = builtin("crossing").scenario;
+        crossing.params.walls.push(Wall {
+            velocity: Some([0.0, -0.5]),
+            ..Wall::fixed([36.0, 40.0], [44.0, 42.0], 0.3)
+        });
+        let scenario = crossing.validate().unwrap();
         assert!(scenario.model.moving());
         for (backend, gpu) in gpus() {
             eprintln!("backend {backend}");

@@ -274,8 +274,11 @@ impl Model {
                     limit: *ring,
                 });
             }
-            for (k, (wall, ring)) in self.walls.iter().zip(&self.wall_rings).enumerate() {
-                let [ox, oy] = crate::sim::wall::offset(wall, [s[X], s[Y]]);
+            for (k, ring) in self.wall_rings.iter().enumerate() {
+                let Some((wall, _)) = self.wall_at(k, time) else {
+                    continue;
+                };
+                let [ox, oy] = crate::sim::wall::offset(&wall, [s[X], s[Y]]);
                 let distance = ox.hypot(oy);
                 barriers.push(DomainViolation {
                     boid: i,

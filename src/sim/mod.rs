@@ -52,8 +52,10 @@ pub enum SimError {
     Overrun {
         /// What the integrator found.
         cause: IntegrateError,
-        /// The moving obstacle nearest a boid's ring (0-based).
-        obstacle: usize,
+        /// The moving disk or wall nearest a boid's ring (0-based among its kind).
+        index: usize,
+        /// Whether it is a wall (else a disk).
+        wall: bool,
         /// That boid (0-based).
         boid: usize,
         /// The obstacle's speed then (length units / s).
@@ -76,16 +78,18 @@ impl fmt::Display for SimError {
             Self::Integrate(error) => error.fmt(f),
             Self::Overrun {
                 cause,
-                obstacle,
+                index,
+                wall,
                 boid,
                 speed,
                 clearance,
             } => write!(
                 f,
-                "{cause}; moving obstacle {} (speed {speed:.3}) is {clearance:.3e} from boid {}'s ring: \
+                "{cause}; moving {} {} (speed {speed:.3}) is {clearance:.3e} from boid {}'s ring: \
                  it runs into the flock faster than the controls can take the boid away \
-                 (slow the obstacle, change its path, or raise limits.v_max)",
-                obstacle + 1,
+                 (slow it, change its path, or raise limits.v_max)",
+                if *wall { "wall" } else { "obstacle" },
+                index + 1,
                 boid + 1
             ),
             Self::Event { message, .. } => f.write_str(message),
@@ -525,7 +529,7 @@ impl Flock {
     fn explain_stop(&self, cause: IntegrateError) -> SimError {
         let model = &self.model;
         let t = self.time_secs;
-        let mut nearest: Option<(usize, usize, f64, f64)> = None;
+        let mut nearest: Option<((usize, bool), usize, f64, f64)> = None;
         for (k, motion) in model.obstacle_motion.iter().enumerate() {
             if *motion == model::Motion::Fixed {
                 continue;
@@ -537,19 +541,42 @@ impl Flock {
                 let x = self.state[state::BOID_DIM * i + state::X];
                 let y = self.state[state::BOID_DIM * i + state::Y];
                 let clearance = (x - ox).hypot(y - oy) - (radius + model.protective_radius);
-                if nearest.is_none_or(|(_, _, _, c)| clearance < c) {
-                    nearest = Some((k, i, velocity[0].hypot(velocity[1]), clearance));
+                if nearest.as_ref().is_none_or(|(_, _, _, c)| clearance < *c) {
+                    let what = (k, false);
+                    nearest = Some((what, i, velocity[0].hypot(velocity[1]), clearance));
+                }
+            }
+        }
+        for (k, motion) in model.wall_motion.iter().enumerate() {
+            if *motion == model::Motion::Fixed {
+                continue;
+            }
+            let Some((wall, velocity)) = model.wall_at(k, t) else {
+                continue;
+            };
+            let ring = model.wall_rings.get(k).copied().unwrap_or(wall[4]);
+            for i in 0..model.boid_count {
+                let x = self.state[state::BOID_DIM * i + state::X];
+                let y = self.state[state::BOID_DIM * i + state::Y];
+                let [ox, oy] = wall::offset(&wall, [x, y]);
+                let clearance = ox.hypot(oy) - ring;
+                if nearest.as_ref().is_none_or(|(_, _, _, c)| clearance < *c) {
+                    let what = (k, true);
+                    nearest = Some((what, i, velocity[0].hypot(velocity[1]), clearance));
                 }
             }
         }
         match nearest {
-            Some((obstacle, boid, speed, clearance)) if clearance < 1e-3 => SimError::Overrun {
-                cause,
-                obstacle,
-                boid,
-                speed,
-                clearance,
-            },
+            Some(((index, wall), boid, speed, clearance)) if clearance < 1e-3 => {
+                SimError::Overrun {
+                    cause,
+                    index,
+                    wall,
+                    boid,
+                    speed,
+                    clearance,
+                }
+            }
             _ => SimError::Integrate(cause),
         }
     }

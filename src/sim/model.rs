@@ -111,6 +111,8 @@ pub struct Model {
     pub obstacle_rings: Vec<f64>,
     /// How each obstacle moves; `obstacles` holds where it is at t = 0.
     pub obstacle_motion: Vec<Motion>,
+    /// How each wall moves (both ends by the same translation of `from`).
+    pub wall_motion: Vec<Motion>,
     /// α_ik at `i * m + k`.
     pub alpha: Vec<f64>,
     /// Wall segments as (a_x, a_y, b_x, b_y, h): end points and half-thickness (see `sim::wall`).
@@ -226,7 +228,10 @@ impl Model {
     /// Whether an obstacle moves: then L depends on t, and the state carries
     /// the clock τ (τ' = 1) as its last entry, so every evaluation knows t.
     pub fn moving(&self) -> bool {
-        self.obstacle_motion.iter().any(|m| *m != Motion::Fixed)
+        self.obstacle_motion
+            .iter()
+            .chain(&self.wall_motion)
+            .any(|m| *m != Motion::Fixed)
     }
 
     /// The state index of the formation heading ψ, if the model has one.
@@ -253,6 +258,31 @@ impl Model {
         let motion = self.obstacle_motion.get(k).copied().unwrap_or_default();
         let ([ox, oy], velocity) = motion.at([x, y], t);
         Some(([ox, oy, radius], velocity))
+    }
+
+    /// Wall k (ends and half-thickness) at time `t`, and its velocity.
+    pub fn wall_at(&self, k: usize, t: f64) -> Option<([f64; 5], [f64; 2])> {
+        let wall = *self.walls.get(k)?;
+        let motion = self.wall_motion.get(k).copied().unwrap_or_default();
+        let ([x, y], velocity) = motion.at([wall[0], wall[1]], t);
+        let (dx, dy) = (x - wall[0], y - wall[1]);
+        Some((
+            [
+                wall[0] + dx,
+                wall[1] + dy,
+                wall[2] + dx,
+                wall[3] + dy,
+                wall[4],
+            ],
+            velocity,
+        ))
+    }
+
+    /// Every wall at time `t`.
+    pub fn walls_at(&self, t: f64) -> Vec<[f64; 5]> {
+        (0..self.walls.len())
+            .filter_map(|k| self.wall_at(k, t).map(|(w, _)| w))
+            .collect()
     }
 
     /// The obstacles that do not move, as (o_k1, o_k2, ro_k).

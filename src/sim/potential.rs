@@ -91,6 +91,8 @@ pub struct Workspace {
     flock_pull: Vec<[f64; 2]>,
     /// Each obstacle's centre and velocity at the evaluated τ (formed once per evaluation).
     obstacles_now: Vec<[f64; 4]>,
+    /// Each wall (ends, half-thickness) and its velocity at the evaluated τ.
+    walls_now: Vec<([f64; 5], [f64; 2])>,
 }
 
 /// What one boid's row of the pair loop yields.
@@ -246,6 +248,17 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             _ => [x, y, 0.0, 0.0],
         }
     }));
+    let mut walls_now = std::mem::take(&mut ws.walls_now);
+    walls_now.clear();
+    walls_now.extend((0..model.wall_count()).map(|k| {
+        if moving {
+            model
+                .wall_at(k, time)
+                .unwrap_or((model.walls[k], [0.0, 0.0]))
+        } else {
+            (model.walls[k], [0.0, 0.0])
+        }
+    }));
     ws.flock_pull.clear();
     ws.flock_pull.resize(model.flock_count(), [0.0, 0.0]);
     // ∂L/∂φ through the followers' turned targets (see `Rotation`).
@@ -321,13 +334,13 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         // Walls: W = ½ (|p − c(p)|² − (h + r_v)²), ∂W/∂p = p − c(p) (see `sim::wall`).
         let wall_count = model.wall_count();
         let alpha_wall_row = &model.alpha_wall[i * wall_count..(i + 1) * wall_count];
-        for (k, ((wall, ring), alpha)) in model
-            .walls
+        for (k, ((now, ring), alpha)) in walls_now
             .iter()
             .zip(&model.wall_rings)
             .zip(alpha_wall_row)
             .enumerate()
         {
+            let (wall, velocity) = now;
             let [ox, oy] = crate::sim::wall::offset(wall, [s[X], s[Y]]);
             let distance2 = ox * ox + oy * oy;
             let w = 0.5 * (distance2 - ring * ring);
@@ -346,6 +359,10 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             let coef = g * alpha * inv_w * inv_w;
             fx -= coef * ox;
             fy -= coef * oy;
+            if moving {
+                // A translating segment: ∂W/∂t = −(p − c(p))·v (c moves with it).
+                f_tau += coef * (ox * velocity[0] + oy * velocity[1]);
+            }
         }
 
         let h = dx * dx + dy * dy + s[V] * s[V] + s[OMEGA] * s[OMEGA];
@@ -387,6 +404,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         ws.f5[i] = c + g * gamma2 / (u2 * u2);
     }
     ws.obstacles_now = obstacles_now;
+    ws.walls_now = walls_now;
     if several {
         for (head, pull) in model.flocks.iter().zip(&ws.flock_pull) {
             if head.leader < n {
@@ -674,8 +692,9 @@ pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> O
         repulsion += model.alpha.get(boid * m + k)? / w;
     }
     let wall_count = model.wall_count();
-    for (k, (wall, ring)) in model.walls.iter().zip(&model.wall_rings).enumerate() {
-        let [ox, oy] = crate::sim::wall::offset(wall, point);
+    for (k, ring) in model.wall_rings.iter().enumerate() {
+        let (wall, _) = model.wall_at(k, time)?;
+        let [ox, oy] = crate::sim::wall::offset(&wall, point);
         let w = 0.5 * (ox * ox + oy * oy - ring * ring);
         if w <= 0.0 {
             return None;
@@ -988,21 +1007,9 @@ mod tests {
         let mut scenario = Scenario::default();
         let n = scenario.boid_count();
         scenario.params.walls = vec![
-            Wall {
-                from: [-4.0, 35.0],
-                to: [14.0, 35.5],
-                half_thickness: 0.3,
-            },
-            Wall {
-                from: [13.0, 16.0],
-                to: [22.0, 12.0],
-                half_thickness: 0.5,
-            },
-            Wall {
-                from: [-3.0, 24.0],
-                to: [-3.0, 24.0],
-                half_thickness: 0.4,
-            },
+            Wall::fixed([-4.0, 35.0], [14.0, 35.5], 0.3),
+            Wall::fixed([13.0, 16.0], [22.0, 12.0], 0.5),
+            Wall::fixed([-3.0, 24.0], [-3.0, 24.0], 0.4),
         ];
         scenario.params.gains.alpha_wall = PerPair::Each(
             (0..n)
@@ -1052,8 +1059,21 @@ mod tests {
 
     /// Table 1 with a disk on each kind of path: a line, back and forth, an orbit.
     fn moving_scenario() -> Scenario {
-        use crate::sim::params::{Obstacle, Orbit};
+        use crate::sim::params::{Obstacle, Orbit, Wall};
         let mut scenario = Scenario::default();
+        // A wall sliding down towards the flock's way, and one going round.
+        scenario.params.walls.push(Wall {
+            velocity: Some([0.2, -0.8]),
+            ..Wall::fixed([32.0, 40.0], [38.0, 42.0], 0.3)
+        });
+        scenario.params.walls.push(Wall {
+            orbit: Some(Orbit {
+                centre: [15.0, 45.0],
+                radius: 3.0,
+                period: 25.0,
+            }),
+            ..Wall::fixed([18.0, 45.0], [18.0, 49.0], 0.25)
+        });
         scenario.params.obstacles.push(Obstacle {
             velocity: Some([0.3, -1.0]),
             ..Obstacle::fixed(30.0, 45.0, 1.5)

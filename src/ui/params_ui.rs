@@ -706,6 +706,7 @@ pub fn walls_ui(ui: &mut egui::Ui, state: &mut UiState) {
             for (index, wall) in walls.iter_mut().enumerate() {
                 ui.horizontal_wrapped(|ui| {
                     ui.label(format!("{}", index + 1));
+                    let before = wall.from;
                     let [from_x, from_y] = &mut wall.from;
                     let [to_x, to_y] = &mut wall.to;
                     let fields = [
@@ -734,6 +735,22 @@ pub fn walls_ui(ui: &mut egui::Ui, state: &mut UiState) {
                         response.labelled_by(label.id);
                         notes.extend(edit.refused);
                     }
+                    // A moving wall's path moves with its `from`.
+                    let delta = [wall.from[0] - before[0], wall.from[1] - before[1]];
+                    if delta != [0.0, 0.0] {
+                        if let Some(to) = wall.bounce_to.as_mut() {
+                            *to = [to[0] + delta[0], to[1] + delta[1]];
+                        }
+                        if let Some(orbit) = wall.orbit.as_mut() {
+                            orbit.centre = [orbit.centre[0] + delta[0], orbit.centre[1] + delta[1]];
+                        }
+                    }
+                    if wall.velocity.is_some() || wall.orbit.is_some() {
+                        ui.weak("moves").on_hover_text(
+                            "it moves without turning (velocity, bounce_to or orbit in the file); \
+                             these are its ends at t = 0",
+                        );
+                    }
                     if ui.button("remove").clicked() {
                         remove = Some(index);
                     }
@@ -746,11 +763,10 @@ pub fn walls_ui(ui: &mut egui::Ui, state: &mut UiState) {
                 // Short of the target, across the way in (a live edit: refused
                 // if it would cross a boid's ring).
                 let (x, y) = (state.params.target.x - 10.0, state.params.target.y + 8.0);
-                state.params.walls.push(Wall {
-                    from: [x - 3.0, y],
-                    to: [x + 3.0, y],
-                    half_thickness: 0.25,
-                });
+                state
+                    .params
+                    .walls
+                    .push(Wall::fixed([x - 3.0, y], [x + 3.0, y], 0.25));
             }
         });
     for note in notes {

@@ -185,6 +185,30 @@ pub struct Wall {
     pub to: [f64; 2],
     /// Half-thickness h_k (length units, > 0): the wall is every point within h_k of the segment.
     pub half_thickness: f64,
+    /// Moves (without turning) at this velocity: both ends by v t, or back
+    /// and forth with `bounce_to` (where `from` goes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity: Option<[f64; 2]>,
+    /// With `velocity`: where `from` goes before it comes back.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bounce_to: Option<[f64; 2]>,
+    /// Moves round a circle instead (without turning), `from` on it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub orbit: Option<Orbit>,
+}
+
+impl Wall {
+    /// A wall that stays where it is.
+    pub fn fixed(from: [f64; 2], to: [f64; 2], half_thickness: f64) -> Self {
+        Self {
+            from,
+            to,
+            half_thickness,
+            velocity: None,
+            bounce_to: None,
+            orbit: None,
+        }
+    }
 }
 
 /// Tuning and convergence gains (paper eq. 4.1–4.3).
@@ -394,6 +418,7 @@ impl SimParams {
         let obstacle_rings = obstacles.iter().map(|o| o[2] + protective_radius).collect();
 
         let mut walls = Vec::with_capacity(self.walls.len());
+        let mut wall_motion = Vec::with_capacity(self.walls.len());
         for (index, wall) in self.walls.iter().enumerate() {
             let key = format!("walls[{index}]");
             for (end, point) in [("from", wall.from), ("to", wall.to)] {
@@ -419,6 +444,14 @@ impl SimParams {
                 wall.to[1],
                 wall.half_thickness,
             ]);
+            let path = Path {
+                start: wall.from,
+                start_name: "from",
+                velocity: wall.velocity,
+                bounce_to: wall.bounce_to,
+                orbit: wall.orbit,
+            };
+            wall_motion.push(motion_of_path(&path, &key, &mut problems));
         }
         let wall_rings = walls.iter().map(|w| w[4] + protective_radius).collect();
 
@@ -503,6 +536,7 @@ impl SimParams {
             alpha,
             walls,
             wall_rings,
+            wall_motion,
             alpha_wall,
             beta,
             gamma,
@@ -624,12 +658,34 @@ impl SimParams {
 
 /// How obstacle `key` moves, checked: `velocity` (with `bounce_to`) or `orbit`.
 fn motion_of(obstacle: &Obstacle, key: &str, problems: &mut Problems) -> Motion {
+    let path = Path {
+        start: [obstacle.x, obstacle.y],
+        start_name: "(x, y)",
+        velocity: obstacle.velocity,
+        bounce_to: obstacle.bounce_to,
+        orbit: obstacle.orbit,
+    };
+    motion_of_path(&path, key, problems)
+}
+
+/// A prescribed path: where it starts (named as the file names it) and how it goes on.
+struct Path {
+    start: [f64; 2],
+    start_name: &'static str,
+    velocity: Option<[f64; 2]>,
+    bounce_to: Option<[f64; 2]>,
+    orbit: Option<Orbit>,
+}
+
+/// How a disk or a wall (`key`) moves, checked.
+fn motion_of_path(path: &Path, key: &str, problems: &mut Problems) -> Motion {
+    let (start, start_name) = (path.start, path.start_name);
     let finite = |problems: &mut Problems, name: &str, values: &[f64]| {
         for value in values {
             problems.check(&format!("{key}.{name}"), *value, &Validity::Finite, name);
         }
     };
-    match (obstacle.velocity, obstacle.bounce_to, obstacle.orbit) {
+    match (path.velocity, path.bounce_to, path.orbit) {
         (None, None, None) => Motion::Fixed,
         (Some(_), _, Some(_)) => {
             problems.push(Problem::new(
@@ -653,7 +709,7 @@ fn motion_of(obstacle: &Obstacle, key: &str, problems: &mut Problems) -> Motion 
             finite(problems, "velocity", &velocity);
             finite(problems, "bounce_to", &to);
             let speed = velocity[0].hypot(velocity[1]);
-            let (dx, dy) = (to[0] - obstacle.x, to[1] - obstacle.y);
+            let (dx, dy) = (to[0] - start[0], to[1] - start[1]);
             let length = dx.hypot(dy);
             if speed.is_nan() || speed <= 0.0 {
                 problems.push(Problem::new(
@@ -663,13 +719,13 @@ fn motion_of(obstacle: &Obstacle, key: &str, problems: &mut Problems) -> Motion 
             } else if length.is_nan() || length == 0.0 {
                 problems.push(Problem::new(
                     format!("{key}.bounce_to"),
-                    "is the obstacle's own (x, y); give the other end of its path",
+                    format!("is {start_name} itself; give the other end of its path"),
                 ));
             } else if (velocity[0] * dx + velocity[1] * dy) / (speed * length) < 1.0 - 1e-9 {
                 problems.push(Problem::new(
                     format!("{key}.velocity"),
                     format!(
-                        "does not point from (x, y) to bounce_to; it starts towards bounce_to: give velocity = [{:.6}, {:.6}] for the same speed",
+                        "does not point from {start_name} to bounce_to; it starts towards bounce_to: give velocity = [{:.6}, {:.6}] for the same speed",
                         speed * dx / length,
                         speed * dy / length
                     ),
@@ -685,14 +741,14 @@ fn motion_of(obstacle: &Obstacle, key: &str, problems: &mut Problems) -> Motion 
                 &Validity::Positive,
                 "the orbit's radius",
             );
-            let from_centre = (obstacle.x - orbit.centre[0]).hypot(obstacle.y - orbit.centre[1]);
+            let from_centre = (start[0] - orbit.centre[0]).hypot(start[1] - orbit.centre[1]);
             if orbit.radius > 0.0
                 && (from_centre - orbit.radius).abs() > 1e-9 * orbit.radius.max(1.0)
             {
                 problems.push(Problem::new(
                     format!("{key}.orbit.radius"),
                     format!(
-                        "is {} but the obstacle's (x, y) is {from_centre} from the orbit's centre; it starts at (x, y): put (x, y) on the circle or set radius = {from_centre}",
+                        "is {} but {start_name} is {from_centre} from the orbit's centre; it starts there: put {start_name} on the circle or set radius = {from_centre}",
                         orbit.radius
                     ),
                 ));
@@ -710,7 +766,7 @@ fn motion_of(obstacle: &Obstacle, key: &str, problems: &mut Problems) -> Motion 
                 centre: orbit.centre,
                 radius: orbit.radius,
                 rate: std::f64::consts::TAU / orbit.period,
-                phase: (obstacle.y - orbit.centre[1]).atan2(obstacle.x - orbit.centre[0]),
+                phase: (start[1] - orbit.centre[1]).atan2(start[0] - orbit.centre[0]),
             }
         }
     }
