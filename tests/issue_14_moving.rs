@@ -125,6 +125,30 @@ fn l_changes_at_minus_the_dissipation_plus_its_time_derivative() {
 }
 
 #[test]
+fn the_prediction_measures_the_approach_to_the_disk_where_it_is() {
+    // The window's what-if table: its tightest approach is to the moving
+    // disk where it was then, as the run's own metrics measure it.
+    let runner = flockfield::runner::SimRunner::new(common::builtin("crossing")).unwrap();
+    let prediction = runner.predict_now();
+    let approach = prediction.outcome.obstacle_approach.unwrap();
+    let mut flock = Flock::new(&common::builtin("crossing")).unwrap();
+    flock.advance_to(prediction.end_secs).unwrap();
+    let measured = flock.metrics().min_obstacle_clearance;
+    // Sampled states, not every step: never tighter than the run's minimum,
+    // and close to it (it is 0.14 if the disk is taken where it started).
+    assert!(
+        approach.clearance >= measured - 1e-12,
+        "{} < {measured}",
+        approach.clearance
+    );
+    assert!(
+        approach.clearance < measured + 0.05,
+        "{} vs {measured}",
+        approach.clearance
+    );
+}
+
+#[test]
 fn a_disk_faster_than_the_flock_stops_the_run_naming_it() {
     let valid = crossing_with(
         "hit.toml",

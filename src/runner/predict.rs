@@ -459,14 +459,14 @@ fn tighter(
 
 /// Updates the tightest approaches with the state at `t`.
 fn note_approaches(outcome: &mut Outcome, model: &Model, state: &[f64], t: f64) {
-    let boids: Vec<&[f64]> = state.chunks_exact(BOID_DIM).collect();
+    let boids: Vec<&[f64]> = state
+        .chunks_exact(BOID_DIM)
+        .take(model.boid_count)
+        .collect();
+    // Moving obstacles where they are at t.
+    let obstacles = model.obstacles_at(t);
     for (i, boid) in boids.iter().enumerate() {
-        for (k, (obstacle, ring)) in model
-            .obstacles
-            .iter()
-            .zip(&model.obstacle_rings)
-            .enumerate()
-        {
+        for (k, (obstacle, ring)) in obstacles.iter().zip(&model.obstacle_rings).enumerate() {
             let clearance = (boid[X] - obstacle[0]).hypot(boid[Y] - obstacle[1]) - ring;
             tighter(&mut outcome.obstacle_approach, clearance, t, i, k, boid);
         }
@@ -511,12 +511,8 @@ fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Sta
         Attraction::Quadratic => 0.5 * h,
     };
     let mut obstacles = 0.0;
-    for (k, (obstacle, ring)) in model
-        .obstacles
-        .iter()
-        .zip(&model.obstacle_rings)
-        .enumerate()
-    {
+    let obstacles_now = model.obstacles_at(flock.time_secs());
+    for (k, (obstacle, ring)) in obstacles_now.iter().zip(&model.obstacle_rings).enumerate() {
         let w = 0.5
             * ((leader[X] - obstacle[0]).powi(2) + (leader[Y] - obstacle[1]).powi(2) - ring * ring);
         let m = model.obstacle_count();
