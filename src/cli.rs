@@ -168,14 +168,42 @@ pub enum Command {
     /// List the built-in scenarios.
     Scenarios,
     /// Write a scaled-up Table 1 scenario with N boids (a lattice behind the
-    /// leader, `grid` formation, one number per gain), e.g. for benchmarks.
+    /// leader, `grid` formation, one number per gain), e.g. for benchmarks;
+    /// or, with --random, a random scenario from a seed.
     Generate {
-        /// Number of boids (≥ 1).
+        /// Number of boids (≥ 1; with --random: default 1–50 at random).
         #[arg(long)]
-        boids: usize,
+        boids: Option<usize>,
+        /// A random scenario instead (random gains over decades, formation,
+        /// disks, walls, headings and speeds; every start inside the domain of L).
+        #[arg(long)]
+        random: bool,
+        /// The seed of --random (the same seed gives the same file).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// With --random: number of disks (default 0–10 at random).
+        #[arg(long)]
+        obstacles: Option<usize>,
+        /// With --random: number of walls (default 0–3 at random).
+        #[arg(long)]
+        walls: Option<usize>,
         /// The scenario file to write.
         #[arg(long)]
         out: PathBuf,
+    },
+    /// Run K random scenarios (seeds S, S+1, …) to a horizon, checking every
+    /// accepted step (finite, inside the domain of L, L not rising beyond the
+    /// integrator's error); print the tally; exit 1 if any invariant broke.
+    CheckInvariants {
+        /// How many scenarios.
+        #[arg(long, default_value_t = 100)]
+        count: u64,
+        /// The first seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Simulated seconds per run.
+        #[arg(long, default_value_t = 120.0)]
+        horizon: f64,
     },
 }
 
@@ -346,7 +374,60 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             );
             Ok(std::process::ExitCode::SUCCESS)
         }
-        Command::Generate { boids, out } => {
+        Command::Generate {
+            boids,
+            random: true,
+            seed,
+            obstacles,
+            walls,
+            out,
+        } => {
+            let spec = crate::sim::random::RandomSpec {
+                boids,
+                obstacles,
+                walls,
+            };
+            let scenario =
+                crate::sim::random::random_scenario(seed, spec).map_err(anyhow::Error::msg)?;
+            scenario.validate().map_err(|problems| {
+                anyhow::anyhow!("the generated scenario is not valid:\n{problems}")
+            })?;
+            config::save(&scenario, &out)?;
+            println!(
+                "wrote {} (random, seed {seed}, {} boids)",
+                out.display(),
+                scenario.scene.boids.len()
+            );
+            Ok(std::process::ExitCode::SUCCESS)
+        }
+        Command::CheckInvariants {
+            count,
+            seed,
+            horizon,
+        } => {
+            if !(horizon.is_finite() && horizon > 0.0) {
+                anyhow::bail!("--horizon is {horizon}; give the simulated seconds per run, > 0");
+            }
+            let mut tally = crate::invariants::Tally::default();
+            for s in seed..seed.saturating_add(count) {
+                let check = crate::invariants::check_run(
+                    s,
+                    crate::sim::random::RandomSpec::default(),
+                    horizon,
+                );
+                tally.add(&check);
+            }
+            print!("{}", tally.describe());
+            Ok(if tally.violations.is_empty() {
+                std::process::ExitCode::SUCCESS
+            } else {
+                std::process::ExitCode::FAILURE
+            })
+        }
+        Command::Generate { boids, out, .. } => {
+            let Some(boids) = boids else {
+                anyhow::bail!("--boids is missing; give the number of boids (or --random)");
+            };
             let scenario = crate::sim::Scenario::scaled_table_1(boids);
             scenario.validate().map_err(|problems| {
                 anyhow::anyhow!("the generated scenario is not valid:\n{problems}")

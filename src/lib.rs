@@ -7,6 +7,7 @@ pub mod app;
 pub mod cli;
 pub mod config;
 pub mod headless;
+pub mod invariants;
 pub mod io;
 pub mod render;
 pub mod runner;

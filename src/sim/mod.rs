@@ -21,6 +21,7 @@ pub mod model;
 pub mod params;
 pub mod potential;
 pub mod problem;
+pub mod random;
 pub mod scenario;
 pub mod state;
 pub mod wall;

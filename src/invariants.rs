@@ -1,0 +1,250 @@
+//! The invariant sweep: random scenarios (`sim::random`) run to a horizon,
+//! each accepted step checked (`flockfield check-invariants`, and a test).
+//!
+//! Checked at every accepted step: every state entry, σ, η and L finite; the
+//! state inside the domain of L (`Model::check_domain`); L not above its
+//! value at the step before by more than [`L_RISE_TOLERANCE`] × max(1, L).
+//! Why that tolerance: the controls make dL/dt = −Σ δ v² ≤ 0 exactly, so a
+//! rise can only be the integrator's error, whose local estimate it keeps
+//! below rtol |y| + atol (rtol = 1e-6); through ∇L that is a relative error
+//! on L of the same order. A run ends converged, at its horizon (moving or
+//! stalled), or stopped by the simulation with a message that names the
+//! boid, the barrier and the time; anything else (a panic, a NaN, a state
+//! outside D(L), an unexplained stop, a rise above the tolerance) is a violation.
+
+use std::time::{Duration, Instant};
+
+use crate::sim::Flock;
+use crate::sim::random::{RandomSpec, random_scenario};
+
+/// Largest rise of L between accepted steps, relative to max(1, L), that is
+/// still the integrator's error (see the module doc).
+pub const L_RISE_TOLERANCE: f64 = 1e-5;
+
+/// How a checked run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Ending {
+    /// Converged (leader in its target, formation formed, at rest) at this time.
+    Converged(f64),
+    /// Reached the horizon still moving.
+    Horizon,
+    /// Reached the horizon with the leader no longer getting closer (< 1 % in the last 20 %).
+    Stalled,
+    /// The simulation stopped itself with this message (a named barrier).
+    Stopped(String),
+}
+
+/// One random scenario's check.
+#[derive(Clone, Debug)]
+pub struct RunCheck {
+    /// Its seed.
+    pub seed: u64,
+    /// Its number of boids.
+    pub boids: usize,
+    /// How it ended.
+    pub ending: Ending,
+    /// The first invariant it broke, if any.
+    pub violation: Option<String>,
+    /// Largest rise of L between accepted steps, relative to max(1, L).
+    pub worst_l_rise: f64,
+    /// Accepted steps.
+    pub steps: u64,
+    /// Wall time of the run.
+    pub elapsed: Duration,
+}
+
+/// Runs the random scenario of `seed` to `horizon_secs`, checking every step.
+pub fn check_run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
+    let started = Instant::now();
+    let outcome = std::panic::catch_unwind(|| run(seed, spec, horizon_secs));
+    let mut check = match outcome {
+        Ok(check) => check,
+        Err(panic) => {
+            let why = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(ToString::to_string))
+                .unwrap_or_else(|| "a panic".to_owned());
+            RunCheck {
+                seed,
+                boids: 0,
+                ending: Ending::Horizon,
+                violation: Some(format!("panicked: {why}")),
+                worst_l_rise: 0.0,
+                steps: 0,
+                elapsed: Duration::ZERO,
+            }
+        }
+    };
+    check.elapsed = started.elapsed();
+    check
+}
+
+fn run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
+    let mut check = RunCheck {
+        seed,
+        boids: 0,
+        ending: Ending::Horizon,
+        violation: None,
+        worst_l_rise: 0.0,
+        steps: 0,
+        elapsed: Duration::ZERO,
+    };
+    let valid =
+        match random_scenario(seed, spec).and_then(|s| s.validate().map_err(|p| p.to_string())) {
+            Ok(valid) => valid,
+            Err(why) => {
+                check.violation = Some(format!("no valid scenario: {why}"));
+                return check;
+            }
+        };
+    check.boids = valid.model.boid_count;
+    let mut flock = match Flock::new(&valid) {
+        Ok(flock) => flock,
+        Err(why) => {
+            check.violation = Some(format!("the start was refused: {why}"));
+            return check;
+        }
+    };
+    let mut previous = flock.lyapunov();
+    let mut violation: Option<String> = None;
+    let mut worst: f64 = 0.0;
+    let mut steps = 0u64;
+    // The leader's distance from its target, sampled each second, for the stall test.
+    let mut distances: Vec<f64> = Vec::new();
+    let mut next_sample = 0.0;
+    let result = flock.advance_to_with(horizon_secs, |flock| {
+        steps += 1;
+        if violation.is_some() {
+            return;
+        }
+        let state = flock.state();
+        let ws = flock.evaluation();
+        let t = flock.time_secs();
+        let l = flock.lyapunov();
+        if !state.iter().all(|v| v.is_finite())
+            || !l.is_finite()
+            || !ws.sigma.iter().chain(&ws.eta).all(|v| v.is_finite())
+        {
+            violation = Some(format!("a NaN or infinity at t = {t}"));
+            return;
+        }
+        if let Err(outside) = flock.model().check_domain(state) {
+            violation = Some(format!(
+                "an accepted state outside D(L) at t = {t}: {outside}"
+            ));
+            return;
+        }
+        let rise = (l - previous) / previous.abs().max(1.0);
+        worst = worst.max(rise);
+        if rise > L_RISE_TOLERANCE {
+            violation = Some(format!("L rose by {rise:.3e} (relative) at t = {t}"));
+        }
+        previous = l;
+        if t >= next_sample {
+            distances.push(flock.metrics().leader_distance);
+            next_sample += 1.0;
+        }
+    });
+    check.steps = steps;
+    check.worst_l_rise = worst;
+    check.violation = violation;
+    check.ending = match result {
+        Err(stop) => {
+            let message = stop.to_string();
+            // A stop must say where: the boid and the time.
+            if check.violation.is_none() && !(message.contains("boid") && message.contains("t = "))
+            {
+                check.violation = Some(format!("an unexplained stop: {message}"));
+            }
+            Ending::Stopped(message)
+        }
+        Ok(()) => match flock.metrics().converged_since {
+            Some(at) => Ending::Converged(at),
+            None => {
+                let window = distances.len() / 5;
+                let stalled = window > 0 && {
+                    let before = distances[distances.len() - 1 - window];
+                    let now = distances[distances.len() - 1];
+                    before - now <= 0.01 * before
+                };
+                if stalled {
+                    Ending::Stalled
+                } else {
+                    Ending::Horizon
+                }
+            }
+        },
+    };
+    check
+}
+
+/// The tally of a sweep.
+#[derive(Clone, Debug, Default)]
+pub struct Tally {
+    /// Runs checked.
+    pub runs: usize,
+    /// Converged.
+    pub converged: usize,
+    /// At the horizon, still moving.
+    pub horizon: usize,
+    /// At the horizon, stalled.
+    pub stalled: usize,
+    /// Stopped with a named barrier.
+    pub stopped: usize,
+    /// The runs that broke an invariant: seed and what.
+    pub violations: Vec<(u64, String)>,
+    /// Largest relative rise of L between steps, and its seed.
+    pub worst_l_rise: (f64, u64),
+    /// Slowest run: its wall time, seed and boids.
+    pub slowest: (Duration, u64, usize),
+}
+
+impl Tally {
+    /// Folds in one run.
+    pub fn add(&mut self, check: &RunCheck) {
+        self.runs += 1;
+        match check.ending {
+            Ending::Converged(_) => self.converged += 1,
+            Ending::Horizon => self.horizon += 1,
+            Ending::Stalled => self.stalled += 1,
+            Ending::Stopped(_) => self.stopped += 1,
+        }
+        if let Some(why) = &check.violation {
+            self.violations.push((check.seed, why.clone()));
+        }
+        if check.worst_l_rise > self.worst_l_rise.0 {
+            self.worst_l_rise = (check.worst_l_rise, check.seed);
+        }
+        if check.elapsed > self.slowest.0 {
+            self.slowest = (check.elapsed, check.seed, check.boids);
+        }
+    }
+
+    /// The tally in words, one line per figure.
+    pub fn describe(&self) -> String {
+        let mut text = format!(
+            "{} random scenarios: {} converged, {} at the horizon still moving, {} stalled, {} stopped with a named barrier\n\
+             worst rise of L between accepted steps: {:.2e} of max(1, L) (seed {}; tolerance {L_RISE_TOLERANCE:e})\n\
+             slowest run: {:.2} s (seed {}, {} boids)\n",
+            self.runs,
+            self.converged,
+            self.horizon,
+            self.stalled,
+            self.stopped,
+            self.worst_l_rise.0,
+            self.worst_l_rise.1,
+            self.slowest.0.as_secs_f64(),
+            self.slowest.1,
+            self.slowest.2,
+        );
+        if self.violations.is_empty() {
+            text.push_str("no invariant broken\n");
+        } else {
+            for (seed, why) in &self.violations {
+                text.push_str(&format!("VIOLATION seed {seed}: {why}\n"));
+            }
+        }
+        text
+    }
+}

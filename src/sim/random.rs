@@ -1,0 +1,191 @@
+//! Random scenarios from an explicit seed, for the invariant sweep and for
+//! anyone who wants inputs no test author thought of (`flockfield generate
+//! --random --seed S`).
+//!
+//! How it works: the seed drives one `fastrand` generator (the same seed gives
+//! the same file on every machine). It draws the flock size, the obstacles and
+//! walls, the formation, gains over several decades, the body and limits,
+//! then places every boid by rejection: a draw is kept only if the boid's
+//! protective disk clears every other boid, disk and wall ring by a margin
+//! and its v, ω are inside the limits. Nothing is clamped into the domain's
+//! boundary, so every start is inside D(L) with room to spare.
+
+use crate::sim::params::{
+    FormationPreset, FormationSpec, Obstacle, PerBoid, PerPair, Target, Wall,
+};
+use crate::sim::scenario::{Scenario, SceneConfig};
+use crate::sim::state::BoidState;
+
+/// What a random scenario may hold.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RandomSpec {
+    /// Number of boids (default: 1–50 at random).
+    pub boids: Option<usize>,
+    /// Number of disks (default: 0–10 at random).
+    pub obstacles: Option<usize>,
+    /// Number of walls (default: 0–3 at random).
+    pub walls: Option<usize>,
+}
+
+/// Least gap kept between a placed boid's protective disk and anything it must avoid.
+const PLACEMENT_MARGIN: f64 = 0.2;
+/// Draws per boid before the placement gives up.
+const PLACEMENT_TRIES: usize = 20_000;
+
+/// A random scenario from `seed`, every start inside the domain of L; an
+/// error names what could not be placed.
+pub fn random_scenario(seed: u64, spec: RandomSpec) -> Result<Scenario, String> {
+    let mut rng = fastrand::Rng::with_seed(seed);
+    let decade =
+        |rng: &mut fastrand::Rng, low: f64, high: f64| 10f64.powf(low + (high - low) * rng.f64());
+    let uniform = |rng: &mut fastrand::Rng, low: f64, high: f64| low + (high - low) * rng.f64();
+
+    let n = spec.boids.unwrap_or_else(|| rng.usize(1..=50));
+    let m = spec.obstacles.unwrap_or_else(|| rng.usize(0..=10));
+    let wall_count = spec.walls.unwrap_or_else(|| rng.usize(0..=3));
+    let mut scenario = Scenario::default();
+    let params = &mut scenario.params;
+    params.attraction = if rng.bool() {
+        crate::sim::Attraction::Log
+    } else {
+        crate::sim::Attraction::Quadratic
+    };
+    params.body.l1 = uniform(&mut rng, 0.8, 2.4);
+    params.body.l2 = uniform(&mut rng, 0.6, 2.0);
+    params.limits.v_max = uniform(&mut rng, 1.0, 5.0);
+    params.limits.rho_min = uniform(&mut rng, 0.1, 0.5);
+    params.target = Target {
+        x: uniform(&mut rng, 40.0, 80.0),
+        y: uniform(&mut rng, 0.0, 50.0),
+        radius: uniform(&mut rng, 0.3, 1.5),
+    };
+    let presets: Vec<FormationPreset> = FormationPreset::ALL
+        .into_iter()
+        .filter(|preset| *preset != FormationPreset::Custom)
+        .collect();
+    params.formation = FormationSpec {
+        preset: presets[rng.usize(0..presets.len())],
+        spacing: uniform(&mut rng, 2.5, 5.0),
+        radius: uniform(&mut rng, 3.0, 10.0),
+        columns: rng.usize(1..=6),
+        ..FormationSpec::default()
+    };
+    params.gains.alpha = PerPair::All(decade(&mut rng, -2.0, 0.3));
+    params.gains.beta = PerPair::All(decade(&mut rng, -3.0, -1.0));
+    params.gains.gamma = PerPair::All(decade(&mut rng, -5.0, -3.0));
+    params.gains.alpha_wall = PerPair::All(decade(&mut rng, -3.0, -1.0));
+    params.gains.delta1 = PerBoid::All(decade(&mut rng, -0.5, 1.0));
+    params.gains.delta2 = PerBoid::All(decade(&mut rng, -0.5, 1.0));
+    params.obstacles = (0..m)
+        .map(|_| {
+            Obstacle::fixed(
+                uniform(&mut rng, 15.0, 45.0),
+                uniform(&mut rng, 0.0, 50.0),
+                uniform(&mut rng, 0.5, 3.0),
+            )
+        })
+        .collect();
+    params.walls = (0..wall_count)
+        .map(|_| {
+            let from = [uniform(&mut rng, 15.0, 45.0), uniform(&mut rng, 0.0, 50.0)];
+            let (length, angle) = (
+                uniform(&mut rng, 2.0, 10.0),
+                uniform(&mut rng, 0.0, std::f64::consts::TAU),
+            );
+            let to = [
+                from[0] + length * angle.cos(),
+                from[1] + length * angle.sin(),
+            ];
+            Wall::fixed(from, to, uniform(&mut rng, 0.1, 0.5))
+        })
+        .collect();
+
+    let model = params.validate(n).map_err(|problems| {
+        format!("seed {seed}: the drawn parameters are not valid: {problems}")
+    })?;
+    let rv = model.protective_radius;
+    let mut boids: Vec<BoidState> = Vec::with_capacity(n);
+    // The start region grows with the flock so that 50 boids always fit.
+    let height = 50.0_f64.max(6.0 * rv * (n as f64).sqrt() * 2.0);
+    for index in 0..n {
+        let mut placed = None;
+        for _ in 0..PLACEMENT_TRIES {
+            let candidate = BoidState {
+                x: uniform(&mut rng, -30.0, 12.0),
+                y: uniform(&mut rng, 0.0, height),
+                theta: uniform(&mut rng, -std::f64::consts::PI, std::f64::consts::PI),
+                v: uniform(&mut rng, -0.9, 0.9) * model.v_max,
+                omega: uniform(&mut rng, -0.9, 0.9) * model.omega_max,
+            };
+            let p = [candidate.x, candidate.y];
+            let clear_of_boids = boids
+                .iter()
+                .all(|b| (b.x - p[0]).hypot(b.y - p[1]) > 2.0 * rv + PLACEMENT_MARGIN);
+            let clear_of_disks = model
+                .obstacles
+                .iter()
+                .zip(&model.obstacle_rings)
+                .all(|(o, ring)| (o[0] - p[0]).hypot(o[1] - p[1]) > ring + PLACEMENT_MARGIN);
+            let clear_of_walls = model.walls.iter().zip(&model.wall_rings).all(|(w, ring)| {
+                let [ox, oy] = crate::sim::wall::offset(w, p);
+                ox.hypot(oy) > ring + PLACEMENT_MARGIN
+            });
+            if clear_of_boids && clear_of_disks && clear_of_walls {
+                placed = Some(candidate);
+                break;
+            }
+        }
+        boids.push(placed.ok_or_else(|| {
+            format!(
+                "seed {seed}: boid {} found no free place in {PLACEMENT_TRIES} draws",
+                index + 1
+            )
+        })?);
+    }
+    scenario.scene = SceneConfig {
+        name: format!("random-{seed}"),
+        description: format!(
+            "Random scenario (seed {seed}): {n} boids, {m} disks, {wall_count} walls"
+        ),
+        boids,
+    };
+    Ok(scenario)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_same_seed_gives_the_same_scenario_and_every_start_is_inside_the_domain() {
+        for seed in 1..=40 {
+            let scenario = random_scenario(seed, RandomSpec::default()).unwrap();
+            assert_eq!(
+                scenario,
+                random_scenario(seed, RandomSpec::default()).unwrap()
+            );
+            let valid = scenario
+                .validate()
+                .unwrap_or_else(|problems| panic!("seed {seed}: {problems}"));
+            valid.model.check_domain(&valid.initial_state).unwrap();
+            let n = valid.model.boid_count;
+            assert!((1..=50).contains(&n));
+        }
+        let big = random_scenario(
+            7,
+            RandomSpec {
+                boids: Some(50),
+                obstacles: Some(10),
+                walls: Some(3),
+            },
+        )
+        .unwrap();
+        assert_eq!(big.scene.boids.len(), 50);
+        assert_eq!(big.params.obstacles.len(), 10);
+        assert!(big.validate().is_ok());
+        assert_ne!(
+            random_scenario(1, RandomSpec::default()).unwrap(),
+            random_scenario(2, RandomSpec::default()).unwrap()
+        );
+    }
+}
