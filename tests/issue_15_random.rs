@@ -35,7 +35,16 @@ fn generate_random_writes_the_same_loadable_file_for_the_same_seed() {
     let sized = generate(
         dir.path(),
         "sized.toml",
-        &["--seed", "3", "--boids", "50", "--obstacles", "10", "--walls", "2"],
+        &[
+            "--seed",
+            "3",
+            "--boids",
+            "50",
+            "--obstacles",
+            "10",
+            "--walls",
+            "2",
+        ],
     );
     let valid = config::load(&sized).unwrap();
     assert_eq!(valid.model.boid_count, 50);

@@ -149,6 +149,21 @@ pub struct Model {
     pub flocks: Vec<FlockHead>,
 }
 
+/// Boid `boid`'s position (x, y) in `state` (the origin if `state` is short).
+fn position_in(state: &[f64], boid: usize) -> [f64; 2] {
+    let base = crate::sim::state::BOID_DIM * boid;
+    [
+        state
+            .get(base + crate::sim::state::X)
+            .copied()
+            .unwrap_or(0.0),
+        state
+            .get(base + crate::sim::state::Y)
+            .copied()
+            .unwrap_or(0.0),
+    ]
+}
+
 /// One flock's leader and target.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlockHead {
@@ -202,17 +217,7 @@ impl Model {
 
     /// The position (x, y) of the leader boid `i` follows.
     pub fn leader_position_of(&self, i: usize, state: &[f64]) -> [f64; 2] {
-        let base = crate::sim::state::BOID_DIM * self.leader_of(i);
-        [
-            state
-                .get(base + crate::sim::state::X)
-                .copied()
-                .unwrap_or(0.0),
-            state
-                .get(base + crate::sim::state::Y)
-                .copied()
-                .unwrap_or(0.0),
-        ]
+        position_in(state, self.leader_of(i))
     }
 
     /// Number of obstacles m.
@@ -318,17 +323,7 @@ impl Model {
 
     /// The leader's position (x, y) in `state` (the origin if `state` is short).
     pub fn leader_position(&self, state: &[f64]) -> [f64; 2] {
-        let base = crate::sim::state::BOID_DIM * self.leader;
-        [
-            state
-                .get(base + crate::sim::state::X)
-                .copied()
-                .unwrap_or(0.0),
-            state
-                .get(base + crate::sim::state::Y)
-                .copied()
-                .unwrap_or(0.0),
-        ]
+        position_in(state, self.leader)
     }
 
     /// The leader's heading θ in `state` (0 if `state` is short).
