@@ -6,6 +6,7 @@
 //! focus and are checked against the model's rule (refused with a note, never
 //! clamped); drags and sliders apply live within the panel's range.
 
+use std::ops::RangeInclusive;
 use std::path::PathBuf;
 
 use crate::config::BUILTIN_SCENARIOS;
@@ -607,6 +608,30 @@ pub fn body_and_integrator_ui(ui: &mut egui::Ui, state: &mut UiState) {
     }
 }
 
+/// Number fields in a row, each followed by its short label ("x", "h",
+/// "target x") and named in full ("obstacle 2 x") for screen readers, tests
+/// and refusal messages; refusals go to `notes`.
+fn short_labelled_fields<'v>(
+    ui: &mut egui::Ui,
+    owner: &str,
+    fields: impl IntoIterator<Item = (&'static str, &'v mut f64, Validity, &'v RangeInclusive<f64>)>,
+    notes: &mut Vec<String>,
+) {
+    for (axis, value, valid, drag) in fields {
+        let name = format!("{owner} {axis}");
+        let rule = NumberRule {
+            name: &name,
+            valid: &valid,
+            drag,
+            mixed: false,
+        };
+        let (response, edit) = number_field(ui, value, rule);
+        let label = ui.label(axis);
+        response.labelled_by(label.id);
+        notes.extend(edit.refused);
+    }
+}
+
 /// A moving obstacle's path in words (`None` for a fixed one).
 fn path_in_words(obstacle: &Obstacle) -> Option<String> {
     let from = format!("from ({}, {})", obstacle.x, obstacle.y);
@@ -653,20 +678,8 @@ pub fn obstacles_ui(ui: &mut egui::Ui, state: &mut UiState) {
                             &OBSTACLE_RADIUS_RANGE,
                         ),
                     ];
-                    for (axis, value, valid, drag) in fields {
-                        let name = format!("obstacle {} {axis}", index + 1);
-                        let rule = NumberRule {
-                            name: &name,
-                            valid: &valid,
-                            drag,
-                            mixed: false,
-                        };
-                        let (response, edit) = number_field(ui, value, rule);
-                        // Shown as "x", "y", "r"; named in full for screen readers and tests.
-                        let label = ui.label(axis);
-                        response.labelled_by(label.id);
-                        notes.extend(edit.refused);
-                    }
+                    let owner = format!("obstacle {}", index + 1);
+                    short_labelled_fields(ui, &owner, fields, &mut notes);
                     let start = [obstacle.x, obstacle.y];
                     if start != before {
                         // A moving disk's path moves with its start.
@@ -721,20 +734,8 @@ pub fn walls_ui(ui: &mut egui::Ui, state: &mut UiState) {
                             &WALL_HALF_THICKNESS_RANGE,
                         ),
                     ];
-                    for (axis, value, valid, drag) in fields {
-                        let name = format!("wall {} {axis}", index + 1);
-                        let rule = NumberRule {
-                            name: &name,
-                            valid: &valid,
-                            drag,
-                            mixed: false,
-                        };
-                        let (response, edit) = number_field(ui, value, rule);
-                        // Shown short; named in full for screen readers and tests.
-                        let label = ui.label(axis);
-                        response.labelled_by(label.id);
-                        notes.extend(edit.refused);
-                    }
+                    let owner = format!("wall {}", index + 1);
+                    short_labelled_fields(ui, &owner, fields, &mut notes);
                     // A moving wall's path moves with its `from`.
                     let delta = [wall.from[0] - before[0], wall.from[1] - before[1]];
                     if delta != [0.0, 0.0] {
@@ -813,19 +814,8 @@ pub fn flocks_ui(ui: &mut egui::Ui, state: &mut UiState) {
                             &coordinate,
                         ),
                     ];
-                    for (axis, value, valid, drag) in fields {
-                        let name = format!("flock {number} {axis}");
-                        let rule = NumberRule {
-                            name: &name,
-                            valid: &valid,
-                            drag,
-                            mixed: false,
-                        };
-                        let (response, edit) = number_field(ui, value, rule);
-                        let label = ui.label(axis);
-                        response.labelled_by(label.id);
-                        notes.extend(edit.refused);
-                    }
+                    let owner = format!("flock {number}");
+                    short_labelled_fields(ui, &owner, fields, &mut notes);
                 });
             }
         });
