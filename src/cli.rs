@@ -408,6 +408,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             if !(horizon.is_finite() && horizon > 0.0) {
                 anyhow::bail!("--horizon is {horizon}; give the simulated seconds per run, > 0");
             }
+            crate::simulate::check_sim_secs("--horizon", horizon).map_err(anyhow::Error::msg)?;
             let mut tally = crate::invariants::Tally::default();
             for s in seed..seed.saturating_add(count) {
                 let check = crate::invariants::check_run(
@@ -415,6 +416,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
                     crate::sim::random::RandomSpec::default(),
                     horizon,
                 );
+                eprintln!("{}", check.describe());
                 tally.add(&check);
             }
             print!("{}", tally.describe());
@@ -428,6 +430,10 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             let Some(boids) = boids else {
                 anyhow::bail!("--boids is missing; give the number of boids (or --random)");
             };
+            let most = crate::sim::params::MAX_BOIDS;
+            if !(1..=most).contains(&boids) {
+                anyhow::bail!("--boids is {boids}; give 1..={most}");
+            }
             let scenario = crate::sim::Scenario::scaled_table_1(boids);
             scenario.validate().map_err(|problems| {
                 anyhow::anyhow!("the generated scenario is not valid:\n{problems}")

@@ -62,6 +62,15 @@ pub enum ConfigError {
         /// What else the name could mean (the built-in scenarios), or empty.
         hint: String,
     },
+    /// The file is larger than any scenario ([`MAX_SCENARIO_BYTES`]).
+    #[error(
+        "{path}: is {} bytes or more; a scenario file may hold at most {MAX_SCENARIO_BYTES} bytes (2 MiB: a 1000-boid flock with per-boid gains takes ~100 kB); give tables as one number or one per boid",
+        MAX_SCENARIO_BYTES + 1
+    )]
+    TooLarge {
+        /// The file.
+        path: PathBuf,
+    },
     /// The file is not TOML at all.
     #[error("{path}: not a TOML file: {message}")]
     Syntax {
@@ -169,6 +178,11 @@ pub fn builtin(name: &str) -> Option<Result<ValidScenario, ConfigError>> {
 /// not deserialise (unknown, wrong type) is set aside and the rest read again,
 /// then the values that did are validated.
 pub fn parse(text: &str, path: &Path) -> Result<ValidScenario, ConfigError> {
+    if text.len() as u64 > MAX_SCENARIO_BYTES {
+        return Err(ConfigError::TooLarge {
+            path: path.to_owned(),
+        });
+    }
     let mut tree = DeTable::parse(text).map_err(|error| ConfigError::Syntax {
         path: path.to_owned(),
         message: error.to_string(),
@@ -352,8 +366,11 @@ fn span_of_key(table: &DeTable<'_>, key: &str) -> Option<usize> {
 /// Loads a scenario: a file path, or the name of a built-in scenario
 /// (`arrowhead`, `circular`, …) when no such file exists.
 pub fn load(path: &Path) -> Result<ValidScenario, ConfigError> {
-    match std::fs::read_to_string(path) {
-        Ok(text) => parse(&text, path),
+    match read_bounded(path) {
+        Ok(Some(text)) => parse(&text, path),
+        Ok(None) => Err(ConfigError::TooLarge {
+            path: path.to_owned(),
+        }),
         Err(error) => {
             let name = path.to_str().unwrap_or_default();
             let not_found = error.kind() == std::io::ErrorKind::NotFound;
@@ -371,6 +388,32 @@ pub fn load(path: &Path) -> Result<ValidScenario, ConfigError> {
             }
         }
     }
+}
+
+/// Largest scenario file read (bytes). TOML is parsed at ~4 MB/s with every
+/// span kept, so this bounds a refusal to well under a second and its memory
+/// to ~200 MB, whatever the file; a 10⁶-boid file (27 MB) is refused unread.
+pub const MAX_SCENARIO_BYTES: u64 = 2 * 1024 * 1024;
+
+/// The file's text, or `None` when it is larger than [`MAX_SCENARIO_BYTES`]
+/// (read no further than that, so a pipe or /dev/zero is refused too).
+fn read_bounded(path: &Path) -> std::io::Result<Option<String>> {
+    use std::io::Read as _;
+    let file = std::fs::File::open(path)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_SCENARIO_BYTES + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_SCENARIO_BYTES {
+        return Ok(None);
+    }
+    String::from_utf8(bytes).map(Some).map_err(|error| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!(
+                "it is not UTF-8 text (byte {} is not valid); save it as UTF-8",
+                error.utf8_error().valid_up_to()
+            ),
+        )
+    })
 }
 
 /// "; it is not a built-in scenario either (built-ins: arrowhead, …): did you

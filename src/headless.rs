@@ -164,6 +164,19 @@ pub fn frame_times(options: &RenderOptions) -> Result<Vec<f64>, HeadlessError> {
                 "--frame-at {times:?}: give finite times ≥ 0 in seconds, like 0,20,300"
             )));
         }
+        if let Some(far) = times.iter().find(|t| **t > crate::simulate::MAX_SIM_SECS) {
+            return Err(HeadlessError::Options(format!(
+                "--frame-at {far:?}: give times up to {:e} s",
+                crate::simulate::MAX_SIM_SECS
+            )));
+        }
+        if times.len() as u64 > crate::simulate::MAX_FRAMES {
+            return Err(HeadlessError::Options(format!(
+                "--frame-at lists {} times; at most {}",
+                times.len(),
+                crate::simulate::MAX_FRAMES
+            )));
+        }
         let mut sorted = times.clone();
         sorted.sort_by(f64::total_cmp);
         return Ok(sorted);
@@ -180,7 +193,18 @@ pub fn frame_times(options: &RenderOptions) -> Result<Vec<f64>, HeadlessError> {
             options.fps
         )));
     }
-    let count = (options.t_end_secs * options.fps * (1.0 + 1e-12)).floor() as usize;
+    crate::simulate::check_sim_secs("--t-end", options.t_end_secs)
+        .map_err(HeadlessError::Options)?;
+    let frames = options.t_end_secs * options.fps;
+    if frames > crate::simulate::MAX_FRAMES as f64 {
+        return Err(HeadlessError::Options(format!(
+            "--t-end {} at --fps {} asks for {frames:.3e} frames; at most {}: lower --fps or --t-end",
+            options.t_end_secs,
+            options.fps,
+            crate::simulate::MAX_FRAMES
+        )));
+    }
+    let count = (frames * (1.0 + 1e-12)).floor() as usize;
     Ok((0..=count).map(|k| k as f64 / options.fps).collect())
 }
 

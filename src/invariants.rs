@@ -3,11 +3,17 @@
 //!
 //! Checked at every accepted step: every state entry, σ, η and L finite; the
 //! state inside the domain of L (`Model::check_domain`); L not above its
-//! value at the step before by more than [`L_RISE_TOLERANCE`] × max(1, L).
+//! value at the step before by more than [`L_RISE_ROUNDINGS`] times its
+//! rounding there ([`l_rounding`]: ε (|L| + Σ |∂L/∂y_j| |y_j|)).
 //! Why that tolerance: the controls make dL/dt = −Σ δ v² ≤ 0 exactly, so a
-//! rise can only be the integrator's error, whose local estimate it keeps
-//! below rtol |y| + atol (rtol = 1e-6); through ∇L that is a relative error
-//! on L of the same order. A run ends converged, at its horizon (moving or
+//! rise is the integrator's error or rounding. The integrator rejects a step
+//! on which L rises by more (its error estimate bounds the state's error, which
+//! the barriers magnify near a contact: without that rejection L rose by up to
+//! 5e-3 of itself); what is left is the last bit of every state entry, which
+//! near a contact moves L by up to ~1e-5 of itself (a pair 0.002 apart), so no
+//! fixed fraction of L is both safe and tight. The sweep checks the bound end
+//! to end (every step of `Flock::advance_to_with`, landings and restarts
+//! included) and reports the worst rise both ways. A run ends converged, at its horizon (moving or
 //! stalled), or stopped by the simulation with a message that names the
 //! boid, the barrier and the time; anything else (a panic, a NaN, a state
 //! outside D(L), an unexplained stop, a rise above the tolerance) is a violation.
@@ -15,11 +21,8 @@
 use std::time::{Duration, Instant};
 
 use crate::sim::Flock;
+pub use crate::sim::integrate::{L_RISE_ROUNDINGS, l_rounding};
 use crate::sim::random::{RandomSpec, random_scenario};
-
-/// Largest rise of L between accepted steps, relative to max(1, L), that is
-/// still the integrator's error (see the module doc).
-pub const L_RISE_TOLERANCE: f64 = 1e-5;
 
 /// How a checked run ended.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,10 +50,37 @@ pub struct RunCheck {
     pub violation: Option<String>,
     /// Largest rise of L between accepted steps, relative to max(1, L).
     pub worst_l_rise: f64,
+    /// Largest rise of L between accepted steps, in roundings of L ([`l_rounding`]).
+    pub worst_rise_roundings: f64,
     /// Accepted steps.
     pub steps: u64,
     /// Wall time of the run.
     pub elapsed: Duration,
+}
+
+impl RunCheck {
+    /// One line: the seed, the flock, the ending, the steps, the worst rise, the time.
+    pub fn describe(&self) -> String {
+        let ending = match &self.ending {
+            Ending::Converged(at) => format!("converged at {at:.1} s"),
+            Ending::Horizon => "at the horizon, moving".to_owned(),
+            Ending::Stalled => "at the horizon, stalled".to_owned(),
+            Ending::Stopped(why) => format!("stopped: {why}"),
+        };
+        format!(
+            "seed {}: {} boids, {ending}; {} steps, worst L rise {:.2e} ({:.1} roundings), {:.2} s{}",
+            self.seed,
+            self.boids,
+            self.steps,
+            self.worst_l_rise,
+            self.worst_rise_roundings,
+            self.elapsed.as_secs_f64(),
+            self.violation
+                .as_ref()
+                .map(|why| format!("; VIOLATION: {why}"))
+                .unwrap_or_default()
+        )
+    }
 }
 
 /// Runs the random scenario of `seed` to `horizon_secs`, checking every step.
@@ -71,6 +101,7 @@ pub fn check_run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
                 ending: Ending::Horizon,
                 violation: Some(format!("panicked: {why}")),
                 worst_l_rise: 0.0,
+                worst_rise_roundings: 0.0,
                 steps: 0,
                 elapsed: Duration::ZERO,
             }
@@ -87,6 +118,7 @@ fn run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
         ending: Ending::Horizon,
         violation: None,
         worst_l_rise: 0.0,
+        worst_rise_roundings: 0.0,
         steps: 0,
         elapsed: Duration::ZERO,
     };
@@ -107,8 +139,10 @@ fn run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
         }
     };
     let mut previous = flock.lyapunov();
+    let mut previous_rounding = l_rounding(flock.model(), flock.state(), flock.evaluation());
     let mut violation: Option<String> = None;
     let mut worst: f64 = 0.0;
+    let mut worst_roundings: f64 = 0.0;
     let mut steps = 0u64;
     // The leader's distance from its target, sampled each second, for the stall test.
     let mut distances: Vec<f64> = Vec::new();
@@ -136,11 +170,17 @@ fn run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
             return;
         }
         let rise = (l - previous) / previous.abs().max(1.0);
+        let roundings = (l - previous) / previous_rounding.max(f64::MIN_POSITIVE);
         worst = worst.max(rise);
-        if rise > L_RISE_TOLERANCE {
-            violation = Some(format!("L rose by {rise:.3e} (relative) at t = {t}"));
+        worst_roundings = worst_roundings.max(roundings);
+        if roundings > L_RISE_ROUNDINGS {
+            violation = Some(format!(
+                "L rose by {:.3e} ({rise:.3e} of max(1, L), {roundings:.1} roundings) at t = {t}",
+                l - previous
+            ));
         }
         previous = l;
+        previous_rounding = l_rounding(flock.model(), state, ws);
         if t >= next_sample {
             distances.push(flock.metrics().leader_distance);
             next_sample += 1.0;
@@ -148,6 +188,7 @@ fn run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
     });
     check.steps = steps;
     check.worst_l_rise = worst;
+    check.worst_rise_roundings = worst_roundings;
     check.violation = violation;
     check.ending = match result {
         Err(stop) => {
@@ -196,6 +237,8 @@ pub struct Tally {
     pub violations: Vec<(u64, String)>,
     /// Largest relative rise of L between steps, and its seed.
     pub worst_l_rise: (f64, u64),
+    /// Largest rise of L between steps in roundings of L, and its seed.
+    pub worst_rise_roundings: (f64, u64),
     /// Slowest run: its wall time, seed and boids.
     pub slowest: (Duration, u64, usize),
 }
@@ -216,6 +259,9 @@ impl Tally {
         if check.worst_l_rise > self.worst_l_rise.0 {
             self.worst_l_rise = (check.worst_l_rise, check.seed);
         }
+        if check.worst_rise_roundings > self.worst_rise_roundings.0 {
+            self.worst_rise_roundings = (check.worst_rise_roundings, check.seed);
+        }
         if check.elapsed > self.slowest.0 {
             self.slowest = (check.elapsed, check.seed, check.boids);
         }
@@ -225,7 +271,7 @@ impl Tally {
     pub fn describe(&self) -> String {
         let mut text = format!(
             "{} random scenarios: {} converged, {} at the horizon still moving, {} stalled, {} stopped with a named barrier\n\
-             worst rise of L between accepted steps: {:.2e} of max(1, L) (seed {}; tolerance {L_RISE_TOLERANCE:e})\n\
+             worst rise of L between accepted steps: {:.2e} of max(1, L) (seed {}); {:.1} roundings of L (seed {}; tolerance {L_RISE_ROUNDINGS})\n\
              slowest run: {:.2} s (seed {}, {} boids)\n",
             self.runs,
             self.converged,
@@ -234,6 +280,8 @@ impl Tally {
             self.stopped,
             self.worst_l_rise.0,
             self.worst_l_rise.1,
+            self.worst_rise_roundings.0,
+            self.worst_rise_roundings.1,
             self.slowest.0.as_secs_f64(),
             self.slowest.1,
             self.slowest.2,

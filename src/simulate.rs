@@ -188,6 +188,11 @@ pub enum SimulateError {
 
 /// Runs a scenario; `progress` is called with the flock after each sample
 /// (t = 0, DT, 2·DT, …).
+///
+/// The longest simulated time any command runs ([`MAX_SIM_SECS`]) and the
+/// most samples ([`MAX_SAMPLES`]) or frames ([`MAX_FRAMES`]) it writes bound a
+/// typo (`--t-end 1e308`, `--sample-dt 1e-300`) to an error instead of a run
+/// that never ends or a file that fills the disk.
 pub fn run(
     scenario: &ValidScenario,
     options: &SimulateOptions,
@@ -199,6 +204,7 @@ pub fn run(
             options.t_end_secs
         )));
     }
+    check_sim_secs("--t-end", options.t_end_secs).map_err(SimulateError::Options)?;
     if !(options.sample_dt_secs.is_finite() && options.sample_dt_secs > 0.0) {
         return Err(SimulateError::Options(format!(
             "--sample-dt is {}; it must be a finite number of seconds > 0",
@@ -229,7 +235,14 @@ pub fn run(
         Some(path) => Some(CsvWriter::create(path)?),
         None => None,
     };
-    let sample_count = (options.t_end_secs / options.sample_dt_secs * (1.0 + 1e-12)).floor() as u64;
+    let samples = options.t_end_secs / options.sample_dt_secs;
+    if samples > MAX_SAMPLES as f64 {
+        return Err(SimulateError::Options(format!(
+            "--t-end {} with --sample-dt {} asks for {samples:.3e} samples; at most {MAX_SAMPLES}: make --sample-dt larger",
+            options.t_end_secs, options.sample_dt_secs
+        )));
+    }
+    let sample_count = (samples * (1.0 + 1e-12)).floor() as u64;
     let mut stop = None;
     let mut last_row_secs = f64::NEG_INFINITY;
     for sample in 0..=sample_count {
@@ -383,5 +396,26 @@ impl CsvWriter {
         temp.persist(&path)
             .map_err(|error| write_error(error.error))?;
         Ok(())
+    }
+}
+
+/// Longest simulated time a command runs (s): 11.6 days, ~3 300 times the
+/// paper's 300 s. Beyond it a run takes days of wall time (the step is at most
+/// `max_step_secs`), and a typo such as `--t-end 1e308` would never end.
+pub const MAX_SIM_SECS: f64 = 1e6;
+/// Most samples `simulate` writes (one CSV row per boid each).
+pub const MAX_SAMPLES: u64 = 1_000_000;
+/// Most frames `render` draws (27 hours of video at 10 frames/s).
+pub const MAX_FRAMES: u64 = 1_000_000;
+
+/// Refuses a simulated time that is not finite, negative or beyond
+/// [`MAX_SIM_SECS`], naming `flag`.
+pub fn check_sim_secs(flag: &str, secs: f64) -> Result<(), String> {
+    if secs.is_finite() && (0.0..=MAX_SIM_SECS).contains(&secs) {
+        Ok(())
+    } else {
+        Err(format!(
+            "{flag} is {secs:?}; give finite simulated seconds, 0..={MAX_SIM_SECS:e}"
+        ))
     }
 }

@@ -17,7 +17,11 @@
 //!
 //! A step is rejected and retried four times smaller whenever any stage or the
 //! trial state leaves D(L) (some W, V or U ≤ 0); a step is rejected as usual
-//! when the weighted RMS error exceeds 1. The driver gives up only when the
+//! when the weighted RMS error exceeds 1, and halved when L (where it does not
+//! depend on t) rises over it by more than its own rounding
+//! ([`L_RISE_ROUNDINGS`] × [`l_rounding`]): the error estimate bounds the state's error, which
+//! the barrier terms magnify near a contact, so an accepted step could raise L
+//! although dL/dt ≤ 0 exactly. The driver gives up only when the
 //! step falls below a few ulps of t, reporting the barrier that stopped it.
 
 use std::fmt;
@@ -42,6 +46,32 @@ const DOMAIN_SHRINK: f64 = 0.25;
 const SAFETY: f64 = 0.9;
 /// First step tried (s); the controller grows it within a few steps.
 const FIRST_STEP_SECS: f64 = 1e-4;
+/// How many times its rounding estimate ([`l_rounding`]) L may rise over one
+/// accepted step: a trial step whose L rises by more is rejected and retried
+/// smaller, as for its error. Only where L does not depend on t (no moving
+/// obstacle).
+pub const L_RISE_ROUNDINGS: f64 = 4.0;
+
+/// How much L computed at `state` may be off by rounding alone (`ws` holds its
+/// evaluation there): ε (|L| + Σ_j |∂L/∂y_j| |y_j|), the sum's own rounding and
+/// L's sensitivity to the last bit of every state entry. Near a contact the
+/// second term dominates by far: a pair 0.002 apart at x ≈ 50 has
+/// |∂L/∂x| |x| ≈ 10⁹ L, so two states a few ulps apart can differ in L by more
+/// than any step's true decrease, and only a rise beyond this is the
+/// integrator's.
+pub fn l_rounding(model: &Model, state: &[f64], ws: &Workspace) -> f64 {
+    use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
+    let mut sensitivity = ws.lyapunov.abs();
+    for i in 0..model.boid_count {
+        let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
+        sensitivity += (ws.f1[i] * s[X]).abs()
+            + (ws.f2[i] * s[Y]).abs()
+            + (ws.f3[i] * s[THETA]).abs()
+            + (ws.f4[i] * s[V] * s[V]).abs()
+            + (ws.f5[i] * s[OMEGA] * s[OMEGA]).abs();
+    }
+    f64::EPSILON * sensitivity
+}
 
 /// Counters of an integrator's work (written as-is into `simulate`'s summary).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -54,6 +84,11 @@ pub struct IntegratorStats {
     pub rejected_domain: u64,
     /// Steps rejected because Rosenbrock's matrix was singular.
     pub rejected_singular: u64,
+    /// Steps rejected because L rose over them by more than its rounding
+    /// ([`L_RISE_ROUNDINGS`] × [`l_rounding`]): the integrator's error near a
+    /// contact, which its estimate on the state let through.
+    #[serde(default)]
+    pub rejected_rise: u64,
     /// Evaluations of the vector field.
     pub field_evals: u64,
     /// Jacobians formed (Rosenbrock only).
@@ -248,6 +283,10 @@ impl Integrator {
         }
         let mut last_failure = None;
         let mut rejected = false;
+        // L at the state the step starts from (the workspace holds its evaluation), and
+        // the most it may rise: where L does not depend on t, dL/dt = −Σ δ v² ≤ 0 exactly.
+        let rise_limit = (!model.moving())
+            .then(|| self.ws.lyapunov + L_RISE_ROUNDINGS * l_rounding(model, state, &self.ws));
         loop {
             let h = self.step_secs.min(limit);
             let h_min = 16.0 * f64::EPSILON * time_secs.abs().max(1.0);
@@ -286,6 +325,19 @@ impl Integrator {
                     last_failure = Some(failure);
                     rejected = true;
                     self.step_secs = h * DOMAIN_SHRINK;
+                }
+                Ok(error)
+                    if error.is_finite()
+                        && error <= 1.0
+                        && (!self.ws.lyapunov.is_finite()
+                            || rise_limit.is_some_and(|limit| self.ws.lyapunov > limit)) =>
+                {
+                    // Within the tolerances but L rose (or overflowed): the step is too
+                    // long for the barriers' curvature here. Halve it (the error estimate
+                    // says nothing of how much shorter it must be).
+                    self.stats.rejected_rise += 1;
+                    self.step_secs = h * 0.5;
+                    rejected = true;
                 }
                 Ok(error) if error.is_finite() && error <= 1.0 => {
                     let (order, grow) = (self.method.error_order(), MAX_GROWTH);

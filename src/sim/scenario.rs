@@ -116,6 +116,17 @@ impl Scenario {
     pub fn validate_from(&self, source: &str) -> Result<ValidScenario, Problems> {
         let n = self.boid_count();
         let mut problems = Problems::default();
+        if n > crate::sim::params::MAX_BOIDS {
+            // Refused before any n × n table or per-boid check is made.
+            problems.push(Problem::new(
+                "scene.boids",
+                format!(
+                    "lists {n} boids; at most {} (each evaluation of L is O(n²)); split the flock into several scenarios",
+                    crate::sim::params::MAX_BOIDS
+                ),
+            ));
+            return Err(problems);
+        }
         for (index, boid) in self.scene.boids.iter().enumerate() {
             for (name, value) in [
                 ("x", boid.x),
@@ -184,6 +195,9 @@ impl Scenario {
                 ),
             ));
         }
+        if problems.0.is_empty() {
+            start_overflow(&model, &initial_state, &mut problems);
+        }
         let Some(model) = reset.is_empty().then_some(model) else {
             return Err(problems);
         };
@@ -249,4 +263,31 @@ impl Scenario {
             params,
         }
     }
+}
+
+/// Refuses a start whose L, σ or η does not compute (numbers so large that
+/// they overflow, e.g. a spacing of 1e308): the run would begin with NaN.
+fn start_overflow(model: &crate::sim::Model, state: &[f64], problems: &mut Problems) {
+    let mut ws = crate::sim::potential::Workspace::new(model.boid_count);
+    let mut derivative = vec![0.0; state.len()];
+    let evaluated = crate::sim::control::derivative(model, state, &mut ws, &mut derivative);
+    if evaluated.is_ok() && ws.lyapunov.is_finite() && derivative.iter().all(|d| d.is_finite()) {
+        return;
+    }
+    // The first boid whose own terms or controls do not compute, else boid 1.
+    let boid = (0..model.boid_count)
+        .find(|&i| !(ws.terms[i].is_finite() && ws.sigma[i].is_finite() && ws.eta[i].is_finite()))
+        .unwrap_or(0);
+    problems.push(Problem::new(
+        format!("scene.boids[{boid}]"),
+        format!(
+            "(boid {}) starts where L or its controls do not compute (L = {}, σ = {}, η = {}): \
+             the numbers overflow; keep gains, formation sizes, positions and the target \
+             well below 1e150",
+            boid + 1,
+            ws.lyapunov,
+            ws.sigma[boid],
+            ws.eta[boid]
+        ),
+    ));
 }

@@ -289,6 +289,7 @@ impl Sweep {
                 "--t-end is {t_end_secs}; it must be a finite number of seconds > 0"
             )));
         }
+        crate::simulate::check_sim_secs("--t-end", t_end_secs).map_err(SweepError::Options)?;
         let boids = scenario.model.boid_count;
         let obstacles = scenario.scenario.params.obstacles.len();
         let axes = axes

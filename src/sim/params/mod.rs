@@ -109,6 +109,15 @@ pub const OBSTACLE_RADIUS_RANGE: std::ops::RangeInclusive<f64> = 0.05..=20.0;
 /// The panel's range of wall half-thicknesses (length units; the model needs > 0).
 pub const WALL_HALF_THICKNESS_RANGE: std::ops::RangeInclusive<f64> = 0.01..=10.0;
 
+/// Most boids a scenario may hold. Every evaluation of L is O(n²) (the pair
+/// terms are exact, never cut off), β is an n × n table and a Rosenbrock step
+/// factors a dense 5n × 5n matrix (200 MB at this size): beyond it a run would
+/// take hours per simulated second, and a file of 10⁶ boids would ask for
+/// terabytes, so it is refused before anything is allocated.
+pub const MAX_BOIDS: usize = 1000;
+/// Most disks, and most walls, a scenario may hold (α is an n × m table).
+pub const MAX_OBSTACLES: usize = 1000;
+
 /// A fixed disk-shaped obstacle (paper Definition 3.1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -354,6 +363,27 @@ impl SimParams {
                 "boids",
                 "is empty; a flock needs at least one boid (the leader)",
             ));
+        }
+        // Sizes first: the tables below are expanded to n × n and n × m.
+        if n > MAX_BOIDS {
+            problems.push(Problem::new(
+                "boids",
+                format!("has {n} boids; at most {MAX_BOIDS} (each evaluation of L is O(n²))"),
+            ));
+        }
+        for (key, count, what) in [
+            ("obstacles", self.obstacles.len(), "disks"),
+            ("walls", self.walls.len(), "walls"),
+        ] {
+            if count > MAX_OBSTACLES {
+                problems.push(Problem::new(
+                    key,
+                    format!("has {count} {what}; at most {MAX_OBSTACLES}"),
+                ));
+            }
+        }
+        if n > MAX_BOIDS || self.obstacles.len().max(self.walls.len()) > MAX_OBSTACLES {
+            return Err(problems);
         }
         // Every scalar by its spec (the formation's sizes are the preset's to check).
         for spec in spec::LIVE {
