@@ -8,7 +8,8 @@
 //! - sim → render: a latest-wins triple buffer; neither side waits, states in
 //!   between are dropped (the renderer only wants the newest).
 //! - sim → UI: a bounded channel of [`SimEvent`]s (refused edits, errors),
-//!   drained under a time budget.
+//!   drained under a time budget; while it is full the thread takes no
+//!   command, so every refusal is reported exactly once.
 //! - Clock: each tick advances the simulation by wall time × speed, with the
 //!   wall time capped and the integrator's work per tick limited to a budget,
 //!   so a slow machine slows the simulation down instead of spiralling.
@@ -732,7 +733,9 @@ pub type Waker = Box<dyn Fn() + Send + Sync>;
 
 /// Capacity of the command queue.
 const COMMAND_CAPACITY: usize = 64;
-/// Capacity of the event queue; events beyond it are dropped (the UI is behind).
+/// Capacity of the event queue. While it is full no command is taken (so no
+/// refusal is lost); an error of the run itself beyond it is dropped (the run is
+/// paused on it, and the status line shows the snapshot's error anyway).
 const EVENT_CAPACITY: usize = 256;
 /// Wall time between publishes while running (120 Hz: ahead of a 60 Hz display).
 const TICK: Duration = Duration::from_micros(8_333);
@@ -841,6 +844,9 @@ impl SimHandle {
     }
 
     fn stop(&mut self) -> Option<String> {
+        // Nobody will read the events now: discard them, so a thread waiting for
+        // room in the event queue takes its commands again and reaches Shutdown.
+        while self.events.try_recv().is_ok() {}
         // A full queue still drains within a tick; wait for room.
         self.commands
             .send_timeout(SimCommand::Shutdown, Duration::from_secs(1))
@@ -888,6 +894,13 @@ fn sim_loop(
     loop {
         // Commands first, so an edit applies before the next step.
         loop {
+            // Every refusal must reach the UI: while the event queue is full
+            // (the UI is behind), take no more commands (a pending one waits);
+            // the command queue then fills and `send` reports Busy instead of a
+            // refusal being lost.
+            if events.is_full() {
+                break;
+            }
             let command = match pending.take() {
                 Some(command) => command,
                 None => match commands.try_recv() {
@@ -952,10 +965,15 @@ fn sim_loop(
             PAUSED_TICK
         };
         let wait = tick.saturating_sub(last_tick.elapsed());
-        match commands.recv_timeout(wait) {
-            Ok(command) => pending = Some(command),
-            Err(RecvTimeoutError::Timeout) => {}
-            Err(RecvTimeoutError::Disconnected) => return,
+        if pending.is_some() {
+            // A command waits for room in the event queue: take no other.
+            std::thread::sleep(wait);
+        } else {
+            match commands.recv_timeout(wait) {
+                Ok(command) => pending = Some(command),
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => return,
+            }
         }
     }
 }
