@@ -88,7 +88,7 @@ pub enum ConfigError {
         problems: FileProblems,
     },
     /// The file could not be written.
-    #[error("{path}: cannot write the scenario file: {error}")]
+    #[error("{path}: cannot write the scenario file: {error}{}", crate::io::write_hint(.error))]
     Write {
         /// The file.
         path: PathBuf,

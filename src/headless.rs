@@ -122,7 +122,7 @@ pub enum HeadlessError {
     #[error(transparent)]
     Render(#[from] RenderError),
     /// A file could not be written.
-    #[error("{path}: cannot write: {error}")]
+    #[error("{path}: cannot write: {error}{}", crate::io::write_hint(.error))]
     Write {
         /// The file.
         path: PathBuf,

@@ -177,7 +177,7 @@ pub enum SimulateError {
     #[error("cannot write the summary as JSON: {0}")]
     Json(#[from] serde_json::Error),
     /// An output file could not be written.
-    #[error("{path}: cannot write: {error}")]
+    #[error("{path}: cannot write: {error}{}", crate::io::write_hint(.error))]
     Write {
         /// The file.
         path: PathBuf,

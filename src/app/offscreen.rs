@@ -169,7 +169,7 @@ pub enum ScreenshotError {
     #[error(transparent)]
     Render(#[from] RenderError),
     /// The file could not be written.
-    #[error("{path}: cannot write the PNG: {error}")]
+    #[error("{path}: cannot write the PNG: {error}{}", crate::io::write_hint(.error))]
     Write {
         /// The file.
         path: std::path::PathBuf,

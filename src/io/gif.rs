@@ -74,7 +74,11 @@ pub fn write_frames(
     })?;
     let temp = crate::config::temporary_beside(path, ".gif.part")?;
     let mut writer = BufWriter::new(temp);
-    let other = |error: gif::EncodingError| std::io::Error::other(error.to_string());
+    // The writer's own failure (a full disk) stays an I/O error of its kind.
+    let other = |error: gif::EncodingError| match error {
+        gif::EncodingError::Io(error) => error,
+        other => std::io::Error::other(other.to_string()),
+    };
     match palette {
         Palette::PerFrame => {
             let mut encoder = gif::Encoder::new(&mut writer, width, height, &[]).map_err(other)?;

@@ -249,6 +249,9 @@ pub enum SweepError {
         /// Why.
         error: String,
     },
+    /// The scenario file could not be written or read (its message names it).
+    #[error(transparent)]
+    Scenario(#[from] crate::config::ConfigError),
     /// Ctrl-C: the finished rows were kept.
     #[error("interrupted after {done} of {total} cells; the finished rows are in {path}")]
     Interrupted {
@@ -261,10 +264,13 @@ pub enum SweepError {
     },
 }
 
-fn file_error(path: &Path, error: impl std::fmt::Display) -> SweepError {
+fn file_error<E: std::fmt::Display + 'static>(path: &Path, error: E) -> SweepError {
+    let hint = (&error as &dyn std::any::Any)
+        .downcast_ref::<std::io::Error>()
+        .map_or("", crate::io::write_hint);
     SweepError::File {
         path: path.to_owned(),
-        error: error.to_string(),
+        error: format!("{error}{hint}"),
     }
 }
 
@@ -683,8 +689,7 @@ pub fn run(
     std::fs::create_dir_all(&options.out_dir).map_err(|e| file_error(&options.out_dir, e))?;
     // The swept scenario beside the rows: a merge (or a person) rebuilds the sweep from it.
     let scenario_path = options.out_dir.join(SCENARIO_FILE);
-    crate::config::save(&sweep.scenario.scenario, &scenario_path)
-        .map_err(|e| file_error(&scenario_path, e))?;
+    crate::config::save(&sweep.scenario.scenario, &scenario_path)?;
     let csv_path = options.out_dir.join("sweep.csv");
     let temp = crate::config::temporary_beside(&csv_path, ".csv.part")
         .map_err(|e| file_error(&csv_path, e))?;
@@ -706,7 +711,7 @@ pub fn run(
     let total = sweep.cells_of(options.shard).count();
     let temp = file
         .into_inner()
-        .map_err(|e| file_error(&csv_path, e.error()))?;
+        .map_err(|e| file_error(&csv_path, e.into_error()))?;
     if rows.len() < total {
         let partial = options.out_dir.join("sweep.partial.csv");
         temp.persist(&partial)
@@ -791,8 +796,7 @@ pub fn merge_dirs(dirs: &[PathBuf], out_dir: &Path) -> Result<SweepSummary, Swee
     let text = std::fs::read_to_string(&path).map_err(|e| file_error(&path, e))?;
     let summary: SweepSummary = serde_json::from_str(&text).map_err(|e| file_error(&path, e))?;
     let scenario_path = first.join(SCENARIO_FILE);
-    let scenario =
-        crate::config::load(&scenario_path).map_err(|e| file_error(&scenario_path, e))?;
+    let scenario = crate::config::load(&scenario_path)?;
     let sweep = Sweep::new(
         scenario,
         &summary.axes,
