@@ -185,7 +185,7 @@ pub fn parse(text: &str, path: &Path) -> Result<ValidScenario, ConfigError> {
     }
     let mut tree = DeTable::parse(text).map_err(|error| ConfigError::Syntax {
         path: path.to_owned(),
-        message: error.to_string(),
+        message: shorten_lines(&error.to_string(), MAX_MESSAGE_LINE),
     })?;
     let mut problems = Vec::new();
     let scenario = loop {
@@ -388,6 +388,22 @@ pub fn load(path: &Path) -> Result<ValidScenario, ConfigError> {
             }
         }
     }
+}
+
+/// Longest line of a parser message shown: the parser quotes the offending
+/// line, which in a mangled file can be 100 kB (a value nested 20 000 deep).
+const MAX_MESSAGE_LINE: usize = 200;
+
+/// `message` with every line longer than `most` characters cut there.
+fn shorten_lines(message: &str, most: usize) -> String {
+    message
+        .lines()
+        .map(|line| match line.char_indices().nth(most) {
+            Some((cut, _)) => format!("{}… (line shortened)", &line[..cut]),
+            None => line.to_owned(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// Largest scenario file read (bytes). TOML is parsed at ~4 MB/s with every

@@ -487,6 +487,14 @@ fn fuzzed_command_lines_exit_with_a_message() {
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
+        // Read stderr while it runs: a child blocked on a full pipe is not a hang of its own.
+        let mut pipe = child.stderr.take().unwrap();
+        let reader = std::thread::spawn(move || {
+            use std::io::Read as _;
+            let mut stderr = String::new();
+            pipe.read_to_string(&mut stderr).ok();
+            stderr
+        });
         let limit = Duration::from_secs(60);
         let status = loop {
             if let Some(status) = child.try_wait().unwrap() {
@@ -500,11 +508,7 @@ fn fuzzed_command_lines_exit_with_a_message() {
             std::thread::sleep(Duration::from_millis(5));
         };
         let took = began.elapsed();
-        let mut stderr = String::new();
-        if let Some(mut pipe) = child.stderr.take() {
-            use std::io::Read as _;
-            pipe.read_to_string(&mut stderr).ok();
-        }
+        let stderr = reader.join().unwrap_or_default();
         let verdict = match status {
             None => Some(format!("still running after {} s", limit.as_secs())),
             Some(status) => match status.code() {

@@ -98,7 +98,14 @@ fn deeply_nested_values_are_a_syntax_error_not_a_stack_overflow() {
             close.repeat(100_000)
         );
         match config::parse(&text, Path::new("deep.toml")) {
-            Err(ConfigError::Syntax { message, .. }) => assert!(!message.is_empty()),
+            // Bug (the command-line fuzzer): the message quoted the whole 100 kB line.
+            Err(ConfigError::Syntax { message, .. }) => {
+                assert!(!message.is_empty());
+                assert!(
+                    message.lines().all(|l| l.chars().count() < 250),
+                    "{message}"
+                );
+            }
             other => panic!("expected a syntax error, got {other:?}"),
         }
     }
