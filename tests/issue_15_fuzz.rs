@@ -489,12 +489,15 @@ fn fuzzed_command_lines_exit_with_a_message() {
             .unwrap();
         // Read stderr while it runs: a child blocked on a full pipe is not a hang of its own.
         let mut pipe = child.stderr.take().unwrap();
-        let reader = std::thread::spawn(move || {
-            use std::io::Read as _;
-            let mut stderr = String::new();
-            pipe.read_to_string(&mut stderr).ok();
-            stderr
-        });
+        let reader = std::thread::Builder::new()
+            .name("fuzz-stderr".into())
+            .spawn(move || {
+                use std::io::Read as _;
+                let mut stderr = String::new();
+                pipe.read_to_string(&mut stderr).ok();
+                stderr
+            })
+            .unwrap();
         let limit = Duration::from_secs(60);
         let status = loop {
             if let Some(status) = child.try_wait().unwrap() {
