@@ -482,6 +482,22 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 /// with the permissions a normally created file gets: 0666 less the umask
 /// (tempfile's own default, 0600, would make every written file private).
 pub fn temporary_beside(path: &Path, suffix: &str) -> std::io::Result<tempfile::NamedTempFile> {
+    // Refused before any work: the rename would fail on a directory, and would
+    // replace a device, pipe or socket (`--out /dev/null` as root once turned
+    // /dev/null into a regular file).
+    if let Ok(metadata) = std::fs::metadata(path) {
+        if metadata.is_dir() {
+            return Err(std::io::Error::from(std::io::ErrorKind::IsADirectory));
+        }
+        if !metadata.is_file() {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                "it is not a regular file but a device, a pipe or a socket, which the rename \
+                 that completes every write would replace; give the path of a file (or leave \
+                 the option out to write nothing)",
+            ));
+        }
+    }
     let directory = match path.parent() {
         Some(parent) if !parent.as_os_str().is_empty() => parent,
         _ => Path::new("."),

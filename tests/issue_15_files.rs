@@ -229,3 +229,39 @@ fn a_sweep_on_a_full_disk_is_refused_without_a_sweep_csv_or_a_part_file() {
     assert!(!written.contains(&"sweep.csv".to_owned()), "{written:?}");
     assert!(written.iter().all(|n| !n.starts_with('.')), "{written:?}");
 }
+
+/// Bug: `simulate --out /dev/null`, run as root, renamed its temporary file
+/// over /dev/null and left a regular file there (every later write to
+/// /dev/null then filled it, and every read of it returned CSV). A device,
+/// pipe or socket is refused now; a FIFO stands in for the device here.
+#[test]
+fn bug_out_dev_null_replaced_the_device_with_a_regular_file() {
+    use std::os::unix::fs::FileTypeExt as _;
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("pipe");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let error = flockfield::config::write_atomically(&fifo, b"x").unwrap_err();
+    assert!(error.to_string().contains("not a regular file"), "{error}");
+    let output = run_limited(
+        dir.path(),
+        None,
+        &[
+            "simulate",
+            "arrowhead",
+            "--t-end",
+            "1",
+            "--out",
+            fifo.to_str().unwrap(),
+        ],
+    );
+    assert_refused(&output, &["not a regular file"]);
+    assert!(
+        std::fs::metadata(&fifo).unwrap().file_type().is_fifo(),
+        "the FIFO was replaced"
+    );
+    assert_eq!(names(dir.path()), vec!["pipe".to_owned()]);
+}
