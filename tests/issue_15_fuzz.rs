@@ -430,6 +430,11 @@ const VALUES: [&str; 34] = [
     "/proc/flockfield/x",
 ];
 
+/// Values for `--fps`: refused ones and small valid ones.
+const RATES: [&str; 10] = [
+    "0", "-1", "-0.0", "nan", "inf", "1e9", "1e308", "1e-300", "10", "abc",
+];
+
 const SCENARIO_ARGS: [&str; 5] = ["arrowhead", "circular", "nosuch", "{dir}", "{dir}/s.toml"];
 
 #[test]
@@ -458,8 +463,16 @@ fn fuzzed_command_lines_exit_with_a_message() {
                 args.push(fill(VALUES[rng.usize(0..VALUES.len())]));
                 continue;
             }
-            args.push(flags[rng.usize(0..flags.len())].to_owned());
-            args.push(fill(VALUES[rng.usize(0..VALUES.len())]));
+            let flag = flags[rng.usize(0..flags.len())];
+            args.push(flag.to_owned());
+            // A rate gets hostile rates or small ones: `--fps 2e6` for 0.3 s is 600 000
+            // valid frames, real work and not a refusal (the first long run timed out on it).
+            let value = if flag == "--fps" {
+                RATES[rng.usize(0..RATES.len())]
+            } else {
+                VALUES[rng.usize(0..VALUES.len())]
+            };
+            args.push(fill(value));
         }
         // Runs stay short: a valid command line does real work, so cap it.
         if name == "check-invariants" {
