@@ -430,10 +430,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             let Some(boids) = boids else {
                 anyhow::bail!("--boids is missing; give the number of boids (or --random)");
             };
-            let most = crate::sim::params::MAX_BOIDS;
-            if !(1..=most).contains(&boids) {
-                anyhow::bail!("--boids is {boids}; give 1..={most}");
-            }
+            crate::sim::params::check_boid_count("--boids", boids).map_err(anyhow::Error::msg)?;
             let scenario = crate::sim::Scenario::scaled_table_1(boids);
             scenario.validate().map_err(|problems| {
                 anyhow::anyhow!("the generated scenario is not valid:\n{problems}")

@@ -181,20 +181,14 @@ pub fn frame_times(options: &RenderOptions) -> Result<Vec<f64>, HeadlessError> {
         sorted.sort_by(f64::total_cmp);
         return Ok(sorted);
     }
-    if !(options.t_end_secs.is_finite() && options.t_end_secs >= 0.0) {
-        return Err(HeadlessError::Options(format!(
-            "--t-end is {}; it must be a finite number of seconds ≥ 0",
-            options.t_end_secs
-        )));
-    }
+    crate::simulate::check_sim_secs("--t-end", options.t_end_secs)
+        .map_err(HeadlessError::Options)?;
     if !(options.fps.is_finite() && options.fps > 0.0) {
         return Err(HeadlessError::Options(format!(
             "--fps is {}; it must be a finite number of frames per simulated second > 0",
             options.fps
         )));
     }
-    crate::simulate::check_sim_secs("--t-end", options.t_end_secs)
-        .map_err(HeadlessError::Options)?;
     let frames = options.t_end_secs * options.fps;
     if frames > crate::simulate::MAX_FRAMES as f64 {
         return Err(HeadlessError::Options(format!(

@@ -66,10 +66,9 @@ fn command_of(message: &str) -> Option<usize> {
 fn send(handle: &SimHandle, command: SimCommand, events: &mut Reports) -> (Duration, u64) {
     let mut longest = Duration::ZERO;
     let mut busy = 0;
-    let mut command = Some(command);
     loop {
         let began = Instant::now();
-        let result = handle.send(command.clone().unwrap());
+        let result = handle.send(command.clone());
         longest = longest.max(began.elapsed());
         match result {
             Ok(()) => return (longest, busy),
@@ -84,7 +83,6 @@ fn send(handle: &SimHandle, command: SimCommand, events: &mut Reports) -> (Durat
             }
             Err(other) => panic!("send failed: {other}"),
         }
-        command = command.take();
     }
 }
 

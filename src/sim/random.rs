@@ -35,9 +35,9 @@ const PLACEMENT_TRIES: usize = 20_000;
 /// A random scenario from `seed`, every start inside the domain of L; an
 /// error names what could not be placed.
 pub fn random_scenario(seed: u64, spec: RandomSpec) -> Result<Scenario, String> {
-    use crate::sim::params::{MAX_BOIDS, MAX_OBSTACLES};
-    if let Some(n) = spec.boids.filter(|&n| n == 0 || n > MAX_BOIDS) {
-        return Err(format!("--boids is {n}; give 1..={MAX_BOIDS}"));
+    use crate::sim::params::{MAX_OBSTACLES, check_boid_count};
+    if let Some(n) = spec.boids {
+        check_boid_count("--boids", n)?;
     }
     for (flag, count) in [("--obstacles", spec.obstacles), ("--walls", spec.walls)] {
         if let Some(count) = count.filter(|&count| count > MAX_OBSTACLES) {

@@ -115,6 +115,15 @@ pub const WALL_HALF_THICKNESS_RANGE: std::ops::RangeInclusive<f64> = 0.01..=10.0
 /// take hours per simulated second, and a file of 10⁶ boids would ask for
 /// terabytes, so it is refused before anything is allocated.
 pub const MAX_BOIDS: usize = 1000;
+/// Refuses a flock size outside 1..=[`MAX_BOIDS`] given on the command line as `flag`.
+pub fn check_boid_count(flag: &str, n: usize) -> Result<(), String> {
+    if (1..=MAX_BOIDS).contains(&n) {
+        Ok(())
+    } else {
+        Err(format!("{flag} is {n}; give 1..={MAX_BOIDS}"))
+    }
+}
+
 /// Most disks, and most walls, a scenario may hold (α is an n × m table).
 pub const MAX_OBSTACLES: usize = 1000;
 
