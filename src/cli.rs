@@ -11,7 +11,9 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::config;
+use crate::figures::{self, FiguresOptions};
 use crate::headless::{self, RenderOptions};
+use crate::report::{self, ReportOptions};
 use crate::simulate::{self, SimulateError, SimulateOptions};
 
 /// Flocking of car-like robots under the Lyapunov-based control scheme:
@@ -164,6 +166,63 @@ pub enum Command {
         /// Output directory (created).
         #[arg(long)]
         out: PathBuf,
+    },
+    /// The paper's figures for a scenario: DIR/trajectories (six panels, like
+    /// Figs. 4 and 6), DIR/signals (θ, σ, η, v, ω, L, formation error and
+    /// clearances over time, like Figs. 5 and 7) and DIR/summary.md.
+    Figures {
+        /// A scenario file, or a built-in name (not with --paper).
+        #[arg(required_unless_present = "paper", conflicts_with = "paper")]
+        scenario: Option<PathBuf>,
+        /// Output directory (created).
+        #[arg(long)]
+        out: PathBuf,
+        /// png or svg.
+        #[arg(long, default_value = "png")]
+        format: String,
+        /// The paper's four scenarios into DIR/<name>/, and
+        /// DIR/log-vs-quadratic: the printed log attraction beside the
+        /// quadratic form at the same times.
+        #[arg(long)]
+        paper: bool,
+        /// Simulated duration in seconds.
+        #[arg(long, default_value_t = FiguresOptions::default().t_end_secs, allow_negative_numbers = true)]
+        t_end: f64,
+        /// The panels' times (seconds, comma-separated; default: start, formed,
+        /// split, mid-passage, rejoined, end).
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        at: Option<Vec<f64>>,
+        /// The follower plotted beside the leader (1-based; default: boid 4).
+        #[arg(long)]
+        follower: Option<usize>,
+        /// Width of each figure in pixels.
+        #[arg(long, default_value_t = FiguresOptions::default().width)]
+        width: u32,
+    },
+    /// One run as a self-contained web page, DIR/index.html: the scenario's
+    /// parameters, the summary, both figures, a GIF of the run and what
+    /// happened when (no network needed to view it).
+    Report {
+        /// A scenario file, or a built-in name.
+        scenario: PathBuf,
+        /// Output directory (created).
+        #[arg(long)]
+        out: PathBuf,
+        /// Simulated duration in seconds.
+        #[arg(long, default_value_t = ReportOptions::default().t_end_secs, allow_negative_numbers = true)]
+        t_end: f64,
+        /// Width of the figures in pixels.
+        #[arg(long, default_value_t = ReportOptions::default().width)]
+        width: u32,
+        /// The GIF of the run (needs a GPU adapter; lavapipe will do): on or off.
+        #[arg(long, default_value_t = OnOff(ReportOptions::default().gif))]
+        gif: OnOff,
+        /// The GIF's size, WIDTHxHEIGHT.
+        #[arg(long, default_value_t = FrameSize(ReportOptions::default().gif_size))]
+        gif_size: FrameSize,
+        /// The GIF's frames, spread over the run.
+        #[arg(long, default_value_t = ReportOptions::default().gif_frames)]
+        gif_frames: u32,
     },
     /// List the built-in scenarios.
     Scenarios,
@@ -461,6 +520,69 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             );
             Ok(std::process::ExitCode::SUCCESS)
         }
+        Command::Figures {
+            scenario,
+            out,
+            format,
+            paper,
+            t_end,
+            at,
+            follower,
+            width,
+        } => {
+            let options = FiguresOptions {
+                t_end_secs: t_end,
+                format: figures::Format::parse(&format).map_err(anyhow::Error::msg)?,
+                width,
+                at,
+                follower,
+                ..FiguresOptions::default()
+            };
+            figures_command(scenario, paper, &options, &out)
+        }
+        Command::Report {
+            scenario,
+            out,
+            t_end,
+            width,
+            gif,
+            gif_size,
+            gif_frames,
+        } => {
+            let options = ReportOptions {
+                t_end_secs: t_end,
+                width,
+                gif: gif.0,
+                gif_size: gif_size.0,
+                gif_frames,
+            };
+            let valid = config::load(&scenario)?;
+            let started = Instant::now();
+            let outcome = report::run(&valid, &scenario.display().to_string(), &options, &out)
+                .with_context(|| {
+                    format!("report of {} into {}", scenario.display(), out.display())
+                })?;
+            if let Some(why) = &outcome.no_animation
+                && options.gif
+            {
+                log::warn!("{}: no GIF in the report: {why}", scenario.display());
+            }
+            println!(
+                "wrote {} ({} files) in {:.2} s",
+                outcome.page.display(),
+                outcome.files.len(),
+                started.elapsed().as_secs_f64()
+            );
+            if let Some(why) = outcome.recording.stop() {
+                log::error!(
+                    "{}: the simulation stopped at t = {:.6} s: {why}; the report shows the run up to then",
+                    scenario.display(),
+                    outcome.recording.end_secs()
+                );
+                return Ok(std::process::ExitCode::from(2));
+            }
+            Ok(std::process::ExitCode::SUCCESS)
+        }
         Command::Scenarios => {
             for builtin in config::BUILTIN_SCENARIOS {
                 let description = config::builtin(builtin.name)
@@ -511,6 +633,56 @@ fn simulate_command(
         }
         Err(error) => Err(error).with_context(|| format!("simulating {}", path.display())),
     }
+}
+
+fn figures_command(
+    scenario: Option<PathBuf>,
+    paper: bool,
+    options: &FiguresOptions,
+    out: &std::path::Path,
+) -> anyhow::Result<std::process::ExitCode> {
+    let started = Instant::now();
+    let (outcomes, extra) = if paper {
+        let (outcomes, comparison) = figures::run_paper(options, out)
+            .with_context(|| format!("figures --paper into {}", out.display()))?;
+        (outcomes, Some(comparison))
+    } else {
+        let path = scenario.unwrap_or_else(|| PathBuf::from(config::DEFAULT_SCENARIO));
+        let valid = config::load(&path)?;
+        let outcome = figures::run(&valid, options, out)
+            .with_context(|| format!("figures of {}", path.display()))?;
+        (vec![outcome], None)
+    };
+    let mut stopped = false;
+    for outcome in &outcomes {
+        let recording = &outcome.recording;
+        let times: Vec<&str> = outcome
+            .panels
+            .iter()
+            .map(|(_, caption)| caption.as_str())
+            .collect();
+        println!("{}: panels {}", recording.name, times.join(", "));
+        for file in &outcome.files {
+            println!("  wrote {}", file.display());
+        }
+        if let Some(why) = recording.stop() {
+            stopped = true;
+            log::error!(
+                "{}: the simulation stopped at t = {:.6} s: {why}; the figures show the run up to then",
+                recording.name,
+                recording.end_secs()
+            );
+        }
+    }
+    if let Some(path) = extra {
+        println!("wrote {}", path.display());
+    }
+    println!("in {:.2} s", started.elapsed().as_secs_f64());
+    Ok(if stopped {
+        std::process::ExitCode::from(2)
+    } else {
+        std::process::ExitCode::SUCCESS
+    })
 }
 
 #[allow(clippy::too_many_arguments)] // One per option of the command.

@@ -70,6 +70,9 @@ pub struct RenderOptions {
     /// The colour range, log10 (default: chosen from the first frame; a
     /// recording's: the window's).
     pub field_log10_range: Option<[f32; 2]>,
+    /// Simulated seconds per second of the GIF (default: 1; the report's
+    /// GIF plays faster).
+    pub gif_speed: f64,
 }
 
 impl Default for RenderOptions {
@@ -95,6 +98,7 @@ impl Default for RenderOptions {
             timestamp_offset_secs: 0.0,
             camera: None,
             field_log10_range: None,
+            gif_speed: 1.0,
         }
     }
 }
@@ -451,8 +455,16 @@ pub fn run(
             let path = path.clone();
             let palette = crate::io::gif::Palette::parse(&options.gif_palette)
                 .map_err(|message| HeadlessError::Options(format!("--gif-palette: {message}")))?;
-            // Frames play at one simulated second per second.
-            let delay_cs = (100.0 / options.fps).round().clamp(2.0, 65_535.0) as u16;
+            // Frames play at `gif_speed` simulated seconds per second.
+            if !(options.gif_speed.is_finite() && options.gif_speed > 0.0) {
+                return Err(HeadlessError::Options(format!(
+                    "the GIF's speed is {}; give simulated seconds per second > 0",
+                    options.gif_speed
+                )));
+            }
+            let delay_cs = (100.0 / (options.fps * options.gif_speed))
+                .round()
+                .clamp(2.0, 65_535.0) as u16;
             let worker = std::thread::Builder::new()
                 .name("gif-encoder".to_owned())
                 .spawn(move || {

@@ -6,10 +6,12 @@
 pub mod app;
 pub mod cli;
 pub mod config;
+pub mod figures;
 pub mod headless;
 pub mod invariants;
 pub mod io;
 pub mod render;
+pub mod report;
 pub mod runner;
 pub mod sim;
 pub mod simulate;

@@ -88,6 +88,10 @@ pub struct Summary {
     pub final_leader_distance: f64,
     /// Per boid: which way it passed the obstacles.
     pub passages: Vec<Passage>,
+    /// When the formation formed, split, passed, rejoined and the leader
+    /// arrived (s; null if never): the rules of the timeline and of
+    /// `figures`' panels (`sim::metrics`).
+    pub moments: crate::sim::metrics::Moments,
     /// Integrator work.
     pub steps: IntegratorStats,
     /// Why the run stopped early (null if it reached `t_end`).
@@ -187,7 +191,8 @@ pub enum SimulateError {
 }
 
 /// Runs a scenario; `progress` is called with the flock after each sample
-/// (t = 0, DT, 2·DT, …).
+/// (t = 0, DT, 2·DT, …, and the state where a run stopped): at the states of
+/// the CSV's rows.
 ///
 /// The longest simulated time any command runs ([`MAX_SIM_SECS`]) and the
 /// most samples ([`MAX_SAMPLES`]) or frames ([`MAX_FRAMES`]) it writes bound a
@@ -253,10 +258,11 @@ pub fn run(
         };
         if let Err(error) = flock.advance_to(t) {
             // The state where it stopped (an event's time, the last accepted step) is a row too.
-            if let Some(csv) = csv.as_mut()
-                && flock.time_secs() > last_row_secs
-            {
-                csv.write_sample(&flock)?;
+            if flock.time_secs() > last_row_secs {
+                if let Some(csv) = csv.as_mut() {
+                    csv.write_sample(&flock)?;
+                }
+                progress(&flock);
             }
             stop = Some(error);
             break;
@@ -324,6 +330,7 @@ fn summarize(
         final_formation_error: metrics.formation_error,
         final_leader_distance: metrics.leader_distance,
         passages: metrics.passages.clone(),
+        moments: metrics.moments,
         steps: flock.integrator_stats(),
         error: stop.map(ToString::to_string),
         events: flock.applied_events().to_vec(),

@@ -398,6 +398,7 @@ impl Sweep {
             L_initial: f64::NAN,
             L_final: f64::NAN,
             max_L_increase: f64::NAN,
+            moments: Default::default(),
             max_dL_dt_motion: None,
             final_formation_error: f64::NAN,
             final_leader_distance: f64::NAN,

@@ -1,0 +1,250 @@
+//! What every figure shares: the font, the paper colours, and one drawing
+//! routine for both back ends (plotters' bitmap, supersampled, and SVG).
+//!
+//! How it works: a [`Figure`] draws itself on any plotters `DrawingArea`, with
+//! every length in pixels multiplied by `scale`. PNG: it draws at
+//! [`SUPERSAMPLING`] times the size (plotters' bitmap lines and glyphs are not
+//! anti-aliased) and each block of pixels is averaged down. SVG: it draws at
+//! scale 1 into a string (text stays text, in the reader's sans-serif).
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::render::extract::{Palette, Style};
+
+/// The PNG is drawn this many times larger in each direction, then averaged.
+pub const SUPERSAMPLING: u32 = 2;
+
+/// The font family every figure's text uses (egui's Ubuntu Light, embedded).
+pub const FONT: &str = "sans-serif";
+
+/// A figure that draws itself on any back end.
+pub trait Figure {
+    /// Size in pixels at scale 1.
+    fn size(&self) -> (u32, u32);
+    /// Draws on `area` (already `scale` times [`Self::size`]).
+    fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        scale: f64,
+    ) -> Result<(), String>;
+}
+
+/// `png` or `svg`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// A bitmap (anti-aliased by supersampling).
+    Png,
+    /// Vectors, with text as text.
+    Svg,
+}
+
+impl Format {
+    /// Parses `png` or `svg`.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        match text {
+            "png" => Ok(Self::Png),
+            "svg" => Ok(Self::Svg),
+            other => Err(format!("unknown --format `{other}`: use png or svg")),
+        }
+    }
+
+    /// The file extension.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Self::Png => "png",
+            Self::Svg => "svg",
+        }
+    }
+}
+
+/// Registers the embedded font with plotters (once; later calls are free).
+pub fn register_font() -> Result<(), String> {
+    static REGISTERED: std::sync::OnceLock<Result<(), String>> = std::sync::OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            plotters::style::register_font(
+                FONT,
+                FontStyle::Normal,
+                epaint_default_fonts::UBUNTU_LIGHT,
+            )
+            .map_err(|_| "the embedded Ubuntu Light font did not parse".to_owned())
+        })
+        .clone()
+}
+
+/// A plotters error as text.
+pub fn error_text<E: std::error::Error + Send + Sync>(error: DrawingAreaErrorKind<E>) -> String {
+    format!("drawing failed: {error}")
+}
+
+/// Draws `figure` as a PNG (RGBA8 pixels; `(width, height, pixels)`).
+pub fn rasterize(figure: &impl Figure) -> Result<(u32, u32, Vec<u8>), String> {
+    register_font()?;
+    let (width, height) = figure.size();
+    let (big_width, big_height) = (width * SUPERSAMPLING, height * SUPERSAMPLING);
+    let mut rgb = vec![255_u8; big_width as usize * big_height as usize * 3];
+    {
+        let root =
+            BitMapBackend::with_buffer(&mut rgb, (big_width, big_height)).into_drawing_area();
+        figure.draw(&root, f64::from(SUPERSAMPLING))?;
+        root.present().map_err(error_text)?;
+    }
+    let factor = SUPERSAMPLING as usize;
+    let (w, h, bw) = (width as usize, height as usize, big_width as usize);
+    let mut rgba = vec![255_u8; w * h * 4];
+    let weight = (factor * factor) as u32;
+    for (row, out_row) in rgba.chunks_exact_mut(w * 4).enumerate() {
+        for (column, out) in out_row.chunks_exact_mut(4).enumerate() {
+            for channel in 0..3 {
+                let mut sum = 0_u32;
+                for dy in 0..factor {
+                    let start = ((row * factor + dy) * bw + column * factor) * 3 + channel;
+                    for dx in 0..factor {
+                        sum += u32::from(rgb.get(start + dx * 3).copied().unwrap_or(255));
+                    }
+                }
+                if let Some(value) = out.get_mut(channel) {
+                    *value = ((sum + weight / 2) / weight) as u8;
+                }
+            }
+        }
+    }
+    Ok((width, height, rgba))
+}
+
+/// Draws `figure` in `format`: the file's bytes.
+pub fn encode(figure: &impl Figure, format: Format) -> Result<Vec<u8>, String> {
+    match format {
+        Format::Png => {
+            let (width, height, pixels) = rasterize(figure)?;
+            crate::io::png::encode_rgba(width, height, &pixels)
+                .map_err(|error| format!("PNG encoding failed: {error}"))
+        }
+        Format::Svg => {
+            register_font()?;
+            let mut svg = String::new();
+            {
+                let root = SVGBackend::with_string(&mut svg, figure.size()).into_drawing_area();
+                figure.draw(&root, 1.0)?;
+                root.present().map_err(error_text)?;
+            }
+            Ok(svg.into_bytes())
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+
+/// The paper style's colours (the renderer's `--style paper`).
+pub fn palette() -> Palette {
+    Palette::of(Style::Paper)
+}
+
+/// An sRGB triple as a plotters colour.
+pub fn rgb(color: [u8; 3]) -> RGBColor {
+    RGBColor(color[0], color[1], color[2])
+}
+
+/// Lines and text (the palette's ink).
+pub fn ink() -> RGBColor {
+    rgb(palette().ink)
+}
+
+/// The line colours of the signal plots, in order (Tableau's blue, orange, green).
+pub const SERIES_COLORS: [[u8; 3]; 3] = [[31, 119, 180], [255, 127, 14], [44, 160, 44]];
+
+/// Text `size_px` high (at scale 1) in `color`.
+pub fn text_style(size_px: f64, scale: f64, color: RGBColor) -> TextStyle<'static> {
+    TextStyle {
+        font: (FONT, size_px * scale).into_font(),
+        color: color.to_backend_color(),
+        pos: plotters::style::text_anchor::Pos::default(),
+    }
+}
+
+/// `count` points on a circle (closed polygon, world coordinates).
+pub fn circle_points(center: [f64; 2], radius: f64, count: usize) -> Vec<(f64, f64)> {
+    (0..=count)
+        .map(|k| {
+            let angle = std::f64::consts::TAU * k as f64 / count as f64;
+            (
+                center[0] + radius * angle.cos(),
+                center[1] + radius * angle.sin(),
+            )
+        })
+        .collect()
+}
+
+/// A rectangle centred at `center`, `half` = (along, across), turned by
+/// `angle` (world coordinates, closed).
+pub fn rect_points(center: [f64; 2], half: [f64; 2], angle: f64) -> Vec<(f64, f64)> {
+    let (sin, cos) = angle.sin_cos();
+    [
+        [-1.0, -1.0],
+        [1.0, -1.0],
+        [1.0, 1.0],
+        [-1.0, 1.0],
+        [-1.0, -1.0],
+    ]
+    .iter()
+    .map(|[a, b]| {
+        let (u, v) = (a * half[0], b * half[1]);
+        (center[0] + u * cos - v * sin, center[1] + u * sin + v * cos)
+    })
+    .collect()
+}
+
+/// The outline of a wall: a segment a–b thickened by `half` on each side
+/// with round caps (closed, world coordinates).
+pub fn wall_points(wall: [f64; 5]) -> Vec<(f64, f64)> {
+    let [ax, ay, bx, by, half] = wall;
+    let angle = (by - ay).atan2(bx - ax);
+    let mut points = Vec::with_capacity(42);
+    for k in 0..=20 {
+        let a = angle + std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * f64::from(k) / 20.0;
+        points.push((ax + half * a.cos(), ay + half * a.sin()));
+    }
+    for k in 0..=20 {
+        let a = angle - std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * f64::from(k) / 20.0;
+        points.push((bx + half * a.cos(), by + half * a.sin()));
+    }
+    if let Some(first) = points.first().copied() {
+        points.push(first);
+    }
+    points
+}
+
+/// Formats seconds for a caption: one decimal (the sample grid is coarser).
+pub fn secs(t: f64) -> String {
+    format!("{t:.1} s")
+}
+
+/// An axis tick: no trailing zeros ("35", not "35.0"), powers of ten beyond
+/// 1e4 and below 1e-3 as "1e-5".
+pub fn tick(value: f64) -> String {
+    if value == 0.0 || !value.is_finite() {
+        return if value == 0.0 {
+            "0".to_owned()
+        } else {
+            format!("{value}")
+        };
+    }
+    let magnitude = value.abs().log10();
+    if !(-3.0..4.0).contains(&magnitude.floor()) {
+        let text = format!("{value:e}");
+        return match text.split_once('e') {
+            Some((mantissa, exponent)) if mantissa.len() > 5 => {
+                format!("{:.2}e{exponent}", mantissa.parse::<f64>().unwrap_or(value))
+            }
+            _ => text,
+        };
+    }
+    let text = format!("{value:.4}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".to_owned()
+    } else {
+        text.to_owned()
+    }
+}

@@ -1,0 +1,506 @@
+//! The paper's figures for any scenario: `flockfield figures`.
+//!
+//! How it works: [`record`] runs the scenario through `simulate` (the same
+//! samples as `simulate --out`), [`panels`] picks the trajectory panels' times
+//! by the rules of the summary's moments (`sim::metrics`), and the figures are
+//! drawn with plotters ([`trajectories`], [`signals`]) into memory; only when
+//! every file is drawn are they written, each to a temporary name and renamed,
+//! so a failure leaves no half-written file.
+//!
+//! Why plotters and not the window's renderer for the panels: a figure for a
+//! paper wants axes with ticks in the scenario's units (the paper's Figs. 4
+//! and 6 have them), true vectors in SVG (the renderer's output is pixels) and
+//! no GPU (a CI job without Mesa still makes them). The panels take the
+//! renderer's paper-style colours, robot geometry and steering angle, so they
+//! read like `render --style paper`.
+
+pub mod draw;
+pub mod record;
+pub mod signals;
+pub mod summary_md;
+pub mod trajectories;
+
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+
+pub use draw::Format;
+pub use record::{Recording, record};
+
+use crate::sim::ValidScenario;
+use crate::simulate::SimulateError;
+
+/// The paper's four scenarios, in the order `figures --paper` runs them.
+pub const PAPER_SCENARIOS: [&str; 4] = ["arrowhead", "circular", "arrowhead-log", "circular-log"];
+
+/// Most panels `--at` may ask for.
+pub const MAX_PANELS: usize = 12;
+/// Figure widths allowed (pixels).
+pub const WIDTH_RANGE: std::ops::RangeInclusive<u32> = 300..=8000;
+
+/// Options of `flockfield figures`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FiguresOptions {
+    /// Simulated duration (s, default: 300, the paper's).
+    pub t_end_secs: f64,
+    /// Seconds between samples (default: 0.05).
+    pub sample_dt_secs: f64,
+    /// PNG or SVG (default: PNG).
+    pub format: Format,
+    /// Width of each figure in pixels (default: 1800).
+    pub width: u32,
+    /// The trajectory panels' times (default: start, formed, split,
+    /// mid-passage, rejoined, end).
+    pub at: Option<Vec<f64>>,
+    /// The follower in the signal plots (1-based; default: boid 4, as in the
+    /// paper's Figs. 5 and 7, or the last follower of a smaller flock).
+    pub follower: Option<usize>,
+}
+
+impl Default for FiguresOptions {
+    fn default() -> Self {
+        Self {
+            t_end_secs: 300.0,
+            sample_dt_secs: 0.05,
+            format: Format::Png,
+            width: 1800,
+            at: None,
+            follower: None,
+        }
+    }
+}
+
+/// Errors of `figures` and `report`.
+#[derive(Debug, thiserror::Error)]
+pub enum FiguresError {
+    /// Bad options.
+    #[error("{0}")]
+    Options(String),
+    /// The simulation could not start or run.
+    #[error(transparent)]
+    Simulate(#[from] SimulateError),
+    /// A scenario could not be loaded.
+    #[error(transparent)]
+    Config(#[from] crate::config::ConfigError),
+    /// Drawing failed.
+    #[error("{0}")]
+    Draw(String),
+    /// A file could not be written.
+    #[error("{path}: cannot write: {error}{}", crate::io::write_hint(.error))]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        error: std::io::Error,
+    },
+}
+
+/// A file drawn in memory, not yet written.
+#[derive(Clone, Debug)]
+pub struct DrawnFile {
+    /// Its name in the output folder.
+    pub name: String,
+    /// Its bytes.
+    pub bytes: Vec<u8>,
+}
+
+/// The trajectory panels chosen: (sample index, caption) each, in time order.
+pub type Panels = Vec<(usize, String)>;
+
+/// One run drawn in memory: the run, its panels and its files.
+type Drawn = (Recording, Panels, Vec<DrawnFile>);
+
+/// What `figures` made for one scenario.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// The run drawn.
+    pub recording: Recording,
+    /// The panels' sample indices and captions.
+    pub panels: Vec<(usize, String)>,
+    /// The files, written.
+    pub files: Vec<PathBuf>,
+}
+
+/// Checks the options that do not depend on the scenario.
+pub fn check_options(options: &FiguresOptions) -> Result<(), FiguresError> {
+    if !(options.t_end_secs.is_finite() && options.t_end_secs > 0.0) {
+        return Err(FiguresError::Options(format!(
+            "--t-end is {}; it must be a finite number of seconds > 0",
+            options.t_end_secs
+        )));
+    }
+    crate::simulate::check_sim_secs("--t-end", options.t_end_secs)
+        .map_err(FiguresError::Options)?;
+    if !WIDTH_RANGE.contains(&options.width) {
+        return Err(FiguresError::Options(format!(
+            "--width is {}; give {} to {} pixels",
+            options.width,
+            WIDTH_RANGE.start(),
+            WIDTH_RANGE.end()
+        )));
+    }
+    if let Some(times) = &options.at {
+        if times.is_empty() || times.len() > MAX_PANELS {
+            return Err(FiguresError::Options(format!(
+                "--at has {} times; give 1 to {MAX_PANELS}",
+                times.len()
+            )));
+        }
+        if let Some(bad) = times
+            .iter()
+            .find(|t| !(t.is_finite() && (0.0..=options.t_end_secs).contains(*t)))
+        {
+            return Err(FiguresError::Options(format!(
+                "--at {bad}: every time must lie in 0..={} (the --t-end)",
+                options.t_end_secs
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The trajectory panels: (sample index, caption), in time order.
+///
+/// Default: the start, the formation formed, the split, mid-passage (halfway
+/// from the split to the last boid's crossing), rejoined and the end, by the
+/// summary's moments; a moment that never came is replaced by a time evenly
+/// between its neighbours, captioned with its time alone. A run that stopped
+/// ends with the stop. Each time is the nearest sample's.
+pub fn panels(recording: &Recording, at: Option<&[f64]>) -> Vec<(usize, String)> {
+    let end = recording.end_secs();
+    let mut chosen: Vec<(f64, String)> = match at {
+        Some(times) => times.iter().map(|t| (t.min(end), String::new())).collect(),
+        None => {
+            let moments = recording.moments();
+            let mid = match (moments.split_at, moments.passed_at) {
+                (Some(split), Some(passed)) => Some(0.5 * (split + passed)),
+                _ => None,
+            };
+            let last = if recording.stop().is_some() {
+                "stopped"
+            } else {
+                "end"
+            };
+            let named = [
+                (Some(0.0), "start"),
+                (moments.formed_at, "formed"),
+                (moments.split_at, "split"),
+                (mid, "mid-passage"),
+                (moments.rejoined_at, "rejoined"),
+                (Some(end), last),
+            ];
+            let known: Vec<(usize, f64)> = named
+                .iter()
+                .enumerate()
+                .filter_map(|(k, (t, _))| t.filter(|t| *t <= end).map(|t| (k, t)))
+                .collect();
+            named
+                .iter()
+                .enumerate()
+                .map(|(k, (t, name))| match t.filter(|t| *t <= end) {
+                    Some(t) => (t, (*name).to_owned()),
+                    None => {
+                        let before = known.iter().rev().find(|(i, _)| *i < k);
+                        let after = known.iter().find(|(i, _)| *i > k);
+                        let t = match (before, after) {
+                            (Some((i, a)), Some((j, b))) => {
+                                a + (b - a) * (k - i) as f64 / (j - i) as f64
+                            }
+                            _ => end,
+                        };
+                        (t, String::new())
+                    }
+                })
+                .collect()
+        }
+    };
+    chosen.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let wanted = chosen.len();
+    // Moments on one sample (the arrowhead first forms when it rejoins) share
+    // a panel; the panels freed go to the middle of the longest gaps.
+    let mut merged: Vec<(usize, String)> = Vec::with_capacity(wanted);
+    for (t, name) in chosen {
+        let index = recording.nearest(t);
+        match merged.last_mut() {
+            Some((last, names)) if *last == index && at.is_none() => {
+                if !name.is_empty() {
+                    if !names.is_empty() {
+                        names.push_str(", ");
+                    }
+                    names.push_str(&name);
+                }
+            }
+            _ => merged.push((index, name)),
+        }
+    }
+    let time_of = |index: usize| recording.samples.get(index).map_or(0.0, |sample| sample.t);
+    while merged.len() < wanted && recording.samples.len() > merged.len() {
+        let Some(gap) = (1..merged.len()).max_by(|&a, &b| {
+            let width = |k: usize| {
+                time_of(merged.get(k).map_or(0, |m| m.0))
+                    - time_of(merged.get(k - 1).map_or(0, |m| m.0))
+            };
+            width(a).total_cmp(&width(b))
+        }) else {
+            break;
+        };
+        let (Some(before), Some(after)) = (merged.get(gap - 1), merged.get(gap)) else {
+            break;
+        };
+        let index = recording.nearest(0.5 * (time_of(before.0) + time_of(after.0)));
+        if index == before.0 || index == after.0 {
+            break;
+        }
+        merged.insert(gap, (index, String::new()));
+    }
+    merged
+        .into_iter()
+        .enumerate()
+        .map(|(k, (index, name))| {
+            let shown = time_of(index);
+            let letter = char::from(b'a' + (k % 26) as u8);
+            let caption = if name.is_empty() {
+                format!("({letter}) t = {}", draw::secs(shown))
+            } else {
+                format!("({letter}) t = {} · {name}", draw::secs(shown))
+            };
+            (index, caption)
+        })
+        .collect()
+}
+
+/// The follower shown in the signal plots (0-based), checked.
+pub fn follower(recording: &Recording, asked: Option<usize>) -> Result<usize, FiguresError> {
+    let count = recording
+        .samples
+        .first()
+        .map_or(0, |sample| sample.boids.len());
+    let leader = recording.samples.first().map_or(0, |sample| sample.leader);
+    match asked {
+        Some(number) if (1..=count).contains(&number) => Ok(number - 1),
+        Some(number) => Err(FiguresError::Options(format!(
+            "--follower {number}: the scenario has boids 1 to {count}"
+        ))),
+        None if count > 3 && leader != 3 => Ok(3),
+        None => Ok((0..count).rev().find(|&i| i != leader).unwrap_or(leader)),
+    }
+}
+
+/// The line a figure shows under its title when the run stopped early.
+pub fn stop_note(recording: &Recording) -> Option<String> {
+    recording.stop().map(|why| {
+        let mut why = why.replace('\n', " ");
+        if why.chars().count() > 160 {
+            why = why.chars().take(157).collect::<String>() + "…";
+        }
+        format!(
+            "The run stopped at t = {:.3} s (shown up to there): {why}",
+            recording.end_secs()
+        )
+    })
+}
+
+/// The two figures and the summary table of `recording`, drawn in memory.
+pub fn draw_all(
+    recording: &Recording,
+    options: &FiguresOptions,
+) -> Result<(Panels, Vec<DrawnFile>), FiguresError> {
+    let chosen = panels(recording, options.at.as_deref());
+    let follower = follower(recording, options.follower)?;
+    let note = stop_note(recording);
+    let extension = options.format.extension();
+    let figure = trajectories::Trajectories {
+        title: format!(
+            "{}: the flock at {} times ({} attraction; paths so far, robots to scale)",
+            recording.name,
+            chosen.len(),
+            recording.summary.attraction
+        ),
+        warning: note.is_some(),
+        note: note.clone(),
+        panels: chosen
+            .iter()
+            .map(|(sample, caption)| trajectories::Panel {
+                recording,
+                sample: *sample,
+                caption: caption.clone(),
+            })
+            .collect(),
+        columns: 3,
+        width: options.width,
+        bounds: trajectories::Bounds::of(&[recording]),
+    };
+    let signals = signals::Signals::of(recording, follower, options.width, note);
+    let (trajectories, signals) = rayon::join(
+        || draw::encode(&figure, options.format),
+        || draw::encode(&signals, options.format),
+    );
+    let files = vec![
+        DrawnFile {
+            name: format!("trajectories.{extension}"),
+            bytes: trajectories.map_err(FiguresError::Draw)?,
+        },
+        DrawnFile {
+            name: format!("signals.{extension}"),
+            bytes: signals.map_err(FiguresError::Draw)?,
+        },
+        DrawnFile {
+            name: "summary.md".to_owned(),
+            bytes: summary_md::markdown(&recording.summary).into_bytes(),
+        },
+    ];
+    Ok((chosen, files))
+}
+
+/// Creates `dir` and checks that a file can be written in it, before any work.
+pub fn prepare_dir(dir: &Path) -> Result<(), FiguresError> {
+    let write_error = |error| FiguresError::Write {
+        path: dir.to_owned(),
+        error,
+    };
+    std::fs::create_dir_all(dir).map_err(write_error)?;
+    let probe = dir.join(".flockfield-write-check");
+    crate::config::temporary_beside(&probe, ".part").map_err(write_error)?;
+    Ok(())
+}
+
+/// Writes `files` into `dir`, each atomically.
+pub fn write_files(dir: &Path, files: &[DrawnFile]) -> Result<Vec<PathBuf>, FiguresError> {
+    files
+        .iter()
+        .map(|file| {
+            let path = dir.join(&file.name);
+            crate::config::write_atomically(&path, &file.bytes).map_err(|error| {
+                FiguresError::Write {
+                    path: path.clone(),
+                    error,
+                }
+            })?;
+            Ok(path)
+        })
+        .collect()
+}
+
+/// `flockfield figures SCENARIO --out DIR`: records, draws, then writes.
+pub fn run(
+    scenario: &ValidScenario,
+    options: &FiguresOptions,
+    dir: &Path,
+) -> Result<Outcome, FiguresError> {
+    check_options(options)?;
+    prepare_dir(dir)?;
+    let recording = record(scenario, options.t_end_secs, options.sample_dt_secs)?;
+    let (panels, drawn) = draw_all(&recording, options)?;
+    let files = write_files(dir, &drawn)?;
+    Ok(Outcome {
+        recording,
+        panels,
+        files,
+    })
+}
+
+/// `flockfield figures --paper --out DIR`: the four scenarios into
+/// `DIR/<name>/`, and `DIR/log-vs-quadratic.<ext>`, the printed log
+/// attraction beside the quadratic form at the quadratic runs' panel times.
+pub fn run_paper(
+    options: &FiguresOptions,
+    dir: &Path,
+) -> Result<(Vec<Outcome>, PathBuf), FiguresError> {
+    check_options(options)?;
+    if options.at.is_some() || options.follower.is_some() {
+        return Err(FiguresError::Options(
+            "--paper chooses the panels and the follower itself; leave out --at and --follower"
+                .to_owned(),
+        ));
+    }
+    prepare_dir(dir)?;
+    let drawn: Vec<Drawn> = PAPER_SCENARIOS
+        .par_iter()
+        .map(|name| {
+            let scenario = crate::config::builtin(name)
+                .ok_or_else(|| FiguresError::Options(format!("no built-in scenario `{name}`")))??;
+            let recording = record(&scenario, options.t_end_secs, options.sample_dt_secs)?;
+            let (panels, files) = draw_all(&recording, options)?;
+            Ok((recording, panels, files))
+        })
+        .collect::<Result<_, FiguresError>>()?;
+    let comparison = comparison(&drawn, options)?;
+    let mut outcomes = Vec::with_capacity(drawn.len());
+    for ((recording, panels, files), name) in drawn.into_iter().zip(PAPER_SCENARIOS) {
+        let sub = dir.join(name);
+        std::fs::create_dir_all(&sub).map_err(|error| FiguresError::Write {
+            path: sub.clone(),
+            error,
+        })?;
+        let files = write_files(&sub, &files)?;
+        outcomes.push(Outcome {
+            recording,
+            panels,
+            files,
+        });
+    }
+    let path = write_files(dir, std::slice::from_ref(&comparison))?
+        .pop()
+        .unwrap_or_else(|| dir.join(&comparison.name));
+    Ok((outcomes, path))
+}
+
+/// The log/quadratic side-by-side: rows arrowhead-log, arrowhead,
+/// circular-log, circular; columns the quadratic run's panel times.
+fn comparison(
+    drawn: &[Drawn],
+    options: &FiguresOptions,
+) -> Result<DrawnFile, FiguresError> {
+    let find = |name: &str| {
+        drawn
+            .iter()
+            .find(|(recording, _, _)| recording.name == name)
+            .ok_or_else(|| FiguresError::Options(format!("the paper run `{name}` is missing")))
+    };
+    let mut panels = Vec::new();
+    let mut reach = Vec::new();
+    for (log, quadratic) in [("arrowhead-log", "arrowhead"), ("circular-log", "circular")] {
+        let (log_run, _, _) = find(log)?;
+        let (quadratic_run, quadratic_panels, _) = find(quadratic)?;
+        for run in [log_run, quadratic_run] {
+            for (sample, caption) in quadratic_panels {
+                let t = quadratic_run.samples.get(*sample).map_or(0.0, |s| s.t);
+                let index = run.nearest(t);
+                let shown = run.samples.get(index).map_or(t, |s| s.t);
+                let moment = caption
+                    .split(" · ")
+                    .nth(1)
+                    .map_or(String::new(), |name| format!(" ({name} of {quadratic})"));
+                panels.push(trajectories::Panel {
+                    recording: run,
+                    sample: index,
+                    caption: format!("{} · t = {}{moment}", run.name, draw::secs(shown)),
+                });
+            }
+            let leader_x = run
+                .samples
+                .iter()
+                .filter_map(|s| s.boids.get(s.leader).map(|b| b.x))
+                .fold(f64::NEG_INFINITY, f64::max);
+            reach.push(format!("{} {leader_x:.1}", run.name));
+        }
+    }
+    let columns = find("arrowhead")?.1.len().max(1);
+    let recordings: Vec<&Recording> = drawn.iter().map(|(recording, _, _)| recording).collect();
+    let figure = trajectories::Trajectories {
+        title: "The printed log attraction (rows 1 and 3) and the quadratic form (rows 2 and 4), \
+                Tables 1 and 2's gains, at the same times"
+            .to_owned(),
+        note: Some(format!("The leader's largest x: {}", reach.join(", "))),
+        warning: false,
+        panels,
+        columns,
+        width: options.width.max(300 * columns as u32),
+        bounds: trajectories::Bounds::of(&recordings),
+    };
+    let extension = options.format.extension();
+    Ok(DrawnFile {
+        name: format!("log-vs-quadratic.{extension}"),
+        bytes: draw::encode(&figure, options.format).map_err(FiguresError::Draw)?,
+    })
+}

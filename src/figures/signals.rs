@@ -1,0 +1,377 @@
+//! The analogue of the paper's Figs. 5 and 7: θ, σ, η, v, ω over time, with
+//! L on a log axis, the formation error and the smallest clearances.
+//!
+//! How it works: six plotters charts in a 3 × 2 grid, each a few labelled
+//! lines over the recording's samples (every sample, no smoothing), with
+//! dotted vertical lines at the run's moments (formed, split, passed,
+//! rejoined, arrived) and at a stop. Non-finite values (a clearance with no
+//! obstacle, L ≤ 0 on the log axis) are left out, never drawn.
+
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+
+use crate::figures::draw::{self, Figure};
+use crate::figures::record::{BoidSample, Recording};
+
+/// One line of a chart.
+#[derive(Clone, Debug)]
+pub struct Line {
+    /// Its key.
+    pub name: String,
+    /// (t, value), finite.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// One chart.
+#[derive(Clone, Debug)]
+pub struct Chart {
+    /// Above it, e.g. "(a) heading".
+    pub title: String,
+    /// The y axis' label with its unit.
+    pub y_desc: String,
+    /// A log y axis.
+    pub log: bool,
+    /// Its lines (at most three).
+    pub lines: Vec<Line>,
+}
+
+/// The six charts of a run, with the moments marked.
+#[derive(Clone, Debug)]
+pub struct Signals {
+    /// Above the charts.
+    pub title: String,
+    /// Under the title, in red (a stop), if any.
+    pub note: Option<String>,
+    /// The charts, row by row, three a row.
+    pub charts: Vec<Chart>,
+    /// (time, name) of the dotted vertical lines.
+    pub marks: Vec<(f64, String)>,
+    /// The time axis' end (s).
+    pub t_end_secs: f64,
+    /// Figure width in pixels.
+    pub width: u32,
+}
+
+const COLUMNS: usize = 3;
+const TITLE_PX: f64 = 34.0;
+const NOTE_PX: f64 = 22.0;
+/// A chart's height over its width.
+const CHART_ASPECT: f64 = 0.62;
+
+impl Signals {
+    /// The figure for `recording`, with `follower` (0-based) as the follower
+    /// shown beside the leader.
+    pub fn of(recording: &Recording, follower: usize, width: u32, note: Option<String>) -> Self {
+        let leader = recording.samples.first().map_or(0, |sample| sample.leader);
+        let series = |boid: usize, value: fn(&BoidSample) -> f64| -> Vec<(f64, f64)> {
+            recording
+                .samples
+                .iter()
+                .filter_map(|sample| {
+                    let y = value(sample.boids.get(boid)?);
+                    y.is_finite().then_some((sample.t, y))
+                })
+                .collect()
+        };
+        let flock = |value: fn(&crate::figures::record::Sample) -> f64| -> Vec<(f64, f64)> {
+            recording
+                .samples
+                .iter()
+                .filter_map(|sample| {
+                    let y = value(sample);
+                    y.is_finite().then_some((sample.t, y))
+                })
+                .collect()
+        };
+        let (lead, follow) = (
+            format!("boid {} (leader)", leader + 1),
+            format!("boid {}", follower + 1),
+        );
+        let line = |name: &str, points| Line {
+            name: name.to_owned(),
+            points,
+        };
+        let charts = vec![
+            Chart {
+                title: "(a) headings".to_owned(),
+                y_desc: "θ (rad)".to_owned(),
+                log: false,
+                lines: vec![
+                    line(&lead, series(leader, |b| b.theta)),
+                    line(&follow, series(follower, |b| b.theta)),
+                ],
+            },
+            Chart {
+                title: format!("(b) boid {} (leader): controls", leader + 1),
+                y_desc: "σ (1/s²), η (rad/s²)".to_owned(),
+                log: false,
+                lines: vec![
+                    line("σ = dv/dt", series(leader, |b| b.sigma)),
+                    line("η = dω/dt", series(leader, |b| b.eta)),
+                ],
+            },
+            Chart {
+                title: "(c) Lyapunov function".to_owned(),
+                y_desc: "L (log)".to_owned(),
+                log: true,
+                lines: vec![line(
+                    "L",
+                    flock(|s| s.lyapunov)
+                        .into_iter()
+                        .filter(|p| p.1 > 0.0)
+                        .collect(),
+                )],
+            },
+            Chart {
+                title: format!("(d) boid {}: velocities", follower + 1),
+                y_desc: "v (1/s), ω (rad/s)".to_owned(),
+                log: false,
+                lines: vec![
+                    line("v", series(follower, |b| b.v)),
+                    line("ω", series(follower, |b| b.omega)),
+                ],
+            },
+            Chart {
+                title: format!("(e) boid {}: controls", follower + 1),
+                y_desc: "σ (1/s²), η (rad/s²)".to_owned(),
+                log: false,
+                lines: vec![
+                    line("σ = dv/dt", series(follower, |b| b.sigma)),
+                    line("η = dω/dt", series(follower, |b| b.eta)),
+                ],
+            },
+            Chart {
+                title: "(f) formation error and clearances".to_owned(),
+                y_desc: "length".to_owned(),
+                log: false,
+                lines: vec![
+                    line("formation error", flock(|s| s.formation_error)),
+                    line("obstacle clearance", flock(|s| s.obstacle_clearance)),
+                    line("boid clearance", flock(|s| s.boid_clearance)),
+                ],
+            },
+        ];
+        let moments = recording.moments();
+        let mut marks: Vec<(f64, String)> = [
+            (moments.formed_at, "formed"),
+            (moments.split_at, "split"),
+            (moments.passed_at, "passed"),
+            (moments.rejoined_at, "rejoined"),
+            (moments.arrived_at, "arrived"),
+        ]
+        .into_iter()
+        .filter_map(|(t, name)| Some((t?, name.to_owned())))
+        .collect();
+        if recording.stop().is_some() {
+            marks.push((recording.end_secs(), "stopped".to_owned()));
+        }
+        // One line per time: the arrowhead first forms when it rejoins.
+        marks.sort_by(|a, b| a.0.total_cmp(&b.0));
+        marks.dedup_by(|later, earlier| {
+            let same = (later.0 - earlier.0).abs() < 1e-9;
+            if same {
+                earlier.1 = format!("{}, {}", earlier.1, later.1);
+            }
+            same
+        });
+        Self {
+            title: format!(
+                "{}: signals over time ({} attraction)",
+                recording.name, recording.summary.attraction
+            ),
+            note,
+            charts,
+            marks,
+            t_end_secs: recording.end_secs().max(1e-9),
+            width,
+        }
+    }
+
+    fn chart_size(&self) -> (f64, f64) {
+        let width = (f64::from(self.width) / COLUMNS as f64).floor();
+        (width, (width * CHART_ASPECT).round())
+    }
+
+    fn header_height(&self) -> f64 {
+        TITLE_PX + if self.note.is_some() { NOTE_PX } else { 0.0 }
+    }
+}
+
+impl Figure for Signals {
+    fn size(&self) -> (u32, u32) {
+        let rows = self.charts.len().div_ceil(COLUMNS).max(1);
+        let (_, chart_height) = self.chart_size();
+        (
+            self.width,
+            (self.header_height() + rows as f64 * chart_height).ceil() as u32,
+        )
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        scale: f64,
+    ) -> Result<(), String> {
+        let px = |value: f64| (value * scale).round() as i32;
+        area.fill(&WHITE).map_err(draw::error_text)?;
+        area.draw(&Text::new(
+            self.title.clone(),
+            (px(8.0), px(8.0)),
+            draw::text_style(18.0, scale, draw::ink()),
+        ))
+        .map_err(draw::error_text)?;
+        if let Some(note) = &self.note {
+            area.draw(&Text::new(
+                note.clone(),
+                (px(8.0), px(TITLE_PX + 2.0)),
+                draw::text_style(14.0, scale, RGBColor(190, 20, 20)),
+            ))
+            .map_err(draw::error_text)?;
+        }
+        let body = area.margin(px(self.header_height()), 0, 0, 0);
+        let (chart_width, chart_height) = self.chart_size();
+        for (index, chart) in self.charts.iter().enumerate() {
+            let (row, column) = (index / COLUMNS, index % COLUMNS);
+            let cell = body.clone().shrink(
+                (
+                    px(column as f64 * chart_width),
+                    px(row as f64 * chart_height),
+                ),
+                (px(chart_width), px(chart_height)),
+            );
+            draw_chart(&cell, chart, self, index == 0, scale)?;
+        }
+        Ok(())
+    }
+}
+
+/// The y range of `lines`, padded (a flat line gets ±1 around it).
+fn y_range(lines: &[Line], log: bool) -> (f64, f64) {
+    let values = lines
+        .iter()
+        .flat_map(|line| line.points.iter().map(|p| p.1));
+    let (low, high) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), y| {
+        (lo.min(y), hi.max(y))
+    });
+    if !(low.is_finite() && high.is_finite()) {
+        return if log { (1e-3, 1.0) } else { (-1.0, 1.0) };
+    }
+    // Room above the data for the key (top right).
+    if log {
+        let (low, high) = (low.log10().floor(), high.log10().ceil());
+        let high = if high <= low { low + 1.0 } else { high };
+        let high = high + (0.3 * (high - low)).ceil();
+        (10_f64.powf(low), 10_f64.powf(high))
+    } else if high - low < 1e-12 * low.abs().max(1.0) {
+        (low - 1.0, high + 1.0)
+    } else {
+        let pad = 0.06 * (high - low);
+        (low - pad, high + 0.3 * (high - low))
+    }
+}
+
+fn chart_builder<'a, 'b, DB: DrawingBackend>(
+    cell: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    scale: f64,
+) -> ChartBuilder<'a, 'b, DB> {
+    let px = |value: f64| (value * scale).round() as i32;
+    let mut builder = ChartBuilder::on(cell);
+    builder
+        .margin(px(8.0))
+        .margin_right(px(16.0))
+        .caption(title, draw::text_style(15.0, scale, draw::ink()))
+        .x_label_area_size(px(36.0))
+        .y_label_area_size(px(62.0));
+    builder
+}
+
+fn draw_chart<DB: DrawingBackend>(
+    cell: &DrawingArea<DB, Shift>,
+    chart: &Chart,
+    figure: &Signals,
+    label_marks: bool,
+    scale: f64,
+) -> Result<(), String> {
+    let px = |value: f64| (value * scale).round() as i32;
+    let ink = draw::ink();
+    let (low, high) = y_range(&chart.lines, chart.log);
+    let width = |w: f64| ((w * scale).round() as u32).max(1);
+    // The two axis kinds are different types: one body for both.
+    macro_rules! body {
+        ($context:expr) => {{
+            let mut context = $context;
+            context
+                .configure_mesh()
+                .light_line_style(RGBColor(236, 236, 240))
+                .bold_line_style(RGBColor(218, 218, 224))
+                .x_label_formatter(&|v| draw::tick(*v))
+                .y_label_formatter(&|v| draw::tick(*v))
+                .x_desc("t (s)")
+                .y_desc(chart.y_desc.clone())
+                .x_labels(7)
+                .y_labels(6)
+                .label_style(draw::text_style(12.0, scale, ink))
+                .axis_desc_style(draw::text_style(13.0, scale, ink))
+                .axis_style(ShapeStyle::from(ink).stroke_width(width(1.0)))
+                .draw()
+                .map_err(draw::error_text)?;
+            for (k, (t, name)) in figure.marks.iter().enumerate() {
+                let style = ShapeStyle::from(RGBColor(150, 150, 158)).stroke_width(width(1.0));
+                context
+                    .draw_series([DashedPathElement::new(
+                        vec![(*t, low), (*t, high)],
+                        px(3.0).max(1),
+                        px(3.0).max(1),
+                        style,
+                    )])
+                    .map_err(draw::error_text)?;
+                if label_marks {
+                    context
+                        .draw_series([Text::new(
+                            name.clone(),
+                            // Staggered, so close moments' names do not overlap.
+                            (*t, high - (0.04 + 0.055 * (k % 3) as f64) * (high - low)),
+                            draw::text_style(11.0, scale, RGBColor(90, 90, 98)),
+                        )])
+                        .map_err(draw::error_text)?;
+                }
+            }
+            let key = px(18.0);
+            for (line, color) in chart.lines.iter().zip(draw::SERIES_COLORS) {
+                let color = draw::rgb(color);
+                let style = ShapeStyle::from(color).stroke_width(width(1.4));
+                context
+                    .draw_series(LineSeries::new(line.points.iter().copied(), style))
+                    .map_err(draw::error_text)?
+                    .label(line.name.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + key, y)], style));
+            }
+            context
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .label_font(draw::text_style(12.0, scale, ink))
+                .background_style(WHITE.mix(0.85))
+                .border_style(RGBColor(200, 200, 206))
+                .margin(px(6.0))
+                .legend_area_size(px(26.0))
+                .draw()
+                .map_err(draw::error_text)?;
+        }};
+    }
+    if chart.log {
+        body!(
+            chart_builder(cell, &chart.title, scale)
+                .build_cartesian_2d(0.0..figure.t_end_secs, (low..high).log_scale())
+                .map_err(draw::error_text)?
+        );
+    } else {
+        body!(
+            chart_builder(cell, &chart.title, scale)
+                .build_cartesian_2d(0.0..figure.t_end_secs, low..high)
+                .map_err(draw::error_text)?
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,213 @@
+//! The summary's numbers as a table: `summary.md`, and the rows the report's
+//! HTML table shows (the same rows, so the page and the file agree).
+
+use crate::sim::metrics::PassageSide;
+use crate::simulate::Summary;
+
+/// A number as the tables show it: 7 significant digits (fixed between 1e-3
+/// and 1e7, scientific outside), `—` for a missing value.
+pub fn number(value: f64) -> String {
+    if !value.is_finite() {
+        return format!("{value}");
+    }
+    if value == 0.0 {
+        return "0".to_owned();
+    }
+    let magnitude = value.abs().log10().floor();
+    if (-3.0..7.0).contains(&magnitude) {
+        let decimals = (6.0 - magnitude).max(0.0) as usize;
+        let text = format!("{value:.decimals$}");
+        if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.').to_owned()
+        } else {
+            text
+        }
+    } else {
+        format!("{value:.6e}")
+    }
+}
+
+fn optional(value: Option<f64>, unit: &str) -> String {
+    value.map_or_else(|| "—".to_owned(), |v| format!("{}{unit}", number(v)))
+}
+
+/// The summary's rows: (quantity, value, the JSON field it comes from).
+pub fn rows(summary: &Summary) -> Vec<(String, String, &'static str)> {
+    let moments = summary.moments;
+    let steps = &summary.steps;
+    let mut rows = vec![
+        ("scenario".to_owned(), summary.scenario.clone(), "scenario"),
+        (
+            "attraction".to_owned(),
+            summary.attraction.clone(),
+            "attraction",
+        ),
+        (
+            "integration method".to_owned(),
+            summary.method.clone(),
+            "method",
+        ),
+        (
+            "simulated to".to_owned(),
+            format!("{} s", number(summary.t_end)),
+            "t_end",
+        ),
+        (
+            "formed at".to_owned(),
+            optional(moments.formed_at, " s"),
+            "moments.formed_at",
+        ),
+        (
+            "split at".to_owned(),
+            optional(moments.split_at, " s"),
+            "moments.split_at",
+        ),
+        (
+            "passed at".to_owned(),
+            optional(moments.passed_at, " s"),
+            "moments.passed_at",
+        ),
+        (
+            "rejoined at".to_owned(),
+            optional(moments.rejoined_at, " s"),
+            "moments.rejoined_at",
+        ),
+        (
+            "leader arrived at".to_owned(),
+            optional(moments.arrived_at, " s"),
+            "moments.arrived_at",
+        ),
+        (
+            "converged at".to_owned(),
+            optional(summary.converged_at, " s"),
+            "converged_at",
+        ),
+        ("L(0)".to_owned(), number(summary.L_initial), "L_initial"),
+        (
+            "L at the end".to_owned(),
+            number(summary.L_final),
+            "L_final",
+        ),
+        (
+            "largest rise of L between steps".to_owned(),
+            number(summary.max_L_increase),
+            "max_L_increase",
+        ),
+        (
+            "min obstacle clearance".to_owned(),
+            optional(summary.min_obstacle_clearance, ""),
+            "min_obstacle_clearance",
+        ),
+        (
+            "min wall clearance".to_owned(),
+            optional(summary.min_wall_clearance, ""),
+            "min_wall_clearance",
+        ),
+        (
+            "min boid clearance".to_owned(),
+            optional(summary.min_boid_clearance, ""),
+            "min_boid_clearance",
+        ),
+        ("max |v|".to_owned(), number(summary.max_abs_v), "max_abs_v"),
+        (
+            "max |ω|".to_owned(),
+            number(summary.max_abs_omega),
+            "max_abs_omega",
+        ),
+        (
+            "final formation error".to_owned(),
+            number(summary.final_formation_error),
+            "final_formation_error",
+        ),
+        (
+            "final leader distance".to_owned(),
+            number(summary.final_leader_distance),
+            "final_leader_distance",
+        ),
+        (
+            "leader at the end".to_owned(),
+            format!("boid {}", summary.final_leader),
+            "final_leader",
+        ),
+        (
+            "accepted steps".to_owned(),
+            steps.accepted.to_string(),
+            "steps.accepted",
+        ),
+        (
+            "rejected steps (error, domain, singular, rise)".to_owned(),
+            format!(
+                "{}, {}, {}, {}",
+                steps.rejected_error,
+                steps.rejected_domain,
+                steps.rejected_singular,
+                steps.rejected_rise
+            ),
+            "steps",
+        ),
+    ];
+    if let Some(rate) = summary.max_dL_dt_motion {
+        rows.push((
+            "largest ∂L/∂t from moving obstacles".to_owned(),
+            number(rate),
+            "max_dL_dt_motion",
+        ));
+    }
+    rows.push((
+        "stopped early".to_owned(),
+        summary.error.clone().unwrap_or_else(|| "no".to_owned()),
+        "error",
+    ));
+    rows
+}
+
+/// How a boid passed, in words.
+pub fn side(side: PassageSide) -> &'static str {
+    match side {
+        PassageSide::Above => "above",
+        PassageSide::Below => "below",
+        PassageSide::Gap => "through the gap",
+        PassageSide::DidNotPass => "did not pass",
+    }
+}
+
+/// Escapes `|` so a cell cannot split a Markdown row.
+fn cell(text: &str) -> String {
+    text.replace('|', "\\|").replace('\n', " ")
+}
+
+/// `summary.md`: the rows, then the passages and the events.
+pub fn markdown(summary: &Summary) -> String {
+    let mut out = format!(
+        "# {}: summary\n\n| quantity | value |\n|---|---|\n",
+        cell(&summary.scenario)
+    );
+    for (name, value, _) in rows(summary) {
+        out.push_str(&format!("| {} | {} |\n", cell(&name), cell(&value)));
+    }
+    if !summary.passages.is_empty() {
+        out.push_str("\n## Passages\n\n| boid | side | at | y |\n|---|---|---|---|\n");
+        for passage in &summary.passages {
+            out.push_str(&format!(
+                "| {} | {} | {} | {} |\n",
+                passage.boid,
+                side(passage.side),
+                optional(passage.time_secs, " s"),
+                optional(passage.y, "")
+            ));
+        }
+    }
+    if !summary.events.is_empty() {
+        out.push_str("\n## Events\n\n| at | what | L before | L after |\n|---|---|---|---|\n");
+        for event in &summary.events {
+            out.push_str(&format!(
+                "| {} s | {} | {} | {} |\n",
+                number(event.time_secs),
+                cell(&event.text),
+                number(event.lyapunov_before),
+                number(event.lyapunov_after)
+            ));
+        }
+    }
+    out
+}

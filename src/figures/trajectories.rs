@@ -1,0 +1,354 @@
+//! The analogue of the paper's Figs. 4 and 6: the flock in panels at chosen
+//! times, with the paths so far, the robots to scale, the obstacles with
+//! their rings and the targets, in the paper style.
+//!
+//! How it works: every panel is a plotters chart over the same world
+//! rectangle ([`Bounds`], the union of everything any panel shows), with
+//! equal scales on x and y (the figure's height follows from its width and
+//! the rectangle's aspect). Shapes are polygons in world coordinates, so the
+//! robots (l_1 × l_2 bodies, four wheels, the front pair steered) and the
+//! rings keep their true sizes in both back ends.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::figures::draw::{self, Figure};
+use crate::figures::record::Recording;
+use crate::render::extract::steering_angle;
+
+/// A world rectangle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    /// x from, to.
+    pub x: [f64; 2],
+    /// y from, to.
+    pub y: [f64; 2],
+}
+
+impl Bounds {
+    fn empty() -> Self {
+        Self {
+            x: [f64::INFINITY, f64::NEG_INFINITY],
+            y: [f64::INFINITY, f64::NEG_INFINITY],
+        }
+    }
+
+    fn include(&mut self, x: f64, y: f64, reach: f64) {
+        if x.is_finite() && y.is_finite() && reach.is_finite() {
+            self.x = [self.x[0].min(x - reach), self.x[1].max(x + reach)];
+            self.y = [self.y[0].min(y - reach), self.y[1].max(y + reach)];
+        }
+    }
+
+    /// Everything the recordings show: every position, obstacle ring, wall
+    /// ring and target, with a margin.
+    pub fn of(recordings: &[&Recording]) -> Self {
+        let mut bounds = Self::empty();
+        for recording in recordings {
+            let body = recording.l1.hypot(recording.l2);
+            let ring = recording.protective_radius;
+            for sample in &recording.samples {
+                for boid in &sample.boids {
+                    bounds.include(boid.x, boid.y, body);
+                }
+                for obstacle in &sample.obstacles {
+                    bounds.include(obstacle[0], obstacle[1], obstacle[2] + ring);
+                }
+                for wall in &sample.walls {
+                    bounds.include(wall[0], wall[1], wall[4] + ring);
+                    bounds.include(wall[2], wall[3], wall[4] + ring);
+                }
+                for target in &sample.targets {
+                    bounds.include(target[0], target[1], target[2]);
+                }
+            }
+        }
+        if bounds.x[0] >= bounds.x[1] || bounds.x[0].is_nan() {
+            bounds.x = [-1.0, 1.0];
+        }
+        if bounds.y[0] >= bounds.y[1] || bounds.y[0].is_nan() {
+            bounds.y = [-1.0, 1.0];
+        }
+        let margin = 0.04 * (bounds.x[1] - bounds.x[0]).max(bounds.y[1] - bounds.y[0]) + 0.5;
+        Self {
+            x: [bounds.x[0] - margin, bounds.x[1] + margin],
+            y: [bounds.y[0] - margin, bounds.y[1] + margin],
+        }
+    }
+
+    fn aspect(&self) -> f64 {
+        (self.y[1] - self.y[0]) / (self.x[1] - self.x[0])
+    }
+}
+
+/// One panel: a recording at one of its samples.
+#[derive(Clone, Debug)]
+pub struct Panel<'a> {
+    /// The run.
+    pub recording: &'a Recording,
+    /// Which sample (index into its samples).
+    pub sample: usize,
+    /// The line under the panel, e.g. "(c) t = 12.3 s · split".
+    pub caption: String,
+}
+
+/// Panels in a grid, with a title (and a note, e.g. why a run stopped).
+#[derive(Clone, Debug)]
+pub struct Trajectories<'a> {
+    /// Above the panels.
+    pub title: String,
+    /// Under the title, if any.
+    pub note: Option<String>,
+    /// The note is a warning (a stop: drawn in red).
+    pub warning: bool,
+    /// The panels, row by row.
+    pub panels: Vec<Panel<'a>>,
+    /// Panels per row.
+    pub columns: usize,
+    /// Figure width in pixels.
+    pub width: u32,
+    /// The world rectangle every panel shows.
+    pub bounds: Bounds,
+}
+
+/// Layout at scale 1 (pixels).
+const TITLE_PX: f64 = 34.0;
+const NOTE_PX: f64 = 22.0;
+const CAPTION_PX: f64 = 26.0;
+const MARGIN_PX: f64 = 8.0;
+const Y_LABELS_PX: f64 = 46.0;
+const X_LABELS_PX: f64 = 36.0;
+
+impl Trajectories<'_> {
+    fn rows(&self) -> usize {
+        self.panels.len().div_ceil(self.columns.max(1)).max(1)
+    }
+
+    fn cell_width(&self) -> f64 {
+        (f64::from(self.width) / self.columns.max(1) as f64).floor()
+    }
+
+    fn cell_height(&self) -> f64 {
+        let plot_width = self.cell_width() - 2.0 * MARGIN_PX - Y_LABELS_PX;
+        (plot_width * self.bounds.aspect()).ceil() + X_LABELS_PX + CAPTION_PX + 2.0 * MARGIN_PX
+    }
+
+    fn header_height(&self) -> f64 {
+        TITLE_PX + if self.note.is_some() { NOTE_PX } else { 0.0 }
+    }
+}
+
+impl Figure for Trajectories<'_> {
+    fn size(&self) -> (u32, u32) {
+        let height = self.header_height() + self.rows() as f64 * self.cell_height();
+        (self.width, height.ceil() as u32)
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        scale: f64,
+    ) -> Result<(), String> {
+        let px = |value: f64| (value * scale).round() as i32;
+        area.fill(&WHITE).map_err(draw::error_text)?;
+        let (width, _) = area.dim_in_pixel();
+        area.draw(&Text::new(
+            self.title.clone(),
+            (px(MARGIN_PX), px(8.0)),
+            draw::text_style(18.0, scale, draw::ink()),
+        ))
+        .map_err(draw::error_text)?;
+        if let Some(note) = &self.note {
+            area.draw(&Text::new(
+                note.clone(),
+                (px(MARGIN_PX), px(TITLE_PX + 2.0)),
+                draw::text_style(
+                    14.0,
+                    scale,
+                    if self.warning {
+                        RGBColor(190, 20, 20)
+                    } else {
+                        draw::ink()
+                    },
+                ),
+            ))
+            .map_err(draw::error_text)?;
+        }
+        let body = area.margin(px(self.header_height()), 0, 0, 0);
+        let (cell_width, cell_height) = (px(self.cell_width()), px(self.cell_height()));
+        for (index, panel) in self.panels.iter().enumerate() {
+            let (row, column) = (index / self.columns.max(1), index % self.columns.max(1));
+            let (left, top) = (column as i32 * cell_width, row as i32 * cell_height);
+            if left >= width as i32 {
+                continue;
+            }
+            let cell = body.clone().shrink((left, top), (cell_width, cell_height));
+            draw_panel(&cell, panel, &self.bounds, scale)?;
+        }
+        Ok(())
+    }
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    cell: &DrawingArea<DB, Shift>,
+    panel: &Panel<'_>,
+    bounds: &Bounds,
+    scale: f64,
+) -> Result<(), String> {
+    let px = |value: f64| (value * scale).round() as i32;
+    let (_, cell_height) = cell.dim_in_pixel();
+    let (plot, caption) = cell.split_vertically(cell_height as i32 - px(CAPTION_PX));
+    let ink = draw::ink();
+    let palette = draw::palette();
+    let mut chart = ChartBuilder::on(&plot)
+        .margin(px(MARGIN_PX))
+        .x_label_area_size(px(X_LABELS_PX))
+        .y_label_area_size(px(Y_LABELS_PX))
+        .build_cartesian_2d(bounds.x[0]..bounds.x[1], bounds.y[0]..bounds.y[1])
+        .map_err(draw::error_text)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_label_formatter(&|v| draw::tick(*v))
+        .y_label_formatter(&|v| draw::tick(*v))
+        .x_desc("x")
+        .y_desc("y")
+        .x_labels(7)
+        .y_labels(5)
+        .label_style(draw::text_style(12.0, scale, ink))
+        .axis_desc_style(draw::text_style(13.0, scale, ink))
+        .axis_style(ShapeStyle::from(ink).stroke_width(px(1.0).max(1) as u32))
+        .draw()
+        .map_err(draw::error_text)?;
+    let recording = panel.recording;
+    let Some(sample) = recording.samples.get(panel.sample) else {
+        return Ok(());
+    };
+    let thin = |color: RGBColor, width: f64| {
+        ShapeStyle::from(color).stroke_width(((width * scale).round() as u32).max(1))
+    };
+    let ring = recording.protective_radius;
+    let fill = draw::rgb(palette.obstacle_fill);
+    let grey = RGBColor(120, 120, 128);
+    // Obstacles: the disk, its edge, and the avoidance ring ro + r_v.
+    for obstacle in &sample.obstacles {
+        let center = [obstacle[0], obstacle[1]];
+        chart
+            .draw_series([Polygon::new(
+                draw::circle_points(center, obstacle[2], 96),
+                fill.filled(),
+            )])
+            .map_err(draw::error_text)?;
+        chart
+            .draw_series([
+                PathElement::new(draw::circle_points(center, obstacle[2], 96), thin(ink, 1.2)),
+                PathElement::new(
+                    draw::circle_points(center, obstacle[2] + ring, 96),
+                    thin(grey, 0.8),
+                ),
+            ])
+            .map_err(draw::error_text)?;
+    }
+    for wall in &sample.walls {
+        chart
+            .draw_series([Polygon::new(draw::wall_points(*wall), fill.filled())])
+            .map_err(draw::error_text)?;
+        let mut ringed = *wall;
+        ringed[4] += ring;
+        chart
+            .draw_series([
+                PathElement::new(draw::wall_points(*wall), thin(ink, 1.2)),
+                PathElement::new(draw::wall_points(ringed), thin(grey, 0.8)),
+            ])
+            .map_err(draw::error_text)?;
+    }
+    // Targets: the arrival circle and its centre.
+    for target in &sample.targets {
+        let (x, y, r) = (target[0], target[1], target[2]);
+        let arm = 0.5 * r.max(recording.l1);
+        chart
+            .draw_series([
+                PathElement::new(draw::circle_points([x, y], r, 64), thin(ink, 1.0)),
+                PathElement::new(vec![(x - arm, y), (x + arm, y)], thin(ink, 1.0)),
+                PathElement::new(vec![(x, y - arm), (x, y + arm)], thin(ink, 1.0)),
+            ])
+            .map_err(draw::error_text)?;
+    }
+    // The paths so far, one colour per boid (the leader's orange goes with the lead).
+    let shown = recording.samples.get(..=panel.sample).unwrap_or(&[]);
+    for boid in 0..sample.boids.len() {
+        let color = draw::rgb(palette.boid_led_by(boid, sample.leader));
+        let points: Vec<(f64, f64)> = shown
+            .iter()
+            .filter_map(|s| s.boids.get(boid).map(|b| (b.x, b.y)))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(points, thin(color, 1.1)))
+            .map_err(draw::error_text)?;
+    }
+    // The robots to scale, the leader last (on top).
+    let mut order: Vec<usize> = (0..sample.boids.len())
+        .filter(|&i| i != sample.leader)
+        .collect();
+    order.push(sample.leader);
+    let wheels = draw::rgb(palette.wheels);
+    for boid in order {
+        let Some(state) = sample.boids.get(boid) else {
+            continue;
+        };
+        let color = draw::rgb(palette.boid_led_by(boid, sample.leader));
+        let center = [state.x, state.y];
+        let (l1, l2) = (recording.l1, recording.l2);
+        let (sin, cos) = state.theta.sin_cos();
+        let at = |along: f64, across: f64| {
+            [
+                center[0] + along * cos - across * sin,
+                center[1] + along * sin + across * cos,
+            ]
+        };
+        let steer = f64::from(steering_angle(state.v, state.omega, l1));
+        let wheel = [l1 / 6.0, l1 / 18.0];
+        let body = draw::rect_points(center, [0.5 * l1, 0.5 * l2], state.theta);
+        let outline = if boid == sample.leader {
+            thin(RGBColor(0, 0, 0), 1.4)
+        } else {
+            thin(ink, 0.8)
+        };
+        chart
+            .draw_series([
+                Polygon::new(
+                    draw::rect_points(at(-0.5 * l1, 0.5 * l2), wheel, state.theta),
+                    wheels.filled(),
+                ),
+                Polygon::new(
+                    draw::rect_points(at(-0.5 * l1, -0.5 * l2), wheel, state.theta),
+                    wheels.filled(),
+                ),
+                Polygon::new(
+                    draw::rect_points(at(0.5 * l1, 0.5 * l2), wheel, state.theta + steer),
+                    wheels.filled(),
+                ),
+                Polygon::new(
+                    draw::rect_points(at(0.5 * l1, -0.5 * l2), wheel, state.theta + steer),
+                    wheels.filled(),
+                ),
+                Polygon::new(body.clone(), color.filled()),
+            ])
+            .map_err(draw::error_text)?;
+        chart
+            .draw_series([PathElement::new(body, outline)])
+            .map_err(draw::error_text)?;
+    }
+    let (caption_width, _) = caption.dim_in_pixel();
+    caption
+        .draw(&Text::new(
+            panel.caption.clone(),
+            (caption_width as i32 / 2, px(4.0)),
+            draw::text_style(14.0, scale, ink).pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Top,
+            )),
+        ))
+        .map_err(draw::error_text)?;
+    Ok(())
+}
