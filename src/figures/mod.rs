@@ -276,6 +276,15 @@ pub fn follower(recording: &Recording, asked: Option<usize>) -> Result<usize, Fi
         .first()
         .map_or(0, |sample| sample.boids.len());
     let leader = recording.samples.first().map_or(0, |sample| sample.leader);
+    pick_follower(count, leader, asked)
+}
+
+/// [`follower`] for a flock of `count` boids led by `leader` (0-based).
+pub fn pick_follower(
+    count: usize,
+    leader: usize,
+    asked: Option<usize>,
+) -> Result<usize, FiguresError> {
     match asked {
         Some(number) if (1..=count).contains(&number) => Ok(number - 1),
         Some(number) => Err(FiguresError::Options(format!(
@@ -388,6 +397,11 @@ pub fn run(
     dir: &Path,
 ) -> Result<Outcome, FiguresError> {
     check_options(options)?;
+    pick_follower(
+        scenario.model.boid_count,
+        scenario.model.leader,
+        options.follower,
+    )?;
     prepare_dir(dir)?;
     let recording = record(scenario, options.t_end_secs, options.sample_dt_secs)?;
     let (panels, drawn) = draw_all(&recording, options)?;
@@ -447,10 +461,7 @@ pub fn run_paper(
 
 /// The log/quadratic side-by-side: rows arrowhead-log, arrowhead,
 /// circular-log, circular; columns the quadratic run's panel times.
-fn comparison(
-    drawn: &[Drawn],
-    options: &FiguresOptions,
-) -> Result<DrawnFile, FiguresError> {
+fn comparison(drawn: &[Drawn], options: &FiguresOptions) -> Result<DrawnFile, FiguresError> {
     let find = |name: &str| {
         drawn
             .iter()
@@ -470,7 +481,7 @@ fn comparison(
                 let moment = caption
                     .split(" · ")
                     .nth(1)
-                    .map_or(String::new(), |name| format!(" ({name} of {quadratic})"));
+                    .map_or(String::new(), |name| format!(" ({name})"));
                 panels.push(trajectories::Panel {
                     recording: run,
                     sample: index,
@@ -489,13 +500,13 @@ fn comparison(
     let recordings: Vec<&Recording> = drawn.iter().map(|(recording, _, _)| recording).collect();
     let figure = trajectories::Trajectories {
         title: "The printed log attraction (rows 1 and 3) and the quadratic form (rows 2 and 4), \
-                Tables 1 and 2's gains, at the same times"
+                Tables 1 and 2's gains, at the quadratic runs' panel times"
             .to_owned(),
         note: Some(format!("The leader's largest x: {}", reach.join(", "))),
         warning: false,
         panels,
         columns,
-        width: options.width.max(300 * columns as u32),
+        width: options.width.max(330 * columns as u32),
         bounds: trajectories::Bounds::of(&recordings),
     };
     let extension = options.format.extension();

@@ -84,10 +84,12 @@ impl Signals {
                 })
                 .collect()
         };
-        let (lead, follow) = (
-            format!("boid {} (leader)", leader + 1),
-            format!("boid {}", follower + 1),
-        );
+        let lead = format!("boid {} (leader)", leader + 1);
+        let follow = if follower == leader {
+            lead.clone()
+        } else {
+            format!("boid {}", follower + 1)
+        };
         let line = |name: &str, points| Line {
             name: name.to_owned(),
             points,
@@ -97,10 +99,14 @@ impl Signals {
                 title: "(a) headings".to_owned(),
                 y_desc: "θ (rad)".to_owned(),
                 log: false,
-                lines: vec![
-                    line(&lead, series(leader, |b| b.theta)),
-                    line(&follow, series(follower, |b| b.theta)),
-                ],
+                lines: if follower == leader {
+                    vec![line(&lead, series(leader, |b| b.theta))]
+                } else {
+                    vec![
+                        line(&lead, series(leader, |b| b.theta)),
+                        line(&follow, series(follower, |b| b.theta)),
+                    ]
+                },
             },
             Chart {
                 title: format!("(b) boid {} (leader): controls", leader + 1),
@@ -124,7 +130,7 @@ impl Signals {
                 )],
             },
             Chart {
-                title: format!("(d) boid {}: velocities", follower + 1),
+                title: format!("(d) {follow}: velocities"),
                 y_desc: "v (1/s), ω (rad/s)".to_owned(),
                 log: false,
                 lines: vec![
@@ -133,7 +139,7 @@ impl Signals {
                 ],
             },
             Chart {
-                title: format!("(e) boid {}: controls", follower + 1),
+                title: format!("(e) {follow}: controls"),
                 y_desc: "σ (1/s²), η (rad/s²)".to_owned(),
                 log: false,
                 lines: vec![

@@ -58,9 +58,6 @@ impl Bounds {
                     bounds.include(wall[0], wall[1], wall[4] + ring);
                     bounds.include(wall[2], wall[3], wall[4] + ring);
                 }
-                for target in &sample.targets {
-                    bounds.include(target[0], target[1], target[2]);
-                }
             }
         }
         if bounds.x[0] >= bounds.x[1] || bounds.x[0].is_nan() {
@@ -68,6 +65,35 @@ impl Bounds {
         }
         if bounds.y[0] >= bounds.y[1] || bounds.y[0].is_nan() {
             bounds.y = [-1.0, 1.0];
+        }
+        // Targets near the flock's ground are shown; one far away (a leader
+        // sent to x = 1e6) would shrink the flock to a dot.
+        let span = (bounds.x[1] - bounds.x[0]).max(bounds.y[1] - bounds.y[0]);
+        let near = bounds;
+        for recording in recordings {
+            for sample in &recording.samples {
+                for target in &sample.targets {
+                    let (x, y) = (target[0], target[1]);
+                    if x > near.x[0] - span
+                        && x < near.x[1] + span
+                        && y > near.y[0] - span
+                        && y < near.y[1] + span
+                    {
+                        bounds.include(x, y, target[2]);
+                    }
+                }
+            }
+        }
+        // Panels between a third and one and a half times as high as wide.
+        let (width, height) = (bounds.x[1] - bounds.x[0], bounds.y[1] - bounds.y[0]);
+        let grow = |range: [f64; 2], to: f64| {
+            let middle = 0.5 * (range[0] + range[1]);
+            [middle - 0.5 * to, middle + 0.5 * to]
+        };
+        if height < width / 3.0 {
+            bounds.y = grow(bounds.y, width / 3.0);
+        } else if height > 1.5 * width {
+            bounds.x = grow(bounds.x, height / 1.5);
         }
         let margin = 0.04 * (bounds.x[1] - bounds.x[0]).max(bounds.y[1] - bounds.y[0]) + 0.5;
         Self {
@@ -265,6 +291,11 @@ fn draw_panel<DB: DrawingBackend>(
     // Targets: the arrival circle and its centre.
     for target in &sample.targets {
         let (x, y, r) = (target[0], target[1], target[2]);
+        // A target far off the panel (left out of the bounds) is not drawn:
+        // plotters would pin its lines to the panel's edge.
+        if !(bounds.x[0]..=bounds.x[1]).contains(&x) || !(bounds.y[0]..=bounds.y[1]).contains(&y) {
+            continue;
+        }
         let arm = 0.5 * r.max(recording.l1);
         chart
             .draw_series([

@@ -92,6 +92,10 @@ pub fn gpus() -> Vec<(&'static str, flockfield::render::GpuContext)> {
 pub enum Kind {
     /// Rendered scenes (gradients, anti-aliased edges) and the app over them.
     Scene,
+    /// Figures drawn on the CPU (plotters): lines and glyphs whose edges may
+    /// move by a pixel with the font rasteriser's version or the float
+    /// rounding of another CPU.
+    Figure,
 }
 
 /// Whether a picture looks the same on every backend.
@@ -140,6 +144,7 @@ pub fn assert_snapshot_on(
     let (threshold, failed_fraction) = match kind {
         Kind::Scene if strict => (2.0, 0.0004),
         Kind::Scene => (4.0, 0.004),
+        Kind::Figure => (2.0, 0.002),
     };
     let image = image::RgbaImage::from_raw(size[0], size[1], pixels.to_vec())
         .expect("pixels of the given size");
