@@ -7,7 +7,7 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use common::{Kind, assert_snapshot, builtin, flockfield};
-use flockfield::figures::{self, FiguresOptions, draw, signals::Signals, trajectories};
+use flockfield::figures::{self, draw, signals::Signals, trajectories};
 
 /// The CSV of `simulate --out`: (t, boid) → the row's numbers
 /// (x, y, θ, v, ω, σ, η, L), keyed by the exact bits of t.
