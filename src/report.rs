@@ -233,7 +233,8 @@ h1{margin-bottom:.2em}.lede{color:#555;margin-top:0}\
 table{border-collapse:collapse;margin:.5em 0 1.5em}td,th{border:1px solid #ccc;padding:.25em .6em;text-align:left}\
 td.number{text-align:right;font-variant-numeric:tabular-nums}th{background:#f2f2f5}\
 img{max-width:100%;height:auto;border:1px solid #ddd}figure{margin:1em 0}figcaption{color:#555;font-size:.92em}\
-pre{background:#f6f6f8;padding:1em;overflow:auto;font-size:.85em}.stop{color:#b01414;font-weight:600}";
+pre{background:#f6f6f8;padding:1em;overflow:auto;font-size:.85em}.stop{color:#b01414;font-weight:600}\
+.columns{display:flex;flex-wrap:wrap;gap:0 3em;align-items:flex-start}";
 
 fn page(
     recording: &Recording,
@@ -276,7 +277,7 @@ fn page(
         )
         .ok();
     }
-    html.push_str("</ul>\n<h2>Summary</h2>\n<table id=\"summary\">\n<tr><th>quantity</th><th>value</th></tr>\n");
+    html.push_str("</ul>\n<div class=\"columns\">\n<div>\n<h2>Summary</h2>\n<table id=\"summary\">\n<tr><th>quantity</th><th>value</th></tr>\n");
     for (quantity, value, field) in figures::summary_md::rows(summary) {
         let class = if value.starts_with(|c: char| c.is_ascii_digit() || c == '-') {
             " class=\"number\""
@@ -291,9 +292,9 @@ fn page(
         )
         .ok();
     }
-    html.push_str("</table>\n");
+    html.push_str("</table>\n</div>\n");
     if !summary.passages.is_empty() {
-        html.push_str("<h3>Passages</h3>\n<table id=\"passages\">\n<tr><th>boid</th><th>side</th><th>at (s)</th><th>y</th></tr>\n");
+        html.push_str("<div>\n<h2>Passages</h2>\n<table id=\"passages\">\n<tr><th>boid</th><th>side</th><th>at (s)</th><th>y</th></tr>\n");
         for passage in &summary.passages {
             let optional = |value: Option<f64>| {
                 value.map_or_else(|| "—".to_owned(), figures::summary_md::number)
@@ -307,8 +308,9 @@ fn page(
                 optional(passage.y)
             ).ok();
         }
-        html.push_str("</table>\n");
+        html.push_str("</table>\n</div>\n");
     }
+    html.push_str("</div>\n");
     let times: Vec<String> = panels.iter().map(|(_, caption)| escape(caption)).collect();
     write!(
         html,

@@ -118,7 +118,7 @@ pub fn encode(figure: &impl Figure, format: Format) -> Result<Vec<u8>, String> {
     match format {
         Format::Png => {
             let (width, height, pixels) = rasterize(figure)?;
-            crate::io::png::encode_rgba(width, height, &pixels)
+            crate::io::png::encode_rgba_small(width, height, &pixels)
                 .map_err(|error| format!("PNG encoding failed: {error}"))
         }
         Format::Svg => {
@@ -246,5 +246,22 @@ pub fn tick(value: f64) -> String {
         "0".to_owned()
     } else {
         text.to_owned()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick;
+
+    #[test]
+    fn ticks_drop_trailing_zeros_and_use_powers_of_ten_far_out() {
+        assert_eq!(tick(35.0), "35");
+        assert_eq!(tick(0.5), "0.5");
+        assert_eq!(tick(-0.0), "0");
+        assert_eq!(tick(1000.0), "1000");
+        assert_eq!(tick(0.001), "0.001");
+        assert_eq!(tick(1e-5), "1e-5");
+        assert_eq!(tick(1e5), "1e5");
+        assert_eq!(tick(2.5e6), "2.5e6");
     }
 }

@@ -277,6 +277,48 @@ fn y_range(lines: &[Line], log: bool) -> (f64, f64) {
     }
 }
 
+/// The points of a line as drawn: in each pixel column (`column_secs` wide)
+/// its first, lowest, highest and last point, in time order. The drawn line
+/// covers the same pixels as every sample would (6001 a run), with a few
+/// points a column (and an SVG a tenth the size).
+pub fn per_column(points: &[(f64, f64)], column_secs: f64) -> Vec<(f64, f64)> {
+    if !(column_secs.is_finite() && column_secs > 0.0) {
+        return points.to_vec();
+    }
+    let mut out = Vec::new();
+    let mut start = 0;
+    while let Some(first) = points.get(start) {
+        let column = (first.0 / column_secs).floor();
+        let end = start
+            + points
+                .get(start..)
+                .unwrap_or(&[])
+                .iter()
+                .take_while(|p| (p.0 / column_secs).floor() == column)
+                .count()
+                .max(1);
+        let group = points.get(start..end).unwrap_or(&[]);
+        let by_value = |a: &&(f64, f64), b: &&(f64, f64)| a.1.total_cmp(&b.1);
+        let mut kept: Vec<(usize, (f64, f64))> = Vec::with_capacity(4);
+        let indexed = group.iter().enumerate();
+        if let Some((k, p)) = indexed.clone().min_by(|a, b| by_value(&a.1, &b.1)) {
+            kept.push((k, *p));
+        }
+        if let Some((k, p)) = indexed.max_by(|a, b| by_value(&a.1, &b.1)) {
+            kept.push((k, *p));
+        }
+        kept.push((0, *first));
+        if let Some(last) = group.last() {
+            kept.push((group.len() - 1, *last));
+        }
+        kept.sort_by_key(|(k, _)| *k);
+        kept.dedup_by_key(|(k, _)| *k);
+        out.extend(kept.into_iter().map(|(_, p)| p));
+        start = end;
+    }
+    out
+}
+
 fn chart_builder<'a, 'b, DB: DrawingBackend>(
     cell: &'a DrawingArea<DB, Shift>,
     title: &str,
@@ -345,11 +387,16 @@ fn draw_chart<DB: DrawingBackend>(
                 }
             }
             let key = px(18.0);
+            let (plot_width, _) = context.plotting_area().dim_in_pixel();
+            let column_secs = figure.t_end_secs / f64::from(plot_width.max(1));
             for (line, color) in chart.lines.iter().zip(draw::SERIES_COLORS) {
                 let color = draw::rgb(color);
                 let style = ShapeStyle::from(color).stroke_width(width(1.4));
                 context
-                    .draw_series(LineSeries::new(line.points.iter().copied(), style))
+                    .draw_series(LineSeries::new(
+                        per_column(&line.points, column_secs),
+                        style,
+                    ))
                     .map_err(draw::error_text)?
                     .label(line.name.clone())
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + key, y)], style));
@@ -380,4 +427,45 @@ fn draw_chart<DB: DrawingBackend>(
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::per_column;
+
+    #[test]
+    fn per_column_keeps_each_columns_ends_and_extremes_in_order() {
+        // 100 points over 10 columns of 1 s, a spike in column 3.
+        let points: Vec<(f64, f64)> = (0..100)
+            .map(|k| {
+                let t = f64::from(k) * 0.1;
+                (t, if k == 34 { 50.0 } else { t.sin() })
+            })
+            .collect();
+        let drawn = per_column(&points, 1.0);
+        assert!(drawn.len() <= 40 && drawn.len() >= 20, "{}", drawn.len());
+        assert_eq!(drawn.first(), points.first());
+        assert_eq!(drawn.last(), points.last());
+        assert!(drawn.contains(&points[34]), "the spike survives");
+        assert!(drawn.windows(2).all(|w| w[0].0 < w[1].0), "in time order");
+        for column in 0..10 {
+            let inside = |p: &&(f64, f64)| (p.0.floor() as i32) == column;
+            let low = points
+                .iter()
+                .filter(inside)
+                .map(|p| p.1)
+                .fold(f64::INFINITY, f64::min);
+            let high = points
+                .iter()
+                .filter(inside)
+                .map(|p| p.1)
+                .fold(f64::NEG_INFINITY, f64::max);
+            let kept: Vec<f64> = drawn.iter().filter(inside).map(|p| p.1).collect();
+            assert!(
+                kept.contains(&low) && kept.contains(&high),
+                "column {column}"
+            );
+        }
+        assert_eq!(per_column(&points, f64::NAN), points);
+    }
 }

@@ -211,3 +211,21 @@ pub fn markdown(summary: &Summary) -> String {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::number;
+
+    #[test]
+    fn numbers_have_seven_significant_digits() {
+        assert_eq!(number(979.958_881_2), "979.9589");
+        assert_eq!(number(12.406_981_5), "12.40698");
+        assert_eq!(number(35.2), "35.2");
+        assert_eq!(number(0.0), "0");
+        assert_eq!(number(2.070_812_3e-6), "2.070812e-6");
+        assert_eq!(number(-0.218_402_3), "-0.2184023");
+        assert_eq!(number(6223.0), "6223");
+        assert_eq!(number(1.5e9), "1.500000e9");
+        assert_eq!(number(f64::NAN), "NaN");
+    }
+}

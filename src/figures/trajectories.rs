@@ -307,12 +307,27 @@ fn draw_panel<DB: DrawingBackend>(
     }
     // The paths so far, one colour per boid (the leader's orange goes with the lead).
     let shown = recording.samples.get(..=panel.sample).unwrap_or(&[]);
+    // A point closer than a fifth of a pixel to the last one drawn changes
+    // nothing on the page (and made the SVG 1 MB).
+    let (plot_width, _) = chart.plotting_area().dim_in_pixel();
+    let skip = 0.2 * (bounds.x[1] - bounds.x[0]) / f64::from(plot_width.max(1));
     for boid in 0..sample.boids.len() {
         let color = draw::rgb(palette.boid_led_by(boid, sample.leader));
-        let points: Vec<(f64, f64)> = shown
+        let mut points: Vec<(f64, f64)> = Vec::with_capacity(shown.len());
+        for position in shown
             .iter()
             .filter_map(|s| s.boids.get(boid).map(|b| (b.x, b.y)))
-            .collect();
+        {
+            match points.last() {
+                Some(last) if (position.0 - last.0).hypot(position.1 - last.1) < skip => {}
+                _ => points.push(position),
+            }
+        }
+        if let (Some(last), Some(state)) = (points.last(), sample.boids.get(boid))
+            && *last != (state.x, state.y)
+        {
+            points.push((state.x, state.y));
+        }
         chart
             .draw_series(LineSeries::new(points, thin(color, 1.1)))
             .map_err(draw::error_text)?;

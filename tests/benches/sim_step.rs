@@ -202,8 +202,35 @@ fn sweeps(c: &mut Criterion) {
     group.finish();
 }
 
+/// `figures` for the arrowhead at 300 s: recording (the run and its 6001
+/// samples), drawing each figure as PNG (supersampled, anti-aliased, PNG
+/// encoded) and as SVG.
+fn figures(c: &mut Criterion) {
+    use flockfield::figures::{self, FiguresOptions, Format};
+    let mut group = c.benchmark_group("figures_arrowhead");
+    group.sample_size(10);
+    let valid = config::builtin("arrowhead")
+        .expect("built-in")
+        .expect("valid");
+    group.bench_function("record_t300", |b| {
+        b.iter(|| black_box(figures::record(&valid, 300.0, 0.05).expect("runs")));
+    });
+    let recording = figures::record(&valid, 300.0, 0.05).expect("runs");
+    for format in [Format::Png, Format::Svg] {
+        let options = FiguresOptions {
+            format,
+            ..FiguresOptions::default()
+        };
+        group.bench_function(format!("draw_{}", format.extension()), |b| {
+            b.iter(|| black_box(figures::draw_all(&recording, &options).expect("draws")));
+        });
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
+    figures,
     sweeps,
     control_evaluation,
     full_runs,
