@@ -96,24 +96,7 @@ fn simulate_writes_csv_and_summary() {
 fn a_run_that_leaves_the_domain_stops_with_a_message_and_keeps_its_rows() {
     // A boid aimed at an obstacle at nearly full speed with almost no repulsion
     // and a huge attraction across it: no step can stay inside D(L).
-    let scenario = r#"
-[scene]
-name = "doomed"
-boids = [{ x = 0.0, y = 0.0, theta = 0.0, v = 2.99, omega = 0.0 }]
-[params]
-[params.target]
-x = 1.0e6
-y = 0.0
-[[params.obstacles]]
-x = 4.0
-y = 0.0
-radius = 1.0
-[params.gains]
-alpha = 1e-12
-gamma = 1e-12
-delta1 = 1e-6
-delta2 = 1.0
-"#;
+    let scenario = common::DOOMED_SCENARIO;
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("doomed.toml");
     std::fs::write(&path, scenario).unwrap();

@@ -7,20 +7,25 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use common::{Kind, assert_snapshot, builtin, flockfield};
-use flockfield::figures::{self, draw, signals::Signals, trajectories};
+use flockfield::figures::{self, FiguresOptions, draw, signals::Signals, trajectories};
 
 /// The CSV of `simulate --out`: (t, boid) → the row's numbers
 /// (x, y, θ, v, ω, σ, η, L), keyed by the exact bits of t.
 fn simulate_rows(
     scenario: &str,
     t_end: f64,
-    sample_dt: f64,
+    sample_dt: Option<f64>,
     dir: &Path,
 ) -> HashMap<(u64, usize), [f64; 8]> {
     let csv = dir.join("traj.csv");
     let output = flockfield()
         .args(["simulate", scenario, "--t-end", &t_end.to_string()])
-        .args(["--sample-dt", &sample_dt.to_string()])
+        .args(
+            sample_dt
+                .map(|dt| ["--sample-dt".to_owned(), dt.to_string()])
+                .into_iter()
+                .flatten(),
+        )
         .arg("--out")
         .arg(&csv)
         .output()
@@ -44,10 +49,12 @@ fn simulate_rows(
 #[test]
 fn the_plotted_series_are_the_samples_of_simulate_out() {
     let dir = tempfile::tempdir().unwrap();
-    let rows = simulate_rows("arrowhead", 60.0, 0.05, dir.path());
-    let recording = figures::record(&builtin("arrowhead"), 60.0, 0.05).unwrap();
-    assert_eq!(recording.samples.len(), 1201);
-    assert_eq!(rows.len(), 1201 * 10, "every sample has a CSV row per boid");
+    // `simulate`'s default sample step on both sides: figures' default is it.
+    let rows = simulate_rows("arrowhead", 60.0, None, dir.path());
+    let sample_dt = FiguresOptions::default().sample_dt_secs;
+    let recording = figures::record(&builtin("arrowhead"), 60.0, sample_dt).unwrap();
+    assert_eq!(recording.samples.len(), 601);
+    assert_eq!(rows.len(), 601 * 10, "every sample has a CSV row per boid");
     let signals = Signals::of(&recording, 3, 900, None);
     // Each chart's lines, and which CSV column (of which boid) each one plots.
     let leader = 1;
@@ -65,7 +72,7 @@ fn the_plotted_series_are_the_samples_of_simulate_out() {
     ];
     for (chart, line, boid, column) in checks {
         let plotted = &signals.charts[chart].lines[line];
-        assert_eq!(plotted.points.len(), 1201, "{}: every sample", plotted.name);
+        assert_eq!(plotted.points.len(), 601, "{}: every sample", plotted.name);
         for (t, value) in &plotted.points {
             let row = rows
                 .get(&(t.to_bits(), boid))
@@ -100,11 +107,11 @@ fn the_panels_are_the_summary_moments() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&summary_path).unwrap()).unwrap();
     let moment = |name: &str| json["moments"][name].as_f64().unwrap();
-    let recording = figures::record(&builtin("arrowhead"), 300.0, 0.05).unwrap();
+    let recording = figures::record(&builtin("arrowhead"), 300.0, 0.1).unwrap();
     let panels = figures::panels(&recording, None);
     assert_eq!(panels.len(), 6, "{panels:?}");
     let time = |k: usize| recording.samples[panels[k].0].t;
-    let near = |t: f64, moment: f64| (t - moment).abs() <= 0.025 + 1e-9;
+    let near = |t: f64, moment: f64| (t - moment).abs() <= 0.05 + 1e-9;
     assert_eq!(time(0), 0.0);
     assert!(panels[0].1.ends_with("start"), "{}", panels[0].1);
     assert!(near(time(1), moment("split_at")), "{panels:?}");
@@ -122,7 +129,7 @@ fn the_panels_are_the_summary_moments() {
     // --at gives the times asked for, in order, each the nearest sample.
     let asked = figures::panels(&recording, Some(&[100.0, 12.34, 0.0]));
     let times: Vec<f64> = asked.iter().map(|(s, _)| recording.samples[*s].t).collect();
-    let expected = [0.0, 12.35, 100.0];
+    let expected = [0.0, 12.3, 100.0];
     assert!(
         times
             .iter()
@@ -135,7 +142,7 @@ fn the_panels_are_the_summary_moments() {
 /// The two figures of `arrowhead` at a small size.
 #[test]
 fn golden_figures_of_arrowhead() {
-    let recording = figures::record(&builtin("arrowhead"), 300.0, 0.05).unwrap();
+    let recording = figures::record(&builtin("arrowhead"), 300.0, 0.1).unwrap();
     let chosen = figures::panels(&recording, None);
     let figure = trajectories::Trajectories {
         title: "arrowhead".to_owned(),
@@ -194,7 +201,7 @@ fn figures_writes_png_or_svg_and_summary_md() {
     assert_eq!(png_size(&out.join("signals.png")).0, 900);
     let markdown = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(markdown.contains("| L(0) | 979.9589 |"), "{markdown}");
-    assert!(markdown.contains("| split at | 12.40698 s |"), "{markdown}");
+    assert!(markdown.contains("| split at | 12.40704 s |"), "{markdown}");
     assert!(markdown.contains("## Passages"));
 
     let svg_out = dir.path().join("svg");
@@ -252,7 +259,7 @@ fn figures_paper_makes_the_four_scenarios_and_the_comparison() {
     assert!(stdout.contains("log-vs-quadratic.png"), "{stdout}");
     for (log, quadratic) in [("arrowhead-log", "arrowhead"), ("circular-log", "circular")] {
         let reach = |name: &str| {
-            let recording = figures::record(&builtin(name), 300.0, 0.05).unwrap();
+            let recording = figures::record(&builtin(name), 300.0, 0.1).unwrap();
             recording
                 .samples
                 .iter()
@@ -264,30 +271,11 @@ fn figures_paper_makes_the_four_scenarios_and_the_comparison() {
     }
 }
 
-const DOOMED: &str = r#"
-[scene]
-name = "doomed"
-boids = [{ x = 0.0, y = 0.0, theta = 0.0, v = 2.99, omega = 0.0 }]
-[params]
-[params.target]
-x = 1.0e6
-y = 0.0
-[[params.obstacles]]
-x = 4.0
-y = 0.0
-radius = 1.0
-[params.gains]
-alpha = 1e-12
-gamma = 1e-12
-delta1 = 1e-6
-delta2 = 1.0
-"#;
-
 #[test]
 fn a_run_that_stops_is_drawn_up_to_the_stop_and_says_why() {
     let dir = tempfile::tempdir().unwrap();
     let scenario = dir.path().join("doomed.toml");
-    std::fs::write(&scenario, DOOMED).unwrap();
+    std::fs::write(&scenario, common::DOOMED_SCENARIO).unwrap();
     let out = dir.path().join("figs");
     let output = flockfield()
         .arg("figures")
@@ -299,7 +287,7 @@ fn a_run_that_stops_is_drawn_up_to_the_stop_and_says_why() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(2), "{stderr}");
     assert!(
-        stderr.contains("the simulation stopped at t = 5.16"),
+        stderr.contains("the simulation stopped at t = 5.2"),
         "{stderr}"
     );
     assert!(
@@ -313,14 +301,14 @@ fn a_run_that_stops_is_drawn_up_to_the_stop_and_says_why() {
     }
     let markdown = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(
-        markdown.contains("| stopped early | at t = 5.16"),
+        markdown.contains("| stopped early | at t = 5.2"),
         "{markdown}"
     );
 
-    let valid = flockfield::config::parse(DOOMED, &scenario).unwrap();
-    let recording = figures::record(&valid, 10.0, 0.05).unwrap();
+    let valid = flockfield::config::parse(common::DOOMED_SCENARIO, &scenario).unwrap();
+    let recording = figures::record(&valid, 10.0, 0.1).unwrap();
     let note = figures::stop_note(&recording).unwrap();
-    assert!(note.starts_with("The run stopped at t = 5.170 s"), "{note}");
+    assert!(note.starts_with("The run stopped at t = 5.218 s"), "{note}");
     assert!(note.contains("avoidance ring of obstacle 1"), "{note}");
     let panels = figures::panels(&recording, None);
     assert!(panels.last().unwrap().1.ends_with("stopped"), "{panels:?}");
@@ -348,52 +336,48 @@ fn bad_input_gives_a_clear_message_and_writes_nothing() {
         assert!(!output.status.success());
         String::from_utf8_lossy(&output.stderr).into_owned()
     };
-    let stderr = run(&["arrowhead", "--format", "jpg"]);
+    for (args, message) in [
+        (
+            &["arrowhead", "--format", "jpg"][..],
+            "unknown --format `jpg`: use png or svg",
+        ),
+        (
+            &["arrowhead", "--at", "0,400"],
+            "--at 400: every time must lie in 0..=300",
+        ),
+        (
+            &["arrowhead", "--follower", "11"],
+            "--follower 11: the scenario has boids 1 to 10",
+        ),
+        (
+            &["arrowhead", "--width", "20"],
+            "--width is 20; give 300 to 8000 pixels",
+        ),
+        (&["arrowhead", "--t-end", "-1"], "--t-end is -1"),
+        (&["--paper", "--at", "1"], "leave out --at and --follower"),
+    ] {
+        let stderr = run(args);
+        assert!(stderr.contains(message), "{args:?}: {stderr}");
+    }
     assert!(
-        stderr.contains("unknown --format `jpg`: use png or svg"),
-        "{stderr}"
+        !out.exists(),
+        "every refusal comes before any file or folder"
     );
-    let stderr = run(&["arrowhead", "--at", "0,400"]);
-    assert!(
-        stderr.contains("--at 400: every time must lie in 0..=300"),
-        "{stderr}"
-    );
-    let stderr = run(&["arrowhead", "--follower", "11"]);
-    assert!(
-        stderr.contains("--follower 11: the scenario has boids 1 to 10"),
-        "{stderr}"
-    );
-    let stderr = run(&["arrowhead", "--width", "20"]);
-    assert!(
-        stderr.contains("--width is 20; give 300 to 8000 pixels"),
-        "{stderr}"
-    );
-    let stderr = run(&["arrowhead", "--t-end", "-1"]);
-    assert!(stderr.contains("--t-end is -1"), "{stderr}");
-    let stderr = run(&["--paper", "--at", "1"]);
-    assert!(stderr.contains("leave out --at and --follower"), "{stderr}");
-    // --follower 11 is found after the run: the folder was made, but holds nothing.
-    let left: Vec<_> = std::fs::read_dir(&out)
-        .map(|entries| entries.map(|e| e.unwrap().file_name()).collect())
-        .unwrap_or_default();
-    assert!(left.is_empty(), "{left:?}");
 
     // An --out that cannot be a folder, or that cannot be written.
     let file = dir.path().join("a-file");
     std::fs::write(&file, "x").unwrap();
-    let output = flockfield()
-        .args(["figures", "arrowhead", "--out"])
-        .arg(file.join("sub"))
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(!output.status.success());
-    assert!(stderr.contains("a-file/sub: cannot write"), "{stderr}");
-    let output = flockfield()
-        .args(["figures", "arrowhead", "--out", "/proc/self"])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(!output.status.success());
-    assert!(stderr.contains("/proc/self: cannot write"), "{stderr}");
+    for (target, message) in [
+        (file.join("sub"), "a-file/sub: cannot write"),
+        ("/proc/self".into(), "/proc/self: cannot write"),
+    ] {
+        let output = flockfield()
+            .args(["figures", "arrowhead", "--out"])
+            .arg(&target)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(!output.status.success());
+        assert!(stderr.contains(message), "{stderr}");
+    }
 }

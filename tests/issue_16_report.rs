@@ -201,7 +201,7 @@ fn the_report_is_self_contained_and_shows_the_summary() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_rows_show_the_summary(&table_rows(&html), &json);
     assert!(
-        html.contains("t = 12.40698 s: the flock split around the obstacles"),
+        html.contains("t = 12.40704 s: the flock split around the obstacles"),
         "what happened when"
     );
     assert!(html.contains("<pre id=\"scenario\">"), "the parameters");
@@ -298,28 +298,7 @@ window.addEventListener('load', () => {
 fn a_run_that_stops_is_reported_up_to_the_stop() {
     let dir = tempfile::tempdir().unwrap();
     let scenario = dir.path().join("doomed.toml");
-    std::fs::write(
-        &scenario,
-        r#"
-[scene]
-name = "doomed"
-boids = [{ x = 0.0, y = 0.0, theta = 0.0, v = 2.99, omega = 0.0 }]
-[params]
-[params.target]
-x = 1.0e6
-y = 0.0
-[[params.obstacles]]
-x = 4.0
-y = 0.0
-radius = 1.0
-[params.gains]
-alpha = 1e-12
-gamma = 1e-12
-delta1 = 1e-6
-delta2 = 1.0
-"#,
-    )
-    .unwrap();
+    std::fs::write(&scenario, common::DOOMED_SCENARIO).unwrap();
     let out = dir.path().join("report");
     let output = make_report(&out, scenario.to_str().unwrap(), &[]);
     let stderr = String::from_utf8_lossy(&output.stderr);
@@ -330,11 +309,11 @@ delta2 = 1.0
     );
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     assert!(
-        html.contains("<p class=\"stop\" id=\"stop\">The run stopped at t = 5.170 s"),
+        html.contains("<p class=\"stop\" id=\"stop\">The run stopped at t = 5.218 s"),
         "{html}"
     );
     assert!(
-        html.contains(": the run stopped: at t = 5.169528 s no step"),
+        html.contains(": the run stopped: at t = 5.218428 s no step"),
         "what happened when"
     );
     for file in [

@@ -215,6 +215,49 @@ pub fn wall_points(wall: [f64; 5]) -> Vec<(f64, f64)> {
     points
 }
 
+/// Height of a figure's title line (pixels at scale 1).
+const TITLE_PX: f64 = 34.0;
+/// Height of the note under the title.
+const NOTE_PX: f64 = 22.0;
+
+/// The height [`header`] takes (pixels at scale 1).
+pub fn header_height(with_note: bool) -> f64 {
+    TITLE_PX + if with_note { NOTE_PX } else { 0.0 }
+}
+
+/// Clears `area` to white and draws a figure's title and note (red when a
+/// `warning`, e.g. a stop); returns the area below them.
+pub fn header<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    note: Option<&str>,
+    warning: bool,
+    scale: f64,
+) -> Result<DrawingArea<DB, Shift>, String> {
+    let px = |value: f64| (value * scale).round() as i32;
+    area.fill(&WHITE).map_err(error_text)?;
+    area.draw(&Text::new(
+        title.to_owned(),
+        (px(8.0), px(8.0)),
+        text_style(18.0, scale, ink()),
+    ))
+    .map_err(error_text)?;
+    if let Some(note) = note {
+        let color = if warning {
+            RGBColor(190, 20, 20)
+        } else {
+            ink()
+        };
+        area.draw(&Text::new(
+            note.to_owned(),
+            (px(8.0), px(TITLE_PX + 2.0)),
+            text_style(14.0, scale, color),
+        ))
+        .map_err(error_text)?;
+    }
+    Ok(area.margin(px(header_height(note.is_some())), 0, 0, 0))
+}
+
 /// Formats seconds for a caption: one decimal (the sample grid is coarser).
 pub fn secs(t: f64) -> String {
     format!("{t:.1} s")

@@ -43,7 +43,8 @@ pub const WIDTH_RANGE: std::ops::RangeInclusive<u32> = 300..=8000;
 pub struct FiguresOptions {
     /// Simulated duration (s, default: 300, the paper's).
     pub t_end_secs: f64,
-    /// Seconds between samples (default: 0.05).
+    /// Seconds between samples (default: `simulate`'s, 0.1: the same
+    /// samples as `simulate --out` with its defaults).
     pub sample_dt_secs: f64,
     /// PNG or SVG (default: PNG).
     pub format: Format,
@@ -61,7 +62,7 @@ impl Default for FiguresOptions {
     fn default() -> Self {
         Self {
             t_end_secs: 300.0,
-            sample_dt_secs: 0.05,
+            sample_dt_secs: crate::simulate::SimulateOptions::default().sample_dt_secs,
             format: Format::Png,
             width: 1800,
             at: None,

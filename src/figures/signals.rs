@@ -54,8 +54,6 @@ pub struct Signals {
 }
 
 const COLUMNS: usize = 3;
-const TITLE_PX: f64 = 34.0;
-const NOTE_PX: f64 = 22.0;
 /// A chart's height over its width.
 const CHART_ASPECT: f64 = 0.62;
 
@@ -200,7 +198,7 @@ impl Signals {
     }
 
     fn header_height(&self) -> f64 {
-        TITLE_PX + if self.note.is_some() { NOTE_PX } else { 0.0 }
+        draw::header_height(self.note.is_some())
     }
 }
 
@@ -220,22 +218,7 @@ impl Figure for Signals {
         scale: f64,
     ) -> Result<(), String> {
         let px = |value: f64| (value * scale).round() as i32;
-        area.fill(&WHITE).map_err(draw::error_text)?;
-        area.draw(&Text::new(
-            self.title.clone(),
-            (px(8.0), px(8.0)),
-            draw::text_style(18.0, scale, draw::ink()),
-        ))
-        .map_err(draw::error_text)?;
-        if let Some(note) = &self.note {
-            area.draw(&Text::new(
-                note.clone(),
-                (px(8.0), px(TITLE_PX + 2.0)),
-                draw::text_style(14.0, scale, RGBColor(190, 20, 20)),
-            ))
-            .map_err(draw::error_text)?;
-        }
-        let body = area.margin(px(self.header_height()), 0, 0, 0);
+        let body = draw::header(area, &self.title, self.note.as_deref(), true, scale)?;
         let (chart_width, chart_height) = self.chart_size();
         for (index, chart) in self.charts.iter().enumerate() {
             let (row, column) = (index / COLUMNS, index % COLUMNS);

@@ -138,8 +138,6 @@ pub struct Trajectories<'a> {
 }
 
 /// Layout at scale 1 (pixels).
-const TITLE_PX: f64 = 34.0;
-const NOTE_PX: f64 = 22.0;
 const CAPTION_PX: f64 = 26.0;
 const MARGIN_PX: f64 = 8.0;
 const Y_LABELS_PX: f64 = 46.0;
@@ -160,7 +158,7 @@ impl Trajectories<'_> {
     }
 
     fn header_height(&self) -> f64 {
-        TITLE_PX + if self.note.is_some() { NOTE_PX } else { 0.0 }
+        draw::header_height(self.note.is_some())
     }
 }
 
@@ -176,31 +174,8 @@ impl Figure for Trajectories<'_> {
         scale: f64,
     ) -> Result<(), String> {
         let px = |value: f64| (value * scale).round() as i32;
-        area.fill(&WHITE).map_err(draw::error_text)?;
         let (width, _) = area.dim_in_pixel();
-        area.draw(&Text::new(
-            self.title.clone(),
-            (px(MARGIN_PX), px(8.0)),
-            draw::text_style(18.0, scale, draw::ink()),
-        ))
-        .map_err(draw::error_text)?;
-        if let Some(note) = &self.note {
-            area.draw(&Text::new(
-                note.clone(),
-                (px(MARGIN_PX), px(TITLE_PX + 2.0)),
-                draw::text_style(
-                    14.0,
-                    scale,
-                    if self.warning {
-                        RGBColor(190, 20, 20)
-                    } else {
-                        draw::ink()
-                    },
-                ),
-            ))
-            .map_err(draw::error_text)?;
-        }
-        let body = area.margin(px(self.header_height()), 0, 0, 0);
+        let body = draw::header(area, &self.title, self.note.as_deref(), self.warning, scale)?;
         let (cell_width, cell_height) = (px(self.cell_width()), px(self.cell_height()));
         for (index, panel) in self.panels.iter().enumerate() {
             let (row, column) = (index / self.columns.max(1), index % self.columns.max(1));

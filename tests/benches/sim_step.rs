@@ -202,7 +202,7 @@ fn sweeps(c: &mut Criterion) {
     group.finish();
 }
 
-/// `figures` for the arrowhead at 300 s: recording (the run and its 6001
+/// `figures` for the arrowhead at 300 s: recording (the run and its 3001
 /// samples), drawing each figure as PNG (supersampled, anti-aliased, PNG
 /// encoded) and as SVG.
 fn figures(c: &mut Criterion) {
@@ -213,9 +213,9 @@ fn figures(c: &mut Criterion) {
         .expect("built-in")
         .expect("valid");
     group.bench_function("record_t300", |b| {
-        b.iter(|| black_box(figures::record(&valid, 300.0, 0.05).expect("runs")));
+        b.iter(|| black_box(figures::record(&valid, 300.0, 0.1).expect("runs")));
     });
-    let recording = figures::record(&valid, 300.0, 0.05).expect("runs");
+    let recording = figures::record(&valid, 300.0, 0.1).expect("runs");
     for format in [Format::Png, Format::Svg] {
         let options = FiguresOptions {
             format,

@@ -181,3 +181,26 @@ pub fn assert_success(output: &std::process::Output) {
         String::from_utf8_lossy(&output.stderr)
     );
 }
+
+/// A one-boid scenario that must stop: aimed at a disk at nearly full speed
+/// with almost no repulsion and a huge attraction across it, no step can
+/// stay inside D(L) (it stops near t = 5.2 s at the disk's ring; where
+/// exactly depends on the sample step, which clips the integrator's steps).
+pub const DOOMED_SCENARIO: &str = r#"
+[scene]
+name = "doomed"
+boids = [{ x = 0.0, y = 0.0, theta = 0.0, v = 2.99, omega = 0.0 }]
+[params]
+[params.target]
+x = 1.0e6
+y = 0.0
+[[params.obstacles]]
+x = 4.0
+y = 0.0
+radius = 1.0
+[params.gains]
+alpha = 1e-12
+gamma = 1e-12
+delta1 = 1e-6
+delta2 = 1.0
+"#;
