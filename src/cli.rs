@@ -180,7 +180,7 @@ pub enum Command {
         /// png or svg.
         #[arg(long, default_value = "png")]
         format: String,
-        /// The paper's four scenarios into DIR/<name>/, and
+        /// The paper's four scenarios into DIR/NAME/, and
         /// DIR/log-vs-quadratic: the printed log attraction beside the
         /// quadratic form at the same times.
         #[arg(long)]

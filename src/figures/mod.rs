@@ -1,6 +1,6 @@
 //! The paper's figures for any scenario: `flockfield figures`.
 //!
-//! How it works: [`record`] runs the scenario through `simulate` (the same
+//! How it works: [`record()`] runs the scenario through `simulate` (the same
 //! samples as `simulate --out`), [`panels`] picks the trajectory panels' times
 //! by the rules of the summary's moments (`sim::metrics`), and the figures are
 //! drawn with plotters ([`trajectories`], [`signals`]) into memory; only when
@@ -415,7 +415,7 @@ pub fn run(
 }
 
 /// `flockfield figures --paper --out DIR`: the four scenarios into
-/// `DIR/<name>/`, and `DIR/log-vs-quadratic.<ext>`, the printed log
+/// `DIR/NAME/`, and `DIR/log-vs-quadratic.EXT`, the printed log
 /// attraction beside the quadratic form at the quadratic runs' panel times.
 pub fn run_paper(
     options: &FiguresOptions,
