@@ -176,22 +176,36 @@ fn animate(
     } else {
         recording.end_secs()
     };
-    if end <= 0.0 {
-        return Err("the run stopped before its first sample".to_owned());
+    let mut end = end;
+    // The render is a second run on its own frame grid, and the grid clips
+    // the integrator's steps: a run that stops may stop a little earlier
+    // there. Then the GIF ends a frame before that stop.
+    for _attempt in 0..2 {
+        if end <= 0.0 {
+            return Err("the run stopped before its first sample".to_owned());
+        }
+        let fps = f64::from(options.gif_frames) / end;
+        let render = RenderOptions {
+            out_dir: None,
+            gif: Some(path.to_owned()),
+            t_end_secs: end,
+            fps,
+            size: options.gif_size,
+            labels: true,
+            gif_speed: (end / GIF_PLAY_SECS).max(1.0),
+            ..RenderOptions::default()
+        };
+        match headless::run(scenario, &render, |_, _| {}) {
+            Ok(_) => return Ok(()),
+            Err(headless::HeadlessError::Simulation { time_secs, .. }) if time_secs < end => {
+                end = time_secs - end / f64::from(options.gif_frames);
+            }
+            Err(error) => return Err(error.to_string()),
+        }
     }
-    let fps = f64::from(options.gif_frames) / end;
-    let render = RenderOptions {
-        out_dir: None,
-        gif: Some(path.to_owned()),
-        t_end_secs: end,
-        fps,
-        size: options.gif_size,
-        labels: true,
-        gif_speed: (end / GIF_PLAY_SECS).max(1.0),
-        ..RenderOptions::default()
-    };
-    headless::run(scenario, &render, |_, _| {}).map_err(|error| error.to_string())?;
-    Ok(())
+    Err(format!(
+        "the render's run stopped before t = {end:.3} s twice"
+    ))
 }
 
 fn moments_list(recording: &Recording) -> Vec<(f64, String)> {

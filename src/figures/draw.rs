@@ -220,13 +220,24 @@ const TITLE_PX: f64 = 34.0;
 /// Height of the note under the title.
 const NOTE_PX: f64 = 22.0;
 
-/// The height [`header`] takes (pixels at scale 1).
-pub fn header_height(with_note: bool) -> f64 {
-    TITLE_PX + if with_note { NOTE_PX } else { 0.0 }
+/// The width the figures' text, lines and margins are sized for (pixels).
+const DESIGN_WIDTH: f64 = 1800.0;
+
+/// How much larger than at [`DESIGN_WIDTH`] a figure `width` wide draws its
+/// text, lines and margins: in proportion, so that a 4000-pixel figure for
+/// print is an enlargement, not the same small text on more paper (0.75 to 4).
+pub fn detail_scale(width: u32) -> f64 {
+    (f64::from(width) / DESIGN_WIDTH).clamp(0.75, 4.0)
+}
+
+/// The height [`header`] takes (pixels at scale 1, for `detail_scale` `detail`).
+pub fn header_height(with_note: bool, detail: f64) -> f64 {
+    detail * (TITLE_PX + if with_note { NOTE_PX } else { 0.0 })
 }
 
 /// Clears `area` to white and draws a figure's title and note (red when a
-/// `warning`, e.g. a stop); returns the area below them.
+/// `warning`, e.g. a stop); returns the area below them. `scale` includes
+/// the figure's [`detail_scale`].
 pub fn header<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
@@ -255,7 +266,7 @@ pub fn header<DB: DrawingBackend>(
         ))
         .map_err(error_text)?;
     }
-    Ok(area.margin(px(header_height(note.is_some())), 0, 0, 0))
+    Ok(area.margin(px(header_height(note.is_some(), 1.0)), 0, 0, 0))
 }
 
 /// Formats seconds for a caption: one decimal (the sample grid is coarser).

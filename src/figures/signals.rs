@@ -198,7 +198,7 @@ impl Signals {
     }
 
     fn header_height(&self) -> f64 {
-        draw::header_height(self.note.is_some())
+        draw::header_height(self.note.is_some(), draw::detail_scale(self.width))
     }
 }
 
@@ -218,7 +218,8 @@ impl Figure for Signals {
         scale: f64,
     ) -> Result<(), String> {
         let px = |value: f64| (value * scale).round() as i32;
-        let body = draw::header(area, &self.title, self.note.as_deref(), true, scale)?;
+        let detail = scale * draw::detail_scale(self.width);
+        let body = draw::header(area, &self.title, self.note.as_deref(), true, detail)?;
         let (chart_width, chart_height) = self.chart_size();
         for (index, chart) in self.charts.iter().enumerate() {
             let (row, column) = (index / COLUMNS, index % COLUMNS);
@@ -229,7 +230,7 @@ impl Figure for Signals {
                 ),
                 (px(chart_width), px(chart_height)),
             );
-            draw_chart(&cell, chart, self, index == 0, scale)?;
+            draw_chart(&cell, chart, self, index == 0, detail)?;
         }
         Ok(())
     }

@@ -152,13 +152,19 @@ impl Trajectories<'_> {
         (f64::from(self.width) / self.columns.max(1) as f64).floor()
     }
 
+    fn detail(&self) -> f64 {
+        draw::detail_scale(self.width)
+    }
+
     fn cell_height(&self) -> f64 {
-        let plot_width = self.cell_width() - 2.0 * MARGIN_PX - Y_LABELS_PX;
-        (plot_width * self.bounds.aspect()).ceil() + X_LABELS_PX + CAPTION_PX + 2.0 * MARGIN_PX
+        let d = self.detail();
+        let plot_width = self.cell_width() - d * (2.0 * MARGIN_PX + Y_LABELS_PX);
+        (plot_width * self.bounds.aspect()).ceil()
+            + d * (X_LABELS_PX + CAPTION_PX + 2.0 * MARGIN_PX)
     }
 
     fn header_height(&self) -> f64 {
-        draw::header_height(self.note.is_some())
+        draw::header_height(self.note.is_some(), self.detail())
     }
 }
 
@@ -175,7 +181,14 @@ impl Figure for Trajectories<'_> {
     ) -> Result<(), String> {
         let px = |value: f64| (value * scale).round() as i32;
         let (width, _) = area.dim_in_pixel();
-        let body = draw::header(area, &self.title, self.note.as_deref(), self.warning, scale)?;
+        let detail = scale * self.detail();
+        let body = draw::header(
+            area,
+            &self.title,
+            self.note.as_deref(),
+            self.warning,
+            detail,
+        )?;
         let (cell_width, cell_height) = (px(self.cell_width()), px(self.cell_height()));
         for (index, panel) in self.panels.iter().enumerate() {
             let (row, column) = (index / self.columns.max(1), index % self.columns.max(1));
@@ -184,7 +197,7 @@ impl Figure for Trajectories<'_> {
                 continue;
             }
             let cell = body.clone().shrink((left, top), (cell_width, cell_height));
-            draw_panel(&cell, panel, &self.bounds, scale)?;
+            draw_panel(&cell, panel, &self.bounds, detail)?;
         }
         Ok(())
     }
