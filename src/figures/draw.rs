@@ -221,7 +221,7 @@ const TITLE_PX: f64 = 34.0;
 const NOTE_PX: f64 = 22.0;
 
 /// The width the figures' text, lines and margins are sized for (pixels).
-const DESIGN_WIDTH: f64 = 1800.0;
+pub const DESIGN_WIDTH: f64 = 1800.0;
 
 /// How much larger than at [`DESIGN_WIDTH`] a figure `width` wide draws its
 /// text, lines and margins: in proportion, so that a 4000-pixel figure for
