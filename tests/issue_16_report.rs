@@ -351,3 +351,30 @@ fn bad_report_options_are_refused_before_any_file() {
     }
     assert!(!out.exists());
 }
+
+/// The panel's "web report" row: the same report, of the values in force,
+/// on a thread of its own that the window polls.
+#[test]
+fn the_windows_report_job_writes_the_page() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("from-window");
+    let mut scenario = common::builtin("arrowhead").scenario;
+    // A value tuned in the panel shows in the page's parameters.
+    scenario.params.gains.delta1 = flockfield::sim::params::PerBoid::All(3.5);
+    let job = flockfield::app::job::report(&scenario, &out).unwrap();
+    assert_eq!(job.what(), format!("the report in {}", out.display()));
+    let message = job.wait().unwrap();
+    assert!(
+        message.starts_with(&format!("wrote {}", out.join("index.html").display())),
+        "{message}"
+    );
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(html.contains("arrowhead (from the window)"), "the source");
+    let toml = std::fs::read_to_string(out.join("scenario.toml")).unwrap();
+    assert!(toml.contains("delta1 = 3.5"), "{toml}");
+    // Values outside the domain are refused before any thread or file.
+    scenario.params.gains.delta1 = flockfield::sim::params::PerBoid::All(-1.0);
+    let error = flockfield::app::job::report(&scenario, &dir.path().join("never")).unwrap_err();
+    assert!(error.contains("cannot report on these values"), "{error}");
+    assert!(!dir.path().join("never").exists());
+}

@@ -341,6 +341,21 @@ fn record_starts_and_stop_stops() {
     assert_eq!(actions, [UiAction::StopRecording]);
 }
 
+#[test]
+fn web_report_writes_the_report_of_these_values() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.get_by_label("Write").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    assert_eq!(
+        actions,
+        [UiAction::Report(std::path::PathBuf::from("report"))]
+    );
+}
+
 /// The "…" beside the path fields opens the platform's file dialog where one
 /// can be shown; where none can (CI, Xvfb without a session bus) the row is
 /// the path field and its button only, as before.

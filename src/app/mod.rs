@@ -14,6 +14,7 @@
 
 pub mod focus;
 pub mod input;
+pub mod job;
 pub mod offscreen;
 pub mod painter;
 pub mod recording;

@@ -9,14 +9,13 @@
 //! whatever the window's frame rate was; edits made while recording are
 //! not in it (it replays the values of the moment Record was pressed).
 
-use std::path::{Path, PathBuf};
-use std::thread::JoinHandle;
-
-use crate::headless::{self, RenderOptions, RenderReport};
+use crate::app::job::FileJob;
+use crate::headless::{self, RenderOptions};
 use crate::render::Camera;
 use crate::render::extract::{FieldMode, ViewSettings};
 use crate::runner::SimSnapshot;
 use crate::sim::{BoidState, Scenario, SceneConfig, SimParams};
+use std::path::{Path, PathBuf};
 
 /// Frames per simulated second of a recording.
 pub const RECORD_FPS: f64 = 10.0;
@@ -116,61 +115,27 @@ impl Recording {
         size: [u32; 2],
         stop_secs: f64,
         camera: Option<Camera>,
-    ) -> Result<RecordingJob, String> {
+    ) -> Result<FileJob, String> {
         let options = self.options(view, size, stop_secs, camera)?;
         let valid = self
             .scenario
             .validate()
             .map_err(|problems| format!("cannot record from this state:\n{problems}"))?;
         let path = self.path.clone();
-        let handle = std::thread::Builder::new()
-            .name("recording".to_owned())
-            .spawn(move || {
-                headless::run(&valid, &options, |_, _| {}).map_err(|error| error.to_string())
-            })
-            .map_err(|error| format!("cannot start the recording: {error}"))?;
-        Ok(RecordingJob {
-            path,
-            span: [self.start_secs, stop_secs],
-            handle: Some(handle),
-        })
-    }
-}
-
-/// A recording being rendered.
-#[derive(Debug)]
-pub struct RecordingJob {
-    /// The video file.
-    pub path: PathBuf,
-    /// Sim times it covers.
-    pub span: [f64; 2],
-    handle: Option<JoinHandle<Result<RenderReport, String>>>,
-}
-
-impl RecordingJob {
-    /// `None` while it renders; then what to tell the user.
-    pub fn poll(&mut self) -> Option<Result<String, String>> {
-        if !self.handle.as_ref()?.is_finished() {
-            return None;
-        }
-        let handle = self.handle.take()?;
-        Some(match handle.join() {
-            Ok(Ok(report)) => Ok(format!(
-                "recorded {}: {} frames, t = {:.1}–{:.1} s",
-                self.path.display(),
-                report.frames,
-                self.span[0],
-                self.span[1]
-            )),
-            Ok(Err(message)) => Err(format!(
-                "recording {} failed: {message}",
-                self.path.display()
-            )),
-            Err(_) => Err(format!(
-                "recording {} failed: its thread panicked",
-                self.path.display()
-            )),
-        })
+        let start_secs = self.start_secs;
+        FileJob::spawn(
+            "recording",
+            format!("recording {}", path.display()),
+            move || {
+                let report = headless::run(&valid, &options, |_, _| {})
+                    .map_err(|error| error.to_string())?;
+                Ok(format!(
+                    "recorded {}: {} frames, t = {start_secs:.1}–{stop_secs:.1} s",
+                    path.display(),
+                    report.frames,
+                ))
+            },
+        )
     }
 }
 

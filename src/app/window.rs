@@ -12,9 +12,10 @@ use winit::window::Window;
 
 use crate::app::focus::FocusRequester;
 use crate::app::input::{self, Drag, KeyCommand, SceneDrag};
+use crate::app::job::FileJob;
 use crate::app::offscreen::screenshot;
 use crate::app::painter::{Chrome, Painter};
-use crate::app::recording::{Recording, RecordingJob};
+use crate::app::recording::Recording;
 use crate::app::surface::{Acquired, WindowSurface};
 use crate::app::{AppError, PANEL_WIDTH_POINTS, Wake};
 use crate::config;
@@ -90,7 +91,7 @@ pub struct WindowState {
     frames: FrameCounter,
     field_scaler: FieldScaler,
     recording: Option<Recording>,
-    recording_jobs: Vec<RecordingJob>,
+    jobs: Vec<FileJob>,
     /// The platform's file dialogs (Open, Save, Render PNG, Record).
     dialogs: FileDialogs,
     snapshot: SimSnapshot,
@@ -189,7 +190,7 @@ impl WindowState {
             frames: FrameCounter::new(),
             field_scaler: FieldScaler::default(),
             recording: None,
-            recording_jobs: Vec::new(),
+            jobs: Vec::new(),
             dialogs,
             snapshot: SimSnapshot::default(),
         })
@@ -579,6 +580,24 @@ impl WindowState {
                 }
                 Err(message) => self.ui.message(message, Level::Refusal),
             },
+            UiAction::Report(dir) => {
+                match self
+                    .current_scenario(&dir)
+                    .and_then(|scenario| crate::app::job::report(&scenario, &dir))
+                {
+                    Ok(job) => {
+                        self.ui.message(
+                            format!(
+                                "writing {} … (the run from t = 0 with the values in force)",
+                                job.what()
+                            ),
+                            Level::Info,
+                        );
+                        self.jobs.push(job);
+                    }
+                    Err(message) => self.ui.message(message, Level::Refusal),
+                }
+            }
             UiAction::Browse(purpose) => {
                 self.dialogs.request(purpose, self.ui.path_field(purpose));
                 self.ui.dialog_open = self.dialogs.open_now();
@@ -600,11 +619,8 @@ impl WindowState {
                     };
                     match recording.finish(&view, size, self.snapshot.sim_time_secs, Some(camera)) {
                         Ok(job) => {
-                            self.ui.message(
-                                format!("rendering {} …", job.path.display()),
-                                Level::Info,
-                            );
-                            self.recording_jobs.push(job);
+                            self.ui.message(format!("{} …", job.what()), Level::Info);
+                            self.jobs.push(job);
                         }
                         Err(message) => self.ui.message(message, Level::Refusal),
                     }
@@ -647,10 +663,10 @@ impl WindowState {
         self.act(answer.purpose.action(path));
     }
 
-    /// Reports recordings that finished rendering.
+    /// Reports background jobs (recordings, reports) that finished.
     fn poll_recordings(&mut self) {
         let mut done = Vec::new();
-        self.recording_jobs.retain_mut(|job| match job.poll() {
+        self.jobs.retain_mut(|job| match job.poll() {
             Some(result) => {
                 done.push(result);
                 false
@@ -755,21 +771,30 @@ impl WindowState {
 
     /// Saves the scene with the parameters in force; refuses when the
     /// simulation has not published any yet (rather than saving defaults).
-    fn save(&mut self, path: &std::path::Path) {
+    /// The scenario as the panel has it now: the scene, the values in force
+    /// and the events (what Save writes and a report runs).
+    fn current_scenario(&self, path: &std::path::Path) -> Result<Scenario, String> {
         let Some(params) = self.snapshot.params.as_deref() else {
-            self.ui.message(
-                format!(
-                    "not saved: the simulation has not reported its parameters yet; try {} again",
-                    path.display()
-                ),
-                Level::Error,
-            );
-            return;
+            return Err(format!(
+                "the simulation has not reported its parameters yet; try {} again",
+                path.display()
+            ));
         };
-        let scenario = Scenario {
+        Ok(Scenario {
             scene: self.scene.clone(),
             params: params.clone(),
             events: self.scenario_events(),
+        })
+    }
+
+    fn save(&mut self, path: &std::path::Path) {
+        let scenario = match self.current_scenario(path) {
+            Ok(scenario) => scenario,
+            Err(message) => {
+                self.ui
+                    .message(format!("not saved: {message}"), Level::Error);
+                return;
+            }
         };
         match config::save(&scenario, path) {
             Ok(()) => self

@@ -57,6 +57,9 @@ pub enum UiAction {
     Record(PathBuf),
     /// Stop recording: render the video.
     StopRecording,
+    /// Write `flockfield report` of the scenario with the values in force
+    /// (from t = 0) into this folder.
+    Report(PathBuf),
     /// Open the platform's file dialog for this purpose (see [`dialogs`]).
     Browse(dialogs::DialogPurpose),
 }
@@ -103,6 +106,8 @@ pub struct UiState {
     pub screenshot_path: String,
     /// Path field of "record video".
     pub record_path: String,
+    /// The folder of the "web report" row.
+    pub report_path: String,
     /// The sim time a recording in progress started at.
     pub recording_since: Option<f64>,
     /// Whether the platform's file dialog can be shown ("…" beside the path fields).
@@ -146,6 +151,7 @@ impl Default for UiState {
             save_path: "scenario.toml".to_owned(),
             screenshot_path: "flockfield.png".to_owned(),
             record_path: "flockfield.mp4".to_owned(),
+            report_path: "report".to_owned(),
             recording_since: None,
             file_dialogs: false,
             dialog_open: None,

@@ -122,6 +122,10 @@ pub fn run_ui(
                     });
                 }
             }
+            // `flockfield report` of these values, from t = 0, into a folder.
+            path_row(ui, "web report", &mut state.report_path, "Write", |dir| {
+                actions.push(UiAction::Report(dir));
+            });
         });
 }
 
