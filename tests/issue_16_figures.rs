@@ -119,11 +119,11 @@ fn the_panels_are_the_summary_moments() {
     let mid = 0.5 * (moment("split_at") + moment("passed_at"));
     assert!(near(time(2), mid) && panels[2].1.ends_with("mid-passage"));
     // The arrowhead first comes within the tolerance when it rejoins: one
-    // panel for both, and the one freed goes to the longest gap.
+    // panel for both, and the one freed goes to the leader's arrival.
     assert_eq!(moment("formed_at"), moment("rejoined_at"));
     assert!(near(time(3), moment("rejoined_at")));
     assert!(panels[3].1.ends_with("formed, rejoined"), "{}", panels[3].1);
-    assert!(near(time(4), 0.5 * (time(3) + 300.0)));
+    assert!(near(time(4), moment("arrived_at")) && panels[4].1.ends_with("arrived"));
     assert_eq!(time(5), 300.0);
     assert!(panels[5].1.ends_with("end"));
     // --at gives the times asked for, in order, each the nearest sample.
@@ -137,6 +137,37 @@ fn the_panels_are_the_summary_moments() {
             .all(|(t, e)| (t - e).abs() < 1e-9),
         "{times:?}"
     );
+}
+
+/// A handover is a panel (before the arrival, which it outranks); without
+/// obstacles the spare panels go to the action before the arrival, not to
+/// the parking after it.
+#[test]
+fn events_are_panels_and_spare_panels_go_to_the_action() {
+    let handover = figures::record(&builtin("handover"), 300.0, 0.1).unwrap();
+    let captions: Vec<String> = figures::panels(&handover, None)
+        .into_iter()
+        .map(|(_, caption)| caption)
+        .collect();
+    assert_eq!(captions.len(), 6);
+    assert_eq!(captions[4], "(e) t = 200.0 s · handover", "{captions:?}");
+    assert!(
+        !captions.iter().any(|c| c.contains("arrived")),
+        "{captions:?}"
+    );
+
+    let merge = figures::record(&builtin("lane-merge"), 300.0, 0.1).unwrap();
+    let arrived = merge.summary.moments.arrived_at.unwrap();
+    let chosen = figures::panels(&merge, None);
+    let times: Vec<f64> = chosen.iter().map(|(s, _)| merge.samples[*s].t).collect();
+    assert_eq!(times.len(), 6, "{chosen:?}");
+    assert!(chosen[0].1.ends_with("start, formed"), "{chosen:?}");
+    assert!(chosen[4].1.ends_with("arrived") && (times[4] - arrived).abs() < 0.051);
+    assert!(
+        times[1..4].iter().all(|t| *t > 0.0 && *t < arrived),
+        "the fillers lie in the merge, before the arrival at {arrived}: {times:?}"
+    );
+    assert_eq!(times[5], 300.0);
 }
 
 /// The two figures of `arrowhead` at a small size.

@@ -160,101 +160,42 @@ pub fn check_options(options: &FiguresOptions) -> Result<(), FiguresError> {
     Ok(())
 }
 
+/// Panels `figures` draws by default.
+pub const DEFAULT_PANELS: usize = 6;
+
+/// Past the run's last action (the leader's arrival) a gap between panels
+/// counts this much per second when a spare panel is placed: the flock is
+/// parking there, and a panel in the action says more.
+const QUIET_WEIGHT: f64 = 0.1;
+
 /// The trajectory panels: (sample index, caption), in time order.
 ///
-/// Default: the start, the formation formed, the split, mid-passage (halfway
-/// from the split to the last boid's crossing), rejoined and the end, by the
-/// summary's moments; a moment that never came is replaced by a time evenly
-/// between its neighbours, captioned with its time alone. A run that stopped
-/// ends with the stop. Each time is the nearest sample's.
+/// With `at`, those times. By default [`DEFAULT_PANELS`] panels chosen from
+/// the summary's moments and events: the start and the end (or the stop)
+/// always, then the split, mid-passage (halfway from the split to the last
+/// boid's crossing), rejoined, formed, each scheduled event (a handover) and
+/// the leader's arrival, in that order of preference. Moments on the same
+/// sample share a panel. Spare panels go to the middle of the longest gap,
+/// a gap after the arrival counting a tenth, captioned with their time
+/// alone. Each time is the nearest sample's.
 pub fn panels(recording: &Recording, at: Option<&[f64]>) -> Vec<(usize, String)> {
     let end = recording.end_secs();
-    let mut chosen: Vec<(f64, String)> = match at {
-        Some(times) => times.iter().map(|t| (t.min(end), String::new())).collect(),
-        None => {
-            let moments = recording.moments();
-            let mid = match (moments.split_at, moments.passed_at) {
-                (Some(split), Some(passed)) => Some(0.5 * (split + passed)),
-                _ => None,
-            };
-            let last = if recording.stop().is_some() {
-                "stopped"
-            } else {
-                "end"
-            };
-            let named = [
-                (Some(0.0), "start"),
-                (moments.formed_at, "formed"),
-                (moments.split_at, "split"),
-                (mid, "mid-passage"),
-                (moments.rejoined_at, "rejoined"),
-                (Some(end), last),
-            ];
-            let known: Vec<(usize, f64)> = named
+    let time_of = |index: usize| recording.samples.get(index).map_or(0.0, |sample| sample.t);
+    let chosen: Vec<(usize, String)> = match at {
+        Some(times) => {
+            let mut indices: Vec<usize> = times
                 .iter()
-                .enumerate()
-                .filter_map(|(k, (t, _))| t.filter(|t| *t <= end).map(|t| (k, t)))
+                .map(|t| recording.nearest(t.min(end)))
                 .collect();
-            named
-                .iter()
-                .enumerate()
-                .map(|(k, (t, name))| match t.filter(|t| *t <= end) {
-                    Some(t) => (t, (*name).to_owned()),
-                    None => {
-                        let before = known.iter().rev().find(|(i, _)| *i < k);
-                        let after = known.iter().find(|(i, _)| *i > k);
-                        let t = match (before, after) {
-                            (Some((i, a)), Some((j, b))) => {
-                                a + (b - a) * (k - i) as f64 / (j - i) as f64
-                            }
-                            _ => end,
-                        };
-                        (t, String::new())
-                    }
-                })
+            indices.sort_unstable();
+            indices
+                .into_iter()
+                .map(|index| (index, String::new()))
                 .collect()
         }
+        None => default_panels(recording),
     };
-    chosen.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let wanted = chosen.len();
-    // Moments on one sample (the arrowhead first forms when it rejoins) share
-    // a panel; the panels freed go to the middle of the longest gaps.
-    let mut merged: Vec<(usize, String)> = Vec::with_capacity(wanted);
-    for (t, name) in chosen {
-        let index = recording.nearest(t);
-        match merged.last_mut() {
-            Some((last, names)) if *last == index && at.is_none() => {
-                if !name.is_empty() {
-                    if !names.is_empty() {
-                        names.push_str(", ");
-                    }
-                    names.push_str(&name);
-                }
-            }
-            _ => merged.push((index, name)),
-        }
-    }
-    let time_of = |index: usize| recording.samples.get(index).map_or(0.0, |sample| sample.t);
-    while merged.len() < wanted && recording.samples.len() > merged.len() {
-        let Some(gap) = (1..merged.len()).max_by(|&a, &b| {
-            let width = |k: usize| {
-                time_of(merged.get(k).map_or(0, |m| m.0))
-                    - time_of(merged.get(k - 1).map_or(0, |m| m.0))
-            };
-            width(a).total_cmp(&width(b))
-        }) else {
-            break;
-        };
-        let (Some(before), Some(after)) = (merged.get(gap - 1), merged.get(gap)) else {
-            break;
-        };
-        let index = recording.nearest(0.5 * (time_of(before.0) + time_of(after.0)));
-        if index == before.0 || index == after.0 {
-            break;
-        }
-        merged.insert(gap, (index, String::new()));
-    }
-    merged
+    chosen
         .into_iter()
         .enumerate()
         .map(|(k, (index, name))| {
@@ -267,6 +208,96 @@ pub fn panels(recording: &Recording, at: Option<&[f64]>) -> Vec<(usize, String)>
             };
             (index, caption)
         })
+        .collect()
+}
+
+fn default_panels(recording: &Recording) -> Vec<(usize, String)> {
+    let end = recording.end_secs();
+    let moments = recording.moments();
+    let last = if recording.stop().is_some() {
+        "stopped"
+    } else {
+        "end"
+    };
+    // (time, name, preference: 0 always kept, larger dropped first).
+    // In the story's order, so that names sharing a sample read in it.
+    let mut candidates: Vec<(f64, String, u8)> = vec![(0.0, "start".to_owned(), 0)];
+    let mid = match (moments.split_at, moments.passed_at) {
+        (Some(split), Some(passed)) => Some(0.5 * (split + passed)),
+        _ => None,
+    };
+    for (t, name, preference) in [
+        (moments.formed_at, "formed", 3),
+        (moments.split_at, "split", 1),
+        (mid, "mid-passage", 1),
+        (moments.rejoined_at, "rejoined", 2),
+        (moments.arrived_at, "arrived", 5),
+    ] {
+        if let Some(t) = t {
+            candidates.push((t, name.to_owned(), preference));
+        }
+    }
+    for event in &recording.summary.events {
+        let name = if event.handover { "handover" } else { "event" };
+        candidates.push((event.time_secs, name.to_owned(), 4));
+    }
+    candidates.push((end, last.to_owned(), 0));
+    candidates.retain(|(t, _, _)| (0.0..=end).contains(t));
+    // Stable: ties keep the story's order.
+    candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // One panel a sample, its names joined (the arrowhead first forms when it rejoins).
+    let mut merged: Vec<(usize, String, u8)> = Vec::with_capacity(candidates.len());
+    for (t, name, preference) in candidates {
+        let index = recording.nearest(t);
+        match merged.last_mut() {
+            Some((last, names, kept)) if *last == index => {
+                names.push_str(", ");
+                names.push_str(&name);
+                *kept = (*kept).min(preference);
+            }
+            _ => merged.push((index, name, preference)),
+        }
+    }
+    while merged.len() > DEFAULT_PANELS {
+        let Some(drop) = (0..merged.len())
+            .filter(|&k| merged.get(k).is_some_and(|m| m.2 > 0))
+            .max_by_key(|&k| (merged.get(k).map_or(0, |m| m.2), k))
+        else {
+            break;
+        };
+        merged.remove(drop);
+    }
+    let time_of = |index: usize| recording.samples.get(index).map_or(0.0, |sample| sample.t);
+    let quiet = moments.arrived_at.unwrap_or(end);
+    let weight = |from: f64, to: f64| {
+        let busy = (to.min(quiet) - from).max(0.0);
+        let calm = (to - from.max(quiet)).max(0.0);
+        busy + QUIET_WEIGHT * calm
+    };
+    while merged.len() < DEFAULT_PANELS {
+        let gaps = (1..merged.len()).filter_map(|k| {
+            let before = time_of(merged.get(k - 1)?.0);
+            let after = time_of(merged.get(k)?.0);
+            Some((k, before, after, weight(before, after)))
+        });
+        let Some((k, before, after, _)) = gaps.max_by(|a, b| a.3.total_cmp(&b.3)) else {
+            break;
+        };
+        // The middle of the busy part of the gap.
+        let to = if before < quiet {
+            after.min(quiet)
+        } else {
+            after
+        };
+        let index = recording.nearest(0.5 * (before + to));
+        if merged.iter().any(|m| m.0 == index) {
+            break;
+        }
+        merged.insert(k, (index, String::new(), 6));
+    }
+    merged
+        .into_iter()
+        .map(|(index, name, _)| (index, name))
         .collect()
 }
 
