@@ -203,13 +203,7 @@ pub fn run(
     options: &SimulateOptions,
     mut progress: impl FnMut(&Flock),
 ) -> Result<Summary, SimulateError> {
-    if !(options.t_end_secs.is_finite() && options.t_end_secs > 0.0) {
-        return Err(SimulateError::Options(format!(
-            "--t-end is {}; it must be a finite number of seconds > 0",
-            options.t_end_secs
-        )));
-    }
-    check_sim_secs("--t-end", options.t_end_secs).map_err(SimulateError::Options)?;
+    check_run_secs("--t-end", options.t_end_secs).map_err(SimulateError::Options)?;
     if !(options.sample_dt_secs.is_finite() && options.sample_dt_secs > 0.0) {
         return Err(SimulateError::Options(format!(
             "--sample-dt is {}; it must be a finite number of seconds > 0",
@@ -414,6 +408,18 @@ pub const MAX_SIM_SECS: f64 = 1e6;
 pub const MAX_SAMPLES: u64 = 1_000_000;
 /// Most frames `render` draws (27 hours of video at 10 frames/s).
 pub const MAX_FRAMES: u64 = 1_000_000;
+
+/// Refuses a run's length (`--t-end`) that is not finite, not > 0 or beyond
+/// [`MAX_SIM_SECS`], naming `flag`: the check of `simulate`, `sweep` and
+/// `figures`.
+pub fn check_run_secs(flag: &str, secs: f64) -> Result<(), String> {
+    if !(secs.is_finite() && secs > 0.0) {
+        return Err(format!(
+            "{flag} is {secs}; it must be a finite number of seconds > 0"
+        ));
+    }
+    check_sim_secs(flag, secs)
+}
 
 /// Refuses a simulated time that is not finite, negative or beyond
 /// [`MAX_SIM_SECS`], naming `flag`.

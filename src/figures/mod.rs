@@ -124,13 +124,7 @@ pub struct Outcome {
 
 /// Checks the options that do not depend on the scenario.
 pub fn check_options(options: &FiguresOptions) -> Result<(), FiguresError> {
-    if !(options.t_end_secs.is_finite() && options.t_end_secs > 0.0) {
-        return Err(FiguresError::Options(format!(
-            "--t-end is {}; it must be a finite number of seconds > 0",
-            options.t_end_secs
-        )));
-    }
-    crate::simulate::check_sim_secs("--t-end", options.t_end_secs)
+    crate::simulate::check_run_secs("--t-end", options.t_end_secs)
         .map_err(FiguresError::Options)?;
     if !WIDTH_RANGE.contains(&options.width) {
         return Err(FiguresError::Options(format!(

@@ -290,12 +290,7 @@ impl Sweep {
                 axes.len()
             )));
         }
-        if !(t_end_secs.is_finite() && t_end_secs > 0.0) {
-            return Err(SweepError::Options(format!(
-                "--t-end is {t_end_secs}; it must be a finite number of seconds > 0"
-            )));
-        }
-        crate::simulate::check_sim_secs("--t-end", t_end_secs).map_err(SweepError::Options)?;
+        crate::simulate::check_run_secs("--t-end", t_end_secs).map_err(SweepError::Options)?;
         let boids = scenario.model.boid_count;
         let obstacles = scenario.scenario.params.obstacles.len();
         let axes = axes
