@@ -98,17 +98,8 @@ pub fn run(
     }
     figures::prepare_dir(dir)?;
     let recording = figures::record(scenario, options.t_end_secs, figure_options.sample_dt_secs)?;
-    let (panels, mut files) = figures::draw_all(&recording, &figure_options)?;
-    let svg_options = FiguresOptions {
-        format: Format::Svg,
-        ..figure_options.clone()
-    };
-    let (_, svg_files) = figures::draw_all(&recording, &svg_options)?;
-    files.extend(
-        svg_files
-            .into_iter()
-            .filter(|file| file.name.ends_with(".svg")),
-    );
+    let (panels, mut files) =
+        figures::draw_all(&recording, &figure_options, &[Format::Png, Format::Svg])?;
     files.push(DrawnFile {
         name: "summary.json".to_owned(),
         bytes: serde_json::to_string_pretty(&recording.summary)

@@ -361,7 +361,7 @@ impl WindowState {
         let frame = self.frame_data();
         self.draw(&frame, output);
         self.count_frame();
-        self.poll_recordings();
+        self.poll_jobs();
         self.poll_dialogs();
         if self.snapshot.mode == RunMode::Running || self.drag.current().is_some() {
             self.window.request_redraw();
@@ -664,7 +664,7 @@ impl WindowState {
     }
 
     /// Reports background jobs (recordings, reports) that finished.
-    fn poll_recordings(&mut self) {
+    fn poll_jobs(&mut self) {
         let mut done = Vec::new();
         self.jobs.retain_mut(|job| match job.poll() {
             Some(result) => {

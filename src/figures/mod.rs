@@ -117,7 +117,7 @@ pub struct Outcome {
     /// The run drawn.
     pub recording: Recording,
     /// The panels' sample indices and captions.
-    pub panels: Vec<(usize, String)>,
+    pub panels: Panels,
     /// The files, written.
     pub files: Vec<PathBuf>,
 }
@@ -172,10 +172,9 @@ const QUIET_WEIGHT: f64 = 0.1;
 /// sample share a panel. Spare panels go to the middle of the longest gap,
 /// a gap after the arrival counting a tenth, captioned with their time
 /// alone. Each time is the nearest sample's.
-pub fn panels(recording: &Recording, at: Option<&[f64]>) -> Vec<(usize, String)> {
+pub fn panels(recording: &Recording, at: Option<&[f64]>) -> Panels {
     let end = recording.end_secs();
-    let time_of = |index: usize| recording.samples.get(index).map_or(0.0, |sample| sample.t);
-    let chosen: Vec<(usize, String)> = match at {
+    let chosen: Panels = match at {
         Some(times) => {
             let mut indices: Vec<usize> = times
                 .iter()
@@ -193,7 +192,7 @@ pub fn panels(recording: &Recording, at: Option<&[f64]>) -> Vec<(usize, String)>
         .into_iter()
         .enumerate()
         .map(|(k, (index, name))| {
-            let shown = time_of(index);
+            let shown = recording.time_of(index);
             let letter = char::from(b'a' + (k % 26) as u8);
             let caption = if name.is_empty() {
                 format!("({letter}) t = {}", draw::secs(shown))
@@ -205,7 +204,7 @@ pub fn panels(recording: &Recording, at: Option<&[f64]>) -> Vec<(usize, String)>
         .collect()
 }
 
-fn default_panels(recording: &Recording) -> Vec<(usize, String)> {
+fn default_panels(recording: &Recording) -> Panels {
     let end = recording.end_secs();
     let moments = recording.moments();
     let last = if recording.stop().is_some() {
@@ -261,7 +260,6 @@ fn default_panels(recording: &Recording) -> Vec<(usize, String)> {
         };
         merged.remove(drop);
     }
-    let time_of = |index: usize| recording.samples.get(index).map_or(0.0, |sample| sample.t);
     let quiet = moments.arrived_at.unwrap_or(end);
     let weight = |from: f64, to: f64| {
         let busy = (to.min(quiet) - from).max(0.0);
@@ -270,8 +268,8 @@ fn default_panels(recording: &Recording) -> Vec<(usize, String)> {
     };
     while merged.len() < DEFAULT_PANELS {
         let gaps = (1..merged.len()).filter_map(|k| {
-            let before = time_of(merged.get(k - 1)?.0);
-            let after = time_of(merged.get(k)?.0);
+            let before = recording.time_of(merged.get(k - 1)?.0);
+            let after = recording.time_of(merged.get(k)?.0);
             Some((k, before, after, weight(before, after)))
         });
         let Some((k, before, after, _)) = gaps.max_by(|a, b| a.3.total_cmp(&b.3)) else {
@@ -335,15 +333,16 @@ pub fn stop_note(recording: &Recording) -> Option<String> {
     })
 }
 
-/// The two figures and the summary table of `recording`, drawn in memory.
+/// The two figures of `recording` in each of `formats`, and the summary
+/// table, drawn in memory (the panels and series are chosen once).
 pub fn draw_all(
     recording: &Recording,
     options: &FiguresOptions,
+    formats: &[Format],
 ) -> Result<(Panels, Vec<DrawnFile>), FiguresError> {
     let chosen = panels(recording, options.at.as_deref());
     let follower = follower(recording, options.follower)?;
     let note = stop_note(recording);
-    let extension = options.format.extension();
     let figure = trajectories::Trajectories {
         title: format!(
             "{}: the flock at {} times ({} attraction; paths so far, robots to scale)",
@@ -366,24 +365,26 @@ pub fn draw_all(
         bounds: trajectories::Bounds::of(&[recording]),
     };
     let signals = signals::Signals::of(recording, follower, options.width, note);
-    let (trajectories, signals) = rayon::join(
-        || draw::encode(&figure, options.format),
-        || draw::encode(&signals, options.format),
-    );
-    let files = vec![
-        DrawnFile {
+    let mut files = Vec::with_capacity(2 * formats.len() + 1);
+    for &format in formats {
+        let extension = format.extension();
+        let (trajectories, signals) = rayon::join(
+            || draw::encode(&figure, format),
+            || draw::encode(&signals, format),
+        );
+        files.push(DrawnFile {
             name: format!("trajectories.{extension}"),
             bytes: trajectories.map_err(FiguresError::Draw)?,
-        },
-        DrawnFile {
+        });
+        files.push(DrawnFile {
             name: format!("signals.{extension}"),
             bytes: signals.map_err(FiguresError::Draw)?,
-        },
-        DrawnFile {
-            name: "summary.md".to_owned(),
-            bytes: summary_md::markdown(&recording.summary).into_bytes(),
-        },
-    ];
+        });
+    }
+    files.push(DrawnFile {
+        name: "summary.md".to_owned(),
+        bytes: summary_md::markdown(&recording.summary).into_bytes(),
+    });
     Ok((chosen, files))
 }
 
@@ -430,7 +431,7 @@ pub fn run(
     )?;
     prepare_dir(dir)?;
     let recording = record(scenario, options.t_end_secs, options.sample_dt_secs)?;
-    let (panels, drawn) = draw_all(&recording, options)?;
+    let (panels, drawn) = draw_all(&recording, options, &[options.format])?;
     let files = write_files(dir, &drawn)?;
     Ok(Outcome {
         recording,
@@ -460,7 +461,7 @@ pub fn run_paper(
             let scenario = crate::config::builtin(name)
                 .ok_or_else(|| FiguresError::Options(format!("no built-in scenario `{name}`")))??;
             let recording = record(&scenario, options.t_end_secs, options.sample_dt_secs)?;
-            let (panels, files) = draw_all(&recording, options)?;
+            let (panels, files) = draw_all(&recording, options, &[options.format])?;
             Ok((recording, panels, files))
         })
         .collect::<Result<_, FiguresError>>()?;
@@ -501,9 +502,8 @@ fn comparison(drawn: &[Drawn], options: &FiguresOptions) -> Result<DrawnFile, Fi
         let (quadratic_run, quadratic_panels, _) = find(quadratic)?;
         for run in [log_run, quadratic_run] {
             for (sample, caption) in quadratic_panels {
-                let t = quadratic_run.samples.get(*sample).map_or(0.0, |s| s.t);
-                let index = run.nearest(t);
-                let shown = run.samples.get(index).map_or(t, |s| s.t);
+                let index = run.nearest(quadratic_run.time_of(*sample));
+                let shown = run.time_of(index);
                 let moment = caption
                     .split(" · ")
                     .nth(1)

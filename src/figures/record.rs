@@ -88,6 +88,11 @@ impl Recording {
         self.samples.last().map_or(0.0, |sample| sample.t)
     }
 
+    /// Sample `index`'s time (0 for an index past the samples).
+    pub fn time_of(&self, index: usize) -> f64 {
+        self.samples.get(index).map_or(0.0, |sample| sample.t)
+    }
+
     /// Index of the sample nearest `t`.
     pub fn nearest(&self, t: f64) -> usize {
         let after = self.samples.partition_point(|sample| sample.t < t);

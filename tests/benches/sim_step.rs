@@ -216,13 +216,12 @@ fn figures(c: &mut Criterion) {
         b.iter(|| black_box(figures::record(&valid, 300.0, 0.1).expect("runs")));
     });
     let recording = figures::record(&valid, 300.0, 0.1).expect("runs");
+    let options = FiguresOptions::default();
     for format in [Format::Png, Format::Svg] {
-        let options = FiguresOptions {
-            format,
-            ..FiguresOptions::default()
-        };
         group.bench_function(format!("draw_{}", format.extension()), |b| {
-            b.iter(|| black_box(figures::draw_all(&recording, &options).expect("draws")));
+            b.iter(|| {
+                black_box(figures::draw_all(&recording, &options, &[format]).expect("draws"))
+            });
         });
     }
     group.finish();
