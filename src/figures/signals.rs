@@ -12,7 +12,7 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use crate::figures::draw::{self, Figure};
-use crate::figures::record::{BoidSample, Recording};
+use crate::figures::record::{BoidSample, Recording, Sample};
 
 /// One line of a chart.
 #[derive(Clone, Debug)]
@@ -62,26 +62,10 @@ impl Signals {
     /// shown beside the leader.
     pub fn of(recording: &Recording, follower: usize, width: u32, note: Option<String>) -> Self {
         let leader = recording.samples.first().map_or(0, |sample| sample.leader);
-        let series = |boid: usize, value: fn(&BoidSample) -> f64| -> Vec<(f64, f64)> {
-            recording
-                .samples
-                .iter()
-                .filter_map(|sample| {
-                    let y = value(sample.boids.get(boid)?);
-                    y.is_finite().then_some((sample.t, y))
-                })
-                .collect()
+        let series = |boid: usize, value: fn(&BoidSample) -> f64| {
+            over_time(recording, |sample| sample.boids.get(boid).map(value))
         };
-        let flock = |value: fn(&crate::figures::record::Sample) -> f64| -> Vec<(f64, f64)> {
-            recording
-                .samples
-                .iter()
-                .filter_map(|sample| {
-                    let y = value(sample);
-                    y.is_finite().then_some((sample.t, y))
-                })
-                .collect()
-        };
+        let flock = |value: fn(&Sample) -> f64| over_time(recording, |sample| Some(value(sample)));
         let lead = format!("boid {} (leader)", leader + 1);
         let follow = if follower == leader {
             lead.clone()
@@ -234,6 +218,18 @@ impl Figure for Signals {
         }
         Ok(())
     }
+}
+
+/// (t, value) at every sample where `value` is there and finite.
+fn over_time(recording: &Recording, value: impl Fn(&Sample) -> Option<f64>) -> Vec<(f64, f64)> {
+    recording
+        .samples
+        .iter()
+        .filter_map(|sample| {
+            let y = value(sample)?;
+            y.is_finite().then_some((sample.t, y))
+        })
+        .collect()
 }
 
 /// The y range of `lines`, padded (a flat line gets ±1 around it).
