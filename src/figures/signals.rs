@@ -92,7 +92,7 @@ impl Signals {
             },
             Chart {
                 title: format!("(b) boid {} (leader): controls", leader + 1),
-                y_desc: "σ (1/s²), η (rad/s²)".to_owned(),
+                y_desc: "σ (length/s²), η (rad/s²)".to_owned(),
                 log: false,
                 lines: vec![
                     line("σ = dv/dt", series(leader, |b| b.sigma)),
@@ -113,7 +113,7 @@ impl Signals {
             },
             Chart {
                 title: format!("(d) {follow}: velocities"),
-                y_desc: "v (1/s), ω (rad/s)".to_owned(),
+                y_desc: "v (length/s), ω (rad/s)".to_owned(),
                 log: false,
                 lines: vec![
                     line("v", series(follower, |b| b.v)),
@@ -122,7 +122,7 @@ impl Signals {
             },
             Chart {
                 title: format!("(e) {follow}: controls"),
-                y_desc: "σ (1/s²), η (rad/s²)".to_owned(),
+                y_desc: "σ (length/s²), η (rad/s²)".to_owned(),
                 log: false,
                 lines: vec![
                     line("σ = dv/dt", series(follower, |b| b.sigma)),
