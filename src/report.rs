@@ -301,16 +301,13 @@ fn page(
     if !summary.passages.is_empty() {
         html.push_str("<div>\n<h2>Passages</h2>\n<table id=\"passages\">\n<tr><th>boid</th><th>side</th><th>at (s)</th><th>y</th></tr>\n");
         for passage in &summary.passages {
-            let optional = |value: Option<f64>| {
-                value.map_or_else(|| "—".to_owned(), figures::summary_md::number)
-            };
             writeln!(
                 html,
                 "<tr><td>{}</td><td>{}</td><td class=\"number\">{}</td><td class=\"number\">{}</td></tr>",
                 passage.boid,
                 figures::summary_md::side(passage.side),
-                optional(passage.time_secs),
-                optional(passage.y)
+                figures::summary_md::optional(passage.time_secs, ""),
+                figures::summary_md::optional(passage.y, "")
             ).ok();
         }
         html.push_str("</table>\n</div>\n");

@@ -27,7 +27,8 @@ pub fn number(value: f64) -> String {
     }
 }
 
-fn optional(value: Option<f64>, unit: &str) -> String {
+/// [`number`] followed by `unit`, or `—` when there is no value.
+pub fn optional(value: Option<f64>, unit: &str) -> String {
     value.map_or_else(|| "—".to_owned(), |v| format!("{}{unit}", number(v)))
 }
 
