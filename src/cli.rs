@@ -65,9 +65,15 @@ pub enum Command {
         /// Summary JSON (also printed to stdout).
         #[arg(long)]
         summary: Option<PathBuf>,
-        /// Relative tolerance of the integrator (default: the scenario's).
+        /// Relative tolerance of the integrator (default: the scenario's). The local
+        /// error allowed is atol + rtol·|y|, so for state values below atol/rtol the
+        /// absolute tolerance is the tighter limit: with --rtol 1e-12 and the default
+        /// atol 1e-9 that is every value below 1000; give --atol too.
         #[arg(long, allow_negative_numbers = true)]
         rtol: Option<f64>,
+        /// Absolute tolerance of the integrator (state units; default: the scenario's).
+        #[arg(long, allow_negative_numbers = true)]
+        atol: Option<f64>,
     },
     /// Render a scenario headless to PNG frames and/or an animated GIF (no
     /// window or display needed).
@@ -332,7 +338,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
                 );
             }
             let path = scenario.unwrap_or_else(|| PathBuf::from(config::DEFAULT_SCENARIO));
-            let valid = config::load(&path)?;
+            let valid = load_scenario(&path)?;
             crate::app::run(
                 valid,
                 crate::app::AppOptions {
@@ -358,12 +364,14 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             out,
             summary,
             rtol,
+            atol,
         } => simulate_command(
             scenario,
             SimulateOptions {
                 t_end_secs: t_end,
                 sample_dt_secs: sample_dt,
                 rtol,
+                atol,
                 out,
                 summary,
             },
@@ -388,7 +396,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             legend,
             timestamp,
         } => {
-            let valid = config::load(&scenario)?;
+            let valid = load_scenario(&scenario)?;
             let options = RenderOptions {
                 out_dir: out,
                 gif,
@@ -556,7 +564,7 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
                 gif_size: gif_size.0,
                 gif_frames,
             };
-            let valid = config::load(&scenario)?;
+            let valid = load_scenario(&scenario)?;
             let started = Instant::now();
             let outcome = report::run(&valid, &scenario.display().to_string(), &options, &out)
                 .with_context(|| {
@@ -600,7 +608,7 @@ fn simulate_command(
     path: PathBuf,
     options: SimulateOptions,
 ) -> anyhow::Result<std::process::ExitCode> {
-    let scenario = config::load(&path)?;
+    let scenario = load_scenario(&path)?;
     // Positions in milliseconds of simulated time.
     let progress = DelayedProgress::new(
         (options.t_end_secs * 1000.0) as u64,
@@ -648,7 +656,7 @@ fn figures_command(
         (outcomes, Some(comparison))
     } else {
         let path = scenario.unwrap_or_else(|| PathBuf::from(config::DEFAULT_SCENARIO));
-        let valid = config::load(&path)?;
+        let valid = load_scenario(&path)?;
         let outcome = figures::run(&valid, options, out)
             .with_context(|| format!("figures of {}", path.display()))?;
         (vec![outcome], None)
@@ -697,7 +705,7 @@ fn sweep_command(
     max_cells: usize,
 ) -> anyhow::Result<std::process::ExitCode> {
     use crate::sweep::{self, Metric, Shard, Sweep, SweepError, SweepOptions};
-    let scenario = config::load(path)?;
+    let scenario = load_scenario(path)?;
     let metric = Metric::parse(metric).map_err(anyhow::Error::msg)?;
     let shard = Shard::parse(shard).map_err(anyhow::Error::msg)?;
     let jobs = match jobs {
@@ -793,4 +801,14 @@ impl DelayedProgress {
     fn finish(&self) {
         self.bar.finish_and_clear();
     }
+}
+
+/// Loads a scenario file or built-in name, saying on stderr which list-valued
+/// keys the file left out and took from Table 1.
+fn load_scenario(path: &std::path::Path) -> Result<crate::sim::ValidScenario, config::ConfigError> {
+    let valid = config::load(path)?;
+    for note in &valid.defaults_taken {
+        log::warn!("{}: {note}", path.display());
+    }
+    Ok(valid)
 }

@@ -49,6 +49,26 @@ impl std::fmt::Display for FileProblems {
     }
 }
 
+impl FileProblems {
+    /// The first problem on the first line (it alone says what is wrong), then
+    /// the others, one a line: "line 59: `params.gains.beta` must be …".
+    pub fn headline(&self) -> String {
+        let mut problems = self.0.iter();
+        let Some(first) = problems.next() else {
+            return "the scenario is not valid".to_owned();
+        };
+        let rest: Vec<String> = problems.map(|problem| format!("  - {problem}")).collect();
+        match rest.len() {
+            0 => first.to_string(),
+            count => format!(
+                "{first}\n  and {count} more problem{}:\n{}",
+                if count == 1 { "" } else { "s" },
+                rest.join("\n")
+            ),
+        }
+    }
+}
+
 /// What went wrong with a scenario file.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
@@ -80,7 +100,7 @@ pub enum ConfigError {
         message: String,
     },
     /// The file parses but some keys or values are not valid.
-    #[error("{path}: the scenario is not valid:\n{problems}")]
+    #[error("{path}: {}", problems.headline())]
     Invalid {
         /// The file.
         path: PathBuf,
@@ -194,10 +214,15 @@ pub fn parse(text: &str, path: &Path) -> Result<ValidScenario, ConfigError> {
             Err(error) => {
                 let at = error.span().map(|span| span.start);
                 let removed = at.and_then(|at| remove_entry_at(tree.get_mut(), at));
+                let key = removed.clone().unwrap_or_else(|| "?".to_owned());
+                let written = error
+                    .span()
+                    .and_then(|span| text.get(span))
+                    .map(|value| shorten_lines(value.lines().next().unwrap_or_default(), 40));
                 problems.push(FileProblem {
                     line: at.map(|at| line_of(text, at)),
-                    key: removed.clone().unwrap_or_else(|| "?".to_owned()),
-                    message: explain_parse_error(error.message()),
+                    message: explain_parse_error(&key, error.message(), written.as_deref()),
+                    key,
                 });
                 if removed.is_none() || problems.len() > MAX_PARSE_PROBLEMS {
                     break None;
@@ -206,18 +231,30 @@ pub fn parse(text: &str, path: &Path) -> Result<ValidScenario, ConfigError> {
         }
     };
     let source = path.display().to_string();
+    let defaults = defaults_taken(tree.get_ref());
     match scenario
         .as_ref()
         .map(|scenario| scenario.validate_from(&source))
     {
-        Some(Ok(valid)) if problems.is_empty() => return Ok(valid),
+        Some(Ok(mut valid)) if problems.is_empty() => {
+            valid.defaults_taken = defaults.iter().map(|d| d.note.to_owned()).collect();
+            return Ok(valid);
+        }
         Some(Err(validation)) => {
             for problem in validation.0 {
                 let at = span_of_key(tree.get_ref(), &problem.key);
+                // A problem with a value the file never wrote says so.
+                let mut message = problem.message.clone();
+                for default in defaults
+                    .iter()
+                    .filter(|d| d.concerns(&problem.key, &problem.message))
+                {
+                    message.push_str(&format!(" ({})", default.note));
+                }
                 problems.push(FileProblem {
                     line: at.map(|at| line_of(text, at)),
                     key: problem.key,
-                    message: problem.message,
+                    message,
                 });
             }
         }
@@ -229,6 +266,66 @@ pub fn parse(text: &str, path: &Path) -> Result<ValidScenario, ConfigError> {
         path: path.to_owned(),
         problems: FileProblems(problems),
     })
+}
+
+/// A list-valued key that defaults to Table 1's value, which a newcomer's
+/// file may leave out without meaning it.
+struct ListDefault {
+    /// Its dotted key.
+    key: &'static str,
+    /// A word a problem about it contains ("obstacle").
+    word: &'static str,
+    /// What the loader says when the file leaves it out.
+    note: &'static str,
+}
+
+/// The list-valued keys with Table 1 defaults.
+const LIST_DEFAULTS: [ListDefault; 2] = [
+    ListDefault {
+        key: "scene.boids",
+        word: "boid",
+        note: "no `scene.boids`: using Table 1's ten boids; list the boids' start states to fly others",
+    },
+    ListDefault {
+        key: "params.obstacles",
+        word: "obstacle",
+        note: "no `params.obstacles`: using Table 1's two disks; write `obstacles = []` for none",
+    },
+];
+
+impl ListDefault {
+    /// Whether a problem (its key and message) is about this defaulted value.
+    fn concerns(&self, key: &str, message: &str) -> bool {
+        key.starts_with(self.key) || message.contains(self.word)
+    }
+}
+
+/// The list-valued keys `table` leaves out, which take Table 1's values.
+fn defaults_taken(table: &DeTable<'_>) -> Vec<&'static ListDefault> {
+    LIST_DEFAULTS
+        .iter()
+        .filter(|default| !has_key(table, default.key))
+        .collect()
+}
+
+/// Whether the dotted `key` (tables only, no indices) is written in `table`.
+fn has_key(table: &DeTable<'_>, key: &str) -> bool {
+    let mut table = Some(table);
+    let mut parts = key.split('.').peekable();
+    while let Some(part) = parts.next() {
+        let Some((_, value)) = table.and_then(|t| t.iter().find(|(k, _)| k.get_ref() == part))
+        else {
+            return false;
+        };
+        if parts.peek().is_none() {
+            return true;
+        }
+        table = match value.get_ref() {
+            DeValue::Table(inner) => Some(inner),
+            _ => None,
+        };
+    }
+    false
 }
 
 /// Keys set aside before giving up (a file this broken is not worth more).
@@ -513,22 +610,137 @@ pub fn temporary_beside(path: &Path, suffix: &str) -> std::io::Result<tempfile::
     builder.tempfile_in(directory)
 }
 
-/// The deserialiser's message, with a hint where serde's own is terse.
-fn explain_parse_error(message: &str) -> String {
-    let message = message.to_owned();
-    let hint = if message.contains("untagged enum PerPair") {
-        Some(
-            "a gain is one number, a list with one number per boid, or a list of lists (one row per boid)",
-        )
-    } else if message.contains("untagged enum PerBoid") {
-        Some("this value is one number for all boids, or a list with one number per boid")
-    } else {
-        None
-    };
-    match hint {
-        Some(hint) => format!("{message}; hint: {hint}"),
-        None => message,
+/// The deserialiser's message for `key`, in words: serde's own
+/// ("invalid type: string \"fast\", expected f64", "unknown variant `rk99`,
+/// expected one of …", toml's "wanted string or table") names Rust types and
+/// enum machinery; this says what the key must be, what it got, and the
+/// nearest valid name. `written` is the value as the file has it.
+fn explain_parse_error(key: &str, message: &str, written: Option<&str>) -> String {
+    let message = message.lines().next().unwrap_or_default().trim();
+    if let Some(rest) = message.strip_prefix("invalid type: ")
+        && let Some((got, expected)) = rest.split_once(", expected ")
+    {
+        return format!(
+            "must be {}; got {}",
+            expected_in_words(expected),
+            found_in_words(got)
+        );
     }
+    if let Some(rest) = message.strip_prefix("unknown variant `")
+        && let Some((got, expected)) = rest.split_once("`, expected ")
+    {
+        let names = backticked(expected);
+        return format!(
+            "must be one of {}; got \"{got}\"{}",
+            quoted_list(&names),
+            did_you_mean(got, &names)
+        );
+    }
+    if let Some(rest) = message.strip_prefix("unknown field `")
+        && let Some((got, expected)) = rest.split_once("`, expected ")
+    {
+        let names = backticked(expected);
+        return format!(
+            "is not a key here{}; the keys here are {}",
+            did_you_mean(got, &names),
+            quoted_list(&names)
+        );
+    }
+    if let Some(rest) = message.strip_prefix("missing field `") {
+        let field = rest.trim_end_matches('`');
+        return format!("needs `{field}` too");
+    }
+    if message == "wanted string or table" {
+        let last = key.rsplit('.').next().unwrap_or(key);
+        let got = written.map_or_else(|| "another kind of value".to_owned(), str::to_owned);
+        return match choices_of(last) {
+            Some(names) => format!(
+                "must be one of {} (a name in quotes); got {got}",
+                quoted_list(&names)
+            ),
+            None => format!("must be a name in quotes; got {got}"),
+        };
+    }
+    message.to_owned()
+}
+
+/// The names of the choices a key with this last segment takes, if it is one of
+/// the scenario's named choices.
+fn choices_of(last_key: &str) -> Option<Vec<String>> {
+    use crate::sim::params::FormationRotate;
+    use crate::sim::{Attraction, FormationPreset, Method};
+    let names: Vec<&str> = match last_key {
+        "attraction" => Attraction::ALL.iter().map(|a| a.name()).collect(),
+        "method" => Method::ALL.iter().map(|m| m.name()).collect(),
+        "preset" => FormationPreset::ALL.iter().map(|p| p.name()).collect(),
+        "rotate" => FormationRotate::ALL.iter().map(|r| r.name()).collect(),
+        _ => return None,
+    };
+    Some(names.into_iter().map(str::to_owned).collect())
+}
+
+/// What serde expected, in words: "f64" is "a number".
+fn expected_in_words(expected: &str) -> String {
+    match expected {
+        "f64" | "f32" => "a number".to_owned(),
+        "usize" | "u64" | "u32" | "u16" | "u8" => "a whole number ≥ 0".to_owned(),
+        "i64" | "i32" => "a whole number".to_owned(),
+        "a boolean" => "true or false".to_owned(),
+        "a string" => "text in quotes".to_owned(),
+        "a sequence" => "a list [ … ]".to_owned(),
+        other if other.starts_with("struct ") => "a table { … }".to_owned(),
+        other => other.to_owned(),
+    }
+}
+
+/// What serde found, in words: "string \"fast\"" is "the string \"fast\"".
+fn found_in_words(got: &str) -> String {
+    let unquote = |text: &str| text.trim_matches('`').to_owned();
+    if let Some(text) = got.strip_prefix("string ") {
+        format!("the string {text}")
+    } else if let Some(number) = got
+        .strip_prefix("integer ")
+        .or_else(|| got.strip_prefix("floating point "))
+    {
+        format!("the number {}", unquote(number))
+    } else if let Some(value) = got.strip_prefix("boolean ") {
+        unquote(value)
+    } else if got == "sequence" {
+        "a list".to_owned()
+    } else if got == "map" {
+        "a table".to_owned()
+    } else {
+        got.to_owned()
+    }
+}
+
+/// The names between backticks in serde's "`a`, `b` or `c`".
+fn backticked(list: &str) -> Vec<String> {
+    list.split('`')
+        .skip(1)
+        .step_by(2)
+        .map(str::to_owned)
+        .collect()
+}
+
+/// `"a", "b", "c"`.
+fn quoted_list(names: &[String]) -> String {
+    names
+        .iter()
+        .map(|name| format!("\"{name}\""))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// " (did you mean \"alpha\"?)" for a near name, else empty.
+fn did_you_mean(got: &str, names: &[String]) -> String {
+    names
+        .iter()
+        .map(|name| (strsim::levenshtein(got, name), name))
+        .min()
+        .filter(|(distance, name)| *distance <= 2.max(name.len() / 3))
+        .map(|(_, name)| format!(" (did you mean \"{name}\"?)"))
+        .unwrap_or_default()
 }
 
 #[cfg(test)]

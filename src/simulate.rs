@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use crate::config::write_atomically;
+use crate::sim::params::spec::{self, ParamSpec};
 use crate::sim::{Flock, IntegratorStats, Passage, SimError, ValidScenario};
 
 /// Options of a batch run.
@@ -26,6 +27,8 @@ pub struct SimulateOptions {
     pub sample_dt_secs: f64,
     /// Overrides the scenario's relative tolerance.
     pub rtol: Option<f64>,
+    /// Overrides the scenario's absolute tolerance.
+    pub atol: Option<f64>,
     /// Where to write the trajectory CSV (none: not written).
     pub out: Option<PathBuf>,
     /// Where to write the summary JSON (none: not written).
@@ -38,6 +41,7 @@ impl Default for SimulateOptions {
             t_end_secs: 300.0,
             sample_dt_secs: 0.1,
             rtol: None,
+            atol: None,
             out: None,
             summary: None,
         }
@@ -212,19 +216,30 @@ pub fn run(
     }
     let mut model = scenario.model.clone();
     let mut params = scenario.scenario.params.clone();
-    if let Some(rtol) = options.rtol {
-        let rule = &crate::sim::params::spec::RTOL.valid;
-        if !rule.accepts(rtol) {
+    type Field = fn(&mut crate::sim::SimParams) -> &mut f64;
+    let overrides: [(&str, Option<f64>, &ParamSpec, Field); 2] = [
+        ("--rtol", options.rtol, &spec::RTOL, |p| {
+            &mut p.integrator.rtol
+        }),
+        ("--atol", options.atol, &spec::ATOL, |p| {
+            &mut p.integrator.atol
+        }),
+    ];
+    for (flag, value, spec, field) in overrides {
+        let Some(value) = value else { continue };
+        if !spec.valid.accepts(value) {
             return Err(SimulateError::Options(format!(
-                "--rtol is {rtol}; it must lie {}",
-                rule.describe()
+                "{flag} is {value}; it must be {}",
+                spec.valid.describe()
             )));
         }
         // Through the parameters, so that a scheduled event keeps it.
-        params.integrator.rtol = rtol;
+        *field(&mut params) = value;
+    }
+    if options.rtol.is_some() || options.atol.is_some() {
         model = params
             .validate(model.boid_count)
-            .map_err(|problems| SimulateError::Options(format!("--rtol: {problems}")))?;
+            .map_err(|problems| SimulateError::Options(format!("--rtol/--atol: {problems}")))?;
     }
     let mut flock = Flock::from_state(model, scenario.initial_state.clone(), 0.0)?
         .with_events(std::sync::Arc::new(params), scenario.schedule.clone());

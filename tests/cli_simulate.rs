@@ -154,6 +154,41 @@ fn bad_input_gives_clear_errors() {
         .unwrap();
     assert!(!output.status.success());
     assert!(String::from_utf8_lossy(&output.stderr).contains("--rtol is 0"));
+
+    let output = flockfield()
+        .args(["simulate", "arrowhead", "--atol", "0"])
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("--atol is 0; it must be a finite number > 0"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn atol_overrides_the_files_absolute_tolerance_beside_rtol() {
+    use flockfield::simulate::{SimulateOptions, run};
+    let scenario = common::builtin("arrowhead");
+    let steps = |rtol: Option<f64>, atol: Option<f64>| {
+        let options = SimulateOptions {
+            t_end_secs: 20.0,
+            sample_dt_secs: 20.0,
+            rtol,
+            atol,
+            ..SimulateOptions::default()
+        };
+        run(&scenario, &options, |_| {}).unwrap().steps.accepted
+    };
+    let file = steps(None, None);
+    let tight_rtol = steps(Some(1e-10), None);
+    let both = steps(Some(1e-10), Some(1e-10));
+    let looser_atol = steps(Some(1e-10), Some(1e-6));
+    assert!(tight_rtol > file, "{tight_rtol} vs {file}");
+    // The file's atol 1e-9 limited the rtol 1e-10 run: 1e-10 takes more steps.
+    assert!(both > tight_rtol, "{both} vs {tight_rtol}");
+    assert!(looser_atol < tight_rtol, "{looser_atol} vs {tight_rtol}");
 }
 
 #[test]

@@ -57,8 +57,13 @@ fn an_unknown_key_early_and_a_bad_preset_late_are_both_reported_in_file_order() 
             line_containing(&text, "alpah = "),
         ]
     );
-    assert!(problems[0].2.contains("unknown field `colour`"));
-    assert!(problems[1].2.contains("unknown variant `arrowhed`"));
+    assert!(problems[0].2.contains("is not a key here"), "{problems:?}");
+    assert!(
+        problems[1]
+            .2
+            .contains("got \"arrowhed\" (did you mean \"arrowhead\"?)"),
+        "{problems:?}"
+    );
 }
 
 #[test]

@@ -40,17 +40,29 @@ fn assert_contains(message: &str, parts: &[&str]) {
 #[test]
 fn unknown_key() {
     let message = load_error(&with_line("alpha = 0.6", "alpah = 0.6"));
-    assert_contains(&message, &["unknown field `alpah`", "alpha", "line"]);
+    assert_contains(
+        &message,
+        &[
+            "`params.gains.alpah` is not a key here (did you mean \"alpha\"?)",
+            "line",
+        ],
+    );
 }
 
 #[test]
 fn wrong_type() {
     let message = load_error(&with_line("v_max = 3.0", "v_max = \"fast\""));
-    assert_contains(&message, &["v_max", "invalid type", "line"]);
+    assert_contains(
+        &message,
+        &["v_max` must be a number; got the string \"fast\"", "line"],
+    );
     let message = load_error(&with_line("beta = 0.01", "beta = \"small\""));
     assert_contains(
         &message,
-        &["beta", "one number, a list with one number per boid"],
+        &[
+            "beta` must be one number for every boid, a list with one number per boid",
+            "got the string \"small\"",
+        ],
     );
 }
 
@@ -241,4 +253,224 @@ fn saved_scenarios_round_trip_exactly() {
         assert_eq!(again.model, valid.model);
         assert_eq!(again.initial_state, valid.initial_state);
     }
+}
+
+/// A two-boid flock led by boid 2, with `line` added to `[params]`.
+fn two_boids_led_by_boid_2(line: &str) -> String {
+    format!(
+        r#"[scene]
+name = "two"
+boids = [
+    {{ x = 0.0, y = 0.0, theta = 0.0, v = 0.0, omega = 0.0 }},
+    {{ x = 0.0, y = 5.0, theta = 0.0, v = 0.0, omega = 0.0 }},
+]
+[params]
+leader = 2
+obstacles = []
+{line}
+"#
+    )
+}
+
+/// The model's expanded values of one per-boid key.
+type ValuesOf = fn(&flockfield::sim::Model) -> Vec<f64>;
+
+/// The per-boid keys, the table they sit in, and the model's values of each.
+const PER_BOID_KEYS: [(&str, &str, ValuesOf); 3] = [
+    ("final_theta", "", |m| m.final_theta.clone()),
+    ("delta1", "[params.gains]\n", |m| m.delta1.clone()),
+    ("delta2", "[params.gains]\n", |m| m.delta2.clone()),
+];
+
+#[test]
+fn a_list_of_two_is_one_value_per_boid_and_the_pair_is_only_a_table() {
+    for (key, table, values_of) in PER_BOID_KEYS {
+        let listed = two_boids_led_by_boid_2(&format!("{table}{key} = [5.0, 2.5]"));
+        let model = config::parse(&listed, Path::new("two.toml")).unwrap().model;
+        assert_eq!(values_of(&model), [5.0, 2.5], "{key} as a list");
+        let pair = two_boids_led_by_boid_2(&format!(
+            "{table}{key} = {{ leader = 5.0, followers = 2.5 }}"
+        ));
+        let model = config::parse(&pair, Path::new("two.toml")).unwrap().model;
+        assert_eq!(
+            values_of(&model),
+            [2.5, 5.0],
+            "{key} as a pair: boid 2 leads"
+        );
+    }
+}
+
+#[test]
+fn a_per_boid_list_with_the_wrong_count_is_refused() {
+    for (key, line) in [
+        ("final_theta", "final_theta = 0.0"),
+        ("delta1", "delta1 = { leader = 3.0, followers = 2.0 }"),
+        ("delta2", "delta2 = { leader = 3.0, followers = 2.0 }"),
+    ] {
+        let message = load_error(&with_line(line, &format!("{key} = [5.0, 2.5]")));
+        assert_contains(
+            &message,
+            &[
+                &format!("{key}` has 2 values but the scenario has 10 boids"),
+                "exactly 10",
+            ],
+        );
+    }
+}
+
+#[test]
+fn another_flocks_slots_go_to_its_boids_in_the_listed_order() {
+    let text = include_str!("../assets/scenarios/lane-merge.toml");
+    let listed = "boids = [6, 7, 8, 9, 10]";
+    assert!(text.contains(listed), "test setup");
+    let unsorted = text.replace(listed, "boids = [8, 6, 10, 7, 9]");
+    let model = config::parse(&unsorted, Path::new("lane-merge.toml"))
+        .unwrap()
+        .model;
+    let sorted = config::parse(text, Path::new("lane-merge.toml"))
+        .unwrap()
+        .model;
+    // Flock 2 is a column led by boid 6: its followers take the slots 3, 6,
+    // 9, 12 behind it in the order the list names them.
+    for (boid, slot) in [(8, 1.0), (10, 2.0), (7, 3.0), (9, 4.0)] {
+        assert_eq!(model.offsets[boid - 1], [3.0 * slot, 0.0], "boid {boid}");
+    }
+    for (boid, slot) in [(7, 1.0), (8, 2.0), (9, 3.0), (10, 4.0)] {
+        assert_eq!(sorted.offsets[boid - 1], [3.0 * slot, 0.0], "boid {boid}");
+    }
+}
+
+#[test]
+fn every_wrongly_shaped_value_is_refused_in_words_on_the_first_line() {
+    let cases = [
+        (
+            "attraction = \"quadratic\"",
+            "attraction = 3",
+            "must be one of \"quadratic\", \"log\" (a name in quotes); got 3",
+        ),
+        (
+            "attraction = \"quadratic\"",
+            "attraction = \"cubic\"",
+            "must be one of \"log\", \"quadratic\"; got \"cubic\"",
+        ),
+        (
+            "method = \"auto\"",
+            "method = \"dopri\"",
+            "got \"dopri\" (did you mean \"dopri5\"?)",
+        ),
+        (
+            "method = \"auto\"",
+            "method = 5",
+            "must be one of \"auto\", \"dopri5\", \"rosenbrock\", \"rodas4\"",
+        ),
+        (
+            "preset = \"arrowhead\"",
+            "preset = true",
+            "must be one of \"arrowhead\", \"circle\"",
+        ),
+        (
+            "preset = \"arrowhead\"",
+            "preset = \"circle\"\nrotate = \"spin\"",
+            "must be one of \"fixed\", \"formation\", \"leader_heading\"; got \"spin\"",
+        ),
+        (
+            "beta = 0.01",
+            "beta = \"small\"",
+            "got the string \"small\"",
+        ),
+        (
+            "beta = 0.01",
+            "beta = { a = 1 }",
+            "a list with one row (a list of numbers) per boid; got a table",
+        ),
+        (
+            "beta = 0.01",
+            "beta = [[0.01], 0.01]",
+            "this list mixes numbers and rows",
+        ),
+        (
+            "alpha = 0.6",
+            "alpha = [0.6, \"x\"]",
+            "element 2 is the string \"x\"",
+        ),
+        (
+            "gamma = 0.0001",
+            "gamma = [[1e-4, true]]",
+            "element 1 is a row whose element 2 is the boolean true, not a number",
+        ),
+        (
+            "delta1 = { leader = 3.0, followers = 2.0 }",
+            "delta1 = true",
+            "or a table { leader = …, followers = … }; got the boolean true",
+        ),
+        (
+            "delta1 = { leader = 3.0, followers = 2.0 }",
+            "delta1 = { leader = 3.0 }",
+            "needs `followers` too",
+        ),
+        (
+            "delta1 = { leader = 3.0, followers = 2.0 }",
+            "delta1 = { leader = 3.0, follower = 2.0 }",
+            "has `follower`, which is not one of its two keys, `leader` and `followers`",
+        ),
+        (
+            "final_theta = 0.0",
+            "final_theta = \"north\"",
+            "got the string \"north\"",
+        ),
+        (
+            "final_theta = 0.0",
+            "final_theta = [0.0, [1.0]]",
+            "element 2 is a list",
+        ),
+        (
+            "v_max = 3.0",
+            "v_max = [3.0]",
+            "must be a number; got a list",
+        ),
+    ];
+    for (from, to, expected) in cases {
+        let message = load_error(&with_line(from, to));
+        let first_line = message.lines().next().unwrap();
+        assert_contains(first_line, &[expected, "line "]);
+        for jargon in [
+            "untagged",
+            "variant",
+            "wanted",
+            "invalid type",
+            "expected f64",
+            "struct",
+        ] {
+            assert!(!message.contains(jargon), "{jargon:?} in {message}");
+        }
+    }
+}
+
+#[test]
+fn a_file_without_obstacles_or_boids_takes_table_1s_and_says_so() {
+    let text = "[params]\nleader = 1\n";
+    let valid = config::parse(text, Path::new("short.toml")).unwrap();
+    assert_eq!(valid.model.obstacles.len(), 2);
+    assert_eq!(valid.model.boid_count, 10);
+    assert_eq!(
+        valid.defaults_taken,
+        [
+            "no `scene.boids`: using Table 1's ten boids; list the boids' start states to fly others",
+            "no `params.obstacles`: using Table 1's two disks; write `obstacles = []` for none",
+        ]
+    );
+    let written = config::parse(ARROWHEAD, Path::new("arrowhead.toml")).unwrap();
+    assert!(written.defaults_taken.is_empty());
+    // A problem with a defaulted value says it is the default.
+    let message = load_error(
+        &two_boids_led_by_boid_2("[params.gains]\nalpha = [[0.6], [0.6]]")
+            .replace("obstacles = []\n", ""),
+    );
+    assert_contains(
+        &message,
+        &[
+            "needs 2 (one per obstacle)",
+            "(no `params.obstacles`: using Table 1's two disks",
+        ],
+    );
 }

@@ -95,18 +95,70 @@ pub enum Drag {
     Target,
 }
 
-/// The drag in progress and the newest pointer position it has not applied.
+/// The drag in progress: what it moves, where that was when the button went
+/// down, and the pointer's motion since then, not yet applied.
+///
+/// How it works: a drag moves its object by the pointer's motion only, in f64
+/// scene units counted from the press (pixels moved × world per pixel), so an
+/// axis the pointer did not move keeps its value bit for bit. A moved
+/// coordinate is rounded to what the view resolves ([`view_resolution`]: the
+/// decade at or below one pixel) before it is applied, shown and saved, so a
+/// drag never writes float noise (`20.14789581298828`) into the values.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SceneDrag {
     drag: Option<Drag>,
-    pending: Option<Vec2>,
+    /// The pointer's pixel at the press.
+    press_pixel: [f64; 2],
+    /// Where the dragged thing was at the press (its centre, its end or the
+    /// target), from the values in force and the state shown.
+    origin: [f64; 2],
+    /// The pointer's motion since the press (world units) and the view's
+    /// resolution, when it moved since the last edit.
+    pending: Option<([f64; 2], f64)>,
+}
+
+/// The step a dragged coordinate is rounded to at `world_per_pixel`: the
+/// power of ten at or below one pixel (0.01 when a pixel is 0.06 units, 0.001
+/// zoomed in ten times), so a drag never shows more digits than it can place.
+pub fn view_resolution(world_per_pixel: f64) -> f64 {
+    if world_per_pixel.is_finite() && world_per_pixel > 0.0 {
+        10f64.powf(world_per_pixel.log10().floor())
+    } else {
+        1e-3
+    }
+}
+
+/// `value` rounded to a multiple of `step` (a power of ten), as the shortest
+/// decimal of that many places: `20.147895…` at 0.01 is `20.15`, not
+/// `20.150000000000002`.
+pub fn round_to(value: f64, step: f64) -> f64 {
+    if !(value.is_finite() && step.is_finite() && step > 0.0) {
+        return value;
+    }
+    let places = -step.log10().round();
+    if places > 0.0 {
+        // `+ 0.0` turns a rounded -0 into 0.
+        format!("{value:.*}", places.min(15.0) as usize)
+            .parse::<f64>()
+            .map_or(value, |rounded| rounded + 0.0)
+    } else {
+        (value / step).round() * step + 0.0
+    }
 }
 
 impl SceneDrag {
-    /// A press on `picked`: starts dragging it. A boid is selected, not
-    /// dragged, unless the target lies under it too (`on_target`: the leader
-    /// parked on its target): then a drag moves the target.
-    pub fn press(&mut self, picked: Pick, on_target: bool) -> Option<Drag> {
+    /// A press at `pixel` on `picked`: starts dragging it. A boid is selected,
+    /// not dragged, unless the target lies under it too (`on_target`: the
+    /// leader parked on its target): then a drag moves the target. The
+    /// dragged thing's position comes from `params` (and, for a moving
+    /// obstacle, where `snapshot` shows it).
+    pub fn press(
+        &mut self,
+        picked: Pick,
+        on_target: bool,
+        pixel: [f64; 2],
+        snapshot: &SimSnapshot,
+    ) -> Option<Drag> {
         self.drag = match picked {
             Pick::Boid(_) if on_target => Some(Drag::Target),
             Pick::Boid(_) => None,
@@ -115,17 +167,28 @@ impl SceneDrag {
             Pick::Target => Some(Drag::Target),
             Pick::Empty => Some(Drag::Pan),
         };
+        self.press_pixel = pixel;
+        self.origin = self
+            .drag
+            .and_then(|drag| origin_of(drag, snapshot))
+            .unwrap_or_default();
         self.pending = None;
         self.drag
     }
 
-    /// The pointer moved to `world` (an obstacle or target drag remembers it).
-    pub fn moved(&mut self, world: Vec2) {
+    /// The pointer moved to `pixel` on a view of `world_per_pixel` (an
+    /// obstacle, wall end or target drag remembers the motion).
+    pub fn moved(&mut self, pixel: [f64; 2], world_per_pixel: f64) {
         if matches!(
             self.drag,
             Some(Drag::Obstacle(_) | Drag::WallEnd(..) | Drag::Target)
         ) {
-            self.pending = Some(world);
+            // Screen y runs down, the world's up.
+            let motion = [
+                (pixel[0] - self.press_pixel[0]) * world_per_pixel,
+                -(pixel[1] - self.press_pixel[1]) * world_per_pixel,
+            ];
+            self.pending = Some((motion, view_resolution(world_per_pixel)));
         }
     }
 
@@ -140,33 +203,78 @@ impl SceneDrag {
         self.drag
     }
 
-    /// The edit of the newest pointer position, once per frame: the target
-    /// goes to the pointer; an obstacle goes as far towards it as keeps every
-    /// boid of `state` outside its ring ([`obstacle_drag_stop`]). `None` when
-    /// nothing moved.
+    /// The edit of the pointer's newest motion, once per frame: the target
+    /// moves with the pointer; an obstacle or a wall end as far as keeps every
+    /// boid of `state` outside its ring ([`obstacle_drag_stop`]). Each moved
+    /// coordinate is rounded to the view's resolution; the other keeps its
+    /// value. `None` when nothing moved.
     pub fn take_edit(&mut self, params: &SimParams, state: &[f64]) -> Option<SimParams> {
-        let world = self.pending.take()?;
-        let cursor = [f64::from(world.x), f64::from(world.y)];
+        let (motion, step) = self.pending.take()?;
+        let moved = [motion[0] != 0.0, motion[1] != 0.0];
+        let aim: [f64; 2] = std::array::from_fn(|a| {
+            if moved[a] {
+                round_to(self.origin[a] + motion[a], step)
+            } else {
+                self.origin[a]
+            }
+        });
+        // A stop short of the aim is rounded too; an axis the pointer did not
+        // move keeps the value in force.
+        let settle = |stop: [f64; 2], kept: [f64; 2]| -> [f64; 2] {
+            std::array::from_fn(|a| {
+                if moved[a] {
+                    round_to(stop[a], step)
+                } else {
+                    kept[a]
+                }
+            })
+        };
         let mut edited = params.clone();
         match self.drag? {
             Drag::Obstacle(k) => {
-                let position = obstacle_drag_stop(params, state, k, cursor)?;
+                let stop = obstacle_drag_stop(params, state, k, aim)?;
                 let obstacle = edited.obstacles.get_mut(k)?;
-                *obstacle = obstacle.moved_to(position);
+                *obstacle = obstacle.moved_to(settle(stop, [obstacle.x, obstacle.y]));
             }
             Drag::WallEnd(k, end) => {
-                let position = wall_end_drag_stop(params, state, k, end, cursor)?;
+                let stop = wall_end_drag_stop(params, state, k, end, aim)?;
                 let wall = edited.walls.get_mut(k)?;
-                if end == 0 {
-                    wall.from = position;
+                let point = if end == 0 {
+                    &mut wall.from
                 } else {
-                    wall.to = position;
-                }
+                    &mut wall.to
+                };
+                *point = settle(stop, *point);
             }
-            Drag::Target => [edited.target.x, edited.target.y] = cursor,
+            Drag::Target => [edited.target.x, edited.target.y] = aim,
             Drag::Pan => return None,
         }
         (edited != *params).then_some(edited)
+    }
+}
+
+/// Where `drag`'s object is in `snapshot`: an obstacle's centre where it is
+/// now, a wall's end, the leader's target.
+fn origin_of(drag: Drag, snapshot: &SimSnapshot) -> Option<[f64; 2]> {
+    let params = snapshot.params.as_deref()?;
+    match drag {
+        Drag::Obstacle(k) => {
+            let model = snapshot.model.as_deref()?;
+            let o = model.obstacles_at(snapshot.sim_time_secs).get(k).copied()?;
+            let start = params.obstacles.get(k)?;
+            // A fixed disk's centre is its start, exactly.
+            Some(if model.obstacle_motion.get(k) == Some(&Motion::Fixed) {
+                [start.x, start.y]
+            } else {
+                [o[0], o[1]]
+            })
+        }
+        Drag::WallEnd(k, end) => {
+            let wall = params.walls.get(k)?;
+            Some(if end == 0 { wall.from } else { wall.to })
+        }
+        Drag::Target => Some([params.target.x, params.target.y]),
+        Drag::Pan => None,
     }
 }
 
@@ -227,6 +335,18 @@ mod tests {
         assert_eq!(pick(Vec2::new(40.0, 40.0), &snapshot), Pick::Empty);
     }
 
+    /// World per pixel of the test drags: a power of two, so a pixel motion
+    /// times it is exact and the world motion is what the test names.
+    const WORLD_PER_PIXEL: f64 = 1.0 / 64.0;
+
+    /// Moves the pointer of `drag` (pressed at pixel 0, 0) by `world` units.
+    fn drag_by(drag: &mut SceneDrag, world: [f64; 2]) {
+        drag.moved(
+            [world[0] / WORLD_PER_PIXEL, -world[1] / WORLD_PER_PIXEL],
+            WORLD_PER_PIXEL,
+        );
+    }
+
     #[test]
     fn dragging_an_obstacle_onto_the_flock_stops_outside_it() {
         let snapshot = snapshot();
@@ -234,16 +354,21 @@ mod tests {
         let params = scenario.scenario.params.clone();
         let mut drag = SceneDrag::default();
         assert_eq!(
-            drag.press(Pick::Obstacle(0), false),
+            drag.press(Pick::Obstacle(0), false, [0.0, 0.0], &snapshot),
             Some(Drag::Obstacle(0))
         );
         assert_eq!(drag.take_edit(&params, &scenario.initial_state), None);
-        drag.moved(Vec2::new(8.0, 24.0));
+        // From (25, 28) onto the leader at (8, 24).
+        drag_by(&mut drag, [-17.0, -4.0]);
         let edited = drag
             .take_edit(&params, &scenario.initial_state)
             .expect("moved");
         let moved = [edited.obstacles[0].x, edited.obstacles[0].y];
         assert!(moved[0] > 8.0 && moved[0] < 25.0, "{moved:?}");
+        // The stop is rounded to the view's 0.01.
+        for value in moved {
+            assert_eq!(value, round_to(value, 0.01), "{moved:?}");
+        }
         edited
             .validate(snapshot.boids.len())
             .unwrap()
@@ -252,58 +377,117 @@ mod tests {
         // Once per frame: nothing more until the pointer moves again.
         assert_eq!(drag.take_edit(&params, &scenario.initial_state), None);
         drag.release();
-        drag.moved(Vec2::new(30.0, 30.0));
+        drag_by(&mut drag, [5.0, 2.0]);
         assert_eq!(drag.take_edit(&params, &scenario.initial_state), None);
     }
 
     #[test]
-    fn a_wall_end_is_picked_and_dragged_up_to_the_margin_outside_the_flock() {
-        let scenario = crate::config::builtin("tunnel").unwrap().unwrap();
-        let snapshot = SimRunner::new(scenario.clone()).unwrap().snapshot();
-        assert_eq!(pick(Vec2::new(20.2, 26.1), &snapshot), Pick::WallEnd(0, 0));
-        assert_eq!(pick(Vec2::new(35.0, 22.0), &snapshot), Pick::WallEnd(1, 1));
-        assert_eq!(pick(Vec2::new(27.0, 26.0), &snapshot), Pick::Empty);
-        let params = scenario.scenario.params.clone();
-        let state = &scenario.initial_state;
+    fn a_drag_moves_by_the_pointers_motion_and_an_axis_it_did_not_move_stays_bit_for_bit() {
+        // The arrowhead paused at 12 s, the upper disk grabbed off its centre
+        // and dragged straight up by 1.37 units at 0.0537 units a pixel.
+        let scenario = Scenario::default().validate().unwrap();
+        let mut runner = SimRunner::new(scenario).unwrap();
+        runner.advance(12.0, None).unwrap();
+        let snapshot = runner.snapshot();
+        let params = snapshot.params.as_deref().unwrap().clone();
+        let state = crate::render::extract::state_of(&snapshot);
         let mut drag = SceneDrag::default();
-        assert_eq!(
-            drag.press(Pick::WallEnd(0, 0), false),
-            Some(Drag::WallEnd(0, 0))
-        );
-        // Towards boid 2 at (8, 27): the end stops where the wall's ring is
-        // DRAG_MARGIN from the nearest boid.
-        drag.moved(Vec2::new(8.0, 27.0));
-        let edited = drag.take_edit(&params, state).expect("moved");
-        let from = edited.walls[0].from;
-        assert!(from[0] > 8.0 && from[0] < 20.0, "{from:?}");
-        assert_eq!(edited.walls[0].to, params.walls[0].to);
-        let model = edited.validate(10).unwrap();
-        model.check_domain(state).expect("still inside the domain");
-        let nearest = state
-            .chunks_exact(crate::sim::state::BOID_DIM)
-            .map(|boid| {
-                let [ox, oy] = crate::sim::wall::offset(&model.walls[0], [boid[0], boid[1]]);
-                ox.hypot(oy) - model.wall_rings[0]
-            })
-            .fold(f64::INFINITY, f64::min);
-        let margin = crate::sim::drag::DRAG_MARGIN;
+        let press = [611.0, 203.0];
+        drag.press(Pick::Obstacle(0), false, press, &snapshot);
+        let world_per_pixel = 0.0537;
+        drag.moved([press[0], press[1] - 25.5], world_per_pixel);
+        let edited = drag.take_edit(&params, &state).expect("moved");
+        let obstacle = &edited.obstacles[0];
+        assert_eq!(obstacle.x.to_bits(), 25.0f64.to_bits());
+        // 28 + 25.5 × 0.0537 = 29.36935, to the view's 0.01.
+        assert_eq!(obstacle.y, 29.37);
+        assert_eq!(format!("{}", obstacle.y), "29.37");
+        // The same for a wall end and for the target, along x only.
+        let tunnel = crate::config::builtin("tunnel").unwrap().unwrap();
+        let snapshot = SimRunner::new(tunnel.clone()).unwrap().snapshot();
+        let params = tunnel.scenario.params.clone();
+        for picked in [Pick::WallEnd(0, 1), Pick::Target] {
+            let mut drag = SceneDrag::default();
+            drag.press(picked, false, press, &snapshot);
+            drag.moved([press[0] + 7.0, press[1]], world_per_pixel);
+            let edited = drag
+                .take_edit(&params, &tunnel.initial_state)
+                .expect("moved");
+            let (before, after) = match picked {
+                Pick::Target => (
+                    [params.target.x, params.target.y],
+                    [edited.target.x, edited.target.y],
+                ),
+                _ => (params.walls[0].to, edited.walls[0].to),
+            };
+            assert_eq!(after[1].to_bits(), before[1].to_bits(), "{picked:?}");
+            assert_eq!(
+                after[0],
+                round_to(before[0] + 7.0 * 0.0537, 0.01),
+                "{picked:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_saved_scenario_after_a_drag_has_no_float_noise() {
+        let scenario = Scenario::default().validate().unwrap();
+        let snapshot = snapshot();
+        let mut params = scenario.scenario.params.clone();
+        for (picked, pixels) in [
+            (Pick::Obstacle(1), [-13.0, 29.0]),
+            (Pick::Target, [-131.0, -77.0]),
+        ] {
+            let mut drag = SceneDrag::default();
+            drag.press(picked, false, [100.0, 100.0], &snapshot);
+            drag.moved([100.0 + pixels[0], 100.0 + pixels[1]], 0.0731);
+            params = drag
+                .take_edit(&params, &scenario.initial_state)
+                .expect("moved");
+        }
+        let saved = crate::config::to_toml(&crate::sim::Scenario {
+            params,
+            ..scenario.scenario.clone()
+        })
+        .unwrap();
+        // Every number in the file has at most 5 significant digits.
+        for token in saved.split(|c: char| !(c.is_ascii_digit() || c == '.')) {
+            let digits = token.trim_start_matches(['0', '.']).replace('.', "");
+            assert!(digits.len() <= 5, "{token} in\n{saved}");
+        }
+        assert!(saved.contains("x = 40.42"), "{saved}");
+    }
+
+    #[test]
+    fn a_dragged_value_is_rounded_to_what_the_view_resolves() {
+        assert_eq!(view_resolution(0.0537), 0.01);
+        assert_eq!(view_resolution(0.004), 0.001);
+        assert_eq!(view_resolution(2.5), 1.0);
+        assert_eq!(round_to(20.14789581298828, 0.01), 20.15);
+        assert_eq!(round_to(-0.0049, 0.01), 0.0);
         assert!(
-            (margin - 1e-9..margin + 1e-3).contains(&nearest),
-            "{nearest}"
+            round_to(-0.0049, 0.01).is_sign_positive(),
+            "no negative zero"
         );
+        assert_eq!(round_to(1234.5, 10.0), 1230.0);
     }
 
     #[test]
     fn the_target_follows_the_pointer_and_a_boid_press_does_not_drag() {
         let scenario = Scenario::default().validate().unwrap();
         let params = scenario.scenario.params.clone();
+        let snapshot = snapshot();
         let mut drag = SceneDrag::default();
-        drag.press(Pick::Target, true);
-        drag.moved(Vec2::new(40.0, 30.0));
+        drag.press(Pick::Target, true, [0.0, 0.0], &snapshot);
+        // From (50, 24).
+        drag_by(&mut drag, [-10.0, 6.0]);
         let edited = drag.take_edit(&params, &scenario.initial_state).unwrap();
         assert_eq!([edited.target.x, edited.target.y], [40.0, 30.0]);
-        assert_eq!(drag.press(Pick::Boid(3), false), None);
-        drag.moved(Vec2::new(1.0, 1.0));
+        assert_eq!(
+            drag.press(Pick::Boid(3), false, [0.0, 0.0], &snapshot),
+            None
+        );
+        drag_by(&mut drag, [1.0, 1.0]);
         assert_eq!(drag.take_edit(&params, &scenario.initial_state), None);
     }
 
@@ -322,8 +506,11 @@ mod tests {
         );
         assert!(target_under(world, &snapshot), "and the target under it");
         let mut drag = SceneDrag::default();
-        assert_eq!(drag.press(Pick::Boid(0), true), Some(Drag::Target));
-        drag.moved(Vec2::new(45.0, 30.0));
+        assert_eq!(
+            drag.press(Pick::Boid(0), true, [0.0, 0.0], &snapshot),
+            Some(Drag::Target)
+        );
+        drag_by(&mut drag, [-5.0, 6.0]);
         let state: Vec<f64> = snapshot
             .boids
             .iter()

@@ -144,6 +144,9 @@ impl WindowState {
         let focus = FocusRequester::new(&window);
         let mut ui = UiState::default();
         ui.file_dialogs = dialogs_available();
+        for note in &scenario.defaults_taken {
+            ui.message(note.clone(), Level::Note);
+        }
         let dialog_proxy = proxy.clone();
         let dialogs = FileDialogs::new(Arc::new(move || {
             dialog_proxy.send_event(Wake).ok();
@@ -300,8 +303,8 @@ impl WindowState {
     fn pointer_moved(&mut self) {
         let size = self.size();
         self.camera.pointer_moved(self.cursor, size);
-        self.drag
-            .moved(self.camera.camera.world_from_pixel(self.cursor, size));
+        let world_per_pixel = f64::from(self.camera.camera.world_per_pixel(size.y));
+        self.drag.moved(pixel_f64(self.cursor), world_per_pixel);
         if self.drag.current().is_some() {
             self.window.request_redraw();
         }
@@ -321,7 +324,8 @@ impl WindowState {
             }
         }
         let on_target = input::target_under(world, &self.snapshot);
-        if self.drag.press(picked, on_target) == Some(Drag::Pan) {
+        let pixel = pixel_f64(self.cursor);
+        if self.drag.press(picked, on_target, pixel, &self.snapshot) == Some(Drag::Pan) {
             self.camera.begin_pan(self.cursor);
         }
     }
@@ -763,6 +767,9 @@ impl WindowState {
                 self.scene = valid.scenario.scene.clone();
                 self.window
                     .set_title(&format!("flockfield — {}", valid.scenario.scene.name));
+                for note in &valid.defaults_taken {
+                    self.ui.message(note.clone(), Level::Note);
+                }
                 self.send(SimCommand::Load(Box::new(valid.scenario)));
             }
             Err(error) => self.ui.message(error.to_string(), Level::Error),
@@ -803,4 +810,9 @@ impl WindowState {
             Err(error) => self.ui.message(error.to_string(), Level::Error),
         }
     }
+}
+
+/// A pointer position in f64 (exact: the window's pixels are f32).
+fn pixel_f64(pixel: Vec2) -> [f64; 2] {
+    [f64::from(pixel.x), f64::from(pixel.y)]
 }

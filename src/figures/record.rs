@@ -166,6 +166,7 @@ pub fn record(
         t_end_secs,
         sample_dt_secs,
         rtol: None,
+        atol: None,
         out: None,
         summary: None,
     };

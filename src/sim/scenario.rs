@@ -83,6 +83,10 @@ pub struct ValidScenario {
     pub initial_state: Vec<f64>,
     /// Its scheduled events, validated against its parameters (empty without `[[events]]`).
     pub schedule: std::sync::Arc<crate::sim::events::Schedule>,
+    /// The list-valued keys the file left out and that were taken from Table 1,
+    /// each as a sentence for the user ("no `params.obstacles`: using Table 1's
+    /// two disks; …"); empty for a file that writes them (filled by the loader).
+    pub defaults_taken: Vec<String>,
 }
 
 /// Whether `barrier` depends on any of the parameter `keys` (relative to `[params]`).
@@ -214,6 +218,7 @@ impl Scenario {
             model,
             initial_state,
             schedule: std::sync::Arc::new(schedule),
+            defaults_taken: Vec::new(),
         })
     }
 

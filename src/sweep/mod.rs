@@ -370,6 +370,7 @@ impl Sweep {
             t_end_secs: self.t_end_secs,
             sample_dt_secs: STALL_WINDOW_FRACTION * self.t_end_secs,
             rtol: None,
+            atol: None,
             out: None,
             summary: None,
         }

@@ -14,6 +14,8 @@ use std::collections::VecDeque;
 pub const INFO_SECS: f64 = 4.0;
 /// How long a refusal shows unless an edit is accepted first (s).
 pub const REFUSAL_SECS: f64 = 10.0;
+/// How long a note about the file shows (s): long enough to read a sentence.
+pub const NOTE_SECS: f64 = 12.0;
 /// Messages kept at most; the oldest goes first.
 const CAPACITY: usize = 8;
 
@@ -24,6 +26,9 @@ pub enum Level {
     Info,
     /// A refused or adjusted edit.
     Refusal,
+    /// Something the user may not expect, about the file they opened (a value
+    /// it left out, taken from Table 1): shows [`NOTE_SECS`].
+    Note,
     /// Something that failed and needs the user: stays until dismissed.
     Error,
 }
@@ -63,7 +68,8 @@ impl Messages {
 
     /// An edit was accepted: its refusals and confirmations are old news.
     pub fn edit_accepted(&mut self) {
-        self.items.retain(|message| message.level == Level::Error);
+        self.items
+            .retain(|message| matches!(message.level, Level::Error | Level::Note));
     }
 
     /// Drops what has expired by egui time `now` and stamps new messages.
@@ -76,6 +82,7 @@ impl Messages {
             match message.level {
                 Level::Info => age < INFO_SECS,
                 Level::Refusal => age < REFUSAL_SECS,
+                Level::Note => age < NOTE_SECS,
                 Level::Error => true,
             }
         });

@@ -110,6 +110,7 @@ pub fn status_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot)
         let color = match message.level {
             Level::Info => egui::Color32::from_rgb(170, 220, 170),
             Level::Refusal => egui::Color32::from_rgb(255, 200, 90),
+            Level::Note => egui::Color32::from_rgb(150, 200, 255),
             Level::Error => egui::Color32::from_rgb(255, 110, 110),
         };
         ui.horizontal(|ui| {

@@ -418,7 +418,19 @@ impl SimParams {
         let mut final_theta = expand_per_boid(&spec::FINAL_THETA, self, n, leader, &mut problems);
         let mut offsets = vec![[0.0, 0.0]; n];
         for (f, head) in flocks.iter().enumerate() {
-            let members: Vec<usize> = (0..n).filter(|i| flock_of[*i] == f).collect();
+            // Flock 1's followers in boid order; another flock's in the order
+            // its `boids` lists them (its formation's slots go in that order).
+            let members: Vec<usize> = if f == 0 {
+                (0..n).filter(|i| flock_of[*i] == 0).collect()
+            } else {
+                let mut listed = Vec::new();
+                for i in self.flocks[f - 1].boids.iter().map(|b| b.wrapping_sub(1)) {
+                    if flock_of.get(i) == Some(&f) && !listed.contains(&i) {
+                        listed.push(i);
+                    }
+                }
+                listed
+            };
             let (formation, prefix) = if f == 0 {
                 (&self.formation, "formation.".to_owned())
             } else {
