@@ -14,7 +14,8 @@ use egui_kittest::kittest::Queryable as _;
 use flockfield::render::extract::{FieldMode, Trails, ViewSettings};
 use flockfield::runner::{SimCommand, SimRunner, SimSnapshot};
 use flockfield::sim::params::PerPair;
-use flockfield::ui::timeline_ui::{shown_span, timeline_ui};
+use flockfield::ui::number::{format_difference, format_quantity};
+use flockfield::ui::timeline_ui::{bar_marks, shown_span, timeline_ui};
 use flockfield::ui::{UiAction, UiState, panel_ui};
 
 struct Window {
@@ -224,14 +225,12 @@ fn pin_keeps_a_as_the_outcome_table_compares_b_after_an_edit() {
     // The max |v| row shows both and their difference.
     let (vb, va) = (b.outcome.max_abs_v, pinned.outcome.max_abs_v);
     assert_ne!(vb, va);
-    let shown = |text: String| harness.query_all_by_label(&text).count() >= 1;
-    assert!(shown(format!("{vb:.3}")), "B's {vb:.3} is not shown");
-    assert!(shown(format!("{va:.3}")), "A's {va:.3} is not shown");
-    assert!(
-        shown(format!("{:+.3}", vb - va)),
-        "B - A {:+.3} is not shown",
-        vb - va
-    );
+    let shown = |text: &str| harness.query_all_by_label(text).count() >= 1;
+    let (b_text, a_text) = (format_quantity(vb, ""), format_quantity(va, ""));
+    let difference = format_difference(vb - va, vb.abs().max(va.abs()));
+    assert!(shown(&b_text), "B's {b_text} is not shown");
+    assert!(shown(&a_text), "A's {a_text} is not shown");
+    assert!(shown(&difference), "B - A {difference} is not shown");
     // A saved as a scenario file starts where A started, with A's values.
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("a.toml");
@@ -285,4 +284,78 @@ fn the_prediction_overlay_golden() {
             common::Kind::Scene,
         );
     }
+}
+
+#[test]
+fn recorded_time_stays_recorded_under_a_prediction_and_past_moments_are_filled() {
+    // A reset at 15 s, then 20 s of the new run under the prediction made at the reset.
+    let mut runner = live_runner(15.0);
+    assert_eq!(runner.apply(SimCommand::Reset), None);
+    let prediction = Arc::new(runner.predict_now());
+    while runner.flock().time_secs() < 20.0 {
+        runner.advance(0.05, None).unwrap();
+    }
+    let mut snapshot = runner.snapshot();
+    assert_eq!(snapshot.branch, 0, "a reset leaves no branch behind");
+    snapshot.prediction = Some(prediction.clone());
+    let marks = bar_marks(snapshot.timeline.as_ref().unwrap(), &snapshot);
+    let live_end = runner.flock().time_secs();
+    assert_eq!(marks.recorded, (0.0, live_end));
+    assert_eq!(marks.predicted, Some((live_end, prediction.end_secs)));
+    let split = marks.moments.iter().find(|m| m.name == "split").unwrap();
+    assert!(!split.predicted, "the split is in the past: {split:?}");
+    assert!((11.0..14.0).contains(&split.time_secs), "{split:?}");
+    let rejoin = marks.moments.iter().find(|m| m.name == "rejoin").unwrap();
+    assert!(
+        rejoin.predicted && rejoin.time_secs > live_end,
+        "{rejoin:?}"
+    );
+    // The bar says so on hover.
+    let split_at = split.time_secs;
+    let mut harness = harness(snapshot);
+    harness.run();
+    let bar = harness.get_by_label("timeline").rect();
+    let (start, end) = shown_span(
+        harness.state().snapshot.timeline.as_ref().unwrap(),
+        &harness.state().snapshot,
+    );
+    let x = bar.left() + ((split_at - start) / (end - start)) as f32 * bar.width();
+    harness.hover_at(egui::pos2(x, bar.center().y));
+    harness.run();
+    harness.run();
+    harness.get_by_label_contains(&format!("{split_at:.2} s: split"));
+
+    // Played on past the prediction's end: all of it recorded, nothing predicted.
+    while runner.flock().time_secs() < prediction.end_secs + 10.0 {
+        runner.advance(0.5, None).unwrap();
+    }
+    let mut snapshot = runner.snapshot();
+    snapshot.prediction = Some(prediction);
+    let marks = bar_marks(snapshot.timeline.as_ref().unwrap(), &snapshot);
+    assert_eq!(marks.predicted, None);
+    assert_eq!(marks.recorded.1, runner.flock().time_secs());
+    let names: Vec<&str> = marks.moments.iter().map(|m| m.name).collect();
+    assert_eq!(names, ["split", "rejoin", "arrival", "converged"]);
+    assert!(marks.moments.iter().all(|m| !m.predicted));
+}
+
+#[test]
+fn the_outcome_says_no_split_when_the_flock_never_splits() {
+    let mut runner = live_runner(2.0);
+    let mut params = (**runner.snapshot().params.as_ref().unwrap()).clone();
+    params.obstacles.clear();
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    let mut harness = harness(snapshot_of(&mut runner));
+    harness.run();
+    harness.get_by_label_contains("B: converged at t = ");
+    assert_eq!(
+        harness.query_all_by_label("no split").count(),
+        2,
+        "split and rejoin"
+    );
+    assert!(
+        harness.query_by_label("—").is_none(),
+        "no blank beside a converged run"
+    );
+    assert!(harness.query_by_label("min obstacle clearance").is_none());
 }

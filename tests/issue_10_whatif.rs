@@ -340,11 +340,8 @@ fn a_large_flock_predicts_under_its_budget_and_says_how_far_it_got() {
     assert_eq!(prediction.ending, Ending::Budget);
     assert!(prediction.end_secs > 0.0);
     assert!(prediction.wall < Duration::from_secs(2));
-    assert!(
-        prediction.progress_text().contains("budget ran out"),
-        "{}",
-        prediction.progress_text()
-    );
+    let text = prediction.progress_text(0.0);
+    assert!(text.contains("budget ran out"), "{text}");
     assert!(progress >= 1, "no progress was reported");
 }
 
@@ -411,4 +408,65 @@ fn lockstep_frames_keep_only_their_landing_times_and_scrub_back_exactly() {
             "frame {frame}"
         );
     }
+}
+
+#[test]
+fn a_prediction_meets_the_scheduled_events_ahead_and_lists_them() {
+    let mut runner = SimRunner::new(common::builtin("handover")).unwrap();
+    run_live(&mut runner, 107.0);
+    let prediction = runner.predict_now();
+    assert_eq!(prediction.ending, Ending::Converged);
+    let passed = &prediction.outcome.events_passed;
+    assert_eq!(passed.len(), 1, "{passed:?}");
+    assert_eq!(passed[0].time_secs, 200.0);
+    assert!(passed[0].handover);
+    let converged = prediction.outcome.converged_at.unwrap();
+    assert!(
+        converged > 200.0,
+        "converged after the handover: {converged}"
+    );
+    assert!(prediction.end_secs >= converged, "{}", prediction.end_secs);
+}
+
+#[test]
+fn the_outcome_is_told_from_the_time_shown_while_the_run_plays_on() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    run_live(&mut runner, 20.0);
+    let prediction = runner.predict_now();
+    let converged = prediction.outcome.converged_at.unwrap();
+    let text = prediction.progress_text(20.0);
+    assert!(
+        text.contains(&format!(
+            "converged at t = {converged:.1} s (in {:.1} s)",
+            converged - 20.0
+        )),
+        "{text}"
+    );
+    let later = prediction.progress_text(converged + 30.0);
+    assert!(later.contains("(reached)"), "{later}");
+}
+
+#[test]
+fn walls_have_their_tightest_approach_in_the_prediction() {
+    let mut runner = SimRunner::new(common::builtin("lane-merge")).unwrap();
+    let prediction = runner.predict_now();
+    let approach = prediction
+        .outcome
+        .wall_approach
+        .expect("lane-merge has walls");
+    assert!(
+        approach.clearance > 0.0 && approach.clearance < 2.0,
+        "{approach:?}"
+    );
+    assert!(
+        prediction.outcome.obstacle_approach.is_none(),
+        "no disks there"
+    );
+    // The same as the live run's minimum over the same span.
+    run_live(&mut runner, prediction.end_secs);
+    let live = runner.snapshot().metrics.unwrap().min_wall_clearance;
+    assert!(
+        (live - approach.clearance).abs() < 0.05,
+        "{live} vs {approach:?}"
+    );
 }

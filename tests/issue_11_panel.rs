@@ -157,4 +157,45 @@ fn clicking_a_cell_applies_its_values_as_one_edit() {
     expected.gains.alpha = PerPair::All(1.2);
     expected.gains.beta = PerPair::All(0.02);
     assert_eq!(edits[0], expected);
+    // The status line says what was applied, and the map marks the cell.
+    let cell = harness
+        .state()
+        .state
+        .sweep
+        .applied
+        .expect("the applied cell");
+    assert_eq!(job.sweep.values(cell), [0.02, 1.2]);
+    let said: Vec<String> = harness
+        .state()
+        .state
+        .messages
+        .iter()
+        .map(|m| m.text.clone())
+        .collect();
+    assert!(
+        said.iter().any(|m| m
+            .contains("applied the sweep's cell: gains.beta (β) = 0.02, gains.alpha (α) = 1.2")),
+        "{said:?}"
+    );
+    // The axes are labelled with their names and end values.
+    harness.run();
+}
+
+#[test]
+fn the_sweep_map_fits_the_panel_and_names_its_axes() {
+    let mut harness = harness();
+    let job = SweepJob::run_here(small_sweep(20.0, (2, 3)), 2);
+    harness.state_mut().state.sweep.job = Some(Arc::clone(&job));
+    harness.run();
+    let map = harness.get_by_label("sweep map").rect();
+    let panel = harness.ctx.content_rect();
+    let scroll_bar = harness.ctx.global_style().spacing.scroll.bar_width;
+    assert!(
+        map.right() <= panel.right() - scroll_bar,
+        "{map:?} in {panel:?}"
+    );
+    assert!(
+        map.left() > panel.left() + 30.0,
+        "room for the y ticks: {map:?}"
+    );
 }

@@ -431,3 +431,138 @@ fn make_leader_hands_the_lead_to_the_selected_boid() {
     let actions = std::mem::take(&mut harness.state_mut().actions);
     assert_eq!(actions, [UiAction::Sim(SimCommand::Handover(0))]);
 }
+
+/// Puts `params` in force in `runner` and shows the panel its snapshot.
+fn put_in_force(runner: &mut SimRunner, harness: &mut Harness<'_, Panel>, params: SimParams) {
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    let snapshot = runner.snapshot();
+    harness.state_mut().state.sync(&snapshot);
+    harness.state_mut().snapshot = snapshot;
+    harness.run();
+}
+
+#[test]
+fn a_number_field_is_as_wide_whatever_its_digits_and_hovers_its_exact_value() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.get_by_label("Obstacles").click();
+    harness.run();
+    let field =
+        |harness: &Harness<'_, Panel>| harness.query_all_by_label("x").next().unwrap().rect();
+    let remove =
+        |harness: &Harness<'_, Panel>| harness.query_all_by_label("remove").next().unwrap().rect();
+    let (field_before, remove_before) = (field(&harness), remove(&harness));
+    let mut params = harness.state().state.params.clone();
+    params.obstacles[0].x = 20.14789581298828;
+    params.obstacles[0].y = 28.000000000000004;
+    put_in_force(&mut runner, &mut harness, params);
+    assert_eq!(field(&harness), field_before);
+    assert_eq!(remove(&harness), remove_before, "the row keeps its width");
+    let shown = harness.query_all_by_label("x").next().unwrap().value();
+    assert_eq!(shown.as_deref(), Some("20.1479"));
+    harness.query_all_by_label("x").next().unwrap().hover();
+    harness.run();
+    harness.get_by_label_contains("obstacle 1 x = 20.14789581298828");
+}
+
+#[test]
+fn a_refused_value_is_reported_once() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    for typed in ["0", "abc"] {
+        harness.state_mut().state.messages = Default::default();
+        harness.get_by_label("α (all)").focus();
+        harness.run();
+        harness.get_by_label("α (all)").type_text(typed);
+        harness.key_press(Key::Enter);
+        for _ in 0..4 {
+            harness.run();
+        }
+        let texts: Vec<String> = harness
+            .state()
+            .state
+            .messages
+            .iter()
+            .map(|message| message.text.clone())
+            .collect();
+        assert_eq!(texts.len(), 1, "{typed}: {texts:?}");
+        assert!(texts[0].starts_with("α (all): "), "{texts:?}");
+    }
+}
+
+#[test]
+fn a_click_on_a_button_gives_the_keyboard_back_to_the_scene() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.get_by_label("Step").click();
+    harness.run();
+    harness.run();
+    assert_eq!(harness.ctx.memory(|memory| memory.focused()), None);
+    // A text field keeps it while it is typed in.
+    harness.get_by_label("α (all)").focus();
+    harness.run();
+    assert!(harness.ctx.memory(|memory| memory.focused()).is_some());
+}
+
+/// The status line alone, with the height it took.
+struct Status {
+    state: UiState,
+    snapshot: SimSnapshot,
+    height: f32,
+}
+
+#[test]
+fn the_status_line_keeps_its_height_when_messages_come_and_go_and_names_the_walls() {
+    use flockfield::ui::Level;
+    use flockfield::ui::status_ui::{status_height, status_ui};
+    let mut runner = SimRunner::new(common::builtin("lane-merge")).unwrap();
+    runner.advance(5.0, None).unwrap();
+    let snapshot = runner.snapshot();
+    let mut state = UiState::default();
+    state.sync(&snapshot);
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1280.0, 200.0))
+        .build_ui_state(
+            |ui, status: &mut Status| {
+                let response = ui
+                    .scope(|ui| status_ui(ui, &mut status.state, &status.snapshot))
+                    .response;
+                status.height = response.rect.height();
+            },
+            Status {
+                state,
+                snapshot,
+                height: 0.0,
+            },
+        );
+    harness.run();
+    let bare = harness.state().height;
+    assert!(bare <= status_height(&harness.ctx.global_style()), "{bare}");
+    // Walls have their clearance; a scene without disks shows no "obstacle —".
+    let now = harness.get_by_label_contains("clearance now: ");
+    let text = now.value().unwrap_or_default();
+    assert!(
+        text.contains("wall 0.") && text.contains("boid 0."),
+        "{text}"
+    );
+    assert!(!text.contains("obstacle"), "{text}");
+    harness.get_by_label_contains("min since reset: wall");
+    for (text, level) in [
+        ("saved scenario.toml", Level::Info),
+        ("a refusal\nwith a second line", Level::Refusal),
+        (
+            "bad.toml: line 3: `x` must be a number; got the string \"a\"",
+            Level::Error,
+        ),
+    ] {
+        harness.state_mut().state.message(text, level);
+        harness.run();
+        assert_eq!(harness.state().height, bare, "{text}");
+    }
+    harness.state_mut().state.messages = Default::default();
+    harness.run();
+    assert_eq!(harness.state().height, bare);
+}

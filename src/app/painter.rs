@@ -87,8 +87,12 @@ impl Painter {
         let mut scene_points = egui::Rect::NOTHING;
         let output = self.egui_ctx.run_ui(raw_input, |ui| {
             if chrome.status {
-                egui::Panel::bottom("status")
-                    .show(ui, |ui| ui::status_ui::status_ui(ui, state, snapshot));
+                // A fixed height: the scene does not move when a message comes or goes.
+                let mut status = egui::Panel::bottom("status").resizable(false);
+                if !ui::status_ui::unfolded(state) {
+                    status = status.exact_size(ui::status_ui::status_height(ui.style()));
+                }
+                status.show(ui, |ui| ui::status_ui::status_ui(ui, state, snapshot));
             }
             if chrome.timeline {
                 egui::Panel::bottom("timeline").show(ui, |ui| {

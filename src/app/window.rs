@@ -515,13 +515,17 @@ impl WindowState {
                 aspect,
             ),
         };
+        // The colour bar and the legend go inside the part no panel covers.
         let view = if self.presentation {
             extract::ViewSettings {
                 colorbar: false,
                 ..self.ui.view.clone()
             }
         } else {
-            self.ui.view.clone()
+            extract::ViewSettings {
+                chrome_area: Some(self.scene_rect),
+                ..self.ui.view.clone()
+            }
         };
         let mut frame = extract::extract(
             &self.snapshot,
@@ -726,7 +730,10 @@ impl WindowState {
             jobs,
             Box::new(move || window.request_redraw()),
         ) {
-            Ok(job) => self.ui.sweep.job = Some(job),
+            Ok(job) => {
+                self.ui.sweep.job = Some(job);
+                self.ui.sweep.applied = None;
+            }
             Err(error) => self
                 .ui
                 .message(format!("cannot start the sweep: {error}"), Level::Error),

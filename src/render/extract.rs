@@ -99,6 +99,10 @@ pub struct ViewSettings {
     pub timestamp_offset_secs: f64,
     /// A legend at the bottom left.
     pub legend: bool,
+    /// The part of the target left visible by the window's panels (pixels):
+    /// the colour bar and the legend are laid out inside it. `None`: the
+    /// whole target (headless frames and videos).
+    pub chrome_area: Option<ScreenRect>,
 }
 
 /// The look of a frame.
@@ -168,6 +172,7 @@ impl Default for ViewSettings {
             timestamp: false,
             timestamp_offset_secs: 0.0,
             legend: false,
+            chrome_area: None,
         }
     }
 }
@@ -885,14 +890,16 @@ pub fn extract(
             backdrop: Some(linear_rgba(palette.label_backdrop, 0.55)),
         });
     }
+    let area = view.chrome_area.unwrap_or(ScreenRect::full(size));
     if view.legend {
-        legend(shapes, texts, size, &palette, n);
+        legend(shapes, texts, size, area, &palette, n);
     }
     if view.colorbar && frame.field_key.is_some() {
         colorbar(
             shapes,
             texts,
             size,
+            area,
             [low, high],
             view.effective_colormap(),
             &palette,
@@ -1158,7 +1165,7 @@ pub fn text_pixels(height: f32) -> f32 {
 /// margin, the bar, its ticks and the widest label it can have.
 pub fn colorbar_inset(size: Vec2) -> f32 {
     let px = text_pixels(size.y);
-    let layout = ColorbarLayout::new(size);
+    let layout = ColorbarLayout::new(size, ScreenRect::full(size));
     layout.margin + layout.bar_width + layout.tick + layout.gap + text::measure("1e-10", px)
 }
 
@@ -1174,7 +1181,8 @@ struct ColorbarLayout {
 }
 
 impl ColorbarLayout {
-    fn new(size: Vec2) -> Self {
+    /// The layout on a `size` target, inside `area` (its top and bottom).
+    fn new(size: Vec2, area: ScreenRect) -> Self {
         let px = text_pixels(size.y);
         Self {
             px,
@@ -1182,8 +1190,8 @@ impl ColorbarLayout {
             bar_width: (0.8 * px).round(),
             tick: (0.35 * px).round(),
             gap: (0.3 * px).round(),
-            top: (2.4 * px).round(),
-            bottom: size.y - (1.4 * px).round(),
+            top: area.min.y + (2.4 * px).round(),
+            bottom: area.max.y - (1.4 * px).round(),
         }
     }
 }
@@ -1230,14 +1238,15 @@ fn colorbar(
     shapes: &mut Vec<ShapeInstance>,
     texts: &mut Vec<TextRun>,
     size: Vec2,
+    area: ScreenRect,
     [low, high]: [f32; 2],
     colormap: Colormap,
     palette: &Palette,
     title: String,
 ) {
-    let layout = ColorbarLayout::new(size);
+    let layout = ColorbarLayout::new(size, area);
     let pixel = ShapeInstance::in_pixels;
-    let right = size.x - layout.margin;
+    let right = area.max.x - layout.margin;
     let bar_center = Vec2::new(
         right - 0.5 * layout.bar_width,
         0.5 * (layout.top + layout.bottom),
@@ -1286,7 +1295,7 @@ fn colorbar(
     texts.push(TextRun {
         text: title,
         px: layout.px,
-        at: [right, (1.1 * layout.px).round()],
+        at: [right, area.min.y + (1.1 * layout.px).round()],
         align: Align::Right,
         color: text_color,
         backdrop,
@@ -1298,6 +1307,7 @@ fn legend(
     shapes: &mut Vec<ShapeInstance>,
     texts: &mut Vec<TextRun>,
     size: Vec2,
+    area: ScreenRect,
     palette: &Palette,
     boid_count: usize,
 ) {
@@ -1321,8 +1331,8 @@ fn legend(
         rows.drain(1..3);
     }
     let line = (1.5 * px).round();
-    let left = (0.6 * px).round();
-    let bottom = size.y - (0.6 * px).round();
+    let left = area.min.x + (0.6 * px).round();
+    let bottom = area.max.y - (0.6 * px).round();
     let width = rows
         .iter()
         .map(|(_, name, _)| text::measure(name, px))

@@ -556,6 +556,9 @@ impl SimRunner {
     fn restart_with(&mut self, flock: Flock) {
         self.flock = flock;
         self.manoeuvre = None;
+        // A new run: the old run's branches are gone with its history.
+        self.branch = 0;
+        self.branch_time_secs = 0.0;
         self.generation += 1;
         self.step_index = 0;
         self.error = None;
@@ -704,7 +707,11 @@ impl SimRunner {
             scenario_params: Some(self.scenario_params.clone()),
             clearance: {
                 let (obstacle, boid) = flock.clearances();
-                Clearance { obstacle, boid }
+                Clearance {
+                    obstacle,
+                    wall: flock.wall_clearance(),
+                    boid,
+                }
             },
             scenario_name: self.scenario.scenario.scene.name.clone(),
             metrics: Some(flock.metrics().clone()),

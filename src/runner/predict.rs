@@ -71,7 +71,7 @@ pub enum Ending {
     Cancelled,
 }
 
-/// The tightest approach of a boid to an obstacle or to another boid.
+/// The tightest approach of a boid to an obstacle, a wall or another boid.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Approach {
     /// The clearance (distance − ring).
@@ -80,7 +80,7 @@ pub struct Approach {
     pub time_secs: f64,
     /// The boid (0-based).
     pub boid: usize,
-    /// The obstacle or the other boid (0-based).
+    /// The obstacle, the wall or the other boid (0-based).
     pub other: usize,
     /// Where the boid was.
     pub position: [f64; 2],
@@ -136,6 +136,10 @@ pub struct Outcome {
     pub moments: Moments,
     /// Tightest approach to an obstacle.
     pub obstacle_approach: Option<Approach>,
+    /// The tightest approach of a boid to a wall (clearance to its ring).
+    pub wall_approach: Option<Approach>,
+    /// The scheduled events applied in the predicted future, in order.
+    pub events_passed: Vec<crate::sim::AppliedEvent>,
     /// Tightest approach between two boids.
     pub boid_approach: Option<Approach>,
     /// Which way each boid passes the obstacles.
@@ -233,23 +237,47 @@ impl Prediction {
     /// A line about how far it got: `converged 41.2 s ahead`, `predicting…
     /// 120.0 s ahead so far (850 ms, 9000 steps)`. Final ones leave the wall
     /// time to [`Prediction::cost_text`] (it differs run to run).
-    pub fn progress_text(&self) -> String {
+    pub fn progress_text(&self, now_secs: f64) -> String {
         let span = self.end_secs - self.start_secs;
+        // Times are absolute, and "from now" is measured from the live time
+        // `now_secs`, so the text stays true while the run plays on.
+        let from_now = |t: f64| {
+            if t <= now_secs {
+                "reached".to_owned()
+            } else {
+                format!("in {:.1} s", t - now_secs)
+            }
+        };
         match &self.ending {
             Ending::Running => format!(
-                "predicting… {span:.1} s ahead so far ({})",
+                "predicting… to t = {:.1} s so far ({})",
+                self.end_secs,
                 self.cost_text()
             ),
             Ending::Converged => match self.outcome.converged_at {
                 Some(t) if t < self.start_secs => {
                     format!("already converged (since t = {t:.1} s)")
                 }
-                Some(t) => format!("converged {:.1} s ahead", t - self.start_secs),
-                None => format!("converged {span:.1} s ahead"),
+                Some(t) => format!("converged at t = {t:.1} s ({})", from_now(t)),
+                None => format!(
+                    "converged by t = {:.1} s ({})",
+                    self.end_secs,
+                    from_now(self.end_secs)
+                ),
             },
-            Ending::Horizon => format!("not converged within the horizon ({span:.0} s)"),
-            Ending::Budget => format!("the time budget ran out {span:.1} s ahead"),
-            Ending::Error(message) => format!("stops {span:.1} s ahead: {message}"),
+            Ending::Horizon => format!(
+                "not converged within the horizon ({span:.0} s, to t = {:.1} s)",
+                self.end_secs
+            ),
+            Ending::Budget => format!(
+                "the time budget ran out at t = {:.1} s ({span:.1} s ahead of its start)",
+                self.end_secs
+            ),
+            Ending::Error(message) => format!(
+                "stops at t = {:.1} s ({}): {message}",
+                self.end_secs,
+                from_now(self.end_secs)
+            ),
             Ending::Cancelled => "replaced by a newer prediction".to_owned(),
         }
     }
@@ -286,6 +314,8 @@ pub fn predict(
             converged_at: None,
             moments: Moments::default(),
             obstacle_approach: None,
+            wall_approach: None,
+            events_passed: Vec::new(),
             boid_approach: None,
             passages: Vec::new(),
             max_abs_v: 0.0,
@@ -314,9 +344,21 @@ pub fn predict(
     }
     let horizon_end = start_secs + request.horizon_secs;
     let mut sampler = Sampler::new(start_secs);
-    sampler.sample(&flock, &mut prediction, flock.model());
+    sampler.sample(&flock, &mut prediction);
+    note_step(&mut prediction.outcome, &flock);
     let mut last_progress = Instant::now();
     let mut converged_until: Option<f64> = None;
+    // A prediction meets every scheduled event ahead, and the convergence after the last.
+    let checkpoint = &request.checkpoint;
+    let last_event_secs = checkpoint
+        .schedule
+        .events
+        .get(checkpoint.events_done..)
+        .unwrap_or_default()
+        .iter()
+        .map(|event| event.at_secs)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let events_before = flock.applied_events().len();
     let ending = loop {
         if cancelled() {
             break Ending::Cancelled;
@@ -336,20 +378,27 @@ pub fn predict(
             break Ending::Error(error.to_string());
         }
         prediction.steps += 1;
+        note_step(&mut prediction.outcome, &flock);
         if converged_until.is_none()
+            && flock.time_secs() > last_event_secs
             && let Some(since) = flock.metrics().converged_since
         {
-            converged_until = Some(since + AFTER_CONVERGENCE_SECS);
+            converged_until = Some(since.max(last_event_secs) + AFTER_CONVERGENCE_SECS);
         }
-        sampler.sample(&flock, &mut prediction, flock.model());
+        sampler.sample(&flock, &mut prediction);
         if last_progress.elapsed() >= PROGRESS_EVERY {
             last_progress = Instant::now();
             finish(&mut prediction, &flock, &moments_before, started);
             progress(&prediction);
         }
     };
-    sampler.sample_now(&flock, &mut prediction, flock.model());
+    sampler.sample_now(&flock, &mut prediction);
     finish(&mut prediction, &flock, &moments_before, started);
+    prediction.outcome.events_passed = flock
+        .applied_events()
+        .get(events_before..)
+        .unwrap_or_default()
+        .to_vec();
     prediction.outcome.stall = match ending {
         Ending::Horizon | Ending::Budget => stall_of(&flock, flock.model(), &prediction),
         _ => None,
@@ -391,14 +440,14 @@ impl Sampler {
         }
     }
 
-    fn sample(&mut self, flock: &Flock, prediction: &mut Prediction, model: &Model) {
+    fn sample(&mut self, flock: &Flock, prediction: &mut Prediction) {
         if flock.time_secs() >= self.next_secs {
-            self.sample_now(flock, prediction, model);
+            self.sample_now(flock, prediction);
             self.next_secs = flock.time_secs() + SAMPLE_SECS;
         }
     }
 
-    fn sample_now(&mut self, flock: &Flock, prediction: &mut Prediction, model: &Model) {
+    fn sample_now(&mut self, flock: &Flock, prediction: &mut Prediction) {
         let state = flock.state();
         let evaluation = flock.evaluation();
         let t = flock.time_secs();
@@ -414,13 +463,10 @@ impl Sampler {
             .series
             .formation_error
             .push(flock.metrics().formation_error);
-        let outcome = &mut prediction.outcome;
         for (i, boid) in state.chunks_exact(BOID_DIM).enumerate() {
             if let Some(path) = prediction.paths.get_mut(i) {
                 path.push([boid[X] as f32, boid[Y] as f32]);
             }
-            outcome.max_abs_v = outcome.max_abs_v.max(boid[V].abs());
-            outcome.max_abs_omega = outcome.max_abs_omega.max(boid[OMEGA].abs());
             if let Some(series) = prediction.series.boids.get_mut(i) {
                 let sigma = evaluation.sigma.get(i).copied().unwrap_or(f64::NAN);
                 let eta = evaluation.eta.get(i).copied().unwrap_or(f64::NAN);
@@ -433,8 +479,19 @@ impl Sampler {
                 }
             }
         }
-        note_approaches(outcome, model, state, t);
     }
+}
+
+/// Notes the extremes of an accepted step's end state: the tightest
+/// approaches and the largest speeds (every step, not only the samples).
+fn note_step(outcome: &mut Outcome, flock: &Flock) {
+    let model = flock.model();
+    let state = flock.state();
+    for boid in state.chunks_exact(BOID_DIM).take(model.boid_count) {
+        outcome.max_abs_v = outcome.max_abs_v.max(boid[V].abs());
+        outcome.max_abs_omega = outcome.max_abs_omega.max(boid[OMEGA].abs());
+    }
+    note_approaches(outcome, model, state, flock.time_secs());
 }
 
 /// Keeps the approach of boid `boid` (at `state`) to `other` if it is the tightest yet.
@@ -469,6 +526,20 @@ fn note_approaches(outcome: &mut Outcome, model: &Model, state: &[f64], t: f64) 
         for (k, (obstacle, ring)) in obstacles.iter().zip(&model.obstacle_rings).enumerate() {
             let clearance = (boid[X] - obstacle[0]).hypot(boid[Y] - obstacle[1]) - ring;
             tighter(&mut outcome.obstacle_approach, clearance, t, i, k, boid);
+        }
+    }
+    let walls = model.walls_at(t);
+    for (i, boid) in boids.iter().enumerate() {
+        for (k, (wall, ring)) in walls.iter().zip(&model.wall_rings).enumerate() {
+            let [ox, oy] = crate::sim::wall::offset(wall, [boid[X], boid[Y]]);
+            tighter(
+                &mut outcome.wall_approach,
+                ox.hypot(oy) - ring,
+                t,
+                i,
+                k,
+                boid,
+            );
         }
     }
     let two_rv = 2.0 * model.protective_radius;
@@ -518,6 +589,13 @@ fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Sta
         let m = model.obstacle_count();
         obstacles += model.alpha.get(lead * m + k).copied().unwrap_or(0.0) / w;
     }
+    let walls_now = model.walls_at(flock.time_secs());
+    let w = model.wall_count();
+    for (k, (wall, ring)) in walls_now.iter().zip(&model.wall_rings).enumerate() {
+        let [ox, oy] = crate::sim::wall::offset(wall, [leader[X], leader[Y]]);
+        let barrier = 0.5 * (ox * ox + oy * oy - ring * ring);
+        obstacles += model.alpha_wall.get(lead * w + k).copied().unwrap_or(0.0) / barrier;
+    }
     let two_rv2 = 4.0 * model.protective_radius * model.protective_radius;
     let mut boids = 0.0;
     for j in (0..model.boid_count).filter(|&j| j != lead) {
@@ -532,7 +610,13 @@ fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Sta
     let terms = [
         (format!("the attraction H_N,{l}"), attraction),
         (
-            format!("the obstacle term G_{l} Σ_k α_{l}k/W_{l}k"),
+            if w == 0 {
+                format!("the obstacle term G_{l} Σ_k α_{l}k/W_{l}k")
+            } else {
+                format!(
+                    "the obstacle and wall term G_{l} (Σ_k α_{l}k/W_{l}k + Σ_k α_wall,{l}k/W_{l}k)"
+                )
+            },
             g * obstacles,
         ),
         (format!("the boid term G_{l} Σ_j β_{l}j/V_{l}j"), g * boids),

@@ -33,6 +33,8 @@ pub struct BoidSnapshot {
 pub struct Clearance {
     /// Centre distance − (ro + r_v), over boids and obstacles.
     pub obstacle: f64,
+    /// Distance to the segment − (half thickness + r_v), over boids and walls.
+    pub wall: f64,
     /// Distance − 2 r_v, over pairs of boids.
     pub boid: f64,
 }
@@ -41,6 +43,7 @@ impl Default for Clearance {
     fn default() -> Self {
         Self {
             obstacle: f64::INFINITY,
+            wall: f64::INFINITY,
             boid: f64::INFINITY,
         }
     }

@@ -451,6 +451,12 @@ impl Flock {
         (evaluation.min_obstacle_clearance, boid)
     }
 
+    /// The smallest wall clearance now: distance to the segment − (half
+    /// thickness + r_v) (∞ without walls).
+    pub fn wall_clearance(&self) -> f64 {
+        self.integrator.workspace().min_wall_clearance
+    }
+
     /// L at the current state.
     pub fn lyapunov(&self) -> f64 {
         self.integrator.workspace().lyapunov

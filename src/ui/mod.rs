@@ -192,6 +192,13 @@ impl UiState {
             self.params = (**params).clone();
             self.synced = Some(params.clone());
         }
+        if snapshot.scenario_name != self.synced_scenario && !self.synced_scenario.is_empty() {
+            // Another scenario: its leader is selected, and a boid's field is its leader's.
+            self.selected = snapshot.leader();
+            if matches!(self.view.field, crate::render::extract::FieldMode::Boid(_)) {
+                self.view.field = crate::render::extract::FieldMode::Boid(self.selected);
+            }
+        }
         self.synced_generation = snapshot.generation;
         self.synced_scenario.clone_from(&snapshot.scenario_name);
         self.selected = self.selected.min(snapshot.boids.len().saturating_sub(1));
@@ -295,7 +302,22 @@ pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) 
             .unwrap_or_default();
         plots_ui::plots_ui(ui, state, snapshot.prediction.as_deref(), &marks);
     });
+    release_button_focus(ui);
     actions
+}
+
+/// After a click, the keyboard goes back to the scene unless a text field
+/// took it: a button that kept the focus would take Space (egui presses a
+/// focused button with it) instead of play/pause. Tab still moves the focus
+/// through the panel (that is no click).
+fn release_button_focus(ui: &egui::Ui) {
+    let clicked = ui.input(|input| input.pointer.any_released());
+    if clicked
+        && !ui.ctx().egui_wants_keyboard_input()
+        && let Some(id) = ui.memory(|memory| memory.focused())
+    {
+        ui.memory_mut(|memory| memory.surrender_focus(id));
+    }
 }
 
 /// Ctrl+Z undoes, Ctrl+Shift+Z (or Ctrl+Y) redoes, unless a text field has

@@ -1,8 +1,11 @@
 //! The panel's number field: a drag value that applies a dragged value live
 //! (within the panel's range) and a typed value on commit (Enter or leaving
 //! the field; Escape restores the value in force), checked against the model's
-//! rule instead of being clamped. It shows the value in force with enough
-//! digits to tell it, or `mixed` when a shared value differs between boids.
+//! rule instead of being clamped. It shows the value in force in a field of
+//! fixed width (seven characters; the exact value on hover and while typing),
+//! or `mixed` when a shared value differs between boids. This module also
+//! holds the one formatter of every number a person reads
+//! ([`format_significant`] and its wrappers).
 //!
 //! How it works: egui's `DragValue` with `update_while_editing(false)` reports
 //! a typed value only on commit; [`number_field`] intercepts every value egui
@@ -37,9 +40,36 @@ pub struct NumberEdit {
     pub refused: Option<String>,
 }
 
-/// The value as the panel shows it: the shortest text that reads back to it,
-/// in scientific notation below 1e-3 and from 1e6 on.
-pub fn format_number(value: f64) -> String {
+/// Characters a number in the panel shows at most, where three significant
+/// digits fit in them (`20.1479`, `1.23e-4`): the field's width never depends
+/// on a value's digits.
+pub const SHOWN_CHARS: usize = 7;
+
+/// The width of a number field (points): the widest text of [`SHOWN_CHARS`]
+/// characters a value can show, in the field's font, and its padding.
+pub fn number_field_width(ui: &egui::Ui) -> f32 {
+    let font = ui.style().drag_value_text_style.resolve(ui.style());
+    let widest = ["8888888", "-888.88", "-8.8e-8"]
+        .into_iter()
+        .map(|text| {
+            ui.fonts_mut(|fonts| {
+                fonts
+                    .layout_no_wrap(text.to_owned(), font.clone(), egui::Color32::WHITE)
+                    .size()
+                    .x
+            })
+        })
+        .fold(0.0, f32::max);
+    widest + 2.0 * ui.spacing().button_padding.x
+}
+
+/// Significant digits of a reading (the status line, the what-if table).
+pub const READING_DIGITS: usize = 4;
+
+/// The shortest text that reads back to `value` exactly (what a file holds,
+/// what a field being edited shows, the tooltip of a rounded number), in
+/// scientific notation below 1e-3 and from 1e6 on.
+pub fn format_exact(value: f64) -> String {
     let magnitude = value.abs();
     if value == 0.0 {
         "0".to_owned()
@@ -47,6 +77,88 @@ pub fn format_number(value: f64) -> String {
         format!("{value:e}")
     } else {
         format!("{value}")
+    }
+}
+
+/// `value` to `digits` significant digits (at least 1), the one formatter of
+/// every number a person reads: trailing zeros dropped, never `-0`,
+/// scientific below 1e-3 and from 1e6 on, `—` when it is not finite.
+pub fn format_significant(value: f64, digits: usize) -> String {
+    let digits = digits.max(1);
+    if !value.is_finite() {
+        return "—".to_owned();
+    }
+    let magnitude = value.abs();
+    // What the digits round it to: a value that rounds to 0 is 0.
+    let text = if magnitude == 0.0 {
+        return "0".to_owned();
+    } else if !(1e-3..1e6).contains(&magnitude) {
+        let text = format!("{value:.*e}", digits - 1);
+        match text.split_once('e') {
+            Some((mantissa, exponent)) => format!("{}e{exponent}", trim_zeros(mantissa)),
+            None => text,
+        }
+    } else {
+        let decimals = (digits as i32 - 1 - magnitude.log10().floor() as i32).max(0) as usize;
+        trim_zeros(&format!("{value:.decimals$}")).to_owned()
+    };
+    if text
+        .trim_start_matches('-')
+        .trim_start_matches(['0', '.'])
+        .is_empty()
+    {
+        "0".to_owned()
+    } else {
+        text
+    }
+}
+
+/// "2.500" → "2.5", "3.000" → "3"; text without a point is kept.
+fn trim_zeros(text: &str) -> &str {
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        text
+    }
+}
+
+/// The value as a number field shows it: as many significant digits (6 down to
+/// 3) as fit in [`SHOWN_CHARS`]; the exact value is in the field's tooltip and
+/// in the text a click opens for editing.
+pub fn format_number(value: f64) -> String {
+    (3..=6)
+        .rev()
+        .map(|digits| format_significant(value, digits))
+        .find(|text| text.chars().count() <= SHOWN_CHARS)
+        .unwrap_or_else(|| format_significant(value, 3))
+}
+
+/// A reading with its unit: "0.0553 s", "0.218" ([`READING_DIGITS`]).
+pub fn format_quantity(value: f64, unit: &str) -> String {
+    let number = format_significant(value, READING_DIGITS);
+    if unit.is_empty() || number == "—" {
+        number
+    } else {
+        format!("{number} {unit}")
+    }
+}
+
+/// A difference B − A: "+0.012", "-1.5", or "0" when it rounds to nothing at
+/// [`READING_DIGITS`] relative to `scale` (the larger of B and A): never
+/// `-0.000` or `+0.000`.
+pub fn format_difference(difference: f64, scale: f64) -> String {
+    if !difference.is_finite() {
+        return "—".to_owned();
+    }
+    let resolution = scale.abs() * 10f64.powi(-(READING_DIGITS as i32));
+    if difference == 0.0 || difference.abs() < 0.5 * resolution {
+        return "0".to_owned();
+    }
+    let text = format_significant(difference.abs(), READING_DIGITS);
+    if difference > 0.0 {
+        format!("+{text}")
+    } else {
+        format!("-{text}")
     }
 }
 
@@ -76,7 +188,15 @@ pub fn number_field(
     let attempted: Cell<Option<f64>> = Cell::new(None);
     let unparsed: RefCell<Option<String>> = RefCell::new(None);
     let mixed = rule.mixed;
-    let response = ui.add(
+    // The field being typed in shows the exact value; at rest it shows the
+    // value rounded to its width (the exact one on hover).
+    let editing = {
+        let id = ui.next_auto_id();
+        ui.memory(|memory| memory.has_focus(id))
+    };
+    let (width, height) = (number_field_width(ui), ui.spacing().interact_size.y);
+    let response = ui.add_sized(
+        [width, height],
         egui::DragValue::from_get_set(|set| {
             if let Some(new) = set {
                 attempted.set(Some(new));
@@ -85,9 +205,12 @@ pub fn number_field(
         })
         .speed(drag_speed(rule.drag, old))
         .update_while_editing(false)
+        .min_size(egui::vec2(width, height))
         .custom_formatter(move |shown, _| {
             if mixed {
                 "mixed".to_owned()
+            } else if editing {
+                format_exact(shown)
             } else {
                 format_number(shown)
             }
@@ -123,7 +246,7 @@ pub fn number_field(
         edit.refused = Some(format!(
             "{}: `{text}` is not a number; kept {}",
             rule.name,
-            format_number(old)
+            format_exact(old)
         ));
     }
     if let Some(new) = attempted.get() {
@@ -138,13 +261,41 @@ pub fn number_field(
             edit.refused = Some(format!(
                 "{}: {} is not allowed (it must be {}); kept {}",
                 rule.name,
-                format_number(new),
+                format_exact(new),
                 rule.valid.describe(),
-                format_number(old)
+                format_exact(old)
             ));
         }
     }
+    let typed = !(response.dragged() || response.drag_stopped());
+    if typed && once_per_commit(ui, response.id, &edit, attempted.get()) {
+        edit = NumberEdit::default();
+    }
+    let response = if !mixed && !editing && format_number(old) != format_exact(old) {
+        response.on_hover_text(format!("{} = {}", rule.name, format_exact(old)))
+    } else {
+        response
+    };
     (response, edit)
+}
+
+/// Whether this typed commit repeats the one of the pass before: egui 0.37's
+/// `DragValue` applies the typed text when Enter takes the focus away and
+/// again in the next pass (its "lost focus last frame" path), which showed
+/// every refusal twice. The repeat is dropped here.
+fn once_per_commit(ui: &egui::Ui, id: egui::Id, edit: &NumberEdit, attempted: Option<f64>) -> bool {
+    let key = match (&edit.refused, attempted) {
+        (Some(refused), _) => refused.clone(),
+        (None, Some(value)) => format!("{:x}", value.to_bits()),
+        (None, None) => return false,
+    };
+    let pass = ui.ctx().cumulative_pass_nr();
+    let memory = id.with("committed");
+    let repeat = ui
+        .data(|data| data.get_temp::<(String, u64)>(memory))
+        .is_some_and(|(last, at)| last == key && pass <= at + 1);
+    ui.data_mut(|data| data.insert_temp(memory, (key, pass)));
+    repeat
 }
 
 /// A label and a number field named by it (the label is also its accessible name).
@@ -164,6 +315,36 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_field_shows_at_most_seven_characters_and_its_edit_the_exact_value() {
+        assert_eq!(format_number(20.14789581298828), "20.1479");
+        assert_eq!(format_number(49.91901397705078), "49.919");
+        assert_eq!(format_number(0.1 + 0.2), "0.3");
+        assert_eq!(format_number(2.819077862357725), "2.81908");
+        assert_eq!(format_number(-0.000123456), "-1.23e-4");
+        assert_eq!(format_number(123_456.789), "123457");
+        for value in [20.14789581298828, 0.1 + 0.2, 7.0 / 3.0, -1e-9, 6.02e23] {
+            assert!(
+                format_number(value).chars().count() <= SHOWN_CHARS,
+                "{value}"
+            );
+            assert_eq!(parse_number(&format_exact(value)), Some(value), "{value}");
+        }
+    }
+
+    #[test]
+    fn readings_have_significant_digits_units_and_no_negative_zero() {
+        assert_eq!(format_quantity(0.05531390427382134, "s"), "0.05531 s");
+        assert_eq!(format_quantity(44.4417, "s"), "44.44 s");
+        assert_eq!(format_quantity(f64::NAN, "s"), "—");
+        assert_eq!(format_significant(-0.00004, 1), "-4e-5");
+        assert_eq!(format_significant(-1e-20, 3), "-1e-20");
+        assert_eq!(format_difference(-1e-9, 44.0), "0");
+        assert_eq!(format_difference(0.0, 0.0), "0");
+        assert_eq!(format_difference(0.012, 0.25), "+0.012");
+        assert_eq!(format_difference(-1.5, 100.0), "-1.5");
+    }
+
+    #[test]
     fn numbers_show_enough_digits_to_tell_the_value() {
         assert_eq!(format_number(0.6), "0.6");
         assert_eq!(format_number(0.0001), "1e-4");
@@ -175,7 +356,7 @@ mod tests {
         assert_eq!(format_number(0.0), "0");
         assert_eq!(format_number(-2.5), "-2.5");
         for value in [0.6, 1e-6, 0.1 + 0.2, 123_456.789, 7.0 / 3.0] {
-            assert_eq!(parse_number(&format_number(value)), Some(value), "{value}");
+            assert_eq!(parse_number(&format_exact(value)), Some(value), "{value}");
         }
     }
 

@@ -612,25 +612,35 @@ pub fn body_and_integrator_ui(ui: &mut egui::Ui, state: &mut UiState) {
     }
 }
 
-/// Number fields in a row, each followed by its short label ("x", "h",
-/// "target x") and named in full ("obstacle 2 x") for screen readers, tests
-/// and refusal messages; refusals go to `notes`.
+/// Number fields in a row, each after its short label ("x", "h", "target x";
+/// "from x" then "y" for "from y": a field shares the words before its last
+/// with the one before it) and named in full ("obstacle 2 x", "wall 1 from
+/// y") for screen readers, tests and refusal messages; refusals go to `notes`.
 fn short_labelled_fields<'v>(
     ui: &mut egui::Ui,
     owner: &str,
     fields: impl IntoIterator<Item = (&'static str, &'v mut f64, Validity, &'v RangeInclusive<f64>)>,
     notes: &mut Vec<String>,
 ) {
+    let mut previous: Option<&str> = None;
     for (axis, value, valid, drag) in fields {
         let name = format!("{owner} {axis}");
+        let prefix = axis.rsplit_once(' ').map(|(prefix, _)| prefix);
+        let shown = match (prefix, previous.and_then(|p| p.rsplit_once(' '))) {
+            (Some(prefix), Some((before, _))) if prefix == before => {
+                axis.rsplit_once(' ').map_or(axis, |(_, last)| last)
+            }
+            _ => axis,
+        };
+        previous = Some(axis);
         let rule = NumberRule {
             name: &name,
             valid: &valid,
             drag,
             mixed: false,
         };
+        let label = ui.label(shown);
         let (response, edit) = number_field(ui, value, rule);
-        let label = ui.label(axis);
         response.labelled_by(label.id);
         notes.extend(edit.refused);
     }
@@ -668,8 +678,13 @@ pub fn obstacles_ui(ui: &mut egui::Ui, state: &mut UiState) {
             let obstacles = &mut state.params.obstacles;
             let mut remove = None;
             let coordinate = -1e6..=1e6;
-            for (index, obstacle) in obstacles.iter_mut().enumerate() {
-                ui.horizontal(|ui| {
+            // A table: the axis names once above their columns (each field is
+            // named "obstacle 2 x" all the same).
+            egui::Grid::new("obstacles").num_columns(5).show(ui, |ui| {
+                ui.label("");
+                let header = ["x", "y", "r"].map(|axis| ui.label(axis).id);
+                ui.end_row();
+                for (index, obstacle) in obstacles.iter_mut().enumerate() {
                     ui.label(format!("{}", index + 1));
                     let before = [obstacle.x, obstacle.y];
                     let fields = [
@@ -682,22 +697,35 @@ pub fn obstacles_ui(ui: &mut egui::Ui, state: &mut UiState) {
                             &OBSTACLE_RADIUS_RANGE,
                         ),
                     ];
-                    let owner = format!("obstacle {}", index + 1);
-                    short_labelled_fields(ui, &owner, fields, &mut notes);
+                    for ((axis, value, valid, drag), label) in fields.into_iter().zip(header) {
+                        let name = format!("obstacle {} {axis}", index + 1);
+                        let rule = NumberRule {
+                            name: &name,
+                            valid: &valid,
+                            drag,
+                            mixed: false,
+                        };
+                        let (response, edit) = number_field(ui, value, rule);
+                        response.labelled_by(label);
+                        notes.extend(edit.refused);
+                    }
                     let start = [obstacle.x, obstacle.y];
                     if start != before {
                         // A moving disk's path moves with its start.
                         [obstacle.x, obstacle.y] = before;
                         *obstacle = obstacle.moved_to(start);
                     }
-                    if let Some(path) = path_in_words(obstacle) {
-                        ui.weak("moves").on_hover_text(path);
-                    }
-                    if ui.button("remove").clicked() {
-                        remove = Some(index);
-                    }
-                });
-            }
+                    ui.horizontal(|ui| {
+                        if ui.button("remove").clicked() {
+                            remove = Some(index);
+                        }
+                        if let Some(path) = path_in_words(obstacle) {
+                            ui.weak("moves").on_hover_text(path);
+                        }
+                    });
+                    ui.end_row();
+                }
+            });
             if let Some(index) = remove {
                 obstacles.remove(index);
             }
@@ -721,24 +749,36 @@ pub fn walls_ui(ui: &mut egui::Ui, state: &mut UiState) {
             let mut remove = None;
             let coordinate = -1e6..=1e6;
             for (index, wall) in walls.iter_mut().enumerate() {
-                ui.horizontal_wrapped(|ui| {
+                // Two lines a wall (its ends, then its thickness and buttons):
+                // five fields do not fit the panel's width on one.
+                let owner = format!("wall {}", index + 1);
+                let before = wall.from;
+                ui.horizontal(|ui| {
                     ui.label(format!("{}", index + 1));
-                    let before = wall.from;
                     let [from_x, from_y] = &mut wall.from;
-                    let [to_x, to_y] = &mut wall.to;
                     let fields = [
                         ("from x", from_x, Validity::Finite, &coordinate),
                         ("from y", from_y, Validity::Finite, &coordinate),
+                    ];
+                    short_labelled_fields(ui, &owner, fields, &mut notes);
+                    if ui.button("remove").clicked() {
+                        remove = Some(index);
+                    }
+                });
+                ui.horizontal(|ui| {
+                    ui.label("  ");
+                    let [to_x, to_y] = &mut wall.to;
+                    let fields = [
                         ("to x", to_x, Validity::Finite, &coordinate),
                         ("to y", to_y, Validity::Finite, &coordinate),
-                        (
-                            "h",
-                            &mut wall.half_thickness,
-                            Validity::Positive,
-                            &WALL_HALF_THICKNESS_RANGE,
-                        ),
                     ];
-                    let owner = format!("wall {}", index + 1);
+                    short_labelled_fields(ui, &owner, fields, &mut notes);
+                    let fields = [(
+                        "h",
+                        &mut wall.half_thickness,
+                        Validity::Positive,
+                        &WALL_HALF_THICKNESS_RANGE,
+                    )];
                     short_labelled_fields(ui, &owner, fields, &mut notes);
                     // A moving wall's path moves with its `from`.
                     let delta = [wall.from[0] - before[0], wall.from[1] - before[1]];
@@ -755,9 +795,6 @@ pub fn walls_ui(ui: &mut egui::Ui, state: &mut UiState) {
                             "it moves without turning (velocity, bounce_to or orbit in the file); \
                              these are its ends at t = 0",
                         );
-                    }
-                    if ui.button("remove").clicked() {
-                        remove = Some(index);
                     }
                 });
             }

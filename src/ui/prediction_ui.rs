@@ -9,6 +9,7 @@ use crate::runner::{Prediction, PredictionSettings, SimCommand, SimSnapshot};
 use crate::sim::metrics::PassageSide;
 use crate::sim::state::{BOID_DIM, BoidState};
 use crate::sim::{Scenario, SceneConfig};
+use crate::ui::number::{format_difference, format_quantity};
 use crate::ui::params_ui::path_row;
 use crate::ui::{UiAction, UiState};
 
@@ -17,80 +18,121 @@ struct Row {
     label: &'static str,
     value: fn(&Prediction) -> Option<f64>,
     unit: &'static str,
+    /// What the run says when it has no value: "no split", "not rejoined".
+    absent: fn(&Prediction) -> &'static str,
+    /// Whether the row applies to the scene (no wall row without walls).
+    applies: fn(&Prediction) -> bool,
+}
+
+fn always(_: &Prediction) -> bool {
+    true
+}
+
+fn not_reached(_: &Prediction) -> &'static str {
+    "not reached"
+}
+
+fn nothing(_: &Prediction) -> &'static str {
+    "—"
 }
 
 /// The numeric rows, in order.
-const ROWS: [Row; 9] = [
+const ROWS: [Row; 10] = [
     Row {
         label: "converged at",
         value: |p| p.outcome.converged_at,
         unit: "s",
+        absent: |_| "not converged",
+        applies: always,
     },
     Row {
         label: "split at",
         value: |p| p.outcome.moments.split_at,
         unit: "s",
+        absent: |_| "no split",
+        applies: always,
     },
     Row {
         label: "rejoined at",
         value: |p| p.outcome.moments.rejoined_at,
         unit: "s",
+        absent: |p| {
+            if p.outcome.moments.split_at.is_none() {
+                "no split"
+            } else {
+                "not rejoined"
+            }
+        },
+        applies: always,
     },
     Row {
         label: "leader arrives at",
         value: |p| p.outcome.moments.arrived_at,
         unit: "s",
+        absent: not_reached,
+        applies: always,
     },
     Row {
         label: "min obstacle clearance",
         value: |p| p.outcome.obstacle_approach.map(|a| a.clearance),
         unit: "",
+        absent: nothing,
+        applies: |p| p.outcome.obstacle_approach.is_some(),
+    },
+    Row {
+        label: "min wall clearance",
+        value: |p| p.outcome.wall_approach.map(|a| a.clearance),
+        unit: "",
+        absent: nothing,
+        applies: |p| p.outcome.wall_approach.is_some(),
     },
     Row {
         label: "min boid clearance",
         value: |p| p.outcome.boid_approach.map(|a| a.clearance),
         unit: "",
+        absent: nothing,
+        applies: always,
     },
     Row {
         label: "max |v|",
         value: |p| Some(p.outcome.max_abs_v),
         unit: "",
+        absent: nothing,
+        applies: always,
     },
     Row {
         label: "max |ω|",
         value: |p| Some(p.outcome.max_abs_omega),
         unit: "",
+        absent: nothing,
+        applies: always,
     },
     Row {
         label: "leader to target at end",
         value: |p| Some(p.outcome.final_leader_distance).filter(|d| d.is_finite()),
         unit: "",
+        absent: nothing,
+        applies: always,
     },
 ];
 
-fn number(value: Option<f64>, unit: &str) -> String {
-    match value {
-        Some(v) if v.is_finite() => {
-            if unit.is_empty() {
-                format!("{v:.3}")
-            } else {
-                format!("{v:.2} {unit}")
-            }
-        }
-        _ => "—".to_owned(),
+/// A run's value in a row: the number with its unit, or what the row says
+/// when there is none.
+fn cell(row: &Row, run: Option<&Prediction>) -> String {
+    let Some(run) = run else {
+        return "—".to_owned();
+    };
+    match (row.value)(run) {
+        Some(value) if value.is_finite() => format_quantity(value, row.unit),
+        _ => (row.absent)(run).to_owned(),
     }
 }
 
-/// `+1.25` / `−0.50`, or blank when either side has no value.
+/// `+1.25` / `-0.5`, `0`, or blank when either side has no value.
 fn difference(b: Option<f64>, a: Option<f64>) -> String {
     match (b, a) {
         (Some(b), Some(a)) if b.is_finite() && a.is_finite() => {
-            let d = b - a;
-            if d == 0.0 {
-                "0".to_owned()
-            } else {
-                format!("{d:+.3}")
-            }
+            format_difference(b - a, b.abs().max(a.abs()))
         }
         (Some(_), None) => "new".to_owned(),
         (None, Some(_)) => "gone".to_owned(),
@@ -104,6 +146,16 @@ fn approaches_text(outcome: &Outcome) -> Vec<String> {
     if let Some(a) = outcome.obstacle_approach {
         lines.push(format!(
             "tightest to an obstacle: boid {} by obstacle {} at t = {:.1} s, ({:.1}, {:.1})",
+            a.boid + 1,
+            a.other + 1,
+            a.time_secs,
+            a.position[0],
+            a.position[1]
+        ));
+    }
+    if let Some(a) = outcome.wall_approach {
+        lines.push(format!(
+            "tightest to a wall: boid {} by wall {} at t = {:.1} s, ({:.1}, {:.1})",
             a.boid + 1,
             a.other + 1,
             a.time_secs,
@@ -183,13 +235,13 @@ pub fn prediction_ui(
                     if !p.is_final() {
                         ui.horizontal(|ui| {
                             ui.spinner();
-                            ui.label(p.progress_text());
+                            ui.label(p.progress_text(snapshot.sim_time_secs));
                         });
                         let span = p.end_secs - p.start_secs;
                         let horizon = snapshot.prediction_settings.horizon_secs.max(1e-9);
                         ui.add(egui::ProgressBar::new((span / horizon) as f32).desired_height(6.0));
                     } else {
-                        ui.label(format!("B: {}", p.progress_text()))
+                        ui.label(format!("B: {}", p.progress_text(snapshot.sim_time_secs)))
                             .on_hover_text(format!("took {}", p.cost_text()));
                     }
                 }
@@ -301,14 +353,15 @@ fn outcome_table(ui: &mut egui::Ui, b: Option<&Prediction>, a: Option<&Predictio
                 ui.label("");
             }
             ui.end_row();
-            for row in &ROWS {
-                let vb = b.and_then(row.value);
+            for row in ROWS
+                .iter()
+                .filter(|row| b.into_iter().chain(a).any(row.applies))
+            {
                 ui.label(row.label);
-                ui.label(number(vb, row.unit));
+                ui.label(cell(row, b));
                 if let Some(a) = a {
-                    let va = (row.value)(a);
-                    ui.label(number(va, row.unit));
-                    ui.label(difference(vb, va));
+                    ui.label(cell(row, Some(a)));
+                    ui.label(difference(b.and_then(row.value), (row.value)(a)));
                 }
                 ui.end_row();
             }
@@ -318,6 +371,12 @@ fn outcome_table(ui: &mut egui::Ui, b: Option<&Prediction>, a: Option<&Predictio
         ui.small(line);
     }
     ui.small(format!("passages: {}", passages_text(outcome)));
+    for event in &outcome.events_passed {
+        ui.small(format!(
+            "passes the scheduled event at t = {:.1} s: {}",
+            event.time_secs, event.text
+        ));
+    }
     if let Some(a) = a
         && b.is_some()
     {

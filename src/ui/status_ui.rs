@@ -4,7 +4,7 @@
 use crate::runner::{RunMode, SimSnapshot};
 use crate::ui::UiState;
 use crate::ui::messages::Level;
-use crate::ui::number::format_number;
+use crate::ui::number::format_quantity;
 
 /// A message longer than this, or of several lines, collapses to one line.
 const LONG_MESSAGE_CHARS: usize = 120;
@@ -19,23 +19,32 @@ pub fn format_time(t_secs: f64, step_secs: f64) -> String {
     format!("t = {t_secs:.decimals$} s")
 }
 
-/// "0.218", or "—" when there is nothing to clear.
-fn clearance(value: f64) -> String {
-    if value.is_finite() {
-        format!("{value:.3}")
+/// The clearances of the kinds the scene has, "obstacle 0.218, wall 0.5, boid
+/// 0.0361" (a kind with nothing to clear is left out: no "obstacle —" on a
+/// scene of walls alone).
+fn clearances_text(obstacle: f64, wall: f64, boid: f64) -> String {
+    let parts: Vec<String> = [("obstacle", obstacle), ("wall", wall), ("boid", boid)]
+        .into_iter()
+        .filter(|(_, value)| value.is_finite())
+        .map(|(kind, value)| format!("{kind} {}", format_quantity(value, "")))
+        .collect();
+    if parts.is_empty() {
+        "nothing to clear".to_owned()
     } else {
-        "—".to_owned()
+        parts.join(", ")
     }
 }
 
-/// The numbers of the status line.
+/// The numbers of the status line, on one line that never wraps (it is
+/// clipped at the window's edge).
 fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
-    ui.horizontal_wrapped(|ui| {
+    ui.horizontal(|ui| {
+        ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Extend);
         if snapshot.mode == RunMode::Paused {
             ui.label(format!(
-                "{} (paused; last step h = {} s)",
+                "{} (paused; last step h = {})",
                 format_time(snapshot.sim_time_secs, snapshot.last_step_secs),
-                format_number(snapshot.last_step_secs)
+                format_quantity(snapshot.last_step_secs, "s")
             ));
         } else {
             ui.label(format_time(snapshot.sim_time_secs, 0.0));
@@ -51,24 +60,30 @@ fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
             ));
         }
         ui.separator();
-        ui.label(format!("L = {:.4}", snapshot.lyapunov));
+        ui.label(format!("L = {}", format_quantity(snapshot.lyapunov, "")));
         ui.separator();
+        let now = snapshot.clearance;
         ui.label(format!(
-            "clearance now: obstacle {}, boid {}",
-            clearance(snapshot.clearance.obstacle),
-            clearance(snapshot.clearance.boid)
+            "clearance now: {}",
+            clearances_text(now.obstacle, now.wall, now.boid)
         ));
         if let Some(metrics) = &snapshot.metrics {
             ui.separator();
             ui.label(format!(
-                "min since reset: obstacle {}, boid {}",
-                clearance(metrics.min_obstacle_clearance),
-                clearance(metrics.min_boid_clearance)
+                "min since reset: {}",
+                clearances_text(
+                    metrics.min_obstacle_clearance,
+                    metrics.min_wall_clearance,
+                    metrics.min_boid_clearance
+                )
             ));
             ui.separator();
-            ui.label(format!("formation error {:.3}", metrics.formation_error));
+            ui.label(format!(
+                "formation error {}",
+                format_quantity(metrics.formation_error, "")
+            ));
         }
-        if snapshot.paced {
+        if snapshot.paced && snapshot.mode == RunMode::Running {
             ui.separator();
             ui.colored_label(
                 egui::Color32::from_rgb(255, 80, 220),
@@ -94,67 +109,126 @@ fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
     });
 }
 
-/// The status line (see the module doc); expired messages go.
+/// Rows the status line keeps whatever it shows (the numbers and one message
+/// line), so the scene above it never moves when a message comes or goes.
+pub const STATUS_ROWS: f32 = 2.0;
+
+/// The status line's height (points) for `style`: [`STATUS_ROWS`] rows and the
+/// panel's margins. Unfolded messages make it taller, by the user's click.
+pub fn status_height(style: &egui::Style) -> f32 {
+    let row = style.spacing.interact_size.y;
+    STATUS_ROWS * row + (STATUS_ROWS - 1.0) * style.spacing.item_spacing.y + 2.0 * 8.0
+}
+
+/// Whether the status line shows every message (the user unfolded them).
+pub fn unfolded(state: &UiState) -> bool {
+    state.messages.iter().any(|message| message.expanded)
+}
+
+/// The colour of a message of `level`.
+fn color_of(level: Level) -> egui::Color32 {
+    match level {
+        Level::Info => egui::Color32::from_rgb(170, 220, 170),
+        Level::Refusal => egui::Color32::from_rgb(255, 200, 90),
+        Level::Note => egui::Color32::from_rgb(150, 200, 255),
+        Level::Error => egui::Color32::from_rgb(255, 110, 110),
+    }
+}
+
+/// The status line (see the module doc); expired messages go. Folded, it
+/// shows the newest message on one line (its first line, and how many more
+/// there are); a click unfolds every message in full.
 pub fn status_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) {
     numbers_ui(ui, state, snapshot);
-    if let Some(error) = &snapshot.error {
-        ui.colored_label(
-            egui::Color32::from_rgb(255, 110, 110),
-            format!("stopped: {error} (reset or edit to go on)"),
-        );
-    }
     let now = ui.input(|input| input.time);
     state.messages.tick(now);
+    let stopped = snapshot
+        .error
+        .as_ref()
+        .map(|error| format!("stopped: {error} (reset or edit to go on)"));
+    let unfolded = unfolded(state);
+    let count = state.messages.len();
     let mut dismissed = None;
-    for (index, message) in state.messages.iter_mut().enumerate() {
-        let color = match message.level {
-            Level::Info => egui::Color32::from_rgb(170, 220, 170),
-            Level::Refusal => egui::Color32::from_rgb(255, 200, 90),
-            Level::Note => egui::Color32::from_rgb(150, 200, 255),
-            Level::Error => egui::Color32::from_rgb(255, 110, 110),
-        };
-        ui.horizontal(|ui| {
-            if message.level == Level::Error
+    let mut fold = None;
+    let row = ui.spacing().interact_size.y;
+    ui.allocate_ui_with_layout(
+        egui::vec2(ui.available_width(), row),
+        egui::Layout::left_to_right(egui::Align::Center),
+        |ui| {
+            // The row is there, empty or not.
+            ui.set_min_height(row);
+            ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Truncate);
+            if let Some(stopped) = &stopped {
+                ui.colored_label(color_of(Level::Error), first_line(stopped))
+                    .on_hover_text(stopped);
+            }
+            let Some((index, newest)) = state.messages.iter().enumerate().last() else {
+                return;
+            };
+            if unfolded {
+                return;
+            }
+            if newest.level == Level::Error
                 && ui.small_button("×").on_hover_text("dismiss").clicked()
             {
                 dismissed = Some(index);
             }
-            let long =
-                message.text.contains('\n') || message.text.chars().count() > LONG_MESSAGE_CHARS;
-            if long && !message.expanded {
-                let first: String = message
-                    .text
-                    .lines()
-                    .next()
-                    .unwrap_or_default()
-                    .chars()
-                    .take(LONG_MESSAGE_CHARS)
-                    .collect();
+            let folded = first_line(&newest.text);
+            let more = count - 1;
+            let hint = match (folded.len() < newest.text.len(), more) {
+                (false, 0) => String::new(),
+                (_, 0) => " … (click for all)".to_owned(),
+                (_, more) => format!(" … (+{more} more) (click for all)"),
+            };
+            let response = ui.add(
+                egui::Label::new(
+                    egui::RichText::new(format!("{folded}{hint}")).color(color_of(newest.level)),
+                )
+                .sense(egui::Sense::click()),
+            );
+            if !hint.is_empty() && response.clicked() {
+                fold = Some(true);
+            }
+        },
+    );
+    if unfolded {
+        for (index, message) in state.messages.iter().enumerate() {
+            ui.horizontal_wrapped(|ui| {
+                if message.level == Level::Error
+                    && ui.small_button("×").on_hover_text("dismiss").clicked()
+                {
+                    dismissed = Some(index);
+                }
                 let response = ui.add(
                     egui::Label::new(
-                        egui::RichText::new(format!("{first} … (click for all)")).color(color),
+                        egui::RichText::new(&message.text).color(color_of(message.level)),
                     )
                     .sense(egui::Sense::click()),
                 );
-                if response.clicked() {
-                    message.expanded = true;
-                }
-            } else if long {
-                let response = ui.add(
-                    egui::Label::new(egui::RichText::new(&message.text).color(color))
-                        .sense(egui::Sense::click()),
-                );
                 if response.on_hover_text("click to fold").clicked() {
-                    message.expanded = false;
+                    fold = Some(false);
                 }
-            } else {
-                ui.colored_label(color, &message.text);
-            }
-        });
+            });
+        }
+    }
+    if let Some(expanded) = fold {
+        for message in state.messages.iter_mut() {
+            message.expanded = expanded;
+        }
     }
     if let Some(index) = dismissed {
         state.messages.dismiss(index);
     }
+}
+
+/// The first line of `text`, cut at [`LONG_MESSAGE_CHARS`].
+fn first_line(text: &str) -> String {
+    text.lines()
+        .next()
+        .unwrap_or_default()
+        .chars()
+        .take(LONG_MESSAGE_CHARS)
+        .collect()
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@ use crate::render::colormap::viridis_srgb;
 use crate::runner::{SimCommand, SimSnapshot};
 use crate::sweep::background::SweepJob;
 use crate::sweep::{Metric, Outcome};
+use crate::ui::number::format_exact;
 use crate::ui::{UiAction, UiState};
 
 /// One axis as edited in the panel.
@@ -47,6 +48,8 @@ pub struct SweepPanel {
     pub t_end_secs: f64,
     /// The sweep running or last run.
     pub job: Option<Arc<SweepJob>>,
+    /// The cell whose values were applied last (marked on the map).
+    pub applied: Option<usize>,
 }
 
 impl Default for SweepPanel {
@@ -69,6 +72,7 @@ impl Default for SweepPanel {
             metric: Metric::ConvergedAt,
             t_end_secs: 300.0,
             job: None,
+            applied: None,
         }
     }
 }
@@ -198,7 +202,7 @@ pub fn sweep_ui(
 }
 
 /// The map of the running or finished sweep.
-fn map_ui(ui: &mut egui::Ui, state: &UiState, job: &SweepJob, actions: &mut Vec<UiAction>) {
+fn map_ui(ui: &mut egui::Ui, state: &mut UiState, job: &SweepJob, actions: &mut Vec<UiAction>) {
     let sweep = &job.sweep;
     let metric = state.sweep.metric;
     let Some((done, wall, finished, cancelled, error)) =
@@ -231,15 +235,32 @@ fn map_ui(ui: &mut egui::Ui, state: &UiState, job: &SweepJob, actions: &mut Vec<
     } else {
         1
     };
-    let width = ui.available_width().max(60.0);
+    // The map with its axes inside the panel: tick labels on the left and
+    // below, the names and units beside them, and room for the scroll bar.
+    let text_height = ui.text_style_height(&egui::TextStyle::Small);
+    let left_margin = 46.0;
+    let bottom_margin = 2.0 * text_height + 6.0;
+    let scroll_bar = ui.spacing().scroll.bar_width + ui.spacing().scroll.bar_outer_margin + 4.0;
+    let outer_width = (ui.available_width() - scroll_bar).max(80.0);
+    let width = (outer_width - left_margin).max(40.0);
     let cell_w = width / columns as f32;
     let cell_h = (cell_w).clamp(6.0, 24.0);
-    let (rect, response) = ui.allocate_exact_size(
+    let (outer, _) = ui.allocate_exact_size(
+        egui::vec2(outer_width, cell_h * rows as f32 + bottom_margin),
+        egui::Sense::hover(),
+    );
+    // The cells alone take clicks; the axes are around them.
+    let rect = egui::Rect::from_min_size(
+        outer.min + egui::vec2(left_margin, 0.0),
         egui::vec2(width, cell_h * rows as f32),
+    );
+    let response = ui.interact(
+        rect,
+        ui.make_persistent_id("sweep map"),
         egui::Sense::click(),
     );
     response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Grid, true, "sweep map"));
-    let painter = ui.painter_at(rect);
+    let painter = ui.painter_at(outer);
     let values: Vec<f64> = job
         .with_view(|v| {
             v.points
@@ -264,16 +285,18 @@ fn map_ui(ui: &mut egui::Ui, state: &UiState, job: &SweepJob, actions: &mut Vec<
         let row = rows - 1 - row_from_top;
         Some(row * columns + column)
     };
+    let cell_rect_of = |cell: usize| {
+        let indices = sweep.indices(cell);
+        let column = *indices.last().unwrap_or(&0);
+        let row = if sweep.axes.len() >= 2 { indices[0] } else { 0 };
+        let min = egui::pos2(
+            rect.left() + column as f32 * cell_w,
+            rect.top() + (rows - 1 - row) as f32 * cell_h,
+        );
+        egui::Rect::from_min_size(min, egui::vec2(cell_w - 1.0, cell_h - 1.0))
+    };
     job.with_view(|view| {
         for cell in 0..total {
-            let indices = sweep.indices(cell);
-            let column = *indices.last().unwrap_or(&0);
-            let row = if sweep.axes.len() >= 2 { indices[0] } else { 0 };
-            let min = egui::pos2(
-                rect.left() + column as f32 * cell_w,
-                rect.top() + (rows - 1 - row) as f32 * cell_h,
-            );
-            let cell_rect = egui::Rect::from_min_size(min, egui::vec2(cell_w - 1.0, cell_h - 1.0));
             let color = match view.points.get(cell).copied().flatten() {
                 None => egui::Color32::from_gray(35),
                 Some(point) => match point.metric(metric) {
@@ -286,11 +309,20 @@ fn map_ui(ui: &mut egui::Ui, state: &UiState, job: &SweepJob, actions: &mut Vec<
                     None => egui::Color32::from_gray(80),
                 },
             };
-            painter.rect_filled(cell_rect, 0.0, color);
+            painter.rect_filled(cell_rect_of(cell), 0.0, color);
         }
     });
+    if let Some(cell) = state.sweep.applied.filter(|&cell| cell < total) {
+        painter.rect_stroke(
+            cell_rect_of(cell).expand(1.0),
+            0.0,
+            egui::Stroke::new(2.0, egui::Color32::WHITE),
+            egui::StrokeKind::Outside,
+        );
+    }
+    axes_ui(ui, &painter, rect, &sweep.axes, text_height);
     ui.small(format!(
-        "{}: {} … {} (dark red: stopped, grey: no value)",
+        "{}: {} … {} (dark red: stopped, grey: no value; white frame: applied)",
         metric.name(),
         crate::sweep::picture::label(low),
         crate::sweep::picture::label(high)
@@ -331,9 +363,109 @@ fn map_ui(ui: &mut egui::Ui, state: &UiState, job: &SweepJob, actions: &mut Vec<
     if let Some(cell) = clicked {
         let mut params = state.params.clone();
         let boids = sweep.scenario.model.boid_count;
+        let mut applied = Vec::new();
         for (axis, value) in sweep.axes.iter().zip(sweep.values(cell)) {
             axis.apply(&mut params, value, boids);
+            applied.push(format!("{} = {}", axis_title(axis), format_exact(value)));
         }
+        state.sweep.applied = Some(cell);
+        state.message(
+            format!("applied the sweep's cell: {}", applied.join(", ")),
+            crate::ui::Level::Info,
+        );
         actions.push(UiAction::Sim(SimCommand::SetParams(Box::new(params))));
+    }
+}
+
+/// An axis's name with its unit: "gains.alpha (α)", "obstacles.1.x (length)".
+pub fn axis_title(axis: &crate::sweep::axis::Axis) -> String {
+    match crate::sim::params::spec::find(&axis.name) {
+        Some(spec) if spec.unit.is_empty() => format!("{} ({})", axis.name, spec.label),
+        Some(spec) => format!("{} ({}, {})", axis.name, spec.label, spec.unit),
+        None if axis.name.starts_with("obstacles.") => format!("{} (length)", axis.name),
+        None => axis.name.clone(),
+    }
+}
+
+/// The map's axes: ticks at the first, middle and last values of each, the
+/// x axis (the last) below with its name, the y axis (the first of two) on
+/// the left with its name above its ticks.
+fn axes_ui(
+    ui: &egui::Ui,
+    painter: &egui::Painter,
+    rect: egui::Rect,
+    axes: &[crate::sweep::axis::Axis],
+    text_height: f32,
+) {
+    let font = egui::TextStyle::Small.resolve(ui.style());
+    let color = ui.visuals().text_color();
+    let stroke = egui::Stroke::new(1.0, color);
+    let ticks = |count: usize| -> Vec<usize> {
+        let mut ticks = vec![0, count / 2, count.saturating_sub(1)];
+        ticks.dedup();
+        ticks
+    };
+    if let Some(x_axis) = axes.last() {
+        let cell = rect.width() / x_axis.count.max(1) as f32;
+        for k in ticks(x_axis.count) {
+            let x = rect.left() + (k as f32 + 0.5) * cell;
+            painter.line_segment(
+                [
+                    egui::pos2(x, rect.bottom()),
+                    egui::pos2(x, rect.bottom() + 3.0),
+                ],
+                stroke,
+            );
+            let align = match k {
+                0 => egui::Align2::LEFT_TOP,
+                k if k + 1 == x_axis.count => egui::Align2::RIGHT_TOP,
+                _ => egui::Align2::CENTER_TOP,
+            };
+            let at = match k {
+                0 => x - 0.5 * cell,
+                k if k + 1 == x_axis.count => x + 0.5 * cell,
+                _ => x,
+            };
+            painter.text(
+                egui::pos2(at, rect.bottom() + 3.0),
+                align,
+                crate::sweep::picture::label(x_axis.value(k)),
+                font.clone(),
+                color,
+            );
+        }
+        painter.text(
+            egui::pos2(rect.center().x, rect.bottom() + 4.0 + text_height),
+            egui::Align2::CENTER_TOP,
+            format!("x: {}", axis_title(x_axis)),
+            font.clone(),
+            color,
+        );
+    }
+    if axes.len() >= 2 {
+        let y_axis = &axes[0];
+        let cell = rect.height() / y_axis.count.max(1) as f32;
+        for k in ticks(y_axis.count) {
+            // Row k from the bottom.
+            let y = rect.bottom() - (k as f32 + 0.5) * cell;
+            painter.line_segment(
+                [egui::pos2(rect.left() - 3.0, y), egui::pos2(rect.left(), y)],
+                stroke,
+            );
+            painter.text(
+                egui::pos2(rect.left() - 4.0, y),
+                egui::Align2::RIGHT_CENTER,
+                crate::sweep::picture::label(y_axis.value(k)),
+                font.clone(),
+                color,
+            );
+        }
+        painter.text(
+            egui::pos2(rect.left() - 44.0, rect.bottom() + 4.0 + text_height),
+            egui::Align2::LEFT_TOP,
+            format!("y: {}", y_axis.name),
+            font,
+            color,
+        );
     }
 }

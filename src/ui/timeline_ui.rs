@@ -49,6 +49,79 @@ fn moments(
     ]
 }
 
+/// A moment on the bar.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MomentMark {
+    /// "split", "rejoin", "arrival", "converged".
+    pub name: &'static str,
+    /// When (s).
+    pub time_secs: f64,
+    /// Its colour (the scene's marker's).
+    pub color: egui::Color32,
+    /// Predicted (hollow, ahead of the live end) or recorded (filled).
+    pub predicted: bool,
+}
+
+/// What the bar draws, in sim time (apart from the painting, so that it can
+/// be checked): the recorded span, the predicted span after it, and the moments.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BarMarks {
+    /// From the start to the live end: always drawn as recorded.
+    pub recorded: (f64, f64),
+    /// The prediction's span ahead of the live end, if it reaches past it.
+    pub predicted: Option<(f64, f64)>,
+    /// The moments: the recorded run's (filled) and the prediction's ahead of
+    /// the live end (hollow).
+    pub moments: Vec<MomentMark>,
+}
+
+/// The bar's marks (see [`BarMarks`]). Recorded time is drawn as recorded
+/// whatever a prediction covers, and a prediction only ahead of the live end.
+/// A moment the rules place in the past but the record can only tell later
+/// (the split is the first crossing of the obstacles' line, known once a boid
+/// crosses on the other side) is taken from a prediction that continues the
+/// recorded run (the live run's future bit for bit) and drawn filled.
+pub fn bar_marks(timeline: &Timeline, snapshot: &SimSnapshot) -> BarMarks {
+    let recorded_until = timeline.head_secs.max(snapshot.head_secs);
+    let recorded = (timeline.start_secs, recorded_until);
+    let prediction = snapshot.prediction.as_deref();
+    let predicted = prediction
+        .filter(|p| p.end_secs > recorded_until)
+        .map(|p| (p.start_secs.max(recorded_until), p.end_secs));
+    let mut marks: Vec<MomentMark> = moments(&timeline.moments, timeline.converged_at)
+        .into_iter()
+        .filter_map(|(name, t, color)| {
+            t.map(|time_secs| MomentMark {
+                name,
+                time_secs,
+                color,
+                predicted: false,
+            })
+        })
+        .collect();
+    if let Some(p) = prediction {
+        let continues_the_record = !snapshot.scrubbed && p.start_secs <= recorded_until + 1e-9;
+        for (name, t, color) in moments(&p.outcome.moments, p.outcome.converged_at) {
+            let Some(time_secs) = t else { continue };
+            let ahead = time_secs > recorded_until;
+            let known = marks.iter().any(|mark| mark.name == name);
+            if !known && (ahead || continues_the_record) {
+                marks.push(MomentMark {
+                    name,
+                    time_secs,
+                    color,
+                    predicted: ahead,
+                });
+            }
+        }
+    }
+    BarMarks {
+        recorded,
+        predicted,
+        moments: marks,
+    }
+}
+
 /// The time span the bar shows: the recorded run and the prediction after it.
 pub fn shown_span(timeline: &Timeline, snapshot: &SimSnapshot) -> (f64, f64) {
     let start = timeline.start_secs;
@@ -200,12 +273,10 @@ fn bar(
             egui::Rect::from_x_y_ranges(left..=x_of(to).max(left + 1.0), (mid - 5.0)..=(mid + 5.0));
         painter.rect_filled(band, 2.0, color);
     };
-    band(timeline.start_secs, timeline.head_secs.max(head), RECORDED);
-    let prediction = snapshot.prediction.as_deref();
-    if let Some(p) = prediction
-        && p.end_secs > p.start_secs
-    {
-        band(p.start_secs, p.end_secs, PREDICTED);
+    let marks = bar_marks(timeline, snapshot);
+    band(marks.recorded.0, marks.recorded.1, RECORDED);
+    if let Some((from, to)) = marks.predicted {
+        band(from, to, PREDICTED);
     }
     // Keyframes: small ticks below.
     let step = (timeline.keyframe_times.len() / (rect.width() as usize / 3).max(1)).max(1);
@@ -274,24 +345,17 @@ fn bar(
         }
     }
     // Moments: recorded ones filled, predicted ones hollow.
-    for (name, t, color) in moments(&timeline.moments, timeline.converged_at) {
-        if let Some(t) = t {
-            let x = x_of(t);
-            painter.circle_filled(egui::pos2(x, mid), 4.0, color);
-            if pointer_x.is_some_and(|px| (px - x).abs() <= 4.0) {
-                hover.push(format!("{t:.2} s: {name}"));
-            }
+    for mark in &marks.moments {
+        let x = x_of(mark.time_secs);
+        let at = egui::pos2(x, mid);
+        if mark.predicted {
+            painter.circle_stroke(at, 4.0, egui::Stroke::new(1.5, mark.color));
+        } else {
+            painter.circle_filled(at, 4.0, mark.color);
         }
-    }
-    if let Some(p) = prediction {
-        for (name, t, color) in moments(&p.outcome.moments, p.outcome.converged_at) {
-            if let Some(t) = t.filter(|&t| t > timeline.head_secs.max(head) || snapshot.scrubbed) {
-                let x = x_of(t);
-                painter.circle_stroke(egui::pos2(x, mid), 4.0, egui::Stroke::new(1.5, color));
-                if pointer_x.is_some_and(|px| (px - x).abs() <= 4.0) {
-                    hover.push(format!("{t:.2} s: predicted {name}"));
-                }
-            }
+        if pointer_x.is_some_and(|px| (px - x).abs() <= 4.0) {
+            let predicted = if mark.predicted { "predicted " } else { "" };
+            hover.push(format!("{:.2} s: {predicted}{}", mark.time_secs, mark.name));
         }
     }
     // The branch point.
