@@ -359,3 +359,13 @@ fn the_outcome_says_no_split_when_the_flock_never_splits() {
     );
     assert!(harness.query_by_label("min obstacle clearance").is_none());
 }
+
+#[test]
+fn a_moment_behind_the_predictions_start_shows_as_before_not_as_missing() {
+    let mut runner = live_runner(50.0);
+    let mut harness = harness(snapshot_of(&mut runner));
+    harness.run();
+    let split = runner.snapshot().metrics.unwrap().moments.split_at.unwrap();
+    harness.get_by_label(&format!("{} s (before)", format_quantity(split, "").as_str()));
+    assert!(harness.query_by_label("no split").is_none());
+}

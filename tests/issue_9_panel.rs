@@ -299,7 +299,7 @@ fn the_status_line_shows_clearances_now_and_since_reset_and_the_step_while_pause
     harness.run();
     harness.get_by_label_contains("clearance now: obstacle");
     harness.get_by_label_contains("min since reset: obstacle ");
-    let time = harness.get_by_label_contains("(paused; last step h =");
+    let time = harness.get_by_label_contains("(paused; step h =");
     let node = time.accesskit_node();
     let text = node.label().or_else(|| node.value()).unwrap_or_default();
     assert!(text.starts_with("t = 0.0001"), "{text}");

@@ -348,3 +348,17 @@ fn lockstep_runner_is_the_plain_flock_bit_for_bit() {
         assert_eq!(boid.state, flock.boid(index).unwrap(), "boid {}", index + 1);
     }
 }
+
+#[test]
+fn a_refused_handover_says_why_on_its_first_line() {
+    let mut runner = SimRunner::new(common::builtin("lane-merge")).unwrap();
+    let Some(SimEvent::Refused(message)) = runner.apply(SimCommand::Handover(2)) else {
+        panic!("a handover in a scenario of two flocks is refused");
+    };
+    let first = message.lines().next().unwrap();
+    assert!(
+        first.starts_with("no handover to boid 3: `params.leader` is 3, but this scenario has 2 flocks"),
+        "{message}"
+    );
+    assert!(first.contains("boid 3 cannot take it here"), "{message}");
+}

@@ -460,7 +460,7 @@ fn a_number_field_is_as_wide_whatever_its_digits_and_hovers_its_exact_value() {
     assert_eq!(field(&harness), field_before);
     assert_eq!(remove(&harness), remove_before, "the row keeps its width");
     let shown = harness.query_all_by_label("x").next().unwrap().value();
-    assert_eq!(shown.as_deref(), Some("20.1479"));
+    assert_eq!(shown.as_deref(), Some("20.148"));
     harness.query_all_by_label("x").next().unwrap().hover();
     harness.run();
     harness.get_by_label_contains("obstacle 1 x = 20.14789581298828");

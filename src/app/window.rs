@@ -702,7 +702,7 @@ impl WindowState {
         };
         let result = scenario
             .validate()
-            .map_err(|problems| format!("the sweep's scenario is not valid:\n{problems}"))
+            .map_err(|problems| format!("the sweep's scenario is not valid: {}", problems.headline()))
             .and_then(|valid| {
                 crate::sweep::Sweep::new(
                     valid,

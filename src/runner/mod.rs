@@ -349,7 +349,8 @@ impl SimRunner {
                     ))),
                 },
                 Err(problems) => Some(SimEvent::Refused(format!(
-                    "the scenario is not valid; nothing changed:\n{problems}"
+                    "the scenario was not loaded: {}",
+                    problems.headline()
                 ))),
             },
             SimCommand::Shutdown => None,
@@ -382,7 +383,7 @@ impl SimRunner {
             Err(problems) => Some(SimEvent::Refused(format!(
                 "no handover to boid {}: {}",
                 boid + 1,
-                problems.prefixed("params.")
+                problems.prefixed("params.").headline()
             ))),
         }
     }
@@ -424,8 +425,8 @@ impl SimRunner {
             Ok(model) => model,
             Err(problems) => {
                 return Some(SimEvent::Refused(format!(
-                    "the edit is not valid; nothing changed:\n{}",
-                    problems.prefixed("params.")
+                    "edit refused, nothing changed: {}",
+                    problems.prefixed("params.").headline()
                 )));
             }
         };

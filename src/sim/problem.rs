@@ -158,6 +158,27 @@ impl Problems {
     }
 }
 
+impl Problems {
+    /// The first problem on one line (it alone says what is wrong), then the
+    /// others, one a line: for messages whose first line is all a status
+    /// line shows.
+    pub fn headline(&self) -> String {
+        let mut problems = self.0.iter();
+        let Some(first) = problems.next() else {
+            return "nothing is wrong".to_owned();
+        };
+        let rest: Vec<String> = problems.map(|problem| format!("  - {problem}")).collect();
+        match rest.len() {
+            0 => first.to_string(),
+            count => format!(
+                "{first}\n  and {count} more problem{}:\n{}",
+                if count == 1 { "" } else { "s" },
+                rest.join("\n")
+            ),
+        }
+    }
+}
+
 impl fmt::Display for Problems {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for (index, problem) in self.0.iter().enumerate() {

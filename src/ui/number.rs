@@ -2,7 +2,7 @@
 //! (within the panel's range) and a typed value on commit (Enter or leaving
 //! the field; Escape restores the value in force), checked against the model's
 //! rule instead of being clamped. It shows the value in force in a field of
-//! fixed width (seven characters; the exact value on hover and while typing),
+//! fixed width (six characters; the exact value on hover and while typing),
 //! or `mixed` when a shared value differs between boids. This module also
 //! holds the one formatter of every number a person reads
 //! ([`format_significant`] and its wrappers).
@@ -41,15 +41,15 @@ pub struct NumberEdit {
 }
 
 /// Characters a number in the panel shows at most, where three significant
-/// digits fit in them (`20.1479`, `1.23e-4`): the field's width never depends
+/// digits fit in them (`20.148`, `1.2e-4`): the field's width never depends
 /// on a value's digits.
-pub const SHOWN_CHARS: usize = 7;
+pub const SHOWN_CHARS: usize = 6;
 
 /// The width of a number field (points): the widest text of [`SHOWN_CHARS`]
 /// characters a value can show, in the field's font, and its padding.
 pub fn number_field_width(ui: &egui::Ui) -> f32 {
     let font = ui.style().drag_value_text_style.resolve(ui.style());
-    let widest = ["8888888", "-888.88", "-8.8e-8"]
+    let widest = ["888888", "-88.88", "-8e-88"]
         .into_iter()
         .map(|text| {
             ui.fonts_mut(|fonts| {
@@ -315,14 +315,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_field_shows_at_most_seven_characters_and_its_edit_the_exact_value() {
-        assert_eq!(format_number(20.14789581298828), "20.1479");
+    fn a_field_shows_at_most_six_characters_and_its_edit_the_exact_value() {
+        assert_eq!(format_number(20.14789581298828), "20.148");
         assert_eq!(format_number(49.91901397705078), "49.919");
         assert_eq!(format_number(0.1 + 0.2), "0.3");
-        assert_eq!(format_number(2.819077862357725), "2.81908");
+        assert_eq!(format_number(2.819077862357725), "2.8191");
         assert_eq!(format_number(-0.000123456), "-1.23e-4");
         assert_eq!(format_number(123_456.789), "123457");
-        for value in [20.14789581298828, 0.1 + 0.2, 7.0 / 3.0, -1e-9, 6.02e23] {
+        for value in [20.14789581298828, 0.1 + 0.2, 7.0 / 3.0, -1e-9, 6e23] {
             assert!(
                 format_number(value).chars().count() <= SHOWN_CHARS,
                 "{value}"

@@ -716,7 +716,7 @@ pub fn obstacles_ui(ui: &mut egui::Ui, state: &mut UiState) {
                         *obstacle = obstacle.moved_to(start);
                     }
                     ui.horizontal(|ui| {
-                        if ui.button("remove").clicked() {
+                        if ui.small_button("remove").clicked() {
                             remove = Some(index);
                         }
                         if let Some(path) = path_in_words(obstacle) {
@@ -761,7 +761,7 @@ pub fn walls_ui(ui: &mut egui::Ui, state: &mut UiState) {
                         ("from y", from_y, Validity::Finite, &coordinate),
                     ];
                     short_labelled_fields(ui, &owner, fields, &mut notes);
-                    if ui.button("remove").clicked() {
+                    if ui.small_button("remove").clicked() {
                         remove = Some(index);
                     }
                 });

@@ -20,6 +20,9 @@ struct Row {
     unit: &'static str,
     /// What the run says when it has no value: "no split", "not rejoined".
     absent: fn(&Prediction) -> &'static str,
+    /// The value the recorded run already had at the prediction's start (a
+    /// moment behind it), shown as such instead of "no split".
+    recorded: fn(&Prediction) -> Option<f64>,
     /// Whether the row applies to the scene (no wall row without walls).
     applies: fn(&Prediction) -> bool,
 }
@@ -43,6 +46,7 @@ const ROWS: [Row; 10] = [
         value: |p| p.outcome.converged_at,
         unit: "s",
         absent: |_| "not converged",
+        recorded: |p| p.start.metrics.converged_since,
         applies: always,
     },
     Row {
@@ -50,6 +54,7 @@ const ROWS: [Row; 10] = [
         value: |p| p.outcome.moments.split_at,
         unit: "s",
         absent: |_| "no split",
+        recorded: |p| p.start.metrics.moments.split_at,
         applies: always,
     },
     Row {
@@ -57,12 +62,14 @@ const ROWS: [Row; 10] = [
         value: |p| p.outcome.moments.rejoined_at,
         unit: "s",
         absent: |p| {
-            if p.outcome.moments.split_at.is_none() {
+            let split = p.outcome.moments.split_at.or(p.start.metrics.moments.split_at);
+            if split.is_none() {
                 "no split"
             } else {
                 "not rejoined"
             }
         },
+        recorded: |p| p.start.metrics.moments.rejoined_at,
         applies: always,
     },
     Row {
@@ -70,6 +77,7 @@ const ROWS: [Row; 10] = [
         value: |p| p.outcome.moments.arrived_at,
         unit: "s",
         absent: not_reached,
+        recorded: |p| p.start.metrics.moments.arrived_at,
         applies: always,
     },
     Row {
@@ -77,6 +85,7 @@ const ROWS: [Row; 10] = [
         value: |p| p.outcome.obstacle_approach.map(|a| a.clearance),
         unit: "",
         absent: nothing,
+        recorded: |_| None,
         applies: |p| p.outcome.obstacle_approach.is_some(),
     },
     Row {
@@ -84,6 +93,7 @@ const ROWS: [Row; 10] = [
         value: |p| p.outcome.wall_approach.map(|a| a.clearance),
         unit: "",
         absent: nothing,
+        recorded: |_| None,
         applies: |p| p.outcome.wall_approach.is_some(),
     },
     Row {
@@ -91,6 +101,7 @@ const ROWS: [Row; 10] = [
         value: |p| p.outcome.boid_approach.map(|a| a.clearance),
         unit: "",
         absent: nothing,
+        recorded: |_| None,
         applies: always,
     },
     Row {
@@ -98,6 +109,7 @@ const ROWS: [Row; 10] = [
         value: |p| Some(p.outcome.max_abs_v),
         unit: "",
         absent: nothing,
+        recorded: |_| None,
         applies: always,
     },
     Row {
@@ -105,6 +117,7 @@ const ROWS: [Row; 10] = [
         value: |p| Some(p.outcome.max_abs_omega),
         unit: "",
         absent: nothing,
+        recorded: |_| None,
         applies: always,
     },
     Row {
@@ -112,6 +125,7 @@ const ROWS: [Row; 10] = [
         value: |p| Some(p.outcome.final_leader_distance).filter(|d| d.is_finite()),
         unit: "",
         absent: nothing,
+        recorded: |_| None,
         applies: always,
     },
 ];
@@ -122,8 +136,9 @@ fn cell(row: &Row, run: Option<&Prediction>) -> String {
     let Some(run) = run else {
         return "—".to_owned();
     };
-    match (row.value)(run) {
-        Some(value) if value.is_finite() => format_quantity(value, row.unit),
+    match ((row.value)(run), (row.recorded)(run)) {
+        (Some(value), _) if value.is_finite() => format_quantity(value, row.unit),
+        (_, Some(before)) => format!("{} (before)", format_quantity(before, row.unit)),
         _ => (row.absent)(run).to_owned(),
     }
 }

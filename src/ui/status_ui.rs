@@ -42,7 +42,7 @@ fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
         ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Extend);
         if snapshot.mode == RunMode::Paused {
             ui.label(format!(
-                "{} (paused; last step h = {})",
+                "{} (paused; step h = {})",
                 format_time(snapshot.sim_time_secs, snapshot.last_step_secs),
                 format_quantity(snapshot.last_step_secs, "s")
             ));
@@ -52,12 +52,17 @@ fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
         ui.separator();
         ui.label(format!("{:.0} steps/s", snapshot.steps_per_sec));
         ui.separator();
-        ui.label(format!("{:.0} frames/s", state.frames_per_sec));
         if state.field_scale > 1 {
             ui.label(format!(
-                "(heat map at 1/{} resolution: below 30 frames/s)",
+                "{:.0} frames/s (field 1/{})",
+                state.frames_per_sec, state.field_scale
+            ))
+            .on_hover_text(format!(
+                "the heat map is drawn at 1/{} resolution: the window is below 30 frames/s",
                 state.field_scale
             ));
+        } else {
+            ui.label(format!("{:.0} frames/s", state.frames_per_sec));
         }
         ui.separator();
         ui.label(format!("L = {}", format_quantity(snapshot.lyapunov, "")));

@@ -44,9 +44,10 @@ impl SimParams {
             return Err(Problems(vec![Problem::new(
                 "leader",
                 format!(
-                    "is {}, but this scenario has {} flocks; a handover is built for one flock: remove [[params.flocks]] to hand over",
+                    "is {}, but this scenario has {} flocks and a handover passes the lead within a single flock; boid {} cannot take it here (a file without [[params.flocks]] can hand over)",
                     new_leader + 1,
-                    self.flocks.len() + 1
+                    self.flocks.len() + 1,
+                    new_leader + 1
                 ),
             )]));
         }
