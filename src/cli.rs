@@ -457,7 +457,10 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             let scenario =
                 crate::sim::random::random_scenario(seed, spec).map_err(anyhow::Error::msg)?;
             scenario.validate().map_err(|problems| {
-                anyhow::anyhow!("the generated scenario is not valid: {}", problems.headline())
+                anyhow::anyhow!(
+                    "the generated scenario is not valid: {}",
+                    problems.headline()
+                )
             })?;
             config::save(&scenario, &out)?;
             println!(
@@ -500,7 +503,10 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
             crate::sim::params::check_boid_count("--boids", boids).map_err(anyhow::Error::msg)?;
             let scenario = crate::sim::Scenario::scaled_table_1(boids);
             scenario.validate().map_err(|problems| {
-                anyhow::anyhow!("the generated scenario is not valid: {}", problems.headline())
+                anyhow::anyhow!(
+                    "the generated scenario is not valid: {}",
+                    problems.headline()
+                )
             })?;
             config::save(&scenario, &out)?;
             println!("wrote {} ({boids} boids)", out.display());

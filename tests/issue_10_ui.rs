@@ -366,6 +366,9 @@ fn a_moment_behind_the_predictions_start_shows_as_before_not_as_missing() {
     let mut harness = harness(snapshot_of(&mut runner));
     harness.run();
     let split = runner.snapshot().metrics.unwrap().moments.split_at.unwrap();
-    harness.get_by_label(&format!("{} s (before)", format_quantity(split, "").as_str()));
+    harness.get_by_label(&format!(
+        "{} s (before)",
+        format_quantity(split, "").as_str()
+    ));
     assert!(harness.query_by_label("no split").is_none());
 }

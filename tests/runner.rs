@@ -357,7 +357,9 @@ fn a_refused_handover_says_why_on_its_first_line() {
     };
     let first = message.lines().next().unwrap();
     assert!(
-        first.starts_with("no handover to boid 3: `params.leader` is 3, but this scenario has 2 flocks"),
+        first.starts_with(
+            "no handover to boid 3: `params.leader` is 3, but this scenario has 2 flocks"
+        ),
         "{message}"
     );
     assert!(first.contains("boid 3 cannot take it here"), "{message}");

@@ -566,3 +566,48 @@ fn the_status_line_keeps_its_height_when_messages_come_and_go_and_names_the_wall
     harness.run();
     assert_eq!(harness.state().height, bare);
 }
+
+#[test]
+fn another_scenario_selects_its_leader_and_a_paused_run_is_not_slowed() {
+    use flockfield::render::extract::FieldMode;
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut state = UiState::default();
+    state.sync(&runner.snapshot());
+    state.selected = 3;
+    state.view.field = FieldMode::Boid(3);
+    // A reset of the same scenario keeps the selection.
+    runner.apply(SimCommand::Reset);
+    state.sync(&runner.snapshot());
+    assert_eq!(state.selected, 3);
+    // Another scenario (circular, led by boid 5 here): its leader is selected.
+    let mut scenario = common::builtin("circular").scenario;
+    scenario.params.leader = 5;
+    let mut other = SimRunner::new(scenario.validate().unwrap()).unwrap();
+    let snapshot = other.snapshot();
+    state.sync(&snapshot);
+    assert_eq!(snapshot.leader(), 4);
+    assert_eq!(state.selected, 4);
+    assert_eq!(state.view.field, FieldMode::Boid(4));
+
+    // "slowed for the split and rejoin" only while it plays.
+    let mut snapshot = runner.snapshot();
+    snapshot.paced = true;
+    snapshot.mode = flockfield::runner::RunMode::Paused;
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1800.0, 120.0))
+        .build_ui_state(
+            |ui, status: &mut Status| {
+                flockfield::ui::status_ui::status_ui(ui, &mut status.state, &status.snapshot);
+            },
+            Status {
+                state: UiState::default(),
+                snapshot,
+                height: 0.0,
+            },
+        );
+    harness.run();
+    assert!(harness.query_by_label_contains("slowed").is_none());
+    harness.state_mut().snapshot.mode = flockfield::runner::RunMode::Running;
+    harness.run();
+    harness.get_by_label("slowed for the split and rejoin");
+}

@@ -702,7 +702,9 @@ impl WindowState {
         };
         let result = scenario
             .validate()
-            .map_err(|problems| format!("the sweep's scenario is not valid: {}", problems.headline()))
+            .map_err(|problems| {
+                format!("the sweep's scenario is not valid: {}", problems.headline())
+            })
             .and_then(|valid| {
                 crate::sweep::Sweep::new(
                     valid,

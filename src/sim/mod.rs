@@ -397,7 +397,10 @@ impl Flock {
                 ),
             };
             let (params, model) = event.apply(&before, n).map_err(|problems| {
-                refused(format!("its change is not valid here: {}", problems.headline()))
+                refused(format!(
+                    "its change is not valid here: {}",
+                    problems.headline()
+                ))
             })?;
             let lyapunov_before = self.lyapunov();
             self.set_values(Arc::new(params), model)

@@ -62,7 +62,11 @@ const ROWS: [Row; 10] = [
         value: |p| p.outcome.moments.rejoined_at,
         unit: "s",
         absent: |p| {
-            let split = p.outcome.moments.split_at.or(p.start.metrics.moments.split_at);
+            let split = p
+                .outcome
+                .moments
+                .split_at
+                .or(p.start.metrics.moments.split_at);
             if split.is_none() {
                 "no split"
             } else {
