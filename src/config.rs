@@ -53,19 +53,7 @@ impl FileProblems {
     /// The first problem on the first line (it alone says what is wrong), then
     /// the others, one a line: "line 59: `params.gains.beta` must be …".
     pub fn headline(&self) -> String {
-        let mut problems = self.0.iter();
-        let Some(first) = problems.next() else {
-            return "the scenario is not valid".to_owned();
-        };
-        let rest: Vec<String> = problems.map(|problem| format!("  - {problem}")).collect();
-        match rest.len() {
-            0 => first.to_string(),
-            count => format!(
-                "{first}\n  and {count} more problem{}:\n{}",
-                if count == 1 { "" } else { "s" },
-                rest.join("\n")
-            ),
-        }
+        crate::sim::problem::headline(&self.0, "the scenario is not valid")
     }
 }
 

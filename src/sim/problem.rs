@@ -158,24 +158,29 @@ impl Problems {
     }
 }
 
+/// The first of `items` on one line (it alone says what is wrong), then the
+/// others, one a line ("  and 2 more problems:" and "  - …" each): for
+/// messages whose first line is all a status line shows.
+pub fn headline<T: fmt::Display>(items: &[T], when_empty: &str) -> String {
+    let Some((first, others)) = items.split_first() else {
+        return when_empty.to_owned();
+    };
+    if others.is_empty() {
+        return first.to_string();
+    }
+    let rest: Vec<String> = others.iter().map(|item| format!("  - {item}")).collect();
+    format!(
+        "{first}\n  and {} more problem{}:\n{}",
+        others.len(),
+        if others.len() == 1 { "" } else { "s" },
+        rest.join("\n")
+    )
+}
+
 impl Problems {
-    /// The first problem on one line (it alone says what is wrong), then the
-    /// others, one a line: for messages whose first line is all a status
-    /// line shows.
+    /// The problems as a [`headline`].
     pub fn headline(&self) -> String {
-        let mut problems = self.0.iter();
-        let Some(first) = problems.next() else {
-            return "nothing is wrong".to_owned();
-        };
-        let rest: Vec<String> = problems.map(|problem| format!("  - {problem}")).collect();
-        match rest.len() {
-            0 => first.to_string(),
-            count => format!(
-                "{first}\n  and {count} more problem{}:\n{}",
-                if count == 1 { "" } else { "s" },
-                rest.join("\n")
-            ),
-        }
+        headline(&self.0, "nothing is wrong")
     }
 }
 

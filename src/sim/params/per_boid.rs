@@ -137,6 +137,28 @@ impl<'de> Deserialize<'de> for Number {
     }
 }
 
+/// The visits of a number (one value for every boid) and the refusals of a
+/// string or a boolean, for the visitors of [`PerBoid`] and [`PerPair`].
+macro_rules! scalar_visits {
+    ($value:ident, $shapes:expr) => {
+        fn visit_f64<E: de::Error>(self, value: f64) -> Result<$value, E> {
+            Ok($value::All(value))
+        }
+        fn visit_i64<E: de::Error>(self, value: i64) -> Result<$value, E> {
+            Ok($value::All(value as f64))
+        }
+        fn visit_u64<E: de::Error>(self, value: u64) -> Result<$value, E> {
+            Ok($value::All(value as f64))
+        }
+        fn visit_str<E: de::Error>(self, value: &str) -> Result<$value, E> {
+            Err(wrong_kind($shapes, de::Unexpected::Str(value)))
+        }
+        fn visit_bool<E: de::Error>(self, value: bool) -> Result<$value, E> {
+            Err(wrong_kind($shapes, de::Unexpected::Bool(value)))
+        }
+    };
+}
+
 /// Reads a [`PerBoid`]: a number, a list (one per boid) or a `{ leader, followers }` table.
 struct PerBoidVisitor;
 
@@ -145,21 +167,7 @@ impl<'de> Visitor<'de> for PerBoidVisitor {
     fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(PER_BOID_SHAPES)
     }
-    fn visit_f64<E: de::Error>(self, value: f64) -> Result<PerBoid, E> {
-        Ok(PerBoid::All(value))
-    }
-    fn visit_i64<E: de::Error>(self, value: i64) -> Result<PerBoid, E> {
-        Ok(PerBoid::All(value as f64))
-    }
-    fn visit_u64<E: de::Error>(self, value: u64) -> Result<PerBoid, E> {
-        Ok(PerBoid::All(value as f64))
-    }
-    fn visit_str<E: de::Error>(self, value: &str) -> Result<PerBoid, E> {
-        Err(wrong_kind(PER_BOID_SHAPES, de::Unexpected::Str(value)))
-    }
-    fn visit_bool<E: de::Error>(self, value: bool) -> Result<PerBoid, E> {
-        Err(wrong_kind(PER_BOID_SHAPES, de::Unexpected::Bool(value)))
-    }
+    scalar_visits!(PerBoid, PER_BOID_SHAPES);
     fn visit_seq<A: SeqAccess<'de>>(self, seq: A) -> Result<PerBoid, A::Error> {
         numbers(seq).map(PerBoid::Each).map_err(|error| {
             de::Error::custom(format!(
@@ -264,21 +272,7 @@ impl<'de> Visitor<'de> for PerPairVisitor {
     fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(PER_PAIR_SHAPES)
     }
-    fn visit_f64<E: de::Error>(self, value: f64) -> Result<PerPair, E> {
-        Ok(PerPair::All(value))
-    }
-    fn visit_i64<E: de::Error>(self, value: i64) -> Result<PerPair, E> {
-        Ok(PerPair::All(value as f64))
-    }
-    fn visit_u64<E: de::Error>(self, value: u64) -> Result<PerPair, E> {
-        Ok(PerPair::All(value as f64))
-    }
-    fn visit_str<E: de::Error>(self, value: &str) -> Result<PerPair, E> {
-        Err(wrong_kind(PER_PAIR_SHAPES, de::Unexpected::Str(value)))
-    }
-    fn visit_bool<E: de::Error>(self, value: bool) -> Result<PerPair, E> {
-        Err(wrong_kind(PER_PAIR_SHAPES, de::Unexpected::Bool(value)))
-    }
+    scalar_visits!(PerPair, PER_PAIR_SHAPES);
     fn visit_map<A: MapAccess<'de>>(self, _: A) -> Result<PerPair, A::Error> {
         Err(wrong_kind(PER_PAIR_SHAPES, de::Unexpected::Map))
     }
