@@ -620,8 +620,8 @@ fn simulate_command(
         (options.t_end_secs * 1000.0) as u64,
         "{bar:40} {msg} sim-s  [{elapsed_precise} elapsed, {eta} left]",
     );
-    let result = simulate::run(&scenario, &options, |flock| {
-        let t = flock.time_secs();
+    let result = simulate::run(&scenario, &options, |sample| {
+        let t = sample.time_secs;
         progress.update((t * 1000.0) as u64, Some(format!("{t:.1}")));
     });
     progress.finish();

@@ -1,13 +1,16 @@
 //! Batch runs: integrate a scenario to `t_end`, write the sampled trajectory as
 //! CSV and a JSON summary of the run's metrics.
 //!
-//! How it works: the flock advances sample time by sample time with the same
-//! adaptive integrator the live thread uses ([`Flock::advance_to`] lands
-//! exactly on each sample; the metrics see every accepted step in between).
-//! Output files are written under a temporary name beside the target and
-//! renamed when the run ends, so an interrupted run never leaves a half file
-//! under the final name; a run that leaves the domain of L keeps the rows it
-//! wrote, records the error in the summary and reports it.
+//! How it works: the flock takes whole steps of the same adaptive integrator
+//! the live thread uses; only the last is clipped, to land on `t_end` (and a
+//! scheduled event's time is landed on). The rows are read from each step's
+//! dense output ([`crate::sim::dense`]) at the sample times, so the run takes
+//! the same steps whatever `--sample-dt` is, and its summary, measured by the
+//! located observer of [`crate::sim::metrics`] over every step, is the same
+//! bit for bit. Output files are written under a temporary name beside the
+//! target and renamed when the run ends, so an interrupted run never leaves a
+//! half file under the final name; a run that leaves the domain of L keeps
+//! the rows it wrote, records the error in the summary and reports it.
 
 use std::io::{BufWriter, Write as _};
 use std::path::{Path, PathBuf};
@@ -16,7 +19,9 @@ use serde::Serialize;
 
 use crate::config::write_atomically;
 use crate::sim::params::spec::{self, ParamSpec};
-use crate::sim::{Flock, IntegratorStats, Passage, SimError, ValidScenario};
+use crate::sim::{
+    BoidState, Flock, IntegratorStats, Model, Passage, SimError, ValidScenario, Workspace,
+};
 
 /// Options of a batch run.
 #[derive(Clone, Debug, PartialEq)]
@@ -64,17 +69,23 @@ pub struct Summary {
     /// Time reached (s): the requested end, or where the run stopped.
     pub t_end: f64,
     /// First time from which the leader stays within rt1, the formation error
-    /// stays < rt1 and all |v|, |ω| < 1e-3 (null if never).
+    /// stays < rt1 and all |v|, |ω| < 1e-3 (null if never): the located root
+    /// of the largest of those margins on the continuous solution, not a step
+    /// end or a sample.
     pub converged_at: Option<f64>,
-    /// min over time of centre distance − (ro_k + r_v) (null without obstacles).
+    /// min over time of centre distance − (ro_k + r_v) (null without
+    /// obstacles): the minimum of the continuous solution, located between
+    /// steps, so at or below any sampled value.
     pub min_obstacle_clearance: Option<f64>,
-    /// min over time of the distance to a wall's segment − (h_k + r_v) (null without walls).
+    /// min over time of the distance to a wall's segment − (h_k + r_v) (null
+    /// without walls): the continuous minimum, likewise.
     pub min_wall_clearance: Option<f64>,
-    /// min over time of distance − 2 r_v (null with one boid).
+    /// min over time of distance − 2 r_v (null with one boid): the continuous
+    /// minimum, likewise.
     pub min_boid_clearance: Option<f64>,
-    /// max over time of |v_i|.
+    /// max over time of |v_i|: the continuous maximum.
     pub max_abs_v: f64,
-    /// max over time of |ω_i|.
+    /// max over time of |ω_i|: the continuous maximum.
     pub max_abs_omega: f64,
     /// L at t = 0.
     pub L_initial: f64,
@@ -90,11 +101,14 @@ pub struct Summary {
     /// Leader's distance from its target centre at `t_end` (the farthest
     /// leader's with several flocks).
     pub final_leader_distance: f64,
-    /// Per boid: which way it passed the obstacles.
+    /// Per boid: which way it passed the obstacles, and when it crossed their
+    /// line (the located root) and at which y.
     pub passages: Vec<Passage>,
     /// When the formation formed, split, passed, rejoined and the leader
-    /// arrived (s; null if never): the rules of the timeline and of
-    /// `figures`' panels (`sim::metrics`).
+    /// arrived (s; null if never): each a root located on the continuous
+    /// solution (a crossing's time, the time a distance fell below its
+    /// tolerance), by the rules of `sim::metrics` that the timeline, the
+    /// what-if prediction and `figures`' panels share.
     pub moments: crate::sim::metrics::Moments,
     /// Integrator work.
     pub steps: IntegratorStats,
@@ -205,7 +219,7 @@ pub enum SimulateError {
 pub fn run(
     scenario: &ValidScenario,
     options: &SimulateOptions,
-    mut progress: impl FnMut(&Flock),
+    mut progress: impl FnMut(&RunSample<'_>),
 ) -> Result<Summary, SimulateError> {
     check_run_secs("--t-end", options.t_end_secs).map_err(SimulateError::Options)?;
     if !(options.sample_dt_secs.is_finite() && options.sample_dt_secs > 0.0) {
@@ -257,37 +271,33 @@ pub fn run(
         )));
     }
     let sample_count = (samples * (1.0 + 1e-12)).floor() as u64;
+    let mut sampler = Sampler::new(options.sample_dt_secs, options.t_end_secs, sample_count);
+    let mut emit = |sample: &RunSample<'_>| -> Result<(), SimulateError> {
+        if let Some(csv) = csv.as_mut() {
+            csv.write_sample(sample)?;
+        }
+        progress(sample);
+        Ok(())
+    };
+    sampler.emit_through(&flock, &mut emit)?;
+    // Whole steps: only the last is clipped to land on t_end, so the run is
+    // the same whatever the sampling (rows come from each step's dense output).
     let mut stop = None;
-    let mut last_row_secs = f64::NEG_INFINITY;
-    for sample in 0..=sample_count {
-        let t = if sample == 0 {
-            0.0
-        } else {
-            (sample as f64 * options.sample_dt_secs).min(options.t_end_secs)
-        };
-        if let Err(error) = flock.advance_to(t) {
+    while options.t_end_secs - flock.time_secs()
+        > 16.0 * f64::EPSILON * options.t_end_secs.abs().max(1.0)
+    {
+        if let Err(error) = flock.step(options.t_end_secs - flock.time_secs()) {
             // The state where it stopped (an event's time, the last accepted step) is a row too.
-            if flock.time_secs() > last_row_secs {
-                if let Some(csv) = csv.as_mut() {
-                    csv.write_sample(&flock)?;
-                }
-                progress(&flock);
-            }
+            sampler.emit_stop(&flock, &mut emit)?;
             stop = Some(error);
             break;
         }
-        last_row_secs = flock.time_secs();
-        if let Some(csv) = csv.as_mut() {
-            csv.write_sample(&flock)?;
-        }
-        progress(&flock);
+        sampler.emit_through(&flock, &mut emit)?;
     }
-    // Past the last sample (t_end not a multiple of the sample step): the run still ends at t_end.
-    if stop.is_none()
-        && flock.time_secs() < options.t_end_secs
-        && let Err(error) = flock.advance_to(options.t_end_secs)
-    {
-        stop = Some(error);
+    if stop.is_none() {
+        // Lands exactly on t_end (the rest is below the rounding of t).
+        flock.advance_to(options.t_end_secs).ok();
+        sampler.emit_through(&flock, &mut emit)?;
     }
     if let Some(csv) = csv {
         csv.finish()?;
@@ -350,6 +360,157 @@ fn summarize(
 
 // ---------------------------------------------------------------------------
 
+/// One row of a run: the state at a sample time and its evaluation. A sample
+/// on a step's end is that state; one inside a step is read from the step's
+/// dense output (and the field evaluated there, apart from the integration),
+/// so sampling never changes the steps a run takes.
+pub struct RunSample<'a> {
+    /// The sample time (s).
+    pub time_secs: f64,
+    /// The model in force.
+    pub model: &'a Model,
+    /// The state there.
+    pub state: &'a [f64],
+    /// L, its gradient and the controls there (`None` where the field could
+    /// not be evaluated: a state read inside a step that grazes a barrier).
+    pub evaluation: Option<&'a Workspace>,
+}
+
+impl RunSample<'_> {
+    /// Boid `index` (0-based).
+    pub fn boid(&self, index: usize) -> Option<BoidState> {
+        BoidState::read(self.state, index)
+    }
+
+    /// (σ, η) of boid `index`, NaN without an evaluation.
+    pub fn controls(&self, index: usize) -> (f64, f64) {
+        self.evaluation.map_or((f64::NAN, f64::NAN), |ws| {
+            (
+                ws.sigma.get(index).copied().unwrap_or(f64::NAN),
+                ws.eta.get(index).copied().unwrap_or(f64::NAN),
+            )
+        })
+    }
+
+    /// L there.
+    pub fn lyapunov(&self) -> f64 {
+        self.evaluation.map_or(f64::NAN, |ws| ws.lyapunov)
+    }
+
+    /// The smallest (obstacle, boid) clearances there (∞ when there is
+    /// nothing to clear).
+    pub fn clearances(&self) -> (f64, f64) {
+        self.evaluation.map_or((f64::NAN, f64::NAN), |ws| {
+            crate::sim::clearances_of(self.model, ws)
+        })
+    }
+
+    /// The formation error and the leader's distance from its target there.
+    pub fn formation(&self) -> (f64, f64) {
+        crate::sim::metrics::formation_of(self.model, self.state)
+    }
+}
+
+/// The sample times of a run and the rows due after each step.
+struct Sampler {
+    dt_secs: f64,
+    t_end_secs: f64,
+    count: u64,
+    next: u64,
+    last_secs: f64,
+    state: Vec<f64>,
+    rates: Vec<f64>,
+    ws: Option<Workspace>,
+}
+
+impl Sampler {
+    fn new(dt_secs: f64, t_end_secs: f64, count: u64) -> Self {
+        Self {
+            dt_secs,
+            t_end_secs,
+            count,
+            next: 0,
+            last_secs: f64::NEG_INFINITY,
+            state: Vec::new(),
+            rates: Vec::new(),
+            ws: None,
+        }
+    }
+
+    fn time(&self, k: u64) -> f64 {
+        if k == 0 {
+            0.0
+        } else {
+            (k as f64 * self.dt_secs).min(self.t_end_secs)
+        }
+    }
+
+    /// Emits every row due up to the flock's time: on the step's end, the
+    /// state itself; inside the step, its dense output.
+    fn emit_through(
+        &mut self,
+        flock: &Flock,
+        emit: &mut impl FnMut(&RunSample<'_>) -> Result<(), SimulateError>,
+    ) -> Result<(), SimulateError> {
+        let now = flock.time_secs();
+        let rounding = 16.0 * f64::EPSILON * now.abs().max(1.0);
+        let dense = flock.dense();
+        while self.next <= self.count {
+            let t = self.time(self.next);
+            if t > now + rounding {
+                break;
+            }
+            self.next += 1;
+            let inside = t < now - rounding && !dense.is_empty() && dense.t1() == now;
+            if inside {
+                dense.state_at(dense.theta_of(t), &mut self.state);
+                let model = flock.model();
+                let ws = self
+                    .ws
+                    .get_or_insert_with(|| Workspace::new(model.boid_count));
+                self.rates.resize(self.state.len(), 0.0);
+                let evaluated =
+                    crate::sim::control::derivative(model, &self.state, ws, &mut self.rates)
+                        .is_ok();
+                emit(&RunSample {
+                    time_secs: t,
+                    model,
+                    state: &self.state,
+                    evaluation: evaluated.then_some(&*ws),
+                })?;
+            } else {
+                emit(&RunSample {
+                    time_secs: t,
+                    model: flock.model(),
+                    state: flock.state(),
+                    evaluation: Some(flock.evaluation()),
+                })?;
+            }
+            self.last_secs = t;
+        }
+        Ok(())
+    }
+
+    /// Emits the state a run stopped at, unless a row is already there.
+    fn emit_stop(
+        &mut self,
+        flock: &Flock,
+        emit: &mut impl FnMut(&RunSample<'_>) -> Result<(), SimulateError>,
+    ) -> Result<(), SimulateError> {
+        self.emit_through(flock, emit)?;
+        if flock.time_secs() > self.last_secs {
+            emit(&RunSample {
+                time_secs: flock.time_secs(),
+                model: flock.model(),
+                state: flock.state(),
+                evaluation: Some(flock.evaluation()),
+            })?;
+            self.last_secs = flock.time_secs();
+        }
+        Ok(())
+    }
+}
+
 /// The trajectory CSV, written to a temporary file and renamed at the end.
 struct CsvWriter {
     path: PathBuf,
@@ -371,16 +532,14 @@ impl CsvWriter {
         })
     }
 
-    fn write_sample(&mut self, flock: &Flock) -> Result<(), SimulateError> {
-        let evaluation = flock.evaluation();
-        let t = flock.time_secs();
-        let lyapunov = flock.lyapunov();
-        for index in 0..flock.model().boid_count {
-            let Some(boid) = flock.boid(index) else {
+    fn write_sample(&mut self, sample: &RunSample<'_>) -> Result<(), SimulateError> {
+        let t = sample.time_secs;
+        let lyapunov = sample.lyapunov();
+        for index in 0..sample.model.boid_count {
+            let Some(boid) = sample.boid(index) else {
                 continue;
             };
-            let sigma = evaluation.sigma.get(index).copied().unwrap_or(f64::NAN);
-            let eta = evaluation.eta.get(index).copied().unwrap_or(f64::NAN);
+            let (sigma, eta) = sample.controls(index);
             writeln!(
                 self.file,
                 "{t},{},{},{},{},{},{},{sigma},{eta},{lyapunov}",

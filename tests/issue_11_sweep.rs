@@ -64,6 +64,14 @@ fn two_cells_equal_simulate_runs_of_scenario_files_with_their_values() {
         let summary =
             flockfield::simulate::run(&loaded, &sweep.simulate_options(), |_| {}).unwrap();
         assert_eq!(summary, row.summary, "cell {cell}");
+        // And `simulate`'s own sampling (0.1 s) gives the same summary: a sweep
+        // cell is the run `simulate` reports, whatever either samples.
+        let default_sampling = flockfield::simulate::SimulateOptions {
+            t_end_secs: sweep.t_end_secs,
+            ..Default::default()
+        };
+        let summary = flockfield::simulate::run(&loaded, &default_sampling, |_| {}).unwrap();
+        assert_eq!(summary, row.summary, "cell {cell} at 0.1 s samples");
         // Through the binary: every summary field against the CSV row.
         let json = dir.path().join(format!("cell{cell}.json"));
         let output = flockfield()

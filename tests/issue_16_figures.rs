@@ -232,7 +232,7 @@ fn figures_writes_png_or_svg_and_summary_md() {
     assert_eq!(png_size(&out.join("signals.png")).0, 900);
     let markdown = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(markdown.contains("| L(0) | 979.9589 |"), "{markdown}");
-    assert!(markdown.contains("| split at | 12.40704 s |"), "{markdown}");
+    assert!(markdown.contains("| split at | 12.40711 s |"), "{markdown}");
     assert!(markdown.contains("## Passages"));
 
     let svg_out = dir.path().join("svg");
@@ -318,7 +318,7 @@ fn a_run_that_stops_is_drawn_up_to_the_stop_and_says_why() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(2), "{stderr}");
     assert!(
-        stderr.contains("the simulation stopped at t = 5.2"),
+        stderr.contains("the simulation stopped at t = 0.645943"),
         "{stderr}"
     );
     assert!(
@@ -332,15 +332,18 @@ fn a_run_that_stops_is_drawn_up_to_the_stop_and_says_why() {
     }
     let markdown = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(
-        markdown.contains("| stopped early | at t = 5.2"),
+        markdown.contains("| stopped early | at t = 0.645943"),
         "{markdown}"
     );
 
     let valid = flockfield::config::parse(common::DOOMED_SCENARIO, &scenario).unwrap();
     let recording = figures::record(&valid, 10.0, 0.1).unwrap();
     let note = figures::stop_note(&recording).unwrap();
-    assert!(note.starts_with("The run stopped at t = 5.218 s"), "{note}");
-    assert!(note.contains("avoidance ring of obstacle 1"), "{note}");
+    assert!(note.starts_with("The run stopped at t = 0.646 s"), "{note}");
+    assert!(
+        note.contains("boid 1 is at or over the speed limit"),
+        "{note}"
+    );
     let panels = figures::panels(&recording, None);
     assert!(panels.last().unwrap().1.ends_with("stopped"), "{panels:?}");
     assert_eq!(

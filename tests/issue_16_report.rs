@@ -201,7 +201,7 @@ fn the_report_is_self_contained_and_shows_the_summary() {
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_rows_show_the_summary(&table_rows(&html), &json);
     assert!(
-        html.contains("t = 12.40704 s: the flock split around the obstacles"),
+        html.contains("t = 12.40711 s: the flock split around the obstacles"),
         "what happened when"
     );
     assert!(html.contains("<pre id=\"scenario\">"), "the parameters");
@@ -309,11 +309,11 @@ fn a_run_that_stops_is_reported_up_to_the_stop() {
     );
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
     assert!(
-        html.contains("<p class=\"stop\" id=\"stop\">The run stopped at t = 5.218 s"),
+        html.contains("<p class=\"stop\" id=\"stop\">The run stopped at t = 0.646 s"),
         "{html}"
     );
     assert!(
-        html.contains(": the run stopped: at t = 5.218428 s no step"),
+        html.contains(": the run stopped: at t = 0.645943 s no step"),
         "what happened when"
     );
     for file in [

@@ -205,3 +205,52 @@ fn auto_gives_the_log_system_rodas4_and_it_is_cheaper_than_the_second_order_pair
     let d = max_position_difference(&rodas, &ros);
     assert!(d < 1e-2, "the stalls differ by {d}");
 }
+
+#[test]
+fn the_dense_output_is_within_the_tolerance_of_a_step_landed_inside() {
+    for (name, method) in [
+        ("arrowhead", Method::Dopri5),
+        ("arrowhead", Method::Rosenbrock),
+        ("arrowhead", Method::Rodas4),
+        ("arrowhead-log", Method::Rodas4),
+        ("crossing", Method::Dopri5),
+    ] {
+        let mut scenario = common::builtin(name).scenario;
+        scenario.params.integrator.method = method;
+        let valid = scenario.validate().unwrap();
+        let mut flock = Flock::new(&valid).unwrap();
+        // Into the split, where the field bends the paths most.
+        flock.advance_to(14.0).unwrap();
+        for _ in 0..5 {
+            let before = flock.clone();
+            let h = flock.step(f64::INFINITY).unwrap();
+            let dense = flock.dense().clone();
+            assert_eq!(dense.h, h, "{name} {method:?}");
+            let model = flock.model().clone();
+            for theta in [0.2, 0.5, 0.8] {
+                let mut landed = before.clone();
+                landed.step(theta * h).unwrap();
+                assert_eq!(landed.time_secs(), before.time_secs() + theta * h);
+                let mut interpolated = Vec::new();
+                dense.state_at(theta, &mut interpolated);
+                // The weighted RMS difference in the integrator's own norm.
+                let sum: f64 = landed
+                    .state()
+                    .iter()
+                    .zip(&interpolated)
+                    .map(|(a, b)| {
+                        ((a - b) / (model.atol + model.rtol * a.abs().max(b.abs()))).powi(2)
+                    })
+                    .sum();
+                let norm = (sum / interpolated.len() as f64).sqrt();
+                // Each is within the tolerance of the true solution (≤ 1 in this
+                // norm), so they are within 2 of each other.
+                assert!(norm <= 2.0, "{name} {method:?} θ = {theta}: {norm}");
+            }
+            // Its ends are the step's ends, bit for bit.
+            let mut end = Vec::new();
+            dense.state_at(1.0, &mut end);
+            assert_eq!(end, flock.state(), "{name} {method:?}");
+        }
+    }
+}

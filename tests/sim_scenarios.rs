@@ -256,3 +256,126 @@ fn runs_are_bit_identical_on_the_parallel_path_and_across_save_restore() {
     cold.advance_to(0.2).unwrap();
     assert_ne!(bits(&cold), bits(&straight));
 }
+
+/// `simulate`'s summary of `scenario` to `t_end` with rows every `sample_dt`,
+/// and the samples' own smallest (obstacle, boid) clearances.
+fn summary_sampled_at(
+    scenario: &flockfield::sim::ValidScenario,
+    t_end: f64,
+    sample_dt: f64,
+) -> (flockfield::simulate::Summary, [f64; 2]) {
+    use flockfield::simulate::{SimulateOptions, run};
+    let options = SimulateOptions {
+        t_end_secs: t_end,
+        sample_dt_secs: sample_dt,
+        ..SimulateOptions::default()
+    };
+    let model = &scenario.model;
+    let mut sampled = [f64::INFINITY; 2];
+    let summary = run(scenario, &options, |sample| {
+        let boids: Vec<_> = (0..model.boid_count)
+            .map(|i| sample.boid(i).unwrap())
+            .collect();
+        for (i, boid) in boids.iter().enumerate() {
+            for (o, ring) in model
+                .obstacles_at(sample.time_secs)
+                .iter()
+                .zip(&model.obstacle_rings)
+            {
+                sampled[0] = sampled[0].min((boid.x - o[0]).hypot(boid.y - o[1]) - ring);
+            }
+            for other in &boids[i + 1..] {
+                let two_rv = 2.0 * model.protective_radius;
+                sampled[1] = sampled[1].min((boid.x - other.x).hypot(boid.y - other.y) - two_rv);
+            }
+        }
+    })
+    .unwrap();
+    (summary, sampled)
+}
+
+#[test]
+fn a_run_reports_the_same_moments_and_minima_whatever_its_sampling() {
+    for name in ["arrowhead", "circular", "crossing", "lane-merge"] {
+        let scenario = common::builtin(name);
+        let (reference, _) = summary_sampled_at(&scenario, 300.0, 300.0);
+        for sample_dt in [0.01, 0.1, 1.0] {
+            let (summary, sampled) = summary_sampled_at(&scenario, 300.0, sample_dt);
+            // The same steps, so the same summary, bit for bit.
+            assert_eq!(summary, reference, "{name} at {sample_dt} s");
+            // Each minimum is the continuous one: at or below every sample.
+            for (located, sampled) in [
+                (summary.min_obstacle_clearance, sampled[0]),
+                (summary.min_boid_clearance, sampled[1]),
+            ] {
+                if let Some(located) = located {
+                    assert!(
+                        located <= sampled,
+                        "{name} at {sample_dt} s: {located} > {sampled}"
+                    );
+                }
+            }
+        }
+        assert!(
+            reference.moments.formed_at.is_some(),
+            "{name}: {:?}",
+            reference.moments
+        );
+    }
+}
+
+#[test]
+fn a_located_minimum_is_at_or_below_every_fine_sample_and_within_1e_6_of_them() {
+    // Table 1 with α = 0.9, β = 0.02 at rtol 1e-12, sampled every millisecond
+    // over its split (the minima fall at 17–33 s).
+    let mut scenario = common::builtin("arrowhead").scenario;
+    scenario.params.gains.alpha = flockfield::sim::params::PerPair::All(0.9);
+    scenario.params.gains.beta = flockfield::sim::params::PerPair::All(0.02);
+    scenario.params.integrator.rtol = 1e-12;
+    scenario.params.integrator.atol = 1e-12;
+    let scenario = scenario.validate().unwrap();
+    let (summary, sampled) = summary_sampled_at(&scenario, 40.0, 0.001);
+    let located = [
+        summary.min_obstacle_clearance.unwrap(),
+        summary.min_boid_clearance.unwrap(),
+    ];
+    for (located, sampled) in located.into_iter().zip(sampled) {
+        assert!(located <= sampled, "{located} > {sampled}");
+        assert!(sampled - located < 1e-6, "{located} vs {sampled}");
+    }
+}
+
+#[test]
+fn the_what_if_prediction_and_simulate_report_the_same_moments_and_minima() {
+    use flockfield::runner::SimRunner;
+    for name in ["arrowhead", "lane-merge"] {
+        let scenario = common::builtin(name);
+        let (summary, _) = summary_sampled_at(&scenario, 300.0, 0.1);
+        let prediction = SimRunner::new(scenario).unwrap().predict_now();
+        let outcome = &prediction.outcome;
+        // (A moment at the prediction's start, lane-merge's formation at 0, is
+        // behind it, not predicted.)
+        let mut expected = summary.moments;
+        expected.formed_at = expected.formed_at.filter(|&t| t > 0.0);
+        assert_eq!(outcome.moments, expected, "{name}");
+        assert_eq!(outcome.converged_at, summary.converged_at, "{name}");
+        let clearance =
+            |approach: Option<flockfield::sim::metrics::Approach>| approach.map(|a| a.clearance);
+        assert_eq!(
+            clearance(outcome.obstacle_approach),
+            summary.min_obstacle_clearance,
+            "{name}"
+        );
+        assert_eq!(
+            clearance(outcome.wall_approach),
+            summary.min_wall_clearance,
+            "{name}"
+        );
+        assert_eq!(
+            clearance(outcome.boid_approach),
+            summary.min_boid_clearance,
+            "{name}"
+        );
+        assert_eq!(outcome.max_abs_v, summary.max_abs_v, "{name}");
+    }
+}

@@ -7,9 +7,9 @@
 //! where the obstacles, walls and targets are. A test compares these samples
 //! with `simulate --out` at the same times.
 
+use crate::sim::ValidScenario;
 use crate::sim::metrics::Moments;
-use crate::sim::{Flock, ValidScenario};
-use crate::simulate::{self, SimulateError, SimulateOptions, Summary};
+use crate::simulate::{self, RunSample, SimulateError, SimulateOptions, Summary};
 
 /// One boid at one sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -111,25 +111,25 @@ impl Recording {
     }
 }
 
-fn sample_of(flock: &Flock) -> Sample {
-    let model = flock.model();
-    let evaluation = flock.evaluation();
-    let t = flock.time_secs();
+fn sample_of(run: &RunSample<'_>) -> Sample {
+    let model = run.model;
+    let t = run.time_secs;
     let boids = (0..model.boid_count)
         .filter_map(|index| {
-            let boid = flock.boid(index)?;
+            let boid = run.boid(index)?;
+            let (sigma, eta) = run.controls(index);
             Some(BoidSample {
                 x: boid.x,
                 y: boid.y,
                 theta: boid.theta,
                 v: boid.v,
                 omega: boid.omega,
-                sigma: evaluation.sigma.get(index).copied().unwrap_or(f64::NAN),
-                eta: evaluation.eta.get(index).copied().unwrap_or(f64::NAN),
+                sigma,
+                eta,
             })
         })
         .collect();
-    let (obstacle_clearance, boid_clearance) = flock.clearances();
+    let (obstacle_clearance, boid_clearance) = run.clearances();
     let targets = if model.flocks.len() > 1 {
         model
             .flocks
@@ -143,8 +143,8 @@ fn sample_of(flock: &Flock) -> Sample {
         t,
         leader: model.leader,
         boids,
-        lyapunov: flock.lyapunov(),
-        formation_error: flock.metrics().formation_error,
+        lyapunov: run.lyapunov(),
+        formation_error: run.formation().0,
         obstacle_clearance,
         boid_clearance,
         obstacles: model.obstacles_at(t),
@@ -171,7 +171,7 @@ pub fn record(
         summary: None,
     };
     let mut samples = Vec::new();
-    let summary = match simulate::run(scenario, &options, |flock| samples.push(sample_of(flock))) {
+    let summary = match simulate::run(scenario, &options, |run| samples.push(sample_of(run))) {
         Ok(summary) => summary,
         Err(SimulateError::Stopped { summary, .. }) => *summary,
         Err(error) => return Err(error),

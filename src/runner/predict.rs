@@ -71,20 +71,7 @@ pub enum Ending {
     Cancelled,
 }
 
-/// The tightest approach of a boid to an obstacle, a wall or another boid.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Approach {
-    /// The clearance (distance − ring).
-    pub clearance: f64,
-    /// When (s).
-    pub time_secs: f64,
-    /// The boid (0-based).
-    pub boid: usize,
-    /// The obstacle, the wall or the other boid (0-based).
-    pub other: usize,
-    /// Where the boid was.
-    pub position: [f64; 2],
-}
+pub use crate::sim::metrics::Approach;
 
 /// Why the leader stops short of its target.
 #[derive(Clone, Debug, PartialEq)]
@@ -344,8 +331,9 @@ pub fn predict(
     }
     let horizon_end = start_secs + request.horizon_secs;
     let mut sampler = Sampler::new(start_secs);
+    // The extremes of the predicted future alone (the run's so far are behind it).
+    flock.restart_extremes();
     sampler.sample(&flock, &mut prediction);
-    note_step(&mut prediction.outcome, &flock);
     let mut last_progress = Instant::now();
     let mut converged_until: Option<f64> = None;
     // A prediction meets every scheduled event ahead, and the convergence after the last.
@@ -378,7 +366,6 @@ pub fn predict(
             break Ending::Error(error.to_string());
         }
         prediction.steps += 1;
-        note_step(&mut prediction.outcome, &flock);
         if converged_until.is_none()
             && flock.time_secs() > last_event_secs
             && let Some(since) = flock.metrics().converged_since
@@ -426,6 +413,12 @@ fn finish(prediction: &mut Prediction, flock: &Flock, before: &Moments, started:
     };
     outcome.passages.clone_from(&metrics.passages);
     outcome.final_leader_distance = metrics.leader_distance;
+    // The located extremes (the continuous solution's, between steps).
+    outcome.obstacle_approach = metrics.obstacle_approach;
+    outcome.wall_approach = metrics.wall_approach;
+    outcome.boid_approach = metrics.boid_approach;
+    outcome.max_abs_v = metrics.max_abs_v;
+    outcome.max_abs_omega = metrics.max_abs_omega;
 }
 
 /// Takes a sample every [`SAMPLE_SECS`].
@@ -478,75 +471,6 @@ impl Sampler {
                     values.push(value);
                 }
             }
-        }
-    }
-}
-
-/// Notes the extremes of an accepted step's end state: the tightest
-/// approaches and the largest speeds (every step, not only the samples).
-fn note_step(outcome: &mut Outcome, flock: &Flock) {
-    let model = flock.model();
-    let state = flock.state();
-    for boid in state.chunks_exact(BOID_DIM).take(model.boid_count) {
-        outcome.max_abs_v = outcome.max_abs_v.max(boid[V].abs());
-        outcome.max_abs_omega = outcome.max_abs_omega.max(boid[OMEGA].abs());
-    }
-    note_approaches(outcome, model, state, flock.time_secs());
-}
-
-/// Keeps the approach of boid `boid` (at `state`) to `other` if it is the tightest yet.
-fn tighter(
-    best: &mut Option<Approach>,
-    clearance: f64,
-    time_secs: f64,
-    boid: usize,
-    other: usize,
-    state: &[f64],
-) {
-    if best.is_none_or(|best| clearance < best.clearance) {
-        *best = Some(Approach {
-            clearance,
-            time_secs,
-            boid,
-            other,
-            position: [state[X], state[Y]],
-        });
-    }
-}
-
-/// Updates the tightest approaches with the state at `t`.
-fn note_approaches(outcome: &mut Outcome, model: &Model, state: &[f64], t: f64) {
-    let boids: Vec<&[f64]> = state
-        .chunks_exact(BOID_DIM)
-        .take(model.boid_count)
-        .collect();
-    // Moving obstacles where they are at t.
-    let obstacles = model.obstacles_at(t);
-    for (i, boid) in boids.iter().enumerate() {
-        for (k, (obstacle, ring)) in obstacles.iter().zip(&model.obstacle_rings).enumerate() {
-            let clearance = (boid[X] - obstacle[0]).hypot(boid[Y] - obstacle[1]) - ring;
-            tighter(&mut outcome.obstacle_approach, clearance, t, i, k, boid);
-        }
-    }
-    let walls = model.walls_at(t);
-    for (i, boid) in boids.iter().enumerate() {
-        for (k, (wall, ring)) in walls.iter().zip(&model.wall_rings).enumerate() {
-            let [ox, oy] = crate::sim::wall::offset(wall, [boid[X], boid[Y]]);
-            tighter(
-                &mut outcome.wall_approach,
-                ox.hypot(oy) - ring,
-                t,
-                i,
-                k,
-                boid,
-            );
-        }
-    }
-    let two_rv = 2.0 * model.protective_radius;
-    for i in 0..boids.len() {
-        for j in i + 1..boids.len() {
-            let clearance = (boids[i][X] - boids[j][X]).hypot(boids[i][Y] - boids[j][Y]) - two_rv;
-            tighter(&mut outcome.boid_approach, clearance, t, i, j, boids[i]);
         }
     }
 }

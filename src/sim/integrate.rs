@@ -30,6 +30,7 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use crate::sim::control;
+use crate::sim::dense::DenseStep;
 use crate::sim::domain::DomainViolation;
 use crate::sim::jacobian::FieldJacobian;
 use crate::sim::method::Method;
@@ -198,6 +199,10 @@ pub struct Integrator {
     jacobian_fresh: bool,
     /// Forms `jacobian` (with its own scratch).
     jacobian_former: FieldJacobian,
+    /// The continuous solution over the last accepted step.
+    dense: DenseStep,
+    /// RODAS's two dense-output vectors of the last trial.
+    rodas_dense: [Vec<f64>; 2],
 }
 
 impl Integrator {
@@ -216,6 +221,8 @@ impl Integrator {
             jacobian: DMatrix::zeros(0, 0),
             jacobian_fresh: false,
             jacobian_former: FieldJacobian::default(),
+            dense: DenseStep::default(),
+            rodas_dense: [vec![0.0; len], vec![0.0; len]],
         };
         integrator.restart(model, state)?;
         Ok(integrator)
@@ -231,14 +238,23 @@ impl Integrator {
                 trial: vec![0.0; len],
                 next: vec![0.0; len],
                 ws: Workspace::new(model.boid_count),
+                rodas_dense: [vec![0.0; len], vec![0.0; len]],
                 ..self.clone()
             };
         }
         self.method = model.method;
         self.step_secs = self.step_secs.min(model.max_step_secs);
         self.jacobian_fresh = false;
+        // A restart (an edit, an event) starts a new solution: no step to interpolate.
+        self.dense.h = 0.0;
         self.stats.field_evals += 1;
         control::derivative(model, state, &mut self.ws, &mut self.f0)
+    }
+
+    /// The continuous solution over the last accepted step (empty before the
+    /// first and after a restart).
+    pub fn dense(&self) -> &DenseStep {
+        &self.dense
     }
 
     /// The evaluation of L, its gradient and the controls at the last accepted state.
@@ -354,6 +370,23 @@ impl Integrator {
                     } else {
                         0.0
                     });
+                    self.dense.record(
+                        *time_secs,
+                        h,
+                        [state, &self.next],
+                        [&self.f0, &self.stages[6]],
+                    );
+                    match self.method {
+                        Method::Dopri5 | Method::Auto => {
+                            dopri5_dense_r5(&self.stages, h, self.dense.dopri5_r5());
+                        }
+                        Method::Rodas4 => {
+                            let [c2, c3] = self.dense.rodas_c2_c3();
+                            c2.clone_from(&self.rodas_dense[0]);
+                            c3.clone_from(&self.rodas_dense[1]);
+                        }
+                        Method::Rosenbrock => {}
+                    }
                     state.copy_from_slice(&self.next);
                     self.f0.copy_from_slice(&self.stages[6]);
                     self.jacobian_fresh = false;
@@ -625,6 +658,29 @@ impl Integrator {
             *next = *trial + k6;
             *trial = *k6;
         }
+        // The continuous extension's stage combinations (`rodas.f`'s D coefficients).
+        const D: [[f64; 5]; 2] = [
+            [
+                10.126_235_083_445_86,
+                -7.487_995_877_610_167,
+                -34.800_918_615_557_47,
+                -7.992_771_707_568_823,
+                1.025_137_723_295_662,
+            ],
+            [
+                -0.676_280_339_280_125_3,
+                6.087_714_651_680_015,
+                16.430_843_208_924_78,
+                24.767_225_114_183_86,
+                -6.594_389_125_716_872,
+            ],
+        ];
+        for (out, d) in self.rodas_dense.iter_mut().zip(D) {
+            out.resize(len, 0.0);
+            for (index, value) in out.iter_mut().enumerate() {
+                *value = d.iter().zip(&k).map(|(c, k)| c * k[index]).sum();
+            }
+        }
         self.eval(model, Some(0), 6)?;
         Ok(Self::error_norm(model, y, &self.next, &self.trial))
     }
@@ -643,5 +699,28 @@ impl Integrator {
         self.stats.jacobians += 1;
         self.jacobian_fresh = true;
         Ok(())
+    }
+}
+
+/// Dormand–Prince's fifth dense-output vector h Σ d_i k_i (`contd5`'s
+/// `rcont5`, Hairer's `dopri5.f`) from the stages k_1…k_7 of the accepted
+/// trial, into `out`.
+fn dopri5_dense_r5(stages: &[Vec<f64>], h: f64, out: &mut Vec<f64>) {
+    const D: [f64; 7] = [
+        -12_715_105_075.0 / 11_282_082_432.0,
+        0.0,
+        87_487_479_700.0 / 32_700_410_799.0,
+        -10_690_763_975.0 / 1_880_347_072.0,
+        701_980_252_875.0 / 199_316_789_632.0,
+        -1_453_857_185.0 / 822_651_844.0,
+        69_997_945.0 / 29_380_423.0,
+    ];
+    out.clear();
+    out.extend(stages[0].iter().map(|k| h * D[0] * k));
+    for (coefficient, stage) in D.iter().zip(stages).skip(2) {
+        let scaled = h * coefficient;
+        for (value, k) in out.iter_mut().zip(stage) {
+            *value += scaled * k;
+        }
     }
 }

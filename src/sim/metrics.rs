@@ -1,26 +1,43 @@
-//! Running metrics of a run: clearances, speed extremes, monotonicity of L,
-//! formation error, convergence and which way each boid passed the obstacles.
+//! Running metrics of a run, located between steps: clearances, speed
+//! extremes, monotonicity of L, formation error, convergence, which way each
+//! boid passed the obstacles, and the run's moments.
 //!
-//! How it works: [`Metrics::observe`] is called at the initial state and after
-//! every accepted step with the evaluation the integrator already made there,
-//! so it costs O(n + m) per step (the pair minimum comes out of the pair loop).
-//! Passages: the obstacles' mean x is the crossing line; the first time a boid
-//! crosses it left to right, its y (interpolated between the two steps) is
-//! compared with the obstacle centres: above all of them, below all of them,
-//! or between (through the gap).
+//! How it works: [`Metrics::observe`] takes the initial state (and the state
+//! after an edit); [`Metrics::observe_step`] takes every accepted step with its
+//! continuous solution ([`DenseStep`]). Nothing is measured at samples or
+//! frames, so every view of one run (`simulate` at any `--sample-dt`, a sweep
+//! cell, the what-if prediction, the figures, the timeline, the status line)
+//! reads the same numbers.
 //!
-//! Moments ([`Moments`]), the rules the timeline, the prediction and the
-//! `simulate` summary share: the formation has *formed* the first time its
-//! error falls below [`FORMATION_TOLERANCE`]; the flock has *split* when the
-//! boids that crossed the obstacles' line did so on two sides (the moment is
-//! the first crossing); it has *passed* when the last boid crossed; it has
-//! *rejoined* at the first time after the split and the passage at which the
-//! formation error is below the tolerance again; the leader has *arrived* the
-//! first time it is within its target radius; the flock has *converged* from
-//! `converged_since` on.
+//! - **Minima and maxima are those of the continuous solution.** For each
+//!   boid and disk, wall or other boid, the squared distance's rate at both
+//!   ends of a step is exact (the field there); where it falls at the start
+//!   and rises at the end, the minimum inside is located on the dense output
+//!   (Brent's method, to 1e-13 of the step). Likewise max |v| (the rate of v²
+//!   is 2 v σ) and max |ω|. An extremum inside a step where the rate has the
+//!   same sign at both ends (two turns within one step) is not looked for.
+//! - **Moments are located roots.** Each is a sign change of a function of
+//!   the state over a step, bracketed by its ends and found on the dense
+//!   output (Illinois, to 1e-13 of the step):
+//!   - *formed*: the formation error (the largest distance of a follower
+//!     from its ghost target) falls below [`FORMATION_TOLERANCE`];
+//!   - a boid *crosses the obstacles' line* (x − x̄ of the fixed disks): its
+//!     passage, above, below or between them by its y there;
+//!   - *split*: the first crossing, once the crossings went two ways (so it
+//!     is known only when a boid crosses on another side);
+//!   - *passed*: the last boid's crossing;
+//!   - *rejoined*: the first time after the split and the passage at which
+//!     the formation error is below the tolerance again;
+//!   - *arrived*: the leader (the farthest leader, with several flocks)
+//!     comes within its target radius;
+//!   - *converged since*: the start of the stretch in which every leader is
+//!     within its own target, every follower within rt_1 of its slot, and
+//!     every |v| and |ω| under [`REST_SPEED`] (the root of the largest of
+//!     those margins).
 
 use serde::{Deserialize, Serialize};
 
+use crate::sim::dense::{DenseStep, locate_minimum, locate_root};
 use crate::sim::model::Model;
 use crate::sim::potential::Workspace;
 use crate::sim::state::{BOID_DIM, OMEGA, V, X, Y};
@@ -32,7 +49,8 @@ pub const REST_SPEED: f64 = 1e-3;
 /// or rejoined: a third of Table 1's slot spacing.
 pub const FORMATION_TOLERANCE: f64 = 1.0;
 
-/// When the run's notable moments happened (s), each once; see the module doc.
+/// When the run's notable moments happened (s), each once; see the module
+/// doc: each is a root located on the continuous solution, not a step's end.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Moments {
     /// The formation error first fell below [`FORMATION_TOLERANCE`].
@@ -46,6 +64,7 @@ pub struct Moments {
     /// The leader first came within its target radius.
     pub arrived_at: Option<f64>,
 }
+
 /// How a boid passed the obstacles.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -67,34 +86,59 @@ pub struct Passage {
     pub boid: usize,
     /// Which way it went.
     pub side: PassageSide,
-    /// When it crossed the obstacles' line (s), if it did.
+    /// When it crossed the obstacles' line (s): the located root.
     pub time_secs: Option<f64>,
     /// Its y there, if it crossed.
     pub y: Option<f64>,
+}
+
+/// The tightest approach of a boid to a disk, a wall or another boid: the
+/// minimum of the continuous solution, where and when.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Approach {
+    /// The clearance there (distance − ring).
+    pub clearance: f64,
+    /// When (s).
+    pub time_secs: f64,
+    /// The boid (0-based).
+    pub boid: usize,
+    /// The disk, the wall or the other boid (0-based).
+    pub other: usize,
+    /// Where the boid was.
+    pub position: [f64; 2],
 }
 
 /// Running metrics over accepted steps (serialisable whole, for checkpoints;
 /// the infinite and undefined values go as strings).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
-    /// min over time of centre distance − (ro_k + r_v) (∞ without obstacles).
+    /// min over time of centre distance − (ro_k + r_v) (∞ without obstacles):
+    /// the continuous minimum.
     #[serde(with = "crate::sim::state::any_f64")]
     pub min_obstacle_clearance: f64,
-    /// Smallest distance to a wall's segment − (h + r_v) so far (∞ without walls).
+    /// min over time of the distance to a wall's segment − (h + r_v) (∞
+    /// without walls): the continuous minimum.
     #[serde(with = "crate::sim::state::any_f64")]
     pub min_wall_clearance: f64,
-    /// min over time of distance − 2 r_v (∞ with one boid).
+    /// min over time of distance − 2 r_v (∞ with one boid): the continuous minimum.
     #[serde(with = "crate::sim::state::any_f64")]
     pub min_boid_clearance: f64,
-    /// max over time of |v_i|.
+    /// Where and when [`Self::min_obstacle_clearance`] happened.
+    pub obstacle_approach: Option<Approach>,
+    /// Where and when [`Self::min_wall_clearance`] happened.
+    pub wall_approach: Option<Approach>,
+    /// Where and when [`Self::min_boid_clearance`] happened.
+    pub boid_approach: Option<Approach>,
+    /// max over time of |v_i| (the continuous maximum).
     pub max_abs_v: f64,
-    /// max over time of |ω_i|.
+    /// max over time of |ω_i| (the continuous maximum).
     pub max_abs_omega: f64,
     /// Largest rise of L between consecutive accepted steps (0 if it never rose).
     pub max_l_increase: f64,
     /// Largest ∂L/∂t seen, the moving obstacles' share of dL/dt (0 when none moves).
     pub max_l_rate_from_motion: f64,
-    /// Start of the current stretch in which the flock is converged, if any.
+    /// Start of the current stretch in which the flock is converged, if any:
+    /// the located root.
     pub converged_since: Option<f64>,
     /// Current formation error: max over followers of the distance to the ghost target.
     pub formation_error: f64,
@@ -107,10 +151,139 @@ pub struct Metrics {
     pub passages: Vec<Passage>,
     /// The run's moments so far.
     pub moments: Moments,
-    previous_x: Vec<f64>,
-    previous_y: Vec<f64>,
-    previous_time_secs: f64,
     started: bool,
+    /// Per-step buffers (not state: equal and serialised as nothing).
+    #[serde(skip)]
+    scratch: Scratch,
+}
+
+/// The boids' positions and rates at both ends of a step, kept between steps
+/// so that observing a step allocates nothing.
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    p0: Vec<[f64; 2]>,
+    p1: Vec<[f64; 2]>,
+    r0: Vec<[f64; 2]>,
+    r1: Vec<[f64; 2]>,
+}
+
+impl PartialEq for Scratch {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+/// The smallest value over θ ∈ [0, 1] of the cubic with values `d0`, `d1`
+/// and θ-rates `s0`, `s1` at the ends (16 points): a cheap estimate of an
+/// interior minimum, to decide whether it is worth locating.
+fn hermite_minimum(d0: f64, d1: f64, s0: f64, s1: f64) -> f64 {
+    (1..16)
+        .map(|k| {
+            let t = f64::from(k) / 16.0;
+            let (t2, t3) = (t * t, t * t * t);
+            (2.0 * t3 - 3.0 * t2 + 1.0) * d0
+                + (t3 - 2.0 * t2 + t) * s0
+                + (-2.0 * t3 + 3.0 * t2) * d1
+                + (t3 - t2) * s1
+        })
+        .fold(d0.min(d1), f64::min)
+}
+
+/// Whether an interior minimum of the squared distance (values `d0`, `d1`,
+/// θ-rates `s0` < 0 < `s1`) may beat `minimum` for a `ring`: its cubic
+/// estimate, lowered by its own dip below the ends, is compared.
+fn may_beat(minimum: f64, ring: f64, [d0, d1, s0, s1]: [f64; 4]) -> bool {
+    let estimate = hermite_minimum(d0, d1, s0, s1).max(0.0).sqrt();
+    let ends = d0.min(d1).max(0.0).sqrt();
+    estimate - ring - (ends - estimate) < minimum
+}
+
+/// The quantities of a state the moments are judged by.
+#[derive(Clone, Copy, Debug)]
+struct Judged {
+    /// The largest distance of a follower from its ghost target.
+    formation_error: f64,
+    /// The largest distance of a leader from its target.
+    leader_distance: f64,
+    /// The convergence margin: < 0 exactly when the flock is converged.
+    convergence: f64,
+}
+
+impl Judged {
+    /// Judges `state` of `model` (the targets as the field has them).
+    fn of(model: &Model, state: &[f64]) -> Self {
+        let angle = model.formation_angle(state);
+        // (The fixed offsets turn by nothing: no sine to take.)
+        let turn = if angle == 0.0 {
+            (0.0, 1.0)
+        } else {
+            angle.sin_cos()
+        };
+        let mut formation_error: f64 = 0.0;
+        let mut leader_distance: f64 = 0.0;
+        let mut leaders_margin = f64::NEG_INFINITY;
+        let (mut max_speed, mut max_turn): (f64, f64) = (0.0, 0.0);
+        for i in 0..model.boid_count {
+            let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
+            max_speed = max_speed.max(s[V].abs());
+            max_turn = max_turn.max(s[OMEGA].abs());
+            let followed = model.leader_position_of(i, state);
+            let [tx, ty, _] = model.turned_target_with(i, followed, angle, turn);
+            let distance = (s[X] - tx).hypot(s[Y] - ty);
+            if model.is_leader(i) {
+                leader_distance = leader_distance.max(distance);
+                leaders_margin = leaders_margin.max(distance - model.head_of(i).target_radius);
+            } else {
+                formation_error = formation_error.max(distance);
+            }
+        }
+        let convergence = leaders_margin
+            .max(formation_error - model.target_radius)
+            .max(max_speed - REST_SPEED)
+            .max(max_turn - REST_SPEED);
+        Self {
+            formation_error,
+            leader_distance,
+            convergence,
+        }
+    }
+}
+
+/// The formation error (the largest distance of a follower from its ghost
+/// target) and the leader's distance from its target (the farthest leader,
+/// with several flocks) at `state`.
+pub fn formation_of(model: &Model, state: &[f64]) -> (f64, f64) {
+    let judged = Judged::of(model, state);
+    (judged.formation_error, judged.leader_distance)
+}
+
+/// The first θ in [`from`, 1] at which `measure` of the state falls below
+/// `limit`, given its values at `from` and at 1 (the latter below it).
+fn first_below(
+    judged_at: &mut impl FnMut(f64) -> Judged,
+    measure: fn(&Judged) -> f64,
+    limit: f64,
+    from: f64,
+    at_from: f64,
+    at_end: f64,
+) -> f64 {
+    if at_from < limit {
+        from
+    } else {
+        locate_root(
+            |theta| measure(&judged_at(theta)) - limit,
+            [from, 1.0],
+            [at_from - limit, at_end - limit],
+        )
+    }
+}
+
+/// What a clearance is measured to.
+#[derive(Clone, Copy)]
+enum Other {
+    Obstacle(usize),
+    Wall(usize),
+    Boid(usize),
 }
 
 impl Metrics {
@@ -133,6 +306,9 @@ impl Metrics {
             min_obstacle_clearance: f64::INFINITY,
             min_wall_clearance: f64::INFINITY,
             min_boid_clearance: f64::INFINITY,
+            obstacle_approach: None,
+            wall_approach: None,
+            boid_approach: None,
             max_abs_v: 0.0,
             max_abs_omega: 0.0,
             max_l_increase: 0.0,
@@ -143,117 +319,441 @@ impl Metrics {
             lyapunov: f64::NAN,
             passages,
             moments: Moments::default(),
-            previous_x: Vec::new(),
-            previous_y: Vec::new(),
-            previous_time_secs: 0.0,
             started: false,
+            scratch: Scratch::default(),
         }
     }
 
     /// Bytes these metrics hold (for history budgets).
     pub fn size_bytes(&self) -> usize {
-        std::mem::size_of::<Self>()
-            + self.passages.len() * std::mem::size_of::<Passage>()
-            + (self.previous_x.len() + self.previous_y.len()) * std::mem::size_of::<f64>()
+        std::mem::size_of::<Self>() + self.passages.len() * std::mem::size_of::<Passage>()
     }
 
-    /// Folds in the accepted state at `time_secs`, whose evaluation is `ws`.
+    /// Forgets the extremes so far (minima, maxima and where they were), to
+    /// measure them from the state at `time_secs` on: a prediction reports
+    /// the extremes of its future alone.
+    pub fn restart_extremes(&mut self, model: &Model, state: &[f64], time_secs: f64) {
+        self.min_obstacle_clearance = f64::INFINITY;
+        self.min_wall_clearance = f64::INFINITY;
+        self.min_boid_clearance = f64::INFINITY;
+        self.obstacle_approach = None;
+        self.wall_approach = None;
+        self.boid_approach = None;
+        self.max_abs_v = 0.0;
+        self.max_abs_omega = 0.0;
+        self.note_point_extremes(model, state, time_secs);
+    }
+
+    /// Folds in the state at `time_secs` on its own (the start, or the state
+    /// after an edit), whose evaluation is `ws`.
     pub fn observe(&mut self, model: &Model, state: &[f64], ws: &Workspace, time_secs: f64) {
-        let n = model.boid_count;
+        self.note_values(ws);
+        self.note_point_extremes(model, state, time_secs);
+        let judged = Judged::of(model, state);
+        self.formation_error = judged.formation_error;
+        self.leader_distance = judged.leader_distance;
+        if judged.convergence < 0.0 {
+            self.converged_since.get_or_insert(time_secs);
+        } else {
+            self.converged_since = None;
+        }
+        let moments = &mut self.moments;
+        if moments.formed_at.is_none() && judged.formation_error < FORMATION_TOLERANCE {
+            moments.formed_at = Some(time_secs);
+        }
+        if moments.arrived_at.is_none() && judged.leader_distance < model.target_radius {
+            moments.arrived_at = Some(time_secs);
+        }
+        self.started = true;
+    }
+
+    /// Folds in an accepted step ending at `time_secs`: `dense` is its
+    /// continuous solution, `state` its end and `ws` the evaluation there. A
+    /// step with no continuous solution of its own (a landing below the
+    /// resolution of t moves only the clock) counts as a point.
+    pub fn observe_step(
+        &mut self,
+        model: &Model,
+        dense: &DenseStep,
+        state: &[f64],
+        ws: &Workspace,
+        time_secs: f64,
+    ) {
+        if dense.is_empty() || dense.len() != state.len() || dense.t1() != time_secs {
+            self.observe(model, state, ws, time_secs);
+            return;
+        }
+        self.note_values(ws);
+        self.note_step_extremes(model, dense, state);
+        let start = Judged {
+            formation_error: self.formation_error,
+            leader_distance: self.leader_distance,
+            convergence: if self.converged_since.is_some() {
+                -1.0
+            } else {
+                1.0
+            },
+        };
+        let end = Judged::of(model, state);
+        self.formation_error = end.formation_error;
+        self.leader_distance = end.leader_distance;
+        let mut scratch = Vec::new();
+        let mut judged_at = |theta: f64| {
+            dense.state_at(theta, &mut scratch);
+            Judged::of(model, &scratch)
+        };
+        let time_at = |theta: f64| dense.t0 + theta * dense.h;
+        let formation = |j: &Judged| j.formation_error;
+        if self.moments.formed_at.is_none() && end.formation_error < FORMATION_TOLERANCE {
+            let theta = first_below(
+                &mut judged_at,
+                formation,
+                FORMATION_TOLERANCE,
+                0.0,
+                start.formation_error,
+                end.formation_error,
+            );
+            self.moments.formed_at = Some(time_at(theta));
+        }
+        if self.moments.arrived_at.is_none() && end.leader_distance < model.target_radius {
+            let theta = first_below(
+                &mut judged_at,
+                |j| j.leader_distance,
+                model.target_radius,
+                0.0,
+                start.leader_distance,
+                end.leader_distance,
+            );
+            self.moments.arrived_at = Some(time_at(theta));
+        }
+        if end.convergence < 0.0 {
+            if self.converged_since.is_none() {
+                let at_start = judged_at(0.0).convergence;
+                let theta = first_below(
+                    &mut judged_at,
+                    |j| j.convergence,
+                    0.0,
+                    0.0,
+                    at_start,
+                    end.convergence,
+                );
+                self.converged_since = Some(time_at(theta));
+            }
+        } else {
+            self.converged_since = None;
+        }
+        self.note_crossings(model, dense);
+        self.note_passage_moments();
+        let moments = self.moments;
+        if moments.rejoined_at.is_none()
+            && moments.split_at.is_some()
+            && let Some(passed) = moments.passed_at
+            && end.formation_error < FORMATION_TOLERANCE
+        {
+            // From the passage on, if it happened in this step.
+            let from = dense.theta_of(passed);
+            let at_from = if from > 0.0 {
+                judged_at(from).formation_error
+            } else {
+                start.formation_error
+            };
+            let theta = first_below(
+                &mut judged_at,
+                formation,
+                FORMATION_TOLERANCE,
+                from,
+                at_from,
+                end.formation_error,
+            );
+            self.moments.rejoined_at = Some(time_at(theta).max(passed));
+        }
+        self.started = true;
+    }
+
+    /// L, its rise and ∂L/∂t at the state `ws` evaluated.
+    fn note_values(&mut self, ws: &Workspace) {
         if self.started && ws.lyapunov > self.lyapunov {
             self.max_l_increase = self.max_l_increase.max(ws.lyapunov - self.lyapunov);
         }
         self.lyapunov = ws.lyapunov;
         self.max_l_rate_from_motion = self.max_l_rate_from_motion.max(ws.f_tau);
-        self.min_obstacle_clearance = self.min_obstacle_clearance.min(ws.min_obstacle_clearance);
-        self.min_wall_clearance = self.min_wall_clearance.min(ws.min_wall_clearance);
-        if ws.min_pair_v.is_finite() {
-            let two_rv = 2.0 * model.protective_radius;
-            let distance = (2.0 * ws.min_pair_v + two_rv * two_rv).sqrt();
-            self.min_boid_clearance = self.min_boid_clearance.min(distance - two_rv);
-        }
-        let mut formation_error: f64 = 0.0;
-        let mut max_speed: f64 = 0.0;
-        let mut max_turn: f64 = 0.0;
-        let mut leader_distance: f64 = 0.0;
-        // Every flock's leader within its own target's radius.
-        let mut leaders_arrived = true;
-        for i in 0..n {
-            let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
-            max_speed = max_speed.max(s[V].abs());
-            max_turn = max_turn.max(s[OMEGA].abs());
-            let distance = (s[X] - ws.target_x[i]).hypot(s[Y] - ws.target_y[i]);
-            if model.is_leader(i) {
-                leader_distance = leader_distance.max(distance);
-                leaders_arrived &= distance < model.head_of(i).target_radius;
-            } else {
-                formation_error = formation_error.max(distance);
-            }
-        }
-        self.leader_distance = leader_distance;
-        self.formation_error = formation_error;
-        self.max_abs_v = self.max_abs_v.max(max_speed);
-        self.max_abs_omega = self.max_abs_omega.max(max_turn);
-        let converged = leaders_arrived
-            && formation_error < model.target_radius
-            && max_speed < REST_SPEED
-            && max_turn < REST_SPEED;
-        self.converged_since = match (converged, self.converged_since) {
-            (true, Some(since)) => Some(since),
-            (true, None) => Some(time_secs),
-            (false, _) => None,
-        };
-
-        if !self.passages.is_empty() {
-            // The passage line is the fixed disks' (a moving disk is not a gate).
-            let fixed: Vec<[f64; 3]> = model.fixed_obstacles().collect();
-            let line_x = fixed.iter().map(|o| o[0]).sum::<f64>() / fixed.len() as f64;
-            let top = fixed.iter().map(|o| o[1]).fold(f64::NEG_INFINITY, f64::max);
-            let bottom = fixed.iter().map(|o| o[1]).fold(f64::INFINITY, f64::min);
-            if self.started && self.previous_x.len() == n {
-                for (i, passage) in self.passages.iter_mut().enumerate() {
-                    let (x0, y0) = (self.previous_x[i], self.previous_y[i]);
-                    let (x1, y1) = (state[BOID_DIM * i + X], state[BOID_DIM * i + Y]);
-                    if passage.side == PassageSide::DidNotPass && x0 < line_x && x1 >= line_x {
-                        let fraction = (line_x - x0) / (x1 - x0);
-                        let y = y0 + fraction * (y1 - y0);
-                        passage.side = if y > top {
-                            PassageSide::Above
-                        } else if y < bottom {
-                            PassageSide::Below
-                        } else {
-                            PassageSide::Gap
-                        };
-                        passage.y = Some(y);
-                        passage.time_secs = Some(
-                            self.previous_time_secs
-                                + fraction * (time_secs - self.previous_time_secs),
-                        );
-                    }
-                }
-            }
-            self.previous_x.clear();
-            self.previous_y.clear();
-            for i in 0..n {
-                self.previous_x.push(state[BOID_DIM * i + X]);
-                self.previous_y.push(state[BOID_DIM * i + Y]);
-            }
-        }
-        self.previous_time_secs = time_secs;
-        self.started = true;
-        self.note_moments(model, time_secs);
     }
 
-    /// Updates [`Self::moments`] after an observation at `time_secs`.
-    fn note_moments(&mut self, model: &Model, time_secs: f64) {
+    /// Keeps `clearance` of `boid` to `other` at `time_secs` if it is the tightest yet.
+    fn keep(
+        &mut self,
+        other: Other,
+        boid: usize,
+        clearance: f64,
+        time_secs: f64,
+        position: [f64; 2],
+    ) {
+        let (minimum, approach, index) = match other {
+            Other::Obstacle(k) => (
+                &mut self.min_obstacle_clearance,
+                &mut self.obstacle_approach,
+                k,
+            ),
+            Other::Wall(k) => (&mut self.min_wall_clearance, &mut self.wall_approach, k),
+            Other::Boid(j) => (&mut self.min_boid_clearance, &mut self.boid_approach, j),
+        };
+        if clearance < *minimum {
+            *minimum = clearance;
+            *approach = Some(Approach {
+                clearance,
+                time_secs,
+                boid,
+                other: index,
+                position,
+            });
+        }
+    }
+
+    /// The clearances and speeds of one state.
+    fn note_point_extremes(&mut self, model: &Model, state: &[f64], time_secs: f64) {
+        let n = model.boid_count;
+        let position = |i: usize| [state[BOID_DIM * i + X], state[BOID_DIM * i + Y]];
+        let obstacles = model.obstacles_at(time_secs);
+        let walls = model.walls_at(time_secs);
+        let two_rv = 2.0 * model.protective_radius;
+        for i in 0..n {
+            let p = position(i);
+            self.max_abs_v = self.max_abs_v.max(state[BOID_DIM * i + V].abs());
+            self.max_abs_omega = self.max_abs_omega.max(state[BOID_DIM * i + OMEGA].abs());
+            for (k, (o, ring)) in obstacles.iter().zip(&model.obstacle_rings).enumerate() {
+                let clearance = (p[0] - o[0]).hypot(p[1] - o[1]) - ring;
+                self.keep(Other::Obstacle(k), i, clearance, time_secs, p);
+            }
+            for (k, (wall, ring)) in walls.iter().zip(&model.wall_rings).enumerate() {
+                let [ox, oy] = crate::sim::wall::offset(wall, p);
+                self.keep(Other::Wall(k), i, ox.hypot(oy) - ring, time_secs, p);
+            }
+            for j in i + 1..n {
+                let q = position(j);
+                let clearance = (p[0] - q[0]).hypot(p[1] - q[1]) - two_rv;
+                self.keep(Other::Boid(j), i, clearance, time_secs, p);
+            }
+        }
+    }
+
+    /// Whether a clearance of √`distance_squared` − `ring` would be the
+    /// tightest yet (compared squared: a square root only for a new minimum).
+    fn tighter(minimum: f64, distance_squared: f64, ring: f64) -> bool {
+        let bound = minimum + ring;
+        bound > 0.0 && distance_squared < bound * bound
+    }
+
+    /// The clearances and speeds over a step: the end state, and the minimum
+    /// (maximum) inside where the rate turns there.
+    // A numerical kernel: one pass over boids and what they clear, kept whole
+    // for the per-boid values it shares (positions and rates at both ends).
+    fn note_step_extremes(&mut self, model: &Model, dense: &DenseStep, state: &[f64]) {
+        let n = model.boid_count;
+        let (t0, t1, h) = (dense.t0, dense.t1(), dense.h);
+        let ix = |i: usize| BOID_DIM * i + X;
+        let iy = |i: usize| BOID_DIM * i + Y;
+        let at =
+            |i: usize, theta: f64| [dense.component(ix(i), theta), dense.component(iy(i), theta)];
+        let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
+        let minus = |a: [f64; 2], b: [f64; 2]| [a[0] - b[0], a[1] - b[1]];
+        // Positions and rates of every boid at both ends, once.
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let rate =
+            |i: usize, end: bool| [dense.rate_at_end(ix(i), end), dense.rate_at_end(iy(i), end)];
+        scratch.p0.clear();
+        scratch.p0.extend((0..n).map(|i| at(i, 0.0)));
+        scratch.p1.clear();
+        scratch
+            .p1
+            .extend((0..n).map(|i| [state[ix(i)], state[iy(i)]]));
+        scratch.r0.clear();
+        scratch.r0.extend((0..n).map(|i| rate(i, false)));
+        scratch.r1.clear();
+        scratch.r1.extend((0..n).map(|i| rate(i, true)));
+        let Scratch { p0, p1, r0, r1 } = &scratch;
+        // Speeds: |v| and |ω| at the end, and their maximum inside where
+        // d(v²)/dt = 2 v σ turns from rising to falling.
+        for i in 0..n {
+            for (j, maximum) in [
+                (BOID_DIM * i + V, &mut self.max_abs_v),
+                (BOID_DIM * i + OMEGA, &mut self.max_abs_omega),
+            ] {
+                *maximum = maximum.max(state[j].abs());
+                let rising = dense.component(j, 0.0) * dense.rate_at_end(j, false) > 0.0;
+                let falling = state[j] * dense.rate_at_end(j, true) < 0.0;
+                if rising && falling {
+                    let (_, negative_square) =
+                        locate_minimum(|theta| -dense.component(j, theta).powi(2));
+                    *maximum = maximum.max((-negative_square).max(0.0).sqrt());
+                }
+            }
+        }
+        for k in 0..model.obstacle_count() {
+            let (Some(([x0, y0, _], v0)), Some(([x1, y1, _], v1))) =
+                (model.obstacle_at(k, t0), model.obstacle_at(k, t1))
+            else {
+                continue;
+            };
+            let ring = model.obstacle_rings.get(k).copied().unwrap_or(0.0);
+            for i in 0..n {
+                let (d0, d1) = (minus(p0[i], [x0, y0]), minus(p1[i], [x1, y1]));
+                let d1_squared = dot(d1, d1);
+                if Self::tighter(self.min_obstacle_clearance, d1_squared, ring) {
+                    self.keep(Other::Obstacle(k), i, d1_squared.sqrt() - ring, t1, p1[i]);
+                }
+                // θ-rates of the squared distance at the ends.
+                let s0 = 2.0 * h * dot(d0, minus(r0[i], v0));
+                let s1 = 2.0 * h * dot(d1, minus(r1[i], v1));
+                if s0 < 0.0
+                    && s1 > 0.0
+                    && may_beat(
+                        self.min_obstacle_clearance,
+                        ring,
+                        [dot(d0, d0), d1_squared, s0, s1],
+                    )
+                {
+                    let square = |theta: f64| {
+                        let o = model
+                            .obstacle_at(k, t0 + theta * h)
+                            .map_or([x1, y1], |(o, _)| [o[0], o[1]]);
+                        let d = minus(at(i, theta), o);
+                        dot(d, d)
+                    };
+                    let (theta, d2) = locate_minimum(square);
+                    self.keep(
+                        Other::Obstacle(k),
+                        i,
+                        d2.sqrt() - ring,
+                        t0 + theta * h,
+                        at(i, theta),
+                    );
+                }
+            }
+        }
+        for k in 0..model.wall_count() {
+            let (Some((w0, v0)), Some((w1, v1))) = (model.wall_at(k, t0), model.wall_at(k, t1))
+            else {
+                continue;
+            };
+            let ring = model.wall_rings.get(k).copied().unwrap_or(w1[4]);
+            for i in 0..n {
+                let (o0, o1) = (
+                    crate::sim::wall::offset(&w0, p0[i]),
+                    crate::sim::wall::offset(&w1, p1[i]),
+                );
+                let o1_squared = dot(o1, o1);
+                if Self::tighter(self.min_wall_clearance, o1_squared, ring) {
+                    self.keep(Other::Wall(k), i, o1_squared.sqrt() - ring, t1, p1[i]);
+                }
+                // The nearest point slides along the segment (or sits at an
+                // end, moving with the wall): the offset's rate is p' − v_wall.
+                let s0 = 2.0 * h * dot(o0, minus(r0[i], v0));
+                let s1 = 2.0 * h * dot(o1, minus(r1[i], v1));
+                if s0 < 0.0
+                    && s1 > 0.0
+                    && may_beat(
+                        self.min_wall_clearance,
+                        ring,
+                        [dot(o0, o0), o1_squared, s0, s1],
+                    )
+                {
+                    let square = |theta: f64| {
+                        let wall = model
+                            .wall_at(k, t0 + theta * h)
+                            .map_or(w1, |(wall, _)| wall);
+                        let o = crate::sim::wall::offset(&wall, at(i, theta));
+                        dot(o, o)
+                    };
+                    let (theta, d2) = locate_minimum(square);
+                    self.keep(
+                        Other::Wall(k),
+                        i,
+                        d2.sqrt() - ring,
+                        t0 + theta * h,
+                        at(i, theta),
+                    );
+                }
+            }
+        }
+        let two_rv = 2.0 * model.protective_radius;
+        for i in 0..n {
+            for j in i + 1..n {
+                let d1 = minus(p1[i], p1[j]);
+                let d1_squared = dot(d1, d1);
+                if Self::tighter(self.min_boid_clearance, d1_squared, two_rv) {
+                    self.keep(Other::Boid(j), i, d1_squared.sqrt() - two_rv, t1, p1[i]);
+                }
+                let d0 = minus(p0[i], p0[j]);
+                let s0 = 2.0 * h * dot(d0, minus(r0[i], r0[j]));
+                if s0 >= 0.0 {
+                    continue;
+                }
+                let s1 = 2.0 * h * dot(d1, minus(r1[i], r1[j]));
+                if s1 > 0.0
+                    && may_beat(
+                        self.min_boid_clearance,
+                        two_rv,
+                        [dot(d0, d0), d1_squared, s0, s1],
+                    )
+                {
+                    let square = |theta: f64| {
+                        let d = minus(at(i, theta), at(j, theta));
+                        dot(d, d)
+                    };
+                    let (theta, d2) = locate_minimum(square);
+                    self.keep(
+                        Other::Boid(j),
+                        i,
+                        d2.sqrt() - two_rv,
+                        t0 + theta * h,
+                        at(i, theta),
+                    );
+                }
+            }
+        }
+        self.scratch = scratch;
+    }
+
+    /// The crossings of the obstacles' line in a step, located.
+    fn note_crossings(&mut self, model: &Model, dense: &DenseStep) {
+        if self.passages.is_empty() {
+            return;
+        }
+        // The passage line is the fixed disks' (a moving disk is not a gate).
+        let fixed: Vec<[f64; 3]> = model.fixed_obstacles().collect();
+        if fixed.is_empty() {
+            return;
+        }
+        let line_x = fixed.iter().map(|o| o[0]).sum::<f64>() / fixed.len() as f64;
+        let top = fixed.iter().map(|o| o[1]).fold(f64::NEG_INFINITY, f64::max);
+        let bottom = fixed.iter().map(|o| o[1]).fold(f64::INFINITY, f64::min);
+        for (i, passage) in self.passages.iter_mut().enumerate() {
+            let (ix, iy) = (BOID_DIM * i + X, BOID_DIM * i + Y);
+            let (x0, x1) = (dense.component(ix, 0.0), dense.component(ix, 1.0));
+            if passage.side != PassageSide::DidNotPass || !(x0 < line_x && x1 >= line_x) {
+                continue;
+            }
+            let theta = locate_root(
+                |theta| dense.component(ix, theta) - line_x,
+                [0.0, 1.0],
+                [x0 - line_x, x1 - line_x],
+            );
+            let y = dense.component(iy, theta);
+            passage.side = if y > top {
+                PassageSide::Above
+            } else if y < bottom {
+                PassageSide::Below
+            } else {
+                PassageSide::Gap
+            };
+            passage.y = Some(y);
+            passage.time_secs = Some(dense.t0 + theta * dense.h);
+        }
+    }
+
+    /// The split and the passage from the crossings so far.
+    fn note_passage_moments(&mut self) {
         let moments = &mut self.moments;
-        if moments.formed_at.is_none() && self.formation_error < FORMATION_TOLERANCE {
-            moments.formed_at = Some(time_secs);
-        }
-        if moments.arrived_at.is_none() && self.leader_distance < model.target_radius {
-            // (With several flocks: the farthest leader within flock 1's radius.)
-            moments.arrived_at = Some(time_secs);
-        }
         let crossed: Vec<&Passage> = self
             .passages
             .iter()
@@ -267,13 +767,6 @@ impl Metrics {
             && crossed.len() == self.passages.len()
         {
             moments.passed_at = crossed.iter().filter_map(|p| p.time_secs).reduce(f64::max);
-        }
-        if moments.rejoined_at.is_none()
-            && moments.split_at.is_some()
-            && moments.passed_at.is_some()
-            && self.formation_error < FORMATION_TOLERANCE
-        {
-            moments.rejoined_at = Some(time_secs);
         }
     }
 }

@@ -10,6 +10,7 @@
 
 pub mod attraction;
 pub mod control;
+pub mod dense;
 pub mod domain;
 pub mod drag;
 pub mod events;
@@ -104,6 +105,16 @@ impl From<IntegrateError> for SimError {
     fn from(error: IntegrateError) -> Self {
         Self::Integrate(error)
     }
+}
+
+/// The smallest clearances of the state `evaluation` evaluated: (obstacle,
+/// boid) with obstacle = centre distance − (ro + r_v) and boid = distance −
+/// 2 r_v (∞ without obstacles or with one boid).
+pub fn clearances_of(model: &Model, evaluation: &Workspace) -> (f64, f64) {
+    let two_rv = 2.0 * model.protective_radius;
+    // V = ½ (d² − (2 r_v)²), so d = √(2 V + (2 r_v)²).
+    let boid = (2.0 * evaluation.min_pair_v + two_rv * two_rv).sqrt() - two_rv;
+    (evaluation.min_obstacle_clearance, boid)
 }
 
 /// Everything a [`Flock`] needs to continue exactly where it was (with its
@@ -447,11 +458,7 @@ impl Flock {
     /// centre distance − (ro + r_v) and boid = distance − 2 r_v (∞ without
     /// obstacles or with one boid).
     pub fn clearances(&self) -> (f64, f64) {
-        let evaluation = self.integrator.workspace();
-        let two_rv = 2.0 * self.model.protective_radius;
-        // V = ½ (d² − (2 r_v)²), so d = √(2 V + (2 r_v)²).
-        let boid = (2.0 * evaluation.min_pair_v + two_rv * two_rv).sqrt() - two_rv;
-        (evaluation.min_obstacle_clearance, boid)
+        clearances_of(&self.model, self.integrator.workspace())
     }
 
     /// The smallest wall clearance now: distance to the segment − (half
@@ -490,6 +497,19 @@ impl Flock {
         self.integrator.workspace()
     }
 
+    /// The continuous solution over the last accepted step (see
+    /// [`dense`]; empty before the first step and after an edit).
+    pub fn dense(&self) -> &dense::DenseStep {
+        self.integrator.dense()
+    }
+
+    /// Forgets the extremes measured so far, to measure them from now on
+    /// (a prediction reports the extremes of its future alone).
+    pub fn restart_extremes(&mut self) {
+        self.metrics
+            .restart_extremes(&self.model, &self.state, self.time_secs);
+    }
+
     /// Running metrics.
     pub fn metrics(&self) -> &Metrics {
         &self.metrics
@@ -518,8 +538,9 @@ impl Flock {
             )
             .map_err(|cause| self.explain_stop(cause))?;
         self.last_step_secs = taken;
-        self.metrics.observe(
+        self.metrics.observe_step(
             &self.model,
+            self.integrator.dense(),
             &self.state,
             self.integrator.workspace(),
             self.time_secs,

@@ -424,9 +424,9 @@ impl Sweep {
         let mut distance_at_window = f64::NAN;
         let window_sample =
             ((1.0 - STALL_WINDOW_FRACTION) / STALL_WINDOW_FRACTION).round() as usize;
-        let result = simulate::run(&valid, &options, |flock| {
+        let result = simulate::run(&valid, &options, |sample| {
             if samples == window_sample {
-                distance_at_window = flock.metrics().leader_distance;
+                distance_at_window = sample.formation().1;
             }
             samples += 1;
         });

@@ -182,25 +182,21 @@ pub fn assert_success(output: &std::process::Output) {
     );
 }
 
-/// A one-boid scenario that must stop: aimed at a disk at nearly full speed
-/// with almost no repulsion and a huge attraction across it, no step can
-/// stay inside D(L) (it stops near t = 5.2 s at the disk's ring; where
-/// exactly depends on the sample step, which clips the integrator's steps).
+/// A one-boid scenario that must stop: a disk runs at it at 12 length units
+/// a second, four times what the boid may drive, so no step can stay inside
+/// D(L); it stops at t = 0.645943 s, whatever the sampling (the run's steps
+/// never depend on it).
 pub const DOOMED_SCENARIO: &str = r#"
 [scene]
 name = "doomed"
-boids = [{ x = 0.0, y = 0.0, theta = 0.0, v = 2.99, omega = 0.0 }]
+boids = [{ x = 0.0, y = 0.0, theta = 0.0, v = 0.0, omega = 0.0 }]
 [params]
 [params.target]
-x = 1.0e6
+x = -1.0e6
 y = 0.0
 [[params.obstacles]]
-x = 4.0
+x = 8.0
 y = 0.0
 radius = 1.0
-[params.gains]
-alpha = 1e-12
-gamma = 1e-12
-delta1 = 1e-6
-delta2 = 1.0
+velocity = [-12.0, 0.0]
 "#;
