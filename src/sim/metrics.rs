@@ -219,6 +219,20 @@ impl Judged {
         } else {
             angle.sin_cos()
         };
+        Self::with_targets(model, state, |i| {
+            let followed = model.leader_position_of(i, state);
+            let [tx, ty, _] = model.turned_target_with(i, followed, angle, turn);
+            [tx, ty]
+        })
+    }
+
+    /// Judges `state`, which `ws` evaluated (its targets are the state's).
+    fn of_evaluated(model: &Model, state: &[f64], ws: &Workspace) -> Self {
+        Self::with_targets(model, state, |i| [ws.target_x[i], ws.target_y[i]])
+    }
+
+    /// Judges `state` with boid i's target `target(i)`.
+    fn with_targets(model: &Model, state: &[f64], target: impl Fn(usize) -> [f64; 2]) -> Self {
         let mut formation_error: f64 = 0.0;
         let mut leader_distance: f64 = 0.0;
         let mut leaders_margin = f64::NEG_INFINITY;
@@ -227,8 +241,7 @@ impl Judged {
             let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
             max_speed = max_speed.max(s[V].abs());
             max_turn = max_turn.max(s[OMEGA].abs());
-            let followed = model.leader_position_of(i, state);
-            let [tx, ty, _] = model.turned_target_with(i, followed, angle, turn);
+            let [tx, ty] = target(i);
             let distance = (s[X] - tx).hypot(s[Y] - ty);
             if model.is_leader(i) {
                 leader_distance = leader_distance.max(distance);
@@ -349,7 +362,7 @@ impl Metrics {
     pub fn observe(&mut self, model: &Model, state: &[f64], ws: &Workspace, time_secs: f64) {
         self.note_values(ws);
         self.note_point_extremes(model, state, time_secs);
-        let judged = Judged::of(model, state);
+        let judged = Judged::of_evaluated(model, state, ws);
         self.formation_error = judged.formation_error;
         self.leader_distance = judged.leader_distance;
         if judged.convergence < 0.0 {
@@ -394,7 +407,7 @@ impl Metrics {
                 1.0
             },
         };
-        let end = Judged::of(model, state);
+        let end = Judged::of_evaluated(model, state, ws);
         self.formation_error = end.formation_error;
         self.leader_distance = end.leader_distance;
         let mut scratch = Vec::new();
