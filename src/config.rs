@@ -5,7 +5,6 @@
 //! [`SimParams`](crate::sim::SimParams)) live in
 //! `sim`, which must not depend on file handling; this module is the boundary.
 
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize as _;
@@ -549,53 +548,10 @@ pub fn to_toml(scenario: &Scenario) -> Result<String, ConfigError> {
 /// failed write never leaves a half file under the final name.
 pub fn save(scenario: &Scenario, path: &Path) -> Result<(), ConfigError> {
     let text = to_toml(scenario)?;
-    write_atomically(path, text.as_bytes()).map_err(|error| ConfigError::Write {
+    crate::io::write_atomically(path, text.as_bytes()).map_err(|error| ConfigError::Write {
         path: path.to_owned(),
         error,
     })
-}
-
-/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let mut file = temporary_beside(path, ".part")?;
-    file.write_all(bytes)?;
-    file.persist(path).map_err(|error| error.error)?;
-    Ok(())
-}
-
-/// A temporary file in `path`'s directory that becomes `path` when persisted,
-/// with the permissions a normally created file gets: 0666 less the umask
-/// (tempfile's own default, 0600, would make every written file private).
-pub fn temporary_beside(path: &Path, suffix: &str) -> std::io::Result<tempfile::NamedTempFile> {
-    // Refused before any work: the rename would fail on a directory, and would
-    // replace a device, pipe or socket (`--out /dev/null` as root once turned
-    // /dev/null into a regular file).
-    if let Ok(metadata) = std::fs::metadata(path) {
-        if metadata.is_dir() {
-            return Err(std::io::Error::from(std::io::ErrorKind::IsADirectory));
-        }
-        if !metadata.is_file() {
-            return Err(std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                "it is not a regular file but a device, a pipe or a socket, which the rename \
-                 that completes every write would replace; give the path of a file (or leave \
-                 the option out to write nothing)",
-            ));
-        }
-    }
-    let directory = match path.parent() {
-        Some(parent) if !parent.as_os_str().is_empty() => parent,
-        _ => Path::new("."),
-    };
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".flockfield-").suffix(suffix);
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt as _;
-        // open(2) applies the umask to this mode, as for any new file.
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
-    }
-    builder.tempfile_in(directory)
 }
 
 /// The deserialiser's message for `key`, in words: serde's own

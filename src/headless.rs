@@ -11,7 +11,7 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use crate::config::write_atomically;
+use crate::io::write_atomically;
 use crate::render::colormap::Colormap;
 use crate::render::extract::{self, FieldMode, Style, Trails, ViewSettings};
 use crate::render::{

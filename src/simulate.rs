@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
-use crate::config::write_atomically;
+use crate::io::write_atomically;
 use crate::sim::params::spec::{self, ParamSpec};
 use crate::sim::{
     BoidState, Flock, IntegratorStats, Model, Passage, SimError, ValidScenario, Workspace,
@@ -523,7 +523,7 @@ impl CsvWriter {
             path: path.to_owned(),
             error,
         };
-        let temp = crate::config::temporary_beside(path, ".csv.part").map_err(write_error)?;
+        let temp = crate::io::temporary_beside(path, ".csv.part").map_err(write_error)?;
         let mut file = BufWriter::new(temp);
         writeln!(file, "{CSV_HEADER}").map_err(write_error)?;
         Ok(Self {

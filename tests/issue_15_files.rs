@@ -244,7 +244,7 @@ fn bug_out_dev_null_replaced_the_device_with_a_regular_file() {
         .status()
         .unwrap();
     assert!(made.success());
-    let error = flockfield::config::write_atomically(&fifo, b"x").unwrap_err();
+    let error = flockfield::io::write_atomically(&fifo, b"x").unwrap_err();
     assert!(error.to_string().contains("not a regular file"), "{error}");
     let output = run_limited(
         dir.path(),

@@ -396,7 +396,7 @@ pub fn prepare_dir(dir: &Path) -> Result<(), FiguresError> {
     };
     std::fs::create_dir_all(dir).map_err(write_error)?;
     let probe = dir.join(".flockfield-write-check");
-    crate::config::temporary_beside(&probe, ".part").map_err(write_error)?;
+    crate::io::temporary_beside(&probe, ".part").map_err(write_error)?;
     Ok(())
 }
 
@@ -406,7 +406,7 @@ pub fn write_files(dir: &Path, files: &[DrawnFile]) -> Result<Vec<PathBuf>, Figu
         .iter()
         .map(|file| {
             let path = dir.join(&file.name);
-            crate::config::write_atomically(&path, &file.bytes).map_err(|error| {
+            crate::io::write_atomically(&path, &file.bytes).map_err(|error| {
                 FiguresError::Write {
                     path: path.clone(),
                     error,

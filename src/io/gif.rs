@@ -72,7 +72,7 @@ pub fn write_frames(
             size[1]
         ))
     })?;
-    let temp = crate::config::temporary_beside(path, ".gif.part")?;
+    let temp = crate::io::temporary_beside(path, ".gif.part")?;
     let mut writer = BufWriter::new(temp);
     // The writer's own failure (a full disk) stays an I/O error of its kind.
     let other = |error: gif::EncodingError| match error {

@@ -69,7 +69,7 @@ pub fn write_frames(
         .vui(VuiConfig::bt601());
     let mut encoder =
         Encoder::with_api_config(OpenH264API::from_source(), config).map_err(|e| fail(&e))?;
-    let temp = crate::config::temporary_beside(path, ".mp4.part")?;
+    let temp = crate::io::temporary_beside(path, ".mp4.part")?;
     let mut writer = BufWriter::new(temp);
     {
         let mut muxer = MuxerBuilder::new(&mut writer)

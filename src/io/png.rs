@@ -45,5 +45,5 @@ fn encode(
 /// Writes a PNG file atomically.
 pub fn write_rgba(path: &Path, width: u32, height: u32, pixels: &[u8]) -> std::io::Result<()> {
     let bytes = encode_rgba(width, height, pixels).map_err(std::io::Error::other)?;
-    crate::config::write_atomically(path, &bytes)
+    crate::io::write_atomically(path, &bytes)
 }

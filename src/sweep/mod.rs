@@ -688,7 +688,7 @@ pub fn run(
     let scenario_path = options.out_dir.join(SCENARIO_FILE);
     crate::config::save(&sweep.scenario.scenario, &scenario_path)?;
     let csv_path = options.out_dir.join("sweep.csv");
-    let temp = crate::config::temporary_beside(&csv_path, ".csv.part")
+    let temp = crate::io::temporary_beside(&csv_path, ".csv.part")
         .map_err(|e| file_error(&csv_path, e))?;
     let mut file = std::io::BufWriter::new(temp);
     writeln!(file, "{}", sweep.csv_header()).map_err(|e| file_error(&csv_path, e))?;
@@ -774,7 +774,7 @@ fn finish(
     };
     let path = out_dir.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).map_err(|e| file_error(&path, e))?;
-    crate::config::write_atomically(&path, json.as_bytes()).map_err(|e| file_error(&path, e))?;
+    crate::io::write_atomically(&path, json.as_bytes()).map_err(|e| file_error(&path, e))?;
     Ok(summary)
 }
 
@@ -898,8 +898,7 @@ pub fn merge(sweep: &Sweep, dirs: &[PathBuf], out_dir: &Path) -> Result<SweepSum
         csv.push('\n');
     }
     let csv_path = out_dir.join("sweep.csv");
-    crate::config::write_atomically(&csv_path, csv.as_bytes())
-        .map_err(|e| file_error(&csv_path, e))?;
+    crate::io::write_atomically(&csv_path, csv.as_bytes()).map_err(|e| file_error(&csv_path, e))?;
     // The picture and the summary need the rows as numbers: run nothing, parse them.
     let columns = PointColumns::of(&header);
     let rows: Vec<Point> = lines
