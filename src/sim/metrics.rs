@@ -173,19 +173,25 @@ impl PartialEq for Scratch {
     }
 }
 
-/// The smallest value over θ ∈ [0, 1] of the cubic with values `d0`, `d1`
-/// and θ-rates `s0`, `s1` at the ends (16 points): a cheap estimate of an
-/// interior minimum, to decide whether it is worth locating.
+/// The smallest value over θ ∈ [0, 1] of the cubic Hermite interpolant with
+/// values `d0`, `d1` and θ-rates `s0` < 0 < `s1` at the ends (its one
+/// interior minimum, in closed form): a cheap estimate of the interior
+/// minimum of the squared distance, to decide whether it is worth locating.
 fn hermite_minimum(d0: f64, d1: f64, s0: f64, s1: f64) -> f64 {
-    (1..16)
-        .map(|k| {
-            let t = f64::from(k) / 16.0;
-            let (t2, t3) = (t * t, t * t * t);
-            (2.0 * t3 - 3.0 * t2 + 1.0) * d0
-                + (t3 - 2.0 * t2 + t) * s0
-                + (-2.0 * t3 + 3.0 * t2) * d1
-                + (t3 - t2) * s1
-        })
+    // D(θ) = a θ³ + b θ² + s0 θ + d0; D'(θ) = 3a θ² + 2b θ + s0 changes sign once.
+    let a = 2.0 * (d0 - d1) + s0 + s1;
+    let b = 3.0 * (d1 - d0) - 2.0 * s0 - s1;
+    let discriminant = (b * b - 3.0 * a * s0).max(0.0);
+    let q = -(b + b.signum() * discriminant.sqrt());
+    let candidates = [
+        if a != 0.0 { q / (3.0 * a) } else { f64::NAN },
+        if q != 0.0 { s0 / q } else { f64::NAN },
+    ];
+    let value = |t: f64| ((a * t + b) * t + s0) * t + d0;
+    candidates
+        .into_iter()
+        .filter(|t| (0.0..=1.0).contains(t))
+        .map(value)
         .fold(d0.min(d1), f64::min)
 }
 
@@ -233,7 +239,8 @@ impl Judged {
 
     /// Judges `state` with boid i's target `target(i)`.
     fn with_targets(model: &Model, state: &[f64], target: impl Fn(usize) -> [f64; 2]) -> Self {
-        let mut formation_error: f64 = 0.0;
+        // The followers' largest squared distance, one square root at the end.
+        let mut formation_squared: f64 = 0.0;
         let mut leader_distance: f64 = 0.0;
         let mut leaders_margin = f64::NEG_INFINITY;
         let (mut max_speed, mut max_turn): (f64, f64) = (0.0, 0.0);
@@ -242,14 +249,16 @@ impl Judged {
             max_speed = max_speed.max(s[V].abs());
             max_turn = max_turn.max(s[OMEGA].abs());
             let [tx, ty] = target(i);
-            let distance = (s[X] - tx).hypot(s[Y] - ty);
+            let (dx, dy) = (s[X] - tx, s[Y] - ty);
             if model.is_leader(i) {
+                let distance = dx.hypot(dy);
                 leader_distance = leader_distance.max(distance);
                 leaders_margin = leaders_margin.max(distance - model.head_of(i).target_radius);
             } else {
-                formation_error = formation_error.max(distance);
+                formation_squared = formation_squared.max(dx * dx + dy * dy);
             }
         }
+        let formation_error = formation_squared.sqrt();
         let convergence = leaders_margin
             .max(formation_error - model.target_radius)
             .max(max_speed - REST_SPEED)
@@ -397,7 +406,7 @@ impl Metrics {
             return;
         }
         self.note_values(ws);
-        self.note_step_extremes(model, dense, state);
+        self.note_step_extremes(model, dense, state, ws);
         let start = Judged {
             formation_error: self.formation_error,
             leader_distance: self.leader_distance,
@@ -456,7 +465,6 @@ impl Metrics {
             self.converged_since = None;
         }
         self.note_crossings(model, dense);
-        self.note_passage_moments();
         let moments = self.moments;
         if moments.rejoined_at.is_none()
             && moments.split_at.is_some()
@@ -560,7 +568,13 @@ impl Metrics {
     /// (maximum) inside where the rate turns there.
     // A numerical kernel: one pass over boids and what they clear, kept whole
     // for the per-boid values it shares (positions and rates at both ends).
-    fn note_step_extremes(&mut self, model: &Model, dense: &DenseStep, state: &[f64]) {
+    fn note_step_extremes(
+        &mut self,
+        model: &Model,
+        dense: &DenseStep,
+        state: &[f64],
+        ws: &Workspace,
+    ) {
         let n = model.boid_count;
         let (t0, t1, h) = (dense.t0, dense.t1(), dense.h);
         let ix = |i: usize| BOID_DIM * i + X;
@@ -601,6 +615,12 @@ impl Metrics {
                 }
             }
         }
+        // The evaluation at the end already has the smallest end clearances:
+        // which pair holds one is looked for only when it is a new minimum.
+        let (end_obstacle, end_boid) = crate::sim::clearances_of(model, ws);
+        let obstacle_end_may_beat = end_obstacle < self.min_obstacle_clearance;
+        let wall_end_may_beat = ws.min_wall_clearance < self.min_wall_clearance;
+        let boid_end_may_beat = end_boid < self.min_boid_clearance;
         for k in 0..model.obstacle_count() {
             let (Some(([x0, y0, _], v0)), Some(([x1, y1, _], v1))) =
                 (model.obstacle_at(k, t0), model.obstacle_at(k, t1))
@@ -611,7 +631,9 @@ impl Metrics {
             for i in 0..n {
                 let (d0, d1) = (minus(p0[i], [x0, y0]), minus(p1[i], [x1, y1]));
                 let d1_squared = dot(d1, d1);
-                if Self::tighter(self.min_obstacle_clearance, d1_squared, ring) {
+                if obstacle_end_may_beat
+                    && Self::tighter(self.min_obstacle_clearance, d1_squared, ring)
+                {
                     self.keep(Other::Obstacle(k), i, d1_squared.sqrt() - ring, t1, p1[i]);
                 }
                 // θ-rates of the squared distance at the ends.
@@ -655,7 +677,7 @@ impl Metrics {
                     crate::sim::wall::offset(&w1, p1[i]),
                 );
                 let o1_squared = dot(o1, o1);
-                if Self::tighter(self.min_wall_clearance, o1_squared, ring) {
+                if wall_end_may_beat && Self::tighter(self.min_wall_clearance, o1_squared, ring) {
                     self.keep(Other::Wall(k), i, o1_squared.sqrt() - ring, t1, p1[i]);
                 }
                 // The nearest point slides along the segment (or sits at an
@@ -691,13 +713,17 @@ impl Metrics {
         let two_rv = 2.0 * model.protective_radius;
         for i in 0..n {
             for j in i + 1..n {
-                let d1 = minus(p1[i], p1[j]);
-                let d1_squared = dot(d1, d1);
-                if Self::tighter(self.min_boid_clearance, d1_squared, two_rv) {
-                    self.keep(Other::Boid(j), i, d1_squared.sqrt() - two_rv, t1, p1[i]);
-                }
                 let d0 = minus(p0[i], p0[j]);
                 let s0 = 2.0 * h * dot(d0, minus(r0[i], r0[j]));
+                if !boid_end_may_beat && s0 >= 0.0 {
+                    // Not closing at the start, and not a new minimum at the end.
+                    continue;
+                }
+                let d1 = minus(p1[i], p1[j]);
+                let d1_squared = dot(d1, d1);
+                if boid_end_may_beat && Self::tighter(self.min_boid_clearance, d1_squared, two_rv) {
+                    self.keep(Other::Boid(j), i, d1_squared.sqrt() - two_rv, t1, p1[i]);
+                }
                 if s0 >= 0.0 {
                     continue;
                 }
@@ -732,14 +758,23 @@ impl Metrics {
         if self.passages.is_empty() {
             return;
         }
-        // The passage line is the fixed disks' (a moving disk is not a gate).
-        let fixed: Vec<[f64; 3]> = model.fixed_obstacles().collect();
-        if fixed.is_empty() {
+        if self.moments.passed_at.is_some() {
             return;
         }
-        let line_x = fixed.iter().map(|o| o[0]).sum::<f64>() / fixed.len() as f64;
-        let top = fixed.iter().map(|o| o[1]).fold(f64::NEG_INFINITY, f64::max);
-        let bottom = fixed.iter().map(|o| o[1]).fold(f64::INFINITY, f64::min);
+        // The passage line is the fixed disks' (a moving disk is not a gate).
+        let (mut count, mut sum_x) = (0usize, 0.0);
+        let (mut top, mut bottom) = (f64::NEG_INFINITY, f64::INFINITY);
+        for o in model.fixed_obstacles() {
+            count += 1;
+            sum_x += o[0];
+            top = top.max(o[1]);
+            bottom = bottom.min(o[1]);
+        }
+        if count == 0 {
+            return;
+        }
+        let line_x = sum_x / count as f64;
+        let mut crossed = false;
         for (i, passage) in self.passages.iter_mut().enumerate() {
             let (ix, iy) = (BOID_DIM * i + X, BOID_DIM * i + Y);
             let (x0, x1) = (dense.component(ix, 0.0), dense.component(ix, 1.0));
@@ -761,6 +796,10 @@ impl Metrics {
             };
             passage.y = Some(y);
             passage.time_secs = Some(dense.t0 + theta * dense.h);
+            crossed = true;
+        }
+        if crossed {
+            self.note_passage_moments();
         }
     }
 
@@ -781,5 +820,22 @@ impl Metrics {
         {
             moments.passed_at = crossed.iter().filter_map(|p| p.time_secs).reduce(f64::max);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cubic_estimate_finds_the_interior_minimum() {
+        // D(θ) = (θ − 0.3)² + 0.5 as a cubic: D0 = 0.59, D1 = 0.99, rates −0.6 and 1.4.
+        let estimate = hermite_minimum(0.59, 0.99, -0.6, 1.4);
+        assert!((estimate - 0.5).abs() < 1e-12, "{estimate}");
+        // A true cubic: D = θ³ − θ + 1, minimum at θ = 1/√3.
+        let (d0, d1, s0, s1) = (1.0, 1.0, -1.0, 2.0);
+        let t = 1.0 / 3f64.sqrt();
+        let expected = t * t * t - t + 1.0;
+        assert!((hermite_minimum(d0, d1, s0, s1) - expected).abs() < 1e-12);
     }
 }

@@ -1,0 +1,211 @@
+//! `flockfield simulate` end to end, through the binary.
+
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
+use crate::common;
+
+use crate::common::flockfield;
+
+#[test]
+fn simulate_writes_csv_and_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("traj.csv");
+    let summary = dir.path().join("summary.json");
+    let output = flockfield()
+        .args([
+            "simulate",
+            "assets/scenarios/arrowhead.toml",
+            "--t-end",
+            "300",
+            "--sample-dt",
+            "0.5",
+        ])
+        .arg("--out")
+        .arg(&csv)
+        .arg("--summary")
+        .arg(&summary)
+        .output()
+        .unwrap();
+    common::assert_success(&output);
+
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,boid,x,y,theta,v,omega,sigma,eta,L"));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|line| {
+            line.split(',')
+                .map(|field| field.parse().unwrap())
+                .collect()
+        })
+        .collect();
+    assert_eq!(
+        rows.len(),
+        601 * 10,
+        "one row per boid per sample t = 0, 0.5, …, 300"
+    );
+    assert_eq!(rows[0][..7], [0.0, 1.0, 8.0, 24.0, 0.0, 0.5, 0.8]);
+    assert_eq!(rows[9][1], 10.0);
+    assert!(
+        (rows[0][9] - 979.95888).abs() < 5e-6,
+        "L(0) = {}",
+        rows[0][9]
+    );
+    assert_eq!(rows.last().unwrap()[0], 300.0);
+    // L is non-increasing along the samples.
+    for pair in rows.chunks(10).collect::<Vec<_>>().windows(2) {
+        assert!(
+            pair[1][0][9] <= pair[0][0][9] * (1.0 + 1e-12),
+            "L rose at t = {}",
+            pair[1][0][0]
+        );
+    }
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let stdout: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(json, stdout, "the summary file and stdout agree");
+    assert_eq!(json["t_end"], 300.0);
+    assert!(json["converged_at"].as_f64().unwrap() < 300.0);
+    assert!(json["min_obstacle_clearance"].as_f64().unwrap() > 0.0);
+    assert!(json["min_boid_clearance"].as_f64().unwrap() > 0.0);
+    assert!(json["max_abs_v"].as_f64().unwrap() < 3.0);
+    assert!(json["max_abs_omega"].as_f64().unwrap() < 21.428);
+    assert_eq!(json["max_L_increase"], 0.0);
+    assert!(json["final_formation_error"].as_f64().unwrap() < 0.5);
+    assert!(json["final_leader_distance"].as_f64().unwrap() < 0.5);
+    let sides: Vec<&str> = json["passages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["side"].as_str().unwrap())
+        .collect();
+    assert_eq!(sides.len(), 10);
+    for side in ["above", "below", "gap"] {
+        assert!(sides.contains(&side), "{sides:?}");
+    }
+    assert!(json["error"].is_null());
+    // No temporary files left beside the outputs.
+    let names: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|entry| entry.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names.len(), 2, "{names:?}");
+}
+
+#[test]
+fn a_run_that_leaves_the_domain_stops_with_a_message_and_keeps_its_rows() {
+    // A boid aimed at an obstacle at nearly full speed with almost no repulsion
+    // and a huge attraction across it: no step can stay inside D(L).
+    let scenario = common::DOOMED_SCENARIO;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("doomed.toml");
+    std::fs::write(&path, scenario).unwrap();
+    let csv = dir.path().join("traj.csv");
+    let summary = dir.path().join("summary.json");
+    let output = flockfield()
+        .arg("simulate")
+        .arg(&path)
+        .args(["--t-end", "10", "--sample-dt", "0.01"])
+        .arg("--out")
+        .arg(&csv)
+        .arg("--summary")
+        .arg(&summary)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("the simulation stopped at t = "),
+        "{stderr}"
+    );
+    assert!(stderr.contains("stays inside the domain of L"), "{stderr}");
+    assert!(stderr.contains("boid 1"), "{stderr}");
+    let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
+    assert!(rows > 1, "the rows written before the stop are kept");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    assert!(json["error"].as_str().unwrap().contains("boid 1"));
+    assert!(json["t_end"].as_f64().unwrap() < 10.0);
+}
+
+#[test]
+fn bad_input_gives_clear_errors() {
+    let output = flockfield()
+        .args(["simulate", "no-such-scenario.toml"])
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("no-such-scenario.toml: cannot read"),
+        "{stderr}"
+    );
+
+    let output = flockfield()
+        .args(["simulate", "arrowhead", "--t-end", "-1"])
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("--t-end is -1"));
+
+    let output = flockfield()
+        .args(["simulate", "arrowhead", "--rtol", "0"])
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("--rtol is 0"));
+
+    let output = flockfield()
+        .args(["simulate", "arrowhead", "--atol", "0"])
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("--atol is 0; it must be a finite number > 0"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn atol_overrides_the_files_absolute_tolerance_beside_rtol() {
+    use flockfield::simulate::{SimulateOptions, run};
+    let scenario = common::builtin("arrowhead");
+    let steps = |rtol: Option<f64>, atol: Option<f64>| {
+        let options = SimulateOptions {
+            t_end_secs: 20.0,
+            sample_dt_secs: 20.0,
+            rtol,
+            atol,
+            ..SimulateOptions::default()
+        };
+        run(&scenario, &options, |_| {}).unwrap().steps.accepted
+    };
+    let file = steps(None, None);
+    let tight_rtol = steps(Some(1e-10), None);
+    let both = steps(Some(1e-10), Some(1e-10));
+    let looser_atol = steps(Some(1e-10), Some(1e-6));
+    assert!(tight_rtol > file, "{tight_rtol} vs {file}");
+    // The file's atol 1e-9 limited the rtol 1e-10 run: 1e-10 takes more steps.
+    assert!(both > tight_rtol, "{both} vs {tight_rtol}");
+    assert!(looser_atol < tight_rtol, "{looser_atol} vs {tight_rtol}");
+}
+
+#[test]
+fn log_run_reports_the_stall() {
+    let output = flockfield()
+        .args(["simulate", "arrowhead-log", "--t-end", "60"])
+        .output()
+        .unwrap();
+    common::assert_success(&output);
+    let json: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(json["method"], "rodas4");
+    assert!(json["converged_at"].is_null());
+    assert!(
+        json["passages"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|p| p["side"] == "did_not_pass")
+    );
+}

@@ -1,0 +1,407 @@
+//! gain sweeps — cells equal `simulate` runs of scenario files
+//! written with their values, shards merge into the unsharded file byte for
+//! byte, `--jobs` does not change a row, every CLI error says what to fix,
+//! Ctrl-C keeps the finished rows.
+
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
+use crate::common;
+
+use std::path::Path;
+use std::process::Output;
+
+use crate::common::flockfield;
+use flockfield::sweep::{Metric, Outcome, Sweep};
+
+fn sweep_of(axes: &[&str], t_end: f64) -> Sweep {
+    let axes: Vec<String> = axes.iter().map(|a| (*a).to_owned()).collect();
+    Sweep::new(
+        common::builtin("arrowhead"),
+        &axes,
+        t_end,
+        Metric::ConvergedAt,
+        1000,
+    )
+    .unwrap()
+}
+
+fn run_cli(args: &[&str]) -> Output {
+    flockfield().args(args).output().unwrap()
+}
+
+fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+fn refused(args: &[&str], needles: &[&str]) {
+    let output = run_cli(args);
+    assert!(!output.status.success(), "{args:?} was accepted");
+    let text = stderr(&output);
+    for needle in needles {
+        assert!(
+            text.contains(needle),
+            "{args:?}: `{needle}` not in:\n{text}"
+        );
+    }
+}
+
+#[test]
+fn two_cells_equal_simulate_runs_of_scenario_files_with_their_values() {
+    let sweep = sweep_of(&["gains.alpha=0.3:1.2:3", "limits.v_max=2:3:2"], 60.0);
+    let dir = tempfile::tempdir().unwrap();
+    for cell in [1, 4] {
+        let row = sweep.run_cell(cell);
+        // The cell's values are in its scenario file.
+        let path = dir.path().join(format!("cell{cell}.toml"));
+        flockfield::config::save(&sweep.cell_scenario(cell), &path).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            text.contains(&format!("v_max = {}", row.values[1])),
+            "{text}"
+        );
+        // Through the library: the whole summary.
+        let loaded = flockfield::config::load(&path).unwrap();
+        let summary =
+            flockfield::simulate::run(&loaded, &sweep.simulate_options(), |_| {}).unwrap();
+        assert_eq!(summary, row.summary, "cell {cell}");
+        // And `simulate`'s own sampling (0.1 s) gives the same summary: a sweep
+        // cell is the run `simulate` reports, whatever either samples.
+        let default_sampling = flockfield::simulate::SimulateOptions {
+            t_end_secs: sweep.t_end_secs,
+            ..Default::default()
+        };
+        let summary = flockfield::simulate::run(&loaded, &default_sampling, |_| {}).unwrap();
+        assert_eq!(summary, row.summary, "cell {cell} at 0.1 s samples");
+        // Through the binary: every summary field against the CSV row.
+        let json = dir.path().join(format!("cell{cell}.json"));
+        let output = flockfield()
+            .arg("simulate")
+            .arg(&path)
+            .args(["--t-end", "60", "--sample-dt", &format!("{}", 0.2 * 60.0)])
+            .arg("--summary")
+            .arg(&json)
+            .output()
+            .unwrap();
+        common::assert_success(&output);
+        let summary: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let header = sweep.csv_header();
+        let columns: Vec<&str> = header.split(',').collect();
+        let line = row.csv();
+        let fields: Vec<&str> = line.split(',').collect();
+        for (column, field) in columns.iter().zip(&fields) {
+            let expected = match *column {
+                "steps" => summary["steps"]["accepted"].as_f64(),
+                name if name.starts_with("passages_") => {
+                    let side = name.trim_start_matches("passages_");
+                    let count = summary["passages"]
+                        .as_array()
+                        .unwrap()
+                        .iter()
+                        .filter(|p| p["side"] == side)
+                        .count();
+                    Some(count as f64)
+                }
+                name => match summary.get(name) {
+                    Some(value) => value.as_f64(),
+                    None => continue,
+                },
+            };
+            let got = field.parse::<f64>().ok();
+            assert_eq!(got, expected, "cell {cell}: {column}");
+        }
+    }
+}
+
+#[test]
+fn shards_merge_into_the_unsharded_sweep_byte_for_byte_whatever_the_jobs() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path();
+    let base = [
+        "sweep",
+        "arrowhead",
+        "--vary",
+        "gains.alpha=0.3:1.5:4",
+        "--vary",
+        "gains.delta1.1=0.5:4:3:log",
+        "--t-end",
+        "30",
+    ];
+    let run = |out: &Path, extra: &[&str]| {
+        let mut args: Vec<&str> = base.to_vec();
+        args.extend_from_slice(extra);
+        let output = flockfield()
+            .args(&args)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap();
+        common::assert_success(&output);
+    };
+    run(&root.join("whole"), &["--jobs", "2"]);
+    run(&root.join("whole1"), &["--jobs", "1"]);
+    for k in 0..3 {
+        run(&root.join(format!("s{k}")), &["--shard", &format!("{k}/3")]);
+    }
+    let read = |p: &Path| std::fs::read(p).unwrap();
+    let whole = read(&root.join("whole/sweep.csv"));
+    assert_eq!(
+        whole,
+        read(&root.join("whole1/sweep.csv")),
+        "--jobs changed a row"
+    );
+    assert_eq!(String::from_utf8_lossy(&whole).lines().count(), 1 + 12);
+    // A shard holds its cells only.
+    let shard1 = String::from_utf8(read(&root.join("s1/sweep.csv"))).unwrap();
+    let cells: Vec<&str> = shard1
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap())
+        .collect();
+    assert_eq!(cells, ["1", "4", "7", "10"]);
+    let output = flockfield()
+        .arg("sweep-merge")
+        .args([root.join("s2"), root.join("s0"), root.join("s1")])
+        .arg("--out")
+        .arg(root.join("merged"))
+        .output()
+        .unwrap();
+    common::assert_success(&output);
+    assert_eq!(read(&root.join("merged/sweep.csv")), whole);
+    assert!(root.join("merged/sweep.png").exists());
+    let summary: serde_json::Value =
+        serde_json::from_slice(&read(&root.join("merged/summary.json"))).unwrap();
+    let whole_summary: serde_json::Value =
+        serde_json::from_slice(&read(&root.join("whole/summary.json"))).unwrap();
+    assert_eq!(summary["id"], whole_summary["id"]);
+    assert_eq!(summary["best"], whole_summary["best"]);
+    assert_eq!(summary["outcomes"], whole_summary["outcomes"]);
+
+    // A shard of another sweep, a repeated shard, a missing shard.
+    let output = flockfield()
+        .args([
+            "sweep",
+            "arrowhead",
+            "--vary",
+            "gains.alpha=0.3:1.5:4",
+            "--vary",
+        ])
+        .args([
+            "gains.delta1.1=0.5:4:3",
+            "--t-end",
+            "30",
+            "--shard",
+            "0/3",
+            "--out",
+        ])
+        .arg(root.join("other"))
+        .output()
+        .unwrap();
+    common::assert_success(&output);
+    let merge = |dirs: &[&str]| {
+        let mut command = flockfield();
+        command.arg("sweep-merge");
+        for d in dirs {
+            command.arg(root.join(d));
+        }
+        command.arg("--out").arg(root.join("bad")).output().unwrap()
+    };
+    let output = merge(&["s0", "s1", "other"]);
+    assert!(!output.status.success());
+    assert!(
+        stderr(&output).contains("shard of another sweep"),
+        "{}",
+        stderr(&output)
+    );
+    let output = merge(&["s0", "s1", "s1"]);
+    assert!(
+        stderr(&output).contains("are the same shard 1/3"),
+        "{}",
+        stderr(&output)
+    );
+    let output = merge(&["s0", "s2"]);
+    assert!(
+        stderr(&output).contains("shards missing: 1/3"),
+        "{}",
+        stderr(&output)
+    );
+}
+
+#[test]
+fn sweep_errors_name_the_problem_and_the_fix() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x");
+    let out = out.to_str().unwrap();
+    let sweep = |vary: &str, extra: &[&str]| {
+        let mut args = vec!["sweep", "arrowhead", "--vary", vary, "--out", out];
+        args.extend_from_slice(extra);
+        args.into_iter().map(str::to_owned).collect::<Vec<_>>()
+    };
+    let check = |args: Vec<String>, needles: &[&str]| {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        refused(&args, needles);
+    };
+    check(
+        sweep("gains.alfa=0:1:3", &[]),
+        &[
+            "--vary gains.alfa: no such parameter",
+            "gains.alpha",
+            "limits.v_max",
+            "obstacles.K.radius",
+        ],
+    );
+    check(
+        sweep("gains.alpha=2:1:3", &[]),
+        &["reversed (2 > 1)", "FROM < TO"],
+    );
+    check(sweep("gains.alpha=1:1:3", &[]), &["is empty"]);
+    check(sweep("gains.alpha=0.1:1:0", &[]), &["COUNT is 0"]);
+    check(
+        sweep("gains.alpha=0:1:3:log", &[]),
+        &["log axis needs FROM > 0"],
+    );
+    check(sweep("gains.alpha=0.1:1", &[]), &["NAME=FROM:TO:COUNT"]);
+    check(sweep("gains.alpha.11=0.1:1:3", &[]), &["10 boids"]);
+    check(sweep("obstacles.3.radius=1:2:3", &[]), &["2 obstacle(s)"]);
+    check(
+        sweep("limits.v_max.2=1:2:3", &[]),
+        &["one number for the whole flock"],
+    );
+    check(
+        sweep(
+            "gains.alpha=0.1:1:2000",
+            &["--vary", "gains.beta=0.1:1:1000"],
+        ),
+        &["2000000 cells", "limit of 1000000", "--max-cells"],
+    );
+    check(
+        sweep("gains.alpha=0.1:1:20", &["--max-cells", "10"]),
+        &["20 cells, over the limit of 10"],
+    );
+    check(
+        sweep("gains.alpha=0.1:1:3", &["--shard", "3/3"]),
+        &["--shard 3/3", "0 ≤ K < N"],
+    );
+    check(
+        sweep("gains.alpha=0.1:1:3", &["--shard", "a/b"]),
+        &["--shard a/b"],
+    );
+    check(
+        sweep("gains.alpha=0.1:1:3", &["--metric", "speed"]),
+        &["--metric speed", "converged_at"],
+    );
+    check(
+        sweep("gains.alpha=0.1:1:3", &["--jobs", "0"]),
+        &["--jobs 0"],
+    );
+    check(
+        sweep("gains.alpha=0.1:1:3", &["--vary", "gains.alpha=1:2:2"]),
+        &["on two axes"],
+    );
+    refused(
+        &[
+            "sweep-merge",
+            dir.path().join("nothing").to_str().unwrap(),
+            "--out",
+            out,
+        ],
+        &["summary.json"],
+    );
+}
+
+#[test]
+fn a_cell_with_invalid_values_is_an_error_row_and_the_stall_rule_holds() {
+    // A radius so large that boid 1 starts inside obstacle 1's ring: the row says so.
+    let sweep = sweep_of(&["obstacles.1.radius=1:20:2"], 30.0);
+    let row = sweep.run_cell(1);
+    assert_eq!(row.outcome, Outcome::Error);
+    assert!(
+        row.summary
+            .error
+            .as_deref()
+            .unwrap()
+            .contains("avoidance ring of obstacle 1"),
+        "{:?}",
+        row.summary.error
+    );
+    assert!(row.csv().contains("error"));
+    // The printed log scheme stalls short of its target (the paper's finding).
+    let log = Sweep::new(
+        common::builtin("arrowhead-log"),
+        &["gains.alpha=0.6:0.6:1".to_owned()],
+        120.0,
+        Metric::FinalLeaderDistance,
+        10,
+    )
+    .unwrap();
+    let row = log.run_cell(0);
+    assert_eq!(row.outcome, Outcome::Stalled, "{}", row.csv());
+    assert!(row.summary.final_leader_distance > 1.0);
+}
+
+#[test]
+fn ctrl_c_keeps_the_finished_rows_under_a_partial_name() {
+    if cfg!(not(unix)) {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("big");
+    let child = flockfield()
+        .args([
+            "sweep",
+            "arrowhead",
+            "--vary",
+            "gains.alpha=0.1:3:30",
+            "--vary",
+            "gains.beta=0.005:0.05:30",
+            "--jobs",
+            "1",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait for the first chunk of rows, then interrupt.
+    let part_started = std::time::Instant::now();
+    loop {
+        let rows = std::fs::read_dir(&out).ok().and_then(|entries| {
+            entries
+                .filter_map(Result::ok)
+                .find(|e| e.file_name().to_string_lossy().ends_with(".csv.part"))
+                .and_then(|e| std::fs::read_to_string(e.path()).ok())
+                .map(|text| text.lines().count())
+        });
+        if rows.is_some_and(|rows| rows > 1) {
+            break;
+        }
+        assert!(
+            part_started.elapsed().as_secs() < 120,
+            "no rows were written"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let status = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let output = child.wait_with_output().unwrap();
+    assert_eq!(output.status.code(), Some(130), "{}", stderr(&output));
+    assert!(
+        !out.join("sweep.csv").exists(),
+        "a partial run must not look complete"
+    );
+    let partial = std::fs::read_to_string(out.join("sweep.partial.csv")).unwrap();
+    let rows = partial.lines().count() - 1;
+    assert!((64..900).contains(&rows), "{rows} rows");
+    assert!(
+        stderr(&output).contains("interrupted after"),
+        "{}",
+        stderr(&output)
+    );
+    // The rows kept are whole, in cell order.
+    for (index, line) in partial.lines().skip(1).enumerate() {
+        assert!(line.starts_with(&format!("{index},")), "{line}");
+    }
+}

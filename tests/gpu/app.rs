@@ -1,0 +1,132 @@
+//! The whole app: an offscreen render (scene + panel + status line) through
+//! the window's drawing code, and a smoke test of the real window under Xvfb.
+
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
+use crate::common;
+
+use std::process::{Command, Stdio};
+
+#[test]
+fn app_offscreen_golden() {
+    for (backend, gpu) in common::gpus() {
+        let scenario = common::builtin("arrowhead");
+        let size = [640, 448];
+        let pixels = flockfield::app::render_app_offscreen(&gpu, &scenario, 20.0, size).unwrap();
+        common::assert_snapshot_on(
+            backend,
+            "app_arrowhead",
+            common::Reference::PerBackend,
+            size,
+            &pixels,
+            common::Kind::Scene,
+        );
+    }
+}
+
+#[test]
+fn window_opens_renders_and_closes_under_xvfb() {
+    let backends: Vec<&str> = common::gpus().into_iter().map(|(name, _)| name).collect();
+    if backends.is_empty() {
+        return;
+    }
+    // -displayfd: Xvfb picks a free display and writes its number once it accepts connections.
+    let xvfb = Command::new("Xvfb")
+        .args([
+            "-displayfd",
+            "1",
+            "-screen",
+            "0",
+            "1280x800x24",
+            "-nolisten",
+            "tcp",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn();
+    let Ok(mut xvfb) = xvfb else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI is set but Xvfb is not installed"
+        );
+        eprintln!("warning: skipping the window smoke test: no Xvfb");
+        return;
+    };
+    let mut line = String::new();
+    {
+        use std::io::BufRead as _;
+        let stdout = xvfb.stdout.take().unwrap();
+        std::io::BufReader::new(stdout)
+            .read_line(&mut line)
+            .unwrap();
+    }
+    let display = format!(":{}", line.trim());
+    assert!(display.len() > 1, "Xvfb did not report its display");
+    let mut failures = Vec::new();
+    for backend in backends {
+        let output = Command::new(env!("CARGO_BIN_EXE_flockfield"))
+            .args(["run", "arrowhead", "--max-frames", "15"])
+            .env("DISPLAY", &display)
+            .env("WGPU_BACKEND", backend)
+            .env("RUST_LOG", "info")
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        let ok = output.status.success()
+            && stderr.contains("closing after 15 frames")
+            && !stderr.contains("panicked")
+            && !stderr.contains("rejected the drawing commands");
+        if !ok {
+            failures.push(format!("{backend}: {}\n{stderr}", output.status));
+        }
+    }
+    xvfb.kill().ok();
+    xvfb.wait().ok();
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}
+
+/// Writes the README's app screenshot (`FLOCKFIELD_README_SHOT=path cargo test --test gpu readme`).
+#[test]
+fn readme_screenshot() {
+    let Some(path) = std::env::var_os("FLOCKFIELD_README_SHOT") else {
+        return;
+    };
+    let Some(gpu) = common::gpu() else { return };
+    let scenario = common::builtin("arrowhead");
+    let size = [1280, 800];
+    let pixels = flockfield::app::render_app_offscreen(&gpu, &scenario, 19.0, size).unwrap();
+    flockfield::io::png::write_rgba(std::path::Path::new(&path), size[0], size[1], &pixels)
+        .unwrap();
+}
+
+#[test]
+fn an_obstacle_drag_stops_at_the_boundary() {
+    let scenario = common::builtin("arrowhead");
+    let params = scenario.scenario.params.clone();
+    let state = scenario.initial_state.clone();
+    // Drag obstacle 1 from (25, 28) onto the leader at (8, 24).
+    let position =
+        flockfield::sim::drag::obstacle_drag_stop(&params, &state, 0, [8.0, 24.0]).unwrap();
+    let mut moved = params.clone();
+    [moved.obstacles[0].x, moved.obstacles[0].y] = position;
+    let model = moved.validate(10).unwrap();
+    model
+        .check_domain(&state)
+        .expect("the stopped position is inside the domain");
+    // It stopped at the margin outside a boid's ring, and it moved towards the cursor.
+    let ring = model.obstacle_rings[0];
+    let clearance = state
+        .chunks_exact(5)
+        .map(|boid| (boid[0] - position[0]).hypot(boid[1] - position[1]) - ring)
+        .fold(f64::INFINITY, f64::min);
+    let margin = flockfield::sim::drag::DRAG_MARGIN;
+    assert!(
+        (margin..margin + 1e-6).contains(&clearance),
+        "clearance {clearance}"
+    );
+    assert!(position[0] < 25.0 && position[0] > 8.0, "{position:?}");
+    // A drag to a free spot goes all the way.
+    let free = flockfield::sim::drag::obstacle_drag_stop(&params, &state, 0, [30.0, 40.0]).unwrap();
+    assert_eq!(free, [30.0, 40.0]);
+}

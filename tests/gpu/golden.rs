@@ -1,0 +1,118 @@
+//! Golden images of the built-in scenarios, rendered headless on the CI rasterizer.
+//! Update on purpose with `UPDATE_SNAPSHOTS=1 cargo test --test gpu`.
+
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
+use crate::common;
+
+use flockfield::headless::HeadlessScene;
+use flockfield::render::ViewSettings;
+
+/// 256 × 256 (a multiple of 64), no MSAA, fixed simulated times.
+const SIZE: [u32; 2] = [256, 256];
+
+/// Every backend is compared with the same reference (made on lavapipe).
+fn check(name: &str) {
+    for (backend, gpu) in common::gpus() {
+        let scenario = common::builtin(name);
+        let mut scene = HeadlessScene::new(&gpu, &scenario, SIZE, ViewSettings::default()).unwrap();
+        for (label, t) in [("start", 0.0), ("passage", 20.0), ("end", 300.0)] {
+            scene.advance_to(t).unwrap();
+            let pixels = scene.render(&gpu).unwrap();
+            common::assert_snapshot_on(
+                backend,
+                &format!("{name}_{label}"),
+                common::Reference::Shared,
+                SIZE,
+                &pixels,
+                common::Kind::Scene,
+            );
+        }
+    }
+}
+
+#[test]
+fn arrowhead_golden() {
+    check("arrowhead");
+}
+
+#[test]
+fn circular_golden() {
+    check("circular");
+}
+
+/// The walls (capsules, their rings, the field's turned-away valleys) and
+/// the re-formed arrowhead after the scheduled event.
+#[test]
+fn tunnel_golden() {
+    check("tunnel");
+}
+
+/// Two flocks (each leader's shape and colour, its followers in its
+/// colour family, both targets) through the funnel of walls, merged at the end.
+#[test]
+fn lane_merge_golden() {
+    check("lane-merge");
+}
+
+/// The looks of issue 12, each at one state: the paper style, numbers and
+/// the legend on, another colour map with the hatched outside, and one
+/// 640 × 360 frame with the time stamp.
+#[test]
+fn style_goldens() {
+    use flockfield::render::colormap::Colormap;
+    use flockfield::render::extract::Style;
+    let looks: [(&str, [u32; 2], ViewSettings); 4] = [
+        (
+            "look_paper",
+            SIZE,
+            ViewSettings {
+                style: Style::Paper,
+                ..ViewSettings::default()
+            },
+        ),
+        (
+            "look_labels",
+            SIZE,
+            ViewSettings {
+                labels: true,
+                legend: true,
+                ..ViewSettings::default()
+            },
+        ),
+        (
+            "look_magma_hatch",
+            SIZE,
+            ViewSettings {
+                colormap: Colormap::Magma,
+                hatch_outside: true,
+                ..ViewSettings::default()
+            },
+        ),
+        (
+            "look_640x360",
+            [640, 360],
+            ViewSettings {
+                labels: true,
+                timestamp: true,
+                ..ViewSettings::default()
+            },
+        ),
+    ];
+    for (backend, gpu) in common::gpus() {
+        let scenario = common::builtin("arrowhead");
+        for (name, size, view) in &looks {
+            let mut scene = HeadlessScene::new(&gpu, &scenario, *size, view.clone()).unwrap();
+            scene.advance_to(20.0).unwrap();
+            let pixels = scene.render(&gpu).unwrap();
+            common::assert_snapshot_on(
+                backend,
+                name,
+                common::Reference::Shared,
+                *size,
+                &pixels,
+                common::Kind::Scene,
+            );
+        }
+    }
+}

@@ -1,0 +1,100 @@
+//! the window's Record button renders the recorded span
+//! reproducibly (headless, lockstep, from the state at Record).
+
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
+use crate::common;
+
+use flockfield::app::recording::{RECORD_FPS, Recording};
+use flockfield::render::ViewSettings;
+use flockfield::render::extract::Style;
+use flockfield::runner::SimRunner;
+
+#[test]
+fn a_recording_asks_render_for_the_span_and_the_view() {
+    let scenario = common::builtin("arrowhead");
+    let mut runner = SimRunner::new(scenario.clone()).unwrap();
+    runner.advance_to(3.0).unwrap();
+    let snapshot = runner.snapshot();
+    let scene = scenario.scenario.scene.clone();
+    // Only video files.
+    let error = Recording::start(&snapshot, &scene, "clip.avi".as_ref()).unwrap_err();
+    assert!(error.contains(".mp4 or a .gif"), "{error}");
+    let recording = Recording::start(&snapshot, &scene, "clip.mp4".as_ref()).unwrap();
+    assert_eq!(recording.start_secs, snapshot.sim_time_secs);
+    // The flock as it was at Record.
+    for (boid, recorded) in snapshot.boids.iter().zip(&recording.scenario.scene.boids) {
+        assert_eq!(boid.state, *recorded);
+    }
+    let view = ViewSettings {
+        style: Style::Paper,
+        labels: true,
+        field_log10_range: Some([0.5, 3.5]),
+        ..ViewSettings::default()
+    };
+    let camera = flockfield::render::Camera {
+        center: glam::Vec2::new(10.0, 20.0),
+        half_height: 7.0,
+    };
+    let options = recording
+        .options(&view, [801, 599], 5.0, Some(camera))
+        .unwrap();
+    assert_eq!(options.camera, Some(camera), "the window's view");
+    assert_eq!(
+        options.field_log10_range,
+        Some([0.5, 3.5]),
+        "the window's colours"
+    );
+    assert_eq!(options.mp4.as_deref(), Some("clip.mp4".as_ref()));
+    assert!(options.gif.is_none() && options.out_dir.is_none());
+    assert_eq!(options.size, [800, 598], "even sides for H.264");
+    assert!((options.t_end_secs - (5.0 - snapshot.sim_time_secs)).abs() < 1e-12);
+    assert_eq!(options.fps, RECORD_FPS);
+    assert_eq!(options.style, "paper");
+    assert!(options.labels && options.timestamp);
+    assert_eq!(options.timestamp_offset_secs, snapshot.sim_time_secs);
+    assert_eq!(options.field, "leader");
+    let error = recording
+        .options(&view, [640, 360], snapshot.sim_time_secs, None)
+        .unwrap_err();
+    assert!(error.contains("nothing recorded"), "{error}");
+    let gif = Recording::start(&snapshot, &scene, "clip.GIF".as_ref()).unwrap();
+    let options = gif.options(&view, [640, 360], 5.0, None).unwrap();
+    assert!(options.gif.is_some() && options.mp4.is_none());
+}
+
+#[test]
+fn stop_renders_the_same_video_every_time() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let scenario = common::builtin("arrowhead");
+    let mut runner = SimRunner::new(scenario.clone()).unwrap();
+    runner.advance_to(2.0).unwrap();
+    let snapshot = runner.snapshot();
+    let dir = tempfile::tempdir().unwrap();
+    let mut files = Vec::new();
+    for name in ["first.mp4", "second.mp4"] {
+        let path = dir.path().join(name);
+        let recording = Recording::start(&snapshot, &scenario.scenario.scene, &path).unwrap();
+        let mut job = recording
+            .finish(
+                &ViewSettings::default(),
+                [160, 90],
+                snapshot.sim_time_secs + 1.0,
+                None,
+            )
+            .unwrap();
+        let message = loop {
+            if let Some(result) = job.poll() {
+                break result.unwrap();
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        };
+        // 1 s at 10 frames per sim-second: frames at 0, 0.1, …, 1.0.
+        assert!(message.contains("11 frames"), "{message}");
+        files.push(std::fs::read(&path).unwrap());
+    }
+    assert!(files[0].len() > 1000);
+    assert_eq!(files[0], files[1], "a recording is reproducible");
+}

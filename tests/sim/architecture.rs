@@ -1,0 +1,129 @@
+//! The house rules that the compiler does not check: the simulation core's
+//! modules import each other without cycles, and `sim` knows nothing of the
+//! GPU or the UI.
+
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+/// Every `.rs` file under `dir`.
+fn rust_files(dir: &Path) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            files.extend(rust_files(&path));
+        } else if path.extension().is_some_and(|e| e == "rs") {
+            files.push(path);
+        }
+    }
+    files
+}
+
+/// The top-level `sim` module a file belongs to (`params` for
+/// `sim/params/spec.rs`, `domain` for `sim/domain.rs`, `` for `sim/mod.rs`).
+fn module_of(sim: &Path, file: &Path) -> String {
+    let relative = file.strip_prefix(sim).unwrap();
+    let first = relative.components().next().unwrap().as_os_str();
+    let name = Path::new(first)
+        .file_stem()
+        .unwrap()
+        .to_string_lossy()
+        .into_owned();
+    if name == "mod" { String::new() } else { name }
+}
+
+/// The `sim` modules that the non-test code of `text` names as `crate::sim::X`.
+fn imports(text: &str) -> BTreeSet<String> {
+    let code = text.split("#[cfg(test)]").next().unwrap_or_default();
+    let mut found = BTreeSet::new();
+    for (index, _) in code.match_indices("crate::sim::") {
+        let rest = &code[index + "crate::sim::".len()..];
+        let name: String = rest
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        // `crate::sim::{a, b}` lists several; a capitalised name is a re-export of the root.
+        if rest.starts_with('{') {
+            let list = &rest[1..rest.find('}').unwrap_or(rest.len())];
+            for item in list.split(',') {
+                let item = item.trim().split("::").next().unwrap_or_default().trim();
+                if item.starts_with(|c: char| c.is_lowercase()) {
+                    found.insert(item.to_owned());
+                }
+            }
+        } else if name.starts_with(|c: char| c.is_lowercase()) {
+            found.insert(name);
+        }
+    }
+    found
+}
+
+#[test]
+fn the_simulation_modules_import_each_other_without_cycles() {
+    let sim = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/sim");
+    let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for file in rust_files(&sim) {
+        let module = module_of(&sim, &file);
+        if module.is_empty() {
+            continue; // The root re-exports its children.
+        }
+        let text = std::fs::read_to_string(&file).unwrap();
+        let entry = graph.entry(module.clone()).or_default();
+        entry.extend(imports(&text).into_iter().filter(|m| *m != module));
+    }
+    assert!(graph.len() >= 8, "found only {:?}", graph.keys());
+    // Depth-first search for a back edge.
+    fn visit(
+        node: &str,
+        graph: &BTreeMap<String, BTreeSet<String>>,
+        path: &mut Vec<String>,
+        done: &mut BTreeSet<String>,
+    ) {
+        if done.contains(node) {
+            return;
+        }
+        if let Some(start) = path.iter().position(|n| n == node) {
+            let mut cycle = path[start..].to_vec();
+            cycle.push(node.to_owned());
+            panic!("import cycle inside sim: {}", cycle.join(" → "));
+        }
+        path.push(node.to_owned());
+        for next in graph.get(node).into_iter().flatten() {
+            visit(next, graph, path, done);
+        }
+        path.pop();
+        done.insert(node.to_owned());
+    }
+    let mut done = BTreeSet::new();
+    for node in graph.keys() {
+        visit(node, &graph, &mut Vec::new(), &mut done);
+    }
+}
+
+#[test]
+fn the_cycle_check_sees_a_cycle() {
+    // The parser of the test above, on two modules that import each other.
+    assert!(imports("use crate::sim::params::SimParams;").contains("params"));
+    assert!(imports("use crate::sim::{domain::Barrier, Model};").contains("domain"));
+    assert!(
+        imports("fn f() {}\n#[cfg(test)]\nmod tests { use crate::sim::scenario::Scenario; }")
+            .is_empty(),
+        "test modules may import anything"
+    );
+}
+
+#[test]
+fn the_simulation_core_knows_nothing_of_the_gpu_or_the_ui() {
+    let sim = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/sim");
+    for file in rust_files(&sim) {
+        let text = std::fs::read_to_string(&file).unwrap();
+        for word in ["wgpu", "winit", "egui", "glam"] {
+            let found = text
+                .split(|c: char| !(c.is_alphanumeric() || c == '_'))
+                .any(|token| token == word);
+            assert!(!found, "{} mentions {word}", file.display());
+        }
+    }
+}

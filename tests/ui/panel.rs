@@ -1,0 +1,613 @@
+//! The panel, driven by egui_kittest: each edit sends the right command, and
+//! the simulation reflects it.
+
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
+use crate::common;
+
+use egui::Key;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use flockfield::runner::{SimCommand, SimEvent, SimRunner, SimSnapshot};
+use flockfield::sim::params::PerPair;
+use flockfield::sim::{FormationPreset, SimParams};
+use flockfield::ui::{UiAction, UiState, panel_ui};
+
+struct Panel {
+    state: UiState,
+    snapshot: SimSnapshot,
+    actions: Vec<UiAction>,
+}
+
+fn harness(runner: &mut SimRunner) -> Harness<'static, Panel> {
+    let snapshot = runner.snapshot();
+    let mut state = UiState::default();
+    state.sync(&snapshot);
+    Harness::builder()
+        .with_size(egui::vec2(360.0, 1600.0))
+        .build_ui_state(
+            |ui, panel: &mut Panel| {
+                let actions = panel_ui(ui, &mut panel.state, &panel.snapshot);
+                panel.actions.extend(actions);
+            },
+            Panel {
+                state,
+                snapshot,
+                actions: Vec::new(),
+            },
+        )
+}
+
+fn take_params(harness: &mut Harness<'_, Panel>) -> SimParams {
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    actions
+        .into_iter()
+        .rev()
+        .find_map(|action| match action {
+            UiAction::Sim(SimCommand::SetParams(params)) => Some(*params),
+            _ => None,
+        })
+        .expect("the edit must send SetParams")
+}
+
+#[test]
+fn run_buttons_send_their_commands() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.state_mut().actions.clear();
+    for (button, expected) in [
+        ("Pause", SimCommand::Pause(true)),
+        ("Step", SimCommand::StepOnce),
+        ("Reset", SimCommand::Reset),
+    ] {
+        harness.get_by_label(button).click();
+        harness.run();
+        let actions = std::mem::take(&mut harness.state_mut().actions);
+        assert_eq!(actions, [UiAction::Sim(expected)], "{button}");
+    }
+}
+
+#[test]
+fn a_formation_preset_moves_the_ghost_targets() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.get_by_label("column").click();
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(params.formation.preset, FormationPreset::Column);
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    let snapshot = runner.snapshot();
+    let leader = snapshot.boids[0].state;
+    for (index, boid) in snapshot.boids.iter().enumerate().skip(1) {
+        assert_eq!(boid.target, [leader.x - 3.0 * index as f64, leader.y]);
+    }
+}
+
+#[test]
+fn typing_a_gain_sends_it_and_the_simulation_takes_it() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.state_mut().actions.clear();
+    let alpha = harness.get_by_label("α (all)");
+    alpha.focus();
+    harness.run();
+    let alpha = harness.get_by_label("α (all)");
+    alpha.type_text("0.9");
+    harness.key_press(Key::Enter);
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(params.gains.alpha, PerPair::All(0.9));
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    let model = runner.snapshot().model.unwrap();
+    assert!(model.alpha.iter().all(|&a| a == 0.9));
+}
+
+#[test]
+fn obstacles_are_added_and_removed() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    // Open the Obstacles section.
+    harness.get_by_label("Obstacles").click();
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.get_by_label("add obstacle").click();
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(params.obstacles.len(), 3);
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    assert_eq!(runner.snapshot().model.unwrap().obstacle_count(), 3);
+}
+
+#[test]
+fn a_moving_obstacle_edited_in_the_panel_keeps_its_path() {
+    // `crossing`'s third disk bounces instead, so its path has a second end to move.
+    let mut valid = common::builtin("crossing");
+    valid.scenario.params.obstacles[2].bounce_to = Some([30.0, 5.0]);
+    let valid = valid.scenario.validate().unwrap();
+    let mut runner = SimRunner::new(valid).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.get_by_label("Obstacles").click();
+    harness.run();
+    // It says it moves, and how.
+    let moves: Vec<_> = harness.query_all_by_label("moves").collect();
+    assert_eq!(moves.len(), 1, "only the third disk moves");
+    drop(moves);
+    harness.state_mut().actions.clear();
+    // Type a new x for obstacle 3: the third "x" (the other sections are closed).
+    let xs = harness.query_all_by_label("x").count();
+    assert_eq!(xs, 3, "one x per obstacle");
+    harness.query_all_by_label("x").nth(2).unwrap().focus();
+    harness.run();
+    harness
+        .query_all_by_label("x")
+        .nth(2)
+        .unwrap()
+        .type_text("34");
+    harness.key_press(Key::Enter);
+    harness.run();
+    let params = take_params(&mut harness);
+    let moved = &params.obstacles[2];
+    assert_eq!([moved.x, moved.y], [34.0, 45.0]);
+    assert_eq!(moved.velocity, Some([0.0, -1.0]));
+    assert_eq!(moved.bounce_to, Some([34.0, 5.0]), "the path moved with it");
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+}
+
+#[test]
+fn a_second_flocks_target_is_edited_in_the_flocks_section() {
+    let mut runner = SimRunner::new(common::builtin("lane-merge")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.get_by_label("Flocks").click();
+    harness.run();
+    harness.state_mut().actions.clear();
+    // The last "target x" is flock 2's (flock 1's is in the Target row above).
+    harness
+        .query_all_by_label("target x")
+        .last()
+        .unwrap()
+        .focus();
+    harness.run();
+    harness
+        .query_all_by_label("target x")
+        .last()
+        .unwrap()
+        .type_text("50");
+    harness.key_press(Key::Enter);
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(params.flocks[0].target.x, 50.0);
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    let model = runner.snapshot().model.unwrap();
+    assert_eq!(model.flocks[1].target, [50.0, 24.0]);
+}
+
+#[test]
+fn walls_are_added_edited_and_removed() {
+    let mut runner = SimRunner::new(common::builtin("tunnel")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.get_by_label("Walls").click();
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.get_by_label("add wall").click();
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(params.walls.len(), 3);
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    assert_eq!(runner.snapshot().model.unwrap().wall_count(), 3);
+    // Type a new half-thickness for wall 1 (its field is labelled "h").
+    harness.state_mut().snapshot = runner.snapshot();
+    harness.run();
+    harness.query_all_by_label("h").next().unwrap().focus();
+    harness.run();
+    harness
+        .query_all_by_label("h")
+        .next()
+        .unwrap()
+        .type_text("5");
+    harness.key_press(Key::Enter);
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(params.walls[0].half_thickness, 5.0);
+    // Remove the new wall (the third "remove" of the Walls section's rows).
+    harness.state_mut().actions.clear();
+    let removes: Vec<_> = harness.query_all_by_label("remove").collect();
+    // The obstacles section is closed: every "remove" shown is a wall's.
+    assert_eq!(removes.len(), 3);
+    removes[2].click();
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(params.walls.len(), 2);
+}
+
+#[test]
+fn a_refused_edit_shows_its_message_and_the_values_in_force() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    let mut params = harness.state().state.params.clone();
+    params.obstacles[0].x = 8.0;
+    params.obstacles[0].y = 25.0;
+    let event = runner
+        .apply(SimCommand::SetParams(Box::new(params)))
+        .expect("refused");
+    assert!(matches!(event, SimEvent::Refused(_)));
+    harness.state_mut().state.params.obstacles[0].x = 8.0;
+    harness.state_mut().state.event(&event);
+    harness.run();
+    let panel = harness.state();
+    assert_eq!(
+        panel.state.params.obstacles[0].x, 25.0,
+        "the panel is back on the values in force"
+    );
+    assert!(
+        panel
+            .state
+            .messages
+            .newest()
+            .unwrap()
+            .text
+            .contains("outside the domain of L")
+    );
+}
+
+#[test]
+fn save_scenario_writes_the_tuned_values_and_they_load_back() {
+    let mut runner = SimRunner::new(common::builtin("circular")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    // Tune a gain in the panel, apply it, then press Save.
+    harness.state_mut().actions.clear();
+    harness.get_by_label("β (all)").focus();
+    harness.run();
+    harness.get_by_label("β (all)").type_text("0.02");
+    harness.key_press(Key::Enter);
+    harness.run();
+    let params = take_params(&mut harness);
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("tuned.toml");
+    harness.state_mut().state.save_path = path.display().to_string();
+    harness.run();
+    harness.get_by_label("Save").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    assert_eq!(actions, [UiAction::Save(path.clone())]);
+    // What the app writes for that action: the scene plus the parameters in force.
+    let current = flockfield::sim::Scenario {
+        scene: common::builtin("circular").scenario.scene,
+        params: (**runner.snapshot().params.as_ref().unwrap()).clone(),
+        events: Vec::new(),
+    };
+    flockfield::config::save(&current, &path).unwrap();
+    let loaded = flockfield::config::load(&path).unwrap();
+    assert_eq!(loaded.scenario, current);
+    assert_eq!(loaded.scenario.params.gains.beta, PerPair::All(0.02));
+}
+
+#[test]
+fn plots_show_the_recorded_history() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    for _ in 0..50 {
+        runner.advance(0.1, None).unwrap();
+        let snapshot = runner.snapshot();
+        let panel = harness.state_mut();
+        panel.state.sync(&snapshot);
+        panel.snapshot = snapshot;
+    }
+    assert!(
+        harness.state().state.history.len() >= 40,
+        "{}",
+        harness.state().state.history.len()
+    );
+    harness.get_by_label("Plots").click();
+    harness.run();
+    harness.get_by_label("boid 1 (select with a click)");
+    let log_l = harness.state().state.history.flock.log_lyapunov.points();
+    assert!(
+        log_l.windows(2).all(|w| w[1][1] <= w[0][1] + 1e-12),
+        "L is non-increasing in the plot history"
+    );
+}
+
+#[test]
+fn record_starts_and_stop_stops() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.get_by_label("Record").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    assert_eq!(
+        actions,
+        [UiAction::Record(std::path::PathBuf::from("flockfield.mp4"))]
+    );
+    // While recording (the window sets the start time), the row offers Stop.
+    harness.state_mut().state.recording_since = Some(2.5);
+    harness.run();
+    assert!(harness.query_by_label("Record").is_none());
+    harness.get_by_label("Stop").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    assert_eq!(actions, [UiAction::StopRecording]);
+}
+
+#[test]
+fn web_report_writes_the_report_of_these_values() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.get_by_label("Write").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    assert_eq!(
+        actions,
+        [UiAction::Report(std::path::PathBuf::from("report"))]
+    );
+}
+
+/// The "…" beside the path fields opens the platform's file dialog where one
+/// can be shown; where none can (CI, Xvfb without a session bus) the row is
+/// the path field and its button only, as before.
+#[test]
+fn file_dialog_buttons_open_the_dialog_for_their_row() {
+    use flockfield::ui::dialogs::DialogPurpose;
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    assert!(harness.query_all_by_label("…").next().is_none());
+
+    harness.state_mut().state.file_dialogs = true;
+    harness.run();
+    let buttons: Vec<_> = harness.query_all_by_label("…").collect();
+    assert_eq!(buttons.len(), 4, "Open, Save, Render PNG, Record");
+    let order = [
+        DialogPurpose::Open,
+        DialogPurpose::Save,
+        DialogPurpose::Screenshot,
+        DialogPurpose::Record,
+    ];
+    for (k, purpose) in order.into_iter().enumerate() {
+        harness.state_mut().actions.clear();
+        harness.query_all_by_label("…").nth(k).unwrap().click();
+        harness.run();
+        let actions = std::mem::take(&mut harness.state_mut().actions);
+        assert_eq!(actions, [UiAction::Browse(purpose)]);
+    }
+
+    // While a dialog is open the others wait: a click sends nothing.
+    harness.state_mut().state.dialog_open = Some(DialogPurpose::Save);
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.query_all_by_label("…").next().unwrap().click();
+    harness.run();
+    assert!(harness.state_mut().actions.is_empty());
+    // The typed path still works beside it.
+    harness.get_by_label("Record").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    assert_eq!(
+        actions,
+        [UiAction::Record(std::path::PathBuf::from("flockfield.mp4"))]
+    );
+}
+
+#[test]
+fn make_leader_hands_the_lead_to_the_selected_boid() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.state_mut().state.selected = 4;
+    harness.run();
+    harness.get_by_label("make leader").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    assert_eq!(actions, [UiAction::Sim(SimCommand::Handover(4))]);
+    // Applied, boid 5 leads: the button is off for it, and on for boid 1.
+    assert_eq!(runner.apply(SimCommand::Handover(4)), None);
+    harness.state_mut().snapshot = runner.snapshot();
+    harness.run();
+    harness.get_by_label("make leader").click();
+    harness.run();
+    assert!(
+        harness.state_mut().actions.is_empty(),
+        "boid 5 already leads"
+    );
+    harness.state_mut().state.selected = 0;
+    harness.run();
+    harness.get_by_label("make leader").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    assert_eq!(actions, [UiAction::Sim(SimCommand::Handover(0))]);
+}
+
+/// Puts `params` in force in `runner` and shows the panel its snapshot.
+fn put_in_force(runner: &mut SimRunner, harness: &mut Harness<'_, Panel>, params: SimParams) {
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    let snapshot = runner.snapshot();
+    harness.state_mut().state.sync(&snapshot);
+    harness.state_mut().snapshot = snapshot;
+    harness.run();
+}
+
+#[test]
+fn a_number_field_is_as_wide_whatever_its_digits_and_hovers_its_exact_value() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.get_by_label("Obstacles").click();
+    harness.run();
+    let field =
+        |harness: &Harness<'_, Panel>| harness.query_all_by_label("x").next().unwrap().rect();
+    let remove =
+        |harness: &Harness<'_, Panel>| harness.query_all_by_label("remove").next().unwrap().rect();
+    let (field_before, remove_before) = (field(&harness), remove(&harness));
+    let mut params = harness.state().state.params.clone();
+    params.obstacles[0].x = 20.14789581298828;
+    params.obstacles[0].y = 28.000000000000004;
+    put_in_force(&mut runner, &mut harness, params);
+    assert_eq!(field(&harness), field_before);
+    assert_eq!(remove(&harness), remove_before, "the row keeps its width");
+    let shown = harness.query_all_by_label("x").next().unwrap().value();
+    assert_eq!(shown.as_deref(), Some("20.148"));
+    harness.query_all_by_label("x").next().unwrap().hover();
+    harness.run();
+    harness.get_by_label_contains("obstacle 1 x = 20.14789581298828");
+}
+
+#[test]
+fn a_refused_value_is_reported_once() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    for typed in ["0", "abc"] {
+        harness.state_mut().state.messages = Default::default();
+        harness.get_by_label("α (all)").focus();
+        harness.run();
+        harness.get_by_label("α (all)").type_text(typed);
+        harness.key_press(Key::Enter);
+        for _ in 0..4 {
+            harness.run();
+        }
+        let texts: Vec<String> = harness
+            .state()
+            .state
+            .messages
+            .iter()
+            .map(|message| message.text.clone())
+            .collect();
+        assert_eq!(texts.len(), 1, "{typed}: {texts:?}");
+        assert!(texts[0].starts_with("α (all): "), "{texts:?}");
+    }
+}
+
+#[test]
+fn a_click_on_a_button_gives_the_keyboard_back_to_the_scene() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.get_by_label("Step").click();
+    harness.run();
+    harness.run();
+    assert_eq!(harness.ctx.memory(|memory| memory.focused()), None);
+    // A text field keeps it while it is typed in.
+    harness.get_by_label("α (all)").focus();
+    harness.run();
+    assert!(harness.ctx.memory(|memory| memory.focused()).is_some());
+}
+
+/// The status line alone, with the height it took.
+struct Status {
+    state: UiState,
+    snapshot: SimSnapshot,
+    height: f32,
+}
+
+#[test]
+fn the_status_line_keeps_its_height_when_messages_come_and_go_and_names_the_walls() {
+    use flockfield::ui::Level;
+    use flockfield::ui::status_ui::{status_height, status_ui};
+    let mut runner = SimRunner::new(common::builtin("lane-merge")).unwrap();
+    runner.advance(5.0, None).unwrap();
+    let snapshot = runner.snapshot();
+    let mut state = UiState::default();
+    state.sync(&snapshot);
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1280.0, 200.0))
+        .build_ui_state(
+            |ui, status: &mut Status| {
+                let response = ui
+                    .scope(|ui| status_ui(ui, &mut status.state, &status.snapshot))
+                    .response;
+                status.height = response.rect.height();
+            },
+            Status {
+                state,
+                snapshot,
+                height: 0.0,
+            },
+        );
+    harness.run();
+    let bare = harness.state().height;
+    assert!(bare <= status_height(&harness.ctx.global_style()), "{bare}");
+    // Walls have their clearance; a scene without disks shows no "obstacle —".
+    let now = harness.get_by_label_contains("clearance now: ");
+    let text = now.value().unwrap_or_default();
+    assert!(
+        text.contains("wall 0.") && text.contains("boid 0."),
+        "{text}"
+    );
+    assert!(!text.contains("obstacle"), "{text}");
+    harness.get_by_label_contains("min since reset: wall");
+    for (text, level) in [
+        ("saved scenario.toml", Level::Info),
+        ("a refusal\nwith a second line", Level::Refusal),
+        (
+            "bad.toml: line 3: `x` must be a number; got the string \"a\"",
+            Level::Error,
+        ),
+    ] {
+        harness.state_mut().state.message(text, level);
+        harness.run();
+        assert_eq!(harness.state().height, bare, "{text}");
+    }
+    harness.state_mut().state.messages = Default::default();
+    harness.run();
+    assert_eq!(harness.state().height, bare);
+}
+
+#[test]
+fn another_scenario_selects_its_leader_and_a_paused_run_is_not_slowed() {
+    use flockfield::render::extract::FieldMode;
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut state = UiState::default();
+    state.sync(&runner.snapshot());
+    state.selected = 3;
+    state.view.field = FieldMode::Boid(3);
+    // A reset of the same scenario keeps the selection.
+    runner.apply(SimCommand::Reset);
+    state.sync(&runner.snapshot());
+    assert_eq!(state.selected, 3);
+    // Another scenario (circular, led by boid 5 here): its leader is selected.
+    let mut scenario = common::builtin("circular").scenario;
+    scenario.params.leader = 5;
+    let mut other = SimRunner::new(scenario.validate().unwrap()).unwrap();
+    let snapshot = other.snapshot();
+    state.sync(&snapshot);
+    assert_eq!(snapshot.leader(), 4);
+    assert_eq!(state.selected, 4);
+    assert_eq!(state.view.field, FieldMode::Boid(4));
+
+    // "slowed for the split and rejoin" only while it plays.
+    let mut snapshot = runner.snapshot();
+    snapshot.paced = true;
+    snapshot.mode = flockfield::runner::RunMode::Paused;
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1800.0, 120.0))
+        .build_ui_state(
+            |ui, status: &mut Status| {
+                flockfield::ui::status_ui::status_ui(ui, &mut status.state, &status.snapshot);
+            },
+            Status {
+                state: UiState::default(),
+                snapshot,
+                height: 0.0,
+            },
+        );
+    harness.run();
+    assert!(harness.query_by_label_contains("slowed").is_none());
+    harness.state_mut().snapshot.mode = flockfield::runner::RunMode::Running;
+    harness.run();
+    harness.get_by_label("slowed for the split and rejoin");
+}

@@ -1,0 +1,342 @@
+//! the panel behaves like a well-made desktop tool — typed values
+//! apply on commit, refused values say why and change nothing, shared values
+//! that differ show `mixed`, undo/redo and "reset values" bring values back,
+//! the status line clears and shows the clearances and the step, the plots
+//! keep every boid's history.
+
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
+use crate::common;
+
+use egui::Key;
+use egui_kittest::Harness;
+use egui_kittest::kittest::{NodeT as _, Queryable as _};
+use flockfield::runner::{SimCommand, SimRunner, SimSnapshot};
+use flockfield::sim::params::{PerBoid, PerPair};
+use flockfield::sim::{FormationPreset, SimParams};
+use flockfield::ui::{Level, UiAction, UiState, panel_ui, status_ui};
+
+struct Panel {
+    state: UiState,
+    snapshot: SimSnapshot,
+    actions: Vec<UiAction>,
+}
+
+fn harness_on(runner: &mut SimRunner) -> Harness<'static, Panel> {
+    let snapshot = runner.snapshot();
+    let mut state = UiState::default();
+    state.sync(&snapshot);
+    Harness::builder()
+        .with_size(egui::vec2(380.0, 1800.0))
+        .build_ui_state(
+            |ui, panel: &mut Panel| {
+                let actions = panel_ui(ui, &mut panel.state, &panel.snapshot);
+                panel.actions.extend(actions);
+                status_ui::status_ui(ui, &mut panel.state, &panel.snapshot);
+            },
+            Panel {
+                state,
+                snapshot,
+                actions: Vec::new(),
+            },
+        )
+}
+
+/// The parameters of every `SetParams` the panel sent since the last call.
+fn sent_params(harness: &mut Harness<'_, Panel>) -> Vec<SimParams> {
+    std::mem::take(&mut harness.state_mut().actions)
+        .into_iter()
+        .filter_map(|action| match action {
+            UiAction::Sim(SimCommand::SetParams(params)) => Some(*params),
+            _ => None,
+        })
+        .collect()
+}
+
+/// Applies `params` in the simulation and shows the panel its snapshot.
+fn apply(runner: &mut SimRunner, harness: &mut Harness<'_, Panel>, params: SimParams) {
+    if let Some(event) = runner.apply(SimCommand::SetParams(Box::new(params))) {
+        harness.state_mut().state.event(&event);
+    }
+    let snapshot = runner.snapshot();
+    let panel = harness.state_mut();
+    panel.state.sync(&snapshot);
+    panel.snapshot = snapshot;
+    harness.run();
+}
+
+/// Types `text` into the field labelled `label` (without committing).
+fn type_into(harness: &mut Harness<'_, Panel>, label: &str, text: &str) {
+    harness.get_by_label(label).focus();
+    harness.run();
+    harness.get_by_label(label).type_text(text);
+    harness.run();
+}
+
+fn newest_message(harness: &Harness<'_, Panel>) -> String {
+    harness
+        .state()
+        .state
+        .messages
+        .newest()
+        .map(|m| m.text.clone())
+        .unwrap_or_default()
+}
+
+#[test]
+fn a_typed_value_applies_on_enter_not_per_keystroke_and_escape_restores() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    harness.run();
+    sent_params(&mut harness);
+    type_into(&mut harness, "α (all)", "0.9");
+    assert!(
+        sent_params(&mut harness).is_empty(),
+        "nothing applies while typing"
+    );
+    harness.key_press(Key::Enter);
+    harness.run();
+    let sent = sent_params(&mut harness);
+    assert_eq!(sent.len(), 1, "one edit on Enter");
+    assert_eq!(sent[0].gains.alpha, PerPair::All(0.9));
+    apply(&mut runner, &mut harness, sent[0].clone());
+
+    // Escape: the value in force stays, nothing is sent.
+    type_into(&mut harness, "α (all)", "5");
+    harness.key_press(Key::Escape);
+    harness.run();
+    let sent = sent_params(&mut harness);
+    assert!(
+        sent.is_empty(),
+        "{:?}",
+        sent.iter().map(|p| &p.gains.alpha).collect::<Vec<_>>()
+    );
+    assert_eq!(harness.state().state.params.gains.alpha, PerPair::All(0.9));
+}
+
+#[test]
+fn a_value_beyond_the_slider_is_taken_and_an_invalid_one_is_refused_with_a_message() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    harness.run();
+    sent_params(&mut harness);
+    // v_max's slider ends at 20; the model allows any v_max > 0.
+    type_into(&mut harness, "v_max", "1e9");
+    harness.key_press(Key::Enter);
+    harness.run();
+    let sent = sent_params(&mut harness);
+    assert_eq!(
+        sent.last().unwrap().limits.v_max,
+        1e9,
+        "typed values are not clamped"
+    );
+    // α = 0 is outside the model's domain: refused, the panel says so and keeps 0.6.
+    type_into(&mut harness, "α (all)", "0");
+    harness.key_press(Key::Enter);
+    harness.run();
+    assert!(sent_params(&mut harness).is_empty(), "nothing sent");
+    let message = newest_message(&harness);
+    assert!(
+        message.contains("α (all): 0 is not allowed")
+            && message.contains("> 0")
+            && message.contains("kept 0.6"),
+        "{message}"
+    );
+    assert_eq!(harness.state().state.params.gains.alpha, PerPair::All(0.6));
+    // Letters.
+    type_into(&mut harness, "β (all)", "abc");
+    harness.key_press(Key::Enter);
+    harness.run();
+    assert!(sent_params(&mut harness).is_empty());
+    let message = newest_message(&harness);
+    assert!(message.contains("`abc` is not a number"), "{message}");
+}
+
+#[test]
+fn values_show_enough_digits_to_tell_them() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    harness.run();
+    // γ = 0.0001 shows as 1e-4, not 0.000.
+    let gamma = harness.get_by_label("γ (all)");
+    assert_eq!(gamma.value().as_deref(), Some("1e-4"), "{gamma:?}");
+}
+
+#[test]
+fn a_shared_value_that_differs_between_boids_shows_mixed_and_setting_it_sets_all() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    harness.run();
+    // Table 1: δ1 is 3 for the leader and 2 for the rest.
+    let delta = harness.get_by_label("δ1 (all)");
+    assert_eq!(delta.value().as_deref(), Some("mixed"));
+    sent_params(&mut harness);
+    type_into(&mut harness, "δ1 (all)", "2.5");
+    harness.key_press(Key::Enter);
+    harness.run();
+    let sent = sent_params(&mut harness);
+    assert_eq!(sent.last().unwrap().gains.delta1, PerBoid::All(2.5));
+}
+
+#[test]
+fn editing_an_offset_keeps_the_layout_and_the_whole_typed_value() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    harness.run();
+    harness.get_by_label("offsets (a_i, b_i)").click();
+    harness.run();
+    sent_params(&mut harness);
+    type_into(&mut harness, "a_2", "12");
+    // Still arrowhead while typing, and the spacing row is still there.
+    assert_eq!(
+        harness.state().state.params.formation.preset,
+        FormationPreset::Arrowhead
+    );
+    assert!(harness.query_all_by_label("spacing").next().is_some());
+    harness.key_press(Key::Enter);
+    harness.run();
+    let sent = sent_params(&mut harness);
+    let formation = &sent.last().unwrap().formation;
+    assert_eq!(formation.preset, FormationPreset::Custom);
+    assert_eq!(formation.offsets[0], [12.0, -3.0], "a_2 = 12, not 1");
+    assert_eq!(
+        formation.offsets[1],
+        [3.0, 3.0],
+        "the other offsets are kept"
+    );
+    apply(&mut runner, &mut harness, sent.last().unwrap().clone());
+    // `custom` shows as the selected preset; the spacing row stays (greyed).
+    assert!(harness.query_all_by_label("custom").next().is_some());
+    assert!(harness.query_all_by_label("spacing").next().is_some());
+}
+
+#[test]
+fn undo_redo_and_reset_values_bring_the_values_back() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    harness.run();
+    let original = harness.state().state.params.clone();
+    let mut edited = original.clone();
+    edited.gains.beta = PerPair::All(0.02);
+    apply(&mut runner, &mut harness, edited.clone());
+    let mut edited_twice = edited.clone();
+    edited_twice.limits.v_max = 2.5;
+    apply(&mut runner, &mut harness, edited_twice.clone());
+    sent_params(&mut harness);
+
+    // Ctrl+Z (no text field focused) undoes the newest edit.
+    harness.key_press_modifiers(egui::Modifiers::COMMAND, Key::Z);
+    harness.run();
+    let undo = sent_params(&mut harness);
+    assert_eq!(undo, std::slice::from_ref(&edited));
+    apply(&mut runner, &mut harness, edited.clone());
+    // Ctrl+Shift+Z redoes it.
+    harness.key_press_modifiers(egui::Modifiers::COMMAND | egui::Modifiers::SHIFT, Key::Z);
+    harness.run();
+    let redo = sent_params(&mut harness);
+    assert_eq!(redo, std::slice::from_ref(&edited_twice));
+    apply(&mut runner, &mut harness, edited_twice);
+    // "Reset values" goes back to the scenario's.
+    harness.get_by_label("Reset values").click();
+    harness.run();
+    let reset = sent_params(&mut harness);
+    assert_eq!(reset, std::slice::from_ref(&original));
+    apply(&mut runner, &mut harness, original.clone());
+    assert_eq!(harness.state().state.params, original);
+    // The Undo button undoes the reset.
+    harness.get_by_label("Undo").click();
+    harness.run();
+    assert_eq!(sent_params(&mut harness).len(), 1);
+}
+
+#[test]
+fn an_accepted_edit_clears_a_refusal_and_an_error_waits_for_its_close_button() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    harness.run();
+    harness
+        .state_mut()
+        .state
+        .message("refused: an old refusal", Level::Refusal);
+    let long_error = format!(
+        "bad.toml: the scenario is not valid:\n{}",
+        "  - line 3 …\n".repeat(5)
+    );
+    harness.state_mut().state.message(long_error, Level::Error);
+    harness.run();
+    // The long error shows one line until clicked.
+    let folded = harness.get_by_label_contains("(click for all)");
+    folded.click();
+    harness.run();
+    assert!(
+        harness
+            .query_all_by_label_contains("line 3")
+            .next()
+            .is_some()
+    );
+    // An accepted edit clears the refusal, not the error.
+    let mut edited = harness.state().state.params.clone();
+    edited.gains.beta = PerPair::All(0.02);
+    apply(&mut runner, &mut harness, edited);
+    let levels: Vec<Level> = harness
+        .state()
+        .state
+        .messages
+        .iter()
+        .map(|m| m.level)
+        .collect();
+    assert_eq!(levels, [Level::Error]);
+    harness.get_by_label("×").click();
+    harness.run();
+    assert!(harness.state().state.messages.is_empty());
+}
+
+#[test]
+fn the_status_line_shows_clearances_now_and_since_reset_and_the_step_while_paused() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    runner.apply(SimCommand::StepOnce);
+    let mut harness = harness_on(&mut runner);
+    harness.run();
+    harness.get_by_label_contains("clearance now: obstacle");
+    harness.get_by_label_contains("min since reset: obstacle ");
+    let time = harness.get_by_label_contains("(paused; step h =");
+    let node = time.accesskit_node();
+    let text = node.label().or_else(|| node.value()).unwrap_or_default();
+    assert!(text.starts_with("t = 0.0001"), "{text}");
+}
+
+#[test]
+fn selecting_a_boid_keeps_the_plots_history() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut state = UiState::default();
+    for _ in 0..50 {
+        runner.advance(0.1, None).unwrap();
+        state.sync(&runner.snapshot());
+    }
+    let recorded = state.history.len();
+    assert!(recorded >= 40, "{recorded}");
+    state.selected = 4;
+    runner.advance(0.1, None).unwrap();
+    state.sync(&runner.snapshot());
+    assert!(state.history.len() > recorded, "the flock series went on");
+    let boid = state.history.boid(4).unwrap();
+    assert!(boid.theta.points().len() > recorded, "boid 5 has its past");
+    assert!(boid.theta.points()[0][0] < 0.2);
+}
+
+#[test]
+fn the_plots_open_in_their_own_window() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    harness.run();
+    harness.get_by_label("Plots").click();
+    harness.run();
+    harness.get_by_label("in a window").click();
+    harness.run();
+    assert!(harness.state().state.plots_window);
+    harness.run();
+    assert!(
+        harness.query_all_by_label("Plots").count() >= 2,
+        "the window's title beside the panel's header"
+    );
+}

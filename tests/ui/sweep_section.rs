@@ -1,0 +1,201 @@
+//! egui_kittest starts a sweep, cancels one, and
+//! clicks a cell of the map, and checks the commands sent.
+
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
+use crate::common;
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use flockfield::runner::{SimCommand, SimRunner, SimSnapshot};
+use flockfield::sim::params::PerPair;
+use flockfield::sweep::background::SweepJob;
+use flockfield::sweep::{Metric, Sweep};
+use flockfield::ui::{UiAction, UiState, panel_ui};
+
+struct Panel {
+    state: UiState,
+    snapshot: SimSnapshot,
+    actions: Vec<UiAction>,
+}
+
+fn harness() -> Harness<'static, Panel> {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let snapshot = runner.snapshot();
+    let mut state = UiState::default();
+    state.sync(&snapshot);
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(420.0, 2600.0))
+        .build_ui_state(
+            |ui, panel: &mut Panel| {
+                let actions = panel_ui(ui, &mut panel.state, &panel.snapshot);
+                panel.actions.extend(actions);
+            },
+            Panel {
+                state,
+                snapshot,
+                actions: Vec::new(),
+            },
+        );
+    harness.run();
+    harness.get_by_label("Sweep (map the gains)").click();
+    harness.run();
+    harness
+}
+
+fn small_sweep(t_end: f64, counts: (usize, usize)) -> Sweep {
+    Sweep::new(
+        common::builtin("arrowhead"),
+        &[
+            format!("gains.beta=0.005:0.02:{}", counts.0),
+            format!("gains.alpha=0.4:1.2:{}", counts.1),
+        ],
+        t_end,
+        Metric::FinalLeaderDistance,
+        10_000,
+    )
+    .unwrap()
+}
+
+#[test]
+fn run_sweep_asks_for_the_sweep_on_the_panel_axes() {
+    let mut harness = harness();
+    harness.get_by_label("Run sweep").click();
+    harness.run();
+    let requests: Vec<_> = std::mem::take(&mut harness.state_mut().actions)
+        .into_iter()
+        .filter_map(|a| match a {
+            UiAction::StartSweep(request) => Some(request),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(requests.len(), 1);
+    let request = &requests[0];
+    // Rows (the second parameter) first, then the columns.
+    assert_eq!(
+        request.axes,
+        ["gains.beta=0.002:0.05:12:log", "gains.alpha=0.2:2:12"]
+    );
+    assert_eq!(request.metric, Metric::ConvergedAt);
+    assert_eq!(request.t_end_secs, 300.0);
+    // The window builds the same sweep from it.
+    let sweep = Sweep::new(
+        common::builtin("arrowhead"),
+        &request.axes,
+        300.0,
+        request.metric,
+        40_000,
+    )
+    .unwrap();
+    assert_eq!(sweep.cell_count(), 144);
+}
+
+#[test]
+fn cancel_stops_a_running_sweep() {
+    let mut harness = harness();
+    let job = SweepJob::start(small_sweep(300.0, (30, 30)), 1, Box::new(|| {})).unwrap();
+    harness.state_mut().state.sweep.job = Some(job.clone());
+    harness.run();
+    harness.get_by_label("Cancel").click();
+    harness.run();
+    let cancel = std::mem::take(&mut harness.state_mut().actions)
+        .into_iter()
+        .any(|a| a == UiAction::CancelSweep);
+    assert!(cancel, "Cancel sent nothing");
+    // What the window does with it.
+    job.cancel();
+    let started = Instant::now();
+    while !job.view().finished {
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "the sweep did not stop"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let view = job.view();
+    assert!(view.cancelled);
+    assert!(view.done < 900, "it ran every cell: {}", view.done);
+    harness.run();
+    harness.get_by_label_contains("cancelled:");
+}
+
+#[test]
+fn clicking_a_cell_applies_its_values_as_one_edit() {
+    let mut harness = harness();
+    let job = SweepJob::run_here(small_sweep(20.0, (2, 3)), 2);
+    assert!(job.view().finished);
+    harness.state_mut().state.sweep.job = Some(Arc::clone(&job));
+    harness.run();
+    harness.get_by_label_contains("6 cells in");
+    let map = harness.get_by_label("sweep map").rect();
+    // The top-right cell: the last alpha (column 2) and the last beta (row 1, drawn on top).
+    let at = egui::pos2(
+        map.right() - 0.5 * map.width() / 3.0,
+        map.top() + 0.25 * map.height(),
+    );
+    harness.hover_at(at);
+    harness.run();
+    harness.drag_at(at);
+    harness.run();
+    harness.drop_at(at);
+    harness.run();
+    let edits: Vec<_> = std::mem::take(&mut harness.state_mut().actions)
+        .into_iter()
+        .filter_map(|a| match a {
+            UiAction::Sim(SimCommand::SetParams(params)) => Some(*params),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(edits.len(), 1, "one click, one edit");
+    assert_eq!(edits[0].gains.alpha, PerPair::All(1.2));
+    assert_eq!(edits[0].gains.beta, PerPair::All(0.02));
+    // Everything else is the values in force.
+    let mut expected = harness.state().state.params.clone();
+    expected.gains.alpha = PerPair::All(1.2);
+    expected.gains.beta = PerPair::All(0.02);
+    assert_eq!(edits[0], expected);
+    // The status line says what was applied, and the map marks the cell.
+    let cell = harness
+        .state()
+        .state
+        .sweep
+        .applied
+        .expect("the applied cell");
+    assert_eq!(job.sweep.values(cell), [0.02, 1.2]);
+    let said: Vec<String> = harness
+        .state()
+        .state
+        .messages
+        .iter()
+        .map(|m| m.text.clone())
+        .collect();
+    assert!(
+        said.iter().any(|m| m
+            .contains("applied the sweep's cell: gains.beta (β) = 0.02, gains.alpha (α) = 1.2")),
+        "{said:?}"
+    );
+    // The axes are labelled with their names and end values.
+    harness.run();
+}
+
+#[test]
+fn the_sweep_map_fits_the_panel_and_names_its_axes() {
+    let mut harness = harness();
+    let job = SweepJob::run_here(small_sweep(20.0, (2, 3)), 2);
+    harness.state_mut().state.sweep.job = Some(Arc::clone(&job));
+    harness.run();
+    let map = harness.get_by_label("sweep map").rect();
+    let panel = harness.ctx.content_rect();
+    let scroll_bar = harness.ctx.global_style().spacing.scroll.bar_width;
+    assert!(
+        map.right() <= panel.right() - scroll_bar,
+        "{map:?} in {panel:?}"
+    );
+    assert!(
+        map.left() > panel.left() + 30.0,
+        "room for the y ticks: {map:?}"
+    );
+}

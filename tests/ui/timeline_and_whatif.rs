@@ -1,0 +1,374 @@
+//! egui_kittest drives the timeline (drag, keys),
+//! the branch, the pin and the outcome table; golden images show the
+//! prediction overlay (scene alone, and the whole app with its panel).
+
+#![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
+
+use crate::common;
+
+use std::sync::Arc;
+
+use egui::Key;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use flockfield::render::extract::{FieldMode, Trails, ViewSettings};
+use flockfield::runner::{SimCommand, SimRunner, SimSnapshot};
+use flockfield::sim::params::PerPair;
+use flockfield::ui::number::{format_difference, format_quantity};
+use flockfield::ui::timeline_ui::{bar_marks, shown_span, timeline_ui};
+use flockfield::ui::{UiAction, UiState, panel_ui};
+
+struct Window {
+    state: UiState,
+    snapshot: SimSnapshot,
+    actions: Vec<UiAction>,
+}
+
+/// The panel and the timeline as the window lays them out (the timeline at the bottom).
+fn harness(snapshot: SimSnapshot) -> Harness<'static, Window> {
+    let mut state = UiState::default();
+    state.sync(&snapshot);
+    Harness::builder()
+        .with_size(egui::vec2(900.0, 1800.0))
+        .build_ui_state(
+            |ui, window: &mut Window| {
+                egui::Panel::bottom("timeline").show(ui, |ui| {
+                    let actions = timeline_ui(ui, &mut window.state, &window.snapshot);
+                    window.actions.extend(actions);
+                });
+                egui::Panel::left("panel").show(ui, |ui| {
+                    let actions = panel_ui(ui, &mut window.state, &window.snapshot);
+                    window.actions.extend(actions);
+                });
+            },
+            Window {
+                state,
+                snapshot,
+                actions: Vec::new(),
+            },
+        )
+}
+
+/// The runner's snapshot with its prediction, as the window shows it.
+fn snapshot_of(runner: &mut SimRunner) -> SimSnapshot {
+    let mut snapshot = runner.snapshot();
+    snapshot.prediction = Some(Arc::new(runner.predict_now()));
+    snapshot
+}
+
+/// Sends every command the UI asked for to the runner; returns the seeks.
+fn deliver(runner: &mut SimRunner, harness: &mut Harness<'_, Window>) -> Vec<f64> {
+    let mut seeks = Vec::new();
+    for action in std::mem::take(&mut harness.state_mut().actions) {
+        if let UiAction::Sim(command) = action {
+            if let SimCommand::Seek(t) = command {
+                seeks.push(t);
+            }
+            if let Some(event) = runner.apply(command) {
+                harness.state_mut().state.event(&event);
+            }
+        }
+    }
+    let snapshot = snapshot_of(runner);
+    let window = harness.state_mut();
+    window.state.sync(&snapshot);
+    window.snapshot = snapshot;
+    harness.run();
+    seeks
+}
+
+fn live_runner(secs: f64) -> SimRunner {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    while runner.flock().time_secs() < secs {
+        runner.advance(0.05, None).unwrap();
+    }
+    runner
+}
+
+#[test]
+fn dragging_the_timeline_scrubs_and_the_keys_step_through_keyframes() {
+    let mut runner = live_runner(40.0);
+    let head = runner.flock().time_secs();
+    let mut harness = harness(snapshot_of(&mut runner));
+    harness.run();
+    let bar = harness.get_by_label("timeline").rect();
+    let (start, end) = shown_span(
+        harness.state().snapshot.timeline.as_ref().unwrap(),
+        &harness.state().snapshot,
+    );
+    // Press at a third of the recorded span, drag to two thirds, release.
+    let (first, second) = (
+        (head / 3.0 / (end - start)) as f32,
+        (head * 2.0 / 3.0 / (end - start)) as f32,
+    );
+    let at = |fraction: f32| egui::pos2(bar.left() + fraction * bar.width(), bar.center().y);
+    let time_at = |fraction: f32| start + f64::from(fraction) * (end - start);
+    harness.hover_at(at(first));
+    harness.run();
+    harness.drag_at(at(first));
+    harness.run();
+    harness.hover_at(at(second));
+    harness.run();
+    harness.drop_at(at(second));
+    harness.run();
+    let seeks = deliver(&mut runner, &mut harness);
+    assert!(!seeks.is_empty(), "the drag sent no seek");
+    let bar_pixel = (end - start) / f64::from(bar.width());
+    assert!(
+        (seeks[0] - time_at(first)).abs() <= 2.0 * bar_pixel,
+        "{seeks:?}"
+    );
+    let last = *seeks.last().unwrap();
+    assert!(
+        (last - time_at(second)).abs() <= 2.0 * bar_pixel,
+        "{seeks:?}"
+    );
+    // The simulation shows that moment, paused, and the bar says so.
+    assert_eq!(runner.flock().time_secs(), last);
+    assert!(harness.state().snapshot.scrubbed);
+    harness.get_by_label_contains("viewing the past");
+
+    // ← goes to the keyframe before, → to the one after, Home and End to the ends.
+    let keyframes = harness
+        .state()
+        .snapshot
+        .timeline
+        .as_ref()
+        .unwrap()
+        .keyframe_times
+        .clone();
+    let before = keyframes
+        .iter()
+        .rev()
+        .find(|&&t| t < last)
+        .copied()
+        .unwrap();
+    harness.key_press(Key::ArrowLeft);
+    harness.run();
+    assert_eq!(deliver(&mut runner, &mut harness), vec![before]);
+    let after = keyframes.iter().find(|&&t| t > before).copied().unwrap();
+    harness.key_press(Key::ArrowRight);
+    harness.run();
+    assert_eq!(deliver(&mut runner, &mut harness), vec![after]);
+    harness.key_press(Key::Home);
+    harness.run();
+    assert_eq!(deliver(&mut runner, &mut harness), vec![0.0]);
+    assert_eq!(runner.flock().time_secs(), 0.0);
+    harness.key_press(Key::End);
+    harness.run();
+    assert_eq!(deliver(&mut runner, &mut harness), vec![head]);
+    assert!(!harness.state().snapshot.scrubbed);
+}
+
+#[test]
+fn an_edit_while_scrubbed_branches_and_the_timeline_shows_where() {
+    let mut runner = live_runner(30.0);
+    let mut harness = harness(snapshot_of(&mut runner));
+    harness.run();
+    runner.apply(SimCommand::Seek(12.0));
+    deliver(&mut runner, &mut harness);
+    // Play from the past: a new branch from 12 s.
+    harness.get_by_label("Play").click();
+    harness.run();
+    deliver(&mut runner, &mut harness);
+    let snapshot = &harness.state().snapshot;
+    assert_eq!(snapshot.branch, 1);
+    assert_eq!(snapshot.branch_time_secs, 12.0);
+    harness.get_by_label_contains("branch 1 from 12.00 s");
+    // The trails keep the old future as the abandoned one, until cleared.
+    let mut trails = Trails::new(4096);
+    let mut old = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    while old.flock().time_secs() < 30.0 {
+        old.advance(0.05, None).unwrap();
+        trails.record(&old.snapshot());
+    }
+    old.apply(SimCommand::Seek(12.0));
+    trails.record(&old.snapshot());
+    assert!(!trails.has_abandoned());
+    assert!(
+        trails.ahead(0).count() > 10,
+        "the recorded future shows while scrubbed"
+    );
+    old.apply(SimCommand::Pause(false));
+    trails.record(&old.snapshot());
+    assert!(trails.has_abandoned());
+    assert_eq!(trails.ahead(0).count(), 0);
+    trails.clear_abandoned();
+    assert!(!trails.has_abandoned());
+}
+
+#[test]
+fn pin_keeps_a_as_the_outcome_table_compares_b_after_an_edit() {
+    let mut runner = live_runner(2.0);
+    let mut harness = harness(snapshot_of(&mut runner));
+    harness.run();
+    harness.get_by_label_contains("B: converged");
+    assert!(harness.query_by_label("A (pinned)").is_none());
+    harness.get_by_label("Pin B as A").click();
+    harness.run();
+    let pinned = harness
+        .state()
+        .state
+        .pinned
+        .clone()
+        .expect("nothing pinned");
+    assert_eq!(pinned.start_secs, runner.flock().time_secs());
+    // An edit: B is predicted under the new values, A stays.
+    let mut params = (**runner.snapshot().params.as_ref().unwrap()).clone();
+    params.gains.alpha = PerPair::All(0.8);
+    runner.apply(SimCommand::SetParams(Box::new(params)));
+    deliver(&mut runner, &mut harness);
+    harness.get_by_label("A (pinned)");
+    harness.get_by_label("B - A");
+    let b = harness.state().snapshot.prediction.clone().unwrap();
+    assert!(!Arc::ptr_eq(&b, &pinned));
+    // The max |v| row shows both and their difference.
+    let (vb, va) = (b.outcome.max_abs_v, pinned.outcome.max_abs_v);
+    assert_ne!(vb, va);
+    let shown = |text: &str| harness.query_all_by_label(text).count() >= 1;
+    let (b_text, a_text) = (format_quantity(vb, ""), format_quantity(va, ""));
+    let difference = format_difference(vb - va, vb.abs().max(va.abs()));
+    assert!(shown(&b_text), "B's {b_text} is not shown");
+    assert!(shown(&a_text), "A's {a_text} is not shown");
+    assert!(shown(&difference), "B - A {difference} is not shown");
+    // A saved as a scenario file starts where A started, with A's values.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("a.toml");
+    let scenario = flockfield::ui::prediction_ui::pinned_scenario(
+        &common::builtin("arrowhead").scenario.scene,
+        &pinned,
+    );
+    flockfield::config::save(&scenario, &path).unwrap();
+    let loaded = flockfield::config::load(&path).unwrap();
+    assert_eq!(loaded.initial_state, pinned.start.state);
+    assert_eq!(loaded.scenario.params, *pinned.params);
+    // The save button asks the window to save it.
+    harness.get_by_label("Save A").click();
+    harness.run();
+    assert!(
+        harness
+            .state()
+            .actions
+            .iter()
+            .any(|a| matches!(a, UiAction::SavePinned(p) if p.ends_with("pinned.toml")))
+    );
+}
+
+#[test]
+fn the_prediction_overlay_golden() {
+    for (backend, gpu) in common::gpus() {
+        let scenario = common::builtin("arrowhead");
+        let view = ViewSettings {
+            field: FieldMode::Off,
+            ..ViewSettings::default()
+        };
+        let size = [640, 360];
+        let mut scene =
+            flockfield::headless::HeadlessScene::new(&gpu, &scenario, size, view).unwrap();
+        scene.advance_to(6.0).unwrap();
+        let without = scene.render(&gpu).unwrap();
+        let prediction = scene.predict().clone();
+        assert!(prediction.outcome.moments.split_at.is_some());
+        let with = scene.render(&gpu).unwrap();
+        let changed = common::changed_pixels(&without, &with);
+        assert!(
+            changed > 2000,
+            "{backend}: the overlay changed {changed} pixels"
+        );
+        common::assert_snapshot_on(
+            backend,
+            "prediction_overlay",
+            common::Reference::Shared,
+            size,
+            &with,
+            common::Kind::Scene,
+        );
+    }
+}
+
+#[test]
+fn recorded_time_stays_recorded_under_a_prediction_and_past_moments_are_filled() {
+    // A reset at 15 s, then 20 s of the new run under the prediction made at the reset.
+    let mut runner = live_runner(15.0);
+    assert_eq!(runner.apply(SimCommand::Reset), None);
+    let prediction = Arc::new(runner.predict_now());
+    while runner.flock().time_secs() < 20.0 {
+        runner.advance(0.05, None).unwrap();
+    }
+    let mut snapshot = runner.snapshot();
+    assert_eq!(snapshot.branch, 0, "a reset leaves no branch behind");
+    snapshot.prediction = Some(prediction.clone());
+    let marks = bar_marks(snapshot.timeline.as_ref().unwrap(), &snapshot);
+    let live_end = runner.flock().time_secs();
+    assert_eq!(marks.recorded, (0.0, live_end));
+    assert_eq!(marks.predicted, Some((live_end, prediction.end_secs)));
+    let split = marks.moments.iter().find(|m| m.name == "split").unwrap();
+    assert!(!split.predicted, "the split is in the past: {split:?}");
+    assert!((11.0..14.0).contains(&split.time_secs), "{split:?}");
+    let rejoin = marks.moments.iter().find(|m| m.name == "rejoin").unwrap();
+    assert!(
+        rejoin.predicted && rejoin.time_secs > live_end,
+        "{rejoin:?}"
+    );
+    // The bar says so on hover.
+    let split_at = split.time_secs;
+    let mut harness = harness(snapshot);
+    harness.run();
+    let bar = harness.get_by_label("timeline").rect();
+    let (start, end) = shown_span(
+        harness.state().snapshot.timeline.as_ref().unwrap(),
+        &harness.state().snapshot,
+    );
+    let x = bar.left() + ((split_at - start) / (end - start)) as f32 * bar.width();
+    harness.hover_at(egui::pos2(x, bar.center().y));
+    harness.run();
+    harness.run();
+    harness.get_by_label_contains(&format!("{split_at:.2} s: split"));
+
+    // Played on past the prediction's end: all of it recorded, nothing predicted.
+    while runner.flock().time_secs() < prediction.end_secs + 10.0 {
+        runner.advance(0.5, None).unwrap();
+    }
+    let mut snapshot = runner.snapshot();
+    snapshot.prediction = Some(prediction);
+    let marks = bar_marks(snapshot.timeline.as_ref().unwrap(), &snapshot);
+    assert_eq!(marks.predicted, None);
+    assert_eq!(marks.recorded.1, runner.flock().time_secs());
+    let names: Vec<&str> = marks.moments.iter().map(|m| m.name).collect();
+    assert_eq!(names, ["split", "rejoin", "arrival", "converged"]);
+    assert!(marks.moments.iter().all(|m| !m.predicted));
+}
+
+#[test]
+fn the_outcome_says_no_split_when_the_flock_never_splits() {
+    let mut runner = live_runner(2.0);
+    let mut params = (**runner.snapshot().params.as_ref().unwrap()).clone();
+    params.obstacles.clear();
+    assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
+    let mut harness = harness(snapshot_of(&mut runner));
+    harness.run();
+    harness.get_by_label_contains("B: converged at t = ");
+    assert_eq!(
+        harness.query_all_by_label("no split").count(),
+        2,
+        "split and rejoin"
+    );
+    assert!(
+        harness.query_by_label("—").is_none(),
+        "no blank beside a converged run"
+    );
+    assert!(harness.query_by_label("min obstacle clearance").is_none());
+}
+
+#[test]
+fn a_moment_behind_the_predictions_start_shows_as_before_not_as_missing() {
+    let mut runner = live_runner(50.0);
+    let mut harness = harness(snapshot_of(&mut runner));
+    harness.run();
+    let split = runner.snapshot().metrics.unwrap().moments.split_at.unwrap();
+    harness.get_by_label(&format!(
+        "{} s (before)",
+        format_quantity(split, "").as_str()
+    ));
+    assert!(harness.query_by_label("no split").is_none());
+}
