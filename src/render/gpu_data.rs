@@ -1,6 +1,6 @@
 //! `#[repr(C)]` GPU structs with named fields, padded to WGSL's layout rules by
 //! hand (no `Vec3A`/`Mat3A`), and the codes the shaders compare against
-//! (`AttractionCode`, `ShapeKind`, `Space`); `tests/shaders.rs` checks every
+//! (`AttractionCode`, `ShapeKind`, `Space`); `tests/gpu/shaders.rs` checks every
 //! struct against naga's layout of its WGSL twin and every code against its
 //! WGSL constant.
 
@@ -60,7 +60,7 @@ pub struct FieldObstacle {
 }
 
 /// The attraction form as the heat-map shader's `ATTRACTION` constant.
-/// Keep in sync with shaders/heatmap.wgsl (`ATTRACTION_*`; tests/shaders.rs checks).
+/// Keep in sync with shaders/heatmap.wgsl (`ATTRACTION_*`; tests/gpu/shaders.rs checks).
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum AttractionCode {
@@ -92,7 +92,7 @@ pub enum FieldShader {
 
 /// The pipeline constants of a heat-map pipeline: one pipeline per distinct
 /// key, built when a frame first needs it. Keep in sync with the `override`
-/// declarations of shaders/heatmap.wgsl (tests/shaders.rs checks the names).
+/// declarations of shaders/heatmap.wgsl (tests/gpu/shaders.rs checks the names).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct FieldPipelineKey {
     /// The entry point.
@@ -168,7 +168,7 @@ pub struct ShapeGlobals {
 }
 
 /// One instanced shape: a vertex buffer entry (`step_mode: Instance`).
-/// Keep in sync with shaders/shapes.wgsl (`Instance`; tests/shaders.rs checks
+/// Keep in sync with shaders/shapes.wgsl (`Instance`; tests/gpu/shaders.rs checks
 /// every attribute's location, offset and format by name).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -269,7 +269,7 @@ pub const SHAPE_INSTANCE_ATTRIBUTES: [(&str, wgpu::VertexAttribute); 8] = {
 };
 
 /// What a [`ShapeInstance`] draws. Keep in sync with shaders/shapes.wgsl
-/// (`KIND_*`; tests/shaders.rs checks the values).
+/// (`KIND_*`; tests/gpu/shaders.rs checks the values).
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ShapeKind {
@@ -308,7 +308,7 @@ impl ShapeKind {
 }
 
 /// Where a shape's coordinates are measured. Keep in sync with
-/// shaders/shapes.wgsl (`SPACE_*`; tests/shaders.rs checks the values).
+/// shaders/shapes.wgsl (`SPACE_*`; tests/gpu/shaders.rs checks the values).
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Space {

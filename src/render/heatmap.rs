@@ -43,7 +43,7 @@
 //! folding). So every value that decides control flow is a pipeline-overridable
 //! constant ([`FieldPipelineKey`]): the uniform feeds arithmetic only, nothing
 //! is inlined, the loops still unroll, and memory stays flat
-//! (`tests/issue_7_memory.rs`). A new key (another boid count, the other
+//! (`tests/memory_while_drawing.rs`). A new key (another boid count, the other
 //! attraction, contours toggled, another selected boid) builds one pipeline.
 //!
 //! # The flock in uniform memory (3–5× faster on lavapipe)

@@ -11,8 +11,6 @@
 //! a write).
 #![allow(clippy::unwrap_used)]
 
-use crate::common;
-
 use std::path::Path;
 use std::process::Output;
 

@@ -478,6 +478,7 @@ fn a_file_without_obstacles_or_boids_takes_table_1s_and_says_so() {
 /// A file's key-level problems are all reported at once, in file order with
 /// their lines, and a mistyped built-in name gets a hint.
 mod every_problem_at_once {
+    use crate::common;
 
     use std::path::Path;
 

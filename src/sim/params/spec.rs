@@ -6,7 +6,7 @@
 //! How it works: each parameter is a `const` [`ParamSpec`]; [`LIVE`] lists
 //! them in panel order. A [`Slot`] reaches the value through plain function
 //! pointers, so code can read and write a parameter by its key (`gains.alpha`)
-//! without naming the field. `tests/params_spec.rs` serialises `SimParams` and
+//! without naming the field. `tests/ui/params_spec.rs` serialises `SimParams` and
 //! fails for any key that has no spec here (or no widget in the panel), so a
 //! new field cannot be forgotten.
 //!
