@@ -22,6 +22,7 @@ use std::time::{Duration, Instant};
 
 use crate::sim::Flock;
 pub use crate::sim::integrate::{L_RISE_ROUNDINGS, l_rounding};
+use crate::sim::metrics::{STALL_WINDOW_FRACTION, leader_stalled};
 use crate::sim::random::{RandomSpec, random_scenario};
 
 /// How a checked run ended.
@@ -203,11 +204,11 @@ fn run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
         Ok(()) => match flock.metrics().converged_since {
             Some(at) => Ending::Converged(at),
             None => {
-                let window = distances.len() / 5;
+                let window = (distances.len() as f64 * STALL_WINDOW_FRACTION) as usize;
                 let stalled = window > 0 && {
                     let before = distances[distances.len() - 1 - window];
                     let now = distances[distances.len() - 1];
-                    before - now <= 0.01 * before
+                    leader_stalled(before, now, flock.model().target_radius)
                 };
                 if stalled {
                     Ending::Stalled

@@ -28,23 +28,14 @@
 //! gains (every scenario here) the obstacle and boid sums are shared by all
 //! boids, so it stays O(pixels × (n + m)).
 //!
-//! # Pipeline constants, not uniforms, steer the shader (a lavapipe leak)
+//! # Pipeline constants, not uniforms, steer the shader
 //!
-//! Mesa 22.3's lavapipe (Debian 12's `mesa-vulkan-drivers` 22.3.6, the CI
-//! rasterizer) "inlines" uniforms that a fragment shader's branches or loop
-//! bounds read: at every draw after a pipeline or descriptor bind it clones
-//! the shader's NIR, folds in the uniform values and compiles a new shader,
-//! without freeing the previous one (`update_inline_shader_state` in
-//! `lvp_execute.c`; later Mesa versions cache the variants). The heat map's
-//! loop bounds and mode flags were uniforms, so every frame leaked one compile:
-//! ≈ 0.9 MB a frame whatever its size (issue 7: `render` of 1201 frames peaked
-//! at 1.14 GB; the window grew by ~7 MB/s). With the uniform moved into a
-//! storage buffer the leak stopped but frames drew ~7× slower (no constant
-//! folding). So every value that decides control flow is a pipeline-overridable
-//! constant ([`FieldPipelineKey`]): the uniform feeds arithmetic only, nothing
-//! is inlined, the loops still unroll, and memory stays flat
-//! (`tests/memory_while_drawing.rs`). A new key (another boid count, the other
-//! attraction, contours toggled, another selected boid) builds one pipeline.
+//! Mesa 22.3's lavapipe (the CI rasterizer) recompiles a fragment shader whose
+//! branches or loop bounds read a uniform at every draw, and keeps the old
+//! compile (≈ 0.9 MB a frame). So every value that decides control flow is a
+//! pipeline-overridable constant ([`FieldPipelineKey`], one cached pipeline per
+//! key); the uniform feeds arithmetic only. `tests/memory_while_drawing.rs`
+//! guards it.
 //!
 //! # The flock in uniform memory (3–5× faster on lavapipe)
 //!

@@ -19,8 +19,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
-use crate::sim::metrics::{Moments, Passage};
-use crate::sim::potential::field_at;
+use crate::sim::metrics::{Moments, Passage, STALL_WINDOW_FRACTION, leader_stalled};
+use crate::sim::potential::{barrier_sums, field_at};
 use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
 use crate::sim::{Attraction, Checkpoint, Flock, Model, SimParams};
 
@@ -475,13 +475,8 @@ impl Sampler {
     }
 }
 
-/// How many of the last samples judge a stall: the last 20 % of the run.
-const STALL_WINDOW_FRACTION: f64 = 0.2;
-/// The leader's distance must fall by at least this fraction over the window not to stall.
-const STALL_PROGRESS_FRACTION: f64 = 0.01;
-
-/// The stall of the leader at the end of `prediction`, if it stalled: its
-/// distance from the target fell by less than 1 % over the last 20 % of the run.
+/// The stall of the leader at the end of `prediction`, if it stalled by
+/// the one stall rule ([`leader_stalled`]) over the prediction's samples.
 fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Stall> {
     let lead = model.leader;
     let path = prediction.paths.get(lead)?;
@@ -493,7 +488,7 @@ fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Sta
     let distance =
         |p: [f32; 2]| (f64::from(p[0]) - model.target[0]).hypot(f64::from(p[1]) - model.target[1]);
     let (before, now) = (distance(path[window_start]), distance(path[samples - 1]));
-    if now < model.target_radius || before - now > STALL_PROGRESS_FRACTION * before {
+    if !leader_stalled(before, now, model.target_radius) {
         return None;
     }
     let state = flock.state();
@@ -505,28 +500,9 @@ fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Sta
         Attraction::Log => 0.5 * h.ln_1p(),
         Attraction::Quadratic => 0.5 * h,
     };
-    let mut obstacles = 0.0;
-    let obstacles_now = model.obstacles_at(flock.time_secs());
-    for (k, (obstacle, ring)) in obstacles_now.iter().zip(&model.obstacle_rings).enumerate() {
-        let w = 0.5
-            * ((leader[X] - obstacle[0]).powi(2) + (leader[Y] - obstacle[1]).powi(2) - ring * ring);
-        let m = model.obstacle_count();
-        obstacles += model.alpha.get(lead * m + k).copied().unwrap_or(0.0) / w;
-    }
-    let walls_now = model.walls_at(flock.time_secs());
+    let sums = barrier_sums(model, state, lead, [leader[X], leader[Y]])?;
+    let (obstacles, boids) = (sums.obstacles(), sums.boids);
     let w = model.wall_count();
-    for (k, (wall, ring)) in walls_now.iter().zip(&model.wall_rings).enumerate() {
-        let [ox, oy] = crate::sim::wall::offset(wall, [leader[X], leader[Y]]);
-        let barrier = 0.5 * (ox * ox + oy * oy - ring * ring);
-        obstacles += model.alpha_wall.get(lead * w + k).copied().unwrap_or(0.0) / barrier;
-    }
-    let two_rv2 = 4.0 * model.protective_radius * model.protective_radius;
-    let mut boids = 0.0;
-    for j in (0..model.boid_count).filter(|&j| j != lead) {
-        let other = state.get(BOID_DIM * j..BOID_DIM * (j + 1))?;
-        let v = 0.5 * ((leader[X] - other[X]).powi(2) + (leader[Y] - other[Y]).powi(2) - two_rv2);
-        boids += model.beta.get(model.boid_count, lead, j) / v;
-    }
     let [gamma1, gamma2] = *model.gamma.get(lead)?;
     let speeds = gamma1 / (0.5 * (model.v_max * model.v_max - leader[V] * leader[V]))
         + gamma2 / (0.5 * (model.omega_max * model.omega_max - leader[OMEGA] * leader[OMEGA]));

@@ -10,7 +10,7 @@
 
 use std::fmt;
 
-use crate::sim::model::Model;
+use crate::sim::model::{Model, RepellerKind};
 use crate::sim::state::{BOID_DIM, OMEGA, V, X, Y};
 
 /// Which barrier of D(L) a state reaches.
@@ -260,32 +260,17 @@ impl Model {
                 actual: s[OMEGA].abs(),
                 limit: self.omega_max,
             });
-            let time = self.time_of(state);
-            for (k, ring) in self.obstacle_rings.iter().enumerate() {
-                let Some((obstacle, _)) = self.obstacle_at(k, time) else {
-                    continue;
-                };
-                let distance = (s[X] - obstacle[0]).hypot(s[Y] - obstacle[1]);
+            for repeller in self.repellers_at(self.time_of(state)) {
+                let [ox, oy] = repeller.offset([s[X], s[Y]]);
                 barriers.push(DomainViolation {
                     boid: i,
-                    barrier: Barrier::Obstacle(k),
-                    value: 0.5 * (distance * distance - ring * ring),
-                    actual: distance,
-                    limit: *ring,
-                });
-            }
-            for (k, ring) in self.wall_rings.iter().enumerate() {
-                let Some((wall, _)) = self.wall_at(k, time) else {
-                    continue;
-                };
-                let [ox, oy] = crate::sim::wall::offset(&wall, [s[X], s[Y]]);
-                let distance = ox.hypot(oy);
-                barriers.push(DomainViolation {
-                    boid: i,
-                    barrier: Barrier::Wall(k),
-                    value: 0.5 * (ox * ox + oy * oy - ring * ring),
-                    actual: distance,
-                    limit: *ring,
+                    barrier: match repeller.kind {
+                        RepellerKind::Disk(k) => Barrier::Obstacle(k),
+                        RepellerKind::Wall(k) => Barrier::Wall(k),
+                    },
+                    value: repeller.barrier([s[X], s[Y]]),
+                    actual: ox.hypot(oy),
+                    limit: repeller.ring,
                 });
             }
         }
@@ -294,12 +279,12 @@ impl Model {
                 let (Some(a), Some(b)) = (block(i), block(j)) else {
                     continue;
                 };
-                let distance = (a[X] - b[X]).hypot(a[Y] - b[Y]);
+                let (dx, dy) = (a[X] - b[X], a[Y] - b[Y]);
                 barriers.push(DomainViolation {
                     boid: i,
                     barrier: Barrier::Boid(j),
-                    value: 0.5 * (distance * distance - two_rv * two_rv),
-                    actual: distance,
+                    value: 0.5 * (dx * dx + dy * dy - two_rv * two_rv),
+                    actual: dx.hypot(dy),
                     limit: two_rv,
                 });
             }

@@ -283,6 +283,45 @@ impl Model {
         ))
     }
 
+    /// Every repeller at time `t`, the disks first, then the walls: the one
+    /// shape that the CPU field, the stall rule and the domain check read
+    /// (see [`Repeller`]).
+    pub fn repellers_at(&self, t: f64) -> impl Iterator<Item = Repeller> + '_ {
+        let disks = self
+            .obstacle_rings
+            .iter()
+            .enumerate()
+            .filter_map(move |(k, ring)| {
+                let ([x, y, _], _) = self.obstacle_at(k, t)?;
+                Some(Repeller {
+                    kind: RepellerKind::Disk(k),
+                    segment: [x, y, x, y],
+                    ring: *ring,
+                })
+            });
+        let walls = self
+            .wall_rings
+            .iter()
+            .enumerate()
+            .filter_map(move |(k, ring)| {
+                let ([ax, ay, bx, by, _], _) = self.wall_at(k, t)?;
+                Some(Repeller {
+                    kind: RepellerKind::Wall(k),
+                    segment: [ax, ay, bx, by],
+                    ring: *ring,
+                })
+            });
+        disks.chain(walls)
+    }
+
+    /// The gain boid `boid` gives repeller `kind`: α_ik of a disk, α_wall,ik of a wall.
+    pub fn repeller_gain(&self, boid: usize, kind: RepellerKind) -> Option<f64> {
+        match kind {
+            RepellerKind::Disk(k) => self.alpha.get(boid * self.obstacle_count() + k).copied(),
+            RepellerKind::Wall(k) => self.alpha_wall.get(boid * self.wall_count() + k).copied(),
+        }
+    }
+
     /// Every wall at time `t`.
     pub fn walls_at(&self, t: f64) -> Vec<[f64; 5]> {
         (0..self.walls.len())
@@ -517,5 +556,46 @@ impl Motion {
                 )
             }
         }
+    }
+}
+
+/// Which repeller: disk k or wall k (0-based, each in its own list).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RepellerKind {
+    /// Obstacle (disk) k.
+    Disk(usize),
+    /// Wall k.
+    Wall(usize),
+}
+
+/// A disk or a wall where it is at one time, as one shape: a capsule, the
+/// segment `segment` thickened to the avoidance ring `ring` (ro_k + r_v, or
+/// h_k + r_v). A disk is the capsule whose ends coincide, so both have the
+/// barrier W = ½ (|p − c(p)|² − ring²) with c(p) the segment's nearest point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Repeller {
+    /// Which one.
+    pub kind: RepellerKind,
+    /// The ends (ax, ay, bx, by); a disk's are its centre twice.
+    pub segment: [f64; 4],
+    /// The radius of its avoidance ring.
+    pub ring: f64,
+}
+
+impl Repeller {
+    /// p − c(p): the offset of `p` from the nearest point of the segment (a
+    /// disk's centre: exactly p − o, as the field's sums compute it).
+    pub fn offset(&self, p: [f64; 2]) -> [f64; 2] {
+        let [ax, ay, bx, by] = self.segment;
+        if ax == bx && ay == by {
+            return [p[0] - ax, p[1] - ay];
+        }
+        crate::sim::wall::offset(&[ax, ay, bx, by, 0.0], p)
+    }
+
+    /// The barrier W at `p`: positive outside the ring.
+    pub fn barrier(&self, p: [f64; 2]) -> f64 {
+        let [ox, oy] = self.offset(p);
+        0.5 * (ox * ox + oy * oy - self.ring * self.ring)
     }
 }

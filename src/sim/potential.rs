@@ -37,7 +37,7 @@ use rayon::prelude::*;
 
 use crate::sim::attraction::Attraction;
 use crate::sim::domain::{Barrier, DomainViolation};
-use crate::sim::model::{BetaTable, Model, Motion, Rotation};
+use crate::sim::model::{BetaTable, Model, Motion, RepellerKind, Rotation};
 use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
 
 /// From this many boids on, the pair rows are shared among rayon's threads.
@@ -655,6 +655,68 @@ pub fn lyapunov(model: &Model, state: &[f64]) -> Result<f64, DomainViolation> {
     Ok(ws.lyapunov)
 }
 
+/// The barrier sums of boid `boid` at `point`, the others where `state` has
+/// them and the obstacles where they are at `state`'s time: what R_i (3.3,
+/// 3.4) adds up besides the speed terms. `None` inside a ring (outside D(L)).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BarrierSums {
+    /// Σ_k α_ik / W_ik over the disks.
+    pub disks: f64,
+    /// Σ_k α_wall,ik / W_ik over the walls.
+    pub walls: f64,
+    /// Σ_{j≠i} β_ij / V_ij over the other boids.
+    pub boids: f64,
+}
+
+impl BarrierSums {
+    /// The disks' and walls' sum together.
+    pub fn obstacles(&self) -> f64 {
+        self.disks + self.walls
+    }
+}
+
+/// The one reading of the disks', walls' and boids' barriers at a point
+/// (the CPU field, the what-if's stall rule); `sim::potential::evaluate`
+/// fuses the same terms with their gradients in its own loop for speed, and
+/// `shaders/heatmap.wgsl` (`obstacle_terms`, `boid_terms`) mirrors this.
+pub fn barrier_sums(
+    model: &Model,
+    state: &[f64],
+    boid: usize,
+    point: [f64; 2],
+) -> Option<BarrierSums> {
+    let n = model.boid_count;
+    let mut sums = BarrierSums::default();
+    for repeller in model.repellers_at(model.time_of(state)) {
+        let w = barrier(repeller.offset(point), repeller.ring)?;
+        let gain = model.repeller_gain(boid, repeller.kind)?;
+        match repeller.kind {
+            RepellerKind::Disk(_) => sums.disks += gain / w,
+            RepellerKind::Wall(_) => sums.walls += gain / w,
+        }
+    }
+    let two_rv = 2.0 * model.protective_radius;
+    for j in (0..n).filter(|&j| j != boid) {
+        let offset = [
+            point[0] - state.get(BOID_DIM * j + X)?,
+            point[1] - state.get(BOID_DIM * j + Y)?,
+        ];
+        let v = barrier(offset, two_rv)?;
+        sums.boids += model.beta.get(n, boid, j) / v;
+    }
+    Some(sums)
+}
+
+/// The barrier ½ (|p − c|² − ring²) of a point p whose offset p − c from the
+/// nearest point c of a repeller (a disk's centre, a wall's nearest point,
+/// another boid) is `offset`, against the ring it must stay outside; `None`
+/// on or inside the ring.
+fn barrier(offset: [f64; 2], ring: f64) -> Option<f64> {
+    let [dx, dy] = offset;
+    let w = 0.5 * (dx * dx + dy * dy - ring * ring);
+    (w > 0.0).then_some(w)
+}
+
 /// What boid `boid` would feel at `point` at rest (v = ω = 0) and with
 /// θ = t_i3: its attraction to its (ghost) target plus
 /// G_i(p) (Σ_k α_ik/W_ik(p) + Σ_{j≠i} β_ij/V_ij(p) + Σ_s γ_is/U_is), the other
@@ -662,8 +724,7 @@ pub fn lyapunov(model: &Model, state: &[f64]) -> Result<f64, DomainViolation> {
 ///
 /// This is the CPU twin of the heat-map shader.
 pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> Option<f64> {
-    let n = model.boid_count;
-    if boid >= n || state.len() != model.state_len() {
+    if boid >= model.boid_count || state.len() != model.state_len() {
         return None;
     }
     let leader = model.leader_position_of(boid, state);
@@ -677,41 +738,10 @@ pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> O
     };
     let g = 0.5 * h;
     let [gamma1, gamma2] = *model.gamma.get(boid)?;
-    let mut repulsion = gamma1 / (0.5 * model.v_max * model.v_max)
+    let speeds = gamma1 / (0.5 * model.v_max * model.v_max)
         + gamma2 / (0.5 * model.omega_max * model.omega_max);
-    let m = model.obstacle_count();
-    let time = model.time_of(state);
-    for (k, ring) in model.obstacle_rings.iter().enumerate() {
-        let (obstacle, _) = model.obstacle_at(k, time)?;
-        let ox = point[0] - obstacle[0];
-        let oy = point[1] - obstacle[1];
-        let w = 0.5 * (ox * ox + oy * oy - ring * ring);
-        if w <= 0.0 {
-            return None;
-        }
-        repulsion += model.alpha.get(boid * m + k)? / w;
-    }
-    let wall_count = model.wall_count();
-    for (k, ring) in model.wall_rings.iter().enumerate() {
-        let (wall, _) = model.wall_at(k, time)?;
-        let [ox, oy] = crate::sim::wall::offset(&wall, point);
-        let w = 0.5 * (ox * ox + oy * oy - ring * ring);
-        if w <= 0.0 {
-            return None;
-        }
-        repulsion += model.alpha_wall.get(boid * wall_count + k)? / w;
-    }
-    let four_rv2 = 4.0 * model.protective_radius * model.protective_radius;
-    for j in (0..n).filter(|&j| j != boid) {
-        let bx = point[0] - state[BOID_DIM * j + X];
-        let by = point[1] - state[BOID_DIM * j + Y];
-        let v = 0.5 * (bx * bx + by * by - four_rv2);
-        if v <= 0.0 {
-            return None;
-        }
-        repulsion += model.beta.get(n, boid, j) / v;
-    }
-    Some(attraction + g * repulsion)
+    let sums = barrier_sums(model, state, boid, point)?;
+    Some(attraction + g * (speeds + sums.obstacles() + sums.boids))
 }
 
 /// The flock's field at `point`: the minimum over boids of [`field_at`], or

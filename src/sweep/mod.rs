@@ -26,7 +26,7 @@ use serde::{Deserialize, Serialize};
 
 pub use axis::Axis;
 
-use crate::sim::metrics::PassageSide;
+use crate::sim::metrics::{PassageSide, STALL_WINDOW_FRACTION, leader_stalled};
 use crate::sim::{Scenario, ValidScenario};
 use crate::simulate::{self, SimulateError, SimulateOptions, Summary};
 
@@ -34,11 +34,6 @@ use crate::simulate::{self, SimulateError, SimulateOptions, Summary};
 pub const DEFAULT_MAX_CELLS: usize = 1_000_000;
 /// Cells per chunk (rows are written and flushed after each).
 const CHUNK: usize = 64;
-/// The stall rule looks at the last fifth of the horizon.
-pub const STALL_WINDOW_FRACTION: f64 = 0.2;
-/// The leader "stops decreasing" when it gains less than this fraction of
-/// its distance over the window (or less than 1e-3).
-pub const STALL_PROGRESS_FRACTION: f64 = 0.01;
 
 /// What a cell's run came to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -440,11 +435,8 @@ impl Sweep {
         } else if summary.converged_at.is_some() {
             Outcome::Converged
         } else {
-            // Stalled: short of its target, and no longer getting closer.
-            let gained = distance_at_window - summary.final_leader_distance;
-            let needed = (STALL_PROGRESS_FRACTION * distance_at_window).max(1e-3);
-            let short = summary.final_leader_distance > valid.model.target_radius;
-            if short && gained < needed {
+            let (before, now) = (distance_at_window, summary.final_leader_distance);
+            if leader_stalled(before, now, valid.model.target_radius) {
                 Outcome::Stalled
             } else {
                 Outcome::Unfinished
