@@ -4,17 +4,23 @@
 
 use std::io::IsTerminal as _;
 use std::path::PathBuf;
+use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use crate::app::AppOptions;
 use crate::config;
-use crate::figures::{self, FiguresOptions};
-use crate::headless::{self, RenderOptions};
+use crate::figures::{self, FiguresOptions, Format};
+use crate::headless::{self, FieldChoice, RenderOptions};
+use crate::io::gif::Palette;
+use crate::render::colormap::Colormap;
+use crate::render::extract::{Style, ViewSettings};
 use crate::report::{self, ReportOptions};
 use crate::simulate::{self, SimulateError, SimulateOptions};
+use crate::sweep::{Metric, Shard};
 
 /// Flocking of car-like robots under the Lyapunov-based control scheme:
 /// split/rejoin around obstacles, simulated exactly.
@@ -26,250 +32,543 @@ pub struct Cli {
     pub command: Option<Command>,
 }
 
-/// The subcommands.
+/// The subcommands, each with its arguments as one struct.
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Open the live window on a scenario (default: the built-in `arrowhead`).
-    Run {
-        /// A scenario file, or a built-in name (`arrowhead`, `circular`, `arrowhead-log`, `circular-log`).
-        scenario: Option<PathBuf>,
-        /// Close after this many frames (for smoke tests).
-        #[arg(long, hide = true)]
-        max_frames: Option<u64>,
-        /// Predict the whole future after every change (the what-if paths): on or off.
-        #[arg(long, default_value_t = OnOff(true))]
-        prediction: OnOff,
-        /// Presenter pacing (slower while the flock splits and rejoins): on or off.
-        #[arg(long, default_value_t = OnOff(false))]
-        pacing: OnOff,
-        /// Start in presentation mode (no panel, status line, timeline or colour bar; P toggles).
-        #[arg(long)]
-        presentation: bool,
-        /// Simulation speed at the start, in sim-seconds per second (0.01 to 1000).
-        #[arg(long, default_value_t = crate::runner::DEFAULT_SPEED)]
-        speed: f64,
-    },
+    Run(RunArgs),
     /// Integrate a scenario, write its trajectory (CSV) and summary (JSON).
-    Simulate {
-        /// A scenario file, or a built-in name.
-        scenario: PathBuf,
-        /// Simulated duration in seconds.
-        #[arg(long, default_value_t = SimulateOptions::default().t_end_secs, allow_negative_numbers = true)]
-        t_end: f64,
-        /// Seconds between trajectory samples.
-        #[arg(long, default_value_t = SimulateOptions::default().sample_dt_secs, allow_negative_numbers = true)]
-        sample_dt: f64,
-        /// Trajectory CSV (`t,boid,x,y,theta,v,omega,sigma,eta,L`).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Summary JSON (also printed to stdout).
-        #[arg(long)]
-        summary: Option<PathBuf>,
-        /// Relative tolerance of the integrator (default: the scenario's). The local
-        /// error allowed is atol + rtol·|y|, so for state values below atol/rtol the
-        /// absolute tolerance is the tighter limit: with --rtol 1e-12 and the default
-        /// atol 1e-9 that is every value below 1000; give --atol too.
-        #[arg(long, allow_negative_numbers = true)]
-        rtol: Option<f64>,
-        /// Absolute tolerance of the integrator (state units; default: the scenario's).
-        #[arg(long, allow_negative_numbers = true)]
-        atol: Option<f64>,
-    },
+    Simulate(SimulateArgs),
     /// Render a scenario headless to PNG frames and/or an animated GIF (no
     /// window or display needed).
-    Render {
-        /// A scenario file, or a built-in name.
-        scenario: PathBuf,
-        /// Output directory for frame_00000.png … and frames.csv.
-        #[arg(long, required_unless_present_any = ["gif", "mp4"])]
-        out: Option<PathBuf>,
-        /// An animated GIF of the same frames (played at one sim-second per second).
-        #[arg(long)]
-        gif: Option<PathBuf>,
-        /// The GIF's colours: global (one palette; each frame stores only what changed: small
-        /// files) or frame (a palette per frame, every frame whole).
-        #[arg(long, default_value_t = RenderOptions::default().gif_palette)]
-        gif_palette: String,
-        /// An H.264 MP4 of the same frames (one sim-second per second; even width and height).
-        #[arg(long)]
-        mp4: Option<PathBuf>,
-        /// Simulated duration in seconds.
-        #[arg(long, default_value_t = RenderOptions::default().t_end_secs, allow_negative_numbers = true)]
-        t_end: f64,
-        /// Frames per simulated second.
-        #[arg(long, default_value_t = RenderOptions::default().fps, allow_negative_numbers = true)]
-        fps: f64,
-        /// Frame size, WIDTHxHEIGHT.
-        #[arg(long, default_value_t = FrameSize(RenderOptions::default().size))]
-        size: FrameSize,
-        /// Heat map: leader, flock, boid:N (1-based) or off.
-        #[arg(long, default_value_t = RenderOptions::default().field)]
-        field: String,
-        /// Trails of past positions: on or off.
-        #[arg(long, default_value_t = OnOff(RenderOptions::default().trails))]
-        trails: OnOff,
-        /// The predicted paths and markers (from each frame's state): on or off.
-        #[arg(long, default_value_t = OnOff(RenderOptions::default().prediction))]
-        prediction: OnOff,
-        /// Render only these simulated times (seconds, comma-separated), e.g. 0,20,300.
-        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
-        frame_at: Option<Vec<f64>>,
-        /// dark, or paper (white background, light-grey field, dark lines: for figures).
-        #[arg(long, default_value_t = RenderOptions::default().style)]
-        style: String,
-        /// The heat map's colour map: viridis, magma or inferno.
-        #[arg(long, default_value_t = RenderOptions::default().colormap)]
-        colormap: String,
-        /// Outside the domain of L: tint (a faint tint, outlined) or hatch (magenta stripes).
-        #[arg(long, default_value_t = RenderOptions::default().outside)]
-        outside: String,
-        /// Each boid's number next to it: on or off.
-        #[arg(long, default_value_t = OnOff(RenderOptions::default().labels))]
-        labels: OnOff,
-        /// A legend at the bottom left: on or off.
-        #[arg(long, default_value_t = OnOff(RenderOptions::default().legend))]
-        legend: OnOff,
-        /// The simulated time at the top left: on or off.
-        #[arg(long, default_value_t = OnOff(RenderOptions::default().timestamp))]
-        timestamp: OnOff,
-    },
+    Render(RenderArgs),
     /// Map the parameter space: every cell of a grid over one to three
     /// parameters is a full `simulate` run; writes DIR/sweep.csv,
     /// DIR/sweep.png (one or two axes) and DIR/summary.json.
-    Sweep {
-        /// A scenario file, or a built-in name.
-        scenario: PathBuf,
-        /// An axis, `NAME=FROM:TO:COUNT[:log]` (NAME as in the scenario file:
-        /// gains.alpha, limits.v_max, gains.alpha.3 for boid 3, obstacles.1.radius); one to three.
-        #[arg(long = "vary", required = true)]
-        vary: Vec<String>,
-        /// Output directory (created).
-        #[arg(long)]
-        out: PathBuf,
-        /// Simulated seconds per cell.
-        #[arg(long, default_value_t = 300.0, allow_negative_numbers = true)]
-        t_end: f64,
-        /// Worker threads (default: every core).
-        #[arg(long)]
-        jobs: Option<usize>,
-        /// Run the cells K, K+N, K+2N, … only (0 ≤ K < N), for batch systems.
-        #[arg(long, default_value = "0/1")]
-        shard: String,
-        /// The metric of the picture: converged_at, min_obstacle_clearance,
-        /// min_boid_clearance, max_abs_v, max_abs_omega, final_formation_error,
-        /// final_leader_distance or steps.
-        #[arg(long, default_value = "converged_at")]
-        metric: String,
-        /// Refuse grids of more cells than this.
-        #[arg(long, default_value_t = crate::sweep::DEFAULT_MAX_CELLS)]
-        max_cells: usize,
-    },
+    Sweep(SweepArgs),
     /// Join the directories of a sharded sweep (`sweep --shard K/N`) into one.
-    SweepMerge {
-        /// The shards' directories.
-        #[arg(required = true)]
-        dirs: Vec<PathBuf>,
-        /// Output directory (created).
-        #[arg(long)]
-        out: PathBuf,
-    },
+    SweepMerge(SweepMergeArgs),
     /// The paper's figures for a scenario: DIR/trajectories (six panels, like
     /// Figs. 4 and 6), DIR/signals (θ, σ, η, v, ω, L, formation error and
     /// clearances over time, like Figs. 5 and 7) and DIR/summary.md.
-    Figures {
-        /// A scenario file, or a built-in name (not with --paper).
-        #[arg(required_unless_present = "paper", conflicts_with = "paper")]
-        scenario: Option<PathBuf>,
-        /// Output directory (created).
-        #[arg(long)]
-        out: PathBuf,
-        /// png or svg.
-        #[arg(long, default_value = "png")]
-        format: String,
-        /// The paper's four scenarios into DIR/NAME/, and
-        /// DIR/log-vs-quadratic: the printed log attraction beside the
-        /// quadratic form at the same times.
-        #[arg(long)]
-        paper: bool,
-        /// Simulated duration in seconds.
-        #[arg(long, default_value_t = FiguresOptions::default().t_end_secs, allow_negative_numbers = true)]
-        t_end: f64,
-        /// The panels' times (seconds, comma-separated; default: start, formed,
-        /// split, mid-passage, rejoined, end).
-        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
-        at: Option<Vec<f64>>,
-        /// The follower plotted beside the leader (1-based; default: boid 4).
-        #[arg(long)]
-        follower: Option<usize>,
-        /// Width of each figure in pixels.
-        #[arg(long, default_value_t = FiguresOptions::default().width)]
-        width: u32,
-    },
+    Figures(FiguresArgs),
     /// One run as a self-contained web page, DIR/index.html: the scenario's
     /// parameters, the summary, both figures, a GIF of the run and what
     /// happened when (no network needed to view it).
-    Report {
-        /// A scenario file, or a built-in name.
-        scenario: PathBuf,
-        /// Output directory (created).
-        #[arg(long)]
-        out: PathBuf,
-        /// Simulated duration in seconds.
-        #[arg(long, default_value_t = ReportOptions::default().t_end_secs, allow_negative_numbers = true)]
-        t_end: f64,
-        /// Width of the figures in pixels.
-        #[arg(long, default_value_t = ReportOptions::default().width)]
-        width: u32,
-        /// The GIF of the run (needs a GPU adapter; lavapipe will do): on or off.
-        #[arg(long, default_value_t = OnOff(ReportOptions::default().gif))]
-        gif: OnOff,
-        /// The GIF's size, WIDTHxHEIGHT.
-        #[arg(long, default_value_t = FrameSize(ReportOptions::default().gif_size))]
-        gif_size: FrameSize,
-        /// The GIF's frames, spread over the run.
-        #[arg(long, default_value_t = ReportOptions::default().gif_frames)]
-        gif_frames: u32,
-    },
+    Report(ReportArgs),
     /// List the built-in scenarios.
     Scenarios,
     /// Write a scaled-up Table 1 scenario with N boids (a lattice behind the
     /// leader, `grid` formation, one number per gain), e.g. for benchmarks;
     /// or, with --random, a random scenario from a seed.
-    Generate {
-        /// Number of boids (≥ 1; with --random: default 1–50 at random).
-        #[arg(long)]
-        boids: Option<usize>,
-        /// A random scenario instead (random gains over decades, formation,
-        /// disks, walls, headings and speeds; every start inside the domain of L).
-        #[arg(long)]
-        random: bool,
-        /// The seed of --random (the same seed gives the same file).
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// With --random: number of disks (default 0–10 at random).
-        #[arg(long)]
-        obstacles: Option<usize>,
-        /// With --random: number of walls (default 0–3 at random).
-        #[arg(long)]
-        walls: Option<usize>,
-        /// The scenario file to write.
-        #[arg(long)]
-        out: PathBuf,
-    },
+    Generate(GenerateArgs),
     /// Run K random scenarios (seeds S, S+1, …) to a horizon, checking every
     /// accepted step (finite, inside the domain of L, L not rising beyond the
     /// integrator's error); print the tally; exit 1 if any invariant broke.
-    CheckInvariants {
-        /// How many scenarios.
-        #[arg(long, default_value_t = 100)]
-        count: u64,
-        /// The first seed.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Simulated seconds per run.
-        #[arg(long, default_value_t = 120.0)]
-        horizon: f64,
-    },
+    CheckInvariants(CheckInvariantsArgs),
+}
+
+/// `flockfield run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// A scenario file, or a built-in name (`arrowhead`, `circular`, `arrowhead-log`, `circular-log`).
+    scenario: Option<PathBuf>,
+    /// Close after this many frames (for smoke tests).
+    #[arg(long, hide = true)]
+    max_frames: Option<u64>,
+    /// Predict the whole future after every change (the what-if paths): on or off.
+    #[arg(long, default_value_t = OnOff(AppOptions::default().prediction))]
+    prediction: OnOff,
+    /// Presenter pacing (slower while the flock splits and rejoins): on or off.
+    #[arg(long, default_value_t = OnOff(AppOptions::default().pacing))]
+    pacing: OnOff,
+    /// Start in presentation mode (no panel, status line, timeline or colour bar; P toggles).
+    #[arg(long)]
+    presentation: bool,
+    /// Simulation speed at the start, in sim-seconds per second (0.01 to 1000).
+    #[arg(long, default_value_t = AppOptions::default().speed)]
+    speed: f64,
+}
+
+impl Default for RunArgs {
+    /// `flockfield` alone: the window on the built-in scenario.
+    fn default() -> Self {
+        let app = AppOptions::default();
+        Self {
+            scenario: None,
+            max_frames: app.max_frames,
+            prediction: OnOff(app.prediction),
+            pacing: OnOff(app.pacing),
+            presentation: app.presentation,
+            speed: app.speed,
+        }
+    }
+}
+
+impl RunArgs {
+    /// The window's options (the speed checked).
+    pub fn into_options(self) -> anyhow::Result<(PathBuf, AppOptions)> {
+        let speed = self.speed;
+        if !(speed.is_finite() && crate::runner::SPEED_RANGE.contains(&speed)) {
+            anyhow::bail!(
+                "--speed {speed}: give sim-seconds per second from {} to {}",
+                crate::runner::SPEED_RANGE.start(),
+                crate::runner::SPEED_RANGE.end()
+            );
+        }
+        let path = self
+            .scenario
+            .unwrap_or_else(|| PathBuf::from(config::DEFAULT_SCENARIO));
+        let options = AppOptions {
+            max_frames: self.max_frames,
+            prediction: self.prediction.0,
+            pacing: self.pacing.0,
+            presentation: self.presentation,
+            speed,
+        };
+        Ok((path, options))
+    }
+
+    fn run(self) -> anyhow::Result<ExitCode> {
+        let (path, options) = self.into_options()?;
+        let valid = load_scenario(&path)?;
+        crate::app::run(valid, options).with_context(|| {
+            format!(
+                "running {} (without a display, `flockfield render {} --out DIR` renders frames headless)",
+                path.display(),
+                path.display()
+            )
+        })?;
+        Ok(ExitCode::SUCCESS)
+    }
+}
+
+/// `flockfield simulate`.
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// A scenario file, or a built-in name.
+    scenario: PathBuf,
+    /// Simulated duration in seconds.
+    #[arg(long, default_value_t = SimulateOptions::default().t_end_secs, allow_negative_numbers = true)]
+    t_end: f64,
+    /// Seconds between trajectory samples.
+    #[arg(long, default_value_t = SimulateOptions::default().sample_dt_secs, allow_negative_numbers = true)]
+    sample_dt: f64,
+    /// Trajectory CSV (`t,boid,x,y,theta,v,omega,sigma,eta,L`).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Summary JSON (also printed to stdout).
+    #[arg(long)]
+    summary: Option<PathBuf>,
+    /// Relative tolerance of the integrator (default: the scenario's). The local
+    /// error allowed is atol + rtol·|y|, so for state values below atol/rtol the
+    /// absolute tolerance is the tighter limit: with --rtol 1e-12 and the default
+    /// atol 1e-9 that is every value below 1000; give --atol too.
+    #[arg(long, allow_negative_numbers = true)]
+    rtol: Option<f64>,
+    /// Absolute tolerance of the integrator (state units; default: the scenario's).
+    #[arg(long, allow_negative_numbers = true)]
+    atol: Option<f64>,
+}
+
+impl SimulateArgs {
+    /// The scenario's path and the run's options.
+    pub fn into_options(self) -> (PathBuf, SimulateOptions) {
+        let options = SimulateOptions {
+            t_end_secs: self.t_end,
+            sample_dt_secs: self.sample_dt,
+            rtol: self.rtol,
+            atol: self.atol,
+            out: self.out,
+            summary: self.summary,
+        };
+        (self.scenario, options)
+    }
+}
+
+/// `flockfield render`.
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// A scenario file, or a built-in name.
+    scenario: PathBuf,
+    /// Output directory for frame_00000.png … and frames.csv.
+    #[arg(long, required_unless_present_any = ["gif", "mp4"])]
+    out: Option<PathBuf>,
+    /// An animated GIF of the same frames (played at one sim-second per second).
+    #[arg(long)]
+    gif: Option<PathBuf>,
+    /// The GIF's colours: global (one palette; each frame stores only what changed: small
+    /// files) or frame (a palette per frame, every frame whole).
+    #[arg(long, default_value_t = RenderOptions::default().gif_palette)]
+    gif_palette: Palette,
+    /// An H.264 MP4 of the same frames (one sim-second per second; even width and height).
+    #[arg(long)]
+    mp4: Option<PathBuf>,
+    /// Simulated duration in seconds.
+    #[arg(long, default_value_t = RenderOptions::default().t_end_secs, allow_negative_numbers = true)]
+    t_end: f64,
+    /// Frames per simulated second.
+    #[arg(long, default_value_t = RenderOptions::default().fps, allow_negative_numbers = true)]
+    fps: f64,
+    /// Frame size, WIDTHxHEIGHT.
+    #[arg(long, default_value_t = FrameSize(RenderOptions::default().size))]
+    size: FrameSize,
+    /// Heat map: leader, flock, boid:N (1-based) or off.
+    #[arg(long, default_value_t = RenderOptions::default().field)]
+    field: FieldChoice,
+    /// Trails of past positions: on or off.
+    #[arg(long, default_value_t = OnOff(RenderOptions::default().view.trails))]
+    trails: OnOff,
+    /// The predicted paths and markers (from each frame's state): on or off.
+    #[arg(long, default_value_t = OnOff(RenderOptions::default().prediction))]
+    prediction: OnOff,
+    /// Render only these simulated times (seconds, comma-separated), e.g. 0,20,300.
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    frame_at: Option<Vec<f64>>,
+    /// dark, or paper (white background, light-grey field, dark lines: for figures).
+    #[arg(long, default_value_t = RenderOptions::default().view.style)]
+    style: Style,
+    /// The heat map's colour map: viridis, magma or inferno.
+    #[arg(long, default_value_t = RenderOptions::default().view.colormap)]
+    colormap: Colormap,
+    /// Outside the domain of L: tint (a faint tint, outlined) or hatch (magenta stripes).
+    #[arg(long, default_value_t = Outside(RenderOptions::default().view.hatch_outside))]
+    outside: Outside,
+    /// Each boid's number next to it: on or off.
+    #[arg(long, default_value_t = OnOff(RenderOptions::default().view.labels))]
+    labels: OnOff,
+    /// A legend at the bottom left: on or off.
+    #[arg(long, default_value_t = OnOff(RenderOptions::default().view.legend))]
+    legend: OnOff,
+    /// The simulated time at the top left: on or off.
+    #[arg(long, default_value_t = OnOff(RenderOptions::default().view.timestamp))]
+    timestamp: OnOff,
+}
+
+impl RenderArgs {
+    /// The scenario's path and the render's options.
+    pub fn into_options(self) -> (PathBuf, RenderOptions) {
+        let defaults = RenderOptions::default();
+        let options = RenderOptions {
+            out_dir: self.out,
+            gif: self.gif,
+            gif_palette: self.gif_palette,
+            mp4: self.mp4,
+            t_end_secs: self.t_end,
+            fps: self.fps,
+            size: self.size.0,
+            field: self.field,
+            view: ViewSettings {
+                trails: self.trails.0,
+                style: self.style,
+                colormap: self.colormap,
+                hatch_outside: self.outside.0,
+                labels: self.labels.0,
+                legend: self.legend.0,
+                timestamp: self.timestamp.0,
+                ..defaults.view
+            },
+            prediction: self.prediction.0,
+            frame_at: self.frame_at,
+            ..defaults
+        };
+        (self.scenario, options)
+    }
+
+    fn run(self) -> anyhow::Result<ExitCode> {
+        let (scenario, options) = self.into_options();
+        let valid = load_scenario(&scenario)?;
+        let total = headless::frame_times(&options)?.len();
+        let progress = DelayedProgress::new(
+            total as u64,
+            "{bar:40} {pos}/{len} frames  {per_sec}  [{elapsed_precise} elapsed, {eta} left]",
+        );
+        let report = headless::run(&valid, &options, |done, _| {
+            progress.update(done as u64, None);
+        });
+        progress.finish();
+        let report = report.with_context(|| format!("rendering {}", scenario.display()))?;
+        let per_frame =
+            |total: Duration| total.as_secs_f64() * 1000.0 / report.frames.max(1) as f64;
+        println!(
+            "{} frames in {:.2} s ({:.1} frames/s) on {}: simulate {:.1} ms, render+readback {:.1} ms, waiting for the encoders {:.1} ms per frame",
+            report.frames,
+            report.elapsed.as_secs_f64(),
+            report.frames as f64 / report.elapsed.as_secs_f64().max(1e-9),
+            report.adapter,
+            per_frame(report.simulate),
+            per_frame(report.render),
+            per_frame(report.encode_wait),
+        );
+        Ok(ExitCode::SUCCESS)
+    }
+}
+
+/// `flockfield sweep`.
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// A scenario file, or a built-in name.
+    scenario: PathBuf,
+    /// An axis, `NAME=FROM:TO:COUNT[:log]` (NAME as in the scenario file:
+    /// gains.alpha, limits.v_max, gains.alpha.3 for boid 3, obstacles.1.radius); one to three.
+    #[arg(long = "vary", required = true)]
+    vary: Vec<String>,
+    /// Output directory (created).
+    #[arg(long)]
+    out: PathBuf,
+    /// Simulated seconds per cell.
+    #[arg(long, default_value_t = 300.0, allow_negative_numbers = true)]
+    t_end: f64,
+    /// Worker threads (default: every core).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Run the cells K, K+N, K+2N, … only (0 ≤ K < N), for batch systems.
+    #[arg(long, default_value_t = Shard::ALL)]
+    shard: Shard,
+    /// The metric of the picture: converged_at, min_obstacle_clearance,
+    /// min_boid_clearance, max_abs_v, max_abs_omega, final_formation_error,
+    /// final_leader_distance or steps.
+    #[arg(long, default_value_t = Metric::ConvergedAt)]
+    metric: Metric,
+    /// Refuse grids of more cells than this.
+    #[arg(long, default_value_t = crate::sweep::DEFAULT_MAX_CELLS)]
+    max_cells: usize,
+}
+
+/// `flockfield sweep-merge`.
+#[derive(Debug, Args)]
+pub struct SweepMergeArgs {
+    /// The shards' directories.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Output directory (created).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+impl SweepMergeArgs {
+    fn run(self) -> anyhow::Result<ExitCode> {
+        let summary = crate::sweep::merge_dirs(&self.dirs, &self.out)?;
+        println!(
+            "merged {} shards: {} cells into {}",
+            self.dirs.len(),
+            summary.rows,
+            self.out.display()
+        );
+        Ok(ExitCode::SUCCESS)
+    }
+}
+
+/// `flockfield figures`.
+#[derive(Debug, Args)]
+pub struct FiguresArgs {
+    /// A scenario file, or a built-in name (not with --paper).
+    #[arg(required_unless_present = "paper", conflicts_with = "paper")]
+    scenario: Option<PathBuf>,
+    /// Output directory (created).
+    #[arg(long)]
+    out: PathBuf,
+    /// png or svg.
+    #[arg(long, default_value_t = FiguresOptions::default().format)]
+    format: Format,
+    /// The paper's four scenarios into DIR/NAME/, and
+    /// DIR/log-vs-quadratic: the printed log attraction beside the
+    /// quadratic form at the same times.
+    #[arg(long)]
+    paper: bool,
+    /// Simulated duration in seconds.
+    #[arg(long, default_value_t = FiguresOptions::default().t_end_secs, allow_negative_numbers = true)]
+    t_end: f64,
+    /// The panels' times (seconds, comma-separated; default: start, formed,
+    /// split, mid-passage, rejoined, end).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+    at: Option<Vec<f64>>,
+    /// The follower plotted beside the leader (1-based; default: boid 4).
+    #[arg(long)]
+    follower: Option<usize>,
+    /// Width of each figure in pixels.
+    #[arg(long, default_value_t = FiguresOptions::default().width)]
+    width: u32,
+}
+
+impl FiguresArgs {
+    /// The figures' options.
+    pub fn into_options(&self) -> FiguresOptions {
+        FiguresOptions {
+            t_end_secs: self.t_end,
+            format: self.format,
+            width: self.width,
+            at: self.at.clone(),
+            follower: self.follower,
+            ..FiguresOptions::default()
+        }
+    }
+}
+
+/// `flockfield report`.
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// A scenario file, or a built-in name.
+    scenario: PathBuf,
+    /// Output directory (created).
+    #[arg(long)]
+    out: PathBuf,
+    /// Simulated duration in seconds.
+    #[arg(long, default_value_t = ReportOptions::default().t_end_secs, allow_negative_numbers = true)]
+    t_end: f64,
+    /// Width of the figures in pixels.
+    #[arg(long, default_value_t = ReportOptions::default().width)]
+    width: u32,
+    /// The GIF of the run (needs a GPU adapter; lavapipe will do): on or off.
+    #[arg(long, default_value_t = OnOff(ReportOptions::default().gif))]
+    gif: OnOff,
+    /// The GIF's size, WIDTHxHEIGHT.
+    #[arg(long, default_value_t = FrameSize(ReportOptions::default().gif_size))]
+    gif_size: FrameSize,
+    /// The GIF's frames, spread over the run.
+    #[arg(long, default_value_t = ReportOptions::default().gif_frames)]
+    gif_frames: u32,
+}
+
+impl ReportArgs {
+    /// The report's options.
+    pub fn into_options(&self) -> ReportOptions {
+        ReportOptions {
+            t_end_secs: self.t_end,
+            width: self.width,
+            gif: self.gif.0,
+            gif_size: self.gif_size.0,
+            gif_frames: self.gif_frames,
+        }
+    }
+
+    fn run(self) -> anyhow::Result<ExitCode> {
+        let options = self.into_options();
+        let (scenario, out) = (self.scenario, self.out);
+        let valid = load_scenario(&scenario)?;
+        let started = Instant::now();
+        let outcome = report::run(&valid, &scenario.display().to_string(), &options, &out)
+            .with_context(|| format!("report of {} into {}", scenario.display(), out.display()))?;
+        if let Some(why) = &outcome.no_animation
+            && options.gif
+        {
+            log::warn!("{}: no GIF in the report: {why}", scenario.display());
+        }
+        println!(
+            "wrote {} ({} files) in {:.2} s",
+            outcome.page.display(),
+            outcome.files.len(),
+            started.elapsed().as_secs_f64()
+        );
+        if let Some(why) = outcome.recording.stop() {
+            log::error!(
+                "{}: the simulation stopped at t = {:.6} s: {why}; the report shows the run up to then",
+                scenario.display(),
+                outcome.recording.end_secs()
+            );
+            return Ok(ExitCode::from(2));
+        }
+        Ok(ExitCode::SUCCESS)
+    }
+}
+
+/// `flockfield generate`.
+#[derive(Debug, Args)]
+pub struct GenerateArgs {
+    /// Number of boids (≥ 1; with --random: default 1–50 at random).
+    #[arg(long)]
+    boids: Option<usize>,
+    /// A random scenario instead (random gains over decades, formation,
+    /// disks, walls, headings and speeds; every start inside the domain of L).
+    #[arg(long)]
+    random: bool,
+    /// The seed of --random (the same seed gives the same file).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// With --random: number of disks (default 0–10 at random).
+    #[arg(long)]
+    obstacles: Option<usize>,
+    /// With --random: number of walls (default 0–3 at random).
+    #[arg(long)]
+    walls: Option<usize>,
+    /// The scenario file to write.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+impl GenerateArgs {
+    fn run(self) -> anyhow::Result<ExitCode> {
+        let (scenario, what) = if self.random {
+            let spec = crate::sim::random::RandomSpec {
+                boids: self.boids,
+                obstacles: self.obstacles,
+                walls: self.walls,
+            };
+            let scenario =
+                crate::sim::random::random_scenario(self.seed, spec).map_err(anyhow::Error::msg)?;
+            let what = format!(
+                "random, seed {}, {} boids",
+                self.seed,
+                scenario.scene.boids.len()
+            );
+            (scenario, what)
+        } else {
+            let Some(boids) = self.boids else {
+                anyhow::bail!("--boids is missing; give the number of boids (or --random)");
+            };
+            crate::sim::params::check_boid_count("--boids", boids).map_err(anyhow::Error::msg)?;
+            (
+                crate::sim::Scenario::scaled_table_1(boids),
+                format!("{boids} boids"),
+            )
+        };
+        scenario.validate().map_err(|problems| {
+            anyhow::anyhow!(
+                "the generated scenario is not valid: {}",
+                problems.headline()
+            )
+        })?;
+        config::save(&scenario, &self.out)?;
+        println!("wrote {} ({what})", self.out.display());
+        Ok(ExitCode::SUCCESS)
+    }
+}
+
+/// `flockfield check-invariants`.
+#[derive(Debug, Args)]
+pub struct CheckInvariantsArgs {
+    /// How many scenarios.
+    #[arg(long, default_value_t = 100)]
+    count: u64,
+    /// The first seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Simulated seconds per run.
+    #[arg(long, default_value_t = 120.0)]
+    horizon: f64,
+}
+
+impl CheckInvariantsArgs {
+    fn run(self) -> anyhow::Result<ExitCode> {
+        let horizon = self.horizon;
+        if !(horizon.is_finite() && horizon > 0.0) {
+            anyhow::bail!("--horizon is {horizon}; give the simulated seconds per run, > 0");
+        }
+        crate::simulate::check_sim_secs("--horizon", horizon).map_err(anyhow::Error::msg)?;
+        let mut tally = crate::invariants::Tally::default();
+        for s in self.seed..self.seed.saturating_add(self.count) {
+            let check =
+                crate::invariants::check_run(s, crate::sim::random::RandomSpec::default(), horizon);
+            eprintln!("{}", check.describe());
+            tally.add(&check);
+        }
+        print!("{}", tally.describe());
+        Ok(if tally.violations.is_empty() {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::FAILURE
+        })
+    }
 }
 
 /// `WIDTHxHEIGHT` on the command line.
@@ -312,291 +611,79 @@ impl std::str::FromStr for OnOff {
     }
 }
 
-/// Runs the parsed command line.
-pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
-    match cli.command.unwrap_or(Command::Run {
-        scenario: None,
-        max_frames: None,
-        prediction: OnOff(true),
-        pacing: OnOff(false),
-        presentation: false,
-        speed: crate::runner::DEFAULT_SPEED,
-    }) {
-        Command::Run {
-            scenario,
-            max_frames,
-            prediction,
-            pacing,
-            presentation,
-            speed,
-        } => {
-            if !(speed.is_finite() && crate::runner::SPEED_RANGE.contains(&speed)) {
-                anyhow::bail!(
-                    "--speed {speed}: give sim-seconds per second from {} to {}",
-                    crate::runner::SPEED_RANGE.start(),
-                    crate::runner::SPEED_RANGE.end()
-                );
+/// `--outside tint|hatch`: whether the outside of D(L) is hatched.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Outside(pub bool);
+
+impl std::fmt::Display for Outside {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(if self.0 { "hatch" } else { "tint" })
+    }
+}
+
+impl std::str::FromStr for Outside {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "tint" => Ok(Self(false)),
+            "hatch" => Ok(Self(true)),
+            other => Err(format!("unknown --outside `{other}`: use tint or hatch")),
+        }
+    }
+}
+
+/// Options the command line reads through the type's own parser and whose
+/// default it shows by the type's own name.
+macro_rules! read_by_name {
+    ($($ty:ty => $name:expr),* $(,)?) => {$(
+        impl std::str::FromStr for $ty {
+            type Err = String;
+
+            fn from_str(text: &str) -> Result<Self, String> {
+                <$ty>::parse(text)
             }
-            let path = scenario.unwrap_or_else(|| PathBuf::from(config::DEFAULT_SCENARIO));
-            let valid = load_scenario(&path)?;
-            crate::app::run(
-                valid,
-                crate::app::AppOptions {
-                    max_frames,
-                    prediction: prediction.0,
-                    pacing: pacing.0,
-                    presentation,
-                    speed,
-                },
-            ).with_context(|| {
-                format!(
-                    "running {} (without a display, `flockfield render {} --out DIR` renders frames headless)",
-                    path.display(),
-                    path.display()
-                )
-            })?;
-            Ok(std::process::ExitCode::SUCCESS)
         }
-        Command::Simulate {
-            scenario,
-            t_end,
-            sample_dt,
-            out,
-            summary,
-            rtol,
-            atol,
-        } => simulate_command(
-            scenario,
-            SimulateOptions {
-                t_end_secs: t_end,
-                sample_dt_secs: sample_dt,
-                rtol,
-                atol,
-                out,
-                summary,
-            },
-        ),
-        Command::Render {
-            scenario,
-            out,
-            gif,
-            gif_palette,
-            mp4,
-            t_end,
-            fps,
-            size,
-            field,
-            trails,
-            prediction,
-            frame_at,
-            style,
-            colormap,
-            outside,
-            labels,
-            legend,
-            timestamp,
-        } => {
-            let valid = load_scenario(&scenario)?;
-            let options = RenderOptions {
-                out_dir: out,
-                gif,
-                gif_palette,
-                mp4,
-                t_end_secs: t_end,
-                fps,
-                size: size.0,
-                field,
-                trails: trails.0,
-                prediction: prediction.0,
-                frame_at,
-                style,
-                colormap,
-                outside,
-                labels: labels.0,
-                legend: legend.0,
-                timestamp: timestamp.0,
-                ..RenderOptions::default()
-            };
-            let total = headless::frame_times(&options)?.len();
-            let progress = DelayedProgress::new(
-                total as u64,
-                "{bar:40} {pos}/{len} frames  {per_sec}  [{elapsed_precise} elapsed, {eta} left]",
-            );
-            let report = headless::run(&valid, &options, |done, _| {
-                progress.update(done as u64, None);
-            });
-            progress.finish();
-            let report = report.with_context(|| format!("rendering {}", scenario.display()))?;
-            let per_frame =
-                |total: Duration| total.as_secs_f64() * 1000.0 / report.frames.max(1) as f64;
-            println!(
-                "{} frames in {:.2} s ({:.1} frames/s) on {}: simulate {:.1} ms, render+readback {:.1} ms, waiting for the encoders {:.1} ms per frame",
-                report.frames,
-                report.elapsed.as_secs_f64(),
-                report.frames as f64 / report.elapsed.as_secs_f64().max(1e-9),
-                report.adapter,
-                per_frame(report.simulate),
-                per_frame(report.render),
-                per_frame(report.encode_wait),
-            );
-            Ok(std::process::ExitCode::SUCCESS)
-        }
-        Command::Generate {
-            boids,
-            random: true,
-            seed,
-            obstacles,
-            walls,
-            out,
-        } => {
-            let spec = crate::sim::random::RandomSpec {
-                boids,
-                obstacles,
-                walls,
-            };
-            let scenario =
-                crate::sim::random::random_scenario(seed, spec).map_err(anyhow::Error::msg)?;
-            scenario.validate().map_err(|problems| {
-                anyhow::anyhow!(
-                    "the generated scenario is not valid: {}",
-                    problems.headline()
-                )
-            })?;
-            config::save(&scenario, &out)?;
-            println!(
-                "wrote {} (random, seed {seed}, {} boids)",
-                out.display(),
-                scenario.scene.boids.len()
-            );
-            Ok(std::process::ExitCode::SUCCESS)
-        }
-        Command::CheckInvariants {
-            count,
-            seed,
-            horizon,
-        } => {
-            if !(horizon.is_finite() && horizon > 0.0) {
-                anyhow::bail!("--horizon is {horizon}; give the simulated seconds per run, > 0");
+
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "{}", $name(*self))
             }
-            crate::simulate::check_sim_secs("--horizon", horizon).map_err(anyhow::Error::msg)?;
-            let mut tally = crate::invariants::Tally::default();
-            for s in seed..seed.saturating_add(count) {
-                let check = crate::invariants::check_run(
-                    s,
-                    crate::sim::random::RandomSpec::default(),
-                    horizon,
-                );
-                eprintln!("{}", check.describe());
-                tally.add(&check);
-            }
-            print!("{}", tally.describe());
-            Ok(if tally.violations.is_empty() {
-                std::process::ExitCode::SUCCESS
-            } else {
-                std::process::ExitCode::FAILURE
-            })
         }
-        Command::Generate { boids, out, .. } => {
-            let Some(boids) = boids else {
-                anyhow::bail!("--boids is missing; give the number of boids (or --random)");
-            };
-            crate::sim::params::check_boid_count("--boids", boids).map_err(anyhow::Error::msg)?;
-            let scenario = crate::sim::Scenario::scaled_table_1(boids);
-            scenario.validate().map_err(|problems| {
-                anyhow::anyhow!(
-                    "the generated scenario is not valid: {}",
-                    problems.headline()
-                )
-            })?;
-            config::save(&scenario, &out)?;
-            println!("wrote {} ({boids} boids)", out.display());
-            Ok(std::process::ExitCode::SUCCESS)
+    )*};
+}
+
+read_by_name!(
+    Style => Style::name,
+    Colormap => Colormap::name,
+    Palette => Palette::name,
+    Format => Format::extension,
+    Metric => Metric::name,
+    Shard => |shard: Shard| format!("{}/{}", shard.index, shard.count),
+);
+
+/// Runs the parsed command line: one dispatch, each subcommand's arguments
+/// run themselves.
+pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match cli
+        .command
+        .unwrap_or_else(|| Command::Run(RunArgs::default()))
+    {
+        Command::Run(args) => args.run(),
+        Command::Simulate(args) => {
+            let (path, options) = args.into_options();
+            simulate_command(path, options)
         }
-        Command::Sweep {
-            scenario,
-            vary,
-            out,
-            t_end,
-            jobs,
-            shard,
-            metric,
-            max_cells,
-        } => sweep_command(
-            &scenario, &vary, out, t_end, jobs, &shard, &metric, max_cells,
-        ),
-        Command::SweepMerge { dirs, out } => {
-            let summary = crate::sweep::merge_dirs(&dirs, &out)?;
-            println!(
-                "merged {} shards: {} cells into {}",
-                dirs.len(),
-                summary.rows,
-                out.display()
-            );
-            Ok(std::process::ExitCode::SUCCESS)
+        Command::Render(args) => args.run(),
+        Command::Sweep(args) => sweep_command(args),
+        Command::SweepMerge(args) => args.run(),
+        Command::Figures(args) => {
+            let options = args.into_options();
+            figures_command(args.scenario, args.paper, &options, &args.out)
         }
-        Command::Figures {
-            scenario,
-            out,
-            format,
-            paper,
-            t_end,
-            at,
-            follower,
-            width,
-        } => {
-            let options = FiguresOptions {
-                t_end_secs: t_end,
-                format: figures::Format::parse(&format).map_err(anyhow::Error::msg)?,
-                width,
-                at,
-                follower,
-                ..FiguresOptions::default()
-            };
-            figures_command(scenario, paper, &options, &out)
-        }
-        Command::Report {
-            scenario,
-            out,
-            t_end,
-            width,
-            gif,
-            gif_size,
-            gif_frames,
-        } => {
-            let options = ReportOptions {
-                t_end_secs: t_end,
-                width,
-                gif: gif.0,
-                gif_size: gif_size.0,
-                gif_frames,
-            };
-            let valid = load_scenario(&scenario)?;
-            let started = Instant::now();
-            let outcome = report::run(&valid, &scenario.display().to_string(), &options, &out)
-                .with_context(|| {
-                    format!("report of {} into {}", scenario.display(), out.display())
-                })?;
-            if let Some(why) = &outcome.no_animation
-                && options.gif
-            {
-                log::warn!("{}: no GIF in the report: {why}", scenario.display());
-            }
-            println!(
-                "wrote {} ({} files) in {:.2} s",
-                outcome.page.display(),
-                outcome.files.len(),
-                started.elapsed().as_secs_f64()
-            );
-            if let Some(why) = outcome.recording.stop() {
-                log::error!(
-                    "{}: the simulation stopped at t = {:.6} s: {why}; the report shows the run up to then",
-                    scenario.display(),
-                    outcome.recording.end_secs()
-                );
-                return Ok(std::process::ExitCode::from(2));
-            }
-            Ok(std::process::ExitCode::SUCCESS)
-        }
+        Command::Report(args) => args.run(),
+        Command::Generate(args) => args.run(),
+        Command::CheckInvariants(args) => args.run(),
         Command::Scenarios => {
             for builtin in config::BUILTIN_SCENARIOS {
                 let description = config::builtin(builtin.name)
@@ -605,15 +692,12 @@ pub fn run(cli: Cli) -> anyhow::Result<std::process::ExitCode> {
                     .unwrap_or_default();
                 println!("{:<14} {description}", builtin.name);
             }
-            Ok(std::process::ExitCode::SUCCESS)
+            Ok(ExitCode::SUCCESS)
         }
     }
 }
 
-fn simulate_command(
-    path: PathBuf,
-    options: SimulateOptions,
-) -> anyhow::Result<std::process::ExitCode> {
+fn simulate_command(path: PathBuf, options: SimulateOptions) -> anyhow::Result<ExitCode> {
     let scenario = load_scenario(&path)?;
     // Positions in milliseconds of simulated time.
     let progress = DelayedProgress::new(
@@ -631,7 +715,7 @@ fn simulate_command(
                 "{}",
                 serde_json::to_string_pretty(&summary).context("summary to JSON")?
             );
-            Ok(std::process::ExitCode::SUCCESS)
+            Ok(ExitCode::SUCCESS)
         }
         Err(SimulateError::Stopped { error, summary }) => {
             println!(
@@ -643,7 +727,7 @@ fn simulate_command(
                 path.display(),
                 summary.t_end
             );
-            Ok(std::process::ExitCode::from(2))
+            Ok(ExitCode::from(2))
         }
         Err(error) => Err(error).with_context(|| format!("simulating {}", path.display())),
     }
@@ -654,7 +738,7 @@ fn figures_command(
     paper: bool,
     options: &FiguresOptions,
     out: &std::path::Path,
-) -> anyhow::Result<std::process::ExitCode> {
+) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
     let (outcomes, extra) = if paper {
         let (outcomes, comparison) = figures::run_paper(options, out)
@@ -693,33 +777,28 @@ fn figures_command(
     }
     println!("in {:.2} s", started.elapsed().as_secs_f64());
     Ok(if stopped {
-        std::process::ExitCode::from(2)
+        ExitCode::from(2)
     } else {
-        std::process::ExitCode::SUCCESS
+        ExitCode::SUCCESS
     })
 }
 
-#[allow(clippy::too_many_arguments)] // One per option of the command.
-fn sweep_command(
-    path: &std::path::Path,
-    vary: &[String],
-    out: PathBuf,
-    t_end: f64,
-    jobs: Option<usize>,
-    shard: &str,
-    metric: &str,
-    max_cells: usize,
-) -> anyhow::Result<std::process::ExitCode> {
-    use crate::sweep::{self, Metric, Shard, Sweep, SweepError, SweepOptions};
-    let scenario = load_scenario(path)?;
-    let metric = Metric::parse(metric).map_err(anyhow::Error::msg)?;
-    let shard = Shard::parse(shard).map_err(anyhow::Error::msg)?;
-    let jobs = match jobs {
+fn sweep_command(args: SweepArgs) -> anyhow::Result<ExitCode> {
+    use crate::sweep::{self, Sweep, SweepError, SweepOptions};
+    let scenario = load_scenario(&args.scenario)?;
+    let jobs = match args.jobs {
         Some(0) => anyhow::bail!("--jobs 0: give at least 1 worker thread"),
         Some(jobs) => jobs,
         None => std::thread::available_parallelism().map_or(1, usize::from),
     };
-    let sweep = Sweep::new(scenario, vary, t_end, metric, max_cells)?;
+    let (out, shard) = (args.out, args.shard);
+    let sweep = Sweep::new(
+        scenario,
+        &args.vary,
+        args.t_end,
+        args.metric,
+        args.max_cells,
+    )?;
     let total = sweep.cells_of(shard).count();
     let progress = DelayedProgress::new(
         total as u64,
@@ -756,11 +835,11 @@ fn sweep_command(
                     .collect::<Vec<_>>()
                     .join(", ")
             );
-            Ok(std::process::ExitCode::SUCCESS)
+            Ok(ExitCode::SUCCESS)
         }
         Err(error @ SweepError::Interrupted { .. }) => {
             log::error!("{error}");
-            Ok(std::process::ExitCode::from(130))
+            Ok(ExitCode::from(130))
         }
         Err(error) => Err(error.into()),
     }

@@ -11,9 +11,9 @@
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
+use crate::io::gif::Palette;
 use crate::io::write_atomically;
-use crate::render::colormap::Colormap;
-use crate::render::extract::{self, FieldMode, Style, Trails, ViewSettings};
+use crate::render::extract::{self, FieldMode, Trails, ViewSettings};
 use crate::render::{
     Camera, GpuContext, OFFSCREEN_FORMAT, OffscreenTarget, RenderError, SceneRenderer,
 };
@@ -25,16 +25,17 @@ pub const TRAIL_CHUNK_SECS: f64 = 0.1;
 /// Points kept per trail.
 pub const TRAIL_CAPACITY: usize = 4096;
 
-/// Options of `flockfield render`.
+/// Options of `flockfield render`, typed: the command line parses its text
+/// into these once (`cli::RenderArgs`), and a recording fills them from the
+/// window's view.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RenderOptions {
     /// Output directory for PNG frames and `frames.csv` (created if missing), if any.
     pub out_dir: Option<PathBuf>,
     /// An animated GIF of the same frames, if any.
     pub gif: Option<PathBuf>,
-    /// The GIF's palette: `global` (default: one palette, only what changed
-    /// stored) or `frame` (a palette per frame).
-    pub gif_palette: String,
+    /// The GIF's palette (default: one palette, only what changed stored).
+    pub gif_palette: Palette,
     /// An H.264 MP4 of the same frames, if any.
     pub mp4: Option<PathBuf>,
     /// Simulated duration (s, default: 60).
@@ -43,33 +44,19 @@ pub struct RenderOptions {
     pub fps: f64,
     /// Frame size in pixels (default: 1280×720).
     pub size: [u32; 2],
-    /// Heat-map mode, as `leader`, `flock`, `off` or `boid:N` (default: `leader`).
-    pub field: String,
-    /// Draw trails (default: on).
-    pub trails: bool,
+    /// What the heat map shows (default: the leader's field, following the lead).
+    pub field: FieldChoice,
+    /// How frames are drawn: trails, style, colour map, the outside of D(L),
+    /// labels, legend, time stamp and colour range (its `field` is set from
+    /// [`Self::field`]). Default: trails and time stamp on, the rest as
+    /// [`ViewSettings::default`].
+    pub view: ViewSettings,
     /// Render only these times (s) instead of every 1/fps.
     pub frame_at: Option<Vec<f64>>,
     /// Draw the prediction from each frame's state (paths and markers).
     pub prediction: bool,
-    /// `dark` or `paper` (default: dark).
-    pub style: String,
-    /// `viridis`, `magma` or `inferno` (default: viridis; the paper style draws greys).
-    pub colormap: String,
-    /// Outside the domain of L: `tint` (default) or `hatch`.
-    pub outside: String,
-    /// Each boid's number next to it (default: off).
-    pub labels: bool,
-    /// A legend at the bottom left (default: off).
-    pub legend: bool,
-    /// The simulated time at the top left (default: on).
-    pub timestamp: bool,
-    /// Added to the time shown (default: 0; a recording's start).
-    pub timestamp_offset_secs: f64,
     /// The camera (default: fitted to the scene; a recording's: the window's view).
     pub camera: Option<Camera>,
-    /// The colour range, log10 (default: chosen from the first frame; a
-    /// recording's: the window's).
-    pub field_log10_range: Option<[f32; 2]>,
     /// Simulated seconds per second of the GIF (default: 1; the report's
     /// GIF plays faster).
     pub gif_speed: f64,
@@ -80,25 +67,93 @@ impl Default for RenderOptions {
         Self {
             out_dir: Some(PathBuf::from("frames")),
             gif: None,
-            gif_palette: "global".to_owned(),
+            gif_palette: Palette::Global,
             mp4: None,
             t_end_secs: 60.0,
             fps: 10.0,
             size: [1280, 720],
-            field: "leader".to_owned(),
-            trails: true,
+            field: FieldChoice::Leader,
+            view: ViewSettings {
+                trails: true,
+                timestamp: true,
+                ..ViewSettings::default()
+            },
             frame_at: None,
             prediction: false,
-            style: "dark".to_owned(),
-            colormap: "viridis".to_owned(),
-            outside: "tint".to_owned(),
-            labels: false,
-            legend: false,
-            timestamp: true,
-            timestamp_offset_secs: 0.0,
             camera: None,
-            field_log10_range: None,
             gif_speed: 1.0,
+        }
+    }
+}
+
+/// What the heat map of a render shows, as `--field` names it: the leader's
+/// field (following the lead through a handover), the flock's, one boid's
+/// (1-based) or none. The one place where a field mode is text.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FieldChoice {
+    /// `leader`: the field of whoever leads.
+    Leader,
+    /// `flock`: the minimum over the flock.
+    Flock,
+    /// `off`.
+    Off,
+    /// `boid:N`, N 1-based.
+    Boid(usize),
+}
+
+impl FieldChoice {
+    /// The mode for a scenario of `boid_count` boids (a boid it lacks is refused).
+    pub fn mode(self, boid_count: usize) -> Result<FieldMode, String> {
+        match self {
+            Self::Leader => Ok(FieldMode::Boid(0)),
+            Self::Flock => Ok(FieldMode::Flock),
+            Self::Off => Ok(FieldMode::Off),
+            Self::Boid(number) if (1..=boid_count).contains(&number) => {
+                Ok(FieldMode::Boid(number - 1))
+            }
+            Self::Boid(number) => Err(format!(
+                "boid:{number} does not exist: the scenario has boids 1..={boid_count}"
+            )),
+        }
+    }
+
+    /// The choice that draws `mode` (boid 1's field as the leader's, as the window shows it).
+    pub fn of(mode: FieldMode) -> Self {
+        match mode {
+            FieldMode::Off => Self::Off,
+            FieldMode::Flock => Self::Flock,
+            FieldMode::Boid(0) => Self::Leader,
+            FieldMode::Boid(i) => Self::Boid(i + 1),
+        }
+    }
+}
+
+impl std::str::FromStr for FieldChoice {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        match text {
+            "leader" => Ok(Self::Leader),
+            "flock" => Ok(Self::Flock),
+            "off" => Ok(Self::Off),
+            _ => text
+                .strip_prefix("boid:")
+                .and_then(|n| n.parse::<usize>().ok())
+                .map(Self::Boid)
+                .ok_or_else(|| {
+                    format!("unknown field mode `{text}`: use leader, flock, off or boid:N")
+                }),
+        }
+    }
+}
+
+impl std::fmt::Display for FieldChoice {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Leader => f.write_str("leader"),
+            Self::Flock => f.write_str("flock"),
+            Self::Off => f.write_str("off"),
+            Self::Boid(number) => write!(f, "boid:{number}"),
         }
     }
 }
@@ -369,7 +424,9 @@ pub fn run(
     mut progress: impl FnMut(usize, usize),
 ) -> Result<RenderReport, HeadlessError> {
     let started = Instant::now();
-    let field = FieldMode::parse(&options.field, scenario.model.boid_count)
+    let field = options
+        .field
+        .mode(scenario.model.boid_count)
         .map_err(HeadlessError::Options)?;
     let times = frame_times(options)?;
     let [width, height] = options.size;
@@ -392,27 +449,10 @@ pub fn run(
     let gpu = GpuContext::headless()?;
     let view = ViewSettings {
         field,
-        trails: options.trails,
-        style: Style::parse(&options.style).map_err(HeadlessError::Options)?,
-        colormap: Colormap::parse(&options.colormap).map_err(HeadlessError::Options)?,
-        hatch_outside: match options.outside.as_str() {
-            "tint" => false,
-            "hatch" => true,
-            other => {
-                return Err(HeadlessError::Options(format!(
-                    "unknown --outside `{other}`: use tint or hatch"
-                )));
-            }
-        },
-        labels: options.labels,
-        legend: options.legend,
-        timestamp: options.timestamp,
-        timestamp_offset_secs: options.timestamp_offset_secs,
-        field_log10_range: options.field_log10_range,
-        ..ViewSettings::default()
+        ..options.view.clone()
     };
     let mut scene = HeadlessScene::new(&gpu, scenario, options.size, view)?;
-    scene.set_field_follows_leader(options.field == "leader");
+    scene.set_field_follows_leader(options.field == FieldChoice::Leader);
     if let Some(camera) = options.camera {
         scene.set_camera(camera);
     }
@@ -453,8 +493,7 @@ pub fn run(
         Some(path) => {
             let (jobs, worker_jobs) = crossbeam_channel::bounded::<EncodeJob>(2);
             let path = path.clone();
-            let palette = crate::io::gif::Palette::parse(&options.gif_palette)
-                .map_err(|message| HeadlessError::Options(format!("--gif-palette: {message}")))?;
+            let palette = options.gif_palette;
             // Frames play at `gif_speed` simulated seconds per second.
             if !(options.gif_speed.is_finite() && options.gif_speed > 0.0) {
                 return Err(HeadlessError::Options(format!(

@@ -14,6 +14,7 @@ use std::path::{Path, PathBuf};
 
 use crate::figures::{self, DrawnFile, FiguresError, FiguresOptions, Format, Recording};
 use crate::headless::{self, RenderOptions};
+use crate::render::extract::ViewSettings;
 use crate::sim::ValidScenario;
 
 /// Options of `flockfield report`.
@@ -182,7 +183,10 @@ fn animate(
             t_end_secs: end,
             fps,
             size: options.gif_size,
-            labels: true,
+            view: ViewSettings {
+                labels: true,
+                ..RenderOptions::default().view
+            },
             gif_speed: (end / GIF_PLAY_SECS).max(1.0),
             ..RenderOptions::default()
         };

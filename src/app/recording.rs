@@ -10,9 +10,9 @@
 //! not in it (it replays the values of the moment Record was pressed).
 
 use crate::app::job::FileJob;
-use crate::headless::{self, RenderOptions};
+use crate::headless::{self, FieldChoice, RenderOptions};
 use crate::render::Camera;
-use crate::render::extract::{FieldMode, ViewSettings};
+use crate::render::extract::ViewSettings;
 use crate::runner::SimSnapshot;
 use crate::sim::{BoidState, Scenario, SceneConfig, SimParams};
 use std::path::{Path, PathBuf};
@@ -87,23 +87,20 @@ impl Recording {
             t_end_secs: duration,
             fps: RECORD_FPS,
             size,
-            field: match view.field {
-                FieldMode::Off => "off".to_owned(),
-                FieldMode::Flock => "flock".to_owned(),
-                FieldMode::Boid(0) => "leader".to_owned(),
-                FieldMode::Boid(i) => format!("boid:{}", i + 1),
+            field: FieldChoice::of(view.field),
+            view: ViewSettings {
+                trails: view.trails,
+                style: view.style,
+                colormap: view.colormap,
+                hatch_outside: view.hatch_outside,
+                labels: view.labels,
+                legend: view.legend,
+                // The video's clock reads the live run's.
+                timestamp_offset_secs: self.start_secs,
+                field_log10_range: view.field_log10_range,
+                ..RenderOptions::default().view
             },
-            trails: view.trails,
-            style: view.style.name().to_owned(),
-            colormap: view.colormap.name().to_owned(),
-            outside: if view.hatch_outside { "hatch" } else { "tint" }.to_owned(),
-            labels: view.labels,
-            legend: view.legend,
-            timestamp: true,
-            // The video's clock reads the live run's.
-            timestamp_offset_secs: self.start_secs,
             camera,
-            field_log10_range: view.field_log10_range,
             ..RenderOptions::default()
         })
     }

@@ -32,6 +32,14 @@ pub enum Palette {
 }
 
 impl Palette {
+    /// Its name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Global => "global",
+            Self::PerFrame => "frame",
+        }
+    }
+
     /// Parses `global` or `frame`.
     pub fn parse(text: &str) -> Result<Self, String> {
         match text {

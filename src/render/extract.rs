@@ -36,32 +36,6 @@ pub enum FieldMode {
     Flock,
 }
 
-impl FieldMode {
-    /// Parses `leader`, `flock`, `off` or `boid:N` (N 1-based).
-    pub fn parse(text: &str, boid_count: usize) -> Result<Self, String> {
-        match text {
-            "leader" => Ok(Self::Boid(0)),
-            "flock" => Ok(Self::Flock),
-            "off" => Ok(Self::Off),
-            _ => {
-                let number = text
-                    .strip_prefix("boid:")
-                    .and_then(|n| n.parse::<usize>().ok())
-                    .ok_or_else(|| {
-                        format!("unknown field mode `{text}`: use leader, flock, off or boid:N")
-                    })?;
-                if (1..=boid_count).contains(&number) {
-                    Ok(Self::Boid(number - 1))
-                } else {
-                    Err(format!(
-                        "boid:{number} does not exist: the scenario has boids 1..={boid_count}"
-                    ))
-                }
-            }
-        }
-    }
-}
-
 /// How a frame is drawn (the UI's View section edits these).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ViewSettings {

@@ -41,7 +41,7 @@ fn a_recording_asks_render_for_the_span_and_the_view() {
         .unwrap();
     assert_eq!(options.camera, Some(camera), "the window's view");
     assert_eq!(
-        options.field_log10_range,
+        options.view.field_log10_range,
         Some([0.5, 3.5]),
         "the window's colours"
     );
@@ -50,10 +50,10 @@ fn a_recording_asks_render_for_the_span_and_the_view() {
     assert_eq!(options.size, [800, 598], "even sides for H.264");
     assert!((options.t_end_secs - (5.0 - snapshot.sim_time_secs)).abs() < 1e-12);
     assert_eq!(options.fps, RECORD_FPS);
-    assert_eq!(options.style, "paper");
-    assert!(options.labels && options.timestamp);
-    assert_eq!(options.timestamp_offset_secs, snapshot.sim_time_secs);
-    assert_eq!(options.field, "leader");
+    assert_eq!(options.view.style, Style::Paper);
+    assert!(options.view.labels && options.view.timestamp);
+    assert_eq!(options.view.timestamp_offset_secs, snapshot.sim_time_secs);
+    assert_eq!(options.field, flockfield::headless::FieldChoice::Leader);
     let error = recording
         .options(&view, [640, 360], snapshot.sim_time_secs, None)
         .unwrap_err();
