@@ -19,8 +19,8 @@ struct ShapeGlobals {
 const KIND_RECT: u32 = 0u;
 const KIND_DISK: u32 = 1u;
 const KIND_RING: u32 = 2u;
-const KIND_COLORBAR: u32 = 4u;
-const KIND_TEXT: u32 = 5u;
+const KIND_COLORBAR: u32 = 3u;
+const KIND_TEXT: u32 = 4u;
 const SPACE_WORLD: u32 = 0u;
 const SPACE_PIXELS: u32 = 1u;
 
@@ -35,7 +35,7 @@ struct Instance {
     // SPACE_WORLD or SPACE_PIXELS (from the top left)
     @location(5) space: u32,
     // The kind's payload: a colour bar's colour map, a text glyph's atlas texel (x | y << 16)
-    @location(6) glyph_bits: u32,
+    @location(6) payload: u32,
     // Same units as half_size.
     @location(7) ring_thickness: f32,
 }
@@ -46,7 +46,7 @@ struct VertexOutput {
     @location(1) @interpolate(flat) half_size: vec2<f32>,
     @location(2) color: vec4<f32>,
     @location(3) @interpolate(flat) shape: u32,
-    @location(4) @interpolate(flat) glyph_bits: u32,
+    @location(4) @interpolate(flat) payload: u32,
     @location(5) @interpolate(flat) ring_thickness: f32,
 }
 
@@ -80,7 +80,7 @@ fn vs_main(@builtin(vertex_index) vertex_index: u32, instance: Instance) -> Vert
     out.half_size = instance.half_size;
     out.color = instance.color;
     out.shape = instance.shape;
-    out.glyph_bits = instance.glyph_bits;
+    out.payload = instance.payload;
     out.ring_thickness = instance.ring_thickness;
     return out;
 }
@@ -110,7 +110,7 @@ fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
         if any(inside < vec2<f32>(0.0)) || any(inside >= 2.0 * in.half_size) {
             discard;
         }
-        let origin = vec2<u32>(in.glyph_bits & 0xffffu, in.glyph_bits >> 16u);
+        let origin = vec2<u32>(in.payload & 0xffffu, in.payload >> 16u);
         let texel = vec2<i32>(origin) + vec2<i32>(floor(inside));
         alpha = textureLoad(atlas, texel, 0).r;
     } else if kind == KIND_COLORBAR {
@@ -118,8 +118,8 @@ fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
         alpha = coverage(max(q.x, q.y));
         // Bottom (local.y = +h in pixel space, y down) is the low end.
         let t = 0.5 - 0.5 * in.local.y / in.half_size.y;
-        // glyph_bits holds the colour map (COLORMAP_*).
-        rgb = srgb_to_linear(colormap_srgb(in.glyph_bits, t));
+        // payload holds the colour map (COLORMAP_*).
+        rgb = srgb_to_linear(colormap_srgb(in.payload, t));
     }
     if alpha <= 0.0 {
         discard;

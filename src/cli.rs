@@ -17,8 +17,8 @@ use crate::figures::{self, FiguresOptions, Format};
 use crate::headless::{self, FieldChoice, RenderOptions};
 use crate::io::gif::Palette;
 use crate::render::colormap::Colormap;
-use crate::render::extract::{Style, ViewSettings};
 use crate::report::{self, ReportOptions};
+use crate::scene::{Style, ViewSettings};
 use crate::simulate::{self, SimulateError, SimulateOptions};
 use crate::sweep::{Metric, Shard};
 

@@ -13,11 +13,11 @@ use std::time::{Duration, Instant};
 
 use crate::io::gif::Palette;
 use crate::io::write_atomically;
-use crate::render::extract::{self, FieldMode, Trails, ViewSettings};
 use crate::render::{
     Camera, GpuContext, OFFSCREEN_FORMAT, OffscreenTarget, RenderError, SceneRenderer,
 };
 use crate::runner::SimRunner;
+use crate::scene::{self, FieldMode, Trails, ViewSettings};
 use crate::sim::ValidScenario;
 
 /// Longest stretch of simulated time between two trail samples (s).
@@ -300,10 +300,10 @@ impl HeadlessScene {
         let mut trails = Trails::new(TRAIL_CAPACITY);
         trails.record(&snapshot);
         let aspect = width as f32 / height as f32;
-        let camera = extract::fit_camera(&scenario.model, &scenario.initial_state, size, &view);
+        let camera = scene::fit_camera(&scenario.model, &scenario.initial_state, size, &view);
         let range = view
             .field_log10_range
-            .unwrap_or_else(|| extract::auto_field_range(&snapshot, view.field, &camera, aspect));
+            .unwrap_or_else(|| scene::auto_field_range(&snapshot, view.field, &camera, aspect));
         Ok(Self {
             target,
             renderer,
@@ -384,13 +384,13 @@ impl HeadlessScene {
     }
 
     /// The frame of the newest state.
-    pub fn frame(&self) -> extract::FrameData {
-        extract::extract(
+    pub fn frame(&self) -> crate::render::FrameData {
+        scene::extract(
             &self.snapshot,
             &self.view,
             &self.camera,
             &self.trails,
-            extract::PathOverlay {
+            scene::PathOverlay {
                 prediction: self.prediction.as_deref(),
                 pinned: self.pinned.as_deref(),
             },
@@ -429,17 +429,7 @@ pub fn run(
         .mode(scenario.model.boid_count)
         .map_err(HeadlessError::Options)?;
     let times = frame_times(options)?;
-    let [width, height] = options.size;
-    if options.out_dir.is_none() && options.gif.is_none() && options.mp4.is_none() {
-        return Err(HeadlessError::Options(
-            "nothing to write: give --out DIR for PNG frames, --gif FILE or --mp4 FILE for a video, or several"
-                .to_owned(),
-        ));
-    }
-    if options.mp4.is_some() {
-        crate::io::mp4::check_size(options.size)
-            .map_err(|message| HeadlessError::Options(format!("--mp4: {message}")))?;
-    }
+    check_outputs(options)?;
     if let Some(dir) = &options.out_dir {
         std::fs::create_dir_all(dir).map_err(|error| HeadlessError::Write {
             path: dir.clone(),
@@ -460,79 +450,7 @@ pub fn run(
         adapter: gpu.adapter_description(),
         ..RenderReport::default()
     };
-    let spawn_error = |error| HeadlessError::Write {
-        path: options
-            .out_dir
-            .clone()
-            .or_else(|| options.gif.clone())
-            .or_else(|| options.mp4.clone())
-            .unwrap_or_default(),
-        error,
-    };
-    let mut png = match &options.out_dir {
-        Some(_) => {
-            let (jobs, worker_jobs) = crossbeam_channel::bounded::<EncodeJob>(2);
-            let worker = std::thread::Builder::new()
-                .name("png-encoder".to_owned())
-                .spawn(move || -> Result<(), HeadlessError> {
-                    for job in worker_jobs {
-                        crate::io::png::write_rgba(&job.path, job.width, job.height, &job.pixels)
-                            .map_err(|error| HeadlessError::Write {
-                            path: job.path,
-                            error,
-                        })?;
-                    }
-                    Ok(())
-                })
-                .map_err(spawn_error)?;
-            Some((jobs, worker))
-        }
-        None => None,
-    };
-    let mut gif = match &options.gif {
-        Some(path) => {
-            let (jobs, worker_jobs) = crossbeam_channel::bounded::<EncodeJob>(2);
-            let path = path.clone();
-            let palette = options.gif_palette;
-            // Frames play at `gif_speed` simulated seconds per second.
-            if !(options.gif_speed.is_finite() && options.gif_speed > 0.0) {
-                return Err(HeadlessError::Options(format!(
-                    "the GIF's speed is {}; give simulated seconds per second > 0",
-                    options.gif_speed
-                )));
-            }
-            let delay_cs = (100.0 / (options.fps * options.gif_speed))
-                .round()
-                .clamp(2.0, 65_535.0) as u16;
-            let worker = std::thread::Builder::new()
-                .name("gif-encoder".to_owned())
-                .spawn(move || {
-                    let frames = worker_jobs.into_iter().map(|job| job.pixels);
-                    crate::io::gif::write_frames(&path, [width, height], delay_cs, palette, frames)
-                        .map_err(|error| HeadlessError::Write { path, error })
-                })
-                .map_err(spawn_error)?;
-            Some((jobs, worker))
-        }
-        None => None,
-    };
-    let mut mp4 = match &options.mp4 {
-        Some(path) => {
-            let (jobs, worker_jobs) = crossbeam_channel::bounded::<EncodeJob>(2);
-            let path = path.clone();
-            let fps = options.fps;
-            let worker = std::thread::Builder::new()
-                .name("mp4-encoder".to_owned())
-                .spawn(move || {
-                    let frames = worker_jobs.into_iter().map(|job| job.pixels);
-                    crate::io::mp4::write_frames(&path, [width, height], fps, frames)
-                        .map_err(|error| HeadlessError::Write { path, error })
-                })
-                .map_err(spawn_error)?;
-            Some((jobs, worker))
-        }
-        None => None,
-    };
+    let encoders = Encoders::start(options)?;
     let mut csv = String::from("frame,t\n");
     let mut failure = None;
     for (index, &t) in times.iter().enumerate() {
@@ -549,15 +467,146 @@ pub fn run(
         let render_started = Instant::now();
         let pixels = scene.render(&gpu)?;
         report.render += render_started.elapsed();
-
         let wait_started = Instant::now();
+        if !encoders.send(index, pixels, options) {
+            break;
+        }
+        report.encode_wait += wait_started.elapsed();
+        csv.push_str(&format!("{index},{}\n", scene.time_secs()));
+        report.frames = index + 1;
+        progress(index + 1, times.len());
+    }
+    encoders.finish()?;
+    if let Some(dir) = &options.out_dir {
+        let csv_path = dir.join("frames.csv");
+        write_atomically(&csv_path, csv.as_bytes()).map_err(|error| HeadlessError::Write {
+            path: csv_path,
+            error,
+        })?;
+    }
+    report.elapsed = started.elapsed();
+    match failure {
+        Some(error) => Err(error),
+        None => Ok(report),
+    }
+}
+
+/// What `render` may write, checked before anything is: at least one
+/// output, an MP4's even size, a GIF's speed.
+fn check_outputs(options: &RenderOptions) -> Result<(), HeadlessError> {
+    if options.out_dir.is_none() && options.gif.is_none() && options.mp4.is_none() {
+        return Err(HeadlessError::Options(
+            "nothing to write: give --out DIR for PNG frames, --gif FILE or --mp4 FILE for a video, or several"
+                .to_owned(),
+        ));
+    }
+    if options.mp4.is_some() {
+        crate::io::mp4::check_size(options.size)
+            .map_err(|message| HeadlessError::Options(format!("--mp4: {message}")))?;
+    }
+    if options.gif.is_some() && !(options.gif_speed.is_finite() && options.gif_speed > 0.0) {
+        return Err(HeadlessError::Options(format!(
+            "the GIF's speed is {}; give simulated seconds per second > 0",
+            options.gif_speed
+        )));
+    }
+    Ok(())
+}
+
+/// A worker thread that encodes frames, and the channel that feeds it.
+type Encoder = (
+    crossbeam_channel::Sender<EncodeJob>,
+    std::thread::JoinHandle<Result<(), HeadlessError>>,
+);
+
+/// The encoders a render writes through, each on its own thread: PNG
+/// frames, a GIF, an MP4.
+struct Encoders {
+    png: Option<Encoder>,
+    gif: Option<Encoder>,
+    mp4: Option<Encoder>,
+}
+
+impl Encoders {
+    /// Starts the worker of every output `options` names.
+    fn start(options: &RenderOptions) -> Result<Self, HeadlessError> {
+        let [width, height] = options.size;
+        let spawn_error = |error| HeadlessError::Write {
+            path: options
+                .out_dir
+                .clone()
+                .or_else(|| options.gif.clone())
+                .or_else(|| options.mp4.clone())
+                .unwrap_or_default(),
+            error,
+        };
+        let spawn = |name: &str, work: Box<dyn FnOnce() -> Result<(), HeadlessError> + Send>| {
+            std::thread::Builder::new()
+                .name(name.to_owned())
+                .spawn(work)
+                .map_err(spawn_error)
+        };
+        let png = match &options.out_dir {
+            Some(_) => {
+                let (jobs, worker_jobs) = crossbeam_channel::bounded::<EncodeJob>(2);
+                let work = Box::new(move || -> Result<(), HeadlessError> {
+                    for job in worker_jobs {
+                        crate::io::png::write_rgba(&job.path, job.width, job.height, &job.pixels)
+                            .map_err(|error| HeadlessError::Write {
+                            path: job.path,
+                            error,
+                        })?;
+                    }
+                    Ok(())
+                });
+                Some((jobs, spawn("png-encoder", work)?))
+            }
+            None => None,
+        };
+        let gif = match &options.gif {
+            Some(path) => {
+                let (jobs, worker_jobs) = crossbeam_channel::bounded::<EncodeJob>(2);
+                let (path, palette) = (path.clone(), options.gif_palette);
+                // Frames play at `gif_speed` simulated seconds per second.
+                let delay_cs = (100.0 / (options.fps * options.gif_speed))
+                    .round()
+                    .clamp(2.0, 65_535.0) as u16;
+                let work = Box::new(move || {
+                    let frames = worker_jobs.into_iter().map(|job| job.pixels);
+                    crate::io::gif::write_frames(&path, [width, height], delay_cs, palette, frames)
+                        .map_err(|error| HeadlessError::Write { path, error })
+                });
+                Some((jobs, spawn("gif-encoder", work)?))
+            }
+            None => None,
+        };
+        let mp4 = match &options.mp4 {
+            Some(path) => {
+                let (jobs, worker_jobs) = crossbeam_channel::bounded::<EncodeJob>(2);
+                let (path, fps) = (path.clone(), options.fps);
+                let work = Box::new(move || {
+                    let frames = worker_jobs.into_iter().map(|job| job.pixels);
+                    crate::io::mp4::write_frames(&path, [width, height], fps, frames)
+                        .map_err(|error| HeadlessError::Write { path, error })
+                });
+                Some((jobs, spawn("mp4-encoder", work)?))
+            }
+            None => None,
+        };
+        Ok(Self { png, gif, mp4 })
+    }
+
+    /// Hands frame `index` to every encoder: the videos first, a copy each
+    /// while another encoder still needs it. `false`: a worker stopped (on an
+    /// error, reported by [`Self::finish`]).
+    fn send(&self, index: usize, pixels: Vec<u8>, options: &RenderOptions) -> bool {
+        let [width, height] = options.size;
         let mut stopped = false;
         let mut pixels = Some(pixels);
-        // The videos get the frame first, a copy each while another encoder
-        // (a later video, or the PNG worker) still needs it.
+        let videos = [&self.mp4, &self.gif];
         let mut still_needed =
-            [&mp4, &gif].into_iter().flatten().count() + usize::from(png.is_some());
-        for (jobs, _) in [&mp4, &gif].into_iter().flatten() {
+            videos.into_iter().flatten().count() + usize::from(self.png.is_some());
+        for (jobs, _) in videos.into_iter().flatten() {
             still_needed -= 1;
             let pixels = if still_needed > 0 {
                 pixels.clone()
@@ -570,10 +619,9 @@ pub fn run(
                 height,
                 pixels: pixels.unwrap_or_default(),
             };
-            // A worker that stopped on an error is reported below.
             stopped |= jobs.send(job).is_err();
         }
-        if let (Some((jobs, _)), Some(dir)) = (&png, &options.out_dir) {
+        if let (Some((jobs, _)), Some(dir)) = (&self.png, &options.out_dir) {
             let job = EncodeJob {
                 path: dir.join(format!("frame_{index:05}.png")),
                 width,
@@ -582,42 +630,25 @@ pub fn run(
             };
             stopped |= jobs.send(job).is_err();
         }
-        if stopped {
-            break;
-        }
-        report.encode_wait += wait_started.elapsed();
-        csv.push_str(&format!("{index},{}\n", scene.time_secs()));
-        report.frames = index + 1;
-        progress(index + 1, times.len());
+        !stopped
     }
-    for (name, worker) in [
-        ("PNG", png.take()),
-        ("GIF", gif.take()),
-        ("MP4", mp4.take()),
-    ] {
-        let Some((jobs, worker)) = worker else {
-            continue;
-        };
-        drop(jobs);
-        match worker.join() {
-            Ok(result) => result?,
-            Err(_) => {
-                return Err(HeadlessError::Options(format!(
-                    "the {name} encoder thread panicked"
-                )));
+
+    /// Closes the channels and waits for every worker: its first error, if any.
+    fn finish(self) -> Result<(), HeadlessError> {
+        for (name, worker) in [("PNG", self.png), ("GIF", self.gif), ("MP4", self.mp4)] {
+            let Some((jobs, worker)) = worker else {
+                continue;
+            };
+            drop(jobs);
+            match worker.join() {
+                Ok(result) => result?,
+                Err(_) => {
+                    return Err(HeadlessError::Options(format!(
+                        "the {name} encoder thread panicked"
+                    )));
+                }
             }
         }
-    }
-    if let Some(dir) = &options.out_dir {
-        let csv_path = dir.join("frames.csv");
-        write_atomically(&csv_path, csv.as_bytes()).map_err(|error| HeadlessError::Write {
-            path: csv_path,
-            error,
-        })?;
-    }
-    report.elapsed = started.elapsed();
-    match failure {
-        Some(error) => Err(error),
-        None => Ok(report),
+        Ok(())
     }
 }

@@ -12,7 +12,7 @@
 //!  cli, main ──▶ simulate, sweep, figures, report, headless, invariants, app
 //!                    │                                   │
 //!                    ▼                                   ▼
-//!  config (files) ─▶ sim (pure: f64, nalgebra)      ui (egui panel), render (wgpu)
+//!  config (files) ─▶ sim (pure: f64, nalgebra)      ui (egui panel), scene ─▶ render (wgpu)
 //!                    ▲                                   │
 //!                    └──── runner (the sim thread) ◀─────┘
 //! ```
@@ -34,8 +34,9 @@
 //!   gain space over many runs, [`figures`] and [`report`] draw the paper's
 //!   figures and a web page, [`invariants`] checks random scenarios.
 //! - [`runner`] runs [`sim`] on a thread for the window; [`ui`] is the egui
-//!   panel, [`render`] the wgpu renderer, [`headless`] the offscreen frames of
-//!   `render`, [`app`] the window that ties them.
+//!   panel, [`scene`] makes a snapshot a drawing, [`render`] the wgpu
+//!   renderer draws it, [`headless`] the offscreen frames of `render`, [`app`]
+//!   the window that ties them.
 //!
 //! # The simulation
 //!
@@ -99,18 +100,24 @@
 //! - [`ui`] is the egui panel: it reads the newest snapshot and returns
 //!   actions; it never touches the simulation's state. `ui::timeline_ui` is
 //!   the bar along the bottom, `ui::prediction_ui` the what-if section.
-//! - [`render`] draws a snapshot into any texture view: `extract` turns the
-//!   snapshot into GPU data (the only place where simulation data becomes
-//!   f32/glam), `heatmap` is a full-screen triangle whose fragment shader
-//!   evaluates the field (CPU twin: `sim::potential::field_at`; the module doc
-//!   maps each WGSL function to its twin and to the paper's equation),
-//!   `instances` draws every shape as instanced quads in one draw call, `text`
-//!   lays out glyphs over an atlas, `upsample` draws the heat map smaller and
-//!   stretches it when the window is slow. Every GPU struct has named fields
-//!   (`gpu_data`), every code a shader compares against is a Rust enum whose
-//!   WGSL constant `tests/gpu/shaders.rs` checks, and what steers the heat
-//!   map's control flow is a pipeline constant, never a uniform (a uniform
-//!   there made Mesa 22.3's lavapipe recompile the shader every frame;
+//! - [`scene`] turns a snapshot into a drawing ([`render::FrameData`]): the
+//!   only place where simulation data becomes f32/glam. Its parts are named
+//!   by what they draw: `view` (the settings the panel edits), `trails`,
+//!   `colour_range`, `framing` (bounds and camera fits), `overlay` (predicted
+//!   and pinned paths), `shapes` (disks, rings, segments, capsules), `robot`,
+//!   `palette`, `chrome` (colour bar, legend).
+//! - [`render`] draws a [`render::FrameData`] into any texture view and knows
+//!   nothing of the simulation: `heatmap` is a full-screen triangle whose
+//!   fragment shader evaluates the field (CPU twin: `sim::potential::field_at`
+//!   over `sim::potential::barrier_sums`; the module doc maps each WGSL
+//!   function to its twin and to the paper's equation), `instances` draws
+//!   every shape as instanced quads in one draw call, `text` lays out glyphs
+//!   over an atlas, `upsample` draws the heat map smaller and stretches it
+//!   when the window is slow. Every GPU struct has named fields (`gpu_data`),
+//!   every code a shader compares against is a Rust enum whose WGSL constant
+//!   `tests/gpu/shaders.rs` checks, and what steers the heat map's control
+//!   flow is a pipeline constant, never a uniform (a uniform there made Mesa
+//!   22.3's lavapipe recompile the shader every frame;
 //!   `tests/memory_while_drawing.rs` guards it). `render::gpu` picks the
 //!   adapter and turns any wgpu validation error during a frame into an error
 //!   naming the adapter.
@@ -172,6 +179,7 @@ pub mod io;
 pub mod render;
 pub mod report;
 pub mod runner;
+pub mod scene;
 pub mod sim;
 pub mod simulate;
 pub mod sweep;

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 
 use crate::figures::{self, DrawnFile, FiguresError, FiguresOptions, Format, Recording};
 use crate::headless::{self, RenderOptions};
-use crate::render::extract::ViewSettings;
+use crate::scene::ViewSettings;
 use crate::sim::ValidScenario;
 
 /// Options of `flockfield report`.

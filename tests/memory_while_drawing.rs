@@ -12,7 +12,8 @@ mod common;
 
 use flockfield::app::OffscreenApp;
 use flockfield::headless::HeadlessScene;
-use flockfield::render::{FieldMode, GpuContext, ViewSettings};
+use flockfield::render::GpuContext;
+use flockfield::scene::{FieldMode, ViewSettings};
 
 /// Frames drawn before the baseline is taken (pipelines, caches, allocator pools).
 const WARM_UP_FRAMES: usize = 40;

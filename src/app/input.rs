@@ -390,7 +390,7 @@ mod tests {
         runner.advance(12.0, None).unwrap();
         let snapshot = runner.snapshot();
         let params = snapshot.params.as_deref().unwrap().clone();
-        let state = crate::render::extract::state_of(&snapshot);
+        let state = crate::scene::state_of(&snapshot);
         let mut drag = SceneDrag::default();
         let press = [611.0, 203.0];
         drag.press(Pick::Obstacle(0), false, press, &snapshot);

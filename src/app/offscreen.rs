@@ -6,10 +6,10 @@ use std::path::Path;
 
 use crate::app::painter::{Chrome, Painter};
 use crate::headless::{HeadlessError, HeadlessScene};
-use crate::render::extract;
 use crate::render::{
     FrameData, GpuContext, OFFSCREEN_FORMAT, OffscreenTarget, RenderError, SceneRenderer,
 };
+use crate::scene;
 use crate::sim::ValidScenario;
 use crate::ui::UiState;
 
@@ -101,7 +101,7 @@ impl OffscreenApp {
         };
         if passes > 1 {
             // Fit the scene at t = 0 into the part egui left for it, as the window does.
-            self.scene.set_camera(extract::fit_camera_in(
+            self.scene.set_camera(scene::fit_camera_in(
                 &self.start.model,
                 &self.start.initial_state,
                 size,

@@ -12,8 +12,8 @@
 use crate::app::job::FileJob;
 use crate::headless::{self, FieldChoice, RenderOptions};
 use crate::render::Camera;
-use crate::render::extract::ViewSettings;
 use crate::runner::SimSnapshot;
+use crate::scene::ViewSettings;
 use crate::sim::{BoidState, Scenario, SceneConfig, SimParams};
 use std::path::{Path, PathBuf};
 

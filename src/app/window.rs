@@ -19,10 +19,11 @@ use crate::app::recording::Recording;
 use crate::app::surface::{Acquired, WindowSurface};
 use crate::app::{AppError, PANEL_WIDTH_POINTS, Wake};
 use crate::config;
-use crate::render::extract::{self, FieldMode, FrameData, Trails};
+use crate::render::FrameData;
 use crate::render::upsample::FieldScaler;
 use crate::render::{CameraController, GpuContext, ScreenRect};
 use crate::runner::{RunMode, SimCommand, SimHandle, SimSnapshot};
+use crate::scene::{self, FieldMode, Trails};
 use crate::sim::{Scenario, SceneConfig, ValidScenario};
 use crate::ui::dialogs::{FileDialogs, dialogs_available};
 use crate::ui::{Level, UiAction, UiState};
@@ -87,7 +88,7 @@ pub struct WindowState {
     drag: SceneDrag,
     cursor: Vec2,
     trails: Trails,
-    range: extract::RangeFollower,
+    range: scene::RangeFollower,
     frames: FrameCounter,
     field_scaler: FieldScaler,
     recording: Option<Recording>,
@@ -134,7 +135,7 @@ impl WindowState {
             min: Vec2::new(PANEL_WIDTH_POINTS * window.scale_factor() as f32, 0.0),
             max: full,
         };
-        let camera = CameraController::new(extract::fit_camera_in(
+        let camera = CameraController::new(scene::fit_camera_in(
             &scenario.model,
             &scenario.initial_state,
             surface.size(),
@@ -189,7 +190,7 @@ impl WindowState {
             drag: SceneDrag::default(),
             cursor: Vec2::ZERO,
             trails: Trails::new(crate::headless::TRAIL_CAPACITY),
-            range: extract::RangeFollower::default(),
+            range: scene::RangeFollower::default(),
             frames: FrameCounter::new(),
             field_scaler: FieldScaler::default(),
             recording: None,
@@ -297,7 +298,7 @@ impl WindowState {
 
     /// The part of the window where the scene shows (not under a panel or the colour bar).
     fn visible_scene(&self) -> ScreenRect {
-        extract::visible_scene(self.surface.size(), self.scene_rect, &self.ui.view)
+        scene::visible_scene(self.surface.size(), self.scene_rect, &self.ui.view)
     }
 
     fn pointer_moved(&mut self) {
@@ -393,7 +394,7 @@ impl WindowState {
 
     /// One drag edit per frame (the simulation still checks and refuses what is invalid).
     fn apply_drag(&mut self) {
-        let state = extract::state_of(&self.snapshot);
+        let state = scene::state_of(&self.snapshot);
         if let Some(params) = self.drag.take_edit(&self.ui.params, &state) {
             self.send(SimCommand::SetParams(Box::new(params)));
         }
@@ -403,7 +404,7 @@ impl WindowState {
         self.camera.follow = self.ui.follow_leader;
         let (size, visible) = (self.size(), self.visible_scene());
         self.camera.follow_point(
-            extract::boid_position(&self.snapshot, self.snapshot.leader()),
+            scene::boid_position(&self.snapshot, self.snapshot.leader()),
             size,
             visible,
         );
@@ -481,7 +482,7 @@ impl WindowState {
         if let Some(rate) = self.frames.tick() {
             self.ui.frames_per_sec = rate;
             let field = match self.ui.view.field {
-                extract::FieldMode::Off => None,
+                scene::FieldMode::Off => None,
                 mode => Some(format!("{mode:?}")),
             };
             self.ui.field_scale =
@@ -517,22 +518,22 @@ impl WindowState {
         };
         // The colour bar and the legend go inside the part no panel covers.
         let view = if self.presentation {
-            extract::ViewSettings {
+            scene::ViewSettings {
                 colorbar: false,
                 ..self.ui.view.clone()
             }
         } else {
-            extract::ViewSettings {
+            scene::ViewSettings {
                 chrome_area: Some(self.scene_rect),
                 ..self.ui.view.clone()
             }
         };
-        let mut frame = extract::extract(
+        let mut frame = scene::extract(
             &self.snapshot,
             &view,
             &self.camera.camera,
             &self.trails,
-            extract::PathOverlay {
+            scene::PathOverlay {
                 prediction: self.snapshot.prediction.as_deref(),
                 pinned: self.ui.pinned.as_deref(),
             },
@@ -546,8 +547,8 @@ impl WindowState {
     /// Fits the camera to the flock as it is, its targets and the obstacles, in the visible scene.
     fn fit_camera(&mut self) {
         if let Some(model) = self.snapshot.model.as_deref() {
-            let state = extract::state_of(&self.snapshot);
-            self.camera.fit_to(extract::fit_camera_in(
+            let state = scene::state_of(&self.snapshot);
+            self.camera.fit_to(scene::fit_camera_in(
                 model,
                 &state,
                 self.surface.size(),
@@ -619,7 +620,7 @@ impl WindowState {
                     ];
                     let camera = self.scene_camera();
                     // The colours of the window: its range, fixed or followed.
-                    let view = extract::ViewSettings {
+                    let view = scene::ViewSettings {
                         field_log10_range: Some(
                             self.ui.fixed_range.unwrap_or_else(|| self.range.target()),
                         ),

@@ -10,7 +10,7 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::render::extract::{Palette, Style};
+use crate::scene::{Palette, Style};
 
 /// The PNG is drawn this many times larger in each direction, then averaged.
 pub const SUPERSAMPLING: u32 = 2;

@@ -14,7 +14,7 @@ use plotters::prelude::*;
 
 use crate::figures::draw::{self, Figure};
 use crate::figures::record::Recording;
-use crate::render::extract::steering_angle;
+use crate::scene::steering_angle;
 
 /// A world rectangle.
 #[derive(Clone, Copy, Debug, PartialEq)]

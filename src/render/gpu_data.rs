@@ -188,14 +188,14 @@ pub struct ShapeInstance {
     pub space: u32,
     /// The kind's payload: the colour map of a colour bar, a text glyph's
     /// texel origin in the atlas (x | y << 16).
-    pub glyph_bits: u32,
+    pub payload: u32,
     /// A ring's thickness (the units of `half_size`).
     pub ring_thickness: f32,
 }
 
 impl ShapeInstance {
     /// An unrotated shape in pixel space (from the top left): the colour bar,
-    /// text, the legend. `bits` is the kind's `glyph_bits` payload (0 if none).
+    /// text, the legend. `bits` is the kind's payload (0 if none).
     pub fn in_pixels(
         center: glam::Vec2,
         half_size: glam::Vec2,
@@ -210,7 +210,7 @@ impl ShapeInstance {
             color,
             shape: shape as u32,
             space: Space::Pixels as u32,
-            glyph_bits: bits,
+            payload: bits,
             ring_thickness: 0.0,
         }
     }
@@ -258,8 +258,8 @@ pub const SHAPE_INSTANCE_ATTRIBUTES: [(&str, wgpu::VertexAttribute); 8] = {
             attribute(5, offset_of!(ShapeInstance, space), Uint32),
         ),
         (
-            "glyph_bits",
-            attribute(6, offset_of!(ShapeInstance, glyph_bits), Uint32),
+            "payload",
+            attribute(6, offset_of!(ShapeInstance, payload), Uint32),
         ),
         (
             "ring_thickness",
@@ -279,10 +279,10 @@ pub enum ShapeKind {
     Disk = 1,
     /// Ring of `ring_thickness` inside radius `half_size.x`.
     Ring = 2,
-    /// The colour bar's gradient (`glyph_bits`: the colour map).
-    Colorbar = 4,
-    /// A glyph of the text atlas (`glyph_bits`: its texel origin, x | y << 16).
-    Text = 5,
+    /// The colour bar's gradient (`payload`: the colour map).
+    Colorbar = 3,
+    /// A glyph of the text atlas (`payload`: its texel origin, x | y << 16).
+    Text = 4,
 }
 
 impl ShapeKind {

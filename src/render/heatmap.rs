@@ -53,8 +53,8 @@
 
 use std::collections::HashMap;
 
-use crate::render::extract::FrameData;
-use crate::render::gpu::GrowingBuffer;
+use crate::render::FrameData;
+use crate::render::gpu::{GrowingBuffer, buffer_entry, fullscreen_vertex};
 use crate::render::gpu_data::{
     FieldParams, FieldPipelineKey, FieldShader, UNIFORM_BOIDS_MAX, UNIFORM_OBSTACLES_MAX,
 };
@@ -131,16 +131,7 @@ impl HeatmapRenderer {
             label: Some("heatmap/shader"),
             source: wgpu::ShaderSource::Wgsl(shader_source().into()),
         });
-        let entry = |binding, ty| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Buffer {
-                ty,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
+        let entry = |binding, ty| buffer_entry(binding, wgpu::ShaderStages::FRAGMENT, ty);
         let storage = wgpu::BufferBindingType::Storage { read_only: true };
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("heatmap/bind_group_layout"),
@@ -224,12 +215,7 @@ impl HeatmapRenderer {
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(label),
             layout: Some(&self.pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &self.module,
-                entry_point: Some("vs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                buffers: &[],
-            },
+            vertex: fullscreen_vertex(&self.module),
             primitive: wgpu::PrimitiveState::default(),
             depth_stencil: None,
             multisample: wgpu::MultisampleState::default(),
@@ -427,9 +413,8 @@ mod tests {
 
     use super::*;
     use crate::headless::HeadlessScene;
-    use crate::render::{
-        FieldMode, GpuContext, OFFSCREEN_FORMAT, OffscreenTarget, SceneRenderer, ViewSettings,
-    };
+    use crate::render::{GpuContext, OFFSCREEN_FORMAT, OffscreenTarget, SceneRenderer};
+    use crate::scene::{FieldMode, ViewSettings};
     use crate::sim::ValidScenario;
     use crate::sim::params::PerPair;
     use crate::sim::potential::{field_at, flock_field_at};
@@ -499,7 +484,7 @@ mod tests {
 
         let snapshot = scene.snapshot();
         let model = snapshot.model.as_deref().unwrap();
-        let state = crate::render::extract::state_of(snapshot);
+        let state = crate::scene::state_of(snapshot);
         let [sx, sy] = frame.field_params.world_from_ndc_scale.map(f64::from);
         let [ox, oy] = frame.field_params.world_from_ndc_offset.map(f64::from);
         // Distance from p to the nearest ring edge that counts for this mode.

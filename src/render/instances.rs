@@ -2,8 +2,8 @@
 //! static six-vertex quad generated in the vertex shader, and an instance
 //! buffer (`step_mode: Instance`), drawn with one `draw(0..6, 0..count)`.
 
-use crate::render::extract::FrameData;
-use crate::render::gpu::GrowingBuffer;
+use crate::render::FrameData;
+use crate::render::gpu::{GrowingBuffer, buffer_entry, texture_entry};
 use crate::render::gpu_data::{SHAPE_INSTANCE_ATTRIBUTES, ShapeGlobals, ShapeInstance};
 use crate::render::text::{ATLAS_SIZE, TextAtlas};
 
@@ -54,26 +54,12 @@ impl ShapeRenderer {
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("shapes/bind_group_layout"),
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
+                buffer_entry(
+                    0,
+                    wgpu::ShaderStages::VERTEX_FRAGMENT,
+                    wgpu::BufferBindingType::Uniform,
+                ),
+                texture_entry(1, false),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

@@ -1,4 +1,4 @@
-//! The wgpu renderer: draws a simulation snapshot (through [`extract`]) into
+//! The wgpu renderer: draws a [`FrameData`] (made by the `scene` module from a snapshot) into
 //! any texture view: the window's surface or an offscreen texture.
 //!
 //! How it works: [`SceneRenderer`] owns the long-lived pipelines of the heat
@@ -8,8 +8,8 @@
 
 pub mod camera;
 pub mod colormap;
-pub mod extract;
 pub mod font;
+pub mod frame;
 pub mod gpu;
 pub mod gpu_data;
 pub mod heatmap;
@@ -19,7 +19,7 @@ pub mod text;
 pub mod upsample;
 
 pub use camera::{Camera, CameraController, ScreenRect};
-pub use extract::{FieldMode, FrameData, Trails, ViewSettings};
+pub use frame::FrameData;
 pub use gpu::{GpuContext, TargetFormats};
 pub use offscreen::{OFFSCREEN_FORMAT, OffscreenTarget};
 

@@ -6,7 +6,7 @@
 //! colour); the shape renderer lays them out with [`TextAtlas::layout_all`] when
 //! it uploads the frame. Each glyph is rasterised once per pixel size into a
 //! shelf-packed R8 atlas ([`ATLAS_SIZE`]²) and drawn as a `KIND_TEXT` quad
-//! whose `glyph_bits` holds its texel origin (x | y << 16). Pen positions are
+//! whose `payload` holds its texel origin (x | y << 16). Pen positions are
 //! rounded to whole pixels, so a glyph's texels land on pixels exactly: crisp
 //! at any size, the same bytes in the window and in headless frames.
 
@@ -290,7 +290,7 @@ mod tests {
             }
         }
         // 't' at 14 px is one slot, used four times.
-        let t_bits: Vec<u32> = quads.iter().map(|q| q.glyph_bits).collect();
+        let t_bits: Vec<u32> = quads.iter().map(|q| q.payload).collect();
         assert_eq!(t_bits[0], t_bits[7]);
         assert_eq!(t_bits[7], t_bits[9]);
         assert!(atlas.take_changed().is_some());

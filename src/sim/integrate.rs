@@ -282,6 +282,8 @@ impl Integrator {
         self.stats = stats;
     }
 
+    // A numerical kernel, long on purpose: one adaptive step with its error control,
+    // domain and rise rejections (each branch reads the stage state in place).
     /// Takes one accepted step from `(t, state)` of at most `max_step_secs`,
     /// updating both in place. Returns the step taken (s).
     pub fn step(
@@ -557,6 +559,8 @@ impl Integrator {
         Ok(Self::error_norm(model, y, &self.next, &self.trial))
     }
 
+    // A numerical kernel, long on purpose: RODAS's six stages over one LU, written out
+    // as Hairer & Wanner's rodas.f does.
     /// One RODAS 4(3) trial of size h (Hairer & Wanner, *Solving ODEs II*,
     /// VI.4, the coefficients of their `rodas.f`; autonomous field, so no
     /// ∂f/∂t terms): stages (I/(γh) − J) k_i = f(y + Σ a_ij k_j) + Σ (c_ij/h) k_j,

@@ -399,6 +399,8 @@ impl FieldJacobian {
         Ok(())
     }
 
+    // A numerical kernel, long on purpose: one structured Jacobian column, the old share of
+    // each touched sum taken out and the new one put in, in one pass.
     /// F with y_index = `value`, minus F(y), into `self.change`.
     ///
     /// The moved boid's rows are its new field minus the old. Every other

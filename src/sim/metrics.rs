@@ -408,6 +408,8 @@ impl Metrics {
         self.started = true;
     }
 
+    // A numerical kernel, long on purpose: the moments of one step located on its dense
+    // output in one pass (each root shares the step's evaluations).
     /// Folds in an accepted step ending at `time_secs`: `dense` is its
     /// continuous solution, `state` its end and `ws` the evaluation there. A
     /// step with no continuous solution of its own (a landing below the

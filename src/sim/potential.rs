@@ -141,6 +141,8 @@ impl Workspace {
 
 // ---------------------------------------------------------------------------
 
+// A numerical kernel, long on purpose: the per-boid, pair and obstacle terms of L and
+// their gradients fused in one pass over the state (split, it would walk the state twice).
 /// Evaluates L and its gradient at `state`; fails if `state` is outside D(L).
 pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), DomainViolation> {
     let n = model.boid_count;
@@ -467,6 +469,8 @@ struct PairSums {
     min_w: f64,
 }
 
+// A numerical kernel, long on purpose: the four-lane pair loop of one task (split, the
+// lanes' accumulators would leave registers).
 /// Task `task` of `task_count`: rows i in a zig-zag order (t, 2T−1−t, 2T+t, …)
 /// so that the triangle j > i splits into equal shares; each pair adds to
 /// both its boids.

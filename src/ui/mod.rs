@@ -23,8 +23,8 @@ pub mod timeline_ui;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use crate::render::ViewSettings;
 use crate::runner::{DEFAULT_SPEED, Prediction, SimCommand, SimEvent, SimSnapshot};
+use crate::scene::ViewSettings;
 use crate::sim::SimParams;
 
 pub use history::History;
@@ -195,8 +195,8 @@ impl UiState {
         if snapshot.scenario_name != self.synced_scenario && !self.synced_scenario.is_empty() {
             // Another scenario: its leader is selected, and a boid's field is its leader's.
             self.selected = snapshot.leader();
-            if matches!(self.view.field, crate::render::extract::FieldMode::Boid(_)) {
-                self.view.field = crate::render::extract::FieldMode::Boid(self.selected);
+            if matches!(self.view.field, crate::scene::FieldMode::Boid(_)) {
+                self.view.field = crate::scene::FieldMode::Boid(self.selected);
             }
         }
         self.synced_generation = snapshot.generation;

@@ -10,10 +10,10 @@ use std::ops::RangeInclusive;
 use std::path::PathBuf;
 
 use crate::config::BUILTIN_SCENARIOS;
-use crate::render::FieldMode;
 use crate::render::colormap::Colormap;
-use crate::render::extract::Style;
 use crate::runner::{RunMode, SPEED_SLIDER_RANGE, SimCommand, SimSnapshot};
+use crate::scene::FieldMode;
+use crate::scene::Style;
 use crate::sim::params::FormationRotate;
 use crate::sim::params::spec::{self, ParamSpec, Section, Slot};
 use crate::sim::params::{

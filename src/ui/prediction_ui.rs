@@ -3,9 +3,9 @@
 //! run (A) with their differences, pin/clear/save A, and the legend of the
 //! scene's markers.
 
-use crate::render::extract::marker_colors;
 use crate::runner::predict::{Ending, Outcome};
 use crate::runner::{Prediction, PredictionSettings, SimCommand, SimSnapshot};
+use crate::scene::marker_colors;
 use crate::sim::metrics::PassageSide;
 use crate::sim::state::{BOID_DIM, BoidState};
 use crate::sim::{Scenario, SceneConfig};

@@ -39,7 +39,7 @@ fn moments(
     moments: &Moments,
     converged_at: Option<f64>,
 ) -> [(&'static str, Option<f64>, egui::Color32); 4] {
-    use crate::render::extract::marker_colors as c;
+    use crate::scene::marker_colors as c;
     let color = |rgb: [u8; 3]| egui::Color32::from_rgb(rgb[0], rgb[1], rgb[2]);
     [
         ("split", moments.split_at, color(c::SPLIT)),

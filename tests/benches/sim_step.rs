@@ -57,8 +57,8 @@ fn full_runs(c: &mut Criterion) {
 }
 
 fn extract_frames(c: &mut Criterion) {
-    use flockfield::render::{Trails, ViewSettings, extract};
     use flockfield::runner::SimRunner;
+    use flockfield::scene::{self, Trails, ViewSettings};
     let mut group = c.benchmark_group("extract");
     for boid_count in [10usize, 100, 1000] {
         let valid = Scenario::scaled_table_1(boid_count)
@@ -69,16 +69,16 @@ fn extract_frames(c: &mut Criterion) {
         let mut trails = Trails::new(256);
         trails.record(&snapshot);
         let view = ViewSettings::default();
-        let camera = extract::fit_camera(&valid.model, &valid.initial_state, [1280, 720], &view);
+        let camera = scene::fit_camera(&valid.model, &valid.initial_state, [1280, 720], &view);
         group.throughput(Throughput::Elements(boid_count as u64));
         group.bench_function(BenchmarkId::from_parameter(boid_count), |b| {
             b.iter(|| {
-                black_box(extract::extract(
+                black_box(scene::extract(
                     &snapshot,
                     &view,
                     &camera,
                     &trails,
-                    extract::PathOverlay::default(),
+                    scene::PathOverlay::default(),
                     [1280, 720],
                     [0.0, 4.0],
                 ))

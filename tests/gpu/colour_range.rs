@@ -4,8 +4,8 @@
 
 use crate::common;
 
-use flockfield::render::extract::{self, FieldMode, RangeFollower, ViewSettings};
 use flockfield::runner::{SimCommand, SimRunner};
+use flockfield::scene::{self, FieldMode, RangeFollower, ViewSettings};
 use flockfield::sim::Attraction;
 
 #[test]
@@ -13,7 +13,7 @@ fn switching_quadratic_to_log_live_moves_the_range_to_the_new_field() {
     let scenario = common::builtin("arrowhead");
     let mut runner = SimRunner::new(scenario.clone()).unwrap();
     let view = ViewSettings::default();
-    let camera = extract::fit_camera(&scenario.model, &scenario.initial_state, [640, 360], &view);
+    let camera = scene::fit_camera(&scenario.model, &scenario.initial_state, [640, 360], &view);
     let aspect = 640.0 / 360.0;
     let mut follower = RangeFollower::default();
     let quadratic = follower.update(&runner.snapshot(), FieldMode::Boid(0), &camera, aspect);
@@ -28,7 +28,7 @@ fn switching_quadratic_to_log_live_moves_the_range_to_the_new_field() {
     params.attraction = Attraction::Log;
     assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
     let snapshot = runner.snapshot();
-    let log_range = extract::auto_field_range(&snapshot, FieldMode::Boid(0), &camera, aspect);
+    let log_range = scene::auto_field_range(&snapshot, FieldMode::Boid(0), &camera, aspect);
     assert_ne!(log_range, quadratic, "the log field has another scale");
     // Smoothly: the first frame is between, later ones arrive.
     let first = follower.update(&snapshot, FieldMode::Boid(0), &camera, aspect);
@@ -41,7 +41,7 @@ fn switching_quadratic_to_log_live_moves_the_range_to_the_new_field() {
     assert_eq!(shown, log_range);
     assert_eq!(follower.target(), log_range);
     // A new mode jumps at once (nothing to ease from).
-    let flock = extract::auto_field_range(&snapshot, FieldMode::Flock, &camera, aspect);
+    let flock = scene::auto_field_range(&snapshot, FieldMode::Flock, &camera, aspect);
     assert_eq!(
         follower.update(&snapshot, FieldMode::Flock, &camera, aspect),
         flock

@@ -7,7 +7,8 @@ use crate::common;
 
 use crate::common::flockfield;
 use flockfield::headless::HeadlessScene;
-use flockfield::render::{RenderError, ViewSettings};
+use flockfield::render::RenderError;
+use flockfield::scene::ViewSettings;
 
 /// `flockfield render arrowhead --frame-at 19 --size 640x360` on one backend:
 /// (exit status, stderr, the frame's pixels if written).

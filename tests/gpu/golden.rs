@@ -6,7 +6,7 @@
 use crate::common;
 
 use flockfield::headless::HeadlessScene;
-use flockfield::render::ViewSettings;
+use flockfield::scene::ViewSettings;
 
 /// 256 × 256 (a multiple of 64), no MSAA, fixed simulated times.
 const SIZE: [u32; 2] = [256, 256];
@@ -61,7 +61,7 @@ fn lane_merge_golden() {
 #[test]
 fn style_goldens() {
     use flockfield::render::colormap::Colormap;
-    use flockfield::render::extract::Style;
+    use flockfield::scene::Style;
     let looks: [(&str, [u32; 2], ViewSettings); 4] = [
         (
             "look_paper",

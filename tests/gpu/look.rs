@@ -6,20 +6,20 @@
 use crate::common;
 
 use flockfield::render::colormap::Colormap;
-use flockfield::render::extract::{
-    self, FieldMode, MAX_STEERING, Palette, PathOverlay, Robot, Style, Trails, ViewSettings,
-    steering_angle,
-};
 use flockfield::render::gpu_data::ShapeKind;
 use flockfield::render::text::Align;
 use flockfield::runner::{SimRunner, SimSnapshot};
+use flockfield::scene::{
+    self, FieldMode, MAX_STEERING, Palette, PathOverlay, Robot, Style, Trails, ViewSettings,
+    steering_angle,
+};
 use glam::Vec2;
 
-fn frame_of(snapshot: &SimSnapshot, view: &ViewSettings) -> extract::FrameData {
+fn frame_of(snapshot: &SimSnapshot, view: &ViewSettings) -> flockfield::render::FrameData {
     let model = snapshot.model.as_deref().unwrap();
-    let state = extract::state_of(snapshot);
-    let camera = extract::fit_camera(model, &state, [640, 360], view);
-    extract::extract(
+    let state = scene::state_of(snapshot);
+    let camera = scene::fit_camera(model, &state, [640, 360], view);
+    scene::extract(
         snapshot,
         view,
         &camera,
@@ -176,7 +176,7 @@ fn styles_colour_maps_and_the_outside_reach_the_shader() {
         .find(|s| s.shape == ShapeKind::Colorbar as u32)
         .unwrap();
     assert_eq!(
-        bar.glyph_bits,
+        bar.payload,
         Colormap::Magma as u32,
         "the bar shows the same map"
     );
@@ -227,7 +227,7 @@ fn the_colour_bar_is_compact_and_says_what_it_shows() {
         assert!(frame.texts.iter().any(|t| t.text == "t = 0.0 s"));
     }
     // ≤ 6 % of the width at 1280×720.
-    let inset = extract::colorbar_inset(Vec2::new(1280.0, 720.0));
+    let inset = scene::colorbar_inset(Vec2::new(1280.0, 720.0));
     assert!(inset <= 0.06 * 1280.0, "{inset}");
 }
 

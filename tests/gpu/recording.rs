@@ -6,9 +6,9 @@
 use crate::common;
 
 use flockfield::app::recording::{RECORD_FPS, Recording};
-use flockfield::render::ViewSettings;
-use flockfield::render::extract::Style;
 use flockfield::runner::SimRunner;
+use flockfield::scene::Style;
+use flockfield::scene::ViewSettings;
 
 #[test]
 fn a_recording_asks_render_for_the_span_and_the_view() {

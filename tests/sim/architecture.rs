@@ -1,6 +1,6 @@
 //! The house rules that the compiler does not check: the simulation core's
-//! modules import each other without cycles, and `sim` knows nothing of the
-//! GPU or the UI.
+//! modules import each other without cycles, `sim` knows nothing of the GPU
+//! or the UI, and `render` knows nothing of the simulation.
 
 #![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
 
@@ -124,6 +124,25 @@ fn the_simulation_core_knows_nothing_of_the_gpu_or_the_ui() {
                 .split(|c: char| !(c.is_alphanumeric() || c == '_'))
                 .any(|token| token == word);
             assert!(!found, "{} mentions {word}", file.display());
+        }
+    }
+}
+
+#[test]
+fn the_renderer_draws_frame_data_and_knows_nothing_of_the_simulation() {
+    let render = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/render");
+    let files = rust_files(&render);
+    assert!(files.len() >= 8, "found only {files:?}");
+    for file in files {
+        let text = std::fs::read_to_string(&file).unwrap();
+        // The GPU = CPU tests compare with the simulation's field: only the code before them counts.
+        let code = text.split("#[cfg(test)]").next().unwrap_or_default();
+        for forbidden in ["crate::sim", "crate::runner", "crate::scene", "crate::ui"] {
+            assert!(
+                !code.contains(forbidden),
+                "{} names {forbidden}: the snapshot-to-drawing step belongs in src/scene",
+                file.display()
+            );
         }
     }
 }

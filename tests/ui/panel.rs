@@ -569,7 +569,7 @@ fn the_status_line_keeps_its_height_when_messages_come_and_go_and_names_the_wall
 
 #[test]
 fn another_scenario_selects_its_leader_and_a_paused_run_is_not_slowed() {
-    use flockfield::render::extract::FieldMode;
+    use flockfield::scene::FieldMode;
     let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
     let mut state = UiState::default();
     state.sync(&runner.snapshot());

@@ -162,6 +162,15 @@ pub struct Orbit {
 }
 
 impl Obstacle {
+    /// Its path, from its centre (x, y).
+    fn path(&self) -> Path {
+        Path::new(
+            [self.x, self.y],
+            "(x, y)",
+            (self.velocity, self.bounce_to, self.orbit),
+        )
+    }
+
     /// The same obstacle with its start at `start` and its whole path (the
     /// bounce's other end, the orbit's centre) moved with it.
     pub fn moved_to(&self, start: [f64; 2]) -> Self {
@@ -216,6 +225,15 @@ pub struct Wall {
 }
 
 impl Wall {
+    /// Its path, `from` the point that moves.
+    fn path(&self) -> Path {
+        Path::new(
+            self.from,
+            "from",
+            (self.velocity, self.bounce_to, self.orbit),
+        )
+    }
+
     /// A wall that stays where it is.
     pub fn fixed(from: [f64; 2], to: [f64; 2], half_thickness: f64) -> Self {
         Self {
@@ -367,147 +385,22 @@ impl SimParams {
     pub fn validate(&self, boid_count: usize) -> Result<Model, Problems> {
         let mut problems = Problems::default();
         let n = boid_count;
-        if n == 0 {
-            problems.push(Problem::new(
-                "boids",
-                "is empty; a flock needs at least one boid (the leader)",
-            ));
-        }
         // Sizes first: the tables below are expanded to n × n and n × m.
-        if n > MAX_BOIDS {
-            problems.push(Problem::new(
-                "boids",
-                format!("has {n} boids; at most {MAX_BOIDS} (each evaluation of L is O(n²))"),
-            ));
-        }
-        for (key, count, what) in [
-            ("obstacles", self.obstacles.len(), "disks"),
-            ("walls", self.walls.len(), "walls"),
-        ] {
-            if count > MAX_OBSTACLES {
-                problems.push(Problem::new(
-                    key,
-                    format!("has {count} {what}; at most {MAX_OBSTACLES}"),
-                ));
-            }
-        }
-        if n > MAX_BOIDS || self.obstacles.len().max(self.walls.len()) > MAX_OBSTACLES {
+        if !self.check_sizes(n, &mut problems) {
             return Err(problems);
         }
-        // Every scalar by its spec (the formation's sizes are the preset's to check).
-        for spec in spec::LIVE {
-            if let Slot::Scalar { get, .. } = spec.slot
-                && spec.section != spec::Section::Formation
-            {
-                problems.check(spec.key, *get(self), &spec.valid, spec.meaning);
-            }
-        }
-        if !(1..=n.max(1)).contains(&self.leader) {
-            problems.push(Problem::new(
-                "leader",
-                format!(
-                    "is {}; name the leading boid by its number, 1..={}",
-                    self.leader,
-                    n.max(1)
-                ),
-            ));
-        }
+        self.check_scalars(n, &mut problems);
         let leader = self.leader.saturating_sub(1).min(n.saturating_sub(1));
         let (flock_of, flocks) = self.flocks_of(n, leader, &mut problems);
         let leaders: Vec<usize> = flocks.iter().map(|flock| flock.leader).collect();
         let mut final_theta = expand_per_boid(&spec::FINAL_THETA, self, n, leader, &mut problems);
-        let mut offsets = vec![[0.0, 0.0]; n];
-        for (f, head) in flocks.iter().enumerate() {
-            // Flock 1's followers in boid order; another flock's in the order
-            // its `boids` lists them (its formation's slots go in that order).
-            let members: Vec<usize> = if f == 0 {
-                (0..n).filter(|i| flock_of[*i] == 0).collect()
-            } else {
-                let mut listed = Vec::new();
-                for i in self.flocks[f - 1].boids.iter().map(|b| b.wrapping_sub(1)) {
-                    if flock_of.get(i) == Some(&f) && !listed.contains(&i) {
-                        listed.push(i);
-                    }
-                }
-                listed
-            };
-            let (formation, prefix) = if f == 0 {
-                (&self.formation, "formation.".to_owned())
-            } else {
-                (
-                    &self.flocks[f - 1].formation,
-                    format!("flocks[{}].formation.", f - 1),
-                )
-            };
-            let led_by = members.iter().position(|i| *i == head.leader).unwrap_or(0);
-            match formation.offsets_led_by(members.len(), led_by) {
-                Ok(slots) => {
-                    for (member, slot) in members.iter().zip(slots) {
-                        offsets[*member] = slot;
-                    }
-                }
-                Err(formation_problems) => {
-                    problems.0.extend(formation_problems.prefixed(&prefix).0);
-                }
-            }
-        }
-
+        let offsets = self.formation_offsets(n, &flock_of, &flocks, &mut problems);
         let protective_radius = self.body.protective_radius();
-        let mut obstacles = Vec::with_capacity(self.obstacles.len());
-        let mut obstacle_motion = Vec::with_capacity(self.obstacles.len());
-        for (index, obstacle) in self.obstacles.iter().enumerate() {
-            let key = format!("obstacles[{index}]");
-            let what = format!("the radius of obstacle {}", index + 1);
-            problems.check(&format!("{key}.x"), obstacle.x, &Validity::Finite, "x");
-            problems.check(&format!("{key}.y"), obstacle.y, &Validity::Finite, "y");
-            let radius_key = format!("{key}.radius");
-            problems.check(&radius_key, obstacle.radius, &Validity::Positive, &what);
-            obstacles.push([obstacle.x, obstacle.y, obstacle.radius]);
-            obstacle_motion.push(motion_of(obstacle, &key, &mut problems));
-        }
-        let m = obstacles.len();
+        let (obstacles, obstacle_motion) = self.checked_obstacles(&mut problems);
         let obstacle_rings = obstacles.iter().map(|o| o[2] + protective_radius).collect();
-
-        let mut walls = Vec::with_capacity(self.walls.len());
-        let mut wall_motion = Vec::with_capacity(self.walls.len());
-        for (index, wall) in self.walls.iter().enumerate() {
-            let key = format!("walls[{index}]");
-            for (end, point) in [("from", wall.from), ("to", wall.to)] {
-                for value in point {
-                    problems.check(
-                        &format!("{key}.{end}"),
-                        value,
-                        &Validity::Finite,
-                        "an end point",
-                    );
-                }
-            }
-            problems.check(
-                &format!("{key}.half_thickness"),
-                wall.half_thickness,
-                &Validity::Positive,
-                &format!("the half-thickness of wall {}", index + 1),
-            );
-            walls.push([
-                wall.from[0],
-                wall.from[1],
-                wall.to[0],
-                wall.to[1],
-                wall.half_thickness,
-            ]);
-            let path = Path {
-                start: wall.from,
-                start_name: "from",
-                velocity: wall.velocity,
-                bounce_to: wall.bounce_to,
-                orbit: wall.orbit,
-            };
-            wall_motion.push(motion_of_path(&path, &key, &mut problems));
-        }
+        let (walls, wall_motion) = self.checked_walls(&mut problems);
         let wall_rings = walls.iter().map(|w| w[4] + protective_radius).collect();
-
-        let wall_count = walls.len();
-        let columns = (m, wall_count);
+        let columns = (obstacles.len(), walls.len());
         let alpha = expand_per_pair(&spec::ALPHA, self, n, columns, &mut problems);
         let alpha_wall = expand_per_pair(&spec::ALPHA_WALL, self, n, columns, &mut problems);
         let beta_dense = expand_per_pair(&spec::BETA, self, n, columns, &mut problems);
@@ -535,33 +428,7 @@ impl SimParams {
                 }
             }
         }
-        if flocks.len() > 1 && self.formation.rotate != FormationRotate::Fixed {
-            problems.push(Problem::new(
-                "formation.rotate",
-                format!(
-                    "is \"{}\" with {} flocks; turning formations are built for one flock: set rotate = \"fixed\" or remove [[params.flocks]]",
-                    self.formation.rotate.name(),
-                    flocks.len()
-                ),
-            ));
-        }
-
-        let rotation = match self.formation.rotate {
-            FormationRotate::Fixed => Rotation::Fixed,
-            FormationRotate::LeaderHeading => Rotation::LeaderHeading,
-            FormationRotate::Formation => {
-                for spec in [&spec::ROTATE_STIFFNESS, &spec::ROTATE_RATE] {
-                    if let Slot::Scalar { get, .. } = spec.slot {
-                        problems.check(spec.key, *get(self), &spec.valid, spec.meaning);
-                    }
-                }
-                Rotation::Formation {
-                    stiffness: self.formation.rotate_stiffness,
-                    rate: self.formation.rotate_rate,
-                }
-            }
-        };
-
+        let rotation = self.rotation(flocks.len(), &mut problems);
         let integrator = &self.integrator;
         let method = match (integrator.method, self.attraction) {
             (Method::Auto, Attraction::Log) => Method::Rodas4,
@@ -602,6 +469,185 @@ impl SimParams {
             flock_of,
             flocks,
         })
+    }
+
+    /// The counts: at least one boid, at most [`MAX_BOIDS`], at most
+    /// [`MAX_OBSTACLES`] disks and walls. `false`: too large to go on (the
+    /// gain tables would be expanded to n × n).
+    fn check_sizes(&self, n: usize, problems: &mut Problems) -> bool {
+        if n == 0 {
+            problems.push(Problem::new(
+                "boids",
+                "is empty; a flock needs at least one boid (the leader)",
+            ));
+        }
+        if n > MAX_BOIDS {
+            problems.push(Problem::new(
+                "boids",
+                format!("has {n} boids; at most {MAX_BOIDS} (each evaluation of L is O(n²))"),
+            ));
+        }
+        for (key, count, what) in [
+            ("obstacles", self.obstacles.len(), "disks"),
+            ("walls", self.walls.len(), "walls"),
+        ] {
+            if count > MAX_OBSTACLES {
+                problems.push(Problem::new(
+                    key,
+                    format!("has {count} {what}; at most {MAX_OBSTACLES}"),
+                ));
+            }
+        }
+        n <= MAX_BOIDS && self.obstacles.len().max(self.walls.len()) <= MAX_OBSTACLES
+    }
+
+    /// Every scalar by its spec (the formation's sizes are the preset's to
+    /// check), and the leader's number.
+    fn check_scalars(&self, n: usize, problems: &mut Problems) {
+        for spec in spec::LIVE {
+            if let Slot::Scalar { get, .. } = spec.slot
+                && spec.section != spec::Section::Formation
+            {
+                problems.check(spec.key, *get(self), &spec.valid, spec.meaning);
+            }
+        }
+        if !(1..=n.max(1)).contains(&self.leader) {
+            problems.push(Problem::new(
+                "leader",
+                format!(
+                    "is {}; name the leading boid by its number, 1..={}",
+                    self.leader,
+                    n.max(1)
+                ),
+            ));
+        }
+    }
+
+    /// Every boid's formation offset (a_i, b_i) from its flock's formation:
+    /// flock 1's followers in boid order, another flock's in the order its
+    /// `boids` lists them (its formation's slots go in that order).
+    fn formation_offsets(
+        &self,
+        n: usize,
+        flock_of: &[usize],
+        flocks: &[FlockHead],
+        problems: &mut Problems,
+    ) -> Vec<[f64; 2]> {
+        let mut offsets = vec![[0.0, 0.0]; n];
+        for (f, head) in flocks.iter().enumerate() {
+            let members: Vec<usize> = if f == 0 {
+                (0..n).filter(|i| flock_of[*i] == 0).collect()
+            } else {
+                let mut listed = Vec::new();
+                for i in self.flocks[f - 1].boids.iter().map(|b| b.wrapping_sub(1)) {
+                    if flock_of.get(i) == Some(&f) && !listed.contains(&i) {
+                        listed.push(i);
+                    }
+                }
+                listed
+            };
+            let (formation, prefix) = if f == 0 {
+                (&self.formation, "formation.".to_owned())
+            } else {
+                (
+                    &self.flocks[f - 1].formation,
+                    format!("flocks[{}].formation.", f - 1),
+                )
+            };
+            let led_by = members.iter().position(|i| *i == head.leader).unwrap_or(0);
+            match formation.offsets_led_by(members.len(), led_by) {
+                Ok(slots) => {
+                    for (member, slot) in members.iter().zip(slots) {
+                        offsets[*member] = slot;
+                    }
+                }
+                Err(formation_problems) => {
+                    problems.0.extend(formation_problems.prefixed(&prefix).0);
+                }
+            }
+        }
+        offsets
+    }
+
+    /// The disks as (o_k1, o_k2, ro_k) and their paths, checked.
+    fn checked_obstacles(&self, problems: &mut Problems) -> (Vec<[f64; 3]>, Vec<Motion>) {
+        let mut obstacles = Vec::with_capacity(self.obstacles.len());
+        let mut motion = Vec::with_capacity(self.obstacles.len());
+        for (index, obstacle) in self.obstacles.iter().enumerate() {
+            let key = format!("obstacles[{index}]");
+            let what = format!("the radius of obstacle {}", index + 1);
+            problems.check(&format!("{key}.x"), obstacle.x, &Validity::Finite, "x");
+            problems.check(&format!("{key}.y"), obstacle.y, &Validity::Finite, "y");
+            let radius_key = format!("{key}.radius");
+            problems.check(&radius_key, obstacle.radius, &Validity::Positive, &what);
+            obstacles.push([obstacle.x, obstacle.y, obstacle.radius]);
+            motion.push(motion_of_path(&obstacle.path(), &key, problems));
+        }
+        (obstacles, motion)
+    }
+
+    /// The walls as (a_x, a_y, b_x, b_y, h_k) and their paths, checked.
+    fn checked_walls(&self, problems: &mut Problems) -> (Vec<[f64; 5]>, Vec<Motion>) {
+        let mut walls = Vec::with_capacity(self.walls.len());
+        let mut motion = Vec::with_capacity(self.walls.len());
+        for (index, wall) in self.walls.iter().enumerate() {
+            let key = format!("walls[{index}]");
+            for (end, point) in [("from", wall.from), ("to", wall.to)] {
+                for value in point {
+                    problems.check(
+                        &format!("{key}.{end}"),
+                        value,
+                        &Validity::Finite,
+                        "an end point",
+                    );
+                }
+            }
+            problems.check(
+                &format!("{key}.half_thickness"),
+                wall.half_thickness,
+                &Validity::Positive,
+                &format!("the half-thickness of wall {}", index + 1),
+            );
+            walls.push([
+                wall.from[0],
+                wall.from[1],
+                wall.to[0],
+                wall.to[1],
+                wall.half_thickness,
+            ]);
+            motion.push(motion_of_path(&wall.path(), &key, problems));
+        }
+        (walls, motion)
+    }
+
+    /// How the formation turns, checked: a turning formation needs one flock,
+    /// and `formation`'s stiffness and rate by their specs.
+    fn rotation(&self, flock_count: usize, problems: &mut Problems) -> Rotation {
+        if flock_count > 1 && self.formation.rotate != FormationRotate::Fixed {
+            problems.push(Problem::new(
+                "formation.rotate",
+                format!(
+                    "is \"{}\" with {} flocks; turning formations are built for one flock: set rotate = \"fixed\" or remove [[params.flocks]]",
+                    self.formation.rotate.name(),
+                    flock_count
+                ),
+            ));
+        }
+        match self.formation.rotate {
+            FormationRotate::Fixed => Rotation::Fixed,
+            FormationRotate::LeaderHeading => Rotation::LeaderHeading,
+            FormationRotate::Formation => {
+                for spec in [&spec::ROTATE_STIFFNESS, &spec::ROTATE_RATE] {
+                    if let Slot::Scalar { get, .. } = spec.slot {
+                        problems.check(spec.key, *get(self), &spec.valid, spec.meaning);
+                    }
+                }
+                Rotation::Formation {
+                    stiffness: self.formation.rotate_stiffness,
+                    rate: self.formation.rotate_rate,
+                }
+            }
+        }
     }
 
     /// Which flock each boid is in and each flock's leader and target, checked:
@@ -707,18 +753,6 @@ impl SimParams {
     }
 }
 
-/// How obstacle `key` moves, checked: `velocity` (with `bounce_to`) or `orbit`.
-fn motion_of(obstacle: &Obstacle, key: &str, problems: &mut Problems) -> Motion {
-    let path = Path {
-        start: [obstacle.x, obstacle.y],
-        start_name: "(x, y)",
-        velocity: obstacle.velocity,
-        bounce_to: obstacle.bounce_to,
-        orbit: obstacle.orbit,
-    };
-    motion_of_path(&path, key, problems)
-}
-
 /// A prescribed path: where it starts (named as the file names it) and how it goes on.
 struct Path {
     start: [f64; 2],
@@ -726,6 +760,24 @@ struct Path {
     velocity: Option<[f64; 2]>,
     bounce_to: Option<[f64; 2]>,
     orbit: Option<Orbit>,
+}
+
+impl Path {
+    /// The path of a disk or a wall: its start, the start's name in the
+    /// file, and the keys every path has (`velocity`, `bounce_to`, `orbit`).
+    fn new(
+        start: [f64; 2],
+        start_name: &'static str,
+        (velocity, bounce_to, orbit): (Option<[f64; 2]>, Option<[f64; 2]>, Option<Orbit>),
+    ) -> Self {
+        Self {
+            start,
+            start_name,
+            velocity,
+            bounce_to,
+            orbit,
+        }
+    }
 }
 
 /// How a disk or a wall (`key`) moves, checked.

@@ -1,0 +1,146 @@
+//! The runs drawn as paths over the scene (the prediction, the pinned run) and their markers.
+
+use glam::Vec2;
+
+use crate::render::colormap::linear_rgba;
+use crate::render::gpu_data::{ShapeInstance, ShapeKind, Space};
+use crate::runner::Prediction;
+use crate::scene::*;
+
+/// The runs drawn as paths over the scene: the prediction from the state
+/// shown (B), the pinned run (A, dimmed).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PathOverlay<'a> {
+    /// The newest prediction.
+    pub prediction: Option<&'a Prediction>,
+    /// The pinned run.
+    pub pinned: Option<&'a Prediction>,
+}
+
+/// Colours of the overlay's markers (sRGB), also the panel's legend.
+pub mod marker_colors {
+    /// The predicted split.
+    pub const SPLIT: [u8; 3] = [255, 80, 220];
+    /// The predicted rejoin.
+    pub const REJOIN: [u8; 3] = [90, 240, 120];
+    /// The leader's predicted arrival.
+    pub const ARRIVAL: [u8; 3] = [255, 225, 60];
+    /// The tightest predicted approach to an obstacle.
+    pub const OBSTACLE_APPROACH: [u8; 3] = [255, 60, 60];
+    /// The tightest predicted approach of two boids.
+    pub const BOID_APPROACH: [u8; 3] = [255, 150, 40];
+    /// The pinned run's paths.
+    pub const PINNED: [u8; 3] = [140, 170, 255];
+}
+
+/// Smallest length (pixels) of one drawn piece of a predicted path.
+pub(crate) const PATH_PIECE_PX: f32 = 3.0;
+
+/// One thin line per boid from `from_secs` on, coloured by `color(boid,
+/// age)` (age 0 at the start of the prediction, 1 at its end), in pieces of
+/// at least [`PATH_PIECE_PX`].
+pub(crate) fn predicted_paths(
+    shapes: &mut Vec<ShapeInstance>,
+    prediction: &Prediction,
+    from_secs: f64,
+    pixel_in_world: f32,
+    color: &dyn Fn(usize, f32) -> [f32; 4],
+) {
+    let first = prediction.sample_at(from_secs);
+    let times = &prediction.series.times;
+    let span = (prediction.end_secs - prediction.start_secs).max(1e-9);
+    let piece = PATH_PIECE_PX * pixel_in_world;
+    for (i, path) in prediction.paths.iter().enumerate() {
+        let mut last: Option<Vec2> = None;
+        for (sample, point) in path.iter().enumerate().skip(first) {
+            let point = Vec2::from_array(*point);
+            if !point.is_finite() {
+                continue;
+            }
+            let Some(from) = last else {
+                last = Some(point);
+                continue;
+            };
+            if from.distance(point) < piece && sample + 1 < path.len() {
+                continue;
+            }
+            let age = times
+                .get(sample)
+                .map_or(1.0, |t| ((t - prediction.start_secs) / span) as f32);
+            shapes.push(world_segment(
+                from,
+                point,
+                pixel_in_world,
+                color(i, age.clamp(0.0, 1.0)),
+            ));
+            last = Some(point);
+        }
+    }
+}
+
+/// The prediction's markers still ahead of `from_secs`: split and rejoin
+/// (rings at the flock's centre), the leader's arrival (a disk), the
+/// tightest approaches (crosses).
+pub(crate) fn markers(
+    shapes: &mut Vec<ShapeInstance>,
+    prediction: &Prediction,
+    from_secs: f64,
+    pixel_in_world: f32,
+    alpha: f32,
+) {
+    let outcome = &prediction.outcome;
+    let radius = 9.0 * pixel_in_world;
+    let thickness = 2.5 * pixel_in_world;
+    let ring = |center: [f32; 2], color: [u8; 3]| ShapeInstance {
+        center,
+        half_size: [radius, radius],
+        rotation: [1.0, 0.0],
+        color: linear_rgba(color, alpha),
+        shape: ShapeKind::Ring as u32,
+        space: Space::World as u32,
+        payload: 0,
+        ring_thickness: thickness,
+    };
+    let moment_at = |t: Option<f64>| {
+        t.filter(|&t| t >= from_secs)
+            .map(|t| prediction.sample_at(t))
+    };
+    if let Some(center) = moment_at(outcome.moments.split_at).and_then(|s| prediction.centroid(s)) {
+        shapes.push(ring(center, marker_colors::SPLIT));
+    }
+    if let Some(center) =
+        moment_at(outcome.moments.rejoined_at).and_then(|s| prediction.centroid(s))
+    {
+        shapes.push(ring(center, marker_colors::REJOIN));
+    }
+    if let Some(center) =
+        moment_at(outcome.moments.arrived_at).and_then(|s| prediction.position(0, s))
+    {
+        shapes.push(ShapeInstance {
+            half_size: [0.6 * radius, 0.6 * radius],
+            shape: ShapeKind::Disk as u32,
+            ..ring(center, marker_colors::ARRIVAL)
+        });
+    }
+    let cross = |shapes: &mut Vec<ShapeInstance>, at: [f64; 2], color: [u8; 3]| {
+        let center = Vec2::new(at[0] as f32, at[1] as f32);
+        for direction in [Vec2::new(1.0, 1.0), Vec2::new(1.0, -1.0)] {
+            let arm = direction.normalize_or_zero() * (0.8 * radius);
+            shapes.push(world_segment(
+                center - arm,
+                center + arm,
+                thickness,
+                linear_rgba(color, alpha),
+            ));
+        }
+    };
+    let ahead = |approach: &Option<crate::runner::predict::Approach>| {
+        approach.filter(|a| a.time_secs >= from_secs)
+    };
+    if let Some(approach) = ahead(&outcome.obstacle_approach) {
+        cross(shapes, approach.position, marker_colors::OBSTACLE_APPROACH);
+    }
+    if let Some(approach) = ahead(&outcome.boid_approach) {
+        cross(shapes, approach.position, marker_colors::BOID_APPROACH);
+    }
+}

@@ -1,0 +1,113 @@
+//! The trails: past positions of every boid, and the future a branch abandoned.
+
+use glam::Vec2;
+use std::collections::VecDeque;
+
+use crate::runner::SimSnapshot;
+
+/// Past positions of every boid with their times, a bounded ring buffer
+/// each. A scrub back shows the points up to the state's time; when the run
+/// branches there, the points after it become the abandoned future, drawn
+/// faintly until cleared.
+#[derive(Clone, Debug, Default)]
+pub struct Trails {
+    capacity: usize,
+    generation: u64,
+    branch: u64,
+    /// The time of the state shown (the trails end there).
+    until_secs: f64,
+    points: Vec<VecDeque<(f64, Vec2)>>,
+    abandoned: Vec<Vec<Vec2>>,
+}
+
+/// Smallest move (world units) that adds a trail point.
+const TRAIL_STEP: f32 = 0.1;
+
+impl Trails {
+    /// Trails keeping at most `capacity` points per boid.
+    pub fn new(capacity: usize) -> Self {
+        Self {
+            capacity: capacity.max(2),
+            ..Self::default()
+        }
+    }
+
+    /// Adds the snapshot's positions (starting over after a reset or load;
+    /// keeping what lies ahead of a scrubbed state; splitting it off as the
+    /// abandoned future when the run branches).
+    pub fn record(&mut self, snapshot: &SimSnapshot) {
+        if snapshot.generation != self.generation || self.points.len() != snapshot.boids.len() {
+            self.generation = snapshot.generation;
+            self.branch = snapshot.branch;
+            self.points = vec![VecDeque::with_capacity(self.capacity); snapshot.boids.len()];
+            self.abandoned.clear();
+        }
+        let t = snapshot.sim_time_secs;
+        if snapshot.branch != self.branch {
+            self.branch = snapshot.branch;
+            let cut = snapshot.branch_time_secs;
+            self.abandoned = self
+                .points
+                .iter_mut()
+                .map(|trail| {
+                    let keep = trail.partition_point(|(time, _)| *time <= cut);
+                    trail.drain(keep..).map(|(_, point)| point).collect()
+                })
+                .collect();
+        }
+        self.until_secs = t;
+        for (trail, boid) in self.points.iter_mut().zip(&snapshot.boids) {
+            let point = Vec2::new(boid.state.x as f32, boid.state.y as f32);
+            if !point.is_finite() {
+                continue;
+            }
+            let Some(&(last_time, last)) = trail.back() else {
+                trail.push_back((t, point));
+                continue;
+            };
+            if t > last_time && last.distance(point) >= TRAIL_STEP {
+                if trail.len() == self.capacity {
+                    trail.pop_front();
+                }
+                trail.push_back((t, point));
+            }
+        }
+    }
+
+    /// The points of boid `index` up to the state shown, oldest first.
+    pub fn points(&self, index: usize) -> impl Iterator<Item = &Vec2> {
+        let until = self.until_secs;
+        self.points
+            .get(index)
+            .into_iter()
+            .flatten()
+            .take_while(move |(time, _)| *time <= until)
+            .map(|(_, point)| point)
+    }
+
+    /// The points recorded past the state shown (a scrub back), oldest first.
+    pub fn ahead(&self, index: usize) -> impl Iterator<Item = &Vec2> {
+        let until = self.until_secs;
+        self.points
+            .get(index)
+            .into_iter()
+            .flatten()
+            .skip_while(move |(time, _)| *time <= until)
+            .map(|(_, point)| point)
+    }
+
+    /// The abandoned future of boid `index` (the run branched before it).
+    pub fn abandoned(&self, index: usize) -> &[Vec2] {
+        self.abandoned.get(index).map_or(&[], Vec::as_slice)
+    }
+
+    /// Whether an abandoned future is drawn.
+    pub fn has_abandoned(&self) -> bool {
+        self.abandoned.iter().any(|path| !path.is_empty())
+    }
+
+    /// Stops drawing the abandoned future.
+    pub fn clear_abandoned(&mut self) {
+        self.abandoned.clear();
+    }
+}
