@@ -6,7 +6,7 @@
 // fs_boid draws one boid's F_i, fs_flock the minimum over boids (every valley).
 // Which WGSL function is which Rust twin and which equation: src/render/heatmap.rs.
 // Keep in sync with src/render/gpu_data.rs (FieldParams, FieldBoid, FieldObstacle,
-// Attraction codes) and with the CPU twin in src/sim/potential.rs.
+// FieldWall, Attraction codes) and with the CPU twin in src/sim/potential.rs.
 
 // Everything that steers control flow is a pipeline-overridable constant,
 // never a uniform: Mesa 22.3's lavapipe recompiles (and leaks) a fragment
@@ -15,10 +15,9 @@
 // unroll the loops.
 override BOID_COUNT: u32 = 1u;
 override OBSTACLE_COUNT: u32 = 0u;
-// Wall segments, read from the tables array from WALLS_AT on: (a, b, (h + r_v)²)
-// each, then α_wall at WALLS_AT + 5 WALL_COUNT + i * WALL_COUNT + k unless FACTORISED_GAINS.
+// Wall segments (the walls array); their gains α_wall,ik in the tables after
+// α and β unless FACTORISED_GAINS.
 override WALL_COUNT: u32 = 0u;
-override WALLS_AT: u32 = 0u;
 // ATTRACTION_LOG or ATTRACTION_QUADRATIC.
 override ATTRACTION: u32 = 1u;
 override CONTOURS: bool = true;
@@ -73,55 +72,55 @@ struct FieldObstacle {
     padding: f32,
 }
 
+struct FieldWall {
+    a: vec2<f32>,
+    b: vec2<f32>,
+    // (h_k + r_v)²
+    ring2: f32,
+    padding: f32,
+}
+
 @group(0) @binding(0) var<uniform> params: FieldParams;
 @group(0) @binding(1) var<storage, read> boids: array<FieldBoid>;
 @group(0) @binding(2) var<storage, read> obstacles: array<FieldObstacle>;
-// α_ik at i * m + k, then β_ij at n * m + i * n + j (read unless FACTORISED_GAINS).
+// α_ik at i * m + k, then β_ij at n * m + i * n + j, then α_wall,ik at
+// n * m + n * n + i * WALL_COUNT + k (read unless FACTORISED_GAINS).
 @group(0) @binding(3) var<storage, read> tables: array<f32>;
 // The same boids and obstacles in uniform memory, read instead of the
 // storage arrays when they fit (UNIFORM_SCENE): lavapipe loads a storage
 // array per pixel lane, a uniform once, which halves the field's cost there.
-// Boid j: (position, target) at 2j, (alpha, beta, speed_terms, alpha_wall) at 2j + 1.
 const UNIFORM_BOIDS_MAX: u32 = 512u;
 const UNIFORM_OBSTACLES_MAX: u32 = 256u;
-@group(0) @binding(4) var<uniform> uniform_boids: array<vec4<f32>, 1024>;
-// Obstacle k: (centre, ring2, 0).
-@group(0) @binding(5) var<uniform> uniform_obstacles: array<vec4<f32>, 256>;
+@group(0) @binding(4) var<uniform> uniform_boids: array<FieldBoid, UNIFORM_BOIDS_MAX>;
+@group(0) @binding(5) var<uniform> uniform_obstacles: array<FieldObstacle, UNIFORM_OBSTACLES_MAX>;
+@group(0) @binding(6) var<storage, read> walls: array<FieldWall>;
+
+fn boid(j: u32) -> FieldBoid {
+    if UNIFORM_SCENE {
+        return uniform_boids[j];
+    }
+    return boids[j];
+}
 
 fn boid_position(j: u32) -> vec2<f32> {
-    if UNIFORM_SCENE {
-        return uniform_boids[2u * j].xy;
-    }
-    return boids[j].position;
+    return boid(j).position;
 }
 
 fn boid_target(j: u32) -> vec2<f32> {
-    if UNIFORM_SCENE {
-        return uniform_boids[2u * j].zw;
-    }
-    return boids[j].target_pos;
+    return boid(j).target_pos;
 }
 
 // (alpha, beta, speed_terms, alpha_wall) of boid j.
 fn boid_gains(j: u32) -> vec4<f32> {
-    if UNIFORM_SCENE {
-        return uniform_boids[2u * j + 1u];
-    }
-    return vec4<f32>(boids[j].alpha, boids[j].beta, boids[j].speed_terms, boids[j].alpha_wall);
+    let b = boid(j);
+    return vec4<f32>(b.alpha, b.beta, b.speed_terms, b.alpha_wall);
 }
 
-fn obstacle_center(k: u32) -> vec2<f32> {
+fn obstacle(k: u32) -> FieldObstacle {
     if UNIFORM_SCENE {
-        return uniform_obstacles[k].xy;
+        return uniform_obstacles[k];
     }
-    return obstacles[k].center;
-}
-
-fn obstacle_ring2(k: u32) -> f32 {
-    if UNIFORM_SCENE {
-        return uniform_obstacles[k].z;
-    }
-    return obstacles[k].ring2;
+    return obstacles[k];
 }
 
 // The value of fs_raw_* outside the domain of L.
@@ -195,7 +194,8 @@ fn obstacle_terms(p: vec2<f32>, i: u32) -> Sum {
         if !FACTORISED_GAINS {
             weight = tables[i * OBSTACLE_COUNT + k];
         }
-        add_barrier(&sum, p - obstacle_center(k), obstacle_ring2(k), weight);
+        let o = obstacle(k);
+        add_barrier(&sum, p - o.center, o.ring2, weight);
     }
     return sum;
 }
@@ -206,9 +206,9 @@ fn obstacle_terms(p: vec2<f32>, i: u32) -> Sum {
 fn wall_terms(p: vec2<f32>, i: u32) -> Sum {
     var sum = Sum(0.0, vec2<f32>(0.0), true);
     for (var k = 0u; k < WALL_COUNT; k++) {
-        let at = WALLS_AT + 5u * k;
-        let a = vec2<f32>(tables[at], tables[at + 1u]);
-        let u = vec2<f32>(tables[at + 2u], tables[at + 3u]) - a;
+        let wall = walls[k];
+        let a = wall.a;
+        let u = wall.b - a;
         let length2 = dot(u, u);
         var tau = 0.0;
         if length2 > 0.0 {
@@ -216,9 +216,9 @@ fn wall_terms(p: vec2<f32>, i: u32) -> Sum {
         }
         var weight = 1.0;
         if !FACTORISED_GAINS {
-            weight = tables[WALLS_AT + 5u * WALL_COUNT + i * WALL_COUNT + k];
+            weight = tables[BOID_COUNT * (OBSTACLE_COUNT + BOID_COUNT) + i * WALL_COUNT + k];
         }
-        add_barrier(&sum, p - (a + tau * u), tables[at + 4u], weight);
+        add_barrier(&sum, p - (a + tau * u), wall.ring2, weight);
     }
     return sum;
 }

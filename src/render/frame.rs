@@ -1,7 +1,7 @@
 //! What one frame uploads: the heat map's data, the shapes and the text.
 
 use crate::render::gpu_data::{
-    FieldBoid, FieldObstacle, FieldParams, FieldPipelineKey, ShapeGlobals, ShapeInstance,
+    FieldBoid, FieldObstacle, FieldParams, FieldPipelineKey, FieldWall, ShapeGlobals, ShapeInstance,
 };
 use crate::render::text::TextRun;
 
@@ -18,8 +18,10 @@ pub struct FrameData {
     pub field_boids: Vec<FieldBoid>,
     /// Heat-map obstacles.
     pub field_obstacles: Vec<FieldObstacle>,
-    /// The α_ik table (n × m) then the β_ij table (n × n), or one 0 when the
-    /// per-boid gains say everything.
+    /// Heat-map walls.
+    pub field_walls: Vec<FieldWall>,
+    /// The α_ik table (n × m), the β_ij table (n × n) and the α_wall,ik table
+    /// (n × walls), or one 0 when the per-boid gains say everything.
     pub gain_tables: Vec<f32>,
     /// Shape uniforms.
     pub shape_globals: ShapeGlobals,

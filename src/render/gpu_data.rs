@@ -47,6 +47,21 @@ pub struct FieldBoid {
     pub alpha_wall: f32,
 }
 
+/// A wall for the heat map: the segment a–b and its avoidance ring.
+/// Keep in sync with shaders/heatmap.wgsl (`FieldWall`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct FieldWall {
+    /// One end a_k.
+    pub a: [f32; 2],
+    /// The other end b_k.
+    pub b: [f32; 2],
+    /// (h_k + r_v)².
+    pub ring2: f32,
+    /// Padding to WGSL's 8-byte alignment.
+    pub padding: f32,
+}
+
 /// An obstacle for the heat map. Keep in sync with shaders/heatmap.wgsl (`FieldObstacle`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
@@ -103,9 +118,6 @@ pub struct FieldPipelineKey {
     pub obstacle_count: u32,
     /// `WALL_COUNT`: the walls.
     pub wall_count: u32,
-    /// `WALLS_AT`: where the walls (a, b, (h + r_v)², then the α_wall table
-    /// unless factorised) start in the tables array.
-    pub walls_at: u32,
     /// `ATTRACTION`.
     pub attraction: AttractionCode,
     /// `CONTOURS`: iso-contour lines.
@@ -132,12 +144,11 @@ pub const UNIFORM_OBSTACLES_MAX: usize = 256;
 
 impl FieldPipelineKey {
     /// The `override` names of heatmap.wgsl with this key's values.
-    pub fn constants(&self) -> [(&'static str, f64); 12] {
+    pub fn constants(&self) -> [(&'static str, f64); 11] {
         [
             ("BOID_COUNT", f64::from(self.boid_count)),
             ("OBSTACLE_COUNT", f64::from(self.obstacle_count)),
             ("WALL_COUNT", f64::from(self.wall_count)),
-            ("WALLS_AT", f64::from(self.walls_at)),
             ("ATTRACTION", f64::from(self.attraction as u32)),
             ("CONTOURS", f64::from(u8::from(self.contours))),
             (

@@ -56,7 +56,8 @@ use std::collections::HashMap;
 use crate::render::FrameData;
 use crate::render::gpu::{GrowingBuffer, buffer_entry, fullscreen_vertex};
 use crate::render::gpu_data::{
-    FieldParams, FieldPipelineKey, FieldShader, UNIFORM_BOIDS_MAX, UNIFORM_OBSTACLES_MAX,
+    FieldBoid, FieldObstacle, FieldParams, FieldPipelineKey, FieldShader, UNIFORM_BOIDS_MAX,
+    UNIFORM_OBSTACLES_MAX,
 };
 
 /// Pipelines kept; the least recently used goes when a new one would exceed it.
@@ -92,16 +93,18 @@ pub struct HeatmapRenderer {
     boids: GrowingBuffer,
     obstacles: GrowingBuffer,
     tables: GrowingBuffer,
+    walls: GrowingBuffer,
     /// The boids and obstacles again, in uniform memory (`UNIFORM_SCENE`).
     uniform_boids: wgpu::Buffer,
     uniform_obstacles: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
 }
 
-/// Bytes of the uniform boid copy: two vec4 per boid.
-const UNIFORM_BOIDS_BYTES: u64 = (UNIFORM_BOIDS_MAX * 32) as u64;
-/// Bytes of the uniform obstacle copy: one vec4 per obstacle.
-const UNIFORM_OBSTACLES_BYTES: u64 = (UNIFORM_OBSTACLES_MAX * 16) as u64;
+/// Bytes of the uniform boid copy: `array<FieldBoid, UNIFORM_BOIDS_MAX>`.
+const UNIFORM_BOIDS_BYTES: u64 = (UNIFORM_BOIDS_MAX * std::mem::size_of::<FieldBoid>()) as u64;
+/// Bytes of the uniform obstacle copy: `array<FieldObstacle, UNIFORM_OBSTACLES_MAX>`.
+const UNIFORM_OBSTACLES_BYTES: u64 =
+    (UNIFORM_OBSTACLES_MAX * std::mem::size_of::<FieldObstacle>()) as u64;
 
 /// The shader source: the colormap helpers, then the heat map.
 pub fn shader_source() -> String {
@@ -142,6 +145,7 @@ impl HeatmapRenderer {
                 entry(3, storage),
                 entry(4, wgpu::BufferBindingType::Uniform),
                 entry(5, wgpu::BufferBindingType::Uniform),
+                entry(6, storage),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -159,6 +163,7 @@ impl HeatmapRenderer {
         let boids = GrowingBuffer::new(device, "heatmap/boids", storage_usage);
         let obstacles = GrowingBuffer::new(device, "heatmap/obstacles", storage_usage);
         let tables = GrowingBuffer::new(device, "heatmap/tables", storage_usage);
+        let walls = GrowingBuffer::new(device, "heatmap/walls", storage_usage);
         let uniform_copy = |label, size| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
@@ -173,7 +178,7 @@ impl HeatmapRenderer {
             device,
             &layout,
             [&uniforms, &uniform_boids, &uniform_obstacles],
-            [&boids, &obstacles, &tables],
+            [&boids, &obstacles, &tables, &walls],
         );
         Self {
             format,
@@ -187,6 +192,7 @@ impl HeatmapRenderer {
             boids,
             obstacles,
             tables,
+            walls,
             uniform_boids,
             uniform_obstacles,
             bind_group,
@@ -269,7 +275,7 @@ impl HeatmapRenderer {
         device: &wgpu::Device,
         layout: &wgpu::BindGroupLayout,
         [uniforms, uniform_boids, uniform_obstacles]: [&wgpu::Buffer; 3],
-        storage: [&GrowingBuffer; 3],
+        storage: [&GrowingBuffer; 4],
     ) -> wgpu::BindGroup {
         let mut entries = vec![
             wgpu::BindGroupEntry {
@@ -285,9 +291,10 @@ impl HeatmapRenderer {
                 resource: uniform_obstacles.as_entire_binding(),
             },
         ];
-        for (index, buffer) in storage.iter().enumerate() {
+        // Bindings 1, 2, 3 and 6: the boids, obstacles, tables and walls.
+        for (binding, buffer) in [1, 2, 3, 6].into_iter().zip(storage) {
             entries.push(wgpu::BindGroupEntry {
-                binding: index as u32 + 1,
+                binding,
                 resource: buffer.buffer().as_entire_binding(),
             });
         }
@@ -337,27 +344,17 @@ impl HeatmapRenderer {
         grown |= self
             .tables
             .write(device, queue, bytemuck::cast_slice(&frame.gain_tables));
+        grown |= self
+            .walls
+            .write(device, queue, bytemuck::cast_slice(&frame.field_walls));
         if frame.field_key.is_some_and(|key| key.uniform_scene) {
-            let mut boids: Vec<[f32; 4]> = Vec::with_capacity(2 * frame.field_boids.len());
-            for boid in &frame.field_boids {
-                boids.push([
-                    boid.position[0],
-                    boid.position[1],
-                    boid.target[0],
-                    boid.target[1],
-                ]);
-                boids.push([boid.alpha, boid.beta, boid.speed_terms, boid.alpha_wall]);
+            if !frame.field_boids.is_empty() {
+                let boids = bytemuck::cast_slice(&frame.field_boids);
+                queue.write_buffer(&self.uniform_boids, 0, boids);
             }
-            let obstacles: Vec<[f32; 4]> = frame
-                .field_obstacles
-                .iter()
-                .map(|obstacle| [obstacle.center[0], obstacle.center[1], obstacle.ring2, 0.0])
-                .collect();
-            if !boids.is_empty() {
-                queue.write_buffer(&self.uniform_boids, 0, bytemuck::cast_slice(&boids));
-            }
-            if !obstacles.is_empty() {
-                queue.write_buffer(&self.uniform_obstacles, 0, bytemuck::cast_slice(&obstacles));
+            if !frame.field_obstacles.is_empty() {
+                let obstacles = bytemuck::cast_slice(&frame.field_obstacles);
+                queue.write_buffer(&self.uniform_obstacles, 0, obstacles);
             }
         }
         if grown {
@@ -365,7 +362,7 @@ impl HeatmapRenderer {
                 device,
                 &self.layout,
                 [&self.uniforms, &self.uniform_boids, &self.uniform_obstacles],
-                [&self.boids, &self.obstacles, &self.tables],
+                [&self.boids, &self.obstacles, &self.tables, &self.walls],
             );
         }
     }

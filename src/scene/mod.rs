@@ -43,7 +43,7 @@ use crate::render::camera::{Camera, ScreenRect};
 use crate::render::colormap::linear_rgba;
 use crate::render::gpu_data::{
     AttractionCode, FieldBoid, FieldObstacle, FieldParams, FieldPipelineKey, FieldShader,
-    ShapeGlobals, ShapeInstance, UNIFORM_BOIDS_MAX, UNIFORM_OBSTACLES_MAX,
+    FieldWall, ShapeGlobals, ShapeInstance, UNIFORM_BOIDS_MAX, UNIFORM_OBSTACLES_MAX,
 };
 use crate::render::text::{Align, TextRun};
 use crate::runner::{BoidSnapshot, SimSnapshot};
@@ -165,7 +165,6 @@ fn field_data(
         row.iter().all(|a| *a == row[0])
     });
     let factorised_gains = alpha_uniform_rows && beta_uniform_rows && alpha_wall_uniform_rows;
-    let walls_at = if factorised_gains { 0 } else { n * m + n * n };
     let shader = match view.field {
         FieldMode::Off => None,
         FieldMode::Boid(i) => Some((FieldShader::Boid, i.min(n.saturating_sub(1)) as u32)),
@@ -178,7 +177,6 @@ fn field_data(
             boid_count: n as u32,
             obstacle_count: m as u32,
             wall_count: wall_count as u32,
-            walls_at: walls_at as u32,
             attraction: match model.attraction {
                 Attraction::Log => AttractionCode::Log,
                 Attraction::Quadratic => AttractionCode::Quadratic,
@@ -227,8 +225,20 @@ fn field_data(
             padding: 0.0,
         });
     }
-    // The tables only when some row is not uniform (the shader reads the per-boid gains otherwise).
-    // Then the walls: (a_x, a_y, b_x, b_y, (h + r_v)²) each, and their gains unless factorised.
+    for (wall, ring) in model
+        .walls_at(snapshot.sim_time_secs)
+        .iter()
+        .zip(&model.wall_rings)
+    {
+        frame.field_walls.push(FieldWall {
+            a: [wall[0] as f32, wall[1] as f32],
+            b: [wall[2] as f32, wall[3] as f32],
+            ring2: (ring * ring) as f32,
+            padding: 0.0,
+        });
+    }
+    // The tables only when some row is not uniform (the shader reads the
+    // per-boid gains otherwise): α, then β, then α_wall.
     if factorised_gains {
         frame.gain_tables.clear();
     } else {
@@ -236,14 +246,6 @@ fn field_data(
         frame
             .gain_tables
             .extend((0..n * n).map(|index| model.beta.get(n, index / n, index % n) as f32));
-    }
-    let walls_now = model.walls_at(snapshot.sim_time_secs);
-    for (wall, ring) in walls_now.iter().zip(&model.wall_rings) {
-        frame
-            .gain_tables
-            .extend([wall[0], wall[1], wall[2], wall[3], ring * ring].map(|v| v as f32));
-    }
-    if !factorised_gains {
         frame
             .gain_tables
             .extend(model.alpha_wall.iter().map(|&a| a as f32));

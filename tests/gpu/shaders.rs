@@ -7,7 +7,7 @@ use std::mem::{offset_of, size_of};
 
 use flockfield::render::gpu_data::{
     AttractionCode, FieldBoid, FieldObstacle, FieldParams, FieldPipelineKey, FieldShader,
-    SHAPE_INSTANCE_ATTRIBUTES, ShapeGlobals, ShapeInstance, ShapeKind, Space,
+    FieldWall, SHAPE_INSTANCE_ATTRIBUTES, ShapeGlobals, ShapeInstance, ShapeKind, Space,
 };
 use flockfield::render::{heatmap, instances};
 
@@ -124,6 +124,17 @@ fn gpu_structs_match_their_wgsl_layouts() {
             ("center", offset_of!(FieldObstacle, center)),
             ("ring2", offset_of!(FieldObstacle, ring2)),
             ("padding", offset_of!(FieldObstacle, padding)),
+        ],
+    );
+    check(
+        &heatmap,
+        "FieldWall",
+        size_of::<FieldWall>(),
+        &[
+            ("a", offset_of!(FieldWall, a)),
+            ("b", offset_of!(FieldWall, b)),
+            ("ring2", offset_of!(FieldWall, ring2)),
+            ("padding", offset_of!(FieldWall, padding)),
         ],
     );
     check(
@@ -268,7 +279,6 @@ fn heatmap_constants_and_overrides_match_the_rust_side() {
         boid_count: 10,
         obstacle_count: 2,
         wall_count: 1,
-        walls_at: 0,
         attraction: AttractionCode::Log,
         contours: true,
         factorised_gains: true,
