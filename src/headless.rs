@@ -336,7 +336,7 @@ impl HeadlessScene {
     /// the frames draw it until the next call or advance.
     pub fn predict(&mut self) -> &crate::runner::Prediction {
         let prediction = std::sync::Arc::new(self.runner.predict_now());
-        self.snapshot.prediction = Some(prediction.clone());
+        self.snapshot.status.prediction = Some(prediction.clone());
         self.prediction.insert(prediction)
     }
 
@@ -357,7 +357,7 @@ impl HeadlessScene {
 
     /// Simulated time of the newest state.
     pub fn time_secs(&self) -> f64 {
-        self.snapshot.sim_time_secs
+        self.snapshot.frame.sim_time_secs
     }
 
     /// The newest snapshot.

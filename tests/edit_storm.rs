@@ -126,7 +126,7 @@ fn a_storm_of_live_edits_leaves_a_valid_simulation_and_reports_every_refusal_onc
             // An obstacle dropped on the leader (outside the domain of L, or not).
             4 => {
                 let snapshot = handle.latest().clone();
-                let leader = snapshot.boids[0].state;
+                let leader = snapshot.frame.boids[0].state;
                 let mut params = base.clone();
                 params
                     .obstacles
@@ -195,10 +195,11 @@ fn a_storm_of_live_edits_leaves_a_valid_simulation_and_reports_every_refusal_onc
     assert_eq!(handle.crashed(), None);
 
     // A valid, running simulation.
-    assert!(snapshot.sim_time_secs > 0.0, "the run did not go on");
-    assert!(snapshot.lyapunov.is_finite());
-    let model = snapshot.model.clone().unwrap();
+    assert!(snapshot.frame.sim_time_secs > 0.0, "the run did not go on");
+    assert!(snapshot.frame.lyapunov.is_finite());
+    let model = snapshot.values.model.clone().unwrap();
     let state: Vec<f64> = snapshot
+        .frame
         .boids
         .iter()
         .flat_map(|b| {
@@ -210,11 +211,12 @@ fn a_storm_of_live_edits_leaves_a_valid_simulation_and_reports_every_refusal_onc
                 b.state.omega,
             ]
         })
-        .chain(snapshot.extra_state.iter().copied())
+        .chain(snapshot.frame.extra_state.iter().copied())
         .collect();
     model.check_domain(&state).unwrap();
     assert!(
         snapshot
+            .frame
             .boids
             .iter()
             .all(|b| b.sigma.is_finite() && b.eta.is_finite())

@@ -30,7 +30,7 @@ pub const WALL_END_PICK: f64 = 0.6;
 
 /// Whether the leader's target disk (at least 1 unit around) is under `world`.
 pub fn target_under(world: Vec2, snapshot: &SimSnapshot) -> bool {
-    snapshot.model.as_deref().is_some_and(|model| {
+    snapshot.values.model.as_deref().is_some_and(|model| {
         let (wx, wy) = (f64::from(world.x), f64::from(world.y));
         (wx - model.target[0]).hypot(wy - model.target[1]) <= model.target_radius.max(1.0)
     })
@@ -38,20 +38,21 @@ pub fn target_under(world: Vec2, snapshot: &SimSnapshot) -> bool {
 
 /// The thing under `world` in `snapshot`, boids first.
 pub fn pick(world: Vec2, snapshot: &SimSnapshot) -> Pick {
-    let Some(model) = snapshot.model.as_deref() else {
+    let Some(model) = snapshot.values.model.as_deref() else {
         return Pick::Empty;
     };
     // Compared in f64, the simulation's precision (f32 → f64 is exact).
     let (wx, wy) = (f64::from(world.x), f64::from(world.y));
     let near = |x: f64, y: f64, radius: f64| (wx - x).hypot(wy - y) <= radius;
     if let Some(index) = snapshot
+        .frame
         .boids
         .iter()
         .position(|b| near(b.state.x, b.state.y, model.protective_radius))
     {
         Pick::Boid(index)
     } else if let Some(k) = model
-        .obstacles_at(snapshot.sim_time_secs)
+        .obstacles_at(snapshot.frame.sim_time_secs)
         .iter()
         .position(|o| near(o[0], o[1], o[2]))
     {
@@ -256,11 +257,14 @@ impl SceneDrag {
 /// Where `drag`'s object is in `snapshot`: an obstacle's centre where it is
 /// now, a wall's end, the leader's target.
 fn origin_of(drag: Drag, snapshot: &SimSnapshot) -> Option<[f64; 2]> {
-    let params = snapshot.params.as_deref()?;
+    let params = snapshot.values.params.as_deref()?;
     match drag {
         Drag::Obstacle(k) => {
-            let model = snapshot.model.as_deref()?;
-            let o = model.obstacles_at(snapshot.sim_time_secs).get(k).copied()?;
+            let model = snapshot.values.model.as_deref()?;
+            let o = model
+                .obstacles_at(snapshot.frame.sim_time_secs)
+                .get(k)
+                .copied()?;
             let start = params.obstacles.get(k)?;
             // A fixed disk's centre is its start, exactly.
             Some(if model.obstacle_motion.get(k) == Some(&Motion::Fixed) {
@@ -370,7 +374,7 @@ mod tests {
             assert_eq!(value, round_to(value, 0.01), "{moved:?}");
         }
         edited
-            .validate(snapshot.boids.len())
+            .validate(snapshot.frame.boids.len())
             .unwrap()
             .check_domain(&scenario.initial_state)
             .expect("still inside the domain");
@@ -389,7 +393,7 @@ mod tests {
         let mut runner = SimRunner::new(scenario).unwrap();
         runner.advance(12.0, None).unwrap();
         let snapshot = runner.snapshot();
-        let params = snapshot.params.as_deref().unwrap().clone();
+        let params = snapshot.values.params.as_deref().unwrap().clone();
         let state = crate::scene::state_of(&snapshot);
         let mut drag = SceneDrag::default();
         let press = [611.0, 203.0];
@@ -497,7 +501,7 @@ mod tests {
         let mut runner = SimRunner::new(scenario.clone()).unwrap();
         runner.advance(300.0, None).unwrap();
         let snapshot = runner.snapshot();
-        let leader = snapshot.boids[0].state;
+        let leader = snapshot.frame.boids[0].state;
         let world = Vec2::new(leader.x as f32, leader.y as f32);
         assert_eq!(
             pick(world, &snapshot),
@@ -512,6 +516,7 @@ mod tests {
         );
         drag_by(&mut drag, [-5.0, 6.0]);
         let state: Vec<f64> = snapshot
+            .frame
             .boids
             .iter()
             .flat_map(|b| b.state.to_array())

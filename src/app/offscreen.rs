@@ -69,7 +69,9 @@ impl OffscreenApp {
     /// Draws the newest state with the panel and reads it back (RGBA8, sRGB);
     /// as in the window, the prediction from that state shows (unless it is off).
     pub fn render(&mut self, gpu: &GpuContext) -> Result<Vec<u8>, HeadlessError> {
-        if self.scene.snapshot().prediction_settings.enabled && self.scene.prediction().is_none() {
+        if self.scene.snapshot().status.prediction_settings.enabled
+            && self.scene.prediction().is_none()
+        {
             self.scene.predict();
         }
         self.scene.set_pinned(self.state.pinned.clone());

@@ -37,27 +37,29 @@ impl Recording {
     pub fn start(snapshot: &SimSnapshot, scene: &SceneConfig, path: &Path) -> Result<Self, String> {
         video_kind(path)?;
         let params: &SimParams = snapshot
+            .values
             .params
             .as_deref()
             .ok_or("the simulation has not reported its values yet: try again")?;
-        let boids: Vec<BoidState> = snapshot.boids.iter().map(|boid| boid.state).collect();
+        let boids: Vec<BoidState> = snapshot.frame.boids.iter().map(|boid| boid.state).collect();
         Ok(Self {
             path: path.to_path_buf(),
-            start_secs: snapshot.sim_time_secs,
+            start_secs: snapshot.frame.sim_time_secs,
             scenario: Scenario {
                 scene: SceneConfig {
                     name: format!("{} (recorded)", scene.name),
                     description: format!(
                         "the state of {} at t = {:.3} s with the values then in force",
-                        scene.name, snapshot.sim_time_secs
+                        scene.name, snapshot.frame.sim_time_secs
                     ),
                     boids,
                 },
                 params: params.clone(),
                 events: snapshot
+                    .values
                     .schedule
                     .as_ref()
-                    .map(|schedule| schedule.specs_after(snapshot.sim_time_secs))
+                    .map(|schedule| schedule.specs_after(snapshot.frame.sim_time_secs))
                     .unwrap_or_default(),
             },
         })

@@ -334,7 +334,9 @@ impl WindowState {
     fn key(&mut self, command: KeyCommand) {
         match command {
             KeyCommand::PlayPause => {
-                self.send(SimCommand::Pause(self.snapshot.mode == RunMode::Running));
+                self.send(SimCommand::Pause(
+                    self.snapshot.status.mode == RunMode::Running,
+                ));
             }
             KeyCommand::Step => self.send(SimCommand::StepOnce),
             KeyCommand::Reset => self.send(SimCommand::Reset),
@@ -368,7 +370,7 @@ impl WindowState {
         self.count_frame();
         self.poll_jobs();
         self.poll_dialogs();
-        if self.snapshot.mode == RunMode::Running || self.drag.current().is_some() {
+        if self.snapshot.status.mode == RunMode::Running || self.drag.current().is_some() {
             self.window.request_redraw();
         }
     }
@@ -379,12 +381,12 @@ impl WindowState {
         for event in self.sim.drain_events(EVENT_BUDGET) {
             self.ui.event(&event);
         }
-        let generation = self.snapshot.generation;
+        let generation = self.snapshot.frame.generation;
         self.snapshot = self.sim.latest().clone();
-        if self.snapshot.prediction_settings.enabled {
-            self.snapshot.prediction = self.sim.prediction();
+        if self.snapshot.status.prediction_settings.enabled {
+            self.snapshot.status.prediction = self.sim.prediction();
         }
-        if self.snapshot.generation != generation {
+        if self.snapshot.frame.generation != generation {
             self.fit_pending = true;
         }
         self.ui.sync(&self.snapshot);
@@ -497,7 +499,7 @@ impl WindowState {
                 load(&stats.started),
                 load(&stats.finished),
                 load(&stats.cancelled),
-                self.snapshot.sim_time_secs
+                self.snapshot.frame.sim_time_secs
             );
         }
     }
@@ -534,7 +536,7 @@ impl WindowState {
             &self.camera.camera,
             &self.trails,
             scene::PathOverlay {
-                prediction: self.snapshot.prediction.as_deref(),
+                prediction: self.snapshot.status.prediction.as_deref(),
                 pinned: self.ui.pinned.as_deref(),
             },
             size,
@@ -546,7 +548,7 @@ impl WindowState {
 
     /// Fits the camera to the flock as it is, its targets and the obstacles, in the visible scene.
     fn fit_camera(&mut self) {
-        if let Some(model) = self.snapshot.model.as_deref() {
+        if let Some(model) = self.snapshot.values.model.as_deref() {
             let state = scene::state_of(&self.snapshot);
             self.camera.fit_to(scene::fit_camera_in(
                 model,
@@ -626,7 +628,12 @@ impl WindowState {
                         ),
                         ..self.ui.view.clone()
                     };
-                    match recording.finish(&view, size, self.snapshot.sim_time_secs, Some(camera)) {
+                    match recording.finish(
+                        &view,
+                        size,
+                        self.snapshot.frame.sim_time_secs,
+                        Some(camera),
+                    ) {
                         Ok(job) => {
                             self.ui.message(format!("{} …", job.what()), Level::Info);
                             self.jobs.push(job);
@@ -693,7 +700,7 @@ impl WindowState {
     /// Starts a sweep from the scenario's start with the values in force, on
     /// every core but one (the window and the simulation keep theirs).
     fn start_sweep(&mut self, request: &crate::ui::sweep_ui::SweepRequest) {
-        let Some(params) = self.snapshot.params.as_deref() else {
+        let Some(params) = self.snapshot.values.params.as_deref() else {
             return;
         };
         let scenario = Scenario {
@@ -764,6 +771,7 @@ impl WindowState {
     /// The scenario's scheduled events, as its file wrote them.
     fn scenario_events(&self) -> Vec<crate::sim::EventSpec> {
         self.snapshot
+            .values
             .schedule
             .as_ref()
             .map(|schedule| schedule.specs_after(0.0))
@@ -791,7 +799,7 @@ impl WindowState {
     /// The scenario as the panel has it now: the scene, the values in force
     /// and the events (what Save writes and a report runs).
     fn current_scenario(&self, path: &std::path::Path) -> Result<Scenario, String> {
-        let Some(params) = self.snapshot.params.as_deref() else {
+        let Some(params) = self.snapshot.values.params.as_deref() else {
             return Err(format!(
                 "the simulation has not reported its parameters yet; try {} again",
                 path.display()

@@ -480,7 +480,7 @@ mod tests {
             .collect();
 
         let snapshot = scene.snapshot();
-        let model = snapshot.model.as_deref().unwrap();
+        let model = snapshot.values.model.as_deref().unwrap();
         let state = crate::scene::state_of(snapshot);
         let [sx, sy] = frame.field_params.world_from_ndc_scale.map(f64::from);
         let [ox, oy] = frame.field_params.world_from_ndc_offset.map(f64::from);
@@ -488,14 +488,14 @@ mod tests {
         let ring_distance = |p: [f64; 2]| {
             let mut nearest = f64::INFINITY;
             for (o, ring) in model
-                .obstacles_at(snapshot.sim_time_secs)
+                .obstacles_at(snapshot.frame.sim_time_secs)
                 .iter()
                 .zip(&model.obstacle_rings)
             {
                 nearest = nearest.min(((p[0] - o[0]).hypot(p[1] - o[1]) - ring).abs());
             }
             for (wall, ring) in model
-                .walls_at(snapshot.sim_time_secs)
+                .walls_at(snapshot.frame.sim_time_secs)
                 .iter()
                 .zip(&model.wall_rings)
             {

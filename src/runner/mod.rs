@@ -34,7 +34,9 @@ use crossbeam_channel::{Receiver, RecvTimeoutError, Sender, TrySendError};
 pub use command::{SPEED_RANGE, SPEED_SLIDER_RANGE, SimCommand};
 pub use history::{EventKind, History, Keyframe, Timeline};
 pub use predict::{Prediction, PredictionRequest, Predictor};
-pub use snapshot::{BoidSnapshot, Clearance, RunMode, SimSnapshot};
+pub use snapshot::{
+    BoidSnapshot, Clearance, RunMode, RunStatus, SimFrame, SimSnapshot, ValuesInForce,
+};
 
 use crate::sim::{DomainViolation, Flock, SimParams, ValidScenario};
 use history::EventKind as HistoryEventKind;
@@ -686,49 +688,55 @@ impl SimRunner {
             })
             .collect();
         SimSnapshot {
-            sequence: self.sequence,
-            generation: self.generation,
-            step_index: self.step_index,
-            sim_time_secs: flock.time_secs(),
-            last_step_secs: flock.last_step_secs(),
-            mode: self.mode,
-            speed: self.speed,
-            steps_per_sec: self.steps_per_sec,
-            lyapunov: flock.lyapunov(),
-            lyapunov_rate: flock.lyapunov_rate_parts(),
-            boids,
-            model: Some(self.model.clone()),
-            params: Some(self.params.clone()),
-            schedule: Some(self.scenario.schedule.clone()),
-            extra_state: flock
-                .state()
-                .get(crate::sim::state::BOID_DIM * flock.model().boid_count..)
-                .unwrap_or_default()
-                .to_vec(),
-            scenario_params: Some(self.scenario_params.clone()),
-            clearance: {
-                let (obstacle, boid) = flock.clearances();
-                Clearance {
-                    obstacle,
-                    wall: flock.wall_clearance(),
-                    boid,
-                }
+            frame: SimFrame {
+                sequence: self.sequence,
+                generation: self.generation,
+                step_index: self.step_index,
+                sim_time_secs: flock.time_secs(),
+                last_step_secs: flock.last_step_secs(),
+                lyapunov: flock.lyapunov(),
+                lyapunov_rate: flock.lyapunov_rate_parts(),
+                boids,
+                extra_state: flock
+                    .state()
+                    .get(crate::sim::state::BOID_DIM * flock.model().boid_count..)
+                    .unwrap_or_default()
+                    .to_vec(),
+                clearance: {
+                    let (obstacle, boid) = flock.clearances();
+                    Clearance {
+                        obstacle,
+                        wall: flock.wall_clearance(),
+                        boid,
+                    }
+                },
+                metrics: Some(flock.metrics().clone()),
             },
-            scenario_name: self.scenario.scenario.scene.name.clone(),
-            metrics: Some(flock.metrics().clone()),
-            error: self.error.clone(),
-            timeline: Some(timeline),
-            head_secs: self
-                .head
-                .as_ref()
-                .map_or(flock.time_secs(), Keyframe::time_secs),
-            scrubbed: self.head.is_some(),
-            branch: self.branch,
-            branch_time_secs: self.branch_time_secs,
-            prediction: None,
-            prediction_settings: self.prediction,
-            pacing: self.pacing,
-            paced: self.paced(),
+            values: Arc::new(ValuesInForce {
+                model: Some(self.model.clone()),
+                params: Some(self.params.clone()),
+                schedule: Some(self.scenario.schedule.clone()),
+                scenario_params: Some(self.scenario_params.clone()),
+                scenario_name: self.scenario.scenario.scene.name.clone(),
+            }),
+            status: RunStatus {
+                mode: self.mode,
+                speed: self.speed,
+                steps_per_sec: self.steps_per_sec,
+                error: self.error.clone(),
+                timeline: Some(timeline),
+                head_secs: self
+                    .head
+                    .as_ref()
+                    .map_or(flock.time_secs(), Keyframe::time_secs),
+                scrubbed: self.head.is_some(),
+                branch: self.branch,
+                branch_time_secs: self.branch_time_secs,
+                prediction: None,
+                prediction_settings: self.prediction,
+                pacing: self.pacing,
+                paced: self.paced(),
+            },
         }
     }
 }

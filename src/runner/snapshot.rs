@@ -49,9 +49,22 @@ impl Default for Clearance {
     }
 }
 
-/// The newest state of the simulation.
+/// The newest state of the simulation, in three parts: the state shown
+/// ([`SimFrame`]), the values in force ([`ValuesInForce`], behind an `Arc`:
+/// copies of a snapshot share them) and how the run is going ([`RunStatus`]).
 #[derive(Clone, Debug, Default)]
 pub struct SimSnapshot {
+    /// The state shown.
+    pub frame: SimFrame,
+    /// The model and parameters in force.
+    pub values: Arc<ValuesInForce>,
+    /// Playback, recording and prediction.
+    pub status: RunStatus,
+}
+
+/// The state shown: its time, the boids, L and what was measured there.
+#[derive(Clone, Debug, Default)]
+pub struct SimFrame {
     /// Strictly increasing with every publish.
     pub sequence: u64,
     /// Increases with every reset or load.
@@ -62,34 +75,44 @@ pub struct SimSnapshot {
     pub sim_time_secs: f64,
     /// The last accepted integrator step (s; 0 before the first).
     pub last_step_secs: f64,
-    /// Running or paused.
-    pub mode: RunMode,
-    /// Sim-seconds per wall-second.
-    pub speed: f64,
-    /// Accepted steps per wall-second over the last second (0 in lockstep).
-    pub steps_per_sec: f64,
     /// L at the current state.
     pub lyapunov: f64,
     /// dL/dt now, as (the controls' dissipation ≤ 0, ∂L/∂t of the moving obstacles).
     pub lyapunov_rate: (f64, f64),
     /// The boids, leader first.
     pub boids: Vec<BoidSnapshot>,
+    /// The state's entries after the boids' (ψ, the clock τ), if the model has them.
+    pub extra_state: Vec<f64>,
+    /// The smallest clearances now (the metrics hold the minima since reset).
+    pub clearance: Clearance,
+    /// Running metrics since the last reset.
+    pub metrics: Option<Metrics>,
+}
+
+/// The values in force and where they came from.
+#[derive(Clone, Debug, Default)]
+pub struct ValuesInForce {
     /// The dense model in force (obstacles, gains, r_v …).
     pub model: Option<Arc<Model>>,
     /// The live parameters in force.
     pub params: Option<Arc<SimParams>>,
-    /// The state's entries after the boids' (ψ, the clock τ), if the model has them.
-    pub extra_state: Vec<f64>,
     /// The scenario's scheduled events (`[[events]]`), all of them.
     pub schedule: Option<Arc<crate::sim::Schedule>>,
     /// The parameters the scenario was loaded with (what "reset values" goes back to).
     pub scenario_params: Option<Arc<SimParams>>,
-    /// The smallest clearances now (the metrics hold the minima since reset).
-    pub clearance: Clearance,
     /// Name of the scenario.
     pub scenario_name: String,
-    /// Running metrics since the last reset.
-    pub metrics: Option<Metrics>,
+}
+
+/// How the run is going: playback, the recorded run, the prediction.
+#[derive(Clone, Debug, Default)]
+pub struct RunStatus {
+    /// Running or paused.
+    pub mode: RunMode,
+    /// Sim-seconds per wall-second.
+    pub speed: f64,
+    /// Accepted steps per wall-second over the last second (0 in lockstep).
+    pub steps_per_sec: f64,
     /// The error that stopped the simulation, if it is stopped by one.
     pub error: Option<String>,
     /// The recorded run (rebuilt only when it changes).
@@ -115,6 +138,6 @@ pub struct SimSnapshot {
 impl SimSnapshot {
     /// The leading boid (0-based; 0 before the first snapshot with a model).
     pub fn leader(&self) -> usize {
-        self.model.as_ref().map_or(0, |model| model.leader)
+        self.values.model.as_ref().map_or(0, |model| model.leader)
     }
 }

@@ -34,13 +34,14 @@ impl RangeFollower {
         aspect: f32,
     ) -> [f32; 2] {
         let model = snapshot
+            .values
             .model
             .as_ref()
             .map_or(0, |model| std::sync::Arc::as_ptr(model) as usize);
-        let key = (mode, snapshot.generation, model);
+        let key = (mode, snapshot.frame.generation, model);
         if self.key != Some(key) {
             let reset = self.key.is_none_or(|(old_mode, generation, _)| {
-                old_mode != mode || generation != snapshot.generation
+                old_mode != mode || generation != snapshot.frame.generation
             });
             self.key = Some(key);
             self.target = auto_field_range(snapshot, mode, camera, aspect);
@@ -75,7 +76,7 @@ pub fn auto_field_range(
     camera: &Camera,
     aspect: f32,
 ) -> [f32; 2] {
-    let Some(model) = snapshot.model.as_deref() else {
+    let Some(model) = snapshot.values.model.as_deref() else {
         return [-1.0, 4.0];
     };
     let state = state_of(snapshot);

@@ -10,18 +10,19 @@ use crate::sim::state::BOID_DIM;
 
 /// Where boid `index` (0-based) of a snapshot is, in render coordinates.
 pub fn boid_position(snapshot: &SimSnapshot, index: usize) -> Option<Vec2> {
-    let boid = snapshot.boids.get(index)?;
+    let boid = snapshot.frame.boids.get(index)?;
     Some(Vec2::new(boid.state.x as f32, boid.state.y as f32)).filter(|p| p.is_finite())
 }
 
 /// The state vector of a snapshot: its boids, then ψ and the clock where the model has them.
 pub fn state_of(snapshot: &SimSnapshot) -> Vec<f64> {
     let mut state: Vec<f64> = snapshot
+        .frame
         .boids
         .iter()
         .flat_map(|boid| boid.state.to_array())
         .collect();
-    state.extend_from_slice(&snapshot.extra_state);
+    state.extend_from_slice(&snapshot.frame.extra_state);
     state
 }
 

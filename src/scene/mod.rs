@@ -76,7 +76,7 @@ pub fn extract(
         background: view.style.background(),
         ..FrameData::default()
     };
-    let Some(model) = snapshot.model.as_deref() else {
+    let Some(model) = snapshot.values.model.as_deref() else {
         return frame;
     };
     let range = field_data(
@@ -93,7 +93,7 @@ pub fn extract(
         snapshot,
         model,
         view,
-        n: snapshot.boids.len().min(model.boid_count),
+        n: snapshot.frame.boids.len().min(model.boid_count),
         pixel_in_world,
         line: 1.5 * pixel_in_world,
         palette: Palette::of(view.style),
@@ -144,7 +144,7 @@ fn field_data(
     field_log10_range: [f32; 2],
 ) -> [f32; 2] {
     let (world_scale, world_offset) = camera.world_from_ndc(size.x / size.y);
-    let n = snapshot.boids.len().min(model.boid_count);
+    let n = snapshot.frame.boids.len().min(model.boid_count);
     let m = model.obstacle_count();
     let alpha_uniform_rows = (0..n).all(|i| {
         let row = &model.alpha[i * m..(i + 1) * m];
@@ -202,7 +202,7 @@ fn field_data(
     };
     let u1 = 0.5 * model.v_max * model.v_max;
     let u2 = 0.5 * model.omega_max * model.omega_max;
-    for (i, boid) in snapshot.boids.iter().take(n).enumerate() {
+    for (i, boid) in snapshot.frame.boids.iter().take(n).enumerate() {
         let [gamma1, gamma2] = model.gamma.get(i).copied().unwrap_or([0.0, 0.0]);
         frame.field_boids.push(FieldBoid {
             position: [boid.state.x as f32, boid.state.y as f32],
@@ -215,7 +215,7 @@ fn field_data(
     }
     // Moving obstacles where they are at the snapshot's time.
     for (obstacle, ring) in model
-        .obstacles_at(snapshot.sim_time_secs)
+        .obstacles_at(snapshot.frame.sim_time_secs)
         .iter()
         .zip(&model.obstacle_rings)
     {
@@ -226,7 +226,7 @@ fn field_data(
         });
     }
     for (wall, ring) in model
-        .walls_at(snapshot.sim_time_secs)
+        .walls_at(snapshot.frame.sim_time_secs)
         .iter()
         .zip(&model.wall_rings)
     {
@@ -292,14 +292,14 @@ impl Drawn<'_> {
 
     /// The boids drawn with their indices.
     fn boids(&self) -> impl Iterator<Item = (usize, &BoidSnapshot)> {
-        self.snapshot.boids.iter().take(self.n).enumerate()
+        self.snapshot.frame.boids.iter().take(self.n).enumerate()
     }
 
     /// Disks and walls where they are now, with their outlines and avoidance
     /// rings, after the moving ones' paths.
     fn obstacles(&self, shapes: &mut Vec<ShapeInstance>) {
         let (model, palette, line) = (self.model, &self.palette, self.line);
-        let now = self.snapshot.sim_time_secs;
+        let now = self.snapshot.frame.sim_time_secs;
         moving_obstacle_paths(shapes, model, now, line, palette);
         for (obstacle, ring_radius) in model.obstacles_at(now).iter().zip(&model.obstacle_rings) {
             let center = v2(obstacle[0], obstacle[1]);
@@ -409,7 +409,7 @@ impl Drawn<'_> {
             markers(shapes, pinned, pinned.start_secs, pixel, 0.45);
         }
         if let Some(prediction) = overlay.prediction {
-            let now = self.snapshot.sim_time_secs;
+            let now = self.snapshot.frame.sim_time_secs;
             let color = |i: usize, age: f32| linear_rgba(self.color_of(i), 0.75 - 0.6 * age);
             predicted_paths(shapes, prediction, now, pixel, &color);
             markers(shapes, prediction, now, pixel, 1.0);
@@ -500,7 +500,7 @@ impl Drawn<'_> {
     /// The simulated time at the top left.
     fn timestamp(&self, texts: &mut Vec<TextRun>, size: Vec2) {
         let px = text_pixels(size.y);
-        let time = self.snapshot.sim_time_secs + self.view.timestamp_offset_secs;
+        let time = self.snapshot.frame.sim_time_secs + self.view.timestamp_offset_secs;
         texts.push(TextRun {
             text: format!("t = {time:.1} s"),
             px,

@@ -36,16 +36,18 @@ impl Trails {
     /// keeping what lies ahead of a scrubbed state; splitting it off as the
     /// abandoned future when the run branches).
     pub fn record(&mut self, snapshot: &SimSnapshot) {
-        if snapshot.generation != self.generation || self.points.len() != snapshot.boids.len() {
-            self.generation = snapshot.generation;
-            self.branch = snapshot.branch;
-            self.points = vec![VecDeque::with_capacity(self.capacity); snapshot.boids.len()];
+        if snapshot.frame.generation != self.generation
+            || self.points.len() != snapshot.frame.boids.len()
+        {
+            self.generation = snapshot.frame.generation;
+            self.branch = snapshot.status.branch;
+            self.points = vec![VecDeque::with_capacity(self.capacity); snapshot.frame.boids.len()];
             self.abandoned.clear();
         }
-        let t = snapshot.sim_time_secs;
-        if snapshot.branch != self.branch {
-            self.branch = snapshot.branch;
-            let cut = snapshot.branch_time_secs;
+        let t = snapshot.frame.sim_time_secs;
+        if snapshot.status.branch != self.branch {
+            self.branch = snapshot.status.branch;
+            let cut = snapshot.status.branch_time_secs;
             self.abandoned = self
                 .points
                 .iter_mut()
@@ -56,7 +58,7 @@ impl Trails {
                 .collect();
         }
         self.until_secs = t;
-        for (trail, boid) in self.points.iter_mut().zip(&snapshot.boids) {
+        for (trail, boid) in self.points.iter_mut().zip(&snapshot.frame.boids) {
             let point = Vec2::new(boid.state.x as f32, boid.state.y as f32);
             if !point.is_finite() {
                 continue;

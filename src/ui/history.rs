@@ -205,18 +205,20 @@ impl History {
 
     /// Records a snapshot (starting over after a reset or a load).
     pub fn record(&mut self, snapshot: &SimSnapshot) {
-        if snapshot.generation != self.generation || snapshot.boids.len() != self.boids.len() {
+        if snapshot.frame.generation != self.generation
+            || snapshot.frame.boids.len() != self.boids.len()
+        {
             *self = Self {
-                generation: snapshot.generation,
-                branch: snapshot.branch,
-                boids: vec![BoidSeries::default(); snapshot.boids.len()],
+                generation: snapshot.frame.generation,
+                branch: snapshot.status.branch,
+                boids: vec![BoidSeries::default(); snapshot.frame.boids.len()],
                 ..Self::default()
             };
         }
-        let t = snapshot.sim_time_secs;
-        if snapshot.branch != self.branch {
-            self.branch = snapshot.branch;
-            let cut = snapshot.branch_time_secs;
+        let t = snapshot.frame.sim_time_secs;
+        if snapshot.status.branch != self.branch {
+            self.branch = snapshot.status.branch;
+            let cut = snapshot.status.branch_time_secs;
             for series in self.flock.all_mut() {
                 series.truncate_after(cut);
             }
@@ -230,19 +232,19 @@ impl History {
         }
         self.until_secs = t;
         if self.flock_clock.due(t) {
-            let metrics = snapshot.metrics.as_ref();
-            let moving = snapshot.model.as_ref().is_some_and(|m| m.moving());
-            let (dissipation, explicit) = snapshot.lyapunov_rate;
+            let metrics = snapshot.frame.metrics.as_ref();
+            let moving = snapshot.values.model.as_ref().is_some_and(|m| m.moving());
+            let (dissipation, explicit) = snapshot.frame.lyapunov_rate;
             let (rate, rate_motion) = if moving {
                 (dissipation + explicit, explicit)
             } else {
                 (f64::NAN, f64::NAN)
             };
             let values = [
-                snapshot.lyapunov.max(1e-300).log10(),
+                snapshot.frame.lyapunov.max(1e-300).log10(),
                 metrics.map_or(f64::NAN, |m| m.formation_error),
-                snapshot.clearance.obstacle,
-                snapshot.clearance.boid,
+                snapshot.frame.clearance.obstacle,
+                snapshot.frame.clearance.boid,
                 rate,
                 rate_motion,
             ];
@@ -255,7 +257,7 @@ impl History {
             }
         }
         if self.boid_clock.due(t) {
-            for (series, boid) in self.boids.iter_mut().zip(&snapshot.boids) {
+            for (series, boid) in self.boids.iter_mut().zip(&snapshot.frame.boids) {
                 let values = [
                     boid.state.theta,
                     boid.state.v,

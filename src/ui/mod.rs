@@ -169,14 +169,14 @@ impl Default for UiState {
 impl UiState {
     /// Adopts the snapshot's parameters if they changed there, and records history.
     pub fn sync(&mut self, snapshot: &SimSnapshot) {
-        if let Some(params) = &snapshot.params
+        if let Some(params) = &snapshot.values.params
             && self
                 .synced
                 .as_ref()
                 .is_none_or(|synced| !Arc::ptr_eq(synced, params))
         {
-            let loaded = snapshot.scenario_name != self.synced_scenario
-                || (snapshot.generation != self.synced_generation && self.synced.is_some());
+            let loaded = snapshot.values.scenario_name != self.synced_scenario
+                || (snapshot.frame.generation != self.synced_generation && self.synced.is_some());
             match (self.synced.take(), loaded) {
                 (Some(previous), false) => {
                     self.remember(previous);
@@ -192,17 +192,21 @@ impl UiState {
             self.params = (**params).clone();
             self.synced = Some(params.clone());
         }
-        if snapshot.scenario_name != self.synced_scenario && !self.synced_scenario.is_empty() {
+        if snapshot.values.scenario_name != self.synced_scenario && !self.synced_scenario.is_empty()
+        {
             // Another scenario: its leader is selected, and a boid's field is its leader's.
             self.selected = snapshot.leader();
             if matches!(self.view.field, crate::scene::FieldMode::Boid(_)) {
                 self.view.field = crate::scene::FieldMode::Boid(self.selected);
             }
         }
-        self.synced_generation = snapshot.generation;
-        self.synced_scenario.clone_from(&snapshot.scenario_name);
-        self.selected = self.selected.min(snapshot.boids.len().saturating_sub(1));
-        self.speed = snapshot.speed;
+        self.synced_generation = snapshot.frame.generation;
+        self.synced_scenario
+            .clone_from(&snapshot.values.scenario_name);
+        self.selected = self
+            .selected
+            .min(snapshot.frame.boids.len().saturating_sub(1));
+        self.speed = snapshot.status.speed;
         self.history.record(snapshot);
     }
 
@@ -296,11 +300,12 @@ pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) 
         params_ui::view_ui(ui, state, snapshot, &mut actions);
         sweep_ui::sweep_ui(ui, state, snapshot, &mut actions);
         let marks = snapshot
+            .status
             .timeline
             .as_ref()
             .map(|timeline| plots_ui::marks_of(&timeline.events))
             .unwrap_or_default();
-        plots_ui::plots_ui(ui, state, snapshot.prediction.as_deref(), &marks);
+        plots_ui::plots_ui(ui, state, snapshot.status.prediction.as_deref(), &marks);
     });
     release_button_focus(ui);
     actions

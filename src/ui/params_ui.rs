@@ -36,7 +36,7 @@ pub fn run_ui(
         .default_open(true)
         .show(ui, |ui| {
             ui.horizontal(|ui| {
-                let running = snapshot.mode == RunMode::Running;
+                let running = snapshot.status.mode == RunMode::Running;
                 if ui.button(if running { "Pause" } else { "Play" }).clicked() {
                     actions.push(UiAction::Sim(SimCommand::Pause(running)));
                 }
@@ -60,12 +60,12 @@ pub fn run_ui(
             ui.horizontal(|ui| {
                 let name = ui.label("scenario");
                 egui::ComboBox::from_id_salt("scenario")
-                    .selected_text(snapshot.scenario_name.clone())
+                    .selected_text(snapshot.values.scenario_name.clone())
                     .show_ui(ui, |ui| {
                         for builtin in BUILTIN_SCENARIOS {
                             if ui
                                 .selectable_label(
-                                    snapshot.scenario_name == builtin.name,
+                                    snapshot.values.scenario_name == builtin.name,
                                     builtin.name,
                                 )
                                 .clicked()
@@ -242,7 +242,7 @@ pub fn edit_history_ui(
         {
             actions.push(UiAction::Sim(command));
         }
-        let scenario = snapshot.scenario_params.as_deref();
+        let scenario = snapshot.values.scenario_params.as_deref();
         let differs = scenario.is_some_and(|scenario| *scenario != state.params);
         if ui
             .add_enabled(differs, egui::Button::new("Reset values"))
@@ -269,6 +269,7 @@ pub fn formation_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapsh
         .default_open(true)
         .show(ui, |ui| {
             let offsets_in_force: Vec<[f64; 2]> = snapshot
+                .values
                 .model
                 .as_deref()
                 .map(|model| model.offsets.iter().skip(1).copied().collect())
@@ -875,7 +876,7 @@ pub fn view_ui(
     egui::CollapsingHeader::new("View")
         .default_open(true)
         .show(ui, |ui| {
-            let boids = snapshot.boids.len();
+            let boids = snapshot.frame.boids.len();
             let view = &mut state.view;
             let label = |mode: FieldMode| match mode {
                 FieldMode::Off => "off".to_owned(),

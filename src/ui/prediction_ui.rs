@@ -247,24 +247,24 @@ pub fn prediction_ui(
     egui::CollapsingHeader::new("What-if (prediction, A/B)")
         .default_open(true)
         .show(ui, |ui| {
-            settings_ui(ui, snapshot.prediction_settings, actions);
-            let prediction = snapshot.prediction.as_deref();
+            settings_ui(ui, snapshot.status.prediction_settings, actions);
+            let prediction = snapshot.status.prediction.as_deref();
             match prediction {
                 Some(p) => {
                     if !p.is_final() {
                         ui.horizontal(|ui| {
                             ui.spinner();
-                            ui.label(p.progress_text(snapshot.sim_time_secs));
+                            ui.label(p.progress_text(snapshot.frame.sim_time_secs));
                         });
                         let span = p.end_secs - p.start_secs;
-                        let horizon = snapshot.prediction_settings.horizon_secs.max(1e-9);
+                        let horizon = snapshot.status.prediction_settings.horizon_secs.max(1e-9);
                         ui.add(egui::ProgressBar::new((span / horizon) as f32).desired_height(6.0));
                     } else {
-                        ui.label(format!("B: {}", p.progress_text(snapshot.sim_time_secs)))
+                        ui.label(format!("B: {}", p.progress_text(snapshot.frame.sim_time_secs)))
                             .on_hover_text(format!("took {}", p.cost_text()));
                     }
                 }
-                None if snapshot.prediction_settings.enabled => {
+                None if snapshot.status.prediction_settings.enabled => {
                     ui.label("waiting for the first prediction…");
                 }
                 None => {
@@ -277,7 +277,7 @@ pub fn prediction_ui(
                     .on_hover_text("keep this prediction as A, to compare the next edits with")
                     .clicked()
                 {
-                    state.pinned = snapshot.prediction.clone();
+                    state.pinned = snapshot.status.prediction.clone();
                 }
                 if ui
                     .add_enabled(state.pinned.is_some(), egui::Button::new("Clear A"))
@@ -294,7 +294,7 @@ pub fn prediction_ui(
                 }
             });
             ui.horizontal(|ui| {
-                let mut pacing = snapshot.pacing;
+                let mut pacing = snapshot.status.pacing;
                 if ui
                     .checkbox(&mut pacing, "presenter pacing")
                     .on_hover_text("slow down while the flock splits and rejoins (as predicted), speed up in between")
@@ -302,7 +302,7 @@ pub fn prediction_ui(
                 {
                     actions.push(UiAction::Sim(SimCommand::SetPacing(pacing)));
                 }
-                if snapshot.paced {
+                if snapshot.status.paced {
                     ui.colored_label(egui::Color32::from_rgb(255, 80, 220), "slowed");
                 }
                 if ui

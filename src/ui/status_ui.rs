@@ -40,17 +40,17 @@ fn clearances_text(obstacle: f64, wall: f64, boid: f64) -> String {
 fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
     ui.horizontal(|ui| {
         ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Extend);
-        if snapshot.mode == RunMode::Paused {
+        if snapshot.status.mode == RunMode::Paused {
             ui.label(format!(
                 "{} (paused; step h = {})",
-                format_time(snapshot.sim_time_secs, snapshot.last_step_secs),
-                format_quantity(snapshot.last_step_secs, "s")
+                format_time(snapshot.frame.sim_time_secs, snapshot.frame.last_step_secs),
+                format_quantity(snapshot.frame.last_step_secs, "s")
             ));
         } else {
-            ui.label(format_time(snapshot.sim_time_secs, 0.0));
+            ui.label(format_time(snapshot.frame.sim_time_secs, 0.0));
         }
         ui.separator();
-        ui.label(format!("{:.0} steps/s", snapshot.steps_per_sec));
+        ui.label(format!("{:.0} steps/s", snapshot.status.steps_per_sec));
         ui.separator();
         if state.field_scale > 1 {
             ui.label(format!(
@@ -65,14 +65,17 @@ fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
             ui.label(format!("{:.0} frames/s", state.frames_per_sec));
         }
         ui.separator();
-        ui.label(format!("L = {}", format_quantity(snapshot.lyapunov, "")));
+        ui.label(format!(
+            "L = {}",
+            format_quantity(snapshot.frame.lyapunov, "")
+        ));
         ui.separator();
-        let now = snapshot.clearance;
+        let now = snapshot.frame.clearance;
         ui.label(format!(
             "clearance now: {}",
             clearances_text(now.obstacle, now.wall, now.boid)
         ));
-        if let Some(metrics) = &snapshot.metrics {
+        if let Some(metrics) = &snapshot.frame.metrics {
             ui.separator();
             ui.label(format!(
                 "min since reset: {}",
@@ -88,14 +91,14 @@ fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
                 format_quantity(metrics.formation_error, "")
             ));
         }
-        if snapshot.paced && snapshot.mode == RunMode::Running {
+        if snapshot.status.paced && snapshot.status.mode == RunMode::Running {
             ui.separator();
             ui.colored_label(
                 egui::Color32::from_rgb(255, 80, 220),
                 "slowed for the split and rejoin",
             );
         }
-        if let Some(timeline) = &snapshot.timeline {
+        if let Some(timeline) = &snapshot.status.timeline {
             ui.separator();
             let mib = |bytes: usize| bytes as f64 / (1024.0 * 1024.0);
             if timeline.thinned {
@@ -148,6 +151,7 @@ pub fn status_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot)
     let now = ui.input(|input| input.time);
     state.messages.tick(now);
     let stopped = snapshot
+        .status
         .error
         .as_ref()
         .map(|error| format!("stopped: {error} (reset or edit to go on)"));

@@ -139,7 +139,7 @@ pub fn sweep_ui(
     egui::CollapsingHeader::new("Sweep (map the gains)")
         .default_open(false)
         .show(ui, |ui| {
-            let obstacles = snapshot.params.as_ref().map_or(0, |p| p.obstacles.len());
+            let obstacles = snapshot.values.params.as_ref().map_or(0, |p| p.obstacles.len());
             let names = axis_names(obstacles);
             let panel = &mut state.sweep;
             ui.label("columns");

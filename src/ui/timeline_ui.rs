@@ -82,9 +82,9 @@ pub struct BarMarks {
 /// crosses on the other side) is taken from a prediction that continues the
 /// recorded run (the live run's future bit for bit) and drawn filled.
 pub fn bar_marks(timeline: &Timeline, snapshot: &SimSnapshot) -> BarMarks {
-    let recorded_until = timeline.head_secs.max(snapshot.head_secs);
+    let recorded_until = timeline.head_secs.max(snapshot.status.head_secs);
     let recorded = (timeline.start_secs, recorded_until);
-    let prediction = snapshot.prediction.as_deref();
+    let prediction = snapshot.status.prediction.as_deref();
     let predicted = prediction
         .filter(|p| p.end_secs > recorded_until)
         .map(|p| (p.start_secs.max(recorded_until), p.end_secs));
@@ -100,7 +100,8 @@ pub fn bar_marks(timeline: &Timeline, snapshot: &SimSnapshot) -> BarMarks {
         })
         .collect();
     if let Some(p) = prediction {
-        let continues_the_record = !snapshot.scrubbed && p.start_secs <= recorded_until + 1e-9;
+        let continues_the_record =
+            !snapshot.status.scrubbed && p.start_secs <= recorded_until + 1e-9;
         for (name, t, color) in moments(&p.outcome.moments, p.outcome.converged_at) {
             let Some(time_secs) = t else { continue };
             let ahead = time_secs > recorded_until;
@@ -125,8 +126,8 @@ pub fn bar_marks(timeline: &Timeline, snapshot: &SimSnapshot) -> BarMarks {
 /// The time span the bar shows: the recorded run and the prediction after it.
 pub fn shown_span(timeline: &Timeline, snapshot: &SimSnapshot) -> (f64, f64) {
     let start = timeline.start_secs;
-    let mut end = timeline.head_secs.max(snapshot.head_secs);
-    if let Some(prediction) = &snapshot.prediction {
+    let mut end = timeline.head_secs.max(snapshot.status.head_secs);
+    if let Some(prediction) = &snapshot.status.prediction {
         end = end.max(prediction.end_secs);
     }
     (start, end.max(start + 1.0))
@@ -161,11 +162,11 @@ pub fn timeline_ui(
     snapshot: &SimSnapshot,
 ) -> Vec<UiAction> {
     let mut actions = Vec::new();
-    let Some(timeline) = snapshot.timeline.clone() else {
+    let Some(timeline) = snapshot.status.timeline.clone() else {
         return actions;
     };
-    let now = snapshot.sim_time_secs;
-    let head = snapshot.head_secs;
+    let now = snapshot.frame.sim_time_secs;
+    let head = snapshot.status.head_secs;
     let seek = |t: f64, actions: &mut Vec<UiAction>| {
         actions.push(UiAction::Sim(SimCommand::Seek(t)));
     };
@@ -212,7 +213,7 @@ pub fn timeline_ui(
             seek(head, &mut actions);
         }
         ui.monospace(format!("t = {now:8.2} s"));
-        if snapshot.scrubbed {
+        if snapshot.status.scrubbed {
             ui.colored_label(
                 HANDLE,
                 format!("viewing the past (live end {head:.2} s): play or edit to branch here"),
@@ -223,10 +224,10 @@ pub fn timeline_ui(
                 timeline.start_secs, timeline.head_secs
             ));
         }
-        if snapshot.branch > 0 {
+        if snapshot.status.branch > 0 {
             ui.weak(format!(
                 "· branch {} from {:.2} s",
-                snapshot.branch, snapshot.branch_time_secs
+                snapshot.status.branch, snapshot.status.branch_time_secs
             ));
         }
     });
@@ -248,7 +249,7 @@ fn bar(
     let (start, end) = shown_span(timeline, snapshot);
     let x_of = |t: f64| rect.left() + ((t - start) / (end - start)) as f32 * rect.width();
     let t_of = |x: f32| start + f64::from((x - rect.left()) / rect.width()) * (end - start);
-    let head = snapshot.head_secs;
+    let head = snapshot.status.head_secs;
 
     // A press seeks at once, a drag follows the pointer.
     if (response.is_pointer_button_down_on() || response.dragged() || response.clicked())
@@ -310,7 +311,7 @@ fn bar(
         }
     }
     // Scheduled events still ahead of the recorded run: hollow triangles.
-    if let Some(schedule) = &snapshot.schedule {
+    if let Some(schedule) = &snapshot.values.schedule {
         let recorded_until = timeline.head_secs.max(head);
         for event in schedule
             .events
@@ -359,8 +360,8 @@ fn bar(
         }
     }
     // The branch point.
-    if snapshot.branch > 0 {
-        let x = x_of(snapshot.branch_time_secs);
+    if snapshot.status.branch > 0 {
+        let x = x_of(snapshot.status.branch_time_secs);
         painter.line_segment(
             [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
             egui::Stroke::new(1.5, event_color(EventKind::Branch)),
@@ -375,7 +376,7 @@ fn bar(
         ],
         egui::Stroke::new(1.0, LIVE),
     );
-    let handle = x_of(snapshot.sim_time_secs);
+    let handle = x_of(snapshot.frame.sim_time_secs);
     painter.rect_filled(
         egui::Rect::from_center_size(egui::pos2(handle, mid), egui::vec2(5.0, BAR_HEIGHT - 4.0)),
         1.5,

@@ -24,7 +24,7 @@ fn switching_quadratic_to_log_live_moves_the_range_to_the_new_field() {
             quadratic
         );
     }
-    let mut params = (**runner.snapshot().params.as_ref().unwrap()).clone();
+    let mut params = (**runner.snapshot().values.params.as_ref().unwrap()).clone();
     params.attraction = Attraction::Log;
     assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
     let snapshot = runner.snapshot();

@@ -16,7 +16,7 @@ use flockfield::scene::{
 use glam::Vec2;
 
 fn frame_of(snapshot: &SimSnapshot, view: &ViewSettings) -> flockfield::render::FrameData {
-    let model = snapshot.model.as_deref().unwrap();
+    let model = snapshot.values.model.as_deref().unwrap();
     let state = scene::state_of(snapshot);
     let camera = scene::fit_camera(model, &state, [640, 360], view);
     scene::extract(
@@ -102,7 +102,7 @@ fn each_follower_has_its_colour_on_body_trail_ghost_and_number() {
     };
     let frame = frame_of(&snapshot, &view);
     let palette = Palette::of(Style::Dark);
-    let n = snapshot.boids.len();
+    let n = snapshot.frame.boids.len();
     let colours: Vec<[u8; 3]> = (0..n).map(|i| palette.boid(i)).collect();
     for (i, a) in colours.iter().enumerate() {
         for b in &colours[..i] {
@@ -110,7 +110,7 @@ fn each_follower_has_its_colour_on_body_trail_ghost_and_number() {
         }
     }
     let linear = |rgb: [u8; 3], alpha: f32| flockfield::render::colormap::linear_rgba(rgb, alpha);
-    for (i, boid) in snapshot.boids.iter().enumerate() {
+    for (i, boid) in snapshot.frame.boids.iter().enumerate() {
         let body = linear(colours[i], 1.0);
         // The body: a world rect at the boid, l_1 × l_2, in its colour.
         assert!(

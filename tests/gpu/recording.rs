@@ -21,9 +21,14 @@ fn a_recording_asks_render_for_the_span_and_the_view() {
     let error = Recording::start(&snapshot, &scene, "clip.avi".as_ref()).unwrap_err();
     assert!(error.contains(".mp4 or a .gif"), "{error}");
     let recording = Recording::start(&snapshot, &scene, "clip.mp4".as_ref()).unwrap();
-    assert_eq!(recording.start_secs, snapshot.sim_time_secs);
+    assert_eq!(recording.start_secs, snapshot.frame.sim_time_secs);
     // The flock as it was at Record.
-    for (boid, recorded) in snapshot.boids.iter().zip(&recording.scenario.scene.boids) {
+    for (boid, recorded) in snapshot
+        .frame
+        .boids
+        .iter()
+        .zip(&recording.scenario.scene.boids)
+    {
         assert_eq!(boid.state, *recorded);
     }
     let view = ViewSettings {
@@ -48,14 +53,17 @@ fn a_recording_asks_render_for_the_span_and_the_view() {
     assert_eq!(options.mp4.as_deref(), Some("clip.mp4".as_ref()));
     assert!(options.gif.is_none() && options.out_dir.is_none());
     assert_eq!(options.size, [800, 598], "even sides for H.264");
-    assert!((options.t_end_secs - (5.0 - snapshot.sim_time_secs)).abs() < 1e-12);
+    assert!((options.t_end_secs - (5.0 - snapshot.frame.sim_time_secs)).abs() < 1e-12);
     assert_eq!(options.fps, RECORD_FPS);
     assert_eq!(options.view.style, Style::Paper);
     assert!(options.view.labels && options.view.timestamp);
-    assert_eq!(options.view.timestamp_offset_secs, snapshot.sim_time_secs);
+    assert_eq!(
+        options.view.timestamp_offset_secs,
+        snapshot.frame.sim_time_secs
+    );
     assert_eq!(options.field, flockfield::headless::FieldChoice::Leader);
     let error = recording
-        .options(&view, [640, 360], snapshot.sim_time_secs, None)
+        .options(&view, [640, 360], snapshot.frame.sim_time_secs, None)
         .unwrap_err();
     assert!(error.contains("nothing recorded"), "{error}");
     let gif = Recording::start(&snapshot, &scene, "clip.GIF".as_ref()).unwrap();
@@ -81,7 +89,7 @@ fn stop_renders_the_same_video_every_time() {
             .finish(
                 &ViewSettings::default(),
                 [160, 90],
-                snapshot.sim_time_secs + 1.0,
+                snapshot.frame.sim_time_secs + 1.0,
                 None,
             )
             .unwrap();

@@ -193,11 +193,13 @@ fn a_branch_before_an_event_meets_it_again_and_one_after_it_does_not() {
     );
     let mut runner = SimRunner::new(valid).unwrap();
     runner.advance_to(5.0).unwrap();
-    let target_x = |runner: &mut SimRunner| runner.snapshot().params.unwrap().target.x;
+    let target_x =
+        |runner: &mut SimRunner| runner.snapshot().values.params.clone().unwrap().target.x;
     assert_eq!(target_x(&mut runner), 40.0);
     let scheduled = |runner: &mut SimRunner| {
         runner
             .snapshot()
+            .status
             .timeline
             .unwrap()
             .events
@@ -235,10 +237,10 @@ fn a_live_handover_is_an_edit_the_timeline_shows_and_the_replay_keeps() {
     let l_before = runner.flock().lyapunov();
     assert_eq!(runner.apply(SimCommand::Handover(4)), None);
     let snapshot = runner.snapshot();
-    assert_eq!(snapshot.params.as_ref().unwrap().leader, 5);
+    assert_eq!(snapshot.values.params.as_ref().unwrap().leader, 5);
     assert_eq!(snapshot.leader(), 4);
     assert_ne!(runner.flock().lyapunov(), l_before, "L is a new function");
-    let events = snapshot.timeline.unwrap().events.clone();
+    let events = snapshot.status.timeline.unwrap().events.clone();
     let (t, kind, text) = events.last().unwrap();
     assert_eq!((*t, *kind), (30.0, EventKind::Handover));
     assert_eq!(text, "leader: boid 1 → boid 5 (live)");

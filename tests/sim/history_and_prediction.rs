@@ -24,7 +24,7 @@ fn run_live(runner: &mut SimRunner, sim_secs: f64) {
 }
 
 fn params_of(runner: &mut SimRunner) -> SimParams {
-    (**runner.snapshot().params.as_ref().unwrap()).clone()
+    (**runner.snapshot().values.params.as_ref().unwrap()).clone()
 }
 
 #[test]
@@ -150,8 +150,8 @@ fn a_scrub_shows_exactly_the_recorded_state_and_what_a_fresh_run_gives() {
 
     assert_eq!(runner.apply(SimCommand::Seek(recorded.time_secs)), None);
     let snapshot = runner.snapshot();
-    assert!(snapshot.scrubbed);
-    assert_eq!(snapshot.head_secs, head.time_secs);
+    assert!(snapshot.status.scrubbed);
+    assert_eq!(snapshot.status.head_secs, head.time_secs);
     assert_eq!(runner.flock().checkpoint().state, recorded.state);
 
     // Between steps: what a fresh lockstep run to that time gives.
@@ -174,7 +174,7 @@ fn a_scrub_shows_exactly_the_recorded_state_and_what_a_fresh_run_gives() {
     assert_eq!(runner.flock().state(), scenario.initial_state.as_slice());
     assert_eq!(runner.apply(SimCommand::Seek(1e9)), None);
     assert_eq!(runner.flock().checkpoint().state, head.state);
-    assert!(!runner.snapshot().scrubbed);
+    assert!(!runner.snapshot().status.scrubbed);
     assert!(matches!(
         runner.apply(SimCommand::Seek(f64::NAN)),
         Some(SimEvent::Refused(_))
@@ -199,14 +199,14 @@ fn a_refused_edit_at_a_scrubbed_state_changes_nothing() {
     assert!(message.contains("nothing changed"), "{message}");
     let after = runner.snapshot();
     assert_eq!(runner.flock().checkpoint().state, state.state);
-    assert!(after.scrubbed, "a refusal must not branch");
-    assert_eq!(after.branch, before.branch);
-    assert_eq!(after.params, before.params);
+    assert!(after.status.scrubbed, "a refusal must not branch");
+    assert_eq!(after.status.branch, before.status.branch);
+    assert_eq!(after.values.params, before.values.params);
     // The live end is still there.
     runner.apply(SimCommand::Seek(f64::INFINITY.min(1e9)));
     assert_eq!(runner.flock().checkpoint().state, head.state);
     // The refusal is on the timeline.
-    let timeline = runner.snapshot().timeline.unwrap();
+    let timeline = runner.snapshot().status.timeline.unwrap();
     assert!(
         timeline
             .events
@@ -227,10 +227,10 @@ fn an_edit_at_a_scrubbed_state_branches_there() {
         None
     );
     let snapshot = runner.snapshot();
-    assert!(!snapshot.scrubbed);
-    assert_eq!(snapshot.branch, 1);
-    assert_eq!(snapshot.branch_time_secs, 10.0);
-    let timeline = snapshot.timeline.unwrap();
+    assert!(!snapshot.status.scrubbed);
+    assert_eq!(snapshot.status.branch, 1);
+    assert_eq!(snapshot.status.branch_time_secs, 10.0);
+    let timeline = snapshot.status.timeline.unwrap();
     assert_eq!(timeline.head_secs, 10.0, "the old future is dropped");
     assert!(
         timeline
@@ -250,13 +250,13 @@ fn an_edit_at_a_scrubbed_state_branches_there() {
     run_live(&mut runner, 5.0);
     runner.apply(SimCommand::Seek(live.time_secs));
     assert_eq!(runner.flock().checkpoint().state, live.state);
-    assert_eq!(**runner.snapshot().params.as_ref().unwrap(), params);
+    assert_eq!(**runner.snapshot().values.params.as_ref().unwrap(), params);
     // Before the edit, the values then in force.
     runner.apply(SimCommand::Seek(5.0));
-    assert_ne!(**runner.snapshot().params.as_ref().unwrap(), params);
+    assert_ne!(**runner.snapshot().values.params.as_ref().unwrap(), params);
     // Play from a scrubbed state branches too.
     runner.apply(SimCommand::Pause(false));
-    assert_eq!(runner.snapshot().branch, 2);
+    assert_eq!(runner.snapshot().status.branch, 2);
 }
 
 #[test]
@@ -369,10 +369,10 @@ fn live_ticks_of_whole_steps_keep_the_speed_right_when_steps_are_long() {
 fn a_tick_that_adds_no_keyframe_or_event_shares_the_timeline_lists() {
     let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
     run_live(&mut runner, 3.0);
-    let before = runner.snapshot().timeline.unwrap();
+    let before = runner.snapshot().status.timeline.unwrap();
     // One step: the head moves, the keyframes (every 2 s) and events do not.
     runner.apply(SimCommand::StepOnce);
-    let after = runner.snapshot().timeline.unwrap();
+    let after = runner.snapshot().status.timeline.unwrap();
     assert!(after.head_secs > before.head_secs);
     assert!(Arc::ptr_eq(&before.keyframe_times, &after.keyframe_times));
     assert!(Arc::ptr_eq(&before.events, &after.events));
@@ -381,7 +381,7 @@ fn a_tick_that_adds_no_keyframe_or_event_shares_the_timeline_lists() {
     let mut params = params_of(&mut runner);
     params.gains.alpha = PerPair::All(0.7);
     runner.apply(SimCommand::SetParams(Box::new(params)));
-    let later = runner.snapshot().timeline.unwrap();
+    let later = runner.snapshot().status.timeline.unwrap();
     assert!(later.keyframe_times.len() > after.keyframe_times.len());
     assert!(later.events.len() > after.events.len());
 }
@@ -464,7 +464,7 @@ fn walls_have_their_tightest_approach_in_the_prediction() {
     );
     // The same as the live run's minimum over the same span.
     run_live(&mut runner, prediction.end_secs);
-    let live = runner.snapshot().metrics.unwrap().min_wall_clearance;
+    let live = runner.snapshot().frame.metrics.unwrap().min_wall_clearance;
     assert!(
         (live - approach.clearance).abs() < 0.05,
         "{live} vs {approach:?}"

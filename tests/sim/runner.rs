@@ -59,26 +59,28 @@ fn spawn(name: &str) -> SimHandle {
 #[test]
 fn runs_pauses_steps_and_resumes() {
     let mut handle = spawn("arrowhead");
-    wait_for(&mut handle, "time to advance", |s| s.sim_time_secs > 0.05);
+    wait_for(&mut handle, "time to advance", |s| {
+        s.frame.sim_time_secs > 0.05
+    });
     handle.send(SimCommand::Pause(true)).unwrap();
-    let paused = wait_for(&mut handle, "pause", |s| s.mode == RunMode::Paused);
+    let paused = wait_for(&mut handle, "pause", |s| s.status.mode == RunMode::Paused);
     std::thread::sleep(Duration::from_millis(100));
     let still = handle.latest().clone();
     assert_eq!(
-        still.sim_time_secs, paused.sim_time_secs,
+        still.frame.sim_time_secs, paused.frame.sim_time_secs,
         "paused time must not advance"
     );
 
     handle.send(SimCommand::StepOnce).unwrap();
     let stepped = wait_for(&mut handle, "one step", |s| {
-        s.step_index == paused.step_index + 1
+        s.frame.step_index == paused.frame.step_index + 1
     });
-    assert!(stepped.sim_time_secs > paused.sim_time_secs);
-    assert_eq!(stepped.mode, RunMode::Paused);
+    assert!(stepped.frame.sim_time_secs > paused.frame.sim_time_secs);
+    assert_eq!(stepped.status.mode, RunMode::Paused);
 
     handle.send(SimCommand::Pause(false)).unwrap();
     wait_for(&mut handle, "resume", |s| {
-        s.mode == RunMode::Running && s.sim_time_secs > stepped.sim_time_secs
+        s.status.mode == RunMode::Running && s.frame.sim_time_secs > stepped.frame.sim_time_secs
     });
     assert!(handle.shutdown().is_none());
 }
@@ -87,21 +89,21 @@ fn runs_pauses_steps_and_resumes() {
 fn speed_is_set_and_bad_speeds_are_refused() {
     let mut handle = spawn("arrowhead");
     handle.send(SimCommand::SetSpeed(20.0)).unwrap();
-    wait_for(&mut handle, "speed 20", |s| s.speed == 20.0);
+    wait_for(&mut handle, "speed 20", |s| s.status.speed == 20.0);
     handle.send(SimCommand::SetSpeed(f64::NAN)).unwrap();
     assert!(
         matches!(next_event(&handle), SimEvent::Refused(message) if message.contains("speed NaN"))
     );
     handle.send(SimCommand::SetSpeed(-1.0)).unwrap();
     assert!(matches!(next_event(&handle), SimEvent::Refused(_)));
-    assert_eq!(handle.latest().speed, 20.0);
+    assert_eq!(handle.latest().status.speed, 20.0);
 }
 
 #[test]
 fn parameter_and_formation_edits_apply_live() {
     let mut handle = spawn("arrowhead");
-    let before = wait_for(&mut handle, "a snapshot", |s| s.sim_time_secs > 0.0);
-    let mut params = (**before.params.as_ref().unwrap()).clone();
+    let before = wait_for(&mut handle, "a snapshot", |s| s.frame.sim_time_secs > 0.0);
+    let mut params = (**before.values.params.as_ref().unwrap()).clone();
     params.gains.alpha = PerPair::All(0.9);
     params.limits.v_max = 2.5;
     params.target.x = 45.0;
@@ -109,16 +111,16 @@ fn parameter_and_formation_edits_apply_live() {
         .send(SimCommand::SetParams(Box::new(params.clone())))
         .unwrap();
     let edited = wait_for(&mut handle, "the edit", |s| {
-        s.params.as_deref() == Some(&params)
+        s.values.params.as_deref() == Some(&params)
     });
-    let model = edited.model.as_ref().unwrap();
+    let model = edited.values.model.as_ref().unwrap();
     assert!(model.alpha.iter().all(|&a| a == 0.9));
     assert_eq!(model.v_max, 2.5);
-    assert_eq!(edited.boids[0].target, [45.0, 24.0]);
+    assert_eq!(edited.frame.boids[0].target, [45.0, 24.0]);
 
     // A formation change moves the ghost targets at once.
     handle.send(SimCommand::Pause(true)).unwrap();
-    let paused = wait_for(&mut handle, "pause", |s| s.mode == RunMode::Paused);
+    let paused = wait_for(&mut handle, "pause", |s| s.status.mode == RunMode::Paused);
     let column = FormationSpec {
         preset: FormationPreset::Column,
         ..FormationSpec::default()
@@ -129,10 +131,10 @@ fn parameter_and_formation_edits_apply_live() {
         .send(SimCommand::SetParams(Box::new(reform)))
         .unwrap();
     let reformed = wait_for(&mut handle, "the column", |s| {
-        s.params.as_ref().unwrap().formation.preset == FormationPreset::Column
+        s.values.params.as_ref().unwrap().formation.preset == FormationPreset::Column
     });
-    let leader = reformed.boids[0].state;
-    for (index, boid) in reformed.boids.iter().enumerate().skip(1) {
+    let leader = reformed.frame.boids[0].state;
+    for (index, boid) in reformed.frame.boids.iter().enumerate().skip(1) {
         assert_eq!(
             boid.target,
             [leader.x - 3.0 * index as f64, leader.y],
@@ -140,18 +142,18 @@ fn parameter_and_formation_edits_apply_live() {
             index + 1
         );
     }
-    assert_eq!(reformed.sim_time_secs, paused.sim_time_secs);
+    assert_eq!(reformed.frame.sim_time_secs, paused.frame.sim_time_secs);
 }
 
 #[test]
 fn edits_that_leave_the_domain_are_refused_and_change_nothing() {
     let mut handle = spawn("arrowhead");
     handle.send(SimCommand::Pause(true)).unwrap();
-    let before = wait_for(&mut handle, "pause", |s| s.mode == RunMode::Paused);
-    let leader = before.boids[0].state;
+    let before = wait_for(&mut handle, "pause", |s| s.status.mode == RunMode::Paused);
+    let leader = before.frame.boids[0].state;
 
     // An obstacle dropped onto the leader.
-    let mut params = (**before.params.as_ref().unwrap()).clone();
+    let mut params = (**before.values.params.as_ref().unwrap()).clone();
     params.obstacles[0].x = leader.x;
     params.obstacles[0].y = leader.y + 1.0;
     handle
@@ -167,7 +169,7 @@ fn edits_that_leave_the_domain_are_refused_and_change_nothing() {
     );
 
     // A speed limit below a boid's current speed.
-    let mut params = (**before.params.as_ref().unwrap()).clone();
+    let mut params = (**before.values.params.as_ref().unwrap()).clone();
     params.limits.v_max = 0.1;
     handle
         .send(SimCommand::SetParams(Box::new(params)))
@@ -178,7 +180,7 @@ fn edits_that_leave_the_domain_are_refused_and_change_nothing() {
     assert!(message.contains("speed limit"), "{message}");
 
     // A non-positive gain.
-    let mut params = (**before.params.as_ref().unwrap()).clone();
+    let mut params = (**before.values.params.as_ref().unwrap()).clone();
     params.gains.beta = PerPair::All(-0.01);
     handle
         .send(SimCommand::SetParams(Box::new(params)))
@@ -192,7 +194,7 @@ fn edits_that_leave_the_domain_are_refused_and_change_nothing() {
     );
 
     // Larger boids that would overlap.
-    let mut params = (**before.params.as_ref().unwrap()).clone();
+    let mut params = (**before.values.params.as_ref().unwrap()).clone();
     params.body.l1 = 4.0;
     handle
         .send(SimCommand::SetParams(Box::new(params)))
@@ -203,24 +205,30 @@ fn edits_that_leave_the_domain_are_refused_and_change_nothing() {
     assert!(message.contains("overlap"), "{message}");
 
     let after = handle.latest().clone();
-    assert_eq!(after.params, before.params, "nothing changed");
-    assert_eq!(after.sim_time_secs, before.sim_time_secs);
-    assert_eq!(after.boids, before.boids);
+    assert_eq!(after.values.params, before.values.params, "nothing changed");
+    assert_eq!(after.frame.sim_time_secs, before.frame.sim_time_secs);
+    assert_eq!(after.frame.boids, before.frame.boids);
 }
 
 #[test]
 fn reset_and_load() {
     let mut handle = spawn("arrowhead");
-    let first = wait_for(&mut handle, "time to advance", |s| s.sim_time_secs > 0.05);
+    let first = wait_for(&mut handle, "time to advance", |s| {
+        s.frame.sim_time_secs > 0.05
+    });
     handle.send(SimCommand::Reset).unwrap();
-    let reset = wait_for(&mut handle, "reset", |s| s.generation > first.generation);
-    assert!(reset.sim_time_secs < first.sim_time_secs);
+    let reset = wait_for(&mut handle, "reset", |s| {
+        s.frame.generation > first.frame.generation
+    });
+    assert!(reset.frame.sim_time_secs < first.frame.sim_time_secs);
 
     let circular = common::builtin("circular").scenario;
     handle.send(SimCommand::Load(Box::new(circular))).unwrap();
-    let loaded = wait_for(&mut handle, "load", |s| s.scenario_name == "circular");
+    let loaded = wait_for(&mut handle, "load", |s| {
+        s.values.scenario_name == "circular"
+    });
     assert_eq!(
-        loaded.params.as_ref().unwrap().formation.preset,
+        loaded.values.params.as_ref().unwrap().formation.preset,
         FormationPreset::Circle
     );
 
@@ -232,7 +240,7 @@ fn reset_and_load() {
         panic!("expected a refusal")
     };
     assert!(message.contains("overlap"), "{message}");
-    assert_eq!(handle.latest().scenario_name, "circular");
+    assert_eq!(handle.latest().values.scenario_name, "circular");
 }
 
 #[test]
@@ -251,13 +259,13 @@ fn snapshots_are_ordered_and_the_waker_runs() {
     let mut seen = 0;
     while started.elapsed() < Duration::from_millis(300) {
         let snapshot = handle.latest().clone();
-        assert!(snapshot.sequence >= last.sequence);
-        if snapshot.sequence > last.sequence {
+        assert!(snapshot.frame.sequence >= last.frame.sequence);
+        if snapshot.frame.sequence > last.frame.sequence {
             seen += 1;
-            assert!(snapshot.sim_time_secs >= last.sim_time_secs);
-            assert!(snapshot.step_index >= last.step_index);
+            assert!(snapshot.frame.sim_time_secs >= last.frame.sim_time_secs);
+            assert!(snapshot.frame.step_index >= last.frame.step_index);
             assert!(
-                snapshot.lyapunov <= last.lyapunov * (1.0 + 1e-12),
+                snapshot.frame.lyapunov <= last.frame.lyapunov * (1.0 + 1e-12),
                 "L rose between snapshots"
             );
         }
@@ -326,8 +334,8 @@ fn lockstep_runner_is_the_plain_flock_bit_for_bit() {
         assert_eq!(flock.time_secs(), runner.flock().time_secs(), "frame {k}");
     }
     let snapshot = runner.snapshot();
-    assert!((snapshot.sim_time_secs - 5.0).abs() < 1e-9);
-    for (index, boid) in snapshot.boids.iter().enumerate() {
+    assert!((snapshot.frame.sim_time_secs - 5.0).abs() < 1e-9);
+    for (index, boid) in snapshot.frame.boids.iter().enumerate() {
         assert_eq!(boid.state, flock.boid(index).unwrap(), "boid {}", index + 1);
     }
     // Live ticks take whole steps (none clipped to the tick), so the run does
@@ -344,7 +352,7 @@ fn lockstep_runner_is_the_plain_flock_bit_for_bit() {
     assert!(runner.flock().time_secs() >= 5.0);
     assert_eq!(flock.time_secs(), runner.flock().time_secs());
     let snapshot = runner.snapshot();
-    for (index, boid) in snapshot.boids.iter().enumerate() {
+    for (index, boid) in snapshot.frame.boids.iter().enumerate() {
         assert_eq!(boid.state, flock.boid(index).unwrap(), "boid {}", index + 1);
     }
 }

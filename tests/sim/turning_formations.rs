@@ -147,7 +147,7 @@ fn a_live_rotate_edit_predicts_scrubs_back_and_branches() {
     while runner.flock().time_secs() < 4.0 {
         runner.advance(0.05, None).unwrap();
     }
-    let mut params = (**runner.snapshot().params.as_ref().unwrap()).clone();
+    let mut params = (**runner.snapshot().values.params.as_ref().unwrap()).clone();
     params.formation.rotate = flockfield::sim::params::FormationRotate::Formation;
     assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
     let n = runner.flock().model().boid_count;

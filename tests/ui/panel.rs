@@ -80,8 +80,8 @@ fn a_formation_preset_moves_the_ghost_targets() {
     assert_eq!(params.formation.preset, FormationPreset::Column);
     assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
     let snapshot = runner.snapshot();
-    let leader = snapshot.boids[0].state;
-    for (index, boid) in snapshot.boids.iter().enumerate().skip(1) {
+    let leader = snapshot.frame.boids[0].state;
+    for (index, boid) in snapshot.frame.boids.iter().enumerate().skip(1) {
         assert_eq!(boid.target, [leader.x - 3.0 * index as f64, leader.y]);
     }
 }
@@ -102,7 +102,7 @@ fn typing_a_gain_sends_it_and_the_simulation_takes_it() {
     let params = take_params(&mut harness);
     assert_eq!(params.gains.alpha, PerPair::All(0.9));
     assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
-    let model = runner.snapshot().model.unwrap();
+    let model = runner.snapshot().values.model.clone().unwrap();
     assert!(model.alpha.iter().all(|&a| a == 0.9));
 }
 
@@ -120,7 +120,16 @@ fn obstacles_are_added_and_removed() {
     let params = take_params(&mut harness);
     assert_eq!(params.obstacles.len(), 3);
     assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
-    assert_eq!(runner.snapshot().model.unwrap().obstacle_count(), 3);
+    assert_eq!(
+        runner
+            .snapshot()
+            .values
+            .model
+            .clone()
+            .unwrap()
+            .obstacle_count(),
+        3
+    );
 }
 
 #[test]
@@ -184,7 +193,7 @@ fn a_second_flocks_target_is_edited_in_the_flocks_section() {
     let params = take_params(&mut harness);
     assert_eq!(params.flocks[0].target.x, 50.0);
     assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
-    let model = runner.snapshot().model.unwrap();
+    let model = runner.snapshot().values.model.clone().unwrap();
     assert_eq!(model.flocks[1].target, [50.0, 24.0]);
 }
 
@@ -201,7 +210,10 @@ fn walls_are_added_edited_and_removed() {
     let params = take_params(&mut harness);
     assert_eq!(params.walls.len(), 3);
     assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
-    assert_eq!(runner.snapshot().model.unwrap().wall_count(), 3);
+    assert_eq!(
+        runner.snapshot().values.model.clone().unwrap().wall_count(),
+        3
+    );
     // Type a new half-thickness for wall 1 (its field is labelled "h").
     harness.state_mut().snapshot = runner.snapshot();
     harness.run();
@@ -283,7 +295,7 @@ fn save_scenario_writes_the_tuned_values_and_they_load_back() {
     // What the app writes for that action: the scene plus the parameters in force.
     let current = flockfield::sim::Scenario {
         scene: common::builtin("circular").scenario.scene,
-        params: (**runner.snapshot().params.as_ref().unwrap()).clone(),
+        params: (**runner.snapshot().values.params.as_ref().unwrap()).clone(),
         events: Vec::new(),
     };
     flockfield::config::save(&current, &path).unwrap();
@@ -591,8 +603,8 @@ fn another_scenario_selects_its_leader_and_a_paused_run_is_not_slowed() {
 
     // "slowed for the split and rejoin" only while it plays.
     let mut snapshot = runner.snapshot();
-    snapshot.paced = true;
-    snapshot.mode = flockfield::runner::RunMode::Paused;
+    snapshot.status.paced = true;
+    snapshot.status.mode = flockfield::runner::RunMode::Paused;
     let mut harness = Harness::builder()
         .with_size(egui::vec2(1800.0, 120.0))
         .build_ui_state(
@@ -607,7 +619,7 @@ fn another_scenario_selects_its_leader_and_a_paused_run_is_not_slowed() {
         );
     harness.run();
     assert!(harness.query_by_label_contains("slowed").is_none());
-    harness.state_mut().snapshot.mode = flockfield::runner::RunMode::Running;
+    harness.state_mut().snapshot.status.mode = flockfield::runner::RunMode::Running;
     harness.run();
     harness.get_by_label("slowed for the split and rejoin");
 }

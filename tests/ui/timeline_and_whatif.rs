@@ -52,7 +52,7 @@ fn harness(snapshot: SimSnapshot) -> Harness<'static, Window> {
 /// The runner's snapshot with its prediction, as the window shows it.
 fn snapshot_of(runner: &mut SimRunner) -> SimSnapshot {
     let mut snapshot = runner.snapshot();
-    snapshot.prediction = Some(Arc::new(runner.predict_now()));
+    snapshot.status.prediction = Some(Arc::new(runner.predict_now()));
     snapshot
 }
 
@@ -93,7 +93,7 @@ fn dragging_the_timeline_scrubs_and_the_keys_step_through_keyframes() {
     harness.run();
     let bar = harness.get_by_label("timeline").rect();
     let (start, end) = shown_span(
-        harness.state().snapshot.timeline.as_ref().unwrap(),
+        harness.state().snapshot.status.timeline.as_ref().unwrap(),
         &harness.state().snapshot,
     );
     // Press at a third of the recorded span, drag to two thirds, release.
@@ -125,13 +125,14 @@ fn dragging_the_timeline_scrubs_and_the_keys_step_through_keyframes() {
     );
     // The simulation shows that moment, paused, and the bar says so.
     assert_eq!(runner.flock().time_secs(), last);
-    assert!(harness.state().snapshot.scrubbed);
+    assert!(harness.state().snapshot.status.scrubbed);
     harness.get_by_label_contains("viewing the past");
 
     // ← goes to the keyframe before, → to the one after, Home and End to the ends.
     let keyframes = harness
         .state()
         .snapshot
+        .status
         .timeline
         .as_ref()
         .unwrap()
@@ -157,7 +158,7 @@ fn dragging_the_timeline_scrubs_and_the_keys_step_through_keyframes() {
     harness.key_press(Key::End);
     harness.run();
     assert_eq!(deliver(&mut runner, &mut harness), vec![head]);
-    assert!(!harness.state().snapshot.scrubbed);
+    assert!(!harness.state().snapshot.status.scrubbed);
 }
 
 #[test]
@@ -172,8 +173,8 @@ fn an_edit_while_scrubbed_branches_and_the_timeline_shows_where() {
     harness.run();
     deliver(&mut runner, &mut harness);
     let snapshot = &harness.state().snapshot;
-    assert_eq!(snapshot.branch, 1);
-    assert_eq!(snapshot.branch_time_secs, 12.0);
+    assert_eq!(snapshot.status.branch, 1);
+    assert_eq!(snapshot.status.branch_time_secs, 12.0);
     harness.get_by_label_contains("branch 1 from 12.00 s");
     // The trails keep the old future as the abandoned one, until cleared.
     let mut trails = Trails::new(4096);
@@ -214,13 +215,13 @@ fn pin_keeps_a_as_the_outcome_table_compares_b_after_an_edit() {
         .expect("nothing pinned");
     assert_eq!(pinned.start_secs, runner.flock().time_secs());
     // An edit: B is predicted under the new values, A stays.
-    let mut params = (**runner.snapshot().params.as_ref().unwrap()).clone();
+    let mut params = (**runner.snapshot().values.params.as_ref().unwrap()).clone();
     params.gains.alpha = PerPair::All(0.8);
     runner.apply(SimCommand::SetParams(Box::new(params)));
     deliver(&mut runner, &mut harness);
     harness.get_by_label("A (pinned)");
     harness.get_by_label("B - A");
-    let b = harness.state().snapshot.prediction.clone().unwrap();
+    let b = harness.state().snapshot.status.prediction.clone().unwrap();
     assert!(!Arc::ptr_eq(&b, &pinned));
     // The max |v| row shows both and their difference.
     let (vb, va) = (b.outcome.max_abs_v, pinned.outcome.max_abs_v);
@@ -296,9 +297,9 @@ fn recorded_time_stays_recorded_under_a_prediction_and_past_moments_are_filled()
         runner.advance(0.05, None).unwrap();
     }
     let mut snapshot = runner.snapshot();
-    assert_eq!(snapshot.branch, 0, "a reset leaves no branch behind");
-    snapshot.prediction = Some(prediction.clone());
-    let marks = bar_marks(snapshot.timeline.as_ref().unwrap(), &snapshot);
+    assert_eq!(snapshot.status.branch, 0, "a reset leaves no branch behind");
+    snapshot.status.prediction = Some(prediction.clone());
+    let marks = bar_marks(snapshot.status.timeline.as_ref().unwrap(), &snapshot);
     let live_end = runner.flock().time_secs();
     assert_eq!(marks.recorded, (0.0, live_end));
     assert_eq!(marks.predicted, Some((live_end, prediction.end_secs)));
@@ -316,7 +317,7 @@ fn recorded_time_stays_recorded_under_a_prediction_and_past_moments_are_filled()
     harness.run();
     let bar = harness.get_by_label("timeline").rect();
     let (start, end) = shown_span(
-        harness.state().snapshot.timeline.as_ref().unwrap(),
+        harness.state().snapshot.status.timeline.as_ref().unwrap(),
         &harness.state().snapshot,
     );
     let x = bar.left() + ((split_at - start) / (end - start)) as f32 * bar.width();
@@ -330,8 +331,8 @@ fn recorded_time_stays_recorded_under_a_prediction_and_past_moments_are_filled()
         runner.advance(0.5, None).unwrap();
     }
     let mut snapshot = runner.snapshot();
-    snapshot.prediction = Some(prediction);
-    let marks = bar_marks(snapshot.timeline.as_ref().unwrap(), &snapshot);
+    snapshot.status.prediction = Some(prediction);
+    let marks = bar_marks(snapshot.status.timeline.as_ref().unwrap(), &snapshot);
     assert_eq!(marks.predicted, None);
     assert_eq!(marks.recorded.1, runner.flock().time_secs());
     let names: Vec<&str> = marks.moments.iter().map(|m| m.name).collect();
@@ -342,7 +343,7 @@ fn recorded_time_stays_recorded_under_a_prediction_and_past_moments_are_filled()
 #[test]
 fn the_outcome_says_no_split_when_the_flock_never_splits() {
     let mut runner = live_runner(2.0);
-    let mut params = (**runner.snapshot().params.as_ref().unwrap()).clone();
+    let mut params = (**runner.snapshot().values.params.as_ref().unwrap()).clone();
     params.obstacles.clear();
     assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
     let mut harness = harness(snapshot_of(&mut runner));
@@ -365,7 +366,14 @@ fn a_moment_behind_the_predictions_start_shows_as_before_not_as_missing() {
     let mut runner = live_runner(50.0);
     let mut harness = harness(snapshot_of(&mut runner));
     harness.run();
-    let split = runner.snapshot().metrics.unwrap().moments.split_at.unwrap();
+    let split = runner
+        .snapshot()
+        .frame
+        .metrics
+        .unwrap()
+        .moments
+        .split_at
+        .unwrap();
     harness.get_by_label(&format!(
         "{} s (before)",
         format_quantity(split, "").as_str()
