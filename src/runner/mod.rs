@@ -89,29 +89,51 @@ pub struct SimRunner {
     params: Arc<SimParams>,
     model: Arc<crate::sim::Model>,
     flock: Flock,
-    mode: RunMode,
-    speed: f64,
     sequence: u64,
     generation: u64,
     step_index: u64,
-    steps_per_sec: f64,
     error: Option<String>,
+    /// How the live run advances against the wall clock.
+    playback: Playback,
+    /// The recorded run and where the state shown is in it.
+    recording: Recording,
+    /// When the next prediction is due.
+    predicting: PredictionSchedule,
+}
+
+/// How the live run advances: run or pause, speed, the clock it keeps, pacing.
+#[derive(Debug)]
+struct Playback {
+    mode: RunMode,
+    speed: f64,
+    steps_per_sec: f64,
+    /// Where the live run should be by the wall clock (s); whole steps may
+    /// end past it, and the next ticks wait until it catches up.
+    clock_secs: f64,
+    pacing: bool,
+    /// When the predicted manoeuvre (split to rejoin) happens, with margins.
+    manoeuvre: Option<(f64, f64)>,
+}
+
+/// The recorded run: its history, the live end while the user looks at the
+/// past (a scrub), the branches, and the timeline built from them.
+#[derive(Debug)]
+struct Recording {
     history: History,
     /// The live end while the user looks at the past (a scrub).
     head: Option<Keyframe>,
     branch: u64,
     branch_time_secs: f64,
     timeline: Option<Arc<Timeline>>,
-    prediction: PredictionSettings,
-    prediction_due: bool,
+}
+
+/// Whether and when the what-if is asked again.
+#[derive(Debug)]
+struct PredictionSchedule {
+    settings: PredictionSettings,
+    due: bool,
     /// Past this time the last prediction has nothing more to say: predict again.
-    predicted_until: f64,
-    pacing: bool,
-    /// Where the live run should be by the wall clock (s); whole steps may
-    /// end past it, and the next ticks wait until it catches up.
-    clock_secs: f64,
-    /// When the predicted manoeuvre (split to rejoin) happens, with margins.
-    manoeuvre: Option<(f64, f64)>,
+    until: f64,
 }
 
 /// Presenter pacing: the speed while the flock splits and rejoins, as a fraction.
@@ -160,24 +182,30 @@ impl SimRunner {
             model,
             scenario,
             flock,
-            mode: RunMode::Running,
-            speed: DEFAULT_SPEED,
             sequence: 0,
             generation: 0,
             step_index: 0,
-            steps_per_sec: 0.0,
             error: None,
-            history,
-            head: None,
-            branch: 0,
-            branch_time_secs: 0.0,
-            timeline: None,
-            prediction: PredictionSettings::default(),
-            prediction_due: true,
-            predicted_until: f64::INFINITY,
-            pacing: false,
-            clock_secs: 0.0,
-            manoeuvre: None,
+            playback: Playback {
+                mode: RunMode::Running,
+                speed: DEFAULT_SPEED,
+                steps_per_sec: 0.0,
+                clock_secs: 0.0,
+                pacing: false,
+                manoeuvre: None,
+            },
+            recording: Recording {
+                history,
+                head: None,
+                branch: 0,
+                branch_time_secs: 0.0,
+                timeline: None,
+            },
+            predicting: PredictionSchedule {
+                settings: PredictionSettings::default(),
+                due: true,
+                until: f64::INFINITY,
+            },
         })
     }
 
@@ -188,23 +216,23 @@ impl SimRunner {
 
     /// The recorded run.
     pub fn history(&self) -> &History {
-        &self.history
+        &self.recording.history
     }
 
     /// Running or paused.
     pub fn mode(&self) -> RunMode {
-        self.mode
+        self.playback.mode
     }
 
     /// Whether the state or the values changed since the last prediction
     /// request (and prediction is on); clears the flag.
     pub fn take_prediction_due(&mut self) -> bool {
-        if self.flock.time_secs() > self.predicted_until {
-            self.prediction_due = true;
+        if self.flock.time_secs() > self.predicting.until {
+            self.predicting.due = true;
         }
-        let due = std::mem::take(&mut self.prediction_due) && self.prediction.enabled;
+        let due = std::mem::take(&mut self.predicting.due) && self.predicting.settings.enabled;
         if due {
-            self.predicted_until = self.flock.time_secs() + self.prediction.horizon_secs;
+            self.predicting.until = self.flock.time_secs() + self.predicting.settings.horizon_secs;
         }
         due
     }
@@ -219,7 +247,7 @@ impl SimRunner {
         let live = &self.flock.metrics().moments;
         let split = moments.split_at.or(live.split_at);
         let rejoin = moments.rejoined_at.or(moments.passed_at);
-        self.manoeuvre = split.map(|split| {
+        self.playback.manoeuvre = split.map(|split| {
             (
                 split - PACING_MARGIN_SECS,
                 rejoin.unwrap_or(prediction.end_secs) + PACING_MARGIN_SECS,
@@ -229,7 +257,7 @@ impl SimRunner {
 
     /// Whether pacing slows the simulation at this moment.
     pub fn paced(&self) -> bool {
-        if !self.pacing {
+        if !self.playback.pacing {
             return false;
         }
         let t = self.flock.time_secs();
@@ -242,6 +270,7 @@ impl SimRunner {
         });
         live_manoeuvre
             || self
+                .playback
                 .manoeuvre
                 .is_some_and(|(from, to)| (from..=to).contains(&t))
     }
@@ -249,15 +278,15 @@ impl SimRunner {
     /// The speed the simulation runs at now (pacing included).
     pub fn effective_speed(&self) -> f64 {
         if self.paced() {
-            self.speed * PACING_FACTOR
+            self.playback.speed * PACING_FACTOR
         } else {
-            self.speed
+            self.playback.speed
         }
     }
 
     /// The prediction settings.
     pub fn prediction_settings(&self) -> PredictionSettings {
-        self.prediction
+        self.predicting.settings
     }
 
     /// A prediction request from the state and the values in force now (its id is 0).
@@ -267,8 +296,8 @@ impl SimRunner {
             checkpoint: self.flock.checkpoint(),
             params: self.params.clone(),
             model: self.model.clone(),
-            horizon_secs: self.prediction.horizon_secs,
-            budget: self.prediction.budget,
+            horizon_secs: self.predicting.settings.horizon_secs,
+            budget: self.predicting.settings.budget,
         }
     }
 
@@ -289,7 +318,7 @@ impl SimRunner {
                 if !paused {
                     self.branch_if_scrubbed();
                 }
-                self.mode = if paused {
+                self.playback.mode = if paused {
                     RunMode::Paused
                 } else {
                     RunMode::Running
@@ -299,15 +328,16 @@ impl SimRunner {
             SimCommand::StepOnce => {
                 self.branch_if_scrubbed();
                 let applied_before = self.flock.applied_events().len();
-                self.mode = RunMode::Paused;
-                self.prediction_due = true;
+                self.playback.mode = RunMode::Paused;
+                self.predicting.due = true;
                 match self.flock.step(f64::INFINITY) {
                     Ok(_) => {
                         self.step_index += 1;
                         self.take_applied_events(applied_before);
-                        self.history
+                        self.recording
+                            .history
                             .record_step(&self.flock, &self.params, &self.model);
-                        self.timeline = None;
+                        self.recording.timeline = None;
                         None
                     }
                     Err(error) => Some(self.stop_on(error.to_string())),
@@ -315,7 +345,7 @@ impl SimRunner {
             }
             SimCommand::SetSpeed(speed) => {
                 if speed.is_finite() && SPEED_RANGE.contains(&speed) {
-                    self.speed = speed;
+                    self.playback.speed = speed;
                     None
                 } else {
                     Some(SimEvent::Refused(format!(
@@ -327,12 +357,12 @@ impl SimRunner {
             }
             SimCommand::Seek(time_secs) => self.seek(time_secs),
             SimCommand::SetPacing(on) => {
-                self.pacing = on;
+                self.playback.pacing = on;
                 None
             }
             SimCommand::SetPrediction(settings) => {
-                self.prediction = settings;
-                self.prediction_due = true;
+                self.predicting.settings = settings;
+                self.predicting.due = true;
                 None
             }
             SimCommand::Reset => self.reset(),
@@ -362,9 +392,10 @@ impl SimRunner {
                 SimEvent::Refused(_) => HistoryEventKind::Refused,
                 SimEvent::Error(_) | SimEvent::Crashed(_) => HistoryEventKind::Error,
             };
-            self.history
+            self.recording
+                .history
                 .record_event(self.flock.time_secs(), kind, event.to_string());
-            self.timeline = None;
+            self.recording.timeline = None;
         }
         event
     }
@@ -407,14 +438,16 @@ impl SimRunner {
                 "events[{}]: {} (L {:.4} → {:.4})",
                 event.entry, event.text, event.lyapunov_before, event.lyapunov_after
             );
-            self.history.record_event(event.time_secs, kind, text);
+            self.recording
+                .history
+                .record_event(event.time_secs, kind, text);
         }
         self.model = Arc::new(self.flock.model().clone());
         if let Some(params) = self.flock.params() {
             self.params = params.clone();
         }
-        self.timeline = None;
-        self.prediction_due = true;
+        self.recording.timeline = None;
+        self.predicting.due = true;
     }
 
     fn set_params(
@@ -444,15 +477,15 @@ impl SimRunner {
             Ok(()) => {
                 self.params = params;
                 self.model = Arc::new(self.flock.model().clone());
-                self.history.record_edit_as(
+                self.recording.history.record_edit_as(
                     self.flock.time_secs(),
                     self.params.clone(),
                     self.model.clone(),
                     kind,
                     text,
                 );
-                self.timeline = None;
-                self.prediction_due = true;
+                self.recording.timeline = None;
+                self.predicting.due = true;
                 None
             }
             Err(refused) => Some(SimEvent::Refused(format!(
@@ -470,16 +503,16 @@ impl SimRunner {
                 "cannot seek to t = {time_secs}: give a finite time"
             )));
         }
-        let head = self.head.take().unwrap_or_else(|| {
+        let head = self.recording.head.take().unwrap_or_else(|| {
             Keyframe::of(
                 &self.flock,
                 self.params.clone(),
                 self.model.clone(),
-                self.history.edit_count(),
+                self.recording.history.edit_count(),
             )
         });
-        self.mode = RunMode::Paused;
-        self.prediction_due = true;
+        self.playback.mode = RunMode::Paused;
+        self.predicting.due = true;
         self.error = None;
         if time_secs >= head.time_secs() {
             return match Flock::restore((*head.model).clone(), &head.checkpoint) {
@@ -494,16 +527,16 @@ impl SimRunner {
                 ))),
             };
         }
-        match self.history.replay_to(time_secs) {
+        match self.recording.history.replay_to(time_secs) {
             Ok((flock, params, model)) => {
                 self.flock = flock;
                 self.params = params;
                 self.model = model;
-                self.head = Some(head);
+                self.recording.head = Some(head);
                 None
             }
             Err(message) => {
-                self.head = Some(head);
+                self.recording.head = Some(head);
                 Some(SimEvent::Error(format!(
                     "cannot show t = {time_secs:.3} s: {message}"
                 )))
@@ -514,18 +547,18 @@ impl SimRunner {
     /// Looking at the past and going on from there: the run continues from
     /// this state as a new branch; what came after it is dropped.
     fn branch_if_scrubbed(&mut self) {
-        if self.head.take().is_none() {
+        if self.recording.head.take().is_none() {
             return;
         }
-        self.history.branch_at(Keyframe::of(
+        self.recording.history.branch_at(Keyframe::of(
             &self.flock,
             self.params.clone(),
             self.model.clone(),
             0,
         ));
-        self.branch += 1;
-        self.branch_time_secs = self.flock.time_secs();
-        self.timeline = None;
+        self.recording.branch += 1;
+        self.recording.branch_time_secs = self.flock.time_secs();
+        self.recording.timeline = None;
     }
 
     fn reset(&mut self) -> Option<SimEvent> {
@@ -558,24 +591,24 @@ impl SimRunner {
 
     fn restart_with(&mut self, flock: Flock) {
         self.flock = flock;
-        self.manoeuvre = None;
+        self.playback.manoeuvre = None;
         // A new run: the old run's branches are gone with its history.
-        self.branch = 0;
-        self.branch_time_secs = 0.0;
+        self.recording.branch = 0;
+        self.recording.branch_time_secs = 0.0;
         self.generation += 1;
         self.step_index = 0;
         self.error = None;
-        self.head = None;
-        self.history = History::new(
+        self.recording.head = None;
+        self.recording.history = History::new(
             Keyframe::of(&self.flock, self.params.clone(), self.model.clone(), 0),
             history::DEFAULT_CAP_BYTES,
         );
-        self.timeline = None;
-        self.prediction_due = true;
+        self.recording.timeline = None;
+        self.predicting.due = true;
     }
 
     fn stop_on(&mut self, message: String) -> SimEvent {
-        self.mode = RunMode::Paused;
+        self.playback.mode = RunMode::Paused;
         self.error = Some(message.clone());
         SimEvent::Error(message)
     }
@@ -597,18 +630,20 @@ impl SimRunner {
         // A clock far from the flock (a seek, a reset, a load, a lag) starts
         // over from the flock; one within a step of it keeps the overshoot
         // of the last whole step, so the speed is right on average.
-        if !(self.clock_secs >= now - self.model.max_step_secs && self.clock_secs <= now) {
-            self.clock_secs = now;
+        if !(self.playback.clock_secs >= now - self.model.max_step_secs
+            && self.playback.clock_secs <= now)
+        {
+            self.playback.clock_secs = now;
         }
-        self.clock_secs += dt_sim_secs;
-        let target = self.clock_secs;
+        self.playback.clock_secs += dt_sim_secs;
+        let target = self.playback.clock_secs;
         let mut steps = 0;
         while self.flock.time_secs() < target {
             if let Some(budget) = budget
                 && started.elapsed() > budget
             {
                 // Lag instead of spiralling: the clock waits for the flock.
-                self.clock_secs = self.flock.time_secs();
+                self.playback.clock_secs = self.flock.time_secs();
                 break;
             }
             let applied_before = self.flock.applied_events().len();
@@ -616,25 +651,26 @@ impl SimRunner {
                 Ok(_) => {
                     steps += 1;
                     self.take_applied_events(applied_before);
-                    self.history
+                    self.recording
+                        .history
                         .record_step(&self.flock, &self.params, &self.model);
                 }
                 Err(error) => {
                     self.step_index += steps;
                     let event = self.stop_on(error.to_string());
-                    self.history.record_event(
+                    self.recording.history.record_event(
                         self.flock.time_secs(),
                         HistoryEventKind::Error,
                         event.to_string(),
                     );
-                    self.timeline = None;
+                    self.recording.timeline = None;
                     return Err(event);
                 }
             }
         }
         self.step_index += steps;
         if steps > 0 {
-            self.timeline = None;
+            self.recording.timeline = None;
         }
         Ok(steps)
     }
@@ -652,19 +688,20 @@ impl SimRunner {
         let result = self.flock.advance_to(time_secs);
         self.step_index += self.flock.integrator_stats().accepted - before;
         self.take_applied_events(applied_before);
-        self.history
+        self.recording
+            .history
             .record_landing(&self.flock, &self.params, &self.model);
-        self.timeline = None;
+        self.recording.timeline = None;
         result.map_err(|error| self.stop_on(error.to_string()))
     }
 
     /// The timeline of the recorded run (rebuilt when the history changed).
     fn timeline(&mut self) -> Arc<Timeline> {
-        if let Some(timeline) = &self.timeline {
+        if let Some(timeline) = &self.recording.timeline {
             return timeline.clone();
         }
-        let timeline = Arc::new(self.history.timeline());
-        self.timeline = Some(timeline.clone());
+        let timeline = Arc::new(self.recording.history.timeline());
+        self.recording.timeline = Some(timeline.clone());
         timeline
     }
 
@@ -720,21 +757,22 @@ impl SimRunner {
                 scenario_name: self.scenario.scenario.scene.name.clone(),
             }),
             status: RunStatus {
-                mode: self.mode,
-                speed: self.speed,
-                steps_per_sec: self.steps_per_sec,
+                mode: self.playback.mode,
+                speed: self.playback.speed,
+                steps_per_sec: self.playback.steps_per_sec,
                 error: self.error.clone(),
                 timeline: Some(timeline),
                 head_secs: self
+                    .recording
                     .head
                     .as_ref()
                     .map_or(flock.time_secs(), Keyframe::time_secs),
-                scrubbed: self.head.is_some(),
-                branch: self.branch,
-                branch_time_secs: self.branch_time_secs,
+                scrubbed: self.recording.head.is_some(),
+                branch: self.recording.branch,
+                branch_time_secs: self.recording.branch_time_secs,
                 prediction: None,
-                prediction_settings: self.prediction,
-                pacing: self.pacing,
+                prediction_settings: self.predicting.settings,
+                pacing: self.playback.pacing,
                 paced: self.paced(),
             },
         }
@@ -968,7 +1006,7 @@ fn sim_loop(
         }
         let window = rate_window_start.elapsed();
         if window >= Duration::from_secs(1) {
-            runner.steps_per_sec = rate_window_steps as f64 / window.as_secs_f64();
+            runner.playback.steps_per_sec = rate_window_steps as f64 / window.as_secs_f64();
             rate_window_start = Instant::now();
             rate_window_steps = 0;
         }
