@@ -115,6 +115,26 @@ struct Playback {
     manoeuvre: Option<(f64, f64)>,
 }
 
+impl Playback {
+    /// Whether pacing slows the run at `t`: inside the live run's manoeuvre
+    /// (from the split to the rejoin and its margin) or the predicted one.
+    fn paced(&self, t: f64, live: &crate::sim::metrics::Moments) -> bool {
+        if !self.pacing {
+            return false;
+        }
+        let live_manoeuvre = live.split_at.is_some_and(|split| {
+            t >= split
+                && live
+                    .rejoined_at
+                    .is_none_or(|rejoin| t <= rejoin + PACING_MARGIN_SECS)
+        });
+        live_manoeuvre
+            || self
+                .manoeuvre
+                .is_some_and(|(from, to)| (from..=to).contains(&t))
+    }
+}
+
 /// The recorded run: its history, the live end while the user looks at the
 /// past (a scrub), the branches, and the timeline built from them.
 #[derive(Debug)]
@@ -125,6 +145,23 @@ struct Recording {
     branch: u64,
     branch_time_secs: f64,
     timeline: Option<Arc<Timeline>>,
+}
+
+impl Recording {
+    /// The timeline of the recorded run (rebuilt when the history changed).
+    fn timeline(&mut self) -> Arc<Timeline> {
+        if let Some(timeline) = &self.timeline {
+            return timeline.clone();
+        }
+        let timeline = Arc::new(self.history.timeline());
+        self.timeline = Some(timeline.clone());
+        timeline
+    }
+
+    /// Whether the state shown is in the past (the live end is kept aside).
+    fn scrubbed(&self) -> bool {
+        self.head.is_some()
+    }
 }
 
 /// Whether and when the what-if is asked again.
@@ -257,22 +294,8 @@ impl SimRunner {
 
     /// Whether pacing slows the simulation at this moment.
     pub fn paced(&self) -> bool {
-        if !self.playback.pacing {
-            return false;
-        }
-        let t = self.flock.time_secs();
-        let live = &self.flock.metrics().moments;
-        let live_manoeuvre = live.split_at.is_some_and(|split| {
-            t >= split
-                && live
-                    .rejoined_at
-                    .is_none_or(|rejoin| t <= rejoin + PACING_MARGIN_SECS)
-        });
-        live_manoeuvre
-            || self
-                .playback
-                .manoeuvre
-                .is_some_and(|(from, to)| (from..=to).contains(&t))
+        self.playback
+            .paced(self.flock.time_secs(), &self.flock.metrics().moments)
     }
 
     /// The speed the simulation runs at now (pacing included).
@@ -695,20 +718,10 @@ impl SimRunner {
         result.map_err(|error| self.stop_on(error.to_string()))
     }
 
-    /// The timeline of the recorded run (rebuilt when the history changed).
-    fn timeline(&mut self) -> Arc<Timeline> {
-        if let Some(timeline) = &self.recording.timeline {
-            return timeline.clone();
-        }
-        let timeline = Arc::new(self.recording.history.timeline());
-        self.recording.timeline = Some(timeline.clone());
-        timeline
-    }
-
     /// The newest state as a snapshot (and counts a publish).
     pub fn snapshot(&mut self) -> SimSnapshot {
         self.sequence += 1;
-        let timeline = self.timeline();
+        let timeline = self.recording.timeline();
         let flock = &self.flock;
         let evaluation = flock.evaluation();
         let boids = (0..flock.model().boid_count)
@@ -767,7 +780,7 @@ impl SimRunner {
                     .head
                     .as_ref()
                     .map_or(flock.time_secs(), Keyframe::time_secs),
-                scrubbed: self.recording.head.is_some(),
+                scrubbed: self.recording.scrubbed(),
                 branch: self.recording.branch,
                 branch_time_secs: self.recording.branch_time_secs,
                 prediction: None,
