@@ -10,6 +10,8 @@
 //! rings keep their true sizes in both back ends.
 
 use plotters::coord::Shift;
+use plotters::coord::cartesian::Cartesian2d;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::figures::draw::{self, Figure};
@@ -213,7 +215,6 @@ fn draw_panel<DB: DrawingBackend>(
     let (_, cell_height) = cell.dim_in_pixel();
     let (plot, caption) = cell.split_vertically(cell_height as i32 - px(CAPTION_PX));
     let ink = draw::ink();
-    let palette = draw::palette();
     let mut chart = ChartBuilder::on(&plot)
         .margin(px(MARGIN_PX))
         .x_label_area_size(px(X_LABELS_PX))
@@ -238,13 +239,52 @@ fn draw_panel<DB: DrawingBackend>(
     let Some(sample) = recording.samples.get(panel.sample) else {
         return Ok(());
     };
-    let thin = |color: RGBColor, width: f64| {
-        ShapeStyle::from(color).stroke_width(((width * scale).round() as u32).max(1))
-    };
-    let ring = recording.protective_radius;
-    let fill = draw::rgb(palette.obstacle_fill);
+    let pen = Pen { scale };
+    draw_obstacles(&mut chart, sample, recording.protective_radius, pen)?;
+    draw_targets(&mut chart, sample, bounds, recording.l1, pen)?;
+    let shown = recording.samples.get(..=panel.sample).unwrap_or(&[]);
+    draw_paths(&mut chart, sample, shown, bounds, pen)?;
+    draw_robots(&mut chart, sample, [recording.l1, recording.l2], pen)?;
+    let (caption_width, _) = caption.dim_in_pixel();
+    caption
+        .draw(&Text::new(
+            panel.caption.clone(),
+            (caption_width as i32 / 2, px(4.0)),
+            draw::text_style(14.0, scale, ink).pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Top,
+            )),
+        ))
+        .map_err(draw::error_text)?;
+    Ok(())
+}
+
+/// A panel's chart: world coordinates on both axes.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Lines sized for the figure's scale.
+#[derive(Clone, Copy)]
+struct Pen {
+    scale: f64,
+}
+
+impl Pen {
+    /// A line `width` pixels (at scale 1) wide, at least one pixel.
+    fn thin(self, color: RGBColor, width: f64) -> ShapeStyle {
+        ShapeStyle::from(color).stroke_width(((width * self.scale).round() as u32).max(1))
+    }
+}
+
+/// Obstacles: the disk, its edge, and the avoidance ring ro + r_v; walls likewise.
+fn draw_obstacles<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    sample: &crate::figures::record::Sample,
+    ring: f64,
+    pen: Pen,
+) -> Result<(), String> {
+    let ink = draw::ink();
+    let fill = draw::rgb(draw::palette().obstacle_fill);
     let grey = RGBColor(120, 120, 128);
-    // Obstacles: the disk, its edge, and the avoidance ring ro + r_v.
     for obstacle in &sample.obstacles {
         let center = [obstacle[0], obstacle[1]];
         chart
@@ -255,10 +295,13 @@ fn draw_panel<DB: DrawingBackend>(
             .map_err(draw::error_text)?;
         chart
             .draw_series([
-                PathElement::new(draw::circle_points(center, obstacle[2], 96), thin(ink, 1.2)),
+                PathElement::new(
+                    draw::circle_points(center, obstacle[2], 96),
+                    pen.thin(ink, 1.2),
+                ),
                 PathElement::new(
                     draw::circle_points(center, obstacle[2] + ring, 96),
-                    thin(grey, 0.8),
+                    pen.thin(grey, 0.8),
                 ),
             ])
             .map_err(draw::error_text)?;
@@ -271,32 +314,52 @@ fn draw_panel<DB: DrawingBackend>(
         ringed[4] += ring;
         chart
             .draw_series([
-                PathElement::new(draw::wall_points(*wall), thin(ink, 1.2)),
-                PathElement::new(draw::wall_points(ringed), thin(grey, 0.8)),
+                PathElement::new(draw::wall_points(*wall), pen.thin(ink, 1.2)),
+                PathElement::new(draw::wall_points(ringed), pen.thin(grey, 0.8)),
             ])
             .map_err(draw::error_text)?;
     }
-    // Targets: the arrival circle and its centre.
+    Ok(())
+}
+
+/// Targets: the arrival circle and a cross at its centre (one off the panel is left out:
+/// plotters would pin its lines to the panel's edge).
+fn draw_targets<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    sample: &crate::figures::record::Sample,
+    bounds: &Bounds,
+    l1: f64,
+    pen: Pen,
+) -> Result<(), String> {
+    let ink = draw::ink();
     for target in &sample.targets {
         let (x, y, r) = (target[0], target[1], target[2]);
-        // A target far off the panel (left out of the bounds) is not drawn:
-        // plotters would pin its lines to the panel's edge.
         if !(bounds.x[0]..=bounds.x[1]).contains(&x) || !(bounds.y[0]..=bounds.y[1]).contains(&y) {
             continue;
         }
-        let arm = 0.5 * r.max(recording.l1);
+        let arm = 0.5 * r.max(l1);
         chart
             .draw_series([
-                PathElement::new(draw::circle_points([x, y], r, 64), thin(ink, 1.0)),
-                PathElement::new(vec![(x - arm, y), (x + arm, y)], thin(ink, 1.0)),
-                PathElement::new(vec![(x, y - arm), (x, y + arm)], thin(ink, 1.0)),
+                PathElement::new(draw::circle_points([x, y], r, 64), pen.thin(ink, 1.0)),
+                PathElement::new(vec![(x - arm, y), (x + arm, y)], pen.thin(ink, 1.0)),
+                PathElement::new(vec![(x, y - arm), (x, y + arm)], pen.thin(ink, 1.0)),
             ])
             .map_err(draw::error_text)?;
     }
-    // The paths so far, one colour per boid (the leader's orange goes with the lead).
-    let shown = recording.samples.get(..=panel.sample).unwrap_or(&[]);
-    // A point closer than a fifth of a pixel to the last one drawn changes
-    // nothing on the page (and made the SVG 1 MB).
+    Ok(())
+}
+
+/// The paths so far (`shown`), one colour per boid (the leader's orange goes
+/// with the lead). A point closer than a fifth of a pixel to the last one
+/// drawn changes nothing on the page (and made the SVG 1 MB).
+fn draw_paths<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    sample: &crate::figures::record::Sample,
+    shown: &[crate::figures::record::Sample],
+    bounds: &Bounds,
+    pen: Pen,
+) -> Result<(), String> {
+    let palette = draw::palette();
     let (plot_width, _) = chart.plotting_area().dim_in_pixel();
     let skip = 0.2 * (bounds.x[1] - bounds.x[0]) / f64::from(plot_width.max(1));
     for boid in 0..sample.boids.len() {
@@ -317,10 +380,22 @@ fn draw_panel<DB: DrawingBackend>(
             points.push((state.x, state.y));
         }
         chart
-            .draw_series(LineSeries::new(points, thin(color, 1.1)))
+            .draw_series(LineSeries::new(points, pen.thin(color, 1.1)))
             .map_err(draw::error_text)?;
     }
-    // The robots to scale, the leader last (on top).
+    Ok(())
+}
+
+/// The robots to scale (an l_1 × l_2 body, four wheels, the front pair
+/// steered), the leader last (on top).
+fn draw_robots<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    sample: &crate::figures::record::Sample,
+    [l1, l2]: [f64; 2],
+    pen: Pen,
+) -> Result<(), String> {
+    let ink = draw::ink();
+    let palette = draw::palette();
     let mut order: Vec<usize> = (0..sample.boids.len())
         .filter(|&i| i != sample.leader)
         .collect();
@@ -332,7 +407,6 @@ fn draw_panel<DB: DrawingBackend>(
         };
         let color = draw::rgb(palette.boid_led_by(boid, sample.leader));
         let center = [state.x, state.y];
-        let (l1, l2) = (recording.l1, recording.l2);
         let (sin, cos) = state.theta.sin_cos();
         let at = |along: f64, across: f64| {
             [
@@ -344,28 +418,22 @@ fn draw_panel<DB: DrawingBackend>(
         let wheel = [l1 / 6.0, l1 / 18.0];
         let body = draw::rect_points(center, [0.5 * l1, 0.5 * l2], state.theta);
         let outline = if boid == sample.leader {
-            thin(RGBColor(0, 0, 0), 1.4)
+            pen.thin(RGBColor(0, 0, 0), 1.4)
         } else {
-            thin(ink, 0.8)
+            pen.thin(ink, 0.8)
+        };
+        let wheel_at = |along: f64, across: f64, turn: f64| {
+            Polygon::new(
+                draw::rect_points(at(along, across), wheel, state.theta + turn),
+                wheels.filled(),
+            )
         };
         chart
             .draw_series([
-                Polygon::new(
-                    draw::rect_points(at(-0.5 * l1, 0.5 * l2), wheel, state.theta),
-                    wheels.filled(),
-                ),
-                Polygon::new(
-                    draw::rect_points(at(-0.5 * l1, -0.5 * l2), wheel, state.theta),
-                    wheels.filled(),
-                ),
-                Polygon::new(
-                    draw::rect_points(at(0.5 * l1, 0.5 * l2), wheel, state.theta + steer),
-                    wheels.filled(),
-                ),
-                Polygon::new(
-                    draw::rect_points(at(0.5 * l1, -0.5 * l2), wheel, state.theta + steer),
-                    wheels.filled(),
-                ),
+                wheel_at(-0.5 * l1, 0.5 * l2, 0.0),
+                wheel_at(-0.5 * l1, -0.5 * l2, 0.0),
+                wheel_at(0.5 * l1, 0.5 * l2, steer),
+                wheel_at(0.5 * l1, -0.5 * l2, steer),
                 Polygon::new(body.clone(), color.filled()),
             ])
             .map_err(draw::error_text)?;
@@ -373,16 +441,5 @@ fn draw_panel<DB: DrawingBackend>(
             .draw_series([PathElement::new(body, outline)])
             .map_err(draw::error_text)?;
     }
-    let (caption_width, _) = caption.dim_in_pixel();
-    caption
-        .draw(&Text::new(
-            panel.caption.clone(),
-            (caption_width as i32 / 2, px(4.0)),
-            draw::text_style(14.0, scale, ink).pos(plotters::style::text_anchor::Pos::new(
-                plotters::style::text_anchor::HPos::Center,
-                plotters::style::text_anchor::VPos::Top,
-            )),
-        ))
-        .map_err(draw::error_text)?;
     Ok(())
 }
