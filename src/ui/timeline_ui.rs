@@ -247,15 +247,14 @@ fn bar(
         ui.allocate_exact_size(egui::vec2(width, BAR_HEIGHT), egui::Sense::click_and_drag());
     response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, "timeline"));
     let (start, end) = shown_span(timeline, snapshot);
-    let x_of = |t: f64| rect.left() + ((t - start) / (end - start)) as f32 * rect.width();
-    let t_of = |x: f32| start + f64::from((x - rect.left()) / rect.width()) * (end - start);
+    let bar = Bar { rect, start, end };
     let head = snapshot.status.head_secs;
 
     // A press seeks at once, a drag follows the pointer.
     if (response.is_pointer_button_down_on() || response.dragged() || response.clicked())
         && let Some(pointer) = response.interact_pointer_pos()
     {
-        let t = t_of(pointer.x).clamp(timeline.start_secs, head);
+        let t = bar.t_of(pointer.x).clamp(timeline.start_secs, head);
         if state.last_seek.is_none_or(|last| (last - t).abs() > 1e-9) || response.clicked() {
             state.last_seek = Some(t);
             actions.push(UiAction::Sim(SimCommand::Seek(t)));
@@ -266,73 +265,124 @@ fn bar(
     }
 
     let painter = ui.painter_at(rect);
-    let mid = rect.center().y;
     painter.rect_filled(rect, 3.0, egui::Color32::from_gray(28));
-    let band = |from: f64, to: f64, color: egui::Color32| {
-        let left = x_of(from);
-        let band =
-            egui::Rect::from_x_y_ranges(left..=x_of(to).max(left + 1.0), (mid - 5.0)..=(mid + 5.0));
-        painter.rect_filled(band, 2.0, color);
-    };
     let marks = bar_marks(timeline, snapshot);
-    band(marks.recorded.0, marks.recorded.1, RECORDED);
-    if let Some((from, to)) = marks.predicted {
-        band(from, to, PREDICTED);
+    bar.band(&painter, marks.recorded, RECORDED);
+    if let Some(span) = marks.predicted {
+        bar.band(&painter, span, PREDICTED);
     }
-    // Keyframes: small ticks below.
-    let step = (timeline.keyframe_times.len() / (rect.width() as usize / 3).max(1)).max(1);
-    for &t in timeline.keyframe_times.iter().step_by(step) {
-        let x = x_of(t);
-        painter.line_segment(
-            [
-                egui::pos2(x, rect.bottom() - 4.0),
-                egui::pos2(x, rect.bottom()),
-            ],
-            egui::Stroke::new(1.0, egui::Color32::from_gray(110)),
-        );
-    }
-    // Events: triangles above.
-    let mut hover: Vec<String> = Vec::new();
+    bar.keyframes(&painter, &timeline.keyframe_times);
     let pointer_x = response.hover_pos().map(|p| p.x);
+    let mut hover: Vec<String> = Vec::new();
     for (t, kind, text) in timeline.events.iter() {
-        let x = x_of(*t);
-        let color = event_color(*kind);
-        painter.add(egui::Shape::convex_polygon(
-            vec![
-                egui::pos2(x - 4.0, rect.top()),
-                egui::pos2(x + 4.0, rect.top()),
-                egui::pos2(x, rect.top() + 7.0),
-            ],
-            color,
-            egui::Stroke::NONE,
-        ));
+        let x = bar.x_of(*t);
+        bar.triangle(&painter, x, event_color(*kind), false);
         if pointer_x.is_some_and(|px| (px - x).abs() <= 4.0) {
             hover.push(format!("{t:.2} s: {text}"));
         }
     }
-    // Scheduled events still ahead of the recorded run: hollow triangles.
     if let Some(schedule) = &snapshot.values.schedule {
         let recorded_until = timeline.head_secs.max(head);
+        bar.scheduled(&painter, schedule, recorded_until, pointer_x, &mut hover);
+    }
+    bar.moments(&painter, &marks.moments, pointer_x, &mut hover);
+    // The branch point.
+    if snapshot.status.branch > 0 {
+        let x = bar.x_of(snapshot.status.branch_time_secs);
+        painter.line_segment(
+            [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
+            egui::Stroke::new(1.5, event_color(EventKind::Branch)),
+        );
+    }
+    bar.live_end_and_handle(&painter, head, snapshot.frame.sim_time_secs);
+    if let Some(px) = pointer_x {
+        hover.insert(0, format!("t = {:.2} s", bar.t_of(px).clamp(start, end)));
+    }
+    if response.hovered() && !hover.is_empty() {
+        response.on_hover_text(hover.join("\n"));
+    }
+}
+
+/// The bar's rectangle and the span of time it shows.
+struct Bar {
+    rect: egui::Rect,
+    start: f64,
+    end: f64,
+}
+
+impl Bar {
+    /// The pixel column of time `t`.
+    fn x_of(&self, t: f64) -> f32 {
+        self.rect.left() + ((t - self.start) / (self.end - self.start)) as f32 * self.rect.width()
+    }
+
+    /// The time at pixel column `x`.
+    fn t_of(&self, x: f32) -> f64 {
+        self.start + f64::from((x - self.rect.left()) / self.rect.width()) * (self.end - self.start)
+    }
+
+    /// A band along the middle from one time to another (at least a pixel wide).
+    fn band(&self, painter: &egui::Painter, (from, to): (f64, f64), color: egui::Color32) {
+        let mid = self.rect.center().y;
+        let left = self.x_of(from);
+        let band = egui::Rect::from_x_y_ranges(
+            left..=self.x_of(to).max(left + 1.0),
+            (mid - 5.0)..=(mid + 5.0),
+        );
+        painter.rect_filled(band, 2.0, color);
+    }
+
+    /// Keyframes: small ticks below, at most one every 3 pixels.
+    fn keyframes(&self, painter: &egui::Painter, times: &[f64]) {
+        let step = (times.len() / (self.rect.width() as usize / 3).max(1)).max(1);
+        for &t in times.iter().step_by(step) {
+            let x = self.x_of(t);
+            painter.line_segment(
+                [
+                    egui::pos2(x, self.rect.bottom() - 4.0),
+                    egui::pos2(x, self.rect.bottom()),
+                ],
+                egui::Stroke::new(1.0, egui::Color32::from_gray(110)),
+            );
+        }
+    }
+
+    /// An event's triangle above the band at `x`: filled, or hollow (a scheduled one ahead).
+    fn triangle(&self, painter: &egui::Painter, x: f32, color: egui::Color32, hollow: bool) {
+        let points = vec![
+            egui::pos2(x - 4.0, self.rect.top()),
+            egui::pos2(x + 4.0, self.rect.top()),
+            egui::pos2(x, self.rect.top() + 7.0),
+        ];
+        let (fill, stroke) = if hollow {
+            (egui::Color32::TRANSPARENT, egui::Stroke::new(1.5, color))
+        } else {
+            (color, egui::Stroke::NONE)
+        };
+        painter.add(egui::Shape::convex_polygon(points, fill, stroke));
+    }
+
+    /// Scheduled events still ahead of the recorded run: hollow triangles.
+    fn scheduled(
+        &self,
+        painter: &egui::Painter,
+        schedule: &crate::sim::Schedule,
+        recorded_until: f64,
+        pointer_x: Option<f32>,
+        hover: &mut Vec<String>,
+    ) {
         for event in schedule
             .events
             .iter()
-            .filter(|event| event.at_secs > recorded_until && event.at_secs <= end)
+            .filter(|event| event.at_secs > recorded_until && event.at_secs <= self.end)
         {
-            let x = x_of(event.at_secs);
+            let x = self.x_of(event.at_secs);
             let kind = if event.leader.is_some() {
                 EventKind::Handover
             } else {
                 EventKind::Scheduled
             };
-            painter.add(egui::Shape::convex_polygon(
-                vec![
-                    egui::pos2(x - 4.0, rect.top()),
-                    egui::pos2(x + 4.0, rect.top()),
-                    egui::pos2(x, rect.top() + 7.0),
-                ],
-                egui::Color32::TRANSPARENT,
-                egui::Stroke::new(1.5, event_color(kind)),
-            ));
+            self.triangle(painter, x, event_color(kind), true);
             if pointer_x.is_some_and(|px| (px - x).abs() <= 4.0) {
                 let what = match event.leader {
                     Some(leader) => format!("boid {} takes the lead", leader + 1),
@@ -345,47 +395,45 @@ fn bar(
             }
         }
     }
-    // Moments: recorded ones filled, predicted ones hollow.
-    for mark in &marks.moments {
-        let x = x_of(mark.time_secs);
-        let at = egui::pos2(x, mid);
-        if mark.predicted {
-            painter.circle_stroke(at, 4.0, egui::Stroke::new(1.5, mark.color));
-        } else {
-            painter.circle_filled(at, 4.0, mark.color);
-        }
-        if pointer_x.is_some_and(|px| (px - x).abs() <= 4.0) {
-            let predicted = if mark.predicted { "predicted " } else { "" };
-            hover.push(format!("{:.2} s: {predicted}{}", mark.time_secs, mark.name));
+
+    /// Moments: recorded ones filled, predicted ones hollow.
+    fn moments(
+        &self,
+        painter: &egui::Painter,
+        marks: &[MomentMark],
+        pointer_x: Option<f32>,
+        hover: &mut Vec<String>,
+    ) {
+        for mark in marks {
+            let x = self.x_of(mark.time_secs);
+            let at = egui::pos2(x, self.rect.center().y);
+            if mark.predicted {
+                painter.circle_stroke(at, 4.0, egui::Stroke::new(1.5, mark.color));
+            } else {
+                painter.circle_filled(at, 4.0, mark.color);
+            }
+            if pointer_x.is_some_and(|px| (px - x).abs() <= 4.0) {
+                let predicted = if mark.predicted { "predicted " } else { "" };
+                hover.push(format!("{:.2} s: {predicted}{}", mark.time_secs, mark.name));
+            }
         }
     }
-    // The branch point.
-    if snapshot.status.branch > 0 {
-        let x = x_of(snapshot.status.branch_time_secs);
+
+    /// The live end (a thin line) and the handle at the time shown.
+    fn live_end_and_handle(&self, painter: &egui::Painter, head: f64, shown: f64) {
+        let live = self.x_of(head);
         painter.line_segment(
-            [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
-            egui::Stroke::new(1.5, event_color(EventKind::Branch)),
+            [
+                egui::pos2(live, self.rect.top() + 2.0),
+                egui::pos2(live, self.rect.bottom() - 2.0),
+            ],
+            egui::Stroke::new(1.0, LIVE),
         );
-    }
-    // The live end and the handle.
-    let live = x_of(head);
-    painter.line_segment(
-        [
-            egui::pos2(live, rect.top() + 2.0),
-            egui::pos2(live, rect.bottom() - 2.0),
-        ],
-        egui::Stroke::new(1.0, LIVE),
-    );
-    let handle = x_of(snapshot.frame.sim_time_secs);
-    painter.rect_filled(
-        egui::Rect::from_center_size(egui::pos2(handle, mid), egui::vec2(5.0, BAR_HEIGHT - 4.0)),
-        1.5,
-        HANDLE,
-    );
-    if let Some(px) = pointer_x {
-        hover.insert(0, format!("t = {:.2} s", t_of(px).clamp(start, end)));
-    }
-    if response.hovered() && !hover.is_empty() {
-        response.on_hover_text(hover.join("\n"));
+        let handle = egui::pos2(self.x_of(shown), self.rect.center().y);
+        painter.rect_filled(
+            egui::Rect::from_center_size(handle, egui::vec2(5.0, BAR_HEIGHT - 4.0)),
+            1.5,
+            HANDLE,
+        );
     }
 }
