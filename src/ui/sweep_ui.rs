@@ -9,7 +9,7 @@ use std::sync::Arc;
 use crate::render::colormap::viridis_srgb;
 use crate::runner::{SimCommand, SimSnapshot};
 use crate::sweep::background::SweepJob;
-use crate::sweep::{Metric, Outcome};
+use crate::sweep::{Metric, Outcome, Sweep};
 use crate::ui::number::format_exact;
 use crate::ui::{UiAction, UiState};
 
@@ -205,30 +205,10 @@ pub fn sweep_ui(
 fn map_ui(ui: &mut egui::Ui, state: &mut UiState, job: &SweepJob, actions: &mut Vec<UiAction>) {
     let sweep = &job.sweep;
     let metric = state.sweep.metric;
-    let Some((done, wall, finished, cancelled, error)) =
-        job.with_view(|v| (v.done, v.wall, v.finished, v.cancelled, v.error.clone()))
-    else {
+    if !progress_ui(ui, job) {
         return;
-    };
+    }
     let total = sweep.cell_count();
-    let rate = done as f64 / wall.as_secs_f64().max(1e-9);
-    let status = if cancelled {
-        format!("cancelled: {done} of {total} cells")
-    } else if finished {
-        format!(
-            "{total} cells in {:.1} s ({rate:.0} cells/s)",
-            wall.as_secs_f64()
-        )
-    } else {
-        format!("{done} of {total} cells ({rate:.0} cells/s)")
-    };
-    ui.label(status);
-    if !finished {
-        ui.add(egui::ProgressBar::new(done as f32 / total.max(1) as f32).desired_height(6.0));
-    }
-    if let Some(error) = error {
-        ui.colored_label(egui::Color32::from_rgb(255, 110, 110), error);
-    }
     let columns = sweep.axes.last().map_or(1, |a| a.count);
     let rows = if sweep.axes.len() >= 2 {
         sweep.axes[0].count
@@ -250,12 +230,17 @@ fn map_ui(ui: &mut egui::Ui, state: &mut UiState, job: &SweepJob, actions: &mut 
         egui::Sense::hover(),
     );
     // The cells alone take clicks; the axes are around them.
-    let rect = egui::Rect::from_min_size(
-        outer.min + egui::vec2(left_margin, 0.0),
-        egui::vec2(width, cell_h * rows as f32),
-    );
+    let map = MapLayout {
+        rect: egui::Rect::from_min_size(
+            outer.min + egui::vec2(left_margin, 0.0),
+            egui::vec2(width, cell_h * rows as f32),
+        ),
+        cell: egui::vec2(cell_w, cell_h),
+        rows,
+        columns,
+    };
     let response = ui.interact(
-        rect,
+        map.rect,
         ui.make_persistent_id("sweep map"),
         egui::Sense::click(),
     );
@@ -275,28 +260,113 @@ fn map_ui(ui: &mut egui::Ui, state: &mut UiState, job: &SweepJob, actions: &mut 
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
             (lo.min(*v), hi.max(*v))
         });
-    let span = if high > low { high - low } else { 1.0 };
-    let cell_at = |pos: egui::Pos2| -> Option<usize> {
-        if !rect.contains(pos) {
+    paint_cells(&painter, job, &map, metric, (low, high));
+    if let Some(cell) = state.sweep.applied.filter(|&cell| cell < total) {
+        painter.rect_stroke(
+            map.cell_rect(sweep, cell).expand(1.0),
+            0.0,
+            egui::Stroke::new(2.0, egui::Color32::WHITE),
+            egui::StrokeKind::Outside,
+        );
+    }
+    axes_ui(ui, &painter, map.rect, &sweep.axes, text_height);
+    ui.small(format!(
+        "{}: {} … {} (dark red: stopped, grey: no value; white frame: applied)",
+        metric.name(),
+        crate::sweep::picture::label(low),
+        crate::sweep::picture::label(high)
+    ));
+    let hovered = response.hover_pos().and_then(|pos| map.cell_at(pos));
+    let clicked = if response.clicked() {
+        response
+            .interact_pointer_pos()
+            .and_then(|pos| map.cell_at(pos))
+    } else {
+        None
+    };
+    if let Some(cell) = hovered {
+        response.clone().on_hover_text(cell_text(job, cell));
+    }
+    if let Some(cell) = clicked {
+        apply_cell(state, sweep, cell, actions);
+    }
+}
+
+/// The sweep's progress: cells done and their rate, a bar while it runs,
+/// its error. `false` before the job has a view.
+fn progress_ui(ui: &mut egui::Ui, job: &SweepJob) -> bool {
+    let Some((done, wall, finished, cancelled, error)) =
+        job.with_view(|v| (v.done, v.wall, v.finished, v.cancelled, v.error.clone()))
+    else {
+        return false;
+    };
+    let total = job.sweep.cell_count();
+    let rate = done as f64 / wall.as_secs_f64().max(1e-9);
+    let status = if cancelled {
+        format!("cancelled: {done} of {total} cells")
+    } else if finished {
+        format!(
+            "{total} cells in {:.1} s ({rate:.0} cells/s)",
+            wall.as_secs_f64()
+        )
+    } else {
+        format!("{done} of {total} cells ({rate:.0} cells/s)")
+    };
+    ui.label(status);
+    if !finished {
+        ui.add(egui::ProgressBar::new(done as f32 / total.max(1) as f32).desired_height(6.0));
+    }
+    if let Some(error) = error {
+        ui.colored_label(egui::Color32::from_rgb(255, 110, 110), error);
+    }
+    true
+}
+
+/// Where the map's cells are: the last axis along x, the first (of two) up y.
+struct MapLayout {
+    rect: egui::Rect,
+    cell: egui::Vec2,
+    rows: usize,
+    columns: usize,
+}
+
+impl MapLayout {
+    /// The cell under `pos`, if any.
+    fn cell_at(&self, pos: egui::Pos2) -> Option<usize> {
+        if !self.rect.contains(pos) {
             return None;
         }
-        let column = (((pos.x - rect.left()) / cell_w) as usize).min(columns - 1);
-        let row_from_top = (((pos.y - rect.top()) / cell_h) as usize).min(rows - 1);
-        let row = rows - 1 - row_from_top;
-        Some(row * columns + column)
-    };
-    let cell_rect_of = |cell: usize| {
+        let column = (((pos.x - self.rect.left()) / self.cell.x) as usize).min(self.columns - 1);
+        let row_from_top = (((pos.y - self.rect.top()) / self.cell.y) as usize).min(self.rows - 1);
+        let row = self.rows - 1 - row_from_top;
+        Some(row * self.columns + column)
+    }
+
+    /// The rectangle of `cell` (a pixel of gap to its neighbours).
+    fn cell_rect(&self, sweep: &Sweep, cell: usize) -> egui::Rect {
         let indices = sweep.indices(cell);
         let column = *indices.last().unwrap_or(&0);
         let row = if sweep.axes.len() >= 2 { indices[0] } else { 0 };
         let min = egui::pos2(
-            rect.left() + column as f32 * cell_w,
-            rect.top() + (rows - 1 - row) as f32 * cell_h,
+            self.rect.left() + column as f32 * self.cell.x,
+            self.rect.top() + (self.rows - 1 - row) as f32 * self.cell.y,
         );
-        egui::Rect::from_min_size(min, egui::vec2(cell_w - 1.0, cell_h - 1.0))
-    };
+        egui::Rect::from_min_size(min, egui::vec2(self.cell.x - 1.0, self.cell.y - 1.0))
+    }
+}
+
+/// Every cell in the metric's colour (viridis over `low..high`), dark red
+/// for a stopped run, grey without a value, dark before it ran.
+fn paint_cells(
+    painter: &egui::Painter,
+    job: &SweepJob,
+    map: &MapLayout,
+    metric: Metric,
+    (low, high): (f64, f64),
+) {
+    let span = if high > low { high - low } else { 1.0 };
     job.with_view(|view| {
-        for cell in 0..total {
+        for cell in 0..job.sweep.cell_count() {
             let color = match view.points.get(cell).copied().flatten() {
                 None => egui::Color32::from_gray(35),
                 Some(point) => match point.metric(metric) {
@@ -309,72 +379,54 @@ fn map_ui(ui: &mut egui::Ui, state: &mut UiState, job: &SweepJob, actions: &mut 
                     None => egui::Color32::from_gray(80),
                 },
             };
-            painter.rect_filled(cell_rect_of(cell), 0.0, color);
+            painter.rect_filled(map.cell_rect(&job.sweep, cell), 0.0, color);
         }
     });
-    if let Some(cell) = state.sweep.applied.filter(|&cell| cell < total) {
-        painter.rect_stroke(
-            cell_rect_of(cell).expand(1.0),
-            0.0,
-            egui::Stroke::new(2.0, egui::Color32::WHITE),
-            egui::StrokeKind::Outside,
-        );
-    }
-    axes_ui(ui, &painter, rect, &sweep.axes, text_height);
-    ui.small(format!(
-        "{}: {} … {} (dark red: stopped, grey: no value; white frame: applied)",
-        metric.name(),
-        crate::sweep::picture::label(low),
-        crate::sweep::picture::label(high)
-    ));
-    let hovered = response.hover_pos().and_then(cell_at);
-    let clicked = if response.clicked() {
-        response.interact_pointer_pos().and_then(cell_at)
-    } else {
-        None
-    };
-    if let Some(cell) = hovered {
-        let text = job
-            .with_view(|view| match view.rows.get(cell).and_then(Option::as_ref) {
-                Some(row) => {
-                    let values: Vec<String> = sweep
-                        .axes
-                        .iter()
-                        .zip(&row.values)
-                        .map(|(axis, v)| format!("{} = {}", axis.name, crate::sweep::picture::label(*v)))
-                        .collect();
-                    let s = &row.summary;
-                    format!(
-                        "{}\n{}; converged at {}; min clearances: obstacle {}, boid {}; leader {:.3} from its target; {} steps\nclick: apply these values",
-                        values.join(", "),
-                        row.outcome.name(),
-                        s.converged_at.map_or("—".to_owned(), |t| format!("{t:.1} s")),
-                        s.min_obstacle_clearance.map_or("—".to_owned(), |c| format!("{c:.3}")),
-                        s.min_boid_clearance.map_or("—".to_owned(), |c| format!("{c:.3}")),
-                        s.final_leader_distance,
-                        s.steps.accepted
-                    )
-                }
-                None => "not run yet".to_owned(),
-            })
-            .unwrap_or_default();
-        response.clone().on_hover_text(text);
-    }
-    if let Some(cell) = clicked {
-        let mut params = state.params.clone();
-        let boids = sweep.scenario.model.boid_count;
-        let mut applied = Vec::new();
-        for (axis, value) in sweep.axes.iter().zip(sweep.values(cell)) {
-            axis.apply(&mut params, value, boids);
-            applied.push(format!("{} = {}", axis_title(axis), format_exact(value)));
+}
+
+/// A cell's summary for its tooltip.
+fn cell_text(job: &SweepJob, cell: usize) -> String {
+    let sweep = &job.sweep;
+    job.with_view(|view| match view.rows.get(cell).and_then(Option::as_ref) {
+        Some(row) => {
+            let values: Vec<String> = sweep
+                .axes
+                .iter()
+                .zip(&row.values)
+                .map(|(axis, v)| format!("{} = {}", axis.name, crate::sweep::picture::label(*v)))
+                .collect();
+            let s = &row.summary;
+            format!(
+                "{}\n{}; converged at {}; min clearances: obstacle {}, boid {}; leader {:.3} from its target; {} steps\nclick: apply these values",
+                values.join(", "),
+                row.outcome.name(),
+                s.converged_at.map_or("—".to_owned(), |t| format!("{t:.1} s")),
+                s.min_obstacle_clearance.map_or("—".to_owned(), |c| format!("{c:.3}")),
+                s.min_boid_clearance.map_or("—".to_owned(), |c| format!("{c:.3}")),
+                s.final_leader_distance,
+                s.steps.accepted
+            )
         }
-        state.sweep.applied = Some(cell);
-        state.message(
-            format!("applied the sweep's cell: {}", applied.join(", ")),
-            crate::ui::Level::Info,
-        );
-        actions.push(UiAction::Sim(SimCommand::SetParams(Box::new(params))));
+        None => "not run yet".to_owned(),
+    })
+    .unwrap_or_default()
+}
+
+/// Applies a cell's values to the live flock as one edit, and says so.
+fn apply_cell(state: &mut UiState, sweep: &Sweep, cell: usize, actions: &mut Vec<UiAction>) {
+    let mut params = state.params.clone();
+    let boids = sweep.scenario.model.boid_count;
+    let mut applied = Vec::new();
+    for (axis, value) in sweep.axes.iter().zip(sweep.values(cell)) {
+        axis.apply(&mut params, value, boids);
+        applied.push(format!("{} = {}", axis_title(axis), format_exact(value)));
     }
+    state.sweep.applied = Some(cell);
+    state.message(
+        format!("applied the sweep's cell: {}", applied.join(", ")),
+        crate::ui::Level::Info,
+    );
+    actions.push(UiAction::Sim(SimCommand::SetParams(Box::new(params))));
 }
 
 /// An axis's name with its unit: "gains.alpha (α)", "obstacles.1.x (length)".
