@@ -146,25 +146,8 @@ fn field_data(
     let (world_scale, world_offset) = camera.world_from_ndc(size.x / size.y);
     let n = snapshot.frame.boids.len().min(model.boid_count);
     let m = model.obstacle_count();
-    let alpha_uniform_rows = (0..n).all(|i| {
-        let row = &model.alpha[i * m..(i + 1) * m];
-        row.iter().all(|a| *a == row[0])
-    });
-    let beta_uniform_rows = match &model.beta {
-        BetaTable::Uniform(_) => true,
-        BetaTable::Dense { .. } => (0..n).all(|i| {
-            let first = model.beta.get(n, i, if i == 0 { 1 } else { 0 });
-            (0..n)
-                .filter(|&j| j != i)
-                .all(|j| model.beta.get(n, i, j) == first)
-        }),
-    };
     let wall_count = model.wall_count();
-    let alpha_wall_uniform_rows = (0..n).all(|i| {
-        let row = &model.alpha_wall[i * wall_count..(i + 1) * wall_count];
-        row.iter().all(|a| *a == row[0])
-    });
-    let factorised_gains = alpha_uniform_rows && beta_uniform_rows && alpha_wall_uniform_rows;
+    let factorised_gains = factorised_gains(model, n);
     let shader = match view.field {
         FieldMode::Off => None,
         FieldMode::Boid(i) => Some((FieldShader::Boid, i.min(n.saturating_sub(1)) as u32)),
@@ -200,6 +183,32 @@ fn field_data(
         log10_range: [low, high],
         padding: [0.0; 2],
     };
+    field_lists(frame, snapshot, model, n);
+    // The tables only when some row is not uniform (the shader reads the
+    // per-boid gains otherwise): α, then β, then α_wall.
+    if factorised_gains {
+        frame.gain_tables.clear();
+    } else {
+        frame.gain_tables = model.alpha.iter().map(|&a| a as f32).collect();
+        frame
+            .gain_tables
+            .extend((0..n * n).map(|index| model.beta.get(n, index / n, index % n) as f32));
+        frame
+            .gain_tables
+            .extend(model.alpha_wall.iter().map(|&a| a as f32));
+    }
+    if frame.gain_tables.is_empty() {
+        // A storage binding is never empty.
+        frame.gain_tables.push(0.0);
+    }
+    [low, high]
+}
+
+/// The heat map's boids (with their per-boid gains), and the obstacles and
+/// walls where they are at the snapshot's time.
+fn field_lists(frame: &mut FrameData, snapshot: &SimSnapshot, model: &Model, n: usize) {
+    let m = model.obstacle_count();
+    let wall_count = model.wall_count();
     let u1 = 0.5 * model.v_max * model.v_max;
     let u2 = 0.5 * model.omega_max * model.omega_max;
     for (i, boid) in snapshot.frame.boids.iter().take(n).enumerate() {
@@ -237,24 +246,32 @@ fn field_data(
             padding: 0.0,
         });
     }
-    // The tables only when some row is not uniform (the shader reads the
-    // per-boid gains otherwise): α, then β, then α_wall.
-    if factorised_gains {
-        frame.gain_tables.clear();
-    } else {
-        frame.gain_tables = model.alpha.iter().map(|&a| a as f32).collect();
-        frame
-            .gain_tables
-            .extend((0..n * n).map(|index| model.beta.get(n, index / n, index % n) as f32));
-        frame
-            .gain_tables
-            .extend(model.alpha_wall.iter().map(|&a| a as f32));
-    }
-    if frame.gain_tables.is_empty() {
-        // A storage binding is never empty.
-        frame.gain_tables.push(0.0);
-    }
-    [low, high]
+}
+
+/// Whether every α row, β row and α_wall row is uniform: then the shader
+/// reads each boid's gains from its `FieldBoid` and shares the sums between
+/// boids, and the gain tables are not uploaded.
+fn factorised_gains(model: &Model, n: usize) -> bool {
+    let m = model.obstacle_count();
+    let alpha_uniform_rows = (0..n).all(|i| {
+        let row = &model.alpha[i * m..(i + 1) * m];
+        row.iter().all(|a| *a == row[0])
+    });
+    let beta_uniform_rows = match &model.beta {
+        BetaTable::Uniform(_) => true,
+        BetaTable::Dense { .. } => (0..n).all(|i| {
+            let first = model.beta.get(n, i, if i == 0 { 1 } else { 0 });
+            (0..n)
+                .filter(|&j| j != i)
+                .all(|j| model.beta.get(n, i, j) == first)
+        }),
+    };
+    let wall_count = model.wall_count();
+    let alpha_wall_uniform_rows = (0..n).all(|i| {
+        let row = &model.alpha_wall[i * wall_count..(i + 1) * wall_count];
+        row.iter().all(|a| *a == row[0])
+    });
+    alpha_uniform_rows && beta_uniform_rows && alpha_wall_uniform_rows
 }
 
 /// What one frame draws, and how: the snapshot, its model, the view, the
