@@ -10,8 +10,9 @@
 //! and its v, ω are inside the limits. Nothing is clamped into the domain's
 //! boundary, so every start is inside D(L) with room to spare.
 
+use crate::sim::model::Model;
 use crate::sim::params::{
-    FormationPreset, FormationSpec, Obstacle, PerBoid, PerPair, Target, Wall,
+    FormationPreset, FormationSpec, Obstacle, PerBoid, PerPair, SimParams, Target, Wall,
 };
 use crate::sim::scenario::{Scenario, SceneConfig};
 use crate::sim::state::BoidState;
@@ -44,29 +45,53 @@ pub fn random_scenario(seed: u64, spec: RandomSpec) -> Result<Scenario, String> 
             return Err(format!("{flag} is {count}; give 0..={MAX_OBSTACLES}"));
         }
     }
+    // The draws in a fixed order: the counts, the parameters, the starts.
     let mut rng = fastrand::Rng::with_seed(seed);
-    let decade =
-        |rng: &mut fastrand::Rng, low: f64, high: f64| 10f64.powf(low + (high - low) * rng.f64());
-    let uniform = |rng: &mut fastrand::Rng, low: f64, high: f64| low + (high - low) * rng.f64();
-
     let n = spec.boids.unwrap_or_else(|| rng.usize(1..=50));
     let m = spec.obstacles.unwrap_or_else(|| rng.usize(0..=10));
     let wall_count = spec.walls.unwrap_or_else(|| rng.usize(0..=3));
     let mut scenario = Scenario::default();
-    let params = &mut scenario.params;
+    draw_params(&mut rng, &mut scenario.params, m, wall_count);
+    let model = scenario.params.validate(n).map_err(|problems| {
+        format!("seed {seed}: the drawn parameters are not valid: {problems}")
+    })?;
+    let boids = place_boids(&mut rng, &model, n, seed)?;
+    scenario.scene = SceneConfig {
+        name: format!("random-{seed}"),
+        description: format!(
+            "Random scenario (seed {seed}): {n} boids, {m} disks, {wall_count} walls"
+        ),
+        boids,
+    };
+    Ok(scenario)
+}
+
+/// A number drawn evenly from `low..high`.
+fn uniform(rng: &mut fastrand::Rng, low: f64, high: f64) -> f64 {
+    low + (high - low) * rng.f64()
+}
+
+/// A number drawn evenly in log10 from 10^`low` to 10^`high`.
+fn decade(rng: &mut fastrand::Rng, low: f64, high: f64) -> f64 {
+    10f64.powf(low + (high - low) * rng.f64())
+}
+
+/// The attraction form, body, limits, target, formation, gains over decades,
+/// `m` disks and `wall_count` walls, drawn into `params`.
+fn draw_params(rng: &mut fastrand::Rng, params: &mut SimParams, m: usize, wall_count: usize) {
     params.attraction = if rng.bool() {
         crate::sim::Attraction::Log
     } else {
         crate::sim::Attraction::Quadratic
     };
-    params.body.l1 = uniform(&mut rng, 0.8, 2.4);
-    params.body.l2 = uniform(&mut rng, 0.6, 2.0);
-    params.limits.v_max = uniform(&mut rng, 1.0, 5.0);
-    params.limits.rho_min = uniform(&mut rng, 0.1, 0.5);
+    params.body.l1 = uniform(rng, 0.8, 2.4);
+    params.body.l2 = uniform(rng, 0.6, 2.0);
+    params.limits.v_max = uniform(rng, 1.0, 5.0);
+    params.limits.rho_min = uniform(rng, 0.1, 0.5);
     params.target = Target {
-        x: uniform(&mut rng, 40.0, 80.0),
-        y: uniform(&mut rng, 0.0, 50.0),
-        radius: uniform(&mut rng, 0.3, 1.5),
+        x: uniform(rng, 40.0, 80.0),
+        y: uniform(rng, 0.0, 50.0),
+        radius: uniform(rng, 0.3, 1.5),
     };
     let presets: Vec<FormationPreset> = FormationPreset::ALL
         .into_iter()
@@ -74,57 +99,64 @@ pub fn random_scenario(seed: u64, spec: RandomSpec) -> Result<Scenario, String> 
         .collect();
     params.formation = FormationSpec {
         preset: presets[rng.usize(0..presets.len())],
-        spacing: uniform(&mut rng, 2.5, 5.0),
-        radius: uniform(&mut rng, 3.0, 10.0),
+        spacing: uniform(rng, 2.5, 5.0),
+        radius: uniform(rng, 3.0, 10.0),
         columns: rng.usize(1..=6),
         ..FormationSpec::default()
     };
-    params.gains.alpha = PerPair::All(decade(&mut rng, -2.0, 0.3));
-    params.gains.beta = PerPair::All(decade(&mut rng, -3.0, -1.0));
-    params.gains.gamma = PerPair::All(decade(&mut rng, -5.0, -3.0));
-    params.gains.alpha_wall = PerPair::All(decade(&mut rng, -3.0, -1.0));
-    params.gains.delta1 = PerBoid::All(decade(&mut rng, -0.5, 1.0));
-    params.gains.delta2 = PerBoid::All(decade(&mut rng, -0.5, 1.0));
+    params.gains.alpha = PerPair::All(decade(rng, -2.0, 0.3));
+    params.gains.beta = PerPair::All(decade(rng, -3.0, -1.0));
+    params.gains.gamma = PerPair::All(decade(rng, -5.0, -3.0));
+    params.gains.alpha_wall = PerPair::All(decade(rng, -3.0, -1.0));
+    params.gains.delta1 = PerBoid::All(decade(rng, -0.5, 1.0));
+    params.gains.delta2 = PerBoid::All(decade(rng, -0.5, 1.0));
     params.obstacles = (0..m)
         .map(|_| {
             Obstacle::fixed(
-                uniform(&mut rng, 15.0, 45.0),
-                uniform(&mut rng, 0.0, 50.0),
-                uniform(&mut rng, 0.5, 3.0),
+                uniform(rng, 15.0, 45.0),
+                uniform(rng, 0.0, 50.0),
+                uniform(rng, 0.5, 3.0),
             )
         })
         .collect();
     params.walls = (0..wall_count)
         .map(|_| {
-            let from = [uniform(&mut rng, 15.0, 45.0), uniform(&mut rng, 0.0, 50.0)];
+            let from = [uniform(rng, 15.0, 45.0), uniform(rng, 0.0, 50.0)];
             let (length, angle) = (
-                uniform(&mut rng, 2.0, 10.0),
-                uniform(&mut rng, 0.0, std::f64::consts::TAU),
+                uniform(rng, 2.0, 10.0),
+                uniform(rng, 0.0, std::f64::consts::TAU),
             );
             let to = [
                 from[0] + length * angle.cos(),
                 from[1] + length * angle.sin(),
             ];
-            Wall::fixed(from, to, uniform(&mut rng, 0.1, 0.5))
+            Wall::fixed(from, to, uniform(rng, 0.1, 0.5))
         })
         .collect();
+}
 
-    let model = params.validate(n).map_err(|problems| {
-        format!("seed {seed}: the drawn parameters are not valid: {problems}")
-    })?;
+/// `n` starts by rejection: each boid drawn until it is clear, by
+/// [`PLACEMENT_MARGIN`], of the boids placed before, every disk's ring and
+/// every wall's ring. The start region grows with the flock so that 50
+/// boids always fit.
+fn place_boids(
+    rng: &mut fastrand::Rng,
+    model: &Model,
+    n: usize,
+    seed: u64,
+) -> Result<Vec<BoidState>, String> {
     let rv = model.protective_radius;
     let mut boids: Vec<BoidState> = Vec::with_capacity(n);
-    // The start region grows with the flock so that 50 boids always fit.
     let height = 50.0_f64.max(6.0 * rv * (n as f64).sqrt() * 2.0);
     for index in 0..n {
         let mut placed = None;
         for _ in 0..PLACEMENT_TRIES {
             let candidate = BoidState {
-                x: uniform(&mut rng, -30.0, 12.0),
-                y: uniform(&mut rng, 0.0, height),
-                theta: uniform(&mut rng, -std::f64::consts::PI, std::f64::consts::PI),
-                v: uniform(&mut rng, -0.9, 0.9) * model.v_max,
-                omega: uniform(&mut rng, -0.9, 0.9) * model.omega_max,
+                x: uniform(rng, -30.0, 12.0),
+                y: uniform(rng, 0.0, height),
+                theta: uniform(rng, -std::f64::consts::PI, std::f64::consts::PI),
+                v: uniform(rng, -0.9, 0.9) * model.v_max,
+                omega: uniform(rng, -0.9, 0.9) * model.omega_max,
             };
             let p = [candidate.x, candidate.y];
             let clear_of_boids = boids
@@ -151,14 +183,7 @@ pub fn random_scenario(seed: u64, spec: RandomSpec) -> Result<Scenario, String> 
             )
         })?);
     }
-    scenario.scene = SceneConfig {
-        name: format!("random-{seed}"),
-        description: format!(
-            "Random scenario (seed {seed}): {n} boids, {m} disks, {wall_count} walls"
-        ),
-        boids,
-    };
-    Ok(scenario)
+    Ok(boids)
 }
 
 #[cfg(test)]
