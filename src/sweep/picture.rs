@@ -140,14 +140,24 @@ pub fn draw(sweep: &Sweep, points: &[Point]) -> Result<Canvas, String> {
     let two = sweep.axes.len() == 2;
     let (width, height) = (960u32, if two { 760u32 } else { 380u32 });
     let mut canvas = Canvas::new(width, height)?;
+    let columns = sweep.axes.last().map_or(1, |axis| axis.count);
+    let rows = if two { sweep.axes[0].count } else { 1 };
     let (left, right, top, bottom) = (
         120.0f32,
         width as f32 - 170.0,
         56.0f32,
         height as f32 - 96.0,
     );
-    let columns = sweep.axes.last().map_or(1, |axis| axis.count);
-    let rows = if two { sweep.axes[0].count } else { 1 };
+    let grid = Grid {
+        left,
+        right,
+        top,
+        bottom,
+        cell_w: (right - left) / columns as f32,
+        cell_h: (bottom - top) / rows as f32,
+        rows,
+        columns,
+    };
     let metric = sweep.metric;
     let values: Vec<f64> = points.iter().filter_map(|p| p.metric(metric)).collect();
     let (low, high) = values
@@ -156,26 +166,70 @@ pub fn draw(sweep: &Sweep, points: &[Point]) -> Result<Canvas, String> {
             (lo.min(*v), hi.max(*v))
         });
     let span = if high > low { high - low } else { 1.0 };
-    let cell_w = (right - left) / columns as f32;
-    let cell_h = (bottom - top) / rows as f32;
     for point in points {
+        grid.cell(&mut canvas, sweep, point, (low, span));
+    }
+    grid.axes(&mut canvas, sweep)?;
+    // Title and key.
+    let title = format!(
+        "{}: {} after {} s ({} cells)",
+        sweep.scenario.scenario.scene.name,
+        metric.name(),
+        label(sweep.t_end_secs),
+        sweep.cell_count()
+    );
+    canvas.text(&title, left, 28.0, 19.0, TEXT);
+    canvas.text(
+        "grey: no value · E: stopped (would leave the domain of L) · S: stalled · U: unfinished",
+        left,
+        height as f32 - 14.0,
+        13.0,
+        TEXT,
+    );
+    let range = (!values.is_empty()).then_some((low, span));
+    grid.colour_bar(&mut canvas, range, metric.name());
+    Ok(canvas)
+}
+
+/// The picture's grid of cells: its edges, the cells' size and count.
+struct Grid {
+    left: f32,
+    right: f32,
+    top: f32,
+    bottom: f32,
+    cell_w: f32,
+    cell_h: f32,
+    rows: usize,
+    columns: usize,
+}
+
+impl Grid {
+    /// One cell in the metric's colour (over `low`, `low + span`) with its
+    /// outcome's letter: E stopped, S stalled, U unfinished.
+    fn cell(&self, canvas: &mut Canvas, sweep: &Sweep, point: &Point, (low, span): (f64, f64)) {
+        let (cell_w, cell_h) = (self.cell_w, self.cell_h);
         let indices = sweep.indices(point.cell);
         let column = *indices.last().unwrap_or(&0);
         // The first axis grows upwards.
-        let row = if two { rows - 1 - indices[0] } else { 0 };
-        let (x0, y0) = (left + column as f32 * cell_w, top + row as f32 * cell_h);
+        let row = if sweep.axes.len() == 2 {
+            self.rows - 1 - indices[0]
+        } else {
+            0
+        };
+        let (x0, y0) = (
+            self.left + column as f32 * cell_w,
+            self.top + row as f32 * cell_h,
+        );
         let gap = if cell_w > 6.0 && cell_h > 6.0 {
             1.0
         } else {
             0.0
         };
-        match point.metric(metric) {
-            Some(value) => {
-                let t = ((value - low) / span) as f32;
-                canvas.fill(x0, y0, x0 + cell_w - gap, y0 + cell_h - gap, rgb_of(t));
-            }
-            None => canvas.fill(x0, y0, x0 + cell_w - gap, y0 + cell_h - gap, NO_VALUE),
-        }
+        let color = match point.metric(sweep.metric) {
+            Some(value) => rgb_of(((value - low) / span) as f32),
+            None => NO_VALUE,
+        };
+        canvas.fill(x0, y0, x0 + cell_w - gap, y0 + cell_h - gap, color);
         let letter = match point.outcome {
             Outcome::Error => Some(("E", ERROR)),
             Outcome::Stalled => Some(("S", TEXT)),
@@ -193,75 +247,69 @@ pub fn draw(sweep: &Sweep, points: &[Point]) -> Result<Canvas, String> {
             );
         }
     }
-    // Axes: values under the columns, beside the rows, the names.
-    let last = sweep.axes.last().ok_or("a sweep without axes")?;
-    let ticks = |count: usize| (count / 8).max(1);
-    for k in (0..columns).step_by(ticks(columns)) {
-        let x = left + (k as f32 + 0.5) * cell_w;
-        canvas.fill(x - 0.5, bottom, x + 0.5, bottom + 5.0, TEXT);
-        canvas.text_centred(&label(last.value(k)), x, bottom + 22.0, 14.0, TEXT);
-    }
-    canvas.text_centred(
-        &format!("{}{}", last.name, if last.log { " (log)" } else { "" }),
-        0.5 * (left + right),
-        bottom + 50.0,
-        17.0,
-        TEXT,
-    );
-    if two {
-        let first = &sweep.axes[0];
-        for k in (0..rows).step_by(ticks(rows)) {
-            let y = top + (rows - 1 - k) as f32 * cell_h + 0.5 * cell_h;
-            canvas.fill(left - 5.0, y - 0.5, left, y + 0.5, TEXT);
-            canvas.text_right(&label(first.value(k)), left - 8.0, y + 5.0, 14.0, TEXT);
+
+    /// Axes: values under the columns, beside the rows, the names.
+    fn axes(&self, canvas: &mut Canvas, sweep: &Sweep) -> Result<(), String> {
+        let (left, bottom) = (self.left, self.bottom);
+        let last = sweep.axes.last().ok_or("a sweep without axes")?;
+        let ticks = |count: usize| (count / 8).max(1);
+        for k in (0..self.columns).step_by(ticks(self.columns)) {
+            let x = left + (k as f32 + 0.5) * self.cell_w;
+            canvas.fill(x - 0.5, bottom, x + 0.5, bottom + 5.0, TEXT);
+            canvas.text_centred(&label(last.value(k)), x, bottom + 22.0, 14.0, TEXT);
         }
-        canvas.text(
-            &format!(
-                "rows: {}{}",
-                first.name,
-                if first.log { " (log)" } else { "" }
-            ),
-            8.0,
-            top - 14.0,
+        canvas.text_centred(
+            &format!("{}{}", last.name, if last.log { " (log)" } else { "" }),
+            0.5 * (left + self.right),
+            bottom + 50.0,
             17.0,
             TEXT,
         );
-    }
-    // Title and key.
-    let title = format!(
-        "{}: {} after {} s ({} cells)",
-        sweep.scenario.scenario.scene.name,
-        metric.name(),
-        label(sweep.t_end_secs),
-        sweep.cell_count()
-    );
-    canvas.text(&title, left, 28.0, 19.0, TEXT);
-    canvas.text(
-        "grey: no value · E: stopped (would leave the domain of L) · S: stalled · U: unfinished",
-        left,
-        height as f32 - 14.0,
-        13.0,
-        TEXT,
-    );
-    // Colour bar.
-    let (bar_x0, bar_x1) = (right + 30.0, right + 52.0);
-    for y in top.round() as i64..bottom.round() as i64 {
-        let t = (bottom - y as f32) / (bottom - top);
-        canvas.fill(bar_x0, y as f32, bar_x1, y as f32 + 1.0, rgb_of(t));
-    }
-    if values.is_empty() {
-        canvas.text("no cell has a value", bar_x0 - 10.0, top - 14.0, 13.0, TEXT);
-    } else {
-        for i in 0..=4 {
-            let t = i as f32 / 4.0;
-            let y = bottom - t * (bottom - top);
-            canvas.fill(bar_x1, y - 0.5, bar_x1 + 5.0, y + 0.5, TEXT);
-            let value = low + f64::from(t) * span;
-            canvas.text(&label(value), bar_x1 + 8.0, y + 5.0, 14.0, TEXT);
+        if sweep.axes.len() == 2 {
+            let first = &sweep.axes[0];
+            for k in (0..self.rows).step_by(ticks(self.rows)) {
+                let y = self.top + (self.rows - 1 - k) as f32 * self.cell_h + 0.5 * self.cell_h;
+                canvas.fill(left - 5.0, y - 0.5, left, y + 0.5, TEXT);
+                canvas.text_right(&label(first.value(k)), left - 8.0, y + 5.0, 14.0, TEXT);
+            }
+            canvas.text(
+                &format!(
+                    "rows: {}{}",
+                    first.name,
+                    if first.log { " (log)" } else { "" }
+                ),
+                8.0,
+                self.top - 14.0,
+                17.0,
+                TEXT,
+            );
         }
+        Ok(())
     }
-    canvas.text(metric.name(), bar_x0 - 10.0, top - 14.0, 13.0, TEXT);
-    Ok(canvas)
+
+    /// The colour bar right of the grid with five labelled ticks over
+    /// `range` (low, span), or a note that no cell has a value.
+    fn colour_bar(&self, canvas: &mut Canvas, range: Option<(f64, f64)>, name: &str) {
+        let (top, bottom) = (self.top, self.bottom);
+        let (bar_x0, bar_x1) = (self.right + 30.0, self.right + 52.0);
+        for y in top.round() as i64..bottom.round() as i64 {
+            let t = (bottom - y as f32) / (bottom - top);
+            canvas.fill(bar_x0, y as f32, bar_x1, y as f32 + 1.0, rgb_of(t));
+        }
+        match range {
+            None => canvas.text("no cell has a value", bar_x0 - 10.0, top - 14.0, 13.0, TEXT),
+            Some((low, span)) => {
+                for i in 0..=4 {
+                    let t = i as f32 / 4.0;
+                    let y = bottom - t * (bottom - top);
+                    canvas.fill(bar_x1, y - 0.5, bar_x1 + 5.0, y + 0.5, TEXT);
+                    let value = low + f64::from(t) * span;
+                    canvas.text(&label(value), bar_x1 + 8.0, y + 5.0, 14.0, TEXT);
+                }
+            }
+        }
+        canvas.text(name, bar_x0 - 10.0, top - 14.0, 13.0, TEXT);
+    }
 }
 
 /// Writes the picture to `path`.
