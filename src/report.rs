@@ -272,51 +272,8 @@ fn page(
     if let Some(note) = figures::stop_note(recording) {
         writeln!(html, "<p class=\"stop\" id=\"stop\">{}</p>", escape(&note)).ok();
     }
-    html.push_str("<h2>What happened</h2>\n<ul id=\"happened\">\n");
-    let list = moments_list(recording);
-    if list.is_empty() {
-        html.push_str("<li>nothing notable: no formation, split, arrival or event</li>\n");
-    }
-    for (t, what) in list {
-        writeln!(
-            html,
-            "<li>t = {} s: {}</li>",
-            figures::summary_md::number(t),
-            escape(&what)
-        )
-        .ok();
-    }
-    html.push_str("</ul>\n<div class=\"columns\">\n<div>\n<h2>Summary</h2>\n<table id=\"summary\">\n<tr><th>quantity</th><th>value</th></tr>\n");
-    for (quantity, value, field) in figures::summary_md::rows(summary) {
-        let class = if value.starts_with(|c: char| c.is_ascii_digit() || c == '-') {
-            " class=\"number\""
-        } else {
-            ""
-        };
-        writeln!(
-            html,
-            "<tr data-field=\"{field}\"><td>{}</td><td{class}>{}</td></tr>",
-            escape(&quantity),
-            escape(&value)
-        )
-        .ok();
-    }
-    html.push_str("</table>\n</div>\n");
-    if !summary.passages.is_empty() {
-        html.push_str("<div>\n<h2>Passages</h2>\n<table id=\"passages\">\n<tr><th>boid</th><th>side</th><th>at (s)</th><th>y</th></tr>\n");
-        for passage in &summary.passages {
-            writeln!(
-                html,
-                "<tr><td>{}</td><td>{}</td><td class=\"number\">{}</td><td class=\"number\">{}</td></tr>",
-                passage.boid,
-                figures::summary_md::side(passage.side),
-                figures::summary_md::optional(passage.time_secs, ""),
-                figures::summary_md::optional(passage.y, "")
-            ).ok();
-        }
-        html.push_str("</table>\n</div>\n");
-    }
-    html.push_str("</div>\n");
+    what_happened(&mut html, recording);
+    summary_tables(&mut html, summary);
     let times: Vec<String> = panels.iter().map(|(_, caption)| escape(caption)).collect();
     write!(
         html,
@@ -360,4 +317,58 @@ fn page(
     }
     html.push_str("</ul>\n</body>\n</html>\n");
     html
+}
+
+/// "What happened": the moments, the events and a stop, in time order.
+fn what_happened(html: &mut String, recording: &Recording) {
+    html.push_str("<h2>What happened</h2>\n<ul id=\"happened\">\n");
+    let list = moments_list(recording);
+    if list.is_empty() {
+        html.push_str("<li>nothing notable: no formation, split, arrival or event</li>\n");
+    }
+    for (t, what) in list {
+        writeln!(
+            html,
+            "<li>t = {} s: {}</li>",
+            figures::summary_md::number(t),
+            escape(&what)
+        )
+        .ok();
+    }
+    html.push_str("</ul>\n");
+}
+
+/// The summary table (each row carries its JSON field) beside the passages.
+fn summary_tables(html: &mut String, summary: &crate::simulate::Summary) {
+    html.push_str("<div class=\"columns\">\n<div>\n<h2>Summary</h2>\n<table id=\"summary\">\n<tr><th>quantity</th><th>value</th></tr>\n");
+    for (quantity, value, field) in figures::summary_md::rows(summary) {
+        let class = if value.starts_with(|c: char| c.is_ascii_digit() || c == '-') {
+            " class=\"number\""
+        } else {
+            ""
+        };
+        writeln!(
+            html,
+            "<tr data-field=\"{field}\"><td>{}</td><td{class}>{}</td></tr>",
+            escape(&quantity),
+            escape(&value)
+        )
+        .ok();
+    }
+    html.push_str("</table>\n</div>\n");
+    if !summary.passages.is_empty() {
+        html.push_str("<div>\n<h2>Passages</h2>\n<table id=\"passages\">\n<tr><th>boid</th><th>side</th><th>at (s)</th><th>y</th></tr>\n");
+        for passage in &summary.passages {
+            writeln!(
+                html,
+                "<tr><td>{}</td><td>{}</td><td class=\"number\">{}</td><td class=\"number\">{}</td></tr>",
+                passage.boid,
+                figures::summary_md::side(passage.side),
+                figures::summary_md::optional(passage.time_secs, ""),
+                figures::summary_md::optional(passage.y, "")
+            ).ok();
+        }
+        html.push_str("</table>\n</div>\n");
+    }
+    html.push_str("</div>\n");
 }
