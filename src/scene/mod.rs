@@ -368,12 +368,7 @@ impl Drawn<'_> {
     /// Each flock's target, filled and outlined.
     fn targets(&self, shapes: &mut Vec<ShapeInstance>) {
         let model = self.model;
-        let heads = if model.flocks.is_empty() {
-            vec![model.head_of(0)]
-        } else {
-            model.flocks.clone()
-        };
-        for head in &heads {
+        for head in &model.flocks {
             let target = v2(head.target[0], head.target[1]);
             let radius = head.target_radius as f32;
             shapes.push(disk(target, radius, linear_rgba([255, 70, 70], 0.35)));

@@ -97,9 +97,10 @@ pub struct Model {
     pub v_max: f64,
     /// Maximum turn rate ω_max = v_max / ρ_min (rad / s).
     pub omega_max: f64,
-    /// The leader's target centre (t_11, t_12).
+    /// The leader's target centre (t_11, t_12): flock 1's, `flocks[0].target`,
+    /// copied out for the one-flock path of [`Model::target_of`].
     pub target: [f64; 2],
-    /// The leader's target radius rt_1.
+    /// The leader's target radius rt_1 (`flocks[0].target_radius`).
     pub target_radius: f64,
     /// Final orientations t_i3 (radians), one per boid.
     pub final_theta: Vec<f64>,
@@ -145,7 +146,9 @@ pub struct Model {
     pub leader: usize,
     /// Which flock each boid is in (0-based; all 0 with one flock).
     pub flock_of: Vec<usize>,
-    /// Each flock's leader and target; `flocks[0]` is `leader`, `target`, `target_radius`.
+    /// Each flock's leader and target, one flock included (the N = 1 case):
+    /// never empty once validated; `flocks[0]` is `leader`, `target`,
+    /// `target_radius`.
     pub flocks: Vec<FlockHead>,
 }
 

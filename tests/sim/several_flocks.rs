@@ -184,3 +184,25 @@ fn turning_and_handing_over_are_refused_with_several_flocks() {
         .to_string();
     assert!(refused.contains("2 flocks"), "{refused}");
 }
+
+#[test]
+fn one_flock_is_the_n_equals_1_case_of_several() {
+    for builtin in config::BUILTIN_SCENARIOS {
+        let valid = common::builtin(builtin.name);
+        let model = &valid.model;
+        let head = model.flocks.first().unwrap_or_else(|| {
+            panic!("{}: a validated model lists at least flock 1", builtin.name)
+        });
+        assert_eq!(
+            (head.leader, head.target, head.target_radius),
+            (model.leader, model.target, model.target_radius),
+            "{}: flock 1 is the leader, target and radius the model copies out",
+            builtin.name
+        );
+        assert_eq!(model.flock_count(), model.flocks.len(), "{}", builtin.name);
+        for i in 0..model.boid_count {
+            let own = model.flocks[model.flock_index(i)];
+            assert_eq!(model.head_of(i), own, "{}: boid {}", builtin.name, i + 1);
+        }
+    }
+}
