@@ -12,8 +12,7 @@ use std::path::PathBuf;
 use crate::config::BUILTIN_SCENARIOS;
 use crate::render::colormap::Colormap;
 use crate::runner::{RunMode, SPEED_SLIDER_RANGE, SimCommand, SimSnapshot};
-use crate::scene::FieldMode;
-use crate::scene::Style;
+use crate::scene::{FieldMode, Style, ViewSettings};
 use crate::sim::params::FormationRotate;
 use crate::sim::params::spec::{self, ParamSpec, Section, Slot};
 use crate::sim::params::{
@@ -876,115 +875,132 @@ pub fn view_ui(
     egui::CollapsingHeader::new("View")
         .default_open(true)
         .show(ui, |ui| {
-            let boids = snapshot.frame.boids.len();
-            let view = &mut state.view;
-            let label = |mode: FieldMode| match mode {
-                FieldMode::Off => "off".to_owned(),
-                FieldMode::Flock => "flock".to_owned(),
-                FieldMode::Boid(0) => "leader".to_owned(),
-                FieldMode::Boid(i) => format!("boid {}", i + 1),
-            };
-            ui.horizontal(|ui| {
-                let name = ui.label("field");
-                egui::ComboBox::from_id_salt("field")
-                    .selected_text(label(view.field))
-                    .show_ui(ui, |ui| {
-                        ui.selectable_value(
-                            &mut view.field,
-                            FieldMode::Boid(state.selected),
-                            "selected boid",
-                        );
-                        ui.selectable_value(&mut view.field, FieldMode::Flock, "flock");
-                        ui.selectable_value(&mut view.field, FieldMode::Off, "off");
-                    })
-                    .response
-                    .labelled_by(name.id);
-            });
-            let mut fixed = state.fixed_range.is_some();
-            ui.checkbox(&mut fixed, "fixed colour range (log10)");
-            if fixed {
-                let range = state.fixed_range.get_or_insert([0.0, 4.0]);
-                let [mut low, mut high] = *range;
-                ui.horizontal(|ui| {
-                    ui.add(
-                        egui::DragValue::new(&mut low)
-                            .speed(0.05)
-                            .range(-12.0..=high - 0.1),
-                    );
-                    ui.label("to");
-                    ui.add(
-                        egui::DragValue::new(&mut high)
-                            .speed(0.05)
-                            .range(low + 0.1..=12.0),
-                    );
-                });
-                *range = [low, high];
-            } else {
-                state.fixed_range = None;
-            }
-            ui.horizontal(|ui| {
-                let name = ui.label("colour map");
-                egui::ComboBox::from_id_salt("colormap")
-                    .selected_text(view.colormap.name())
-                    .show_ui(ui, |ui| {
-                        for map in Colormap::CHOICES {
-                            ui.selectable_value(&mut view.colormap, map, map.name());
-                        }
-                    })
-                    .response
-                    .labelled_by(name.id);
-                let name = ui.label("style");
-                egui::ComboBox::from_id_salt("style")
-                    .selected_text(view.style.name())
-                    .show_ui(ui, |ui| {
-                        for style in [Style::Dark, Style::Paper] {
-                            ui.selectable_value(&mut view.style, style, style.name());
-                        }
-                    })
-                    .response
-                    .labelled_by(name.id);
-            });
-            ui.checkbox(&mut view.hatch_outside, "hatch outside D(L)");
-            ui.horizontal(|ui| {
-                ui.checkbox(&mut view.labels, "numbers");
-                ui.checkbox(&mut view.legend, "legend");
-            });
-            ui.checkbox(&mut view.contours, "contours");
-            ui.checkbox(&mut view.trails, "trails");
-            ui.checkbox(&mut view.protective_circles, "r_v circles");
-            ui.checkbox(&mut view.ghost_targets, "ghost targets");
-            ui.checkbox(&mut view.colorbar, "colour bar");
+            field_ui(ui, state);
+            look_ui(ui, &mut state.view);
             ui.horizontal(|ui| {
                 ui.checkbox(&mut state.follow_leader, "follow the leader");
                 if ui.button("fit view").clicked() {
                     actions.push(UiAction::FitCamera);
                 }
             });
-            ui.horizontal(|ui| {
-                let name = ui.label("selected boid");
-                let mut number = state.selected + 1;
-                if ui
-                    .add(egui::DragValue::new(&mut number).range(1..=boids.max(1)))
-                    .labelled_by(name.id)
-                    .changed()
-                {
-                    state.selected = number - 1;
-                    if matches!(state.view.field, FieldMode::Boid(_)) {
-                        state.view.field = FieldMode::Boid(state.selected);
-                    }
-                }
-                let leads = snapshot.leader() == state.selected;
-                let button = ui
-                    .add_enabled(!leads, egui::Button::new("make leader"))
-                    .on_hover_text(
-                        "hand the lead to the selected boid (key L): it takes over the \
-                         target, the formation keeps its shape around it, the gains stay \
-                         with each boid; L is a new function from then on",
-                    )
-                    .on_disabled_hover_text("the selected boid leads");
-                if button.clicked() {
-                    actions.push(UiAction::Sim(SimCommand::Handover(state.selected)));
-                }
-            });
+            selected_boid_ui(ui, state, snapshot, actions);
         });
+}
+
+/// The field mode and the colour range (automatic, or fixed in log10).
+fn field_ui(ui: &mut egui::Ui, state: &mut UiState) {
+    let label = |mode: FieldMode| match mode {
+        FieldMode::Off => "off".to_owned(),
+        FieldMode::Flock => "flock".to_owned(),
+        FieldMode::Boid(0) => "leader".to_owned(),
+        FieldMode::Boid(i) => format!("boid {}", i + 1),
+    };
+    let selected = state.selected;
+    let view = &mut state.view;
+    ui.horizontal(|ui| {
+        let name = ui.label("field");
+        egui::ComboBox::from_id_salt("field")
+            .selected_text(label(view.field))
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut view.field, FieldMode::Boid(selected), "selected boid");
+                ui.selectable_value(&mut view.field, FieldMode::Flock, "flock");
+                ui.selectable_value(&mut view.field, FieldMode::Off, "off");
+            })
+            .response
+            .labelled_by(name.id);
+    });
+    let mut fixed = state.fixed_range.is_some();
+    ui.checkbox(&mut fixed, "fixed colour range (log10)");
+    if fixed {
+        let range = state.fixed_range.get_or_insert([0.0, 4.0]);
+        let [mut low, mut high] = *range;
+        ui.horizontal(|ui| {
+            ui.add(
+                egui::DragValue::new(&mut low)
+                    .speed(0.05)
+                    .range(-12.0..=high - 0.1),
+            );
+            ui.label("to");
+            ui.add(
+                egui::DragValue::new(&mut high)
+                    .speed(0.05)
+                    .range(low + 0.1..=12.0),
+            );
+        });
+        *range = [low, high];
+    } else {
+        state.fixed_range = None;
+    }
+}
+
+/// The colour map, the style and what is drawn over the field.
+fn look_ui(ui: &mut egui::Ui, view: &mut ViewSettings) {
+    ui.horizontal(|ui| {
+        let name = ui.label("colour map");
+        egui::ComboBox::from_id_salt("colormap")
+            .selected_text(view.colormap.name())
+            .show_ui(ui, |ui| {
+                for map in Colormap::CHOICES {
+                    ui.selectable_value(&mut view.colormap, map, map.name());
+                }
+            })
+            .response
+            .labelled_by(name.id);
+        let name = ui.label("style");
+        egui::ComboBox::from_id_salt("style")
+            .selected_text(view.style.name())
+            .show_ui(ui, |ui| {
+                for style in [Style::Dark, Style::Paper] {
+                    ui.selectable_value(&mut view.style, style, style.name());
+                }
+            })
+            .response
+            .labelled_by(name.id);
+    });
+    ui.checkbox(&mut view.hatch_outside, "hatch outside D(L)");
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut view.labels, "numbers");
+        ui.checkbox(&mut view.legend, "legend");
+    });
+    ui.checkbox(&mut view.contours, "contours");
+    ui.checkbox(&mut view.trails, "trails");
+    ui.checkbox(&mut view.protective_circles, "r_v circles");
+    ui.checkbox(&mut view.ghost_targets, "ghost targets");
+    ui.checkbox(&mut view.colorbar, "colour bar");
+}
+
+/// The selected boid's number, and "make leader" for it.
+fn selected_boid_ui(
+    ui: &mut egui::Ui,
+    state: &mut UiState,
+    snapshot: &SimSnapshot,
+    actions: &mut Vec<UiAction>,
+) {
+    let boids = snapshot.frame.boids.len();
+    ui.horizontal(|ui| {
+        let name = ui.label("selected boid");
+        let mut number = state.selected + 1;
+        if ui
+            .add(egui::DragValue::new(&mut number).range(1..=boids.max(1)))
+            .labelled_by(name.id)
+            .changed()
+        {
+            state.selected = number - 1;
+            if matches!(state.view.field, FieldMode::Boid(_)) {
+                state.view.field = FieldMode::Boid(state.selected);
+            }
+        }
+        let leads = snapshot.leader() == state.selected;
+        let button = ui
+            .add_enabled(!leads, egui::Button::new("make leader"))
+            .on_hover_text(
+                "hand the lead to the selected boid (key L): it takes over the \
+                 target, the formation keeps its shape around it, the gains stay \
+                 with each boid; L is a new function from then on",
+            )
+            .on_disabled_hover_text("the selected boid leads");
+        if button.clicked() {
+            actions.push(UiAction::Sim(SimCommand::Handover(state.selected)));
+        }
+    });
 }
