@@ -221,42 +221,7 @@ pub fn run(
     options: &SimulateOptions,
     mut progress: impl FnMut(&RunSample<'_>),
 ) -> Result<Summary, SimulateError> {
-    check_run_secs("--t-end", options.t_end_secs).map_err(SimulateError::Options)?;
-    if !(options.sample_dt_secs.is_finite() && options.sample_dt_secs > 0.0) {
-        return Err(SimulateError::Options(format!(
-            "--sample-dt is {}; it must be a finite number of seconds > 0",
-            options.sample_dt_secs
-        )));
-    }
-    let mut model = scenario.model.clone();
-    let mut params = scenario.scenario.params.clone();
-    type Field = fn(&mut crate::sim::SimParams) -> &mut f64;
-    let overrides: [(&str, Option<f64>, &ParamSpec, Field); 2] = [
-        ("--rtol", options.rtol, &spec::RTOL, |p| {
-            &mut p.integrator.rtol
-        }),
-        ("--atol", options.atol, &spec::ATOL, |p| {
-            &mut p.integrator.atol
-        }),
-    ];
-    for (flag, value, spec, field) in overrides {
-        let Some(value) = value else { continue };
-        if !spec.valid.accepts(value) {
-            return Err(SimulateError::Options(format!(
-                "{flag} is {value}; it must be {}",
-                spec.valid.describe()
-            )));
-        }
-        // Through the parameters, so that a scheduled event keeps it.
-        *field(&mut params) = value;
-    }
-    if options.rtol.is_some() || options.atol.is_some() {
-        model = params
-            .validate(model.boid_count)
-            .map_err(|problems| SimulateError::Options(format!("--rtol/--atol: {problems}")))?;
-    }
-    let mut flock = Flock::from_state(model, scenario.initial_state.clone(), 0.0)?
-        .with_events(std::sync::Arc::new(params), scenario.schedule.clone());
+    let mut flock = flock_for(scenario, options)?;
     let initial_lyapunov = flock.lyapunov();
 
     let mut csv = match &options.out {
@@ -318,6 +283,49 @@ pub fn run(
         }),
         None => Ok(summary),
     }
+}
+
+/// The run's flock, its options checked: the duration, the sampling, and
+/// `--rtol`/`--atol` written into the parameters (so that a scheduled event
+/// keeps them) and validated with them.
+fn flock_for(scenario: &ValidScenario, options: &SimulateOptions) -> Result<Flock, SimulateError> {
+    check_run_secs("--t-end", options.t_end_secs).map_err(SimulateError::Options)?;
+    if !(options.sample_dt_secs.is_finite() && options.sample_dt_secs > 0.0) {
+        return Err(SimulateError::Options(format!(
+            "--sample-dt is {}; it must be a finite number of seconds > 0",
+            options.sample_dt_secs
+        )));
+    }
+    let mut model = scenario.model.clone();
+    let mut params = scenario.scenario.params.clone();
+    type Field = fn(&mut crate::sim::SimParams) -> &mut f64;
+    let overrides: [(&str, Option<f64>, &ParamSpec, Field); 2] = [
+        ("--rtol", options.rtol, &spec::RTOL, |p| {
+            &mut p.integrator.rtol
+        }),
+        ("--atol", options.atol, &spec::ATOL, |p| {
+            &mut p.integrator.atol
+        }),
+    ];
+    for (flag, value, spec, field) in overrides {
+        let Some(value) = value else { continue };
+        if !spec.valid.accepts(value) {
+            return Err(SimulateError::Options(format!(
+                "{flag} is {value}; it must be {}",
+                spec.valid.describe()
+            )));
+        }
+        // Through the parameters, so that a scheduled event keeps it.
+        *field(&mut params) = value;
+    }
+    if options.rtol.is_some() || options.atol.is_some() {
+        model = params
+            .validate(model.boid_count)
+            .map_err(|problems| SimulateError::Options(format!("--rtol/--atol: {problems}")))?;
+    }
+    let flock = Flock::from_state(model, scenario.initial_state.clone(), 0.0)?
+        .with_events(std::sync::Arc::new(params), scenario.schedule.clone());
+    Ok(flock)
 }
 
 fn summarize(
