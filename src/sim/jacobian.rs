@@ -125,42 +125,20 @@ fn pair_share(
     Ok([2.0 * beta_ij * inv, coef * dx, coef * dy, 2.0 * inv])
 }
 
-/// Boid i's obstacle and wall sums at (x, y).
+/// Boid i's sums over the repellers (disks, then walls: `Model::repellers_at`)
+/// at (x, y): Σ α/W and Σ α/W² (p − c(p)). The structured columns serve
+/// fixed obstacles only (`form` takes full evaluations when one moves), so
+/// the repellers are where they are at t = 0.
 fn obstacle_sums(model: &Model, i: usize, x: f64, y: f64) -> Result<[f64; 3], Outside> {
-    let m = model.obstacle_count();
     let mut sums = [0.0; 3];
-    let alpha_row = &model.alpha[i * m..(i + 1) * m];
-    for ((obstacle, ring), alpha) in model
-        .obstacles
-        .iter()
-        .zip(&model.obstacle_rings)
-        .zip(alpha_row)
-    {
-        let ox = x - obstacle[0];
-        let oy = y - obstacle[1];
+    for repeller in model.repellers_at(0.0) {
+        let [ox, oy] = repeller.offset([x, y]);
+        let ring = repeller.ring;
         let w = 0.5 * (ox * ox + oy * oy - ring * ring);
         if w <= 0.0 || w.is_nan() {
             return Err(Outside);
         }
-        let inv = 1.0 / w;
-        sums[0] += alpha * inv;
-        sums[1] += alpha * inv * inv * ox;
-        sums[2] += alpha * inv * inv * oy;
-    }
-    // Walls: the same sums with p − c(p) for x − o (see `sim::wall`).
-    let wall_count = model.wall_count();
-    let alpha_wall_row = &model.alpha_wall[i * wall_count..(i + 1) * wall_count];
-    for ((wall, ring), alpha) in model
-        .walls
-        .iter()
-        .zip(&model.wall_rings)
-        .zip(alpha_wall_row)
-    {
-        let [ox, oy] = crate::sim::wall::offset(wall, [x, y]);
-        let w = 0.5 * (ox * ox + oy * oy - ring * ring);
-        if w <= 0.0 || w.is_nan() {
-            return Err(Outside);
-        }
+        let alpha = model.repeller_gain(i, repeller.kind).ok_or(Outside)?;
         let inv = 1.0 / w;
         sums[0] += alpha * inv;
         sums[1] += alpha * inv * inv * ox;
