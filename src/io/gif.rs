@@ -14,7 +14,7 @@
 //! Quantising is the cost (~100 ms a 1280×720 frame here for a palette), so
 //! frames are quantised in batches on rayon's threads and written in order.
 
-use std::io::{BufWriter, Write as _};
+use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use std::borrow::Cow;
@@ -82,95 +82,118 @@ pub fn write_frames(
     })?;
     let temp = crate::io::temporary_beside(path, ".gif.part")?;
     let mut writer = BufWriter::new(temp);
-    // The writer's own failure (a full disk) stays an I/O error of its kind.
-    let other = |error: gif::EncodingError| match error {
-        gif::EncodingError::Io(error) => error,
-        other => std::io::Error::other(other.to_string()),
-    };
+    let size = (width, height);
     match palette {
-        Palette::PerFrame => {
-            let mut encoder = gif::Encoder::new(&mut writer, width, height, &[]).map_err(other)?;
-            encoder.set_repeat(gif::Repeat::Infinite).map_err(other)?;
-            let mut batch: Vec<Vec<u8>> = Vec::with_capacity(BATCH);
-            let mut frames = frames.peekable();
-            while let Some(pixels) = frames.next() {
-                batch.push(pixels);
-                if batch.len() < BATCH && frames.peek().is_some() {
-                    continue;
-                }
-                let quantised: Vec<gif::Frame<'static>> = batch
-                    .par_drain(..)
-                    .map(|mut pixels| {
-                        let mut frame = gif::Frame::from_rgba_speed(
-                            width,
-                            height,
-                            &mut pixels,
-                            QUANTISER_SPEED,
-                        );
-                        frame.delay = delay_cs;
-                        frame
-                    })
-                    .collect();
-                for frame in &quantised {
-                    encoder.write_frame(frame).map_err(other)?;
-                }
-            }
-        }
-        Palette::Global => {
-            let mut frames = frames.peekable();
-            let Some(first) = frames.peek() else {
-                return Err(invalid("no frames to write".to_owned()));
-            };
-            let quantiser = color_quant::NeuQuant::new(QUANTISER_SPEED, 255, first);
-            let mut colours = quantiser.color_map_rgb();
-            colours.extend_from_slice(&[0, 0, 0]);
-            let mut encoder =
-                gif::Encoder::new(&mut writer, width, height, &colours).map_err(other)?;
-            encoder.set_repeat(gif::Repeat::Infinite).map_err(other)?;
-            let row = usize::from(width);
-            let mut previous: Option<Vec<u8>> = None;
-            let mut batch: Vec<Vec<u8>> = Vec::with_capacity(BATCH);
-            while let Some(pixels) = frames.next() {
-                batch.push(pixels);
-                if batch.len() < BATCH && frames.peek().is_some() {
-                    continue;
-                }
-                let indexed: Vec<Vec<u8>> = batch
-                    .par_drain(..)
-                    .map(|pixels| {
-                        pixels
-                            .par_chunks(4 * row)
-                            .flat_map_iter(|line| {
-                                // Runs of one colour are common (the background,
-                                // bodies): look a run's colour up once.
-                                let mut last: Option<(&[u8], u8)> = None;
-                                line.chunks_exact(4)
-                                    .map(|pixel| match last {
-                                        Some((colour, index)) if colour == pixel => index,
-                                        _ => {
-                                            let index = quantiser.index_of(pixel) as u8;
-                                            last = Some((pixel, index));
-                                            index
-                                        }
-                                    })
-                                    .collect::<Vec<u8>>()
-                            })
-                            .collect()
-                    })
-                    .collect();
-                for indices in indexed {
-                    let frame =
-                        changed_part(&indices, previous.as_deref(), width, height, delay_cs);
-                    encoder.write_frame(&frame).map_err(other)?;
-                    previous = Some(indices);
-                }
-            }
-        }
+        Palette::PerFrame => write_per_frame(&mut writer, size, delay_cs, frames)?,
+        Palette::Global => write_global(&mut writer, size, delay_cs, frames)?,
     }
     writer.flush()?;
     let temp = writer.into_inner().map_err(|error| error.into_error())?;
     temp.persist(path).map_err(|error| error.error)?;
     Ok(())
+}
+
+/// The encoder's error as an I/O error: the writer's own failure (a full
+/// disk) stays an I/O error of its kind.
+fn other(error: gif::EncodingError) -> std::io::Error {
+    match error {
+        gif::EncodingError::Io(error) => error,
+        other => std::io::Error::other(other.to_string()),
+    }
+}
+
+/// A palette per frame, every frame whole; frames quantised [`BATCH`] at a time.
+fn write_per_frame(
+    writer: &mut impl Write,
+    (width, height): (u16, u16),
+    delay_cs: u16,
+    frames: impl Iterator<Item = Vec<u8>>,
+) -> std::io::Result<()> {
+    let mut encoder = gif::Encoder::new(writer, width, height, &[]).map_err(other)?;
+    encoder.set_repeat(gif::Repeat::Infinite).map_err(other)?;
+    let mut batch: Vec<Vec<u8>> = Vec::with_capacity(BATCH);
+    let mut frames = frames.peekable();
+    while let Some(pixels) = frames.next() {
+        batch.push(pixels);
+        if batch.len() < BATCH && frames.peek().is_some() {
+            continue;
+        }
+        let quantised: Vec<gif::Frame<'static>> = batch
+            .par_drain(..)
+            .map(|mut pixels| {
+                let mut frame =
+                    gif::Frame::from_rgba_speed(width, height, &mut pixels, QUANTISER_SPEED);
+                frame.delay = delay_cs;
+                frame
+            })
+            .collect();
+        for frame in &quantised {
+            encoder.write_frame(frame).map_err(other)?;
+        }
+    }
+    Ok(())
+}
+
+/// One palette from the first frame; each later frame stores only the
+/// rectangle that changed (see `changed_part`).
+fn write_global(
+    writer: &mut impl Write,
+    (width, height): (u16, u16),
+    delay_cs: u16,
+    frames: impl Iterator<Item = Vec<u8>>,
+) -> std::io::Result<()> {
+    let mut frames = frames.peekable();
+    let Some(first) = frames.peek() else {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidInput,
+            "no frames to write",
+        ));
+    };
+    let quantiser = color_quant::NeuQuant::new(QUANTISER_SPEED, 255, first);
+    let mut colours = quantiser.color_map_rgb();
+    colours.extend_from_slice(&[0, 0, 0]);
+    let mut encoder = gif::Encoder::new(writer, width, height, &colours).map_err(other)?;
+    encoder.set_repeat(gif::Repeat::Infinite).map_err(other)?;
+    let row = usize::from(width);
+    let mut previous: Option<Vec<u8>> = None;
+    let mut batch: Vec<Vec<u8>> = Vec::with_capacity(BATCH);
+    while let Some(pixels) = frames.next() {
+        batch.push(pixels);
+        if batch.len() < BATCH && frames.peek().is_some() {
+            continue;
+        }
+        let indexed: Vec<Vec<u8>> = batch
+            .par_drain(..)
+            .map(|pixels| palette_indices(&quantiser, &pixels, row))
+            .collect();
+        for indices in indexed {
+            let frame = changed_part(&indices, previous.as_deref(), width, height, delay_cs);
+            encoder.write_frame(&frame).map_err(other)?;
+            previous = Some(indices);
+        }
+    }
+    Ok(())
+}
+
+/// Each RGBA pixel's index in the palette, rows in parallel. Runs of one
+/// colour are common (the background, bodies): a run's colour is looked up once.
+fn palette_indices(quantiser: &color_quant::NeuQuant, pixels: &[u8], row: usize) -> Vec<u8> {
+    pixels
+        .par_chunks(4 * row)
+        .flat_map_iter(|line| {
+            let mut last: Option<(&[u8], u8)> = None;
+            line.chunks_exact(4)
+                .map(|pixel| match last {
+                    Some((colour, index)) if colour == pixel => index,
+                    _ => {
+                        let index = quantiser.index_of(pixel) as u8;
+                        last = Some((pixel, index));
+                        index
+                    }
+                })
+                .collect::<Vec<u8>>()
+        })
+        .collect()
 }
 
 /// The part of `indices` that differs from `previous` (the whole frame if
