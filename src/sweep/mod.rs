@@ -799,6 +799,30 @@ pub fn merge_dirs(dirs: &[PathBuf], out_dir: &Path) -> Result<SweepSummary, Swee
 /// Joins the shard directories `dirs` of `sweep` into `out_dir`.
 pub fn merge(sweep: &Sweep, dirs: &[PathBuf], out_dir: &Path) -> Result<SweepSummary, SweepError> {
     let started = Instant::now();
+    let shards = shards_of(sweep, dirs)?;
+    let lines = rows_of(sweep, &shards)?;
+    let header = sweep.csv_header();
+    std::fs::create_dir_all(out_dir).map_err(|e| file_error(out_dir, e))?;
+    let mut csv = header.clone();
+    csv.push('\n');
+    for (_, line) in &lines {
+        csv.push_str(line);
+        csv.push('\n');
+    }
+    let csv_path = out_dir.join("sweep.csv");
+    crate::io::write_atomically(&csv_path, csv.as_bytes()).map_err(|e| file_error(&csv_path, e))?;
+    // The picture and the summary need the rows as numbers: run nothing, parse them.
+    let columns = PointColumns::of(&header);
+    let rows: Vec<Point> = lines
+        .iter()
+        .map(|(cell, line)| columns.parse(*cell, line))
+        .collect();
+    finish(sweep, Shard::ALL, &rows, out_dir, started.elapsed(), 1)
+}
+
+/// Each directory's shard, checked: of this sweep (its id), none twice, all
+/// of one split, none missing.
+fn shards_of(sweep: &Sweep, dirs: &[PathBuf]) -> Result<Vec<(Shard, PathBuf)>, SweepError> {
     let id = sweep.id();
     let mut shards: Vec<(Shard, PathBuf)> = Vec::new();
     for dir in dirs {
@@ -851,10 +875,15 @@ pub fn merge(sweep: &Sweep, dirs: &[PathBuf], out_dir: &Path) -> Result<SweepSum
             missing.join(", ")
         )));
     }
-    // Every shard's rows, back in cell order (re-read from the CSVs, one line per cell).
+    Ok(shards)
+}
+
+/// Every shard's rows, back in cell order (re-read from the CSVs, one line
+/// per cell), checked to be the sweep's cells exactly once.
+fn rows_of(sweep: &Sweep, shards: &[(Shard, PathBuf)]) -> Result<Vec<(usize, String)>, SweepError> {
     let mut lines: Vec<(usize, String)> = Vec::with_capacity(sweep.cell_count());
     let header = sweep.csv_header();
-    for (_, dir) in &shards {
+    for (_, dir) in shards {
         let path = dir.join("sweep.csv");
         let text = std::fs::read_to_string(&path).map_err(|e| file_error(&path, e))?;
         let mut it = text.lines();
@@ -882,22 +911,7 @@ pub fn merge(sweep: &Sweep, dirs: &[PathBuf], out_dir: &Path) -> Result<SweepSum
             sweep.cell_count()
         )));
     }
-    std::fs::create_dir_all(out_dir).map_err(|e| file_error(out_dir, e))?;
-    let mut csv = header.clone();
-    csv.push('\n');
-    for (_, line) in &lines {
-        csv.push_str(line);
-        csv.push('\n');
-    }
-    let csv_path = out_dir.join("sweep.csv");
-    crate::io::write_atomically(&csv_path, csv.as_bytes()).map_err(|e| file_error(&csv_path, e))?;
-    // The picture and the summary need the rows as numbers: run nothing, parse them.
-    let columns = PointColumns::of(&header);
-    let rows: Vec<Point> = lines
-        .iter()
-        .map(|(cell, line)| columns.parse(*cell, line))
-        .collect();
-    finish(sweep, Shard::ALL, &rows, out_dir, started.elapsed(), 1)
+    Ok(lines)
 }
 
 /// Where the picture's and the summary's numbers are in a row, found by
