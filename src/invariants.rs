@@ -97,14 +97,8 @@ pub fn check_run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
                 .or_else(|| panic.downcast_ref::<&str>().map(ToString::to_string))
                 .unwrap_or_else(|| "a panic".to_owned());
             RunCheck {
-                seed,
-                boids: 0,
-                ending: Ending::Horizon,
                 violation: Some(format!("panicked: {why}")),
-                worst_l_rise: 0.0,
-                worst_rise_roundings: 0.0,
-                steps: 0,
-                elapsed: Duration::ZERO,
+                ..RunCheck::empty(seed)
             }
         }
     };
@@ -113,16 +107,7 @@ pub fn check_run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
 }
 
 fn run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
-    let mut check = RunCheck {
-        seed,
-        boids: 0,
-        ending: Ending::Horizon,
-        violation: None,
-        worst_l_rise: 0.0,
-        worst_rise_roundings: 0.0,
-        steps: 0,
-        elapsed: Duration::ZERO,
-    };
+    let mut check = RunCheck::empty(seed);
     let valid =
         match random_scenario(seed, spec).and_then(|s| s.validate().map_err(|p| p.to_string())) {
             Ok(valid) => valid,
@@ -139,58 +124,12 @@ fn run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
             return check;
         }
     };
-    let mut previous = flock.lyapunov();
-    let mut previous_rounding = l_rounding(flock.model(), flock.state(), flock.evaluation());
-    let mut violation: Option<String> = None;
-    let mut worst: f64 = 0.0;
-    let mut worst_roundings: f64 = 0.0;
-    let mut steps = 0u64;
-    // The leader's distance from its target, sampled each second, for the stall test.
-    let mut distances: Vec<f64> = Vec::new();
-    let mut next_sample = 0.0;
-    let result = flock.advance_to_with(horizon_secs, |flock| {
-        steps += 1;
-        if violation.is_some() {
-            return;
-        }
-        let state = flock.state();
-        let ws = flock.evaluation();
-        let t = flock.time_secs();
-        let l = flock.lyapunov();
-        if !state.iter().all(|v| v.is_finite())
-            || !l.is_finite()
-            || !ws.sigma.iter().chain(&ws.eta).all(|v| v.is_finite())
-        {
-            violation = Some(format!("a NaN or infinity at t = {t}"));
-            return;
-        }
-        if let Err(outside) = flock.model().check_domain(state) {
-            violation = Some(format!(
-                "an accepted state outside D(L) at t = {t}: {outside}"
-            ));
-            return;
-        }
-        let rise = (l - previous) / previous.abs().max(1.0);
-        let roundings = (l - previous) / previous_rounding.max(f64::MIN_POSITIVE);
-        worst = worst.max(rise);
-        worst_roundings = worst_roundings.max(roundings);
-        if roundings > L_RISE_ROUNDINGS {
-            violation = Some(format!(
-                "L rose by {:.3e} ({rise:.3e} of max(1, L), {roundings:.1} roundings) at t = {t}",
-                l - previous
-            ));
-        }
-        previous = l;
-        previous_rounding = l_rounding(flock.model(), state, ws);
-        if t >= next_sample {
-            distances.push(flock.metrics().leader_distance);
-            next_sample += 1.0;
-        }
-    });
-    check.steps = steps;
-    check.worst_l_rise = worst;
-    check.worst_rise_roundings = worst_roundings;
-    check.violation = violation;
+    let mut steps = StepChecks::new(&flock);
+    let result = flock.advance_to_with(horizon_secs, |flock| steps.check(flock));
+    check.steps = steps.steps;
+    check.worst_l_rise = steps.worst;
+    check.worst_rise_roundings = steps.worst_roundings;
+    check.violation = steps.violation;
     check.ending = match result {
         Err(stop) => {
             let message = stop.to_string();
@@ -203,22 +142,109 @@ fn run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
         }
         Ok(()) => match flock.metrics().converged_since {
             Some(at) => Ending::Converged(at),
-            None => {
-                let window = (distances.len() as f64 * STALL_WINDOW_FRACTION) as usize;
-                let stalled = window > 0 && {
-                    let before = distances[distances.len() - 1 - window];
-                    let now = distances[distances.len() - 1];
-                    leader_stalled(before, now, flock.model().target_radius)
-                };
-                if stalled {
-                    Ending::Stalled
-                } else {
-                    Ending::Horizon
-                }
-            }
+            None if stalled(&steps.distances, flock.model().target_radius) => Ending::Stalled,
+            None => Ending::Horizon,
         },
     };
     check
+}
+
+impl RunCheck {
+    /// Nothing checked yet for `seed`.
+    fn empty(seed: u64) -> Self {
+        Self {
+            seed,
+            boids: 0,
+            ending: Ending::Horizon,
+            violation: None,
+            worst_l_rise: 0.0,
+            worst_rise_roundings: 0.0,
+            steps: 0,
+            elapsed: Duration::ZERO,
+        }
+    }
+}
+
+/// Whether the leader stalled by the one stall rule, over its distances
+/// sampled each second.
+fn stalled(distances: &[f64], target_radius: f64) -> bool {
+    let window = (distances.len() as f64 * STALL_WINDOW_FRACTION) as usize;
+    window > 0 && {
+        let before = distances[distances.len() - 1 - window];
+        let now = distances[distances.len() - 1];
+        leader_stalled(before, now, target_radius)
+    }
+}
+
+/// The invariants checked at every accepted step, and what they found.
+struct StepChecks {
+    previous: f64,
+    previous_rounding: f64,
+    violation: Option<String>,
+    worst: f64,
+    worst_roundings: f64,
+    steps: u64,
+    /// The leader's distance from its target, sampled each second, for the stall test.
+    distances: Vec<f64>,
+    next_sample: f64,
+}
+
+impl StepChecks {
+    fn new(flock: &Flock) -> Self {
+        Self {
+            previous: flock.lyapunov(),
+            previous_rounding: l_rounding(flock.model(), flock.state(), flock.evaluation()),
+            violation: None,
+            worst: 0.0,
+            worst_roundings: 0.0,
+            steps: 0,
+            distances: Vec::new(),
+            next_sample: 0.0,
+        }
+    }
+
+    /// One accepted step: finite, inside D(L), L not above its value before
+    /// by more than [`L_RISE_ROUNDINGS`] of its rounding there. The first
+    /// violation is kept.
+    fn check(&mut self, flock: &Flock) {
+        self.steps += 1;
+        if self.violation.is_some() {
+            return;
+        }
+        let state = flock.state();
+        let ws = flock.evaluation();
+        let t = flock.time_secs();
+        let l = flock.lyapunov();
+        if !state.iter().all(|v| v.is_finite())
+            || !l.is_finite()
+            || !ws.sigma.iter().chain(&ws.eta).all(|v| v.is_finite())
+        {
+            self.violation = Some(format!("a NaN or infinity at t = {t}"));
+            return;
+        }
+        if let Err(outside) = flock.model().check_domain(state) {
+            self.violation = Some(format!(
+                "an accepted state outside D(L) at t = {t}: {outside}"
+            ));
+            return;
+        }
+        let rise = (l - self.previous) / self.previous.abs().max(1.0);
+        let roundings = (l - self.previous) / self.previous_rounding.max(f64::MIN_POSITIVE);
+        self.worst = self.worst.max(rise);
+        self.worst_roundings = self.worst_roundings.max(roundings);
+        if roundings > L_RISE_ROUNDINGS {
+            self.violation = Some(format!(
+                "L rose by {:.3e} ({rise:.3e} of max(1, L), {roundings:.1} roundings) at t = {t}",
+                l - self.previous
+            ));
+        }
+        self.previous = l;
+        self.previous_rounding = l_rounding(flock.model(), state, ws);
+        if t >= self.next_sample {
+            self.distances.push(flock.metrics().leader_distance);
+            self.next_sample += 1.0;
+        }
+    }
 }
 
 /// The tally of a sweep.
