@@ -519,6 +519,21 @@ type Encoder = (
     std::thread::JoinHandle<Result<(), HeadlessError>>,
 );
 
+/// A worker's job: encode every frame the channel brings into the video at
+/// `path` with `write`, the path named in its error.
+fn video_work(
+    path: PathBuf,
+    jobs: crossbeam_channel::Receiver<EncodeJob>,
+    write: impl FnOnce(&std::path::Path, &mut dyn Iterator<Item = Vec<u8>>) -> std::io::Result<()>
+    + Send
+    + 'static,
+) -> Box<dyn FnOnce() -> Result<(), HeadlessError> + Send> {
+    Box::new(move || {
+        let mut frames = jobs.into_iter().map(|job| job.pixels);
+        write(&path, &mut frames).map_err(|error| HeadlessError::Write { path, error })
+    })
+}
+
 /// The encoders a render writes through, each on its own thread: PNG
 /// frames, a GIF, an MP4.
 struct Encoders {
@@ -571,10 +586,8 @@ impl Encoders {
                 let delay_cs = (100.0 / (options.fps * options.gif_speed))
                     .round()
                     .clamp(2.0, 65_535.0) as u16;
-                let work = Box::new(move || {
-                    let frames = worker_jobs.into_iter().map(|job| job.pixels);
-                    crate::io::gif::write_frames(&path, [width, height], delay_cs, palette, frames)
-                        .map_err(|error| HeadlessError::Write { path, error })
+                let work = video_work(path, worker_jobs, move |path, frames| {
+                    crate::io::gif::write_frames(path, [width, height], delay_cs, palette, frames)
                 });
                 Some((jobs, spawn("gif-encoder", work)?))
             }
@@ -584,10 +597,8 @@ impl Encoders {
             Some(path) => {
                 let (jobs, worker_jobs) = crossbeam_channel::bounded::<EncodeJob>(2);
                 let (path, fps) = (path.clone(), options.fps);
-                let work = Box::new(move || {
-                    let frames = worker_jobs.into_iter().map(|job| job.pixels);
-                    crate::io::mp4::write_frames(&path, [width, height], fps, frames)
-                        .map_err(|error| HeadlessError::Write { path, error })
+                let work = video_work(path, worker_jobs, move |path, frames| {
+                    crate::io::mp4::write_frames(path, [width, height], fps, frames)
                 });
                 Some((jobs, spawn("mp4-encoder", work)?))
             }

@@ -79,9 +79,15 @@ pub fn extract(
     let Some(model) = snapshot.values.model.as_deref() else {
         return frame;
     };
+    // The obstacles and walls where they are at the snapshot's time, once for
+    // the heat map and the shapes.
+    let placed = Placed {
+        obstacles: model.obstacles_at(snapshot.frame.sim_time_secs),
+        walls: model.walls_at(snapshot.frame.sim_time_secs),
+    };
     let range = field_data(
         &mut frame,
-        snapshot,
+        (snapshot, &placed),
         model,
         view,
         camera,
@@ -97,6 +103,7 @@ pub fn extract(
         pixel_in_world,
         line: 1.5 * pixel_in_world,
         palette: Palette::of(view.style),
+        placed,
     };
     let shapes = &mut frame.shapes;
     scene.obstacles(shapes);
@@ -136,7 +143,7 @@ pub fn extract(
 /// boids, obstacles and gain tables; returns the colour range drawn.
 fn field_data(
     frame: &mut FrameData,
-    snapshot: &SimSnapshot,
+    (snapshot, placed): (&SimSnapshot, &Placed),
     model: &Model,
     view: &ViewSettings,
     camera: &Camera,
@@ -183,7 +190,7 @@ fn field_data(
         log10_range: [low, high],
         padding: [0.0; 2],
     };
-    field_lists(frame, snapshot, model, n);
+    field_lists(frame, snapshot, placed, model, n);
     // The tables only when some row is not uniform (the shader reads the
     // per-boid gains otherwise): α, then β, then α_wall.
     if factorised_gains {
@@ -206,7 +213,13 @@ fn field_data(
 
 /// The heat map's boids (with their per-boid gains), and the obstacles and
 /// walls where they are at the snapshot's time.
-fn field_lists(frame: &mut FrameData, snapshot: &SimSnapshot, model: &Model, n: usize) {
+fn field_lists(
+    frame: &mut FrameData,
+    snapshot: &SimSnapshot,
+    placed: &Placed,
+    model: &Model,
+    n: usize,
+) {
     let m = model.obstacle_count();
     let wall_count = model.wall_count();
     let u1 = 0.5 * model.v_max * model.v_max;
@@ -222,23 +235,14 @@ fn field_lists(frame: &mut FrameData, snapshot: &SimSnapshot, model: &Model, n: 
             alpha_wall: model.alpha_wall.get(i * wall_count).copied().unwrap_or(0.0) as f32,
         });
     }
-    // Moving obstacles where they are at the snapshot's time.
-    for (obstacle, ring) in model
-        .obstacles_at(snapshot.frame.sim_time_secs)
-        .iter()
-        .zip(&model.obstacle_rings)
-    {
+    for (obstacle, ring) in placed.obstacles.iter().zip(&model.obstacle_rings) {
         frame.field_obstacles.push(FieldObstacle {
             center: [obstacle[0] as f32, obstacle[1] as f32],
             ring2: (ring * ring) as f32,
             padding: 0.0,
         });
     }
-    for (wall, ring) in model
-        .walls_at(snapshot.frame.sim_time_secs)
-        .iter()
-        .zip(&model.wall_rings)
-    {
+    for (wall, ring) in placed.walls.iter().zip(&model.wall_rings) {
         frame.field_walls.push(FieldWall {
             a: [wall[0] as f32, wall[1] as f32],
             b: [wall[2] as f32, wall[3] as f32],
@@ -287,6 +291,13 @@ struct Drawn<'a> {
     /// The width of outlines and trails: 1.5 pixels, in world units.
     line: f32,
     palette: Palette,
+    placed: Placed,
+}
+
+/// The obstacles (o_k1, o_k2, ro_k) and walls where they are at the frame's time.
+struct Placed {
+    obstacles: Vec<[f64; 3]>,
+    walls: Vec<[f64; 5]>,
 }
 
 /// A position in render coordinates.
@@ -318,7 +329,7 @@ impl Drawn<'_> {
         let (model, palette, line) = (self.model, &self.palette, self.line);
         let now = self.snapshot.frame.sim_time_secs;
         moving_obstacle_paths(shapes, model, now, line, palette);
-        for (obstacle, ring_radius) in model.obstacles_at(now).iter().zip(&model.obstacle_rings) {
+        for (obstacle, ring_radius) in self.placed.obstacles.iter().zip(&model.obstacle_rings) {
             let center = v2(obstacle[0], obstacle[1]);
             let radius = obstacle[2] as f32;
             shapes.push(disk(
@@ -335,7 +346,7 @@ impl Drawn<'_> {
                 linear_rgba(palette.ink, 0.6),
             ));
         }
-        for (wall, ring_radius) in model.walls_at(now).iter().zip(&model.wall_rings) {
+        for (wall, ring_radius) in self.placed.walls.iter().zip(&model.wall_rings) {
             // A capsule: the segment thickened by h, its outline, and the avoidance ring h + r_v.
             let ends = [v2(wall[0], wall[1]), v2(wall[2], wall[3])];
             let half_thickness = wall[4] as f32;

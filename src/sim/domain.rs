@@ -10,7 +10,7 @@
 
 use std::fmt;
 
-use crate::sim::model::{Model, RepellerKind};
+use crate::sim::model::{Model, RepellerKind, barrier_value};
 use crate::sim::state::{BOID_DIM, OMEGA, V, X, Y};
 
 /// Which barrier of D(L) a state reaches.
@@ -268,7 +268,7 @@ impl Model {
                         RepellerKind::Disk(k) => Barrier::Obstacle(k),
                         RepellerKind::Wall(k) => Barrier::Wall(k),
                     },
-                    value: repeller.barrier([s[X], s[Y]]),
+                    value: barrier_value([ox, oy], repeller.ring),
                     actual: ox.hypot(oy),
                     limit: repeller.ring,
                 });
@@ -283,7 +283,7 @@ impl Model {
                 barriers.push(DomainViolation {
                     boid: i,
                     barrier: Barrier::Boid(j),
-                    value: 0.5 * (dx * dx + dy * dy - two_rv * two_rv),
+                    value: barrier_value([dx, dy], two_rv),
                     actual: dx.hypot(dy),
                     limit: two_rv,
                 });

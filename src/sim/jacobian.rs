@@ -26,7 +26,7 @@ use nalgebra::DMatrix;
 use crate::sim::attraction::Attraction;
 use crate::sim::control;
 use crate::sim::domain::DomainViolation;
-use crate::sim::model::Model;
+use crate::sim::model::{Model, barrier_value};
 use crate::sim::potential::Workspace;
 use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
 
@@ -133,8 +133,7 @@ fn obstacle_sums(model: &Model, i: usize, x: f64, y: f64) -> Result<[f64; 3], Ou
     let mut sums = [0.0; 3];
     for repeller in model.repellers_at(0.0) {
         let [ox, oy] = repeller.offset([x, y]);
-        let ring = repeller.ring;
-        let w = 0.5 * (ox * ox + oy * oy - ring * ring);
+        let w = barrier_value([ox, oy], repeller.ring);
         if w <= 0.0 || w.is_nan() {
             return Err(Outside);
         }

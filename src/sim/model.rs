@@ -574,7 +574,8 @@ pub enum RepellerKind {
 /// A disk or a wall where it is at one time, as one shape: a capsule, the
 /// segment `segment` thickened to the avoidance ring `ring` (ro_k + r_v, or
 /// h_k + r_v). A disk is the capsule whose ends coincide, so both have the
-/// barrier W = ½ (|p − c(p)|² − ring²) with c(p) the segment's nearest point.
+/// barrier W = ½ (|p − c(p)|² − ring²) with c(p) the segment's nearest point
+/// ([`barrier_value`] of [`Repeller::offset`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Repeller {
     /// Which one.
@@ -595,10 +596,12 @@ impl Repeller {
         }
         crate::sim::wall::offset(&[ax, ay, bx, by, 0.0], p)
     }
+}
 
-    /// The barrier W at `p`: positive outside the ring.
-    pub fn barrier(&self, p: [f64; 2]) -> f64 {
-        let [ox, oy] = self.offset(p);
-        0.5 * (ox * ox + oy * oy - self.ring * self.ring)
-    }
+/// The barrier ½ (|p − c|² − ring²) of a point whose offset p − c from the
+/// nearest point c of a repeller (a disk's centre, a wall's nearest point,
+/// another boid) is `offset`: positive outside the ring.
+#[inline]
+pub fn barrier_value([dx, dy]: [f64; 2], ring: f64) -> f64 {
+    0.5 * (dx * dx + dy * dy - ring * ring)
 }

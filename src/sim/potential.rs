@@ -37,7 +37,7 @@ use rayon::prelude::*;
 
 use crate::sim::attraction::Attraction;
 use crate::sim::domain::{Barrier, DomainViolation};
-use crate::sim::model::{BetaTable, Model, Motion, RepellerKind, Rotation};
+use crate::sim::model::{BetaTable, Model, Motion, RepellerKind, Rotation, barrier_value};
 use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
 
 /// From this many boids on, the pair rows are shared among rayon's threads.
@@ -711,13 +711,9 @@ pub fn barrier_sums(
     Some(sums)
 }
 
-/// The barrier ½ (|p − c|² − ring²) of a point p whose offset p − c from the
-/// nearest point c of a repeller (a disk's centre, a wall's nearest point,
-/// another boid) is `offset`, against the ring it must stay outside; `None`
-/// on or inside the ring.
+/// [`barrier_value`] where it is positive; `None` on or inside the ring.
 fn barrier(offset: [f64; 2], ring: f64) -> Option<f64> {
-    let [dx, dy] = offset;
-    let w = 0.5 * (dx * dx + dy * dy - ring * ring);
+    let w = barrier_value(offset, ring);
     (w > 0.0).then_some(w)
 }
 
