@@ -297,22 +297,26 @@ impl Tally {
     /// The tally in words, one line per figure.
     pub fn describe(&self) -> String {
         let mut text = format!(
-            "{} random scenarios: {} converged, {} at the horizon still moving, {} stalled, {} stopped with a named barrier\n\
-             worst rise of L between accepted steps: {:.2e} of max(1, L) (seed {}); {:.1} roundings of L (seed {}; tolerance {L_RISE_ROUNDINGS})\n\
-             slowest run: {:.2} s (seed {}, {} boids)\n",
-            self.runs,
-            self.converged,
-            self.horizon,
-            self.stalled,
-            self.stopped,
-            self.worst_l_rise.0,
-            self.worst_l_rise.1,
-            self.worst_rise_roundings.0,
-            self.worst_rise_roundings.1,
+            "{} random scenarios: {} converged, {} at the horizon still moving, {} stalled, {} stopped with a named barrier\n",
+            self.runs, self.converged, self.horizon, self.stalled, self.stopped,
+        );
+        if self.worst_l_rise.0 > 0.0 || self.worst_rise_roundings.0 > 0.0 {
+            text.push_str(&format!(
+                "worst rise of L between accepted steps: {:.2e} of max(1, L) (seed {}); {:.1} roundings of L (seed {}; tolerance {L_RISE_ROUNDINGS})\n",
+                self.worst_l_rise.0,
+                self.worst_l_rise.1,
+                self.worst_rise_roundings.0,
+                self.worst_rise_roundings.1,
+            ));
+        } else {
+            text.push_str("L never rose between accepted steps (in any run)\n");
+        }
+        text.push_str(&format!(
+            "slowest run: {:.2} s (seed {}, {} boids)\n",
             self.slowest.0.as_secs_f64(),
             self.slowest.1,
             self.slowest.2,
-        );
+        ));
         if self.violations.is_empty() {
             text.push_str("no invariant broken\n");
         } else {
@@ -321,5 +325,32 @@ impl Tally {
             }
         }
         text
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_tally_where_l_never_rose_names_no_seed_for_the_worst_rise() {
+        let tally = Tally {
+            runs: 3,
+            stalled: 3,
+            ..Tally::default()
+        };
+        let text = tally.describe();
+        assert!(
+            text.contains("L never rose between accepted steps"),
+            "{text}"
+        );
+        assert!(!text.contains("worst rise"), "{text}");
+        let risen = Tally {
+            worst_l_rise: (2e-3, 7),
+            worst_rise_roundings: (1.5, 7),
+            ..tally
+        };
+        let text = risen.describe();
+        assert!(text.contains("2.00e-3 of max(1, L) (seed 7)"), "{text}");
     }
 }

@@ -22,8 +22,8 @@ pub mod surface;
 pub mod window;
 
 use winit::application::ApplicationHandler;
-use winit::event::WindowEvent;
-use winit::event_loop::{ActiveEventLoop, EventLoop, EventLoopProxy};
+use winit::event::{StartCause, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop, EventLoopProxy};
 use winit::window::WindowId;
 
 pub use offscreen::{OffscreenApp, render_app_offscreen};
@@ -129,6 +129,22 @@ impl ApplicationHandler<Wake> for App {
                 event_loop.exit();
             }
         }
+    }
+
+    fn new_events(&mut self, _event_loop: &ActiveEventLoop, cause: StartCause) {
+        if let (StartCause::ResumeTimeReached { .. }, Some(state)) = (cause, self.window.as_mut()) {
+            state.woken();
+        }
+    }
+
+    /// Sleeps until an event, or until the time the window asked for: a paused
+    /// window at rest draws nothing and uses no CPU.
+    fn about_to_wait(&mut self, event_loop: &ActiveEventLoop) {
+        let flow = match self.window.as_ref().and_then(|state| state.wake_at()) {
+            Some(at) => ControlFlow::WaitUntil(at),
+            None => ControlFlow::Wait,
+        };
+        event_loop.set_control_flow(flow);
     }
 
     fn user_event(&mut self, _event_loop: &ActiveEventLoop, _event: Wake) {

@@ -121,6 +121,7 @@ impl OffscreenApp {
             &frame,
             output,
             1.0,
+            &mut crate::ui::frame_times::StageClock::default(),
         );
         let mut encoder = gpu
             .device

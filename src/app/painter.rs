@@ -7,6 +7,7 @@ use glam::Vec2;
 
 use crate::render::{FrameData, GpuContext, SceneRenderer, ScreenRect, TargetFormats};
 use crate::runner::SimSnapshot;
+use crate::ui::frame_times::{Stage, StageClock};
 use crate::ui::{self, UiAction, UiState};
 
 /// Which parts of egui show around the scene.
@@ -118,7 +119,8 @@ impl Painter {
     }
 
     /// Draws the scene into `scene_target` (an sRGB view), then egui on top
-    /// into `ui_target` (the same texture seen in `formats.ui`), and submits.
+    /// into `ui_target` (the same texture seen in `formats.ui`), and submits;
+    /// `clock` times the scene's and egui's parts.
     #[allow(clippy::too_many_arguments)] // Two views of one target, and a frame's parts.
     pub fn paint(
         &mut self,
@@ -129,6 +131,7 @@ impl Painter {
         frame: &FrameData,
         mut output: egui::FullOutput,
         pixels_per_point: f32,
+        clock: &mut StageClock,
     ) {
         let mut encoder = gpu
             .device
@@ -137,6 +140,7 @@ impl Painter {
             });
         self.scene
             .render(&gpu.device, &gpu.queue, &mut encoder, scene_target, frame);
+        clock.lap(Stage::Scene);
         self.update_textures(gpu, &mut output);
         let paint_jobs = self.egui_ctx.tessellate(output.shapes, pixels_per_point);
         let screen = egui_wgpu::ScreenDescriptor {
@@ -156,6 +160,7 @@ impl Painter {
             self.egui_renderer
                 .render(&mut pass.forget_lifetime(), &paint_jobs, &screen);
         }
+        clock.lap(Stage::Egui);
         gpu.queue
             .submit(commands.into_iter().chain([encoder.finish()]));
     }

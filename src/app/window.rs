@@ -26,10 +26,14 @@ use crate::runner::{RunMode, SimCommand, SimHandle, SimSnapshot};
 use crate::scene::{self, FieldMode, Trails};
 use crate::sim::{Scenario, SceneConfig, ValidScenario};
 use crate::ui::dialogs::{FileDialogs, dialogs_available};
+use crate::ui::frame_times::{Stage, StageClock};
 use crate::ui::{Level, UiAction, UiState};
 
 /// Cells a sweep from the panel may have.
 const SWEEP_MAX_CELLS: usize = 40_000;
+
+/// How often a paused window looks at a running file job (a recording, a report).
+const JOB_POLL: Duration = Duration::from_millis(100);
 
 /// Budget for draining the simulation's events each frame.
 const EVENT_BUDGET: Duration = Duration::from_millis(2);
@@ -96,6 +100,12 @@ pub struct WindowState {
     /// The platform's file dialogs (Open, Save, Render PNG, Record).
     dialogs: FileDialogs,
     snapshot: SimSnapshot,
+    /// Times the stages of each frame (the status line's breakdown).
+    clock: StageClock,
+    /// When the window must draw again with no input or snapshot to wake it
+    /// (egui's own timers, a message to expire, a job to poll); `None`: not
+    /// until something happens.
+    wake_at: Option<Instant>,
 }
 
 impl WindowState {
@@ -118,7 +128,9 @@ impl WindowState {
         let gpu = GpuContext::new(instance, Some(&raw_surface))?;
         let size = window.inner_size();
         let surface = WindowSurface::new(&gpu, raw_surface, [size.width, size.height])?;
-        let painter = Painter::new(&gpu.device, surface.formats());
+        let mut painter = Painter::new(&gpu.device, surface.formats());
+        // Redrawn for the panel while paused, the field is drawn once.
+        painter.scene.keep_field(true);
         let egui_state = egui_winit::State::new(
             painter.egui_ctx.clone(),
             egui::ViewportId::ROOT,
@@ -197,6 +209,8 @@ impl WindowState {
             jobs: Vec::new(),
             dialogs,
             snapshot: SimSnapshot::default(),
+            clock: StageClock::default(),
+            wake_at: None,
         })
     }
 
@@ -207,6 +221,17 @@ impl WindowState {
 
     /// Asks for a redraw (the simulation published a state).
     pub fn request_redraw(&self) {
+        self.window.request_redraw();
+    }
+
+    /// When the window wants to draw again by itself (see `wake_at`).
+    pub fn wake_at(&self) -> Option<Instant> {
+        self.wake_at
+    }
+
+    /// The time it asked for came: draw.
+    pub fn woken(&mut self) {
+        self.wake_at = None;
         self.window.request_redraw();
     }
 
@@ -359,20 +384,47 @@ impl WindowState {
         }
     }
 
-    /// One frame, step by step.
+    /// One frame, step by step. Paused and at rest it asks for no other: the
+    /// next comes with input, a snapshot, a job's progress or a timer of egui's.
     fn redraw(&mut self) {
+        self.clock.start_frame();
         self.receive_simulation();
         self.apply_drag();
         self.follow_leader();
+        self.clock.lap(Stage::Receive);
         let output = self.run_panel();
+        let repaint = output
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .map_or(Duration::MAX, |viewport| viewport.repaint_delay);
+        self.clock.lap(Stage::Panel);
         let frame = self.frame_data();
+        self.clock.lap(Stage::Extract);
         self.draw(&frame, output);
+        self.clock.end_frame();
         self.count_frame();
         self.poll_jobs();
         self.poll_dialogs();
-        if self.snapshot.status.mode == RunMode::Running || self.drag.current().is_some() {
+        if self.snapshot.status.mode == RunMode::Running
+            || self.drag.current().is_some()
+            || repaint.is_zero()
+        {
+            self.wake_at = None;
             self.window.request_redraw();
+        } else {
+            self.wake_at = self.next_wake(repaint);
         }
+    }
+
+    /// When to draw again with nothing else to wake the window: egui's timer
+    /// (`repaint`), and a running file job polled every [`JOB_POLL`].
+    fn next_wake(&self, repaint: Duration) -> Option<Instant> {
+        let jobs = (!self.jobs.is_empty() || self.recording.is_some()).then_some(JOB_POLL);
+        let after = [Some(repaint).filter(|delay| *delay < Duration::MAX), jobs]
+            .into_iter()
+            .flatten()
+            .min()?;
+        Instant::now().checked_add(after)
     }
 
     /// The simulation's events and newest snapshot, into the panel and the
@@ -461,6 +513,7 @@ impl WindowState {
                 return;
             }
         };
+        self.clock.lap(Stage::Acquire);
         let pixels_per_point = self.window.scale_factor() as f32;
         self.painter.paint(
             &self.gpu,
@@ -470,8 +523,10 @@ impl WindowState {
             frame,
             output,
             pixels_per_point,
+            &mut self.clock,
         );
         self.gpu.queue.present(surface_frame.texture);
+        self.clock.lap(Stage::Present);
         // A rejected command leaves the window blank or stale: say so, in the
         // status line and in the log (where a smoke test sees it).
         if let Err(error) = self.gpu.check_errors() {
@@ -483,6 +538,12 @@ impl WindowState {
     fn count_frame(&mut self) {
         if let Some(rate) = self.frames.tick() {
             self.ui.frames_per_sec = rate;
+            let breakdown = self.clock.take();
+            log::debug!(
+                "frame breakdown: {}",
+                breakdown.describe().replace('\n', "; ")
+            );
+            self.ui.frame_breakdown = Some(breakdown);
             let field = match self.ui.view.field {
                 scene::FieldMode::Off => None,
                 mode => Some(format!("{mode:?}")),

@@ -207,6 +207,28 @@ pub fn panels(recording: &Recording, at: Option<&[f64]>) -> Panels {
 fn default_panels(recording: &Recording) -> Panels {
     let end = recording.end_secs();
     let moments = recording.moments();
+    let mut merged = merged_moments(recording, story_moments(recording));
+    while merged.len() > DEFAULT_PANELS {
+        let Some(drop) = (0..merged.len())
+            .filter(|&k| merged.get(k).is_some_and(|m| m.2 > 0))
+            .max_by_key(|&k| (merged.get(k).map_or(0, |m| m.2), k))
+        else {
+            break;
+        };
+        merged.remove(drop);
+    }
+    fill_busy_gaps(recording, &mut merged, moments.arrived_at.unwrap_or(end));
+    merged
+        .into_iter()
+        .map(|(index, name, _)| (index, name))
+        .collect()
+}
+
+/// The run's moments worth a panel, in time order: (time, name, preference: 0
+/// always kept, larger dropped first).
+fn story_moments(recording: &Recording) -> Vec<(f64, String, u8)> {
+    let end = recording.end_secs();
+    let moments = recording.moments();
     let last = if recording.stop().is_some() {
         "stopped"
     } else {
@@ -238,7 +260,15 @@ fn default_panels(recording: &Recording) -> Panels {
     candidates.retain(|(t, _, _)| (0.0..=end).contains(t));
     // Stable: ties keep the story's order.
     candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
-    // One panel a sample, its names joined (the arrowhead first forms when it rejoins).
+    candidates
+}
+
+/// One panel a sample, its names joined (the arrowhead first forms when it
+/// rejoins): (sample index, names, the strongest preference).
+fn merged_moments(
+    recording: &Recording,
+    candidates: Vec<(f64, String, u8)>,
+) -> Vec<(usize, String, u8)> {
     let mut merged: Vec<(usize, String, u8)> = Vec::with_capacity(candidates.len());
     for (t, name, preference) in candidates {
         let index = recording.nearest(t);
@@ -251,16 +281,12 @@ fn default_panels(recording: &Recording) -> Panels {
             _ => merged.push((index, name, preference)),
         }
     }
-    while merged.len() > DEFAULT_PANELS {
-        let Some(drop) = (0..merged.len())
-            .filter(|&k| merged.get(k).is_some_and(|m| m.2 > 0))
-            .max_by_key(|&k| (merged.get(k).map_or(0, |m| m.2), k))
-        else {
-            break;
-        };
-        merged.remove(drop);
-    }
-    let quiet = moments.arrived_at.unwrap_or(end);
+    merged
+}
+
+/// Fills the panels up to [`DEFAULT_PANELS`], each new one in the middle of the
+/// widest gap, the time after `quiet` (the arrival) weighing less.
+fn fill_busy_gaps(recording: &Recording, merged: &mut Vec<(usize, String, u8)>, quiet: f64) {
     let weight = |from: f64, to: f64| {
         let busy = (to.min(quiet) - from).max(0.0);
         let calm = (to - from.max(quiet)).max(0.0);
@@ -287,10 +313,6 @@ fn default_panels(recording: &Recording) -> Panels {
         }
         merged.insert(k, (index, String::new(), 6));
     }
-    merged
-        .into_iter()
-        .map(|(index, name, _)| (index, name))
-        .collect()
 }
 
 /// The follower shown in the signal plots (0-based), checked.

@@ -53,6 +53,118 @@ pub struct Signals {
     pub width: u32,
 }
 
+/// The moments the signals mark: formed, split, passed, rejoined, arrived (and
+/// where a stopped run ended), one label per time.
+fn marks_of(recording: &Recording) -> Vec<(f64, String)> {
+    let moments = recording.moments();
+    let mut marks: Vec<(f64, String)> = [
+        (moments.formed_at, "formed"),
+        (moments.split_at, "split"),
+        (moments.passed_at, "passed"),
+        (moments.rejoined_at, "rejoined"),
+        (moments.arrived_at, "arrived"),
+    ]
+    .into_iter()
+    .filter_map(|(t, name)| Some((t?, name.to_owned())))
+    .collect();
+    if recording.stop().is_some() {
+        marks.push((recording.end_secs(), "stopped".to_owned()));
+    }
+    // One line per time: the arrowhead first forms when it rejoins.
+    marks.sort_by(|a, b| a.0.total_cmp(&b.0));
+    marks.dedup_by(|later, earlier| {
+        let same = (later.0 - earlier.0).abs() < 1e-9;
+        if same {
+            earlier.1 = format!("{}, {}", earlier.1, later.1);
+        }
+        same
+    });
+    marks
+}
+
+/// The six charts: headings, the leader's controls, L, the follower's velocities and
+/// controls, and the formation error with the clearances.
+fn charts_of(recording: &Recording, leader: usize, follower: usize) -> Vec<Chart> {
+    let series = |boid: usize, value: fn(&BoidSample) -> f64| {
+        over_time(recording, |sample| sample.boids.get(boid).map(value))
+    };
+    let flock = |value: fn(&Sample) -> f64| over_time(recording, |sample| Some(value(sample)));
+    let lead = format!("boid {} (leader)", leader + 1);
+    let follow = if follower == leader {
+        lead.clone()
+    } else {
+        format!("boid {}", follower + 1)
+    };
+    let line = |name: &str, points| Line {
+        name: name.to_owned(),
+        points,
+    };
+    vec![
+        Chart {
+            title: "(a) headings".to_owned(),
+            y_desc: "θ (rad)".to_owned(),
+            log: false,
+            lines: if follower == leader {
+                vec![line(&lead, series(leader, |b| b.theta))]
+            } else {
+                vec![
+                    line(&lead, series(leader, |b| b.theta)),
+                    line(&follow, series(follower, |b| b.theta)),
+                ]
+            },
+        },
+        Chart {
+            title: format!("(b) boid {} (leader): controls", leader + 1),
+            y_desc: "σ (length/s²), η (rad/s²)".to_owned(),
+            log: false,
+            lines: vec![
+                line("σ = dv/dt", series(leader, |b| b.sigma)),
+                line("η = dω/dt", series(leader, |b| b.eta)),
+            ],
+        },
+        Chart {
+            title: "(c) Lyapunov function".to_owned(),
+            y_desc: "L (log)".to_owned(),
+            log: true,
+            lines: vec![line(
+                "L",
+                flock(|s| s.lyapunov)
+                    .into_iter()
+                    .filter(|p| p.1 > 0.0)
+                    .collect(),
+            )],
+        },
+        Chart {
+            title: format!("(d) {follow}: velocities"),
+            y_desc: "v (length/s), ω (rad/s)".to_owned(),
+            log: false,
+            lines: vec![
+                line("v", series(follower, |b| b.v)),
+                line("ω", series(follower, |b| b.omega)),
+            ],
+        },
+        Chart {
+            title: format!("(e) {follow}: controls"),
+            y_desc: "σ (length/s²), η (rad/s²)".to_owned(),
+            log: false,
+            lines: vec![
+                line("σ = dv/dt", series(follower, |b| b.sigma)),
+                line("η = dω/dt", series(follower, |b| b.eta)),
+            ],
+        },
+        Chart {
+            title: "(f) formation error and clearances".to_owned(),
+            y_desc: "length".to_owned(),
+            log: false,
+            lines: vec![
+                line("formation error", flock(|s| s.formation_error)),
+                line("obstacle clearance", flock(|s| s.obstacle_clearance)),
+                line("boid clearance", flock(|s| s.boid_clearance)),
+            ],
+        },
+    ]
+}
+
 const COLUMNS: usize = 3;
 /// A chart's height over its width.
 const CHART_ASPECT: f64 = 0.62;
@@ -62,107 +174,8 @@ impl Signals {
     /// shown beside the leader.
     pub fn of(recording: &Recording, follower: usize, width: u32, note: Option<String>) -> Self {
         let leader = recording.samples.first().map_or(0, |sample| sample.leader);
-        let series = |boid: usize, value: fn(&BoidSample) -> f64| {
-            over_time(recording, |sample| sample.boids.get(boid).map(value))
-        };
-        let flock = |value: fn(&Sample) -> f64| over_time(recording, |sample| Some(value(sample)));
-        let lead = format!("boid {} (leader)", leader + 1);
-        let follow = if follower == leader {
-            lead.clone()
-        } else {
-            format!("boid {}", follower + 1)
-        };
-        let line = |name: &str, points| Line {
-            name: name.to_owned(),
-            points,
-        };
-        let charts = vec![
-            Chart {
-                title: "(a) headings".to_owned(),
-                y_desc: "θ (rad)".to_owned(),
-                log: false,
-                lines: if follower == leader {
-                    vec![line(&lead, series(leader, |b| b.theta))]
-                } else {
-                    vec![
-                        line(&lead, series(leader, |b| b.theta)),
-                        line(&follow, series(follower, |b| b.theta)),
-                    ]
-                },
-            },
-            Chart {
-                title: format!("(b) boid {} (leader): controls", leader + 1),
-                y_desc: "σ (length/s²), η (rad/s²)".to_owned(),
-                log: false,
-                lines: vec![
-                    line("σ = dv/dt", series(leader, |b| b.sigma)),
-                    line("η = dω/dt", series(leader, |b| b.eta)),
-                ],
-            },
-            Chart {
-                title: "(c) Lyapunov function".to_owned(),
-                y_desc: "L (log)".to_owned(),
-                log: true,
-                lines: vec![line(
-                    "L",
-                    flock(|s| s.lyapunov)
-                        .into_iter()
-                        .filter(|p| p.1 > 0.0)
-                        .collect(),
-                )],
-            },
-            Chart {
-                title: format!("(d) {follow}: velocities"),
-                y_desc: "v (length/s), ω (rad/s)".to_owned(),
-                log: false,
-                lines: vec![
-                    line("v", series(follower, |b| b.v)),
-                    line("ω", series(follower, |b| b.omega)),
-                ],
-            },
-            Chart {
-                title: format!("(e) {follow}: controls"),
-                y_desc: "σ (length/s²), η (rad/s²)".to_owned(),
-                log: false,
-                lines: vec![
-                    line("σ = dv/dt", series(follower, |b| b.sigma)),
-                    line("η = dω/dt", series(follower, |b| b.eta)),
-                ],
-            },
-            Chart {
-                title: "(f) formation error and clearances".to_owned(),
-                y_desc: "length".to_owned(),
-                log: false,
-                lines: vec![
-                    line("formation error", flock(|s| s.formation_error)),
-                    line("obstacle clearance", flock(|s| s.obstacle_clearance)),
-                    line("boid clearance", flock(|s| s.boid_clearance)),
-                ],
-            },
-        ];
-        let moments = recording.moments();
-        let mut marks: Vec<(f64, String)> = [
-            (moments.formed_at, "formed"),
-            (moments.split_at, "split"),
-            (moments.passed_at, "passed"),
-            (moments.rejoined_at, "rejoined"),
-            (moments.arrived_at, "arrived"),
-        ]
-        .into_iter()
-        .filter_map(|(t, name)| Some((t?, name.to_owned())))
-        .collect();
-        if recording.stop().is_some() {
-            marks.push((recording.end_secs(), "stopped".to_owned()));
-        }
-        // One line per time: the arrowhead first forms when it rejoins.
-        marks.sort_by(|a, b| a.0.total_cmp(&b.0));
-        marks.dedup_by(|later, earlier| {
-            let same = (later.0 - earlier.0).abs() < 1e-9;
-            if same {
-                earlier.1 = format!("{}, {}", earlier.1, later.1);
-            }
-            same
-        });
+        let charts = charts_of(recording, leader, follower);
+        let marks = marks_of(recording);
         Self {
             title: format!(
                 "{}: signals over time ({} attraction)",

@@ -33,6 +33,7 @@ pub fn optional(value: Option<f64>, unit: &str) -> String {
 }
 
 /// The summary's rows: (quantity, value, the JSON field it comes from).
+// A declarative table: one row per field of the summary, in the order a reader wants.
 pub fn rows(summary: &Summary) -> Vec<(String, String, &'static str)> {
     let moments = summary.moments;
     let steps = &summary.steps;

@@ -102,6 +102,40 @@ pub struct SceneRenderer {
     heatmap: heatmap::HeatmapRenderer,
     shapes: instances::ShapeRenderer,
     upsampler: upsample::Upsampler,
+    /// Keep the heat map drawn while its inputs stay the same (the window;
+    /// see [`SceneRenderer::keep_field`]).
+    keep_field: bool,
+    /// The last frame's field inputs, and whether the upsampler's texture
+    /// holds the field drawn from them.
+    kept: Option<(FieldInputs, bool)>,
+}
+
+/// Everything the heat map's pixels depend on: equal inputs, equal pixels.
+#[derive(Clone, Debug, PartialEq)]
+struct FieldInputs {
+    key: gpu_data::FieldPipelineKey,
+    params: gpu_data::FieldParams,
+    boids: Vec<gpu_data::FieldBoid>,
+    obstacles: Vec<gpu_data::FieldObstacle>,
+    walls: Vec<gpu_data::FieldWall>,
+    gain_tables: Vec<f32>,
+    viewport: [u32; 2],
+    scale: u32,
+}
+
+impl FieldInputs {
+    fn of(frame: &FrameData, key: gpu_data::FieldPipelineKey, scale: u32) -> Self {
+        Self {
+            key,
+            params: frame.field_params,
+            boids: frame.field_boids.clone(),
+            obstacles: frame.field_obstacles.clone(),
+            walls: frame.field_walls.clone(),
+            gain_tables: frame.gain_tables.clone(),
+            viewport: frame.viewport,
+            scale,
+        }
+    }
 }
 
 impl SceneRenderer {
@@ -111,7 +145,19 @@ impl SceneRenderer {
             heatmap: heatmap::HeatmapRenderer::new(device, format),
             shapes: instances::ShapeRenderer::new(device, format),
             upsampler: upsample::Upsampler::new(device, format),
+            keep_field: false,
+            kept: None,
         }
+    }
+
+    /// Draws the heat map once for as long as its inputs stay the same (a
+    /// paused window redrawn for the panel): from the second frame with the
+    /// same inputs it is kept in a texture and only copied, so each frame costs
+    /// a copy instead of the field's O(n + m) per pixel. A frame whose field
+    /// changed draws it directly, as without.
+    pub fn keep_field(&mut self, keep: bool) {
+        self.keep_field = keep;
+        self.kept = None;
     }
 
     /// Uploads a frame.
@@ -138,32 +184,41 @@ impl SceneRenderer {
         frame: &FrameData,
     ) {
         let scale = frame.field_scale.max(1);
-        if scale == 1 || frame.field_key.is_none() {
-            self.prepare(device, queue, frame);
-            encoder.push_debug_group("scene");
-            {
-                let mut pass = begin_pass(
-                    encoder,
-                    target,
-                    "scene/pass",
-                    wgpu::LoadOp::Clear(background_of(frame)),
-                );
-                self.paint(&mut pass);
-            }
-            encoder.pop_debug_group();
-            return;
+        let Some(key) = frame.field_key else {
+            self.kept = None;
+            return self.render_direct(device, queue, encoder, target, frame);
+        };
+        // Whether the texture holds this very field already, or should now.
+        let (reuse, keep) = if self.keep_field {
+            let inputs = FieldInputs::of(frame, key, scale);
+            let same = self.kept.as_ref().is_some_and(|(kept, _)| *kept == inputs);
+            let drawn = same
+                && self.kept.as_ref().is_some_and(|(_, drawn)| *drawn)
+                && self.upsampler.has_target(frame.viewport, scale);
+            // Drawn into the texture this frame: at a coarser scale always, at
+            // full scale once the inputs repeat.
+            self.kept = Some((inputs, same || scale > 1));
+            (drawn, same)
+        } else {
+            (false, false)
+        };
+        if scale == 1 && !keep {
+            return self.render_direct(device, queue, encoder, target, frame);
         }
-        // The same world on a target 1/s as large.
+        // The same world on a target 1/s as large (s = 1: as large, kept).
         let [width, height] = frame.viewport;
-        let mut params = frame.field_params;
-        params.viewport_px = [
-            width.max(1) as f32 / scale as f32,
-            height.max(1) as f32 / scale as f32,
-        ];
-        self.heatmap.prepare_with(device, queue, frame, params);
+        if !reuse {
+            let mut params = frame.field_params;
+            params.viewport_px = [
+                width.max(1) as f32 / scale as f32,
+                height.max(1) as f32 / scale as f32,
+            ];
+            self.heatmap.prepare_with(device, queue, frame, params);
+        }
         self.shapes.prepare(device, queue, frame);
-        encoder.push_debug_group("scene (low-resolution field)");
-        if let Some(low) = self.upsampler.target(device, queue, [width, height], scale) {
+        encoder.push_debug_group("scene (field in a texture)");
+        let low = self.upsampler.target(device, queue, [width, height], scale);
+        if let (false, Some(low)) = (reuse, low) {
             let mut pass = begin_pass(
                 encoder,
                 low,
@@ -181,6 +236,29 @@ impl SceneRenderer {
             );
             self.upsampler.paint(&mut pass);
             self.shapes.paint(&mut pass);
+        }
+        encoder.pop_debug_group();
+    }
+
+    /// The field (if any) and the shapes straight into `target`.
+    fn render_direct(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        frame: &FrameData,
+    ) {
+        self.prepare(device, queue, frame);
+        encoder.push_debug_group("scene");
+        {
+            let mut pass = begin_pass(
+                encoder,
+                target,
+                "scene/pass",
+                wgpu::LoadOp::Clear(background_of(frame)),
+            );
+            self.paint(&mut pass);
         }
         encoder.pop_debug_group();
     }

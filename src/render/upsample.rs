@@ -112,6 +112,15 @@ impl Upsampler {
         ]
     }
 
+    /// Whether the texture for a `size` target at 1/`scale` exists already (so
+    /// what was drawn into it last is still there).
+    pub fn has_target(&self, size: [u32; 2], scale: u32) -> bool {
+        let low = Self::low_size(size, scale);
+        self.target
+            .as_ref()
+            .is_some_and(|(_, _, have, _)| *have == low)
+    }
+
     /// The low-resolution view for a `size` target at 1/`scale` (made or
     /// remade when the size changes), with the UV mapping uploaded.
     pub fn target(

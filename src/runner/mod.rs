@@ -955,34 +955,15 @@ fn sim_loop(
 ) {
     let mut last_tick = Instant::now();
     let mut pending: Option<SimCommand> = None;
-    let mut rate_window_start = Instant::now();
-    let mut rate_window_steps = 0u64;
+    let mut rate = StepRate::new();
     let mut predicting = true;
+    // What the window last got: while paused, nothing new is published (and
+    // the window is not woken) until something in it changes.
+    let mut published = Published::default();
     loop {
-        // Commands first, so an edit applies before the next step.
-        loop {
-            // Every refusal must reach the UI: while the event queue is full
-            // (the UI is behind), take no more commands (a pending one waits);
-            // the command queue then fills and `send` reports Busy instead of a
-            // refusal being lost.
-            if events.is_full() {
-                break;
-            }
-            let command = match pending.take() {
-                Some(command) => command,
-                None => match commands.try_recv() {
-                    Ok(command) => command,
-                    Err(crossbeam_channel::TryRecvError::Empty) => break,
-                    Err(crossbeam_channel::TryRecvError::Disconnected) => return,
-                },
-            };
-            if command == SimCommand::Shutdown {
-                return;
-            }
-            if let Some(event) = runner.apply(command) {
-                events.try_send(event).ok();
-            }
-        }
+        let Some(applied) = apply_commands(&mut runner, &commands, &events, &mut pending) else {
+            return;
+        };
         // The state or the values changed: predict from here (the newest request wins).
         if runner.take_prediction_due() {
             let request = runner.prediction_request();
@@ -1006,31 +987,27 @@ fn sim_loop(
         let now = Instant::now();
         let wall_dt = (now - last_tick).min(MAX_WALL_DT);
         last_tick = now;
-        if runner.mode() == RunMode::Running {
+        let running = runner.mode() == RunMode::Running;
+        if running {
             match runner.advance(
                 wall_dt.as_secs_f64() * runner.effective_speed(),
                 Some(STEP_BUDGET),
             ) {
-                Ok(steps) => rate_window_steps += steps,
+                Ok(steps) => rate.steps += steps,
                 Err(event) => {
                     events.try_send(event).ok();
                 }
             }
         }
-        let window = rate_window_start.elapsed();
-        if window >= Duration::from_secs(1) {
-            runner.playback.steps_per_sec = rate_window_steps as f64 / window.as_secs_f64();
-            rate_window_start = Instant::now();
-            rate_window_steps = 0;
+        rate.update(&mut runner);
+        let now_published = Published::of(&runner);
+        if running || applied > 0 || now_published != published {
+            snapshots.write(runner.snapshot());
+            waker();
+            published = now_published;
         }
-        snapshots.write(runner.snapshot());
-        waker();
 
-        let tick = if runner.mode() == RunMode::Running {
-            TICK
-        } else {
-            PAUSED_TICK
-        };
+        let tick = if running { TICK } else { PAUSED_TICK };
         let wait = tick.saturating_sub(last_tick.elapsed());
         if pending.is_some() {
             // A command waits for room in the event queue: take no other.
@@ -1041,6 +1018,85 @@ fn sim_loop(
                 Err(RecvTimeoutError::Timeout) => {}
                 Err(RecvTimeoutError::Disconnected) => return,
             }
+        }
+    }
+}
+
+/// Applies the commands waiting (the pending one first); how many, or `None` when
+/// the thread should end (Shutdown, or the window is gone).
+///
+/// Every refusal must reach the UI: while the event queue is full (the UI is
+/// behind), no more commands are taken (a pending one waits); the command queue
+/// then fills and `send` reports Busy instead of a refusal being lost.
+fn apply_commands(
+    runner: &mut SimRunner,
+    commands: &Receiver<SimCommand>,
+    events: &Sender<SimEvent>,
+    pending: &mut Option<SimCommand>,
+) -> Option<usize> {
+    let mut applied = 0;
+    while !events.is_full() {
+        let command = match pending.take() {
+            Some(command) => command,
+            None => match commands.try_recv() {
+                Ok(command) => command,
+                Err(crossbeam_channel::TryRecvError::Empty) => break,
+                Err(crossbeam_channel::TryRecvError::Disconnected) => return None,
+            },
+        };
+        if command == SimCommand::Shutdown {
+            return None;
+        }
+        if let Some(event) = runner.apply(command) {
+            events.try_send(event).ok();
+        }
+        applied += 1;
+    }
+    Some(applied)
+}
+
+/// Integration steps per second of wall time, over windows of a second.
+struct StepRate {
+    window_start: Instant,
+    steps: u64,
+}
+
+impl StepRate {
+    fn new() -> Self {
+        Self {
+            window_start: Instant::now(),
+            steps: 0,
+        }
+    }
+
+    /// Publishes the rate into `runner` once a second has passed.
+    fn update(&mut self, runner: &mut SimRunner) {
+        let window = self.window_start.elapsed();
+        if window >= Duration::from_secs(1) {
+            runner.playback.steps_per_sec = self.steps as f64 / window.as_secs_f64();
+            self.window_start = Instant::now();
+            self.steps = 0;
+        }
+    }
+}
+
+/// What a paused runner can change without a command: the step rate falling to
+/// zero, the pacing flag after a prediction, an error. Equal: nothing to publish.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Published {
+    steps_per_sec: f64,
+    paced: bool,
+    time_secs: f64,
+    stopped: bool,
+}
+
+impl Published {
+    fn of(runner: &SimRunner) -> Self {
+        Self {
+            steps_per_sec: runner.playback.steps_per_sec,
+            paced: runner.paced(),
+            time_secs: runner.flock.time_secs(),
+            stopped: runner.error.is_some(),
         }
     }
 }

@@ -279,6 +279,53 @@ impl Prediction {
     }
 }
 
+impl Prediction {
+    /// A prediction from `request` that has not moved: no paths, no outcome yet.
+    fn empty(request: &PredictionRequest, ending: Ending, started: Instant) -> Self {
+        let start_secs = request.checkpoint.time_secs;
+        Self {
+            id: request.id,
+            start_secs,
+            end_secs: start_secs,
+            ending,
+            paths: vec![Vec::new(); request.model.boid_count],
+            series: PredictedSeries::default(),
+            outcome: Outcome {
+                converged_at: None,
+                moments: Moments::default(),
+                obstacle_approach: None,
+                wall_approach: None,
+                events_passed: Vec::new(),
+                boid_approach: None,
+                passages: Vec::new(),
+                max_abs_v: 0.0,
+                max_abs_omega: 0.0,
+                final_leader_distance: f64::NAN,
+                stall: None,
+            },
+            params: request.params.clone(),
+            start: request.checkpoint.clone(),
+            schedule: request.checkpoint.schedule.clone(),
+            end: request.checkpoint.clone(),
+            steps: 0,
+            wall: started.elapsed(),
+        }
+    }
+}
+
+/// When the last scheduled event still ahead of `checkpoint` happens (−∞ if none): a
+/// prediction meets every one, and the convergence after the last.
+fn last_event_secs(checkpoint: &Checkpoint) -> f64 {
+    checkpoint
+        .schedule
+        .events
+        .get(checkpoint.events_done..)
+        .unwrap_or_default()
+        .iter()
+        .map(|event| event.at_secs)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
 /// Predicts from `request`. `cancelled` is asked at every step; `progress`
 /// gets a copy every [`PROGRESS_EVERY`] of wall time.
 pub fn predict(
@@ -290,33 +337,7 @@ pub fn predict(
     let model = &request.model;
     let n = model.boid_count;
     let start_secs = request.checkpoint.time_secs;
-    let empty = |ending| Prediction {
-        id: request.id,
-        start_secs,
-        end_secs: start_secs,
-        ending,
-        paths: vec![Vec::new(); n],
-        series: PredictedSeries::default(),
-        outcome: Outcome {
-            converged_at: None,
-            moments: Moments::default(),
-            obstacle_approach: None,
-            wall_approach: None,
-            events_passed: Vec::new(),
-            boid_approach: None,
-            passages: Vec::new(),
-            max_abs_v: 0.0,
-            max_abs_omega: 0.0,
-            final_leader_distance: f64::NAN,
-            stall: None,
-        },
-        params: request.params.clone(),
-        start: request.checkpoint.clone(),
-        schedule: request.checkpoint.schedule.clone(),
-        end: request.checkpoint.clone(),
-        steps: 0,
-        wall: started.elapsed(),
-    };
+    let empty = |ending| Prediction::empty(request, ending, started);
     let mut flock = match Flock::restore((**model).clone(), &request.checkpoint) {
         Ok(flock) => flock,
         Err(violation) => return empty(Ending::Error(violation.to_string())),
@@ -337,15 +358,7 @@ pub fn predict(
     let mut last_progress = Instant::now();
     let mut converged_until: Option<f64> = None;
     // A prediction meets every scheduled event ahead, and the convergence after the last.
-    let checkpoint = &request.checkpoint;
-    let last_event_secs = checkpoint
-        .schedule
-        .events
-        .get(checkpoint.events_done..)
-        .unwrap_or_default()
-        .iter()
-        .map(|event| event.at_secs)
-        .fold(f64::NEG_INFINITY, f64::max);
+    let last_event_secs = last_event_secs(&request.checkpoint);
     let events_before = flock.applied_events().len();
     let ending = loop {
         if cancelled() {
@@ -526,14 +539,29 @@ fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Sta
         ),
     ];
     let (holding_term, holding_value) = terms.into_iter().max_by(|a, b| a.1.total_cmp(&b.1))?;
-    // The barrier: the leader's own terms of L along the straight way on.
-    let (mut barrier_value, mut barrier_at) = (f64::NEG_INFINITY, [leader[X], leader[Y]]);
+    let (barrier_value, barrier_at) = barrier_on_the_way(model, state, [leader[X], leader[Y]]);
+    Some(Stall {
+        position: [leader[X], leader[Y]],
+        distance: now,
+        holding_term,
+        holding_value,
+        barrier_value,
+        barrier_at,
+        lyapunov: flock.lyapunov(),
+    })
+}
+
+/// The highest of the leader's own terms of L along the straight way from `from` to
+/// its target, and where it is (infinite inside a ring).
+fn barrier_on_the_way(model: &Model, state: &[f64], from: [f64; 2]) -> (f64, [f64; 2]) {
+    let lead = model.leader;
+    let (mut barrier_value, mut barrier_at) = (f64::NEG_INFINITY, from);
     const PROBES: usize = 400;
     for index in 0..=PROBES {
         let f = index as f64 / PROBES as f64;
         let p = [
-            leader[X] + f * (model.target[0] - leader[X]),
-            leader[Y] + f * (model.target[1] - leader[Y]),
+            from[0] + f * (model.target[0] - from[0]),
+            from[1] + f * (model.target[1] - from[1]),
         ];
         match field_at(model, state, lead, p) {
             Some(value) if value > barrier_value => {
@@ -549,15 +577,7 @@ fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Sta
             }
         }
     }
-    Some(Stall {
-        position: [leader[X], leader[Y]],
-        distance: now,
-        holding_term,
-        holding_value,
-        barrier_value,
-        barrier_at,
-        lyapunov: flock.lyapunov(),
-    })
+    (barrier_value, barrier_at)
 }
 
 // ---------------------------------------------------------------------------

@@ -113,30 +113,46 @@ pub fn extract(
     scene.overlay(shapes, &overlay);
     scene.ghost_targets(shapes);
     scene.robots(shapes);
-    let texts = &mut frame.texts;
-    if view.labels {
-        scene.labels(texts, size, (ndc_scale, ndc_offset));
-    }
-    if view.timestamp {
-        scene.timestamp(texts, size);
-    }
-    let area = view.chrome_area.unwrap_or(ScreenRect::full(size));
-    if view.legend {
-        legend(shapes, texts, size, area, &scene.palette, scene.n);
-    }
-    if view.colorbar && frame.field_key.is_some() {
-        colorbar(
-            shapes,
-            texts,
-            size,
-            area,
-            range,
-            view.effective_colormap(),
-            &scene.palette,
-            colorbar_title(view.field, model.attraction, model.leader),
-        );
-    }
+    scene.chrome(&mut frame, size, (ndc_scale, ndc_offset), range);
     frame
+}
+
+impl Drawn<'_> {
+    /// The text and the chrome over the shapes: labels, the timestamp, the legend
+    /// and the colour bar of the field's `range`.
+    fn chrome(
+        &self,
+        frame: &mut FrameData,
+        size: Vec2,
+        ndc_from_world: (Vec2, Vec2),
+        range: [f32; 2],
+    ) {
+        let view = self.view;
+        let has_field = frame.field_key.is_some();
+        let (shapes, texts) = (&mut frame.shapes, &mut frame.texts);
+        if view.labels {
+            self.labels(texts, size, ndc_from_world);
+        }
+        if view.timestamp {
+            self.timestamp(texts, size);
+        }
+        let area = view.chrome_area.unwrap_or(ScreenRect::full(size));
+        if view.legend {
+            legend(shapes, texts, size, area, &self.palette, self.n);
+        }
+        if view.colorbar && has_field {
+            colorbar(
+                shapes,
+                texts,
+                size,
+                area,
+                range,
+                view.effective_colormap(),
+                &self.palette,
+                colorbar_title(view.field, self.model.attraction, self.model.leader),
+            );
+        }
+    }
 }
 
 /// The heat map's part of a frame: the pipeline key, the uniforms, the

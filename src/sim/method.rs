@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::sim::attraction::Attraction;
+
 /// Which integrator advances the flock.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -28,6 +30,16 @@ impl Method {
             Self::Rosenbrock => 3.0,
             Self::Rodas4 => 4.0,
             Self::Auto | Self::Dopri5 => 5.0,
+        }
+    }
+
+    /// The method that runs: `auto` resolved for `attraction` (RODAS for the stiff
+    /// `log`, Dormand–Prince for `quadratic`), any other as it is.
+    pub fn resolved(self, attraction: Attraction) -> Self {
+        match (self, attraction) {
+            (Self::Auto, Attraction::Log) => Self::Rodas4,
+            (Self::Auto, Attraction::Quadratic) => Self::Dopri5,
+            (method, _) => method,
         }
     }
 

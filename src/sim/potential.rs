@@ -152,8 +152,6 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     }
     let boid = |i: usize| &state[BOID_DIM * i..BOID_DIM * (i + 1)];
     let leader_index = model.leader;
-    let leader = model.leader_position(state);
-    let several = model.flock_count() > 1;
     let turning = model.rotation != Rotation::Fixed;
     let angle = model.formation_angle(state);
     let (angle_sin, angle_cos) = angle.sin_cos();
@@ -164,11 +162,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         if s.iter().any(|value| !value.is_finite()) {
             return Err(DomainViolation::not_finite(i));
         }
-        let followed = if several {
-            model.leader_position_of(i, state)
-        } else {
-            leader
-        };
+        let followed = model.leader_position_of(i, state);
         let [tx, ty, ttheta] = model.turned_target_with(i, followed, angle, (angle_sin, angle_cos));
         ws.target_x[i] = tx;
         ws.target_y[i] = ty;
@@ -234,8 +228,6 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     let mut min_wall_clearance = f64::INFINITY;
     let mut f_tau = 0.0;
     let time = model.time_of(state);
-    let mut leader_fx = 0.0;
-    let mut leader_fy = 0.0;
     // The obstacles where they are at τ, once (not once per boid).
     let moving = model.moving();
     let mut obstacles_now = std::mem::take(&mut ws.obstacles_now);
@@ -297,11 +289,13 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             });
         }
         let [gamma1, gamma2] = model.gamma[i];
-        let mut repulsion = gamma1 / u1 + gamma2 / u2 + row.repulsion;
-
-        let mut fx = -row.force_x;
-        let mut fy = -row.force_y;
         let alpha_row = &model.alpha[i * m..(i + 1) * m];
+        let mut pull = Repulsion {
+            sum: gamma1 / u1 + gamma2 / u2 + row.repulsion,
+            fx: -row.force_x,
+            fy: -row.force_y,
+            f_tau,
+        };
         for (k, ((now, ring), alpha)) in obstacles_now
             .iter()
             .zip(&model.obstacle_rings)
@@ -309,29 +303,17 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             .enumerate()
         {
             // A moving obstacle where it is at τ, with its velocity o'(τ).
-            let ox = s[X] - now[0];
-            let oy = s[Y] - now[1];
-            let distance2 = ox * ox + oy * oy;
-            let w = 0.5 * (distance2 - ring * ring);
-            if w <= 0.0 {
-                return Err(DomainViolation {
+            let offset = [s[X] - now[0], s[Y] - now[1]];
+            let clearance = pull
+                .add(offset, *ring, *alpha, g, moving.then_some([now[2], now[3]]))
+                .map_err(|(value, actual)| DomainViolation {
                     boid: i,
                     barrier: Barrier::Obstacle(k),
-                    value: w,
-                    actual: distance2.sqrt(),
+                    value,
+                    actual,
                     limit: *ring,
-                });
-            }
-            min_obstacle_clearance = min_obstacle_clearance.min(distance2.sqrt() - ring);
-            let inv_w = 1.0 / w;
-            repulsion += alpha * inv_w;
-            let coef = g * alpha * inv_w * inv_w;
-            fx -= coef * ox;
-            fy -= coef * oy;
-            if moving {
-                // ∂(G α/W)/∂t = −G α/W² ∂W/∂t with ∂W/∂t = −(x − o)·o'.
-                f_tau += coef * (ox * now[2] + oy * now[3]);
-            }
+                })?;
+            min_obstacle_clearance = min_obstacle_clearance.min(clearance);
         }
         // Walls: W = ½ (|p − c(p)|² − (h + r_v)²), ∂W/∂p = p − c(p) (see `sim::wall`).
         let wall_count = model.wall_count();
@@ -342,30 +324,27 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             .zip(alpha_wall_row)
             .enumerate()
         {
+            // A translating segment: ∂W/∂t = −(p − c(p))·v (c moves with it).
             let (wall, velocity) = now;
-            let [ox, oy] = crate::sim::wall::offset(wall, [s[X], s[Y]]);
-            let distance2 = ox * ox + oy * oy;
-            let w = 0.5 * (distance2 - ring * ring);
-            if w <= 0.0 {
-                return Err(DomainViolation {
+            let offset = crate::sim::wall::offset(wall, [s[X], s[Y]]);
+            let clearance = pull
+                .add(offset, *ring, *alpha, g, moving.then_some(*velocity))
+                .map_err(|(value, actual)| DomainViolation {
                     boid: i,
                     barrier: Barrier::Wall(k),
-                    value: w,
-                    actual: distance2.sqrt(),
+                    value,
+                    actual,
                     limit: *ring,
-                });
-            }
-            min_wall_clearance = min_wall_clearance.min(distance2.sqrt() - ring);
-            let inv_w = 1.0 / w;
-            repulsion += alpha * inv_w;
-            let coef = g * alpha * inv_w * inv_w;
-            fx -= coef * ox;
-            fy -= coef * oy;
-            if moving {
-                // A translating segment: ∂W/∂t = −(p − c(p))·v (c moves with it).
-                f_tau += coef * (ox * velocity[0] + oy * velocity[1]);
-            }
+                })?;
+            min_wall_clearance = min_wall_clearance.min(clearance);
         }
+        let Repulsion {
+            sum: repulsion,
+            mut fx,
+            mut fy,
+            f_tau: f_tau_now,
+        } = pull;
+        f_tau = f_tau_now;
 
         let h = dx * dx + dy * dy + s[V] * s[V] + s[OMEGA] * s[OMEGA];
         let (attraction, c) = match model.attraction {
@@ -379,17 +358,11 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         fx += a * dx;
         fy += a * dy;
         let dtheta = s[THETA] - ws.target_theta[i];
-        if several {
-            // Each flock's ghost targets move with that flock's leader.
-            if !model.is_leader(i) {
-                let pull = &mut ws.flock_pull[model.flock_index(i)];
-                pull[0] -= a * dx;
-                pull[1] -= a * dy;
-            }
-        } else if i != leader_index {
-            // The ghost target (x_L − a_i, y_L − b_i) moves with the leader.
-            leader_fx -= a * dx;
-            leader_fy -= a * dy;
+        if !model.is_leader(i) {
+            // The ghost target (x_L − a_i, y_L − b_i) moves with its flock's leader.
+            let pull = &mut ws.flock_pull[model.flock_index(i)];
+            pull[0] -= a * dx;
+            pull[1] -= a * dy;
             if turning {
                 // Δ_i = x_i − x_1 + R(φ) o_i and Δθ_i = θ_i − φ − t_i3:
                 // ∂Δ_i/∂φ = R'(φ) o_i, ∂Δθ_i/∂φ = −1.
@@ -407,16 +380,11 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     }
     ws.obstacles_now = obstacles_now;
     ws.walls_now = walls_now;
-    if several {
-        for (head, pull) in model.flocks.iter().zip(&ws.flock_pull) {
-            if head.leader < n {
-                ws.f1[head.leader] += pull[0];
-                ws.f2[head.leader] += pull[1];
-            }
+    for (head, pull) in model.flocks.iter().zip(&ws.flock_pull) {
+        if head.leader < n {
+            ws.f1[head.leader] += pull[0];
+            ws.f2[head.leader] += pull[1];
         }
-    } else if leader_index < n {
-        ws.f1[leader_index] += leader_fx;
-        ws.f2[leader_index] += leader_fy;
     }
     ws.f_psi = 0.0;
     match model.rotation {
@@ -439,6 +407,45 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     ws.min_wall_clearance = min_wall_clearance;
     ws.f_tau = f_tau;
     Ok(())
+}
+
+/// Boid i's repulsion sum Σ α/W and its force, added to one repeller at a time: a disk
+/// and a wall are the same barrier W = ½ (|p − c|² − ring²) about their nearest point c.
+struct Repulsion {
+    sum: f64,
+    fx: f64,
+    fy: f64,
+    f_tau: f64,
+}
+
+impl Repulsion {
+    /// Adds α/W for the repeller at `offset` = p − c (moving with `velocity`, if it
+    /// moves); returns the clearance |p − c| − ring, or (W, |p − c|) outside D(L).
+    #[inline(always)]
+    fn add(
+        &mut self,
+        [ox, oy]: [f64; 2],
+        ring: f64,
+        alpha: f64,
+        g: f64,
+        velocity: Option<[f64; 2]>,
+    ) -> Result<f64, (f64, f64)> {
+        let distance2 = ox * ox + oy * oy;
+        let w = 0.5 * (distance2 - ring * ring);
+        if w <= 0.0 {
+            return Err((w, distance2.sqrt()));
+        }
+        let inv_w = 1.0 / w;
+        self.sum += alpha * inv_w;
+        let coef = g * alpha * inv_w * inv_w;
+        self.fx -= coef * ox;
+        self.fy -= coef * oy;
+        if let Some([vx, vy]) = velocity {
+            // ∂(G α/W)/∂t = −G α/W² ∂W/∂t with ∂W/∂t = −(p − c)·c'.
+            self.f_tau += coef * (ox * vx + oy * vy);
+        }
+        Ok(distance2.sqrt() - ring)
+    }
 }
 
 /// The slow path: finds which pair of boid `i` overlaps.

@@ -115,22 +115,8 @@ impl Scenario {
         self.validate_from(&format!("scenario `{}`", self.scene.name))
     }
 
-    /// [`Scenario::validate`], naming `source` (the file) in the messages of
-    /// scheduled events refused during the run.
-    pub fn validate_from(&self, source: &str) -> Result<ValidScenario, Problems> {
-        let n = self.boid_count();
-        let mut problems = Problems::default();
-        if n > crate::sim::params::MAX_BOIDS {
-            // Refused before any n × n table or per-boid check is made.
-            problems.push(Problem::new(
-                "scene.boids",
-                format!(
-                    "lists {n} boids; at most {} (each evaluation of L is O(n²)); split the flock into several scenarios",
-                    crate::sim::params::MAX_BOIDS
-                ),
-            ));
-            return Err(problems);
-        }
+    /// Every start coordinate finite.
+    fn check_finite_starts(&self, problems: &mut Problems) {
         for (index, boid) in self.scene.boids.iter().enumerate() {
             for (name, value) in [
                 ("x", boid.x),
@@ -147,6 +133,60 @@ impl Scenario {
                 }
             }
         }
+    }
+
+    /// Every boid starts inside D(L), except for the barriers of parameters in
+    /// `reset` (refused already; the defaults stood in for them).
+    fn check_starts_in_domain(
+        &self,
+        model: &Model,
+        initial_state: &[f64],
+        reset: &[String],
+        problems: &mut Problems,
+    ) {
+        for violation in model.domain_violations(initial_state) {
+            if violation.barrier == Barrier::NotFinite || depends_on(violation.barrier, reset) {
+                continue;
+            }
+            let boid = self
+                .scene
+                .boids
+                .get(violation.boid)
+                .copied()
+                .unwrap_or_default();
+            problems.push(Problem::new(
+            format!("scene.boids[{}]", violation.boid),
+            format!(
+                "(boid {} at x = {}, y = {}, v = {}, ω = {}) starts outside the domain of L: {}; {}",
+                violation.boid + 1,
+                boid.x,
+                boid.y,
+                boid.v,
+                boid.omega,
+                violation,
+                violation.fix()
+            ),
+        ));
+        }
+    }
+
+    /// [`Scenario::validate`], naming `source` (the file) in the messages of
+    /// scheduled events refused during the run.
+    pub fn validate_from(&self, source: &str) -> Result<ValidScenario, Problems> {
+        let n = self.boid_count();
+        let mut problems = Problems::default();
+        if n > crate::sim::params::MAX_BOIDS {
+            // Refused before any n × n table or per-boid check is made.
+            problems.push(Problem::new(
+                "scene.boids",
+                format!(
+                    "lists {n} boids; at most {} (each evaluation of L is O(n²)); split the flock into several scenarios",
+                    crate::sim::params::MAX_BOIDS
+                ),
+            ));
+            return Err(problems);
+        }
+        self.check_finite_starts(&mut problems);
         if n == 0 {
             problems.push(Problem::new(
                 "scene.boids",
@@ -175,30 +215,7 @@ impl Scenario {
         };
         let mut initial_state = state::flatten(&self.scene.boids);
         model.adapt_state(&mut initial_state, 0.0);
-        for violation in model.domain_violations(&initial_state) {
-            if violation.barrier == Barrier::NotFinite || depends_on(violation.barrier, &reset) {
-                continue;
-            }
-            let boid = self
-                .scene
-                .boids
-                .get(violation.boid)
-                .copied()
-                .unwrap_or_default();
-            problems.push(Problem::new(
-                format!("scene.boids[{}]", violation.boid),
-                format!(
-                    "(boid {} at x = {}, y = {}, v = {}, ω = {}) starts outside the domain of L: {}; {}",
-                    violation.boid + 1,
-                    boid.x,
-                    boid.y,
-                    boid.v,
-                    boid.omega,
-                    violation,
-                    violation.fix()
-                ),
-            ));
-        }
+        self.check_starts_in_domain(&model, &initial_state, &reset, &mut problems);
         if problems.0.is_empty() {
             start_overflow(&model, &initial_state, &mut problems);
         }

@@ -88,6 +88,23 @@ impl Messages {
         });
     }
 
+    /// Seconds from egui time `now` until the next message expires (errors
+    /// never do), so a window at rest can draw once more to take it away.
+    pub fn next_expiry(&self, now: f64) -> Option<f64> {
+        self.items
+            .iter()
+            .filter_map(|message| {
+                let lasts = match message.level {
+                    Level::Info => INFO_SECS,
+                    Level::Refusal => REFUSAL_SECS,
+                    Level::Note => NOTE_SECS,
+                    Level::Error => return None,
+                };
+                Some((message.shown_at.unwrap_or(now) + lasts - now).max(0.0))
+            })
+            .min_by(f64::total_cmp)
+    }
+
     /// Removes the message at `index` (its close button).
     pub fn dismiss(&mut self, index: usize) {
         self.items.remove(index);
@@ -140,6 +157,24 @@ mod tests {
         assert_eq!(messages.len(), 1, "an error stays until dismissed");
         messages.dismiss(0);
         assert!(messages.is_empty());
+    }
+
+    #[test]
+    fn the_next_expiry_is_the_soonest_message_to_go_and_errors_never_go() {
+        let mut messages = Messages::default();
+        assert_eq!(messages.next_expiry(0.0), None);
+        messages.push("broken", Level::Error);
+        messages.tick(1.0);
+        assert_eq!(messages.next_expiry(1.0), None, "an error stays");
+        messages.push("refused", Level::Refusal);
+        messages.push("saved", Level::Info);
+        messages.tick(2.0);
+        assert_eq!(messages.next_expiry(3.0), Some(INFO_SECS - 1.0));
+        messages.tick(2.0 + INFO_SECS);
+        assert_eq!(
+            messages.next_expiry(2.0 + INFO_SECS),
+            Some(REFUSAL_SECS - INFO_SECS)
+        );
     }
 
     #[test]

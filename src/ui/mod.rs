@@ -10,6 +10,7 @@
 //! loading a scenario starts the stacks over.
 
 pub mod dialogs;
+pub mod frame_times;
 pub mod history;
 pub mod messages;
 pub mod number;
@@ -120,6 +121,8 @@ pub struct UiState {
     pub frames_per_sec: f64,
     /// The heat map's resolution divisor the window chose (1: every pixel).
     pub field_scale: u32,
+    /// Where the window's frames spent their time over the last second.
+    pub frame_breakdown: Option<frame_times::FrameBreakdown>,
     /// The pinned run (A) to compare predictions with.
     pub pinned: Option<Arc<Prediction>>,
     /// Path field of "save A as".
@@ -158,6 +161,7 @@ impl Default for UiState {
             fixed_range: None,
             frames_per_sec: 0.0,
             field_scale: 1,
+            frame_breakdown: None,
             pinned: None,
             pinned_path: "pinned.toml".to_owned(),
             last_seek: None,

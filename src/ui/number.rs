@@ -223,19 +223,7 @@ pub fn number_field(
             parsed
         }),
     );
-    // egui 0.37 applies the typed text in the frame after Escape took the
-    // focus away (it checks for Escape only in the frame of the key): remember
-    // the Escape for one frame and drop what that next frame would apply.
-    let escape_id = response.id.with("escaped");
-    let escaped = ui
-        .data_mut(|data| data.remove_temp::<bool>(escape_id))
-        .unwrap_or(false);
-    if (response.has_focus() || response.lost_focus())
-        && ui.input(|input| input.key_pressed(egui::Key::Escape))
-    {
-        ui.data_mut(|data| data.insert_temp(escape_id, true));
-    }
-    if escaped || ui.input(|input| input.key_pressed(egui::Key::Escape)) {
+    if escape_pressed(ui, &response) {
         attempted.set(None);
         unparsed.replace(None);
     }
@@ -250,22 +238,7 @@ pub fn number_field(
         ));
     }
     if let Some(new) = attempted.get() {
-        if response.dragged() || response.drag_stopped() {
-            let clamped = new.clamp(*rule.drag.start(), *rule.drag.end());
-            edit.changed = clamped != old || mixed;
-            *value = clamped;
-        } else if rule.valid.accepts(new) {
-            edit.changed = new != old || mixed;
-            *value = new;
-        } else {
-            edit.refused = Some(format!(
-                "{}: {} is not allowed (it must be {}); kept {}",
-                rule.name,
-                format_exact(new),
-                rule.valid.describe(),
-                format_exact(old)
-            ));
-        }
+        apply_attempt(new, old, value, &rule, &response, &mut edit);
     }
     let typed = !(response.dragged() || response.drag_stopped());
     if typed && once_per_commit(ui, response.id, &edit, attempted.get()) {
@@ -277,6 +250,52 @@ pub fn number_field(
         response
     };
     (response, edit)
+}
+
+/// Whether Escape dropped what the field was typing, this pass or the one before.
+///
+/// egui 0.37 applies the typed text in the frame after Escape took the focus away
+/// (it checks for Escape only in the frame of the key): the Escape is remembered for
+/// one frame, so what that next frame would apply is dropped too.
+fn escape_pressed(ui: &egui::Ui, response: &egui::Response) -> bool {
+    let escape_id = response.id.with("escaped");
+    let escaped = ui
+        .data_mut(|data| data.remove_temp::<bool>(escape_id))
+        .unwrap_or(false);
+    let now = ui.input(|input| input.key_pressed(egui::Key::Escape));
+    if (response.has_focus() || response.lost_focus()) && now {
+        ui.data_mut(|data| data.insert_temp(escape_id, true));
+    }
+    escaped || now
+}
+
+/// Takes the value `new` the field attempted: a drag clamped to the drag range, a
+/// typed value if the rule accepts it (otherwise refused, keeping `old`).
+fn apply_attempt(
+    new: f64,
+    old: f64,
+    value: &mut f64,
+    rule: &NumberRule<'_>,
+    response: &egui::Response,
+    edit: &mut NumberEdit,
+) {
+    let mixed = rule.mixed;
+    if response.dragged() || response.drag_stopped() {
+        let clamped = new.clamp(*rule.drag.start(), *rule.drag.end());
+        edit.changed = clamped != old || mixed;
+        *value = clamped;
+    } else if rule.valid.accepts(new) {
+        edit.changed = new != old || mixed;
+        *value = new;
+    } else {
+        edit.refused = Some(format!(
+            "{}: {} is not allowed (it must be {}); kept {}",
+            rule.name,
+            format_exact(new),
+            rule.valid.describe(),
+            format_exact(old)
+        ));
+    }
 }
 
 /// Whether this typed commit repeats the one of the pass before: egui 0.37's

@@ -34,98 +34,113 @@ pub fn run_ui(
     egui::CollapsingHeader::new("Run")
         .default_open(true)
         .show(ui, |ui| {
-            ui.horizontal(|ui| {
-                let running = snapshot.status.mode == RunMode::Running;
-                if ui.button(if running { "Pause" } else { "Play" }).clicked() {
-                    actions.push(UiAction::Sim(SimCommand::Pause(running)));
-                }
-                if ui.button("Step").clicked() {
-                    actions.push(UiAction::Sim(SimCommand::StepOnce));
-                }
-                if ui.button("Reset").clicked() {
-                    actions.push(UiAction::Sim(SimCommand::Reset));
-                }
-            });
-            let mut speed = state.speed;
-            let response = ui.add(
-                egui::Slider::new(&mut speed, SPEED_SLIDER_RANGE)
-                    .logarithmic(true)
-                    .text("speed (sim-s per s)"),
-            );
-            if response.changed() {
-                state.speed = speed;
-                actions.push(UiAction::Sim(SimCommand::SetSpeed(speed)));
-            }
-            ui.horizontal(|ui| {
-                let name = ui.label("scenario");
-                egui::ComboBox::from_id_salt("scenario")
-                    .selected_text(snapshot.values.scenario_name.clone())
-                    .show_ui(ui, |ui| {
-                        for builtin in BUILTIN_SCENARIOS {
-                            if ui
-                                .selectable_label(
-                                    snapshot.values.scenario_name == builtin.name,
-                                    builtin.name,
-                                )
-                                .clicked()
-                            {
-                                actions.push(UiAction::Open(PathBuf::from(builtin.name)));
-                            }
-                        }
-                    })
-                    .response
-                    .labelled_by(name.id);
-            });
-            let dialogs = DialogButtons::of(state);
-            let rows = [
-                (
-                    "open file…",
-                    &mut state.open_path,
-                    "Open",
-                    DialogPurpose::Open,
-                ),
-                (
-                    "save scenario",
-                    &mut state.save_path,
-                    "Save",
-                    DialogPurpose::Save,
-                ),
-                (
-                    "render PNG",
-                    &mut state.screenshot_path,
-                    "Render",
-                    DialogPurpose::Screenshot,
-                ),
-            ];
-            for (label, path, button, purpose) in rows {
-                dialogs.row(ui, label, path, button, purpose, actions);
-            }
-            match state.recording_since {
-                None => dialogs.row(
-                    ui,
-                    "record video",
-                    &mut state.record_path,
-                    "Record",
-                    DialogPurpose::Record,
-                    actions,
-                ),
-                Some(since) => {
-                    ui.horizontal(|ui| {
-                        ui.label(format!(
-                            "recording {} since t = {since:.1} s",
-                            state.record_path
-                        ));
-                        if ui.button("Stop").clicked() {
-                            actions.push(UiAction::StopRecording);
-                        }
-                    });
-                }
-            }
-            // `flockfield report` of these values, from t = 0, into a folder.
-            path_row(ui, "web report", &mut state.report_path, "Write", |dir| {
-                actions.push(UiAction::Report(dir));
-            });
+            playback_rows(ui, state, snapshot, actions);
+            file_rows(ui, state, actions);
         });
+}
+
+/// Play/pause, step and reset; the speed; the built-in scenarios.
+fn playback_rows(
+    ui: &mut egui::Ui,
+    state: &mut UiState,
+    snapshot: &SimSnapshot,
+    actions: &mut Vec<UiAction>,
+) {
+    ui.horizontal(|ui| {
+        let running = snapshot.status.mode == RunMode::Running;
+        if ui.button(if running { "Pause" } else { "Play" }).clicked() {
+            actions.push(UiAction::Sim(SimCommand::Pause(running)));
+        }
+        if ui.button("Step").clicked() {
+            actions.push(UiAction::Sim(SimCommand::StepOnce));
+        }
+        if ui.button("Reset").clicked() {
+            actions.push(UiAction::Sim(SimCommand::Reset));
+        }
+    });
+    let mut speed = state.speed;
+    let response = ui.add(
+        egui::Slider::new(&mut speed, SPEED_SLIDER_RANGE)
+            .logarithmic(true)
+            .text("speed (sim-s per s)"),
+    );
+    if response.changed() {
+        state.speed = speed;
+        actions.push(UiAction::Sim(SimCommand::SetSpeed(speed)));
+    }
+    ui.horizontal(|ui| {
+        let name = ui.label("scenario");
+        egui::ComboBox::from_id_salt("scenario")
+            .selected_text(snapshot.values.scenario_name.clone())
+            .show_ui(ui, |ui| {
+                for builtin in BUILTIN_SCENARIOS {
+                    if ui
+                        .selectable_label(
+                            snapshot.values.scenario_name == builtin.name,
+                            builtin.name,
+                        )
+                        .clicked()
+                    {
+                        actions.push(UiAction::Open(PathBuf::from(builtin.name)));
+                    }
+                }
+            })
+            .response
+            .labelled_by(name.id);
+    });
+}
+
+/// The path rows: open, save, render, record (or the recording's stop), report.
+fn file_rows(ui: &mut egui::Ui, state: &mut UiState, actions: &mut Vec<UiAction>) {
+    let dialogs = DialogButtons::of(state);
+    let rows = [
+        (
+            "open file…",
+            &mut state.open_path,
+            "Open",
+            DialogPurpose::Open,
+        ),
+        (
+            "save scenario",
+            &mut state.save_path,
+            "Save",
+            DialogPurpose::Save,
+        ),
+        (
+            "render PNG",
+            &mut state.screenshot_path,
+            "Render",
+            DialogPurpose::Screenshot,
+        ),
+    ];
+    for (label, path, button, purpose) in rows {
+        dialogs.row(ui, label, path, button, purpose, actions);
+    }
+    match state.recording_since {
+        None => dialogs.row(
+            ui,
+            "record video",
+            &mut state.record_path,
+            "Record",
+            DialogPurpose::Record,
+            actions,
+        ),
+        Some(since) => {
+            ui.horizontal(|ui| {
+                ui.label(format!(
+                    "recording {} since t = {since:.1} s",
+                    state.record_path
+                ));
+                if ui.button("Stop").clicked() {
+                    actions.push(UiAction::StopRecording);
+                }
+            });
+        }
+    }
+    // `flockfield report` of these values, from t = 0, into a folder.
+    path_row(ui, "web report", &mut state.report_path, "Write", |dir| {
+        actions.push(UiAction::Report(dir));
+    });
 }
 
 /// The "…" buttons that open the platform's file dialog at the end of a path

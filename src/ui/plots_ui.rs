@@ -186,6 +186,44 @@ fn all_plots(
             marks,
         );
     }
+    boid_plots(ui, state, prediction, height, &id);
+    plot(
+        ui,
+        &id("flock"),
+        "flock",
+        height,
+        false,
+        &[
+            PlotLine {
+                name: "formation error",
+                past: flock.formation_error.until(until),
+                future: future(prediction, until, |p| Some(&p.series.formation_error)),
+            },
+            PlotLine {
+                name: "obstacle clearance",
+                past: flock.obstacle_clearance.until(until),
+                future: Vec::new(),
+            },
+            PlotLine {
+                name: "boid clearance",
+                past: flock.boid_clearance.until(until),
+                future: Vec::new(),
+            },
+        ],
+        marks,
+    );
+}
+
+/// The selected boid's plots: θ, the velocities, the accelerations.
+fn boid_plots(
+    ui: &mut egui::Ui,
+    state: &UiState,
+    prediction: Option<&Prediction>,
+    height: f32,
+    id: &dyn Fn(&str) -> String,
+) {
+    let history = &state.history;
+    let until = history.until_secs;
     let empty = Series::default();
     let selected = state.selected;
     let boid = history.boid(selected);
@@ -226,31 +264,6 @@ fn all_plots(
         false,
         &[line("σ", 3), line("η", 4)],
         &[],
-    );
-    plot(
-        ui,
-        &id("flock"),
-        "flock",
-        height,
-        false,
-        &[
-            PlotLine {
-                name: "formation error",
-                past: flock.formation_error.until(until),
-                future: future(prediction, until, |p| Some(&p.series.formation_error)),
-            },
-            PlotLine {
-                name: "obstacle clearance",
-                past: flock.obstacle_clearance.until(until),
-                future: Vec::new(),
-            },
-            PlotLine {
-                name: "boid clearance",
-                past: flock.boid_clearance.until(until),
-                future: Vec::new(),
-            },
-        ],
-        marks,
     );
 }
 

@@ -249,70 +249,8 @@ pub fn prediction_ui(
         .show(ui, |ui| {
             settings_ui(ui, snapshot.status.prediction_settings, actions);
             let prediction = snapshot.status.prediction.as_deref();
-            match prediction {
-                Some(p) => {
-                    if !p.is_final() {
-                        ui.horizontal(|ui| {
-                            ui.spinner();
-                            ui.label(p.progress_text(snapshot.frame.sim_time_secs));
-                        });
-                        let span = p.end_secs - p.start_secs;
-                        let horizon = snapshot.status.prediction_settings.horizon_secs.max(1e-9);
-                        ui.add(egui::ProgressBar::new((span / horizon) as f32).desired_height(6.0));
-                    } else {
-                        ui.label(format!("B: {}", p.progress_text(snapshot.frame.sim_time_secs)))
-                            .on_hover_text(format!("took {}", p.cost_text()));
-                    }
-                }
-                None if snapshot.status.prediction_settings.enabled => {
-                    ui.label("waiting for the first prediction…");
-                }
-                None => {
-                    ui.weak("prediction is off");
-                }
-            }
-            ui.horizontal(|ui| {
-                if ui
-                    .add_enabled(prediction.is_some(), egui::Button::new("Pin B as A"))
-                    .on_hover_text("keep this prediction as A, to compare the next edits with")
-                    .clicked()
-                {
-                    state.pinned = snapshot.status.prediction.clone();
-                }
-                if ui
-                    .add_enabled(state.pinned.is_some(), egui::Button::new("Clear A"))
-                    .clicked()
-                {
-                    state.pinned = None;
-                }
-                if ui
-                    .button("Clear abandoned")
-                    .on_hover_text("stop drawing the future a branch left behind")
-                    .clicked()
-                {
-                    actions.push(UiAction::ClearAbandoned);
-                }
-            });
-            ui.horizontal(|ui| {
-                let mut pacing = snapshot.status.pacing;
-                if ui
-                    .checkbox(&mut pacing, "presenter pacing")
-                    .on_hover_text("slow down while the flock splits and rejoins (as predicted), speed up in between")
-                    .changed()
-                {
-                    actions.push(UiAction::Sim(SimCommand::SetPacing(pacing)));
-                }
-                if snapshot.status.paced {
-                    ui.colored_label(egui::Color32::from_rgb(255, 80, 220), "slowed");
-                }
-                if ui
-                    .button("Presentation mode")
-                    .on_hover_text("hide the panel, the status line and the colour bar (P brings them back)")
-                    .clicked()
-                {
-                    actions.push(UiAction::Presentation(true));
-                }
-            });
+            progress_ui(ui, snapshot);
+            buttons_ui(ui, state, snapshot, actions);
             outcome_table(ui, prediction, state.pinned.as_deref());
             if state.pinned.is_some() {
                 path_row(ui, "save A as", &mut state.pinned_path, "Save A", |path| {
@@ -321,6 +259,92 @@ pub fn prediction_ui(
             }
             legend(ui);
         });
+}
+
+/// How far the prediction got (a spinner and a bar while it runs), or why there is none.
+fn progress_ui(ui: &mut egui::Ui, snapshot: &SimSnapshot) {
+    match snapshot.status.prediction.as_deref() {
+        Some(p) => {
+            if !p.is_final() {
+                ui.horizontal(|ui| {
+                    ui.spinner();
+                    ui.label(p.progress_text(snapshot.frame.sim_time_secs));
+                });
+                let span = p.end_secs - p.start_secs;
+                let horizon = snapshot.status.prediction_settings.horizon_secs.max(1e-9);
+                ui.add(egui::ProgressBar::new((span / horizon) as f32).desired_height(6.0));
+            } else {
+                ui.label(format!(
+                    "B: {}",
+                    p.progress_text(snapshot.frame.sim_time_secs)
+                ))
+                .on_hover_text(format!("took {}", p.cost_text()));
+            }
+        }
+        None if snapshot.status.prediction_settings.enabled => {
+            ui.label("waiting for the first prediction…");
+        }
+        None => {
+            ui.weak("prediction is off");
+        }
+    }
+}
+
+/// Pin B as A, clear A, clear the abandoned futures; presenter pacing and the
+/// presentation mode.
+fn buttons_ui(
+    ui: &mut egui::Ui,
+    state: &mut UiState,
+    snapshot: &SimSnapshot,
+    actions: &mut Vec<UiAction>,
+) {
+    let prediction = snapshot.status.prediction.as_deref();
+    ui.horizontal(|ui| {
+        if ui
+            .add_enabled(prediction.is_some(), egui::Button::new("Pin B as A"))
+            .on_hover_text("keep this prediction as A, to compare the next edits with")
+            .clicked()
+        {
+            state.pinned = snapshot.status.prediction.clone();
+        }
+        if ui
+            .add_enabled(state.pinned.is_some(), egui::Button::new("Clear A"))
+            .clicked()
+        {
+            state.pinned = None;
+        }
+        if ui
+            .button("Clear abandoned")
+            .on_hover_text("stop drawing the future a branch left behind")
+            .clicked()
+        {
+            actions.push(UiAction::ClearAbandoned);
+        }
+    });
+    ui.horizontal(|ui| {
+        let mut pacing = snapshot.status.pacing;
+        if ui
+            .checkbox(&mut pacing, "presenter pacing")
+            .on_hover_text(
+                "slow down while the flock splits and rejoins (as predicted), speed up in between",
+            )
+            .changed()
+        {
+            actions.push(UiAction::Sim(SimCommand::SetPacing(pacing)));
+        }
+        if snapshot.status.paced {
+            ui.colored_label(egui::Color32::from_rgb(255, 80, 220), "slowed");
+        }
+        if ui
+            .button("Presentation mode")
+            .on_hover_text(
+                "hide the panel, the status line and the colour bar (P brings them back)",
+            )
+            .clicked()
+        {
+            actions.push(UiAction::Presentation(true));
+        }
+    });
 }
 
 fn settings_ui(ui: &mut egui::Ui, settings: PredictionSettings, actions: &mut Vec<UiAction>) {

@@ -52,18 +52,7 @@ fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
         ui.separator();
         ui.label(format!("{:.0} steps/s", snapshot.status.steps_per_sec));
         ui.separator();
-        if state.field_scale > 1 {
-            ui.label(format!(
-                "{:.0} frames/s (field 1/{})",
-                state.frames_per_sec, state.field_scale
-            ))
-            .on_hover_text(format!(
-                "the heat map is drawn at 1/{} resolution: the window is below 30 frames/s",
-                state.field_scale
-            ));
-        } else {
-            ui.label(format!("{:.0} frames/s", state.frames_per_sec));
-        }
+        frame_rate_ui(ui, state);
         ui.separator();
         ui.label(format!(
             "L = {}",
@@ -117,6 +106,34 @@ fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
     });
 }
 
+/// The window's frame rate; its tooltip says where a frame's time goes.
+fn frame_rate_ui(ui: &mut egui::Ui, state: &UiState) {
+    let (text, scaled) = if state.field_scale > 1 {
+        (
+            format!(
+                "{:.0} frames/s (field 1/{})",
+                state.frames_per_sec, state.field_scale
+            ),
+            format!(
+                "the heat map is drawn at 1/{} resolution: the window is below 30 frames/s\n\n",
+                state.field_scale
+            ),
+        )
+    } else {
+        (
+            format!("{:.0} frames/s", state.frames_per_sec),
+            String::new(),
+        )
+    };
+    let breakdown = state.frame_breakdown.map_or_else(
+        || "where a frame's time goes shows after a second of drawing".to_owned(),
+        |breakdown| breakdown.describe(),
+    );
+    ui.label(text).on_hover_ui(|ui| {
+        ui.label(egui::RichText::new(format!("{scaled}{breakdown}")).monospace());
+    });
+}
+
 /// Rows the status line keeps whatever it shows (the numbers and one message
 /// line), so the scene above it never moves when a message comes or goes.
 pub const STATUS_ROWS: f32 = 2.0;
@@ -150,6 +167,11 @@ pub fn status_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot)
     numbers_ui(ui, state, snapshot);
     let now = ui.input(|input| input.time);
     state.messages.tick(now);
+    if let Some(secs) = state.messages.next_expiry(now) {
+        // A window at rest draws once more when the message is due to go.
+        ui.ctx()
+            .request_repaint_after(std::time::Duration::from_secs_f64(secs));
+    }
     let stopped = snapshot
         .status
         .error

@@ -209,36 +209,8 @@ fn map_ui(ui: &mut egui::Ui, state: &mut UiState, job: &SweepJob, actions: &mut 
         return;
     }
     let total = sweep.cell_count();
-    let columns = sweep.axes.last().map_or(1, |a| a.count);
-    let rows = if sweep.axes.len() >= 2 {
-        sweep.axes[0].count
-    } else {
-        1
-    };
-    // The map with its axes inside the panel: tick labels on the left and
-    // below, the names and units beside them, and room for the scroll bar.
     let text_height = ui.text_style_height(&egui::TextStyle::Small);
-    let left_margin = 46.0;
-    let bottom_margin = 2.0 * text_height + 6.0;
-    let scroll_bar = ui.spacing().scroll.bar_width + ui.spacing().scroll.bar_outer_margin + 4.0;
-    let outer_width = (ui.available_width() - scroll_bar).max(80.0);
-    let width = (outer_width - left_margin).max(40.0);
-    let cell_w = width / columns as f32;
-    let cell_h = (cell_w).clamp(6.0, 24.0);
-    let (outer, _) = ui.allocate_exact_size(
-        egui::vec2(outer_width, cell_h * rows as f32 + bottom_margin),
-        egui::Sense::hover(),
-    );
-    // The cells alone take clicks; the axes are around them.
-    let map = MapLayout {
-        rect: egui::Rect::from_min_size(
-            outer.min + egui::vec2(left_margin, 0.0),
-            egui::vec2(width, cell_h * rows as f32),
-        ),
-        cell: egui::vec2(cell_w, cell_h),
-        rows,
-        columns,
-    };
+    let (outer, map) = MapLayout::allocate(ui, sweep, text_height);
     let response = ui.interact(
         map.rect,
         ui.make_persistent_id("sweep map"),
@@ -289,6 +261,41 @@ fn map_ui(ui: &mut egui::Ui, state: &mut UiState, job: &SweepJob, actions: &mut 
     }
     if let Some(cell) = clicked {
         apply_cell(state, sweep, cell, actions);
+    }
+}
+
+impl MapLayout {
+    /// Room for the map of `sweep` with its axes inside the panel: tick labels on
+    /// the left and below, the names and units beside them, and room for the scroll
+    /// bar. Returns the whole rect and the cells' layout (the cells alone take clicks).
+    fn allocate(ui: &mut egui::Ui, sweep: &Sweep, text_height: f32) -> (egui::Rect, Self) {
+        let columns = sweep.axes.last().map_or(1, |a| a.count);
+        let rows = if sweep.axes.len() >= 2 {
+            sweep.axes[0].count
+        } else {
+            1
+        };
+        let left_margin = 46.0;
+        let bottom_margin = 2.0 * text_height + 6.0;
+        let scroll_bar = ui.spacing().scroll.bar_width + ui.spacing().scroll.bar_outer_margin + 4.0;
+        let outer_width = (ui.available_width() - scroll_bar).max(80.0);
+        let width = (outer_width - left_margin).max(40.0);
+        let cell_w = width / columns as f32;
+        let cell_h = (cell_w).clamp(6.0, 24.0);
+        let (outer, _) = ui.allocate_exact_size(
+            egui::vec2(outer_width, cell_h * rows as f32 + bottom_margin),
+            egui::Sense::hover(),
+        );
+        let map = Self {
+            rect: egui::Rect::from_min_size(
+                outer.min + egui::vec2(left_margin, 0.0),
+                egui::vec2(width, cell_h * rows as f32),
+            ),
+            cell: egui::vec2(cell_w, cell_h),
+            rows,
+            columns,
+        };
+        (outer, map)
     }
 }
 

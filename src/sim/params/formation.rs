@@ -185,6 +185,23 @@ impl FormationSpec {
                 ),
             ));
         }
+        let followers = self.follower_offsets(follower_count, boid_count, &mut problems);
+        let mut offsets = Vec::with_capacity(boid_count);
+        offsets.extend(followers);
+        if boid_count > 0 {
+            offsets.insert(leader.min(offsets.len()), [0.0, 0.0]);
+        }
+        problems.into_result(offsets)
+    }
+
+    /// The followers' offsets of the preset, in order.
+    fn follower_offsets(
+        &self,
+        follower_count: usize,
+        boid_count: usize,
+        problems: &mut Problems,
+    ) -> Vec<[f64; 2]> {
+        let spacing = self.spacing;
         let mut followers: Vec<[f64; 2]> = Vec::with_capacity(follower_count);
         match self.preset {
             FormationPreset::Arrowhead => {
@@ -201,34 +218,7 @@ impl FormationSpec {
                 }
             }
             FormationPreset::Circle => {
-                let angles: Vec<f64> = match &self.angles_deg {
-                    Some(angles) => {
-                        if angles.len() != follower_count {
-                            problems.push(Problem::new(
-                                "angles_deg",
-                                format!(
-                                    "has {} angles but there are {follower_count} followers: give one angle per follower (boids 2..{boid_count})",
-                                    angles.len()
-                                ),
-                            ));
-                        }
-                        for (index, angle) in angles.iter().enumerate() {
-                            problems.check(
-                                &format!("angles_deg[{index}]"),
-                                *angle,
-                                &Validity::Finite,
-                                "an angle",
-                            );
-                        }
-                        angles.iter().map(|degrees| degrees.to_radians()).collect()
-                    }
-                    None => {
-                        let step = std::f64::consts::TAU / follower_count.max(1) as f64;
-                        (0..follower_count)
-                            .map(|index| step / 2.0 + step * index as f64)
-                            .collect()
-                    }
-                };
+                let angles = self.circle_angles(follower_count, boid_count, problems);
                 followers.extend(
                     angles
                         .iter()
@@ -272,34 +262,76 @@ impl FormationSpec {
                 }
             }
             FormationPreset::Custom => {
-                if self.offsets.len() != follower_count {
-                    problems.push(Problem::new(
-                        "offsets",
-                        format!(
-                            "has {} entries but there are {follower_count} followers: give one [a, b] per follower (boids 2..{boid_count})",
-                            self.offsets.len()
-                        ),
-                    ));
-                }
-                for (index, offset) in self.offsets.iter().enumerate() {
-                    for value in offset {
-                        problems.check(
-                            &format!("offsets[{index}]"),
-                            *value,
-                            &Validity::Finite,
-                            "an offset",
-                        );
-                    }
-                }
+                self.check_custom_offsets(follower_count, boid_count, problems);
                 followers.extend(self.offsets.iter().take(follower_count));
             }
         }
-        let mut offsets = Vec::with_capacity(boid_count);
-        offsets.extend(followers);
-        if boid_count > 0 {
-            offsets.insert(leader.min(offsets.len()), [0.0, 0.0]);
+        followers
+    }
+
+    /// The circle's angles (radians): `angles_deg` checked, or evenly spaced.
+    fn circle_angles(
+        &self,
+        follower_count: usize,
+        boid_count: usize,
+        problems: &mut Problems,
+    ) -> Vec<f64> {
+        match &self.angles_deg {
+            Some(angles) => {
+                if angles.len() != follower_count {
+                    problems.push(Problem::new(
+                        "angles_deg",
+                        format!(
+                            "has {} angles but there are {follower_count} followers: give one angle per follower (boids 2..{boid_count})",
+                            angles.len()
+                        ),
+                    ));
+                }
+                for (index, angle) in angles.iter().enumerate() {
+                    problems.check(
+                        &format!("angles_deg[{index}]"),
+                        *angle,
+                        &Validity::Finite,
+                        "an angle",
+                    );
+                }
+                angles.iter().map(|degrees| degrees.to_radians()).collect()
+            }
+            None => {
+                let step = std::f64::consts::TAU / follower_count.max(1) as f64;
+                (0..follower_count)
+                    .map(|index| step / 2.0 + step * index as f64)
+                    .collect()
+            }
         }
-        problems.into_result(offsets)
+    }
+
+    /// Custom offsets: one finite [a, b] per follower.
+    fn check_custom_offsets(
+        &self,
+        follower_count: usize,
+        boid_count: usize,
+        problems: &mut Problems,
+    ) {
+        if self.offsets.len() != follower_count {
+            problems.push(Problem::new(
+                "offsets",
+                format!(
+                    "has {} entries but there are {follower_count} followers: give one [a, b] per follower (boids 2..{boid_count})",
+                    self.offsets.len()
+                ),
+            ));
+        }
+        for (index, offset) in self.offsets.iter().enumerate() {
+            for value in offset {
+                problems.check(
+                    &format!("offsets[{index}]"),
+                    *value,
+                    &Validity::Finite,
+                    "an offset",
+                );
+            }
+        }
     }
 }
 

@@ -414,27 +414,10 @@ impl SimParams {
             .collect();
         let mut delta1 = expand_per_boid(&spec::DELTA1, self, n, leader, &mut problems);
         let mut delta2 = expand_per_boid(&spec::DELTA2, self, n, leader, &mut problems);
-        // A `{ leader, followers }` pair gives every flock's leader the leader's value.
-        for (values, per_boid) in [
-            (&mut final_theta, &self.final_theta),
-            (&mut delta1, &self.gains.delta1),
-            (&mut delta2, &self.gains.delta2),
-        ] {
-            if let PerBoid::Split(split) = per_boid {
-                for &other in leaders.iter().skip(1) {
-                    if let Some(value) = values.get_mut(other) {
-                        *value = split.leader;
-                    }
-                }
-            }
-        }
+        self.split_values_to_every_leader(&leaders, [&mut final_theta, &mut delta1, &mut delta2]);
         let rotation = self.rotation(flocks.len(), &mut problems);
         let integrator = &self.integrator;
-        let method = match (integrator.method, self.attraction) {
-            (Method::Auto, Attraction::Log) => Method::Rodas4,
-            (Method::Auto, Attraction::Quadratic) => Method::Dopri5,
-            (method, _) => method,
-        };
+        let method = integrator.method.resolved(self.attraction);
 
         problems.into_result(Model {
             attraction: self.attraction,
@@ -469,6 +452,25 @@ impl SimParams {
             flock_of,
             flocks,
         })
+    }
+
+    /// A `{ leader, followers }` pair of `final_theta`, `delta1` or `delta2` gives
+    /// every flock's leader the leader's value (the expansion gave it flock 1's).
+    fn split_values_to_every_leader(&self, leaders: &[usize], values: [&mut Vec<f64>; 3]) {
+        let [final_theta, delta1, delta2] = values;
+        for (values, per_boid) in [
+            (final_theta, &self.final_theta),
+            (delta1, &self.gains.delta1),
+            (delta2, &self.gains.delta2),
+        ] {
+            if let PerBoid::Split(split) = per_boid {
+                for &other in leaders.iter().skip(1) {
+                    if let Some(value) = values.get_mut(other) {
+                        *value = split.leader;
+                    }
+                }
+            }
+        }
     }
 
     /// The counts: at least one boid, at most [`MAX_BOIDS`], at most
@@ -782,7 +784,6 @@ impl Path {
 
 /// How a disk or a wall (`key`) moves, checked.
 fn motion_of_path(path: &Path, key: &str, problems: &mut Problems) -> Motion {
-    let (start, start_name) = (path.start, path.start_name);
     let finite = |problems: &mut Problems, name: &str, values: &[f64]| {
         for value in values {
             problems.check(&format!("{key}.{name}"), *value, &Validity::Finite, name);
@@ -811,67 +812,85 @@ fn motion_of_path(path: &Path, key: &str, problems: &mut Problems) -> Motion {
         (Some(velocity), Some(to), None) => {
             finite(problems, "velocity", &velocity);
             finite(problems, "bounce_to", &to);
-            let speed = velocity[0].hypot(velocity[1]);
-            let (dx, dy) = (to[0] - start[0], to[1] - start[1]);
-            let length = dx.hypot(dy);
-            if speed.is_nan() || speed <= 0.0 {
-                problems.push(Problem::new(
-                    format!("{key}.velocity"),
-                    "is zero; a bouncing obstacle needs a speed > 0",
-                ));
-            } else if length.is_nan() || length == 0.0 {
-                problems.push(Problem::new(
-                    format!("{key}.bounce_to"),
-                    format!("is {start_name} itself; give the other end of its path"),
-                ));
-            } else if (velocity[0] * dx + velocity[1] * dy) / (speed * length) < 1.0 - 1e-9 {
-                problems.push(Problem::new(
-                    format!("{key}.velocity"),
-                    format!(
-                        "does not point from {start_name} to bounce_to; it starts towards bounce_to: give velocity = [{:.6}, {:.6}] for the same speed",
-                        speed * dx / length,
-                        speed * dy / length
-                    ),
-                ));
-            }
-            Motion::Bounce { to, speed }
+            bounce_motion(path, velocity, to, key, problems)
         }
         (None, None, Some(orbit)) => {
             finite(problems, "orbit.centre", &orbit.centre);
-            problems.check(
-                &format!("{key}.orbit.radius"),
-                orbit.radius,
-                &Validity::Positive,
-                "the orbit's radius",
-            );
-            let from_centre = (start[0] - orbit.centre[0]).hypot(start[1] - orbit.centre[1]);
-            if orbit.radius > 0.0
-                && (from_centre - orbit.radius).abs() > 1e-9 * orbit.radius.max(1.0)
-            {
-                problems.push(Problem::new(
-                    format!("{key}.orbit.radius"),
-                    format!(
-                        "is {} but {start_name} is {from_centre} from the orbit's centre; it starts there: put {start_name} on the circle or set radius = {from_centre}",
-                        orbit.radius
-                    ),
-                ));
-            }
-            if !(orbit.period.is_finite() && orbit.period != 0.0) {
-                problems.push(Problem::new(
-                    format!("{key}.orbit.period"),
-                    format!(
-                        "is {}; give the time of one turn in seconds (negative turns clockwise)",
-                        orbit.period
-                    ),
-                ));
-            }
-            Motion::Orbit {
-                centre: orbit.centre,
-                radius: orbit.radius,
-                rate: std::f64::consts::TAU / orbit.period,
-                phase: (start[1] - orbit.centre[1]).atan2(start[0] - orbit.centre[0]),
-            }
+            orbit_motion(path, orbit, key, problems)
         }
+    }
+}
+
+/// A bounce from the path's start to `to` at the speed of `velocity`, checked: a
+/// speed > 0, a path of some length, and `velocity` pointing along it.
+fn bounce_motion(
+    path: &Path,
+    velocity: [f64; 2],
+    to: [f64; 2],
+    key: &str,
+    problems: &mut Problems,
+) -> Motion {
+    let (start, start_name) = (path.start, path.start_name);
+    let speed = velocity[0].hypot(velocity[1]);
+    let (dx, dy) = (to[0] - start[0], to[1] - start[1]);
+    let length = dx.hypot(dy);
+    if speed.is_nan() || speed <= 0.0 {
+        problems.push(Problem::new(
+            format!("{key}.velocity"),
+            "is zero; a bouncing obstacle needs a speed > 0",
+        ));
+    } else if length.is_nan() || length == 0.0 {
+        problems.push(Problem::new(
+            format!("{key}.bounce_to"),
+            format!("is {start_name} itself; give the other end of its path"),
+        ));
+    } else if (velocity[0] * dx + velocity[1] * dy) / (speed * length) < 1.0 - 1e-9 {
+        problems.push(Problem::new(
+            format!("{key}.velocity"),
+            format!(
+                "does not point from {start_name} to bounce_to; it starts towards bounce_to: give velocity = [{:.6}, {:.6}] for the same speed",
+                speed * dx / length,
+                speed * dy / length
+            ),
+        ));
+    }
+    Motion::Bounce { to, speed }
+}
+
+/// An orbit round `orbit`'s centre through the path's start, checked: the start on
+/// the circle, a radius > 0 and a finite, non-zero period.
+fn orbit_motion(path: &Path, orbit: Orbit, key: &str, problems: &mut Problems) -> Motion {
+    let (start, start_name) = (path.start, path.start_name);
+    problems.check(
+        &format!("{key}.orbit.radius"),
+        orbit.radius,
+        &Validity::Positive,
+        "the orbit's radius",
+    );
+    let from_centre = (start[0] - orbit.centre[0]).hypot(start[1] - orbit.centre[1]);
+    if orbit.radius > 0.0 && (from_centre - orbit.radius).abs() > 1e-9 * orbit.radius.max(1.0) {
+        problems.push(Problem::new(
+            format!("{key}.orbit.radius"),
+            format!(
+                "is {} but {start_name} is {from_centre} from the orbit's centre; it starts there: put {start_name} on the circle or set radius = {from_centre}",
+                orbit.radius
+            ),
+        ));
+    }
+    if !(orbit.period.is_finite() && orbit.period != 0.0) {
+        problems.push(Problem::new(
+            format!("{key}.orbit.period"),
+            format!(
+                "is {}; give the time of one turn in seconds (negative turns clockwise)",
+                orbit.period
+            ),
+        ));
+    }
+    Motion::Orbit {
+        centre: orbit.centre,
+        radius: orbit.radius,
+        rate: std::f64::consts::TAU / orbit.period,
+        phase: (start[1] - orbit.centre[1]).atan2(start[0] - orbit.centre[0]),
     }
 }
 
