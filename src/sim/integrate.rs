@@ -26,13 +26,14 @@
 
 use std::fmt;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use crate::sim::control;
 use crate::sim::dense::DenseStep;
 use crate::sim::domain::DomainViolation;
 use crate::sim::jacobian::FieldJacobian;
+use crate::sim::lu::InPlaceLu;
 use crate::sim::method::Method;
 use crate::sim::model::Model;
 use crate::sim::potential::Workspace;
@@ -203,6 +204,11 @@ pub struct Integrator {
     dense: DenseStep,
     /// RODAS's two dense-output vectors of the last trial.
     rodas_dense: [Vec<f64>; 2],
+    /// The Rosenbrock matrix W, factorised in place (one buffer per run).
+    lu: InPlaceLu,
+    /// The Rosenbrock stages k_i and a right-hand side (buffers kept across steps).
+    rosenbrock_k: [Vec<f64>; 6],
+    rhs: Vec<f64>,
 }
 
 impl Integrator {
@@ -223,6 +229,9 @@ impl Integrator {
             jacobian_former: FieldJacobian::default(),
             dense: DenseStep::default(),
             rodas_dense: [vec![0.0; len], vec![0.0; len]],
+            lu: InPlaceLu::default(),
+            rosenbrock_k: std::array::from_fn(|_| Vec::with_capacity(len)),
+            rhs: Vec::with_capacity(len),
         };
         integrator.restart(model, state)?;
         Ok(integrator)
@@ -522,37 +531,40 @@ impl Integrator {
         if !self.jacobian_fresh {
             self.form_jacobian(model, y)?;
         }
-        let mut w = -h * d * &self.jacobian;
-        for index in 0..len {
-            w[(index, index)] += 1.0;
+        self.lu.factor(&self.jacobian, -h * d, 1.0);
+        let [k1, _, _, f0, _, _] = &mut self.rosenbrock_k;
+        f0.clone_from(&self.f0);
+        if !self.lu.solve(f0, k1) {
+            return Err(TrialFailure::Singular);
         }
-        let lu = w.lu();
-        let solve = |rhs: Vec<f64>| -> Option<Vec<f64>> {
-            lu.solve(&DVector::from_vec(rhs))
-                .map(|x| x.as_slice().to_vec())
-        };
-        let singular = || TrialFailure::Singular;
-        let f0 = self.f0.clone();
-        let k1 = solve(f0.clone()).ok_or_else(singular)?;
         for index in 0..len {
             self.trial[index] = y[index] + 0.5 * h * k1[index];
         }
         self.eval(model, None, 1)?;
-        let f1 = self.stages[1].clone();
-        let rhs2: Vec<f64> = f1.iter().zip(&k1).map(|(f, k)| f - k).collect();
-        let mut k2 = solve(rhs2).ok_or_else(singular)?;
-        for (k, k1) in k2.iter_mut().zip(&k1) {
+        let [k1, k2, _, _, f1, _] = &mut self.rosenbrock_k;
+        f1.clone_from(&self.stages[1]);
+        self.rhs.clear();
+        self.rhs
+            .extend(f1.iter().zip(k1.iter()).map(|(f, k)| f - k));
+        if !self.lu.solve(&self.rhs, k2) {
+            return Err(TrialFailure::Singular);
+        }
+        for (k, k1) in k2.iter_mut().zip(k1.iter()) {
             *k += k1;
         }
         for index in 0..len {
             self.next[index] = y[index] + h * k2[index];
         }
         self.eval(model, Some(0), 6)?;
+        let [k1, k2, k3, f0, f1, _] = &mut self.rosenbrock_k;
         let f2 = &self.stages[6];
-        let rhs3: Vec<f64> = (0..len)
-            .map(|index| f2[index] - e32 * (k2[index] - f1[index]) - 2.0 * (k1[index] - f0[index]))
-            .collect();
-        let k3 = solve(rhs3).ok_or_else(singular)?;
+        self.rhs.clear();
+        self.rhs.extend((0..len).map(|index| {
+            f2[index] - e32 * (k2[index] - f1[index]) - 2.0 * (k1[index] - f0[index])
+        }));
+        if !self.lu.solve(&self.rhs, k3) {
+            return Err(TrialFailure::Singular);
+        }
         for index in 0..len {
             self.trial[index] = h / 6.0 * (k1[index] - 2.0 * k2[index] + k3[index]);
         }
@@ -619,45 +631,12 @@ impl Integrator {
         if !self.jacobian_fresh {
             self.form_jacobian(model, y)?;
         }
-        let mut w = -&self.jacobian;
-        let diagonal = 1.0 / (GAMMA * h);
-        for index in 0..len {
-            w[(index, index)] += diagonal;
-        }
-        let lu = w.lu();
-        let solve = |rhs: Vec<f64>| -> Result<Vec<f64>, TrialFailure> {
-            lu.solve(&DVector::from_vec(rhs))
-                .map(|x| x.as_slice().to_vec())
-                .ok_or(TrialFailure::Singular)
-        };
-        let mut k: Vec<Vec<f64>> = Vec::with_capacity(6);
-        k.push(solve(self.f0.clone())?);
-        for stage in 1..6 {
-            // The stage's state: y + Σ a_ij k_j; the last stage adds k5 to stage 5's state.
-            let row = &A[(stage - 1).min(3)];
-            for index in 0..len {
-                let mut value = y[index];
-                for (j, coefficient) in row.iter().enumerate().take(stage.min(4)) {
-                    value += coefficient * k[j][index];
-                }
-                if stage == 5 {
-                    value += k[4][index];
-                }
-                self.trial[index] = value;
-            }
-            self.eval(model, None, 1)?;
-            let c = &C[stage - 1];
-            let rhs: Vec<f64> = (0..len)
-                .map(|index| {
-                    let mut value = self.stages[1][index];
-                    for (j, coefficient) in c.iter().enumerate().take(stage) {
-                        value += coefficient / h * k[j][index];
-                    }
-                    value
-                })
-                .collect();
-            k.push(solve(rhs)?);
-        }
+        self.lu.factor(&self.jacobian, -1.0, 1.0 / (GAMMA * h));
+        let mut k = std::mem::take(&mut self.rosenbrock_k);
+        let result = self.rodas_stages(model, y, h, &mut k, &A, &C);
+        self.rosenbrock_k = k;
+        result?;
+        let k = &self.rosenbrock_k;
         for ((next, trial), k6) in self.next.iter_mut().zip(self.trial.iter_mut()).zip(&k[5]) {
             *next = *trial + k6;
             *trial = *k6;
@@ -682,11 +661,55 @@ impl Integrator {
         for (out, d) in self.rodas_dense.iter_mut().zip(D) {
             out.resize(len, 0.0);
             for (index, value) in out.iter_mut().enumerate() {
-                *value = d.iter().zip(&k).map(|(c, k)| c * k[index]).sum();
+                *value = d.iter().zip(k).map(|(c, k)| c * k[index]).sum();
             }
         }
         self.eval(model, Some(0), 6)?;
         Ok(Self::error_norm(model, y, &self.next, &self.trial))
+    }
+
+    /// RODAS's six stages k_1 … k_6 over the factorised W (into `k`).
+    fn rodas_stages(
+        &mut self,
+        model: &Model,
+        y: &[f64],
+        h: f64,
+        k: &mut [Vec<f64>],
+        a: &[[f64; 4]; 4],
+        c: &[[f64; 5]; 5],
+    ) -> Result<(), TrialFailure> {
+        let len = y.len();
+        if !self.lu.solve(&self.f0, &mut k[0]) {
+            return Err(TrialFailure::Singular);
+        }
+        for stage in 1..6 {
+            // The stage's state: y + Σ a_ij k_j; the last stage adds k5 to stage 5's state.
+            let row = &a[(stage - 1).min(3)];
+            for index in 0..len {
+                let mut value = y[index];
+                for (j, coefficient) in row.iter().enumerate().take(stage.min(4)) {
+                    value += coefficient * k[j][index];
+                }
+                if stage == 5 {
+                    value += k[4][index];
+                }
+                self.trial[index] = value;
+            }
+            self.eval(model, None, 1)?;
+            let c = &c[stage - 1];
+            self.rhs.clear();
+            self.rhs.extend((0..len).map(|index| {
+                let mut value = self.stages[1][index];
+                for (j, coefficient) in c.iter().enumerate().take(stage) {
+                    value += coefficient / h * k[j][index];
+                }
+                value
+            }));
+            if !self.lu.solve(&self.rhs, &mut k[stage]) {
+                return Err(TrialFailure::Singular);
+            }
+        }
+        Ok(())
     }
 
     /// The Jacobian of the vector field at `y` (stays valid until `y`

@@ -16,6 +16,7 @@ pub mod drag;
 pub mod events;
 pub mod integrate;
 pub mod jacobian;
+pub mod lu;
 pub mod method;
 pub mod metrics;
 pub mod model;
