@@ -24,6 +24,7 @@ pub struct OffscreenApp {
     state: UiState,
     size: [u32; 2],
     settled: bool,
+    chrome: Chrome,
 }
 
 impl OffscreenApp {
@@ -48,7 +49,13 @@ impl OffscreenApp {
             state: UiState::default(),
             size,
             settled: false,
+            chrome: Chrome::ALL,
         })
+    }
+
+    /// Which parts of egui are drawn around the scene (all by default).
+    pub fn set_chrome(&mut self, chrome: Chrome) {
+        self.chrome = chrome;
     }
 
     /// Advances the simulation to `t`.
@@ -94,7 +101,7 @@ impl OffscreenApp {
         for _ in 0..passes {
             let mut pass = self
                 .painter
-                .run_ui(input(), &mut self.state, &snapshot, Chrome::ALL);
+                .run_ui(input(), &mut self.state, &snapshot, self.chrome);
             self.painter.update_textures(gpu, &mut pass.output);
             frame = Some(pass);
         }
@@ -112,7 +119,12 @@ impl OffscreenApp {
             ));
         }
         let output = frame.output;
-        let frame = self.scene.frame();
+        let scene_rect = frame.scene;
+        let mut frame = self.scene.frame();
+        if self.chrome != Chrome::NONE {
+            // As the window: the heat map where the scene shows (the panels are opaque).
+            frame.field_area = Some(crate::app::painter::scene_pixels(scene_rect, size));
+        }
         self.painter.paint(
             gpu,
             self.target.view(),

@@ -36,6 +36,20 @@ impl Chrome {
     };
 }
 
+/// The whole pixels of a `size` target that `rect` (the part egui's opaque
+/// panels leave to the scene) covers: (x, y, width, height).
+pub fn scene_pixels(rect: ScreenRect, [width, height]: [u32; 2]) -> [u32; 4] {
+    let min = rect.min.max(Vec2::ZERO);
+    let x = (min.x.floor() as u32).min(width);
+    let y = (min.y.floor() as u32).min(height);
+    [
+        x,
+        y,
+        (rect.max.x.ceil() as u32).min(width).saturating_sub(x),
+        (rect.max.y.ceil() as u32).min(height).saturating_sub(y),
+    ]
+}
+
 /// One pass of egui.
 pub struct UiFrame {
     /// egui's output (shapes, textures, platform output).

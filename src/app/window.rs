@@ -221,6 +221,7 @@ impl WindowState {
 
     /// Asks for a redraw (the simulation published a state).
     pub fn request_redraw(&self) {
+        log::trace!("woken by the simulation");
         self.window.request_redraw();
     }
 
@@ -243,7 +244,8 @@ impl WindowState {
     /// Handles one window event: egui first, then the scene gets what egui did not use.
     pub fn window_event(&mut self, event: &WindowEvent) {
         let response = self.egui_state.on_window_event(&self.window, event);
-        if response.repaint {
+        if response.repaint && !matches!(event, WindowEvent::RedrawRequested) {
+            log::trace!("egui repaints for {event:?}");
             self.window.request_redraw();
         }
         match event {
@@ -405,6 +407,11 @@ impl WindowState {
         self.count_frame();
         self.poll_jobs();
         self.poll_dialogs();
+        log::trace!(
+            "redraw: mode {:?}, drag {}, egui repaint in {repaint:?}",
+            self.snapshot.status.mode,
+            self.drag.current().is_some()
+        );
         if self.snapshot.status.mode == RunMode::Running
             || self.drag.current().is_some()
             || repaint.is_zero()
@@ -604,6 +611,10 @@ impl WindowState {
             range,
         );
         frame.field_scale = self.ui.field_scale;
+        if !self.presentation {
+            // The panels are opaque: the heat map is drawn where the scene shows only.
+            frame.field_area = Some(crate::app::painter::scene_pixels(self.scene_rect, size));
+        }
         frame
     }
 

@@ -34,4 +34,8 @@ pub struct FrameData {
     /// The heat map at 1/`field_scale` of the resolution (0 or 1: every
     /// pixel; the window raises it when its frame rate drops).
     pub field_scale: u32,
+    /// The pixels (x, y, width, height) where the scene shows, when opaque
+    /// panels cover the rest (the window): the heat map is drawn there only.
+    /// `None`: the whole target.
+    pub field_area: Option<[u32; 4]>,
 }

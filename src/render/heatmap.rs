@@ -98,6 +98,26 @@ pub struct HeatmapRenderer {
     uniform_boids: wgpu::Buffer,
     uniform_obstacles: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
+    /// The prepared frame's `field_area` in the pixels of the target drawn
+    /// into (a coarser target's, scaled), with that target's size.
+    scissor: Option<([u32; 4], [u32; 2])>,
+}
+
+/// `frame.field_area` in a target of `viewport_px` (the frame's own, or a
+/// coarser one's): whole pixels that cover the area, inside the target; `None`
+/// for the whole target or an empty area.
+fn scissor_in(frame: &FrameData, viewport_px: [f32; 2]) -> Option<([u32; 4], [u32; 2])> {
+    let [x, y, width, height] = frame.field_area?;
+    let target = [viewport_px[0].ceil() as u32, viewport_px[1].ceil() as u32];
+    let scale = f64::from(frame.viewport[0].max(1)) / f64::from(viewport_px[0].max(1.0));
+    let low = |value: u32| (f64::from(value) / scale).floor() as u32;
+    let high = |value: u32| (f64::from(value) / scale).ceil() as u32;
+    let (x0, y0) = (low(x).min(target[0]), low(y).min(target[1]));
+    let (x1, y1) = (
+        high(x + width).min(target[0]),
+        high(y + height).min(target[1]),
+    );
+    (x1 > x0 && y1 > y0).then_some(([x0, y0, x1 - x0, y1 - y0], target))
 }
 
 /// Bytes of the uniform boid copy: `array<FieldBoid, UNIFORM_BOIDS_MAX>`.
@@ -196,6 +216,7 @@ impl HeatmapRenderer {
             uniform_boids,
             uniform_obstacles,
             bind_group,
+            scissor: None,
         }
     }
 
@@ -319,6 +340,7 @@ impl HeatmapRenderer {
         params: FieldParams,
     ) {
         self.key = frame.field_key;
+        self.scissor = scissor_in(frame, params.viewport_px);
         let Some(key) = frame.field_key else {
             return;
         };
@@ -381,7 +403,13 @@ impl HeatmapRenderer {
         };
         pass.set_pipeline(&cached.pipeline);
         pass.set_bind_group(0, &self.bind_group, &[]);
-        pass.draw(0..3, 0..1);
+        if let Some(([x, y, width, height], [target_width, target_height])) = self.scissor {
+            pass.set_scissor_rect(x, y, width, height);
+            pass.draw(0..3, 0..1);
+            pass.set_scissor_rect(0, 0, target_width, target_height);
+        } else {
+            pass.draw(0..3, 0..1);
+        }
     }
 
     /// Uploads `frame` and builds its raw-value pipeline (for tests).

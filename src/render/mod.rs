@@ -121,6 +121,7 @@ struct FieldInputs {
     gain_tables: Vec<f32>,
     viewport: [u32; 2],
     scale: u32,
+    area: Option<[u32; 4]>,
 }
 
 impl FieldInputs {
@@ -134,6 +135,7 @@ impl FieldInputs {
             gain_tables: frame.gain_tables.clone(),
             viewport: frame.viewport,
             scale,
+            area: frame.field_area,
         }
     }
 }

@@ -227,8 +227,48 @@ fn figures(c: &mut Criterion) {
     group.finish();
 }
 
+/// One whole window frame drawn offscreen (egui's pass, the scene, egui's
+/// drawing, the readback) at 1280×800, Table 1 at 60 s with the leader's field:
+/// with the panel, status line and timeline, and the scene alone (presentation
+/// mode). Needs a GPU adapter (lavapipe will do); skipped without one.
+fn app_frames(c: &mut Criterion) {
+    use flockfield::app::OffscreenApp;
+    use flockfield::app::painter::Chrome;
+    let Ok(gpu) = flockfield::render::GpuContext::headless() else {
+        eprintln!("app_frame: no GPU adapter, skipped");
+        return;
+    };
+    let valid = config::builtin("arrowhead")
+        .expect("built-in")
+        .expect("valid");
+    let mut group = c.benchmark_group("app_frame_1280x800");
+    group.sample_size(10);
+    let only = |panel, status, timeline| Chrome {
+        panel,
+        status,
+        timeline,
+    };
+    for (name, chrome) in [
+        ("panel", Chrome::ALL),
+        ("scene_alone", Chrome::NONE),
+        ("side_panel_only", only(true, false, false)),
+        ("timeline_only", only(false, false, true)),
+        ("status_only", only(false, true, false)),
+    ] {
+        let mut app = OffscreenApp::new(&gpu, &valid, [1280, 800]).expect("offscreen app");
+        app.set_chrome(chrome);
+        app.advance_to(60.0).expect("runs");
+        app.render(&gpu).expect("first frame");
+        group.bench_function(name, |b| {
+            b.iter(|| black_box(app.render(&gpu).expect("frame").len()));
+        });
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
+    app_frames,
     figures,
     sweeps,
     control_evaluation,
