@@ -140,20 +140,7 @@ impl WindowState {
             Some(gpu.device.limits().max_texture_dimension_2d as usize),
         );
         let scene = scenario.scenario.scene.clone();
-        // Until egui has laid out the panel: the window less the panel's default width.
-        let [width, height] = surface.size();
-        let full = Vec2::new(width as f32, height as f32);
-        let scene_rect = ScreenRect {
-            min: Vec2::new(PANEL_WIDTH_POINTS * window.scale_factor() as f32, 0.0),
-            max: full,
-        };
-        let camera = CameraController::new(scene::fit_camera_in(
-            &scenario.model,
-            &scenario.initial_state,
-            surface.size(),
-            &Default::default(),
-            scene_rect,
-        ));
+        let (scene_rect, camera) = initial_view(&window, &surface, &scenario);
         let focus = FocusRequester::new(&window);
         let mut ui = UiState::default();
         ui.file_dialogs = dialogs_available();
@@ -164,26 +151,7 @@ impl WindowState {
         let dialogs = FileDialogs::new(Arc::new(move || {
             dialog_proxy.send_event(Wake).ok();
         }));
-        let sim = SimHandle::spawn(
-            scenario,
-            Box::new(move || {
-                proxy.send_event(Wake).ok();
-            }),
-        )?;
-        if !options.prediction {
-            sim.send(SimCommand::SetPrediction(
-                crate::runner::PredictionSettings {
-                    enabled: false,
-                    ..Default::default()
-                },
-            ))?;
-        }
-        if options.pacing {
-            sim.send(SimCommand::SetPacing(true))?;
-        }
-        if options.speed != crate::runner::DEFAULT_SPEED {
-            sim.send(SimCommand::SetSpeed(options.speed))?;
-        }
+        let sim = spawn_simulation(scenario, proxy, options)?;
         Ok(Self {
             window,
             focus,
@@ -663,56 +631,57 @@ impl WindowState {
                 }
                 Err(message) => self.ui.message(message, Level::Refusal),
             },
-            UiAction::Report(dir) => {
-                match self
-                    .current_scenario(&dir)
-                    .and_then(|scenario| crate::app::job::report(&scenario, &dir))
-                {
-                    Ok(job) => {
-                        self.ui.message(
-                            format!(
-                                "writing {} … (the run from t = 0 with the values in force)",
-                                job.what()
-                            ),
-                            Level::Info,
-                        );
-                        self.jobs.push(job);
-                    }
-                    Err(message) => self.ui.message(message, Level::Refusal),
-                }
-            }
+            UiAction::Report(dir) => self.report(&dir),
             UiAction::Browse(purpose) => {
                 self.dialogs.request(purpose, self.ui.path_field(purpose));
                 self.ui.dialog_open = self.dialogs.open_now();
             }
-            UiAction::StopRecording => {
-                self.ui.recording_since = None;
-                if let Some(recording) = self.recording.take() {
-                    let size = [
-                        self.scene_rect.size().x.max(16.0) as u32,
-                        self.scene_rect.size().y.max(16.0) as u32,
-                    ];
-                    let camera = self.scene_camera();
-                    // The colours of the window: its range, fixed or followed.
-                    let view = scene::ViewSettings {
-                        field_log10_range: Some(
-                            self.ui.fixed_range.unwrap_or_else(|| self.range.target()),
-                        ),
-                        ..self.ui.view.clone()
-                    };
-                    match recording.finish(
-                        &view,
-                        size,
-                        self.snapshot.frame.sim_time_secs,
-                        Some(camera),
-                    ) {
-                        Ok(job) => {
-                            self.ui.message(format!("{} …", job.what()), Level::Info);
-                            self.jobs.push(job);
-                        }
-                        Err(message) => self.ui.message(message, Level::Refusal),
-                    }
+            UiAction::StopRecording => self.stop_recording(),
+        }
+    }
+
+    /// Writes the web report of the run from t = 0 with the values in force, in
+    /// the background.
+    fn report(&mut self, dir: &std::path::Path) {
+        match self
+            .current_scenario(&dir)
+            .and_then(|scenario| crate::app::job::report(&scenario, dir))
+        {
+            Ok(job) => {
+                self.ui.message(
+                    format!(
+                        "writing {} … (the run from t = 0 with the values in force)",
+                        job.what()
+                    ),
+                    Level::Info,
+                );
+                self.jobs.push(job);
+            }
+            Err(message) => self.ui.message(message, Level::Refusal),
+        }
+    }
+
+    /// Ends the recording and encodes it in the background, in the window's
+    /// colours and framing.
+    fn stop_recording(&mut self) {
+        self.ui.recording_since = None;
+        if let Some(recording) = self.recording.take() {
+            let size = [
+                self.scene_rect.size().x.max(16.0) as u32,
+                self.scene_rect.size().y.max(16.0) as u32,
+            ];
+            let camera = self.scene_camera();
+            // The colours of the window: its range, fixed or followed.
+            let view = scene::ViewSettings {
+                field_log10_range: Some(self.ui.fixed_range.unwrap_or_else(|| self.range.target())),
+                ..self.ui.view.clone()
+            };
+            match recording.finish(&view, size, self.snapshot.frame.sim_time_secs, Some(camera)) {
+                Ok(job) => {
+                    self.ui.message(format!("{} …", job.what()), Level::Info);
+                    self.jobs.push(job);
                 }
+                Err(message) => self.ui.message(message, Level::Refusal),
             }
         }
     }
@@ -900,6 +869,59 @@ impl WindowState {
             Err(error) => self.ui.message(error.to_string(), Level::Error),
         }
     }
+}
+
+/// Until egui has laid out the panel, the scene is the window less the panel's
+/// default width; the camera fits the flock at its start into it.
+fn initial_view(
+    window: &Window,
+    surface: &WindowSurface,
+    scenario: &ValidScenario,
+) -> (ScreenRect, CameraController) {
+    let [width, height] = surface.size();
+    let full = Vec2::new(width as f32, height as f32);
+    let scene_rect = ScreenRect {
+        min: Vec2::new(PANEL_WIDTH_POINTS * window.scale_factor() as f32, 0.0),
+        max: full,
+    };
+    let camera = CameraController::new(scene::fit_camera_in(
+        &scenario.model,
+        &scenario.initial_state,
+        surface.size(),
+        &Default::default(),
+        scene_rect,
+    ));
+    (scene_rect, camera)
+}
+
+/// Starts the simulation thread on `scenario` (its waker asks the window for a
+/// redraw) with the options the window opened with.
+fn spawn_simulation(
+    scenario: ValidScenario,
+    proxy: EventLoopProxy<Wake>,
+    options: &crate::app::AppOptions,
+) -> Result<SimHandle, AppError> {
+    let sim = SimHandle::spawn(
+        scenario,
+        Box::new(move || {
+            proxy.send_event(Wake).ok();
+        }),
+    )?;
+    if !options.prediction {
+        sim.send(SimCommand::SetPrediction(
+            crate::runner::PredictionSettings {
+                enabled: false,
+                ..Default::default()
+            },
+        ))?;
+    }
+    if options.pacing {
+        sim.send(SimCommand::SetPacing(true))?;
+    }
+    if options.speed != crate::runner::DEFAULT_SPEED {
+        sim.send(SimCommand::SetSpeed(options.speed))?;
+    }
+    Ok(sim)
 }
 
 /// A pointer position in f64 (exact: the window's pixels are f32).

@@ -328,6 +328,79 @@ fn chart_builder<'a, 'b, DB: DrawingBackend>(
     builder
 }
 
+// The two axis kinds (linear, log) are different types: one body for both.
+macro_rules! chart_body {
+    ($context:expr, ($chart:expr, $figure:expr, $label_marks:expr, $scale:expr, $low:expr, $high:expr)) => {{
+        let (chart, figure, label_marks, scale, low, high) =
+            ($chart, $figure, $label_marks, $scale, $low, $high);
+        let px = |value: f64| (value * scale).round() as i32;
+        let width = |w: f64| ((w * scale).round() as u32).max(1);
+        let ink = draw::ink();
+        let mut context = $context;
+        context
+            .configure_mesh()
+            .light_line_style(RGBColor(236, 236, 240))
+            .bold_line_style(RGBColor(218, 218, 224))
+            .x_label_formatter(&|v| draw::tick(*v))
+            .y_label_formatter(&|v| draw::tick(*v))
+            .x_desc("t (s)")
+            .y_desc(chart.y_desc.clone())
+            .x_labels(7)
+            .y_labels(6)
+            .label_style(draw::text_style(12.0, scale, ink))
+            .axis_desc_style(draw::text_style(13.0, scale, ink))
+            .axis_style(ShapeStyle::from(ink).stroke_width(width(1.0)))
+            .draw()
+            .map_err(draw::error_text)?;
+        for (k, (t, name)) in figure.marks.iter().enumerate() {
+            let style = ShapeStyle::from(RGBColor(150, 150, 158)).stroke_width(width(1.0));
+            context
+                .draw_series([DashedPathElement::new(
+                    vec![(*t, low), (*t, high)],
+                    px(3.0).max(1),
+                    px(3.0).max(1),
+                    style,
+                )])
+                .map_err(draw::error_text)?;
+            if label_marks {
+                context
+                    .draw_series([Text::new(
+                        name.clone(),
+                        // Staggered, so close moments' names do not overlap.
+                        (*t, high - (0.04 + 0.055 * (k % 3) as f64) * (high - low)),
+                        draw::text_style(11.0, scale, RGBColor(90, 90, 98)),
+                    )])
+                    .map_err(draw::error_text)?;
+            }
+        }
+        let key = px(18.0);
+        let (plot_width, _) = context.plotting_area().dim_in_pixel();
+        let column_secs = figure.t_end_secs / f64::from(plot_width.max(1));
+        for (line, color) in chart.lines.iter().zip(draw::SERIES_COLORS) {
+            let color = draw::rgb(color);
+            let style = ShapeStyle::from(color).stroke_width(width(1.4));
+            context
+                .draw_series(LineSeries::new(
+                    per_column(&line.points, column_secs),
+                    style,
+                ))
+                .map_err(draw::error_text)?
+                .label(line.name.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + key, y)], style));
+        }
+        context
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font(draw::text_style(12.0, scale, ink))
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(200, 200, 206))
+            .margin(px(6.0))
+            .legend_area_size(px(26.0))
+            .draw()
+            .map_err(draw::error_text)?;
+    }};
+}
+
 fn draw_chart<DB: DrawingBackend>(
     cell: &DrawingArea<DB, Shift>,
     chart: &Chart,
@@ -335,88 +408,20 @@ fn draw_chart<DB: DrawingBackend>(
     label_marks: bool,
     scale: f64,
 ) -> Result<(), String> {
-    let px = |value: f64| (value * scale).round() as i32;
-    let ink = draw::ink();
     let (low, high) = y_range(&chart.lines, chart.log);
-    let width = |w: f64| ((w * scale).round() as u32).max(1);
-    // The two axis kinds are different types: one body for both.
-    macro_rules! body {
-        ($context:expr) => {{
-            let mut context = $context;
-            context
-                .configure_mesh()
-                .light_line_style(RGBColor(236, 236, 240))
-                .bold_line_style(RGBColor(218, 218, 224))
-                .x_label_formatter(&|v| draw::tick(*v))
-                .y_label_formatter(&|v| draw::tick(*v))
-                .x_desc("t (s)")
-                .y_desc(chart.y_desc.clone())
-                .x_labels(7)
-                .y_labels(6)
-                .label_style(draw::text_style(12.0, scale, ink))
-                .axis_desc_style(draw::text_style(13.0, scale, ink))
-                .axis_style(ShapeStyle::from(ink).stroke_width(width(1.0)))
-                .draw()
-                .map_err(draw::error_text)?;
-            for (k, (t, name)) in figure.marks.iter().enumerate() {
-                let style = ShapeStyle::from(RGBColor(150, 150, 158)).stroke_width(width(1.0));
-                context
-                    .draw_series([DashedPathElement::new(
-                        vec![(*t, low), (*t, high)],
-                        px(3.0).max(1),
-                        px(3.0).max(1),
-                        style,
-                    )])
-                    .map_err(draw::error_text)?;
-                if label_marks {
-                    context
-                        .draw_series([Text::new(
-                            name.clone(),
-                            // Staggered, so close moments' names do not overlap.
-                            (*t, high - (0.04 + 0.055 * (k % 3) as f64) * (high - low)),
-                            draw::text_style(11.0, scale, RGBColor(90, 90, 98)),
-                        )])
-                        .map_err(draw::error_text)?;
-                }
-            }
-            let key = px(18.0);
-            let (plot_width, _) = context.plotting_area().dim_in_pixel();
-            let column_secs = figure.t_end_secs / f64::from(plot_width.max(1));
-            for (line, color) in chart.lines.iter().zip(draw::SERIES_COLORS) {
-                let color = draw::rgb(color);
-                let style = ShapeStyle::from(color).stroke_width(width(1.4));
-                context
-                    .draw_series(LineSeries::new(
-                        per_column(&line.points, column_secs),
-                        style,
-                    ))
-                    .map_err(draw::error_text)?
-                    .label(line.name.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + key, y)], style));
-            }
-            context
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .label_font(draw::text_style(12.0, scale, ink))
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(200, 200, 206))
-                .margin(px(6.0))
-                .legend_area_size(px(26.0))
-                .draw()
-                .map_err(draw::error_text)?;
-        }};
-    }
     if chart.log {
-        body!(
+        chart_body!(
             chart_builder(cell, &chart.title, scale)
                 .build_cartesian_2d(0.0..figure.t_end_secs, (low..high).log_scale())
-                .map_err(draw::error_text)?
+                .map_err(draw::error_text)?,
+            (chart, figure, label_marks, scale, low, high)
         );
     } else {
-        body!(
+        chart_body!(
             chart_builder(cell, &chart.title, scale)
                 .build_cartesian_2d(0.0..figure.t_end_secs, low..high)
-                .map_err(draw::error_text)?
+                .map_err(draw::error_text)?,
+            (chart, figure, label_marks, scale, low, high)
         );
     }
     Ok(())

@@ -348,24 +348,7 @@ impl SimRunner {
                 };
                 None
             }
-            SimCommand::StepOnce => {
-                self.branch_if_scrubbed();
-                let applied_before = self.flock.applied_events().len();
-                self.playback.mode = RunMode::Paused;
-                self.predicting.due = true;
-                match self.flock.step(f64::INFINITY) {
-                    Ok(_) => {
-                        self.step_index += 1;
-                        self.take_applied_events(applied_before);
-                        self.recording
-                            .history
-                            .record_step(&self.flock, &self.params, &self.model);
-                        self.recording.timeline = None;
-                        None
-                    }
-                    Err(error) => Some(self.stop_on(error.to_string())),
-                }
-            }
+            SimCommand::StepOnce => self.step_once(),
             SimCommand::SetSpeed(speed) => {
                 if speed.is_finite() && SPEED_RANGE.contains(&speed) {
                     self.playback.speed = speed;
@@ -389,25 +372,7 @@ impl SimRunner {
                 None
             }
             SimCommand::Reset => self.reset(),
-            SimCommand::Load(scenario) => match scenario.validate() {
-                Ok(valid) => match Flock::new(&valid) {
-                    Ok(flock) => {
-                        self.scenario_params = Arc::new(valid.scenario.params.clone());
-                        self.params = self.scenario_params.clone();
-                        self.model = Arc::new(valid.model.clone());
-                        self.scenario = valid;
-                        self.restart_with(flock);
-                        None
-                    }
-                    Err(violation) => Some(SimEvent::Refused(format!(
-                        "the scenario starts outside the domain of L: {violation}"
-                    ))),
-                },
-                Err(problems) => Some(SimEvent::Refused(format!(
-                    "the scenario was not loaded: {}",
-                    problems.headline()
-                ))),
-            },
+            SimCommand::Load(scenario) => self.load(*scenario),
             SimCommand::Shutdown => None,
         };
         if let Some(event) = &event {
@@ -421,6 +386,49 @@ impl SimRunner {
             self.recording.timeline = None;
         }
         event
+    }
+
+    /// One step while paused (a scrubbed timeline branches first).
+    fn step_once(&mut self) -> Option<SimEvent> {
+        self.branch_if_scrubbed();
+        let applied_before = self.flock.applied_events().len();
+        self.playback.mode = RunMode::Paused;
+        self.predicting.due = true;
+        match self.flock.step(f64::INFINITY) {
+            Ok(_) => {
+                self.step_index += 1;
+                self.take_applied_events(applied_before);
+                self.recording
+                    .history
+                    .record_step(&self.flock, &self.params, &self.model);
+                self.recording.timeline = None;
+                None
+            }
+            Err(error) => Some(self.stop_on(error.to_string())),
+        }
+    }
+
+    /// Opens another scenario, from its start; refused if it is not valid.
+    fn load(&mut self, scenario: crate::sim::Scenario) -> Option<SimEvent> {
+        match scenario.validate() {
+            Ok(valid) => match Flock::new(&valid) {
+                Ok(flock) => {
+                    self.scenario_params = Arc::new(valid.scenario.params.clone());
+                    self.params = self.scenario_params.clone();
+                    self.model = Arc::new(valid.model.clone());
+                    self.scenario = valid;
+                    self.restart_with(flock);
+                    None
+                }
+                Err(violation) => Some(SimEvent::Refused(format!(
+                    "the scenario starts outside the domain of L: {violation}"
+                ))),
+            },
+            Err(problems) => Some(SimEvent::Refused(format!(
+                "the scenario was not loaded: {}",
+                problems.headline()
+            ))),
+        }
     }
 
     /// Hands the lead to `boid` (0-based), as an edit the history replays.

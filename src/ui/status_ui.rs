@@ -223,24 +223,7 @@ pub fn status_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot)
         },
     );
     if unfolded {
-        for (index, message) in state.messages.iter().enumerate() {
-            ui.horizontal_wrapped(|ui| {
-                if message.level == Level::Error
-                    && ui.small_button("×").on_hover_text("dismiss").clicked()
-                {
-                    dismissed = Some(index);
-                }
-                let response = ui.add(
-                    egui::Label::new(
-                        egui::RichText::new(&message.text).color(color_of(message.level)),
-                    )
-                    .sense(egui::Sense::click()),
-                );
-                if response.on_hover_text("click to fold").clicked() {
-                    fold = Some(false);
-                }
-            });
-        }
+        all_messages_ui(ui, state, &mut dismissed, &mut fold);
     }
     if let Some(expanded) = fold {
         for message in state.messages.iter_mut() {
@@ -249,6 +232,32 @@ pub fn status_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot)
     }
     if let Some(index) = dismissed {
         state.messages.dismiss(index);
+    }
+}
+
+/// Every message in full (unfolded), each with its dismiss button (errors) and a
+/// click that folds them again.
+fn all_messages_ui(
+    ui: &mut egui::Ui,
+    state: &UiState,
+    dismissed: &mut Option<usize>,
+    fold: &mut Option<bool>,
+) {
+    for (index, message) in state.messages.iter().enumerate() {
+        ui.horizontal_wrapped(|ui| {
+            if message.level == Level::Error
+                && ui.small_button("×").on_hover_text("dismiss").clicked()
+            {
+                *dismissed = Some(index);
+            }
+            let response = ui.add(
+                egui::Label::new(egui::RichText::new(&message.text).color(color_of(message.level)))
+                    .sense(egui::Sense::click()),
+            );
+            if response.on_hover_text("click to fold").clicked() {
+                *fold = Some(false);
+            }
+        });
     }
 }
 
