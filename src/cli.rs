@@ -88,6 +88,9 @@ pub struct RunArgs {
     /// Simulation speed at the start, in sim-seconds per second (0.01 to 1000).
     #[arg(long, default_value_t = AppOptions::default().speed)]
     speed: f64,
+    /// Open paused at the start (Space plays).
+    #[arg(long)]
+    paused: bool,
 }
 
 impl Default for RunArgs {
@@ -101,6 +104,7 @@ impl Default for RunArgs {
             pacing: OnOff(app.pacing),
             presentation: app.presentation,
             speed: app.speed,
+            paused: app.paused,
         }
     }
 }
@@ -125,6 +129,7 @@ impl RunArgs {
             pacing: self.pacing.0,
             presentation: self.presentation,
             speed,
+            paused: self.paused,
         };
         Ok((path, options))
     }

@@ -73,6 +73,8 @@ pub struct AppOptions {
     pub presentation: bool,
     /// Simulation speed at the start (sim-seconds per second).
     pub speed: f64,
+    /// Open paused.
+    pub paused: bool,
 }
 
 impl Default for AppOptions {
@@ -83,6 +85,7 @@ impl Default for AppOptions {
             pacing: false,
             presentation: false,
             speed: crate::runner::DEFAULT_SPEED,
+            paused: false,
         }
     }
 }

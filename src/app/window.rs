@@ -921,6 +921,9 @@ fn spawn_simulation(
     if options.speed != crate::runner::DEFAULT_SPEED {
         sim.send(SimCommand::SetSpeed(options.speed))?;
     }
+    if options.paused {
+        sim.send(SimCommand::Pause(true))?;
+    }
     Ok(sim)
 }
 

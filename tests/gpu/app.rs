@@ -24,12 +24,9 @@ fn app_offscreen_golden() {
     }
 }
 
-#[test]
-fn window_opens_renders_and_closes_under_xvfb() {
-    let backends: Vec<&str> = common::gpus().into_iter().map(|(name, _)| name).collect();
-    if backends.is_empty() {
-        return;
-    }
+/// An Xvfb server on a free display (1280×800), and its display name; `None`
+/// (skip, with a warning) without Xvfb, except under CI.
+fn start_xvfb() -> Option<(std::process::Child, String)> {
     // -displayfd: Xvfb picks a free display and writes its number once it accepts connections.
     let xvfb = Command::new("Xvfb")
         .args([
@@ -50,7 +47,7 @@ fn window_opens_renders_and_closes_under_xvfb() {
             "CI is set but Xvfb is not installed"
         );
         eprintln!("warning: skipping the window smoke test: no Xvfb");
-        return;
+        return None;
     };
     let mut line = String::new();
     {
@@ -62,6 +59,58 @@ fn window_opens_renders_and_closes_under_xvfb() {
     }
     let display = format!(":{}", line.trim());
     assert!(display.len() > 1, "Xvfb did not report its display");
+    Some((xvfb, display))
+}
+
+/// A paused window at rest draws a few frames (egui settling its layout) and
+/// then none until something happens: no redraw loop, no timer.
+#[test]
+fn a_paused_window_at_rest_draws_nothing() {
+    if common::gpus().is_empty() {
+        return;
+    }
+    let Some((mut xvfb, display)) = start_xvfb() else {
+        return;
+    };
+    let mut child = Command::new(env!("CARGO_BIN_EXE_flockfield"))
+        .args(["run", "arrowhead", "--paused", "--prediction", "off"])
+        .env("DISPLAY", &display)
+        .env("WGPU_BACKEND", "vulkan")
+        .env("RUST_LOG", "flockfield::app::window=trace")
+        .env_remove("WAYLAND_DISPLAY")
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_secs(6));
+    child.kill().ok();
+    let output = child.wait_with_output().unwrap();
+    xvfb.kill().ok();
+    xvfb.wait().ok();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let frames = stderr
+        .lines()
+        .filter(|line| line.contains("redraw: mode"))
+        .count();
+    assert!(
+        stderr.contains("mode Paused"),
+        "the window drew no paused frame:\n{stderr}"
+    );
+    // Drawing on without end would be ~20 frames a second here (120 in 6 s).
+    assert!(
+        frames <= 12,
+        "{frames} frames in 6 s while paused and untouched:\n{stderr}"
+    );
+}
+
+#[test]
+fn window_opens_renders_and_closes_under_xvfb() {
+    let backends: Vec<&str> = common::gpus().into_iter().map(|(name, _)| name).collect();
+    if backends.is_empty() {
+        return;
+    }
+    let Some((mut xvfb, display)) = start_xvfb() else {
+        return;
+    };
     let mut failures = Vec::new();
     for backend in backends {
         let output = Command::new(env!("CARGO_BIN_EXE_flockfield"))

@@ -9,7 +9,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use flockfield::runner::{
-    RunMode, RunnerError, SimCommand, SimEvent, SimHandle, SimRunner, SimSnapshot,
+    PredictionSettings, RunMode, RunnerError, SimCommand, SimEvent, SimHandle, SimRunner,
+    SimSnapshot,
 };
 use flockfield::sim::{Flock, FormationPreset, FormationSpec, params::PerPair};
 
@@ -274,6 +275,48 @@ fn snapshots_are_ordered_and_the_waker_runs() {
     }
     assert!(seen > 5, "only {seen} new snapshots in 300 ms");
     assert!(wakes.load(Ordering::Relaxed) >= seen);
+}
+
+#[test]
+fn a_paused_simulation_publishes_and_wakes_only_when_something_changes() {
+    let wakes = Arc::new(AtomicUsize::new(0));
+    let counter = wakes.clone();
+    let mut handle = SimHandle::spawn(
+        common::builtin("arrowhead"),
+        Box::new(move || {
+            counter.fetch_add(1, Ordering::Relaxed);
+        }),
+    )
+    .unwrap();
+    handle
+        .send(SimCommand::SetPrediction(PredictionSettings {
+            enabled: false,
+            ..Default::default()
+        }))
+        .unwrap();
+    handle.send(SimCommand::Pause(true)).unwrap();
+    // Past the step-rate window (1 s), whose fall to zero is published once.
+    std::thread::sleep(Duration::from_millis(1500));
+    let sequence = handle.latest().frame.sequence;
+    let before = wakes.load(Ordering::Relaxed);
+    std::thread::sleep(Duration::from_millis(1200));
+    assert_eq!(
+        wakes.load(Ordering::Relaxed),
+        before,
+        "a paused, untouched simulation woke the window"
+    );
+    assert_eq!(handle.latest().frame.sequence, sequence, "and published");
+    // A command is a change: one step publishes and wakes.
+    handle.send(SimCommand::StepOnce).unwrap();
+    let started = Instant::now();
+    while handle.latest().frame.sequence == sequence {
+        assert!(
+            started.elapsed() < Duration::from_secs(5),
+            "no publish after a step"
+        );
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    assert!(wakes.load(Ordering::Relaxed) > before);
 }
 
 #[test]
