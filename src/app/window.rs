@@ -644,7 +644,7 @@ impl WindowState {
     /// the background.
     fn report(&mut self, dir: &std::path::Path) {
         match self
-            .current_scenario(&dir)
+            .current_scenario(dir)
             .and_then(|scenario| crate::app::job::report(&scenario, dir))
         {
             Ok(job) => {
