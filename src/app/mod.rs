@@ -151,7 +151,7 @@ impl ApplicationHandler<Wake> for App {
     }
 
     fn user_event(&mut self, _event_loop: &ActiveEventLoop, _event: Wake) {
-        if let Some(state) = &self.window {
+        if let Some(state) = self.window.as_mut() {
             state.request_redraw();
         }
     }

@@ -70,6 +70,16 @@ pub struct Painter {
     /// The formats of the target's views.
     pub formats: TargetFormats,
     egui_renderer: egui_wgpu::Renderer,
+    /// egui's last drawing, kept to be copied into frames that do not redraw
+    /// egui (see [`Painter::paint_with_kept_ui`]).
+    ui_layer: Option<UiLayer>,
+}
+
+/// A texture the size of the target holding egui's last drawing.
+struct UiLayer {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    size: [u32; 2],
 }
 
 impl Painter {
@@ -86,6 +96,7 @@ impl Painter {
                 formats.ui,
                 egui_wgpu::RendererOptions::PREDICTABLE,
             ),
+            ui_layer: None,
         }
     }
 
@@ -177,6 +188,146 @@ impl Painter {
         clock.lap(Stage::Egui);
         gpu.queue
             .submit(commands.into_iter().chain([encoder.finish()]));
+    }
+
+    /// Draws the scene into `scene_target` and shows egui's panels by copying
+    /// them from the kept layer into `texture` (the target itself), and submits.
+    /// With `ui` (a fresh egui pass) the layer is redrawn first. On a CPU
+    /// rasterizer egui's drawing costs as much as the scene; kept, it costs a
+    /// copy of the `panels` rectangles (x, y, width, height), which egui's
+    /// opaque panels cover wholly. The target needs `COPY_DST`.
+    #[allow(clippy::too_many_arguments)] // The target three ways, and a frame's parts.
+    pub fn paint_with_kept_ui(
+        &mut self,
+        gpu: &GpuContext,
+        texture: &wgpu::Texture,
+        scene_target: &wgpu::TextureView,
+        frame: &FrameData,
+        ui: Option<(egui::FullOutput, f32)>,
+        panels: &[[u32; 4]],
+        clock: &mut StageClock,
+    ) {
+        let size = [texture.width(), texture.height()];
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("app/encoder (kept egui)"),
+            });
+        self.scene
+            .render(&gpu.device, &gpu.queue, &mut encoder, scene_target, frame);
+        clock.lap(Stage::Scene);
+        let mut commands = Vec::new();
+        let fresh = ui.is_some()
+            || self
+                .ui_layer
+                .as_ref()
+                .is_none_or(|layer| layer.size != size);
+        if let Some((mut output, pixels_per_point)) = ui.filter(|_| fresh) {
+            let layer = self.ui_layer(gpu, size, texture.format());
+            let view = layer.view.clone();
+            self.update_textures(gpu, &mut output);
+            let paint_jobs = self.egui_ctx.tessellate(output.shapes, pixels_per_point);
+            let screen = egui_wgpu::ScreenDescriptor {
+                size_in_pixels: size,
+                pixels_per_point,
+            };
+            commands = self.egui_renderer.update_buffers(
+                &gpu.device,
+                &gpu.queue,
+                &mut encoder,
+                &paint_jobs,
+                &screen,
+            );
+            let pass = crate::render::begin_pass(
+                &mut encoder,
+                &view,
+                "egui/layer_pass",
+                wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+            );
+            self.egui_renderer
+                .render(&mut pass.forget_lifetime(), &paint_jobs, &screen);
+        }
+        if let Some(layer) = &self.ui_layer {
+            for &[x, y, width, height] in panels {
+                let (width, height) = (
+                    width.min(size[0] - x.min(size[0])),
+                    height.min(size[1] - y.min(size[1])),
+                );
+                if width == 0 || height == 0 {
+                    continue;
+                }
+                let at = wgpu::Origin3d { x, y, z: 0 };
+                encoder.copy_texture_to_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &layer.texture,
+                        mip_level: 0,
+                        origin: at,
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    wgpu::TexelCopyTextureInfo {
+                        texture,
+                        mip_level: 0,
+                        origin: at,
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    wgpu::Extent3d {
+                        width,
+                        height,
+                        depth_or_array_layers: 1,
+                    },
+                );
+            }
+        }
+        clock.lap(Stage::Egui);
+        gpu.queue
+            .submit(commands.into_iter().chain([encoder.finish()]));
+    }
+
+    /// Forgets the kept egui layer (the next kept frame draws egui again).
+    pub fn drop_kept_ui(&mut self) {
+        self.ui_layer = None;
+    }
+
+    /// The kept layer for a `size` target of `format`, made when missing or resized.
+    fn ui_layer(
+        &mut self,
+        gpu: &GpuContext,
+        size: [u32; 2],
+        format: wgpu::TextureFormat,
+    ) -> &UiLayer {
+        if self
+            .ui_layer
+            .as_ref()
+            .is_some_and(|layer| layer.size != size)
+        {
+            self.ui_layer = None;
+        }
+        let formats = self.formats;
+        self.ui_layer.get_or_insert_with(|| {
+            let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("app/egui_layer"),
+                size: wgpu::Extent3d {
+                    width: size[0].max(1),
+                    height: size[1].max(1),
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &formats.view_formats(),
+            });
+            let view = texture.create_view(&wgpu::TextureViewDescriptor {
+                format: Some(formats.ui),
+                ..Default::default()
+            });
+            UiLayer {
+                texture,
+                view,
+                size,
+            }
+        })
     }
 
     /// Applies egui's texture updates (the font atlas…) at once, so no frame

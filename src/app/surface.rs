@@ -53,8 +53,15 @@ impl WindowSurface {
         // The scene writes linear colour through an sRGB view, egui draws
         // through a non-sRGB one where the adapter allows (see `TargetFormats`).
         let formats = gpu.target_formats(format);
+        // Copies into frames let the window keep egui's drawing (`Painter::paint_with_kept_ui`).
+        let copy = capabilities.usages.contains(wgpu::TextureUsages::COPY_DST);
+        let usage = if copy {
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_DST
+        } else {
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+        };
         let config = wgpu::SurfaceConfiguration {
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            usage,
             format: formats.storage,
             width: size[0].max(1),
             height: size[1].max(1),
@@ -75,6 +82,11 @@ impl WindowSurface {
             config,
             formats,
         })
+    }
+
+    /// Whether frames can be copied into (to keep egui's drawing between frames).
+    pub fn can_copy_into(&self) -> bool {
+        self.config.usage.contains(wgpu::TextureUsages::COPY_DST)
     }
 
     /// The formats of the frames' views.

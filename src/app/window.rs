@@ -32,6 +32,12 @@ use crate::ui::{Level, UiAction, UiState};
 /// Cells a sweep from the panel may have.
 const SWEEP_MAX_CELLS: usize = 40_000;
 
+/// How often egui runs and draws while nothing reaches it (the numbers, plots
+/// and timeline follow the run at this rate; input is answered in the next
+/// frame). In between, its drawing is kept: on a CPU rasterizer egui's panels
+/// cost as much as the scene.
+const UI_REFRESH: Duration = Duration::from_millis(100);
+
 /// How often a paused window looks at a running file job (a recording, a report).
 const JOB_POLL: Duration = Duration::from_millis(100);
 
@@ -102,6 +108,13 @@ pub struct WindowState {
     snapshot: SimSnapshot,
     /// Times the stages of each frame (the status line's breakdown).
     clock: StageClock,
+    /// egui must run and draw this frame (input reached it, it animates, the
+    /// view changed); otherwise its kept drawing is shown (see `UI_REFRESH`).
+    ui_due: bool,
+    /// When egui last ran.
+    last_ui: Instant,
+    /// When egui's own timer (a tooltip's delay, a message to expire) wants it to run.
+    egui_wake: Option<Instant>,
     /// When the window must draw again with no input or snapshot to wake it
     /// (egui's own timers, a message to expire, a job to poll); `None`: not
     /// until something happens.
@@ -178,6 +191,9 @@ impl WindowState {
             dialogs,
             snapshot: SimSnapshot::default(),
             clock: StageClock::default(),
+            ui_due: true,
+            last_ui: Instant::now(),
+            egui_wake: None,
             wake_at: None,
         })
     }
@@ -187,9 +203,13 @@ impl WindowState {
         self.frames.count
     }
 
-    /// Asks for a redraw (the simulation published a state).
-    pub fn request_redraw(&self) {
+    /// Asks for a redraw (the simulation published a state, a prediction or a
+    /// job moved on); paused, egui runs too, so the panel shows it at once.
+    pub fn request_redraw(&mut self) {
         log::trace!("woken by the simulation");
+        if self.snapshot.status.mode != RunMode::Running {
+            self.ui_due = true;
+        }
         self.window.request_redraw();
     }
 
@@ -201,6 +221,7 @@ impl WindowState {
     /// The time it asked for came: draw.
     pub fn woken(&mut self) {
         self.wake_at = None;
+        self.ui_due = true;
         self.window.request_redraw();
     }
 
@@ -214,6 +235,7 @@ impl WindowState {
         let response = self.egui_state.on_window_event(&self.window, event);
         if response.repaint && !matches!(event, WindowEvent::RedrawRequested) {
             log::trace!("egui repaints for {event:?}");
+            self.ui_due = true;
             self.window.request_redraw();
         }
         match event {
@@ -362,11 +384,21 @@ impl WindowState {
         self.apply_drag();
         self.follow_leader();
         self.clock.lap(Stage::Receive);
-        let output = self.run_panel();
+        let fresh_ui =
+            self.ui_due || self.last_ui.elapsed() >= UI_REFRESH || !self.surface.can_copy_into();
+        let output = fresh_ui.then(|| self.run_panel());
         let repaint = output
-            .viewport_output
-            .get(&egui::ViewportId::ROOT)
+            .as_ref()
+            .and_then(|output| output.viewport_output.get(&egui::ViewportId::ROOT))
             .map_or(Duration::MAX, |viewport| viewport.repaint_delay);
+        if fresh_ui {
+            self.last_ui = Instant::now();
+            // egui animates (a hover fading in): it runs again next frame.
+            self.ui_due = repaint.is_zero();
+            self.egui_wake = (repaint < Duration::MAX)
+                .then(|| Instant::now().checked_add(repaint))
+                .flatten();
+        }
         self.clock.lap(Stage::Panel);
         let frame = self.frame_data();
         self.clock.lap(Stage::Extract);
@@ -387,19 +419,17 @@ impl WindowState {
             self.wake_at = None;
             self.window.request_redraw();
         } else {
-            self.wake_at = self.next_wake(repaint);
+            self.wake_at = self.next_wake();
         }
     }
 
-    /// When to draw again with nothing else to wake the window: egui's timer
-    /// (`repaint`), and a running file job polled every [`JOB_POLL`].
-    fn next_wake(&self, repaint: Duration) -> Option<Instant> {
-        let jobs = (!self.jobs.is_empty() || self.recording.is_some()).then_some(JOB_POLL);
-        let after = [Some(repaint).filter(|delay| *delay < Duration::MAX), jobs]
-            .into_iter()
-            .flatten()
-            .min()?;
-        Instant::now().checked_add(after)
+    /// When to draw again with nothing else to wake the window: egui's timer,
+    /// and a running file job polled every [`JOB_POLL`].
+    fn next_wake(&self) -> Option<Instant> {
+        let jobs = (!self.jobs.is_empty() || self.recording.is_some())
+            .then(|| Instant::now().checked_add(JOB_POLL))
+            .flatten();
+        [self.egui_wake, jobs].into_iter().flatten().min()
     }
 
     /// The simulation's events and newest snapshot, into the panel and the
@@ -479,27 +509,55 @@ impl WindowState {
     }
 
     /// Draws the scene and the panel into the surface and presents it.
-    fn draw(&mut self, frame: &FrameData, output: egui::FullOutput) {
+    fn draw(&mut self, frame: &FrameData, output: Option<egui::FullOutput>) {
         let surface_frame = match self.surface.acquire(&self.gpu) {
             Acquired::Frame(frame) => frame,
             Acquired::Skip => return,
             Acquired::Retry => {
+                self.ui_due = true;
                 self.window.request_redraw();
                 return;
             }
         };
         self.clock.lap(Stage::Acquire);
         let pixels_per_point = self.window.scale_factor() as f32;
-        self.painter.paint(
-            &self.gpu,
-            &surface_frame.scene_view,
-            &surface_frame.ui_view,
-            self.surface.size(),
-            frame,
-            output,
-            pixels_per_point,
-            &mut self.clock,
+        let scene_points = egui::Rect::from_min_max(
+            egui::pos2(self.scene_rect.min.x, self.scene_rect.min.y) / pixels_per_point,
+            egui::pos2(self.scene_rect.max.x, self.scene_rect.max.y) / pixels_per_point,
         );
+        let over_scene = output
+            .as_ref()
+            .is_some_and(|output| draws_over(&output.shapes, scene_points));
+        match output {
+            Some(output) if over_scene || !self.surface.can_copy_into() => {
+                // A tooltip, a menu or a window over the scene: egui is drawn
+                // straight into the frame, and runs again next frame.
+                self.painter.drop_kept_ui();
+                self.ui_due = true;
+                self.painter.paint(
+                    &self.gpu,
+                    &surface_frame.scene_view,
+                    &surface_frame.ui_view,
+                    self.surface.size(),
+                    frame,
+                    output,
+                    pixels_per_point,
+                    &mut self.clock,
+                );
+            }
+            output => {
+                let panels = panel_pixels(self.scene_rect, self.surface.size());
+                self.painter.paint_with_kept_ui(
+                    &self.gpu,
+                    &surface_frame.texture.texture,
+                    &surface_frame.scene_view,
+                    frame,
+                    output.map(|output| (output, pixels_per_point)),
+                    &panels,
+                    &mut self.clock,
+                );
+            }
+        }
         self.gpu.queue.present(surface_frame.texture);
         self.clock.lap(Stage::Present);
         // A rejected command leaves the window blank or stale: say so, in the
@@ -925,6 +983,34 @@ fn spawn_simulation(
         sim.send(SimCommand::Pause(true))?;
     }
     Ok(sim)
+}
+
+/// Whether any of egui's shapes may paint inside `scene` (points): anything but
+/// the panels around it (which clip to their own rectangles).
+fn draws_over(shapes: &[egui::epaint::ClippedShape], scene: egui::Rect) -> bool {
+    let inside = scene.shrink(1.0);
+    shapes.iter().any(|shape| {
+        let visible = shape
+            .clip_rect
+            .intersect(shape.shape.visual_bounding_rect());
+        visible.intersects(inside) && visible.intersect(inside).area() > 0.0
+    })
+}
+
+/// The pixels of a `size` target around the scene's rectangle (egui's panels):
+/// up to four rectangles (x, y, width, height), left, right, above and below.
+fn panel_pixels(scene: ScreenRect, size: [u32; 2]) -> Vec<[u32; 4]> {
+    let [x, y, width, height] = crate::app::painter::scene_pixels(scene, size);
+    let (right, bottom) = (x + width, y + height);
+    [
+        [0, 0, x, size[1]],
+        [right, 0, size[0].saturating_sub(right), size[1]],
+        [x, 0, width, y],
+        [x, bottom, width, size[1].saturating_sub(bottom)],
+    ]
+    .into_iter()
+    .filter(|[_, _, width, height]| *width > 0 && *height > 0)
+    .collect()
 }
 
 /// A pointer position in f64 (exact: the window's pixels are f32).
