@@ -63,7 +63,9 @@
 //!   roundings is rejected and halved. The Rosenbrock methods take their
 //!   Jacobian from `sim::jacobian`: a forward difference whose columns are
 //!   structured (a move of boid j's state changes only boid j, its pairs and
-//!   the leader), about three field evaluations instead of 5 n.
+//!   the leader), about three field evaluations instead of 5 n. `sim::lu`
+//!   factorises their matrix W in place, in a buffer made once per run, with
+//!   nalgebra's own elimination steps (bit for bit its `LU`).
 //! - `sim::dense` is each accepted step's continuous solution (Dormand–Prince's
 //!   4th-order extension, RODAS's 3rd-order one, cubic Hermite for ode23s), a
 //!   root finder (Illinois) and a minimiser (Brent) on it.
@@ -84,13 +86,26 @@
 //!    panel ── SimCommand (bounded channel, never blocks) ──▶ SimRunner: commands, then steps
 //!    render ◀── SimSnapshot (triple buffer, latest wins) ──  (wall dt × speed, capped work per tick)
 //!    status ◀── SimEvent (bounded, drained ≤ 2 ms/frame) ──  refused edits, errors, crash
-//!    redraw ◀── waker(): EventLoopProxy::send_event ───────  after every publish
+//!    redraw ◀── waker(): EventLoopProxy::send_event ───────  after a publish (paused: only a change)
 //! ```
+//!
+//! The window draws only when something changed: running, every frame; paused
+//! and at rest, on input, a new snapshot, a prediction's or a job's progress, or
+//! a timer of egui's (a tooltip's delay, a message to expire), and otherwise
+//! sleeps (`ControlFlow::Wait`/`WaitUntil`; 0.001 of a core). Each frame's
+//! stages are timed (`ui::frame_times`: the status line's tooltip on
+//! "frames/s"). On a CPU rasterizer egui's panels cost as much as the scene, so
+//! egui runs and draws 10 times a second, or at once on input, and its drawing
+//! is kept in a texture and copied into each frame's panel rectangles
+//! (`app::painter::Painter::paint_with_kept_ui`); the heat map is drawn only
+//! where the scene shows (`FrameData::field_area`), and while its inputs stay
+//! the same it is drawn once and copied (`render::SceneRenderer::keep_field`).
 //!
 //! - [`runner`] runs the core on a thread named `sim` with a capped clock (the
 //!   simulation slows down rather than spirals) and reports a panic through
 //!   the handle; without the thread (`SimRunner`) the same core runs in
-//!   lockstep, deterministically. `runner::history` records the run
+//!   lockstep, deterministically. While paused it publishes (and wakes the
+//!   window) only when something changed. `runner::history` records the run
 //!   (keyframes every 2 s of sim time, every edit and refusal, under a byte
 //!   cap) and replays any time exactly; `SimRunner` keeps the live end while
 //!   the user looks at the past and branches when play or an edit continues
