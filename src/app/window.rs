@@ -589,7 +589,8 @@ impl WindowState {
                 counter.load(std::sync::atomic::Ordering::Relaxed)
             };
             log::debug!(
-                "{rate:.1} frames/s; predictions so far: {} started, {} finished, {} cancelled; t = {:.2} s",
+                "{rate:.1} frames/s (field 1/{}); predictions so far: {} started, {} finished, {} cancelled; t = {:.2} s",
+                self.ui.field_scale,
                 load(&stats.started),
                 load(&stats.finished),
                 load(&stats.cancelled),
