@@ -33,7 +33,7 @@ use crate::sim::control;
 use crate::sim::dense::DenseStep;
 use crate::sim::domain::DomainViolation;
 use crate::sim::jacobian::FieldJacobian;
-use crate::sim::lu::InPlaceLu;
+use crate::sim::lu::RosenbrockLu;
 use crate::sim::method::Method;
 use crate::sim::model::Model;
 use crate::sim::potential::Workspace;
@@ -205,7 +205,7 @@ pub struct Integrator {
     /// RODAS's two dense-output vectors of the last trial.
     rodas_dense: [Vec<f64>; 2],
     /// The Rosenbrock matrix W, factorised in place (one buffer per run).
-    lu: InPlaceLu,
+    lu: RosenbrockLu,
     /// The Rosenbrock stages k_i and a right-hand side (buffers kept across steps).
     rosenbrock_k: [Vec<f64>; 6],
     rhs: Vec<f64>,
@@ -229,7 +229,7 @@ impl Integrator {
             jacobian_former: FieldJacobian::default(),
             dense: DenseStep::default(),
             rodas_dense: [vec![0.0; len], vec![0.0; len]],
-            lu: InPlaceLu::default(),
+            lu: RosenbrockLu::default(),
             rosenbrock_k: std::array::from_fn(|_| Vec::with_capacity(len)),
             rhs: Vec::with_capacity(len),
         };
@@ -531,7 +531,8 @@ impl Integrator {
         if !self.jacobian_fresh {
             self.form_jacobian(model, y)?;
         }
-        self.lu.factor(&self.jacobian, -h * d, 1.0);
+        self.lu
+            .factor(&self.jacobian, -h * d, 1.0, model.boid_count);
         let [k1, _, _, f0, _, _] = &mut self.rosenbrock_k;
         f0.clone_from(&self.f0);
         if !self.lu.solve(f0, k1) {
@@ -631,7 +632,8 @@ impl Integrator {
         if !self.jacobian_fresh {
             self.form_jacobian(model, y)?;
         }
-        self.lu.factor(&self.jacobian, -1.0, 1.0 / (GAMMA * h));
+        self.lu
+            .factor(&self.jacobian, -1.0, 1.0 / (GAMMA * h), model.boid_count);
         let mut k = std::mem::take(&mut self.rosenbrock_k);
         let result = self.rodas_stages(model, y, h, &mut k, &A, &C);
         self.rosenbrock_k = k;

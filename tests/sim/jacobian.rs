@@ -83,10 +83,13 @@ fn check_within(model: &Model, y: &[f64], label: &str, worst_limit: f64) {
     // 1e-8 of a column where F is smooth, worse where a barrier is near); the
     // structured one must be as good as the plain one it replaced in every
     // column, and it is better where the plain one loses digits to the
-    // rounding of L's sums.
+    // rounding of L's sums. It has a rounding of its own: a moved boid's old
+    // share is taken out of each pair sum and the new one put in, which costs
+    // up to 2.5e-5 of a column in the log runs (measured over t = 29 … 31 s
+    // with boid 7 leading), hence the floor.
     for (column, (fast, plain)) in fast_errors.iter().zip(&plain_errors).enumerate() {
         assert!(
-            *fast <= (2.0 * plain).max(1e-5),
+            *fast <= (2.0 * plain).max(5e-5),
             "{label}: column {column}: {fast:e} vs central differences, the plain forward difference {plain:e}"
         );
     }
@@ -125,16 +128,18 @@ fn structured_jacobian_matches_with_another_leader() {
         check(&model, &y, &format!("handover t={t}"));
     }
     // And a leader in the middle of the state vector from the start, away from rest.
-    let (model, y) = at("arrowhead-log", 30.0);
-    let params = flockfield::sim::SimParams {
-        attraction: flockfield::sim::Attraction::Log,
-        ..flockfield::sim::SimParams::default()
+    for t in [29.0, 30.0, 31.0] {
+        let (model, y) = at("arrowhead-log", t);
+        let params = flockfield::sim::SimParams {
+            attraction: flockfield::sim::Attraction::Log,
+            ..flockfield::sim::SimParams::default()
+        }
+        .handed_over(6, model.boid_count)
+        .unwrap();
+        let handed = params.validate(model.boid_count).unwrap();
+        assert_eq!(handed.leader, 6);
+        check(&handed, &y, &format!("boid 7 leads, t={t}"));
     }
-    .handed_over(6, model.boid_count)
-    .unwrap();
-    let handed = params.validate(model.boid_count).unwrap();
-    assert_eq!(handed.leader, 6);
-    check(&handed, &y, "boid 7 leads, t=30");
 }
 
 /// Walls add to the obstacle sums of the moved boid (in the corridor and past its end caps).
@@ -234,4 +239,42 @@ fn outside_the_domain_is_refused() {
     let mut jacobian = DMatrix::zeros(0, 0);
     let error = former.form(&model, &y, &mut jacobian).unwrap_err();
     assert_eq!(error.boid, 1);
+}
+
+/// The Rosenbrock solves eliminate the kinematics per boid (`sim::lu`): that
+/// needs every boid's ẋ, ẏ, θ̇ rows to read its own block alone, exactly, in
+/// the Jacobian the integrator forms, and the block solve to agree with the
+/// whole LU.
+#[test]
+fn the_formed_jacobian_has_the_flock_shape_the_block_solve_relies_on() {
+    use flockfield::sim::lu::{InPlaceLu, RosenbrockLu};
+    for (name, t) in [
+        ("arrowhead-log", 30.0),
+        ("circular", 12.0),
+        ("turn", 40.0),
+        ("tunnel", 70.0),
+    ] {
+        let (model, y) = at(name, t);
+        let jacobian = structured(&model, &y);
+        let mut blocks = RosenbrockLu::default();
+        blocks.factor(&jacobian, -1.0, 4.0, model.boid_count);
+        assert!(
+            blocks.by_blocks(),
+            "{name}: the Jacobian lost the flock's shape"
+        );
+        let mut whole = InPlaceLu::default();
+        whole.factor(&jacobian, -1.0, 4.0);
+        let b: Vec<f64> = (0..y.len()).map(|i| ((i * 37) % 11) as f64 - 5.0).collect();
+        let (mut x, mut expected) = (Vec::new(), Vec::new());
+        assert!(blocks.solve(&b, &mut x) && whole.solve(&b, &mut expected));
+        let scale = expected.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+        let gap = x
+            .iter()
+            .zip(&expected)
+            .fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(
+            gap <= 1e-12 * scale,
+            "{name}: block and whole solves differ by {gap:e}"
+        );
+    }
 }
