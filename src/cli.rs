@@ -58,9 +58,9 @@ pub enum Command {
     Report(ReportArgs),
     /// List the built-in scenarios.
     Scenarios,
-    /// Write a scaled-up Table 1 scenario with N boids (a lattice behind the
-    /// leader, `grid` formation, one number per gain), e.g. for benchmarks;
-    /// or, with --random, a random scenario from a seed.
+    /// Write a swarm of N boids (a lattice, ring, wedge or packed disk, every
+    /// boid in its slot, two disks and the target scaled with the flock); or,
+    /// with --random, a random scenario from a seed.
     Generate(GenerateArgs),
     /// Run K random scenarios (seeds S, S+1, …) to a horizon, checking every
     /// accepted step (finite, inside the domain of L, L not rising beyond the
@@ -487,7 +487,7 @@ pub struct GenerateArgs {
     /// disks, walls, headings and speeds; every start inside the domain of L).
     #[arg(long)]
     random: bool,
-    /// The seed of --random (the same seed gives the same file).
+    /// The seed of --random and of --layout packed (the same seed gives the same file).
     #[arg(long, default_value_t = 1)]
     seed: u64,
     /// With --random: number of disks (default 0–10 at random).
@@ -496,6 +496,11 @@ pub struct GenerateArgs {
     /// With --random: number of walls (default 0–3 at random).
     #[arg(long)]
     walls: Option<usize>,
+    /// The followers' layout (not with --random): every boid starts in its
+    /// slot, neighbours r_v apart edge to edge at rest, the disks and the
+    /// target scaled with the flock.
+    #[arg(long, default_value_t = crate::sim::swarm::SwarmLayout::Lattice)]
+    layout: crate::sim::swarm::SwarmLayout,
     /// The scenario file to write.
     #[arg(long)]
     out: PathBuf,
@@ -522,9 +527,14 @@ impl GenerateArgs {
                 anyhow::bail!("--boids is missing; give the number of boids (or --random)");
             };
             crate::sim::params::check_boid_count("--boids", boids).map_err(anyhow::Error::msg)?;
+            let spec = crate::sim::swarm::SwarmSpec {
+                boids,
+                layout: self.layout,
+                seed: self.seed,
+            };
             (
-                crate::sim::Scenario::scaled_table_1(boids),
-                format!("{boids} boids"),
+                crate::sim::swarm::swarm_scenario(spec),
+                format!("{boids} boids, {}", self.layout),
             )
         };
         scenario.validate().map_err(|problems| {

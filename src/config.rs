@@ -117,7 +117,7 @@ pub struct BuiltinScenario {
 }
 
 /// The scenarios of `assets/scenarios/`, embedded so the binary runs from any directory.
-pub const BUILTIN_SCENARIOS: [BuiltinScenario; 11] = [
+pub const BUILTIN_SCENARIOS: [BuiltinScenario; 13] = [
     BuiltinScenario {
         name: "arrowhead",
         text: include_str!("../assets/scenarios/arrowhead.toml"),
@@ -161,6 +161,14 @@ pub const BUILTIN_SCENARIOS: [BuiltinScenario; 11] = [
     BuiltinScenario {
         name: "lane-merge",
         text: include_str!("../assets/scenarios/lane-merge.toml"),
+    },
+    BuiltinScenario {
+        name: "swarm-100",
+        text: include_str!("../assets/scenarios/swarm-100.toml"),
+    },
+    BuiltinScenario {
+        name: "swarm-1000",
+        text: include_str!("../assets/scenarios/swarm-1000.toml"),
     },
 ];
 

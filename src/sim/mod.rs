@@ -26,6 +26,7 @@ pub mod problem;
 pub mod random;
 pub mod scenario;
 pub mod state;
+pub mod swarm;
 pub mod wall;
 
 use std::fmt;

@@ -256,7 +256,8 @@ impl Scenario {
             let column = (index % columns) as f64 - (columns as f64 - 1.0) / 2.0;
             boids.push(BoidState {
                 x: 8.0 - 3.0 * row,
-                y: 24.0 + 3.0 * column,
+                // In its slot: the ghost target is (x_L − a_i, y_L − b_i).
+                y: 24.0 - 3.0 * column,
                 theta: 0.0,
                 v: 0.5,
                 omega: 0.8,

@@ -22,5 +22,6 @@ mod random_scenarios;
 mod runner;
 mod scenario_errors;
 mod several_flocks;
+mod swarms;
 mod turning_formations;
 mod walls;

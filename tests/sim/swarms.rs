@@ -1,0 +1,100 @@
+//! Large flocks: the generator's swarms are well posed (every boid in its
+//! slot, neighbours apart), the built-ins are what it writes, and `swarm-100`
+//! splits round its disks and rejoins with L never rising.
+
+use flockfield::config;
+use flockfield::sim::metrics::PassageSide;
+use flockfield::sim::swarm::{SwarmLayout, SwarmSpec, swarm_scenario};
+use flockfield::simulate::{self, SimulateOptions};
+
+use crate::common;
+
+#[test]
+fn the_built_in_swarms_are_what_generate_writes() {
+    for boids in [100, 1000] {
+        let name = format!("swarm-{boids}");
+        let builtin = common::builtin(&name);
+        let generated = swarm_scenario(SwarmSpec {
+            boids,
+            layout: SwarmLayout::Lattice,
+            seed: 1,
+        });
+        assert_eq!(builtin.scenario, generated, "{name}: regenerate the asset");
+    }
+}
+
+/// The lattice `generate` wrote before put each follower at the mirror image
+/// of its slot, so the followers had to cross through one another.
+#[test]
+fn every_boid_of_a_generated_swarm_starts_at_rest_in_its_slot() {
+    for layout in SwarmLayout::ALL {
+        let scenario = swarm_scenario(SwarmSpec {
+            boids: 100,
+            layout,
+            seed: 3,
+        });
+        let text = config::to_toml(&scenario).unwrap();
+        let valid = config::parse(&text, std::path::Path::new("swarm.toml"))
+            .unwrap_or_else(|error| panic!("{layout}: {error}"));
+        let model = &valid.model;
+        let state = &valid.initial_state;
+        let mut ws = flockfield::sim::Workspace::new(model.boid_count);
+        flockfield::sim::potential::evaluate(model, state, &mut ws).unwrap();
+        for boid in 1..model.boid_count {
+            let (x, y) = (state[5 * boid], state[5 * boid + 1]);
+            let off = (x - ws.target_x[boid]).hypot(y - ws.target_y[boid]);
+            assert!(
+                off < 1e-9,
+                "{layout}: boid {} starts {off} from its slot",
+                boid + 1
+            );
+            assert_eq!(&state[5 * boid + 3..5 * boid + 5], &[0.0, 0.0]);
+        }
+        // Neighbours r_v apart edge to edge (to rounding).
+        let clearance = flockfield::sim::clearances_of(model, &ws).1;
+        let r_v = model.protective_radius;
+        assert!(
+            clearance >= r_v * (1.0 - 1e-9),
+            "{layout}: clearance {clearance}"
+        );
+    }
+}
+
+#[test]
+fn swarm_100_splits_round_its_disks_rejoins_and_l_never_rises() {
+    let valid = common::builtin("swarm-100");
+    let summary = simulate::run(
+        &valid,
+        &SimulateOptions {
+            t_end_secs: 300.0,
+            ..SimulateOptions::default()
+        },
+        |_| {},
+    )
+    .unwrap();
+    assert_eq!(summary.error, None);
+    let moments = summary.moments;
+    let split = moments.split_at.expect("the flock splits");
+    let rejoined = moments.rejoined_at.expect("the flock rejoins");
+    // Measured: split 25.9 s, passed 126.1 s, rejoined 131.3 s.
+    assert!((20.0..40.0).contains(&split), "split at {split}");
+    assert!((100.0..200.0).contains(&rejoined), "rejoined at {rejoined}");
+    let sides = |side| summary.passages.iter().filter(|p| p.side == side).count();
+    let (above, below, gap) = (
+        sides(PassageSide::Above),
+        sides(PassageSide::Below),
+        sides(PassageSide::Gap),
+    );
+    assert!(
+        above >= 10 && below >= 10 && gap >= 10,
+        "{above} above, {below} below, {gap} between"
+    );
+    assert_eq!(summary.max_L_increase, 0.0, "L rose between accepted steps");
+    let clearance = summary.min_boid_clearance.unwrap();
+    assert!(clearance > 0.01, "the boids crushed to {clearance}");
+    assert!(
+        summary.final_formation_error < 0.1,
+        "{}",
+        summary.final_formation_error
+    );
+}
