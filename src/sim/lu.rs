@@ -129,6 +129,8 @@ pub struct RosenbrockLu {
     /// Scratch: z = K⁻¹ b_K, and the right-hand side of S.
     z: Vec<f64>,
     reduced: Vec<f64>,
+    /// The state index of each dynamic unknown.
+    dynamic_rows: Vec<usize>,
 }
 
 /// The index in the state of dynamic unknown `j` of a flock of `boids`.
@@ -200,13 +202,16 @@ impl RosenbrockLu {
         if boids == 0 || jacobian.ncols() != len || len < BOID_DIM * boids {
             return false;
         }
-        (0..len).all(|col| {
-            let column = jacobian.column(col);
-            let own = col / BOID_DIM;
-            (0..KINEMATIC * boids).all(|k| {
-                let row = kinematic_index(k);
-                row / BOID_DIM == own && col < BOID_DIM * boids || column[row] == 0.0
-            })
+        // Column-major: each column is contiguous; boid b's kinematic rows are 5b..5b+3.
+        let entries = jacobian.as_slice();
+        entries.chunks_exact(len).enumerate().all(|(col, column)| {
+            let own = (col < BOID_DIM * boids).then_some(col / BOID_DIM);
+            column[..BOID_DIM * boids]
+                .chunks_exact(BOID_DIM)
+                .enumerate()
+                .all(|(boid, block)| {
+                    Some(boid) == own || (block[0] == 0.0 && block[1] == 0.0 && block[2] == 0.0)
+                })
         })
     }
 
@@ -221,10 +226,15 @@ impl RosenbrockLu {
         let len = jacobian.nrows();
         let dynamic = len - KINEMATIC * boids;
         let kinematic = KINEMATIC * boids;
+        let entries = jacobian.as_slice();
         let w = |row: usize, col: usize| {
-            let value = scale * jacobian[(row, col)];
+            let value = scale * entries[col * len + row];
             if row == col { value + diagonal } else { value }
         };
+        self.dynamic_rows.clear();
+        self.dynamic_rows
+            .extend((0..dynamic).map(|j| dynamic_index(boids, j)));
+        let rows = &self.dynamic_rows;
         self.k_inverse.resize(boids, [0.0; 9]);
         self.e.resize(boids, [0.0; 6]);
         for boid in 0..boids {
@@ -244,18 +254,18 @@ impl RosenbrockLu {
             }
         }
         self.c.resize(dynamic * kinematic, 0.0);
-        for row in 0..dynamic {
-            let state_row = dynamic_index(boids, row);
-            for k in 0..kinematic {
-                self.c[row * kinematic + k] = w(state_row, kinematic_index(k));
+        for k in 0..kinematic {
+            let state_col = kinematic_index(k);
+            for (row, state_row) in rows.iter().enumerate() {
+                self.c[row * kinematic + k] = w(*state_row, state_col);
             }
         }
         let (c, e) = (&self.c, &self.e);
         self.schur.load(dynamic, dynamic, |s| {
-            for col in 0..dynamic {
-                let state_col = dynamic_index(boids, col);
-                for row in 0..dynamic {
-                    s[(row, col)] = w(dynamic_index(boids, row), state_col);
+            for (col, state_col) in rows.iter().enumerate() {
+                let out = &mut s.as_mut_slice()[col * dynamic..][..dynamic];
+                for (value, state_row) in out.iter_mut().zip(rows) {
+                    *value = w(*state_row, *state_col);
                 }
                 if col < DYNAMIC * boids {
                     // − C[:, K_i] E_i[:, col's own index]: only boid i's E reaches col.
@@ -293,14 +303,14 @@ impl RosenbrockLu {
         for row in 0..dynamic {
             let c = &self.c[row * kinematic..][..kinematic];
             let cz: f64 = c.iter().zip(&self.z).map(|(c, z)| c * z).sum();
-            self.reduced[row] = b[dynamic_index(boids, row)] - cz;
+            self.reduced[row] = b[self.dynamic_rows[row]] - cz;
         }
         let solved = self.schur.solve_in_place(&self.reduced);
         let u = self.schur.rhs.as_slice();
         x.clear();
         x.resize(b.len(), 0.0);
-        for (row, value) in u.iter().enumerate() {
-            x[dynamic_index(boids, row)] = *value;
+        for (value, state_row) in u.iter().zip(&self.dynamic_rows) {
+            x[*state_row] = *value;
         }
         for (boid, e) in self.e.iter().enumerate() {
             let base = BOID_DIM * boid;
