@@ -64,8 +64,15 @@
 //!   Jacobian from `sim::jacobian`: a forward difference whose columns are
 //!   structured (a move of boid j's state changes only boid j, its pairs and
 //!   the leader), about three field evaluations instead of 5 n. `sim::lu`
-//!   factorises their matrix W in place, in a buffer made once per run, with
-//!   nalgebra's own elimination steps (bit for bit its `LU`).
+//!   factorises their matrix W in place, in buffers made once per run: a
+//!   boid's kinematics read only its own θ, v, ω, so the 3 n kinematic
+//!   unknowns are eliminated per boid and the dense LU (nalgebra's own
+//!   elimination steps) is on the Schur complement of the 2 n speeds; the
+//!   shape is checked on each factorisation, and W is factorised whole where
+//!   it does not hold.
+//! - `sim::swarm` writes well-posed large flocks (`generate --boids N`):
+//!   every boid at rest in its slot, slots 3 r_v apart, the disks and the
+//!   target scaled with the flock; `sim::random` writes random scenarios.
 //! - `sim::dense` is each accepted step's continuous solution (Dormand–Prince's
 //!   4th-order extension, RODAS's 3rd-order one, cubic Hermite for ode23s), a
 //!   root finder (Illinois) and a minimiser (Brent) on it.
