@@ -13,10 +13,15 @@ const SIZE: [u32; 2] = [256, 256];
 
 /// Every backend is compared with the same reference (made on lavapipe).
 fn check(name: &str) {
+    check_at(name, &[("start", 0.0), ("passage", 20.0), ("end", 300.0)]);
+}
+
+/// [`check`] at the given (label, time) pairs.
+fn check_at(name: &str, times: &[(&str, f64)]) {
     for (backend, gpu) in common::gpus() {
         let scenario = common::builtin(name);
         let mut scene = HeadlessScene::new(&gpu, &scenario, SIZE, ViewSettings::default()).unwrap();
-        for (label, t) in [("start", 0.0), ("passage", 20.0), ("end", 300.0)] {
+        for &(label, t) in times {
             scene.advance_to(t).unwrap();
             let pixels = scene.render(&gpu).unwrap();
             common::assert_snapshot_on(
@@ -53,6 +58,26 @@ fn tunnel_golden() {
 #[test]
 fn lane_merge_golden() {
     check("lane-merge");
+}
+
+/// A hundred boids: in their lattice, split three ways round the disks
+/// (split at 25.9 s), and rejoined behind them (131.3 s).
+#[test]
+fn swarm_100_golden() {
+    check_at(
+        "swarm-100",
+        &[("start", 0.0), ("split", 80.0), ("rejoined", 220.0)],
+    );
+}
+
+/// A thousand boids: the lattice, on the way, and the front split round
+/// the disks (split at 117 s).
+#[test]
+fn swarm_1000_golden() {
+    check_at(
+        "swarm-1000",
+        &[("start", 0.0), ("moving", 60.0), ("split", 150.0)],
+    );
 }
 
 /// The looks of issue 12, each at one state: the paper style, numbers and
