@@ -529,22 +529,35 @@ fn pair_task(
                     .zip(yc)
                     .zip(gc)
                     .zip(rc.iter_mut().zip(fxc).zip(fyc));
+                // The lanes' accumulators as locals, indexed by constants only, so that
+                // they stay in vector registers (`Lanes::add`'s arithmetic, operation for
+                // operation: β = 1 and β · 1/w = 1/w exactly).
+                let (mut acc_r, mut acc_x, mut acc_y, mut acc_w) =
+                    (row.repulsion, row.force_x, row.force_y, row.min_w);
                 for (((x, y), gj), ((r, fx), fy)) in chunks {
+                    let dx: [f64; LANES] = std::array::from_fn(|lane| xi - x[lane]);
+                    let dy: [f64; LANES] = std::array::from_fn(|lane| yi - y[lane]);
+                    let w: [f64; LANES] = std::array::from_fn(|lane| {
+                        dx[lane] * dx[lane] + dy[lane] * dy[lane] - four_rv2
+                    });
+                    let inv: [f64; LANES] = std::array::from_fn(|lane| 1.0 / w[lane]);
                     for lane in 0..LANES {
-                        let pair = row.add(
-                            lane,
-                            xi - x[lane],
-                            yi - y[lane],
-                            1.0,
-                            1.0,
-                            gi + gj[lane],
-                            four_rv2,
-                        );
-                        r[lane] += pair.repulsion_ji;
-                        fx[lane] -= pair.force_x;
-                        fy[lane] -= pair.force_y;
+                        acc_r[lane] += inv[lane];
+                        let coef = (gi + gj[lane]) * inv[lane] * inv[lane];
+                        let (force_x, force_y) = (coef * dx[lane], coef * dy[lane]);
+                        acc_x[lane] += force_x;
+                        acc_y[lane] += force_y;
+                        acc_w[lane] = if w[lane] < acc_w[lane] {
+                            w[lane]
+                        } else {
+                            acc_w[lane]
+                        };
+                        r[lane] += inv[lane];
+                        fx[lane] -= force_x;
+                        fy[lane] -= force_y;
                     }
                 }
+                (row.repulsion, row.force_x, row.force_y, row.min_w) = (acc_r, acc_x, acc_y, acc_w);
                 let rest = xr
                     .iter()
                     .zip(yr)
