@@ -221,6 +221,11 @@ pub struct RenderArgs {
     /// Heat map: leader, flock, boid:N (1-based) or off.
     #[arg(long, default_value_t = RenderOptions::default().field)]
     field: FieldChoice,
+    /// The heat map at 1/N of the width and height (1: every pixel), or auto:
+    /// as fine as a budget of field terms allows (every pixel for the paper's
+    /// scenarios up to 1920x1080; 1/5 for a thousand boids at 1280x720).
+    #[arg(long, default_value_t = RenderOptions::default().field_scale)]
+    field_scale: crate::render::upsample::FieldScale,
     /// Trails of past positions: on or off.
     #[arg(long, default_value_t = OnOff(RenderOptions::default().view.trails))]
     trails: OnOff,
@@ -263,6 +268,7 @@ impl RenderArgs {
             fps: self.fps,
             size: self.size.0,
             field: self.field,
+            field_scale: self.field_scale,
             view: ViewSettings {
                 trails: self.trails.0,
                 style: self.style,

@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 
 use crate::io::gif::Palette;
 use crate::io::write_atomically;
+use crate::render::upsample::FieldScale;
 use crate::render::{
     Camera, GpuContext, OFFSCREEN_FORMAT, OffscreenTarget, RenderError, SceneRenderer,
 };
@@ -60,6 +61,9 @@ pub struct RenderOptions {
     /// Simulated seconds per second of the GIF (default: 1; the report's
     /// GIF plays faster).
     pub gif_speed: f64,
+    /// How finely the heat map is drawn (default: within the term budget,
+    /// every pixel for the paper's scenarios; see `render::upsample`).
+    pub field_scale: FieldScale,
 }
 
 impl Default for RenderOptions {
@@ -79,6 +83,7 @@ impl Default for RenderOptions {
                 ..ViewSettings::default()
             },
             frame_at: None,
+            field_scale: FieldScale::Auto,
             prediction: false,
             camera: None,
             gif_speed: 1.0,
@@ -277,6 +282,8 @@ pub struct HeadlessScene {
     pinned: Option<std::sync::Arc<crate::runner::Prediction>>,
     /// The field shown is the leader's, whichever boid leads (`--field leader`).
     field_follows_leader: bool,
+    /// How finely the heat map is drawn.
+    field_scale: FieldScale,
 }
 
 impl HeadlessScene {
@@ -316,7 +323,13 @@ impl HeadlessScene {
             prediction: None,
             pinned: None,
             field_follows_leader: false,
+            field_scale: FieldScale::Auto,
         })
+    }
+
+    /// How finely the heat map is drawn (default: within the term budget).
+    pub fn set_field_scale(&mut self, scale: FieldScale) {
+        self.field_scale = scale;
     }
 
     /// Shows the leader's field, whichever boid leads after a handover
@@ -385,7 +398,7 @@ impl HeadlessScene {
 
     /// The frame of the newest state.
     pub fn frame(&self) -> crate::render::FrameData {
-        scene::extract(
+        let mut frame = scene::extract(
             &self.snapshot,
             &self.view,
             &self.camera,
@@ -396,7 +409,10 @@ impl HeadlessScene {
             },
             self.target.size(),
             self.range,
-        )
+        );
+        let terms = frame.field_key.map_or(0, |key| key.terms_per_pixel());
+        frame.field_scale = self.field_scale.resolve(self.target.size(), terms);
+        frame
     }
 
     /// Renders the newest state and reads it back as RGBA8 (sRGB) pixels.
@@ -442,6 +458,7 @@ pub fn run(
         ..options.view.clone()
     };
     let mut scene = HeadlessScene::new(&gpu, scenario, options.size, view)?;
+    scene.set_field_scale(options.field_scale);
     scene.set_field_follows_leader(options.field == FieldChoice::Leader);
     if let Some(camera) = options.camera {
         scene.set_camera(camera);

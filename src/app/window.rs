@@ -101,6 +101,8 @@ pub struct WindowState {
     range: scene::RangeFollower,
     frames: FrameCounter,
     field_scaler: FieldScaler,
+    /// The field terms per pixel of the last frame (for the scaler's budget).
+    field_terms: usize,
     recording: Option<Recording>,
     jobs: Vec<FileJob>,
     /// The platform's file dialogs (Open, Save, Render PNG, Record).
@@ -186,6 +188,7 @@ impl WindowState {
             range: scene::RangeFollower::default(),
             frames: FrameCounter::new(),
             field_scaler: FieldScaler::default(),
+            field_terms: 0,
             recording: None,
             jobs: Vec::new(),
             dialogs,
@@ -581,9 +584,19 @@ impl WindowState {
                 scene::FieldMode::Off => None,
                 mode => Some(format!("{mode:?}")),
             };
+            // The budget's divisor for this view: a thousand boids start coarse.
+            let floor = self.snapshot.values.model.as_deref().map_or(1, |model| {
+                let terms = model.boid_count + model.obstacle_count() + model.wall_count();
+                let weight = if self.ui.view.field == scene::FieldMode::Flock {
+                    4
+                } else {
+                    1
+                };
+                crate::render::upsample::budget_scale(self.surface.size(), weight * terms)
+            });
             self.ui.field_scale =
                 self.field_scaler
-                    .update(rate, self.surface.size(), field.as_deref());
+                    .update(rate, self.surface.size(), field.as_deref(), floor);
             let stats = self.sim.prediction_stats();
             let load = |counter: &std::sync::atomic::AtomicU64| {
                 counter.load(std::sync::atomic::Ordering::Relaxed)
@@ -638,6 +651,7 @@ impl WindowState {
             range,
         );
         frame.field_scale = self.ui.field_scale;
+        self.field_terms = frame.field_key.map_or(0, |key| key.terms_per_pixel());
         if !self.presentation {
             // The panels are opaque: the heat map is drawn where the scene shows only.
             frame.field_area = Some(crate::app::painter::scene_pixels(self.scene_rect, size));

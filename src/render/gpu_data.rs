@@ -137,6 +137,19 @@ pub struct FieldPipelineKey {
     pub uniform_scene: bool,
 }
 
+impl FieldPipelineKey {
+    /// The field terms one pixel sums: a boid, disk or wall each, four per
+    /// boid for the flock's field (it measured 3.5× the leader's at n = 1000);
+    /// what [`crate::render::upsample::budget_scale`] weighs.
+    pub fn terms_per_pixel(&self) -> usize {
+        let terms = (self.boid_count + self.obstacle_count + self.wall_count) as usize;
+        match self.shader {
+            FieldShader::Boid => terms,
+            FieldShader::Flock => 4 * terms,
+        }
+    }
+}
+
 /// Boids the heat map's uniform copy holds (heatmap.wgsl `UNIFORM_BOIDS_MAX`).
 pub const UNIFORM_BOIDS_MAX: usize = 512;
 /// Obstacles the uniform copy holds (heatmap.wgsl `UNIFORM_OBSTACLES_MAX`).

@@ -191,17 +191,80 @@ impl Upsampler {
     }
 }
 
-/// The coarsest heat map the window falls back to (1/4 of the width and height).
-pub const MAX_FIELD_SCALE: u32 = 4;
+/// The coarsest heat map drawn (1/16 of the width and height).
+pub const MAX_FIELD_SCALE: u32 = 16;
+
+/// Field terms a frame's heat map may sum before it is drawn coarser: each
+/// pixel sums one term per boid, disk and wall (four per boid for the flock's
+/// field, which measured 3.5× the leader's at n = 1000). The budget keeps the
+/// paper's scenarios at every pixel up to 1920×1080; at n = 1000 a term costs
+/// ≈ 7.9 ns on lavapipe on 2 cores (`render swarm-1000` at 1280×720 summed
+/// 9.2e8 in 7.3 s), so the budget is ≈ 0.4 s of drawing there.
+pub const FIELD_TERM_BUDGET: f64 = 5e7;
+
+/// The divisor that keeps a `size` heat map of `terms_per_pixel` within
+/// [`FIELD_TERM_BUDGET`]: 1 for the paper's ten boids up to 1920×1080, 2 for
+/// a hundred at 1280×720, 5 for a thousand (9 for their flock field).
+pub fn budget_scale(size: [u32; 2], terms_per_pixel: usize) -> u32 {
+    let cost = f64::from(size[0]) * f64::from(size[1]) * terms_per_pixel as f64;
+    ((cost / FIELD_TERM_BUDGET).sqrt().ceil() as u32).clamp(1, MAX_FIELD_SCALE)
+}
+
+/// How finely the heat map is drawn: [`budget_scale`]'s choice, or a divisor.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum FieldScale {
+    /// Within the term budget (see [`budget_scale`]).
+    #[default]
+    Auto,
+    /// 1/N of the width and height (1: every pixel).
+    Divisor(u32),
+}
+
+impl FieldScale {
+    /// The divisor for a `size` heat map of `terms_per_pixel`.
+    pub fn resolve(self, size: [u32; 2], terms_per_pixel: usize) -> u32 {
+        match self {
+            Self::Auto => budget_scale(size, terms_per_pixel),
+            Self::Divisor(divisor) => divisor.clamp(1, MAX_FIELD_SCALE),
+        }
+    }
+}
+
+impl std::fmt::Display for FieldScale {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Auto => f.write_str("auto"),
+            Self::Divisor(divisor) => write!(f, "{divisor}"),
+        }
+    }
+}
+
+impl std::str::FromStr for FieldScale {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        if text == "auto" {
+            return Ok(Self::Auto);
+        }
+        match text.parse::<u32>() {
+            Ok(divisor) if (1..=MAX_FIELD_SCALE).contains(&divisor) => Ok(Self::Divisor(divisor)),
+            _ => Err(format!(
+                "`{text}`: use auto, or a divisor 1..={MAX_FIELD_SCALE} (1: every pixel)"
+            )),
+        }
+    }
+}
 
 /// The window's choice of heat-map resolution: every second, from the frame
-/// rate. Below 30 frames/s it draws the field at one step coarser (1/2,
-/// 1/3, 1/4 of the width and height). At 50 frames/s or more it tries one
-/// step finer again, unless that step was already seen below 30 since the
-/// view (size, field) last changed, so it never flips between two scales
-/// every second. (A rule that stopped when a step gained little misjudged
-/// on this 2-core machine, where one second's rate varies by ±15 % with the
-/// prediction thread's load.)
+/// rate. Below 30 frames/s it draws the field coarser, by the factor that
+/// rate asks for (√(30 / rate), as the field's cost goes with its pixels). At
+/// 50 frames/s or more it tries one step finer again, unless that step was
+/// already seen below 30 since the view (size, field) last changed, so it
+/// never flips between two scales every second. A new view starts no finer
+/// than the term budget allows ([`budget_scale`]), so that a thousand boids
+/// do not open at a frame every few seconds. (A rule that stopped when a
+/// step gained little misjudged on this 2-core machine, where one second's
+/// rate varies by ±15 % with the prediction thread's load.)
 #[derive(Clone, Debug, Default)]
 pub struct FieldScaler {
     scale: u32,
@@ -218,9 +281,15 @@ impl FieldScaler {
     }
 
     /// Takes one second's frame rate for a `size` target showing `field`
-    /// (any label of the field mode; `None` when the heat map is off) and
-    /// returns the divisor for the next second.
-    pub fn update(&mut self, frames_per_sec: f64, size: [u32; 2], field: Option<&str>) -> u32 {
+    /// (any label of the field mode; `None` when the heat map is off) whose
+    /// budget divisor is `floor`, and returns the divisor for the next second.
+    pub fn update(
+        &mut self,
+        frames_per_sec: f64,
+        size: [u32; 2],
+        field: Option<&str>,
+        floor: u32,
+    ) -> u32 {
         let Some(field) = field else {
             self.scale = 1;
             return 1;
@@ -229,11 +298,13 @@ impl FieldScaler {
         if self.view.as_ref() != Some(&view) {
             self.view = Some(view);
             self.seen = Default::default();
+            self.scale = self.scale().max(floor.clamp(1, MAX_FIELD_SCALE));
         }
         let scale = self.scale();
         self.seen[(scale - 1) as usize] = Some(frames_per_sec);
         self.scale = if frames_per_sec < 30.0 && scale < MAX_FIELD_SCALE {
-            scale + 1
+            let wanted = f64::from(scale) * (30.0 / frames_per_sec.max(0.01)).sqrt();
+            (wanted.ceil() as u32).clamp(scale + 1, MAX_FIELD_SCALE)
         } else if frames_per_sec >= 50.0
             && scale > 1
             && self.seen[(scale - 2) as usize].is_none_or(|rate| rate >= 30.0)
@@ -251,26 +322,46 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_budget_keeps_the_paper_at_every_pixel_and_draws_a_thousand_boids_coarser() {
+        // Ten boids and two disks: every pixel up to 1920×1080.
+        assert_eq!(budget_scale([1920, 1080], 12), 1);
+        assert_eq!(budget_scale([1280, 720], 102), 2);
+        assert_eq!(budget_scale([1280, 720], 1002), 5);
+        assert_eq!(budget_scale([1280, 720], 4 * 1002), 9);
+        assert_eq!(FieldScale::Divisor(40).resolve([8, 8], 1), MAX_FIELD_SCALE);
+        assert_eq!("auto".parse::<FieldScale>(), Ok(FieldScale::Auto));
+        assert_eq!("4".parse::<FieldScale>(), Ok(FieldScale::Divisor(4)));
+        let error = "0".parse::<FieldScale>().unwrap_err();
+        assert!(error.contains("auto, or a divisor 1..=16"), "{error}");
+    }
+
+    #[test]
     fn the_scale_falls_back_when_slow_and_does_not_flip() {
         let mut scaler = FieldScaler::default();
         let size = [1280, 800];
         assert_eq!(scaler.scale(), 1);
         // 9 frames/s at full resolution: one step coarser each second.
-        assert_eq!(scaler.update(9.0, size, Some("leader")), 2);
-        assert_eq!(scaler.update(28.0, size, Some("leader")), 3);
+        assert_eq!(scaler.update(9.0, size, Some("leader"), 1), 2);
+        assert_eq!(scaler.update(28.0, size, Some("leader"), 1), 3);
         // Fast enough at 1/3: 1/2 was seen at 28, so it stays.
-        assert_eq!(scaler.update(60.0, size, Some("leader")), 3);
-        assert_eq!(scaler.update(60.0, size, Some("leader")), 3);
+        assert_eq!(scaler.update(60.0, size, Some("leader"), 1), 3);
+        assert_eq!(scaler.update(60.0, size, Some("leader"), 1), 3);
         // A new view forgets what was seen: it tries finer again.
-        assert_eq!(scaler.update(60.0, size, Some("flock")), 2);
-        assert_eq!(scaler.update(55.0, size, Some("flock")), 1);
-        assert_eq!(scaler.update(59.0, size, Some("flock")), 1);
-        // Never coarser than 1/4; the field off is always full resolution.
-        for rate in [2.0, 7.0, 14.0, 24.0, 25.0, 25.0] {
-            scaler.update(rate, size, Some("flock"));
-        }
+        assert_eq!(scaler.update(60.0, size, Some("flock"), 1), 2);
+        assert_eq!(scaler.update(55.0, size, Some("flock"), 1), 1);
+        assert_eq!(scaler.update(59.0, size, Some("flock"), 1), 1);
+        // Slow: coarser by what the rate asks for (2 frames/s at 1/1 → 1/4,
+        // 7 at 1/4 → 1/9 …), never coarser than 1/16; the field off is always
+        // full resolution.
+        let steps: Vec<u32> = [2.0, 7.0, 14.0, 24.0, 25.0]
+            .iter()
+            .map(|rate| scaler.update(*rate, size, Some("flock"), 1))
+            .collect();
+        assert_eq!(steps, [4, 9, 14, 16, 16]);
         assert_eq!(scaler.scale(), MAX_FIELD_SCALE);
-        assert_eq!(scaler.update(2.0, size, None), 1);
+        assert_eq!(scaler.update(2.0, size, None, 1), 1);
+        // A new view starts at its budget's divisor.
+        assert_eq!(scaler.update(40.0, [1280, 800], Some("leader"), 7), 7);
         assert_eq!(Upsampler::low_size([1280, 801], 2), [640, 401]);
     }
 }
