@@ -455,9 +455,22 @@ pub fn param_ui(
         Slot::Count { get_mut, .. } => {
             let value = get_mut(params);
             let range = param.panel.range.clone();
-            let range = (*range.start() as usize)..=(*range.end() as usize);
-            ui.add(egui::Slider::new(value, range).text(param.label))
-                .on_hover_text(hover);
+            let (low, high) = (*range.start() as usize, *range.end() as usize);
+            // egui's slider clamps the value it is given: it gets a copy, so that a
+            // file's count beyond the travel (a swarm's 32 columns) is shown, not cut.
+            let mut slid = (*value).clamp(low, high);
+            let within = slid == *value;
+            let text = if within {
+                param.label.to_owned()
+            } else {
+                format!("{} = {value} (beyond the slider)", param.label)
+            };
+            let slider = egui::Slider::new(&mut slid, low..=high)
+                .show_value(within)
+                .text(text);
+            if ui.add(slider).on_hover_text(hover).changed() {
+                *value = slid;
+            }
         }
         Slot::PerBoid { get_mut, .. } => {
             per_boid_ui(ui, param, get_mut(params), counts.boids, &hover, notes);

@@ -623,3 +623,28 @@ fn another_scenario_selects_its_leader_and_a_paused_run_is_not_slowed() {
     harness.run();
     harness.get_by_label("slowed for the split and rejoin");
 }
+
+/// Showing a value beyond a slider's travel must not rewrite it: egui's
+/// slider clamps the value it is given, and `swarm-1000`'s 32 columns (the
+/// slider goes to 12) became 12, which threw the whole lattice into disorder.
+#[test]
+fn showing_the_panel_leaves_every_built_in_scenarios_values_alone() {
+    for builtin in flockfield::config::BUILTIN_SCENARIOS {
+        let mut runner = SimRunner::new(common::builtin(builtin.name)).unwrap();
+        let mut harness = harness(&mut runner);
+        for _ in 0..3 {
+            harness.run();
+        }
+        let edits: Vec<_> = harness
+            .state()
+            .actions
+            .iter()
+            .filter(|action| matches!(action, UiAction::Sim(SimCommand::SetParams(_))))
+            .collect();
+        assert!(
+            edits.is_empty(),
+            "{}: showing the panel sent {edits:?}",
+            builtin.name
+        );
+    }
+}
