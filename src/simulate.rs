@@ -112,6 +112,10 @@ pub struct Summary {
     pub moments: crate::sim::metrics::Moments,
     /// Integrator work.
     pub steps: IntegratorStats,
+    /// What limited the steps, most trials first (at most [`LIMITS_LISTED`]):
+    /// the boid whose error estimate was the largest of a trial (it sets the
+    /// next step), or the barrier a trial that left D(L) reached.
+    pub limited_by: Vec<StepLimit>,
     /// Why the run stopped early (null if it reached `t_end`).
     pub error: Option<String>,
     /// The scheduled events that applied, in order: time, entry, what
@@ -359,6 +363,7 @@ fn summarize(
         passages: metrics.passages.clone(),
         moments: metrics.moments,
         steps: flock.integrator_stats(),
+        limited_by: limited_by(flock.step_limits(), flock.model().boid_count),
         error: stop.map(ToString::to_string),
         events: flock.applied_events().to_vec(),
         final_leader: flock.model().leader + 1,
@@ -367,6 +372,49 @@ fn summarize(
 }
 
 // ---------------------------------------------------------------------------
+
+/// How many of the step limits the summary lists.
+pub const LIMITS_LISTED: usize = 8;
+
+/// One entry of [`Summary::limited_by`].
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct StepLimit {
+    /// What limited them: "boid 17's error", "boids 3 and 8 overlap", …
+    pub what: String,
+    /// Trial steps it limited.
+    pub trials: u64,
+}
+
+/// The step limits of a run, most trials first.
+fn limited_by(limits: &crate::sim::integrate::StepLimits, boid_count: usize) -> Vec<StepLimit> {
+    let errors = limits
+        .error_by_boid
+        .iter()
+        .enumerate()
+        .map(|(block, trials)| StepLimit {
+            what: if block < boid_count {
+                format!("boid {}'s error", block + 1)
+            } else {
+                "the formation heading's error".to_owned()
+            },
+            trials: *trials,
+        });
+    let domain = limits
+        .domain
+        .iter()
+        .map(|(boid, barrier, trials)| StepLimit {
+            what: format!("a trial where {}", barrier.reached_by(*boid)),
+            trials: *trials,
+        });
+    let mut all: Vec<StepLimit> = errors
+        .chain(domain)
+        .filter(|limit| limit.trials > 0)
+        .collect();
+    // Stable: ties keep boid order, then the barriers in the order first seen.
+    all.sort_by(|a, b| b.trials.cmp(&a.trials));
+    all.truncate(LIMITS_LISTED);
+    all
+}
 
 /// One row of a run: the state at a sample time and its evaluation. A sample
 /// on a step's end is that state; one inside a step is read from the step's

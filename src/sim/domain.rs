@@ -47,6 +47,15 @@ struct BarrierWords {
 }
 
 impl Barrier {
+    /// What a trial that reached this barrier did: "boids 3 and 8 overlap",
+    /// "boid 4 is inside the avoidance ring of obstacle 1" (`boid` 0-based).
+    pub fn reached_by(self, boid: usize) -> String {
+        match self.words(boid) {
+            Some(words) => format!("{} {}", words.subject, words.reached),
+            None => format!("boid {}'s state is not a finite number", boid + 1),
+        }
+    }
+
     fn words(self, boid: usize) -> Option<BarrierWords> {
         let b = boid + 1;
         Some(match self {

@@ -37,6 +37,7 @@ use crate::sim::lu::RosenbrockLu;
 use crate::sim::method::Method;
 use crate::sim::model::Model;
 use crate::sim::potential::Workspace;
+use crate::sim::state::BOID_DIM;
 
 /// Largest factor by which one step may grow the next.
 const MAX_GROWTH: f64 = 5.0;
@@ -95,6 +96,51 @@ pub struct IntegratorStats {
     pub field_evals: u64,
     /// Jacobians formed (Rosenbrock only).
     pub jacobians: u64,
+}
+
+/// What limited the steps: for each trial step whose error was estimated
+/// (accepted or rejected), the boid whose scaled error was largest (its error
+/// sets the controller's next step), and for each trial that left D(L), the
+/// boid and the barrier it reached.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StepLimits {
+    /// Trials per state block: boid i at i, the formation heading ψ (and any
+    /// other extra state) at n.
+    pub error_by_boid: Vec<u64>,
+    /// Trials that left D(L): (boid, barrier, count), in the order first seen.
+    pub domain: Vec<(usize, crate::sim::domain::Barrier, u64)>,
+}
+
+impl StepLimits {
+    fn note_error(&mut self, model: &Model, y0: &[f64], y1: &[f64], error: &[f64]) {
+        let worst = y0
+            .iter()
+            .zip(y1)
+            .zip(error)
+            .map(|((a, b), e)| (e / (model.atol + model.rtol * a.abs().max(b.abs()))).abs())
+            .enumerate()
+            .fold((0, -1.0), |best, (index, value)| {
+                if value > best.1 { (index, value) } else { best }
+            })
+            .0;
+        let block = (worst / BOID_DIM).min(model.boid_count);
+        if self.error_by_boid.len() <= block {
+            self.error_by_boid.resize(model.boid_count + 1, 0);
+        }
+        self.error_by_boid[block] += 1;
+    }
+
+    fn note_domain(&mut self, violation: &DomainViolation) {
+        let key = (violation.boid, violation.barrier);
+        match self
+            .domain
+            .iter_mut()
+            .find(|(boid, barrier, _)| (*boid, *barrier) == key)
+        {
+            Some((_, _, count)) => *count += 1,
+            None => self.domain.push((key.0, key.1, 1)),
+        }
+    }
 }
 
 /// Why the integrator stopped.
@@ -190,6 +236,7 @@ pub struct Integrator {
     method: Method,
     step_secs: f64,
     stats: IntegratorStats,
+    limits: StepLimits,
     ws: Workspace,
     /// f at the current state (FSAL for Dopri5, F0 for Rosenbrock).
     f0: Vec<f64>,
@@ -219,6 +266,7 @@ impl Integrator {
             method: model.method,
             step_secs: FIRST_STEP_SECS.min(model.max_step_secs),
             stats: IntegratorStats::default(),
+            limits: StepLimits::default(),
             ws: Workspace::new(model.boid_count),
             f0: vec![0.0; len],
             stages: vec![vec![0.0; len]; 7],
@@ -274,6 +322,11 @@ impl Integrator {
     /// Work counters.
     pub fn stats(&self) -> IntegratorStats {
         self.stats
+    }
+
+    /// What limited the steps so far.
+    pub fn step_limits(&self) -> &StepLimits {
+        &self.limits
     }
 
     /// The step the controller will try next (s): with the state and the
@@ -342,6 +395,14 @@ impl Integrator {
                     self.try_dopri5(model, state, h).map_err(TrialFailure::from)
                 }
             };
+            match &attempt {
+                Err(TrialFailure::Domain(violation)) => self.limits.note_domain(violation),
+                Ok(error) if error.is_finite() => {
+                    self.limits
+                        .note_error(model, state, &self.next, &self.trial);
+                }
+                _ => {}
+            }
             match attempt {
                 Err(failure) => {
                     if matches!(failure, TrialFailure::Domain(_)) {

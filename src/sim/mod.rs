@@ -522,6 +522,11 @@ impl Flock {
         self.integrator.stats()
     }
 
+    /// What limited the integrator's steps so far.
+    pub fn step_limits(&self) -> &integrate::StepLimits {
+        self.integrator.step_limits()
+    }
+
     /// Takes one adaptive step of at most `max_step_secs`. Returns the step taken.
     /// A step that reaches a scheduled event's time is clipped to land on
     /// it exactly, and the event applies before this returns.

@@ -395,6 +395,7 @@ impl Sweep {
             final_leader_distance: f64::NAN,
             passages: Vec::new(),
             steps: Default::default(),
+            limited_by: Vec::new(),
             error: Some(error),
             events: Vec::new(),
             final_leader: scenario.params.leader,

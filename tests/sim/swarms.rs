@@ -98,3 +98,35 @@ fn swarm_100_splits_round_its_disks_rejoins_and_l_never_rises() {
         summary.final_formation_error
     );
 }
+
+/// The summary says what limited the steps: every trial's largest scaled
+/// error is some boid's, and every trial that left D(L) names its barrier.
+#[test]
+fn the_summary_names_what_limited_the_steps() {
+    let valid = common::builtin("arrowhead");
+    let mut flock = flockfield::sim::Flock::new(&valid).unwrap();
+    flock.advance_to(300.0).unwrap();
+    let stats = flock.integrator_stats();
+    let limits = flock.step_limits();
+    let domain: u64 = limits.domain.iter().map(|(_, _, count)| count).sum();
+    assert_eq!(domain, stats.rejected_domain);
+    let errors: u64 = limits.error_by_boid.iter().sum();
+    let estimated = stats.accepted + stats.rejected_error + stats.rejected_rise;
+    assert_eq!(
+        errors, estimated,
+        "one boid per trial whose error was estimated"
+    );
+
+    let summary = simulate::run(&valid, &SimulateOptions::default(), |_| {}).unwrap();
+    let listed = &summary.limited_by;
+    assert!(!listed.is_empty() && listed.len() <= simulate::LIMITS_LISTED);
+    assert!(
+        listed
+            .windows(2)
+            .all(|pair| pair[0].trials >= pair[1].trials)
+    );
+    // Measured: the leader's error limits 650 of 1 236 trials (it carries the
+    // ghost targets' sum and moves fastest).
+    assert_eq!(listed[0].what, "boid 1's error");
+    assert!(listed[0].trials > estimated / 3, "{listed:?}");
+}
