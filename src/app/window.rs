@@ -677,6 +677,16 @@ impl WindowState {
         match action {
             UiAction::Sim(command) => self.send(command),
             UiAction::Open(path) => self.open(&path),
+            UiAction::Generate(spec) => {
+                let scenario = crate::sim::swarm::swarm_scenario(spec);
+                match scenario.validate() {
+                    Ok(valid) => self.load_valid(valid),
+                    Err(problems) => self.ui.message(
+                        format!("the generated swarm is not valid: {}", problems.headline()),
+                        Level::Error,
+                    ),
+                }
+            }
             UiAction::Save(path) => self.save(&path),
             UiAction::Screenshot(path) => {
                 let frame = self.frame_data();
@@ -894,18 +904,21 @@ impl WindowState {
 
     fn open(&mut self, path: &std::path::Path) {
         match config::load(path) {
-            Ok(valid) => {
-                // The camera fits the new flock when its first snapshot arrives.
-                self.scene = valid.scenario.scene.clone();
-                self.window
-                    .set_title(&format!("flockfield — {}", valid.scenario.scene.name));
-                for note in &valid.defaults_taken {
-                    self.ui.message(note.clone(), Level::Note);
-                }
-                self.send(SimCommand::Load(Box::new(valid.scenario)));
-            }
+            Ok(valid) => self.load_valid(valid),
             Err(error) => self.ui.message(error.to_string(), Level::Error),
         }
+    }
+
+    /// Runs a validated scenario in place of the current one.
+    fn load_valid(&mut self, valid: crate::sim::ValidScenario) {
+        // The camera fits the new flock when its first snapshot arrives.
+        self.scene = valid.scenario.scene.clone();
+        self.window
+            .set_title(&format!("flockfield — {}", valid.scenario.scene.name));
+        for note in &valid.defaults_taken {
+            self.ui.message(note.clone(), Level::Note);
+        }
+        self.send(SimCommand::Load(Box::new(valid.scenario)));
     }
 
     /// Saves the scene with the parameters in force; refuses when the

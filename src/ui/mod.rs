@@ -38,6 +38,8 @@ pub enum UiAction {
     Sim(SimCommand),
     /// Load a scenario file or built-in name.
     Open(PathBuf),
+    /// Load a generated swarm (`flockfield generate --boids N --layout L`).
+    Generate(crate::sim::swarm::SwarmSpec),
     /// Save the current scenario (tuned values) to a TOML file.
     Save(PathBuf),
     /// Render the current view to a PNG file.
@@ -101,6 +103,8 @@ pub struct UiState {
     pub plots_window: bool,
     /// Path field of "open".
     pub open_path: String,
+    /// The "swarm" row: how many boids and their layout.
+    pub swarm: crate::sim::swarm::SwarmSpec,
     /// Path field of "save scenario".
     pub save_path: String,
     /// Path field of "render PNG".
@@ -151,6 +155,11 @@ impl Default for UiState {
             messages: Messages::default(),
             plots_window: false,
             open_path: String::new(),
+            swarm: crate::sim::swarm::SwarmSpec {
+                boids: 100,
+                layout: crate::sim::swarm::SwarmLayout::Lattice,
+                seed: 1,
+            },
             save_path: "scenario.toml".to_owned(),
             screenshot_path: "flockfield.png".to_owned(),
             record_path: "flockfield.mp4".to_owned(),

@@ -88,6 +88,38 @@ fn playback_rows(
             .response
             .labelled_by(name.id);
     });
+    swarm_row(ui, state, actions);
+}
+
+/// "swarm [N] [layout] Generate": a well-posed flock of N boids (`sim::swarm`).
+fn swarm_row(ui: &mut egui::Ui, state: &mut UiState, actions: &mut Vec<UiAction>) {
+    use crate::sim::swarm::SwarmLayout;
+    ui.horizontal(|ui| {
+        let name = ui.label("swarm");
+        ui.add(
+            egui::DragValue::new(&mut state.swarm.boids)
+                .range(1..=crate::sim::params::MAX_BOIDS)
+                .suffix(" boids"),
+        )
+        .labelled_by(name.id)
+        .on_hover_text(
+            "a flock of this many boids, each at rest in its slot, r_v apart at rest, \
+             two disks and the target scaled with it",
+        );
+        let layout_name = ui.label("as");
+        egui::ComboBox::from_id_salt("swarm layout")
+            .selected_text(state.swarm.layout.name())
+            .show_ui(ui, |ui| {
+                for layout in SwarmLayout::ALL {
+                    ui.selectable_value(&mut state.swarm.layout, layout, layout.name());
+                }
+            })
+            .response
+            .labelled_by(layout_name.id);
+        if ui.button("Generate").clicked() {
+            actions.push(UiAction::Generate(state.swarm));
+        }
+    });
 }
 
 /// The path rows: open, save, render, record (or the recording's stop), report.

@@ -648,3 +648,33 @@ fn showing_the_panel_leaves_every_built_in_scenarios_values_alone() {
         );
     }
 }
+
+/// The Run section's "swarm" row asks for a generated flock of the size and
+/// layout it shows (the window loads `sim::swarm::swarm_scenario` of it).
+#[test]
+fn the_swarm_row_generates_the_flock_it_shows() {
+    use flockfield::sim::swarm::{SwarmLayout, SwarmSpec};
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness(&mut runner);
+    harness.run();
+    harness.state_mut().state.swarm.boids = 37;
+    harness.get_by_label("as").click();
+    harness.run();
+    harness.get_by_label("ring").click();
+    harness.run();
+    harness.state_mut().actions.clear();
+    harness.get_by_label("Generate").click();
+    harness.run();
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    let spec = SwarmSpec {
+        boids: 37,
+        layout: SwarmLayout::Ring,
+        seed: 1,
+    };
+    assert_eq!(actions, [UiAction::Generate(spec)]);
+    // What the window then loads is valid and holds that many boids.
+    let valid = flockfield::sim::swarm::swarm_scenario(spec)
+        .validate()
+        .unwrap();
+    assert_eq!(valid.model.boid_count, 37);
+}
