@@ -567,6 +567,10 @@ pub struct CheckInvariantsArgs {
     /// Simulated seconds per run.
     #[arg(long, default_value_t = 120.0)]
     horizon: f64,
+    /// Check these scenarios (files or built-in names, e.g. swarm-100)
+    /// instead of random ones.
+    #[arg(long)]
+    scenario: Vec<PathBuf>,
 }
 
 impl CheckInvariantsArgs {
@@ -577,7 +581,19 @@ impl CheckInvariantsArgs {
         }
         crate::simulate::check_sim_secs("--horizon", horizon).map_err(anyhow::Error::msg)?;
         let mut tally = crate::invariants::Tally::default();
-        for s in self.seed..self.seed.saturating_add(self.count) {
+        for path in &self.scenario {
+            let valid = load_scenario(path)?;
+            let check =
+                crate::invariants::check_scenario(&path.display().to_string(), &valid, horizon);
+            eprintln!("{}", check.describe());
+            tally.add(&check);
+        }
+        let count = if self.scenario.is_empty() {
+            self.count
+        } else {
+            0
+        };
+        for s in self.seed..self.seed.saturating_add(count) {
             let check =
                 crate::invariants::check_run(s, crate::sim::random::RandomSpec::default(), horizon);
             eprintln!("{}", check.describe());

@@ -43,6 +43,8 @@ pub enum Ending {
 pub struct RunCheck {
     /// Its seed.
     pub seed: u64,
+    /// The scenario's name, where it is not a random one.
+    pub name: Option<String>,
     /// Its number of boids.
     pub boids: usize,
     /// How it ended.
@@ -68,9 +70,9 @@ impl RunCheck {
             Ending::Stalled => "at the horizon, stalled".to_owned(),
             Ending::Stopped(why) => format!("stopped: {why}"),
         };
+        let which = self.which();
         format!(
-            "seed {}: {} boids, {ending}; {} steps, worst L rise {:.2e} ({:.1} roundings), {:.2} s{}",
-            self.seed,
+            "{which}: {} boids, {ending}; {} steps, worst L rise {:.2e} ({:.1} roundings), {:.2} s{}",
             self.boids,
             self.steps,
             self.worst_l_rise,
@@ -106,6 +108,24 @@ pub fn check_run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
     check
 }
 
+/// Runs a given scenario (a built-in, a swarm) to `horizon_secs`, checking
+/// every step as [`check_run`] does; `name` names it in the line.
+pub fn check_scenario(
+    name: &str,
+    valid: &crate::sim::ValidScenario,
+    horizon_secs: f64,
+) -> RunCheck {
+    let started = Instant::now();
+    let mut check = std::panic::catch_unwind(|| run_valid(RunCheck::empty(0), valid, horizon_secs))
+        .unwrap_or_else(|_| RunCheck {
+            violation: Some("panicked".to_owned()),
+            ..RunCheck::empty(0)
+        });
+    check.name = Some(name.to_owned());
+    check.elapsed = started.elapsed();
+    check
+}
+
 fn run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
     let mut check = RunCheck::empty(seed);
     let valid =
@@ -116,8 +136,17 @@ fn run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
                 return check;
             }
         };
+    run_valid(check, &valid, horizon_secs)
+}
+
+/// The checked run of a validated scenario, into `check`.
+fn run_valid(
+    mut check: RunCheck,
+    valid: &crate::sim::ValidScenario,
+    horizon_secs: f64,
+) -> RunCheck {
     check.boids = valid.model.boid_count;
-    let mut flock = match Flock::new(&valid) {
+    let mut flock = match Flock::new(valid) {
         Ok(flock) => flock,
         Err(why) => {
             check.violation = Some(format!("the start was refused: {why}"));
@@ -150,10 +179,19 @@ fn run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
 }
 
 impl RunCheck {
+    /// The run's name: "seed 7", or the scenario's.
+    pub fn which(&self) -> String {
+        match &self.name {
+            Some(name) => name.clone(),
+            None => format!("seed {}", self.seed),
+        }
+    }
+
     /// Nothing checked yet for `seed`.
     fn empty(seed: u64) -> Self {
         Self {
             seed,
+            name: None,
             boids: 0,
             ending: Ending::Horizon,
             violation: None,
@@ -260,14 +298,14 @@ pub struct Tally {
     pub stalled: usize,
     /// Stopped with a named barrier.
     pub stopped: usize,
-    /// The runs that broke an invariant: seed and what.
-    pub violations: Vec<(u64, String)>,
-    /// Largest relative rise of L between steps, and its seed.
-    pub worst_l_rise: (f64, u64),
-    /// Largest rise of L between steps in roundings of L, and its seed.
-    pub worst_rise_roundings: (f64, u64),
-    /// Slowest run: its wall time, seed and boids.
-    pub slowest: (Duration, u64, usize),
+    /// The runs that broke an invariant: the run ("seed 7", a name) and what.
+    pub violations: Vec<(String, String)>,
+    /// Largest relative rise of L between steps, and its run.
+    pub worst_l_rise: (f64, String),
+    /// Largest rise of L between steps in roundings of L, and its run.
+    pub worst_rise_roundings: (f64, String),
+    /// Slowest run: its wall time, the run and its boids.
+    pub slowest: (Duration, String, usize),
 }
 
 impl Tally {
@@ -281,28 +319,28 @@ impl Tally {
             Ending::Stopped(_) => self.stopped += 1,
         }
         if let Some(why) = &check.violation {
-            self.violations.push((check.seed, why.clone()));
+            self.violations.push((check.which(), why.clone()));
         }
         if check.worst_l_rise > self.worst_l_rise.0 {
-            self.worst_l_rise = (check.worst_l_rise, check.seed);
+            self.worst_l_rise = (check.worst_l_rise, check.which());
         }
         if check.worst_rise_roundings > self.worst_rise_roundings.0 {
-            self.worst_rise_roundings = (check.worst_rise_roundings, check.seed);
+            self.worst_rise_roundings = (check.worst_rise_roundings, check.which());
         }
         if check.elapsed > self.slowest.0 {
-            self.slowest = (check.elapsed, check.seed, check.boids);
+            self.slowest = (check.elapsed, check.which(), check.boids);
         }
     }
 
     /// The tally in words, one line per figure.
     pub fn describe(&self) -> String {
         let mut text = format!(
-            "{} random scenarios: {} converged, {} at the horizon still moving, {} stalled, {} stopped with a named barrier\n",
+            "{} scenarios: {} converged, {} at the horizon still moving, {} stalled, {} stopped with a named barrier\n",
             self.runs, self.converged, self.horizon, self.stalled, self.stopped,
         );
         if self.worst_l_rise.0 > 0.0 || self.worst_rise_roundings.0 > 0.0 {
             text.push_str(&format!(
-                "worst rise of L between accepted steps: {:.2e} of max(1, L) (seed {}); {:.1} roundings of L (seed {}; tolerance {L_RISE_ROUNDINGS})\n",
+                "worst rise of L between accepted steps: {:.2e} of max(1, L) ({}); {:.1} roundings of L ({}; tolerance {L_RISE_ROUNDINGS})\n",
                 self.worst_l_rise.0,
                 self.worst_l_rise.1,
                 self.worst_rise_roundings.0,
@@ -312,7 +350,7 @@ impl Tally {
             text.push_str("L never rose between accepted steps (in any run)\n");
         }
         text.push_str(&format!(
-            "slowest run: {:.2} s (seed {}, {} boids)\n",
+            "slowest run: {:.2} s ({}, {} boids)\n",
             self.slowest.0.as_secs_f64(),
             self.slowest.1,
             self.slowest.2,
@@ -320,8 +358,8 @@ impl Tally {
         if self.violations.is_empty() {
             text.push_str("no invariant broken\n");
         } else {
-            for (seed, why) in &self.violations {
-                text.push_str(&format!("VIOLATION seed {seed}: {why}\n"));
+            for (which, why) in &self.violations {
+                text.push_str(&format!("VIOLATION {which}: {why}\n"));
             }
         }
         text

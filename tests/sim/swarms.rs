@@ -130,3 +130,22 @@ fn the_summary_names_what_limited_the_steps() {
     assert_eq!(listed[0].what, "boid 1's error");
     assert!(listed[0].trials > estimated / 3, "{listed:?}");
 }
+
+/// The invariant checker over the built-in swarms: every accepted step
+/// finite, inside D(L), and L not rising beyond its rounding (dL/dt ≤ 0);
+/// here L never rose at all.
+#[test]
+fn the_built_in_swarms_keep_the_invariants() {
+    for (name, horizon) in [("swarm-100", 300.0), ("swarm-1000", 20.0)] {
+        let check = flockfield::invariants::check_scenario(name, &common::builtin(name), horizon);
+        assert_eq!(check.violation, None, "{}", check.describe());
+        assert_eq!(check.worst_l_rise, 0.0, "{}", check.describe());
+        // At the horizon (swarm-1000's leader moves so slowly at first that
+        // the stall rule reads it as stalled at 20 s), never stopped.
+        assert!(
+            !matches!(check.ending, flockfield::invariants::Ending::Stopped(_)),
+            "{}",
+            check.describe()
+        );
+    }
+}
