@@ -384,8 +384,8 @@ mod tests {
         );
         assert!(!text.contains("worst rise"), "{text}");
         let risen = Tally {
-            worst_l_rise: (2e-3, 7),
-            worst_rise_roundings: (1.5, 7),
+            worst_l_rise: (2e-3, "seed 7".to_owned()),
+            worst_rise_roundings: (1.5, "seed 7".to_owned()),
             ..tally
         };
         let text = risen.describe();

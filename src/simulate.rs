@@ -411,7 +411,7 @@ fn limited_by(limits: &crate::sim::integrate::StepLimits, boid_count: usize) -> 
         .filter(|limit| limit.trials > 0)
         .collect();
     // Stable: ties keep boid order, then the barriers in the order first seen.
-    all.sort_by(|a, b| b.trials.cmp(&a.trials));
+    all.sort_by_key(|limit| std::cmp::Reverse(limit.trials));
     all.truncate(LIMITS_LISTED);
     all
 }
