@@ -71,8 +71,16 @@ pub struct Summary {
     /// First time from which the leader stays within rt1, the formation error
     /// stays < rt1 and all |v|, |ω| < 1e-3 (null if never): the located root
     /// of the largest of those margins on the continuous solution, not a step
-    /// end or a sample.
+    /// end or a sample. Positions and speeds only: see [`Self::parking`] for
+    /// whether the final headings were reached too.
     pub converged_at: Option<f64>,
+    /// `converged` (parked, and every boid within [`HEADING_TOLERANCE`] of
+    /// its final orientation at `t_end`), `parked, heading not reached`, or
+    /// `not parked`.
+    pub parking: String,
+    /// Per boid, θ_i − t_i3 at `t_end` wrapped to (−π, π] (rad; the target
+    /// heading of a follower turns with its formation).
+    pub final_heading_error: Vec<f64>,
     /// min over time of centre distance − (ro_k + r_v) (null without
     /// obstacles): the minimum of the continuous solution, located between
     /// steps, so at or below any sampled value.
@@ -332,6 +340,36 @@ fn flock_for(scenario: &ValidScenario, options: &SimulateOptions) -> Result<Floc
     Ok(flock)
 }
 
+/// How near its final orientation t_i3 a parked boid must face for the run to
+/// count as converged (rad).
+pub const HEADING_TOLERANCE: f64 = 0.01;
+
+/// θ − target wrapped to (−π, π].
+pub fn heading_error(theta: f64, target: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    let wrapped = (theta - target).rem_euclid(TAU);
+    if wrapped > PI { wrapped - TAU } else { wrapped }
+}
+
+/// The run's parking in words, and each boid's final heading error.
+fn parking(flock: &Flock) -> (String, Vec<f64>) {
+    let evaluation = flock.evaluation();
+    let errors: Vec<f64> = (0..flock.model().boid_count)
+        .map(|i| {
+            let theta = flock.state()[crate::sim::state::BOID_DIM * i + crate::sim::state::THETA];
+            heading_error(theta, evaluation.target_theta[i])
+        })
+        .collect();
+    let words = if flock.metrics().converged_since.is_none() {
+        "not parked"
+    } else if errors.iter().all(|error| error.abs() <= HEADING_TOLERANCE) {
+        "converged"
+    } else {
+        "parked, heading not reached"
+    };
+    (words.to_owned(), errors)
+}
+
 fn summarize(
     scenario: &ValidScenario,
     flock: &Flock,
@@ -340,12 +378,15 @@ fn summarize(
 ) -> Summary {
     let metrics = flock.metrics();
     let finite = |value: f64| value.is_finite().then_some(value);
+    let (parking, final_heading_error) = parking(flock);
     Summary {
         scenario: scenario.scenario.scene.name.clone(),
         attraction: flock.model().attraction.name().to_owned(),
         method: format!("{:?}", flock.model().method).to_lowercase(),
         t_end: flock.time_secs(),
         converged_at: metrics.converged_since,
+        parking,
+        final_heading_error,
         min_obstacle_clearance: finite(metrics.min_obstacle_clearance),
         min_wall_clearance: finite(metrics.min_wall_clearance),
         min_boid_clearance: finite(metrics.min_boid_clearance),

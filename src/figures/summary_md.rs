@@ -84,6 +84,17 @@ pub fn rows(summary: &Summary) -> Vec<(String, String, &'static str)> {
             optional(summary.converged_at, " s"),
             "converged_at",
         ),
+        ("parking".to_owned(), summary.parking.clone(), "parking"),
+        (
+            "largest final heading error".to_owned(),
+            summary
+                .final_heading_error
+                .iter()
+                .copied()
+                .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+                .map_or_else(|| "—".to_owned(), |error| format!("{} rad", number(error))),
+            "final_heading_error",
+        ),
         ("L(0)".to_owned(), number(summary.L_initial), "L_initial"),
         (
             "L at the end".to_owned(),

@@ -381,6 +381,8 @@ impl Sweep {
             method: String::new(),
             t_end: 0.0,
             converged_at: None,
+            parking: "not parked".to_owned(),
+            final_heading_error: Vec::new(),
             min_obstacle_clearance: None,
             min_wall_clearance: None,
             min_boid_clearance: None,

@@ -159,6 +159,19 @@ fn assert_rows_show_the_summary(rows: &[(String, String)], json: &serde_json::Va
                 .collect();
                 assert_eq!(shown, &expected.join(", "), "{field}");
             }
+            serde_json::Value::Array(errors) if field == "final_heading_error" => {
+                // The row shows the largest in size, in radians.
+                let expected = errors
+                    .iter()
+                    .map(|error| error.as_f64().unwrap())
+                    .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+                    .unwrap();
+                let parsed: f64 = shown.trim_end_matches(" rad").parse().unwrap();
+                assert!(
+                    (parsed - expected).abs() <= 5e-7 * expected.abs(),
+                    "{field}: the page shows {shown}, the largest error is {expected}"
+                );
+            }
             other => panic!("{field}: unexpected {other}"),
         }
     }

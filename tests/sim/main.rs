@@ -12,6 +12,7 @@
 mod common;
 
 mod architecture;
+mod final_orientation;
 mod handover;
 mod history_and_prediction;
 mod integrator;
