@@ -489,6 +489,14 @@ impl RunSample<'_> {
         })
     }
 
+    /// Boid `index`'s target heading there: its final orientation t_i3 (turned
+    /// with its formation), NaN without an evaluation.
+    pub fn target_heading(&self, index: usize) -> f64 {
+        self.evaluation.map_or(f64::NAN, |ws| {
+            ws.target_theta.get(index).copied().unwrap_or(f64::NAN)
+        })
+    }
+
     /// L there.
     pub fn lyapunov(&self) -> f64 {
         self.evaluation.map_or(f64::NAN, |ws| ws.lyapunov)

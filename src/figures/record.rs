@@ -28,6 +28,8 @@ pub struct BoidSample {
     pub sigma: f64,
     /// Control η = dω/dt (rad/s²).
     pub eta: f64,
+    /// Its final orientation t_i3 there (rad; turned with its formation).
+    pub target_theta: f64,
 }
 
 /// The flock at one sample time.
@@ -126,6 +128,7 @@ fn sample_of(run: &RunSample<'_>) -> Sample {
                 omega: boid.omega,
                 sigma,
                 eta,
+                target_theta: run.target_heading(index),
             })
         })
         .collect();

@@ -104,12 +104,19 @@ fn charts_of(recording: &Recording, leader: usize, follower: usize) -> Vec<Chart
             title: "(a) headings".to_owned(),
             y_desc: "θ (rad)".to_owned(),
             log: false,
+            // The leader's final orientation beside the headings: where the
+            // flock does not arrive driving that way, it is not reached (see the
+            // README's final-orientation finding).
             lines: if follower == leader {
-                vec![line(&lead, series(leader, |b| b.theta))]
+                vec![
+                    line(&lead, series(leader, |b| b.theta)),
+                    line("leader's t_13", series(leader, |b| b.target_theta)),
+                ]
             } else {
                 vec![
                     line(&lead, series(leader, |b| b.theta)),
                     line(&follow, series(follower, |b| b.theta)),
+                    line("leader's t_13", series(leader, |b| b.target_theta)),
                 ]
             },
         },

@@ -84,6 +84,11 @@ fn the_plotted_series_are_the_samples_of_simulate_out() {
             );
         }
     }
+    // (a) also draws the leader's final orientation (Table 1: t_13 = 0 throughout).
+    let target = &signals.charts[0].lines[2];
+    assert_eq!(target.name, "leader's t_13");
+    assert_eq!(target.points.len(), 601);
+    assert!(target.points.iter().all(|(_, value)| *value == 0.0));
     // The panels are samples too: their boids are the CSV's rows at their times.
     for (sample, caption) in figures::panels(&recording, None) {
         let shown = &recording.samples[sample];
