@@ -117,7 +117,7 @@ pub struct BuiltinScenario {
 }
 
 /// The scenarios of `assets/scenarios/`, embedded so the binary runs from any directory.
-pub const BUILTIN_SCENARIOS: [BuiltinScenario; 13] = [
+pub const BUILTIN_SCENARIOS: [BuiltinScenario; 14] = [
     BuiltinScenario {
         name: "arrowhead",
         text: include_str!("../assets/scenarios/arrowhead.toml"),
@@ -161,6 +161,10 @@ pub const BUILTIN_SCENARIOS: [BuiltinScenario; 13] = [
     BuiltinScenario {
         name: "lane-merge",
         text: include_str!("../assets/scenarios/lane-merge.toml"),
+    },
+    BuiltinScenario {
+        name: "park-sideways",
+        text: include_str!("../assets/scenarios/park-sideways.toml"),
     },
     BuiltinScenario {
         name: "swarm-100",

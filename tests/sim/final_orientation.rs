@@ -60,6 +60,25 @@ fn turn_fixed_parks_every_boid_a_wide_angle_off_its_final_orientation() {
     }
 }
 
+/// Table 1 with every t_i3 = π/2: the flock parks on its slots (converged
+/// positions at 174.4 s) facing ≈ −0.067 rad, a quarter turn off.
+#[test]
+fn park_sideways_parks_on_its_slots_facing_the_way_it_came() {
+    let summary = run(&common::builtin("park-sideways"), 300.0);
+    assert!(
+        summary
+            .converged_at
+            .is_some_and(|at| (170.0..180.0).contains(&at))
+    );
+    assert_eq!(summary.parking, "parked, heading not reached");
+    for error in &summary.final_heading_error {
+        assert!(
+            (-1.640..=-1.633).contains(error),
+            "final heading error {error}"
+        );
+    }
+}
+
 /// The plainest case: one boid, no obstacles, one unit left of its target,
 /// facing 0, with t_13 = π/2. It parks on the target a quarter turn off.
 #[test]
