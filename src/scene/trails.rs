@@ -12,6 +12,10 @@ use crate::runner::SimSnapshot;
 #[derive(Clone, Debug, Default)]
 pub struct Trails {
     capacity: usize,
+    /// Points per boid for the flock recorded now, and the move that adds one
+    /// (see [`TRAIL_POINT_BUDGET`]).
+    per_boid: usize,
+    step: f32,
     generation: u64,
     branch: u64,
     /// The time of the state shown (the trails end there).
@@ -20,14 +24,32 @@ pub struct Trails {
     abandoned: Vec<Vec<Vec2>>,
 }
 
-/// Smallest move (world units) that adds a trail point.
+/// Smallest move (world units) that adds a trail point, for a flock within
+/// [`TRAIL_POINT_BUDGET`].
 const TRAIL_STEP: f32 = 0.1;
+
+/// Trail points of the whole flock: a flock of more than budget / capacity
+/// boids keeps fewer points each, spaced wider so that a trail still reaches
+/// as far back (every flock up to 62 boids keeps the full capacity; 1000
+/// boids keep 256 points each, a point per 1.6 units). Drawing 1000 trails of
+/// 4096 points cost 50 ms a frame on lavapipe at t = 36 s, and grew with t.
+pub const TRAIL_POINT_BUDGET: usize = 256_000;
+
+/// (points per boid, the step between them) for `boids` within the budget.
+fn trail_shape(capacity: usize, boids: usize) -> (usize, f32) {
+    let capacity = capacity.max(2);
+    let per_boid = (TRAIL_POINT_BUDGET / boids.max(1)).clamp(2, capacity);
+    (per_boid, TRAIL_STEP * capacity as f32 / per_boid as f32)
+}
 
 impl Trails {
     /// Trails keeping at most `capacity` points per boid.
     pub fn new(capacity: usize) -> Self {
+        let capacity = capacity.max(2);
         Self {
-            capacity: capacity.max(2),
+            capacity,
+            per_boid: capacity,
+            step: TRAIL_STEP,
             ..Self::default()
         }
     }
@@ -41,7 +63,8 @@ impl Trails {
         {
             self.generation = snapshot.frame.generation;
             self.branch = snapshot.status.branch;
-            self.points = vec![VecDeque::with_capacity(self.capacity); snapshot.frame.boids.len()];
+            (self.per_boid, self.step) = trail_shape(self.capacity, snapshot.frame.boids.len());
+            self.points = vec![VecDeque::with_capacity(self.per_boid); snapshot.frame.boids.len()];
             self.abandoned.clear();
         }
         let t = snapshot.frame.sim_time_secs;
@@ -67,8 +90,8 @@ impl Trails {
                 trail.push_back((t, point));
                 continue;
             };
-            if t > last_time && last.distance(point) >= TRAIL_STEP {
-                if trail.len() == self.capacity {
+            if t > last_time && last.distance(point) >= self.step {
+                if trail.len() == self.per_boid {
                     trail.pop_front();
                 }
                 trail.push_back((t, point));
@@ -111,5 +134,21 @@ impl Trails {
     /// Stops drawing the abandoned future.
     pub fn clear_abandoned(&mut self) {
         self.abandoned.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_large_flock_keeps_fewer_trail_points_each_spaced_wider() {
+        assert_eq!(trail_shape(4096, 10), (4096, TRAIL_STEP));
+        assert_eq!(trail_shape(4096, 62), (4096, TRAIL_STEP));
+        let (per_boid, step) = trail_shape(4096, 1000);
+        assert_eq!(per_boid, 256);
+        assert!((step - 1.6).abs() < 1e-6, "{step}");
+        // As far back either way: points × step is the same.
+        assert!((per_boid as f32 * step - 4096.0 * TRAIL_STEP).abs() < 1e-3);
     }
 }
