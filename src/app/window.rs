@@ -103,6 +103,8 @@ pub struct WindowState {
     field_scaler: FieldScaler,
     /// The field terms per pixel of the last frame (for the scaler's budget).
     field_terms: usize,
+    /// Frames built, for drawing the field on every k-th.
+    field_frames: u64,
     recording: Option<Recording>,
     jobs: Vec<FileJob>,
     /// The platform's file dialogs (Open, Save, Render PNG, Record).
@@ -189,6 +191,7 @@ impl WindowState {
             frames: FrameCounter::new(),
             field_scaler: FieldScaler::default(),
             field_terms: 0,
+            field_frames: 0,
             recording: None,
             jobs: Vec::new(),
             dialogs,
@@ -585,18 +588,12 @@ impl WindowState {
                 mode => Some(format!("{mode:?}")),
             };
             // The budget's divisor for this view: a thousand boids start coarse.
-            let floor = self.snapshot.values.model.as_deref().map_or(1, |model| {
-                let terms = model.boid_count + model.obstacle_count() + model.wall_count();
-                let weight = if self.ui.view.field == scene::FieldMode::Flock {
-                    4
-                } else {
-                    1
-                };
-                crate::render::upsample::budget_scale(self.surface.size(), weight * terms)
-            });
+            let floor =
+                crate::render::upsample::budget_scale(self.surface.size(), self.field_terms);
             self.ui.field_scale =
                 self.field_scaler
                     .update(rate, self.surface.size(), field.as_deref(), floor);
+            self.ui.field_every = field_every(self.ui.field_every, self.ui.field_scale, rate);
             let stats = self.sim.prediction_stats();
             let load = |counter: &std::sync::atomic::AtomicU64| {
                 counter.load(std::sync::atomic::Ordering::Relaxed)
@@ -651,6 +648,11 @@ impl WindowState {
             range,
         );
         frame.field_scale = self.ui.field_scale;
+        self.field_frames = self.field_frames.wrapping_add(1);
+        frame.field_hold = self.ui.field_every > 1
+            && !self
+                .field_frames
+                .is_multiple_of(u64::from(self.ui.field_every));
         self.field_terms = frame.field_key.map_or(0, |key| key.terms_per_pixel());
         if !self.presentation {
             // The panels are opaque: the heat map is drawn where the scene shows only.
@@ -1044,4 +1046,18 @@ fn panel_pixels(scene: ScreenRect, size: [u32; 2]) -> Vec<[u32; 4]> {
 /// A pointer position in f64 (exact: the window's pixels are f32).
 fn pixel_f64(pixel: Vec2) -> [f64; 2] {
     [f64::from(pixel.x), f64::from(pixel.y)]
+}
+
+/// On how many frames the heat map is drawn once: 4 when even at its coarsest
+/// ([`MAX_FIELD_SCALE`](crate::render::upsample::MAX_FIELD_SCALE)) the window
+/// ran below 15 frames/s, kept until it reaches 25, else every frame.
+fn field_every(every: u32, scale: u32, frames_per_sec: f64) -> u32 {
+    let coarsest = scale >= crate::render::upsample::MAX_FIELD_SCALE;
+    if coarsest && frames_per_sec < 15.0 {
+        4
+    } else if coarsest && every > 1 && frames_per_sec < 25.0 {
+        every
+    } else {
+        1
+    }
 }

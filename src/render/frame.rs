@@ -38,4 +38,8 @@ pub struct FrameData {
     /// panels cover the rest (the window): the heat map is drawn there only.
     /// `None`: the whole target.
     pub field_area: Option<[u32; 4]>,
+    /// Show the heat map an earlier frame of this view drew (kept, coarse:
+    /// `field_scale` > 1) instead of drawing it again: the window draws a
+    /// large flock's field on every k-th frame only, and says so.
+    pub field_hold: bool,
 }

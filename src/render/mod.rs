@@ -162,6 +162,32 @@ impl SceneRenderer {
         self.kept = None;
     }
 
+    /// Whether the texture holds a field drawn for this view: the same
+    /// pipeline, scale, size and area (the state may have moved since).
+    fn holds_view_of(&self, inputs: &FieldInputs) -> bool {
+        self.kept.as_ref().is_some_and(|(kept, drawn)| {
+            *drawn
+                && kept.key == inputs.key
+                && kept.scale == inputs.scale
+                && kept.viewport == inputs.viewport
+                && kept.area == inputs.area
+        }) && self.upsampler.has_target(inputs.viewport, inputs.scale)
+    }
+
+    /// Records this frame's field inputs; returns (the texture holds this very
+    /// field already, the inputs repeat).
+    fn keep_inputs(&mut self, inputs: FieldInputs) -> (bool, bool) {
+        let scale = inputs.scale;
+        let same = self.kept.as_ref().is_some_and(|(kept, _)| *kept == inputs);
+        let drawn = same
+            && self.kept.as_ref().is_some_and(|(_, drawn)| *drawn)
+            && self.upsampler.has_target(inputs.viewport, scale);
+        // Drawn into the texture this frame: at a coarser scale always, at
+        // full scale once the inputs repeat.
+        self.kept = Some((inputs, same || scale > 1));
+        (drawn, same)
+    }
+
     /// Uploads a frame.
     pub fn prepare(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, frame: &FrameData) {
         self.heatmap.prepare(device, queue, frame);
@@ -193,14 +219,12 @@ impl SceneRenderer {
         // Whether the texture holds this very field already, or should now.
         let (reuse, keep) = if self.keep_field {
             let inputs = FieldInputs::of(frame, key, scale);
-            let same = self.kept.as_ref().is_some_and(|(kept, _)| *kept == inputs);
-            let drawn = same
-                && self.kept.as_ref().is_some_and(|(_, drawn)| *drawn)
-                && self.upsampler.has_target(frame.viewport, scale);
-            // Drawn into the texture this frame: at a coarser scale always, at
-            // full scale once the inputs repeat.
-            self.kept = Some((inputs, same || scale > 1));
-            (drawn, same)
+            if frame.field_hold && scale > 1 && self.holds_view_of(&inputs) {
+                // The field of an earlier frame of this view, as asked.
+                (true, false)
+            } else {
+                self.keep_inputs(inputs)
+            }
         } else {
             (false, false)
         };

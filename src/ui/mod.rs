@@ -125,6 +125,9 @@ pub struct UiState {
     pub frames_per_sec: f64,
     /// The heat map's resolution divisor the window chose (1: every pixel).
     pub field_scale: u32,
+    /// The heat map is drawn on every this-many-th frame (1: every frame; a
+    /// large flock's field at its coarsest still below 15 frames/s).
+    pub field_every: u32,
     /// Where the window's frames spent their time over the last second.
     pub frame_breakdown: Option<frame_times::FrameBreakdown>,
     /// The pinned run (A) to compare predictions with.
@@ -170,6 +173,7 @@ impl Default for UiState {
             fixed_range: None,
             frames_per_sec: 0.0,
             field_scale: 1,
+            field_every: 1,
             frame_breakdown: None,
             pinned: None,
             pinned_path: "pinned.toml".to_owned(),

@@ -108,7 +108,19 @@ fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
 
 /// The window's frame rate; its tooltip says where a frame's time goes.
 fn frame_rate_ui(ui: &mut egui::Ui, state: &UiState) {
-    let (text, scaled) = if state.field_scale > 1 {
+    let (text, scaled) = if state.field_every > 1 {
+        (
+            format!(
+                "{:.0} frames/s (field 1/{}, every {}th frame)",
+                state.frames_per_sec, state.field_scale, state.field_every
+            ),
+            format!(
+                "the heat map is drawn at 1/{} resolution on every {}th frame (the boids on \
+                 every frame): even that coarse, it kept the window below 15 frames/s\n\n",
+                state.field_scale, state.field_every
+            ),
+        )
+    } else if state.field_scale > 1 {
         (
             format!(
                 "{:.0} frames/s (field 1/{})",

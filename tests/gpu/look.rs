@@ -290,3 +290,50 @@ fn a_lower_resolution_heat_map_shows_the_same_field() {
         assert!(shifted_mean > 2.5 * previous_mean);
     }
 }
+
+/// A held frame shows the field an earlier frame of the view drew (the
+/// window draws a large flock's field on every k-th frame only): a gain that
+/// changes the field alone leaves a held frame's pixels as they were, and the
+/// next drawn frame shows the change.
+#[test]
+fn a_held_frame_shows_the_field_drawn_before_and_the_next_drawn_frame_the_new_one() {
+    use flockfield::render::{OFFSCREEN_FORMAT, OffscreenTarget, SceneRenderer};
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let snapshot = runner.snapshot();
+    let view = ViewSettings::default();
+    for (backend, gpu) in common::gpus() {
+        let target = OffscreenTarget::new(&gpu, 640, 360, OFFSCREEN_FORMAT).unwrap();
+        let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
+        renderer.keep_field(true);
+        let mut before = frame_of(&snapshot, &view);
+        before.field_scale = 4;
+        let drawn = target
+            .render_and_read(&gpu, &mut renderer, &before)
+            .unwrap();
+        // The same frame but for the field's colour range: only the heat map differs.
+        let mut changed = before.clone();
+        changed.field_params.log10_range[1] += 1.0;
+        changed.field_hold = true;
+        let held = target
+            .render_and_read(&gpu, &mut renderer, &changed)
+            .unwrap();
+        assert_eq!(common::changed_pixels(&drawn, &held), 0, "{backend}: held");
+        changed.field_hold = false;
+        let redrawn = target
+            .render_and_read(&gpu, &mut renderer, &changed)
+            .unwrap();
+        assert!(
+            common::changed_pixels(&drawn, &redrawn) > 10_000,
+            "{backend}: the new field was not drawn"
+        );
+        // At every pixel (scale 1) nothing is held.
+        let mut full = changed.clone();
+        full.field_scale = 1;
+        full.field_hold = true;
+        let direct = target.render_and_read(&gpu, &mut renderer, &full).unwrap();
+        assert!(
+            common::changed_pixels(&drawn, &direct) > 10_000,
+            "{backend}: scale 1"
+        );
+    }
+}
