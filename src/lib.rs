@@ -107,6 +107,11 @@
 //! (`app::painter::Painter::paint_with_kept_ui`); the heat map is drawn only
 //! where the scene shows (`FrameData::field_area`), and while its inputs stay
 //! the same it is drawn once and copied (`render::SceneRenderer::keep_field`).
+//! Large flocks are held to budgets: the heat map's resolution to a budget of
+//! field terms per frame (`render::upsample::budget_scale`, `render
+//! --field-scale`), below 15 frames/s at its coarsest to every 4th frame
+//! (`FrameData::field_hold`), and the trails to a budget of points
+//! (`scene::TRAIL_POINT_BUDGET`).
 //!
 //! - [`runner`] runs the core on a thread named `sim` with a capped clock (the
 //!   simulation slows down rather than spirals) and reports a panic through
