@@ -164,65 +164,45 @@ pub fn swarm_scenario(spec: SwarmSpec) -> Scenario {
     }
 }
 
-/// The formation and the followers' offsets (a_i, b_i) of a layout.
+/// The formation of a layout: a preset where one fits, else the listed slots.
+fn formation_of(layout: SwarmLayout, followers: usize, s: f64, seed: u64) -> FormationSpec {
+    let custom = |offsets| FormationSpec {
+        preset: FormationPreset::Custom,
+        offsets,
+        ..FormationSpec::default()
+    };
+    match layout {
+        SwarmLayout::Lattice => FormationSpec {
+            preset: FormationPreset::Grid,
+            spacing: s,
+            columns: ((followers as f64).sqrt().ceil() as usize).max(1),
+            ..FormationSpec::default()
+        },
+        SwarmLayout::Wedge => FormationSpec {
+            // The arrowhead's nearest slots are diagonal, spacing √2 apart.
+            preset: FormationPreset::Arrowhead,
+            spacing: s / std::f64::consts::SQRT_2,
+            ..FormationSpec::default()
+        },
+        SwarmLayout::Ring => custom(ring_offsets(followers, s)),
+        SwarmLayout::Packed => custom(packed_offsets(followers, s, seed)),
+    }
+}
+
+/// The formation of a layout and its followers' offsets (a_i, b_i), from the
+/// formation's own presets (the leader's (0, 0) left out). Empty only if the
+/// formation were invalid, which `Scenario::validate` then reports.
 fn layout(
     layout: SwarmLayout,
     followers: usize,
     s: f64,
     seed: u64,
 ) -> (FormationSpec, Vec<[f64; 2]>) {
-    match layout {
-        SwarmLayout::Lattice => {
-            let columns = ((followers as f64).sqrt().ceil() as usize).max(1);
-            let centre = (columns as f64 - 1.0) / 2.0;
-            let offsets = (0..followers)
-                .map(|index| {
-                    let row = (index / columns + 1) as f64;
-                    let column = (index % columns) as f64;
-                    [row * s, (column - centre) * s]
-                })
-                .collect();
-            let formation = FormationSpec {
-                preset: FormationPreset::Grid,
-                spacing: s,
-                columns,
-                ..FormationSpec::default()
-            };
-            (formation, offsets)
-        }
-        SwarmLayout::Wedge => {
-            // The arrowhead's nearest slots are diagonal, spacing √2 apart.
-            let spacing = s / std::f64::consts::SQRT_2;
-            let mut offsets = Vec::with_capacity(followers);
-            let mut row = 1usize;
-            while offsets.len() < followers {
-                for slot in 0..=row {
-                    if offsets.len() == followers {
-                        break;
-                    }
-                    let k = row as f64;
-                    offsets.push([k * spacing, -k * spacing + 2.0 * spacing * slot as f64]);
-                }
-                row += 1;
-            }
-            let formation = FormationSpec {
-                preset: FormationPreset::Arrowhead,
-                spacing,
-                ..FormationSpec::default()
-            };
-            (formation, offsets)
-        }
-        SwarmLayout::Ring => custom(ring_offsets(followers, s)),
-        SwarmLayout::Packed => custom(packed_offsets(followers, s, seed)),
-    }
-}
-
-fn custom(offsets: Vec<[f64; 2]>) -> (FormationSpec, Vec<[f64; 2]>) {
-    let formation = FormationSpec {
-        preset: FormationPreset::Custom,
-        offsets: offsets.clone(),
-        ..FormationSpec::default()
-    };
+    let formation = formation_of(layout, followers, s, seed);
+    let offsets = formation
+        .offsets(followers + 1)
+        .map(|all| all[1..].to_vec())
+        .unwrap_or_default();
     (formation, offsets)
 }
 
