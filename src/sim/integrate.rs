@@ -113,11 +113,8 @@ pub struct StepLimits {
 
 impl StepLimits {
     fn note_error(&mut self, model: &Model, y0: &[f64], y1: &[f64], error: &[f64]) {
-        let worst = y0
-            .iter()
-            .zip(y1)
-            .zip(error)
-            .map(|((a, b), e)| (e / (model.atol + model.rtol * a.abs().max(b.abs()))).abs())
+        let worst = scaled_errors(model, y0, y1, error)
+            .map(f64::abs)
             .enumerate()
             .fold((0, -1.0), |best, (index, value)| {
                 if value > best.1 { (index, value) } else { best }
@@ -141,6 +138,20 @@ impl StepLimits {
             None => self.domain.push((key.0, key.1, 1)),
         }
     }
+}
+
+/// Each entry's error over its tolerance, atol + rtol · max(|y0|, |y1|): the
+/// terms of the error norm, and what [`StepLimits`] ranks.
+fn scaled_errors<'a>(
+    model: &'a Model,
+    y0: &'a [f64],
+    y1: &'a [f64],
+    error: &'a [f64],
+) -> impl Iterator<Item = f64> + 'a {
+    y0.iter().zip(y1).zip(error).map(|((a, b), e)| {
+        let scale = model.atol + model.rtol * a.abs().max(b.abs());
+        e / scale
+    })
 }
 
 /// Why the integrator stopped.
@@ -484,14 +495,8 @@ impl Integrator {
 
     /// Weighted RMS norm of `error` against the tolerances at `y0` and `y1`.
     fn error_norm(model: &Model, y0: &[f64], y1: &[f64], error: &[f64]) -> f64 {
-        let sum: f64 = y0
-            .iter()
-            .zip(y1)
-            .zip(error)
-            .map(|((a, b), e)| {
-                let scale = model.atol + model.rtol * a.abs().max(b.abs());
-                (e / scale).powi(2)
-            })
+        let sum: f64 = scaled_errors(model, y0, y1, error)
+            .map(|scaled| scaled.powi(2))
             .sum();
         (sum / error.len().max(1) as f64).sqrt()
     }
