@@ -154,7 +154,7 @@ impl Painter {
         ui_target: &wgpu::TextureView,
         size: [u32; 2],
         frame: &FrameData,
-        mut output: egui::FullOutput,
+        output: egui::FullOutput,
         pixels_per_point: f32,
         clock: &mut StageClock,
     ) {
@@ -166,25 +166,13 @@ impl Painter {
         self.scene
             .render(&gpu.device, &gpu.queue, &mut encoder, scene_target, frame);
         clock.lap(Stage::Scene);
-        self.update_textures(gpu, &mut output);
-        let paint_jobs = self.egui_ctx.tessellate(output.shapes, pixels_per_point);
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: size,
-            pixels_per_point,
-        };
-        let commands = self.egui_renderer.update_buffers(
-            &gpu.device,
-            &gpu.queue,
+        let commands = self.draw_egui(
+            gpu,
             &mut encoder,
-            &paint_jobs,
-            &screen,
+            (ui_target, "egui/pass", wgpu::LoadOp::Load),
+            output,
+            (size, pixels_per_point),
         );
-        {
-            let pass =
-                crate::render::begin_pass(&mut encoder, ui_target, "egui/pass", wgpu::LoadOp::Load);
-            self.egui_renderer
-                .render(&mut pass.forget_lifetime(), &paint_jobs, &screen);
-        }
         clock.lap(Stage::Egui);
         gpu.queue
             .submit(commands.into_iter().chain([encoder.finish()]));
@@ -222,30 +210,19 @@ impl Painter {
                 .ui_layer
                 .as_ref()
                 .is_none_or(|layer| layer.size != size);
-        if let Some((mut output, pixels_per_point)) = ui.filter(|_| fresh) {
-            let layer = self.ui_layer(gpu, size, texture.format());
-            let view = layer.view.clone();
-            self.update_textures(gpu, &mut output);
-            let paint_jobs = self.egui_ctx.tessellate(output.shapes, pixels_per_point);
-            let screen = egui_wgpu::ScreenDescriptor {
-                size_in_pixels: size,
-                pixels_per_point,
-            };
-            commands = self.egui_renderer.update_buffers(
-                &gpu.device,
-                &gpu.queue,
+        if let Some((output, pixels_per_point)) = ui.filter(|_| fresh) {
+            let view = self.ui_layer(gpu, size, texture.format()).view.clone();
+            commands = self.draw_egui(
+                gpu,
                 &mut encoder,
-                &paint_jobs,
-                &screen,
+                (
+                    &view,
+                    "egui/layer_pass",
+                    wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                ),
+                output,
+                (size, pixels_per_point),
             );
-            let pass = crate::render::begin_pass(
-                &mut encoder,
-                &view,
-                "egui/layer_pass",
-                wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
-            );
-            self.egui_renderer
-                .render(&mut pass.forget_lifetime(), &paint_jobs, &screen);
         }
         if let Some(layer) = &self.ui_layer {
             for &[x, y, width, height] in panels {
@@ -328,6 +305,36 @@ impl Painter {
                 size,
             }
         })
+    }
+
+    /// Tessellates egui's `output` and records its drawing into `target` (a
+    /// view, the pass's label, how it loads) at (size in pixels, pixels per
+    /// point); returns egui's own command buffers, to submit before `encoder`.
+    fn draw_egui(
+        &mut self,
+        gpu: &GpuContext,
+        encoder: &mut wgpu::CommandEncoder,
+        (target, label, load): (&wgpu::TextureView, &str, wgpu::LoadOp<wgpu::Color>),
+        mut output: egui::FullOutput,
+        (size, pixels_per_point): ([u32; 2], f32),
+    ) -> Vec<wgpu::CommandBuffer> {
+        self.update_textures(gpu, &mut output);
+        let paint_jobs = self.egui_ctx.tessellate(output.shapes, pixels_per_point);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: size,
+            pixels_per_point,
+        };
+        let commands = self.egui_renderer.update_buffers(
+            &gpu.device,
+            &gpu.queue,
+            encoder,
+            &paint_jobs,
+            &screen,
+        );
+        let pass = crate::render::begin_pass(encoder, target, label, load);
+        self.egui_renderer
+            .render(&mut pass.forget_lifetime(), &paint_jobs, &screen);
+        commands
     }
 
     /// Applies egui's texture updates (the font atlas…) at once, so no frame
