@@ -103,8 +103,6 @@ pub struct WindowState {
     field_scaler: FieldScaler,
     /// The field terms per pixel of the last frame (for the scaler's budget).
     field_terms: usize,
-    /// Frames built, for drawing the field on every k-th.
-    field_frames: u64,
     recording: Option<Recording>,
     jobs: Vec<FileJob>,
     /// The platform's file dialogs (Open, Save, Render PNG, Record).
@@ -191,7 +189,6 @@ impl WindowState {
             frames: FrameCounter::new(),
             field_scaler: FieldScaler::default(),
             field_terms: 0,
-            field_frames: 0,
             recording: None,
             jobs: Vec::new(),
             dialogs,
@@ -406,7 +403,14 @@ impl WindowState {
                 .flatten();
         }
         self.clock.lap(Stage::Panel);
-        let frame = self.frame_data();
+        let mut frame = self.frame_data();
+        // A large flock's field on every k-th drawn frame only (a screenshot,
+        // which builds its own frame, always draws it).
+        frame.field_hold = self.ui.field_every > 1
+            && !self
+                .frames
+                .count
+                .is_multiple_of(u64::from(self.ui.field_every));
         self.clock.lap(Stage::Extract);
         self.draw(&frame, output);
         self.clock.end_frame();
@@ -648,11 +652,6 @@ impl WindowState {
             range,
         );
         frame.field_scale = self.ui.field_scale;
-        self.field_frames = self.field_frames.wrapping_add(1);
-        frame.field_hold = self.ui.field_every > 1
-            && !self
-                .field_frames
-                .is_multiple_of(u64::from(self.ui.field_every));
         self.field_terms = frame.field_key.map_or(0, |key| key.terms_per_pixel());
         if !self.presentation {
             // The panels are opaque: the heat map is drawn where the scene shows only.
