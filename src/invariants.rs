@@ -88,24 +88,7 @@ impl RunCheck {
 
 /// Runs the random scenario of `seed` to `horizon_secs`, checking every step.
 pub fn check_run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
-    let started = Instant::now();
-    let outcome = std::panic::catch_unwind(|| run(seed, spec, horizon_secs));
-    let mut check = match outcome {
-        Ok(check) => check,
-        Err(panic) => {
-            let why = panic
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| panic.downcast_ref::<&str>().map(ToString::to_string))
-                .unwrap_or_else(|| "a panic".to_owned());
-            RunCheck {
-                violation: Some(format!("panicked: {why}")),
-                ..RunCheck::empty(seed)
-            }
-        }
-    };
-    check.elapsed = started.elapsed();
-    check
+    timed(RunCheck::empty(seed), || run(seed, spec, horizon_secs))
 }
 
 /// Runs a given scenario (a built-in, a swarm) to `horizon_secs`, checking
@@ -115,13 +98,27 @@ pub fn check_scenario(
     valid: &crate::sim::ValidScenario,
     horizon_secs: f64,
 ) -> RunCheck {
+    let empty = RunCheck {
+        name: Some(name.to_owned()),
+        ..RunCheck::empty(0)
+    };
+    timed(empty.clone(), || run_valid(empty, valid, horizon_secs))
+}
+
+/// `check()`'s result with its wall time; a panic is a violation of `empty`'s run.
+fn timed(empty: RunCheck, check: impl FnOnce() -> RunCheck + std::panic::UnwindSafe) -> RunCheck {
     let started = Instant::now();
-    let mut check = std::panic::catch_unwind(|| run_valid(RunCheck::empty(0), valid, horizon_secs))
-        .unwrap_or_else(|_| RunCheck {
-            violation: Some("panicked".to_owned()),
-            ..RunCheck::empty(0)
-        });
-    check.name = Some(name.to_owned());
+    let mut check = std::panic::catch_unwind(check).unwrap_or_else(|panic| {
+        let why = panic
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| panic.downcast_ref::<&str>().map(ToString::to_string))
+            .unwrap_or_else(|| "a panic".to_owned());
+        RunCheck {
+            violation: Some(format!("panicked: {why}")),
+            ..empty
+        }
+    });
     check.elapsed = started.elapsed();
     check
 }
