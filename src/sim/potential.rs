@@ -531,7 +531,9 @@ fn pair_task(
                     .zip(rc.iter_mut().zip(fxc).zip(fyc));
                 // The lanes' accumulators as locals, indexed by constants only, so that
                 // they stay in vector registers (`Lanes::add`'s arithmetic, operation for
-                // operation: β = 1 and β · 1/w = 1/w exactly).
+                // operation: β = 1 and β · 1/w = 1/w exactly). Written out on purpose:
+                // calling `Lanes::add` on a local copy of the lanes measured 25 % slower
+                // (`controls/1000` 1.17 ms against 0.93 ms, 2 cores).
                 let (mut acc_r, mut acc_x, mut acc_y, mut acc_w) =
                     (row.repulsion, row.force_x, row.force_y, row.min_w);
                 for (((x, y), gj), ((r, fx), fy)) in chunks {
