@@ -244,17 +244,23 @@ fn reset_and_load() {
     assert_eq!(handle.latest().values.scenario_name, "circular");
 }
 
-#[test]
-fn snapshots_are_ordered_and_the_waker_runs() {
+/// The simulation thread on a built-in, with a waker that counts its calls.
+fn spawn_counting_wakes(name: &str) -> (SimHandle, Arc<AtomicUsize>) {
     let wakes = Arc::new(AtomicUsize::new(0));
     let counter = wakes.clone();
-    let mut handle = SimHandle::spawn(
-        common::builtin("arrowhead"),
+    let handle = SimHandle::spawn(
+        common::builtin(name),
         Box::new(move || {
             counter.fetch_add(1, Ordering::Relaxed);
         }),
     )
     .unwrap();
+    (handle, wakes)
+}
+
+#[test]
+fn snapshots_are_ordered_and_the_waker_runs() {
+    let (mut handle, wakes) = spawn_counting_wakes("arrowhead");
     let mut last = handle.latest().clone();
     let started = Instant::now();
     let mut seen = 0;
@@ -279,15 +285,7 @@ fn snapshots_are_ordered_and_the_waker_runs() {
 
 #[test]
 fn a_paused_simulation_publishes_and_wakes_only_when_something_changes() {
-    let wakes = Arc::new(AtomicUsize::new(0));
-    let counter = wakes.clone();
-    let mut handle = SimHandle::spawn(
-        common::builtin("arrowhead"),
-        Box::new(move || {
-            counter.fetch_add(1, Ordering::Relaxed);
-        }),
-    )
-    .unwrap();
+    let (mut handle, wakes) = spawn_counting_wakes("arrowhead");
     handle
         .send(SimCommand::SetPrediction(PredictionSettings {
             enabled: false,
