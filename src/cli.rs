@@ -507,6 +507,9 @@ pub struct GenerateArgs {
     /// target scaled with the flock.
     #[arg(long, default_value_t = crate::sim::swarm::SwarmLayout::Lattice)]
     layout: crate::sim::swarm::SwarmLayout,
+    /// With --random: how the flock parks (`slide` also draws a final heading).
+    #[arg(long, default_value = "paper", value_parser = parse_parking)]
+    parking: crate::sim::parking::ParkingMode,
     /// The scenario file to write.
     #[arg(long)]
     out: PathBuf,
@@ -519,6 +522,7 @@ impl GenerateArgs {
                 boids: self.boids,
                 obstacles: self.obstacles,
                 walls: self.walls,
+                parking: self.parking,
             };
             let scenario =
                 crate::sim::random::random_scenario(self.seed, spec).map_err(anyhow::Error::msg)?;
@@ -571,6 +575,18 @@ pub struct CheckInvariantsArgs {
     /// instead of random ones.
     #[arg(long)]
     scenario: Vec<PathBuf>,
+    /// How the random scenarios park: `slide` draws a final heading too and
+    /// slides every target into its slot (see `parking` in the README).
+    #[arg(long, default_value = "paper", value_parser = parse_parking)]
+    parking: crate::sim::parking::ParkingMode,
+}
+
+/// `paper` or `slide`.
+fn parse_parking(text: &str) -> Result<crate::sim::parking::ParkingMode, String> {
+    crate::sim::parking::ParkingMode::ALL
+        .into_iter()
+        .find(|mode| mode.name() == text)
+        .ok_or_else(|| format!("is {text:?}; give paper or slide"))
 }
 
 impl CheckInvariantsArgs {
@@ -594,8 +610,11 @@ impl CheckInvariantsArgs {
             0
         };
         for s in self.seed..self.seed.saturating_add(count) {
-            let check =
-                crate::invariants::check_run(s, crate::sim::random::RandomSpec::default(), horizon);
+            let spec = crate::sim::random::RandomSpec {
+                parking: self.parking,
+                ..crate::sim::random::RandomSpec::default()
+            };
+            let check = crate::invariants::check_run(s, spec, horizon);
             eprintln!("{}", check.describe());
             tally.add(&check);
         }

@@ -117,7 +117,7 @@ pub struct BuiltinScenario {
 }
 
 /// The scenarios of `assets/scenarios/`, embedded so the binary runs from any directory.
-pub const BUILTIN_SCENARIOS: [BuiltinScenario; 14] = [
+pub const BUILTIN_SCENARIOS: [BuiltinScenario; 15] = [
     BuiltinScenario {
         name: "arrowhead",
         text: include_str!("../assets/scenarios/arrowhead.toml"),
@@ -165,6 +165,10 @@ pub const BUILTIN_SCENARIOS: [BuiltinScenario; 14] = [
     BuiltinScenario {
         name: "park-sideways",
         text: include_str!("../assets/scenarios/park-sideways.toml"),
+    },
+    BuiltinScenario {
+        name: "park-sideways-slide",
+        text: include_str!("../assets/scenarios/park-sideways-slide.toml"),
     },
     BuiltinScenario {
         name: "swarm-100",

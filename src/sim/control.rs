@@ -50,12 +50,19 @@ pub fn derivative(
             *d = -rate * ws.f_psi;
         }
     }
+    if let Some(slide) = &model.slide
+        && let Some(d) = model.slide_index().and_then(|index| out.get_mut(index))
+    {
+        // s' = −k_s χ ∂L/∂s / (κ_s d²): the slide descends L through its gate.
+        *d = slide.progress_rate(ws.slide_gate, ws.f_slide);
+    }
     Ok(())
 }
 
 /// dL/dt along the closed loop at the last evaluated state: Σ_i f_1i ẋ_i + f_2i ẏ_i +
-/// f_3i θ̇_i + f_4i v_i σ_i + f_5i ω_i η_i (+ ∂L/∂ψ ψ' with a turning formation).
-/// Equals −Σ (δ_i1 v_i² + δ_i2 ω_i²) (− k_ψ (∂L/∂ψ)²).
+/// f_3i θ̇_i + f_4i v_i σ_i + f_5i ω_i η_i, plus ∂L/∂ψ ψ' with a turning formation and
+/// ∂L/∂s s' with a slide. Equals −Σ (δ_i1 v_i² + δ_i2 ω_i²), less k_ψ (∂L/∂ψ)² with a
+/// turning formation and k_s χ (∂L/∂s)² / (κ_s d²) with a slide.
 pub fn lyapunov_rate(model: &Model, state: &[f64], ws: &Workspace, derivative: &[f64]) -> f64 {
     let psi = model
         .psi_index()
@@ -65,7 +72,12 @@ pub fn lyapunov_rate(model: &Model, state: &[f64], ws: &Workspace, derivative: &
         .clock_index()
         .and_then(|index| derivative.get(index))
         .map_or(0.0, |d| ws.f_tau * d);
+    let slide = model
+        .slide_index()
+        .and_then(|index| derivative.get(index))
+        .map_or(0.0, |d| ws.f_slide * d);
     psi + clock
+        + slide
         + (0..model.boid_count)
             .map(|i| {
                 let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];

@@ -328,6 +328,7 @@ impl FieldJacobian {
         let len = y.len();
         if model.rotation != crate::sim::model::Rotation::Fixed
             || model.moving()
+            || model.slide.is_some()
             || model.flock_count() > 1
         {
             // A turning formation couples every follower to the leader's

@@ -252,7 +252,12 @@ impl Judged {
     }
 
     /// Judges `state`, which `ws` evaluated (its targets are the state's).
+    /// A slide's targets move until it ends, so a sliding flock is judged by
+    /// its slots (where the targets come to rest), as [`Judged::of`] does.
     fn of_evaluated(model: &Model, state: &[f64], ws: &Workspace) -> Self {
+        if model.slide.is_some() {
+            return Self::of(model, state);
+        }
         Self::with_targets(model, state, |i| [ws.target_x[i], ws.target_y[i]])
     }
 

@@ -21,6 +21,7 @@ pub mod method;
 pub mod metrics;
 pub mod model;
 pub mod params;
+pub mod parking;
 pub mod potential;
 pub mod problem;
 pub mod random;
@@ -489,6 +490,9 @@ impl Flock {
         }
         if let model::Rotation::Formation { rate, .. } = model.rotation {
             dissipation -= rate * ws.f_psi * ws.f_psi;
+        }
+        if let Some(slide) = &model.slide {
+            dissipation += slide.dissipation(ws.slide_gate, ws.f_slide);
         }
         let explicit = if model.moving() { ws.f_tau } else { 0.0 };
         (dissipation, explicit)

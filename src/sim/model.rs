@@ -150,6 +150,9 @@ pub struct Model {
     /// never empty once validated; `flocks[0]` is `leader`, `target`,
     /// `target_radius`.
     pub flocks: Vec<FlockHead>,
+    /// The slide of `parking = "slide"` (`None`: the paper's parking); its
+    /// progress s is the state's last entry (see `sim::parking`).
+    pub slide: Option<crate::sim::parking::Slide>,
 }
 
 /// Boid `boid`'s position (x, y) in `state` (the origin if `state` is short).
@@ -253,6 +256,22 @@ impl Model {
             .then_some(crate::sim::state::BOID_DIM * self.boid_count + self.rotation.extra_states())
     }
 
+    /// The state index of the slide's progress s (the last entry), if the model slides.
+    pub fn slide_index(&self) -> Option<usize> {
+        self.slide.is_some().then_some(
+            crate::sim::state::BOID_DIM * self.boid_count
+                + self.rotation.extra_states()
+                + usize::from(self.moving()),
+        )
+    }
+
+    /// The slide's progress s in `state` (0 for a model without a slide).
+    pub fn slide_progress(&self, state: &[f64]) -> f64 {
+        self.slide_index()
+            .and_then(|index| state.get(index).copied())
+            .unwrap_or(0.0)
+    }
+
     /// The time a state is at (its clock; 0 for a model without moving obstacles).
     pub fn time_of(&self, state: &[f64]) -> f64 {
         self.clock_index()
@@ -351,11 +370,13 @@ impl Model {
     }
 
     /// Length of the state vector: five per boid, plus ψ with a turning
-    /// formation, plus the clock τ when an obstacle moves.
+    /// formation, plus the clock τ when an obstacle moves, plus the slide's
+    /// progress s with `parking = "slide"`.
     pub fn state_len(&self) -> usize {
         crate::sim::state::BOID_DIM * self.boid_count
             + self.rotation.extra_states()
             + usize::from(self.moving())
+            + usize::from(self.slide.is_some())
     }
 
     /// Whether boid `i` leads (its flock).
@@ -409,6 +430,11 @@ impl Model {
             // Of unknown layout: ψ starts again at the leader's heading.
             None => None,
         };
+        // The slide's progress is kept across an edit; a new slide starts at s = 1.
+        let progress = old.and_then(|old| {
+            old.slide_index()
+                .and_then(|index| state.get(index).copied())
+        });
         state.truncate(boids);
         if self.psi_index().is_some() {
             let psi = psi.unwrap_or_else(|| self.leader_heading(state));
@@ -416,6 +442,9 @@ impl Model {
         }
         if self.moving() {
             state.push(t);
+        }
+        if self.slide.is_some() {
+            state.push(progress.unwrap_or(1.0));
         }
     }
 

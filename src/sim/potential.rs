@@ -82,6 +82,10 @@ pub struct Workspace {
     pub target_theta: Vec<f64>,
     /// ∂L/∂ψ, the formation heading's gradient (0 unless `Rotation::Formation`).
     pub f_psi: f64,
+    /// ∂L/∂s, the slide progress's gradient (0 without a slide; see `sim::parking`).
+    pub f_slide: f64,
+    /// The slide's gate χ = exp(−H̄/ρ_s²) (0 without a slide).
+    pub slide_gate: f64,
     xs: Vec<f64>,
     ys: Vec<f64>,
     g: Vec<f64>,
@@ -155,6 +159,8 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     let turning = model.rotation != Rotation::Fixed;
     let angle = model.formation_angle(state);
     let (angle_sin, angle_cos) = angle.sin_cos();
+    let slide = model.slide.as_ref();
+    let progress = model.slide_progress(state);
 
     // Per-boid terms: targets, G_i, and the structure-of-arrays copies.
     for i in 0..n {
@@ -163,7 +169,14 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             return Err(DomainViolation::not_finite(i));
         }
         let followed = model.leader_position_of(i, state);
-        let [tx, ty, ttheta] = model.turned_target_with(i, followed, angle, (angle_sin, angle_cos));
+        let [mut tx, mut ty, ttheta] =
+            model.turned_target_with(i, followed, angle, (angle_sin, angle_cos));
+        if let Some(slide) = slide {
+            // The slide moves the target −s d w_i (see `sim::parking`).
+            let [ox, oy] = slide.offset(i, progress);
+            tx += ox;
+            ty += oy;
+        }
         ws.target_x[i] = tx;
         ws.target_y[i] = ty;
         ws.target_theta[i] = ttheta;
@@ -257,6 +270,9 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     ws.flock_pull.resize(model.flock_count(), [0.0, 0.0]);
     // ∂L/∂φ through the followers' turned targets (see `Rotation`).
     let mut angle_force = 0.0;
+    // Σ_i a_i (Δ_i · w_i) and Σ_i H_i, for the slide's ∂L/∂s and gate.
+    let mut slide_pull = 0.0;
+    let mut h_sum = 0.0;
     for i in 0..n {
         let s = boid(i);
         let row = ws.pair_rows[i];
@@ -357,6 +373,11 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         let a = c + repulsion;
         fx += a * dx;
         fy += a * dy;
+        if let Some(slide) = slide {
+            let [wx, wy] = slide.directions.get(i).copied().unwrap_or([0.0, 0.0]);
+            slide_pull += a * (dx * wx + dy * wy);
+            h_sum += h;
+        }
         let dtheta = s[THETA] - ws.target_theta[i];
         if !model.is_leader(i) {
             // The ghost target (x_L − a_i, y_L − b_i) moves with its flock's leader.
@@ -385,6 +406,13 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             ws.f1[head.leader] += pull[0];
             ws.f2[head.leader] += pull[1];
         }
+    }
+    ws.f_slide = 0.0;
+    ws.slide_gate = 0.0;
+    if let Some(slide) = slide {
+        lyapunov += slide.energy(progress);
+        ws.f_slide = slide.gradient(progress, slide_pull);
+        ws.slide_gate = slide.gate(h_sum / n.max(1) as f64);
     }
     ws.f_psi = 0.0;
     match model.rotation {
@@ -750,7 +778,12 @@ pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> O
         return None;
     }
     let leader = model.leader_position_of(boid, state);
-    let [tx, ty, _] = model.turned_target_of(boid, leader, model.formation_angle(state));
+    let [mut tx, mut ty, _] = model.turned_target_of(boid, leader, model.formation_angle(state));
+    if let Some(slide) = &model.slide {
+        let [ox, oy] = slide.offset(boid, model.slide_progress(state));
+        tx += ox;
+        ty += oy;
+    }
     let dx = point[0] - tx;
     let dy = point[1] - ty;
     let h = dx * dx + dy * dy;
@@ -910,7 +943,95 @@ mod tests {
                 );
             }
         }
+        if let Some(index) = model.slide_index() {
+            let state = random_state(model, &valid.initial_state, &mut rng);
+            evaluate(model, &state, &mut ws).unwrap();
+            let numeric = numeric_derivative(model, &state, index);
+            let error = relative_error(ws.f_slide, numeric, ws.lyapunov, fd_step(&state, index));
+            worst = worst.max(error);
+            assert!(
+                error <= 1e-6,
+                "{:?}: ∂L/∂s analytic {} vs numeric {numeric} (relative error {error:e})",
+                model.attraction,
+                ws.f_slide
+            );
+        }
         assert!(worst > 0.0, "the comparison must have compared something");
+    }
+
+    /// Table 1 parked by the slide, each boid with its own final heading (so
+    /// every follower's target slides too, w_i = ê_i − ê_L ≠ 0), optionally
+    /// with a turning formation.
+    fn sliding_scenario(rotate: crate::sim::params::FormationRotate) -> Scenario {
+        let mut scenario = turning_scenario(rotate);
+        scenario.params.parking = crate::sim::parking::ParkingMode::Slide;
+        scenario.params.slide.distance = 3.0;
+        scenario
+    }
+
+    #[test]
+    fn gradient_holds_with_the_slide() {
+        use crate::sim::params::FormationRotate;
+        for rotate in [FormationRotate::Fixed, FormationRotate::Formation] {
+            for attraction in [Attraction::Log, Attraction::Quadratic] {
+                let mut scenario = sliding_scenario(rotate);
+                scenario.params.attraction = attraction;
+                assert!(scenario.validate().unwrap().model.slide.is_some());
+                check_gradient(&scenario, 23, 6);
+            }
+        }
+    }
+
+    /// dL/dt = −Σ (δ_i1 v_i² + δ_i2 ω_i²) − k_s χ (∂L/∂s)² / (κ_s d²) (− k_ψ (∂L/∂ψ)²):
+    /// the slide keeps L a Lyapunov function, with no switch and no clock.
+    #[test]
+    fn the_slide_dissipates_exactly() {
+        use crate::sim::params::FormationRotate;
+        for rotate in [FormationRotate::Fixed, FormationRotate::Formation] {
+            let mut scenario = sliding_scenario(rotate);
+            // A gate that is open at the random states, so the slide's share is not 0.
+            scenario.params.slide.radius = 30.0;
+            let valid = scenario.validate().unwrap();
+            let model = &valid.model;
+            let slide = model.slide.as_ref().unwrap();
+            assert_eq!(valid.initial_state.len(), model.state_len());
+            assert_eq!(
+                valid.initial_state.last(),
+                Some(&1.0),
+                "a slide starts at s = 1"
+            );
+            let mut rng = Rng(29);
+            let mut ws = Workspace::new(model.boid_count);
+            let mut derivative = vec![0.0; valid.initial_state.len()];
+            let mut slide_share: f64 = 0.0;
+            for _ in 0..20 {
+                let state = random_state(model, &valid.initial_state, &mut rng);
+                crate::sim::control::derivative(model, &state, &mut ws, &mut derivative).unwrap();
+                let rate = crate::sim::control::lyapunov_rate(model, &state, &ws, &derivative);
+                let boids: f64 = (0..model.boid_count)
+                    .map(|i| {
+                        let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
+                        model.delta1[i] * s[V] * s[V] + model.delta2[i] * s[OMEGA] * s[OMEGA]
+                    })
+                    .sum();
+                let heading = match model.rotation {
+                    Rotation::Formation { rate, .. } => rate * ws.f_psi * ws.f_psi,
+                    _ => 0.0,
+                };
+                let gliding = slide.rate * ws.slide_gate * ws.f_slide * ws.f_slide
+                    / (slide.stiffness * slide.distance * slide.distance);
+                slide_share = slide_share.max(gliding);
+                let expected = -(boids + heading + gliding);
+                assert!(
+                    (rate - expected).abs() <= 1e-9 * expected.abs().max(1.0),
+                    "{rotate:?}: dL/dt = {rate}, expected {expected}"
+                );
+            }
+            assert!(
+                slide_share > 1e-6,
+                "the slide's share was compared: {slide_share}"
+            );
+        }
     }
 
     /// Table 1 with its offsets turning (`rotate`), non-zero final headings

@@ -26,6 +26,10 @@ pub struct RandomSpec {
     pub obstacles: Option<usize>,
     /// Number of walls (default: 0–3 at random).
     pub walls: Option<usize>,
+    /// How the flock parks: with `Slide`, the final heading t_i3 (one for
+    /// every boid) is drawn too, after everything else, so the paper's draws
+    /// are unchanged.
+    pub parking: crate::sim::parking::ParkingMode,
 }
 
 /// Least gap kept between a placed boid's protective disk and anything it must avoid.
@@ -63,6 +67,22 @@ pub fn random_scenario(seed: u64, spec: RandomSpec) -> Result<Scenario, String> 
         ),
         boids,
     };
+    if spec.parking == crate::sim::parking::ParkingMode::Slide {
+        let params = &mut scenario.params;
+        params.parking = spec.parking;
+        params.final_theta = crate::sim::params::PerBoid::All(uniform(
+            &mut rng,
+            -std::f64::consts::PI,
+            std::f64::consts::PI,
+        ));
+        // A slide that would cross a disk is halved until it does not (at most 8 times).
+        for _ in 0..8 {
+            if params.validate(n).is_ok() {
+                break;
+            }
+            params.slide.distance *= 0.5;
+        }
+    }
     Ok(scenario)
 }
 
@@ -211,6 +231,7 @@ mod tests {
                 boids: Some(50),
                 obstacles: Some(10),
                 walls: Some(3),
+                ..RandomSpec::default()
             },
         )
         .unwrap();

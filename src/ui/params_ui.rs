@@ -18,6 +18,7 @@ use crate::sim::params::spec::{self, ParamSpec, Section, Slot};
 use crate::sim::params::{
     OBSTACLE_RADIUS_RANGE, Obstacle, PerBoid, PerPair, WALL_HALF_THICKNESS_RANGE, Wall,
 };
+use crate::sim::parking::ParkingMode;
 use crate::sim::problem::Validity;
 use crate::sim::{Attraction, FormationPreset, FormationSpec, Method, SimParams};
 use crate::ui::dialogs::DialogPurpose;
@@ -627,6 +628,16 @@ pub fn gains_ui(ui: &mut egui::Ui, state: &mut UiState) {
                 ui.label("attraction");
                 for form in Attraction::ALL {
                     ui.selectable_value(&mut params.attraction, form, form.name());
+                }
+            });
+            ui.horizontal(|ui| {
+                ui.label("parking").on_hover_text(
+                    "paper: the paper's scheme, which parks facing the way the flock arrived; \
+                     slide: every target starts slide d back along its final heading and slides \
+                     into its slot, so the flock parks facing t_i3 (README, \"The final-orientation finding\")",
+                );
+                for mode in ParkingMode::ALL {
+                    ui.selectable_value(&mut params.parking, mode, mode.name());
                 }
             });
             for section in [Section::Gains, Section::Target] {

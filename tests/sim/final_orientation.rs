@@ -8,6 +8,7 @@
 use std::f64::consts::FRAC_PI_2;
 
 use flockfield::sim::params::PerBoid;
+use flockfield::sim::parking::ParkingMode;
 use flockfield::sim::state::BoidState;
 use flockfield::sim::{Scenario, SimParams};
 use flockfield::simulate::{self, HEADING_TOLERANCE, SimulateOptions, Summary};
@@ -114,4 +115,104 @@ fn a_lone_boid_parks_on_its_target_a_quarter_turn_off_its_final_orientation() {
         (error + FRAC_PI_2).abs() < 1e-3,
         "final heading error {error}"
     );
+}
+
+/// `summary`'s largest |θ_i − t_i3| (wrapped).
+fn worst_heading(summary: &Summary) -> f64 {
+    summary
+        .final_heading_error
+        .iter()
+        .fold(0.0, |worst: f64, error| worst.max(error.abs()))
+}
+
+/// The slide parks `park-sideways` facing up: every boid within 0.01 rad of
+/// π/2 and 0.05 of its slot at 300 s (measured: 4e-4 rad, leader 0.03), with no
+/// collision and L never rising (the slide keeps L a Lyapunov function).
+#[test]
+fn the_slide_parks_park_sideways_facing_its_final_orientation() {
+    let summary = run(&common::builtin("park-sideways-slide"), 300.0);
+    assert_eq!(summary.parking, "converged");
+    let worst = worst_heading(&summary);
+    assert!(worst <= HEADING_TOLERANCE, "worst heading error {worst}");
+    assert!(summary.final_leader_distance <= 0.05);
+    assert!(summary.final_formation_error <= 0.05);
+    assert_eq!(summary.max_L_increase, 0.0, "L never rose");
+    assert!(summary.min_boid_clearance.is_some_and(|c| c > 0.01));
+    assert!(summary.min_obstacle_clearance.is_some_and(|c| c > 0.01));
+}
+
+/// The lone boid of the plainest case, parked by the slide: it reaches its
+/// quarter turn.
+#[test]
+fn a_lone_boid_parked_by_the_slide_reaches_its_final_orientation() {
+    let mut params = SimParams {
+        final_theta: PerBoid::All(FRAC_PI_2),
+        obstacles: Vec::new(),
+        parking: ParkingMode::Slide,
+        ..SimParams::default()
+    };
+    params.target.x = 50.0;
+    params.target.y = 24.0;
+    let mut scenario = Scenario {
+        params,
+        ..Scenario::default()
+    };
+    scenario.scene.boids = vec![BoidState {
+        x: 49.0,
+        y: 24.0,
+        ..BoidState::default()
+    }];
+    let summary = run(&scenario.validate().unwrap(), 300.0);
+    assert_eq!(summary.parking, "converged");
+    assert!(worst_heading(&summary) <= HEADING_TOLERANCE);
+    assert!(summary.final_leader_distance <= 0.05);
+}
+
+/// Table 1 with other final headings, parked by the slide. Measured at 300 s
+/// (worst heading error, leader's distance): 0.7 → 1.3e-3, 0.035; −0.9 →
+/// 1.5e-3, 0.019; 1.2 → 9.8e-4, 0.016; −2.2 → 3.5e-3, 0.079; 2.9 → 0.022,
+/// 0.078. A heading that points back the way the flock came puts the start of
+/// the slide past the target, so those two are still finishing at 300 s.
+#[test]
+fn the_slide_turns_table_1_to_other_final_headings() {
+    for (theta, heading, distance) in [
+        (0.7, 0.01, 0.05),
+        (-0.9, 0.01, 0.05),
+        (1.2, 0.01, 0.05),
+        (-2.2, 0.01, 0.1),
+        (2.9, 0.03, 0.1),
+    ] {
+        let mut scenario: Scenario = common::builtin("park-sideways-slide").scenario;
+        scenario.params.final_theta = PerBoid::All(theta);
+        let summary = run(&scenario.validate().unwrap(), 300.0);
+        let worst = worst_heading(&summary);
+        assert!(
+            worst <= heading,
+            "t_i3 = {theta}: worst heading error {worst}"
+        );
+        assert!(
+            summary.final_leader_distance <= distance,
+            "t_i3 = {theta}: leader {}",
+            summary.final_leader_distance
+        );
+        assert_eq!(summary.max_L_increase, 0.0, "t_i3 = {theta}: L never rose");
+    }
+}
+
+/// `turn` parked by the slide (slide.distance 10: at 12 a follower's slide
+/// would cross the upper disk) ends 0.03–0.06 rad off, against 1.0–1.7 rad
+/// with the paper's parking: better, but not the 0.01 of park-sideways. The
+/// leader loops once early on, and G_L's (θ − t_13)², unwrapped, then holds
+/// 2π of it: its repulsions keep the leader ≈ 0.06 off its target.
+#[test]
+fn the_slide_brings_turn_near_its_final_orientation() {
+    let mut scenario: Scenario = common::builtin("turn").scenario;
+    scenario.params.parking = ParkingMode::Slide;
+    scenario.params.slide.distance = 10.0;
+    let summary = run(&scenario.validate().unwrap(), 300.0);
+    let worst = worst_heading(&summary);
+    assert!(worst <= 0.08, "worst heading error {worst}");
+    let paper = run(&common::builtin("turn"), 300.0);
+    assert!(worst_heading(&paper) > 1.0);
+    assert_eq!(summary.max_L_increase, 0.0, "L never rose");
 }

@@ -20,6 +20,9 @@ fn serialised_keys() -> Vec<String> {
     let mut params = SimParams::default();
     params.formation.offsets = vec![[1.0, 2.0]];
     params.formation.angles_deg = Some(vec![10.0]);
+    // The parking mode and the slide's table are left out at their defaults.
+    params.parking = flockfield::sim::parking::ParkingMode::Slide;
+    params.slide.distance = 5.0;
     let value = toml::Value::try_from(&params).unwrap();
     let mut keys = Vec::new();
     collect(&value, "", &mut keys);

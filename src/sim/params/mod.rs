@@ -25,6 +25,7 @@ pub use per_boid::{LeaderAndFollowers, PerBoid, PerPair};
 use crate::sim::attraction::Attraction;
 use crate::sim::method::Method;
 use crate::sim::model::{BetaTable, FlockHead, Model, Motion, Rotation};
+use crate::sim::parking::{ParkingMode, Slide};
 use crate::sim::problem::{Problem, Problems, Validity};
 use spec::{ParamSpec, Slot};
 
@@ -338,6 +339,46 @@ pub struct SimParams {
     /// flock 1, led by `leader` to `target` in `formation`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub flocks: Vec<FlockSpec>,
+    /// How the flock parks (default: `paper`; `slide` reaches the final
+    /// headings, see `sim::parking`). Left out of a saved file when `paper`.
+    #[serde(skip_serializing_if = "ParkingMode::is_paper")]
+    pub parking: ParkingMode,
+    /// The slide's numbers (used with `parking = "slide"`; left out of a
+    /// saved file at their defaults).
+    #[serde(skip_serializing_if = "SlideParams::is_default")]
+    pub slide: SlideParams,
+}
+
+/// The slide of `parking = "slide"` (see `sim::parking`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SlideParams {
+    /// d ([`spec::SLIDE_DISTANCE`]).
+    pub distance: f64,
+    /// κ_s ([`spec::SLIDE_STIFFNESS`]).
+    pub stiffness: f64,
+    /// k_s ([`spec::SLIDE_RATE`]).
+    pub rate: f64,
+    /// ρ_s ([`spec::SLIDE_RADIUS`]).
+    pub radius: f64,
+}
+
+impl Default for SlideParams {
+    fn default() -> Self {
+        Self {
+            distance: spec::SLIDE_DISTANCE.default.scalar(),
+            stiffness: spec::SLIDE_STIFFNESS.default.scalar(),
+            rate: spec::SLIDE_RATE.default.scalar(),
+            radius: spec::SLIDE_RADIUS.default.scalar(),
+        }
+    }
+}
+
+impl SlideParams {
+    /// Whether every number is its default (then a saved file leaves the table out).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 /// One more flock (`[[params.flocks]]`): flock 2 is the first entry.
@@ -374,6 +415,8 @@ impl Default for SimParams {
             integrator: IntegratorParams::default(),
             leader: 1,
             flocks: Vec::new(),
+            parking: ParkingMode::Paper,
+            slide: SlideParams::default(),
         }
     }
 }
@@ -419,7 +462,7 @@ impl SimParams {
         let integrator = &self.integrator;
         let method = integrator.method.resolved(self.attraction);
 
-        problems.into_result(Model {
+        let model = Model {
             attraction: self.attraction,
             boid_count: n,
             l1: self.body.l1,
@@ -451,7 +494,76 @@ impl SimParams {
             leader,
             flock_of,
             flocks,
-        })
+            slide: None,
+        };
+        let model = self.with_slide(model, &mut problems);
+        problems.into_result(model)
+    }
+
+    /// `model` with the slide of `parking = "slide"`: each boid's direction
+    /// w_i (see `sim::parking`), and a slide that crosses a fixed obstacle's
+    /// ring refused, naming the boid and the obstacle.
+    fn with_slide(&self, mut model: Model, problems: &mut Problems) -> Model {
+        if self.parking != ParkingMode::Slide || !problems.is_empty() {
+            return model;
+        }
+        let n = model.boid_count;
+        let angle = model.final_formation_angle();
+        let heading = |i: usize| {
+            crate::sim::parking::heading_vector(model.turned_target_of(i, [0.0, 0.0], angle)[2])
+        };
+        let directions: Vec<[f64; 2]> = (0..n)
+            .map(|i| {
+                let [ex, ey] = heading(i);
+                if model.is_leader(i) {
+                    [ex, ey]
+                } else {
+                    let [lx, ly] = heading(model.leader_of(i));
+                    [ex - lx, ey - ly]
+                }
+            })
+            .collect();
+        let distance = self.slide.distance;
+        // Each boid's slot at rest and where its slide starts, d back along ê_i.
+        for i in 0..n {
+            let head = model.head_of(i);
+            let [sx, sy, theta] = model.turned_target_of(i, head.target, angle);
+            let [ex, ey] = crate::sim::parking::heading_vector(theta);
+            let start = [sx - distance * ex, sy - distance * ey];
+            for (k, [ox, oy, radius]) in model.obstacles.iter().copied().enumerate() {
+                if model.obstacle_motion.get(k).copied().unwrap_or_default() != Motion::Fixed {
+                    continue;
+                }
+                let ring = radius + model.protective_radius;
+                if (sx - ox).hypot(sy - oy) <= ring {
+                    // A slot inside a ring is unreachable in either mode; the slide adds nothing to refuse.
+                    continue;
+                }
+                let gap = crate::sim::wall::offset(&[start[0], start[1], sx, sy, 0.0], [ox, oy]);
+                let gap = gap[0].hypot(gap[1]);
+                if gap <= ring {
+                    problems.push(Problem::new(
+                        "slide.distance",
+                        format!(
+                            "is {distance}: boid {}'s target would slide from ({:.2}, {:.2}) to its slot ({sx:.2}, {sy:.2}), within {gap:.2} of obstacle {}'s centre, inside its ring ro + r_v = {ring:.2}; shorten slide.distance, move the target or the obstacle, or use parking = \"paper\"",
+                            i + 1,
+                            start[0],
+                            start[1],
+                            k + 1
+                        ),
+                    ));
+                    return model;
+                }
+            }
+        }
+        model.slide = Some(Slide {
+            distance,
+            stiffness: self.slide.stiffness,
+            rate: self.slide.rate,
+            radius: self.slide.radius,
+            directions,
+        });
+        model
     }
 
     /// A `{ leader, followers }` pair of `final_theta`, `delta1` or `delta2` gives

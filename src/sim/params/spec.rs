@@ -488,6 +488,72 @@ pub const TARGET_RADIUS: ParamSpec = ParamSpec {
     },
 };
 
+// --- Parking (the slide of `parking = "slide"`, see `sim::parking`) ----------
+
+/// d: how far back along its final heading each target starts.
+pub const SLIDE_DISTANCE: ParamSpec = ParamSpec {
+    key: "slide.distance",
+    label: "slide d",
+    meaning: "the slide's length d (parking = \"slide\": each target starts d back along its final heading)",
+    unit: "length",
+    default: DefaultValue::All(12.0),
+    valid: Validity::Positive,
+    panel: drag(0.5..=50.0),
+    section: Section::Target,
+    slot: Slot::Scalar {
+        get: |p| &p.slide.distance,
+        get_mut: |p| &mut p.slide.distance,
+    },
+};
+
+/// κ_s: the pull of the slide towards the slots.
+pub const SLIDE_STIFFNESS: ParamSpec = ParamSpec {
+    key: "slide.stiffness",
+    label: "slide κs",
+    meaning: "the slide's stiffness κ_s (its term κ_s d² (√(s² + ε²) − ε) in L, ε = ρ_s/d)",
+    unit: "",
+    default: DefaultValue::All(1.0),
+    valid: Validity::Positive,
+    panel: log_drag(0.01..=100.0),
+    section: Section::Target,
+    slot: Slot::Scalar {
+        get: |p| &p.slide.stiffness,
+        get_mut: |p| &mut p.slide.stiffness,
+    },
+};
+
+/// k_s: how fast the slide's progress falls when the flock keeps up.
+pub const SLIDE_RATE: ParamSpec = ParamSpec {
+    key: "slide.rate",
+    label: "slide ks",
+    meaning: "the slide's rate k_s (how fast its progress s falls while the flock keeps up)",
+    unit: "1/s",
+    default: DefaultValue::All(0.015),
+    valid: Validity::Positive,
+    panel: log_drag(0.001..=10.0),
+    section: Section::Target,
+    slot: Slot::Scalar {
+        get: |p| &p.slide.rate,
+        get_mut: |p| &mut p.slide.rate,
+    },
+};
+
+/// ρ_s: the gate's radius.
+pub const SLIDE_RADIUS: ParamSpec = ParamSpec {
+    key: "slide.radius",
+    label: "slide ρs",
+    meaning: "the slide's gate radius ρ_s (it moves once the flock's mean H_i is within ρ_s²)",
+    unit: "length",
+    default: DefaultValue::All(1.0),
+    valid: Validity::Positive,
+    panel: drag(0.05..=20.0),
+    section: Section::Target,
+    slot: Slot::Scalar {
+        get: |p| &p.slide.radius,
+        get_mut: |p| &mut p.slide.radius,
+    },
+};
+
 // --- Body ------------------------------------------------------------------
 
 /// Axle distance l_1.
@@ -623,6 +689,10 @@ pub const LIVE: &[&ParamSpec] = &[
     &TARGET_X,
     &TARGET_Y,
     &TARGET_RADIUS,
+    &SLIDE_DISTANCE,
+    &SLIDE_STIFFNESS,
+    &SLIDE_RATE,
+    &SLIDE_RADIUS,
     &L1,
     &L2,
     &EPSILON1,
@@ -644,6 +714,7 @@ pub const OTHER_KEYS: &[&str] = &[
     "walls",
     "integrator.method",
     "leader",
+    "parking",
 ];
 
 /// The spec of `key` (as written under `[params]`), if it is a live number.
