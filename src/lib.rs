@@ -25,7 +25,7 @@
 //!   gradient), `control` (σ, η and the closed loop), `jacobian` (its
 //!   structured Jacobian); `integrate` and `dense` (the steps and the solution
 //!   between them); `metrics` (what a run reports); `params` (the scenario's
-//!   live values, with `spec`, `per_boid`, `formation`, `handover`), `events`,
+//!   live values, with `spec`, `per_boid`, `formation`, `handover`), `parking`, `events`,
 //!   `drag`, `scenario` (the built-ins), `random`.
 //! - [`config`] reads and writes scenario files (TOML) with every problem
 //!   named by file, line and key; [`io`] writes files atomically (PNG, GIF,
@@ -70,6 +70,12 @@
 //!   elimination steps) is on the Schur complement of the 2 n speeds; the
 //!   shape is checked on each factorisation, and W is factorised whole where
 //!   it does not hold.
+//! - `sim::parking` is how the flock parks: the paper's scheme, or the slide
+//!   (`parking = "slide"`): every target starts d back along its final
+//!   heading and slides in, driven by a progress state s that descends L
+//!   through a gate, so the heading follows the controlled point like a
+//!   trailer and L stays a Lyapunov function (no switch, no clock); unit tests
+//!   check ∂L/∂s against differences of L and dL/dt exactly.
 //! - `sim::swarm` writes well-posed large flocks (`generate --boids N`):
 //!   every boid at rest in its slot, slots 3 r_v apart, the disks and the
 //!   target scaled with the flock; `sim::random` writes random scenarios.

@@ -24,7 +24,7 @@ fn harness(runner: &mut SimRunner) -> Harness<'static, Panel> {
     let mut state = UiState::default();
     state.sync(&snapshot);
     Harness::builder()
-        .with_size(egui::vec2(360.0, 1600.0))
+        .with_size(egui::vec2(360.0, 1800.0))
         .build_ui_state(
             |ui, panel: &mut Panel| {
                 let actions = panel_ui(ui, &mut panel.state, &panel.snapshot);
