@@ -126,7 +126,7 @@ fn worst_heading(summary: &Summary) -> f64 {
 }
 
 /// The slide parks `park-sideways` facing up: every boid within 0.01 rad of
-/// π/2 and 0.05 of its slot at 300 s (measured: 4e-4 rad, leader 0.03), with no
+/// π/2 and 0.05 of its slot at 300 s (measured: 4.3e-4 rad, leader 0.014), with no
 /// collision and L never rising (the slide keeps L a Lyapunov function).
 #[test]
 fn the_slide_parks_park_sideways_facing_its_final_orientation() {
