@@ -959,6 +959,21 @@ mod tests {
         assert!(worst > 0.0, "the comparison must have compared something");
     }
 
+    /// Σ (δ_i1 v_i² + δ_i2 ω_i²) and k_ψ (∂L/∂ψ)² (0 without a formation heading) at `state`.
+    fn boid_and_heading_dissipation(model: &Model, state: &[f64], ws: &Workspace) -> (f64, f64) {
+        let boids = (0..model.boid_count)
+            .map(|i| {
+                let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
+                model.delta1[i] * s[V] * s[V] + model.delta2[i] * s[OMEGA] * s[OMEGA]
+            })
+            .sum();
+        let heading = match model.rotation {
+            Rotation::Formation { rate, .. } => rate * ws.f_psi * ws.f_psi,
+            _ => 0.0,
+        };
+        (boids, heading)
+    }
+
     /// Table 1 parked by the slide, each boid with its own final heading (so
     /// every follower's target slides too, w_i = ê_i − ê_L ≠ 0), optionally
     /// with a turning formation.
@@ -1008,16 +1023,7 @@ mod tests {
                 let state = random_state(model, &valid.initial_state, &mut rng);
                 crate::sim::control::derivative(model, &state, &mut ws, &mut derivative).unwrap();
                 let rate = crate::sim::control::lyapunov_rate(model, &state, &ws, &derivative);
-                let boids: f64 = (0..model.boid_count)
-                    .map(|i| {
-                        let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
-                        model.delta1[i] * s[V] * s[V] + model.delta2[i] * s[OMEGA] * s[OMEGA]
-                    })
-                    .sum();
-                let heading = match model.rotation {
-                    Rotation::Formation { rate, .. } => rate * ws.f_psi * ws.f_psi,
-                    _ => 0.0,
-                };
+                let (boids, heading) = boid_and_heading_dissipation(model, &state, &ws);
                 let gliding = slide.rate * ws.slide_gate * ws.f_slide * ws.f_slide
                     / (slide.stiffness * slide.distance * slide.distance);
                 slide_share = slide_share.max(gliding);
@@ -1153,16 +1159,7 @@ mod tests {
                 let state = random_state(model, &valid.initial_state, &mut rng);
                 crate::sim::control::derivative(model, &state, &mut ws, &mut derivative).unwrap();
                 let rate = crate::sim::control::lyapunov_rate(model, &state, &ws, &derivative);
-                let boids: f64 = (0..model.boid_count)
-                    .map(|i| {
-                        let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
-                        model.delta1[i] * s[V] * s[V] + model.delta2[i] * s[OMEGA] * s[OMEGA]
-                    })
-                    .sum();
-                let heading = match model.rotation {
-                    Rotation::Formation { rate, .. } => rate * ws.f_psi * ws.f_psi,
-                    _ => 0.0,
-                };
+                let (boids, heading) = boid_and_heading_dissipation(model, &state, &ws);
                 let expected = -(boids + heading);
                 assert!(
                     (rate - expected).abs() <= 1e-9 * expected.abs().max(1.0),
@@ -1368,16 +1365,7 @@ mod tests {
                 let state = random_state(model, &valid.initial_state, &mut rng);
                 crate::sim::control::derivative(model, &state, &mut ws, &mut derivative).unwrap();
                 let rate = crate::sim::control::lyapunov_rate(model, &state, &ws, &derivative);
-                let boids: f64 = (0..model.boid_count)
-                    .map(|i| {
-                        let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
-                        model.delta1[i] * s[V] * s[V] + model.delta2[i] * s[OMEGA] * s[OMEGA]
-                    })
-                    .sum();
-                let heading = match model.rotation {
-                    Rotation::Formation { rate, .. } => rate * ws.f_psi * ws.f_psi,
-                    _ => 0.0,
-                };
+                let (boids, heading) = boid_and_heading_dissipation(model, &state, &ws);
                 let expected = -(boids + heading);
                 assert!(
                     (rate - expected).abs() <= 1e-9 * expected.abs().max(1.0),

@@ -27,6 +27,29 @@ fn run(valid: &flockfield::sim::ValidScenario, t_end_secs: f64) -> Summary {
     .unwrap()
 }
 
+/// One boid, no obstacles, one unit left of its target at (50, 24), facing 0,
+/// with t_13 = π/2, parked by `parking`.
+fn lone_boid(parking: ParkingMode) -> flockfield::sim::ValidScenario {
+    let mut params = SimParams {
+        final_theta: PerBoid::All(FRAC_PI_2),
+        obstacles: Vec::new(),
+        parking,
+        ..SimParams::default()
+    };
+    params.target.x = 50.0;
+    params.target.y = 24.0;
+    let mut scenario = Scenario {
+        params,
+        ..Scenario::default()
+    };
+    scenario.scene.boids = vec![BoidState {
+        x: 49.0,
+        y: 24.0,
+        ..BoidState::default()
+    }];
+    scenario.validate().unwrap()
+}
+
 #[test]
 fn the_paper_scenarios_arrive_facing_their_final_orientation() {
     // Measured at t = 400: Table 1 parks at θ = 0.0047 … 0.0057, Table 2 at −0.0069 … −0.0066.
@@ -84,24 +107,7 @@ fn park_sideways_parks_on_its_slots_facing_the_way_it_came() {
 /// facing 0, with t_13 = π/2. It parks on the target a quarter turn off.
 #[test]
 fn a_lone_boid_parks_on_its_target_a_quarter_turn_off_its_final_orientation() {
-    let mut params = SimParams {
-        final_theta: PerBoid::All(FRAC_PI_2),
-        obstacles: Vec::new(),
-        ..SimParams::default()
-    };
-    params.target.x = 50.0;
-    params.target.y = 24.0;
-    let mut scenario = Scenario {
-        params,
-        ..Scenario::default()
-    };
-    scenario.scene.boids = vec![BoidState {
-        x: 49.0,
-        y: 24.0,
-        ..BoidState::default()
-    }];
-    let valid = scenario.validate().unwrap();
-    let summary = run(&valid, 100.0);
+    let summary = run(&lone_boid(ParkingMode::Paper), 100.0);
     let parked = summary.converged_at.expect("it parks");
     assert!(parked < 30.0, "parked at {parked}");
     assert!(
@@ -145,24 +151,7 @@ fn the_slide_parks_park_sideways_facing_its_final_orientation() {
 /// quarter turn.
 #[test]
 fn a_lone_boid_parked_by_the_slide_reaches_its_final_orientation() {
-    let mut params = SimParams {
-        final_theta: PerBoid::All(FRAC_PI_2),
-        obstacles: Vec::new(),
-        parking: ParkingMode::Slide,
-        ..SimParams::default()
-    };
-    params.target.x = 50.0;
-    params.target.y = 24.0;
-    let mut scenario = Scenario {
-        params,
-        ..Scenario::default()
-    };
-    scenario.scene.boids = vec![BoidState {
-        x: 49.0,
-        y: 24.0,
-        ..BoidState::default()
-    }];
-    let summary = run(&scenario.validate().unwrap(), 300.0);
+    let summary = run(&lone_boid(ParkingMode::Slide), 300.0);
     assert_eq!(summary.parking, "converged");
     assert!(worst_heading(&summary) <= HEADING_TOLERANCE);
     assert!(summary.final_leader_distance <= 0.05);
