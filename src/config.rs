@@ -117,7 +117,7 @@ pub struct BuiltinScenario {
 }
 
 /// The scenarios of `assets/scenarios/`, embedded so the binary runs from any directory.
-pub const BUILTIN_SCENARIOS: [BuiltinScenario; 15] = [
+pub const BUILTIN_SCENARIOS: [BuiltinScenario; 16] = [
     BuiltinScenario {
         name: "arrowhead",
         text: include_str!("../assets/scenarios/arrowhead.toml"),
@@ -169,6 +169,10 @@ pub const BUILTIN_SCENARIOS: [BuiltinScenario; 15] = [
     BuiltinScenario {
         name: "park-sideways-slide",
         text: include_str!("../assets/scenarios/park-sideways-slide.toml"),
+    },
+    BuiltinScenario {
+        name: "turn-slide",
+        text: include_str!("../assets/scenarios/turn-slide.toml"),
     },
     BuiltinScenario {
         name: "swarm-100",

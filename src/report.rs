@@ -98,9 +98,13 @@ pub fn run(
         )));
     }
     figures::prepare_dir(dir)?;
-    let recording = figures::record(scenario, options.t_end_secs, figure_options.sample_dt_secs)?;
-    let (panels, mut files) =
-        figures::draw_all(&recording, &figure_options, &[Format::Png, Format::Svg])?;
+    let (recording, comparison) = figures::record_both_parkings(scenario, &figure_options)?;
+    let (panels, mut files) = figures::draw_all(
+        &recording,
+        comparison.as_ref(),
+        &figure_options,
+        &[Format::Png, Format::Svg],
+    )?;
     files.push(DrawnFile {
         name: "summary.json".to_owned(),
         bytes: serde_json::to_string_pretty(&recording.summary)

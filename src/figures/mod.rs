@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 pub use draw::Format;
-pub use record::{Recording, record};
+pub use record::{ParkingComparison, Recording, record};
 
 use crate::sim::ValidScenario;
 use crate::simulate::SimulateError;
@@ -359,6 +359,7 @@ pub fn stop_note(recording: &Recording) -> Option<String> {
 /// table, drawn in memory (the panels and series are chosen once).
 pub fn draw_all(
     recording: &Recording,
+    comparison: Option<&ParkingComparison>,
     options: &FiguresOptions,
     formats: &[Format],
 ) -> Result<(Panels, Vec<DrawnFile>), FiguresError> {
@@ -386,7 +387,10 @@ pub fn draw_all(
         width: options.width,
         bounds: trajectories::Bounds::of(&[recording]),
     };
-    let signals = signals::Signals::of(recording, follower, options.width, note);
+    let mut signals = signals::Signals::of(recording, follower, options.width, note);
+    if let Some(comparison) = comparison {
+        signals.compare_parking(comparison);
+    }
     let mut files = Vec::with_capacity(2 * formats.len() + 1);
     for &format in formats {
         let extension = format.extension();
@@ -439,6 +443,20 @@ pub fn write_files(dir: &Path, files: &[DrawnFile]) -> Result<Vec<PathBuf>, Figu
         .collect()
 }
 
+/// The scenario's run and, where a final heading is not 0, the other parking
+/// mode's beside it ([`record::parking_comparison`]), the two on both cores.
+pub fn record_both_parkings(
+    scenario: &ValidScenario,
+    options: &FiguresOptions,
+) -> Result<(Recording, Option<ParkingComparison>), FiguresError> {
+    let (t_end, dt) = (options.t_end_secs, options.sample_dt_secs);
+    let (recording, comparison) = rayon::join(
+        || record(scenario, t_end, dt),
+        || record::parking_comparison(scenario, t_end, dt),
+    );
+    Ok((recording?, comparison?))
+}
+
 /// `flockfield figures SCENARIO --out DIR`: records, draws, then writes.
 pub fn run(
     scenario: &ValidScenario,
@@ -452,8 +470,8 @@ pub fn run(
         options.follower,
     )?;
     prepare_dir(dir)?;
-    let recording = record(scenario, options.t_end_secs, options.sample_dt_secs)?;
-    let (panels, drawn) = draw_all(&recording, options, &[options.format])?;
+    let (recording, comparison) = record_both_parkings(scenario, options)?;
+    let (panels, drawn) = draw_all(&recording, comparison.as_ref(), options, &[options.format])?;
     let files = write_files(dir, &drawn)?;
     Ok(Outcome {
         recording,
@@ -483,7 +501,7 @@ pub fn run_paper(
             let scenario = crate::config::builtin(name)
                 .ok_or_else(|| FiguresError::Options(format!("no built-in scenario `{name}`")))??;
             let recording = record(&scenario, options.t_end_secs, options.sample_dt_secs)?;
-            let (panels, files) = draw_all(&recording, options, &[options.format])?;
+            let (panels, files) = draw_all(&recording, None, options, &[options.format])?;
             Ok((recording, panels, files))
         })
         .collect::<Result<_, FiguresError>>()?;

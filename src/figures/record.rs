@@ -9,6 +9,7 @@
 
 use crate::sim::ValidScenario;
 use crate::sim::metrics::Moments;
+use crate::sim::parking::ParkingMode;
 use crate::simulate::{self, RunSample, SimulateError, SimulateOptions, Summary};
 
 /// One boid at one sample.
@@ -187,4 +188,42 @@ pub fn record(
         l2: scenario.model.l2,
         protective_radius: scenario.model.protective_radius,
     })
+}
+
+/// The same scenario run with the other parking mode, for the headings chart
+/// (see [`parking_comparison`]).
+#[derive(Clone, Debug)]
+pub struct ParkingComparison {
+    /// The figure's own run's mode.
+    pub own: ParkingMode,
+    /// The mode of the run beside it.
+    pub other: ParkingMode,
+    /// That run, or why the scenario refuses it (e.g. a slide that would cross a disk).
+    pub run: Result<Recording, String>,
+}
+
+/// Where a final heading t_i3 is not 0 the parking mode decides whether it is
+/// reached, so the figures run the scenario with the other mode too (the
+/// paper's beside the slide) and draw both runs' headings. `None` when every
+/// t_i3 is 0 (the paper's scenarios: nothing to compare, no second run).
+pub fn parking_comparison(
+    scenario: &ValidScenario,
+    t_end_secs: f64,
+    sample_dt_secs: f64,
+) -> Result<Option<ParkingComparison>, SimulateError> {
+    if scenario.model.final_theta.iter().all(|theta| *theta == 0.0) {
+        return Ok(None);
+    }
+    let own = scenario.scenario.params.parking;
+    let other = match own {
+        ParkingMode::Paper => ParkingMode::Slide,
+        ParkingMode::Slide => ParkingMode::Paper,
+    };
+    let mut edited = scenario.scenario.clone();
+    edited.params.parking = other;
+    let run = match edited.validate() {
+        Ok(valid) => Ok(record(&valid, t_end_secs, sample_dt_secs)?),
+        Err(error) => Err(error.to_string()),
+    };
+    Ok(Some(ParkingComparison { own, other, run }))
 }

@@ -12,7 +12,7 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use crate::figures::draw::{self, Figure};
-use crate::figures::record::{BoidSample, Recording, Sample};
+use crate::figures::record::{BoidSample, ParkingComparison, Recording, Sample};
 
 /// One line of a chart.
 #[derive(Clone, Debug)]
@@ -21,6 +21,12 @@ pub struct Line {
     pub name: String,
     /// (t, value), finite.
     pub points: Vec<(f64, f64)>,
+    /// Drawn dashed, in the colour of the chart's line `colour` (a comparison
+    /// run's line beside the line it compares with); `None`: solid, coloured by
+    /// its place in the chart.
+    pub dashed: Option<usize>,
+    /// The boid whose heading this is (chart (a)), for a comparison to follow.
+    pub boid: Option<usize>,
 }
 
 /// One chart.
@@ -32,7 +38,7 @@ pub struct Chart {
     pub y_desc: String,
     /// A log y axis.
     pub log: bool,
-    /// Its lines (at most three).
+    /// Its lines (at most three solid ones, and the dashed lines beside them).
     pub lines: Vec<Line>,
 }
 
@@ -98,6 +104,12 @@ fn charts_of(recording: &Recording, leader: usize, follower: usize) -> Vec<Chart
     let line = |name: &str, points| Line {
         name: name.to_owned(),
         points,
+        dashed: None,
+        boid: None,
+    };
+    let heading = |name: &str, boid: usize| Line {
+        boid: Some(boid),
+        ..line(name, series(boid, |b| b.theta))
     };
     vec![
         Chart {
@@ -109,13 +121,13 @@ fn charts_of(recording: &Recording, leader: usize, follower: usize) -> Vec<Chart
             // README's final-orientation finding).
             lines: if follower == leader {
                 vec![
-                    line(&lead, series(leader, |b| b.theta)),
+                    heading(&lead, leader),
                     line("leader's t_13", series(leader, |b| b.target_theta)),
                 ]
             } else {
                 vec![
-                    line(&lead, series(leader, |b| b.theta)),
-                    line(&follow, series(follower, |b| b.theta)),
+                    heading(&lead, leader),
+                    heading(&follow, follower),
                     line("leader's t_13", series(leader, |b| b.target_theta)),
                 ]
             },
@@ -193,6 +205,35 @@ impl Signals {
             marks,
             t_end_secs: recording.end_secs().max(1e-9),
             width,
+        }
+    }
+
+    /// Draws the headings of `comparison`'s run (the other parking mode)
+    /// dashed beside this run's in chart (a), and names both modes in its
+    /// title; where the scenario refuses the other mode, the title says so.
+    pub fn compare_parking(&mut self, comparison: &ParkingComparison) {
+        let Some(chart) = self.charts.first_mut() else {
+            return;
+        };
+        let (own, other) = (comparison.own.name(), comparison.other.name());
+        match &comparison.run {
+            Ok(run) => {
+                chart.title = format!("(a) headings: {own} parking, {other} dashed");
+                let own_lines = chart.lines.len();
+                for k in 0..own_lines {
+                    let Some(boid) = chart.lines.get(k).and_then(|line| line.boid) else {
+                        continue;
+                    };
+                    let points = over_time(run, |sample| sample.boids.get(boid).map(|b| b.theta));
+                    chart.lines.push(Line {
+                        name: format!("boid {}, {other}", boid + 1),
+                        points,
+                        dashed: Some(k),
+                        boid: None,
+                    });
+                }
+            }
+            Err(_) => chart.title = format!("(a) headings ({other} parking refused here)"),
         }
     }
 
@@ -383,17 +424,28 @@ macro_rules! chart_body {
         let key = px(18.0);
         let (plot_width, _) = context.plotting_area().dim_in_pixel();
         let column_secs = figure.t_end_secs / f64::from(plot_width.max(1));
-        for (line, color) in chart.lines.iter().zip(draw::SERIES_COLORS) {
-            let color = draw::rgb(color);
-            let style = ShapeStyle::from(color).stroke_width(width(1.4));
-            context
-                .draw_series(LineSeries::new(
-                    per_column(&line.points, column_secs),
-                    style,
-                ))
+        for (k, line) in chart.lines.iter().enumerate() {
+            let colour = draw::SERIES_COLORS[line.dashed.unwrap_or(k) % draw::SERIES_COLORS.len()];
+            let style = ShapeStyle::from(draw::rgb(colour)).stroke_width(width(1.4));
+            let points = per_column(&line.points, column_secs);
+            let (dash, gap) = (px(5.0).max(1), px(4.0).max(1));
+            let drawn = if line.dashed.is_some() {
+                context.draw_series(DashedLineSeries::new(points, dash, gap, style))
+            } else {
+                context.draw_series(LineSeries::new(points, style))
+            };
+            let dashed = line.dashed.is_some();
+            drawn
                 .map_err(draw::error_text)?
                 .label(line.name.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + key, y)], style));
+                .legend(move |(x, y)| {
+                    let ends = vec![(x, y), (x + key, y)];
+                    if dashed {
+                        DashedPathElement::new(ends, dash / 2 + 1, gap / 2 + 1, style).into_dyn()
+                    } else {
+                        PathElement::new(ends, style).into_dyn()
+                    }
+                });
         }
         context
             .configure_series_labels()

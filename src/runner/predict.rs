@@ -508,7 +508,11 @@ fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Sta
     let leader = state.get(BOID_DIM * lead..BOID_DIM * (lead + 1))?;
     let (dx, dy) = (leader[X] - model.target[0], leader[Y] - model.target[1]);
     let h = dx * dx + dy * dy + leader[V] * leader[V] + leader[OMEGA] * leader[OMEGA];
-    let g = 0.5 * (dx * dx + dy * dy + (leader[THETA] - model.leader_final_theta()).powi(2));
+    let (heading, _) = crate::sim::parking::heading_term(
+        model.slide.is_some(),
+        leader[THETA] - model.leader_final_theta(),
+    );
+    let g = 0.5 * (dx * dx + dy * dy) + heading;
     let attraction = match model.attraction {
         Attraction::Log => 0.5 * h.ln_1p(),
         Attraction::Quadratic => 0.5 * h,

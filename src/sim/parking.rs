@@ -28,6 +28,12 @@
 //!   move at k_s d) until the last ρ_s, where they slow to rest, and the slide
 //!   waits whenever the flock lags (a lag makes ∂L/∂s small).
 //!
+//! - G_i's heading term is 1 − cos(θ_i − t_i3) in place of the paper's
+//!   ½ (θ_i − t_i3)² ([`heading_term`]): the slide turns boids through whole
+//!   loops on the way in, and a boid that looped once must count as on its
+//!   heading, not 2π off it (the unwrapped term keeps G_i ≈ 2π² and its
+//!   repulsions up, holding a leader ≈ 0.06 off its target in `turn`).
+//!
 //! Then dL/dt = −Σ (δ_i1 v_i² + δ_i2 ω_i²) − k_s χ (∂L/∂s)² / (κ_s d²) ≤ 0:
 //! no switch and no clock, L stays a Lyapunov function. It is still a
 //! continuous time-invariant (dynamic) feedback, so Brockett's condition
@@ -123,6 +129,21 @@ impl Slide {
     }
 }
 
+/// G_i's heading term and its slope ∂/∂θ_i at the heading error Δθ: the paper's
+/// ½ Δθ², or with the slide (`wrapped`) 1 − cos Δθ, which measures the error on
+/// the circle. Both agree to O(Δθ⁴) near the target heading, but a boid that has
+/// looped once on its way (Δθ ≈ 2π) is then on its heading, not 2π off it: the
+/// unwrapped term would make G_i ≈ 2π² and keep its repulsions up as it parks.
+#[inline]
+pub fn heading_term(wrapped: bool, dtheta: f64) -> (f64, f64) {
+    if wrapped {
+        let (sin, cos) = dtheta.sin_cos();
+        (1.0 - cos, sin)
+    } else {
+        (0.5 * dtheta * dtheta, dtheta)
+    }
+}
+
 /// The unit vector of a heading.
 pub fn heading_vector(theta: f64) -> [f64; 2] {
     let (sin, cos) = theta.sin_cos();
@@ -132,6 +153,26 @@ pub fn heading_vector(theta: f64) -> [f64; 2] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_slides_heading_term_counts_a_whole_loop_as_on_heading() {
+        let tau = std::f64::consts::TAU;
+        assert!(heading_term(true, tau).0.abs() < 1e-15);
+        assert!(heading_term(true, tau + 0.3).0 - heading_term(true, 0.3).0 < 1e-12);
+        assert_eq!(heading_term(false, tau).0, 0.5 * tau * tau);
+        // Near the heading the two terms agree to O(Δθ⁴), and each slope is its derivative.
+        for wrapped in [false, true] {
+            let (value, _) = heading_term(wrapped, 0.01);
+            assert!((value - 5e-5).abs() < 1e-9);
+            for dtheta in [-2.5, -0.4, 0.0, 0.7, 3.0, 7.0] {
+                let h = 1e-5;
+                let numeric = (heading_term(wrapped, dtheta + h).0
+                    - heading_term(wrapped, dtheta - h).0)
+                    / (2.0 * h);
+                assert!((numeric - heading_term(wrapped, dtheta).1).abs() < 1e-9);
+            }
+        }
+    }
 
     fn slide() -> Slide {
         Slide {

@@ -38,6 +38,7 @@ use rayon::prelude::*;
 use crate::sim::attraction::Attraction;
 use crate::sim::domain::{Barrier, DomainViolation};
 use crate::sim::model::{BetaTable, Model, Motion, RepellerKind, Rotation, barrier_value};
+use crate::sim::parking::heading_term;
 use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
 
 /// From this many boids on, the pair rows are shared among rayon's threads.
@@ -161,6 +162,8 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     let (angle_sin, angle_cos) = angle.sin_cos();
     let slide = model.slide.as_ref();
     let progress = model.slide_progress(state);
+    // The slide measures G_i's heading error on the circle (see `heading_term`).
+    let wrapped = slide.is_some();
 
     // Per-boid terms: targets, G_i, and the structure-of-arrays copies.
     for i in 0..n {
@@ -182,8 +185,8 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         ws.target_theta[i] = ttheta;
         let dx = s[X] - tx;
         let dy = s[Y] - ty;
-        let dtheta = s[THETA] - ttheta;
-        ws.g[i] = 0.5 * (dx * dx + dy * dy + dtheta * dtheta);
+        let (heading, _) = heading_term(wrapped, s[THETA] - ttheta);
+        ws.g[i] = 0.5 * (dx * dx + dy * dy) + heading;
         ws.xs[i] = s[X];
         ws.ys[i] = s[Y];
     }
@@ -378,7 +381,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             slide_pull += a * (dx * wx + dy * wy);
             h_sum += h;
         }
-        let dtheta = s[THETA] - ws.target_theta[i];
+        let (_, heading_slope) = heading_term(wrapped, s[THETA] - ws.target_theta[i]);
         if !model.is_leader(i) {
             // The ghost target (x_L − a_i, y_L − b_i) moves with its flock's leader.
             let pull = &mut ws.flock_pull[model.flock_index(i)];
@@ -390,12 +393,12 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
                 let [oa, ob] = model.offsets[i];
                 let turn_x = -angle_sin * oa - angle_cos * ob;
                 let turn_y = angle_cos * oa - angle_sin * ob;
-                angle_force += a * (dx * turn_x + dy * turn_y) - repulsion * dtheta;
+                angle_force += a * (dx * turn_x + dy * turn_y) - repulsion * heading_slope;
             }
         }
         ws.f1[i] = fx;
         ws.f2[i] = fy;
-        ws.f3[i] = repulsion * dtheta;
+        ws.f3[i] = repulsion * heading_slope;
         ws.f4[i] = c + g * gamma1 / (u1 * u1);
         ws.f5[i] = c + g * gamma2 / (u2 * u2);
     }

@@ -220,7 +220,7 @@ fn figures(c: &mut Criterion) {
     for format in [Format::Png, Format::Svg] {
         group.bench_function(format!("draw_{}", format.extension()), |b| {
             b.iter(|| {
-                black_box(figures::draw_all(&recording, &options, &[format]).expect("draws"))
+                black_box(figures::draw_all(&recording, None, &options, &[format]).expect("draws"))
             });
         });
     }

@@ -208,6 +208,57 @@ fn golden_figures_of_arrowhead() {
     assert_snapshot("figure_signals", [width, height], &pixels, Kind::Figure);
 }
 
+/// Where a final heading is not 0 the headings chart draws the other parking
+/// mode's run dashed beside the scenario's own: park-sideways' paper run ends
+/// facing the way it came (≈ −0.07), the slide's on its t_i3 = π/2; the
+/// paper's scenarios (every t_i3 = 0) get no second run.
+#[test]
+fn the_headings_chart_draws_both_parking_modes_where_a_final_heading_is_set() {
+    let options = FiguresOptions::default();
+    let (recording, comparison) =
+        figures::record_both_parkings(&builtin("park-sideways"), &options).unwrap();
+    let comparison = comparison.expect("park-sideways sets t_i3 = π/2");
+    let mut signals = Signals::of(&recording, 3, 900, None);
+    signals.compare_parking(&comparison);
+    let chart = &signals.charts[0];
+    assert_eq!(chart.title, "(a) headings: paper parking, slide dashed");
+    let end = |name: &str| {
+        let line = chart.lines.iter().find(|line| line.name == name).unwrap();
+        assert_eq!(line.points.len(), 3001, "{name}: every sample");
+        line.points.last().unwrap().1
+    };
+    let quarter = std::f64::consts::FRAC_PI_2;
+    let off = |theta: f64| flockfield::simulate::heading_error(theta, quarter).abs();
+    for boid in ["boid 1 (leader)", "boid 4"] {
+        assert!(
+            off(end(boid)) > 1.5,
+            "{boid}: the paper's run ends {}",
+            end(boid)
+        );
+    }
+    for boid in ["boid 1, slide", "boid 4, slide"] {
+        assert!(
+            off(end(boid)) < 0.01,
+            "{boid}: the slide's run ends {}",
+            end(boid)
+        );
+    }
+    let dashed: Vec<_> = chart.lines.iter().filter_map(|line| line.dashed).collect();
+    assert_eq!(
+        dashed,
+        [0, 1],
+        "each dashed line in its solid line's colour"
+    );
+    // The image draws them (the dashes change the chart's pixels).
+    let (_, _, plain) = draw::rasterize(&Signals::of(&recording, 3, 900, None)).unwrap();
+    let (_, _, both) = draw::rasterize(&signals).unwrap();
+    assert_ne!(plain, both);
+
+    let paper = builtin("arrowhead");
+    let none = figures::record::parking_comparison(&paper, 10.0, 0.1).unwrap();
+    assert!(none.is_none(), "every t_i3 = 0: no second run");
+}
+
 fn png_size(path: &Path) -> (u32, u32) {
     let (width, height, _) = common::read_png(path);
     (width, height)

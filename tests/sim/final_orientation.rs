@@ -132,7 +132,7 @@ fn worst_heading(summary: &Summary) -> f64 {
 }
 
 /// The slide parks `park-sideways` facing up: every boid within 0.01 rad of
-/// π/2 and 0.05 of its slot at 300 s (measured: 4.3e-4 rad, leader 0.014), with no
+/// π/2 and 0.05 of its slot at 300 s (measured: 4.1e-4 rad, leader 0.015), with no
 /// collision and L never rising (the slide keeps L a Lyapunov function).
 #[test]
 fn the_slide_parks_park_sideways_facing_its_final_orientation() {
@@ -158,18 +158,18 @@ fn a_lone_boid_parked_by_the_slide_reaches_its_final_orientation() {
 }
 
 /// Table 1 with other final headings, parked by the slide. Measured at 300 s
-/// (worst heading error, leader's distance): 0.7 → 1.3e-3, 0.035; −0.9 →
-/// 1.5e-3, 0.019; 1.2 → 9.8e-4, 0.016; −2.2 → 3.5e-3, 0.079; 2.9 → 0.022,
-/// 0.078. A heading that points back the way the flock came puts the start of
-/// the slide past the target, so those two are still finishing at 300 s.
+/// (worst heading error, leader's distance): 0.7 → 1.2e-3, 0.032; −0.9 →
+/// 1.4e-3, 0.019; 1.2 → 8.7e-4, 0.017; −2.2 → 2.4e-3, 0.016; 2.9 → 0.016,
+/// 0.018. A heading that points back the way the flock came puts the start of
+/// the slide past the target; at 2.9 the slide ends 0.016 off.
 #[test]
 fn the_slide_turns_table_1_to_other_final_headings() {
     for (theta, heading, distance) in [
         (0.7, 0.01, 0.05),
         (-0.9, 0.01, 0.05),
         (1.2, 0.01, 0.05),
-        (-2.2, 0.01, 0.1),
-        (2.9, 0.03, 0.1),
+        (-2.2, 0.01, 0.05),
+        (2.9, 0.02, 0.05),
     ] {
         let mut scenario: Scenario = common::builtin("park-sideways-slide").scenario;
         scenario.params.final_theta = PerBoid::All(theta);
@@ -188,20 +188,62 @@ fn the_slide_turns_table_1_to_other_final_headings() {
     }
 }
 
-/// `turn` parked by the slide (slide.distance 10: at 12 a follower's slide
-/// would cross the upper disk) ends 0.03–0.06 rad off, against 1.0–1.7 rad
-/// with the paper's parking: better, but not the 0.01 of park-sideways. The
-/// leader loops once early on, and G_L's (θ − t_13)², unwrapped, then holds
-/// 2π of it: its repulsions keep the leader ≈ 0.06 off its target.
+/// `turn-slide`: `turn` parked by the slide (10 back: at 12 a follower's
+/// slide would cross the upper disk; half the default rate and gate radius).
+/// Measured at 400 s: every heading within 4.2e-3 rad, the leader 0.0084 from
+/// its target, converged at 377.9 s, against 1.0–1.7 rad off with the paper's
+/// parking. At the default rate it ends 0.06 off: the formation still turns
+/// while it slides, and the heading error left when the slide ends grows
+/// with its speed.
 #[test]
-fn the_slide_brings_turn_near_its_final_orientation() {
-    let mut scenario: Scenario = common::builtin("turn").scenario;
-    scenario.params.parking = ParkingMode::Slide;
-    scenario.params.slide.distance = 10.0;
-    let summary = run(&scenario.validate().unwrap(), 300.0);
+fn the_slide_parks_turn_facing_its_final_orientation() {
+    let summary = run(&common::builtin("turn-slide"), 400.0);
+    assert_eq!(summary.parking, "converged");
     let worst = worst_heading(&summary);
-    assert!(worst <= 0.08, "worst heading error {worst}");
-    let paper = run(&common::builtin("turn"), 300.0);
-    assert!(worst_heading(&paper) > 1.0);
+    assert!(worst <= HEADING_TOLERANCE, "worst heading error {worst}");
+    assert!(summary.final_leader_distance <= 0.05);
     assert_eq!(summary.max_L_increase, 0.0, "L never rose");
+    assert!(summary.min_boid_clearance.is_some_and(|c| c > 0.01));
+    let paper = run(&common::builtin("turn"), 400.0);
+    assert!(worst_heading(&paper) > 1.0);
+    // The same turn at the default slide rate and gate radius ends further off.
+    let mut scenario: Scenario = common::builtin("turn-slide").scenario;
+    scenario.params.slide.rate = 0.015;
+    scenario.params.slide.radius = 1.0;
+    let fast = run(&scenario.validate().unwrap(), 400.0);
+    assert!(worst_heading(&fast) > 0.03, "{}", worst_heading(&fast));
+}
+
+/// Random scenarios (`generate --random --parking slide --boids 5 --obstacles 2
+/// --walls 0`: random gains over decades, formation, disks, starts and one
+/// final heading). Of seeds 1–30, 6 park their positions by 300 s with the
+/// slide; 3 of those reach every heading within 0.01 (these: 3.3e-3, 5.2e-4,
+/// 2.1e-4 rad), seed 1 ends 0.0103 off and seeds 19 and 23 0.10–0.14. The
+/// paper's parking on the same files leaves every parked run 0.7–3.0 rad off.
+#[test]
+fn the_slide_reaches_the_final_heading_of_random_scenarios_that_park() {
+    use flockfield::sim::random::{RandomSpec, random_scenario};
+    for (seed, heading) in [
+        (10, 1.4183391646000576),
+        (16, 0.9576493549400578),
+        (21, -2.860905950579731),
+    ] {
+        let spec = RandomSpec {
+            boids: Some(5),
+            obstacles: Some(2),
+            walls: Some(0),
+            parking: ParkingMode::Slide,
+        };
+        let mut scenario = random_scenario(seed, spec).unwrap();
+        // The heading drawn for this seed (as in the file `generate` writes).
+        assert_eq!(scenario.params.final_theta, PerBoid::All(heading));
+        let summary = run(&scenario.validate().unwrap(), 300.0);
+        assert_eq!(summary.parking, "converged", "seed {seed}");
+        let worst = worst_heading(&summary);
+        assert!(worst <= HEADING_TOLERANCE, "seed {seed}: {worst}");
+        assert!(summary.final_leader_distance <= 0.05, "seed {seed}");
+        scenario.params.parking = ParkingMode::Paper;
+        let paper = run(&scenario.validate().unwrap(), 300.0);
+        assert!(worst_heading(&paper) > 0.5, "seed {seed}: the paper's run");
+    }
 }
