@@ -89,30 +89,36 @@ struct FieldWall {
 // The same boids and obstacles in uniform memory, read instead of the
 // storage arrays when they fit (UNIFORM_SCENE): lavapipe loads a storage
 // array per pixel lane, a uniform once, which halves the field's cost there.
-const UNIFORM_BOIDS_MAX: u32 = 512u;
+// A boid is split over two arrays of vec4 (a binding holds 16 KiB, the
+// downlevel limit): uniform_places (position, target) and uniform_gains
+// (α, β, speed terms, α_wall), so a thousand boids fit.
+const UNIFORM_BOIDS_MAX: u32 = 1024u;
 const UNIFORM_OBSTACLES_MAX: u32 = 256u;
-@group(0) @binding(4) var<uniform> uniform_boids: array<FieldBoid, UNIFORM_BOIDS_MAX>;
+@group(0) @binding(4) var<uniform> uniform_places: array<vec4<f32>, UNIFORM_BOIDS_MAX>;
 @group(0) @binding(5) var<uniform> uniform_obstacles: array<FieldObstacle, UNIFORM_OBSTACLES_MAX>;
 @group(0) @binding(6) var<storage, read> walls: array<FieldWall>;
-
-fn boid(j: u32) -> FieldBoid {
-    if UNIFORM_SCENE {
-        return uniform_boids[j];
-    }
-    return boids[j];
-}
+@group(0) @binding(7) var<uniform> uniform_gains: array<vec4<f32>, UNIFORM_BOIDS_MAX>;
 
 fn boid_position(j: u32) -> vec2<f32> {
-    return boid(j).position;
+    if UNIFORM_SCENE {
+        return uniform_places[j].xy;
+    }
+    return boids[j].position;
 }
 
 fn boid_target(j: u32) -> vec2<f32> {
-    return boid(j).target_pos;
+    if UNIFORM_SCENE {
+        return uniform_places[j].zw;
+    }
+    return boids[j].target_pos;
 }
 
 // (alpha, beta, speed_terms, alpha_wall) of boid j.
 fn boid_gains(j: u32) -> vec4<f32> {
-    let b = boid(j);
+    if UNIFORM_SCENE {
+        return uniform_gains[j];
+    }
+    let b = boids[j];
     return vec4<f32>(b.alpha, b.beta, b.speed_terms, b.alpha_wall);
 }
 

@@ -151,7 +151,7 @@ impl FieldPipelineKey {
 }
 
 /// Boids the heat map's uniform copy holds (heatmap.wgsl `UNIFORM_BOIDS_MAX`).
-pub const UNIFORM_BOIDS_MAX: usize = 512;
+pub const UNIFORM_BOIDS_MAX: usize = 1024;
 /// Obstacles the uniform copy holds (heatmap.wgsl `UNIFORM_OBSTACLES_MAX`).
 pub const UNIFORM_OBSTACLES_MAX: usize = 256;
 

@@ -41,12 +41,16 @@
 //!
 //! The boids and obstacles are uploaded twice: as storage arrays and as
 //! fixed-size uniform copies (up to [`UNIFORM_BOIDS_MAX`] boids and
-//! [`UNIFORM_OBSTACLES_MAX`] obstacles, `UNIFORM_SCENE` set). lavapipe loads a
+//! [`UNIFORM_OBSTACLES_MAX`] obstacles, `UNIFORM_SCENE` set; a boid's position
+//! and target in one array of vec4, its gains in another, each 16 KiB, the
+//! downlevel limit of a uniform binding, so the largest flock, 1000, fits). lavapipe loads a
 //! storage array element separately for every pixel lane, but a uniform
 //! element once for all of them, and those loads were half of the field's
 //! cost. Measured at 1280×720 on this 2-core machine (the arrowhead, idle): the
 //! leader's field went from 101 to 30 ms a frame, the flock's from 237 to 48;
-//! the values, and so the goldens, are bit for bit the same. The uniform copies
+//! the values, and so the goldens, are bit for bit the same. At 1000 boids
+//! (`render swarm-1000`, 1280×720, leader field at 1/5), which read the storage
+//! arrays while the copy held 512: 317 → 87 ms a frame, 2.7 → 6.9 frames/s. The uniform copies
 //! only feed arithmetic (no branch reads them), so nothing is inlined (see
 //! above). Larger flocks read the storage arrays, which a test also checks
 //! against the CPU field.
@@ -56,7 +60,7 @@ use std::collections::HashMap;
 use crate::render::FrameData;
 use crate::render::gpu::{GrowingBuffer, buffer_entry, fullscreen_vertex};
 use crate::render::gpu_data::{
-    FieldBoid, FieldObstacle, FieldParams, FieldPipelineKey, FieldShader, UNIFORM_BOIDS_MAX,
+    FieldObstacle, FieldParams, FieldPipelineKey, FieldShader, UNIFORM_BOIDS_MAX,
     UNIFORM_OBSTACLES_MAX,
 };
 
@@ -94,8 +98,10 @@ pub struct HeatmapRenderer {
     obstacles: GrowingBuffer,
     tables: GrowingBuffer,
     walls: GrowingBuffer,
-    /// The boids and obstacles again, in uniform memory (`UNIFORM_SCENE`).
-    uniform_boids: wgpu::Buffer,
+    /// The boids and obstacles again, in uniform memory (`UNIFORM_SCENE`):
+    /// the boids' (position, target) and their gains as two arrays of vec4.
+    uniform_places: wgpu::Buffer,
+    uniform_gains: wgpu::Buffer,
     uniform_obstacles: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     /// The prepared frame's `field_area` in the pixels of the target drawn
@@ -120,8 +126,9 @@ fn scissor_in(frame: &FrameData, viewport_px: [f32; 2]) -> Option<([u32; 4], [u3
     (x1 > x0 && y1 > y0).then_some(([x0, y0, x1 - x0, y1 - y0], target))
 }
 
-/// Bytes of the uniform boid copy: `array<FieldBoid, UNIFORM_BOIDS_MAX>`.
-const UNIFORM_BOIDS_BYTES: u64 = (UNIFORM_BOIDS_MAX * std::mem::size_of::<FieldBoid>()) as u64;
+/// Bytes of each half of the uniform boid copy: `array<vec4<f32>, UNIFORM_BOIDS_MAX>`
+/// (16 KiB, the downlevel limit of a uniform binding).
+const UNIFORM_BOIDS_BYTES: u64 = (UNIFORM_BOIDS_MAX * std::mem::size_of::<[f32; 4]>()) as u64;
 /// Bytes of the uniform obstacle copy: `array<FieldObstacle, UNIFORM_OBSTACLES_MAX>`.
 const UNIFORM_OBSTACLES_BYTES: u64 =
     (UNIFORM_OBSTACLES_MAX * std::mem::size_of::<FieldObstacle>()) as u64;
@@ -166,6 +173,7 @@ impl HeatmapRenderer {
                 entry(4, wgpu::BufferBindingType::Uniform),
                 entry(5, wgpu::BufferBindingType::Uniform),
                 entry(6, storage),
+                entry(7, wgpu::BufferBindingType::Uniform),
             ],
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -192,12 +200,18 @@ impl HeatmapRenderer {
                 mapped_at_creation: false,
             })
         };
-        let uniform_boids = uniform_copy("heatmap/uniform_boids", UNIFORM_BOIDS_BYTES);
+        let uniform_places = uniform_copy("heatmap/uniform_places", UNIFORM_BOIDS_BYTES);
+        let uniform_gains = uniform_copy("heatmap/uniform_gains", UNIFORM_BOIDS_BYTES);
         let uniform_obstacles = uniform_copy("heatmap/uniform_obstacles", UNIFORM_OBSTACLES_BYTES);
         let bind_group = Self::bind_group(
             device,
             &layout,
-            [&uniforms, &uniform_boids, &uniform_obstacles],
+            [
+                &uniforms,
+                &uniform_places,
+                &uniform_obstacles,
+                &uniform_gains,
+            ],
             [&boids, &obstacles, &tables, &walls],
         );
         Self {
@@ -213,7 +227,8 @@ impl HeatmapRenderer {
             obstacles,
             tables,
             walls,
-            uniform_boids,
+            uniform_places,
+            uniform_gains,
             uniform_obstacles,
             bind_group,
             scissor: None,
@@ -295,7 +310,7 @@ impl HeatmapRenderer {
     fn bind_group(
         device: &wgpu::Device,
         layout: &wgpu::BindGroupLayout,
-        [uniforms, uniform_boids, uniform_obstacles]: [&wgpu::Buffer; 3],
+        [uniforms, uniform_places, uniform_obstacles, uniform_gains]: [&wgpu::Buffer; 4],
         storage: [&GrowingBuffer; 4],
     ) -> wgpu::BindGroup {
         let mut entries = vec![
@@ -305,11 +320,15 @@ impl HeatmapRenderer {
             },
             wgpu::BindGroupEntry {
                 binding: 4,
-                resource: uniform_boids.as_entire_binding(),
+                resource: uniform_places.as_entire_binding(),
             },
             wgpu::BindGroupEntry {
                 binding: 5,
                 resource: uniform_obstacles.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 7,
+                resource: uniform_gains.as_entire_binding(),
             },
         ];
         // Bindings 1, 2, 3 and 6: the boids, obstacles, tables and walls.
@@ -371,8 +390,19 @@ impl HeatmapRenderer {
             .write(device, queue, bytemuck::cast_slice(&frame.field_walls));
         if frame.field_key.is_some_and(|key| key.uniform_scene) {
             if !frame.field_boids.is_empty() {
-                let boids = bytemuck::cast_slice(&frame.field_boids);
-                queue.write_buffer(&self.uniform_boids, 0, boids);
+                let (places, gains): (Vec<[f32; 4]>, Vec<[f32; 4]>) = frame
+                    .field_boids
+                    .iter()
+                    .map(|b| {
+                        let ([x, y], [tx, ty]) = (b.position, b.target);
+                        (
+                            [x, y, tx, ty],
+                            [b.alpha, b.beta, b.speed_terms, b.alpha_wall],
+                        )
+                    })
+                    .unzip();
+                queue.write_buffer(&self.uniform_places, 0, bytemuck::cast_slice(&places));
+                queue.write_buffer(&self.uniform_gains, 0, bytemuck::cast_slice(&gains));
             }
             if !frame.field_obstacles.is_empty() {
                 let obstacles = bytemuck::cast_slice(&frame.field_obstacles);
@@ -383,7 +413,12 @@ impl HeatmapRenderer {
             self.bind_group = Self::bind_group(
                 device,
                 &self.layout,
-                [&self.uniforms, &self.uniform_boids, &self.uniform_obstacles],
+                [
+                    &self.uniforms,
+                    &self.uniform_places,
+                    &self.uniform_obstacles,
+                    &self.uniform_gains,
+                ],
                 [&self.boids, &self.obstacles, &self.tables, &self.walls],
             );
         }
@@ -491,7 +526,7 @@ mod tests {
         scene.advance_to(t).unwrap();
         let mut frame = scene.frame();
         let key = frame.field_key.as_mut().unwrap();
-        assert!(key.uniform_scene, "ten boids fit the uniform copies");
+        assert!(key.uniform_scene, "the flock fits the uniform copies");
         key.uniform_scene = uniform_scene;
         let target = OffscreenTarget::new(gpu, SIZE[0], SIZE[1], RAW_FORMAT).unwrap();
         let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
@@ -605,6 +640,17 @@ mod tests {
             for mode in [FieldMode::Boid(0), FieldMode::Flock] {
                 compare_with(&gpu, &scenario, 20.0, mode, false);
             }
+        }
+    }
+
+    /// A thousand boids (the most a scenario may hold) fit the uniform copies.
+    #[test]
+    fn gpu_field_equals_cpu_field_for_a_thousand_boids_from_the_uniform_copies() {
+        for (backend, gpu) in gpus() {
+            eprintln!("backend {backend}");
+            let scenario = builtin("swarm-1000");
+            assert_eq!(scenario.model.boid_count, 1000);
+            compare(&gpu, &scenario, 0.0, FieldMode::Boid(0));
         }
     }
 
