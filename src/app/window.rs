@@ -37,6 +37,21 @@ const SWEEP_MAX_CELLS: usize = 40_000;
 /// frame). In between, its drawing is kept: on a CPU rasterizer egui's panels
 /// cost as much as the scene.
 const UI_REFRESH: Duration = Duration::from_millis(100);
+/// The longest a slow window keeps egui's drawing (see [`ui_refresh`]).
+const UI_REFRESH_SLOW: Duration = Duration::from_millis(500);
+
+/// How often egui runs and draws with nothing reaching it, at `frames_per_sec`:
+/// [`UI_REFRESH`] from 30 frames/s, and below that on every third frame (at
+/// most [`UI_REFRESH_SLOW`]): at 10 frames/s a 100 ms refresh would redraw the
+/// panel on every frame, and on a CPU rasterizer that costs as much as the
+/// scene (a thousand boids with the panel shown: 9–14 frames/s, 19 hidden).
+/// Input still reaches egui in the next frame.
+fn ui_refresh(frames_per_sec: f64) -> Duration {
+    if !(frames_per_sec.is_finite() && frames_per_sec > 0.0) || frames_per_sec >= 30.0 {
+        return UI_REFRESH;
+    }
+    Duration::from_secs_f64(3.0 / frames_per_sec).clamp(UI_REFRESH, UI_REFRESH_SLOW)
+}
 
 /// How often a paused window looks at a running file job (a recording, a report).
 const JOB_POLL: Duration = Duration::from_millis(100);
@@ -387,8 +402,9 @@ impl WindowState {
         self.apply_drag();
         self.follow_leader();
         self.clock.lap(Stage::Receive);
-        let fresh_ui =
-            self.ui_due || self.last_ui.elapsed() >= UI_REFRESH || !self.surface.can_copy_into();
+        let fresh_ui = self.ui_due
+            || self.last_ui.elapsed() >= ui_refresh(self.ui.frames_per_sec)
+            || !self.surface.can_copy_into();
         let output = fresh_ui.then(|| self.run_panel());
         let repaint = output
             .as_ref()
@@ -1058,5 +1074,21 @@ fn field_every(every: u32, scale: u32, frames_per_sec: f64) -> u32 {
         every
     } else {
         1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_slow_window_redraws_its_panel_on_every_third_frame() {
+        assert_eq!(ui_refresh(60.0), UI_REFRESH);
+        assert_eq!(ui_refresh(30.0), UI_REFRESH);
+        assert_eq!(ui_refresh(0.0), UI_REFRESH, "no rate measured yet");
+        assert_eq!(ui_refresh(f64::NAN), UI_REFRESH);
+        assert_eq!(ui_refresh(20.0), Duration::from_millis(150));
+        assert_eq!(ui_refresh(10.0), Duration::from_millis(300));
+        assert_eq!(ui_refresh(2.0), UI_REFRESH_SLOW);
     }
 }
