@@ -573,7 +573,7 @@ pub struct CheckInvariantsArgs {
     horizon: f64,
     /// Check these scenarios (files or built-in names, e.g. swarm-100)
     /// instead of random ones.
-    #[arg(long)]
+    #[arg(long, num_args = 1.., conflicts_with_all = ["count", "seed", "parking"])]
     scenario: Vec<PathBuf>,
     /// How the random scenarios park: `slide` draws a final heading too and
     /// slides every target into its slot (see `parking` in the README).

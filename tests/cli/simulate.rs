@@ -209,3 +209,40 @@ fn log_run_reports_the_stall() {
             .all(|p| p["side"] == "did_not_pass")
     );
 }
+
+/// `check-invariants --scenario` takes several names after one flag, and
+/// refuses the random runs' options beside it rather than ignoring them.
+#[test]
+fn check_invariants_checks_every_named_scenario_and_refuses_random_options_beside_them() {
+    let output = flockfield()
+        .args([
+            "check-invariants",
+            "--scenario",
+            "arrowhead",
+            "circular",
+            "--horizon",
+            "5",
+        ])
+        .output()
+        .unwrap();
+    common::assert_success(&output);
+    // One line a run on stderr (progress), the tally on stdout.
+    let runs = String::from_utf8_lossy(&output.stderr);
+    assert!(runs.contains("arrowhead: 10 boids"), "{runs}");
+    assert!(runs.contains("circular: 10 boids"), "{runs}");
+    let tally = String::from_utf8_lossy(&output.stdout);
+    assert!(tally.contains("2 scenarios"), "{tally}");
+    let refused = flockfield()
+        .args([
+            "check-invariants",
+            "--scenario",
+            "arrowhead",
+            "--count",
+            "3",
+        ])
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(stderr.contains("--count"), "{stderr}");
+}
