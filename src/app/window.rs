@@ -116,6 +116,8 @@ pub struct WindowState {
     range: scene::RangeFollower,
     frames: FrameCounter,
     field_scaler: FieldScaler,
+    /// A frame was drawn at rest since the last frame-rate second (see `count_frame`).
+    rested: bool,
     /// The field terms per pixel of the last frame (for the scaler's budget).
     field_terms: usize,
     recording: Option<Recording>,
@@ -203,6 +205,7 @@ impl WindowState {
             range: scene::RangeFollower::default(),
             frames: FrameCounter::new(),
             field_scaler: FieldScaler::default(),
+            rested: false,
             field_terms: 0,
             recording: None,
             jobs: Vec::new(),
@@ -229,6 +232,11 @@ impl WindowState {
             self.ui_due = true;
         }
         self.window.request_redraw();
+    }
+
+    /// Paused with no drag going on: frames come on input and changes only.
+    fn at_rest(&self) -> bool {
+        self.snapshot.status.mode != RunMode::Running && self.drag.current().is_none()
     }
 
     /// When the window wants to draw again by itself (see `wake_at`).
@@ -610,6 +618,16 @@ impl WindowState {
             // The budget's divisor for this view: a thousand boids start coarse.
             let floor =
                 crate::render::upsample::budget_scale(self.surface.size(), self.field_terms);
+            // Frames at rest come on input only and draw the field at its
+            // budget's resolution: they say nothing of the running pace, nor
+            // does the first second after them (it slept between frames).
+            if self.at_rest() {
+                self.rested = true;
+                return;
+            }
+            if std::mem::take(&mut self.rested) {
+                return;
+            }
             self.ui.field_scale =
                 self.field_scaler
                     .update(rate, self.surface.size(), field.as_deref(), floor);
@@ -667,8 +685,15 @@ impl WindowState {
             size,
             range,
         );
-        frame.field_scale = self.ui.field_scale;
         self.field_terms = frame.field_key.map_or(0, |key| key.terms_per_pixel());
+        if self.at_rest() {
+            // Paused and untouched, a frame is drawn once per change: the
+            // heat map as fine as its budget allows, whatever the running
+            // window's frame rate asked for.
+            self.ui.field_scale = crate::render::upsample::budget_scale(size, self.field_terms);
+            self.ui.field_every = 1;
+        }
+        frame.field_scale = self.ui.field_scale;
         if !self.presentation {
             // The panels are opaque: the heat map is drawn where the scene shows only.
             frame.field_area = Some(crate::app::painter::scene_pixels(self.scene_rect, size));
