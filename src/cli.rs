@@ -879,10 +879,10 @@ fn sweep_command(args: SweepArgs) -> anyhow::Result<ExitCode> {
     match result {
         Ok(summary) => {
             println!(
-                "{} cells in {:.2} s ({:.0} cells/s on {jobs} threads) into {}: {}",
+                "{} cells in {:.2} s ({} on {jobs} threads) into {}: {}",
                 summary.rows,
                 summary.wall_secs,
-                summary.cells_per_sec,
+                crate::sweep::pace_text(summary.cells_per_sec),
                 out.display(),
                 summary
                     .outcomes

@@ -590,6 +590,20 @@ pub struct Best {
     pub value: f64,
 }
 
+/// A sweep's pace for people: "12 cells/s", "1.5 cells/s", or for cells slower
+/// than one a second "4.9 s a cell" (a thousand boids), never "0 cells/s".
+pub fn pace_text(cells_per_sec: f64) -> String {
+    if !(cells_per_sec.is_finite() && cells_per_sec > 0.0) {
+        "no cell yet".to_owned()
+    } else if cells_per_sec >= 10.0 {
+        format!("{cells_per_sec:.0} cells/s")
+    } else if cells_per_sec >= 1.0 {
+        format!("{cells_per_sec:.1} cells/s")
+    } else {
+        format!("{:.1} s a cell", 1.0 / cells_per_sec)
+    }
+}
+
 /// The best cell per metric (among cells that did not stop on an error;
 /// `converged_at` among converged ones).
 pub fn best_cells(sweep: &Sweep, points: &[Point]) -> std::collections::BTreeMap<String, Best> {
@@ -950,5 +964,19 @@ impl PointColumns {
                     .unwrap_or(f64::NAN)
             }),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pace_text;
+
+    #[test]
+    fn a_slow_sweep_reads_as_seconds_a_cell_not_zero_cells_a_second() {
+        assert_eq!(pace_text(218.6), "219 cells/s");
+        assert_eq!(pace_text(1.5), "1.5 cells/s");
+        assert_eq!(pace_text(0.2035), "4.9 s a cell");
+        assert_eq!(pace_text(0.0), "no cell yet");
+        assert_eq!(pace_text(f64::NAN), "no cell yet");
     }
 }

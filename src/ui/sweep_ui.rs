@@ -308,16 +308,13 @@ fn progress_ui(ui: &mut egui::Ui, job: &SweepJob) -> bool {
         return false;
     };
     let total = job.sweep.cell_count();
-    let rate = done as f64 / wall.as_secs_f64().max(1e-9);
+    let pace = crate::sweep::pace_text(done as f64 / wall.as_secs_f64().max(1e-9));
     let status = if cancelled {
         format!("cancelled: {done} of {total} cells")
     } else if finished {
-        format!(
-            "{total} cells in {:.1} s ({rate:.0} cells/s)",
-            wall.as_secs_f64()
-        )
+        format!("{total} cells in {:.1} s ({pace})", wall.as_secs_f64())
     } else {
-        format!("{done} of {total} cells ({rate:.0} cells/s)")
+        format!("{done} of {total} cells ({pace})")
     };
     ui.label(status);
     if !finished {
