@@ -74,8 +74,11 @@
 //!   (`parking = "slide"`): every target starts d back along its final
 //!   heading and slides in, driven by a progress state s that descends L
 //!   through a gate, so the heading follows the controlled point like a
-//!   trailer and L stays a Lyapunov function (no switch, no clock); unit tests
-//!   check ∂L/∂s against differences of L and dL/dt exactly.
+//!   trailer and L stays a Lyapunov function (no switch, no clock); with it
+//!   G_i measures the heading error on the circle (`heading_term`); unit tests
+//!   check ∂L/∂s against differences of L and dL/dt exactly. `figures` and
+//!   `report` run a scenario with a non-zero t_i3 in both modes and draw the
+//!   other's headings dashed (`figures::record::parking_comparison`).
 //! - `sim::swarm` writes well-posed large flocks (`generate --boids N`):
 //!   every boid at rest in its slot, slots 3 r_v apart, the disks and the
 //!   target scaled with the flock; `sim::random` writes random scenarios.
