@@ -503,12 +503,14 @@ impl Drawn<'_> {
                 l2: model.l2 as f32,
             };
             let leads = model.is_leader(i);
-            shapes.extend(robot.shapes(
-                self.color_of(i),
-                leads,
-                &self.palette,
-                self.pixel_in_world,
-            ));
+            let all = robot.shapes(self.color_of(i), leads, &self.palette, self.pixel_in_world);
+            let detailed = model.boid_count <= ROBOT_DETAIL_MAX_FLOCK
+                || robot.l1 >= ROBOT_DETAIL_PX * self.pixel_in_world;
+            if detailed {
+                shapes.extend(all);
+            } else {
+                shapes.extend(Robot::SMALL.map(|k| all[k]));
+            }
         }
     }
 

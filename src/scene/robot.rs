@@ -36,6 +36,16 @@ pub fn steering_angle(v: f64, omega: f64, l1: f64) -> f32 {
     }
 }
 
+/// In a flock of more than [`ROBOT_DETAIL_MAX_FLOCK`] boids, a robot whose
+/// wheelbase is below this on screen (pixels) is drawn as its outline, body
+/// and windscreen only: its wheels would be a pixel or two, and a thousand
+/// robots' eight wheel quads each cost a CPU rasterizer half the frame
+/// (`render swarm-1000 --field off` at 920×690: 25.8 → 14.9 ms a frame).
+pub const ROBOT_DETAIL_PX: f32 = 12.0;
+/// Flocks up to this size keep every robot's wheels at any zoom (ten robots'
+/// wheels cost nothing, and the paper's pictures show them).
+pub const ROBOT_DETAIL_MAX_FLOCK: usize = 200;
+
 /// One car-like robot to scale: its body l_1 long (the axle distance) and
 /// l_2 wide (the axle length), a wheel at each end of both axles, the front
 /// pair turned by the steering angle.
@@ -56,6 +66,9 @@ pub struct Robot {
 impl Robot {
     /// Index of the rear-left, rear-right, front-left and front-right wheels in [`Self::shapes`].
     pub const WHEELS: [usize; 4] = [6, 7, 8, 9];
+    /// The shapes drawn when the robot is too small on screen for its wheels
+    /// ([`ROBOT_DETAIL_PX`]): the outline, the body and the windscreen.
+    pub const SMALL: [usize; 3] = [0, 1, 10];
 
     /// Its shapes, in draw order: the outline, the body, the four wheels'
     /// rims, the four wheels (on top, as on a top-down toy robot), the
