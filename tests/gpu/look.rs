@@ -91,6 +91,34 @@ fn the_front_wheels_turn_by_the_steering_angle_the_state_implies() {
     assert_eq!(steering_angle(f64::NAN, 0.5, l1), 0.0);
 }
 
+/// A thousand robots a few pixels long are drawn without their wheels (a
+/// pixel or two each, half a CPU rasterizer's frame); ten keep every wheel at
+/// the same size of view.
+#[test]
+fn a_thousand_small_robots_are_drawn_without_wheels_and_ten_keep_theirs() {
+    let palette = Palette::of(Style::Dark);
+    let robot = Robot {
+        center: Vec2::ZERO,
+        theta: 0.0,
+        steering: 0.0,
+        l1: 1.6,
+        l2: 1.4,
+    };
+    let wheel = robot.shapes([0, 0, 0], false, &palette, 0.05)[Robot::WHEELS[0]].color;
+    let wheels = |name: &str| {
+        let mut runner = SimRunner::new(common::builtin(name)).unwrap();
+        let snapshot = runner.snapshot();
+        let frame = frame_of(&snapshot, &ViewSettings::default());
+        let count = frame.shapes.iter().filter(|s| s.color == wheel).count();
+        (count, snapshot.frame.boids.len())
+    };
+    let (count, boids) = wheels("arrowhead");
+    assert_eq!(count, 4 * boids, "every robot of ten has its four wheels");
+    let (count, boids) = wheels("swarm-1000");
+    assert_eq!(boids, 1000);
+    assert_eq!(count, 0, "robots a few pixels long have no wheel quads");
+}
+
 #[test]
 fn each_follower_has_its_colour_on_body_trail_ghost_and_number() {
     let scenario = common::builtin("arrowhead");
