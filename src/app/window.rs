@@ -611,13 +611,6 @@ impl WindowState {
                 breakdown.describe().replace('\n', "; ")
             );
             self.ui.frame_breakdown = Some(breakdown);
-            let field = match self.ui.view.field {
-                scene::FieldMode::Off => None,
-                mode => Some(format!("{mode:?}")),
-            };
-            // The budget's divisor for this view: a thousand boids start coarse.
-            let floor =
-                crate::render::upsample::budget_scale(self.surface.size(), self.field_terms);
             // Frames at rest come on input only and draw the field at its
             // budget's resolution: they say nothing of the running pace, nor
             // does the first second after them (it slept between frames).
@@ -628,6 +621,13 @@ impl WindowState {
             if std::mem::take(&mut self.rested) {
                 return;
             }
+            let field = match self.ui.view.field {
+                scene::FieldMode::Off => None,
+                mode => Some(format!("{mode:?}")),
+            };
+            // The budget's divisor for this view: a thousand boids start coarse.
+            let floor =
+                crate::render::upsample::budget_scale(self.surface.size(), self.field_terms);
             self.ui.field_scale =
                 self.field_scaler
                     .update(rate, self.surface.size(), field.as_deref(), floor);

@@ -219,19 +219,23 @@ impl Signals {
         match &comparison.run {
             Ok(run) => {
                 chart.title = format!("(a) headings: {own} parking, {other} dashed");
-                let own_lines = chart.lines.len();
-                for k in 0..own_lines {
-                    let Some(boid) = chart.lines.get(k).and_then(|line| line.boid) else {
-                        continue;
-                    };
-                    let points = over_time(run, |sample| sample.boids.get(boid).map(|b| b.theta));
-                    chart.lines.push(Line {
-                        name: format!("boid {}, {other}", boid + 1),
-                        points,
-                        dashed: Some(k),
-                        boid: None,
-                    });
-                }
+                let dashed: Vec<Line> = chart
+                    .lines
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(k, line)| {
+                        let boid = line.boid?;
+                        Some(Line {
+                            name: format!("boid {}, {other}", boid + 1),
+                            points: over_time(run, |sample| {
+                                sample.boids.get(boid).map(|b| b.theta)
+                            }),
+                            dashed: Some(k),
+                            boid: None,
+                        })
+                    })
+                    .collect();
+                chart.lines.extend(dashed);
             }
             Err(_) => chart.title = format!("(a) headings ({other} parking refused here)"),
         }
@@ -429,12 +433,12 @@ macro_rules! chart_body {
             let style = ShapeStyle::from(draw::rgb(colour)).stroke_width(width(1.4));
             let points = per_column(&line.points, column_secs);
             let (dash, gap) = (px(5.0).max(1), px(4.0).max(1));
-            let drawn = if line.dashed.is_some() {
+            let dashed = line.dashed.is_some();
+            let drawn = if dashed {
                 context.draw_series(DashedLineSeries::new(points, dash, gap, style))
             } else {
                 context.draw_series(LineSeries::new(points, style))
             };
-            let dashed = line.dashed.is_some();
             drawn
                 .map_err(draw::error_text)?
                 .label(line.name.clone())

@@ -480,6 +480,9 @@ impl Drawn<'_> {
     /// The robots to scale, with their protective circles and the highlight.
     fn robots(&self, shapes: &mut Vec<ShapeInstance>) {
         let (model, line) = (self.model, self.line);
+        // Every robot has the same size on screen: with or without its wheels alike.
+        let detailed = model.boid_count <= ROBOT_DETAIL_MAX_FLOCK
+            || model.l1 as f32 >= ROBOT_DETAIL_PX * self.pixel_in_world;
         for (i, boid) in self.boids() {
             let position = v2(boid.state.x, boid.state.y);
             if !position.is_finite() || !boid.state.theta.is_finite() {
@@ -504,8 +507,6 @@ impl Drawn<'_> {
             };
             let leads = model.is_leader(i);
             let all = robot.shapes(self.color_of(i), leads, &self.palette, self.pixel_in_world);
-            let detailed = model.boid_count <= ROBOT_DETAIL_MAX_FLOCK
-                || robot.l1 >= ROBOT_DETAIL_PX * self.pixel_in_world;
             if detailed {
                 shapes.extend(all);
             } else {

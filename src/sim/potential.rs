@@ -90,6 +90,8 @@ pub struct Workspace {
     xs: Vec<f64>,
     ys: Vec<f64>,
     g: Vec<f64>,
+    /// ∂(G_i's heading term)/∂θ_i, formed with G_i (see `heading_term`).
+    heading_slope: Vec<f64>,
     pair_rows: Vec<PairRow>,
     pair_tasks: Vec<PairSums>,
     /// −Σ_{i follows L} a_i Δ_i per flock: what its ghost targets add to its leader's f_1, f_2.
@@ -137,6 +139,7 @@ impl Workspace {
             &mut self.xs,
             &mut self.ys,
             &mut self.g,
+            &mut self.heading_slope,
         ] {
             buffer.resize(n, 0.0);
         }
@@ -185,8 +188,9 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         ws.target_theta[i] = ttheta;
         let dx = s[X] - tx;
         let dy = s[Y] - ty;
-        let (heading, _) = heading_term(wrapped, s[THETA] - ttheta);
+        let (heading, slope) = heading_term(wrapped, s[THETA] - ttheta);
         ws.g[i] = 0.5 * (dx * dx + dy * dy) + heading;
+        ws.heading_slope[i] = slope;
         ws.xs[i] = s[X];
         ws.ys[i] = s[Y];
     }
@@ -381,7 +385,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             slide_pull += a * (dx * wx + dy * wy);
             h_sum += h;
         }
-        let (_, heading_slope) = heading_term(wrapped, s[THETA] - ws.target_theta[i]);
+        let heading_slope = ws.heading_slope[i];
         if !model.is_leader(i) {
             // The ghost target (x_L − a_i, y_L − b_i) moves with its flock's leader.
             let pull = &mut ws.flock_pull[model.flock_index(i)];
