@@ -404,7 +404,7 @@ fn summarize(
         passages: metrics.passages.clone(),
         moments: metrics.moments,
         steps: flock.integrator_stats(),
-        limited_by: limited_by(flock.step_limits(), flock.model().boid_count),
+        limited_by: limited_by(flock.step_limits(), flock.model()),
         error: stop.map(ToString::to_string),
         events: flock.applied_events().to_vec(),
         final_leader: flock.model().leader + 1,
@@ -427,17 +427,13 @@ pub struct StepLimit {
 }
 
 /// The step limits of a run, most trials first.
-fn limited_by(limits: &crate::sim::integrate::StepLimits, boid_count: usize) -> Vec<StepLimit> {
+fn limited_by(limits: &crate::sim::integrate::StepLimits, model: &Model) -> Vec<StepLimit> {
     let errors = limits
         .error_by_boid
         .iter()
         .enumerate()
         .map(|(block, trials)| StepLimit {
-            what: if block < boid_count {
-                format!("boid {}'s error", block + 1)
-            } else {
-                "the formation heading's error".to_owned()
-            },
+            what: block_name(model, block),
             trials: *trials,
         });
     let domain = limits
@@ -455,6 +451,24 @@ fn limited_by(limits: &crate::sim::integrate::StepLimits, boid_count: usize) -> 
     all.sort_by_key(|limit| std::cmp::Reverse(limit.trials));
     all.truncate(LIMITS_LISTED);
     all
+}
+
+/// The name of state block `block` of [`StepLimits`](crate::sim::integrate::StepLimits):
+/// a boid's five numbers, or one extra state by what it is.
+fn block_name(model: &Model, block: usize) -> String {
+    if block < model.boid_count {
+        return format!("boid {}'s error", block + 1);
+    }
+    let index = Some(crate::sim::state::BOID_DIM * model.boid_count + (block - model.boid_count));
+    if index == model.psi_index() {
+        "the formation heading ψ's error".to_owned()
+    } else if index == model.clock_index() {
+        "the clock τ's error".to_owned()
+    } else if index == model.slide_index() {
+        "the slide's progress s's error".to_owned()
+    } else {
+        format!("extra state {}'s error", block - model.boid_count + 1)
+    }
 }
 
 /// One row of a run: the state at a sample time and its evaluation. A sample
@@ -709,5 +723,42 @@ pub fn check_sim_secs(flag: &str, secs: f64) -> Result<(), String> {
         Err(format!(
             "{flag} is {secs:?}; give finite simulated seconds, 0..={MAX_SIM_SECS:e}"
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::block_name;
+
+    fn model(name: &str) -> crate::sim::Model {
+        let valid = crate::config::builtin(name)
+            .expect("a built-in")
+            .expect("valid");
+        crate::sim::Flock::new(&valid)
+            .expect("starts")
+            .model()
+            .clone()
+    }
+
+    #[test]
+    fn a_step_limit_names_the_extra_state_that_set_it() {
+        // turn-slide: ψ at 5 n, then the slide's s; crossing: the clock τ.
+        let turn = model("turn-slide");
+        let n = turn.boid_count;
+        assert_eq!(block_name(&turn, 0), "boid 1's error");
+        assert_eq!(block_name(&turn, n - 1), format!("boid {n}'s error"));
+        assert_eq!(block_name(&turn, n), "the formation heading ψ's error");
+        assert_eq!(block_name(&turn, n + 1), "the slide's progress s's error");
+        let crossing = model("crossing");
+        assert_eq!(
+            block_name(&crossing, crossing.boid_count),
+            "the clock τ's error"
+        );
+        let parked = model("park-sideways-slide");
+        assert_eq!(
+            block_name(&parked, parked.boid_count),
+            "the slide's progress s's error",
+            "no ψ here, so the first extra state is the slide's"
+        );
     }
 }

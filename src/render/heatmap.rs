@@ -103,6 +103,9 @@ pub struct HeatmapRenderer {
     uniform_places: wgpu::Buffer,
     uniform_gains: wgpu::Buffer,
     uniform_obstacles: wgpu::Buffer,
+    /// The two halves of the uniform boid copy as they are written, kept so
+    /// that a frame does not allocate them.
+    staged: (Vec<[f32; 4]>, Vec<[f32; 4]>),
     bind_group: wgpu::BindGroup,
     /// The prepared frame's `field_area` in the pixels of the target drawn
     /// into (a coarser target's, scaled), with that target's size.
@@ -230,6 +233,7 @@ impl HeatmapRenderer {
             uniform_places,
             uniform_gains,
             uniform_obstacles,
+            staged: (Vec::new(), Vec::new()),
             bind_group,
             scissor: None,
         }
@@ -390,19 +394,16 @@ impl HeatmapRenderer {
             .write(device, queue, bytemuck::cast_slice(&frame.field_walls));
         if frame.field_key.is_some_and(|key| key.uniform_scene) {
             if !frame.field_boids.is_empty() {
-                let (places, gains): (Vec<[f32; 4]>, Vec<[f32; 4]>) = frame
-                    .field_boids
-                    .iter()
-                    .map(|b| {
-                        let ([x, y], [tx, ty]) = (b.position, b.target);
-                        (
-                            [x, y, tx, ty],
-                            [b.alpha, b.beta, b.speed_terms, b.alpha_wall],
-                        )
-                    })
-                    .unzip();
-                queue.write_buffer(&self.uniform_places, 0, bytemuck::cast_slice(&places));
-                queue.write_buffer(&self.uniform_gains, 0, bytemuck::cast_slice(&gains));
+                let (places, gains) = &mut self.staged;
+                places.clear();
+                gains.clear();
+                for b in &frame.field_boids {
+                    let ([x, y], [tx, ty]) = (b.position, b.target);
+                    places.push([x, y, tx, ty]);
+                    gains.push([b.alpha, b.beta, b.speed_terms, b.alpha_wall]);
+                }
+                queue.write_buffer(&self.uniform_places, 0, bytemuck::cast_slice(places));
+                queue.write_buffer(&self.uniform_gains, 0, bytemuck::cast_slice(gains));
             }
             if !frame.field_obstacles.is_empty() {
                 let obstacles = bytemuck::cast_slice(&frame.field_obstacles);

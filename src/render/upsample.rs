@@ -257,8 +257,10 @@ impl std::str::FromStr for FieldScale {
 
 /// The window's choice of heat-map resolution: every second, from the frame
 /// rate. Below 30 frames/s it draws the field coarser, by the factor that
-/// rate asks for (√(30 / rate), as the field's cost goes with its pixels). At
-/// 50 frames/s or more it tries one step finer again, unless that step was
+/// rate asks for (√(30 / rate), as the field's cost goes with its pixels). It
+/// tries one step finer again at 50 frames/s or more, or where the rates seen
+/// at two other divisors fit a frame time a + b / divisor² that predicts 32
+/// or more there (a step skipped on the way down), unless that step was
 /// already seen below 30 since the view (size, field) last changed, so it
 /// never flips between two scales every second. A new view starts no finer
 /// than the term budget allows ([`budget_scale`]), so that a thousand boids
@@ -305,15 +307,38 @@ impl FieldScaler {
         self.scale = if frames_per_sec < 30.0 && scale < MAX_FIELD_SCALE {
             let wanted = f64::from(scale) * (30.0 / frames_per_sec.max(0.01)).sqrt();
             (wanted.ceil() as u32).clamp(scale + 1, MAX_FIELD_SCALE)
-        } else if frames_per_sec >= 50.0
-            && scale > 1
+        } else if scale > 1
             && self.seen[(scale - 2) as usize].is_none_or(|rate| rate >= 30.0)
+            && (frames_per_sec >= 50.0
+                || self
+                    .predicted_rate(scale - 1)
+                    .is_some_and(|rate| rate >= 32.0))
         {
             scale - 1
         } else {
             scale
         };
         self.scale
+    }
+
+    /// The frame rate at divisor `scale` that the two rates last seen at the
+    /// nearest other divisors predict, from a frame time a + b / divisor² (the
+    /// rest of the frame, and the field's pixels); `None` with fewer than two
+    /// rates seen or a fit that is not a cost (a or b negative, from noise).
+    fn predicted_rate(&self, scale: u32) -> Option<f64> {
+        let mut seen = self
+            .seen
+            .iter()
+            .enumerate()
+            .filter_map(|(index, rate)| Some((index as u32 + 1, (*rate)?)))
+            .filter(|(divisor, rate)| *divisor != scale && *rate > 0.0)
+            .collect::<Vec<_>>();
+        seen.sort_by_key(|(divisor, _)| divisor.abs_diff(scale));
+        let [(s1, r1), (s2, r2)] = [*seen.first()?, *seen.get(1)?];
+        let pixels = |divisor: u32| 1.0 / f64::from(divisor * divisor);
+        let field = (1.0 / r1 - 1.0 / r2) / (pixels(s1) - pixels(s2));
+        let rest = 1.0 / r1 - field * pixels(s1);
+        (field > 0.0 && rest >= 0.0).then(|| 1.0 / (rest + field * pixels(scale)))
     }
 }
 
@@ -363,5 +388,33 @@ mod tests {
         // A new view starts at its budget's divisor.
         assert_eq!(scaler.update(40.0, [1280, 800], Some("leader"), 7), 7);
         assert_eq!(Upsampler::low_size([1280, 801], 2), [640, 401]);
+    }
+
+    #[test]
+    fn the_scale_tries_a_skipped_divisor_that_its_rates_predict_at_30_frames_a_second() {
+        let (size, field) = ([1280, 800], Some("leader"));
+        let at_five_after_three = |rate_at_three: f64| FieldScaler {
+            scale: 5,
+            seen: std::array::from_fn(|index| (index == 2).then_some(rate_at_three)),
+            view: Some((size, "leader".to_owned())),
+        };
+        // 28 frames/s at 1/3 and 35 at 1/5 fit a frame of 24.6 ms + 0.100 s / divisor²:
+        // 32.4 at the skipped 1/4, so it is tried; kept at 31, and 1/3 (seen at 28) is
+        // not tried again.
+        let mut scaler = at_five_after_three(28.0);
+        assert_eq!(scaler.update(35.0, size, field, 3), 4);
+        assert_eq!(scaler.update(31.0, size, field, 3), 4);
+        assert_eq!(scaler.update(45.0, size, field, 3), 4);
+        // 29 at 1/3 and 33 at 1/5 predict 31.6 at 1/4: not enough, it stays.
+        let mut scaler = at_five_after_three(29.0);
+        assert_eq!(scaler.update(33.0, size, field, 3), 5);
+        // A coarser divisor measured slower than a finer one is noise, not a cost:
+        // no prediction, and below 50 frames/s it stays.
+        let mut scaler = at_five_after_three(36.0);
+        assert_eq!(scaler.update(34.0, size, field, 3), 5);
+        // One rate alone (a new view) predicts nothing below 50 frames/s.
+        let mut scaler = FieldScaler::default();
+        assert_eq!(scaler.update(40.0, size, field, 3), 3);
+        assert_eq!(scaler.update(49.0, size, field, 3), 3);
     }
 }

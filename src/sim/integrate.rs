@@ -104,8 +104,9 @@ pub struct IntegratorStats {
 /// boid and the barrier it reached.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StepLimits {
-    /// Trials per state block: boid i at i, the formation heading ψ (and any
-    /// other extra state) at n.
+    /// Trials per state block: boid i at i, extra state e (the formation
+    /// heading ψ, the clock τ, the slide's progress s, in the state's order) at
+    /// n + e.
     pub error_by_boid: Vec<u64>,
     /// Trials that left D(L): (boid, barrier, count), in the order first seen.
     pub domain: Vec<(usize, crate::sim::domain::Barrier, u64)>,
@@ -120,9 +121,14 @@ impl StepLimits {
                 if value > best.1 { (index, value) } else { best }
             })
             .0;
-        let block = (worst / BOID_DIM).min(model.boid_count);
+        let boids = BOID_DIM * model.boid_count;
+        let block = if worst < boids {
+            worst / BOID_DIM
+        } else {
+            model.boid_count + (worst - boids)
+        };
         if self.error_by_boid.len() <= block {
-            self.error_by_boid.resize(model.boid_count + 1, 0);
+            self.error_by_boid.resize(block + 1, 0);
         }
         self.error_by_boid[block] += 1;
     }
