@@ -22,14 +22,20 @@ pub fn derivative(
 ) -> Result<(), DomainViolation> {
     potential::evaluate(model, state, ws)?;
     let half_l1 = 0.5 * model.l1;
-    for i in 0..model.boid_count {
+    let n = model.boid_count;
+    // Slices of length n: indexing by i < n needs no bounds check.
+    let (delta1, delta2) = (&model.delta1[..n], &model.delta2[..n]);
+    let (sigmas, etas) = (&mut ws.sigma[..n], &mut ws.eta[..n]);
+    let (f1s, f2s, f3s) = (&ws.f1[..n], &ws.f2[..n], &ws.f3[..n]);
+    let (f4s, f5s) = (&ws.f4[..n], &ws.f5[..n]);
+    for i in 0..n {
         let s = &state[BOID_DIM * i..BOID_DIM * (i + 1)];
         let (sin, cos) = s[THETA].sin_cos();
-        let (f1, f2, f3, f4, f5) = (ws.f1[i], ws.f2[i], ws.f3[i], ws.f4[i], ws.f5[i]);
-        let sigma = -(model.delta1[i] * s[V] + f1 * cos + f2 * sin) / f4;
-        let eta = -(model.delta2[i] * s[OMEGA] + half_l1 * (-f1 * sin + f2 * cos) + f3) / f5;
-        ws.sigma[i] = sigma;
-        ws.eta[i] = eta;
+        let (f1, f2, f3, f4, f5) = (f1s[i], f2s[i], f3s[i], f4s[i], f5s[i]);
+        let sigma = -(delta1[i] * s[V] + f1 * cos + f2 * sin) / f4;
+        let eta = -(delta2[i] * s[OMEGA] + half_l1 * (-f1 * sin + f2 * cos) + f3) / f5;
+        sigmas[i] = sigma;
+        etas[i] = eta;
         if let Some(d) = out.get_mut(BOID_DIM * i..BOID_DIM * (i + 1)) {
             d[X] = s[V] * cos - half_l1 * s[OMEGA] * sin;
             d[Y] = s[V] * sin + half_l1 * s[OMEGA] * cos;

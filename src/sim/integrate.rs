@@ -113,14 +113,8 @@ pub struct StepLimits {
 }
 
 impl StepLimits {
-    fn note_error(&mut self, model: &Model, y0: &[f64], y1: &[f64], error: &[f64]) {
-        let worst = scaled_errors(model, y0, y1, error)
-            .map(f64::abs)
-            .enumerate()
-            .fold((0, -1.0), |best, (index, value)| {
-                if value > best.1 { (index, value) } else { best }
-            })
-            .0;
+    /// Counts a trial whose largest scaled error was at state index `worst`.
+    fn note_error(&mut self, model: &Model, worst: usize) {
         let boids = BOID_DIM * model.boid_count;
         let block = if worst < boids {
             worst / BOID_DIM
@@ -254,6 +248,8 @@ pub struct Integrator {
     step_secs: f64,
     stats: IntegratorStats,
     limits: StepLimits,
+    /// The state index of the last trial's largest scaled error.
+    worst_error: usize,
     ws: Workspace,
     /// f at the current state (FSAL for Dopri5, F0 for Rosenbrock).
     f0: Vec<f64>,
@@ -284,6 +280,7 @@ impl Integrator {
             step_secs: FIRST_STEP_SECS.min(model.max_step_secs),
             stats: IntegratorStats::default(),
             limits: StepLimits::default(),
+            worst_error: 0,
             ws: Workspace::new(model.boid_count),
             f0: vec![0.0; len],
             stages: vec![vec![0.0; len]; 7],
@@ -415,8 +412,7 @@ impl Integrator {
             match &attempt {
                 Err(TrialFailure::Domain(violation)) => self.limits.note_domain(violation),
                 Ok(error) if error.is_finite() => {
-                    self.limits
-                        .note_error(model, state, &self.next, &self.trial);
+                    self.limits.note_error(model, self.worst_error);
                 }
                 _ => {}
             }
@@ -499,12 +495,23 @@ impl Integrator {
         }
     }
 
-    /// Weighted RMS norm of `error` against the tolerances at `y0` and `y1`.
-    fn error_norm(model: &Model, y0: &[f64], y1: &[f64], error: &[f64]) -> f64 {
-        let sum: f64 = scaled_errors(model, y0, y1, error)
-            .map(|scaled| scaled.powi(2))
+    /// Weighted RMS norm of `error` against the tolerances at `y0` and `y1`;
+    /// keeps the index of the largest scaled error (the first of equals) for
+    /// [`StepLimits`], from the same pass.
+    fn error_norm(&mut self, model: &Model, y0: &[f64]) -> f64 {
+        let mut worst = (0, -1.0);
+        let sum: f64 = scaled_errors(model, y0, &self.next, &self.trial)
+            .enumerate()
+            .map(|(index, scaled)| {
+                let size = scaled.abs();
+                if size > worst.1 {
+                    worst = (index, size);
+                }
+                scaled.powi(2)
+            })
             .sum();
-        (sum / error.len().max(1) as f64).sqrt()
+        self.worst_error = worst.0;
+        (sum / self.trial.len().max(1) as f64).sqrt()
     }
 
     fn eval(
@@ -591,7 +598,7 @@ impl Integrator {
             }
             self.trial[index] = h * sum;
         }
-        Ok(Self::error_norm(model, y, &self.next, &self.trial))
+        Ok(self.error_norm(model, y))
     }
 
     /// One Rosenbrock 2(3) trial of size h; leaves the 2nd-order state in
@@ -641,7 +648,7 @@ impl Integrator {
         for index in 0..len {
             self.trial[index] = h / 6.0 * (k1[index] - 2.0 * k2[index] + k3[index]);
         }
-        Ok(Self::error_norm(model, y, &self.next, &self.trial))
+        Ok(self.error_norm(model, y))
     }
 
     // A numerical kernel, long on purpose: RODAS's six stages over one LU, written out
@@ -739,7 +746,7 @@ impl Integrator {
             }
         }
         self.eval(model, Some(0), 6)?;
-        Ok(Self::error_norm(model, y, &self.next, &self.trial))
+        Ok(self.error_norm(model, y))
     }
 
     /// RODAS's six stages k_1 … k_6 over the factorised W (into `k`).

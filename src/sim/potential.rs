@@ -168,7 +168,12 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     // The slide measures G_i's heading error on the circle (see `heading_term`).
     let wrapped = slide.is_some();
 
-    // Per-boid terms: targets, G_i, and the structure-of-arrays copies.
+    // Per-boid terms: targets, G_i, and the structure-of-arrays copies (slices of
+    // length n, as in the loop of the barriers below).
+    let (target_x, target_y) = (&mut ws.target_x[..n], &mut ws.target_y[..n]);
+    let (target_theta, g_all) = (&mut ws.target_theta[..n], &mut ws.g[..n]);
+    let heading_slopes = &mut ws.heading_slope[..n];
+    let (xs, ys) = (&mut ws.xs[..n], &mut ws.ys[..n]);
     for i in 0..n {
         let s = boid(i);
         if s.iter().any(|value| !value.is_finite()) {
@@ -183,16 +188,16 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             tx += ox;
             ty += oy;
         }
-        ws.target_x[i] = tx;
-        ws.target_y[i] = ty;
-        ws.target_theta[i] = ttheta;
+        target_x[i] = tx;
+        target_y[i] = ty;
+        target_theta[i] = ttheta;
         let dx = s[X] - tx;
         let dy = s[Y] - ty;
         let (heading, slope) = heading_term(wrapped, s[THETA] - ttheta);
-        ws.g[i] = 0.5 * (dx * dx + dy * dy) + heading;
-        ws.heading_slope[i] = slope;
-        ws.xs[i] = s[X];
-        ws.ys[i] = s[Y];
+        g_all[i] = 0.5 * (dx * dx + dy * dy) + heading;
+        heading_slopes[i] = slope;
+        xs[i] = s[X];
+        ys[i] = s[Y];
     }
 
     // The O(n²) pair terms, each unordered pair once.
@@ -280,16 +285,26 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     // Σ_i a_i (Δ_i · w_i) and Σ_i H_i, for the slide's ∂L/∂s and gate.
     let mut slide_pull = 0.0;
     let mut h_sum = 0.0;
+    // The boids' arrays as slices of length n, so that indexing by i < n needs no
+    // bounds check (through `ws` each access reloaded the Vec's length).
+    let pair_rows = &ws.pair_rows[..n];
+    let (target_x, target_y) = (&ws.target_x[..n], &ws.target_y[..n]);
+    let (g_all, heading_slopes) = (&ws.g[..n], &ws.heading_slope[..n]);
+    let terms = &mut ws.terms[..n];
+    let (f1, f2, f3) = (&mut ws.f1[..n], &mut ws.f2[..n], &mut ws.f3[..n]);
+    let (f4, f5) = (&mut ws.f4[..n], &mut ws.f5[..n]);
+    let gammas = &model.gamma[..n];
+    let flock_pull = &mut ws.flock_pull;
     for i in 0..n {
         let s = boid(i);
-        let row = ws.pair_rows[i];
+        let row = pair_rows[i];
         if row.min_v <= 0.0 || row.min_v.is_nan() {
             return Err(pair_violation(model, state, i));
         }
         min_pair_v = min_pair_v.min(row.min_v);
-        let dx = s[X] - ws.target_x[i];
-        let dy = s[Y] - ws.target_y[i];
-        let g = ws.g[i];
+        let dx = s[X] - target_x[i];
+        let dy = s[Y] - target_y[i];
+        let g = g_all[i];
 
         let u1 = 0.5 * (v_max2 - s[V] * s[V]);
         if u1 <= 0.0 {
@@ -311,7 +326,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
                 limit: model.omega_max,
             });
         }
-        let [gamma1, gamma2] = model.gamma[i];
+        let [gamma1, gamma2] = gammas[i];
         let alpha_row = &model.alpha[i * m..(i + 1) * m];
         let mut pull = Repulsion {
             sum: gamma1 / u1 + gamma2 / u2 + row.repulsion,
@@ -375,7 +390,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             Attraction::Quadratic => (0.5 * h, 1.0),
         };
         let term = attraction + g * repulsion;
-        ws.terms[i] = term;
+        terms[i] = term;
         lyapunov += term;
         let a = c + repulsion;
         fx += a * dx;
@@ -385,10 +400,10 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             slide_pull += a * (dx * wx + dy * wy);
             h_sum += h;
         }
-        let heading_slope = ws.heading_slope[i];
+        let heading_slope = heading_slopes[i];
         if !model.is_leader(i) {
             // The ghost target (x_L − a_i, y_L − b_i) moves with its flock's leader.
-            let pull = &mut ws.flock_pull[model.flock_index(i)];
+            let pull = &mut flock_pull[model.flock_index(i)];
             pull[0] -= a * dx;
             pull[1] -= a * dy;
             if turning {
@@ -400,11 +415,11 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
                 angle_force += a * (dx * turn_x + dy * turn_y) - repulsion * heading_slope;
             }
         }
-        ws.f1[i] = fx;
-        ws.f2[i] = fy;
-        ws.f3[i] = repulsion * heading_slope;
-        ws.f4[i] = c + g * gamma1 / (u1 * u1);
-        ws.f5[i] = c + g * gamma2 / (u2 * u2);
+        f1[i] = fx;
+        f2[i] = fy;
+        f3[i] = repulsion * heading_slope;
+        f4[i] = c + g * gamma1 / (u1 * u1);
+        f5[i] = c + g * gamma2 / (u2 * u2);
     }
     ws.obstacles_now = obstacles_now;
     ws.walls_now = walls_now;
