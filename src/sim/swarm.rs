@@ -16,7 +16,10 @@
 //! carries the sum of its followers' attraction, so in steady motion at speed
 //! u each follower lags about δ_f u / a behind its slot and the leader moves
 //! at u ≈ D / (δ_L + (n − 1) δ_f) — the flock's arrival slows in proportion
-//! to n δ_f. The swarms use δ_f = [`FOLLOWER_DAMPING`] (Table 1: 2).
+//! to n δ_f. The swarms use δ_f = [`FOLLOWER_DAMPING`] (Table 1: 2), and the
+//! scenario's description gives that time constant: 102 s for `swarm-100`,
+//! which rejoins at 131 s, and 1002 s for `swarm-1000`, which has not
+//! rejoined by 900 s.
 //!
 //! Why a fix was needed: the lattice that `generate --boids N` wrote before
 //! put each follower at the mirror image of its slot across the leader's line
@@ -32,6 +35,8 @@ use crate::sim::state::BoidState;
 pub const REST_CLEARANCE: f64 = 1.0;
 /// The followers' δ_1 = δ_2 in the swarms (the leader keeps Table 1's 3).
 pub const FOLLOWER_DAMPING: f64 = 1.0;
+/// The leader's δ_1 = δ_2 in the swarms (Table 1's).
+pub const LEADER_DAMPING: f64 = 3.0;
 /// How far ahead of the flock's front the disks stand (Table 1: 17).
 const OBSTACLE_AHEAD: f64 = 17.0;
 /// How far past the disks the flock's rear is when the leader parks.
@@ -107,7 +112,7 @@ pub fn swarm_scenario(spec: SwarmSpec) -> Scenario {
     let (formation, offsets) = layout(spec.layout, followers, s, spec.seed);
     params.formation = formation;
     params.gains.delta1 = PerBoid::Split(crate::sim::params::LeaderAndFollowers {
-        leader: 3.0,
+        leader: LEADER_DAMPING,
         followers: FOLLOWER_DAMPING,
     });
     params.gains.delta2 = params.gains.delta1.clone();
@@ -149,14 +154,16 @@ pub fn swarm_scenario(spec: SwarmSpec) -> Scenario {
         scene: SceneConfig {
             name: format!("swarm-{}", spec.boids),
             description: format!(
-                "{} boids in a {layout} ({}), {:.3} apart at rest; split round two disks and rejoin",
+                "{} boids in a {layout} ({}), {:.3} apart at rest; split round two disks; \
+                 arrival time constant δ_L + (n − 1) δ_f = {:.0} s",
                 spec.boids,
                 if layout == SwarmLayout::Packed {
                     format!("seed {}", spec.seed)
                 } else {
                     "every boid in its slot".to_owned()
                 },
-                s
+                s,
+                LEADER_DAMPING + followers as f64 * FOLLOWER_DAMPING
             ),
             boids,
         },
