@@ -255,14 +255,19 @@ impl std::str::FromStr for FieldScale {
     }
 }
 
+/// How long (in the scaler's one-second updates) a divisor measured below
+/// 30 frames/s is not tried again.
+pub const RETRY_AFTER_SECS: u64 = 30;
+
 /// The window's choice of heat-map resolution: every second, from the frame
 /// rate. Below 30 frames/s it draws the field coarser, by the factor that
 /// rate asks for (√(30 / rate), as the field's cost goes with its pixels). It
 /// tries one step finer again at 50 frames/s or more, or where the rates seen
 /// at two other divisors fit a frame time a + b / divisor² that predicts 32
 /// or more there (a step skipped on the way down), unless that step was
-/// already seen below 30 since the view (size, field) last changed, so it
-/// never flips between two scales every second. A new view starts no finer
+/// seen below 30 in the last [`RETRY_AFTER_SECS`] seconds of this view (size,
+/// field), so it never flips between two scales every second, and one slow
+/// second does not bar a divisor for as long as the view lasts. A new view starts no finer
 /// than the term budget allows ([`budget_scale`]), so that a thousand boids
 /// do not open at a frame every few seconds. (A rule that stopped when a
 /// step gained little misjudged on this 2-core machine, where one second's
@@ -272,6 +277,10 @@ pub struct FieldScaler {
     scale: u32,
     /// The last frame rate seen at each scale (index scale − 1).
     seen: [Option<f64>; MAX_FIELD_SCALE as usize],
+    /// When each was seen, in updates (seconds) since the view began.
+    seen_at: [u64; MAX_FIELD_SCALE as usize],
+    /// Updates since the view began.
+    updates: u64,
     /// What the rates were measured for (the target size and the field).
     view: Option<([u32; 2], String)>,
 }
@@ -300,15 +309,23 @@ impl FieldScaler {
         if self.view.as_ref() != Some(&view) {
             self.view = Some(view);
             self.seen = Default::default();
+            self.updates = 0;
             self.scale = self.scale().max(floor.clamp(1, MAX_FIELD_SCALE));
         }
         let scale = self.scale();
+        self.updates += 1;
         self.seen[(scale - 1) as usize] = Some(frames_per_sec);
+        self.seen_at[(scale - 1) as usize] = self.updates;
+        let finer_was_slow = scale > 1 && {
+            let index = (scale - 2) as usize;
+            self.seen[index].is_some_and(|rate| rate < 30.0)
+                && self.updates - self.seen_at[index] < RETRY_AFTER_SECS
+        };
         self.scale = if frames_per_sec < 30.0 && scale < MAX_FIELD_SCALE {
             let wanted = f64::from(scale) * (30.0 / frames_per_sec.max(0.01)).sqrt();
             (wanted.ceil() as u32).clamp(scale + 1, MAX_FIELD_SCALE)
         } else if scale > 1
-            && self.seen[(scale - 2) as usize].is_none_or(|rate| rate >= 30.0)
+            && !finer_was_slow
             && (frames_per_sec >= 50.0
                 || self
                     .predicted_rate(scale - 1)
@@ -391,12 +408,13 @@ mod tests {
     }
 
     #[test]
-    fn the_scale_tries_a_skipped_divisor_that_its_rates_predict_at_30_frames_a_second() {
+    fn the_scale_steps_finer_on_a_prediction_and_once_a_slow_second_has_aged() {
         let (size, field) = ([1280, 800], Some("leader"));
         let at_five_after_three = |rate_at_three: f64| FieldScaler {
             scale: 5,
             seen: std::array::from_fn(|index| (index == 2).then_some(rate_at_three)),
             view: Some((size, "leader".to_owned())),
+            ..FieldScaler::default()
         };
         // 28 frames/s at 1/3 and 35 at 1/5 fit a frame of 24.6 ms + 0.100 s / divisor²:
         // 32.4 at the skipped 1/4, so it is tried; kept at 31, and 1/3 (seen at 28) is
@@ -405,6 +423,14 @@ mod tests {
         assert_eq!(scaler.update(35.0, size, field, 3), 4);
         assert_eq!(scaler.update(31.0, size, field, 3), 4);
         assert_eq!(scaler.update(45.0, size, field, 3), 4);
+        // One slow second bars its divisor for RETRY_AFTER_SECS seconds only:
+        // 28 at 1/3, then 55 at 1/4 tries 1/3 again 30 s later.
+        let mut scaler = FieldScaler::default();
+        assert_eq!(scaler.update(28.0, size, field, 3), 4);
+        for _ in 1..RETRY_AFTER_SECS {
+            assert_eq!(scaler.update(55.0, size, field, 3), 4);
+        }
+        assert_eq!(scaler.update(55.0, size, field, 3), 3);
         // 29 at 1/3 and 33 at 1/5 predict 31.6 at 1/4: not enough, it stays.
         let mut scaler = at_five_after_three(29.0);
         assert_eq!(scaler.update(33.0, size, field, 3), 5);
