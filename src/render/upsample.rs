@@ -275,10 +275,9 @@ pub const RETRY_AFTER_SECS: u64 = 30;
 #[derive(Clone, Debug, Default)]
 pub struct FieldScaler {
     scale: u32,
-    /// The last frame rate seen at each scale (index scale − 1).
-    seen: [Option<f64>; MAX_FIELD_SCALE as usize],
-    /// When each was seen, in updates (seconds) since the view began.
-    seen_at: [u64; MAX_FIELD_SCALE as usize],
+    /// The last frame rate seen at each scale (index scale − 1), and when, in
+    /// updates (seconds) since the view began.
+    seen: [Option<(f64, u64)>; MAX_FIELD_SCALE as usize],
     /// Updates since the view began.
     updates: u64,
     /// What the rates were measured for (the target size and the field).
@@ -314,13 +313,10 @@ impl FieldScaler {
         }
         let scale = self.scale();
         self.updates += 1;
-        self.seen[(scale - 1) as usize] = Some(frames_per_sec);
-        self.seen_at[(scale - 1) as usize] = self.updates;
-        let finer_was_slow = scale > 1 && {
-            let index = (scale - 2) as usize;
-            self.seen[index].is_some_and(|rate| rate < 30.0)
-                && self.updates - self.seen_at[index] < RETRY_AFTER_SECS
-        };
+        self.seen[(scale - 1) as usize] = Some((frames_per_sec, self.updates));
+        let finer_was_slow = scale > 1
+            && self.seen[(scale - 2) as usize]
+                .is_some_and(|(rate, at)| rate < 30.0 && self.updates - at < RETRY_AFTER_SECS);
         self.scale = if frames_per_sec < 30.0 && scale < MAX_FIELD_SCALE {
             let wanted = f64::from(scale) * (30.0 / frames_per_sec.max(0.01)).sqrt();
             (wanted.ceil() as u32).clamp(scale + 1, MAX_FIELD_SCALE)
@@ -347,7 +343,7 @@ impl FieldScaler {
             .seen
             .iter()
             .enumerate()
-            .filter_map(|(index, rate)| Some((index as u32 + 1, (*rate)?)))
+            .filter_map(|(index, seen)| Some((index as u32 + 1, (*seen)?.0)))
             .filter(|(divisor, rate)| *divisor != scale && *rate > 0.0)
             .collect::<Vec<_>>();
         seen.sort_by_key(|(divisor, _)| divisor.abs_diff(scale));
@@ -412,7 +408,7 @@ mod tests {
         let (size, field) = ([1280, 800], Some("leader"));
         let at_five_after_three = |rate_at_three: f64| FieldScaler {
             scale: 5,
-            seen: std::array::from_fn(|index| (index == 2).then_some(rate_at_three)),
+            seen: std::array::from_fn(|index| (index == 2).then_some((rate_at_three, 0))),
             view: Some((size, "leader".to_owned())),
             ..FieldScaler::default()
         };

@@ -96,6 +96,13 @@ impl Slide {
         [scale * wx, scale * wy]
     }
 
+    /// Boid i's target `target` moved by the slide at progress s (by [`Self::offset`]).
+    #[inline]
+    pub fn moved(&self, i: usize, progress: f64, [x, y]: [f64; 2]) -> [f64; 2] {
+        let [ox, oy] = self.offset(i, progress);
+        [x + ox, y + oy]
+    }
+
     /// ε = ρ_s / d: the progress below which the slide slows to rest.
     fn softening(&self) -> f64 {
         self.radius / self.distance

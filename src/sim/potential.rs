@@ -180,14 +180,9 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
             return Err(DomainViolation::not_finite(i));
         }
         let followed = model.leader_position_of(i, state);
-        let [mut tx, mut ty, ttheta] =
-            model.turned_target_with(i, followed, angle, (angle_sin, angle_cos));
-        if let Some(slide) = slide {
-            // The slide moves the target −s d w_i (see `sim::parking`).
-            let [ox, oy] = slide.offset(i, progress);
-            tx += ox;
-            ty += oy;
-        }
+        let [tx, ty, ttheta] = model.turned_target_with(i, followed, angle, (angle_sin, angle_cos));
+        // The slide moves the target −s d w_i (see `sim::parking`).
+        let [tx, ty] = slide.map_or([tx, ty], |slide| slide.moved(i, progress, [tx, ty]));
         target_x[i] = tx;
         target_y[i] = ty;
         target_theta[i] = ttheta;
@@ -800,12 +795,11 @@ pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> O
         return None;
     }
     let leader = model.leader_position_of(boid, state);
-    let [mut tx, mut ty, _] = model.turned_target_of(boid, leader, model.formation_angle(state));
-    if let Some(slide) = &model.slide {
-        let [ox, oy] = slide.offset(boid, model.slide_progress(state));
-        tx += ox;
-        ty += oy;
-    }
+    let [tx, ty, _] = model.turned_target_of(boid, leader, model.formation_angle(state));
+    let [tx, ty] = match &model.slide {
+        Some(slide) => slide.moved(boid, model.slide_progress(state), [tx, ty]),
+        None => [tx, ty],
+    };
     let dx = point[0] - tx;
     let dy = point[1] - ty;
     let h = dx * dx + dy * dy;
