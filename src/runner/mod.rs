@@ -1007,7 +1007,7 @@ fn sim_loop(
                 }
             }
         }
-        rate.update(&mut runner);
+        rate.update(&mut runner, running);
         let now_published = Published::of(&runner);
         if running || applied > 0 || now_published != published {
             snapshots.write(runner.snapshot());
@@ -1077,8 +1077,16 @@ impl StepRate {
         }
     }
 
-    /// Publishes the rate into `runner` once a second has passed.
-    fn update(&mut self, runner: &mut SimRunner) {
+    /// Publishes the rate into `runner` once a second has passed. Paused, the
+    /// rate is zero at once and the window restarts: a pause changes what is
+    /// published once, not again when a window that held steps closes later.
+    fn update(&mut self, runner: &mut SimRunner, running: bool) {
+        if !running {
+            runner.playback.steps_per_sec = 0.0;
+            self.window_start = Instant::now();
+            self.steps = 0;
+            return;
+        }
         let window = self.window_start.elapsed();
         if window >= Duration::from_secs(1) {
             runner.playback.steps_per_sec = self.steps as f64 / window.as_secs_f64();
@@ -1088,8 +1096,8 @@ impl StepRate {
     }
 }
 
-/// What a paused runner can change without a command: the step rate falling to
-/// zero, the pacing flag after a prediction, an error. Equal: nothing to publish.
+/// What a paused runner can change without a command: the pacing flag after a
+/// prediction, an error (the step rate falls to zero with the pause itself). Equal: nothing to publish.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Published {
     steps_per_sec: f64,

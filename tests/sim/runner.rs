@@ -293,8 +293,13 @@ fn a_paused_simulation_publishes_and_wakes_only_when_something_changes() {
         }))
         .unwrap();
     handle.send(SimCommand::Pause(true)).unwrap();
-    // Past the step-rate window (1 s), whose fall to zero is published once.
+    // Long enough for the pause and the cancelled prediction to be published.
     std::thread::sleep(Duration::from_millis(1500));
+    assert_eq!(
+        handle.latest().status.steps_per_sec,
+        0.0,
+        "a paused simulation reports steps/s it does not take"
+    );
     let sequence = handle.latest().frame.sequence;
     let before = wakes.load(Ordering::Relaxed);
     std::thread::sleep(Duration::from_millis(1200));
