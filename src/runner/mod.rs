@@ -1083,21 +1083,20 @@ impl StepRate {
     fn update(&mut self, runner: &mut SimRunner, running: bool) {
         if !running {
             runner.playback.steps_per_sec = 0.0;
-            self.window_start = Instant::now();
-            self.steps = 0;
+            *self = Self::new();
             return;
         }
         let window = self.window_start.elapsed();
         if window >= Duration::from_secs(1) {
             runner.playback.steps_per_sec = self.steps as f64 / window.as_secs_f64();
-            self.window_start = Instant::now();
-            self.steps = 0;
+            *self = Self::new();
         }
     }
 }
 
 /// What a paused runner can change without a command: the pacing flag after a
-/// prediction, an error (the step rate falls to zero with the pause itself). Equal: nothing to publish.
+/// prediction, an error (the step rate falls to zero with the pause itself).
+/// Equal: nothing to publish.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Published {
     steps_per_sec: f64,
