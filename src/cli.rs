@@ -63,8 +63,9 @@ pub enum Command {
     /// with --random, a random scenario from a seed.
     Generate(GenerateArgs),
     /// Run K random scenarios (seeds S, S+1, …) to a horizon, checking every
-    /// accepted step (finite, inside the domain of L, L not rising beyond the
-    /// integrator's error); print the tally; exit 1 if any invariant broke.
+    /// accepted step (finite, inside the domain of L by more than f64
+    /// resolves, L not rising beyond its rounding); print the tally; exit 1 if
+    /// any invariant broke. A run the simulation stops counts as broken.
     CheckInvariants(CheckInvariantsArgs),
 }
 
@@ -568,8 +569,11 @@ pub struct CheckInvariantsArgs {
     /// The first seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Simulated seconds per run.
-    #[arg(long, default_value_t = 120.0)]
+    /// Simulated seconds per run. At the default, 100 random seeds take
+    /// about 3–8 min of CPU per parking mode on this project's 2-core test
+    /// machine (the runs share the cores); a single built-in well under a
+    /// second, swarm-100 about 2 s.
+    #[arg(long, default_value_t = 1000.0)]
     horizon: f64,
     /// Check these scenarios (files or built-in names, e.g. swarm-100)
     /// instead of random ones.
@@ -609,13 +613,14 @@ impl CheckInvariantsArgs {
         } else {
             0
         };
-        for s in self.seed..self.seed.saturating_add(count) {
-            let spec = crate::sim::random::RandomSpec {
-                parking: self.parking,
-                ..crate::sim::random::RandomSpec::default()
-            };
-            let check = crate::invariants::check_run(s, spec, horizon);
+        let spec = crate::sim::random::RandomSpec {
+            parking: self.parking,
+            ..crate::sim::random::RandomSpec::default()
+        };
+        let seeds = self.seed..self.seed.saturating_add(count);
+        for check in crate::invariants::check_seeds(seeds, spec, horizon, |check| {
             eprintln!("{}", check.describe());
+        }) {
             tally.add(&check);
         }
         print!("{}", tally.describe());

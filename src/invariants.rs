@@ -55,6 +55,10 @@ pub struct RunCheck {
     pub worst_l_rise: f64,
     /// Largest rise of L between accepted steps, in roundings of L ([`l_rounding`]).
     pub worst_rise_roundings: f64,
+    /// Largest rise of L above its lowest value so far, in roundings of L
+    /// there: what the rises add up to (rounding in the state's updates walks
+    /// L at rest by a few).
+    pub worst_above_floor: f64,
     /// Accepted steps.
     pub steps: u64,
     /// Wall time of the run.
@@ -72,11 +76,12 @@ impl RunCheck {
         };
         let which = self.which();
         format!(
-            "{which}: {} boids, {ending}; {} steps, worst L rise {:.2e} ({:.1} roundings), {:.2} s{}",
+            "{which}: {} boids, {ending}; {} steps, worst L rise {:.2e} ({:.1} roundings; {:.1} above its lowest), {:.2} s{}",
             self.boids,
             self.steps,
             self.worst_l_rise,
             self.worst_rise_roundings,
+            self.worst_above_floor,
             self.elapsed.as_secs_f64(),
             self.violation
                 .as_ref()
@@ -89,6 +94,39 @@ impl RunCheck {
 /// Runs the random scenario of `seed` to `horizon_secs`, checking every step.
 pub fn check_run(seed: u64, spec: RandomSpec, horizon_secs: f64) -> RunCheck {
     timed(RunCheck::empty(seed), || run(seed, spec, horizon_secs))
+}
+
+/// The random scenarios of `seeds`, each run to `horizon_secs` and checked
+/// ([`check_run`]), on rayon's threads; `done` sees each in seed order as
+/// soon as it and every seed before it are done. Returns them in seed order.
+pub fn check_seeds(
+    seeds: std::ops::Range<u64>,
+    spec: RandomSpec,
+    horizon_secs: f64,
+    done: impl Fn(&RunCheck) + Sync,
+) -> Vec<RunCheck> {
+    use rayon::prelude::*;
+    use std::collections::BTreeMap;
+    use std::sync::Mutex;
+    let first = seeds.start;
+    // Finished runs waiting for an earlier seed, and the next seed to hand on.
+    let waiting = Mutex::new((BTreeMap::new(), first));
+    let checks: Vec<RunCheck> = seeds
+        .into_par_iter()
+        .map(|seed| {
+            let check = check_run(seed, spec, horizon_secs);
+            if let Ok(mut guard) = waiting.lock() {
+                let (pending, next) = &mut *guard;
+                pending.insert(seed, check.clone());
+                while let Some(ready) = pending.remove(next) {
+                    done(&ready);
+                    *next += 1;
+                }
+            }
+            check
+        })
+        .collect();
+    checks
 }
 
 /// Runs a given scenario (a built-in, a swarm) to `horizon_secs`, checking
@@ -156,13 +194,18 @@ fn run_valid(
     check.worst_l_rise = steps.worst;
     check.worst_rise_roundings = steps.worst_roundings;
     check.violation = steps.violation;
+    check.worst_above_floor = steps.worst_above_floor;
     check.ending = match result {
         Err(stop) => {
             let message = stop.to_string();
-            // A stop must say where: the boid and the time.
-            if check.violation.is_none() && !(message.contains("boid") && message.contains("t = "))
-            {
-                check.violation = Some(format!("an unexplained stop: {message}"));
+            // A run that cannot go on broke the scheme's promise (it never leaves
+            // D(L)) or f64's: either way not a pass. Its message must say where.
+            if check.violation.is_none() {
+                check.violation = Some(if message.contains("t = ") {
+                    format!("stopped: {message}")
+                } else {
+                    format!("an unexplained stop: {message}")
+                });
             }
             Ending::Stopped(message)
         }
@@ -194,6 +237,7 @@ impl RunCheck {
             violation: None,
             worst_l_rise: 0.0,
             worst_rise_roundings: 0.0,
+            worst_above_floor: 0.0,
             steps: 0,
             elapsed: Duration::ZERO,
         }
@@ -213,11 +257,20 @@ fn stalled(distances: &[f64], target_radius: f64) -> bool {
 
 /// The invariants checked at every accepted step, and what they found.
 struct StepChecks {
+    /// L at the step before and its rounding there.
     previous: f64,
     previous_rounding: f64,
+    /// The lowest L since the start (or the last scheduled event), for the
+    /// largest rise above it (reported, not a violation: rounding in the
+    /// state's updates walks L at rest by a few roundings).
+    floor: f64,
+    /// Events applied when the floor was set (an event changes L).
+    events_seen: usize,
     violation: Option<String>,
     worst: f64,
     worst_roundings: f64,
+    /// The largest rise of L above its lowest value so far, in roundings there.
+    worst_above_floor: f64,
     steps: u64,
     /// The leader's distance from its target, sampled each second, for the stall test.
     distances: Vec<f64>,
@@ -229,18 +282,22 @@ impl StepChecks {
         Self {
             previous: flock.lyapunov(),
             previous_rounding: l_rounding(flock.model(), flock.state(), flock.evaluation()),
+            floor: flock.lyapunov(),
+            events_seen: flock.applied_events().len(),
             violation: None,
             worst: 0.0,
             worst_roundings: 0.0,
+            worst_above_floor: 0.0,
             steps: 0,
             distances: Vec::new(),
             next_sample: 0.0,
         }
     }
 
-    /// One accepted step: finite, inside D(L), L not above its value before
-    /// by more than [`L_RISE_ROUNDINGS`] of its rounding there. The first
-    /// violation is kept.
+    /// One accepted step: finite, inside D(L) by more than f64 resolves
+    /// ([`Model::unresolved_barrier`](crate::sim::Model::unresolved_barrier)),
+    /// L not above its value at the step before by more than
+    /// [`L_RISE_ROUNDINGS`] of its rounding there. The first violation is kept.
     fn check(&mut self, flock: &Flock) {
         self.steps += 1;
         if self.violation.is_some() {
@@ -263,18 +320,38 @@ impl StepChecks {
             ));
             return;
         }
-        let rise = (l - self.previous) / self.previous.abs().max(1.0);
-        let roundings = (l - self.previous) / self.previous_rounding.max(f64::MIN_POSITIVE);
-        self.worst = self.worst.max(rise);
-        self.worst_roundings = self.worst_roundings.max(roundings);
-        if roundings > L_RISE_ROUNDINGS {
+        if let Some(edge) = flock.model().unresolved_barrier(state) {
             self.violation = Some(format!(
-                "L rose by {:.3e} ({rise:.3e} of max(1, L), {roundings:.1} roundings) at t = {t}",
-                l - self.previous
+                "an accepted state at the edge of D(L) to f64's resolution at t = {t}: {}",
+                edge.describe_approach()
             ));
+            return;
+        }
+        let rounding = l_rounding(flock.model(), state, ws);
+        if flock.applied_events().len() != self.events_seen || flock.model().moving() {
+            // L jumps with an event's edit, and depends on t where an obstacle moves.
+            self.events_seen = flock.applied_events().len();
+            self.floor = l;
+        } else {
+            let rise = (l - self.previous) / self.previous.abs().max(1.0);
+            let roundings = (l - self.previous) / self.previous_rounding.max(f64::MIN_POSITIVE);
+            self.worst = self.worst.max(rise);
+            self.worst_roundings = self.worst_roundings.max(roundings);
+            self.worst_above_floor = self
+                .worst_above_floor
+                .max((l - self.floor) / rounding.max(f64::MIN_POSITIVE));
+            // The integrator's own bound, in its own arithmetic (a rise of 4.1 roundings
+            // can be within it by the rounding of the bound itself).
+            if l > self.previous + L_RISE_ROUNDINGS * self.previous_rounding {
+                self.violation = Some(format!(
+                    "L rose by {:.3e} ({rise:.3e} of max(1, L), {roundings:.1} roundings) at t = {t}",
+                    l - self.previous
+                ));
+            }
+            self.floor = self.floor.min(l);
         }
         self.previous = l;
-        self.previous_rounding = l_rounding(flock.model(), state, ws);
+        self.previous_rounding = rounding;
         if t >= self.next_sample {
             self.distances.push(flock.metrics().leader_distance);
             self.next_sample += 1.0;
@@ -293,7 +370,7 @@ pub struct Tally {
     pub horizon: usize,
     /// At the horizon, stalled.
     pub stalled: usize,
-    /// Stopped with a named barrier.
+    /// Stopped by the simulation (each a violation too).
     pub stopped: usize,
     /// The runs that broke an invariant: the run ("seed 7", a name) and what.
     pub violations: Vec<(String, String)>,
@@ -301,6 +378,8 @@ pub struct Tally {
     pub worst_l_rise: (f64, String),
     /// Largest rise of L between steps in roundings of L, and its run.
     pub worst_rise_roundings: (f64, String),
+    /// Largest rise of L above its lowest value so far in roundings, and its run.
+    pub worst_above_floor: (f64, String),
     /// Slowest run: its wall time, the run and its boids.
     pub slowest: (Duration, String, usize),
 }
@@ -324,6 +403,9 @@ impl Tally {
         if check.worst_rise_roundings > self.worst_rise_roundings.0 {
             self.worst_rise_roundings = (check.worst_rise_roundings, check.which());
         }
+        if check.worst_above_floor > self.worst_above_floor.0 {
+            self.worst_above_floor = (check.worst_above_floor, check.which());
+        }
         if check.elapsed > self.slowest.0 {
             self.slowest = (check.elapsed, check.which(), check.boids);
         }
@@ -332,7 +414,7 @@ impl Tally {
     /// The tally in words, one line per figure.
     pub fn describe(&self) -> String {
         let mut text = format!(
-            "{} scenarios: {} converged, {} at the horizon still moving, {} stalled, {} stopped with a named barrier\n",
+            "{} scenarios: {} converged, {} at the horizon still moving, {} stalled, {} stopped by the simulation (a violation each)\n",
             self.runs, self.converged, self.horizon, self.stalled, self.stopped,
         );
         if self.worst_l_rise.0 > 0.0 || self.worst_rise_roundings.0 > 0.0 {
@@ -342,6 +424,10 @@ impl Tally {
                 self.worst_l_rise.1,
                 self.worst_rise_roundings.0,
                 self.worst_rise_roundings.1,
+            ));
+            text.push_str(&format!(
+                "largest rise of L above its lowest value so far: {:.1} roundings ({})\n",
+                self.worst_above_floor.0, self.worst_above_floor.1,
             ));
         } else {
             text.push_str("L never rose between accepted steps (in any run)\n");
@@ -358,6 +444,11 @@ impl Tally {
             for (which, why) in &self.violations {
                 text.push_str(&format!("VIOLATION {which}: {why}\n"));
             }
+            text.push_str(&format!(
+                "{} of {} runs broke an invariant\n",
+                self.violations.len(),
+                self.runs
+            ));
         }
         text
     }

@@ -147,7 +147,52 @@ impl fmt::Display for DomainViolation {
 
 impl std::error::Error for DomainViolation {}
 
+/// How near its limit a barrier must be ([`DomainViolation::margin`]) for a
+/// message to name it as the one the state is at: a thousandth of the limit.
+pub const NEAR_MARGIN: f64 = 1e-3;
+
+/// How many times the rounding of its own value ([`barrier_rounding`]) a
+/// barrier must exceed for a state to lie resolvably inside D(L)
+/// ([`Model::unresolved_barrier`]): within that, f64 fixes the barrier to
+/// fewer than three decimal digits, and L's term γ G/U (α G/W, β G/V) with
+/// it, so L's rise over a step says nothing of the integrator's error. The
+/// scheme drives some flocks onto their limits exponentially (a boid that
+/// rides v_max and ω_max while it chases its ghost target: U falls ≈ 10× per
+/// second in random scenarios of 30–50 boids), and there no f64 trajectory
+/// can follow it.
+pub const RESOLUTION_FACTOR: f64 = 1024.0;
+
+/// The rounding of a barrier value ½ (|o|² − ring²) (o = p − c, c the nearest
+/// point of what it clears, `point` p and `other` c): the last bits of the
+/// coordinates through |∂W/∂p| |p| + |∂W/∂c| |c|, and the sum's own rounding.
+pub fn barrier_rounding([ox, oy]: [f64; 2], ring: f64, point: [f64; 2], other: [f64; 2]) -> f64 {
+    f64::EPSILON
+        * (ox * ox
+            + oy * oy
+            + ring * ring
+            + ox.abs() * (point[0].abs() + other[0].abs())
+            + oy.abs() * (point[1].abs() + other[1].abs()))
+}
+
+/// The rounding of a limit barrier ½ (limit² − q²) (U_i1, U_i2): the
+/// square's last bit and the difference's own rounding.
+pub fn limit_rounding(quantity: f64, limit: f64) -> f64 {
+    f64::EPSILON * (quantity * quantity + limit * limit)
+}
+
 impl DomainViolation {
+    /// How far the compared quantity is from its limit, as a fraction of the
+    /// limit: (v_max − |v|)/v_max, (distance − ring)/ring; ≤ 0 outside D(L).
+    pub fn margin(&self) -> f64 {
+        match self.barrier {
+            Barrier::Speed | Barrier::TurnRate => (self.limit - self.actual) / self.limit,
+            Barrier::Obstacle(_) | Barrier::Wall(_) | Barrier::Boid(_) => {
+                (self.actual - self.limit) / self.limit
+            }
+            Barrier::NotFinite => f64::NAN,
+        }
+    }
+
     /// A state component of `boid` (0-based) that is not a finite number.
     pub fn not_finite(boid: usize) -> Self {
         Self {
@@ -170,7 +215,7 @@ impl DomainViolation {
     pub fn describe_approach(&self) -> String {
         match self.barrier.words(self.boid) {
             Some(words) => format!(
-                "{} {}: {} = {:.3e} ({} {:.6} vs {} = {:.6})",
+                "{} {}: {} = {:.3e} ({} {:.6} vs {} = {:.6}, {:.3e} from it)",
                 words.subject,
                 words.approached,
                 words.function,
@@ -178,7 +223,8 @@ impl DomainViolation {
                 words.quantity,
                 self.actual,
                 words.limit_name,
-                self.limit
+                self.limit,
+                (self.limit - self.actual).abs()
             ),
             None => self.not_finite_text(),
         }
@@ -222,12 +268,86 @@ impl Model {
         }
     }
 
-    /// The barrier function (W, V or U) with the smallest value at `state`.
-    pub fn nearest_barrier(&self, state: &[f64]) -> Option<DomainViolation> {
+    /// The barrier `state` is nearest by [`DomainViolation::margin`] (the
+    /// barrier functions' own values are not comparable: U is in speed², W
+    /// and V in length²), if it is within [`NEAR_MARGIN`] of its limit.
+    pub fn barrier_near(&self, state: &[f64]) -> Option<DomainViolation> {
         self.barriers(state)
             .into_iter()
             .filter(|barrier| barrier.barrier != Barrier::NotFinite)
-            .min_by(|a, b| a.value.total_cmp(&b.value))
+            .min_by(|a, b| a.margin().total_cmp(&b.margin()))
+            .filter(|nearest| nearest.margin() < NEAR_MARGIN)
+    }
+
+    /// The first barrier of `state` that f64 does not resolve from 0: a value
+    /// within [`RESOLUTION_FACTOR`] of its own rounding ([`barrier_rounding`],
+    /// [`limit_rounding`]). `None` for a state resolvably inside D(L); a
+    /// state outside it gives its first violation (value ≤ 0).
+    pub fn unresolved_barrier(&self, state: &[f64]) -> Option<DomainViolation> {
+        let n = self.boid_count;
+        let two_rv = 2.0 * self.protective_radius;
+        let unresolved = |barrier: &DomainViolation, rounding: f64| {
+            barrier.value <= RESOLUTION_FACTOR * rounding
+        };
+        let boid = |i: usize| state.get(BOID_DIM * i..BOID_DIM * (i + 1));
+        for i in 0..n {
+            let Some(s) = boid(i).filter(|s| s.iter().all(|value| value.is_finite())) else {
+                return Some(DomainViolation::not_finite(i));
+            };
+            for (barrier, quantity, limit) in [
+                (Barrier::Speed, s[V], self.v_max),
+                (Barrier::TurnRate, s[OMEGA], self.omega_max),
+            ] {
+                let found = DomainViolation {
+                    boid: i,
+                    barrier,
+                    value: 0.5 * (limit * limit - quantity * quantity),
+                    actual: quantity.abs(),
+                    limit,
+                };
+                if unresolved(&found, limit_rounding(quantity, limit)) {
+                    return Some(found);
+                }
+            }
+            let p = [s[X], s[Y]];
+            for repeller in self.repellers_at(self.time_of(state)) {
+                let offset = repeller.offset(p);
+                let found = DomainViolation {
+                    boid: i,
+                    barrier: match repeller.kind {
+                        RepellerKind::Disk(k) => Barrier::Obstacle(k),
+                        RepellerKind::Wall(k) => Barrier::Wall(k),
+                    },
+                    value: barrier_value(offset, repeller.ring),
+                    actual: offset[0].hypot(offset[1]),
+                    limit: repeller.ring,
+                };
+                let nearest = [p[0] - offset[0], p[1] - offset[1]];
+                if unresolved(&found, barrier_rounding(offset, repeller.ring, p, nearest)) {
+                    return Some(found);
+                }
+            }
+        }
+        for i in 0..n {
+            for j in i + 1..n {
+                let (Some(a), Some(b)) = (boid(i), boid(j)) else {
+                    continue;
+                };
+                let offset = [a[X] - b[X], a[Y] - b[Y]];
+                let found = DomainViolation {
+                    boid: i,
+                    barrier: Barrier::Boid(j),
+                    value: barrier_value(offset, two_rv),
+                    actual: offset[0].hypot(offset[1]),
+                    limit: two_rv,
+                };
+                let rounding = barrier_rounding(offset, two_rv, [a[X], a[Y]], [b[X], b[Y]]);
+                if unresolved(&found, rounding) {
+                    return Some(found);
+                }
+            }
+        }
+        None
     }
 
     /// Every barrier of D(L) that is ≤ 0 at `state` (empty inside the domain).

@@ -55,6 +55,17 @@ const FIRST_STEP_SECS: f64 = 1e-4;
 /// obstacle).
 pub const L_RISE_ROUNDINGS: f64 = 4.0;
 
+/// Trials in a row without progress after which the driver gives up
+/// ([`IntegrateError::NoProgress`]): a run whose clock has stopped advancing
+/// ends with why instead of looping (10⁵ trials are ~0.1–10 s of CPU for
+/// 10–1000 boids).
+pub const NO_PROGRESS_TRIALS: u64 = 100_000;
+
+/// An accepted step shorter than this fraction of max(1 s, |t|) is no
+/// progress: at that rate a run needs more than 10⁹ steps per unit of its own
+/// time (a step the caller clipped, to land on a time, always counts).
+pub const PROGRESS_FRACTION: f64 = 1e-9;
+
 /// How much L computed at `state` may be off by rounding alone (`ws` holds its
 /// evaluation there): ε (|L| + Σ_j |∂L/∂y_j| |y_j|), the sum's own rounding and
 /// L's sensitivity to the last bit of every state entry. Near a contact the
@@ -62,6 +73,9 @@ pub const L_RISE_ROUNDINGS: f64 = 4.0;
 /// |∂L/∂x| |x| ≈ 10⁹ L, so two states a few ulps apart can differ in L by more
 /// than any step's true decrease, and only a rise beyond this is the
 /// integrator's.
+///
+/// The extra states count like the boids' (∂L/∂ψ ψ, ∂L/∂s s); the clock τ
+/// does not, since L is not checked for a rise where it depends on t.
 pub fn l_rounding(model: &Model, state: &[f64], ws: &Workspace) -> f64 {
     use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
     let mut sensitivity = ws.lyapunov.abs();
@@ -73,7 +87,22 @@ pub fn l_rounding(model: &Model, state: &[f64], ws: &Workspace) -> f64 {
             + (ws.f4[i] * s[V] * s[V]).abs()
             + (ws.f5[i] * s[OMEGA] * s[OMEGA]).abs();
     }
+    let entry = |index: Option<usize>| index.and_then(|index| state.get(index)).copied();
+    if let Some(psi) = entry(model.psi_index()) {
+        sensitivity += (ws.f_psi * psi).abs();
+    }
+    if let Some(progress) = entry(model.slide_index()) {
+        sensitivity += (ws.f_slide * progress).abs();
+    }
     f64::EPSILON * sensitivity
+}
+
+/// What the driver carries between steps beyond the step size and the
+/// counters (part of a checkpoint, so a restored run steps on bit for bit).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DriverMemory {
+    /// Trials since the last one that made progress ([`NO_PROGRESS_TRIALS`]).
+    pub idle_trials: u64,
 }
 
 /// Counters of an integrator's work (written as-is into `simulate`'s summary).
@@ -110,6 +139,9 @@ pub struct StepLimits {
     pub error_by_boid: Vec<u64>,
     /// Trials that left D(L): (boid, barrier, count), in the order first seen.
     pub domain: Vec<(usize, crate::sim::domain::Barrier, u64)>,
+    /// Trials that came closer to a barrier than f64 resolves
+    /// ([`Model::unresolved_barrier`]): (boid, barrier, count).
+    pub unresolved: Vec<(usize, crate::sim::domain::Barrier, u64)>,
 }
 
 impl StepLimits {
@@ -127,15 +159,19 @@ impl StepLimits {
         self.error_by_boid[block] += 1;
     }
 
-    fn note_domain(&mut self, violation: &DomainViolation) {
+    fn note_domain(&mut self, violation: &DomainViolation, unresolved: bool) {
         let key = (violation.boid, violation.barrier);
-        match self
-            .domain
+        let list = if unresolved {
+            &mut self.unresolved
+        } else {
+            &mut self.domain
+        };
+        match list
             .iter_mut()
             .find(|(boid, barrier, _)| (*boid, *barrier) == key)
         {
             Some((_, _, count)) => *count += 1,
-            None => self.domain.push((key.0, key.1, 1)),
+            None => list.push((key.0, key.1, 1)),
         }
     }
 }
@@ -154,7 +190,9 @@ fn scaled_errors<'a>(
     })
 }
 
-/// Why the integrator stopped.
+/// Why the integrator stopped. Every message prints the numbers of the last
+/// accepted state (never a rejected trial's), and names a barrier only where
+/// that state is near it ([`Model::barrier_near`]).
 #[derive(Clone, Debug, PartialEq)]
 pub enum IntegrateError {
     /// No step, however small, stays inside D(L).
@@ -163,8 +201,13 @@ pub enum IntegrateError {
         time_secs: f64,
         /// The step at which it gave up (s).
         step_secs: f64,
-        /// The barrier the last trial reached.
+        /// The barrier the last trial reached (its numbers are the trial's).
         violation: DomainViolation,
+        /// Whether that trial stayed inside but closer to the barrier than
+        /// f64 resolves ([`Model::unresolved_barrier`]).
+        unresolved: bool,
+        /// The barrier the accepted state is near, if one is.
+        near: Option<DomainViolation>,
     },
     /// Rosenbrock's linear system I − h d J is singular at every step size
     /// tried (the Jacobian has an eigenvalue near 1/(h d)).
@@ -174,16 +217,103 @@ pub enum IntegrateError {
         /// The step at which it gave up (s).
         step_secs: f64,
     },
-    /// The error estimate does not fall below the tolerance at any step size
-    /// (the state is pressed against a barrier, where the field is singular).
+    /// The step fell below the resolution of t without a trial that met the
+    /// tolerance and kept L within its rounding.
     StepTooSmall {
         /// Time of the last accepted state (s).
         time_secs: f64,
         /// The step at which it gave up (s).
         step_secs: f64,
-        /// The barrier function closest to 0 there.
-        nearest: Option<DomainViolation>,
+        /// What shrank it.
+        cause: Shrink,
+        /// The barrier the accepted state is near, if one is.
+        near: Option<DomainViolation>,
     },
+    /// The clock stopped advancing: [`NO_PROGRESS_TRIALS`] trials in a row
+    /// without a step of progress ([`PROGRESS_FRACTION`]).
+    NoProgress {
+        /// Time of the last accepted state (s).
+        time_secs: f64,
+        /// When the last step of progress ended (s).
+        since_secs: f64,
+        /// Trials since then.
+        trials: u64,
+        /// Of which accepted (each too short to count).
+        accepted: u64,
+        /// The longest of those accepted steps (s; 0 if none).
+        largest_step_secs: f64,
+        /// Of which rejected: for their error, for L's rise, for leaving D(L)
+        /// (or a singular matrix).
+        rejected: [u64; 3],
+        /// What held the steps back, in words.
+        limiter: String,
+    },
+}
+
+/// What shrank a step below the resolution of t ([`IntegrateError::StepTooSmall`]).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shrink {
+    /// The error estimate stayed above the tolerance; its largest scaled term
+    /// was this state entry's.
+    Error {
+        /// The entry, in words ("boid 3's v").
+        entry: String,
+        /// The last trial's error norm (1 is the tolerance).
+        norm: f64,
+    },
+    /// L rose over every trial by more than its rounding allows.
+    Rise {
+        /// L after the last trial.
+        lyapunov: f64,
+        /// The most it could be: L at the step's start plus
+        /// [`L_RISE_ROUNDINGS`] of its rounding there.
+        limit: f64,
+        /// L at the step's start.
+        start: f64,
+    },
+}
+
+/// Why the last trial of a step was rejected.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Rejection {
+    /// A domain violation or a singular matrix.
+    Failure(TrialFailure),
+    /// L rose above the limit (from `start`).
+    Rise {
+        lyapunov: f64,
+        limit: f64,
+        start: f64,
+    },
+    /// The error norm was above 1; its largest term was this state entry's.
+    Error { entry: usize, norm: f64 },
+}
+
+/// Where the watchdog's count started: the end of the last step of progress
+/// (or the restart).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct IdleWindow {
+    since_secs: f64,
+    /// The counters then.
+    stats: IntegratorStats,
+    /// The longest step accepted since (each too short to count).
+    accepted_largest_secs: f64,
+    /// The last trial since that left D(L) or came too near its edge.
+    last_failure: Option<TrialFailure>,
+}
+
+impl IdleWindow {
+    fn at(since_secs: f64, stats: IntegratorStats) -> Self {
+        Self {
+            since_secs,
+            stats,
+            accepted_largest_secs: 0.0,
+            last_failure: None,
+        }
+    }
+
+    fn note_step(&mut self, step_secs: f64) {
+        self.accepted_largest_secs = self.accepted_largest_secs.max(step_secs);
+    }
 }
 
 /// Why one trial step failed (the driver retries smaller).
@@ -191,6 +321,9 @@ pub enum IntegrateError {
 enum TrialFailure {
     /// A stage or the trial state left D(L).
     Domain(DomainViolation),
+    /// The trial state comes closer to the edge of D(L) than f64 resolves
+    /// ([`Model::unresolved_barrier`]).
+    Unresolved(DomainViolation),
     /// Rosenbrock's matrix W = I − h d J could not be factored.
     Singular,
 }
@@ -201,6 +334,15 @@ impl From<DomainViolation> for TrialFailure {
     }
 }
 
+/// "; the state there: boid 3 is at …" for a barrier the state is near, or
+/// "; no barrier is near".
+fn near_text(near: &Option<DomainViolation>) -> String {
+    match near {
+        Some(near) => format!("; the state there: {}", near.describe_approach()),
+        None => "; no barrier of D(L) is near the state there".to_owned(),
+    }
+}
+
 impl fmt::Display for IntegrateError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -208,9 +350,29 @@ impl fmt::Display for IntegrateError {
                 time_secs,
                 step_secs,
                 violation,
+                unresolved: false,
+                near,
             } => write!(
                 f,
-                "at t = {time_secs:.6} s no step (down to {step_secs:.3e} s) stays inside the domain of L within the tolerance: {violation}"
+                "at t = {time_secs:.6} s no step (down to {step_secs:.3e} s) stays inside the domain of L: \
+                 every trial from the state there leaves it (the last one where {}){}",
+                violation.barrier.reached_by(violation.boid),
+                near_text(near)
+            ),
+            Self::LeftDomain {
+                time_secs,
+                step_secs,
+                violation,
+                unresolved: true,
+                near,
+            } => write!(
+                f,
+                "at t = {time_secs:.6} s no step (down to {step_secs:.3e} s) stays inside the domain of L \
+                 by more than f64 resolves: the last trial had {} (where f64 no longer fixes L's barrier \
+                 terms: the scheme drives this boid onto its limit faster than any f64 trajectory can \
+                 follow){}",
+                violation.describe_approach(),
+                near_text(near)
             ),
             Self::SingularMatrix {
                 time_secs,
@@ -223,17 +385,50 @@ impl fmt::Display for IntegrateError {
             Self::StepTooSmall {
                 time_secs,
                 step_secs,
-                nearest,
+                cause,
+                near,
             } => {
                 write!(
                     f,
-                    "at t = {time_secs:.6} s no step (down to {step_secs:.3e} s) stays inside the domain of L within the tolerance"
+                    "at t = {time_secs:.6} s no step (down to {step_secs:.3e} s) "
                 )?;
-                match nearest {
-                    Some(nearest) => write!(f, ": {}", nearest.describe_approach()),
-                    None => Ok(()),
+                match cause {
+                    Shrink::Error { entry, norm } if norm.is_finite() => write!(
+                        f,
+                        "meets the tolerance: the error estimate stays {norm:.3e} times it, its largest term {entry}'s"
+                    )?,
+                    Shrink::Error { entry, .. } => write!(
+                        f,
+                        "meets the tolerance: the error estimate is not a number, its largest term {entry}'s"
+                    )?,
+                    Shrink::Rise {
+                        lyapunov,
+                        limit,
+                        start,
+                    } => write!(
+                        f,
+                        "keeps L from rising beyond its rounding: the last trial raised L from {start:.9e} to \
+                         {lyapunov:.9e}, where {L_RISE_ROUNDINGS} roundings allow {:.3e}",
+                        limit - start
+                    )?,
                 }
+                f.write_str(&near_text(near))
             }
+            Self::NoProgress {
+                time_secs,
+                since_secs,
+                trials,
+                accepted,
+                largest_step_secs,
+                rejected: [error, rise, domain],
+                limiter,
+            } => write!(
+                f,
+                "no progress at t = {time_secs:.6} s: {trials} trials since t = {since_secs:.6} s advanced \
+                 the clock by {:.3e} s ({accepted} accepted, the longest {largest_step_secs:.3e} s; rejected: \
+                 {error} for their error, {rise} for L's rise, {domain} for leaving D(L)), limited by {limiter}",
+                time_secs - since_secs
+            ),
         }
     }
 }
@@ -250,6 +445,11 @@ pub struct Integrator {
     limits: StepLimits,
     /// The state index of the last trial's largest scaled error.
     worst_error: usize,
+    /// The lowest L since the last restart and the watchdog's count.
+    memory: DriverMemory,
+    /// Where the watchdog's count started (`None` until the first step after
+    /// a restart or a resume, which knows the time).
+    idle_since: Option<IdleWindow>,
     ws: Workspace,
     /// f at the current state (FSAL for Dopri5, F0 for Rosenbrock).
     f0: Vec<f64>,
@@ -281,6 +481,8 @@ impl Integrator {
             stats: IntegratorStats::default(),
             limits: StepLimits::default(),
             worst_error: 0,
+            memory: DriverMemory { idle_trials: 0 },
+            idle_since: None,
             ws: Workspace::new(model.boid_count),
             f0: vec![0.0; len],
             stages: vec![vec![0.0; len]; 7],
@@ -319,7 +521,11 @@ impl Integrator {
         // A restart (an edit, an event) starts a new solution: no step to interpolate.
         self.dense.h = 0.0;
         self.stats.field_evals += 1;
-        control::derivative(model, state, &mut self.ws, &mut self.f0)
+        control::derivative(model, state, &mut self.ws, &mut self.f0)?;
+        // An edit is progress of its own: the watchdog starts again.
+        self.memory = DriverMemory { idle_trials: 0 };
+        self.idle_since = None;
+        Ok(())
     }
 
     /// The continuous solution over the last accepted step (empty before the
@@ -349,13 +555,28 @@ impl Integrator {
         self.step_secs
     }
 
-    /// Continues with the controller's proposal `step_secs` and counters
-    /// `stats` (from a checkpoint); ignored unless finite and > 0.
-    pub fn resume_with(&mut self, step_secs: f64, stats: IntegratorStats) {
+    /// The driver's memory between steps (for a checkpoint).
+    pub fn memory(&self) -> DriverMemory {
+        self.memory
+    }
+
+    /// Continues with the controller's proposal `step_secs` (ignored unless
+    /// finite and > 0), counters `stats` and the driver's `memory` (kept as
+    /// the restart left it if `None`), from a checkpoint.
+    pub fn resume_with(
+        &mut self,
+        step_secs: f64,
+        stats: IntegratorStats,
+        memory: Option<DriverMemory>,
+    ) {
         if step_secs.is_finite() && step_secs > 0.0 {
             self.step_secs = step_secs;
         }
         self.stats = stats;
+        if let Some(memory) = memory {
+            self.memory = memory;
+        }
+        self.idle_since = None;
     }
 
     // A numerical kernel, long on purpose: one adaptive step with its error control,
@@ -375,32 +596,27 @@ impl Integrator {
             *time_secs += limit.max(0.0);
             return Ok(limit.max(0.0));
         }
-        let mut last_failure = None;
+        // The caller clipped the step (to land on a time): no sign of trouble.
+        let clipped_by_caller = max_step_secs < model.max_step_secs;
+        if self.memory.idle_trials == 0 || self.idle_since.is_none() {
+            self.idle_since = Some(IdleWindow::at(*time_secs, self.stats));
+        }
+        let mut last_rejection = None;
         let mut rejected = false;
         // L at the state the step starts from (the workspace holds its evaluation), and
         // the most it may rise: where L does not depend on t, dL/dt = −Σ δ v² ≤ 0 exactly.
+        let start_lyapunov = self.ws.lyapunov;
         let rise_limit = (!model.moving())
-            .then(|| self.ws.lyapunov + L_RISE_ROUNDINGS * l_rounding(model, state, &self.ws));
+            .then(|| start_lyapunov + L_RISE_ROUNDINGS * l_rounding(model, state, &self.ws));
         loop {
             let h = self.step_secs.min(limit);
             let h_min = 16.0 * f64::EPSILON * time_secs.abs().max(1.0);
             if h < h_min {
-                return Err(match last_failure {
-                    Some(TrialFailure::Domain(violation)) => IntegrateError::LeftDomain {
-                        time_secs: *time_secs,
-                        step_secs: h,
-                        violation,
-                    },
-                    Some(TrialFailure::Singular) => IntegrateError::SingularMatrix {
-                        time_secs: *time_secs,
-                        step_secs: h,
-                    },
-                    None => IntegrateError::StepTooSmall {
-                        time_secs: *time_secs,
-                        step_secs: h,
-                        nearest: model.nearest_barrier(state),
-                    },
-                });
+                return Err(self.gave_up(model, state, *time_secs, h, last_rejection));
+            }
+            self.memory.idle_trials += 1;
+            if self.memory.idle_trials > NO_PROGRESS_TRIALS {
+                return Err(self.no_progress(model, *time_secs, last_rejection));
             }
             let attempt = match self.method {
                 Method::Rosenbrock => self.try_rosenbrock(model, state, h),
@@ -408,9 +624,20 @@ impl Integrator {
                 Method::Dopri5 | Method::Auto => {
                     self.try_dopri5(model, state, h).map_err(TrialFailure::from)
                 }
-            };
+            }
+            .and_then(|error| {
+                // A trial it would accept must end resolvably inside D(L).
+                let acceptable = error.is_finite() && error <= 1.0;
+                match acceptable.then(|| unresolved(model, &self.next, &self.ws)) {
+                    Some(Some(violation)) => Err(TrialFailure::Unresolved(violation)),
+                    _ => Ok(error),
+                }
+            });
             match &attempt {
-                Err(TrialFailure::Domain(violation)) => self.limits.note_domain(violation),
+                Err(TrialFailure::Domain(violation)) => self.limits.note_domain(violation, false),
+                Err(TrialFailure::Unresolved(violation)) => {
+                    self.limits.note_domain(violation, true);
+                }
                 Ok(error) if error.is_finite() => {
                     self.limits.note_error(model, self.worst_error);
                 }
@@ -418,12 +645,29 @@ impl Integrator {
             }
             match attempt {
                 Err(failure) => {
-                    if matches!(failure, TrialFailure::Domain(_)) {
-                        self.stats.rejected_domain += 1;
-                    } else {
+                    if matches!(failure, TrialFailure::Singular) {
                         self.stats.rejected_singular += 1;
+                    } else {
+                        self.stats.rejected_domain += 1;
                     }
-                    last_failure = Some(failure);
+                    if let TrialFailure::Unresolved(_) = failure
+                        && h < PROGRESS_FRACTION * time_secs.abs().max(1.0)
+                    {
+                        // The solution itself runs onto the edge that f64 resolves: steps
+                        // that make no progress only creep towards it (the trials of a
+                        // Zeno approach), so the run ends here rather than at the watchdog.
+                        return Err(self.gave_up(
+                            model,
+                            state,
+                            *time_secs,
+                            h,
+                            Some(Rejection::Failure(failure)),
+                        ));
+                    }
+                    if let Some(window) = &mut self.idle_since {
+                        window.last_failure = Some(failure);
+                    }
+                    last_rejection = Some(Rejection::Failure(failure));
                     rejected = true;
                     self.step_secs = h * DOMAIN_SHRINK;
                 }
@@ -437,6 +681,11 @@ impl Integrator {
                     // long for the barriers' curvature here. Halve it (the error estimate
                     // says nothing of how much shorter it must be).
                     self.stats.rejected_rise += 1;
+                    last_rejection = Some(Rejection::Rise {
+                        lyapunov: self.ws.lyapunov,
+                        limit: rise_limit.unwrap_or(f64::INFINITY),
+                        start: start_lyapunov,
+                    });
                     self.step_secs = h * 0.5;
                     rejected = true;
                 }
@@ -475,6 +724,13 @@ impl Integrator {
                     state.copy_from_slice(&self.next);
                     self.f0.copy_from_slice(&self.stages[6]);
                     self.jacobian_fresh = false;
+                    if (clipped_by_caller && h == max_step_secs)
+                        || h >= PROGRESS_FRACTION * time_secs.abs().max(1.0)
+                    {
+                        self.memory.idle_trials = 0;
+                    } else if let Some(window) = &mut self.idle_since {
+                        window.note_step(h);
+                    }
                     *time_secs += h;
                     self.stats.accepted += 1;
                     return Ok(h);
@@ -487,11 +743,145 @@ impl Integrator {
                     } else {
                         MIN_SHRINK
                     };
-                    // A violation seen earlier in this step still explains a failure.
+                    last_rejection = Some(Rejection::Error {
+                        entry: self.worst_error,
+                        norm: error,
+                    });
                     self.step_secs = h * factor;
                     rejected = true;
                 }
             }
+        }
+    }
+
+    /// Why the step fell below the resolution of t, from the last rejection
+    /// (a domain or a singular matrix if any trial of the step met one).
+    fn gave_up(
+        &self,
+        model: &Model,
+        state: &[f64],
+        time_secs: f64,
+        step_secs: f64,
+        last: Option<Rejection>,
+    ) -> IntegrateError {
+        let near = model.barrier_near(state);
+        match last {
+            Some(Rejection::Failure(
+                failure @ (TrialFailure::Domain(violation) | TrialFailure::Unresolved(violation)),
+            )) => IntegrateError::LeftDomain {
+                time_secs,
+                step_secs,
+                violation,
+                unresolved: matches!(failure, TrialFailure::Unresolved(_)),
+                near,
+            },
+            Some(Rejection::Failure(TrialFailure::Singular)) => IntegrateError::SingularMatrix {
+                time_secs,
+                step_secs,
+            },
+            Some(Rejection::Rise {
+                lyapunov,
+                limit,
+                start,
+            }) => IntegrateError::StepTooSmall {
+                time_secs,
+                step_secs,
+                cause: Shrink::Rise {
+                    lyapunov,
+                    limit,
+                    start,
+                },
+                near,
+            },
+            Some(Rejection::Error { entry, norm }) => IntegrateError::StepTooSmall {
+                time_secs,
+                step_secs,
+                cause: Shrink::Error {
+                    entry: model.state_entry_name(entry),
+                    norm,
+                },
+                near,
+            },
+            None => IntegrateError::StepTooSmall {
+                time_secs,
+                step_secs,
+                cause: Shrink::Error {
+                    entry: model.state_entry_name(self.worst_error),
+                    norm: f64::NAN,
+                },
+                near,
+            },
+        }
+    }
+
+    /// The watchdog's ending: [`NO_PROGRESS_TRIALS`] trials since the last
+    /// step of progress, with what held the steps back.
+    fn no_progress(
+        &self,
+        model: &Model,
+        time_secs: f64,
+        last: Option<Rejection>,
+    ) -> IntegrateError {
+        let window = self
+            .idle_since
+            .unwrap_or_else(|| IdleWindow::at(time_secs, self.stats));
+        let counted = |now: u64, then: u64| now.saturating_sub(then);
+        let (before, now) = (window.stats, self.stats);
+        let rejected = [
+            counted(now.rejected_error, before.rejected_error),
+            counted(now.rejected_rise, before.rejected_rise),
+            counted(
+                now.rejected_domain + now.rejected_singular,
+                before.rejected_domain + before.rejected_singular,
+            ),
+        ];
+        // What was rejected most since the last progress (the last of each kind).
+        let most = if rejected[2] >= rejected[0].max(rejected[1]) && rejected[2] > 0 {
+            window.last_failure.map(Rejection::Failure).or(last)
+        } else if rejected[1] > rejected[0] {
+            Some(Rejection::Rise {
+                lyapunov: f64::NAN,
+                limit: f64::NAN,
+                start: f64::NAN,
+            })
+        } else {
+            last
+        };
+        let limiter = if window.accepted_largest_secs >= model.max_step_secs {
+            format!(
+                "the largest step allowed, integrator.max_step_secs = {} s",
+                model.max_step_secs
+            )
+        } else {
+            match most {
+                Some(Rejection::Rise { .. }) => "L's rise over each trial".to_owned(),
+                Some(Rejection::Error { entry, .. }) => {
+                    format!("the error of {}", model.state_entry_name(entry))
+                }
+                Some(Rejection::Failure(TrialFailure::Domain(violation))) => {
+                    format!(
+                        "trials where {}",
+                        violation.barrier.reached_by(violation.boid)
+                    )
+                }
+                Some(Rejection::Failure(TrialFailure::Unresolved(violation))) => format!(
+                    "trials closer than f64 resolves where {}",
+                    violation.describe_approach()
+                ),
+                Some(Rejection::Failure(TrialFailure::Singular)) => {
+                    "a singular Rosenbrock matrix".to_owned()
+                }
+                None => format!("the error of {}", model.state_entry_name(self.worst_error)),
+            }
+        };
+        IntegrateError::NoProgress {
+            time_secs,
+            since_secs: window.since_secs,
+            trials: NO_PROGRESS_TRIALS,
+            accepted: counted(now.accepted, before.accepted),
+            largest_step_secs: window.accepted_largest_secs,
+            rejected,
+            limiter,
         }
     }
 
@@ -808,6 +1198,49 @@ impl Integrator {
         self.jacobian_fresh = true;
         Ok(())
     }
+}
+
+/// The barrier a trial's end `state` (evaluated in `ws`) comes closer to
+/// than f64 resolves, if any ([`Model::unresolved_barrier`]). Cheap on the
+/// way: the speeds and turn rates exactly (O(n)), the distances through the
+/// evaluation's smallest clearances against a bound of their rounding at the
+/// coordinates in play; the whole scan (O(n²)) only when one is suspect.
+pub fn unresolved(model: &Model, state: &[f64], ws: &Workspace) -> Option<DomainViolation> {
+    use crate::sim::domain::{RESOLUTION_FACTOR, limit_rounding};
+    use crate::sim::state::{OMEGA, V, X, Y};
+    let mut reach: f64 = 0.0;
+    for s in state.chunks_exact(BOID_DIM).take(model.boid_count) {
+        for (quantity, limit) in [(s[V], model.v_max), (s[OMEGA], model.omega_max)] {
+            let value = 0.5 * (limit * limit - quantity * quantity);
+            if value <= RESOLUTION_FACTOR * limit_rounding(quantity, limit) {
+                return model.unresolved_barrier(state);
+            }
+        }
+        reach = reach.max(s[X].abs() + s[Y].abs());
+    }
+    // A clearance c of a ring r has W ≈ r c and a rounding below
+    // ε (2 r² + r (|p|₁ + |o|₁)) (`barrier_rounding`): resolved once
+    // c ≥ F ε (2 r + |p|₁ + |o|₁). Twice that bound screens.
+    let suspect = |clearance: f64, ring: f64, other_reach: f64| {
+        clearance < 2.0 * RESOLUTION_FACTOR * f64::EPSILON * (2.0 * ring + reach + other_reach)
+    };
+    let (mut ring, mut other_reach): (f64, f64) = (0.0, 0.0);
+    for repeller in model.repellers_at(model.time_of(state)) {
+        ring = ring.max(repeller.ring);
+        let [ax, ay, bx, by] = repeller.segment;
+        other_reach = other_reach.max((ax.abs() + ay.abs()).max(bx.abs() + by.abs()));
+    }
+    let two_rv = 2.0 * model.protective_radius;
+    let (_, pair_clearance) = crate::sim::clearances_of(model, ws);
+    if suspect(
+        ws.min_obstacle_clearance.min(ws.min_wall_clearance),
+        ring,
+        other_reach,
+    ) || suspect(pair_clearance, two_rv, reach)
+    {
+        return model.unresolved_barrier(state);
+    }
+    None
 }
 
 /// Dormand–Prince's fifth dense-output vector h Σ d_i k_i (`contd5`'s

@@ -136,6 +136,10 @@ pub struct Checkpoint {
     pub last_step_secs: f64,
     /// The integrator's counters so far.
     pub stats: IntegratorStats,
+    /// The driver's memory between steps (the lowest L since the last
+    /// restart, the watchdog's count); `None` starts them afresh.
+    #[serde(default)]
+    pub driver: Option<integrate::DriverMemory>,
     /// The running metrics so far.
     pub metrics: Metrics,
     /// Scheduled events applied so far (the next one to apply is this index).
@@ -332,6 +336,7 @@ impl Flock {
             next_step_secs: self.integrator.next_step_secs(),
             last_step_secs: self.last_step_secs,
             stats: self.integrator.stats(),
+            driver: Some(self.integrator.memory()),
             metrics: self.metrics.clone(),
             events_done: self.events_done,
             applied: self.applied.clone(),
@@ -348,9 +353,11 @@ impl Flock {
         flock.schedule = checkpoint.schedule.clone();
         flock.events_done = checkpoint.events_done;
         flock.applied.clone_from(&checkpoint.applied);
-        flock
-            .integrator
-            .resume_with(checkpoint.next_step_secs, checkpoint.stats);
+        flock.integrator.resume_with(
+            checkpoint.next_step_secs,
+            checkpoint.stats,
+            checkpoint.driver,
+        );
         flock.last_step_secs = checkpoint.last_step_secs;
         if checkpoint.metrics.passages.len() == flock.metrics.passages.len() {
             flock.metrics = checkpoint.metrics.clone();

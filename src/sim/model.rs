@@ -245,6 +245,30 @@ impl Model {
             .any(|m| *m != Motion::Fixed)
     }
 
+    /// State entry `index` in words: "boid 3's v", "the formation heading
+    /// ψ", "the clock τ", "the slide's progress s".
+    pub fn state_entry_name(&self, index: usize) -> String {
+        use crate::sim::state::BOID_DIM;
+        const NAMES: [&str; BOID_DIM] = ["x", "y", "θ", "v", "ω"];
+        if index < BOID_DIM * self.boid_count {
+            return format!(
+                "boid {}'s {}",
+                index / BOID_DIM + 1,
+                NAMES[index % BOID_DIM]
+            );
+        }
+        let index = Some(index);
+        if index == self.psi_index() {
+            "the formation heading ψ".to_owned()
+        } else if index == self.clock_index() {
+            "the clock τ".to_owned()
+        } else if index == self.slide_index() {
+            "the slide's progress s".to_owned()
+        } else {
+            format!("state entry {}", index.unwrap_or_default() + 1)
+        }
+    }
+
     /// The state index of the formation heading ψ, if the model has one.
     pub fn psi_index(&self) -> Option<usize> {
         (self.rotation.extra_states() == 1).then_some(crate::sim::state::BOID_DIM * self.boid_count)

@@ -8,10 +8,10 @@
 //! stable. A boid parks where it arrives, facing the way it drove in (see the
 //! README, "The final-orientation finding").
 //!
-//! How the slide works: the controlled point (x_i, y_i) sits l_2/2 ahead of the
+//! How the slide works: the controlled point (x_i, y_i) sits l_1/2 ahead of the
 //! axle, so it is fully actuated and the heading follows it like a trailer:
 //! tracking a point that moves along a unit vector ê at speed u turns the
-//! heading error φ = θ − ∠ê as φ' = −(2u/l_2) sin φ. So each target starts d back
+//! heading error φ = θ − ∠ê as φ' = −(2u/l_1) sin φ. So each target starts d back
 //! along its boid's final heading and slides into its slot:
 //!
 //! - a progress state s (1 at the start, 0 parked) moves every target:
@@ -108,10 +108,15 @@ impl Slide {
         self.radius / self.distance
     }
 
-    /// κ_s d² (√(s² + ε²) − ε): the slide's own term of L.
+    /// κ_s d² (√(s² + ε²) − ε): the slide's own term of L, formed as
+    /// κ_s d² s² / (√(s² + ε²) + ε), its equal without the cancellation: near
+    /// s = 0 the difference of two numbers ≈ ε kept only the last bits of ε
+    /// (steps of κ_s d² ulp(ε) ≈ 7e-16 in `turn-slide`), so L jumped by more
+    /// than its rounding while the flock stood still and no step was accepted.
     pub fn energy(&self, progress: f64) -> f64 {
         let epsilon = self.softening();
-        self.stiffness * self.distance * self.distance * (progress.hypot(epsilon) - epsilon)
+        self.stiffness * self.distance * self.distance * progress * progress
+            / (progress.hypot(epsilon) + epsilon)
     }
 
     /// ∂L/∂s = κ_s d² s / √(s² + ε²) + d Σ_i a_i (Δ_i · w_i), from the sum (`pull`).
@@ -141,11 +146,15 @@ impl Slide {
 /// the circle. Both agree to O(Δθ⁴) near the target heading, but a boid that has
 /// looped once on its way (Δθ ≈ 2π) is then on its heading, not 2π off it: the
 /// unwrapped term would make G_i ≈ 2π² and keep its repulsions up as it parks.
+///
+/// The wrapped term is formed as 2 sin²(Δθ/2) and its slope as 2 sin(Δθ/2)
+/// cos(Δθ/2), their equals without the cancellation of 1 − cos Δθ (which near
+/// Δθ = 0 keeps only the last bits of 1: an error of ulp(1) on a value of Δθ²/2).
 #[inline]
 pub fn heading_term(wrapped: bool, dtheta: f64) -> (f64, f64) {
     if wrapped {
-        let (sin, cos) = dtheta.sin_cos();
-        (1.0 - cos, sin)
+        let (sin, cos) = (0.5 * dtheta).sin_cos();
+        (2.0 * sin * sin, 2.0 * sin * cos)
     } else {
         (0.5 * dtheta * dtheta, dtheta)
     }
@@ -178,6 +187,28 @@ mod tests {
                     / (2.0 * h);
                 assert!((numeric - heading_term(wrapped, dtheta).1).abs() < 1e-9);
             }
+        }
+    }
+
+    #[test]
+    fn near_their_zero_the_slide_energy_and_the_heading_term_keep_full_relative_precision() {
+        // Both are ≈ c x² near 0; formed as differences of two numbers near a
+        // constant they kept only its last bits (an absolute error of ulp(c)).
+        let slide = slide();
+        let epsilon = 1.0 / 8.0;
+        for progress in [1e-9, -3e-7, 2e-4] {
+            // κ d² (√(s² + ε²) − ε) = κ d² s²/(2ε) (1 − s²/(4ε²) + …).
+            let series = 64.0 * progress * progress / (2.0 * epsilon)
+                * (1.0 - progress * progress / (4.0 * epsilon * epsilon));
+            let relative = (slide.energy(progress) - series).abs() / series;
+            assert!(relative < 1e-12, "s = {progress}: {relative:e}");
+        }
+        for dtheta in [1e-8, -2e-5, 1e-3] {
+            let (value, slope) = heading_term(true, dtheta);
+            // 1 − cos Δθ = Δθ²/2 − Δθ⁴/24 + …; its slope sin Δθ.
+            let series = 0.5 * dtheta * dtheta * (1.0 - dtheta * dtheta / 12.0);
+            assert!((value - series).abs() / series < 1e-14, "{dtheta}");
+            assert!((slope - dtheta.sin()).abs() <= 2.0 * f64::EPSILON * dtheta.abs());
         }
     }
 
