@@ -1,6 +1,6 @@
-//! The command line (clap derive; the doc comments are `--help`).
-// The CLI is where results go to stdout for the user.
-#![allow(clippy::print_stdout)]
+//! The command line (clap derive; the doc comments are `--help`). Results go
+//! to stdout through `out!`, which ends a command quietly when its reader
+//! closed the pipe.
 
 use std::io::IsTerminal as _;
 use std::path::PathBuf;
@@ -21,6 +21,30 @@ use crate::report::{self, ReportOptions};
 use crate::scene::{Style, ViewSettings};
 use crate::simulate::{self, SimulateError, SimulateOptions};
 use crate::sweep::{Metric, Shard};
+
+/// Stdout was closed under the command (`flockfield … | head`): the reader
+/// has what it wanted, so the command ends quietly ([`run`] returns success).
+#[derive(Debug, thiserror::Error)]
+#[error("stdout is closed")]
+pub struct StdoutClosed;
+
+/// A write to stdout that failed: [`StdoutClosed`] for a closed pipe, else the error.
+fn stdout_error(error: std::io::Error) -> anyhow::Error {
+    if error.kind() == std::io::ErrorKind::BrokenPipe {
+        StdoutClosed.into()
+    } else {
+        anyhow::Error::new(error).context("writing to stdout")
+    }
+}
+
+/// `println!` that returns an error instead of panicking when stdout fails
+/// (`?` in a function returning `anyhow::Result`).
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        writeln!(std::io::stdout().lock(), $($arg)*).map_err(stdout_error)?
+    }};
+}
 
 /// Flocking of car-like robots under the Lyapunov-based control scheme:
 /// split/rejoin around obstacles, simulated exactly.
@@ -302,7 +326,7 @@ impl RenderArgs {
         let report = report.with_context(|| format!("rendering {}", scenario.display()))?;
         let per_frame =
             |total: Duration| total.as_secs_f64() * 1000.0 / report.frames.max(1) as f64;
-        println!(
+        out!(
             "{} frames in {:.2} s ({:.1} frames/s) on {}: simulate {:.1} ms, render+readback {:.1} ms, waiting for the encoders {:.1} ms per frame",
             report.frames,
             report.elapsed.as_secs_f64(),
@@ -361,7 +385,7 @@ pub struct SweepMergeArgs {
 impl SweepMergeArgs {
     fn run(self) -> anyhow::Result<ExitCode> {
         let summary = crate::sweep::merge_dirs(&self.dirs, &self.out)?;
-        println!(
+        out!(
             "merged {} shards: {} cells into {}",
             self.dirs.len(),
             summary.rows,
@@ -466,7 +490,7 @@ impl ReportArgs {
         {
             log::warn!("{}: no GIF in the report: {why}", scenario.display());
         }
-        println!(
+        out!(
             "wrote {} ({} files) in {:.2} s",
             outcome.page.display(),
             outcome.files.len(),
@@ -555,7 +579,7 @@ impl GenerateArgs {
             )
         })?;
         config::save(&scenario, &self.out)?;
-        println!("wrote {} ({what})", self.out.display());
+        out!("wrote {} ({what})", self.out.display());
         Ok(ExitCode::SUCCESS)
     }
 }
@@ -623,7 +647,7 @@ impl CheckInvariantsArgs {
         }) {
             tally.add(&check);
         }
-        print!("{}", tally.describe());
+        out!("{}", tally.describe().trim_end_matches('\n'));
         Ok(if tally.violations.is_empty() {
             ExitCode::SUCCESS
         } else {
@@ -726,6 +750,14 @@ read_by_name!(
 /// Runs the parsed command line: one dispatch, each subcommand's arguments
 /// run themselves.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
+    match dispatch(cli) {
+        Err(error) if error.downcast_ref::<StdoutClosed>().is_some() => Ok(ExitCode::SUCCESS),
+        result => result,
+    }
+}
+
+/// Runs the command `cli` names.
+fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli
         .command
         .unwrap_or_else(|| Command::Run(RunArgs::default()))
@@ -751,7 +783,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
                     .and_then(Result::ok)
                     .map(|valid| valid.scenario.scene.description)
                     .unwrap_or_default();
-                println!("{:<14} {description}", builtin.name);
+                out!("{:<14} {description}", builtin.name);
             }
             Ok(ExitCode::SUCCESS)
         }
@@ -772,14 +804,14 @@ fn simulate_command(path: PathBuf, options: SimulateOptions) -> anyhow::Result<E
     progress.finish();
     match result {
         Ok(summary) => {
-            println!(
+            out!(
                 "{}",
                 serde_json::to_string_pretty(&summary).context("summary to JSON")?
             );
             Ok(ExitCode::SUCCESS)
         }
         Err(SimulateError::Stopped { error, summary }) => {
-            println!(
+            out!(
                 "{}",
                 serde_json::to_string_pretty(&summary).context("summary to JSON")?
             );
@@ -820,9 +852,9 @@ fn figures_command(
             .iter()
             .map(|(_, caption)| caption.as_str())
             .collect();
-        println!("{}: panels {}", recording.name, times.join(", "));
+        out!("{}: panels {}", recording.name, times.join(", "));
         for file in &outcome.files {
-            println!("  wrote {}", file.display());
+            out!("  wrote {}", file.display());
         }
         if let Some(why) = recording.stop() {
             stopped = true;
@@ -834,9 +866,9 @@ fn figures_command(
         }
     }
     if let Some(path) = extra {
-        println!("wrote {}", path.display());
+        out!("wrote {}", path.display());
     }
-    println!("in {:.2} s", started.elapsed().as_secs_f64());
+    out!("in {:.2} s", started.elapsed().as_secs_f64());
     Ok(if stopped {
         ExitCode::from(2)
     } else {
@@ -883,7 +915,7 @@ fn sweep_command(args: SweepArgs) -> anyhow::Result<ExitCode> {
     progress.finish();
     match result {
         Ok(summary) => {
-            println!(
+            out!(
                 "{} cells in {:.2} s ({} on {jobs} threads) into {}: {}",
                 summary.rows,
                 summary.wall_secs,

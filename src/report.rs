@@ -369,7 +369,7 @@ fn summary_tables(html: &mut String, summary: &crate::simulate::Summary) {
                 passage.boid,
                 figures::summary_md::side(passage.side),
                 figures::summary_md::optional(passage.time_secs, ""),
-                figures::summary_md::optional(passage.y, "")
+                figures::summary_md::optional(passage.lateral, "")
             ).ok();
         }
         html.push_str("</table>\n</div>\n");

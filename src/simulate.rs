@@ -56,6 +56,53 @@ impl Default for SimulateOptions {
 /// Header of the trajectory CSV.
 pub const CSV_HEADER: &str = "t,boid,x,y,theta,v,omega,sigma,eta,L";
 
+/// The extra states a CSV row carries after [`CSV_HEADER`]'s columns, where
+/// the scenario has them: the formation heading ψ (`rotate = "formation"`),
+/// the clock τ (a moving obstacle) and the slide's progress s (`parking =
+/// "slide"`), so that L can be recomputed from the CSV alone.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExtraColumn {
+    /// ψ (rad).
+    Psi,
+    /// τ (s).
+    Tau,
+    /// s (1 at the slide's start, 0 parked).
+    Slide,
+}
+
+impl ExtraColumn {
+    /// The column's name in the header.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Psi => "psi",
+            Self::Tau => "tau",
+            Self::Slide => "s",
+        }
+    }
+
+    /// The columns of `model`'s extra states, in the state's order.
+    pub fn of(model: &Model) -> Vec<Self> {
+        [
+            (Self::Psi, model.psi_index()),
+            (Self::Tau, model.clock_index()),
+            (Self::Slide, model.slide_index()),
+        ]
+        .into_iter()
+        .filter_map(|(column, index)| index.map(|_| column))
+        .collect()
+    }
+
+    /// The column's value in `state` of `model` (`None` where the model has no such state).
+    fn value(self, model: &Model, state: &[f64]) -> Option<f64> {
+        let index = match self {
+            Self::Psi => model.psi_index(),
+            Self::Tau => model.clock_index(),
+            Self::Slide => model.slide_index(),
+        }?;
+        state.get(index).copied()
+    }
+}
+
 /// What a run produced, as written to the summary JSON.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[allow(non_snake_case)] // `max_L_increase` is the field's documented name.
@@ -237,7 +284,7 @@ pub fn run(
     let initial_lyapunov = flock.lyapunov();
 
     let mut csv = match &options.out {
-        Some(path) => Some(CsvWriter::create(path)?),
+        Some(path) => Some(CsvWriter::create(path, flock.model())?),
         None => None,
     };
     let samples = options.t_end_secs / options.sample_dt_secs;
@@ -634,20 +681,29 @@ impl Sampler {
 struct CsvWriter {
     path: PathBuf,
     file: BufWriter<tempfile::NamedTempFile>,
+    /// The extra states after the first columns.
+    extras: Vec<ExtraColumn>,
 }
 
 impl CsvWriter {
-    fn create(path: &Path) -> Result<Self, SimulateError> {
+    /// A CSV for a run of `model`: [`CSV_HEADER`], then its [`ExtraColumn`]s.
+    fn create(path: &Path, model: &Model) -> Result<Self, SimulateError> {
         let write_error = |error| SimulateError::Write {
             path: path.to_owned(),
             error,
         };
         let temp = crate::io::temporary_beside(path, ".csv.part").map_err(write_error)?;
         let mut file = BufWriter::new(temp);
-        writeln!(file, "{CSV_HEADER}").map_err(write_error)?;
+        let extras = ExtraColumn::of(model);
+        let names: String = extras
+            .iter()
+            .map(|column| format!(",{}", column.name()))
+            .collect();
+        writeln!(file, "{CSV_HEADER}{names}").map_err(write_error)?;
         Ok(Self {
             path: path.to_owned(),
             file,
+            extras,
         })
     }
 
@@ -659,9 +715,18 @@ impl CsvWriter {
                 continue;
             };
             let (sigma, eta) = sample.controls(index);
+            // An extra state a live edit took away is an empty field.
+            let extras: String = self
+                .extras
+                .iter()
+                .map(|column| match column.value(sample.model, sample.state) {
+                    Some(value) => format!(",{value}"),
+                    None => ",".to_owned(),
+                })
+                .collect();
             writeln!(
                 self.file,
-                "{t},{},{},{},{},{},{},{sigma},{eta},{lyapunov}",
+                "{t},{},{},{},{},{},{},{sigma},{eta},{lyapunov}{extras}",
                 index + 1,
                 boid.x,
                 boid.y,

@@ -177,8 +177,8 @@ pub fn rows(summary: &Summary) -> Vec<(String, String, &'static str)> {
 /// How a boid passed, in words.
 pub fn side(side: PassageSide) -> &'static str {
     match side {
-        PassageSide::Above => "above",
-        PassageSide::Below => "below",
+        PassageSide::Left => "left of the route",
+        PassageSide::Right => "right of the route",
         PassageSide::Gap => "through the gap",
         PassageSide::DidNotPass => "did not pass",
     }
@@ -199,14 +199,16 @@ pub fn markdown(summary: &Summary) -> String {
         out.push_str(&format!("| {} | {} |\n", cell(&name), cell(&value)));
     }
     if !summary.passages.is_empty() {
-        out.push_str("\n## Passages\n\n| boid | side | at | y |\n|---|---|---|---|\n");
+        out.push_str(
+            "\n## Passages\n\n| boid | side | at | left of the route |\n|---|---|---|---|\n",
+        );
         for passage in &summary.passages {
             out.push_str(&format!(
                 "| {} | {} | {} | {} |\n",
                 passage.boid,
                 side(passage.side),
                 optional(passage.time_secs, " s"),
-                optional(passage.y, "")
+                optional(passage.lateral, "")
             ));
         }
     }

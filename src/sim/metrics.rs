@@ -19,10 +19,15 @@
 //! - **Moments are located roots.** Each is a sign change of a function of
 //!   the state over a step, bracketed by its ends and found on the dense
 //!   output (Illinois, to 1e-13 of the step):
-//!   - *formed*: the formation error (the largest distance of a follower
-//!     from its ghost target) falls below [`FORMATION_TOLERANCE`];
-//!   - a boid *crosses the obstacles' line* (x − x̄ of the fixed disks): its
-//!     passage, above, below or between them by its y there;
+//!   - *formed*: before any split, the formation error (the largest distance
+//!     of a follower from its ghost target) falls below
+//!     [`FORMATION_TOLERANCE`] (a flock that splits before it ever formed has
+//!     none: its first formation is its rejoin);
+//!   - a boid *crosses the obstacles' line*: its distance along its flock's
+//!     [`Route`] (from the leader's start towards the target) reaches the
+//!     fixed disks' mean one; its passage is left of, right of or between
+//!     them by how far across the route it is there. Measured in the scene's
+//!     own frame, so a scene turned or shifted as a whole has the same moments;
 //!   - *split*: the first crossing, once the crossings went two ways (so it
 //!     is known only when a boid crosses on another side);
 //!   - *passed*: the last boid's crossing;
@@ -72,30 +77,93 @@ pub fn leader_stalled(distance_before: f64, distance_now: f64, target_radius: f6
 /// doc: each is a root located on the continuous solution, not a step's end.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Moments {
-    /// The formation error first fell below [`FORMATION_TOLERANCE`].
+    /// Before any split, the formation error first fell below
+    /// [`FORMATION_TOLERANCE`] (`None` if the flock split before it formed).
     pub formed_at: Option<f64>,
     /// The first boid crossed the obstacles' line, and the crossings went two ways.
     pub split_at: Option<f64>,
     /// The last boid crossed the obstacles' line.
     pub passed_at: Option<f64>,
-    /// After the split and the passage, the formation error fell below the tolerance.
+    /// After the split and the passage, the formation error first fell below
+    /// the tolerance (whether or not it had formed before the split).
     pub rejoined_at: Option<f64>,
     /// The leader first came within its target radius.
     pub arrived_at: Option<f64>,
 }
 
-/// How a boid passed the obstacles.
+/// How a boid passed the obstacles, seen along its flock's route (facing the
+/// target from the leader's start; see [`Route`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PassageSide {
-    /// Above (larger y than) every obstacle centre.
-    Above,
-    /// Below every obstacle centre.
-    Below,
+    /// Left of every obstacle centre (above them in a scene laid out left to right).
+    Left,
+    /// Right of every obstacle centre.
+    Right,
     /// Between the obstacles.
     Gap,
     /// Has not crossed the obstacles' line.
     DidNotPass,
+}
+
+/// A flock's route: from its leader's position at the start of the run
+/// towards its target. The passage moments are measured along it, so a
+/// scene turned or shifted as a whole is the same run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Route {
+    /// Where the leader started.
+    pub origin: [f64; 2],
+    /// The unit vector from there towards the target.
+    pub along: [f64; 2],
+}
+
+impl Route {
+    /// A point's coordinates in the route's frame: (along, left of) it.
+    pub fn frame(&self, [x, y]: [f64; 2]) -> [f64; 2] {
+        let (dx, dy) = (x - self.origin[0], y - self.origin[1]);
+        let [ux, uy] = self.along;
+        [dx * ux + dy * uy, dy * ux - dx * uy]
+    }
+}
+
+/// The obstacles' line across a route: the fixed disks' mean distance along
+/// it, and how far left of it the leftmost and the rightmost disk centre lie.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Gate {
+    line: f64,
+    left: f64,
+    right: f64,
+}
+
+impl Gate {
+    /// The gate of the fixed disks across `route` (`None` without any).
+    fn across(route: &Route, model: &Model) -> Option<Self> {
+        let (mut count, mut sum) = (0usize, 0.0);
+        let (mut left, mut right) = (f64::NEG_INFINITY, f64::INFINITY);
+        for [x, y, _] in model.fixed_obstacles() {
+            let [along, lateral] = route.frame([x, y]);
+            count += 1;
+            sum += along;
+            left = left.max(lateral);
+            right = right.min(lateral);
+        }
+        (count > 0).then(|| Self {
+            line: sum / count as f64,
+            left,
+            right,
+        })
+    }
+
+    /// The side of a crossing `lateral` left of the route.
+    fn side(&self, lateral: f64) -> PassageSide {
+        if lateral > self.left {
+            PassageSide::Left
+        } else if lateral < self.right {
+            PassageSide::Right
+        } else {
+            PassageSide::Gap
+        }
+    }
 }
 
 /// One boid's passage.
@@ -107,8 +175,8 @@ pub struct Passage {
     pub side: PassageSide,
     /// When it crossed the obstacles' line (s): the located root.
     pub time_secs: Option<f64>,
-    /// Its y there, if it crossed.
-    pub y: Option<f64>,
+    /// How far left of its flock's route it crossed (right of it: < 0), if it crossed.
+    pub lateral: Option<f64>,
 }
 
 /// The tightest approach of a boid to a disk, a wall or another boid: the
@@ -168,6 +236,10 @@ pub struct Metrics {
     pub lyapunov: f64,
     /// Per-boid passages (empty without obstacles).
     pub passages: Vec<Passage>,
+    /// Each flock's route (set by the first state observed; `None` for a
+    /// flock whose leader starts on its target).
+    #[serde(default)]
+    pub routes: Vec<Option<Route>>,
     /// The run's moments so far.
     pub moments: Moments,
     started: bool,
@@ -324,6 +396,29 @@ fn first_below(
     }
 }
 
+/// Each flock's route from `state` (its leader's position there) to its target.
+fn routes_of(model: &Model, state: &[f64]) -> Vec<Option<Route>> {
+    (0..model.flock_count())
+        .map(|flock| {
+            let head = model
+                .flocks
+                .get(flock)
+                .copied()
+                .unwrap_or_else(|| model.head_of(0));
+            let origin = [
+                *state.get(BOID_DIM * head.leader + X)?,
+                *state.get(BOID_DIM * head.leader + Y)?,
+            ];
+            let (dx, dy) = (head.target[0] - origin[0], head.target[1] - origin[1]);
+            let length = dx.hypot(dy);
+            (length > 0.0 && length.is_finite()).then(|| Route {
+                origin,
+                along: [dx / length, dy / length],
+            })
+        })
+        .collect()
+}
+
 /// What a clearance is measured to.
 #[derive(Clone, Copy)]
 enum Other {
@@ -344,7 +439,7 @@ impl Metrics {
                     boid: i + 1,
                     side: PassageSide::DidNotPass,
                     time_secs: None,
-                    y: None,
+                    lateral: None,
                 })
                 .collect()
         };
@@ -364,6 +459,7 @@ impl Metrics {
             leader_distance: 0.0,
             lyapunov: f64::NAN,
             passages,
+            routes: Vec::new(),
             moments: Moments::default(),
             started: false,
             scratch: Scratch::default(),
@@ -372,7 +468,9 @@ impl Metrics {
 
     /// Bytes these metrics hold (for history budgets).
     pub fn size_bytes(&self) -> usize {
-        std::mem::size_of::<Self>() + self.passages.len() * std::mem::size_of::<Passage>()
+        std::mem::size_of::<Self>()
+            + self.passages.len() * std::mem::size_of::<Passage>()
+            + self.routes.len() * std::mem::size_of::<Option<Route>>()
     }
 
     /// Forgets the extremes so far (minima, maxima and where they were), to
@@ -393,6 +491,9 @@ impl Metrics {
     /// Folds in the state at `time_secs` on its own (the start, or the state
     /// after an edit), whose evaluation is `ws`.
     pub fn observe(&mut self, model: &Model, state: &[f64], ws: &Workspace, time_secs: f64) {
+        if !self.started {
+            self.routes = routes_of(model, state);
+        }
         self.note_values(ws);
         self.note_point_extremes(model, state, time_secs);
         let judged = Judged::of_evaluated(model, state, ws);
@@ -404,7 +505,10 @@ impl Metrics {
             self.converged_since = None;
         }
         let moments = &mut self.moments;
-        if moments.formed_at.is_none() && judged.formation_error < FORMATION_TOLERANCE {
+        if moments.formed_at.is_none()
+            && moments.split_at.is_none()
+            && judged.formation_error < FORMATION_TOLERANCE
+        {
             moments.formed_at = Some(time_secs);
         }
         if moments.arrived_at.is_none() && judged.leader_distance < model.target_radius {
@@ -452,7 +556,10 @@ impl Metrics {
         };
         let time_at = |theta: f64| dense.t0 + theta * dense.h;
         let formation = |j: &Judged| j.formation_error;
-        if self.moments.formed_at.is_none() && end.formation_error < FORMATION_TOLERANCE {
+        if self.moments.formed_at.is_none()
+            && self.moments.split_at.is_none()
+            && end.formation_error < FORMATION_TOLERANCE
+        {
             let theta = first_below(
                 &mut judged_at,
                 formation,
@@ -779,48 +886,38 @@ impl Metrics {
         self.scratch = scratch;
     }
 
-    /// The crossings of the obstacles' line in a step, located.
+    /// The crossings of the obstacles' line in a step, located: a boid
+    /// crosses when its distance along its flock's route reaches the fixed
+    /// disks' mean one ([`Gate`]); its side is where it is across the route then.
     fn note_crossings(&mut self, model: &Model, dense: &DenseStep) {
-        if self.passages.is_empty() {
+        if self.passages.is_empty() || self.moments.passed_at.is_some() {
             return;
         }
-        if self.moments.passed_at.is_some() {
-            return;
-        }
-        // The passage line is the fixed disks' (a moving disk is not a gate).
-        let (mut count, mut sum_x) = (0usize, 0.0);
-        let (mut top, mut bottom) = (f64::NEG_INFINITY, f64::INFINITY);
-        for o in model.fixed_obstacles() {
-            count += 1;
-            sum_x += o[0];
-            top = top.max(o[1]);
-            bottom = bottom.min(o[1]);
-        }
-        if count == 0 {
-            return;
-        }
-        let line_x = sum_x / count as f64;
+        // The gate of each flock's route (a moving disk is not a gate).
+        let gates: Vec<Option<(Route, Gate)>> = self
+            .routes
+            .iter()
+            .map(|route| route.and_then(|route| Some((route, Gate::across(&route, model)?))))
+            .collect();
         let mut crossed = false;
         for (i, passage) in self.passages.iter_mut().enumerate() {
-            let (ix, iy) = (BOID_DIM * i + X, BOID_DIM * i + Y);
-            let (x0, x1) = (dense.component(ix, 0.0), dense.component(ix, 1.0));
-            if passage.side != PassageSide::DidNotPass || !(x0 < line_x && x1 >= line_x) {
+            if passage.side != PassageSide::DidNotPass {
                 continue;
             }
-            let theta = locate_root(
-                |theta| dense.component(ix, theta) - line_x,
-                [0.0, 1.0],
-                [x0 - line_x, x1 - line_x],
-            );
-            let y = dense.component(iy, theta);
-            passage.side = if y > top {
-                PassageSide::Above
-            } else if y < bottom {
-                PassageSide::Below
-            } else {
-                PassageSide::Gap
+            let Some(Some((route, gate))) = gates.get(model.flock_index(i)) else {
+                continue;
             };
-            passage.y = Some(y);
+            let (ix, iy) = (BOID_DIM * i + X, BOID_DIM * i + Y);
+            let at =
+                |theta: f64| route.frame([dense.component(ix, theta), dense.component(iy, theta)]);
+            let (s0, s1) = (at(0.0)[0] - gate.line, at(1.0)[0] - gate.line);
+            if !(s0 < 0.0 && s1 >= 0.0) {
+                continue;
+            }
+            let theta = locate_root(|theta| at(theta)[0] - gate.line, [0.0, 1.0], [s0, s1]);
+            let lateral = at(theta)[1];
+            passage.side = gate.side(lateral);
+            passage.lateral = Some(lateral);
             passage.time_secs = Some(dense.t0 + theta * dense.h);
             crossed = true;
         }
@@ -839,6 +936,13 @@ impl Metrics {
             .collect();
         if moments.split_at.is_none() && crossed.iter().any(|p| p.side != crossed[0].side) {
             moments.split_at = crossed.iter().filter_map(|p| p.time_secs).reduce(f64::min);
+            // Formed means formed before the split (it is known only now, at a later
+            // crossing): a formation first met after the split is its rejoin.
+            if let (Some(formed), Some(split)) = (moments.formed_at, moments.split_at)
+                && formed >= split
+            {
+                moments.formed_at = None;
+            }
         }
         if moments.passed_at.is_none()
             && !self.passages.is_empty()

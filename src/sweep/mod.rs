@@ -485,9 +485,9 @@ impl Sweep {
                 "max_L_increase",
                 "final_formation_error",
                 "final_leader_distance",
-                "passages_above",
+                "passages_left",
                 "passages_gap",
-                "passages_below",
+                "passages_right",
                 "passages_did_not_pass",
                 "steps",
                 "error",
@@ -530,9 +530,9 @@ impl Row {
             .map(number),
         );
         for side in [
-            PassageSide::Above,
+            PassageSide::Left,
             PassageSide::Gap,
-            PassageSide::Below,
+            PassageSide::Right,
             PassageSide::DidNotPass,
         ] {
             fields.push(count(side).to_string());

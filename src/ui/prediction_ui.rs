@@ -195,11 +195,11 @@ fn approaches_text(outcome: &Outcome) -> Vec<String> {
     lines
 }
 
-/// `above 1,2,5 · below 3,4 · between 6` from the passages.
+/// `left 1,2,5 · right 3,4 · between 6` from the passages (sides of the route).
 pub fn passages_text(outcome: &Outcome) -> String {
     let mut groups: Vec<(&str, Vec<String>)> = vec![
-        ("above", Vec::new()),
-        ("below", Vec::new()),
+        ("left", Vec::new()),
+        ("right", Vec::new()),
         ("between", Vec::new()),
     ];
     for passage in &outcome.passages {
@@ -207,8 +207,8 @@ pub fn passages_text(outcome: &Outcome) -> String {
             continue;
         }
         let slot = match passage.side {
-            PassageSide::Above => 0,
-            PassageSide::Below => 1,
+            PassageSide::Left => 0,
+            PassageSide::Right => 1,
             PassageSide::Gap => 2,
             PassageSide::DidNotPass => continue,
         };

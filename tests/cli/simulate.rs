@@ -80,7 +80,7 @@ fn simulate_writes_csv_and_summary() {
         .map(|p| p["side"].as_str().unwrap())
         .collect();
     assert_eq!(sides.len(), 10);
-    for side in ["above", "below", "gap"] {
+    for side in ["left", "right", "gap"] {
         assert!(sides.contains(&side), "{sides:?}");
     }
     assert!(json["error"].is_null());

@@ -116,7 +116,7 @@ fn check_split_rejoin(name: &str, formed_by: Crossing) {
 
     // It splits: some boids above the upper disk, some below the lower one, some through the gap.
     let sides: Vec<PassageSide> = metrics.passages.iter().map(|p| p.side).collect();
-    for side in [PassageSide::Above, PassageSide::Below, PassageSide::Gap] {
+    for side in [PassageSide::Left, PassageSide::Right, PassageSide::Gap] {
         assert!(
             sides.contains(&side),
             "{name}: no boid passed {side:?}: {sides:?}"

@@ -81,8 +81,8 @@ fn swarm_100_splits_round_its_disks_rejoins_and_l_never_rises() {
     assert!((100.0..200.0).contains(&rejoined), "rejoined at {rejoined}");
     let sides = |side| summary.passages.iter().filter(|p| p.side == side).count();
     let (above, below, gap) = (
-        sides(PassageSide::Above),
-        sides(PassageSide::Below),
+        sides(PassageSide::Left),
+        sides(PassageSide::Right),
         sides(PassageSide::Gap),
     );
     assert!(
