@@ -263,8 +263,8 @@ fn story_moments(recording: &Recording) -> Vec<(f64, String, u8)> {
     candidates
 }
 
-/// One panel a sample, its names joined (the arrowhead first forms when it
-/// rejoins): (sample index, names, the strongest preference).
+/// One panel a sample, its names joined (moments on the same sample, such as
+/// a rejoin and the arrival): (sample index, names, the strongest preference).
 fn merged_moments(
     recording: &Recording,
     candidates: Vec<(f64, String, u8)>,

@@ -367,10 +367,9 @@ impl fmt::Display for IntegrateError {
                 near,
             } => write!(
                 f,
-                "at t = {time_secs:.6} s no step (down to {step_secs:.3e} s) stays inside the domain of L \
-                 by more than f64 resolves: the last trial had {} (where f64 no longer fixes L's barrier \
-                 terms: the scheme drives this boid onto its limit faster than any f64 trajectory can \
-                 follow){}",
+                "at t = {time_secs:.6} s no step (down to {step_secs:.3e} s) keeps the state inside the \
+                 domain of L by more than f64 resolves: in the last trial {}, too close for f64 to fix \
+                 L's barrier term{}",
                 violation.describe_approach(),
                 near_text(near)
             ),

@@ -44,6 +44,9 @@ pub struct Message {
     shown_at: Option<f64>,
     /// A long message shows in full.
     pub expanded: bool,
+    /// It is about the run itself (its stop, its crash): a new run (another
+    /// scenario, a reset) takes it away ([`Messages::run_replaced`]).
+    pub of_run: bool,
 }
 
 /// The messages in the status line, oldest first.
@@ -55,15 +58,32 @@ pub struct Messages {
 impl Messages {
     /// Adds a message.
     pub fn push(&mut self, text: impl Into<String>, level: Level) {
+        self.push_message(text.into(), level, false);
+    }
+
+    /// Adds a message about the run itself (its stop or crash), which stays
+    /// until dismissed or until another run replaces this one.
+    pub fn push_of_run(&mut self, text: impl Into<String>, level: Level) {
+        self.push_message(text.into(), level, true);
+    }
+
+    fn push_message(&mut self, text: String, level: Level, of_run: bool) {
         if self.items.len() == CAPACITY {
             self.items.pop_front();
         }
         self.items.push_back(Message {
-            text: text.into(),
+            text,
             level,
             shown_at: None,
             expanded: false,
+            of_run,
         });
+    }
+
+    /// Another run replaced the one shown (a scenario loaded, a reset): what
+    /// was said about the old run's stop no longer holds.
+    pub fn run_replaced(&mut self) {
+        self.items.retain(|message| !message.of_run);
     }
 
     /// An edit was accepted: its refusals and confirmations are old news.
@@ -138,6 +158,20 @@ impl Messages {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_new_run_takes_away_what_was_said_of_the_old_runs_stop_but_not_a_file_error() {
+        use super::*;
+        let mut messages = Messages::default();
+        messages.push("bad.toml: the scenario is not valid", Level::Error);
+        messages.push_of_run("simulation error: at t = 622 s no step …", Level::Error);
+        messages.tick(0.0);
+        messages.tick(1e6);
+        assert_eq!(messages.len(), 2, "errors stay until dismissed");
+        messages.run_replaced();
+        let texts: Vec<&str> = messages.iter().map(|m| m.text.as_str()).collect();
+        assert_eq!(texts, ["bad.toml: the scenario is not valid"]);
+    }
+
     use super::*;
 
     #[test]

@@ -217,6 +217,11 @@ impl UiState {
                 self.view.field = crate::scene::FieldMode::Boid(self.selected);
             }
         }
+        if snapshot.frame.generation != self.synced_generation && self.synced_generation != u64::MAX
+        {
+            // Another run (a load, a reset): the old run's stop is not this one's.
+            self.messages.run_replaced();
+        }
         self.synced_generation = snapshot.frame.generation;
         self.synced_scenario
             .clone_from(&snapshot.values.scenario_name);
@@ -273,7 +278,10 @@ impl UiState {
                 self.travel = None;
                 Level::Refusal
             }
-            SimEvent::Error(_) | SimEvent::Crashed(_) => Level::Error,
+            SimEvent::Error(_) | SimEvent::Crashed(_) => {
+                self.messages.push_of_run(event.to_string(), Level::Error);
+                return;
+            }
         };
         self.messages.push(event.to_string(), level);
     }

@@ -123,11 +123,11 @@ fn the_panels_are_the_summary_moments() {
     assert!(panels[1].1.ends_with("split"));
     let mid = 0.5 * (moment("split_at") + moment("passed_at"));
     assert!(near(time(2), mid) && panels[2].1.ends_with("mid-passage"));
-    // The arrowhead first comes within the tolerance when it rejoins: one
-    // panel for both, and the one freed goes to the leader's arrival.
-    assert_eq!(moment("formed_at"), moment("rejoined_at"));
+    // The arrowhead splits before it ever comes within the tolerance: it has
+    // no "formed", its first formation is its rejoin.
+    assert!(json["moments"]["formed_at"].is_null(), "{json}");
     assert!(near(time(3), moment("rejoined_at")));
-    assert!(panels[3].1.ends_with("formed, rejoined"), "{}", panels[3].1);
+    assert!(panels[3].1.ends_with("rejoined"), "{}", panels[3].1);
     assert!(near(time(4), moment("arrived_at")) && panels[4].1.ends_with("arrived"));
     assert_eq!(time(5), 300.0);
     assert!(panels[5].1.ends_with("end"));
@@ -396,10 +396,7 @@ fn a_run_that_stops_is_drawn_up_to_the_stop_and_says_why() {
     let recording = figures::record(&valid, 10.0, 0.1).unwrap();
     let note = figures::stop_note(&recording).unwrap();
     assert!(note.starts_with("The run stopped at t = 0.646 s"), "{note}");
-    assert!(
-        note.contains("boid 1 is at or over the speed limit"),
-        "{note}"
-    );
+    assert!(note.contains("boid 1 is at the speed limit"), "{note}");
     let panels = figures::panels(&recording, None);
     assert!(panels.last().unwrap().1.ends_with("stopped"), "{panels:?}");
     assert_eq!(

@@ -118,7 +118,7 @@ fn a_run_that_leaves_the_domain_stops_with_a_message_and_keeps_its_rows() {
         stderr.contains("the simulation stopped at t = "),
         "{stderr}"
     );
-    assert!(stderr.contains("stays inside the domain of L"), "{stderr}");
+    assert!(stderr.contains("inside the domain of L"), "{stderr}");
     assert!(stderr.contains("boid 1"), "{stderr}");
     let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
     assert!(rows > 1, "the rows written before the stop are kept");

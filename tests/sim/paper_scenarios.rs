@@ -316,8 +316,13 @@ fn a_run_reports_the_same_moments_and_minima_whatever_its_sampling() {
                 }
             }
         }
+        // In formation at some point: before the split, or after it (rejoined).
         assert!(
-            reference.moments.formed_at.is_some(),
+            reference
+                .moments
+                .formed_at
+                .or(reference.moments.rejoined_at)
+                .is_some(),
             "{name}: {:?}",
             reference.moments
         );
