@@ -1,22 +1,29 @@
 //! The invariant sweep: random scenarios (`sim::random`) run to a horizon,
 //! each accepted step checked (`flockfield check-invariants`, and a test).
 //!
-//! Checked at every accepted step: every state entry, σ, η and L finite; the
-//! state inside the domain of L (`Model::check_domain`); L not above its
-//! value at the step before by more than [`L_RISE_ROUNDINGS`] times its
-//! rounding there ([`l_rounding`]: ε (|L| + Σ |∂L/∂y_j| |y_j|)).
+//! Checked at every accepted step ([`StepChecker`]): every state entry, σ, η
+//! and L finite; the state inside the domain of L (`Model::check_domain`) by
+//! more than f64 resolves (`integrate::unresolved`: no barrier within 1024 of
+//! its own rounding, where L's barrier term has fewer than three digits); L
+//! not above its value at the step before by more than [`L_RISE_ROUNDINGS`]
+//! times its rounding there ([`l_rounding`]: ε (|L| + Σ |∂L/∂y_j| |y_j|)).
 //! Why that tolerance: the controls make dL/dt = −Σ δ v² ≤ 0 exactly, so a
-//! rise is the integrator's error or rounding. The integrator rejects a step
-//! on which L rises by more (its error estimate bounds the state's error, which
-//! the barriers magnify near a contact: without that rejection L rose by up to
-//! 5e-3 of itself); what is left is the last bit of every state entry, which
-//! near a contact moves L by up to ~1e-5 of itself (a pair 0.002 apart), so no
-//! fixed fraction of L is both safe and tight. The sweep checks the bound end
-//! to end (every step of `Flock::advance_to_with`, landings and restarts
-//! included) and reports the worst rise both ways. A run ends converged, at its horizon (moving or
-//! stalled), or stopped by the simulation with a message that names the
-//! boid, the barrier and the time; anything else (a panic, a NaN, a state
-//! outside D(L), an unexplained stop, a rise above the tolerance) is a violation.
+//! rise is the integrator's error or rounding; the integrator rejects a step
+//! on which L rises by more (its error estimate bounds the state's error,
+//! which the barriers magnify near a contact), and what is left is the last
+//! bit of every state entry. The check is the integrator's own bound in its
+//! own arithmetic, end to end (every step of `Flock::advance_to_with`,
+//! landings and restarts included). The largest rise above L's lowest value
+//! so far is reported too (rounding in the state's updates walks L at rest
+//! by a few roundings).
+//!
+//! A run ends converged, at its horizon (moving or stalled), or stopped by
+//! the simulation. A stop is a broken invariant: the scheme promises never to
+//! leave D(L). Its message names the barrier the state is at; where the boid
+//! of that barrier is on its target the stop is the scheme's own exit
+//! ([`RunCheck::scheme_left_domain`], `SimError::Unguarded`: its G_i weighs
+//! all its barriers to nothing). Anything else (a panic, a NaN, a state
+//! outside D(L) or at its edge, a rise above the tolerance) is a violation too.
 
 use std::time::{Duration, Instant};
 
@@ -59,6 +66,10 @@ pub struct RunCheck {
     /// there: what the rises add up to (rounding in the state's updates walks
     /// L at rest by a few).
     pub worst_above_floor: f64,
+    /// Whether it stopped because the scheme itself left D(L): a boid on its
+    /// target, where G_i weighs its barriers to nothing
+    /// ([`SimError::Unguarded`](crate::sim::SimError::Unguarded)).
+    pub scheme_left_domain: bool,
     /// Accepted steps.
     pub steps: u64,
     /// Wall time of the run.
@@ -188,7 +199,7 @@ fn run_valid(
             return check;
         }
     };
-    let mut steps = StepChecks::new(&flock);
+    let mut steps = StepChecker::new(&flock);
     let result = flock.advance_to_with(horizon_secs, |flock| steps.check(flock));
     check.steps = steps.steps;
     check.worst_l_rise = steps.worst;
@@ -198,6 +209,7 @@ fn run_valid(
     check.ending = match result {
         Err(stop) => {
             let message = stop.to_string();
+            check.scheme_left_domain = matches!(stop, crate::sim::SimError::Unguarded { .. });
             // A run that cannot go on broke the scheme's promise (it never leaves
             // D(L)) or f64's: either way not a pass. Its message must say where.
             if check.violation.is_none() {
@@ -238,6 +250,7 @@ impl RunCheck {
             worst_l_rise: 0.0,
             worst_rise_roundings: 0.0,
             worst_above_floor: 0.0,
+            scheme_left_domain: false,
             steps: 0,
             elapsed: Duration::ZERO,
         }
@@ -255,8 +268,10 @@ fn stalled(distances: &[f64], target_radius: f64) -> bool {
     }
 }
 
-/// The invariants checked at every accepted step, and what they found.
-struct StepChecks {
+/// The invariants checked at every accepted step, and what they found: feed
+/// it every state a run accepts ([`StepChecker::check`]), then read
+/// [`StepChecker::violation`].
+pub struct StepChecker {
     /// L at the step before and its rounding there.
     previous: f64,
     previous_rounding: f64,
@@ -277,8 +292,9 @@ struct StepChecks {
     next_sample: f64,
 }
 
-impl StepChecks {
-    fn new(flock: &Flock) -> Self {
+impl StepChecker {
+    /// A checker of the run that starts at `flock`'s state.
+    pub fn new(flock: &Flock) -> Self {
         Self {
             previous: flock.lyapunov(),
             previous_rounding: l_rounding(flock.model(), flock.state(), flock.evaluation()),
@@ -298,7 +314,7 @@ impl StepChecks {
     /// ([`Model::unresolved_barrier`](crate::sim::Model::unresolved_barrier)),
     /// L not above its value at the step before by more than
     /// [`L_RISE_ROUNDINGS`] of its rounding there. The first violation is kept.
-    fn check(&mut self, flock: &Flock) {
+    pub fn check(&mut self, flock: &Flock) {
         self.steps += 1;
         if self.violation.is_some() {
             return;
@@ -320,7 +336,7 @@ impl StepChecks {
             ));
             return;
         }
-        if let Some(edge) = flock.model().unresolved_barrier(state) {
+        if let Some(edge) = crate::sim::integrate::unresolved(flock.model(), state, ws) {
             self.violation = Some(format!(
                 "an accepted state at the edge of D(L) to f64's resolution at t = {t}: {}",
                 edge.describe_approach()
@@ -357,6 +373,11 @@ impl StepChecks {
             self.next_sample += 1.0;
         }
     }
+
+    /// The first invariant broken so far, in words.
+    pub fn violation(&self) -> Option<&str> {
+        self.violation.as_deref()
+    }
 }
 
 /// The tally of a sweep.
@@ -372,6 +393,8 @@ pub struct Tally {
     pub stalled: usize,
     /// Stopped by the simulation (each a violation too).
     pub stopped: usize,
+    /// Of those, stopped where the scheme itself left D(L) (a boid on its target).
+    pub scheme_left_domain: usize,
     /// The runs that broke an invariant: the run ("seed 7", a name) and what.
     pub violations: Vec<(String, String)>,
     /// Largest relative rise of L between steps, and its run.
@@ -394,6 +417,7 @@ impl Tally {
             Ending::Stalled => self.stalled += 1,
             Ending::Stopped(_) => self.stopped += 1,
         }
+        self.scheme_left_domain += usize::from(check.scheme_left_domain);
         if let Some(why) = &check.violation {
             self.violations.push((check.which(), why.clone()));
         }
@@ -414,8 +438,13 @@ impl Tally {
     /// The tally in words, one line per figure.
     pub fn describe(&self) -> String {
         let mut text = format!(
-            "{} scenarios: {} converged, {} at the horizon still moving, {} stalled, {} stopped by the simulation (a violation each)\n",
-            self.runs, self.converged, self.horizon, self.stalled, self.stopped,
+            "{} scenarios: {} converged, {} at the horizon still moving, {} stalled, {} stopped by the simulation (a violation each; {} where the paper's scheme itself leaves D(L): a boid on its target, whose barriers G_i weighs to nothing)\n",
+            self.runs,
+            self.converged,
+            self.horizon,
+            self.stalled,
+            self.stopped,
+            self.scheme_left_domain,
         );
         if self.worst_l_rise.0 > 0.0 || self.worst_rise_roundings.0 > 0.0 {
             text.push_str(&format!(

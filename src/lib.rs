@@ -32,7 +32,8 @@
 //!   MP4 on worker threads).
 //! - [`simulate`] runs a scenario to its summary and CSV, [`sweep`] maps the
 //!   gain space over many runs, [`figures`] and [`report`] draw the paper's
-//!   figures and a web page, [`invariants`] checks random scenarios.
+//!   figures and a web page, [`invariants`] checks random scenarios (a run
+//!   the simulation stops counts as broken, with its reason).
 //! - [`runner`] runs [`sim`] on a thread for the window; [`ui`] is the egui
 //!   panel, [`scene`] makes a snapshot a drawing, [`render`] the wgpu
 //!   renderer draws it, [`headless`] the offscreen frames of `render`, [`app`]
@@ -59,8 +60,18 @@
 //!   the L-stable Rosenbrock 2(3) pair of MATLAB's `ode23s`, and Hairer &
 //!   Wanner's RODAS 4(3) (`auto` gives it to the stiff `log` runs). Any step
 //!   whose stages or result leave the domain of L is rejected and retried
-//!   four times smaller; a step on which L rises by more than four of its
-//!   roundings is rejected and halved. The Rosenbrock methods take their
+//!   four times smaller, and so is one whose result comes closer to a barrier
+//!   than f64 resolves (its value within 1024 of its own rounding,
+//!   `Model::unresolved_barrier`; three steps in a row pressed there end the
+//!   run); a step on which L rises by more than four of its roundings
+//!   (`integrate::l_rounding`, which counts ψ and s too) is rejected and
+//!   halved. A watchdog ends a run after 10⁵ trials without a step of progress
+//!   (`IntegrateError::NoProgress`), so no run loops. Every stop message
+//!   prints the last accepted state's numbers and names only a barrier that
+//!   state is near (`Model::barrier_near`); `SimError::Unguarded` is the
+//!   scheme's own exit from D(L): a boid on its target, where G_i weighs all
+//!   its barriers to nothing (eq. 4.3), so a follower closing on a ghost
+//!   target that moves at its own limit reaches that limit in finite time. The Rosenbrock methods take their
 //!   Jacobian from `sim::jacobian`: a forward difference whose columns are
 //!   structured (a move of boid j's state changes only boid j, its pairs and
 //!   the leader), about three field evaluations instead of 5 n. `sim::lu`
@@ -89,7 +100,10 @@
 //!   output, the moments (formed, split, passed, rejoined, arrived,
 //!   converged) and the continuous minima of every clearance and maxima of
 //!   |v|, |ω|: the same observer serves `simulate`, the sweep, the what-if
-//!   and the figures, so a run gives one answer at any sampling.
+//!   and the figures, so a run gives one answer at any sampling. The
+//!   passages are measured along each flock's route (from its leader's start
+//!   towards its target) and the obstacles' line across it, so a scene turned
+//!   or shifted as a whole has the same moments.
 //! - `sim::events` holds the scheduled events (`[[events]]`),
 //!   `sim::params::handover` the re-basing of a handover; the `Flock` clips its
 //!   step to land on each event's time and applies it as a live edit.

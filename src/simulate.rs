@@ -103,6 +103,20 @@ impl ExtraColumn {
     }
 }
 
+/// A flock's route in the summary: where its leader started, the unit vector
+/// towards its target, the target, and the obstacles' line across the route.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct RouteSummary {
+    /// Where the leader started.
+    pub origin: [f64; 2],
+    /// The unit vector towards the target.
+    pub along: [f64; 2],
+    /// How far the target was.
+    pub length: f64,
+    /// The obstacles' line across the route (null without fixed disks).
+    pub gate: Option<crate::sim::metrics::Gate>,
+}
+
 /// What a run produced, as written to the summary JSON.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[allow(non_snake_case)] // `max_L_increase` is the field's documented name.
@@ -159,6 +173,11 @@ pub struct Summary {
     /// Per boid: which way it passed the obstacles, and when it crossed their
     /// line (the located root) and at which y.
     pub passages: Vec<Passage>,
+    /// Each flock's route (from its leader's start towards its target) and
+    /// the obstacles' line across it, along which the passages and moments
+    /// are measured (`sim::metrics`; null for a leader that starts on its
+    /// target).
+    pub routes: Vec<Option<RouteSummary>>,
     /// When the formation formed, split, passed, rejoined and the leader
     /// arrived (s; null if never): each a root located on the continuous
     /// solution (a crossing's time, the time a distance fell below its
@@ -449,6 +468,18 @@ fn summarize(
         final_formation_error: metrics.formation_error,
         final_leader_distance: metrics.leader_distance,
         passages: metrics.passages.clone(),
+        routes: metrics
+            .routes
+            .iter()
+            .map(|route| {
+                route.map(|route| RouteSummary {
+                    origin: route.origin,
+                    along: route.along,
+                    length: route.length,
+                    gate: crate::sim::metrics::Gate::across(&route, flock.model()),
+                })
+            })
+            .collect(),
         moments: metrics.moments,
         steps: flock.integrator_stats(),
         limited_by: limited_by(flock.step_limits(), flock.model()),

@@ -240,6 +240,12 @@ fn draw_panel<DB: DrawingBackend>(
         return Ok(());
     };
     let pen = Pen { scale };
+    draw_routes(
+        &mut chart,
+        &recording.summary.routes,
+        recording.protective_radius,
+        pen,
+    )?;
     draw_obstacles(&mut chart, sample, recording.protective_radius, pen)?;
     draw_targets(&mut chart, sample, bounds, recording.l1, pen)?;
     let shown = recording.samples.get(..=panel.sample).unwrap_or(&[]);
@@ -273,6 +279,46 @@ impl Pen {
     fn thin(self, color: RGBColor, width: f64) -> ShapeStyle {
         ShapeStyle::from(color).stroke_width(((width * self.scale).round() as u32).max(1))
     }
+}
+
+/// Each flock's route, dotted from its leader's start to its target, and the
+/// obstacles' line across it (from a ring's width right of the rightmost disk
+/// centre to as far left of the leftmost): what the passage moments are
+/// measured by (`sim::metrics`).
+fn draw_routes<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    routes: &[Option<crate::simulate::RouteSummary>],
+    ring: f64,
+    pen: Pen,
+) -> Result<(), String> {
+    let grey = RGBColor(150, 150, 158);
+    for route in routes.iter().flatten() {
+        let line = crate::sim::metrics::Route {
+            origin: route.origin,
+            along: route.along,
+            length: route.length,
+        };
+        // Dots a unit apart along the route.
+        let dots = (0..=route.length.floor() as usize).map(|k| {
+            let [x, y] = line.point(k as f64, 0.0);
+            Circle::new((x, y), (1.2 * pen.scale).max(1.0) as u32, grey.filled())
+        });
+        chart.draw_series(dots).map_err(draw::error_text)?;
+        if let Some(gate) = route.gate {
+            let reach = 3.0 * ring;
+            let [a, b] = [
+                line.point(gate.line, gate.right - reach),
+                line.point(gate.line, gate.left + reach),
+            ];
+            chart
+                .draw_series([PathElement::new(
+                    vec![(a[0], a[1]), (b[0], b[1])],
+                    pen.thin(grey, 1.0),
+                )])
+                .map_err(draw::error_text)?;
+        }
+    }
+    Ok(())
 }
 
 /// Obstacles: the disk, its edge, and the avoidance ring ro + r_v; walls likewise.

@@ -21,8 +21,15 @@
 //! depend on t) rises over it by more than its own rounding
 //! ([`L_RISE_ROUNDINGS`] × [`l_rounding`]): the error estimate bounds the state's error, which
 //! the barrier terms magnify near a contact, so an accepted step could raise L
-//! although dL/dt ≤ 0 exactly. The driver gives up only when the
-//! step falls below a few ulps of t, reporting the barrier that stopped it.
+//! although dL/dt ≤ 0 exactly. A trial that would be accepted but ends
+//! closer to a barrier than f64 resolves ([`unresolved`]) is rejected like one
+//! outside D(L); where the solution itself runs onto that edge (three steps
+//! in a row pressed there, [`EDGE_STEPS`], or steps that make no progress)
+//! the run ends there, since a state held at the edge is no longer the
+//! solution's. The driver gives up when the step falls below a few ulps of
+//! t, saying what shrank it (the error of which entry, L's rise, the barrier
+//! a trial crossed), and a watchdog ends a run after [`NO_PROGRESS_TRIALS`]
+//! trials without a step of progress ([`IntegrateError::NoProgress`]).
 
 use std::fmt;
 
@@ -103,7 +110,17 @@ pub fn l_rounding(model: &Model, state: &[f64], ws: &Workspace) -> f64 {
 pub struct DriverMemory {
     /// Trials since the last one that made progress ([`NO_PROGRESS_TRIALS`]).
     pub idle_trials: u64,
+    /// Accepted steps in a row that had a trial refused for coming closer to a
+    /// barrier than f64 resolves ([`EDGE_STEPS`]).
+    #[serde(default)]
+    pub edge_steps: u32,
 }
+
+/// Steps in a row pressed against the edge of D(L) that f64 resolves (each
+/// with a trial refused there) after which the run ends: the solution itself
+/// runs onto that edge, and smaller steps would only slide along it (a state
+/// held there is no longer the solution's).
+pub const EDGE_STEPS: u32 = 3;
 
 /// Counters of an integrator's work (written as-is into `simulate`'s summary).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -480,7 +497,10 @@ impl Integrator {
             stats: IntegratorStats::default(),
             limits: StepLimits::default(),
             worst_error: 0,
-            memory: DriverMemory { idle_trials: 0 },
+            memory: DriverMemory {
+                idle_trials: 0,
+                edge_steps: 0,
+            },
             idle_since: None,
             ws: Workspace::new(model.boid_count),
             f0: vec![0.0; len],
@@ -522,7 +542,10 @@ impl Integrator {
         self.stats.field_evals += 1;
         control::derivative(model, state, &mut self.ws, &mut self.f0)?;
         // An edit is progress of its own: the watchdog starts again.
-        self.memory = DriverMemory { idle_trials: 0 };
+        self.memory = DriverMemory {
+            idle_trials: 0,
+            edge_steps: 0,
+        };
         self.idle_since = None;
         Ok(())
     }
@@ -602,6 +625,8 @@ impl Integrator {
         }
         let mut last_rejection = None;
         let mut rejected = false;
+        // Whether a trial of this step was refused for the edge that f64 resolves.
+        let mut pressed = false;
         // L at the state the step starts from (the workspace holds its evaluation), and
         // the most it may rise: where L does not depend on t, dL/dt = −Σ δ v² ≤ 0 exactly.
         let start_lyapunov = self.ws.lyapunov;
@@ -650,11 +675,12 @@ impl Integrator {
                         self.stats.rejected_domain += 1;
                     }
                     if let TrialFailure::Unresolved(_) = failure
-                        && h < PROGRESS_FRACTION * time_secs.abs().max(1.0)
+                        && (h < PROGRESS_FRACTION * time_secs.abs().max(1.0)
+                            || self.memory.edge_steps + 1 >= EDGE_STEPS)
                     {
-                        // The solution itself runs onto the edge that f64 resolves: steps
-                        // that make no progress only creep towards it (the trials of a
-                        // Zeno approach), so the run ends here rather than at the watchdog.
+                        // The solution itself runs onto the edge that f64 resolves: smaller
+                        // steps would only creep towards it (the trials of a Zeno approach)
+                        // or slide along it, so the run ends here, at the edge.
                         return Err(self.gave_up(
                             model,
                             state,
@@ -663,6 +689,7 @@ impl Integrator {
                             Some(Rejection::Failure(failure)),
                         ));
                     }
+                    pressed |= matches!(failure, TrialFailure::Unresolved(_));
                     if let Some(window) = &mut self.idle_since {
                         window.last_failure = Some(failure);
                     }
@@ -730,6 +757,11 @@ impl Integrator {
                     } else if let Some(window) = &mut self.idle_since {
                         window.note_step(h);
                     }
+                    self.memory.edge_steps = if pressed {
+                        self.memory.edge_steps + 1
+                    } else {
+                        0
+                    };
                     *time_secs += h;
                     self.stats.accepted += 1;
                     return Ok(h);
@@ -848,7 +880,7 @@ impl Integrator {
         };
         let limiter = if window.accepted_largest_secs >= model.max_step_secs {
             format!(
-                "the largest step allowed, integrator.max_step_secs = {} s",
+                "the largest step allowed, integrator.max_step_secs = {:e} s",
                 model.max_step_secs
             )
         } else {

@@ -115,9 +115,21 @@ pub struct Route {
     pub origin: [f64; 2],
     /// The unit vector from there towards the target.
     pub along: [f64; 2],
+    /// How far the target was.
+    #[serde(default)]
+    pub length: f64,
 }
 
 impl Route {
+    /// The world point `along` down the route and `left` of it.
+    pub fn point(&self, along: f64, left: f64) -> [f64; 2] {
+        let [ux, uy] = self.along;
+        [
+            self.origin[0] + along * ux - left * uy,
+            self.origin[1] + along * uy + left * ux,
+        ]
+    }
+
     /// A point's coordinates in the route's frame: (along, left of) it.
     pub fn frame(&self, [x, y]: [f64; 2]) -> [f64; 2] {
         let (dx, dy) = (x - self.origin[0], y - self.origin[1]);
@@ -128,16 +140,19 @@ impl Route {
 
 /// The obstacles' line across a route: the fixed disks' mean distance along
 /// it, and how far left of it the leftmost and the rightmost disk centre lie.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Gate {
-    line: f64,
-    left: f64,
-    right: f64,
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Gate {
+    /// The line's distance along the route from its origin.
+    pub line: f64,
+    /// How far left of the route the leftmost disk centre is (right of it: < 0).
+    pub left: f64,
+    /// How far left of the route the rightmost disk centre is.
+    pub right: f64,
 }
 
 impl Gate {
     /// The gate of the fixed disks across `route` (`None` without any).
-    fn across(route: &Route, model: &Model) -> Option<Self> {
+    pub fn across(route: &Route, model: &Model) -> Option<Self> {
         let (mut count, mut sum) = (0usize, 0.0);
         let (mut left, mut right) = (f64::NEG_INFINITY, f64::INFINITY);
         for [x, y, _] in model.fixed_obstacles() {
@@ -155,7 +170,7 @@ impl Gate {
     }
 
     /// The side of a crossing `lateral` left of the route.
-    fn side(&self, lateral: f64) -> PassageSide {
+    pub fn side(&self, lateral: f64) -> PassageSide {
         if lateral > self.left {
             PassageSide::Left
         } else if lateral < self.right {
@@ -414,6 +429,7 @@ fn routes_of(model: &Model, state: &[f64]) -> Vec<Option<Route>> {
             (length > 0.0 && length.is_finite()).then(|| Route {
                 origin,
                 along: [dx / length, dy / length],
+                length,
             })
         })
         .collect()

@@ -46,6 +46,11 @@ pub use problem::{Problem, Problems};
 pub use scenario::{Scenario, SceneConfig, ValidScenario};
 pub use state::BoidState;
 
+/// G_i below which a boid counts as on its target when a stop is explained
+/// ([`SimError::Unguarded`]): within ≈ 0.045 of its slot and heading, where
+/// its barriers weigh a thousandth of what they weigh a unit away.
+pub const ON_TARGET_WEIGHT: f64 = 1e-3;
+
 /// Why a flock could not advance.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SimError {
@@ -67,6 +72,19 @@ pub enum SimError {
         speed: f64,
         /// The boid's clearance from the obstacle's ring then.
         clearance: f64,
+    },
+    /// The scheme itself leaves D(L): a boid ran onto a barrier while on its
+    /// (ghost) target, where G_i, the weight of all its barriers in L
+    /// (paper eq. 4.3), is ≈ 0, so none of them holds it inside. (A follower
+    /// that closes on a ghost target moving at its own speed or turn-rate
+    /// limit reaches the limit in finite time, with L still falling.)
+    Unguarded {
+        /// What the integrator found.
+        cause: IntegrateError,
+        /// That boid (0-based).
+        boid: usize,
+        /// Its G_i then (the larger of the two boids' for a pair).
+        weight: f64,
     },
     /// A scheduled event could not apply (the run stops at its time).
     Event {
@@ -90,12 +108,25 @@ impl fmt::Display for SimError {
                 clearance,
             } => write!(
                 f,
-                "{cause}; moving {} {} (speed {speed:.3}) is {clearance:.3e} from boid {}'s ring: \
-                 it runs into the flock faster than the controls can take the boid away \
-                 (slow it, change its path, or raise limits.v_max)",
+                "moving {} {} (speed {speed:.3}) runs into the flock faster than the controls can \
+                 take boid {} away: it is {clearance:.3e} from the boid's ring (slow it, change its \
+                 path, or raise limits.v_max); {cause}",
                 if *wall { "wall" } else { "obstacle" },
                 index + 1,
                 boid + 1
+            ),
+            Self::Unguarded {
+                cause,
+                boid,
+                weight,
+            } => write!(
+                f,
+                "the paper's scheme itself leaves its domain here, with L still falling: boid {b} is \
+                 on its target (G_{b} = {weight:.3e}), and the scheme weighs every barrier of boid {b} \
+                 by G_{b} (paper eq. 4.3), so there they no longer hold it inside D(L) (a follower that \
+                 closes on a ghost target moving at the follower's own speed or turn-rate limit reaches \
+                 that limit in finite time); {cause}",
+                b = boid + 1
             ),
             Self::Event { message, .. } => f.write_str(message),
         }
@@ -574,7 +605,8 @@ impl Flock {
     }
 
     /// The integrator's stop, with the moving obstacle to blame when one is
-    /// within 1e-3 of a boid's ring.
+    /// within 1e-3 of a boid's ring, or the scheme itself when the barrier the
+    /// state is at belongs to a boid on its target ([`SimError::Unguarded`]).
     fn explain_stop(&self, cause: IntegrateError) -> SimError {
         let model = &self.model;
         let t = self.time_secs;
@@ -615,18 +647,41 @@ impl Flock {
                 }
             }
         }
-        match nearest {
-            Some(((index, wall), boid, speed, clearance)) if clearance < 1e-3 => {
-                SimError::Overrun {
-                    cause,
-                    index,
-                    wall,
-                    boid,
-                    speed,
-                    clearance,
-                }
+        if let Some(((index, wall), boid, speed, clearance)) = nearest
+            && clearance < 1e-3
+        {
+            return SimError::Overrun {
+                cause,
+                index,
+                wall,
+                boid,
+                speed,
+                clearance,
+            };
+        }
+        // The barrier the accepted state is at, and the weight G of its boids there.
+        let near = match &cause {
+            IntegrateError::LeftDomain { near, .. } | IntegrateError::StepTooSmall { near, .. } => {
+                *near
             }
-            _ => SimError::Integrate(cause),
+            _ => None,
+        };
+        let weights = &self.integrator.workspace().g;
+        let weight_of = |i: usize| weights.get(i).copied();
+        let unguarded = near.and_then(|near| {
+            let weight = match near.barrier {
+                Barrier::Boid(j) => weight_of(near.boid)?.max(weight_of(j)?),
+                _ => weight_of(near.boid)?,
+            };
+            (weight < ON_TARGET_WEIGHT).then_some((near.boid, weight))
+        });
+        match unguarded {
+            Some((boid, weight)) => SimError::Unguarded {
+                cause,
+                boid,
+                weight,
+            },
+            None => SimError::Integrate(cause),
         }
     }
 

@@ -17,7 +17,12 @@
 //! - a progress state s (1 at the start, 0 parked) moves every target:
 //!   t_i(s) = t_i − s d w_i, with w_i = ê_i for a leader and w_i = ê_i − ê_L
 //!   for a follower (its ghost target already moves with its leader), ê_i the
-//!   unit vector of boid i's final heading; so boid i's target slides along ê_i;
+//!   unit vector of boid i's final heading (with a turning formation, the
+//!   heading it has once the offsets have turned onto the leader's t_13:
+//!   `turn-slide`); so boid i's target slides along ê_i. One progress s moves
+//!   every target, so the slide parks one flock: with several flocks it is
+//!   refused (a flock still on its way when the slide has run would park
+//!   without its heading);
 //! - L gains the term κ_s d² (√(s² + ε²) − ε), ε = ρ_s / d (nearly κ_s d² s: a
 //!   pull of constant strength, softened over the last ρ_s of the slide), and
 //!   ∂L/∂s = κ_s d² s / √(s² + ε²) + d Σ_i a_i (Δ_i · w_i), a_i = c_i + R_i;

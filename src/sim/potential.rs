@@ -89,7 +89,8 @@ pub struct Workspace {
     pub slide_gate: f64,
     xs: Vec<f64>,
     ys: Vec<f64>,
-    g: Vec<f64>,
+    /// G_i (3.2) per boid: the weight of boid i's barriers in L.
+    pub g: Vec<f64>,
     /// ∂(G_i's heading term)/∂θ_i, formed with G_i (see `heading_term`).
     heading_slope: Vec<f64>,
     pair_rows: Vec<PairRow>,

@@ -17,9 +17,11 @@
 //! u each follower lags about δ_f u / a behind its slot and the leader moves
 //! at u ≈ D / (δ_L + (n − 1) δ_f) — the flock's arrival slows in proportion
 //! to n δ_f. The swarms use δ_f = [`FOLLOWER_DAMPING`] (Table 1: 2), and the
-//! scenario's description gives that time constant: 102 s for `swarm-100`,
-//! which rejoins at 131 s, and 1002 s for `swarm-1000`, which has not
-//! rejoined by 900 s.
+//! scenario's description says what was measured of that time constant
+//! ([`arrival_text`]): it holds in free space from 10 boids on (102 s for
+//! `swarm-100`, which rejoins at 131 s); the disks slow `swarm-1000` (1002 s)
+//! to a median 0.44 of D/τ, and it has not rejoined by 900 s; below 10 boids
+//! the leader rides v_max.
 //!
 //! Why a fix was needed: the lattice that `generate --boids N` wrote before
 //! put each follower at the mirror image of its slot across the leader's line
@@ -154,8 +156,7 @@ pub fn swarm_scenario(spec: SwarmSpec) -> Scenario {
         scene: SceneConfig {
             name: format!("swarm-{}", spec.boids),
             description: format!(
-                "{} boids in a {layout} ({}), {:.3} apart at rest; split round two disks; \
-                 arrival time constant δ_L + (n − 1) δ_f = {:.0} s",
+                "{} boids in a {layout} ({}), {:.3} apart at rest; split round two disks; {}",
                 spec.boids,
                 if layout == SwarmLayout::Packed {
                     format!("seed {}", spec.seed)
@@ -163,11 +164,35 @@ pub fn swarm_scenario(spec: SwarmSpec) -> Scenario {
                     "every boid in its slot".to_owned()
                 },
                 s,
-                LEADER_DAMPING + followers as f64 * FOLLOWER_DAMPING
+                arrival_text(spec.boids)
             ),
             boids,
         },
         params,
+    }
+}
+
+/// Flocks from this size on arrive with the time constant δ_L + (n − 1) δ_f;
+/// smaller ones have a leader that rides v_max (see [`arrival_text`]).
+pub const TIME_CONSTANT_MIN_BOIDS: usize = 10;
+
+/// What a swarm's description says of its arrival, as measured: fitted to the
+/// leader's distance from its target in free space (the disks removed), the
+/// time constant δ_L + (n − 1) δ_f holds to 1–7 % from 10 boids on (10: 1.06
+/// of it; 20, 50, 100: 0.99), while below 10 boids the leader rides v_max
+/// (within 2e-4 of it) and the fit is 1.2–3 times it; the disks slow
+/// `swarm-1000` to a median 0.44 of D/τ (followers queued behind them), and
+/// leave `swarm-100` at 1.01.
+pub fn arrival_text(boids: usize) -> String {
+    if boids >= TIME_CONSTANT_MIN_BOIDS {
+        format!(
+            "arrival time constant δ_L + (n − 1) δ_f = {:.0} s in free space",
+            LEADER_DAMPING + boids.saturating_sub(1) as f64 * FOLLOWER_DAMPING
+        )
+    } else {
+        format!(
+            "with fewer than {TIME_CONSTANT_MIN_BOIDS} boids the leader rides v_max (no arrival time constant)"
+        )
     }
 }
 

@@ -396,6 +396,7 @@ impl Sweep {
             final_formation_error: f64::NAN,
             final_leader_distance: f64::NAN,
             passages: Vec::new(),
+            routes: Vec::new(),
             steps: Default::default(),
             limited_by: Vec::new(),
             error: Some(error),

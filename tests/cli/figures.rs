@@ -396,7 +396,10 @@ fn a_run_that_stops_is_drawn_up_to_the_stop_and_says_why() {
     let recording = figures::record(&valid, 10.0, 0.1).unwrap();
     let note = figures::stop_note(&recording).unwrap();
     assert!(note.starts_with("The run stopped at t = 0.646 s"), "{note}");
-    assert!(note.contains("boid 1 is at the speed limit"), "{note}");
+    assert!(
+        note.contains("moving obstacle 1 (speed 12.000) runs into the flock"),
+        "{note}"
+    );
     let panels = figures::panels(&recording, None);
     assert!(panels.last().unwrap().1.ends_with("stopped"), "{panels:?}");
     assert_eq!(

@@ -246,3 +246,77 @@ fn check_invariants_checks_every_named_scenario_and_refuses_random_options_besid
     let stderr = String::from_utf8_lossy(&refused.stderr);
     assert!(stderr.contains("--count"), "{stderr}");
 }
+
+/// The CSV carries a scenario's extra states after the paper's columns —
+/// the formation heading ψ, the clock τ of moving obstacles, the slide's
+/// progress s — so that L can be recomputed from the CSV alone: every row's
+/// state, evaluated again, gives the row's L bit for bit.
+#[test]
+fn the_csv_carries_the_extra_states_so_l_can_be_recomputed_from_it() {
+    use flockfield::sim::potential::{Workspace, evaluate};
+    use flockfield::simulate::CSV_HEADER;
+    let dir = tempfile::tempdir().unwrap();
+    for (name, extras) in [
+        ("turn-slide", ",psi,s"),
+        ("crossing", ",tau"),
+        ("arrowhead", ""),
+    ] {
+        let csv = dir.path().join(format!("{name}.csv"));
+        let output = flockfield()
+            .args([
+                "simulate",
+                name,
+                "--t-end",
+                "30",
+                "--sample-dt",
+                "7.5",
+                "--out",
+            ])
+            .arg(&csv)
+            .output()
+            .unwrap();
+        common::assert_success(&output);
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next().unwrap(), format!("{CSV_HEADER}{extras}"));
+        let model = common::builtin(name).model;
+        let n = model.boid_count;
+        let rows: Vec<Vec<f64>> = lines
+            .map(|line| line.split(',').map(|cell| cell.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), 5 * n, "{name}: t = 0, 7.5, …, 30");
+        let mut ws = Workspace::new(n);
+        for sample in rows.chunks_exact(n) {
+            // x, y, θ, v, ω of every boid, then the extra states (the same on every row).
+            let mut state: Vec<f64> = sample.iter().flat_map(|row| row[2..7].to_vec()).collect();
+            state.extend_from_slice(&sample[0][10..]);
+            evaluate(&model, &state, &mut ws).unwrap();
+            assert_eq!(ws.lyapunov, sample[0][9], "{name} at t = {}", sample[0][0]);
+        }
+    }
+}
+
+/// `flockfield … | head` ends quietly: a stdout closed by its reader is the
+/// end of the output, not a panic.
+#[test]
+fn a_closed_stdout_ends_a_command_quietly() {
+    use std::process::Stdio;
+    for args in [
+        &["scenarios"][..],
+        &["simulate", "arrowhead", "--t-end", "1"],
+    ] {
+        let mut child = flockfield()
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // The reader is gone before the command writes a byte.
+        drop(child.stdout.take());
+        let output = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(output.status.success(), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        assert!(!stderr.contains("Broken pipe"), "{args:?}: {stderr}");
+    }
+}

@@ -206,3 +206,19 @@ fn one_flock_is_the_n_equals_1_case_of_several() {
         }
     }
 }
+
+/// The slide's one progress s moves every target, so it parks one flock: with
+/// several, a flock still on its way when the slide has run would park
+/// without its heading. It is refused, with why and what to use instead.
+#[test]
+fn the_slide_parks_one_flock_and_is_refused_with_several() {
+    let mut scenario = common::builtin("lane-merge").scenario;
+    scenario.params.parking = flockfield::sim::parking::ParkingMode::Slide;
+    let problems = scenario.validate().unwrap_err().to_string();
+    assert!(
+        problems.contains("params.parking")
+            && problems.contains("is \"slide\" with 2 flocks; the slide parks one flock")
+            && problems.contains("use parking = \"paper\" with several flocks"),
+        "{problems}"
+    );
+}

@@ -507,6 +507,21 @@ impl SimParams {
         if self.parking != ParkingMode::Slide || !problems.is_empty() {
             return model;
         }
+        if model.flock_count() > 1 {
+            // One progress s moves every target: a flock still on its way when the
+            // slide has run parks as the paper's scheme does, facing the way it came.
+            problems.push(Problem::new(
+                "parking",
+                format!(
+                    "is \"slide\" with {} flocks; the slide parks one flock: its progress s is one \
+                     for the whole scene, so a flock that arrives after the slide has run parks \
+                     without its heading (lane-merge with final_theta = 0.6 and the slide: flock 2 \
+                     ends 0.31–0.35 rad off); use parking = \"paper\" with several flocks",
+                    model.flock_count()
+                ),
+            ));
+            return model;
+        }
         let n = model.boid_count;
         let angle = model.final_formation_angle();
         let heading = |i: usize| {
