@@ -54,14 +54,16 @@ pub const ON_TARGET_WEIGHT: f64 = 1e-3;
 /// Why a flock could not advance.
 #[derive(Clone, Debug, PartialEq)]
 pub enum SimError {
-    /// The integrator could not stay inside D(L) or meet its tolerance.
-    Integrate(IntegrateError),
+    /// The integrator could not stay inside D(L) or meet its tolerance
+    /// (boxed: the integrator's reasons carry their numbers, and a `Result`
+    /// of this error stays small).
+    Integrate(Box<IntegrateError>),
     /// The integrator could not stay inside D(L) while a moving obstacle
     /// closed in on a boid: it ran into the flock faster than the controls
     /// could take the boid away.
     Overrun {
         /// What the integrator found.
-        cause: IntegrateError,
+        cause: Box<IntegrateError>,
         /// The moving disk or wall nearest a boid's ring (0-based among its kind).
         index: usize,
         /// Whether it is a wall (else a disk).
@@ -80,7 +82,7 @@ pub enum SimError {
     /// limit reaches the limit in finite time, with L still falling.)
     Unguarded {
         /// What the integrator found.
-        cause: IntegrateError,
+        cause: Box<IntegrateError>,
         /// That boid (0-based).
         boid: usize,
         /// Its G_i then (the larger of the two boids' for a pair).
@@ -137,7 +139,7 @@ impl std::error::Error for SimError {}
 
 impl From<IntegrateError> for SimError {
     fn from(error: IntegrateError) -> Self {
-        Self::Integrate(error)
+        Self::Integrate(Box::new(error))
     }
 }
 
@@ -651,7 +653,7 @@ impl Flock {
             && clearance < 1e-3
         {
             return SimError::Overrun {
-                cause,
+                cause: Box::new(cause),
                 index,
                 wall,
                 boid,
@@ -677,11 +679,11 @@ impl Flock {
         });
         match unguarded {
             Some((boid, weight)) => SimError::Unguarded {
-                cause,
+                cause: Box::new(cause),
                 boid,
                 weight,
             },
-            None => SimError::Integrate(cause),
+            None => SimError::Integrate(Box::new(cause)),
         }
     }
 

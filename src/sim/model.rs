@@ -257,15 +257,15 @@ impl Model {
                 NAMES[index % BOID_DIM]
             );
         }
-        let index = Some(index);
-        if index == self.psi_index() {
+        let at = Some(index);
+        if at == self.psi_index() {
             "the formation heading ψ".to_owned()
-        } else if index == self.clock_index() {
+        } else if at == self.clock_index() {
             "the clock τ".to_owned()
-        } else if index == self.slide_index() {
+        } else if at == self.slide_index() {
             "the slide's progress s".to_owned()
         } else {
-            format!("state entry {}", index.unwrap_or_default() + 1)
+            format!("state entry {}", index + 1)
         }
     }
 

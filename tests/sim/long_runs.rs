@@ -120,13 +120,16 @@ fn a_run_whose_clock_stops_advancing_ends_with_the_no_progress_ending() {
     scenario.params.integrator.max_step_secs = 1e-12;
     let mut flock = Flock::new(&scenario.validate().unwrap()).unwrap();
     let stop = flock.advance_to(1.0).unwrap_err();
-    let SimError::Integrate(IntegrateError::NoProgress {
+    let SimError::Integrate(cause) = &stop else {
+        panic!("{stop}");
+    };
+    let IntegrateError::NoProgress {
         time_secs,
         trials,
         accepted,
         largest_step_secs,
         ..
-    }) = &stop
+    } = cause.as_ref()
     else {
         panic!("{stop}");
     };
