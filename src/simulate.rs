@@ -537,16 +537,8 @@ fn block_name(model: &Model, block: usize) -> String {
     if block < model.boid_count {
         return format!("boid {}'s error", block + 1);
     }
-    let index = Some(crate::sim::state::BOID_DIM * model.boid_count + (block - model.boid_count));
-    if index == model.psi_index() {
-        "the formation heading ψ's error".to_owned()
-    } else if index == model.clock_index() {
-        "the clock τ's error".to_owned()
-    } else if index == model.slide_index() {
-        "the slide's progress s's error".to_owned()
-    } else {
-        format!("extra state {}'s error", block - model.boid_count + 1)
-    }
+    let index = crate::sim::state::BOID_DIM * model.boid_count + (block - model.boid_count);
+    format!("{}'s error", model.state_entry_name(index))
 }
 
 /// One row of a run: the state at a sample time and its evaluation. A sample

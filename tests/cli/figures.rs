@@ -388,7 +388,8 @@ fn a_run_that_stops_is_drawn_up_to_the_stop_and_says_why() {
     }
     let markdown = std::fs::read_to_string(out.join("summary.md")).unwrap();
     assert!(
-        markdown.contains("| stopped early | at t = 0.645943"),
+        markdown.contains("| stopped early | moving obstacle 1 (speed 12.000) runs into the flock")
+            && markdown.contains("; at t = 0.645943 s no step"),
         "{markdown}"
     );
 

@@ -326,7 +326,8 @@ fn a_run_that_stops_is_reported_up_to_the_stop() {
         "{html}"
     );
     assert!(
-        html.contains(": the run stopped: at t = 0.645943 s no step"),
+        html.contains(": the run stopped: moving obstacle 1 (speed 12.000) runs into the flock")
+            && html.contains("; at t = 0.645943 s no step"),
         "what happened when"
     );
     for file in [
