@@ -91,5 +91,8 @@ fn the_checker_fails_a_planted_breach() {
         check.describe()
     );
     let violation = check.violation.unwrap();
-    assert!(violation.starts_with("stopped: at t = "), "{violation}");
+    assert!(
+        violation.starts_with("stopped: moving obstacle 1 (speed 12.000) runs into the flock"),
+        "{violation}"
+    );
 }
