@@ -188,41 +188,47 @@ pub fn number_field(
     let attempted: Cell<Option<f64>> = Cell::new(None);
     let unparsed: RefCell<Option<String>> = RefCell::new(None);
     let mixed = rule.mixed;
-    // The field being typed in shows the exact value; at rest it shows the
-    // value rounded to its width (the exact one on hover).
-    let editing = {
-        let id = ui.next_auto_id();
-        ui.memory(|memory| memory.has_focus(id))
-    };
     let (width, height) = (number_field_width(ui), ui.spacing().interact_size.y);
-    let response = ui.add_sized(
-        [width, height],
-        egui::DragValue::from_get_set(|set| {
-            if let Some(new) = set {
-                attempted.set(Some(new));
-            }
-            old
+    // In a cell of the field's width (as `add_sized`, but with the field's own
+    // `ui`, whose next id is the field's: `add_sized` hid it in a child, so the
+    // text a click opened was the rounded one, and leaving the field applied it).
+    let layout = egui::Layout::centered_and_justified(ui.layout().main_dir());
+    let (response, editing) = ui
+        .allocate_ui_with_layout(egui::vec2(width, height), layout, |ui| {
+            // The field being typed in shows the exact value; at rest it shows
+            // the value rounded to its width (the exact one on hover).
+            let editing = {
+                let id = ui.next_auto_id();
+                ui.memory(|memory| memory.has_focus(id))
+            };
+            let field = egui::DragValue::from_get_set(|set| {
+                if let Some(new) = set {
+                    attempted.set(Some(new));
+                }
+                old
+            })
+            .speed(drag_speed(rule.drag, old))
+            .update_while_editing(false)
+            .min_size(egui::vec2(width, height))
+            .custom_formatter(move |shown, _| {
+                if mixed {
+                    "mixed".to_owned()
+                } else if editing {
+                    format_exact(shown)
+                } else {
+                    format_number(shown)
+                }
+            })
+            .custom_parser(|text| {
+                let parsed = parse_number(text);
+                if parsed.is_none() {
+                    unparsed.replace(Some(text.trim().to_owned()));
+                }
+                parsed
+            });
+            (ui.add(field), editing)
         })
-        .speed(drag_speed(rule.drag, old))
-        .update_while_editing(false)
-        .min_size(egui::vec2(width, height))
-        .custom_formatter(move |shown, _| {
-            if mixed {
-                "mixed".to_owned()
-            } else if editing {
-                format_exact(shown)
-            } else {
-                format_number(shown)
-            }
-        })
-        .custom_parser(|text| {
-            let parsed = parse_number(text);
-            if parsed.is_none() {
-                unparsed.replace(Some(text.trim().to_owned()));
-            }
-            parsed
-        }),
-    );
+        .inner;
     if escape_pressed(ui, &response) {
         attempted.set(None);
         unparsed.replace(None);

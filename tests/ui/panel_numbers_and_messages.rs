@@ -340,3 +340,114 @@ fn the_plots_open_in_their_own_window() {
         "the window's title beside the panel's header"
     );
 }
+
+/// A value with more digits than a field shows: `value` nudged off its round
+/// number (α = 0.6 becomes 0.6000740740733…).
+fn awkward(value: f64) -> f64 {
+    value * (1.0 + 1.234_567_891_234e-4)
+}
+
+/// Bug: α typed as 0.1234567891234 showed 0.1235, and a click into the field
+/// opened the text "0.1235", which leaving the field applied (the saved file
+/// then had `alpha = 0.1235`): the field computed "being edited" for another
+/// widget's id. Now a click opens the exact value, and leaving any number
+/// field without typing changes nothing, bit for bit: every field of every
+/// section, gains, limits, body, integrator, formation, obstacle, wall and
+/// target, holding values with more digits than it shows.
+#[test]
+fn bug_a_click_into_a_number_field_rounded_its_value_to_the_display() {
+    use flockfield::sim::params::Wall;
+    use flockfield::sim::params::spec::{self, Slot};
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut params = (**runner.snapshot().values.params.as_ref().unwrap()).clone();
+    for param in spec::LIVE {
+        match param.slot {
+            Slot::Scalar { get_mut, .. } => *get_mut(&mut params) = awkward(*get_mut(&mut params)),
+            Slot::PerBoid { get_mut, .. } => {
+                if let PerBoid::All(value) = get_mut(&mut params) {
+                    *value = awkward(*value);
+                }
+            }
+            Slot::PerPair { get_mut, .. } => {
+                if let PerPair::All(value) = get_mut(&mut params) {
+                    *value = awkward(*value);
+                }
+            }
+            Slot::Count { .. } => {}
+        }
+    }
+    for obstacle in &mut params.obstacles {
+        (obstacle.x, obstacle.y, obstacle.radius) = (
+            awkward(obstacle.x),
+            awkward(obstacle.y),
+            awkward(obstacle.radius),
+        );
+    }
+    params.walls.push(Wall::fixed(
+        [awkward(30.0), awkward(5.0)],
+        [awkward(38.0), 5.0],
+        awkward(0.3),
+    ));
+    (params.target.x, params.target.y, params.target.radius) = (
+        awkward(params.target.x),
+        awkward(params.target.y),
+        awkward(params.target.radius),
+    );
+    assert_eq!(
+        runner.apply(SimCommand::SetParams(Box::new(params.clone()))),
+        None
+    );
+    let snapshot = runner.snapshot();
+    let mut state = UiState::default();
+    state.sync(&snapshot);
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(380.0, 6000.0))
+        .build_ui_state(
+            |ui, panel: &mut Panel| {
+                let actions = panel_ui(ui, &mut panel.state, &panel.snapshot);
+                panel.actions.extend(actions);
+            },
+            Panel {
+                state,
+                snapshot,
+                actions: Vec::new(),
+            },
+        );
+    harness.run();
+    // Open the sections that start closed (Formation, Gains and limits start open).
+    for header in [
+        "Body and integrator",
+        "Obstacles",
+        "Walls",
+        "offsets (a_i, b_i)",
+    ] {
+        if harness.query_by_label(header).is_some() {
+            harness.get_by_label(header).click();
+            harness.run();
+        }
+    }
+    sent_params(&mut harness);
+    let fields = harness
+        .query_all_by_role(egui::accesskit::Role::SpinButton)
+        .count();
+    assert!(fields >= 40, "only {fields} number fields in the panel");
+    for k in 0..fields {
+        harness
+            .query_all_by_role(egui::accesskit::Role::SpinButton)
+            .nth(k)
+            .unwrap()
+            .click();
+        harness.run();
+        harness.run();
+        // Leave it as typed: Enter commits what the field holds.
+        harness.key_press(Key::Enter);
+        harness.run();
+        harness.run();
+        let sent = sent_params(&mut harness);
+        assert!(
+            sent.is_empty() || sent.iter().all(|sent| *sent == params),
+            "field {k} of {fields}: leaving it without typing changed the values"
+        );
+    }
+    assert_eq!(harness.state().state.params, params);
+}
