@@ -186,8 +186,8 @@ pub struct PredictionSettings {
     pub enabled: bool,
     /// How far past the state (s).
     pub horizon_secs: f64,
-    /// Wall time at most per prediction.
-    pub budget: Duration,
+    /// Wall time at most per prediction (`None`: until the horizon, in the background).
+    pub budget: Option<Duration>,
 }
 
 impl Default for PredictionSettings {

@@ -6,8 +6,11 @@
 //! never clips a step to a tick), so a prediction from state S with values P
 //! equals the live run continuing from S with P bit for bit. It samples the
 //! paths and the plotted series every [`SAMPLE_SECS`], stops when the flock
-//! has converged, at the horizon, on an error, when its wall-time budget is
-//! spent (it says how far it got), or when a newer request cancels it (checked
+//! has converged, at the horizon, on an error, when a wall-time budget set for
+//! it is spent (by default none: a large flock's prediction goes on in the
+//! background until its horizon, publishing its progress; one that ran out of
+//! budget says how far it got and diagnoses nothing), or when a newer request
+//! cancels it (checked
 //! at every step). [`Predictor`] runs it on a thread named `predict`: a
 //! request replaces the pending one and cancels the running one; the newest
 //! result (and, for long runs, its progress) is published for the window.
@@ -28,8 +31,9 @@ use crate::sim::{Attraction, Checkpoint, Flock, Model, SimParams};
 pub const SAMPLE_SECS: f64 = 0.1;
 /// Default horizon: this long past the start, unless the flock converges first (s).
 pub const DEFAULT_HORIZON_SECS: f64 = 300.0;
-/// Default wall-time budget of one prediction.
-pub const DEFAULT_BUDGET: Duration = Duration::from_secs(3);
+/// Default wall-time budget of one prediction: none (it runs to its horizon
+/// in the background, cancelled by a newer request).
+pub const DEFAULT_BUDGET: Option<Duration> = None;
 /// How often a long prediction publishes its progress.
 pub const PROGRESS_EVERY: Duration = Duration::from_millis(60);
 /// Sim time kept after convergence, so the path ends at rest (s).
@@ -50,8 +54,8 @@ pub struct PredictionRequest {
     pub model: Arc<Model>,
     /// How far past the start at most (s).
     pub horizon_secs: f64,
-    /// Wall time at most.
-    pub budget: Duration,
+    /// Wall time at most (`None`: until the horizon).
+    pub budget: Option<Duration>,
 }
 
 /// Why a prediction ended.
@@ -367,7 +371,10 @@ pub fn predict(
         if flock.time_secs() >= horizon_end {
             break Ending::Horizon;
         }
-        if started.elapsed() > request.budget {
+        if request
+            .budget
+            .is_some_and(|budget| started.elapsed() > budget)
+        {
             break Ending::Budget;
         }
         if let Some(until) = converged_until
@@ -399,8 +406,10 @@ pub fn predict(
         .get(events_before..)
         .unwrap_or_default()
         .to_vec();
+    // A stall is judged over the whole horizon only: a prediction cut short by its
+    // budget diagnoses nothing it did not reach.
     prediction.outcome.stall = match ending {
-        Ending::Horizon | Ending::Budget => stall_of(&flock, flock.model(), &prediction),
+        Ending::Horizon => stall_of(&flock, flock.model(), &prediction),
         _ => None,
     };
     prediction.ending = ending;
@@ -678,7 +687,7 @@ impl Predictor {
         params: Arc<SimParams>,
         model: Arc<Model>,
         horizon_secs: f64,
-        budget: Duration,
+        budget: Option<Duration>,
     ) -> u64 {
         self.next_id += 1;
         let id = self.next_id;

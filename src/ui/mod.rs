@@ -211,6 +211,8 @@ impl UiState {
         }
         if snapshot.values.scenario_name != self.synced_scenario && !self.synced_scenario.is_empty()
         {
+            // Another scenario: a pinned run of the old one compares with nothing here.
+            self.pinned = None;
             // Another scenario: its leader is selected, and a boid's field is its leader's.
             self.selected = snapshot.leader();
             if matches!(self.view.field, crate::scene::FieldMode::Boid(_)) {

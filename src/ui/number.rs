@@ -143,6 +143,28 @@ pub fn format_quantity(value: f64, unit: &str) -> String {
     }
 }
 
+/// A reading of `value`, which stays below `limit` (max |v| below v_max), with
+/// its unit: [`READING_DIGITS`] digits, and more where those would round it
+/// onto its limit ("2.9999" for 2.99988 below 3, never "3", which would read
+/// as the limit reached).
+pub fn format_quantity_below(value: f64, limit: f64, unit: &str) -> String {
+    if !(value.abs() < limit.abs()) {
+        return format_quantity(value, unit);
+    }
+    let limit_text = format_significant(limit, READING_DIGITS);
+    let number = (READING_DIGITS..=17)
+        .map(|digits| format_significant(value, digits))
+        .find(|text| {
+            parse_number(text).is_some_and(|shown| shown.abs() < limit.abs()) && *text != limit_text
+        })
+        .unwrap_or_else(|| format_exact(value));
+    if unit.is_empty() {
+        number
+    } else {
+        format!("{number} {unit}")
+    }
+}
+
 /// A difference B − A: "+0.012", "-1.5", or "0" when it rounds to nothing at
 /// [`READING_DIGITS`] relative to `scale` (the larger of B and A): never
 /// `-0.000` or `+0.000`.
@@ -367,6 +389,20 @@ mod tests {
         assert_eq!(format_difference(0.0, 0.0), "0");
         assert_eq!(format_difference(0.012, 0.25), "+0.012");
         assert_eq!(format_difference(-1.5, 100.0), "-1.5");
+    }
+
+    #[test]
+    fn a_reading_next_to_its_limit_is_never_rounded_onto_it() {
+        assert_eq!(format_quantity_below(2.99988, 3.0, ""), "2.9999");
+        assert_eq!(format_quantity_below(2.999_995, 3.0, ""), "2.999995");
+        assert_eq!(format_quantity_below(2.5, 3.0, ""), "2.5");
+        assert_eq!(
+            format_quantity_below(21.4285, 21.428571428571427, ""),
+            "21.4285"
+        );
+        assert_eq!(format_quantity_below(1.0, 3.0, "m/s"), "1 m/s");
+        // At the limit (a stopped run's last state) it reads as the limit.
+        assert_eq!(format_quantity_below(3.0, 3.0, ""), "3");
     }
 
     #[test]

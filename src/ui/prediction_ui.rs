@@ -9,7 +9,7 @@ use crate::scene::marker_colors;
 use crate::sim::metrics::PassageSide;
 use crate::sim::state::{BOID_DIM, BoidState};
 use crate::sim::{Scenario, SceneConfig};
-use crate::ui::number::{format_difference, format_quantity};
+use crate::ui::number::{format_difference, format_quantity, format_quantity_below};
 use crate::ui::params_ui::path_row;
 use crate::ui::{UiAction, UiState};
 
@@ -25,6 +25,13 @@ struct Row {
     recorded: fn(&Prediction) -> Option<f64>,
     /// Whether the row applies to the scene (no wall row without walls).
     applies: fn(&Prediction) -> bool,
+    /// The limit the value stays below (v_max for max |v|): the value is shown
+    /// with the digits that keep it off the limit.
+    limit: fn(&Prediction) -> Option<f64>,
+}
+
+fn no_limit(_: &Prediction) -> Option<f64> {
+    None
 }
 
 fn always(_: &Prediction) -> bool {
@@ -48,6 +55,7 @@ const ROWS: [Row; 10] = [
         absent: |_| "not converged",
         recorded: |p| p.start.metrics.converged_since,
         applies: always,
+        limit: no_limit,
     },
     Row {
         label: "split at",
@@ -56,6 +64,7 @@ const ROWS: [Row; 10] = [
         absent: |_| "no split",
         recorded: |p| p.start.metrics.moments.split_at,
         applies: always,
+        limit: no_limit,
     },
     Row {
         label: "rejoined at",
@@ -75,6 +84,7 @@ const ROWS: [Row; 10] = [
         },
         recorded: |p| p.start.metrics.moments.rejoined_at,
         applies: always,
+        limit: no_limit,
     },
     Row {
         label: "leader arrives at",
@@ -83,6 +93,7 @@ const ROWS: [Row; 10] = [
         absent: not_reached,
         recorded: |p| p.start.metrics.moments.arrived_at,
         applies: always,
+        limit: no_limit,
     },
     Row {
         label: "min obstacle clearance",
@@ -91,6 +102,7 @@ const ROWS: [Row; 10] = [
         absent: nothing,
         recorded: |_| None,
         applies: |p| p.outcome.obstacle_approach.is_some(),
+        limit: no_limit,
     },
     Row {
         label: "min wall clearance",
@@ -99,6 +111,7 @@ const ROWS: [Row; 10] = [
         absent: nothing,
         recorded: |_| None,
         applies: |p| p.outcome.wall_approach.is_some(),
+        limit: no_limit,
     },
     Row {
         label: "min boid clearance",
@@ -107,6 +120,7 @@ const ROWS: [Row; 10] = [
         absent: nothing,
         recorded: |_| None,
         applies: always,
+        limit: no_limit,
     },
     Row {
         label: "max |v|",
@@ -115,6 +129,7 @@ const ROWS: [Row; 10] = [
         absent: nothing,
         recorded: |_| None,
         applies: always,
+        limit: |p| Some(p.params.speed_limits()[0]),
     },
     Row {
         label: "max |ω|",
@@ -123,6 +138,7 @@ const ROWS: [Row; 10] = [
         absent: nothing,
         recorded: |_| None,
         applies: always,
+        limit: |p| Some(p.params.speed_limits()[1]),
     },
     Row {
         label: "leader to target at end",
@@ -131,6 +147,7 @@ const ROWS: [Row; 10] = [
         absent: nothing,
         recorded: |_| None,
         applies: always,
+        limit: no_limit,
     },
 ];
 
@@ -141,7 +158,10 @@ fn cell(row: &Row, run: Option<&Prediction>) -> String {
         return "—".to_owned();
     };
     match ((row.value)(run), (row.recorded)(run)) {
-        (Some(value), _) if value.is_finite() => format_quantity(value, row.unit),
+        (Some(value), _) if value.is_finite() => match (row.limit)(run) {
+            Some(limit) => format_quantity_below(value, limit, row.unit),
+            None => format_quantity(value, row.unit),
+        },
         (_, Some(before)) => format!("{} (before)", format_quantity(before, row.unit)),
         _ => (row.absent)(run).to_owned(),
     }
@@ -358,15 +378,24 @@ fn settings_ui(ui: &mut egui::Ui, settings: PredictionSettings, actions: &mut Ve
                 .speed(1.0),
         )
         .labelled_by(name.id);
+        // 0 is none: the prediction goes on in the background to its horizon.
         let name = ui.label("budget (s)");
-        let mut budget = edited.budget.as_secs_f64();
+        let mut budget = edited.budget.map_or(0.0, |budget| budget.as_secs_f64());
         ui.add(
             egui::DragValue::new(&mut budget)
-                .range(0.05..=60.0)
-                .speed(0.05),
+                .range(0.0..=600.0)
+                .speed(0.05)
+                .custom_formatter(|value, _| {
+                    if value == 0.0 {
+                        "none".to_owned()
+                    } else {
+                        crate::ui::number::format_number(value)
+                    }
+                }),
         )
-        .labelled_by(name.id);
-        edited.budget = std::time::Duration::from_secs_f64(budget);
+        .labelled_by(name.id)
+        .on_hover_text("wall time a prediction may take; none: it runs to its horizon in the background, showing its progress");
+        edited.budget = (budget > 0.0).then(|| std::time::Duration::from_secs_f64(budget));
     });
     if edited != settings {
         actions.push(UiAction::Sim(SimCommand::SetPrediction(edited)));

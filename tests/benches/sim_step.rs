@@ -104,11 +104,11 @@ fn predictions(c: &mut Criterion) {
             b.iter(|| black_box(predict(&request, &|| false, &mut |_| {})));
         });
     }
-    // A large flock under the default 3 s budget: how far it gets is printed.
+    // A large flock under a 100 ms budget: how far it gets is printed.
     let valid = Scenario::scaled_table_1(200).validate().expect("valid");
     let runner = SimRunner::new(valid).expect("inside D(L)");
     let mut request = runner.prediction_request();
-    request.budget = std::time::Duration::from_millis(100);
+    request.budget = Some(std::time::Duration::from_millis(100));
     let reached = predict(&request, &|| false, &mut |_| {});
     eprintln!(
         "predict/200 boids in a 100 ms budget: {:.1} s of sim time ({:?})",

@@ -334,7 +334,7 @@ fn a_large_flock_predicts_under_its_budget_and_says_how_far_it_got() {
         .unwrap();
     let runner = SimRunner::new(scenario).unwrap();
     let mut request = runner.prediction_request();
-    request.budget = Duration::from_millis(150);
+    request.budget = Some(Duration::from_millis(150));
     let mut progress = 0;
     let prediction = predict::predict(&request, &|| false, &mut |_| progress += 1);
     assert_eq!(prediction.ending, Ending::Budget);
@@ -343,6 +343,36 @@ fn a_large_flock_predicts_under_its_budget_and_says_how_far_it_got() {
     let text = prediction.progress_text(0.0);
     assert!(text.contains("budget ran out"), "{text}");
     assert!(progress >= 1, "no progress was reported");
+    // Cut short, it diagnoses nothing it did not reach.
+    assert_eq!(prediction.outcome.stall, None);
+}
+
+/// Bug: swarm-1000's what-if said "the time budget ran out at t = 0.9 s",
+/// then "the leader stalls at (0.25, −0.00), 162.39 from its target", while
+/// the live leader moved on: a prediction cut short by its 3 s budget was
+/// judged for a stall over the little it had run. By default a prediction now
+/// has no budget: it goes on in the background to its horizon, publishing its
+/// progress as it goes.
+#[test]
+fn bug_a_large_flocks_prediction_reported_a_stall_after_its_budget_ran_out() {
+    let scenario = flockfield::sim::Scenario::scaled_table_1(120)
+        .validate()
+        .unwrap();
+    let runner = SimRunner::new(scenario).unwrap();
+    let mut request = runner.prediction_request();
+    assert_eq!(request.budget, None, "no budget by default");
+    request.horizon_secs = 8.0;
+    let mut progress = Vec::new();
+    let prediction = predict::predict(&request, &|| false, &mut |partial| {
+        progress.push(partial.end_secs);
+    });
+    assert_eq!(prediction.ending, Ending::Horizon);
+    assert!(prediction.end_secs >= 8.0 - 1e-9, "{}", prediction.end_secs);
+    assert!(!progress.is_empty(), "no progress was published");
+    assert!(
+        progress.windows(2).all(|pair| pair[0] <= pair[1]),
+        "{progress:?}"
+    );
 }
 
 #[test]

@@ -380,3 +380,45 @@ fn a_moment_behind_the_predictions_start_shows_as_before_not_as_missing() {
     ));
     assert!(harness.query_by_label("no split").is_none());
 }
+
+/// Bug: a run pinned as A on arrowhead survived loading lane-merge, and the
+/// table compared the two (converged −66.61, max |ω| +13.33) with arrowhead's
+/// paths drawn over lane-merge. Loading another scenario clears A.
+#[test]
+fn bug_a_pinned_run_survived_loading_another_scenario() {
+    let mut runner = live_runner(2.0);
+    let mut harness = harness(snapshot_of(&mut runner));
+    harness.run();
+    harness.get_by_label("Pin B as A").click();
+    harness.run();
+    assert!(harness.state().state.pinned.is_some());
+    // A reset of the same scenario keeps it.
+    runner.apply(SimCommand::Reset);
+    deliver(&mut runner, &mut harness);
+    assert!(harness.state().state.pinned.is_some(), "a reset keeps A");
+    runner.apply(SimCommand::Load(Box::new(
+        common::builtin("lane-merge").scenario,
+    )));
+    deliver(&mut runner, &mut harness);
+    assert!(
+        harness.state().state.pinned.is_none(),
+        "A outlived its scenario"
+    );
+    assert!(harness.query_by_label("A (pinned)").is_none());
+}
+
+/// Bug: the what-if table showed max |v| = 3 for 2.99988, which reads as the
+/// strict limit v_max = 3 reached: a reading next to its limit now has the
+/// digits that keep it off the limit.
+#[test]
+fn bug_max_v_next_to_v_max_read_as_the_limit_itself() {
+    let mut runner = live_runner(2.0);
+    let mut snapshot = snapshot_of(&mut runner);
+    let mut prediction = (**snapshot.status.prediction.as_ref().unwrap()).clone();
+    prediction.outcome.max_abs_v = 2.99988;
+    snapshot.status.prediction = Some(Arc::new(prediction));
+    let mut harness = harness(snapshot);
+    harness.run();
+    assert!(harness.query_by_label("2.9999").is_some());
+    assert!(harness.query_by_label("3").is_none());
+}

@@ -422,6 +422,11 @@ impl Default for SimParams {
 }
 
 impl SimParams {
+    /// The speed limits these values give: v_max and ω_max = v_max / ρ_min.
+    pub fn speed_limits(&self) -> [f64; 2] {
+        [self.limits.v_max, self.limits.v_max / self.limits.rho_min]
+    }
+
     /// Validates these parameters for `boid_count` boids and expands them.
     ///
     /// Keys in the problems are relative to the `[params]` table.
@@ -468,8 +473,8 @@ impl SimParams {
             l1: self.body.l1,
             l2: self.body.l2,
             protective_radius,
-            v_max: self.limits.v_max,
-            omega_max: self.limits.v_max / self.limits.rho_min,
+            v_max: self.speed_limits()[0],
+            omega_max: self.speed_limits()[1],
             target: [self.target.x, self.target.y],
             target_radius: self.target.radius,
             final_theta,
