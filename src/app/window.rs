@@ -122,6 +122,9 @@ pub struct WindowState {
     field_terms: usize,
     recording: Option<Recording>,
     jobs: Vec<FileJob>,
+    /// Wakes the event loop from any thread, so background work (a sweep's
+    /// chunk, a dialog's answer) refreshes the panel even while paused.
+    proxy: EventLoopProxy<Wake>,
     /// The platform's file dialogs (Open, Save, Render PNG, Record).
     dialogs: FileDialogs,
     snapshot: SimSnapshot,
@@ -183,8 +186,9 @@ impl WindowState {
         let dialogs = FileDialogs::new(Arc::new(move || {
             dialog_proxy.send_event(Wake).ok();
         }));
-        let sim = spawn_simulation(scenario, proxy, options)?;
+        let sim = spawn_simulation(scenario, proxy.clone(), options)?;
         Ok(Self {
+            proxy,
             window,
             focus,
             surface,
@@ -439,8 +443,12 @@ impl WindowState {
         self.draw(&frame, output);
         self.clock.end_frame();
         self.count_frame();
-        self.poll_jobs();
-        self.poll_dialogs();
+        // A job or a dialog that finished left a message or a change: the
+        // panel shows it next frame, paused or not.
+        if self.poll_jobs() | self.poll_dialogs() {
+            self.ui_due = true;
+            self.window.request_redraw();
+        }
         log::trace!(
             "redraw: mode {:?}, drag {}, egui repaint in {repaint:?}",
             self.snapshot.status.mode,
@@ -829,9 +837,9 @@ impl WindowState {
 
     /// Acts on the file the dialog chose: the path goes into its field and
     /// the field's button is pressed. A cancelled dialog changes nothing.
-    fn poll_dialogs(&mut self) {
+    fn poll_dialogs(&mut self) -> bool {
         let Some(answer) = self.dialogs.poll() else {
-            return;
+            return false;
         };
         self.ui.dialog_open = None;
         let Some(path) = answer.path else {
@@ -839,14 +847,15 @@ impl WindowState {
                 format!("{}: no file chosen", answer.purpose.title()),
                 Level::Info,
             );
-            return;
+            return true;
         };
         *self.ui.path_field(answer.purpose) = path.display().to_string();
         self.act(answer.purpose.action(path));
+        true
     }
 
-    /// Reports background jobs (recordings, reports) that finished.
-    fn poll_jobs(&mut self) {
+    /// Reports background jobs (recordings, reports) that finished; whether any did.
+    fn poll_jobs(&mut self) -> bool {
         let mut done = Vec::new();
         self.jobs.retain_mut(|job| match job.poll() {
             Some(result) => {
@@ -855,12 +864,14 @@ impl WindowState {
             }
             None => true,
         });
+        let finished = !done.is_empty();
         for result in done {
             match result {
                 Ok(message) => self.ui.message(message, Level::Info),
                 Err(message) => self.ui.message(message, Level::Error),
             }
         }
+        finished
     }
 
     /// Starts a sweep from the scenario's start with the values in force, on
@@ -900,11 +911,15 @@ impl WindowState {
             .map_or(1, usize::from)
             .saturating_sub(1)
             .max(1);
-        let window = self.window.clone();
+        // Through the event loop, not `Window::request_redraw`: a redraw alone
+        // shows egui's kept drawing while paused, the wake runs the panel.
+        let proxy = self.proxy.clone();
         match crate::sweep::background::SweepJob::start(
             sweep,
             jobs,
-            Box::new(move || window.request_redraw()),
+            Box::new(move || {
+                proxy.send_event(Wake).ok();
+            }),
         ) {
             Ok(job) => {
                 self.ui.sweep.job = Some(job);
