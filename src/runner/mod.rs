@@ -282,7 +282,10 @@ impl SimRunner {
         }
         let moments = &prediction.outcome.moments;
         let live = &self.flock.metrics().moments;
-        let split = moments.split_at.or(live.split_at);
+        // A split ahead, or the live one still going on (split, not rejoined);
+        // a split behind that has rejoined is no reason to slow what follows.
+        let live_open = live.split_at.filter(|_| live.rejoined_at.is_none());
+        let split = moments.split_at.or(live_open);
         let rejoin = moments.rejoined_at.or(moments.passed_at);
         self.playback.manoeuvre = split.map(|split| {
             (

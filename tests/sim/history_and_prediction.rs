@@ -109,7 +109,7 @@ fn a_burst_of_edits_publishes_only_the_newest_prediction_and_stops_the_others() 
             Arc::new(params),
             Arc::new(model),
             300.0,
-            Duration::from_secs(30),
+            Some(Duration::from_secs(30)),
         );
         std::thread::sleep(Duration::from_micros(300));
     }
@@ -325,6 +325,34 @@ fn pacing_slows_the_split_and_rejoin_and_only_them() {
     }
     runner.apply(SimCommand::SetPacing(false));
     assert_eq!(runner.effective_speed(), 8.0);
+}
+
+/// After the rejoin, a prediction that sees no split ahead leaves the speed
+/// alone: the split behind it is no reason to slow what follows.
+#[test]
+fn bug_pacing_stayed_slowed_after_the_rejoin_when_an_edit_predicted_again() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    runner.apply(SimCommand::SetPacing(true));
+    runner.apply(SimCommand::SetSpeed(8.0));
+    runner.advance_to(74.0).unwrap();
+    let moments = runner.flock().metrics().moments;
+    assert!(moments.split_at.is_some() && moments.rejoined_at.is_some_and(|t| t < 72.0));
+    // An edit (a gain nudged, as a drag would) asks for a new prediction from 74 s.
+    let mut params = params_of(&mut runner);
+    params.gains.alpha = PerPair::All(0.71);
+    runner.apply(SimCommand::SetParams(Box::new(params)));
+    let prediction = runner.predict_now();
+    assert_eq!(prediction.outcome.moments.split_at, None);
+    runner.note_prediction(&prediction);
+    for _ in 0..40 {
+        runner.advance(0.25, None).unwrap();
+        assert!(
+            !runner.paced() && runner.effective_speed() == 8.0,
+            "slowed at t = {} with no split ahead (the last rejoined at {:?})",
+            runner.flock().time_secs(),
+            moments.rejoined_at
+        );
+    }
 }
 
 #[test]
