@@ -148,7 +148,7 @@ pub fn format_quantity(value: f64, unit: &str) -> String {
 /// onto its limit ("2.9999" for 2.99988 below 3, never "3", which would read
 /// as the limit reached).
 pub fn format_quantity_below(value: f64, limit: f64, unit: &str) -> String {
-    if !(value.abs() < limit.abs()) {
+    if value.abs().partial_cmp(&limit.abs()) != Some(std::cmp::Ordering::Less) {
         return format_quantity(value, unit);
     }
     let limit_text = format_significant(limit, READING_DIGITS);
