@@ -107,6 +107,10 @@ struct Playback {
     mode: RunMode,
     speed: f64,
     steps_per_sec: f64,
+    /// The share of the speed asked that the live run kept over the last
+    /// second (1: it kept up; below: the steps cost more wall time than the
+    /// speed allows); `None` paused, or before a second of running.
+    kept_speed: Option<f64>,
     /// Where the live run should be by the wall clock (s); whole steps may
     /// end past it, and the next ticks wait until it catches up.
     clock_secs: f64,
@@ -227,6 +231,7 @@ impl SimRunner {
                 mode: RunMode::Running,
                 speed: DEFAULT_SPEED,
                 steps_per_sec: 0.0,
+                kept_speed: None,
                 clock_secs: 0.0,
                 pacing: false,
                 manoeuvre: None,
@@ -784,6 +789,7 @@ impl SimRunner {
                 mode: self.playback.mode,
                 speed: self.playback.speed,
                 steps_per_sec: self.playback.steps_per_sec,
+                kept_speed: self.playback.kept_speed,
                 error: self.error.clone(),
                 timeline: Some(timeline),
                 head_secs: self
@@ -997,9 +1003,13 @@ fn sim_loop(
 
         let now = Instant::now();
         let wall_dt = (now - last_tick).min(MAX_WALL_DT);
+        // What the speed asks for the whole wall time since the last tick
+        // (a lag the clamp above drops is still time the run fell behind).
+        let asked_secs = (now - last_tick).as_secs_f64() * runner.effective_speed();
         last_tick = now;
         let running = runner.mode() == RunMode::Running;
         if running {
+            let before = runner.flock.time_secs();
             match runner.advance(
                 wall_dt.as_secs_f64() * runner.effective_speed(),
                 Some(STEP_BUDGET),
@@ -1009,6 +1019,8 @@ fn sim_loop(
                     events.try_send(event).ok();
                 }
             }
+            rate.asked_secs += asked_secs;
+            rate.advanced_secs += runner.flock.time_secs() - before;
         }
         rate.update(&mut runner, running);
         let now_published = Published::of(&runner);
@@ -1066,10 +1078,15 @@ fn apply_commands(
     Some(applied)
 }
 
-/// Integration steps per second of wall time, over windows of a second.
+/// Integration steps per second of wall time, and the share of the speed
+/// kept, over windows of a second.
 struct StepRate {
     window_start: Instant,
     steps: u64,
+    /// Sim time the speed asked for in this window (s).
+    asked_secs: f64,
+    /// Sim time the live run advanced in this window (s).
+    advanced_secs: f64,
 }
 
 impl StepRate {
@@ -1077,6 +1094,8 @@ impl StepRate {
         Self {
             window_start: Instant::now(),
             steps: 0,
+            asked_secs: 0.0,
+            advanced_secs: 0.0,
         }
     }
 
@@ -1086,12 +1105,18 @@ impl StepRate {
     fn update(&mut self, runner: &mut SimRunner, running: bool) {
         if !running {
             runner.playback.steps_per_sec = 0.0;
+            runner.playback.kept_speed = None;
             *self = Self::new();
             return;
         }
         let window = self.window_start.elapsed();
         if window >= Duration::from_secs(1) {
             runner.playback.steps_per_sec = self.steps as f64 / window.as_secs_f64();
+            // Whole steps end past the clock or short of it by up to a step: a
+            // window is behind only by what a step cannot explain.
+            let slack = runner.model.max_step_secs;
+            runner.playback.kept_speed = (self.asked_secs > 0.0)
+                .then(|| ((self.advanced_secs + slack) / self.asked_secs).min(1.0));
             *self = Self::new();
         }
     }
@@ -1103,6 +1128,7 @@ impl StepRate {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 struct Published {
     steps_per_sec: f64,
+    kept_speed: Option<f64>,
     paced: bool,
     time_secs: f64,
     stopped: bool,
@@ -1112,6 +1138,7 @@ impl Published {
     fn of(runner: &SimRunner) -> Self {
         Self {
             steps_per_sec: runner.playback.steps_per_sec,
+            kept_speed: runner.playback.kept_speed,
             paced: runner.paced(),
             time_secs: runner.flock.time_secs(),
             stopped: runner.error.is_some(),

@@ -113,6 +113,11 @@ pub struct RunStatus {
     pub speed: f64,
     /// Accepted steps per wall-second over the last second (0 in lockstep).
     pub steps_per_sec: f64,
+    /// The share of the speed asked (pacing included) that the live run kept
+    /// over the last second: 1 when it kept up, 0.75 when a speed of 4 ran at
+    /// 3 sim-s per s (the steps cost more wall time than the speed allows);
+    /// `None` paused, or before a second of running.
+    pub kept_speed: Option<f64>,
     /// The error that stopped the simulation, if it is stopped by one.
     pub error: Option<String>,
     /// The recorded run (rebuilt only when it changes).

@@ -35,6 +35,16 @@ fn clearances_text(obstacle: f64, wall: f64, boid: f64) -> String {
     }
 }
 
+/// Below this share of the set speed kept, the status line says it is behind.
+pub const BEHIND_BELOW: f64 = 0.95;
+
+/// "behind: 0.75×" while running below [`BEHIND_BELOW`] of the set speed.
+pub fn behind_text(snapshot: &SimSnapshot) -> Option<String> {
+    let kept = snapshot.status.kept_speed?;
+    (snapshot.status.mode == RunMode::Running && kept < BEHIND_BELOW)
+        .then(|| format!("behind: {kept:.2}×"))
+}
+
 /// The numbers of the status line, on one line that never wraps (it is
 /// clipped at the window's edge).
 fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
@@ -48,6 +58,18 @@ fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
             ));
         } else {
             ui.label(format_time(snapshot.frame.sim_time_secs, 0.0));
+        }
+        if let Some(text) = behind_text(snapshot) {
+            ui.separator();
+            ui.colored_label(egui::Color32::from_rgb(255, 170, 60), text)
+                .on_hover_text(format!(
+                    "the simulation keeps {:.2} of the set speed ({} → {:.2} sim-s per s): its \
+                     steps cost more wall time than the speed allows; a lower speed plays \
+                     evenly",
+                    snapshot.status.kept_speed.unwrap_or(1.0),
+                    format_quantity(snapshot.status.speed, ""),
+                    snapshot.status.kept_speed.unwrap_or(1.0) * snapshot.status.speed,
+                ));
         }
         ui.separator();
         ui.label(format!("{:.0} steps/s", snapshot.status.steps_per_sec));

@@ -418,3 +418,42 @@ fn a_refused_handover_says_why_on_its_first_line() {
     );
     assert!(first.contains("boid 3 cannot take it here"), "{message}");
 }
+
+/// A flock too large for the set speed says it is behind, by how much; one
+/// that keeps up, or is paused, says nothing.
+#[test]
+fn bug_a_run_that_could_not_keep_its_speed_did_not_say_it_was_behind() {
+    let scenario = flockfield::sim::Scenario::scaled_table_1(200)
+        .validate()
+        .unwrap();
+    let mut handle = SimHandle::spawn(scenario, Box::new(|| {})).unwrap();
+    handle
+        .send(SimCommand::SetPrediction(PredictionSettings {
+            enabled: false,
+            ..Default::default()
+        }))
+        .unwrap();
+    // 200 boids take milliseconds a step: a thousand sim-s per s cannot be kept.
+    handle.send(SimCommand::SetSpeed(1000.0)).unwrap();
+    let behind = wait_for(&mut handle, "a measured speed", |s| {
+        s.status.kept_speed.is_some()
+    });
+    let kept = behind.status.kept_speed.unwrap();
+    assert!(kept < 0.5, "kept {kept} of 1000 sim-s per s with 200 boids");
+    let text = flockfield::ui::status_ui::behind_text(&behind).unwrap();
+    assert_eq!(text, format!("behind: {kept:.2}×"));
+    handle.send(SimCommand::Pause(true)).unwrap();
+    let paused = wait_for(&mut handle, "pause", |s| s.status.mode == RunMode::Paused);
+    assert_eq!(paused.status.kept_speed, None);
+    assert_eq!(flockfield::ui::status_ui::behind_text(&paused), None);
+}
+
+#[test]
+fn a_run_that_keeps_its_speed_is_not_behind() {
+    let mut handle = spawn("arrowhead");
+    let kept = wait_for(&mut handle, "a measured speed", |s| {
+        s.status.kept_speed.is_some()
+    });
+    let share = kept.status.kept_speed.unwrap();
+    assert!(share > 0.9, "arrowhead at speed 1 kept {share} of it");
+}
