@@ -136,6 +136,9 @@ pub struct UiState {
     pub pinned_path: String,
     /// The time the timeline's drag sent last (no repeats while the pointer rests).
     pub last_seek: Option<f64>,
+    /// The time span the timeline bar shows, for the run (generation) it was
+    /// set for: it only grows, so the markers do not jump after an edit.
+    pub timeline_span: Option<(u64, f64, f64)>,
     /// The Sweep section.
     pub sweep: sweep_ui::SweepPanel,
 }
@@ -178,6 +181,7 @@ impl Default for UiState {
             pinned: None,
             pinned_path: "pinned.toml".to_owned(),
             last_seek: None,
+            timeline_span: None,
             sweep: sweep_ui::SweepPanel::default(),
         }
     }

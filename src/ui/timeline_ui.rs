@@ -17,6 +17,12 @@ use crate::ui::{UiAction, UiState};
 /// Height of the bar (points).
 pub const BAR_HEIGHT: f32 = 26.0;
 
+/// Height of the row of time labels under the bar (points).
+pub const LABELS_HEIGHT: f32 = 13.0;
+
+/// The bar has a time label at most every this many points.
+const LABEL_SPACING: f32 = 70.0;
+
 const RECORDED: egui::Color32 = egui::Color32::from_rgb(70, 90, 130);
 const PREDICTED: egui::Color32 = egui::Color32::from_rgb(60, 70, 60);
 const HANDLE: egui::Color32 = egui::Color32::from_rgb(255, 230, 0);
@@ -133,6 +139,52 @@ pub fn shown_span(timeline: &Timeline, snapshot: &SimSnapshot) -> (f64, f64) {
     (start, end.max(start + 1.0))
 }
 
+/// The span the bar shows this frame: the run's span ([`shown_span`]) and no
+/// less than what it showed before for the same run (a new prediction ending
+/// sooner does not rescale the bar and move every marker); a new run (a load,
+/// a reset) starts afresh.
+pub fn stable_span(
+    previous: Option<(u64, f64, f64)>,
+    generation: u64,
+    (start, end): (f64, f64),
+) -> (f64, f64) {
+    match previous {
+        Some((shown_for, shown_start, shown_end))
+            if shown_for == generation && shown_start == start =>
+        {
+            (start, end.max(shown_end))
+        }
+        _ => (start, end),
+    }
+}
+
+/// Round times for the bar's labels: a step of 1, 2 or 5 × 10^k seconds with
+/// labels at least [`LABEL_SPACING`] apart on a bar `width` points wide, and
+/// the multiples of it within the span.
+pub fn label_times((start, end): (f64, f64), width: f32) -> Vec<f64> {
+    let span = end - start;
+    if !(span > 0.0) || !span.is_finite() || width <= 0.0 {
+        return Vec::new();
+    }
+    let most = (f64::from(width / LABEL_SPACING)).floor().max(1.0);
+    let rough = span / most;
+    let magnitude = 10f64.powf(rough.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|factor| factor * magnitude)
+        .find(|step| *step >= rough)
+        .unwrap_or(10.0 * magnitude);
+    let first = (start / step).ceil() as i64;
+    let last = (end / step).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
+}
+
+/// A time label: "0 s" at the start, plain numbers after it ("50", "100").
+fn label_text(t: f64, first: bool) -> String {
+    let number = crate::ui::number::format_significant(t, 6);
+    if first { format!("{number} s") } else { number }
+}
+
 /// The keyframe time to go to from `now` with ← (`-1`) or → (`+1`).
 pub fn neighbour_keyframe(timeline: &Timeline, head_secs: f64, now: f64, direction: i32) -> f64 {
     const EPS: f64 = 1e-9;
@@ -246,8 +298,17 @@ fn bar(
     let (rect, response) =
         ui.allocate_exact_size(egui::vec2(width, BAR_HEIGHT), egui::Sense::click_and_drag());
     response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, "timeline"));
-    let (start, end) = shown_span(timeline, snapshot);
+    let (labels_rect, _) =
+        ui.allocate_exact_size(egui::vec2(width, LABELS_HEIGHT), egui::Sense::hover());
+    let generation = snapshot.frame.generation;
+    let (start, end) = stable_span(
+        state.timeline_span,
+        generation,
+        shown_span(timeline, snapshot),
+    );
+    state.timeline_span = Some((generation, start, end));
     let bar = Bar { rect, start, end };
+    bar.labels(&ui.painter_at(labels_rect), labels_rect);
     let head = snapshot.status.head_secs;
 
     // A press seeks at once, a drag follows the pointer.
@@ -299,7 +360,7 @@ fn bar(
         hover.insert(0, format!("t = {:.2} s", bar.t_of(px).clamp(start, end)));
     }
     if response.hovered() && !hover.is_empty() {
-        response.on_hover_text(hover.join("\n"));
+        response.on_hover_text_at_pointer(hover.join("\n"));
     }
 }
 
@@ -319,6 +380,28 @@ impl Bar {
     /// The time at pixel column `x`.
     fn t_of(&self, x: f32) -> f64 {
         self.start + f64::from((x - self.rect.left()) / self.rect.width()) * (self.end - self.start)
+    }
+
+    /// Round times under the bar, each under a tick ("0 s", "50", "100" …).
+    fn labels(&self, painter: &egui::Painter, rect: egui::Rect) {
+        let color = egui::Color32::from_gray(150);
+        let font = egui::FontId::proportional(10.0);
+        for (index, t) in label_times((self.start, self.end), self.rect.width())
+            .into_iter()
+            .enumerate()
+        {
+            let x = self.x_of(t);
+            painter.line_segment(
+                [egui::pos2(x, rect.top()), egui::pos2(x, rect.top() + 3.0)],
+                egui::Stroke::new(1.0, color),
+            );
+            // Centred on its tick, kept inside the bar's ends.
+            let text = label_text(t, index == 0);
+            let galley = painter.layout_no_wrap(text, font.clone(), color);
+            let half = galley.size().x / 2.0;
+            let left = (x - half).clamp(rect.left(), rect.right() - galley.size().x);
+            painter.galley(egui::pos2(left, rect.top() + 2.0), galley, color);
+        }
     }
 
     /// A band along the middle from one time to another (at least a pixel wide).

@@ -10,11 +10,11 @@ use std::sync::Arc;
 
 use egui::Key;
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable as _;
+use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use flockfield::runner::{SimCommand, SimRunner, SimSnapshot};
 use flockfield::scene::{FieldMode, Trails, ViewSettings};
 use flockfield::sim::params::PerPair;
-use flockfield::ui::number::{format_difference, format_quantity};
+use flockfield::ui::number::{format_difference, format_quantity, format_quantity_below};
 use flockfield::ui::timeline_ui::{bar_marks, shown_span, timeline_ui};
 use flockfield::ui::{UiAction, UiState, panel_ui};
 
@@ -227,7 +227,17 @@ fn pin_keeps_a_as_the_outcome_table_compares_b_after_an_edit() {
     let (vb, va) = (b.outcome.max_abs_v, pinned.outcome.max_abs_v);
     assert_ne!(vb, va);
     let shown = |text: &str| harness.query_all_by_label(text).count() >= 1;
-    let (b_text, a_text) = (format_quantity(vb, ""), format_quantity(va, ""));
+    let v_max = runner
+        .snapshot()
+        .values
+        .params
+        .as_ref()
+        .unwrap()
+        .speed_limits()[0];
+    let (b_text, a_text) = (
+        format_quantity_below(vb, v_max, ""),
+        format_quantity_below(va, v_max, ""),
+    );
     let difference = format_difference(vb - va, vb.abs().max(va.abs()));
     assert!(shown(&b_text), "B's {b_text} is not shown");
     assert!(shown(&a_text), "A's {a_text} is not shown");
@@ -421,4 +431,89 @@ fn bug_max_v_next_to_v_max_read_as_the_limit_itself() {
     harness.run();
     assert!(harness.query_by_label("2.9999").is_some());
     assert!(harness.query_by_label("3").is_none());
+}
+
+/// The time a press at `fraction` of the bar's width seeks.
+fn seek_at(harness: &mut Harness<'_, Window>, runner: &mut SimRunner, fraction: f32) -> f64 {
+    let bar = harness.get_by_label("timeline").rect();
+    let at = egui::pos2(bar.left() + fraction * bar.width(), bar.center().y);
+    harness.hover_at(at);
+    harness.run();
+    harness.drag_at(at);
+    harness.run();
+    harness.drop_at(at);
+    harness.run();
+    let seeks = deliver(runner, harness);
+    *seeks.last().expect("the press sent no seek")
+}
+
+#[test]
+fn bug_the_timeline_rescaled_when_a_prediction_ended_sooner() {
+    let mut runner = live_runner(40.0);
+    let mut harness = harness(snapshot_of(&mut runner));
+    harness.run();
+    let before = seek_at(&mut harness, &mut runner, 0.05);
+    // Back to the live end, with a prediction that ends sooner (as an edit
+    // that converges earlier gives).
+    harness.key_press(Key::End);
+    harness.run();
+    deliver(&mut runner, &mut harness);
+    let mut snapshot = harness.state().snapshot.clone();
+    let mut shorter = (**snapshot.status.prediction.as_ref().unwrap()).clone();
+    shorter.end_secs = 0.5 * (shorter.start_secs + shorter.end_secs);
+    snapshot.status.prediction = Some(Arc::new(shorter));
+    harness.state_mut().snapshot = snapshot;
+    harness.run();
+    let after = seek_at(&mut harness, &mut runner, 0.05);
+    assert_eq!(
+        before, after,
+        "the same pixel of the bar is another time after a new prediction"
+    );
+}
+
+#[test]
+fn the_timeline_tooltip_is_at_the_pointer() {
+    let mut runner = live_runner(40.0);
+    let mut harness = harness(snapshot_of(&mut runner));
+    harness.run();
+    let bar = harness.get_by_label("timeline").rect();
+    let at = egui::pos2(bar.left() + 0.6 * bar.width(), bar.center().y);
+    harness.hover_at(at);
+    for _ in 0..30 {
+        harness.step();
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    // The tooltip's "t = 24.45 s", not the row's padded "t =    40.00 s".
+    let tip = harness
+        .query_all_by_label_contains("t = ")
+        .find(|node| {
+            let node = node.accesskit_node();
+            !node
+                .label()
+                .or_else(|| node.value())
+                .unwrap_or_default()
+                .contains("  ")
+        })
+        .expect("no tooltip")
+        .rect();
+    assert!(
+        (tip.left() - at.x).abs() < 40.0 && (tip.center().y - at.y).abs() < 80.0,
+        "the tooltip is at {tip:?}, the pointer at {at:?}"
+    );
+}
+
+#[test]
+fn the_timeline_labels_are_round_times_under_their_ticks() {
+    use flockfield::ui::timeline_ui::label_times;
+    let steps = |start: f64, end: f64, width: f32| label_times((start, end), width);
+    assert_eq!(
+        steps(0.0, 326.5, 1000.0),
+        [0.0, 50.0, 100.0, 150.0, 200.0, 250.0, 300.0]
+    );
+    assert_eq!(steps(0.0, 326.5, 200.0), [0.0, 200.0]);
+    let fine = steps(0.0, 1.0, 900.0);
+    assert_eq!(fine.len(), 11);
+    assert!((fine[3] - 0.3).abs() < 1e-12, "{fine:?}");
+    assert_eq!(steps(12.0, 61.0, 400.0), [20.0, 30.0, 40.0, 50.0, 60.0]);
+    assert!(steps(0.0, f64::INFINITY, 400.0).is_empty());
 }
