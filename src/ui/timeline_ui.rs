@@ -163,7 +163,7 @@ pub fn stable_span(
 /// the multiples of it within the span.
 pub fn label_times((start, end): (f64, f64), width: f32) -> Vec<f64> {
     let span = end - start;
-    if !(span > 0.0) || !span.is_finite() || width <= 0.0 {
+    if !span.is_finite() || span <= 0.0 || width <= 0.0 {
         return Vec::new();
     }
     let most = (f64::from(width / LABEL_SPACING)).floor().max(1.0);
