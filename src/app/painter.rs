@@ -116,7 +116,10 @@ impl Painter {
                 // A fixed height: the scene does not move when a message comes or goes.
                 let mut status = egui::Panel::bottom("status").resizable(false);
                 if !ui::status_ui::unfolded(state) {
-                    status = status.exact_size(ui::status_ui::status_height(ui.style()));
+                    status = status.exact_size(ui::status_ui::status_height(
+                        ui.style(),
+                        state.status_rows.1,
+                    ));
                 }
                 status.show(ui, |ui| ui::status_ui::status_ui(ui, state, snapshot));
             }

@@ -139,6 +139,9 @@ pub struct UiState {
     /// The time span the timeline bar shows, for the run (generation) it was
     /// set for: it only grows, so the markers do not jump after an edit.
     pub timeline_span: Option<(u64, f64, f64)>,
+    /// The rows the status line's numbers took, for the width (points) they
+    /// were laid out in.
+    pub status_rows: (f32, usize),
     /// The Sweep section.
     pub sweep: sweep_ui::SweepPanel,
 }
@@ -182,6 +185,7 @@ impl Default for UiState {
             pinned_path: "pinned.toml".to_owned(),
             last_seek: None,
             timeline_span: None,
+            status_rows: (0.0, 1),
             sweep: sweep_ui::SweepPanel::default(),
         }
     }

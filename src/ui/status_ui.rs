@@ -45,10 +45,14 @@ pub fn behind_text(snapshot: &SimSnapshot) -> Option<String> {
         .then(|| format!("behind: {kept:.2}×"))
 }
 
-/// The numbers of the status line, on one line that never wraps (it is
-/// clipped at the window's edge).
-fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
-    ui.horizontal(|ui| {
+/// The numbers of the status line: whole items, wrapped onto as many rows as
+/// the window's width needs (an item never breaks; at 800 points, two rows).
+/// The rows it took are kept in `state.status_rows` for the status line's
+/// height, and grow only while the width stays (a number that widens for a
+/// second does not move the scene up and down).
+fn numbers_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) {
+    let width = ui.available_width();
+    let response = ui.horizontal_wrapped(|ui| {
         ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Extend);
         if snapshot.status.mode == RunMode::Paused {
             ui.label(format!(
@@ -126,6 +130,20 @@ fn numbers_ui(ui: &mut egui::Ui, state: &UiState, snapshot: &SimSnapshot) {
             }
         }
     });
+    let row = ui.spacing().interact_size.y + ui.spacing().item_spacing.y;
+    let rows = ((response.response.rect.height() + ui.spacing().item_spacing.y) / row)
+        .round()
+        .max(1.0) as usize;
+    let kept = match state.status_rows {
+        (shown_for, kept) if (shown_for - width).abs() < 0.5 => kept.max(rows),
+        _ => rows,
+    };
+    if state.status_rows != (width, kept) {
+        state.status_rows = (width, kept);
+        // The panel's height was set for fewer rows: lay it out again.
+        ui.ctx()
+            .request_discard("the status line's numbers took another row");
+    }
 }
 
 /// The window's frame rate; its tooltip says where a frame's time goes.
@@ -168,15 +186,14 @@ fn frame_rate_ui(ui: &mut egui::Ui, state: &UiState) {
     });
 }
 
-/// Rows the status line keeps whatever it shows (the numbers and one message
-/// line), so the scene above it never moves when a message comes or goes.
-pub const STATUS_ROWS: f32 = 2.0;
-
-/// The status line's height (points) for `style`: [`STATUS_ROWS`] rows and the
-/// panel's margins. Unfolded messages make it taller, by the user's click.
-pub fn status_height(style: &egui::Style) -> f32 {
+/// The status line's height (points) for `style` with its numbers on
+/// `number_rows` rows: those and one message row, whatever it shows (the scene
+/// above never moves when a message comes or goes), and the panel's margins.
+/// Unfolded messages make it taller, by the user's click.
+pub fn status_height(style: &egui::Style, number_rows: usize) -> f32 {
+    let rows = number_rows.max(1) as f32 + 1.0;
     let row = style.spacing.interact_size.y;
-    STATUS_ROWS * row + (STATUS_ROWS - 1.0) * style.spacing.item_spacing.y + 2.0 * 8.0
+    rows * row + (rows - 1.0) * style.spacing.item_spacing.y + 2.0 * 8.0
 }
 
 /// Whether the status line shows every message (the user unfolded them).
@@ -223,16 +240,19 @@ pub fn status_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot)
             // The row is there, empty or not.
             ui.set_min_height(row);
             ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Truncate);
-            if let Some(stopped) = &stopped {
-                ui.colored_label(color_of(Level::Error), first_line(stopped))
-                    .on_hover_text(stopped);
-            }
             let Some((index, newest)) = state.messages.iter().enumerate().last() else {
+                // Nothing said (the stop's message dismissed): the stop itself.
+                if let Some(stopped) = &stopped {
+                    ui.colored_label(color_of(Level::Error), first_line(stopped))
+                        .on_hover_text(stopped);
+                }
                 return;
             };
             if unfolded {
                 return;
             }
+            // The newest message first, whatever older one (the stop's) still
+            // stands: the row says what just happened.
             if newest.level == Level::Error
                 && ui.small_button("×").on_hover_text("dismiss").clicked()
             {
@@ -245,10 +265,20 @@ pub fn status_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot)
                 (_, 0) => " … (click for all)".to_owned(),
                 (_, more) => format!(" … (+{more} more) (click for all)"),
             };
+            let stop_elsewhere = stopped.as_ref().is_some_and(|stopped| {
+                !stopped.contains(first_line(&newest.text).trim_start_matches("simulation error: "))
+            });
+            if let Some(stopped) = stopped.as_ref().filter(|_| stop_elsewhere) {
+                // A short reminder of the stop, its words on hover.
+                ui.colored_label(color_of(Level::Error), "stopped")
+                    .on_hover_text(stopped);
+                ui.separator();
+            }
             let response = ui.add(
                 egui::Label::new(
                     egui::RichText::new(format!("{folded}{hint}")).color(color_of(newest.level)),
                 )
+                .truncate()
                 .sense(egui::Sense::click()),
             );
             if !hint.is_empty() && response.clicked() {

@@ -552,7 +552,11 @@ fn the_status_line_keeps_its_height_when_messages_come_and_go_and_names_the_wall
         );
     harness.run();
     let bare = harness.state().height;
-    assert!(bare <= status_height(&harness.ctx.global_style()), "{bare}");
+    let rows = harness.state().state.status_rows.1;
+    assert!(
+        bare <= status_height(&harness.ctx.global_style(), rows),
+        "{bare}"
+    );
     // Walls have their clearance; a scene without disks shows no "obstacle —".
     let now = harness.get_by_label_contains("clearance now: ");
     let text = now.value().unwrap_or_default();
@@ -577,6 +581,102 @@ fn the_status_line_keeps_its_height_when_messages_come_and_go_and_names_the_wall
     harness.state_mut().state.messages = Default::default();
     harness.run();
     assert_eq!(harness.state().height, bare);
+}
+
+/// The status line alone at `width` points, on `snapshot`.
+fn status_harness(snapshot: SimSnapshot, width: f32) -> Harness<'static, Status> {
+    let mut state = UiState::default();
+    state.sync(&snapshot);
+    Harness::builder()
+        .with_size(egui::vec2(width, 200.0))
+        .build_ui_state(
+            |ui, status: &mut Status| {
+                let response = ui
+                    .scope(|ui| {
+                        flockfield::ui::status_ui::status_ui(
+                            ui,
+                            &mut status.state,
+                            &status.snapshot,
+                        )
+                    })
+                    .response;
+                status.height = response.rect.height();
+            },
+            Status {
+                state,
+                snapshot,
+                height: 0.0,
+            },
+        )
+}
+
+#[test]
+fn bug_the_status_line_was_clipped_in_a_narrow_window() {
+    use flockfield::ui::status_ui::status_height;
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    runner.advance(5.0, None).unwrap();
+    for width in [800.0, 1280.0, 1920.0] {
+        let mut harness = status_harness(runner.snapshot(), width);
+        harness.run();
+        harness.run();
+        // Every number is there, whole, inside the window.
+        for text in [
+            "t = ",
+            "steps/s",
+            "frames/s",
+            "L = ",
+            "clearance now: ",
+            "min since reset: ",
+            "formation error",
+            "history",
+        ] {
+            let rect = harness.get_by_label_contains(text).rect();
+            assert!(
+                rect.right() <= width + 0.5 && rect.left() >= 0.0,
+                "at {width} points \"{text}\" is at {rect:?}"
+            );
+        }
+        // And the height the window gives the status line holds them and a message row.
+        let rows = harness.state().state.status_rows.1;
+        let height = status_height(&harness.ctx.global_style(), rows);
+        assert!(
+            harness.state().height <= height + 0.5,
+            "at {width}: {} in a status line of {height}",
+            harness.state().height
+        );
+        if width < 1000.0 {
+            assert!(rows >= 2, "{rows} rows at {width} points");
+        }
+    }
+}
+
+#[test]
+fn bug_the_newest_message_hid_behind_an_older_stop() {
+    use flockfield::ui::Level;
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    runner.advance(1.0, None).unwrap();
+    let mut snapshot = runner.snapshot();
+    let stop = "at t = 1.00 s no step of the integrator keeps boid 3 in the domain of L: \
+                the controls would take it into obstacle 1 (its barrier term exceeds 1e12)";
+    snapshot.status.error = Some(stop.to_owned());
+    let mut harness = status_harness(snapshot, 1280.0);
+    harness
+        .state_mut()
+        .state
+        .event(&SimEvent::Error(stop.to_owned()));
+    harness.run();
+    harness
+        .state_mut()
+        .state
+        .message("saved scenario.toml", Level::Info);
+    harness.run();
+    let newest = harness.get_by_label_contains("saved scenario.toml").rect();
+    assert!(
+        newest.right() <= 1280.0 && newest.width() > 50.0,
+        "the newest message is at {newest:?}"
+    );
+    // The stop is still said, in short, with its words on hover.
+    harness.get_by_label("stopped");
 }
 
 #[test]
