@@ -159,7 +159,7 @@ pub fn stable_span(
 }
 
 /// Round times for the bar's labels: a step of 1, 2 or 5 × 10^k seconds with
-/// labels at least [`LABEL_SPACING`] apart on a bar `width` points wide, and
+/// labels at least `LABEL_SPACING` (70 points) apart on a bar `width` points wide, and
 /// the multiples of it within the span.
 pub fn label_times((start, end): (f64, f64), width: f32) -> Vec<f64> {
     let span = end - start;
