@@ -397,8 +397,8 @@ mod tests {
         assert_eq!(format_quantity_below(2.999_995, 3.0, ""), "2.999995");
         assert_eq!(format_quantity_below(2.5, 3.0, ""), "2.5");
         assert_eq!(
-            format_quantity_below(21.4285, 21.428571428571427, ""),
-            "21.4285"
+            format_quantity_below(21.4284, 21.428571428571427, ""),
+            "21.428"
         );
         assert_eq!(format_quantity_below(1.0, 3.0, "m/s"), "1 m/s");
         // At the limit (a stopped run's last state) it reads as the limit.

@@ -95,7 +95,7 @@ fn playback_rows(
 /// "swarm [N] [layout] Generate": a well-posed flock of N boids (`sim::swarm`).
 fn swarm_row(ui: &mut egui::Ui, state: &mut UiState, actions: &mut Vec<UiAction>) {
     use crate::sim::swarm::SwarmLayout;
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         let name = ui.label("swarm");
         ui.add(
             egui::DragValue::new(&mut state.swarm.boids)
@@ -254,12 +254,22 @@ fn path_row_with(
 ) -> bool {
     ui.horizontal(|ui| {
         let name = ui.label(label);
-        ui.add(egui::TextEdit::singleline(path).desired_width(130.0))
-            .labelled_by(name.id);
-        if ui.button(button).clicked() && !path.trim().is_empty() {
-            on_click(PathBuf::from(path.trim()));
-        }
-        end(ui)
+        // The buttons from the right, the field in what is left between: a
+        // narrow panel shortens the field instead of widening the panel.
+        ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+            let ended = end(ui);
+            let clicked = ui.button(button).clicked();
+            let width = (ui.available_width() - ui.spacing().item_spacing.x).clamp(40.0, 130.0);
+            ui.add(egui::TextEdit::singleline(path).desired_width(width))
+                .labelled_by(name.id);
+            // After the field took this frame's keys: a click right after
+            // typing acts on all that was typed.
+            if clicked && !path.trim().is_empty() {
+                on_click(PathBuf::from(path.trim()));
+            }
+            ended
+        })
+        .inner
     })
     .inner
 }
@@ -1006,7 +1016,7 @@ fn field_ui(ui: &mut egui::Ui, state: &mut UiState) {
 
 /// The colour map, the style and what is drawn over the field.
 fn look_ui(ui: &mut egui::Ui, view: &mut ViewSettings) {
-    ui.horizontal(|ui| {
+    ui.horizontal_wrapped(|ui| {
         let name = ui.label("colour map");
         egui::ComboBox::from_id_salt("colormap")
             .selected_text(view.colormap.name())

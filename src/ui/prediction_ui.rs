@@ -153,7 +153,7 @@ const ROWS: [Row; 10] = [
 
 /// A run's value in a row: the number with its unit, or what the row says
 /// when there is none.
-fn cell(row: &Row, run: Option<&Prediction>) -> String {
+fn cell_text(row: &Row, run: Option<&Prediction>) -> String {
     let Some(run) = run else {
         return "—".to_owned();
     };
@@ -402,38 +402,68 @@ fn settings_ui(ui: &mut egui::Ui, settings: PredictionSettings, actions: &mut Ve
     }
 }
 
-/// B (the newest prediction) beside A (pinned) with B − A.
+/// B (the newest prediction) beside A (pinned) with B − A, in the panel's
+/// width: each column has its share of it, and a cell too long for its share
+/// is cut with "…" (the whole text on hover) rather than widening the panel.
 fn outcome_table(ui: &mut egui::Ui, b: Option<&Prediction>, a: Option<&Prediction>) {
     let Some(shown) = b.or(a) else {
         return;
     };
-    egui::Grid::new("outcome")
+    let columns = if a.is_some() { 4 } else { 2 };
+    let spacing = ui.spacing().item_spacing.x;
+    let room = (ui.available_width() - spacing * (columns - 1) as f32).max(0.0);
+    // The row names get a larger share than the numbers.
+    let shares: &[f32] = if a.is_some() {
+        &[0.34, 0.22, 0.22, 0.22]
+    } else {
+        &[0.5, 0.5]
+    };
+    let widths: Vec<f32> = shares.iter().map(|share| (share * room).floor()).collect();
+    let cell = |ui: &mut egui::Ui, column: usize, text: egui::WidgetText| {
+        let width = widths[column];
+        ui.allocate_ui_with_layout(
+            egui::vec2(width, ui.spacing().interact_size.y),
+            egui::Layout::left_to_right(egui::Align::Center),
+            |ui| {
+                ui.set_width(width);
+                ui.add(egui::Label::new(text).truncate());
+            },
+        );
+    };
+    // One grid per shape: a grid remembers its columns' widths, and the
+    // two-column table's would push the four-column one out of the panel.
+    egui::Grid::new(("outcome", columns))
         .striped(true)
-        .num_columns(if a.is_some() { 4 } else { 2 })
+        .num_columns(columns)
+        .min_col_width(0.0)
         .show(ui, |ui| {
-            ui.strong("outcome");
-            ui.strong("B (now)");
+            cell(ui, 0, egui::RichText::new("outcome").strong().into());
+            cell(ui, 1, egui::RichText::new("B (now)").strong().into());
             if a.is_some() {
-                ui.strong("A (pinned)");
-                ui.strong("B - A");
+                cell(ui, 2, egui::RichText::new("A (pinned)").strong().into());
+                cell(ui, 3, egui::RichText::new("B - A").strong().into());
             }
             ui.end_row();
-            ui.label("ends");
-            ui.label(b.map_or("—", ending_text));
+            cell(ui, 0, "ends".into());
+            cell(ui, 1, b.map_or("—", ending_text).into());
             if let Some(a) = a {
-                ui.label(ending_text(a));
-                ui.label("");
+                cell(ui, 2, ending_text(a).into());
+                cell(ui, 3, "".into());
             }
             ui.end_row();
             for row in ROWS
                 .iter()
                 .filter(|row| b.into_iter().chain(a).any(row.applies))
             {
-                ui.label(row.label);
-                ui.label(cell(row, b));
+                cell(ui, 0, row.label.into());
+                cell(ui, 1, cell_text(row, b).into());
                 if let Some(a) = a {
-                    ui.label(cell(row, Some(a)));
-                    ui.label(difference(b.and_then(row.value), (row.value)(a)));
+                    cell(ui, 2, cell_text(row, Some(a)).into());
+                    cell(
+                        ui,
+                        3,
+                        difference(b.and_then(row.value), (row.value)(a)).into(),
+                    );
                 }
                 ui.end_row();
             }
@@ -464,7 +494,13 @@ fn outcome_table(ui: &mut egui::Ui, b: Option<&Prediction>, a: Option<&Predictio
 
 fn legend(ui: &mut egui::Ui) {
     let swatch = |ui: &mut egui::Ui, rgb: [u8; 3], text: &str| {
-        ui.colored_label(egui::Color32::from_rgb(rgb[0], rgb[1], rgb[2]), text);
+        // Each item whole: a narrow panel moves it to the next row, never splits it.
+        ui.add(
+            egui::Label::new(
+                egui::RichText::new(text).color(egui::Color32::from_rgb(rgb[0], rgb[1], rgb[2])),
+            )
+            .extend(),
+        );
     };
     ui.horizontal_wrapped(|ui| {
         ui.weak("markers:");

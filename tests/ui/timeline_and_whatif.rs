@@ -22,31 +22,49 @@ struct Window {
     state: UiState,
     snapshot: SimSnapshot,
     actions: Vec<UiAction>,
+    /// The panel's width in the last frame, in points.
+    panel_width: f32,
 }
 
 /// The panel and the timeline as the window lays them out (the timeline at the bottom).
 fn harness(snapshot: SimSnapshot) -> Harness<'static, Window> {
+    harness_sized(snapshot, egui::vec2(900.0, 1800.0), false)
+}
+
+/// [`harness`] in a window of `size` points; with `as_the_app`, the panel is
+/// resizable at the app's default width as the window shows it.
+fn harness_sized(
+    snapshot: SimSnapshot,
+    size: egui::Vec2,
+    as_the_app: bool,
+) -> Harness<'static, Window> {
     let mut state = UiState::default();
     state.sync(&snapshot);
-    Harness::builder()
-        .with_size(egui::vec2(900.0, 1800.0))
-        .build_ui_state(
-            |ui, window: &mut Window| {
-                egui::Panel::bottom("timeline").show(ui, |ui| {
-                    let actions = timeline_ui(ui, &mut window.state, &window.snapshot);
-                    window.actions.extend(actions);
-                });
-                egui::Panel::left("panel").show(ui, |ui| {
-                    let actions = panel_ui(ui, &mut window.state, &window.snapshot);
-                    window.actions.extend(actions);
-                });
-            },
-            Window {
-                state,
-                snapshot,
-                actions: Vec::new(),
-            },
-        )
+    Harness::builder().with_size(size).build_ui_state(
+        move |ui, window: &mut Window| {
+            egui::Panel::bottom("timeline").show(ui, |ui| {
+                let actions = timeline_ui(ui, &mut window.state, &window.snapshot);
+                window.actions.extend(actions);
+            });
+            let mut panel = egui::Panel::left("panel");
+            if as_the_app {
+                panel = panel
+                    .resizable(true)
+                    .default_size(flockfield::app::PANEL_WIDTH_POINTS - 10.0);
+            }
+            let panel = panel.show(ui, |ui| {
+                let actions = panel_ui(ui, &mut window.state, &window.snapshot);
+                window.actions.extend(actions);
+            });
+            window.panel_width = panel.response.rect.width();
+        },
+        Window {
+            state,
+            snapshot,
+            actions: Vec::new(),
+            panel_width: 0.0,
+        },
+    )
 }
 
 /// The runner's snapshot with its prediction, as the window shows it.
@@ -516,4 +534,38 @@ fn the_timeline_labels_are_round_times_under_their_ticks() {
     assert!((fine[3] - 0.3).abs() < 1e-12, "{fine:?}");
     assert_eq!(steps(12.0, 61.0, 400.0), [20.0, 30.0, 40.0, 50.0, 60.0]);
     assert!(steps(0.0, f64::INFINITY, 400.0).is_empty());
+}
+
+/// Bug: the panel widened (359 → 374 → 401 px) when the A/B table appeared
+/// and its cells grew, shifting the scene: the panel keeps the width it was
+/// given, and the rows (the table, the path rows, the swarm and look rows) fit it.
+#[test]
+fn bug_the_panel_widened_when_the_outcome_table_appeared() {
+    for size in [
+        egui::vec2(800.0, 600.0),
+        egui::vec2(1280.0, 800.0),
+        egui::vec2(1920.0, 1080.0),
+    ] {
+        let mut runner = live_runner(2.0);
+        let mut harness = harness_sized(snapshot_of(&mut runner), size, true);
+        harness.run();
+        let before = harness.state().panel_width;
+        let given = flockfield::app::PANEL_WIDTH_POINTS - 10.0;
+        assert!(
+            (before - given).abs() < 0.5,
+            "at {size:?} the panel opened {before} points wide, not the {given} it was given"
+        );
+        harness.get_by_label("Pin B as A").click();
+        harness.run();
+        let mut params = (**runner.snapshot().values.params.as_ref().unwrap()).clone();
+        params.gains.alpha = PerPair::All(0.8);
+        runner.apply(SimCommand::SetParams(Box::new(params)));
+        deliver(&mut runner, &mut harness);
+        harness.get_by_label("B - A");
+        let after = harness.state().panel_width;
+        assert!(
+            (after - before).abs() < 0.5,
+            "at {size:?} the panel went from {before} to {after} points wide"
+        );
+    }
 }
