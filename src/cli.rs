@@ -63,8 +63,8 @@ pub enum Command {
     Run(RunArgs),
     /// Integrate a scenario, write its trajectory (CSV) and summary (JSON).
     Simulate(SimulateArgs),
-    /// Render a scenario headless to PNG frames and/or an animated GIF (no
-    /// window or display needed).
+    /// Render a scenario headless to PNG frames, an animated GIF and/or an
+    /// H.264 MP4 (no window or display needed).
     Render(RenderArgs),
     /// Map the parameter space: every cell of a grid over one to three
     /// parameters is a full `simulate` run; writes DIR/sweep.csv,
@@ -96,7 +96,7 @@ pub enum Command {
 /// `flockfield run`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// A scenario file, or a built-in name (`arrowhead`, `circular`, `arrowhead-log`, `circular-log`).
+    /// A scenario file, or a built-in name (`flockfield scenarios` lists them all).
     scenario: Option<PathBuf>,
     /// Close after this many frames (for smoke tests).
     #[arg(long, hide = true)]
@@ -176,7 +176,7 @@ impl RunArgs {
 /// `flockfield simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
-    /// A scenario file, or a built-in name.
+    /// A scenario file, or a built-in name (`flockfield scenarios` lists them).
     scenario: PathBuf,
     /// Simulated duration in seconds.
     #[arg(long, default_value_t = SimulateOptions::default().t_end_secs, allow_negative_numbers = true)]
@@ -219,7 +219,7 @@ impl SimulateArgs {
 /// `flockfield render`.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// A scenario file, or a built-in name.
+    /// A scenario file, or a built-in name (`flockfield scenarios` lists them).
     scenario: PathBuf,
     /// Output directory for frame_00000.png … and frames.csv.
     #[arg(long, required_unless_present_any = ["gif", "mp4"])]
@@ -343,7 +343,7 @@ impl RenderArgs {
 /// `flockfield sweep`.
 #[derive(Debug, Args)]
 pub struct SweepArgs {
-    /// A scenario file, or a built-in name.
+    /// A scenario file, or a built-in name (`flockfield scenarios` lists them).
     scenario: PathBuf,
     /// An axis, `NAME=FROM:TO:COUNT[:log]` (NAME as in the scenario file:
     /// gains.alpha, limits.v_max, gains.alpha.3 for boid 3, obstacles.1.radius); one to three.
@@ -398,7 +398,7 @@ impl SweepMergeArgs {
 /// `flockfield figures`.
 #[derive(Debug, Args)]
 pub struct FiguresArgs {
-    /// A scenario file, or a built-in name (not with --paper).
+    /// A scenario file, or a built-in name (`flockfield scenarios` lists them; not with --paper).
     #[arg(required_unless_present = "paper", conflicts_with = "paper")]
     scenario: Option<PathBuf>,
     /// Output directory (created).
@@ -444,7 +444,7 @@ impl FiguresArgs {
 /// `flockfield report`.
 #[derive(Debug, Args)]
 pub struct ReportArgs {
-    /// A scenario file, or a built-in name.
+    /// A scenario file, or a built-in name (`flockfield scenarios` lists them).
     scenario: PathBuf,
     /// Output directory (created).
     #[arg(long)]
@@ -505,6 +505,17 @@ impl ReportArgs {
             return Ok(ExitCode::from(2));
         }
         Ok(ExitCode::SUCCESS)
+    }
+}
+
+/// `--layout`'s values in `--help` and its errors: the layouts by name.
+impl clap::ValueEnum for crate::sim::swarm::SwarmLayout {
+    fn value_variants<'a>() -> &'a [Self] {
+        &Self::ALL
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.name()))
     }
 }
 

@@ -329,6 +329,7 @@ impl SimRunner {
             model: self.model.clone(),
             horizon_secs: self.predicting.settings.horizon_secs,
             budget: self.predicting.settings.budget,
+            progress_every: predict::PROGRESS_EVERY,
         }
     }
 

@@ -56,6 +56,8 @@ pub struct PredictionRequest {
     pub horizon_secs: f64,
     /// Wall time at most (`None`: until the horizon).
     pub budget: Option<Duration>,
+    /// Wall time between progress reports ([`PROGRESS_EVERY`]).
+    pub progress_every: Duration,
 }
 
 /// Why a prediction ended.
@@ -331,7 +333,7 @@ fn last_event_secs(checkpoint: &Checkpoint) -> f64 {
 }
 
 /// Predicts from `request`. `cancelled` is asked at every step; `progress`
-/// gets a copy every [`PROGRESS_EVERY`] of wall time.
+/// gets a copy every `request.progress_every` of wall time.
 pub fn predict(
     request: &PredictionRequest,
     cancelled: &dyn Fn() -> bool,
@@ -393,7 +395,7 @@ pub fn predict(
             converged_until = Some(since.max(last_event_secs) + AFTER_CONVERGENCE_SECS);
         }
         sampler.sample(&flock, &mut prediction);
-        if last_progress.elapsed() >= PROGRESS_EVERY {
+        if last_progress.elapsed() >= request.progress_every {
             last_progress = Instant::now();
             finish(&mut prediction, &flock, &moments_before, started);
             progress(&prediction);
@@ -700,6 +702,7 @@ impl Predictor {
                 model,
                 horizon_secs,
                 budget,
+                progress_every: PROGRESS_EVERY,
             });
         }
         self.shared.wake.notify_one();

@@ -133,6 +133,29 @@ impl Problems {
         ));
     }
 
+    /// Adds a problem for a single number given for every `scope` (boid,
+    /// pair) that does not follow `validity`: the error names the number as
+    /// written, not the first table entry it became.
+    pub fn check_scalar(
+        &mut self,
+        key: &str,
+        value: f64,
+        scope: &str,
+        validity: &Validity,
+        what: &str,
+    ) {
+        if validity.accepts(value) {
+            return;
+        }
+        self.push(Problem::new(
+            key,
+            format!(
+                "is {value} (one value for every {scope}); {what} must be {}",
+                validity.describe()
+            ),
+        ));
+    }
+
     /// Whether a problem with this key is already listed.
     pub fn mentions(&self, key: &str) -> bool {
         self.0.iter().any(|problem| problem.key.starts_with(key))

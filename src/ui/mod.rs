@@ -87,6 +87,12 @@ pub struct UiState {
     undo: Vec<Arc<SimParams>>,
     redo: Vec<Arc<SimParams>>,
     travel: Option<Travel>,
+    /// Drags begun in the panel so far: each is one gesture, one undo step.
+    drags: u64,
+    /// The drag the edits now being sent come from (`None`: typed, a click).
+    edit_drag: Option<u64>,
+    /// The drag the newest undo step came from.
+    undo_drag: Option<u64>,
     /// How the scene is drawn.
     pub view: ViewSettings,
     /// Requested speed (sim-seconds per second).
@@ -156,6 +162,9 @@ impl Default for UiState {
             undo: Vec::new(),
             redo: Vec::new(),
             travel: None,
+            drags: 0,
+            edit_drag: None,
+            undo_drag: None,
             view: ViewSettings::default(),
             speed: DEFAULT_SPEED,
             selected: 0,
@@ -243,12 +252,24 @@ impl UiState {
     }
 
     /// Files the values an accepted edit replaced on the right stack.
+    ///
+    /// The edits of one drag are one step: the values before the drag.
     fn remember(&mut self, previous: Arc<SimParams>) {
         let stack = match self.travel {
-            Some(Travel::Undo) => &mut self.redo,
-            Some(Travel::Redo) => &mut self.undo,
+            Some(Travel::Undo) => {
+                self.undo_drag = None;
+                &mut self.redo
+            }
+            Some(Travel::Redo) => {
+                self.undo_drag = None;
+                &mut self.undo
+            }
             None => {
                 self.redo.clear();
+                if self.edit_drag.is_some() && self.edit_drag == self.undo_drag {
+                    return;
+                }
+                self.undo_drag = self.edit_drag;
                 &mut self.undo
             }
         };
@@ -315,6 +336,9 @@ impl UiState {
 /// The whole side panel's contents; returns what the user asked for.
 pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) -> Vec<UiAction> {
     let mut actions = Vec::new();
+    if ui.ctx().drag_started_id().is_some() {
+        state.drags += 1;
+    }
     undo_shortcuts(ui, state, &mut actions);
     egui::ScrollArea::vertical().show(ui, |ui| {
         params_ui::run_ui(ui, state, snapshot, &mut actions);
@@ -328,6 +352,10 @@ pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) 
         params_ui::flocks_ui(ui, state);
         params_ui::body_and_integrator_ui(ui, state);
         if state.params != before {
+            // A drag's edits are one undo step; any other edit is its own.
+            let ctx = ui.ctx();
+            let dragging = ctx.dragged_id().is_some() || ctx.drag_stopped_id().is_some();
+            state.edit_drag = dragging.then_some(state.drags);
             actions.push(UiAction::Sim(SimCommand::SetParams(Box::new(
                 state.params.clone(),
             ))));

@@ -190,14 +190,21 @@ pub fn parse_number(text: &str) -> Option<f64> {
     cleaned.parse::<f64>().ok()
 }
 
-/// The drag speed for a value in `range`: about 1/300 of its span per pixel.
+/// Share of its value a number moves per pixel dragged: 100 px take α from
+/// 0.7 to about 1.15, and a gain of 1e-4 moves as finely as one of 100.
+const DRAG_SHARE_PER_PIXEL: f64 = 0.005;
+
+/// The drag speed for `value` in `range`: [`DRAG_SHARE_PER_PIXEL`] of the
+/// value per pixel, and at least 1/30000 of a finite range's span (so a
+/// value at 0 can still be dragged off it).
 fn drag_speed(range: &RangeInclusive<f64>, value: f64) -> f64 {
     let span = (range.end() - range.start()).abs();
-    if span.is_finite() && span < 1e3 {
-        span / 300.0
+    let floor = if span.is_finite() && span > 0.0 {
+        span / 30_000.0
     } else {
-        (value.abs() * 0.01).max(0.01)
-    }
+        1e-3
+    };
+    (value.abs() * DRAG_SHARE_PER_PIXEL).max(floor)
 }
 
 /// A number field for `value` under `rule`; returns egui's response and what happened.
@@ -209,6 +216,7 @@ pub fn number_field(
     let old = *value;
     let attempted: Cell<Option<f64>> = Cell::new(None);
     let unparsed: RefCell<Option<String>> = RefCell::new(None);
+    let typed: RefCell<Option<String>> = RefCell::new(None);
     let mixed = rule.mixed;
     let (width, height) = (number_field_width(ui), ui.spacing().interact_size.y);
     // In a cell of the field's width (as `add_sized`, but with the field's own
@@ -242,6 +250,7 @@ pub fn number_field(
                 }
             })
             .custom_parser(|text| {
+                typed.replace(Some(text.trim().to_owned()));
                 let parsed = parse_number(text);
                 if parsed.is_none() {
                     unparsed.replace(Some(text.trim().to_owned()));
@@ -266,7 +275,16 @@ pub fn number_field(
         ));
     }
     if let Some(new) = attempted.get() {
-        apply_attempt(new, old, value, &rule, &response, &mut edit);
+        let typed = typed.borrow();
+        apply_attempt(
+            new,
+            old,
+            value,
+            &rule,
+            &response,
+            &mut edit,
+            typed.as_deref(),
+        );
     }
     let typed = !(response.dragged() || response.drag_stopped());
     if typed && once_per_commit(ui, response.id, &edit, attempted.get()) {
@@ -298,7 +316,8 @@ fn escape_pressed(ui: &egui::Ui, response: &egui::Response) -> bool {
 }
 
 /// Takes the value `new` the field attempted: a drag clamped to the drag range, a
-/// typed value if the rule accepts it (otherwise refused, keeping `old`).
+/// typed value if the rule accepts it (otherwise refused, keeping `old`, in
+/// words that quote what was `typed`).
 fn apply_attempt(
     new: f64,
     old: f64,
@@ -306,6 +325,7 @@ fn apply_attempt(
     rule: &NumberRule<'_>,
     response: &egui::Response,
     edit: &mut NumberEdit,
+    typed: Option<&str>,
 ) {
     let mixed = rule.mixed;
     if response.dragged() || response.drag_stopped() {
@@ -316,10 +336,15 @@ fn apply_attempt(
         edit.changed = new != old || mixed;
         *value = new;
     } else {
+        let exact = format_exact(new);
+        // What was typed, and what it reads as where that differs (`1e400` is inf).
+        let shown = match typed {
+            Some(text) if text != exact => format!("`{text}` (= {exact})"),
+            _ => exact,
+        };
         edit.refused = Some(format!(
-            "{}: {} is not allowed (it must be {}); kept {}",
+            "{}: {shown} is not allowed (it must be {}); kept {}",
             rule.name,
-            format_exact(new),
             rule.valid.describe(),
             format_exact(old)
         ));

@@ -254,12 +254,12 @@ fn path_row_with(
 ) -> bool {
     ui.horizontal(|ui| {
         let name = ui.label(label);
-        // The buttons from the right, the field in what is left between: a
-        // narrow panel shortens the field instead of widening the panel.
+        // The buttons from the right, the field in all that is left between:
+        // a narrow panel shortens the field instead of widening the panel.
         ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
             let ended = end(ui);
             let clicked = ui.button(button).clicked();
-            let width = (ui.available_width() - ui.spacing().item_spacing.x).clamp(40.0, 130.0);
+            let width = (ui.available_width() - ui.spacing().item_spacing.x).max(40.0);
             ui.add(egui::TextEdit::singleline(path).desired_width(width))
                 .labelled_by(name.id);
             // After the field took this frame's keys: a click right after

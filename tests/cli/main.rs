@@ -13,6 +13,7 @@ mod defaults_and_permissions;
 mod figures;
 mod files;
 mod fuzz;
+mod help;
 mod hostile_input;
 mod render;
 mod report;

@@ -390,6 +390,8 @@ fn bug_a_large_flocks_prediction_reported_a_stall_after_its_budget_ran_out() {
     let mut request = runner.prediction_request();
     assert_eq!(request.budget, None, "no budget by default");
     request.horizon_secs = 8.0;
+    // A report after every step: how many come does not depend on the machine's speed.
+    request.progress_every = std::time::Duration::ZERO;
     let mut progress = Vec::new();
     let prediction = predict::predict(&request, &|| false, &mut |partial| {
         progress.push(partial.end_secs);

@@ -105,7 +105,7 @@ fn non_positive_gains_and_dimensions() {
         (
             "alpha = 0.6",
             "alpha = 0.0",
-            "`params.gains.alpha` is 0 for boid 1",
+            "`params.gains.alpha` is 0 (one value for every pair)",
         ),
         (
             "gamma = 0.0001",
@@ -139,6 +139,22 @@ fn non_positive_gains_and_dimensions() {
         let message = load_error(&with_line(from, to));
         assert_contains(&message, &[expected, "must be a finite number > 0"]);
     }
+}
+
+/// Bug: a negative scalar β was reported "for boid 1, column 2", an entry
+/// the file does not have: a scalar's error names the scalar.
+#[test]
+fn bug_a_scalar_gain_was_reported_as_one_entry_of_its_table() {
+    let message = load_error(&with_line("beta = 0.01", "beta = -0.01"));
+    assert_contains(
+        &message,
+        &[
+            "`params.gains.beta` is -0.01 (one value for every pair)",
+            "must be",
+        ],
+    );
+    assert!(!message.contains("column"), "{message}");
+    assert!(!message.contains("for boid"), "{message}");
 }
 
 #[test]

@@ -152,6 +152,25 @@ fn a_value_beyond_the_slider_is_taken_and_an_invalid_one_is_refused_with_a_messa
     assert!(message.contains("`abc` is not a number"), "{message}");
 }
 
+/// Bug: 1e400 was refused as "inf is not allowed", a value nobody typed:
+/// the refusal quotes what was typed (and what it reads as).
+#[test]
+fn bug_a_refusal_named_inf_for_the_1e400_typed() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    harness.run();
+    sent_params(&mut harness);
+    type_into(&mut harness, "α (all)", "1e400");
+    harness.key_press(Key::Enter);
+    harness.run();
+    assert!(sent_params(&mut harness).is_empty(), "nothing sent");
+    let message = newest_message(&harness);
+    assert!(
+        message.contains("α (all): `1e400` (= inf) is not allowed") && message.contains("kept 0.6"),
+        "{message}"
+    );
+}
+
 #[test]
 fn values_show_enough_digits_to_tell_them() {
     let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
@@ -450,4 +469,66 @@ fn bug_a_click_into_a_number_field_rounded_its_value_to_the_display() {
         );
     }
     assert_eq!(harness.state().state.params, params);
+}
+
+/// Bug: dragging a number was coarse (32 px took α from 0.7 to 10.5) and one
+/// drag made five undo steps: the drag moves a share of the value per pixel,
+/// and one drag is one undo step back to the value before it.
+#[test]
+fn bug_one_drag_of_a_number_was_coarse_and_made_many_undo_steps() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    harness.run();
+    sent_params(&mut harness);
+    let start = harness.get_by_label("α (all)").rect().center();
+    let pointer = |harness: &mut Harness<'_, Panel>, pos: egui::Pos2, pressed: Option<bool>| {
+        harness.event(egui::Event::PointerMoved(pos));
+        if let Some(pressed) = pressed {
+            harness.event(egui::Event::PointerButton {
+                pos,
+                button: egui::PointerButton::Primary,
+                pressed,
+                modifiers: egui::Modifiers::default(),
+            });
+        }
+        harness.step();
+    };
+    // Each frame's edit reaches the simulation before the next frame, as live.
+    let deliver = |runner: &mut SimRunner, harness: &mut Harness<'_, Panel>| {
+        for params in sent_params(harness) {
+            runner.apply(SimCommand::SetParams(Box::new(params)));
+            let snapshot = runner.snapshot();
+            let panel = harness.state_mut();
+            panel.state.sync(&snapshot);
+            panel.snapshot = snapshot;
+        }
+    };
+    pointer(&mut harness, start, Some(true));
+    for px in (4..=32).step_by(4) {
+        pointer(&mut harness, start + egui::vec2(px as f32, 0.0), None);
+        deliver(&mut runner, &mut harness);
+    }
+    pointer(&mut harness, start + egui::vec2(32.0, 0.0), Some(false));
+    deliver(&mut runner, &mut harness);
+    harness.run();
+    deliver(&mut runner, &mut harness);
+    let PerPair::All(alpha) = harness.state().state.params.gains.alpha else {
+        panic!("α is no longer one value");
+    };
+    assert!(
+        alpha > 0.6 && alpha < 0.6 * 1.5,
+        "32 px took α from 0.6 to {alpha}"
+    );
+    assert_eq!(
+        harness.state().state.undo_depth(),
+        (1, 0),
+        "one drag, one undo step"
+    );
+    let undo = harness.state_mut().state.undo().unwrap();
+    runner.apply(undo);
+    let snapshot = runner.snapshot();
+    let panel = harness.state_mut();
+    panel.state.sync(&snapshot);
+    panel.snapshot = snapshot;
+    assert_eq!(harness.state().state.params.gains.alpha, PerPair::All(0.6));
 }

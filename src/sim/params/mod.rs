@@ -1037,8 +1037,14 @@ fn expand_per_boid(
     let Slot::PerBoid { get, .. } = spec.slot else {
         return vec![f64::NAN; n];
     };
-    let values = get(params).expand(spec.key, n, leader, problems);
-    problems.check_table(spec.key, &values, 1, &spec.valid, spec.meaning);
+    let given = get(params);
+    let values = given.expand(spec.key, n, leader, problems);
+    match given {
+        PerBoid::All(value) => {
+            problems.check_scalar(spec.key, *value, "boid", &spec.valid, spec.meaning);
+        }
+        _ => problems.check_table(spec.key, &values, 1, &spec.valid, spec.meaning),
+    }
     values
 }
 
@@ -1055,7 +1061,13 @@ fn expand_per_pair(
         return Vec::new();
     };
     let column_count = columns.count(n, m, wall_count);
-    let values = get(params).expand(spec.key, n, column_count, columns.describe(), problems);
+    let given = get(params);
+    let values = given.expand(spec.key, n, column_count, columns.describe(), problems);
+    if let PerPair::All(value) = given {
+        // One number: its error names the number, not an entry it became.
+        problems.check_scalar(spec.key, *value, "pair", &spec.valid, spec.meaning);
+        return values;
+    }
     let checked: Vec<f64> = match columns {
         spec::Columns::Boids => values
             .iter()
