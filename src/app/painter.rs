@@ -87,6 +87,7 @@ impl Painter {
     pub fn new(device: &wgpu::Device, formats: TargetFormats) -> Self {
         let egui_ctx = egui::Context::default();
         egui_ctx.set_visuals(egui::Visuals::dark());
+        crate::ui::install_fonts(&egui_ctx);
         Self {
             scene: SceneRenderer::new(device, formats.scene),
             egui_ctx,

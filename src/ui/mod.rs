@@ -333,6 +333,27 @@ impl UiState {
     }
 }
 
+/// The window's fonts: egui's own, then the arrows (← → ⇄ …) of DejaVu Sans,
+/// which egui's lack (`assets/fonts`, its licence beside it), in both families.
+pub fn install_fonts(ctx: &egui::Context) {
+    const ARROWS: &str = "dejavu-arrows";
+    let mut fonts = egui::FontDefinitions::default();
+    fonts.font_data.insert(
+        ARROWS.to_owned(),
+        Arc::new(egui::FontData::from_static(include_bytes!(
+            "../../assets/fonts/DejaVuSans-Arrows.ttf"
+        ))),
+    );
+    for family in [egui::FontFamily::Proportional, egui::FontFamily::Monospace] {
+        fonts
+            .families
+            .entry(family)
+            .or_default()
+            .push(ARROWS.to_owned());
+    }
+    ctx.set_fonts(fonts);
+}
+
 /// The whole side panel's contents; returns what the user asked for.
 pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) -> Vec<UiAction> {
     let mut actions = Vec::new();

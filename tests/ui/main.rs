@@ -8,6 +8,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod fonts;
 mod panel;
 mod panel_numbers_and_messages;
 mod params_spec;
