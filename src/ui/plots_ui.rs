@@ -2,7 +2,7 @@
 //! v, ω, σ, η, and the flock's formation error and clearances; in the panel,
 //! or larger in a resizable window of their own.
 
-use egui_plot::{GridMark, Line, LineStyle, Plot, PlotPoints, VLine};
+use egui_plot::{AxisHints, GridInput, GridMark, Line, LineStyle, Plot, PlotPoints, VLine};
 
 use crate::runner::{EventKind, Prediction};
 
@@ -27,6 +27,161 @@ fn axis_label(mark: GridMark) -> String {
     } else {
         text
     }
+}
+
+/// Points between two time labels on the x axis at least (fully drawn
+/// from the end of the range on; egui_plot's 60 to 80 faded them in the panel).
+pub const X_LABEL_SPACING: std::ops::RangeInclusive<f32> = 32.0..=36.0;
+
+/// A plot's height in the panel (points): its area, below the key and
+/// above the t axis, is about 80 points.
+pub const PANEL_PLOT_HEIGHT: f32 = 120.0;
+
+/// Points between the plot's thinnest grid lines at least (egui_plot's default).
+pub const GRID_SPACING_MIN: f32 = 8.0;
+/// Points between two value labels on the y axis at least: a label is about
+/// 14 points high, so an 80-point plot shows three or more.
+pub const Y_LABEL_SPACING: std::ops::RangeInclusive<f32> = 16.0..=22.0;
+
+/// The next step of 1, 2 or 5 × 10^k at or above `step`.
+fn nice_step(step: f64) -> f64 {
+    let power = 10f64.powf(step.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|factor| factor * power)
+        .find(|nice| *nice >= step * (1.0 - 1e-12))
+        .unwrap_or(10.0 * power)
+}
+
+/// The multiples of `step` within `bounds`, each with `step` as its size.
+fn multiples(step: f64, (low, high): (f64, f64), marks: &mut Vec<GridMark>) {
+    if !(step.is_finite() && step > 0.0 && (high - low) / step < 10_000.0) {
+        return;
+    }
+    let mut k = (low / step).ceil();
+    while k * step <= high {
+        marks.push(GridMark {
+            value: k * step,
+            step_size: step,
+        });
+        k += 1.0;
+    }
+}
+
+/// Keeps one mark per value, the one of the largest step (its thickest line).
+fn dedup_marks(mut marks: Vec<GridMark>) -> Vec<GridMark> {
+    marks.sort_by(|a, b| {
+        a.value
+            .total_cmp(&b.value)
+            .then(b.step_size.total_cmp(&a.step_size))
+    });
+    marks.dedup_by(|later, kept| (later.value - kept.value).abs() <= 1e-9 * kept.step_size);
+    marks
+}
+
+/// Grid marks at steps of 1, 2 or 5 × 10^k (three of them, finest first):
+/// egui_plot's default steps by ten, which left an 80-point plot of θ with
+/// the one label "0".
+pub fn linear_marks(input: GridInput) -> Vec<GridMark> {
+    if !(input.base_step_size.is_finite() && input.base_step_size > 0.0) {
+        return Vec::new();
+    }
+    let fine = nice_step(input.base_step_size);
+    let middle = nice_step(fine * 1.5);
+    let coarse = nice_step(middle * 1.5);
+    let mut marks = Vec::new();
+    for step in [fine, middle, coarse] {
+        multiples(step, input.bounds, &mut marks);
+    }
+    dedup_marks(marks)
+}
+
+/// Grid marks of an axis in log10 units: whole decades (every 1, 2 or 5 of
+/// them when they are close), and 2 and 5 within a decade (then 3, 4, 6 …)
+/// when there is room, so a span of less than a decade still has labels.
+pub fn log_marks(input: GridInput) -> Vec<GridMark> {
+    if !(input.base_step_size.is_finite() && input.base_step_size > 0.0) {
+        return Vec::new();
+    }
+    let (low, high) = input.bounds;
+    let mut marks = Vec::new();
+    if high - low < 1.0 {
+        // Less than a decade: round values at linear steps, where they fall.
+        let (from, to) = (10f64.powf(low), 10f64.powf(high));
+        let fine = nice_step(from * (10f64.powf(input.base_step_size) - 1.0));
+        let middle = nice_step(fine * 1.5);
+        for step in [fine, middle, nice_step(middle * 1.5)] {
+            let mut values = Vec::new();
+            multiples(step, (from, to), &mut values);
+            marks.extend(
+                values
+                    .into_iter()
+                    .filter(|m| m.value > 0.0)
+                    .map(|m| GridMark {
+                        value: m.value.log10(),
+                        step_size: (1.0 + step / m.value).log10(),
+                    }),
+            );
+        }
+        return dedup_marks(marks);
+    }
+    let decades = nice_step(input.base_step_size.max(1.0));
+    let middle = nice_step(decades * 1.5);
+    for step in [decades, middle, nice_step(middle * 1.5)] {
+        multiples(step, input.bounds, &mut marks);
+    }
+    let within: &[(f64, &[f64])] = &[(0.3, &[2.0, 5.0]), (0.1, &[3.0, 4.0, 6.0, 7.0, 8.0, 9.0])];
+    for &(size, factors) in within {
+        if input.base_step_size > size || (high - low) > 40.0 {
+            continue;
+        }
+        let mut decade = low.floor();
+        while decade <= high {
+            for factor in factors {
+                let value = decade + f64::log10(*factor);
+                if (low..=high).contains(&value) {
+                    marks.push(GridMark {
+                        value,
+                        step_size: size,
+                    });
+                }
+            }
+            decade += 1.0;
+        }
+    }
+    dedup_marks(marks)
+}
+
+/// The label of a mark on a log10 axis: the value it stands for, as every
+/// number is written (`100`, `150`, `1e6`, `1e-4`; three significant digits).
+pub fn log_axis_label(mark: GridMark) -> String {
+    crate::ui::number::format_significant(10f64.powf(mark.value), 3)
+}
+
+/// The y labels a plot `points` high over `bounds` shows (as egui_plot
+/// draws them: a mark's step at least the label spacing apart).
+pub fn y_tick_labels(bounds: (f64, f64), points: f32, log_axis: bool) -> Vec<String> {
+    let per_point = (bounds.1 - bounds.0) / f64::from(points);
+    let input = GridInput {
+        bounds,
+        base_step_size: per_point * f64::from(GRID_SPACING_MIN),
+    };
+    let marks = if log_axis {
+        log_marks(input)
+    } else {
+        linear_marks(input)
+    };
+    marks
+        .into_iter()
+        .filter(|mark| (mark.step_size / per_point) as f32 > *Y_LABEL_SPACING.start())
+        .map(|mark| {
+            if log_axis {
+                log_axis_label(mark)
+            } else {
+                axis_label(mark)
+            }
+        })
+        .collect()
 }
 
 /// One line of a plot: its recorded past (up to the state shown) and its
@@ -56,15 +211,25 @@ fn plot(
             ui.weak("(- - predicted)");
         }
     });
+    let y_axis = AxisHints::new_y().label_spacing(Y_LABEL_SPACING);
     let mut plot = Plot::new(id)
         .height(height)
-        .x_axis_formatter(|mark, _| axis_label(mark))
+        .grid_spacing(GRID_SPACING_MIN..=300.0)
+        .x_grid_spacer(linear_marks)
+        .custom_x_axes(vec![
+            AxisHints::new_x()
+                .label("t (s)")
+                .label_spacing(X_LABEL_SPACING)
+                .formatter(|mark, _| axis_label(mark)),
+        ])
         .allow_scroll(false);
     plot = if log_axis {
         // The series holds log10 values: label the axis in powers of ten.
-        plot.y_axis_formatter(|mark, _| format!("1e{:.0}", mark.value))
+        plot.y_grid_spacer(log_marks)
+            .custom_y_axes(vec![y_axis.formatter(|mark, _| log_axis_label(mark))])
     } else {
-        plot.y_axis_formatter(|mark, _| axis_label(mark))
+        plot.y_grid_spacer(linear_marks)
+            .custom_y_axes(vec![y_axis.formatter(|mark, _| axis_label(mark))])
     };
     plot.show(ui, |plot_ui| {
         for mark in marks {
@@ -279,7 +444,7 @@ pub fn plots_ui(
         .show(ui, |ui| {
             ui.checkbox(&mut state.plots_window, "in a window");
             if !state.plots_window {
-                all_plots(ui, state, prediction, marks, 95.0, "panel");
+                all_plots(ui, state, prediction, marks, PANEL_PLOT_HEIGHT, "panel");
             }
         });
     if state.plots_window {
@@ -313,5 +478,39 @@ mod tests {
         assert_eq!(axis_label(mark(20.0, 10.0)), "20");
         assert_eq!(axis_label(mark(2.5, 0.5)), "2.5");
         assert_eq!(axis_label(mark(-0.0, 0.1)), "0.0");
+    }
+
+    /// Bug: the panel's plots showed one label per axis ("1e0", "0"):
+    /// egui_plot's steps of ten left one label on a plot 80 points high.
+    /// Every plot's range as the paper's runs draw it shows three or more,
+    /// distinct, on the linear and the log axis (even within one decade).
+    #[test]
+    fn bug_a_small_plot_showed_one_label_per_axis() {
+        let cases = [
+            ((-3.2, 0.8), false),  // θ of a boid
+            ((-1.0, 3.2), false),  // v and ω
+            ((-0.2, 14.0), false), // formation error and clearances
+            ((0.0, 1e-3), false),  // a small signal
+            ((1.7, 3.1), true),    // L, 50 to 1260
+            ((2.1, 2.5), true),    // L within a decade
+            ((-6.0, 3.0), true),   // L over nine decades
+        ];
+        for (bounds, log_axis) in cases {
+            let labels = y_tick_labels(bounds, 80.0, log_axis);
+            let mut distinct = labels.clone();
+            distinct.dedup();
+            assert!(
+                labels.len() >= 3 && distinct.len() == labels.len(),
+                "{bounds:?} (log: {log_axis}) shows {labels:?}"
+            );
+        }
+        assert_eq!(
+            y_tick_labels((1.7, 3.1), 80.0, true),
+            ["100", "200", "500", "1000"].map(String::from)
+        );
+        assert_eq!(
+            y_tick_labels((-3.2, 0.8), 80.0, false),
+            ["-3", "-2", "-1", "0"].map(String::from)
+        );
     }
 }
