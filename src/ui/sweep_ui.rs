@@ -242,11 +242,18 @@ fn map_ui(ui: &mut egui::Ui, state: &mut UiState, job: &SweepJob, actions: &mut 
         );
     }
     axes_ui(ui, &painter, map.rect, &sweep.axes, text_height);
+    let range = if values.is_empty() {
+        "no cell has a value".to_owned()
+    } else {
+        format!(
+            "{} … {}",
+            crate::sweep::picture::label(low),
+            crate::sweep::picture::label(high)
+        )
+    };
     ui.small(format!(
-        "{}: {} … {} (dark red: stopped, grey: no value; white frame: applied)",
+        "{}: {range} (dark red: stopped, grey: no value; white frame: applied)",
         metric.name(),
-        crate::sweep::picture::label(low),
-        crate::sweep::picture::label(high)
     ));
     let hovered = response.hover_pos().and_then(|pos| map.cell_at(pos));
     let clicked = if response.clicked() {
@@ -416,20 +423,26 @@ fn cell_text(job: &SweepJob, cell: usize) -> String {
     .unwrap_or_default()
 }
 
-/// Applies a cell's values to the live flock as one edit, and says so.
+/// Applies a cell as the sweep ran it: back to the start (a reset), then the
+/// cell's values (the sweep's scenario with the cell's axes) as one edit, so
+/// what follows is that cell's run; says so.
 fn apply_cell(state: &mut UiState, sweep: &Sweep, cell: usize, actions: &mut Vec<UiAction>) {
-    let mut params = state.params.clone();
-    let boids = sweep.scenario.model.boid_count;
-    let mut applied = Vec::new();
-    for (axis, value) in sweep.axes.iter().zip(sweep.values(cell)) {
-        axis.apply(&mut params, value, boids);
-        applied.push(format!("{} = {}", axis_title(axis), format_exact(value)));
-    }
+    let params = sweep.cell_scenario(cell).params;
+    let applied: Vec<String> = sweep
+        .axes
+        .iter()
+        .zip(sweep.values(cell))
+        .map(|(axis, value)| format!("{} = {}", axis_title(axis), format_exact(value)))
+        .collect();
     state.sweep.applied = Some(cell);
     state.message(
-        format!("applied the sweep's cell: {}", applied.join(", ")),
+        format!(
+            "applied the sweep's cell from t = 0 (its run, as the sweep ran it): {}",
+            applied.join(", ")
+        ),
         crate::ui::Level::Info,
     );
+    actions.push(UiAction::Sim(SimCommand::Reset));
     actions.push(UiAction::Sim(SimCommand::SetParams(Box::new(params))));
 }
 
@@ -441,6 +454,12 @@ pub fn axis_title(axis: &crate::sweep::axis::Axis) -> String {
         None if axis.name.starts_with("obstacles.") => format!("{} (length)", axis.name),
         None => axis.name.clone(),
     }
+}
+
+/// Where a tick label `width` wide starts: centred under its tick at
+/// `tick_x`, moved only as far as it takes to stay within `bounds`.
+pub fn x_label_left(tick_x: f32, width: f32, (left, right): (f32, f32)) -> f32 {
+    (tick_x - 0.5 * width).min(right - width).max(left)
 }
 
 /// The map's axes: ticks at the first, middle and last values of each, the
@@ -472,23 +491,14 @@ fn axes_ui(
                 ],
                 stroke,
             );
-            let align = match k {
-                0 => egui::Align2::LEFT_TOP,
-                k if k + 1 == x_axis.count => egui::Align2::RIGHT_TOP,
-                _ => egui::Align2::CENTER_TOP,
-            };
-            let at = match k {
-                0 => x - 0.5 * cell,
-                k if k + 1 == x_axis.count => x + 0.5 * cell,
-                _ => x,
-            };
-            painter.text(
-                egui::pos2(at, rect.bottom() + 3.0),
-                align,
+            let galley = painter.layout_no_wrap(
                 crate::sweep::picture::label(x_axis.value(k)),
                 font.clone(),
                 color,
             );
+            let bounds = painter.clip_rect();
+            let left = x_label_left(x, galley.size().x, (bounds.left(), bounds.right()));
+            painter.galley(egui::pos2(left, rect.bottom() + 3.0), galley, color);
         }
         painter.text(
             egui::pos2(rect.center().x, rect.bottom() + 4.0 + text_height),

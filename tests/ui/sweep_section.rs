@@ -9,7 +9,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable as _;
+use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use flockfield::runner::{SimCommand, SimRunner, SimSnapshot};
 use flockfield::sim::params::PerPair;
 use flockfield::sweep::background::SweepJob;
@@ -142,10 +142,27 @@ fn clicking_a_cell_applies_its_values_as_one_edit() {
     harness.run();
     harness.drop_at(at);
     harness.run();
-    let edits: Vec<_> = std::mem::take(&mut harness.state_mut().actions)
-        .into_iter()
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    let commands: Vec<&SimCommand> = actions
+        .iter()
         .filter_map(|a| match a {
-            UiAction::Sim(SimCommand::SetParams(params)) => Some(*params),
+            UiAction::Sim(command) => Some(command),
+            _ => None,
+        })
+        .collect();
+    // Bug: the cell was applied at the current t (61.6 s), so what followed
+    // was not that cell's run: it starts from t = 0 (a reset), then the values.
+    assert!(
+        matches!(
+            commands.as_slice(),
+            [SimCommand::Reset, SimCommand::SetParams(_)]
+        ),
+        "{commands:?}"
+    );
+    let edits: Vec<_> = commands
+        .iter()
+        .filter_map(|command| match command {
+            SimCommand::SetParams(params) => Some((**params).clone()),
             _ => None,
         })
         .collect();
@@ -173,12 +190,77 @@ fn clicking_a_cell_applies_its_values_as_one_edit() {
         .map(|m| m.text.clone())
         .collect();
     assert!(
-        said.iter().any(|m| m
-            .contains("applied the sweep's cell: gains.beta (β) = 0.02, gains.alpha (α) = 1.2")),
+        said.iter()
+            .any(|m| m.contains("applied the sweep's cell from t = 0")
+                && m.contains("gains.beta (β) = 0.02, gains.alpha (α) = 1.2")),
         "{said:?}"
     );
-    // The axes are labelled with their names and end values.
+    // Sent to a run at 12 s: it is at t = 0 with the cell's values, as the sweep ran it.
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    while runner.flock().time_secs() < 12.0 {
+        runner.advance(0.5, None).unwrap();
+    }
+    for action in actions {
+        if let UiAction::Sim(command) = action {
+            assert!(runner.apply(command).is_none(), "refused");
+        }
+    }
+    assert_eq!(runner.flock().time_secs(), 0.0);
+    assert_eq!(
+        runner
+            .snapshot()
+            .values
+            .params
+            .as_ref()
+            .unwrap()
+            .gains
+            .alpha,
+        PerPair::All(1.2)
+    );
     harness.run();
+}
+
+/// Bug: the map's caption read "converged_at: inf … -inf" when no cell had
+/// a value: it says there is none.
+#[test]
+fn bug_the_map_caption_read_inf_when_no_cell_had_a_value() {
+    let mut harness = harness();
+    // 20 s: arrowhead converges at 172 s, so no cell has a convergence time.
+    let job = SweepJob::run_here(small_sweep(20.0, (2, 2)), 2);
+    harness.state_mut().state.sweep.job = Some(Arc::clone(&job));
+    harness.state_mut().state.sweep.metric = Metric::ConvergedAt;
+    harness.run();
+    let caption = harness.get_by_label_contains("converged_at:");
+    let text = format!(
+        "{:?}",
+        caption
+            .accesskit_node()
+            .label()
+            .or(caption.accesskit_node().value())
+    );
+    assert!(text.contains("no cell has a value"), "{text}");
+    assert!(!text.contains("inf"), "{text}");
+}
+
+/// Bug: the x labels sat at the cell edges at the ends and at a cell centre
+/// in the middle: each is centred under its tick (a cell's centre), moved
+/// only as far as keeps it inside the map.
+#[test]
+fn bug_the_map_x_labels_sat_at_cell_edges_at_the_ends() {
+    use flockfield::ui::sweep_ui::x_label_left;
+    // A map from x = 50 to 350 of three cells; labels 24 wide.
+    let (left, right, cell) = (50.0, 350.0, 100.0);
+    for k in 0..3 {
+        let tick = left + (k as f32 + 0.5) * cell;
+        let start = x_label_left(tick, 24.0, (0.0, right));
+        assert_eq!(
+            start + 12.0,
+            tick,
+            "label {k} is not centred under its tick"
+        );
+    }
+    // A label wider than the room right of the last tick stays inside.
+    assert_eq!(x_label_left(340.0, 40.0, (0.0, right)), 310.0);
 }
 
 #[test]
