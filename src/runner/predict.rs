@@ -192,6 +192,11 @@ pub struct Prediction {
 }
 
 impl Prediction {
+    /// Where it ends at most under a horizon of `horizon_secs` ([`horizon_end_secs`]).
+    pub fn horizon_end_secs(&self, horizon_secs: f64) -> f64 {
+        horizon_end_secs(self.start_secs, horizon_secs, last_event_secs(&self.start))
+    }
+
     /// Whether it is done (not a progress report).
     pub fn is_final(&self) -> bool {
         self.ending != Ending::Running
@@ -321,6 +326,13 @@ impl Prediction {
 
 /// When the last scheduled event still ahead of `checkpoint` happens (−∞ if none): a
 /// prediction meets every one, and the convergence after the last.
+/// Where a prediction from `start_secs` ends at most: `horizon_secs` past the
+/// later of its start and the last scheduled event ahead (`last_event_secs`),
+/// so a run with a handover at 200 s is predicted to the convergence after it.
+pub fn horizon_end_secs(start_secs: f64, horizon_secs: f64, last_event_secs: f64) -> f64 {
+    start_secs.max(last_event_secs) + horizon_secs
+}
+
 fn last_event_secs(checkpoint: &Checkpoint) -> f64 {
     checkpoint
         .schedule
@@ -351,20 +363,20 @@ pub fn predict(
     let mut prediction = empty(Ending::Running);
     // The moments already behind the start are not predicted ones.
     let moments_before = flock.metrics().moments;
+    // A prediction meets every scheduled event ahead, and the convergence after the last.
+    let last_event_secs = last_event_secs(&request.checkpoint);
+    let horizon_end = horizon_end_secs(start_secs, request.horizon_secs, last_event_secs);
     let keep_boid_series =
-        n * 5 * ((request.horizon_secs / SAMPLE_SECS) as usize + 1) <= BOID_SERIES_BUDGET;
+        n * 5 * (((horizon_end - start_secs) / SAMPLE_SECS) as usize + 1) <= BOID_SERIES_BUDGET;
     if keep_boid_series {
         prediction.series.boids = vec![Default::default(); n];
     }
-    let horizon_end = start_secs + request.horizon_secs;
     let mut sampler = Sampler::new(start_secs);
     // The extremes of the predicted future alone (the run's so far are behind it).
     flock.restart_extremes();
     sampler.sample(&flock, &mut prediction);
     let mut last_progress = Instant::now();
     let mut converged_until: Option<f64> = None;
-    // A prediction meets every scheduled event ahead, and the convergence after the last.
-    let last_event_secs = last_event_secs(&request.checkpoint);
     let events_before = flock.applied_events().len();
     let ending = loop {
         if cancelled() {

@@ -291,8 +291,11 @@ fn progress_ui(ui: &mut egui::Ui, snapshot: &SimSnapshot) {
                     ui.label(p.progress_text(snapshot.frame.sim_time_secs));
                 });
                 let span = p.end_secs - p.start_secs;
-                let horizon = snapshot.status.prediction_settings.horizon_secs.max(1e-9);
-                ui.add(egui::ProgressBar::new((span / horizon) as f32).desired_height(6.0));
+                let horizon = p.horizon_end_secs(snapshot.status.prediction_settings.horizon_secs)
+                    - p.start_secs;
+                ui.add(
+                    egui::ProgressBar::new((span / horizon.max(1e-9)) as f32).desired_height(6.0),
+                );
             } else {
                 ui.label(format!(
                     "B: {}",
@@ -371,7 +374,10 @@ fn settings_ui(ui: &mut egui::Ui, settings: PredictionSettings, actions: &mut Ve
     let mut edited = settings;
     ui.checkbox(&mut edited.enabled, "predict after every change");
     ui.horizontal(|ui| {
-        let name = ui.label("horizon (s)");
+        let name = ui.label("horizon (s)").on_hover_text(
+            "how far past its start a prediction goes at most, or past the last scheduled \
+             event ahead (so the convergence after it is met)",
+        );
         ui.add(
             egui::DragValue::new(&mut edited.horizon_secs)
                 .range(1.0..=3600.0)

@@ -488,6 +488,30 @@ fn a_prediction_meets_the_scheduled_events_ahead_and_lists_them() {
     assert!(prediction.end_secs >= converged, "{}", prediction.end_secs);
 }
 
+/// Bug: handover opened with "not converged within the horizon (300 s)":
+/// its convergence is at 326 s, after the handover at 200 s. The default
+/// horizon counts from the last scheduled event ahead, so the first
+/// prediction, from t = 0, meets the convergence after it.
+#[test]
+fn bug_handover_opened_not_converged_within_the_default_horizon() {
+    let runner = SimRunner::new(common::builtin("handover")).unwrap();
+    let request = runner.prediction_request();
+    assert_eq!(request.horizon_secs, predict::DEFAULT_HORIZON_SECS);
+    let prediction = runner.predict_now();
+    assert_eq!(
+        prediction.ending,
+        Ending::Converged,
+        "{}",
+        prediction.progress_text(0.0)
+    );
+    let converged = prediction.outcome.converged_at.unwrap();
+    assert!(
+        converged > predict::DEFAULT_HORIZON_SECS,
+        "the case is a convergence past 300 s: {converged}"
+    );
+    assert_eq!(prediction.horizon_end_secs(request.horizon_secs), 500.0);
+}
+
 #[test]
 fn the_outcome_is_told_from_the_time_shown_while_the_run_plays_on() {
     let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
