@@ -71,7 +71,11 @@ fn playback_rows(
     }
     ui.horizontal(|ui| {
         let name = ui.label("scenario");
+        // Tall enough for every built-in: a list that scrolled reopened where it
+        // was left, under a click meant for another scenario.
+        let row = ui.spacing().interact_size.y + ui.spacing().item_spacing.y;
         egui::ComboBox::from_id_salt("scenario")
+            .height(row * (BUILTIN_SCENARIOS.len() as f32 + 1.0))
             .selected_text(snapshot.values.scenario_name.clone())
             .show_ui(ui, |ui| {
                 for builtin in BUILTIN_SCENARIOS {

@@ -778,3 +778,63 @@ fn the_swarm_row_generates_the_flock_it_shows() {
         .unwrap();
     assert_eq!(valid.model.boid_count, 37);
 }
+
+/// Bug: the scenario list reopened at its old scroll position, so a click
+/// meant for arrowhead loaded handover: it opens the same way every time,
+/// every built-in in sight, at the place it first opened.
+#[test]
+fn bug_the_scenario_list_reopened_at_its_old_scroll_position() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let snapshot = runner.snapshot();
+    let mut state = UiState::default();
+    state.sync(&snapshot);
+    // A window of 800×600, as small as the README supports.
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(800.0, 600.0))
+        .build_ui_state(
+            |ui, panel: &mut Panel| {
+                egui::Panel::left("panel").show(ui, |ui| {
+                    let actions = panel_ui(ui, &mut panel.state, &panel.snapshot);
+                    panel.actions.extend(actions);
+                });
+            },
+            Panel {
+                state,
+                snapshot,
+                actions: Vec::new(),
+            },
+        );
+    harness.run();
+    let open = |harness: &mut Harness<'_, Panel>| {
+        harness.get_by_label("scenario").click();
+        harness.run();
+        let place = |name: &str| {
+            harness
+                .get_all_by_label(name)
+                .map(|node| node.rect())
+                .max_by(|a, b| a.top().total_cmp(&b.top()))
+                .unwrap()
+        };
+        (place("tunnel"), place("swarm-1000"))
+    };
+    let (first, last) = open(&mut harness);
+    let window = harness.ctx.content_rect();
+    assert!(
+        window.contains_rect(last),
+        "the last built-in is out of sight at {last:?} in {window:?}"
+    );
+    // Scroll over the list, close it, open it again.
+    harness.hover_at(first.center());
+    harness.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: egui::vec2(0.0, -200.0),
+        modifiers: egui::Modifiers::default(),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Wheel,
+    });
+    harness.run();
+    harness.key_press(egui::Key::Escape);
+    harness.run();
+    let (again, _) = open(&mut harness);
+    assert_eq!(again, first, "the list moved");
+}
