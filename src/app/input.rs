@@ -526,3 +526,85 @@ mod tests {
         assert_eq!([edited.target.x, edited.target.y], [45.0, 30.0]);
     }
 }
+
+/// Splits a frame's egui input before the first pointer press that follows
+/// typed keys, into two passes: the keys, then the click.
+///
+/// In the window (winit under Xvfb, typed with xdotool), the last keys and a
+/// click on a button arriving in one frame lost the keys: `saved2.tom` was
+/// saved for `saved2.toml`, the field never showing the `l`, though its
+/// focus was there when the frame began. egui_kittest given the same events
+/// does not lose them, so the cause sits between egui and the window; run
+/// apart, the keys reach the field before the click takes its focus, and the
+/// click acts on all that was typed.
+pub fn split_before_click(mut input: egui::RawInput) -> (egui::RawInput, Option<egui::RawInput>) {
+    let typed = |event: &egui::Event| {
+        matches!(
+            event,
+            egui::Event::Text(_)
+                | egui::Event::Key { .. }
+                | egui::Event::Paste(_)
+                | egui::Event::Ime(_)
+        )
+    };
+    let press = input
+        .events
+        .iter()
+        .position(|event| matches!(event, egui::Event::PointerButton { pressed: true, .. }));
+    match press {
+        Some(at) if input.events[..at].iter().any(typed) => {
+            let mut click = input.clone();
+            click.events = input.events.split_off(at);
+            // What comes once (a dropped file) comes with the first pass only.
+            click.dropped_files.clear();
+            click.hovered_files.clear();
+            (input, Some(click))
+        }
+        _ => (input, None),
+    }
+}
+
+#[cfg(test)]
+mod split_tests {
+    use super::split_before_click;
+
+    fn press(pressed: bool) -> egui::Event {
+        egui::Event::PointerButton {
+            pos: egui::pos2(298.0, 173.0),
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        }
+    }
+
+    /// Bug: the last keys and a click in one frame lost the keys in the
+    /// window: they run one pass before the click.
+    #[test]
+    fn bug_keys_typed_in_the_frame_of_a_click_were_lost() {
+        let text = egui::Event::Text("l".to_owned());
+        let moved = egui::Event::PointerMoved(egui::pos2(298.0, 173.0));
+        let input = egui::RawInput {
+            events: vec![text.clone(), moved.clone(), press(true), press(false)],
+            ..Default::default()
+        };
+        let (keys, click) = split_before_click(input);
+        assert_eq!(keys.events, [text, moved]);
+        assert_eq!(click.unwrap().events, [press(true), press(false)]);
+    }
+
+    #[test]
+    fn a_frame_without_keys_before_a_click_is_one_pass() {
+        let input = egui::RawInput {
+            events: vec![press(true), egui::Event::Text("a".to_owned()), press(false)],
+            ..Default::default()
+        };
+        let (all, click) = split_before_click(input.clone());
+        assert!(click.is_none());
+        assert_eq!(all.events, input.events);
+        let typing = egui::RawInput {
+            events: vec![egui::Event::Text("a".to_owned())],
+            ..Default::default()
+        };
+        assert!(split_before_click(typing).1.is_none());
+    }
+}

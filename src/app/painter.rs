@@ -82,6 +82,42 @@ struct UiLayer {
     size: [u32; 2],
 }
 
+/// The window's egui: the status line and the timeline at the bottom, the
+/// panel on the left (as `chrome` shows them). Returns what the user asked
+/// for and the rectangle left to the scene (points). The same function runs
+/// in the window and in the tests that drive it.
+pub fn window_ui(
+    ui: &mut egui::Ui,
+    state: &mut UiState,
+    snapshot: &SimSnapshot,
+    chrome: Chrome,
+) -> (Vec<ui::UiAction>, egui::Rect) {
+    let mut actions = Vec::new();
+    if chrome.status {
+        // A fixed height: the scene does not move when a message comes or goes.
+        let mut status = egui::Panel::bottom("status").resizable(false);
+        if !ui::status_ui::unfolded(state) {
+            status = status.exact_size(ui::status_ui::status_height(
+                ui.style(),
+                state.status_rows.1,
+            ));
+        }
+        status.show(ui, |ui| ui::status_ui::status_ui(ui, state, snapshot));
+    }
+    if chrome.timeline {
+        egui::Panel::bottom("timeline").show(ui, |ui| {
+            actions.extend(ui::timeline_ui::timeline_ui(ui, state, snapshot))
+        });
+    }
+    if chrome.panel {
+        egui::Panel::left("panel")
+            .resizable(true)
+            .default_size(PANEL_WIDTH_POINTS - 10.0)
+            .show(ui, |ui| actions.extend(ui::panel_ui(ui, state, snapshot)));
+    }
+    (actions, ui.available_rect_before_wrap())
+}
+
 impl Painter {
     /// Pipelines for a target whose views have `formats`.
     pub fn new(device: &wgpu::Device, formats: TargetFormats) -> Self {
@@ -113,29 +149,9 @@ impl Painter {
         let mut actions = Vec::new();
         let mut scene_points = egui::Rect::NOTHING;
         let output = self.egui_ctx.run_ui(raw_input, |ui| {
-            if chrome.status {
-                // A fixed height: the scene does not move when a message comes or goes.
-                let mut status = egui::Panel::bottom("status").resizable(false);
-                if !ui::status_ui::unfolded(state) {
-                    status = status.exact_size(ui::status_ui::status_height(
-                        ui.style(),
-                        state.status_rows.1,
-                    ));
-                }
-                status.show(ui, |ui| ui::status_ui::status_ui(ui, state, snapshot));
-            }
-            if chrome.timeline {
-                egui::Panel::bottom("timeline").show(ui, |ui| {
-                    actions.extend(ui::timeline_ui::timeline_ui(ui, state, snapshot))
-                });
-            }
-            if chrome.panel {
-                egui::Panel::left("panel")
-                    .resizable(true)
-                    .default_size(PANEL_WIDTH_POINTS - 10.0)
-                    .show(ui, |ui| actions.extend(ui::panel_ui(ui, state, snapshot)));
-            }
-            scene_points = ui.available_rect_before_wrap();
+            let (asked, scene) = window_ui(ui, state, snapshot, chrome);
+            actions.extend(asked);
+            scene_points = scene;
         });
         UiFrame {
             scene: ScreenRect {

@@ -515,6 +515,11 @@ impl WindowState {
     /// the scene, and applies what the panel asked for.
     fn run_panel(&mut self) -> egui::FullOutput {
         let raw_input = self.egui_state.take_egui_input(&self.window);
+        if !raw_input.events.is_empty() {
+            log::trace!("egui input: {:?}", raw_input.events);
+        }
+        // Keys typed in the frame of a click reach their field first.
+        let (raw_input, click) = input::split_before_click(raw_input);
         let chrome = if self.presentation {
             Chrome::NONE
         } else {
@@ -526,6 +531,14 @@ impl WindowState {
         let mut frame = self
             .painter
             .run_ui(raw_input, &mut self.ui, &self.snapshot, chrome);
+        if let Some(click) = click {
+            let later = self
+                .painter
+                .run_ui(click, &mut self.ui, &self.snapshot, chrome);
+            frame.output.append(later.output);
+            frame.actions.extend(later.actions);
+            frame.scene = later.scene;
+        }
         if frame.scene != self.scene_rect && !self.fit_pending {
             // The panel was shown, hidden or resized: keep the scene's centre in view.
             let old_visible = self.visible_scene();

@@ -838,3 +838,85 @@ fn bug_the_scenario_list_reopened_at_its_old_scroll_position() {
     let (again, _) = open(&mut harness);
     assert_eq!(again, first, "the list moved");
 }
+
+/// A click on a path row's button in the frame of the last key acts on all
+/// that was typed (the window also runs such keys a pass before the click:
+/// `app::input::split_before_click`, where the keys were lost).
+#[test]
+fn a_click_in_the_frame_of_the_last_key_acts_on_all_that_was_typed() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let snapshot = runner.snapshot();
+    let mut state = UiState::default();
+    state.sync(&snapshot);
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1280.0, 800.0))
+        .build_ui_state(
+            |ui, panel: &mut Panel| {
+                // The window's own egui: status line, timeline and panel.
+                let (actions, _) = flockfield::app::painter::window_ui(
+                    ui,
+                    &mut panel.state,
+                    &panel.snapshot,
+                    flockfield::app::painter::Chrome::ALL,
+                );
+                panel.actions.extend(actions);
+            },
+            Panel {
+                state,
+                snapshot,
+                actions: Vec::new(),
+            },
+        );
+    harness.state_mut().state.save_path.clear();
+    harness.run();
+    // As a person does it: a click into the field, keys, and a click on Save
+    // right after the last key, that key and the click in one frame (as winit
+    // delivered them under Xvfb). kittest's `type_text` and `click` go through
+    // accesskit, which is not what a window gets.
+    let click = |harness: &mut Harness<'_, Panel>, at: egui::Pos2| {
+        harness.event(egui::Event::PointerMoved(at));
+        for pressed in [true, false] {
+            harness.event(egui::Event::PointerButton {
+                pos: at,
+                button: egui::PointerButton::Primary,
+                pressed,
+                modifiers: egui::Modifiers::default(),
+            });
+        }
+    };
+    let key = |harness: &mut Harness<'_, Panel>, c: char| {
+        let name = c.to_ascii_uppercase().to_string();
+        let key = Key::from_name(&name);
+        for pressed in [true, false] {
+            harness.event(egui::Event::Key {
+                key: key.unwrap_or(Key::Period),
+                physical_key: key,
+                pressed,
+                repeat: false,
+                modifiers: egui::Modifiers::default(),
+            });
+            if pressed {
+                harness.event(egui::Event::Text(c.to_string()));
+            }
+        }
+    };
+    let field = harness.get_by_label("save scenario").rect().center();
+    let button = harness.get_by_label("Save").rect().center();
+    click(&mut harness, field);
+    harness.run();
+    for c in "saved2.tom".chars() {
+        key(&mut harness, c);
+        harness.step();
+    }
+    key(&mut harness, 'l');
+    click(&mut harness, button);
+    harness.run();
+    let saves: Vec<String> = std::mem::take(&mut harness.state_mut().actions)
+        .into_iter()
+        .filter_map(|action| match action {
+            UiAction::Save(path) => Some(path.display().to_string()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(saves, ["saved2.toml"]);
+}
