@@ -8,6 +8,7 @@ use crate::app::painter::{Chrome, Painter};
 use crate::headless::{HeadlessError, HeadlessScene};
 use crate::render::{
     FrameData, GpuContext, OFFSCREEN_FORMAT, OffscreenTarget, RenderError, SceneRenderer,
+    ScreenRect,
 };
 use crate::scene;
 use crate::sim::ValidScenario;
@@ -158,23 +159,51 @@ pub fn render_app_offscreen(
     app.render(gpu)
 }
 
-/// Renders the scene of `frame` (without the panel) to a PNG file.
+/// The whole pixels of `area` in a target of `size`: `[x, y, width, height]`,
+/// at least one pixel, inside the target.
+pub fn pixel_rect(area: ScreenRect, size: [u32; 2]) -> [u32; 4] {
+    let clamp = |v: f32, end: u32| (v.round().max(0.0) as u32).min(end);
+    let (x0, y0) = (clamp(area.min.x, size[0]), clamp(area.min.y, size[1]));
+    let (x1, y1) = (clamp(area.max.x, size[0]), clamp(area.max.y, size[1]));
+    let x0 = x0.min(size[0].saturating_sub(1));
+    let y0 = y0.min(size[1].saturating_sub(1));
+    [x0, y0, (x1.max(x0 + 1) - x0), (y1.max(y0 + 1) - y0)]
+}
+
+/// The RGBA pixels of `[x, y, width, height]` in an image `size` wide and high.
+pub fn crop_rgba(pixels: &[u8], size: [u32; 2], [x, y, width, height]: [u32; 4]) -> Vec<u8> {
+    let row = size[0] as usize * 4;
+    (y..y + height)
+        .flat_map(|line| {
+            let start = line as usize * row + x as usize * 4;
+            pixels[start..start + width as usize * 4].iter().copied()
+        })
+        .collect()
+}
+
+/// Renders the scene of `frame` (a target of `size`) and writes the part of
+/// it the window shows the scene in, `area` (the panel, the status line and
+/// the timeline left out), to a PNG file of that part's size. Returns its size.
 pub fn screenshot(
     gpu: &GpuContext,
     frame: &FrameData,
     size: [u32; 2],
+    area: ScreenRect,
     path: &Path,
-) -> Result<(), ScreenshotError> {
+) -> Result<[u32; 2], ScreenshotError> {
     let target = OffscreenTarget::new(gpu, size[0], size[1], OFFSCREEN_FORMAT)?;
     // The window's renderer targets the surface's format; offscreen needs its own pipelines.
     let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
     let pixels = target.render_and_read(gpu, &mut renderer, frame)?;
-    crate::io::png::write_rgba(path, size[0], size[1], &pixels).map_err(|error| {
+    let rect = pixel_rect(area, size);
+    let part = crop_rgba(&pixels, size, rect);
+    crate::io::png::write_rgba(path, rect[2], rect[3], &part).map_err(|error| {
         ScreenshotError::Write {
             path: path.to_owned(),
             error,
         }
-    })
+    })?;
+    Ok([rect[2], rect[3]])
 }
 
 /// Why a screenshot was not written.

@@ -753,10 +753,19 @@ impl WindowState {
             UiAction::Save(path) => self.save(&path),
             UiAction::Screenshot(path) => {
                 let frame = self.frame_data();
-                match screenshot(&self.gpu, &frame, self.surface.size(), &path) {
-                    Ok(()) => self
-                        .ui
-                        .message(format!("rendered {}", path.display()), Level::Info),
+                let area = if self.presentation {
+                    ScreenRect::full(self.size())
+                } else {
+                    self.scene_rect
+                };
+                match screenshot(&self.gpu, &frame, self.surface.size(), area, &path) {
+                    Ok([width, height]) => self.ui.message(
+                        format!(
+                            "rendered {} (the scene as the window shows it, {width}×{height})",
+                            path.display()
+                        ),
+                        Level::Info,
+                    ),
                     Err(error) => self.ui.message(error.to_string(), Level::Error),
                 }
             }

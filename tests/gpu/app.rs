@@ -179,3 +179,60 @@ fn an_obstacle_drag_stops_at_the_boundary() {
     let free = flockfield::sim::drag::obstacle_drag_stop(&params, &state, 0, [30.0, 40.0]).unwrap();
     assert_eq!(free, [30.0, 40.0]);
 }
+
+/// Bug: Render PNG wrote the window's 1280×800 with the panel's area left
+/// blank: it writes the scene's own view, the part of the window the scene
+/// is shown in, at that part's size, pixel for pixel as the window draws it.
+#[test]
+fn bug_render_png_wrote_the_whole_window_with_the_panel_area_blank() {
+    use flockfield::render::{OFFSCREEN_FORMAT, OffscreenTarget, SceneRenderer, ScreenRect};
+    use flockfield::scene::{self, PathOverlay, Trails, ViewSettings};
+    let scenario = common::builtin("arrowhead");
+    let mut runner = flockfield::runner::SimRunner::new(scenario).unwrap();
+    let snapshot = runner.snapshot();
+    let size = [640, 400];
+    // The window's scene area right of a 330-point panel, above a 90-point status line and timeline.
+    let area = ScreenRect {
+        min: glam::Vec2::new(330.0, 0.0),
+        max: glam::Vec2::new(640.0, 310.0),
+    };
+    let view = ViewSettings {
+        chrome_area: Some(area),
+        ..ViewSettings::default()
+    };
+    let model = snapshot.values.model.as_deref().unwrap();
+    let camera = scene::fit_camera(model, &scene::state_of(&snapshot), size, &view);
+    let frame = scene::extract(
+        &snapshot,
+        &view,
+        &camera,
+        &Trails::new(16),
+        PathOverlay::default(),
+        size,
+        [0.0, 4.0],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    for (backend, gpu) in common::gpus() {
+        let path = dir.path().join(format!("{backend}.png"));
+        let written =
+            flockfield::app::offscreen::screenshot(&gpu, &frame, size, area, &path).unwrap();
+        assert_eq!(written, [310, 310], "{backend}");
+        let png = image::open(&path).unwrap().to_rgba8();
+        assert_eq!(png.dimensions(), (310, 310), "{backend}");
+        // The same pixels as the window's scene area.
+        let target = OffscreenTarget::new(&gpu, size[0], size[1], OFFSCREEN_FORMAT).unwrap();
+        let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
+        let full = target.render_and_read(&gpu, &mut renderer, &frame).unwrap();
+        let expected = flockfield::app::offscreen::crop_rgba(&full, size, [330, 0, 310, 310]);
+        assert!(
+            png.as_raw() == &expected,
+            "{backend}: not the scene area's pixels"
+        );
+        // No blank column: the heat map is under every one.
+        let background = png.get_pixel(0, 0).0;
+        let blank_columns = (0..310)
+            .filter(|&x| (0..310).all(|y| png.get_pixel(x, y).0 == background))
+            .count();
+        assert_eq!(blank_columns, 0, "{backend}");
+    }
+}
