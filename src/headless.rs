@@ -64,6 +64,9 @@ pub struct RenderOptions {
     /// How finely the heat map is drawn (default: within the term budget,
     /// every pixel for the paper's scenarios; see `render::upsample`).
     pub field_scale: FieldScale,
+    /// The trails the first frame starts with (the window's, for a
+    /// recording that begins mid-run; default: none, they grow from t = 0).
+    pub trails_before: Option<Trails>,
 }
 
 impl Default for RenderOptions {
@@ -87,6 +90,7 @@ impl Default for RenderOptions {
             prediction: false,
             camera: None,
             gif_speed: 1.0,
+            trails_before: None,
         }
     }
 }
@@ -327,6 +331,12 @@ impl HeadlessScene {
         })
     }
 
+    /// Starts from `trails` (a window's, ending at the state this scene starts
+    /// from): the first frame draws them, and the run extends them.
+    pub fn continue_trails(&mut self, trails: &Trails) {
+        self.trails = trails.continued_from(&self.snapshot);
+    }
+
     /// How finely the heat map is drawn (default: within the term budget).
     pub fn set_field_scale(&mut self, scale: FieldScale) {
         self.field_scale = scale;
@@ -462,6 +472,9 @@ pub fn run(
     scene.set_field_follows_leader(options.field == FieldChoice::Leader);
     if let Some(camera) = options.camera {
         scene.set_camera(camera);
+    }
+    if let Some(trails) = &options.trails_before {
+        scene.continue_trails(trails);
     }
     let mut report = RenderReport {
         adapter: gpu.adapter_description(),

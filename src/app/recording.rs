@@ -29,12 +29,19 @@ pub struct Recording {
     pub start_secs: f64,
     /// The flock at Record, with the values then in force.
     pub scenario: Scenario,
+    /// The window's trails at Record: the video starts with them.
+    pub trails: crate::scene::Trails,
 }
 
 impl Recording {
     /// Starts from `snapshot` (its state and values) into `path`; refuses a
     /// path that is neither `.mp4` nor `.gif`, or a snapshot without values.
-    pub fn start(snapshot: &SimSnapshot, scene: &SceneConfig, path: &Path) -> Result<Self, String> {
+    pub fn start(
+        snapshot: &SimSnapshot,
+        scene: &SceneConfig,
+        trails: &crate::scene::Trails,
+        path: &Path,
+    ) -> Result<Self, String> {
         video_kind(path)?;
         let params: &SimParams = snapshot
             .values
@@ -62,6 +69,7 @@ impl Recording {
                     .map(|schedule| schedule.specs_after(snapshot.frame.sim_time_secs))
                     .unwrap_or_default(),
             },
+            trails: trails.clone(),
         })
     }
 
@@ -103,6 +111,7 @@ impl Recording {
                 ..RenderOptions::default().view
             },
             camera,
+            trails_before: view.trails.then(|| self.trails.clone()),
             ..RenderOptions::default()
         })
     }

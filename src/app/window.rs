@@ -779,13 +779,15 @@ impl WindowState {
                     job.cancel();
                 }
             }
-            UiAction::Record(path) => match Recording::start(&self.snapshot, &self.scene, &path) {
-                Ok(recording) => {
-                    self.ui.recording_since = Some(recording.start_secs);
-                    self.recording = Some(recording);
+            UiAction::Record(path) => {
+                match Recording::start(&self.snapshot, &self.scene, &self.trails, &path) {
+                    Ok(recording) => {
+                        self.ui.recording_since = Some(recording.start_secs);
+                        self.recording = Some(recording);
+                    }
+                    Err(message) => self.ui.message(message, Level::Refusal),
                 }
-                Err(message) => self.ui.message(message, Level::Refusal),
-            },
+            }
             UiAction::Report(dir) => self.report(&dir),
             UiAction::Browse(purpose) => {
                 self.dialogs.request(purpose, self.ui.path_field(purpose));

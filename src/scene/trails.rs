@@ -9,7 +9,7 @@ use crate::runner::SimSnapshot;
 /// each. A scrub back shows the points up to the state's time; when the run
 /// branches there, the points after it become the abandoned future, drawn
 /// faintly until cleared.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Trails {
     capacity: usize,
     /// Points per boid for the flock recorded now, and the move that adds one
@@ -96,6 +96,34 @@ impl Trails {
                 }
                 trail.push_back((t, point));
             }
+        }
+    }
+
+    /// These trails as the past of `snapshot`'s run, a run that starts from
+    /// the state they end at (a recording from mid-run, whose clock starts at
+    /// 0): their times are shifted so they end at its time, the abandoned
+    /// futures and what lies ahead are left behind.
+    pub fn continued_from(&self, snapshot: &SimSnapshot) -> Self {
+        let shift = snapshot.frame.sim_time_secs - self.until_secs;
+        let until = self.until_secs;
+        let points = self
+            .points
+            .iter()
+            .map(|trail| {
+                trail
+                    .iter()
+                    .filter(|(time, _)| *time <= until)
+                    .map(|&(time, point)| (time + shift, point))
+                    .collect()
+            })
+            .collect();
+        Self {
+            generation: snapshot.frame.generation,
+            branch: snapshot.status.branch,
+            until_secs: snapshot.frame.sim_time_secs,
+            points,
+            abandoned: Vec::new(),
+            ..self.clone()
         }
     }
 
