@@ -57,6 +57,94 @@ const TRANSPARENT: u8 = 255;
 const QUANTISER_SPEED: i32 = 10;
 /// Frames quantised together.
 const BATCH: usize = 4;
+/// Palette entries kept for exact colours NeuQuant would wash out: a boid's
+/// body is a few hundred pixels of one colour among a million of the field,
+/// too few for NeuQuant to spend an entry on (the leader's orange came out
+/// as the field's green, boid 5 as the leader's orange).
+const KEPT_COLOURS: usize = 48;
+/// Pixels of one exact colour that make it a fill worth keeping (a 4×4 body).
+const KEPT_MIN_PIXELS: usize = 16;
+/// A colour is kept when NeuQuant's nearest entry is off by more than this
+/// in a channel.
+const KEPT_MIN_ERROR: u8 = 6;
+
+/// A GIF palette: NeuQuant's colours for the bulk of the picture, and up to
+/// [`KEPT_COLOURS`] exact colours of flat fills it would lose; 255 entries.
+struct ScenePalette {
+    quantiser: color_quant::NeuQuant,
+    /// NeuQuant's colours, RGB.
+    map: Vec<u8>,
+    /// The colours kept exactly, at indices `base..`.
+    kept: Vec<[u8; 3]>,
+    base: usize,
+}
+
+impl ScenePalette {
+    /// The palette of `pixels` (RGBA8).
+    fn of(pixels: &[u8]) -> Self {
+        let base = 255 - KEPT_COLOURS;
+        let quantiser = color_quant::NeuQuant::new(QUANTISER_SPEED, base, pixels);
+        let map = quantiser.color_map_rgb();
+        let mut counts: std::collections::HashMap<[u8; 3], usize> = Default::default();
+        for pixel in pixels.chunks_exact(4) {
+            *counts.entry([pixel[0], pixel[1], pixel[2]]).or_default() += 1;
+        }
+        let mut lost: Vec<([u8; 3], u8, usize)> = counts
+            .into_iter()
+            .filter(|&(_, count)| count >= KEPT_MIN_PIXELS)
+            .filter_map(|(colour, count)| {
+                let index = quantiser.index_of(&[colour[0], colour[1], colour[2], 255]);
+                let near = &map[3 * index..3 * index + 3];
+                let error = (0..3)
+                    .map(|c| colour[c].abs_diff(near[c]))
+                    .max()
+                    .unwrap_or(0);
+                (error > KEPT_MIN_ERROR).then_some((colour, error, count))
+            })
+            .collect();
+        // The worst lost first; of equals, the larger fill; then by colour (one order).
+        lost.sort_by(|a, b| b.1.cmp(&a.1).then(b.2.cmp(&a.2)).then(a.0.cmp(&b.0)));
+        let kept = lost
+            .into_iter()
+            .take(KEPT_COLOURS)
+            .map(|(colour, ..)| colour)
+            .collect();
+        Self {
+            quantiser,
+            map,
+            kept,
+            base,
+        }
+    }
+
+    /// Its 255 colours, RGB (the kept ones after NeuQuant's, black after them).
+    fn colours(&self) -> Vec<u8> {
+        let mut colours = self.map.clone();
+        for colour in &self.kept {
+            colours.extend_from_slice(colour);
+        }
+        colours.resize(3 * 255, 0);
+        colours
+    }
+
+    /// The index of the entry nearest `pixel` (RGBA8).
+    fn index_of(&self, pixel: &[u8]) -> u8 {
+        let distance = |colour: &[u8]| -> u32 {
+            (0..3)
+                .map(|c| u32::from(pixel[c].abs_diff(colour[c])).pow(2))
+                .sum()
+        };
+        let index = self.quantiser.index_of(pixel);
+        let mut best = (index, distance(&self.map[3 * index..3 * index + 3]));
+        for (k, colour) in self.kept.iter().enumerate() {
+            let d = distance(colour);
+            if d < best.1 {
+                best = (self.base + k, d);
+            }
+        }
+        best.0 as u8
+    }
+}
 
 /// Writes `frames` (RGBA8, `size`) as an animated GIF, each shown `delay_cs`
 /// hundredths of a second.
@@ -120,9 +208,16 @@ fn write_per_frame(
         }
         let quantised: Vec<gif::Frame<'static>> = batch
             .par_drain(..)
-            .map(|mut pixels| {
-                let mut frame =
-                    gif::Frame::from_rgba_speed(width, height, &mut pixels, QUANTISER_SPEED);
+            .map(|pixels| {
+                let palette = ScenePalette::of(&pixels);
+                let indices = palette_indices(&palette, &pixels, usize::from(width));
+                let mut frame = gif::Frame::from_palette_pixels(
+                    width,
+                    height,
+                    indices,
+                    palette.colours(),
+                    None,
+                );
                 frame.delay = delay_cs;
                 frame
             })
@@ -149,8 +244,8 @@ fn write_global(
             "no frames to write",
         ));
     };
-    let quantiser = color_quant::NeuQuant::new(QUANTISER_SPEED, 255, first);
-    let mut colours = quantiser.color_map_rgb();
+    let quantiser = ScenePalette::of(first);
+    let mut colours = quantiser.colours();
     colours.extend_from_slice(&[0, 0, 0]);
     let mut encoder = gif::Encoder::new(writer, width, height, &colours).map_err(other)?;
     encoder.set_repeat(gif::Repeat::Infinite).map_err(other)?;
@@ -177,7 +272,7 @@ fn write_global(
 
 /// Each RGBA pixel's index in the palette, rows in parallel. Runs of one
 /// colour are common (the background, bodies): a run's colour is looked up once.
-fn palette_indices(quantiser: &color_quant::NeuQuant, pixels: &[u8], row: usize) -> Vec<u8> {
+fn palette_indices(quantiser: &ScenePalette, pixels: &[u8], row: usize) -> Vec<u8> {
     pixels
         .par_chunks(4 * row)
         .flat_map_iter(|line| {
@@ -186,7 +281,7 @@ fn palette_indices(quantiser: &color_quant::NeuQuant, pixels: &[u8], row: usize)
                 .map(|pixel| match last {
                     Some((colour, index)) if colour == pixel => index,
                     _ => {
-                        let index = quantiser.index_of(pixel) as u8;
+                        let index = quantiser.index_of(pixel);
                         last = Some((pixel, index));
                         index
                     }
@@ -249,4 +344,78 @@ fn changed_part(
     frame.height = (bottom - top + 1) as u16;
     frame.buffer = Cow::Owned(buffer);
     frame
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Palette, write_frames};
+    use crate::scene::{Style, palette};
+
+    /// A 320×180 frame like a scene: a smooth field over it all and, on it,
+    /// one 5×5 body per `colours`, 20 pixels apart.
+    fn scene_like(colours: &[[u8; 3]]) -> Vec<u8> {
+        let (width, height) = (320usize, 180usize);
+        let mut pixels = Vec::with_capacity(width * height * 4);
+        for y in 0..height {
+            for x in 0..width {
+                // A viridis-like ramp: green-blue-purple.
+                let t = (x + y) as f32 / (width + height) as f32;
+                pixels.extend_from_slice(&[
+                    (60.0 + 40.0 * t) as u8,
+                    (200.0 - 170.0 * t) as u8,
+                    (110.0 + 40.0 * t) as u8,
+                    255,
+                ]);
+            }
+        }
+        for (k, colour) in colours.iter().enumerate() {
+            let (x0, y0) = (10 + 20 * (k % 14), 20 + 40 * (k / 14));
+            for y in y0..y0 + 5 {
+                for x in x0..x0 + 5 {
+                    let at = 4 * (y * width + x);
+                    pixels[at..at + 3].copy_from_slice(colour);
+                }
+            }
+        }
+        pixels
+    }
+
+    /// Bug: the report's GIF washed out the follower colours and drew boid 5
+    /// orange like the leader: every boid's colour keeps its own entry.
+    #[test]
+    fn bug_the_gif_palette_washed_out_the_boid_colours() {
+        let scene = palette::Palette::of(Style::Dark);
+        let mut colours = vec![scene.leader];
+        colours.extend_from_slice(scene.followers);
+        let frame = scene_like(&colours);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("scene.gif");
+        write_frames(
+            &path,
+            [320, 180],
+            10,
+            Palette::Global,
+            std::iter::once(frame),
+        )
+        .unwrap();
+        let mut options = gif::DecodeOptions::new();
+        options.set_color_output(gif::ColorOutput::RGBA);
+        let mut decoder = options
+            .read_info(std::fs::File::open(&path).unwrap())
+            .unwrap();
+        let decoded = decoder.read_next_frame().unwrap().unwrap().buffer.to_vec();
+        assert_eq!(decoded.len(), 320 * 180 * 4);
+        for (k, colour) in colours.iter().enumerate() {
+            let (x, y) = (12 + 20 * (k % 14), 22 + 40 * (k / 14));
+            let at = 4 * (y * 320 + x);
+            let shown = &decoded[at..at + 3];
+            let error = shown
+                .iter()
+                .zip(colour)
+                .map(|(a, b)| a.abs_diff(*b))
+                .max()
+                .unwrap();
+            assert!(error <= 4, "boid colour {k} {colour:?} became {shown:?}");
+        }
+    }
 }

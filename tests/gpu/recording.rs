@@ -51,10 +51,7 @@ fn a_recording_asks_render_for_the_span_and_the_view() {
         Some([0.5, 3.5]),
         "the window's colours"
     );
-    assert_eq!(
-        options.mp4.as_deref(),
-        Some("clip.mp4".as_ref())
-    );
+    assert_eq!(options.mp4.as_deref(), Some("clip.mp4".as_ref()));
     assert!(options.gif.is_none() && options.out_dir.is_none());
     assert_eq!(options.size, [800, 598], "even sides for H.264");
     assert!((options.t_end_secs - (5.0 - snapshot.frame.sim_time_secs)).abs() < 1e-12);
