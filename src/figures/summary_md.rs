@@ -4,27 +4,12 @@
 use crate::sim::metrics::PassageSide;
 use crate::simulate::Summary;
 
-/// A number as the tables show it: 7 significant digits (fixed between 1e-3
-/// and 1e7, scientific outside), `—` for a missing value.
+/// A number as the tables show it: 7 significant digits, in the one format
+/// of every number a person reads (`ui::number::format_significant`: fixed
+/// from 1e-3 to 1e6, scientific outside, trailing zeros dropped in both),
+/// `—` for a value that is not a number.
 pub fn number(value: f64) -> String {
-    if !value.is_finite() {
-        return format!("{value}");
-    }
-    if value == 0.0 {
-        return "0".to_owned();
-    }
-    let magnitude = value.abs().log10().floor();
-    if (-3.0..7.0).contains(&magnitude) {
-        let decimals = (6.0 - magnitude).max(0.0) as usize;
-        let text = format!("{value:.decimals$}");
-        if text.contains('.') {
-            text.trim_end_matches('0').trim_end_matches('.').to_owned()
-        } else {
-            text
-        }
-    } else {
-        format!("{value:.6e}")
-    }
+    crate::ui::number::format_significant(value, 7)
 }
 
 /// [`number`] followed by `unit`, or `—` when there is no value.
@@ -231,6 +216,19 @@ pub fn markdown(summary: &Summary) -> String {
 mod tests {
     use super::number;
 
+    /// Bug: summary.md and the report mixed formats (`9.921300e-5` beside
+    /// `0.21831`): scientific numbers keep trailing zeros no more than fixed ones.
+    #[test]
+    fn bug_the_tables_mixed_number_formats() {
+        assert_eq!(number(9.9213e-5), "9.9213e-5");
+        assert_eq!(number(0.21831), "0.21831");
+        assert_eq!(number(1.5e9), "1.5e9");
+        assert_eq!(
+            number(2.070_812_3e-6),
+            crate::ui::number::format_significant(2.070_812_3e-6, 7)
+        );
+    }
+
     #[test]
     fn numbers_have_seven_significant_digits() {
         assert_eq!(number(979.958_881_2), "979.9589");
@@ -240,7 +238,6 @@ mod tests {
         assert_eq!(number(2.070_812_3e-6), "2.070812e-6");
         assert_eq!(number(-0.218_402_3), "-0.2184023");
         assert_eq!(number(6223.0), "6223");
-        assert_eq!(number(1.5e9), "1.500000e9");
-        assert_eq!(number(f64::NAN), "NaN");
+        assert_eq!(number(f64::NAN), "—");
     }
 }
