@@ -82,7 +82,10 @@ impl Default for AppOptions {
         Self {
             max_frames: None,
             prediction: true,
-            pacing: false,
+            // The split and the rejoin at 1× (a quarter of the speed), the
+            // rest at 4×: a first run shows them, instead of the split
+            // coming 3 s after the window opens.
+            pacing: true,
             presentation: false,
             speed: crate::runner::DEFAULT_SPEED,
             paused: false,

@@ -115,6 +115,9 @@ pub fn window_ui(
             .default_size(PANEL_WIDTH_POINTS - 10.0)
             .show(ui, |ui| actions.extend(ui::panel_ui(ui, state, snapshot)));
     }
+    let ctx = ui.ctx().clone();
+    ui::help_ui::help_window(&ctx, state);
+    ui::help_ui::hint_ui(&ctx, state);
     (actions, ui.available_rect_before_wrap())
 }
 

@@ -221,6 +221,12 @@ impl WindowState {
             egui_wake: None,
             wake_at: None,
         })
+        .map(|mut state: Self| {
+            if state.presentation {
+                state.set_presentation(true);
+            }
+            state
+        })
     }
 
     /// Frames drawn so far.
@@ -395,9 +401,26 @@ impl WindowState {
                 };
             }
             KeyCommand::TogglePanel => self.panel_visible = !self.panel_visible,
-            KeyCommand::Presentation => self.presentation = !self.presentation,
+            KeyCommand::Presentation => self.set_presentation(!self.presentation),
             KeyCommand::Handover => self.send(SimCommand::Handover(self.ui.selected)),
         }
+    }
+
+    /// Presentation mode on or off; on, a hint says how it is left.
+    fn set_presentation(&mut self, on: bool) {
+        self.presentation = on;
+        if on {
+            let now = self.painter.egui_ctx.input(|input| input.time);
+            self.ui.show_hint(
+                crate::ui::help_ui::PRESENTATION_HINT,
+                now,
+                crate::ui::help_ui::PRESENTATION_HINT_SECS,
+            );
+        } else {
+            self.ui.hint = None;
+        }
+        self.ui_due = true;
+        self.window.request_redraw();
     }
 
     fn send(&mut self, command: SimCommand) {
@@ -772,7 +795,7 @@ impl WindowState {
             UiAction::FitCamera => self.fit_camera(),
             UiAction::SavePinned(path) => self.save_pinned(&path),
             UiAction::ClearAbandoned => self.trails.clear_abandoned(),
-            UiAction::Presentation(on) => self.presentation = on,
+            UiAction::Presentation(on) => self.set_presentation(on),
             UiAction::StartSweep(request) => self.start_sweep(&request),
             UiAction::CancelSweep => {
                 if let Some(job) = &self.ui.sweep.job {

@@ -146,6 +146,11 @@ pub(crate) fn legend(
             "obstacle (ring: ro + r_v)",
             ShapeKind::Disk,
         ),
+        (
+            palette.outside,
+            "outside the domain of L (no value)",
+            ShapeKind::Disk,
+        ),
     ];
     if boid_count < 2 {
         rows.drain(1..3);

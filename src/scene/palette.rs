@@ -24,6 +24,9 @@ pub struct Palette {
     pub rim: [u8; 3],
     /// The outline of the leader's body.
     pub leader_outline: [u8; 3],
+    /// The heat map's tint outside the domain of L (`shaders/heatmap.wgsl`'s
+    /// tint, in sRGB bytes), for the legend's swatch.
+    pub outside: [u8; 3],
 }
 
 /// Light, distinct hues that read on every colour map and on the dark
@@ -68,6 +71,7 @@ impl Palette {
                 wheels: [22, 22, 26],
                 rim: [170, 172, 184],
                 leader_outline: [255, 255, 255],
+                outside: [56, 54, 64],
             },
             Style::Paper => Self {
                 ink: [30, 30, 34],
@@ -79,6 +83,7 @@ impl Palette {
                 wheels: [20, 20, 24],
                 rim: [20, 20, 24],
                 leader_outline: [0, 0, 0],
+                outside: [232, 227, 235],
             },
         }
     }

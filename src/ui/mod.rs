@@ -11,6 +11,7 @@
 
 pub mod dialogs;
 pub mod frame_times;
+pub mod help_ui;
 pub mod history;
 pub mod messages;
 pub mod number;
@@ -87,6 +88,10 @@ pub struct UiState {
     undo: Vec<Arc<SimParams>>,
     redo: Vec<Arc<SimParams>>,
     travel: Option<Travel>,
+    /// The help (keys and colours) is open.
+    pub help_open: bool,
+    /// A hint over the scene and the egui time it goes at.
+    pub hint: Option<(String, f64)>,
     /// Drags begun in the panel so far: each is one gesture, one undo step.
     drags: u64,
     /// The drag the edits now being sent come from (`None`: typed, a click).
@@ -162,10 +167,16 @@ impl Default for UiState {
             undo: Vec::new(),
             redo: Vec::new(),
             travel: None,
+            help_open: false,
+            hint: None,
             drags: 0,
             edit_drag: None,
             undo_drag: None,
-            view: ViewSettings::default(),
+            // The window shows its legend from the start (what the colours are).
+            view: ViewSettings {
+                legend: true,
+                ..ViewSettings::default()
+            },
             speed: DEFAULT_SPEED,
             selected: 0,
             follow_leader: false,
@@ -315,6 +326,11 @@ impl UiState {
             }
         };
         self.messages.push(event.to_string(), level);
+    }
+
+    /// Shows `text` over the scene for `secs` from the egui time `now`.
+    pub fn show_hint(&mut self, text: impl Into<String>, now: f64, secs: f64) {
+        self.hint = Some((text.into(), now + secs));
     }
 
     /// Adds a message to the status line.

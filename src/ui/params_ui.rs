@@ -58,6 +58,13 @@ fn playback_rows(
         if ui.button("Reset").clicked() {
             actions.push(UiAction::Sim(SimCommand::Reset));
         }
+        if ui
+            .button("?")
+            .on_hover_text("keys, mouse and what the colours mean (F1)")
+            .clicked()
+        {
+            state.help_open = !state.help_open;
+        }
     });
     let mut speed = state.speed;
     let response = ui.add(

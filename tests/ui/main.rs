@@ -8,6 +8,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 
+mod first_run;
 mod fonts;
 mod panel;
 mod panel_numbers_and_messages;
