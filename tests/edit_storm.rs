@@ -1,4 +1,4 @@
-//! The live-edit storm (issue 15): tens of thousands of random commands sent
+//! The live-edit storm: tens of thousands of random commands sent
 //! to the simulation thread while it runs.
 #![allow(clippy::unwrap_used)]
 

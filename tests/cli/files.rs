@@ -1,4 +1,4 @@
-//! Files are never lost (issue 15): `simulate`, `render`, `sweep` and the
+//! Files are never lost: `simulate`, `render`, `sweep` and the
 //! scenario writer (`generate`, the panel's save) writing to a full disk, a
 //! directory that cannot be written, or a path that is a directory: a clear
 //! message, a non-zero exit, nothing half-written under the final name and

@@ -1,4 +1,4 @@
-//! Fuzzing the scenario loader and the command line (issue 15).
+//! Fuzzing the scenario loader and the command line: malformed, huge and random inputs are refused with a message, never a panic or a hang.
 //!
 //! Two mutation fuzzers driven by a seeded `fastrand` generator, run in the
 //! test suite rather than as `cargo fuzz` targets: those would rebuild the

@@ -1,4 +1,4 @@
-//! Regression tests for the bugs the hostile inputs of issue 15 found, each
+//! Regression tests for the bugs hostile inputs (huge, malformed, non-finite) found, each
 //! named after its bug, and the random sweep's invariants in CI.
 #![allow(clippy::unwrap_used)]
 

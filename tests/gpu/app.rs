@@ -135,20 +135,6 @@ fn window_opens_renders_and_closes_under_xvfb() {
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
 
-/// Writes the README's app screenshot (`FLOCKFIELD_README_SHOT=path cargo test --test gpu readme`).
-#[test]
-fn readme_screenshot() {
-    let Some(path) = std::env::var_os("FLOCKFIELD_README_SHOT") else {
-        return;
-    };
-    let Some(gpu) = common::gpu() else { return };
-    let scenario = common::builtin("arrowhead");
-    let size = [1280, 800];
-    let pixels = flockfield::app::render_app_offscreen(&gpu, &scenario, 19.0, size).unwrap();
-    flockfield::io::png::write_rgba(std::path::Path::new(&path), size[0], size[1], &pixels)
-        .unwrap();
-}
-
 #[test]
 fn an_obstacle_drag_stops_at_the_boundary() {
     let scenario = common::builtin("arrowhead");

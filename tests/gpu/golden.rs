@@ -80,7 +80,7 @@ fn swarm_1000_golden() {
     );
 }
 
-/// The looks of issue 12, each at one state: the paper style, numbers and
+/// The looks a user picks, each at one state: the paper style, numbers and
 /// the legend on, another colour map with the hatched outside, and one
 /// 640 × 360 frame with the time stamp.
 #[test]

@@ -6,7 +6,7 @@ use crate::common;
 
 use flockfield::sim::{Flock, PassageSide, potential};
 
-/// L(0) as measured with an independent implementation (the facts).
+/// L(0) as measured with an independent implementation (the reference values the paper's scenarios are checked against).
 const L0: [(&str, f64); 4] = [
     ("arrowhead-log", 36.96597),
     ("arrowhead", 979.95888),
