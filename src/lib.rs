@@ -226,6 +226,7 @@ pub mod figures;
 pub mod headless;
 pub mod invariants;
 pub mod io;
+pub mod numbers;
 pub mod render;
 pub mod report;
 pub mod runner;

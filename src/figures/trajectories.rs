@@ -224,8 +224,8 @@ fn draw_panel<DB: DrawingBackend>(
     chart
         .configure_mesh()
         .disable_mesh()
-        .x_label_formatter(&|v| draw::tick(*v))
-        .y_label_formatter(&|v| draw::tick(*v))
+        .x_label_formatter(&|v| crate::numbers::format_tick(*v))
+        .y_label_formatter(&|v| crate::numbers::format_tick(*v))
         .x_desc("x")
         .y_desc("y")
         .x_labels(7)

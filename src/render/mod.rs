@@ -8,7 +8,6 @@
 
 pub mod camera;
 pub mod colormap;
-pub mod font;
 pub mod frame;
 pub mod gpu;
 pub mod gpu_data;

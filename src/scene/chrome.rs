@@ -4,7 +4,6 @@ use glam::Vec2;
 
 use crate::render::camera::ScreenRect;
 use crate::render::colormap::{Colormap, linear_rgba};
-use crate::render::font;
 use crate::render::gpu_data::{ShapeInstance, ShapeKind};
 use crate::render::text::{self, Align, TextRun};
 use crate::scene::*;
@@ -104,7 +103,7 @@ pub(crate) fn colorbar(
             0,
         ));
         texts.push(TextRun {
-            text: font::decade_label(exponent),
+            text: crate::numbers::format_decade(exponent),
             px: layout.px,
             at: [tick_right - layout.tick - layout.gap, y],
             align: Align::Right,

@@ -117,18 +117,9 @@ impl Canvas {
     }
 }
 
-/// A value for a label: few digits, scientific when small or large.
+/// A value for a label: four significant digits (`crate::numbers`).
 pub fn label(value: f64) -> String {
-    let magnitude = value.abs();
-    if value == 0.0 {
-        "0".to_owned()
-    } else if !(1e-3..1e5).contains(&magnitude) {
-        format!("{value:.2e}")
-    } else {
-        let text = format!("{value:.4}");
-        let text = text.trim_end_matches('0').trim_end_matches('.');
-        text.to_owned()
-    }
+    crate::numbers::format_significant(value, 4)
 }
 
 fn rgb_of(t: f32) -> [u8; 3] {

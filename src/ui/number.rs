@@ -3,9 +3,8 @@
 //! the field; Escape restores the value in force), checked against the model's
 //! rule instead of being clamped. It shows the value in force in a field of
 //! fixed width (six characters; the exact value on hover and while typing),
-//! or `mixed` when a shared value differs between boids. This module also
-//! holds the one formatter of every number a person reads
-//! ([`format_significant`] and its wrappers).
+//! or `mixed` when a shared value differs between boids. The numbers are
+//! written by `crate::numbers` (re-exported here).
 //!
 //! How it works: egui's `DragValue` with `update_while_editing(false)` reports
 //! a typed value only on commit; [`number_field`] intercepts every value egui
@@ -17,6 +16,11 @@ use std::cell::{Cell, RefCell};
 use std::ops::RangeInclusive;
 
 use crate::sim::problem::Validity;
+
+pub use crate::numbers::{
+    READING_DIGITS, SHOWN_CHARS, format_difference, format_exact, format_number, format_quantity,
+    format_quantity_below, format_significant, parse_number,
+};
 
 /// What one number must be, and how far a drag goes.
 #[derive(Clone, Copy, Debug)]
@@ -40,11 +44,6 @@ pub struct NumberEdit {
     pub refused: Option<String>,
 }
 
-/// Characters a number in the panel shows at most, where three significant
-/// digits fit in them (`20.148`, `1.2e-4`): the field's width never depends
-/// on a value's digits.
-pub const SHOWN_CHARS: usize = 6;
-
 /// The width of a number field (points): the widest text of [`SHOWN_CHARS`]
 /// characters a value can show, in the field's font, and its padding.
 pub fn number_field_width(ui: &egui::Ui) -> f32 {
@@ -61,133 +60,6 @@ pub fn number_field_width(ui: &egui::Ui) -> f32 {
         })
         .fold(0.0, f32::max);
     widest + 2.0 * ui.spacing().button_padding.x
-}
-
-/// Significant digits of a reading (the status line, the what-if table).
-pub const READING_DIGITS: usize = 4;
-
-/// The shortest text that reads back to `value` exactly (what a file holds,
-/// what a field being edited shows, the tooltip of a rounded number), in
-/// scientific notation below 1e-3 and from 1e6 on.
-pub fn format_exact(value: f64) -> String {
-    let magnitude = value.abs();
-    if value == 0.0 {
-        "0".to_owned()
-    } else if !value.is_finite() || !(1e-3..1e6).contains(&magnitude) {
-        format!("{value:e}")
-    } else {
-        format!("{value}")
-    }
-}
-
-/// `value` to `digits` significant digits (at least 1), the one formatter of
-/// every number a person reads: trailing zeros dropped, never `-0`,
-/// scientific below 1e-3 and from 1e6 on, `—` when it is not finite.
-pub fn format_significant(value: f64, digits: usize) -> String {
-    let digits = digits.max(1);
-    if !value.is_finite() {
-        return "—".to_owned();
-    }
-    let magnitude = value.abs();
-    // What the digits round it to: a value that rounds to 0 is 0.
-    let text = if magnitude == 0.0 {
-        return "0".to_owned();
-    } else if !(1e-3..1e6).contains(&magnitude) {
-        let text = format!("{value:.*e}", digits - 1);
-        match text.split_once('e') {
-            Some((mantissa, exponent)) => format!("{}e{exponent}", trim_zeros(mantissa)),
-            None => text,
-        }
-    } else {
-        let decimals = (digits as i32 - 1 - magnitude.log10().floor() as i32).max(0) as usize;
-        trim_zeros(&format!("{value:.decimals$}")).to_owned()
-    };
-    if text
-        .trim_start_matches('-')
-        .trim_start_matches(['0', '.'])
-        .is_empty()
-    {
-        "0".to_owned()
-    } else {
-        text
-    }
-}
-
-/// "2.500" → "2.5", "3.000" → "3"; text without a point is kept.
-fn trim_zeros(text: &str) -> &str {
-    if text.contains('.') {
-        text.trim_end_matches('0').trim_end_matches('.')
-    } else {
-        text
-    }
-}
-
-/// The value as a number field shows it: as many significant digits (6 down to
-/// 3) as fit in [`SHOWN_CHARS`]; the exact value is in the field's tooltip and
-/// in the text a click opens for editing.
-pub fn format_number(value: f64) -> String {
-    (3..=6)
-        .rev()
-        .map(|digits| format_significant(value, digits))
-        .find(|text| text.chars().count() <= SHOWN_CHARS)
-        .unwrap_or_else(|| format_significant(value, 3))
-}
-
-/// A reading with its unit: "0.0553 s", "0.218" ([`READING_DIGITS`]).
-pub fn format_quantity(value: f64, unit: &str) -> String {
-    let number = format_significant(value, READING_DIGITS);
-    if unit.is_empty() || number == "—" {
-        number
-    } else {
-        format!("{number} {unit}")
-    }
-}
-
-/// A reading of `value`, which stays below `limit` (max |v| below v_max), with
-/// its unit: [`READING_DIGITS`] digits, and more where those would round it
-/// onto its limit ("2.9999" for 2.99988 below 3, never "3", which would read
-/// as the limit reached).
-pub fn format_quantity_below(value: f64, limit: f64, unit: &str) -> String {
-    if value.abs().partial_cmp(&limit.abs()) != Some(std::cmp::Ordering::Less) {
-        return format_quantity(value, unit);
-    }
-    let limit_text = format_significant(limit, READING_DIGITS);
-    let number = (READING_DIGITS..=17)
-        .map(|digits| format_significant(value, digits))
-        .find(|text| {
-            parse_number(text).is_some_and(|shown| shown.abs() < limit.abs()) && *text != limit_text
-        })
-        .unwrap_or_else(|| format_exact(value));
-    if unit.is_empty() {
-        number
-    } else {
-        format!("{number} {unit}")
-    }
-}
-
-/// A difference B − A: "+0.012", "-1.5", or "0" when it rounds to nothing at
-/// [`READING_DIGITS`] relative to `scale` (the larger of B and A): never
-/// `-0.000` or `+0.000`.
-pub fn format_difference(difference: f64, scale: f64) -> String {
-    if !difference.is_finite() {
-        return "—".to_owned();
-    }
-    let resolution = scale.abs() * 10f64.powi(-(READING_DIGITS as i32));
-    if difference == 0.0 || difference.abs() < 0.5 * resolution {
-        return "0".to_owned();
-    }
-    let text = format_significant(difference.abs(), READING_DIGITS);
-    if difference > 0.0 {
-        format!("+{text}")
-    } else {
-        format!("-{text}")
-    }
-}
-
-/// Reads a typed number: `0.6`, `1e-6`, ` 3 `, `1_000`; `None` if it is not one.
-pub fn parse_number(text: &str) -> Option<f64> {
-    let cleaned: String = text.trim().chars().filter(|c| *c != '_').collect();
-    cleaned.parse::<f64>().ok()
 }
 
 /// Share of its value a number moves per pixel dragged: 100 px take α from

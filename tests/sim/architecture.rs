@@ -34,9 +34,60 @@ fn module_of(sim: &Path, file: &Path) -> String {
     if name == "mod" { String::new() } else { name }
 }
 
+/// The index just past the item that starts at `from` (after a
+/// `#[cfg(test)]`): its `;` or its balanced `{ … }`, strings, characters and
+/// comments skipped.
+fn item_end(text: &str, from: usize) -> usize {
+    let bytes = text.as_bytes();
+    let (mut depth, mut at) = (0usize, from);
+    while at < bytes.len() {
+        match bytes[at] {
+            b'/' if bytes.get(at + 1) == Some(&b'/') => {
+                at = text[at..].find('\n').map_or(bytes.len(), |n| at + n);
+            }
+            b'"' => {
+                at += 1;
+                while at < bytes.len() && bytes[at] != b'"' {
+                    at += if bytes[at] == b'\\' { 2 } else { 1 };
+                }
+            }
+            // A character literal ('{', '\''), not a lifetime ('a).
+            b'\'' if bytes.get(at + 2) == Some(&b'\'') => at += 2,
+            b'\'' if bytes.get(at + 1) == Some(&b'\\') => at += 3,
+            b'{' => depth += 1,
+            b'}' => {
+                depth = depth.saturating_sub(1);
+                if depth == 0 {
+                    return at + 1;
+                }
+            }
+            b';' if depth == 0 => return at + 1,
+            _ => {}
+        }
+        at += 1;
+    }
+    bytes.len()
+}
+
+/// `text` without its `#[cfg(test)]` items (test modules, test-only
+/// functions and imports), wherever in the file they are.
+fn non_test_code(text: &str) -> String {
+    const GATE: &str = "#[cfg(test)]";
+    let mut code = String::with_capacity(text.len());
+    let mut rest = 0;
+    while let Some(found) = text[rest..].find(GATE) {
+        let start = rest + found;
+        code.push_str(&text[rest..start]);
+        rest = item_end(text, start + GATE.len());
+    }
+    code.push_str(&text[rest..]);
+    code
+}
+
 /// The `sim` modules that the non-test code of `text` names as `crate::sim::X`.
 fn imports(text: &str) -> BTreeSet<String> {
-    let code = text.split("#[cfg(test)]").next().unwrap_or_default();
+    let code = non_test_code(text);
+    let code = code.as_str();
     let mut found = BTreeSet::new();
     for (index, _) in code.match_indices("crate::sim::") {
         let rest = &code[index + "crate::sim::".len()..];
@@ -114,6 +165,34 @@ fn the_cycle_check_sees_a_cycle() {
     );
 }
 
+/// Bug: the guards read each file only up to its first `#[cfg(test)]`, so
+/// `render/heatmap.rs` after its first test item (lines 155–469) was never
+/// checked: code after a test item counts, and a planted import there is found.
+#[test]
+fn bug_the_guards_stopped_at_the_first_test_item() {
+    let planted = "fn a() {}\n#[cfg(test)]\nfn only_in_tests() { let s = \"}\"; let c = '{'; }\n\
+                   #[cfg(test)]\nuse crate::sim::scenario::Scenario;\n\
+                   pub fn later() { crate::sim::params::check(); }\n";
+    let code = non_test_code(planted);
+    assert!(code.contains("pub fn later"), "{code}");
+    assert!(
+        !code.contains("only_in_tests") && !code.contains("scenario"),
+        "{code}"
+    );
+    assert!(imports(planted).contains("params"));
+    assert!(!imports(planted).contains("scenario"));
+    // The files the old split cut short are read to their end.
+    let heatmap = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("src/render/heatmap.rs"),
+    )
+    .unwrap();
+    let old = heatmap.split("#[cfg(test)]").next().unwrap().len();
+    assert!(
+        non_test_code(&heatmap).len() > old + 1000,
+        "heatmap.rs is still cut short"
+    );
+}
+
 #[test]
 fn the_simulation_core_knows_nothing_of_the_gpu_or_the_ui() {
     let sim = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/sim");
@@ -135,8 +214,8 @@ fn the_renderer_draws_frame_data_and_knows_nothing_of_the_simulation() {
     assert!(files.len() >= 8, "found only {files:?}");
     for file in files {
         let text = std::fs::read_to_string(&file).unwrap();
-        // The GPU = CPU tests compare with the simulation's field: only the code before them counts.
-        let code = text.split("#[cfg(test)]").next().unwrap_or_default();
+        // The GPU = CPU tests compare with the simulation's field: test items do not count.
+        let code = non_test_code(&text);
         for forbidden in ["crate::sim", "crate::runner", "crate::scene", "crate::ui"] {
             assert!(
                 !code.contains(forbidden),

@@ -12,15 +12,20 @@ use flockfield::sim::{Flock, Scenario};
 
 use crate::common;
 
+/// Seeds 1–12 in both parkings, to 1000 s: both kinds of stop are among them
+/// (the scheme's own exit from D(L), seeds 6 and 10; a turn-rate limit at the
+/// edge f64 resolves, seed 9 with the slide). The hundred-seed sweep is
+/// `flockfield check-invariants --count 100 --seed 1` (≈ 2½ min a parking):
+/// in the tests it held the shared rayon pool for four minutes.
 #[test]
-fn a_hundred_random_seeds_to_1000_s_break_no_invariant_but_by_a_stop_that_names_its_barrier() {
+fn twelve_random_seeds_to_1000_s_break_no_invariant_but_by_a_stop_that_names_its_barrier() {
     for parking in [ParkingMode::Paper, ParkingMode::Slide] {
         let spec = RandomSpec {
             parking,
             ..RandomSpec::default()
         };
         let mut tally = Tally::default();
-        for check in check_seeds(1..101, spec, 1000.0, |_| {}) {
+        for check in check_seeds(1..13, spec, 1000.0, |_| {}) {
             tally.add(&check);
             let Some(violation) = &check.violation else {
                 assert!(!matches!(check.ending, Ending::Stopped(_)));
@@ -34,7 +39,7 @@ fn a_hundred_random_seeds_to_1000_s_break_no_invariant_but_by_a_stop_that_names_
             assert!(violation.starts_with("stopped: "), "{violation}");
             assert!(message.contains("; the state there: boid "), "{message}");
         }
-        assert_eq!(tally.runs, 100);
+        assert_eq!(tally.runs, 12);
         assert_eq!(
             tally.violations.len(),
             tally.stopped,

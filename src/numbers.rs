@@ -1,0 +1,183 @@
+//! How every number a person reads is written, in the window, the status
+//! line, the files and the figures: one routine ([`format_in`]) that rounds to
+//! significant digits, drops trailing zeros, never writes `-0`, and switches
+//! to scientific notation outside a plain range; the readings, the fields,
+//! the exact values and the differences are its uses. No GUI here: `ui`,
+//! `figures`, `sweep` and `scene` all call it.
+
+/// Significant digits of a reading (the status line, the what-if table).
+pub const READING_DIGITS: usize = 4;
+
+/// The shortest text that reads back to `value` exactly (what a file holds,
+/// what a field being edited shows, the tooltip of a rounded number), in
+/// scientific notation below 1e-3 and from 1e6 on.
+pub fn format_exact(value: f64) -> String {
+    let magnitude = value.abs();
+    if value == 0.0 {
+        "0".to_owned()
+    } else if !value.is_finite() || !(1e-3..1e6).contains(&magnitude) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
+}
+
+/// Characters a number in the panel shows at most, where three significant
+/// digits fit in them (`20.148`, `1.2e-4`): the field's width never depends
+/// on a value's digits.
+pub const SHOWN_CHARS: usize = 6;
+
+/// `value` to `digits` significant digits (at least 1): trailing zeros
+/// dropped, never `-0`, scientific below 1e-3 and from 1e6 on, `—` when it is
+/// not finite.
+pub fn format_significant(value: f64, digits: usize) -> String {
+    format_in(value, digits, 1e-3..1e6)
+}
+
+/// An axis's tick (figures): up to six significant digits, plain from 1e-3
+/// to 1e4 ("35", "0.25", "1e4", "5e-4").
+pub fn format_tick(value: f64) -> String {
+    format_in(value, 6, 1e-3..1e4)
+}
+
+/// The colour bar's label of the decade 10^`exponent`: plain from 0.1 to 100,
+/// else `1e-3`, `1e4`.
+pub fn format_decade(exponent: i32) -> String {
+    format_in(10f64.powi(exponent), 1, 0.1..1e3)
+}
+
+/// `value` to `digits` significant digits, plain where its magnitude is in
+/// `plain`, scientific outside (`1.5e-4`, mantissa without trailing zeros);
+/// `—` when it is not finite.
+pub fn format_in(value: f64, digits: usize, plain: std::ops::Range<f64>) -> String {
+    let digits = digits.max(1);
+    if !value.is_finite() {
+        return "—".to_owned();
+    }
+    let magnitude = value.abs();
+    // What the digits round it to: a value that rounds to 0 is 0.
+    let text = if magnitude == 0.0 {
+        return "0".to_owned();
+    } else if !plain.contains(&magnitude) {
+        let text = format!("{value:.*e}", digits - 1);
+        match text.split_once('e') {
+            Some((mantissa, exponent)) => format!("{}e{exponent}", trim_zeros(mantissa)),
+            None => text,
+        }
+    } else {
+        let decimals = (digits as i32 - 1 - magnitude.log10().floor() as i32).max(0) as usize;
+        trim_zeros(&format!("{value:.decimals$}")).to_owned()
+    };
+    if text
+        .trim_start_matches('-')
+        .trim_start_matches(['0', '.'])
+        .is_empty()
+    {
+        "0".to_owned()
+    } else {
+        text
+    }
+}
+
+/// "2.500" → "2.5", "3.000" → "3"; text without a point is kept.
+fn trim_zeros(text: &str) -> &str {
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        text
+    }
+}
+
+/// The value as a number field shows it: as many significant digits (6 down to
+/// 3) as fit in [`SHOWN_CHARS`]; the exact value is in the field's tooltip and
+/// in the text a click opens for editing.
+pub fn format_number(value: f64) -> String {
+    (3..=6)
+        .rev()
+        .map(|digits| format_significant(value, digits))
+        .find(|text| text.chars().count() <= SHOWN_CHARS)
+        .unwrap_or_else(|| format_significant(value, 3))
+}
+
+/// A reading with its unit: "0.0553 s", "0.218" ([`READING_DIGITS`]).
+pub fn format_quantity(value: f64, unit: &str) -> String {
+    let number = format_significant(value, READING_DIGITS);
+    if unit.is_empty() || number == "—" {
+        number
+    } else {
+        format!("{number} {unit}")
+    }
+}
+
+/// A reading of `value`, which stays below `limit` (max |v| below v_max), with
+/// its unit: [`READING_DIGITS`] digits, and more where those would round it
+/// onto its limit ("2.9999" for 2.99988 below 3, never "3", which would read
+/// as the limit reached).
+pub fn format_quantity_below(value: f64, limit: f64, unit: &str) -> String {
+    if value.abs().partial_cmp(&limit.abs()) != Some(std::cmp::Ordering::Less) {
+        return format_quantity(value, unit);
+    }
+    let limit_text = format_significant(limit, READING_DIGITS);
+    let number = (READING_DIGITS..=17)
+        .map(|digits| format_significant(value, digits))
+        .find(|text| {
+            parse_number(text).is_some_and(|shown| shown.abs() < limit.abs()) && *text != limit_text
+        })
+        .unwrap_or_else(|| format_exact(value));
+    if unit.is_empty() {
+        number
+    } else {
+        format!("{number} {unit}")
+    }
+}
+
+/// A difference B − A: "+0.012", "-1.5", or "0" when it rounds to nothing at
+/// [`READING_DIGITS`] relative to `scale` (the larger of B and A): never
+/// `-0.000` or `+0.000`.
+pub fn format_difference(difference: f64, scale: f64) -> String {
+    if !difference.is_finite() {
+        return "—".to_owned();
+    }
+    let resolution = scale.abs() * 10f64.powi(-(READING_DIGITS as i32));
+    if difference == 0.0 || difference.abs() < 0.5 * resolution {
+        return "0".to_owned();
+    }
+    let text = format_significant(difference.abs(), READING_DIGITS);
+    if difference > 0.0 {
+        format!("+{text}")
+    } else {
+        format!("-{text}")
+    }
+}
+
+/// Reads a typed number: `0.6`, `1e-6`, ` 3 `, `1_000`; `None` if it is not one.
+pub fn parse_number(text: &str) -> Option<f64> {
+    let cleaned: String = text.trim().chars().filter(|c| *c != '_').collect();
+    cleaned.parse::<f64>().ok()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_decades_and_readings_share_one_routine() {
+        assert_eq!(format_tick(35.0), "35");
+        assert_eq!(format_tick(0.25), "0.25");
+        assert_eq!(format_tick(1e4), "1e4");
+        assert_eq!(format_tick(5e-4), "5e-4");
+        assert_eq!(format_tick(-0.0), "0");
+        assert_eq!(format_tick(1000.0), "1000");
+        assert_eq!(format_tick(0.001), "0.001");
+        assert_eq!(format_tick(1e-5), "1e-5");
+        assert_eq!(format_tick(1e5), "1e5");
+        assert_eq!(format_tick(2.5e6), "2.5e6");
+        assert_eq!(format_decade(-1), "0.1");
+        assert_eq!(format_decade(0), "1");
+        assert_eq!(format_decade(2), "100");
+        assert_eq!(format_decade(3), "1e3");
+        assert_eq!(format_decade(-4), "1e-4");
+        assert_eq!(format_significant(0.0171234, 4), "0.01712");
+        assert_eq!(format_significant(1.2346e-4, 4), "1.235e-4");
+    }
+}
