@@ -423,7 +423,11 @@ fn a_refused_handover_says_why_on_its_first_line() {
 /// that keeps up, or is paused, says nothing.
 #[test]
 fn bug_a_run_that_could_not_keep_its_speed_did_not_say_it_was_behind() {
-    let scenario = flockfield::sim::Scenario::scaled_table_1(200)
+    // 150 boids: below the size whose pair rows go to the shared rayon pool,
+    // which other tests of this binary keep busy.
+    let boids = 150;
+    assert!(boids < flockfield::sim::potential::PARALLEL_MIN_BOIDS);
+    let scenario = flockfield::sim::Scenario::scaled_table_1(boids)
         .validate()
         .unwrap();
     let mut handle = SimHandle::spawn(scenario, Box::new(|| {})).unwrap();
@@ -433,13 +437,13 @@ fn bug_a_run_that_could_not_keep_its_speed_did_not_say_it_was_behind() {
             ..Default::default()
         }))
         .unwrap();
-    // 200 boids take milliseconds a step: a thousand sim-s per s cannot be kept.
+    // 150 boids take milliseconds a step: a thousand sim-s per s cannot be kept.
     handle.send(SimCommand::SetSpeed(1000.0)).unwrap();
     let behind = wait_for(&mut handle, "a measured speed", |s| {
         s.status.kept_speed.is_some()
     });
     let kept = behind.status.kept_speed.unwrap();
-    assert!(kept < 0.5, "kept {kept} of 1000 sim-s per s with 200 boids");
+    assert!(kept < 0.5, "kept {kept} of 1000 sim-s per s with {boids} boids");
     let text = flockfield::ui::status_ui::behind_text(&behind).unwrap();
     assert_eq!(text, format!("behind: {kept:.2}×"));
     handle.send(SimCommand::Pause(true)).unwrap();
