@@ -70,14 +70,12 @@ fn swarm_100_golden() {
     );
 }
 
-/// A thousand boids: the lattice, on the way, and the front split round
-/// the disks (split at 117 s).
+/// A thousand boids: the lattice, and on the way at 30 s (the split, at
+/// 117 s, is swarm-100's golden: simulating a thousand boids to it took 68 s
+/// of the suite).
 #[test]
 fn swarm_1000_golden() {
-    check_at(
-        "swarm-1000",
-        &[("start", 0.0), ("moving", 60.0), ("split", 150.0)],
-    );
+    check_at("swarm-1000", &[("start", 0.0), ("moving", 30.0)]);
 }
 
 /// The looks a user picks, each at one state: the paper style, numbers and
