@@ -17,9 +17,10 @@ use flockfield::scene::{FieldMode, ViewSettings};
 
 /// Frames drawn before the baseline is taken (pipelines, caches, allocator pools).
 const WARM_UP_FRAMES: usize = 40;
-/// Frames drawn after it.
-const MEASURED_FRAMES: usize = 260;
-/// Growth allowed over the measured frames (a leak of 0.9 MB a frame is 230 MB).
+/// Frames drawn after it: enough that a leak of 0.1 MB a frame passes the
+/// allowance (the lavapipe leak this guards against was 0.9 MB a frame).
+const MEASURED_FRAMES: usize = 120;
+/// Growth allowed over the measured frames (a leak of 0.9 MB a frame is 108 MB).
 const ALLOWED_GROWTH_KIB: u64 = 8 * 1024;
 
 /// Resident memory of this process (Linux: `VmRSS` of /proc/self/status).

@@ -443,7 +443,10 @@ fn bug_a_run_that_could_not_keep_its_speed_did_not_say_it_was_behind() {
         s.status.kept_speed.is_some()
     });
     let kept = behind.status.kept_speed.unwrap();
-    assert!(kept < 0.5, "kept {kept} of 1000 sim-s per s with {boids} boids");
+    assert!(
+        kept < 0.5,
+        "kept {kept} of 1000 sim-s per s with {boids} boids"
+    );
     let text = flockfield::ui::status_ui::behind_text(&behind).unwrap();
     assert_eq!(text, format!("behind: {kept:.2}×"));
     handle.send(SimCommand::Pause(true)).unwrap();
