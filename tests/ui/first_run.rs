@@ -8,40 +8,20 @@ use crate::common;
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
-use flockfield::app::painter::{Chrome, window_ui};
-use flockfield::runner::{SimRunner, SimSnapshot};
+use flockfield::app::painter::Chrome;
+use flockfield::runner::SimRunner;
+use flockfield::ui::UiState;
 use flockfield::ui::help_ui::{COLOURS, PRESENTATION_HINT, SHORTCUTS};
-use flockfield::ui::{UiAction, UiState};
 
-struct Window {
-    state: UiState,
-    snapshot: SimSnapshot,
-    chrome: Chrome,
-    actions: Vec<UiAction>,
-}
+use crate::harness::{Draws, Panel, build};
 
-fn window(chrome: Chrome) -> Harness<'static, Window> {
+fn window(chrome: Chrome) -> Harness<'static, Panel> {
     let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
-    let snapshot = runner.snapshot();
-    let mut state = UiState::default();
-    state.sync(&snapshot);
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(1280.0, 800.0))
-        .build_ui_state(
-            |ui, window: &mut Window| {
-                let (actions, _) =
-                    window_ui(ui, &mut window.state, &window.snapshot, window.chrome);
-                window.actions.extend(actions);
-            },
-            Window {
-                state,
-                snapshot,
-                chrome,
-                actions: Vec::new(),
-            },
-        );
-    // The window's fonts (the arrows of the help are not in egui's own).
-    flockfield::ui::install_fonts(&harness.ctx);
+    let mut harness = build(
+        runner.snapshot(),
+        egui::vec2(1280.0, 800.0),
+        Draws::Window(chrome),
+    );
     harness.run();
     harness
 }

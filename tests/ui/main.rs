@@ -10,6 +10,7 @@ mod common;
 
 mod first_run;
 mod fonts;
+mod harness;
 mod panel;
 mod panel_numbers_and_messages;
 mod params_spec;

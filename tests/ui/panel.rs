@@ -11,31 +11,12 @@ use egui_kittest::kittest::Queryable as _;
 use flockfield::runner::{SimCommand, SimEvent, SimRunner, SimSnapshot};
 use flockfield::sim::params::PerPair;
 use flockfield::sim::{FormationPreset, SimParams};
-use flockfield::ui::{UiAction, UiState, panel_ui};
+use flockfield::ui::{UiAction, UiState};
 
-struct Panel {
-    state: UiState,
-    snapshot: SimSnapshot,
-    actions: Vec<UiAction>,
-}
+use crate::harness::{Draws, Panel, build, click_at};
 
 fn harness(runner: &mut SimRunner) -> Harness<'static, Panel> {
-    let snapshot = runner.snapshot();
-    let mut state = UiState::default();
-    state.sync(&snapshot);
-    Harness::builder()
-        .with_size(egui::vec2(360.0, 1800.0))
-        .build_ui_state(
-            |ui, panel: &mut Panel| {
-                let actions = panel_ui(ui, &mut panel.state, &panel.snapshot);
-                panel.actions.extend(actions);
-            },
-            Panel {
-                state,
-                snapshot,
-                actions: Vec::new(),
-            },
-        )
+    build(runner.snapshot(), egui::vec2(360.0, 1800.0), Draws::Panel)
 }
 
 fn take_params(harness: &mut Harness<'_, Panel>) -> SimParams {
@@ -785,25 +766,12 @@ fn the_swarm_row_generates_the_flock_it_shows() {
 #[test]
 fn bug_the_scenario_list_reopened_at_its_old_scroll_position() {
     let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
-    let snapshot = runner.snapshot();
-    let mut state = UiState::default();
-    state.sync(&snapshot);
     // A window of 800×600, as small as the README supports.
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(800.0, 600.0))
-        .build_ui_state(
-            |ui, panel: &mut Panel| {
-                egui::Panel::left("panel").show(ui, |ui| {
-                    let actions = panel_ui(ui, &mut panel.state, &panel.snapshot);
-                    panel.actions.extend(actions);
-                });
-            },
-            Panel {
-                state,
-                snapshot,
-                actions: Vec::new(),
-            },
-        );
+    let mut harness = build(
+        runner.snapshot(),
+        egui::vec2(800.0, 600.0),
+        Draws::Window(flockfield::app::painter::Chrome::ALL),
+    );
     harness.run();
     let open = |harness: &mut Harness<'_, Panel>| {
         harness.get_by_label("scenario").click();
@@ -845,45 +813,18 @@ fn bug_the_scenario_list_reopened_at_its_old_scroll_position() {
 #[test]
 fn a_click_in_the_frame_of_the_last_key_acts_on_all_that_was_typed() {
     let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
-    let snapshot = runner.snapshot();
-    let mut state = UiState::default();
-    state.sync(&snapshot);
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(1280.0, 800.0))
-        .build_ui_state(
-            |ui, panel: &mut Panel| {
-                // The window's own egui: status line, timeline and panel.
-                let (actions, _) = flockfield::app::painter::window_ui(
-                    ui,
-                    &mut panel.state,
-                    &panel.snapshot,
-                    flockfield::app::painter::Chrome::ALL,
-                );
-                panel.actions.extend(actions);
-            },
-            Panel {
-                state,
-                snapshot,
-                actions: Vec::new(),
-            },
-        );
+    // The window's own egui: status line, timeline and panel.
+    let mut harness = build(
+        runner.snapshot(),
+        egui::vec2(1280.0, 800.0),
+        Draws::Window(flockfield::app::painter::Chrome::ALL),
+    );
     harness.state_mut().state.save_path.clear();
     harness.run();
     // As a person does it: a click into the field, keys, and a click on Save
     // right after the last key, that key and the click in one frame (as winit
     // delivered them under Xvfb). kittest's `type_text` and `click` go through
     // accesskit, which is not what a window gets.
-    let click = |harness: &mut Harness<'_, Panel>, at: egui::Pos2| {
-        harness.event(egui::Event::PointerMoved(at));
-        for pressed in [true, false] {
-            harness.event(egui::Event::PointerButton {
-                pos: at,
-                button: egui::PointerButton::Primary,
-                pressed,
-                modifiers: egui::Modifiers::default(),
-            });
-        }
-    };
     let key = |harness: &mut Harness<'_, Panel>, c: char| {
         let name = c.to_ascii_uppercase().to_string();
         let key = Key::from_name(&name);
@@ -902,14 +843,14 @@ fn a_click_in_the_frame_of_the_last_key_acts_on_all_that_was_typed() {
     };
     let field = harness.get_by_label("save scenario").rect().center();
     let button = harness.get_by_label("Save").rect().center();
-    click(&mut harness, field);
+    click_at(&mut harness, field);
     harness.run();
     for c in "saved2.tom".chars() {
         key(&mut harness, c);
         harness.step();
     }
     key(&mut harness, 'l');
-    click(&mut harness, button);
+    click_at(&mut harness, button);
     harness.run();
     let saves: Vec<String> = std::mem::take(&mut harness.state_mut().actions)
         .into_iter()

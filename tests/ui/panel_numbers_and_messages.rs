@@ -11,35 +11,19 @@ use crate::common;
 use egui::Key;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
-use flockfield::runner::{SimCommand, SimRunner, SimSnapshot};
+use flockfield::runner::{SimCommand, SimRunner};
 use flockfield::sim::params::{PerBoid, PerPair};
 use flockfield::sim::{FormationPreset, SimParams};
-use flockfield::ui::{Level, UiAction, UiState, panel_ui, status_ui};
+use flockfield::ui::{Level, UiAction, UiState};
 
-struct Panel {
-    state: UiState,
-    snapshot: SimSnapshot,
-    actions: Vec<UiAction>,
-}
+use crate::harness::{Draws, Panel, build};
 
 fn harness_on(runner: &mut SimRunner) -> Harness<'static, Panel> {
-    let snapshot = runner.snapshot();
-    let mut state = UiState::default();
-    state.sync(&snapshot);
-    Harness::builder()
-        .with_size(egui::vec2(380.0, 1800.0))
-        .build_ui_state(
-            |ui, panel: &mut Panel| {
-                let actions = panel_ui(ui, &mut panel.state, &panel.snapshot);
-                panel.actions.extend(actions);
-                status_ui::status_ui(ui, &mut panel.state, &panel.snapshot);
-            },
-            Panel {
-                state,
-                snapshot,
-                actions: Vec::new(),
-            },
-        )
+    build(
+        runner.snapshot(),
+        egui::vec2(380.0, 1800.0),
+        Draws::PanelAndStatus,
+    )
 }
 
 /// The parameters of every `SetParams` the panel sent since the last call.
@@ -416,22 +400,7 @@ fn bug_a_click_into_a_number_field_rounded_its_value_to_the_display() {
         runner.apply(SimCommand::SetParams(Box::new(params.clone()))),
         None
     );
-    let snapshot = runner.snapshot();
-    let mut state = UiState::default();
-    state.sync(&snapshot);
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(380.0, 6000.0))
-        .build_ui_state(
-            |ui, panel: &mut Panel| {
-                let actions = panel_ui(ui, &mut panel.state, &panel.snapshot);
-                panel.actions.extend(actions);
-            },
-            Panel {
-                state,
-                snapshot,
-                actions: Vec::new(),
-            },
-        );
+    let mut harness = build(runner.snapshot(), egui::vec2(380.0, 6000.0), Draws::Panel);
     harness.run();
     // Open the sections that start closed (Formation, Gains and limits start open).
     for header in [

@@ -10,36 +10,17 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT as _, Queryable as _};
-use flockfield::runner::{SimCommand, SimRunner, SimSnapshot};
+use flockfield::runner::{SimCommand, SimRunner};
 use flockfield::sim::params::PerPair;
 use flockfield::sweep::background::SweepJob;
 use flockfield::sweep::{Metric, Sweep};
-use flockfield::ui::{UiAction, UiState, panel_ui};
+use flockfield::ui::UiAction;
 
-struct Panel {
-    state: UiState,
-    snapshot: SimSnapshot,
-    actions: Vec<UiAction>,
-}
+use crate::harness::{Draws, Panel, build};
 
 fn harness() -> Harness<'static, Panel> {
     let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
-    let snapshot = runner.snapshot();
-    let mut state = UiState::default();
-    state.sync(&snapshot);
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(420.0, 2600.0))
-        .build_ui_state(
-            |ui, panel: &mut Panel| {
-                let actions = panel_ui(ui, &mut panel.state, &panel.snapshot);
-                panel.actions.extend(actions);
-            },
-            Panel {
-                state,
-                snapshot,
-                actions: Vec::new(),
-            },
-        );
+    let mut harness = build(runner.snapshot(), egui::vec2(420.0, 2600.0), Draws::Panel);
     harness.run();
     harness.get_by_label("Sweep (map the gains)").click();
     harness.run();
