@@ -64,10 +64,8 @@ pub enum SimError {
     Overrun {
         /// What the integrator found.
         cause: Box<IntegrateError>,
-        /// The moving disk or wall nearest a boid's ring (0-based among its kind).
-        index: usize,
-        /// Whether it is a wall (else a disk).
-        wall: bool,
+        /// The moving disk or wall nearest a boid's ring.
+        repeller: model::RepellerKind,
         /// That boid (0-based).
         boid: usize,
         /// The obstacle's speed then (length units / s).
@@ -103,20 +101,24 @@ impl fmt::Display for SimError {
             Self::Integrate(error) => error.fmt(f),
             Self::Overrun {
                 cause,
-                index,
-                wall,
+                repeller,
                 boid,
                 speed,
                 clearance,
-            } => write!(
-                f,
-                "moving {} {} (speed {speed:.3}) runs into the flock faster than the controls can \
-                 take boid {} away: it is {clearance:.3e} from the boid's ring (slow it, change its \
-                 path, or raise limits.v_max); {cause}",
-                if *wall { "wall" } else { "obstacle" },
-                index + 1,
-                boid + 1
-            ),
+            } => {
+                let (kind, index) = match repeller {
+                    model::RepellerKind::Disk(k) => ("obstacle", k),
+                    model::RepellerKind::Wall(k) => ("wall", k),
+                };
+                write!(
+                    f,
+                    "moving {kind} {} (speed {speed:.3}) runs into the flock faster than the \
+                     controls can take boid {} away: it is {clearance:.3e} from the boid's ring \
+                     (slow it, change its path, or raise limits.v_max); {cause}",
+                    index + 1,
+                    boid + 1
+                )
+            }
             Self::Unguarded {
                 cause,
                 boid,
@@ -612,50 +614,28 @@ impl Flock {
     fn explain_stop(&self, cause: IntegrateError) -> SimError {
         let model = &self.model;
         let t = self.time_secs;
-        let mut nearest: Option<((usize, bool), usize, f64, f64)> = None;
-        for (k, motion) in model.obstacle_motion.iter().enumerate() {
-            if *motion == model::Motion::Fixed {
-                continue;
-            }
-            let Some(([ox, oy, radius], velocity)) = model.obstacle_at(k, t) else {
-                continue;
-            };
+        // The moving repeller nearest a boid's ring, with that boid, its speed and the clearance.
+        let mut nearest: Option<(model::RepellerKind, usize, f64, f64)> = None;
+        for repeller in model
+            .repellers_at(t)
+            .filter(|repeller| model.motion_of(repeller.kind) != model::Motion::Fixed)
+        {
+            let [vx, vy] = model.repeller_velocity(repeller.kind, t);
             for i in 0..model.boid_count {
                 let x = self.state[state::BOID_DIM * i + state::X];
                 let y = self.state[state::BOID_DIM * i + state::Y];
-                let clearance = (x - ox).hypot(y - oy) - (radius + model.protective_radius);
+                let clearance = repeller.clearance([x, y]);
                 if nearest.as_ref().is_none_or(|(_, _, _, c)| clearance < *c) {
-                    let what = (k, false);
-                    nearest = Some((what, i, velocity[0].hypot(velocity[1]), clearance));
+                    nearest = Some((repeller.kind, i, vx.hypot(vy), clearance));
                 }
             }
         }
-        for (k, motion) in model.wall_motion.iter().enumerate() {
-            if *motion == model::Motion::Fixed {
-                continue;
-            }
-            let Some((wall, velocity)) = model.wall_at(k, t) else {
-                continue;
-            };
-            let ring = model.wall_rings.get(k).copied().unwrap_or(wall[4]);
-            for i in 0..model.boid_count {
-                let x = self.state[state::BOID_DIM * i + state::X];
-                let y = self.state[state::BOID_DIM * i + state::Y];
-                let [ox, oy] = wall::offset(&wall, [x, y]);
-                let clearance = ox.hypot(oy) - ring;
-                if nearest.as_ref().is_none_or(|(_, _, _, c)| clearance < *c) {
-                    let what = (k, true);
-                    nearest = Some((what, i, velocity[0].hypot(velocity[1]), clearance));
-                }
-            }
-        }
-        if let Some(((index, wall), boid, speed, clearance)) = nearest
+        if let Some((repeller, boid, speed, clearance)) = nearest
             && clearance < 1e-3
         {
             return SimError::Overrun {
                 cause: Box::new(cause),
-                index,
-                wall,
+                repeller,
                 boid,
                 speed,
                 clearance,

@@ -329,6 +329,25 @@ impl Model {
         ))
     }
 
+    /// How repeller `kind` moves.
+    pub fn motion_of(&self, kind: RepellerKind) -> Motion {
+        match kind {
+            RepellerKind::Disk(k) => self.obstacle_motion.get(k),
+            RepellerKind::Wall(k) => self.wall_motion.get(k),
+        }
+        .copied()
+        .unwrap_or_default()
+    }
+
+    /// Repeller `kind`'s velocity at time `t` (zero for one that does not move).
+    pub fn repeller_velocity(&self, kind: RepellerKind, t: f64) -> [f64; 2] {
+        match kind {
+            RepellerKind::Disk(k) => self.obstacle_at(k, t).map(|(_, v)| v),
+            RepellerKind::Wall(k) => self.wall_at(k, t).map(|(_, v)| v),
+        }
+        .unwrap_or_default()
+    }
+
     /// Every repeller at time `t`, the disks first, then the walls: the one
     /// shape that the CPU field, the stall rule and the domain check read
     /// (see [`Repeller`]).
@@ -640,6 +659,13 @@ pub struct Repeller {
 }
 
 impl Repeller {
+    /// The clearance of a boid's centre at `p` from its avoidance ring
+    /// (negative inside it): the one distance every repeller is measured by.
+    pub fn clearance(&self, p: [f64; 2]) -> f64 {
+        let [dx, dy] = self.offset(p);
+        dx.hypot(dy) - self.ring
+    }
+
     /// p − c(p): the offset of `p` from the nearest point of the segment (a
     /// disk's centre: exactly p − o, as the field's sums compute it).
     pub fn offset(&self, p: [f64; 2]) -> [f64; 2] {

@@ -289,3 +289,35 @@ fn a_path_that_cannot_be_followed_is_refused_at_load() {
         );
     }
 }
+
+/// Every repeller is measured one way: a disk's clearance is the centre
+/// distance less ro + r_v, a wall's the distance to its segment less h + r_v.
+#[test]
+fn a_repellers_clearance_is_the_distance_to_its_ring_for_disks_and_walls() {
+    use flockfield::sim::model::RepellerKind;
+    let valid = crate::common::builtin("tunnel");
+    let model = &valid.model;
+    let p = [21.0, 23.5];
+    let mut kinds = 0;
+    for repeller in model.repellers_at(0.0) {
+        let expected = match repeller.kind {
+            RepellerKind::Disk(k) => {
+                let [x, y, radius] = model.obstacles[k];
+                (p[0] - x).hypot(p[1] - y) - (radius + model.protective_radius)
+            }
+            RepellerKind::Wall(k) => {
+                let wall = model.walls[k];
+                let [dx, dy] = flockfield::sim::wall::offset(&wall, p);
+                dx.hypot(dy) - (wall[4] + model.protective_radius)
+            }
+        };
+        assert!(
+            (repeller.clearance(p) - expected).abs() < 1e-12,
+            "{:?}: {} vs {expected}",
+            repeller.kind,
+            repeller.clearance(p)
+        );
+        kinds += 1;
+    }
+    assert!(kinds >= 2, "tunnel has its walls");
+}
