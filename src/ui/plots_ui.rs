@@ -158,14 +158,24 @@ pub fn log_axis_label(mark: GridMark) -> String {
     crate::ui::number::format_significant(10f64.powf(mark.value), 3)
 }
 
+/// How a plot's y axis reads its values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum YAxis {
+    /// The values as they are.
+    Linear,
+    /// The series holds log10 values, labelled with the values they stand for.
+    Log10,
+}
+
 /// The y labels a plot `points` high over `bounds` shows (as egui_plot
 /// draws them: a mark's step at least the label spacing apart).
-pub fn y_tick_labels(bounds: (f64, f64), points: f32, log_axis: bool) -> Vec<String> {
+pub fn y_tick_labels(bounds: (f64, f64), points: f32, axis: YAxis) -> Vec<String> {
     let per_point = (bounds.1 - bounds.0) / f64::from(points);
     let input = GridInput {
         bounds,
         base_step_size: per_point * f64::from(GRID_SPACING_MIN),
     };
+    let log_axis = axis == YAxis::Log10;
     let marks = if log_axis {
         log_marks(input)
     } else {
@@ -198,7 +208,7 @@ fn plot(
     id: &str,
     y_label: &str,
     height: f32,
-    log_axis: bool,
+    axis: YAxis,
     lines: &[PlotLine<'_>],
     marks: &[Mark],
 ) {
@@ -223,7 +233,7 @@ fn plot(
                 .formatter(|mark, _| axis_label(mark)),
         ])
         .allow_scroll(false);
-    plot = if log_axis {
+    plot = if axis == YAxis::Log10 {
         // The series holds log10 values: label the axis in powers of ten.
         plot.y_grid_spacer(log_marks)
             .custom_y_axes(vec![y_axis.formatter(|mark, _| log_axis_label(mark))])
@@ -320,7 +330,7 @@ fn all_plots(
         &id("l"),
         "L (log axis)",
         height,
-        true,
+        YAxis::Log10,
         &[PlotLine {
             name: "L",
             past: flock.log_lyapunov.until(until),
@@ -335,7 +345,7 @@ fn all_plots(
             &id("l_rate"),
             "dL/dt and ∂L/∂t (moving obstacles)",
             height,
-            false,
+            YAxis::Linear,
             &[
                 PlotLine {
                     name: "dL/dt",
@@ -357,7 +367,7 @@ fn all_plots(
         &id("flock"),
         "flock",
         height,
-        false,
+        YAxis::Linear,
         &[
             PlotLine {
                 name: "formation error",
@@ -408,7 +418,7 @@ fn boid_plots(
         &id("theta"),
         "θ (rad)",
         height,
-        false,
+        YAxis::Linear,
         &[line("θ", 0)],
         &[],
     );
@@ -417,7 +427,7 @@ fn boid_plots(
         &id("v"),
         "velocities",
         height,
-        false,
+        YAxis::Linear,
         &[line("v", 1), line("ω", 2)],
         &[],
     );
@@ -426,7 +436,7 @@ fn boid_plots(
         &id("sigma"),
         "accelerations",
         height,
-        false,
+        YAxis::Linear,
         &[line("σ", 3), line("η", 4)],
         &[],
     );
@@ -487,29 +497,29 @@ mod tests {
     #[test]
     fn bug_a_small_plot_showed_one_label_per_axis() {
         let cases = [
-            ((-3.2, 0.8), false),  // θ of a boid
-            ((-1.0, 3.2), false),  // v and ω
-            ((-0.2, 14.0), false), // formation error and clearances
-            ((0.0, 1e-3), false),  // a small signal
-            ((1.7, 3.1), true),    // L, 50 to 1260
-            ((2.1, 2.5), true),    // L within a decade
-            ((-6.0, 3.0), true),   // L over nine decades
+            ((-3.2, 0.8), YAxis::Linear),  // θ of a boid
+            ((-1.0, 3.2), YAxis::Linear),  // v and ω
+            ((-0.2, 14.0), YAxis::Linear), // formation error and clearances
+            ((0.0, 1e-3), YAxis::Linear),  // a small signal
+            ((1.7, 3.1), YAxis::Log10),    // L, 50 to 1260
+            ((2.1, 2.5), YAxis::Log10),    // L within a decade
+            ((-6.0, 3.0), YAxis::Log10),   // L over nine decades
         ];
-        for (bounds, log_axis) in cases {
-            let labels = y_tick_labels(bounds, 80.0, log_axis);
+        for (bounds, axis) in cases {
+            let labels = y_tick_labels(bounds, 80.0, axis);
             let mut distinct = labels.clone();
             distinct.dedup();
             assert!(
                 labels.len() >= 3 && distinct.len() == labels.len(),
-                "{bounds:?} (log: {log_axis}) shows {labels:?}"
+                "{bounds:?} ({axis:?}) shows {labels:?}"
             );
         }
         assert_eq!(
-            y_tick_labels((1.7, 3.1), 80.0, true),
+            y_tick_labels((1.7, 3.1), 80.0, YAxis::Log10),
             ["100", "200", "500", "1000"].map(String::from)
         );
         assert_eq!(
-            y_tick_labels((-3.2, 0.8), 80.0, false),
+            y_tick_labels((-3.2, 0.8), 80.0, YAxis::Linear),
             ["-3", "-2", "-1", "0"].map(String::from)
         );
     }
