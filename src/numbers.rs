@@ -2,7 +2,8 @@
 //! line, the files and the figures: one routine ([`format_in`]) that rounds to
 //! significant digits, drops trailing zeros, never writes `-0`, and switches
 //! to scientific notation outside a plain range; the readings, the fields,
-//! the exact values and the differences are its uses. No GUI here: `ui`,
+//! the exact values and the differences are its uses; [`round_step`] picks
+//! the 1, 2, 5 × 10^k spacing of axis marks and time labels. No GUI here: `ui`,
 //! `figures`, `sweep` and `scene` all call it.
 
 /// Significant digits of a reading (the status line, the what-if table).
@@ -150,6 +151,17 @@ pub fn format_difference(difference: f64, scale: f64) -> String {
     }
 }
 
+/// The next round step at or above `step`: 1, 2 or 5 × 10^k (the spacing of
+/// axis marks and time labels).
+pub fn round_step(step: f64) -> f64 {
+    let power = 10f64.powf(step.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|factor| factor * power)
+        .find(|round| *round >= step * (1.0 - 1e-12))
+        .unwrap_or(10.0 * power)
+}
+
 /// Reads a typed number: `0.6`, `1e-6`, ` 3 `, `1_000`; `None` if it is not one.
 pub fn parse_number(text: &str) -> Option<f64> {
     let cleaned: String = text.trim().chars().filter(|c| *c != '_').collect();
@@ -179,5 +191,73 @@ mod tests {
         assert_eq!(format_decade(-4), "1e-4");
         assert_eq!(format_significant(0.0171234, 4), "0.01712");
         assert_eq!(format_significant(1.2346e-4, 4), "1.235e-4");
+    }
+
+    #[test]
+    fn a_field_shows_at_most_six_characters_and_its_edit_the_exact_value() {
+        assert_eq!(format_number(20.14789581298828), "20.148");
+        assert_eq!(format_number(49.91901397705078), "49.919");
+        assert_eq!(format_number(0.1 + 0.2), "0.3");
+        assert_eq!(format_number(2.819077862357725), "2.8191");
+        assert_eq!(format_number(-0.000123456), "-1.23e-4");
+        assert_eq!(format_number(123_456.789), "123457");
+        for value in [20.14789581298828, 0.1 + 0.2, 7.0 / 3.0, -1e-9, 6e23] {
+            assert!(
+                format_number(value).chars().count() <= SHOWN_CHARS,
+                "{value}"
+            );
+            assert_eq!(parse_number(&format_exact(value)), Some(value), "{value}");
+        }
+    }
+
+    #[test]
+    fn readings_have_significant_digits_units_and_no_negative_zero() {
+        assert_eq!(format_quantity(0.05531390427382134, "s"), "0.05531 s");
+        assert_eq!(format_quantity(44.4417, "s"), "44.44 s");
+        assert_eq!(format_quantity(f64::NAN, "s"), "—");
+        assert_eq!(format_significant(-0.00004, 1), "-4e-5");
+        assert_eq!(format_significant(-1e-20, 3), "-1e-20");
+        assert_eq!(format_difference(-1e-9, 44.0), "0");
+        assert_eq!(format_difference(0.0, 0.0), "0");
+        assert_eq!(format_difference(0.012, 0.25), "+0.012");
+        assert_eq!(format_difference(-1.5, 100.0), "-1.5");
+    }
+
+    #[test]
+    fn a_reading_next_to_its_limit_is_never_rounded_onto_it() {
+        assert_eq!(format_quantity_below(2.99988, 3.0, ""), "2.9999");
+        assert_eq!(format_quantity_below(2.999_995, 3.0, ""), "2.999995");
+        assert_eq!(format_quantity_below(2.5, 3.0, ""), "2.5");
+        assert_eq!(
+            format_quantity_below(21.4284, 21.428571428571427, ""),
+            "21.428"
+        );
+        assert_eq!(format_quantity_below(1.0, 3.0, "m/s"), "1 m/s");
+        // At the limit (a stopped run's last state) it reads as the limit.
+        assert_eq!(format_quantity_below(3.0, 3.0, ""), "3");
+    }
+
+    #[test]
+    fn numbers_show_enough_digits_to_tell_the_value() {
+        assert_eq!(format_number(0.6), "0.6");
+        assert_eq!(format_number(0.0001), "1e-4");
+        assert_eq!(format_number(1e-6), "1e-6");
+        assert_eq!(format_number(0.000_001_5), "1.5e-6");
+        assert_eq!(format_number(3.0), "3");
+        assert_eq!(format_number(0.14), "0.14");
+        assert_eq!(format_number(1e9), "1e9");
+        assert_eq!(format_number(0.0), "0");
+        assert_eq!(format_number(-2.5), "-2.5");
+        for value in [0.6, 1e-6, 0.1 + 0.2, 123_456.789, 7.0 / 3.0] {
+            assert_eq!(parse_number(&format_exact(value)), Some(value), "{value}");
+        }
+    }
+
+    #[test]
+    fn typed_text_is_read_leniently_and_letters_are_not_numbers() {
+        assert_eq!(parse_number(" 1e9 "), Some(1e9));
+        assert_eq!(parse_number("1_000"), Some(1000.0));
+        assert_eq!(parse_number("abc"), None);
+        assert_eq!(parse_number(""), None);
     }
 }

@@ -187,7 +187,7 @@ impl WindowState {
             dialog_proxy.send_event(Wake).ok();
         }));
         let sim = spawn_simulation(scenario, proxy.clone(), options)?;
-        Ok(Self {
+        let mut state = Self {
             proxy,
             window,
             focus,
@@ -220,13 +220,12 @@ impl WindowState {
             last_ui: Instant::now(),
             egui_wake: None,
             wake_at: None,
-        })
-        .map(|mut state: Self| {
-            if state.presentation {
-                state.set_presentation(true);
-            }
-            state
-        })
+        };
+        if state.presentation {
+            // `--presentation`: the hint says how it is left, as P's does.
+            state.set_presentation(true);
+        }
+        Ok(state)
     }
 
     /// Frames drawn so far.

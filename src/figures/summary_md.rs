@@ -5,11 +5,11 @@ use crate::sim::metrics::PassageSide;
 use crate::simulate::Summary;
 
 /// A number as the tables show it: 7 significant digits, in the one format
-/// of every number a person reads (`ui::number::format_significant`: fixed
+/// of every number a person reads (`crate::numbers::format_significant`: fixed
 /// from 1e-3 to 1e6, scientific outside, trailing zeros dropped in both),
 /// `—` for a value that is not a number.
 pub fn number(value: f64) -> String {
-    crate::ui::number::format_significant(value, 7)
+    crate::numbers::format_significant(value, 7)
 }
 
 /// [`number`] followed by `unit`, or `—` when there is no value.
@@ -225,7 +225,7 @@ mod tests {
         assert_eq!(number(1.5e9), "1.5e9");
         assert_eq!(
             number(2.070_812_3e-6),
-            crate::ui::number::format_significant(2.070_812_3e-6, 7)
+            crate::numbers::format_significant(2.070_812_3e-6, 7)
         );
     }
 

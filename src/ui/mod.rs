@@ -349,6 +349,13 @@ impl UiState {
     }
 }
 
+/// Where a label `width` wide starts: centred under its tick at `tick_x`,
+/// moved only as far as it takes to stay within `(left, right)` (the
+/// timeline's time labels, the sweep map's x labels).
+pub fn label_left(tick_x: f32, width: f32, (left, right): (f32, f32)) -> f32 {
+    (tick_x - 0.5 * width).min(right - width).max(left)
+}
+
 /// The window's fonts: egui's own, then the arrows (← → ⇄ …) of DejaVu Sans,
 /// which egui's lack (`assets/fonts`, its licence beside it), in both families.
 pub fn install_fonts(ctx: &egui::Context) {

@@ -4,6 +4,7 @@
 
 use egui_plot::{AxisHints, GridInput, GridMark, Line, LineStyle, Plot, PlotPoints, VLine};
 
+use crate::numbers::round_step;
 use crate::runner::{EventKind, Prediction};
 
 use crate::ui::UiState;
@@ -43,16 +44,6 @@ pub const GRID_SPACING_MIN: f32 = 8.0;
 /// 14 points high, so an 80-point plot shows three or more.
 pub const Y_LABEL_SPACING: std::ops::RangeInclusive<f32> = 16.0..=22.0;
 
-/// The next step of 1, 2 or 5 × 10^k at or above `step`.
-fn nice_step(step: f64) -> f64 {
-    let power = 10f64.powf(step.log10().floor());
-    [1.0, 2.0, 5.0, 10.0]
-        .into_iter()
-        .map(|factor| factor * power)
-        .find(|nice| *nice >= step * (1.0 - 1e-12))
-        .unwrap_or(10.0 * power)
-}
-
 /// The multiples of `step` within `bounds`, each with `step` as its size.
 fn multiples(step: f64, (low, high): (f64, f64), marks: &mut Vec<GridMark>) {
     if !(step.is_finite() && step > 0.0 && (high - low) / step < 10_000.0) {
@@ -86,9 +77,9 @@ pub fn linear_marks(input: GridInput) -> Vec<GridMark> {
     if !(input.base_step_size.is_finite() && input.base_step_size > 0.0) {
         return Vec::new();
     }
-    let fine = nice_step(input.base_step_size);
-    let middle = nice_step(fine * 1.5);
-    let coarse = nice_step(middle * 1.5);
+    let fine = round_step(input.base_step_size);
+    let middle = round_step(fine * 1.5);
+    let coarse = round_step(middle * 1.5);
     let mut marks = Vec::new();
     for step in [fine, middle, coarse] {
         multiples(step, input.bounds, &mut marks);
@@ -108,9 +99,9 @@ pub fn log_marks(input: GridInput) -> Vec<GridMark> {
     if high - low < 1.0 {
         // Less than a decade: round values at linear steps, where they fall.
         let (from, to) = (10f64.powf(low), 10f64.powf(high));
-        let fine = nice_step(from * (10f64.powf(input.base_step_size) - 1.0));
-        let middle = nice_step(fine * 1.5);
-        for step in [fine, middle, nice_step(middle * 1.5)] {
+        let fine = round_step(from * (10f64.powf(input.base_step_size) - 1.0));
+        let middle = round_step(fine * 1.5);
+        for step in [fine, middle, round_step(middle * 1.5)] {
             let mut values = Vec::new();
             multiples(step, (from, to), &mut values);
             marks.extend(
@@ -125,9 +116,9 @@ pub fn log_marks(input: GridInput) -> Vec<GridMark> {
         }
         return dedup_marks(marks);
     }
-    let decades = nice_step(input.base_step_size.max(1.0));
-    let middle = nice_step(decades * 1.5);
-    for step in [decades, middle, nice_step(middle * 1.5)] {
+    let decades = round_step(input.base_step_size.max(1.0));
+    let middle = round_step(decades * 1.5);
+    for step in [decades, middle, round_step(middle * 1.5)] {
         multiples(step, input.bounds, &mut marks);
     }
     let within: &[(f64, &[f64])] = &[(0.3, &[2.0, 5.0]), (0.1, &[3.0, 4.0, 6.0, 7.0, 8.0, 9.0])];

@@ -415,15 +415,15 @@ fn outcome_table(ui: &mut egui::Ui, b: Option<&Prediction>, a: Option<&Predictio
     let Some(shown) = b.or(a) else {
         return;
     };
-    let columns = if a.is_some() { 4 } else { 2 };
-    let spacing = ui.spacing().item_spacing.x;
-    let room = (ui.available_width() - spacing * (columns - 1) as f32).max(0.0);
     // The row names get a larger share than the numbers.
     let shares: &[f32] = if a.is_some() {
         &[0.34, 0.22, 0.22, 0.22]
     } else {
         &[0.5, 0.5]
     };
+    let columns = shares.len();
+    let spacing = ui.spacing().item_spacing.x;
+    let room = (ui.available_width() - spacing * (columns - 1) as f32).max(0.0);
     let widths: Vec<f32> = shares.iter().map(|share| (share * room).floor()).collect();
     let cell = |ui: &mut egui::Ui, column: usize, text: egui::WidgetText| {
         let width = widths[column];

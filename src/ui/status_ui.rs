@@ -63,16 +63,15 @@ fn numbers_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) {
         } else {
             ui.label(format_time(snapshot.frame.sim_time_secs, 0.0));
         }
-        if let Some(text) = behind_text(snapshot) {
+        if let (Some(text), Some(kept)) = (behind_text(snapshot), snapshot.status.kept_speed) {
             ui.separator();
             ui.colored_label(egui::Color32::from_rgb(255, 170, 60), text)
                 .on_hover_text(format!(
-                    "the simulation keeps {:.2} of the set speed ({} → {:.2} sim-s per s): its \
-                     steps cost more wall time than the speed allows; a lower speed plays \
+                    "the simulation keeps {kept:.2} of the set speed ({} → {:.2} sim-s per s): \
+                     its steps cost more wall time than the speed allows; a lower speed plays \
                      evenly",
-                    snapshot.status.kept_speed.unwrap_or(1.0),
                     format_quantity(snapshot.status.speed, ""),
-                    snapshot.status.kept_speed.unwrap_or(1.0) * snapshot.status.speed,
+                    kept * snapshot.status.speed,
                 ));
         }
         ui.separator();

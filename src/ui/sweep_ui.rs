@@ -456,12 +456,6 @@ pub fn axis_title(axis: &crate::sweep::axis::Axis) -> String {
     }
 }
 
-/// Where a tick label `width` wide starts: centred under its tick at
-/// `tick_x`, moved only as far as it takes to stay within `bounds`.
-pub fn x_label_left(tick_x: f32, width: f32, (left, right): (f32, f32)) -> f32 {
-    (tick_x - 0.5 * width).min(right - width).max(left)
-}
-
 /// The map's axes: ticks at the first, middle and last values of each, the
 /// x axis (the last) below with its name, the y axis (the first of two) on
 /// the left with its name above its ticks.
@@ -497,7 +491,7 @@ fn axes_ui(
                 color,
             );
             let bounds = painter.clip_rect();
-            let left = x_label_left(x, galley.size().x, (bounds.left(), bounds.right()));
+            let left = crate::ui::label_left(x, galley.size().x, (bounds.left(), bounds.right()));
             painter.galley(egui::pos2(left, rect.bottom() + 3.0), galley, color);
         }
         painter.text(

@@ -167,13 +167,7 @@ pub fn label_times((start, end): (f64, f64), width: f32) -> Vec<f64> {
         return Vec::new();
     }
     let most = (f64::from(width / LABEL_SPACING)).floor().max(1.0);
-    let rough = span / most;
-    let magnitude = 10f64.powf(rough.log10().floor());
-    let step = [1.0, 2.0, 5.0, 10.0]
-        .into_iter()
-        .map(|factor| factor * magnitude)
-        .find(|step| *step >= rough)
-        .unwrap_or(10.0 * magnitude);
+    let step = crate::numbers::round_step(span / most);
     let first = (start / step).ceil() as i64;
     let last = (end / step).floor() as i64;
     (first..=last).map(|k| k as f64 * step).collect()
@@ -398,8 +392,7 @@ impl Bar {
             // Centred on its tick, kept inside the bar's ends.
             let text = label_text(t, index == 0);
             let galley = painter.layout_no_wrap(text, font.clone(), color);
-            let half = galley.size().x / 2.0;
-            let left = (x - half).clamp(rect.left(), rect.right() - galley.size().x);
+            let left = crate::ui::label_left(x, galley.size().x, (rect.left(), rect.right()));
             painter.galley(egui::pos2(left, rect.top() + 2.0), galley, color);
         }
     }

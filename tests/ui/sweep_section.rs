@@ -228,12 +228,12 @@ fn bug_the_map_caption_read_inf_when_no_cell_had_a_value() {
 /// only as far as keeps it inside the map.
 #[test]
 fn bug_the_map_x_labels_sat_at_cell_edges_at_the_ends() {
-    use flockfield::ui::sweep_ui::x_label_left;
+    use flockfield::ui::label_left;
     // A map from x = 50 to 350 of three cells; labels 24 wide.
     let (left, right, cell) = (50.0, 350.0, 100.0);
     for k in 0..3 {
         let tick = left + (k as f32 + 0.5) * cell;
-        let start = x_label_left(tick, 24.0, (0.0, right));
+        let start = label_left(tick, 24.0, (0.0, right));
         assert_eq!(
             start + 12.0,
             tick,
@@ -241,7 +241,7 @@ fn bug_the_map_x_labels_sat_at_cell_edges_at_the_ends() {
         );
     }
     // A label wider than the room right of the last tick stays inside.
-    assert_eq!(x_label_left(340.0, 40.0, (0.0, right)), 310.0);
+    assert_eq!(label_left(340.0, 40.0, (0.0, right)), 310.0);
 }
 
 #[test]
