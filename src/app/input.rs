@@ -6,8 +6,8 @@ use glam::Vec2;
 
 use crate::runner::SimSnapshot;
 use crate::sim::SimParams;
-use crate::sim::drag::{obstacle_drag_stop, wall_end_drag_stop};
 use crate::sim::model::Motion;
+use crate::sim::reach::{obstacle_reach, wall_end_reach};
 
 /// What lies under the pointer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -206,7 +206,7 @@ impl SceneDrag {
 
     /// The edit of the pointer's newest motion, once per frame: the target
     /// moves with the pointer; an obstacle or a wall end as far as keeps every
-    /// boid of `state` outside its ring ([`obstacle_drag_stop`]). Each moved
+    /// boid of `state` outside its ring ([`obstacle_reach`]). Each moved
     /// coordinate is rounded to the view's resolution; the other keeps its
     /// value. `None` when nothing moved.
     pub fn take_edit(&mut self, params: &SimParams, state: &[f64]) -> Option<SimParams> {
@@ -233,12 +233,12 @@ impl SceneDrag {
         let mut edited = params.clone();
         match self.drag? {
             Drag::Obstacle(k) => {
-                let stop = obstacle_drag_stop(params, state, k, aim)?;
+                let stop = obstacle_reach(params, state, k, aim)?;
                 let obstacle = edited.obstacles.get_mut(k)?;
                 *obstacle = obstacle.moved_to(settle(stop, [obstacle.x, obstacle.y]));
             }
             Drag::WallEnd(k, end) => {
-                let stop = wall_end_drag_stop(params, state, k, end, aim)?;
+                let stop = wall_end_reach(params, state, k, end, aim)?;
                 let wall = edited.walls.get_mut(k)?;
                 let point = if end == 0 {
                     &mut wall.from

@@ -43,7 +43,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::sim::dense::{DenseStep, locate_minimum, locate_root};
-use crate::sim::model::Model;
+use crate::sim::model::{Model, Repeller, RepellerKind};
 use crate::sim::potential::Workspace;
 use crate::sim::state::{BOID_DIM, OMEGA, V, X, Y};
 
@@ -438,8 +438,7 @@ fn routes_of(model: &Model, state: &[f64]) -> Vec<Option<Route>> {
 /// What a clearance is measured to.
 #[derive(Clone, Copy)]
 enum Other {
-    Obstacle(usize),
-    Wall(usize),
+    Repeller(RepellerKind),
     Boid(usize),
 }
 
@@ -659,12 +658,14 @@ impl Metrics {
         position: [f64; 2],
     ) {
         let (minimum, approach, index) = match other {
-            Other::Obstacle(k) => (
+            Other::Repeller(RepellerKind::Disk(k)) => (
                 &mut self.min_obstacle_clearance,
                 &mut self.obstacle_approach,
                 k,
             ),
-            Other::Wall(k) => (&mut self.min_wall_clearance, &mut self.wall_approach, k),
+            Other::Repeller(RepellerKind::Wall(k)) => {
+                (&mut self.min_wall_clearance, &mut self.wall_approach, k)
+            }
             Other::Boid(j) => (&mut self.min_boid_clearance, &mut self.boid_approach, j),
         };
         if clearance < *minimum {
@@ -683,26 +684,30 @@ impl Metrics {
     fn note_point_extremes(&mut self, model: &Model, state: &[f64], time_secs: f64) {
         let n = model.boid_count;
         let position = |i: usize| [state[BOID_DIM * i + X], state[BOID_DIM * i + Y]];
-        let obstacles = model.obstacles_at(time_secs);
-        let walls = model.walls_at(time_secs);
+        let repellers: Vec<Repeller> = model.repellers_at(time_secs).collect();
         let two_rv = 2.0 * model.protective_radius;
         for i in 0..n {
             let p = position(i);
             self.max_abs_v = self.max_abs_v.max(state[BOID_DIM * i + V].abs());
             self.max_abs_omega = self.max_abs_omega.max(state[BOID_DIM * i + OMEGA].abs());
-            for (k, (o, ring)) in obstacles.iter().zip(&model.obstacle_rings).enumerate() {
-                let clearance = (p[0] - o[0]).hypot(p[1] - o[1]) - ring;
-                self.keep(Other::Obstacle(k), i, clearance, time_secs, p);
-            }
-            for (k, (wall, ring)) in walls.iter().zip(&model.wall_rings).enumerate() {
-                let [ox, oy] = crate::sim::wall::offset(wall, p);
-                self.keep(Other::Wall(k), i, ox.hypot(oy) - ring, time_secs, p);
+            for repeller in &repellers {
+                let clearance = repeller.clearance(p);
+                self.keep(Other::Repeller(repeller.kind), i, clearance, time_secs, p);
             }
             for j in i + 1..n {
                 let q = position(j);
                 let clearance = (p[0] - q[0]).hypot(p[1] - q[1]) - two_rv;
                 self.keep(Other::Boid(j), i, clearance, time_secs, p);
             }
+        }
+    }
+
+    /// The smallest clearance kept so far from what `other` is one of.
+    fn minimum(&self, other: Other) -> f64 {
+        match other {
+            Other::Repeller(RepellerKind::Disk(_)) => self.min_obstacle_clearance,
+            Other::Repeller(RepellerKind::Wall(_)) => self.min_wall_clearance,
+            Other::Boid(_) => self.min_boid_clearance,
         }
     }
 
@@ -770,92 +775,40 @@ impl Metrics {
         let obstacle_end_may_beat = end_obstacle < self.min_obstacle_clearance;
         let wall_end_may_beat = ws.min_wall_clearance < self.min_wall_clearance;
         let boid_end_may_beat = end_boid < self.min_boid_clearance;
-        for k in 0..model.obstacle_count() {
-            let (Some(([x0, y0, _], v0)), Some(([x1, y1, _], v1))) =
-                (model.obstacle_at(k, t0), model.obstacle_at(k, t1))
-            else {
-                continue;
+        let repellers = model.repellers_at(t0).zip(model.repellers_at(t1));
+        for (start, end) in repellers {
+            let other = Other::Repeller(end.kind);
+            let (v0, v1) = (
+                model.repeller_velocity(start.kind, t0),
+                model.repeller_velocity(end.kind, t1),
+            );
+            let end_may_beat = match end.kind {
+                RepellerKind::Disk(_) => obstacle_end_may_beat,
+                RepellerKind::Wall(_) => wall_end_may_beat,
             };
-            let ring = model.obstacle_rings.get(k).copied().unwrap_or(0.0);
+            let ring = end.ring;
             for i in 0..n {
-                let (d0, d1) = (minus(p0[i], [x0, y0]), minus(p1[i], [x1, y1]));
-                let d1_squared = dot(d1, d1);
-                if obstacle_end_may_beat
-                    && Self::tighter(self.min_obstacle_clearance, d1_squared, ring)
-                {
-                    self.keep(Other::Obstacle(k), i, d1_squared.sqrt() - ring, t1, p1[i]);
-                }
-                // θ-rates of the squared distance at the ends.
-                let s0 = 2.0 * h * dot(d0, minus(r0[i], v0));
-                let s1 = 2.0 * h * dot(d1, minus(r1[i], v1));
-                if s0 < 0.0
-                    && s1 > 0.0
-                    && may_beat(
-                        self.min_obstacle_clearance,
-                        ring,
-                        [dot(d0, d0), d1_squared, s0, s1],
-                    )
-                {
-                    let square = |theta: f64| {
-                        let o = model
-                            .obstacle_at(k, t0 + theta * h)
-                            .map_or([x1, y1], |(o, _)| [o[0], o[1]]);
-                        let d = minus(at(i, theta), o);
-                        dot(d, d)
-                    };
-                    let (theta, d2) = locate_minimum(square);
-                    self.keep(
-                        Other::Obstacle(k),
-                        i,
-                        d2.sqrt() - ring,
-                        t0 + theta * h,
-                        at(i, theta),
-                    );
-                }
-            }
-        }
-        for k in 0..model.wall_count() {
-            let (Some((w0, v0)), Some((w1, v1))) = (model.wall_at(k, t0), model.wall_at(k, t1))
-            else {
-                continue;
-            };
-            let ring = model.wall_rings.get(k).copied().unwrap_or(w1[4]);
-            for i in 0..n {
-                let (o0, o1) = (
-                    crate::sim::wall::offset(&w0, p0[i]),
-                    crate::sim::wall::offset(&w1, p1[i]),
-                );
+                let (o0, o1) = (start.offset(p0[i]), end.offset(p1[i]));
                 let o1_squared = dot(o1, o1);
-                if wall_end_may_beat && Self::tighter(self.min_wall_clearance, o1_squared, ring) {
-                    self.keep(Other::Wall(k), i, o1_squared.sqrt() - ring, t1, p1[i]);
+                if end_may_beat && Self::tighter(self.minimum(other), o1_squared, ring) {
+                    self.keep(other, i, o1_squared.sqrt() - ring, t1, p1[i]);
                 }
-                // The nearest point slides along the segment (or sits at an
-                // end, moving with the wall): the offset's rate is p' − v_wall.
+                // θ-rates of the squared distance at the ends. A wall's
+                // nearest point slides along the segment (or sits at an end,
+                // moving with the wall): the offset's rate is p' − v then too.
                 let s0 = 2.0 * h * dot(o0, minus(r0[i], v0));
                 let s1 = 2.0 * h * dot(o1, minus(r1[i], v1));
                 if s0 < 0.0
                     && s1 > 0.0
-                    && may_beat(
-                        self.min_wall_clearance,
-                        ring,
-                        [dot(o0, o0), o1_squared, s0, s1],
-                    )
+                    && may_beat(self.minimum(other), ring, [dot(o0, o0), o1_squared, s0, s1])
                 {
                     let square = |theta: f64| {
-                        let wall = model
-                            .wall_at(k, t0 + theta * h)
-                            .map_or(w1, |(wall, _)| wall);
-                        let o = crate::sim::wall::offset(&wall, at(i, theta));
+                        let repeller = model.repeller_at(end.kind, t0 + theta * h).unwrap_or(end);
+                        let o = repeller.offset(at(i, theta));
                         dot(o, o)
                     };
                     let (theta, d2) = locate_minimum(square);
-                    self.keep(
-                        Other::Wall(k),
-                        i,
-                        d2.sqrt() - ring,
-                        t0 + theta * h,
-                        at(i, theta),
-                    );
+                    self.keep(other, i, d2.sqrt() - ring, t0 + theta * h, at(i, theta));
                 }
             }
         }

@@ -349,34 +349,33 @@ impl Model {
     }
 
     /// Every repeller at time `t`, the disks first, then the walls: the one
-    /// shape that the CPU field, the stall rule and the domain check read
-    /// (see [`Repeller`]).
+    /// shape that the CPU field, the stall rule, the metrics and the domain
+    /// check read (see [`Repeller`]).
     pub fn repellers_at(&self, t: f64) -> impl Iterator<Item = Repeller> + '_ {
-        let disks = self
-            .obstacle_rings
-            .iter()
-            .enumerate()
-            .filter_map(move |(k, ring)| {
+        let disks = (0..self.obstacle_rings.len()).map(RepellerKind::Disk);
+        let walls = (0..self.wall_rings.len()).map(RepellerKind::Wall);
+        disks
+            .chain(walls)
+            .filter_map(move |kind| self.repeller_at(kind, t))
+    }
+
+    /// Repeller `kind` where it is at time `t` (`None` past the lists).
+    pub fn repeller_at(&self, kind: RepellerKind, t: f64) -> Option<Repeller> {
+        let (segment, ring) = match kind {
+            RepellerKind::Disk(k) => {
                 let ([x, y, _], _) = self.obstacle_at(k, t)?;
-                Some(Repeller {
-                    kind: RepellerKind::Disk(k),
-                    segment: [x, y, x, y],
-                    ring: *ring,
-                })
-            });
-        let walls = self
-            .wall_rings
-            .iter()
-            .enumerate()
-            .filter_map(move |(k, ring)| {
+                ([x, y, x, y], self.obstacle_rings.get(k)?)
+            }
+            RepellerKind::Wall(k) => {
                 let ([ax, ay, bx, by, _], _) = self.wall_at(k, t)?;
-                Some(Repeller {
-                    kind: RepellerKind::Wall(k),
-                    segment: [ax, ay, bx, by],
-                    ring: *ring,
-                })
-            });
-        disks.chain(walls)
+                ([ax, ay, bx, by], self.wall_rings.get(k)?)
+            }
+        };
+        Some(Repeller {
+            kind,
+            segment,
+            ring: *ring,
+        })
     }
 
     /// The gain boid `boid` gives repeller `kind`: α_ik of a disk, α_wall,ik of a wall.

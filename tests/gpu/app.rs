@@ -136,13 +136,12 @@ fn window_opens_renders_and_closes_under_xvfb() {
 }
 
 #[test]
-fn an_obstacle_drag_stops_at_the_boundary() {
+fn an_obstacle_reachs_at_the_boundary() {
     let scenario = common::builtin("arrowhead");
     let params = scenario.scenario.params.clone();
     let state = scenario.initial_state.clone();
     // Drag obstacle 1 from (25, 28) onto the leader at (8, 24).
-    let position =
-        flockfield::sim::drag::obstacle_drag_stop(&params, &state, 0, [8.0, 24.0]).unwrap();
+    let position = flockfield::sim::reach::obstacle_reach(&params, &state, 0, [8.0, 24.0]).unwrap();
     let mut moved = params.clone();
     [moved.obstacles[0].x, moved.obstacles[0].y] = position;
     let model = moved.validate(10).unwrap();
@@ -155,14 +154,14 @@ fn an_obstacle_drag_stops_at_the_boundary() {
         .chunks_exact(5)
         .map(|boid| (boid[0] - position[0]).hypot(boid[1] - position[1]) - ring)
         .fold(f64::INFINITY, f64::min);
-    let margin = flockfield::sim::drag::DRAG_MARGIN;
+    let margin = flockfield::sim::reach::REACH_MARGIN;
     assert!(
         (margin..margin + 1e-6).contains(&clearance),
         "clearance {clearance}"
     );
     assert!(position[0] < 25.0 && position[0] > 8.0, "{position:?}");
     // A drag to a free spot goes all the way.
-    let free = flockfield::sim::drag::obstacle_drag_stop(&params, &state, 0, [30.0, 40.0]).unwrap();
+    let free = flockfield::sim::reach::obstacle_reach(&params, &state, 0, [30.0, 40.0]).unwrap();
     assert_eq!(free, [30.0, 40.0]);
 }
 

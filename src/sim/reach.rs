@@ -1,30 +1,32 @@
-//! How far a mouse drag may move an obstacle: up to the boundary of the domain
-//! of L (`sim::domain`), keeping a margin, never past it.
+//! How far an edit may move a repeller (an obstacle, a wall's end) towards a
+//! point: up to the boundary of the domain of L (`sim::domain`), keeping a
+//! margin, never past it. The window's drags are the edits that ask.
 //!
-//! How it works: [`obstacle_drag_stop`] bisects the segment from the
+//! How it works: [`obstacle_reach`] bisects the segment from the
 //! obstacle's centre to the cursor, validating the moved parameters and
 //! checking the state against their domain at each point; the window calls it
 //! once per drag frame and sends the result as an ordinary edit.
 
+use crate::sim::model::RepellerKind;
 use crate::sim::params::SimParams;
 use crate::sim::state::{BOID_DIM, X, Y};
 
 /// Closest a dragged obstacle's ring may come to a boid (length units): a boid
 /// pressed against a ring makes the field singular there.
-pub const DRAG_MARGIN: f64 = 0.05;
+pub const REACH_MARGIN: f64 = 0.05;
 
-/// Bisection steps of [`obstacle_drag_stop`]: the stop lies within 2⁻³⁰ of
+/// Bisection steps of [`obstacle_reach`]: the stop lies within 2⁻³⁰ of
 /// the drag's length of the boundary.
-const DRAG_BISECTION_STEPS: usize = 30;
+const REACH_BISECTION_STEPS: usize = 30;
 
 /// How far obstacle `k` may be dragged from its centre towards `cursor`: the
 /// point of that segment closest to the cursor at which the parameters are
-/// valid, `state` lies in their domain, and every boid stays [`DRAG_MARGIN`]
+/// valid, `state` lies in their domain, and every boid stays [`REACH_MARGIN`]
 /// outside the obstacle's ring (bisection along the segment). `None` if even
 /// the start is not. Returns the obstacle's new start (x, y): for a moving
 /// obstacle, the segment runs from where it is at the state's clock, and its
 /// path moves with it ([`SimParams`]' `Obstacle::moved_to`).
-pub fn obstacle_drag_stop(
+pub fn obstacle_reach(
     params: &SimParams,
     state: &[f64],
     k: usize,
@@ -47,20 +49,15 @@ pub fn obstacle_drag_stop(
                 *moved = obstacle.moved_to([position[0] + shift_x, position[1] + shift_y]);
             }
         },
-        |model, boid| {
-            let ring = model.obstacle_rings.get(k).copied().unwrap_or(0.0);
-            model
-                .obstacle_at(k, time)
-                .is_some_and(|(o, _)| (boid[0] - o[0]).hypot(boid[1] - o[1]) - ring >= DRAG_MARGIN)
-        },
+        RepellerKind::Disk(k),
     )?;
     Some([now[0] + shift_x, now[1] + shift_y])
 }
 
 /// How far end `end` (0: `from`, 1: `to`) of wall `k` may be dragged towards
-/// `cursor`, by the rule of [`obstacle_drag_stop`]: every boid stays
-/// [`DRAG_MARGIN`] outside the wall's ring (measured to the moved segment).
-pub fn wall_end_drag_stop(
+/// `cursor`, by the rule of [`obstacle_reach`]: every boid stays
+/// [`REACH_MARGIN`] outside the wall's ring (measured to the moved segment).
+pub fn wall_end_reach(
     params: &SimParams,
     state: &[f64],
     k: usize,
@@ -82,25 +79,20 @@ pub fn wall_end_drag_stop(
                 }
             }
         },
-        |model, boid| {
-            let ring = model.wall_rings.get(k).copied().unwrap_or(0.0);
-            model.walls.get(k).is_some_and(|wall| {
-                let [ox, oy] = crate::sim::wall::offset(wall, boid);
-                ox.hypot(oy) - ring >= DRAG_MARGIN
-            })
-        },
+        RepellerKind::Wall(k),
     )
 }
 
 /// The bisection of the drag stops: the point of `start`–`cursor` closest to
 /// the cursor at which `apply` gives valid parameters, `state` lies in their
-/// domain and `clear(model, boid position)` holds for every boid.
+/// domain and every boid is [`REACH_MARGIN`] clear of repeller `moving`'s
+/// ring, where it is at the state's clock.
 fn drag_stop(
     params: &SimParams,
     state: &[f64],
     [start, cursor]: [[f64; 2]; 2],
     apply: impl Fn(&mut SimParams, [f64; 2]),
-    clear: impl Fn(&crate::sim::Model, [f64; 2]) -> bool,
+    moving: RepellerKind,
 ) -> Option<[f64; 2]> {
     let boid_count = state.len() / BOID_DIM;
     let mut moved = params.clone();
@@ -111,10 +103,13 @@ fn drag_stop(
         ];
         apply(&mut moved, position);
         let valid = moved.validate(boid_count).is_ok_and(|model| {
+            let time = model.time_of(state);
             model.check_domain(state).is_ok()
-                && state
-                    .chunks_exact(BOID_DIM)
-                    .all(|boid| clear(&model, [boid[X], boid[Y]]))
+                && model.repeller_at(moving, time).is_some_and(|repeller| {
+                    state
+                        .chunks_exact(BOID_DIM)
+                        .all(|boid| repeller.clearance([boid[X], boid[Y]]) >= REACH_MARGIN)
+                })
         });
         (valid, position)
     };
@@ -125,7 +120,7 @@ fn drag_stop(
         return None;
     }
     let (mut good, mut bad) = (0.0, 1.0);
-    for _ in 0..DRAG_BISECTION_STEPS {
+    for _ in 0..REACH_BISECTION_STEPS {
         let middle = 0.5 * (good + bad);
         if valid_at(middle).0 {
             good = middle;
@@ -147,7 +142,7 @@ mod tests {
         let params = &scenario.scenario.params;
         let state = &scenario.initial_state;
         // Drag obstacle 1 from (25, 28) onto the leader at (8, 24).
-        let position = obstacle_drag_stop(params, state, 0, [8.0, 24.0]).unwrap();
+        let position = obstacle_reach(params, state, 0, [8.0, 24.0]).unwrap();
         let mut moved = params.clone();
         [moved.obstacles[0].x, moved.obstacles[0].y] = position;
         let model = moved.validate(10).unwrap();
@@ -160,15 +155,15 @@ mod tests {
             .map(|boid| (boid[X] - position[0]).hypot(boid[Y] - position[1]) - ring)
             .fold(f64::INFINITY, f64::min);
         assert!(
-            (DRAG_MARGIN..DRAG_MARGIN + 1e-6).contains(&clearance),
+            (REACH_MARGIN..REACH_MARGIN + 1e-6).contains(&clearance),
             "clearance {clearance}"
         );
         assert!(position[0] < 25.0 && position[0] > 8.0, "{position:?}");
         // A drag to a free spot goes all the way.
-        let free = obstacle_drag_stop(params, state, 0, [30.0, 40.0]).unwrap();
+        let free = obstacle_reach(params, state, 0, [30.0, 40.0]).unwrap();
         assert_eq!(free, [30.0, 40.0]);
         // No such obstacle.
-        assert_eq!(obstacle_drag_stop(params, state, 7, [30.0, 40.0]), None);
+        assert_eq!(obstacle_reach(params, state, 7, [30.0, 40.0]), None);
     }
 
     /// A moving obstacle is dragged where it is now; its path moves with it.
@@ -185,7 +180,7 @@ mod tests {
         let mut state = valid.initial_state.clone();
         let clock = valid.model.clock_index().unwrap();
         state[clock] = 4.0;
-        let start = obstacle_drag_stop(params, &state, 0, [25.0, 16.0]).unwrap();
+        let start = obstacle_reach(params, &state, 0, [25.0, 16.0]).unwrap();
         assert_eq!(start, [25.0, 20.0], "the start moves by the drag");
         let moved = params.obstacles[0].moved_to(start);
         assert_eq!(moved.bounce_to, Some([25.0, 10.0]));
