@@ -18,7 +18,7 @@ use crate::headless::{self, FieldChoice, RenderOptions};
 use crate::io::gif::Palette;
 use crate::render::colormap::Colormap;
 use crate::report::{self, ReportOptions};
-use crate::scene::{Style, ViewSettings};
+use crate::scene::{Outside, Style, ViewSettings};
 use crate::simulate::{self, SimulateError, SimulateOptions};
 use crate::sweep::{Metric, Shard};
 
@@ -267,7 +267,7 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = RenderOptions::default().view.colormap)]
     colormap: Colormap,
     /// Outside the domain of L: tint (a faint tint, outlined) or hatch (magenta stripes).
-    #[arg(long, default_value_t = Outside(RenderOptions::default().view.hatch_outside))]
+    #[arg(long, default_value_t = RenderOptions::default().view.outside)]
     outside: Outside,
     /// Each boid's number next to it: on or off.
     #[arg(long, default_value_t = OnOff(RenderOptions::default().view.labels))]
@@ -298,7 +298,7 @@ impl RenderArgs {
                 trails: self.trails.0,
                 style: self.style,
                 colormap: self.colormap,
-                hatch_outside: self.outside.0,
+                outside: self.outside,
                 labels: self.labels.0,
                 legend: self.legend.0,
                 timestamp: self.timestamp.0,
@@ -707,28 +707,6 @@ impl std::str::FromStr for OnOff {
     }
 }
 
-/// `--outside tint|hatch`: whether the outside of D(L) is hatched.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Outside(pub bool);
-
-impl std::fmt::Display for Outside {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(if self.0 { "hatch" } else { "tint" })
-    }
-}
-
-impl std::str::FromStr for Outside {
-    type Err = String;
-
-    fn from_str(text: &str) -> Result<Self, String> {
-        match text {
-            "tint" => Ok(Self(false)),
-            "hatch" => Ok(Self(true)),
-            other => Err(format!("unknown --outside `{other}`: use tint or hatch")),
-        }
-    }
-}
-
 /// Options the command line reads through the type's own parser and whose
 /// default it shows by the type's own name.
 macro_rules! read_by_name {
@@ -751,6 +729,7 @@ macro_rules! read_by_name {
 
 read_by_name!(
     Style => Style::name,
+    Outside => Outside::name,
     Colormap => Colormap::name,
     Palette => Palette::name,
     Format => Format::extension,

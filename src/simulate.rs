@@ -448,7 +448,7 @@ fn summarize(
     Summary {
         scenario: scenario.scenario.scene.name.clone(),
         attraction: flock.model().attraction.name().to_owned(),
-        method: format!("{:?}", flock.model().method).to_lowercase(),
+        method: flock.model().method.name().to_owned(),
         t_end: flock.time_secs(),
         converged_at: metrics.converged_since,
         parking,

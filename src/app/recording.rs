@@ -102,7 +102,7 @@ impl Recording {
                 trails: view.trails,
                 style: view.style,
                 colormap: view.colormap,
-                hatch_outside: view.hatch_outside,
+                outside: view.outside,
                 labels: view.labels,
                 legend: view.legend,
                 // The video's clock reads the live run's.

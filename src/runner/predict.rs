@@ -23,9 +23,9 @@ use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
 use crate::sim::metrics::{Moments, Passage, STALL_WINDOW_FRACTION, leader_stalled};
-use crate::sim::potential::{barrier_sums, field_at};
+use crate::sim::potential::{Pose, boid_terms, field_at};
 use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
-use crate::sim::{Attraction, Checkpoint, Flock, Model, SimParams};
+use crate::sim::{Checkpoint, Flock, Model, SimParams};
 
 /// Sim time between the samples of a prediction (s).
 pub const SAMPLE_SECS: f64 = 0.1;
@@ -529,26 +529,17 @@ fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Sta
     }
     let state = flock.state();
     let leader = state.get(BOID_DIM * lead..BOID_DIM * (lead + 1))?;
-    let (dx, dy) = (leader[X] - model.target[0], leader[Y] - model.target[1]);
-    let h = dx * dx + dy * dy + leader[V] * leader[V] + leader[OMEGA] * leader[OMEGA];
-    let (heading, _) = crate::sim::parking::heading_term(
-        model.slide.is_some(),
-        leader[THETA] - model.leader_final_theta(),
-    );
-    let g = 0.5 * (dx * dx + dy * dy) + heading;
-    let attraction = match model.attraction {
-        Attraction::Log => 0.5 * h.ln_1p(),
-        Attraction::Quadratic => 0.5 * h,
+    let pose = Pose {
+        position: [leader[X], leader[Y]],
+        heading_error: leader[THETA] - model.leader_final_theta(),
+        v: leader[V],
+        omega: leader[OMEGA],
     };
-    let sums = barrier_sums(model, state, lead, [leader[X], leader[Y]])?;
-    let (obstacles, boids) = (sums.obstacles(), sums.boids);
+    let own = boid_terms(model, state, lead, pose)?;
     let w = model.wall_count();
-    let [gamma1, gamma2] = *model.gamma.get(lead)?;
-    let speeds = gamma1 / (0.5 * (model.v_max * model.v_max - leader[V] * leader[V]))
-        + gamma2 / (0.5 * (model.omega_max * model.omega_max - leader[OMEGA] * leader[OMEGA]));
     let l = lead + 1;
     let terms = [
-        (format!("the attraction H_N,{l}"), attraction),
+        (format!("the attraction H_N,{l}"), own.attraction),
         (
             if w == 0 {
                 format!("the obstacle term G_{l} Σ_k α_{l}k/W_{l}k")
@@ -557,12 +548,15 @@ fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Sta
                     "the obstacle and wall term G_{l} (Σ_k α_{l}k/W_{l}k + Σ_k α_wall,{l}k/W_{l}k)"
                 )
             },
-            g * obstacles,
+            own.g * own.sums.obstacles(),
         ),
-        (format!("the boid term G_{l} Σ_j β_{l}j/V_{l}j"), g * boids),
+        (
+            format!("the boid term G_{l} Σ_j β_{l}j/V_{l}j"),
+            own.g * own.sums.boids,
+        ),
         (
             format!("the speed-limit term G_{l} Σ_s γ_{l}s/U_{l}s"),
-            g * speeds,
+            own.g * own.speeds,
         ),
     ];
     let (holding_term, holding_value) = terms.into_iter().max_by(|a, b| a.1.total_cmp(&b.1))?;

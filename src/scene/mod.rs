@@ -191,7 +191,7 @@ fn field_data(
             factorised_gains,
             selected_boid,
             colormap: view.effective_colormap() as u32,
-            hatch: view.hatch_outside,
+            hatch: view.outside == Outside::Hatch,
             paper: view.style == Style::Paper,
             uniform_scene: n <= UNIFORM_BOIDS_MAX && m <= UNIFORM_OBSTACLES_MAX,
         });
@@ -381,7 +381,8 @@ impl Drawn<'_> {
 
     /// The domain's outline for one boid's field: 2 r_v around every other boid.
     fn domain_outline(&self, shapes: &mut Vec<ShapeInstance>) {
-        let (FieldMode::Boid(selected), false) = (self.view.field, self.view.hatch_outside) else {
+        let (FieldMode::Boid(selected), Outside::Tint) = (self.view.field, self.view.outside)
+        else {
             return;
         };
         let radius = 2.0 * self.model.protective_radius as f32;

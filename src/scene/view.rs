@@ -41,8 +41,8 @@ pub struct ViewSettings {
     pub colormap: Colormap,
     /// Dark (the window's) or paper (white, dark lines, for figures).
     pub style: Style,
-    /// Outside the domain of L as saturated stripes instead of a faint tint.
-    pub hatch_outside: bool,
+    /// How the outside of the domain of L is drawn.
+    pub outside: Outside,
     /// Each boid's number next to it.
     pub labels: bool,
     /// The simulated time at the top left (headless frames and videos).
@@ -94,6 +94,34 @@ impl Style {
     }
 }
 
+/// How the outside of the domain of L is drawn.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Outside {
+    /// A faint tint, the domain's edge outlined (the window's).
+    #[default]
+    Tint,
+    /// Saturated magenta stripes.
+    Hatch,
+}
+
+impl Outside {
+    /// The name in the CLI (`--outside`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Tint => "tint",
+            Self::Hatch => "hatch",
+        }
+    }
+
+    /// Parses `tint` or `hatch`.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        [Self::Tint, Self::Hatch]
+            .into_iter()
+            .find(|outside| outside.name() == text)
+            .ok_or_else(|| format!("unknown --outside `{text}`: use tint or hatch"))
+    }
+}
+
 impl ViewSettings {
     /// The colour map the heat map uses (the paper style's own greys).
     pub fn effective_colormap(&self) -> Colormap {
@@ -119,7 +147,7 @@ impl Default for ViewSettings {
             predicted_paths: true,
             colormap: Colormap::Viridis,
             style: Style::Dark,
-            hatch_outside: false,
+            outside: Outside::Tint,
             labels: false,
             timestamp: false,
             timestamp_offset_secs: 0.0,

@@ -17,6 +17,24 @@ pub enum Attraction {
 }
 
 impl Attraction {
+    /// H_N at H = |Δp|² + v² + ω² (Δp: the offset from the boid's target).
+    #[inline]
+    pub fn value(self, h: f64) -> f64 {
+        match self {
+            Self::Log => 0.5 * h.ln_1p(),
+            Self::Quadratic => 0.5 * h,
+        }
+    }
+
+    /// c = 2 dH_N/dH at H: ∂H_N/∂x = c Δx (likewise for y, v and ω).
+    #[inline]
+    pub fn slope(self, h: f64) -> f64 {
+        match self {
+            Self::Log => 1.0 / (h + 1.0),
+            Self::Quadratic => 1.0,
+        }
+    }
+
     /// Every form, in the order a UI lists them.
     pub const ALL: [Self; 2] = [Self::Quadratic, Self::Log];
 

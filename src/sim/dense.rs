@@ -141,11 +141,16 @@ impl DenseStep {
         out.extend((0..self.len()).map(|j| self.component(j, theta)));
     }
 
-    /// d(entry j)/dt at the step's start (`end` false) or its end (`end` true):
-    /// the field there, exactly.
+    /// d(entry j)/dt at the step's start: the field there, exactly.
     #[inline]
-    pub fn rate_at_end(&self, j: usize, end: bool) -> f64 {
-        if end { self.f1[j] } else { self.f0[j] }
+    pub fn rate_at_start(&self, j: usize) -> f64 {
+        self.f0[j]
+    }
+
+    /// d(entry j)/dt at the step's end: the field there, exactly.
+    #[inline]
+    pub fn rate_at_end(&self, j: usize) -> f64 {
+        self.f1[j]
     }
 }
 
@@ -299,8 +304,8 @@ mod tests {
         }
         assert_eq!(dense.component(0, 0.0), y0);
         assert_eq!(dense.component(0, 1.0), y1);
-        assert_eq!(dense.rate_at_end(0, false), f0);
-        assert_eq!(dense.rate_at_end(0, true), f1);
+        assert_eq!(dense.rate_at_start(0), f0);
+        assert_eq!(dense.rate_at_end(0), f1);
     }
 
     #[test]

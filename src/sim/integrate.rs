@@ -41,7 +41,7 @@ use crate::sim::dense::DenseStep;
 use crate::sim::domain::DomainViolation;
 use crate::sim::jacobian::FieldJacobian;
 use crate::sim::lu::RosenbrockLu;
-use crate::sim::method::Method;
+use crate::sim::method::Solver;
 use crate::sim::model::Model;
 use crate::sim::potential::Workspace;
 use crate::sim::state::BOID_DIM;
@@ -455,7 +455,7 @@ impl std::error::Error for IntegrateError {}
 /// evaluation (L, gradient, controls) of the last accepted state.
 #[derive(Clone, Debug)]
 pub struct Integrator {
-    method: Method,
+    method: Solver,
     step_secs: f64,
     stats: IntegratorStats,
     limits: StepLimits,
@@ -643,11 +643,9 @@ impl Integrator {
                 return Err(self.no_progress(model, *time_secs, last_rejection));
             }
             let attempt = match self.method {
-                Method::Rosenbrock => self.try_rosenbrock(model, state, h),
-                Method::Rodas4 => self.try_rodas4(model, state, h),
-                Method::Dopri5 | Method::Auto => {
-                    self.try_dopri5(model, state, h).map_err(TrialFailure::from)
-                }
+                Solver::Rosenbrock => self.try_rosenbrock(model, state, h),
+                Solver::Rodas4 => self.try_rodas4(model, state, h),
+                Solver::Dopri5 => self.try_dopri5(model, state, h).map_err(TrialFailure::from),
             }
             .and_then(|error| {
                 // A trial it would accept must end resolvably inside D(L).
@@ -737,15 +735,15 @@ impl Integrator {
                         [&self.f0, &self.stages[6]],
                     );
                     match self.method {
-                        Method::Dopri5 | Method::Auto => {
+                        Solver::Dopri5 => {
                             dopri5_dense_r5(&self.stages, h, self.dense.dopri5_r5());
                         }
-                        Method::Rodas4 => {
+                        Solver::Rodas4 => {
                             let [c2, c3] = self.dense.rodas_c2_c3();
                             c2.clone_from(&self.rodas_dense[0]);
                             c3.clone_from(&self.rodas_dense[1]);
                         }
-                        Method::Rosenbrock => {}
+                        Solver::Rosenbrock => {}
                     }
                     state.copy_from_slice(&self.next);
                     self.f0.copy_from_slice(&self.stages[6]);

@@ -23,7 +23,6 @@
 
 use nalgebra::DMatrix;
 
-use crate::sim::attraction::Attraction;
 use crate::sim::control;
 use crate::sim::domain::DomainViolation;
 use crate::sim::model::{Model, barrier_value};
@@ -103,7 +102,7 @@ struct Finished {
 
 /// Outside D(L) (the caller finds out where with `Model::check_domain`).
 #[derive(Clone, Copy, Debug)]
-struct Outside;
+struct OutsideDomain;
 
 /// One pair's share of boid i's sums from boid j: (β_ij/V, weight/V² Δx,
 /// weight/V² Δy) and 1/V.
@@ -114,11 +113,11 @@ fn pair_share(
     beta_ij: f64,
     weight: f64,
     four_rv2: f64,
-) -> Result<[f64; 4], Outside> {
+) -> Result<[f64; 4], OutsideDomain> {
     // V = w / 2 with w = d² − 4 r_v².
     let w = dx * dx + dy * dy - four_rv2;
     if w <= 0.0 || w.is_nan() {
-        return Err(Outside);
+        return Err(OutsideDomain);
     }
     let inv = 1.0 / w;
     let coef = 4.0 * weight * inv * inv;
@@ -129,15 +128,15 @@ fn pair_share(
 /// at (x, y): Σ α/W and Σ α/W² (p − c(p)). The structured columns serve
 /// fixed obstacles only (`form` takes full evaluations when one moves), so
 /// the repellers are where they are at t = 0.
-fn obstacle_sums(model: &Model, i: usize, x: f64, y: f64) -> Result<[f64; 3], Outside> {
+fn obstacle_sums(model: &Model, i: usize, x: f64, y: f64) -> Result<[f64; 3], OutsideDomain> {
     let mut sums = [0.0; 3];
     for repeller in model.repellers_at(0.0) {
         let [ox, oy] = repeller.offset([x, y]);
         let w = barrier_value([ox, oy], repeller.ring);
         if w <= 0.0 || w.is_nan() {
-            return Err(Outside);
+            return Err(OutsideDomain);
         }
-        let alpha = model.repeller_gain(i, repeller.kind).ok_or(Outside)?;
+        let alpha = model.repeller_gain(i, repeller.kind).ok_or(OutsideDomain)?;
         let inv = 1.0 / w;
         sums[0] += alpha * inv;
         sums[1] += alpha * inv * inv * ox;
@@ -156,19 +155,16 @@ fn finish(
     [dx, dy, dtheta, g]: [f64; 4],
     pair: [f64; 3],
     obstacle: [f64; 3],
-) -> Result<Finished, Outside> {
+) -> Result<Finished, OutsideDomain> {
     let u1 = 0.5 * (model.v_max * model.v_max - s[V] * s[V]);
     let u2 = 0.5 * (model.omega_max * model.omega_max - s[OMEGA] * s[OMEGA]);
     if u1 <= 0.0 || u2 <= 0.0 || u1.is_nan() || u2.is_nan() {
-        return Err(Outside);
+        return Err(OutsideDomain);
     }
     let [gamma1, gamma2] = model.gamma[i];
     let repulsion = gamma1 / u1 + gamma2 / u2 + pair[0] + obstacle[0];
     let h = dx * dx + dy * dy + s[V] * s[V] + s[OMEGA] * s[OMEGA];
-    let c = match model.attraction {
-        Attraction::Log => 1.0 / (h + 1.0),
-        Attraction::Quadratic => 1.0,
-    };
+    let c = model.attraction.slope(h);
     let a = c + repulsion;
     Ok(Finished {
         a,
@@ -206,11 +202,11 @@ fn kinematics(model: &Model, s: &[f64]) -> [f64; 3] {
 }
 
 /// The whole evaluation at `y`, O(n² + n m).
-fn evaluate(model: &Model, y: &[f64], sums: &mut Sums) -> Result<(), Outside> {
+fn evaluate(model: &Model, y: &[f64], sums: &mut Sums) -> Result<(), OutsideDomain> {
     let n = model.boid_count;
     sums.resize(n);
     if y.len() != BOID_DIM * n || y.iter().any(|value| !value.is_finite()) {
-        return Err(Outside);
+        return Err(OutsideDomain);
     }
     let leader = model.leader_position(y);
     for i in 0..n {
@@ -252,7 +248,7 @@ fn evaluate(model: &Model, y: &[f64], sums: &mut Sums) -> Result<(), Outside> {
 }
 
 /// Finishes every boid from its sums and writes the field.
-fn finish_all(model: &Model, y: &[f64], sums: &mut Sums) -> Result<(), Outside> {
+fn finish_all(model: &Model, y: &[f64], sums: &mut Sums) -> Result<(), OutsideDomain> {
     let n = model.boid_count;
     let mut leader_sum = [0.0; 2];
     for i in 0..n {
@@ -387,7 +383,7 @@ impl FieldJacobian {
     /// (and for the leader, the ghost-target sum): those are formed as
     /// differences, so their rounding is relative to the change, not to L's
     /// sums.
-    fn column(&mut self, model: &Model, index: usize, value: f64) -> Result<(), Outside> {
+    fn column(&mut self, model: &Model, index: usize, value: f64) -> Result<(), OutsideDomain> {
         let (j, component) = (index / BOID_DIM, index % BOID_DIM);
         self.state[index] = value;
         self.change.fill(0.0);

@@ -739,8 +739,8 @@ impl Metrics {
         let minus = |a: [f64; 2], b: [f64; 2]| [a[0] - b[0], a[1] - b[1]];
         // Positions and rates of every boid at both ends, once.
         let mut scratch = std::mem::take(&mut self.scratch);
-        let rate =
-            |i: usize, end: bool| [dense.rate_at_end(ix(i), end), dense.rate_at_end(iy(i), end)];
+        let rate_at_start = |i: usize| [dense.rate_at_start(ix(i)), dense.rate_at_start(iy(i))];
+        let rate_at_end = |i: usize| [dense.rate_at_end(ix(i)), dense.rate_at_end(iy(i))];
         scratch.p0.clear();
         scratch.p0.extend((0..n).map(|i| at(i, 0.0)));
         scratch.p1.clear();
@@ -748,9 +748,9 @@ impl Metrics {
             .p1
             .extend((0..n).map(|i| [state[ix(i)], state[iy(i)]]));
         scratch.r0.clear();
-        scratch.r0.extend((0..n).map(|i| rate(i, false)));
+        scratch.r0.extend((0..n).map(rate_at_start));
         scratch.r1.clear();
-        scratch.r1.extend((0..n).map(|i| rate(i, true)));
+        scratch.r1.extend((0..n).map(rate_at_end));
         let Scratch { p0, p1, r0, r1 } = &scratch;
         // Speeds: |v| and |ω| at the end, and their maximum inside where
         // d(v²)/dt = 2 v σ turns from rising to falling.
@@ -760,8 +760,8 @@ impl Metrics {
                 (BOID_DIM * i + OMEGA, &mut self.max_abs_omega),
             ] {
                 *maximum = maximum.max(state[j].abs());
-                let rising = dense.component(j, 0.0) * dense.rate_at_end(j, false) > 0.0;
-                let falling = state[j] * dense.rate_at_end(j, true) < 0.0;
+                let rising = dense.component(j, 0.0) * dense.rate_at_start(j) > 0.0;
+                let falling = state[j] * dense.rate_at_end(j) < 0.0;
                 if rising && falling {
                     let (_, negative_square) =
                         locate_minimum(|theta| -dense.component(j, theta).powi(2));

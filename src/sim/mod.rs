@@ -37,7 +37,7 @@ pub use attraction::Attraction;
 pub use domain::{Barrier, DomainViolation};
 pub use events::{AppliedEvent, EventSpec, Schedule};
 pub use integrate::{IntegrateError, Integrator, IntegratorStats};
-pub use method::Method;
+pub use method::{Method, Solver};
 pub use metrics::{Metrics, Passage, PassageSide};
 pub use model::Model;
 pub use params::{FormationPreset, FormationSpec, SimParams};

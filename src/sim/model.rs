@@ -7,7 +7,7 @@
 //! domain of L that these numbers define is `sim::domain`.
 
 use crate::sim::attraction::Attraction;
-use crate::sim::method::Method;
+use crate::sim::method::Solver;
 
 /// Boid-avoidance gains β_ij.
 #[derive(Clone, Debug, PartialEq)]
@@ -131,7 +131,7 @@ pub struct Model {
     /// δ_i2 per boid.
     pub delta2: Vec<f64>,
     /// Integration method, `auto` resolved.
-    pub method: Method,
+    pub method: Solver,
     /// Relative tolerance.
     pub rtol: f64,
     /// Absolute tolerance.
@@ -437,6 +437,17 @@ impl Model {
             .get(crate::sim::state::BOID_DIM * self.leader + crate::sim::state::THETA)
             .copied()
             .unwrap_or(0.0)
+    }
+
+    /// How G_i measures a heading error: wrapped on the circle with the
+    /// slide, the paper's ½ Δθ² without.
+    pub fn heading_term(&self) -> crate::sim::parking::HeadingTerm {
+        use crate::sim::parking::HeadingTerm;
+        if self.slide.is_some() {
+            HeadingTerm::Wrapped
+        } else {
+            HeadingTerm::Quadratic
+        }
     }
 
     /// The leader's final heading t_13 (radians).

@@ -146,22 +146,34 @@ impl Slide {
     }
 }
 
-/// G_i's heading term and its slope ∂/∂θ_i at the heading error Δθ: the paper's
-/// ½ Δθ², or with the slide (`wrapped`) 1 − cos Δθ, which measures the error on
-/// the circle. Both agree to O(Δθ⁴) near the target heading, but a boid that has
-/// looped once on its way (Δθ ≈ 2π) is then on its heading, not 2π off it: the
-/// unwrapped term would make G_i ≈ 2π² and keep its repulsions up as it parks.
-///
-/// The wrapped term is formed as 2 sin²(Δθ/2) and its slope as 2 sin(Δθ/2)
-/// cos(Δθ/2), their equals without the cancellation of 1 − cos Δθ (which near
-/// Δθ = 0 keeps only the last bits of 1: an error of ulp(1) on a value of Δθ²/2).
-#[inline]
-pub fn heading_term(wrapped: bool, dtheta: f64) -> (f64, f64) {
-    if wrapped {
-        let (sin, cos) = (0.5 * dtheta).sin_cos();
-        (2.0 * sin * sin, 2.0 * sin * cos)
-    } else {
-        (0.5 * dtheta * dtheta, dtheta)
+/// How G_i measures the heading error Δθ: the paper's ½ Δθ², or with the
+/// slide 1 − cos Δθ, which measures the error on the circle. Both agree to
+/// O(Δθ⁴) near the target heading, but a boid that has looped once on its way
+/// (Δθ ≈ 2π) is then on its heading, not 2π off it: the unwrapped term would
+/// make G_i ≈ 2π² and keep its repulsions up as it parks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HeadingTerm {
+    /// ½ Δθ² (the paper's G_i).
+    Quadratic,
+    /// 1 − cos Δθ (with the slide).
+    Wrapped,
+}
+
+impl HeadingTerm {
+    /// The term and its slope ∂/∂θ_i at the heading error Δθ.
+    ///
+    /// The wrapped term is formed as 2 sin²(Δθ/2) and its slope as 2 sin(Δθ/2)
+    /// cos(Δθ/2), their equals without the cancellation of 1 − cos Δθ (which near
+    /// Δθ = 0 keeps only the last bits of 1: an error of ulp(1) on a value of Δθ²/2).
+    #[inline]
+    pub fn value_and_slope(self, dtheta: f64) -> (f64, f64) {
+        match self {
+            Self::Wrapped => {
+                let (sin, cos) = (0.5 * dtheta).sin_cos();
+                (2.0 * sin * sin, 2.0 * sin * cos)
+            }
+            Self::Quadratic => (0.5 * dtheta * dtheta, dtheta),
+        }
     }
 }
 
@@ -178,19 +190,26 @@ mod tests {
     #[test]
     fn the_slides_heading_term_counts_a_whole_loop_as_on_heading() {
         let tau = std::f64::consts::TAU;
-        assert!(heading_term(true, tau).0.abs() < 1e-15);
-        assert!(heading_term(true, tau + 0.3).0 - heading_term(true, 0.3).0 < 1e-12);
-        assert_eq!(heading_term(false, tau).0, 0.5 * tau * tau);
+        assert!(HeadingTerm::Wrapped.value_and_slope(tau).0.abs() < 1e-15);
+        assert!(
+            HeadingTerm::Wrapped.value_and_slope(tau + 0.3).0
+                - HeadingTerm::Wrapped.value_and_slope(0.3).0
+                < 1e-12
+        );
+        assert_eq!(
+            HeadingTerm::Quadratic.value_and_slope(tau).0,
+            0.5 * tau * tau
+        );
         // Near the heading the two terms agree to O(Δθ⁴), and each slope is its derivative.
-        for wrapped in [false, true] {
-            let (value, _) = heading_term(wrapped, 0.01);
+        for term in [HeadingTerm::Quadratic, HeadingTerm::Wrapped] {
+            let (value, _) = term.value_and_slope(0.01);
             assert!((value - 5e-5).abs() < 1e-9);
             for dtheta in [-2.5, -0.4, 0.0, 0.7, 3.0, 7.0] {
                 let h = 1e-5;
-                let numeric = (heading_term(wrapped, dtheta + h).0
-                    - heading_term(wrapped, dtheta - h).0)
+                let numeric = (term.value_and_slope(dtheta + h).0
+                    - term.value_and_slope(dtheta - h).0)
                     / (2.0 * h);
-                assert!((numeric - heading_term(wrapped, dtheta).1).abs() < 1e-9);
+                assert!((numeric - term.value_and_slope(dtheta).1).abs() < 1e-9);
             }
         }
     }
@@ -209,7 +228,7 @@ mod tests {
             assert!(relative < 1e-12, "s = {progress}: {relative:e}");
         }
         for dtheta in [1e-8, -2e-5, 1e-3] {
-            let (value, slope) = heading_term(true, dtheta);
+            let (value, slope) = HeadingTerm::Wrapped.value_and_slope(dtheta);
             // 1 − cos Δθ = Δθ²/2 − Δθ⁴/24 + …; its slope sin Δθ.
             let series = 0.5 * dtheta * dtheta * (1.0 - dtheta * dtheta / 12.0);
             assert!((value - series).abs() / series < 1e-14, "{dtheta}");

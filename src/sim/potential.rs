@@ -35,10 +35,8 @@
 
 use rayon::prelude::*;
 
-use crate::sim::attraction::Attraction;
 use crate::sim::domain::{Barrier, DomainViolation};
 use crate::sim::model::{BetaTable, Model, Motion, RepellerKind, Rotation, barrier_value};
-use crate::sim::parking::heading_term;
 use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
 
 /// From this many boids on, the pair rows are shared among rayon's threads.
@@ -91,7 +89,7 @@ pub struct Workspace {
     ys: Vec<f64>,
     /// G_i (3.2) per boid: the weight of boid i's barriers in L.
     pub g: Vec<f64>,
-    /// ∂(G_i's heading term)/∂θ_i, formed with G_i (see `heading_term`).
+    /// ∂(G_i's heading term)/∂θ_i, formed with G_i (see `HeadingTerm`).
     heading_slope: Vec<f64>,
     pair_rows: Vec<PairRow>,
     pair_tasks: Vec<PairSums>,
@@ -166,8 +164,8 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     let (angle_sin, angle_cos) = angle.sin_cos();
     let slide = model.slide.as_ref();
     let progress = model.slide_progress(state);
-    // The slide measures G_i's heading error on the circle (see `heading_term`).
-    let wrapped = slide.is_some();
+    // The slide measures G_i's heading error on the circle (see `HeadingTerm`).
+    let heading_term = model.heading_term();
 
     // Per-boid terms: targets, G_i, and the structure-of-arrays copies (slices of
     // length n, as in the loop of the barriers below).
@@ -189,7 +187,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         target_theta[i] = ttheta;
         let dx = s[X] - tx;
         let dy = s[Y] - ty;
-        let (heading, slope) = heading_term(wrapped, s[THETA] - ttheta);
+        let (heading, slope) = heading_term.value_and_slope(s[THETA] - ttheta);
         g_all[i] = 0.5 * (dx * dx + dy * dy) + heading;
         heading_slopes[i] = slope;
         xs[i] = s[X];
@@ -381,10 +379,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         f_tau = f_tau_now;
 
         let h = dx * dx + dy * dy + s[V] * s[V] + s[OMEGA] * s[OMEGA];
-        let (attraction, c) = match model.attraction {
-            Attraction::Log => (0.5 * h.ln_1p(), 1.0 / (h + 1.0)),
-            Attraction::Quadratic => (0.5 * h, 1.0),
-        };
+        let (attraction, c) = (model.attraction.value(h), model.attraction.slope(h));
         let term = attraction + g * repulsion;
         terms[i] = term;
         lyapunov += term;
@@ -785,13 +780,57 @@ fn barrier(offset: [f64; 2], ring: f64) -> Option<f64> {
     (w > 0.0).then_some(w)
 }
 
-/// What boid `boid` would feel at `point` at rest (v = ω = 0) and with
-/// θ = t_i3: its attraction to its (ghost) target plus
-/// G_i(p) (Σ_k α_ik/W_ik(p) + Σ_{j≠i} β_ij/V_ij(p) + Σ_s γ_is/U_is), the other
-/// boids where `state` has them. `None` outside the domain (inside a ring).
-///
-/// This is the CPU twin of the heat-map shader.
-pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> Option<f64> {
+/// How boid i is, for its own terms of L: where, how far its heading is off
+/// its target's (Δθ_i = θ_i − t_i3), and its speeds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// (x_i, y_i).
+    pub position: [f64; 2],
+    /// Δθ_i.
+    pub heading_error: f64,
+    /// v_i.
+    pub v: f64,
+    /// ω_i.
+    pub omega: f64,
+}
+
+impl Pose {
+    /// At `position`, at rest (v = ω = 0) and on its target's heading.
+    pub fn at_rest(position: [f64; 2]) -> Self {
+        Self {
+            position,
+            heading_error: 0.0,
+            v: 0.0,
+            omega: 0.0,
+        }
+    }
+}
+
+/// Boid i's own terms of L (4.3): H_N,i + G_i (R_i + Σ_s γ_is/U_is).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoidTerms {
+    /// The attraction H_N,i.
+    pub attraction: f64,
+    /// G_i, which weighs every barrier.
+    pub g: f64,
+    /// Σ_s γ_is / U_is: the speed limits.
+    pub speeds: f64,
+    /// Σ α/W over the disks and walls and Σ β/V over the other boids.
+    pub sums: BarrierSums,
+}
+
+impl BoidTerms {
+    /// Their sum: boid i's share of L.
+    pub fn total(&self) -> f64 {
+        self.attraction + self.g * (self.speeds + self.sums.obstacles() + self.sums.boids)
+    }
+}
+
+/// The one reading of boid `boid`'s own terms of L at `pose` (the CPU field,
+/// the what-if's stall rule), the other boids and its (ghost) target where
+/// `state` has them; `sim::potential::evaluate` fuses the same terms with
+/// their gradients in its own loop for speed. `None` outside the domain.
+pub fn boid_terms(model: &Model, state: &[f64], boid: usize, pose: Pose) -> Option<BoidTerms> {
     if boid >= model.boid_count || state.len() != model.state_len() {
         return None;
     }
@@ -801,19 +840,37 @@ pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> O
         Some(slide) => slide.moved(boid, model.slide_progress(state), [tx, ty]),
         None => [tx, ty],
     };
-    let dx = point[0] - tx;
-    let dy = point[1] - ty;
-    let h = dx * dx + dy * dy;
-    let attraction = match model.attraction {
-        Attraction::Log => 0.5 * h.ln_1p(),
-        Attraction::Quadratic => 0.5 * h,
-    };
-    let g = 0.5 * h;
+    let Pose {
+        position: [x, y],
+        heading_error,
+        v,
+        omega,
+    } = pose;
+    let (dx, dy) = (x - tx, y - ty);
+    let h = dx * dx + dy * dy + v * v + omega * omega;
+    let (heading, _) = model.heading_term().value_and_slope(heading_error);
     let [gamma1, gamma2] = *model.gamma.get(boid)?;
-    let speeds = gamma1 / (0.5 * model.v_max * model.v_max)
-        + gamma2 / (0.5 * model.omega_max * model.omega_max);
-    let sums = barrier_sums(model, state, boid, point)?;
-    Some(attraction + g * (speeds + sums.obstacles() + sums.boids))
+    let u1 = 0.5 * (model.v_max * model.v_max - v * v);
+    let u2 = 0.5 * (model.omega_max * model.omega_max - omega * omega);
+    if u1 <= 0.0 || u2 <= 0.0 {
+        return None;
+    }
+    Some(BoidTerms {
+        attraction: model.attraction.value(h),
+        g: 0.5 * (dx * dx + dy * dy) + heading,
+        speeds: gamma1 / u1 + gamma2 / u2,
+        sums: barrier_sums(model, state, boid, [x, y])?,
+    })
+}
+
+/// What boid `boid` would feel at `point` at rest (v = ω = 0) and with
+/// θ = t_i3: its attraction to its (ghost) target plus
+/// G_i(p) (Σ_k α_ik/W_ik(p) + Σ_{j≠i} β_ij/V_ij(p) + Σ_s γ_is/U_is), the other
+/// boids where `state` has them. `None` outside the domain (inside a ring).
+///
+/// This is the CPU twin of the heat-map shader.
+pub fn field_at(model: &Model, state: &[f64], boid: usize, point: [f64; 2]) -> Option<f64> {
+    boid_terms(model, state, boid, Pose::at_rest(point)).map(|terms| terms.total())
 }
 
 /// The flock's field at `point`: the minimum over boids of [`field_at`], or
@@ -837,6 +894,7 @@ pub fn flock_field_at(model: &Model, state: &[f64], point: [f64; 2]) -> Option<f
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::Attraction;
     use crate::sim::params::{PerBoid, PerPair};
     use crate::sim::scenario::Scenario;
     use crate::sim::state::BOID_DIM;

@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use crate::config::BUILTIN_SCENARIOS;
 use crate::render::colormap::Colormap;
 use crate::runner::{RunMode, SPEED_SLIDER_RANGE, SimCommand, SimSnapshot};
-use crate::scene::{FieldMode, Style, ViewSettings};
+use crate::scene::{FieldMode, Outside, Style, ViewSettings};
 use crate::sim::params::FormationRotate;
 use crate::sim::params::spec::{self, ParamSpec, Section, Slot};
 use crate::sim::params::{
@@ -1049,7 +1049,10 @@ fn look_ui(ui: &mut egui::Ui, view: &mut ViewSettings) {
             .response
             .labelled_by(name.id);
     });
-    ui.checkbox(&mut view.hatch_outside, "hatch outside D(L)");
+    let mut hatch = view.outside == Outside::Hatch;
+    if ui.checkbox(&mut hatch, "hatch outside D(L)").changed() {
+        view.outside = if hatch { Outside::Hatch } else { Outside::Tint };
+    }
     ui.horizontal(|ui| {
         ui.checkbox(&mut view.labels, "numbers");
         ui.checkbox(&mut view.legend, "legend");

@@ -108,7 +108,7 @@ fn style_goldens() {
             SIZE,
             ViewSettings {
                 colormap: Colormap::Magma,
-                hatch_outside: true,
+                outside: flockfield::scene::Outside::Hatch,
                 ..ViewSettings::default()
             },
         ),

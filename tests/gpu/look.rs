@@ -191,7 +191,7 @@ fn styles_colour_maps_and_the_outside_reach_the_shader() {
         &snapshot,
         &ViewSettings {
             colormap: Colormap::Magma,
-            hatch_outside: true,
+            outside: flockfield::scene::Outside::Hatch,
             ..ViewSettings::default()
         },
     );

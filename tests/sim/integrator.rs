@@ -5,7 +5,7 @@
 use crate::common;
 
 use flockfield::sim::domain::Barrier;
-use flockfield::sim::{DomainViolation, Flock, Method, Model, Workspace, control};
+use flockfield::sim::{DomainViolation, Flock, Method, Model, Solver, Workspace, control};
 
 /// Classic fixed-step RK4; returns the time at which a stage or a step left D(L).
 fn rk4_until_domain_exit(
@@ -86,7 +86,7 @@ fn the_adaptive_integrators_stay_inside_where_rk4_fails() {
     }
 }
 
-fn run_with(name: &str, method: Method, rtol: f64, t_end: f64) -> Flock {
+fn run_with(name: &str, method: Solver, rtol: f64, t_end: f64) -> Flock {
     let mut scenario = common::builtin(name);
     scenario.model.method = method;
     scenario.model.rtol = rtol;
@@ -107,12 +107,12 @@ fn max_position_difference(a: &Flock, b: &Flock) -> f64 {
 #[test]
 fn dopri5_and_rosenbrock_agree() {
     for (name, method) in [
-        ("arrowhead", Method::Rosenbrock),
-        ("arrowhead-log", Method::Rosenbrock),
-        ("arrowhead", Method::Rodas4),
-        ("arrowhead-log", Method::Rodas4),
+        ("arrowhead", Solver::Rosenbrock),
+        ("arrowhead-log", Solver::Rosenbrock),
+        ("arrowhead", Solver::Rodas4),
+        ("arrowhead-log", Solver::Rodas4),
     ] {
-        let explicit = run_with(name, Method::Dopri5, 1e-8, 5.0);
+        let explicit = run_with(name, Solver::Dopri5, 1e-8, 5.0);
         let implicit = run_with(name, method, 1e-8, 5.0);
         let difference = max_position_difference(&explicit, &implicit);
         assert!(
@@ -126,7 +126,7 @@ fn dopri5_and_rosenbrock_agree() {
 
 #[test]
 fn tighter_tolerances_converge() {
-    for method in [Method::Dopri5, Method::Rosenbrock, Method::Rodas4] {
+    for method in [Solver::Dopri5, Solver::Rosenbrock, Solver::Rodas4] {
         let coarse = run_with("circular", method, 1e-5, 8.0);
         let fine = run_with("circular", method, 1e-9, 8.0);
         let finer = run_with("circular", method, 1e-11, 8.0);
@@ -143,8 +143,8 @@ fn tighter_tolerances_converge() {
 #[test]
 fn rosenbrock_takes_far_fewer_steps_on_the_stiff_log_system() {
     // The whole stalled run: the explicit pair stays pinned at its stability limit.
-    let explicit = run_with("arrowhead-log", Method::Dopri5, 1e-6, 200.0);
-    let implicit = run_with("arrowhead-log", Method::Rosenbrock, 1e-6, 200.0);
+    let explicit = run_with("arrowhead-log", Solver::Dopri5, 1e-6, 200.0);
+    let implicit = run_with("arrowhead-log", Solver::Rosenbrock, 1e-6, 200.0);
     let (e, i) = (explicit.integrator_stats(), implicit.integrator_stats());
     assert!(
         i.accepted * 20 < e.accepted,
@@ -156,7 +156,7 @@ fn rosenbrock_takes_far_fewer_steps_on_the_stiff_log_system() {
 }
 
 /// The state of a run with `atol` tightened with `rtol` (for global errors).
-fn state_with(name: &str, method: Method, rtol: f64, t_end: f64) -> (Vec<f64>, u64) {
+fn state_with(name: &str, method: Solver, rtol: f64, t_end: f64) -> (Vec<f64>, u64) {
     let mut scenario = common::builtin(name);
     scenario.model.method = method;
     scenario.model.rtol = rtol;
@@ -170,7 +170,7 @@ fn state_with(name: &str, method: Method, rtol: f64, t_end: f64) -> (Vec<f64>, u
 fn rodas4_is_accurate_where_the_second_order_pair_is_not() {
     // Against Dopri5 at rtol 1e-13 (262 793 steps to t = 40; 10 s here), at rtol 1e-10.
     let t = 10.0;
-    let (reference, _) = state_with("arrowhead-log", Method::Dopri5, 1e-13, t);
+    let (reference, _) = state_with("arrowhead-log", Solver::Dopri5, 1e-13, t);
     let error = |state: &[f64]| {
         reference
             .iter()
@@ -178,8 +178,8 @@ fn rodas4_is_accurate_where_the_second_order_pair_is_not() {
             .map(|(a, b)| (a - b).abs())
             .fold(0.0, f64::max)
     };
-    let (rodas, rodas_steps) = state_with("arrowhead-log", Method::Rodas4, 1e-10, t);
-    let (ros, ros_steps) = state_with("arrowhead-log", Method::Rosenbrock, 1e-10, t);
+    let (rodas, rodas_steps) = state_with("arrowhead-log", Solver::Rodas4, 1e-10, t);
+    let (ros, ros_steps) = state_with("arrowhead-log", Solver::Rosenbrock, 1e-10, t);
     let (rodas_error, ros_error) = (error(&rodas), error(&ros));
     assert!(rodas_error <= 1e-7, "Rodas4's global error {rodas_error:e}");
     assert!(
@@ -192,9 +192,9 @@ fn rodas4_is_accurate_where_the_second_order_pair_is_not() {
 #[test]
 fn auto_gives_the_log_system_rodas4_and_it_is_cheaper_than_the_second_order_pair() {
     let scenario = common::builtin("arrowhead-log");
-    assert_eq!(scenario.model.method, Method::Rodas4);
-    let rodas = run_with("arrowhead-log", Method::Rodas4, 1e-6, 200.0);
-    let ros = run_with("arrowhead-log", Method::Rosenbrock, 1e-6, 200.0);
+    assert_eq!(scenario.model.method, Solver::Rodas4);
+    let rodas = run_with("arrowhead-log", Solver::Rodas4, 1e-6, 200.0);
+    let ros = run_with("arrowhead-log", Solver::Rosenbrock, 1e-6, 200.0);
     let (a, b) = (rodas.integrator_stats(), ros.integrator_stats());
     // Steps (and so LUs and Jacobians) 5× fewer; full field evaluations (six
     // stages against three, plus about three per Jacobian) 2.9× fewer.
