@@ -29,21 +29,8 @@ use std::time::{Duration, Instant};
 
 use crate::sim::Flock;
 pub use crate::sim::integrate::{L_RISE_ROUNDINGS, l_rounding};
-use crate::sim::metrics::{STALL_WINDOW_FRACTION, leader_stalled};
 use crate::sim::random::{RandomSpec, random_scenario};
-
-/// How a checked run ended.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Ending {
-    /// Converged (leader in its target, formation formed, at rest) at this time.
-    Converged(f64),
-    /// Reached the horizon still moving.
-    Horizon,
-    /// Reached the horizon with the leader no longer getting closer (< 1 % in the last 20 %).
-    Stalled,
-    /// The simulation stopped itself with this message (a named barrier).
-    Stopped(String),
-}
+use crate::sim::{Ending, StallWatch};
 
 /// One random scenario's check.
 #[derive(Clone, Debug)]
@@ -54,8 +41,12 @@ pub struct RunCheck {
     pub name: Option<String>,
     /// Its number of boids.
     pub boids: usize,
-    /// How it ended.
+    /// How it ended (by the one rule, `sim::ending`).
     pub ending: Ending,
+    /// When it converged, if it did.
+    pub converged_at: Option<f64>,
+    /// The simulation's own message where it stopped (a named barrier).
+    pub stop: Option<String>,
     /// The first invariant it broke, if any.
     pub violation: Option<String>,
     /// Largest rise of L between accepted steps, relative to max(1, L).
@@ -79,11 +70,12 @@ pub struct RunCheck {
 impl RunCheck {
     /// One line: the seed, the flock, the ending, the steps, the worst rise, the time.
     pub fn describe(&self) -> String {
-        let ending = match &self.ending {
-            Ending::Converged(at) => format!("converged at {at:.1} s"),
-            Ending::Horizon => "at the horizon, moving".to_owned(),
-            Ending::Stalled => "at the horizon, stalled".to_owned(),
-            Ending::Stopped(why) => format!("stopped: {why}"),
+        let ending = match (self.ending, &self.stop, self.converged_at) {
+            (Ending::Error, Some(why), _) => format!("stopped: {why}"),
+            (Ending::Error, None, _) => "not run".to_owned(),
+            (Ending::Converged, _, Some(at)) => format!("converged at {at:.1} s"),
+            (Ending::Stalled, ..) => "at the horizon, stalled".to_owned(),
+            _ => "at the horizon, moving".to_owned(),
         };
         let which = self.which();
         format!(
@@ -200,33 +192,39 @@ fn run_valid(
         }
     };
     let mut steps = StepChecker::new(&flock);
-    let result = flock.advance_to_with(horizon_secs, |flock| steps.check(flock));
+    let mut watch = StallWatch::new(flock.time_secs(), horizon_secs);
+    let result = flock.advance_to_with(horizon_secs, |flock| {
+        steps.check(flock);
+        watch.observe(flock.time_secs(), flock.metrics().leader_distance);
+    });
     check.steps = steps.steps;
     check.worst_l_rise = steps.worst;
     check.worst_rise_roundings = steps.worst_roundings;
     check.violation = steps.violation;
     check.worst_above_floor = steps.worst_above_floor;
-    check.ending = match result {
-        Err(stop) => {
-            let message = stop.to_string();
-            check.scheme_left_domain = matches!(stop, crate::sim::SimError::Unguarded { .. });
-            // A run that cannot go on broke the scheme's promise (it never leaves
-            // D(L)) or f64's: either way not a pass. Its message must say where.
-            if check.violation.is_none() {
-                check.violation = Some(if message.contains("t = ") {
-                    format!("stopped: {message}")
-                } else {
-                    format!("an unexplained stop: {message}")
-                });
-            }
-            Ending::Stopped(message)
+    if let Err(stop) = &result {
+        let message = stop.to_string();
+        check.scheme_left_domain = matches!(stop, crate::sim::SimError::Unguarded { .. });
+        // A run that cannot go on broke the scheme's promise (it never leaves
+        // D(L)) or f64's: either way not a pass. Its message must say where.
+        if check.violation.is_none() {
+            check.violation = Some(if message.contains("t = ") {
+                format!("stopped: {message}")
+            } else {
+                format!("an unexplained stop: {message}")
+            });
         }
-        Ok(()) => match flock.metrics().converged_since {
-            Some(at) => Ending::Converged(at),
-            None if stalled(&steps.distances, flock.model().target_radius) => Ending::Stalled,
-            None => Ending::Horizon,
-        },
-    };
+        check.stop = Some(message);
+    }
+    let metrics = flock.metrics();
+    check.converged_at = metrics.converged_since;
+    check.ending = Ending::decide(
+        result.is_err(),
+        check.converged_at.is_some(),
+        &watch,
+        metrics.leader_distance,
+        flock.model().target_radius,
+    );
     check
 }
 
@@ -245,7 +243,9 @@ impl RunCheck {
             seed,
             name: None,
             boids: 0,
-            ending: Ending::Horizon,
+            ending: Ending::Error,
+            converged_at: None,
+            stop: None,
             violation: None,
             worst_l_rise: 0.0,
             worst_rise_roundings: 0.0,
@@ -254,17 +254,6 @@ impl RunCheck {
             steps: 0,
             elapsed: Duration::ZERO,
         }
-    }
-}
-
-/// Whether the leader stalled by the one stall rule, over its distances
-/// sampled each second.
-fn stalled(distances: &[f64], target_radius: f64) -> bool {
-    let window = (distances.len() as f64 * STALL_WINDOW_FRACTION) as usize;
-    window > 0 && {
-        let before = distances[distances.len() - 1 - window];
-        let now = distances[distances.len() - 1];
-        leader_stalled(before, now, target_radius)
     }
 }
 
@@ -287,9 +276,6 @@ pub struct StepChecker {
     /// The largest rise of L above its lowest value so far, in roundings there.
     worst_above_floor: f64,
     steps: u64,
-    /// The leader's distance from its target, sampled each second, for the stall test.
-    distances: Vec<f64>,
-    next_sample: f64,
 }
 
 impl StepChecker {
@@ -305,8 +291,6 @@ impl StepChecker {
             worst_roundings: 0.0,
             worst_above_floor: 0.0,
             steps: 0,
-            distances: Vec::new(),
-            next_sample: 0.0,
         }
     }
 
@@ -368,10 +352,6 @@ impl StepChecker {
         }
         self.previous = l;
         self.previous_rounding = rounding;
-        if t >= self.next_sample {
-            self.distances.push(flock.metrics().leader_distance);
-            self.next_sample += 1.0;
-        }
     }
 
     /// The first invariant broken so far, in words.
@@ -412,10 +392,10 @@ impl Tally {
     pub fn add(&mut self, check: &RunCheck) {
         self.runs += 1;
         match check.ending {
-            Ending::Converged(_) => self.converged += 1,
-            Ending::Horizon => self.horizon += 1,
+            Ending::Converged => self.converged += 1,
+            Ending::Unfinished => self.horizon += 1,
             Ending::Stalled => self.stalled += 1,
-            Ending::Stopped(_) => self.stopped += 1,
+            Ending::Error => self.stopped += 1,
         }
         self.scheme_left_domain += usize::from(check.scheme_left_domain);
         if let Some(why) = &check.violation {

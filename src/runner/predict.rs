@@ -22,10 +22,11 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
 use std::time::{Duration, Instant};
 
-use crate::sim::metrics::{Moments, Passage, STALL_WINDOW_FRACTION, leader_stalled};
+use crate::sim::metrics::{Moments, Passage};
 use crate::sim::potential::{Pose, boid_terms, field_at};
 use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
 use crate::sim::{Checkpoint, Flock, Model, SimParams};
+use crate::sim::{Ending, StallWatch};
 
 /// Sim time between the samples of a prediction (s).
 pub const SAMPLE_SECS: f64 = 0.1;
@@ -60,19 +61,17 @@ pub struct PredictionRequest {
     pub progress_every: Duration,
 }
 
-/// Why a prediction ended.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Ending {
+/// Where a prediction is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
     /// Still running (a progress report).
     Running,
-    /// The flock converged (and rested [`AFTER_CONVERGENCE_SECS`] more).
-    Converged,
-    /// The horizon was reached unconverged.
-    Horizon,
+    /// The run it predicts ended, by the one rule (`sim::ending`): converged
+    /// (and rested [`AFTER_CONVERGENCE_SECS`] more), stalled or unfinished
+    /// at the horizon, or stopped (its message in [`Prediction::stop`]).
+    Ended(Ending),
     /// The wall-time budget ran out first.
     Budget,
-    /// The integrator stopped: the flock would leave the domain of L.
-    Error(String),
     /// A newer request replaced it.
     Cancelled,
 }
@@ -169,8 +168,10 @@ pub struct Prediction {
     pub start_secs: f64,
     /// How far it got (s).
     pub end_secs: f64,
-    /// Why it ended.
-    pub ending: Ending,
+    /// Where it is: running, or why it ended.
+    pub status: Status,
+    /// The integrator's message where the run stops (outside the domain of L).
+    pub stop: Option<String>,
     /// Per boid, its position at every sample (leader first).
     pub paths: Vec<Vec<[f32; 2]>>,
     /// The plotted series.
@@ -199,7 +200,7 @@ impl Prediction {
 
     /// Whether it is done (not a progress report).
     pub fn is_final(&self) -> bool {
-        self.ending != Ending::Running
+        self.status != Status::Running
     }
 
     /// The index of the first sample at or after `time_secs` (the last one past the end).
@@ -246,13 +247,13 @@ impl Prediction {
                 format!("in {:.1} s", t - now_secs)
             }
         };
-        match &self.ending {
-            Ending::Running => format!(
+        match self.status {
+            Status::Running => format!(
                 "predicting… to t = {:.1} s so far ({})",
                 self.end_secs,
                 self.cost_text()
             ),
-            Ending::Converged => match self.outcome.converged_at {
+            Status::Ended(Ending::Converged) => match self.outcome.converged_at {
                 Some(t) if t < self.start_secs => {
                     format!("already converged (since t = {t:.1} s)")
                 }
@@ -263,20 +264,21 @@ impl Prediction {
                     from_now(self.end_secs)
                 ),
             },
-            Ending::Horizon => format!(
+            Status::Ended(Ending::Stalled | Ending::Unfinished) => format!(
                 "not converged within the horizon ({span:.0} s, to t = {:.1} s)",
                 self.end_secs
             ),
-            Ending::Budget => format!(
+            Status::Budget => format!(
                 "the time budget ran out at t = {:.1} s ({span:.1} s ahead of its start)",
                 self.end_secs
             ),
-            Ending::Error(message) => format!(
-                "stops at t = {:.1} s ({}): {message}",
+            Status::Ended(Ending::Error) => format!(
+                "stops at t = {:.1} s ({}): {}",
                 self.end_secs,
-                from_now(self.end_secs)
+                from_now(self.end_secs),
+                self.stop.as_deref().unwrap_or("outside the domain of L")
             ),
-            Ending::Cancelled => "replaced by a newer prediction".to_owned(),
+            Status::Cancelled => "replaced by a newer prediction".to_owned(),
         }
     }
 
@@ -292,13 +294,14 @@ impl Prediction {
 
 impl Prediction {
     /// A prediction from `request` that has not moved: no paths, no outcome yet.
-    fn empty(request: &PredictionRequest, ending: Ending, started: Instant) -> Self {
+    fn empty(request: &PredictionRequest, status: Status, started: Instant) -> Self {
         let start_secs = request.checkpoint.time_secs;
         Self {
             id: request.id,
             start_secs,
             end_secs: start_secs,
-            ending,
+            status,
+            stop: None,
             paths: vec![Vec::new(); request.model.boid_count],
             series: PredictedSeries::default(),
             outcome: Outcome {
@@ -355,12 +358,16 @@ pub fn predict(
     let model = &request.model;
     let n = model.boid_count;
     let start_secs = request.checkpoint.time_secs;
-    let empty = |ending| Prediction::empty(request, ending, started);
+    let empty = |status| Prediction::empty(request, status, started);
     let mut flock = match Flock::restore((**model).clone(), &request.checkpoint) {
         Ok(flock) => flock,
-        Err(violation) => return empty(Ending::Error(violation.to_string())),
+        Err(violation) => {
+            let mut stopped = empty(Status::Ended(Ending::Error));
+            stopped.stop = Some(violation.to_string());
+            return stopped;
+        }
     };
-    let mut prediction = empty(Ending::Running);
+    let mut prediction = empty(Status::Running);
     // The moments already behind the start are not predicted ones.
     let moments_before = flock.metrics().moments;
     // A prediction meets every scheduled event ahead, and the convergence after the last.
@@ -372,33 +379,44 @@ pub fn predict(
         prediction.series.boids = vec![Default::default(); n];
     }
     let mut sampler = Sampler::new(start_secs);
+    let mut watch = StallWatch::new(start_secs, horizon_end);
     // The extremes of the predicted future alone (the run's so far are behind it).
     flock.restart_extremes();
     sampler.sample(&flock, &mut prediction);
     let mut last_progress = Instant::now();
     let mut converged_until: Option<f64> = None;
     let events_before = flock.applied_events().len();
-    let ending = loop {
+    let status = loop {
         if cancelled() {
-            break Ending::Cancelled;
+            break Status::Cancelled;
         }
         if flock.time_secs() >= horizon_end {
-            break Ending::Horizon;
+            let metrics = flock.metrics();
+            let distance = metrics.leader_distance;
+            break Status::Ended(Ending::decide(
+                false,
+                false,
+                &watch,
+                distance,
+                model.target_radius,
+            ));
         }
         if request
             .budget
             .is_some_and(|budget| started.elapsed() > budget)
         {
-            break Ending::Budget;
+            break Status::Budget;
         }
         if let Some(until) = converged_until
             && flock.time_secs() >= until
         {
-            break Ending::Converged;
+            break Status::Ended(Ending::Converged);
         }
         if let Err(error) = flock.step(f64::INFINITY) {
-            break Ending::Error(error.to_string());
+            prediction.stop = Some(error.to_string());
+            break Status::Ended(Ending::Error);
         }
+        watch.observe(flock.time_secs(), flock.metrics().leader_distance);
         prediction.steps += 1;
         if converged_until.is_none()
             && flock.time_secs() > last_event_secs
@@ -422,11 +440,11 @@ pub fn predict(
         .to_vec();
     // A stall is judged over the whole horizon only: a prediction cut short by its
     // budget diagnoses nothing it did not reach.
-    prediction.outcome.stall = match ending {
-        Ending::Horizon => stall_of(&flock, flock.model(), &prediction),
+    prediction.outcome.stall = match status {
+        Status::Ended(Ending::Stalled) => stall_of(&flock, flock.model()),
         _ => None,
     };
-    prediction.ending = ending;
+    prediction.status = status;
     prediction
 }
 
@@ -511,22 +529,11 @@ impl Sampler {
     }
 }
 
-/// The stall of the leader at the end of `prediction`, if it stalled by
-/// the one stall rule ([`leader_stalled`]) over the prediction's samples.
-fn stall_of(flock: &Flock, model: &Model, prediction: &Prediction) -> Option<Stall> {
+/// Why the leader of `flock` stalled (by the one stall rule, `sim::ending`)
+/// where it ended: its largest term of L there, and the barrier on its way.
+fn stall_of(flock: &Flock, model: &Model) -> Option<Stall> {
     let lead = model.leader;
-    let path = prediction.paths.get(lead)?;
-    let samples = path.len();
-    if samples < 10 {
-        return None;
-    }
-    let window_start = ((1.0 - STALL_WINDOW_FRACTION) * samples as f64) as usize;
-    let distance =
-        |p: [f32; 2]| (f64::from(p[0]) - model.target[0]).hypot(f64::from(p[1]) - model.target[1]);
-    let (before, now) = (distance(path[window_start]), distance(path[samples - 1]));
-    if !leader_stalled(before, now, model.target_radius) {
-        return None;
-    }
+    let now = flock.metrics().leader_distance;
     let state = flock.state();
     let leader = state.get(BOID_DIM * lead..BOID_DIM * (lead + 1))?;
     let pose = Pose {
@@ -797,7 +804,7 @@ fn worker(shared: &Shared, waker: &PredictionWaker) {
         };
         let mut progress = |prediction: &Prediction| publish(prediction);
         let prediction = predict(&request, &cancelled, &mut progress);
-        if prediction.ending == Ending::Cancelled {
+        if prediction.status == Status::Cancelled {
             shared.stats.cancelled.fetch_add(1, Ordering::Relaxed);
             continue;
         }

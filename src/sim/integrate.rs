@@ -1,14 +1,14 @@
 //! Adaptive integrators that never leave the domain of L.
 //!
 //! How it works: three embedded pairs with error control share one driver.
-//! - [`Method::Dopri5`]: explicit Dormand–Prince 5(4) with first-same-as-last
+//! - [`Solver::Dopri5`]: explicit Dormand–Prince 5(4) with first-same-as-last
 //!   (Hairer, Nørsett & Wanner, *Solving ODEs I*, II.5), local extrapolation.
-//! - [`Method::Rosenbrock`]: the linearly implicit Rosenbrock 2(3) pair of
+//! - [`Solver::Rosenbrock`]: the linearly implicit Rosenbrock 2(3) pair of
 //!   Shampine & Reichelt, "The MATLAB ODE Suite" (1997), i.e. `ode23s`, L-stable,
 //!   with an LU of W = I − h d J per step. The `log` attraction is stiff
 //!   (δ/f_4 ≈ 5·10³ /s at t = 0 in Table 1), where the explicit pair would need
 //!   steps under 10⁻³ s.
-//! - [`Method::Rodas4`]: Hairer & Wanner's RODAS 4(3), L-stable and stiffly
+//! - [`Solver::Rodas4`]: Hairer & Wanner's RODAS 4(3), L-stable and stiffly
 //!   accurate, six stages and one LU per step (what `auto` gives `log` runs).
 //!
 //! The Rosenbrock methods' Jacobian is the structured finite difference of

@@ -54,25 +54,6 @@ pub const REST_SPEED: f64 = 1e-3;
 /// or rejoined: a third of Table 1's slot spacing.
 pub const FORMATION_TOLERANCE: f64 = 1.0;
 
-/// The stall rule looks at the last fifth of a run.
-pub const STALL_WINDOW_FRACTION: f64 = 0.2;
-/// Over that window the leader must gain at least this fraction of its
-/// distance from the target (and at least [`STALL_PROGRESS_FLOOR`]).
-pub const STALL_PROGRESS_FRACTION: f64 = 0.01;
-/// The least gain (length units) that counts as progress, whatever the distance.
-pub const STALL_PROGRESS_FLOOR: f64 = 1e-3;
-
-/// The one stall rule (the sweep's outcome, the what-if, the invariant
-/// sweep): the leader ends outside its target radius, and over the last
-/// [`STALL_WINDOW_FRACTION`] of the run its distance from the target fell
-/// from `distance_before` to `distance_now` by less than
-/// [`STALL_PROGRESS_FRACTION`] of it (or less than [`STALL_PROGRESS_FLOOR`]).
-pub fn leader_stalled(distance_before: f64, distance_now: f64, target_radius: f64) -> bool {
-    let gained = distance_before - distance_now;
-    let needed = (STALL_PROGRESS_FRACTION * distance_before).max(STALL_PROGRESS_FLOOR);
-    distance_now > target_radius && gained < needed
-}
-
 /// When the run's notable moments happened (s), each once; see the module
 /// doc: each is a root located on the continuous solution, not a step's end.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]

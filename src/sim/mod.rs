@@ -12,6 +12,7 @@ pub mod attraction;
 pub mod control;
 pub mod dense;
 pub mod domain;
+pub mod ending;
 pub mod events;
 pub mod integrate;
 pub mod jacobian;
@@ -35,6 +36,7 @@ use std::sync::Arc;
 
 pub use attraction::Attraction;
 pub use domain::{Barrier, DomainViolation};
+pub use ending::{Ending, StallWatch};
 pub use events::{AppliedEvent, EventSpec, Schedule};
 pub use integrate::{IntegrateError, Integrator, IntegratorStats};
 pub use method::{Method, Solver};

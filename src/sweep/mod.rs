@@ -26,7 +26,8 @@ use serde::{Deserialize, Serialize};
 
 pub use axis::Axis;
 
-use crate::sim::metrics::{PassageSide, STALL_WINDOW_FRACTION, leader_stalled};
+use crate::sim::ending::{Ending, STALL_WINDOW_FRACTION, StallWatch};
+use crate::sim::metrics::PassageSide;
 use crate::sim::{Scenario, ValidScenario};
 use crate::simulate::{self, SimulateError, SimulateOptions, Summary};
 
@@ -34,35 +35,6 @@ use crate::simulate::{self, SimulateError, SimulateOptions, Summary};
 pub const DEFAULT_MAX_CELLS: usize = 1_000_000;
 /// Cells per chunk (rows are written and flushed after each).
 const CHUNK: usize = 64;
-
-/// What a cell's run came to.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Outcome {
-    /// `converged_at` is set.
-    Converged,
-    /// Not converged, the leader short of its target (farther than its
-    /// radius rt1), and its distance stopped decreasing over the last 20 % of
-    /// the horizon (it gained less than 1 % of it, or 1e-3).
-    Stalled,
-    /// The run stopped: it would have left the domain of L.
-    Error,
-    /// Neither: still getting closer, or arrived with the formation not yet
-    /// settled, at the end of the horizon.
-    Unfinished,
-}
-
-impl Outcome {
-    /// Its name in the CSV.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Converged => "converged",
-            Self::Stalled => "stalled",
-            Self::Error => "error",
-            Self::Unfinished => "unfinished",
-        }
-    }
-}
 
 /// A metric a picture shows and the summary ranks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -196,7 +168,7 @@ pub struct Row {
     /// The axes' values.
     pub values: Vec<f64>,
     /// What the run came to.
-    pub outcome: Outcome,
+    pub outcome: Ending,
     /// `simulate`'s summary.
     pub summary: Summary,
 }
@@ -208,7 +180,7 @@ pub struct Point {
     /// The cell's number.
     pub cell: usize,
     /// What the run came to.
-    pub outcome: Outcome,
+    pub outcome: Ending,
     /// [`Metric::ALL`]'s values, in order.
     pub metrics: [f64; 8],
 }
@@ -410,7 +382,7 @@ impl Sweep {
                 return Row {
                     cell,
                     values,
-                    outcome: Outcome::Error,
+                    outcome: Ending::Error,
                     summary: empty(format!(
                         "the cell's values are not valid: {}",
                         problems.to_string().replace('\n', "; ")
@@ -419,33 +391,22 @@ impl Sweep {
             }
         };
         let options = self.simulate_options();
-        let mut samples = 0usize;
-        let mut distance_at_window = f64::NAN;
-        let window_sample =
-            ((1.0 - STALL_WINDOW_FRACTION) / STALL_WINDOW_FRACTION).round() as usize;
+        let mut watch = StallWatch::new(0.0, self.t_end_secs);
         let result = simulate::run(&valid, &options, |sample| {
-            if samples == window_sample {
-                distance_at_window = sample.formation().1;
-            }
-            samples += 1;
+            watch.observe(sample.time_secs, sample.formation().1);
         });
         let summary = match result {
             Ok(summary) => summary,
             Err(SimulateError::Stopped { summary, .. }) => *summary,
             Err(error) => empty(error.to_string()),
         };
-        let outcome = if summary.error.is_some() {
-            Outcome::Error
-        } else if summary.converged_at.is_some() {
-            Outcome::Converged
-        } else {
-            let (before, now) = (distance_at_window, summary.final_leader_distance);
-            if leader_stalled(before, now, valid.model.target_radius) {
-                Outcome::Stalled
-            } else {
-                Outcome::Unfinished
-            }
-        };
+        let outcome = Ending::decide(
+            summary.error.is_some(),
+            summary.converged_at.is_some(),
+            &watch,
+            summary.final_leader_distance,
+            valid.model.target_radius,
+        );
         Row {
             cell,
             values,
@@ -612,7 +573,7 @@ pub fn best_cells(sweep: &Sweep, points: &[Point]) -> std::collections::BTreeMap
     for metric in Metric::ALL {
         let candidate = points
             .iter()
-            .filter(|point| point.outcome != Outcome::Error)
+            .filter(|point| point.outcome != Ending::Error)
             .filter_map(|point| point.metric(metric).map(|value| (point, value)))
             .reduce(|a, b| {
                 let better = if metric.larger_is_better() {
@@ -756,12 +717,7 @@ fn finish(
         picture::write(sweep, rows, &path)?;
     }
     let mut outcomes = std::collections::BTreeMap::new();
-    for outcome in [
-        Outcome::Converged,
-        Outcome::Stalled,
-        Outcome::Error,
-        Outcome::Unfinished,
-    ] {
+    for outcome in Ending::ALL {
         outcomes.insert(
             outcome.name().to_owned(),
             rows.iter().filter(|row| row.outcome == outcome).count(),
@@ -952,10 +908,10 @@ impl PointColumns {
     fn parse(&self, cell: usize, line: &str) -> Point {
         let fields: Vec<&str> = line.split(',').collect();
         let field = |index: Option<usize>| index.and_then(|i| fields.get(i).copied());
-        let outcome = [Outcome::Converged, Outcome::Stalled, Outcome::Unfinished]
+        let outcome = Ending::ALL
             .into_iter()
             .find(|outcome| field(self.outcome) == Some(outcome.name()))
-            .unwrap_or(Outcome::Error);
+            .unwrap_or(Ending::Error);
         Point {
             cell,
             outcome,

@@ -9,7 +9,8 @@ use std::path::Path;
 use ab_glyph::{Font as _, FontRef, PxScale, ScaleFont as _};
 
 use crate::render::colormap::viridis_srgb;
-use crate::sweep::{Outcome, Point, Sweep, SweepError};
+use crate::sim::Ending;
+use crate::sweep::{Point, Sweep, SweepError};
 
 const BACKGROUND: [u8; 3] = [22, 24, 30];
 const TEXT: [u8; 3] = [232, 234, 240];
@@ -222,10 +223,10 @@ impl Grid {
         };
         canvas.fill(x0, y0, x0 + cell_w - gap, y0 + cell_h - gap, color);
         let letter = match point.outcome {
-            Outcome::Error => Some(("E", ERROR)),
-            Outcome::Stalled => Some(("S", TEXT)),
-            Outcome::Unfinished => Some(("U", TEXT)),
-            Outcome::Converged => None,
+            Ending::Error => Some(("E", ERROR)),
+            Ending::Stalled => Some(("S", TEXT)),
+            Ending::Unfinished => Some(("U", TEXT)),
+            Ending::Converged => None,
         };
         if let Some((letter, color)) = letter {
             let size = (0.6 * cell_h.min(cell_w)).clamp(6.0, 18.0);

@@ -3,9 +3,10 @@
 //! run (A) with their differences, pin/clear/save A, and the legend of the
 //! scene's markers.
 
-use crate::runner::predict::{Ending, Outcome};
+use crate::runner::predict::{Outcome, Status};
 use crate::runner::{Prediction, PredictionSettings, SimCommand, SimSnapshot};
 use crate::scene::marker_colors;
+use crate::sim::Ending;
 use crate::sim::metrics::PassageSide;
 use crate::sim::state::{BOID_DIM, BoidState};
 use crate::sim::{Scenario, SceneConfig};
@@ -247,13 +248,14 @@ pub fn passages_text(outcome: &Outcome) -> String {
 }
 
 fn ending_text(prediction: &Prediction) -> &'static str {
-    match prediction.ending {
-        Ending::Running => "running…",
-        Ending::Converged => "converged",
-        Ending::Horizon => "horizon",
-        Ending::Budget => "budget ran out",
-        Ending::Error(_) => "stopped",
-        Ending::Cancelled => "cancelled",
+    match prediction.status {
+        Status::Running => "running…",
+        Status::Ended(Ending::Converged) => "converged",
+        Status::Ended(Ending::Stalled) => "stalled",
+        Status::Ended(Ending::Unfinished) => "horizon",
+        Status::Budget => "budget ran out",
+        Status::Ended(Ending::Error) => "stopped",
+        Status::Cancelled => "cancelled",
     }
 }
 
@@ -493,7 +495,7 @@ fn outcome_table(ui: &mut egui::Ui, b: Option<&Prediction>, a: Option<&Predictio
     if let Some(stall) = &outcome.stall {
         ui.colored_label(egui::Color32::from_rgb(255, 190, 90), stall.describe());
     }
-    if let Some(Ending::Error(message)) = b.map(|b| &b.ending) {
+    if let Some(message) = b.and_then(|b| b.stop.as_ref()) {
         ui.colored_label(egui::Color32::from_rgb(255, 120, 120), message.as_str());
     }
 }

@@ -8,8 +8,9 @@ use std::sync::Arc;
 
 use crate::render::colormap::viridis_srgb;
 use crate::runner::{SimCommand, SimSnapshot};
+use crate::sim::Ending;
 use crate::sweep::background::SweepJob;
-use crate::sweep::{Metric, Outcome, Sweep};
+use crate::sweep::{Metric, Sweep};
 use crate::ui::number::format_exact;
 use crate::ui::{UiAction, UiState};
 
@@ -386,7 +387,7 @@ fn paint_cells(
                             .map(|c| (c.clamp(0.0, 1.0) * 255.0) as u8);
                         egui::Color32::from_rgb(r, g, b)
                     }
-                    None if point.outcome == Outcome::Error => egui::Color32::from_rgb(150, 50, 50),
+                    None if point.outcome == Ending::Error => egui::Color32::from_rgb(150, 50, 50),
                     None => egui::Color32::from_gray(80),
                 },
             };

@@ -113,7 +113,7 @@ fn predictions(c: &mut Criterion) {
     eprintln!(
         "predict/200 boids in a 100 ms budget: {:.1} s of sim time ({:?})",
         reached.end_secs - reached.start_secs,
-        reached.ending
+        reached.status
     );
     group.finish();
 }

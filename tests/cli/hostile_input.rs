@@ -6,7 +6,7 @@ use std::path::Path;
 
 use flockfield::config::{self, ConfigError};
 use flockfield::headless::{RenderOptions, frame_times};
-use flockfield::invariants::{Ending, Tally, check_run};
+use flockfield::invariants::{Tally, check_run};
 use flockfield::sim::random::RandomSpec;
 use flockfield::simulate::{self, SimulateOptions};
 
@@ -207,7 +207,7 @@ fn random_scenarios_keep_the_invariants() {
     for seed in 100..116 {
         let check = check_run(seed, RandomSpec::default(), 20.0);
         tally.add(&check);
-        if let Ending::Stopped(why) = &check.ending {
+        if let Some(why) = &check.stop {
             assert!(why.contains("boid") && why.contains("t = "), "{why}");
         }
     }

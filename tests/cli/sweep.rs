@@ -11,7 +11,8 @@ use std::path::Path;
 use std::process::Output;
 
 use crate::common::flockfield;
-use flockfield::sweep::{Metric, Outcome, Sweep};
+use flockfield::sim::Ending;
+use flockfield::sweep::{Metric, Sweep};
 
 fn sweep_of(axes: &[&str], t_end: f64) -> Sweep {
     let axes: Vec<String> = axes.iter().map(|a| (*a).to_owned()).collect();
@@ -314,7 +315,7 @@ fn a_cell_with_invalid_values_is_an_error_row_and_the_stall_rule_holds() {
     // A radius so large that boid 1 starts inside obstacle 1's ring: the row says so.
     let sweep = sweep_of(&["obstacles.1.radius=1:20:2"], 30.0);
     let row = sweep.run_cell(1);
-    assert_eq!(row.outcome, Outcome::Error);
+    assert_eq!(row.outcome, Ending::Error);
     assert!(
         row.summary
             .error
@@ -335,7 +336,7 @@ fn a_cell_with_invalid_values_is_an_error_row_and_the_stall_rule_holds() {
     )
     .unwrap();
     let row = log.run_cell(0);
-    assert_eq!(row.outcome, Outcome::Stalled, "{}", row.csv());
+    assert_eq!(row.outcome, Ending::Stalled, "{}", row.csv());
     assert!(row.summary.final_leader_distance > 1.0);
 }
 

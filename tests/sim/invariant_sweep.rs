@@ -4,7 +4,8 @@
 //! barrier its state is at, and the checker does fail a planted breach (a
 //! rise of L, a state at the edge of D(L) to f64's resolution, a stop).
 
-use flockfield::invariants::{Ending, StepChecker, Tally, check_scenario, check_seeds};
+use flockfield::invariants::{StepChecker, Tally, check_scenario, check_seeds};
+use flockfield::sim::Ending;
 use flockfield::sim::parking::ParkingMode;
 use flockfield::sim::random::RandomSpec;
 use flockfield::sim::state::{BOID_DIM, X};
@@ -28,12 +29,12 @@ fn twelve_random_seeds_to_1000_s_break_no_invariant_but_by_a_stop_that_names_its
         for check in check_seeds(1..13, spec, 1000.0, |_| {}) {
             tally.add(&check);
             let Some(violation) = &check.violation else {
-                assert!(!matches!(check.ending, Ending::Stopped(_)));
+                assert_ne!(check.ending, Ending::Error);
                 continue;
             };
             // A stop is the only way a run breaks an invariant here, and its
             // message names the barrier the accepted state is at.
-            let Ending::Stopped(message) = &check.ending else {
+            let Some(message) = &check.stop else {
                 panic!("{}", check.describe());
             };
             assert!(violation.starts_with("stopped: "), "{violation}");
@@ -90,11 +91,7 @@ fn the_checker_fails_a_planted_breach() {
     let doomed =
         flockfield::config::parse(common::DOOMED_SCENARIO, "doomed.toml".as_ref()).unwrap();
     let check = check_scenario("doomed", &doomed, 10.0);
-    assert!(
-        matches!(check.ending, Ending::Stopped(_)),
-        "{}",
-        check.describe()
-    );
+    assert!(check.ending == Ending::Error, "{}", check.describe());
     let violation = check.violation.unwrap();
     assert!(
         violation.starts_with("stopped: moving obstacle 1 (speed 12.000) runs into the flock"),

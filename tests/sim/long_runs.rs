@@ -5,7 +5,8 @@
 //! what held it; a file that used to crawl for minutes ends in a few thousand
 //! steps; a two-boid swarm's stop is the scheme's own, named as such.
 
-use flockfield::invariants::{Ending, check_scenario};
+use flockfield::invariants::check_scenario;
+use flockfield::sim::Ending;
 use flockfield::sim::integrate::{IntegrateError, NO_PROGRESS_TRIALS};
 use flockfield::sim::parking::ParkingMode;
 use flockfield::sim::random::{RandomSpec, random_scenario};
@@ -36,7 +37,7 @@ fn every_built_in_but_the_thousand_boid_swarm_runs_to_1000_s_without_a_stop() {
     {
         let check = check_scenario(builtin.name, &common::builtin(builtin.name), 1000.0);
         assert!(
-            check.violation.is_none() && !matches!(check.ending, Ending::Stopped(_)),
+            check.violation.is_none() && check.ending != Ending::Error,
             "{}",
             check.describe()
         );

@@ -143,7 +143,7 @@ fn the_built_in_swarms_keep_the_invariants() {
         // At the horizon (swarm-1000's leader moves so slowly at first that
         // the stall rule reads it as stalled at 20 s), never stopped.
         assert!(
-            !matches!(check.ending, flockfield::invariants::Ending::Stopped(_)),
+            check.ending != flockfield::sim::Ending::Error,
             "{}",
             check.describe()
         );
