@@ -34,7 +34,7 @@
 //!   waits whenever the flock lags (a lag makes ∂L/∂s small).
 //!
 //! - G_i's heading term is 1 − cos(θ_i − t_i3) in place of the paper's
-//!   ½ (θ_i − t_i3)² ([`heading_term`]): the slide turns boids through whole
+//!   ½ (θ_i − t_i3)² ([`HeadingTerm`]): the slide turns boids through whole
 //!   loops on the way in, and a boid that looped once must count as on its
 //!   heading, not 2π off it (the unwrapped term keeps G_i ≈ 2π² and its
 //!   repulsions up, holding a leader ≈ 0.06 off its target in `turn`).
