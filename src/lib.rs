@@ -24,12 +24,15 @@
 //!   (the domain of L and how each barrier is worded); `potential` (L and its
 //!   gradient), `control` (σ, η and the closed loop), `jacobian` (its
 //!   structured Jacobian); `integrate` and `dense` (the steps and the solution
-//!   between them); `metrics` (what a run reports); `params` (the scenario's
-//!   live values, with `spec`, `per_boid`, `formation`, `handover`), `parking`, `events`,
-//!   `drag`, `scenario` (the built-ins), `random`.
+//!   between them); `metrics` (what a run reports), `ending` (how a run ended:
+//!   the one stall rule); `params` (the scenario's live values, with `spec`,
+//!   `per_boid`, `formation`, `handover`), `parking`, `events`, `reach` (how
+//!   far an edit may move a repeller), `scenario` (the built-ins), `random`.
 //! - [`config`] reads and writes scenario files (TOML) with every problem
 //!   named by file, line and key; [`io`] writes files atomically (PNG, GIF,
-//!   MP4 on worker threads).
+//!   MP4 on worker threads); [`numbers`] is the one number formatter of
+//!   everything a person reads, [`quantity`] the one table of what each
+//!   figure of a run is called, with its unit.
 //! - [`simulate`] runs a scenario to its summary and CSV, [`sweep`] maps the
 //!   gain space over many runs, [`figures`] and [`report`] draw the paper's
 //!   figures and a web page, [`invariants`] checks random scenarios (a run
@@ -86,7 +89,7 @@
 //!   heading and slides in, driven by a progress state s that descends L
 //!   through a gate, so the heading follows the controlled point like a
 //!   trailer and L stays a Lyapunov function (no switch, no clock); with it
-//!   G_i measures the heading error on the circle (`heading_term`); unit tests
+//!   G_i measures the heading error on the circle (`HeadingTerm`); unit tests
 //!   check ∂L/∂s against differences of L and dL/dt exactly. `figures` and
 //!   `report` run a scenario with a non-zero t_i3 in both modes and draw the
 //!   other's headings dashed (`figures::record::parking_comparison`).
@@ -227,6 +230,7 @@ pub mod headless;
 pub mod invariants;
 pub mod io;
 pub mod numbers;
+pub mod quantity;
 pub mod render;
 pub mod report;
 pub mod runner;

@@ -1,6 +1,7 @@
 //! The summary's numbers as a table: `summary.md`, and the rows the report's
 //! HTML table shows (the same rows, so the page and the file agree).
 
+use crate::quantity::{self as q, Quantity};
 use crate::sim::metrics::PassageSide;
 use crate::simulate::Summary;
 
@@ -17,124 +18,78 @@ pub fn optional(value: Option<f64>, unit: &str) -> String {
     value.map_or_else(|| "—".to_owned(), |v| format!("{}{unit}", number(v)))
 }
 
+/// `value` with `quantity`'s unit, or `—` when there is no value.
+fn measured(quantity: Quantity, value: Option<f64>) -> String {
+    let unit = if quantity.unit.is_empty() {
+        String::new()
+    } else {
+        format!(" {}", quantity.unit)
+    };
+    optional(value, &unit)
+}
+
 /// The summary's rows: (quantity, value, the JSON field it comes from).
 // A declarative table: one row per field of the summary, in the order a reader wants.
 pub fn rows(summary: &Summary) -> Vec<(String, String, &'static str)> {
     let moments = summary.moments;
     let steps = &summary.steps;
+    let figure = |quantity: Quantity, value: Option<f64>| {
+        (
+            quantity.label.to_owned(),
+            measured(quantity, value),
+            quantity.field,
+        )
+    };
+    let text =
+        |label: &str, value: &str, field: &'static str| (label.to_owned(), value.to_owned(), field);
+    let largest_heading_error = summary
+        .final_heading_error
+        .iter()
+        .copied()
+        .max_by(|a, b| a.abs().total_cmp(&b.abs()));
     let mut rows = vec![
-        ("scenario".to_owned(), summary.scenario.clone(), "scenario"),
-        (
-            "attraction".to_owned(),
-            summary.attraction.clone(),
-            "attraction",
+        text("scenario", &summary.scenario, "scenario"),
+        text("attraction", &summary.attraction, "attraction"),
+        text("integration method", &summary.method, "method"),
+        figure(q::SIMULATED_TO, Some(summary.t_end)),
+        figure(q::FORMED_AT, moments.formed_at),
+        figure(q::SPLIT_AT, moments.split_at),
+        figure(q::PASSED_AT, moments.passed_at),
+        figure(q::REJOINED_AT, moments.rejoined_at),
+        figure(q::ARRIVED_AT, moments.arrived_at),
+        figure(q::CONVERGED_AT, summary.converged_at),
+        text("parking", &summary.parking, "parking"),
+        figure(q::FINAL_HEADING_ERROR, largest_heading_error),
+        figure(q::L_INITIAL, Some(summary.L_initial)),
+        figure(q::L_FINAL, Some(summary.L_final)),
+        figure(q::MAX_L_INCREASE, Some(summary.max_L_increase)),
+        figure(q::MIN_OBSTACLE_CLEARANCE, summary.min_obstacle_clearance),
+        figure(q::MIN_WALL_CLEARANCE, summary.min_wall_clearance),
+        figure(q::MIN_BOID_CLEARANCE, summary.min_boid_clearance),
+        figure(q::MAX_ABS_V, Some(summary.max_abs_v)),
+        figure(q::MAX_ABS_OMEGA, Some(summary.max_abs_omega)),
+        figure(
+            q::FINAL_FORMATION_ERROR,
+            Some(summary.final_formation_error),
         ),
-        (
-            "integration method".to_owned(),
-            summary.method.clone(),
-            "method",
+        figure(
+            q::FINAL_LEADER_DISTANCE,
+            Some(summary.final_leader_distance),
         ),
-        (
-            "simulated to".to_owned(),
-            format!("{} s", number(summary.t_end)),
-            "t_end",
-        ),
-        (
-            "formed at".to_owned(),
-            optional(moments.formed_at, " s"),
-            "moments.formed_at",
-        ),
-        (
-            "split at".to_owned(),
-            optional(moments.split_at, " s"),
-            "moments.split_at",
-        ),
-        (
-            "passed at".to_owned(),
-            optional(moments.passed_at, " s"),
-            "moments.passed_at",
-        ),
-        (
-            "rejoined at".to_owned(),
-            optional(moments.rejoined_at, " s"),
-            "moments.rejoined_at",
-        ),
-        (
-            "leader arrived at".to_owned(),
-            optional(moments.arrived_at, " s"),
-            "moments.arrived_at",
-        ),
-        (
-            "converged at".to_owned(),
-            optional(summary.converged_at, " s"),
-            "converged_at",
-        ),
-        ("parking".to_owned(), summary.parking.clone(), "parking"),
-        (
-            "largest final heading error".to_owned(),
-            summary
-                .final_heading_error
-                .iter()
-                .copied()
-                .max_by(|a, b| a.abs().total_cmp(&b.abs()))
-                .map_or_else(|| "—".to_owned(), |error| format!("{} rad", number(error))),
-            "final_heading_error",
-        ),
-        ("L(0)".to_owned(), number(summary.L_initial), "L_initial"),
-        (
-            "L at the end".to_owned(),
-            number(summary.L_final),
-            "L_final",
-        ),
-        (
-            "largest rise of L between steps".to_owned(),
-            number(summary.max_L_increase),
-            "max_L_increase",
-        ),
-        (
-            "min obstacle clearance".to_owned(),
-            optional(summary.min_obstacle_clearance, ""),
-            "min_obstacle_clearance",
-        ),
-        (
-            "min wall clearance".to_owned(),
-            optional(summary.min_wall_clearance, ""),
-            "min_wall_clearance",
-        ),
-        (
-            "min boid clearance".to_owned(),
-            optional(summary.min_boid_clearance, ""),
-            "min_boid_clearance",
-        ),
-        ("max |v|".to_owned(), number(summary.max_abs_v), "max_abs_v"),
-        (
-            "max |ω|".to_owned(),
-            number(summary.max_abs_omega),
-            "max_abs_omega",
-        ),
-        (
-            "final formation error".to_owned(),
-            number(summary.final_formation_error),
-            "final_formation_error",
-        ),
-        (
-            "final leader distance".to_owned(),
-            number(summary.final_leader_distance),
-            "final_leader_distance",
-        ),
-        (
-            "leader at the end".to_owned(),
-            format!("boid {}", summary.final_leader),
+        text(
+            "leader at the end",
+            &format!("boid {}", summary.final_leader),
             "final_leader",
         ),
-        (
-            "accepted steps".to_owned(),
-            steps.accepted.to_string(),
-            "steps.accepted",
+        // A count, every digit.
+        text(
+            q::ACCEPTED_STEPS.label,
+            &steps.accepted.to_string(),
+            q::ACCEPTED_STEPS.field,
         ),
-        (
-            "rejected steps (error, domain, singular, rise)".to_owned(),
-            format!(
+        text(
+            "rejected steps (error, domain, singular, rise)",
+            &format!(
                 "{}, {}, {}, {}",
                 steps.rejected_error,
                 steps.rejected_domain,
@@ -145,15 +100,11 @@ pub fn rows(summary: &Summary) -> Vec<(String, String, &'static str)> {
         ),
     ];
     if let Some(rate) = summary.max_dL_dt_motion {
-        rows.push((
-            "largest ∂L/∂t from moving obstacles".to_owned(),
-            number(rate),
-            "max_dL_dt_motion",
-        ));
+        rows.push(figure(q::MAX_DL_DT_MOTION, Some(rate)));
     }
-    rows.push((
-        "stopped early".to_owned(),
-        summary.error.clone().unwrap_or_else(|| "no".to_owned()),
+    rows.push(text(
+        "stopped early",
+        summary.error.as_deref().unwrap_or("no"),
         "error",
     ));
     rows

@@ -26,6 +26,7 @@ use serde::{Deserialize, Serialize};
 
 pub use axis::Axis;
 
+use crate::quantity::{self as q, Quantity};
 use crate::sim::ending::{Ending, STALL_WINDOW_FRACTION, StallWatch};
 use crate::sim::metrics::PassageSide;
 use crate::sim::{Scenario, ValidScenario};
@@ -82,6 +83,20 @@ impl Metric {
             Self::FinalFormationError => "final_formation_error",
             Self::FinalLeaderDistance => "final_leader_distance",
             Self::Steps => "steps",
+        }
+    }
+
+    /// What it is called and its unit, for a person (`crate::quantity`).
+    pub fn quantity(self) -> Quantity {
+        match self {
+            Self::ConvergedAt => q::CONVERGED_AT,
+            Self::MinObstacleClearance => q::MIN_OBSTACLE_CLEARANCE,
+            Self::MinBoidClearance => q::MIN_BOID_CLEARANCE,
+            Self::MaxAbsV => q::MAX_ABS_V,
+            Self::MaxAbsOmega => q::MAX_ABS_OMEGA,
+            Self::FinalFormationError => q::FINAL_FORMATION_ERROR,
+            Self::FinalLeaderDistance => q::FINAL_LEADER_DISTANCE,
+            Self::Steps => q::ACCEPTED_STEPS,
         }
     }
 

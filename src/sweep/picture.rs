@@ -166,7 +166,7 @@ pub fn draw(sweep: &Sweep, points: &[Point]) -> Result<Canvas, String> {
     let title = format!(
         "{}: {} after {} s ({} cells)",
         sweep.scenario.scenario.scene.name,
-        metric.name(),
+        metric.quantity().titled(),
         label(sweep.t_end_secs),
         sweep.cell_count()
     );
@@ -179,7 +179,7 @@ pub fn draw(sweep: &Sweep, points: &[Point]) -> Result<Canvas, String> {
         TEXT,
     );
     let range = (!values.is_empty()).then_some((low, span));
-    grid.colour_bar(&mut canvas, range, metric.name());
+    grid.colour_bar(&mut canvas, range, &metric.quantity().titled());
     Ok(canvas)
 }
 

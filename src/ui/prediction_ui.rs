@@ -3,6 +3,7 @@
 //! run (A) with their differences, pin/clear/save A, and the legend of the
 //! scene's markers.
 
+use crate::quantity::{self as q, Quantity};
 use crate::runner::predict::{Outcome, Status};
 use crate::runner::{Prediction, PredictionSettings, SimCommand, SimSnapshot};
 use crate::scene::marker_colors;
@@ -16,9 +17,9 @@ use crate::ui::{UiAction, UiState};
 
 /// One row of the outcome table: a label and a number (or text) per run.
 struct Row {
-    label: &'static str,
+    /// What the row shows (its label and unit).
+    quantity: Quantity,
     value: fn(&Prediction) -> Option<f64>,
-    unit: &'static str,
     /// What the run says when it has no value: "no split", "not rejoined".
     absent: fn(&Prediction) -> &'static str,
     /// The value the recorded run already had at the prediction's start (a
@@ -50,27 +51,24 @@ fn nothing(_: &Prediction) -> &'static str {
 /// The numeric rows, in order.
 const ROWS: [Row; 10] = [
     Row {
-        label: "converged at",
+        quantity: q::CONVERGED_AT,
         value: |p| p.outcome.converged_at,
-        unit: "s",
         absent: |_| "not converged",
         recorded: |p| p.start.metrics.converged_since,
         applies: always,
         limit: no_limit,
     },
     Row {
-        label: "split at",
+        quantity: q::SPLIT_AT,
         value: |p| p.outcome.moments.split_at,
-        unit: "s",
         absent: |_| "no split",
         recorded: |p| p.start.metrics.moments.split_at,
         applies: always,
         limit: no_limit,
     },
     Row {
-        label: "rejoined at",
+        quantity: q::REJOINED_AT,
         value: |p| p.outcome.moments.rejoined_at,
-        unit: "s",
         absent: |p| {
             let split = p
                 .outcome
@@ -88,63 +86,56 @@ const ROWS: [Row; 10] = [
         limit: no_limit,
     },
     Row {
-        label: "leader arrives at",
+        quantity: q::ARRIVED_AT,
         value: |p| p.outcome.moments.arrived_at,
-        unit: "s",
         absent: not_reached,
         recorded: |p| p.start.metrics.moments.arrived_at,
         applies: always,
         limit: no_limit,
     },
     Row {
-        label: "min obstacle clearance",
+        quantity: q::MIN_OBSTACLE_CLEARANCE,
         value: |p| p.outcome.obstacle_approach.map(|a| a.clearance),
-        unit: "",
         absent: nothing,
         recorded: |_| None,
         applies: |p| p.outcome.obstacle_approach.is_some(),
         limit: no_limit,
     },
     Row {
-        label: "min wall clearance",
+        quantity: q::MIN_WALL_CLEARANCE,
         value: |p| p.outcome.wall_approach.map(|a| a.clearance),
-        unit: "",
         absent: nothing,
         recorded: |_| None,
         applies: |p| p.outcome.wall_approach.is_some(),
         limit: no_limit,
     },
     Row {
-        label: "min boid clearance",
+        quantity: q::MIN_BOID_CLEARANCE,
         value: |p| p.outcome.boid_approach.map(|a| a.clearance),
-        unit: "",
         absent: nothing,
         recorded: |_| None,
         applies: always,
         limit: no_limit,
     },
     Row {
-        label: "max |v|",
+        quantity: q::MAX_ABS_V,
         value: |p| Some(p.outcome.max_abs_v),
-        unit: "",
         absent: nothing,
         recorded: |_| None,
         applies: always,
         limit: |p| Some(p.params.speed_limits()[0]),
     },
     Row {
-        label: "max |ω|",
+        quantity: q::MAX_ABS_OMEGA,
         value: |p| Some(p.outcome.max_abs_omega),
-        unit: "",
         absent: nothing,
         recorded: |_| None,
         applies: always,
         limit: |p| Some(p.params.speed_limits()[1]),
     },
     Row {
-        label: "leader to target at end",
+        quantity: q::FINAL_LEADER_DISTANCE,
         value: |p| Some(p.outcome.final_leader_distance).filter(|d| d.is_finite()),
-        unit: "",
         absent: nothing,
         recorded: |_| None,
         applies: always,
@@ -160,10 +151,10 @@ fn cell_text(row: &Row, run: Option<&Prediction>) -> String {
     };
     match ((row.value)(run), (row.recorded)(run)) {
         (Some(value), _) if value.is_finite() => match (row.limit)(run) {
-            Some(limit) => format_quantity_below(value, limit, row.unit),
-            None => format_quantity(value, row.unit),
+            Some(limit) => format_quantity_below(value, limit, row.quantity.unit),
+            None => format_quantity(value, row.quantity.unit),
         },
-        (_, Some(before)) => format!("{} (before)", format_quantity(before, row.unit)),
+        (_, Some(before)) => format!("{} (before)", format_quantity(before, row.quantity.unit)),
         _ => (row.absent)(run).to_owned(),
     }
 }
@@ -463,7 +454,7 @@ fn outcome_table(ui: &mut egui::Ui, b: Option<&Prediction>, a: Option<&Predictio
                 .iter()
                 .filter(|row| b.into_iter().chain(a).any(row.applies))
             {
-                cell(ui, 0, row.label.into());
+                cell(ui, 0, row.quantity.label.into());
                 cell(ui, 1, cell_text(row, b).into());
                 if let Some(a) = a {
                     cell(ui, 2, cell_text(row, Some(a)).into());

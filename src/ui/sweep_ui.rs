@@ -158,10 +158,11 @@ pub fn sweep_ui(
             ui.horizontal(|ui| {
                 let name = ui.label("metric");
                 egui::ComboBox::from_id_salt("sweep_metric")
-                    .selected_text(panel.metric.name())
+                    .selected_text(panel.metric.quantity().titled())
                     .show_ui(ui, |ui| {
                         for metric in Metric::ALL {
-                            ui.selectable_value(&mut panel.metric, metric, metric.name());
+                            ui.selectable_value(&mut panel.metric, metric, metric.quantity().titled())
+                                .on_hover_text(format!("--metric {}", metric.name()));
                         }
                     })
                     .response
@@ -254,7 +255,7 @@ fn map_ui(ui: &mut egui::Ui, state: &mut UiState, job: &SweepJob, actions: &mut 
     };
     ui.small(format!(
         "{}: {range} (dark red: stopped, grey: no value; white frame: applied)",
-        metric.name(),
+        metric.quantity().titled(),
     ));
     let hovered = response.hover_pos().and_then(|pos| map.cell_at(pos));
     let clicked = if response.clicked() {

@@ -201,7 +201,7 @@ fn clicking_a_cell_applies_its_values_as_one_edit() {
     harness.run();
 }
 
-/// Bug: the map's caption read "converged_at: inf … -inf" when no cell had
+/// Bug: the map's caption read "converged at (s): inf … -inf" when no cell had
 /// a value: it says there is none.
 #[test]
 fn bug_the_map_caption_read_inf_when_no_cell_had_a_value() {
@@ -211,7 +211,7 @@ fn bug_the_map_caption_read_inf_when_no_cell_had_a_value() {
     harness.state_mut().state.sweep.job = Some(Arc::clone(&job));
     harness.state_mut().state.sweep.metric = Metric::ConvergedAt;
     harness.run();
-    let caption = harness.get_by_label_contains("converged_at:");
+    let caption = harness.get_by_label_contains("converged at (s):");
     let text = format!(
         "{:?}",
         caption
