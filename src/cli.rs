@@ -20,7 +20,7 @@ use crate::render::colormap::Colormap;
 use crate::report::{self, ReportOptions};
 use crate::scene::{Outside, Style, ViewSettings};
 use crate::simulate::{self, SimulateError, SimulateOptions};
-use crate::sweep::{Metric, Shard};
+use crate::sweep::{AxisSpec, Metric, Shard};
 
 /// Stdout was closed under the command (`flockfield … | head`): the reader
 /// has what it wanted, so the command ends quietly ([`run`] returns success).
@@ -347,8 +347,8 @@ pub struct SweepArgs {
     scenario: PathBuf,
     /// An axis, `NAME=FROM:TO:COUNT[:log]` (NAME as in the scenario file:
     /// gains.alpha, limits.v_max, gains.alpha.3 for boid 3, obstacles.1.radius); one to three.
-    #[arg(long = "vary", required = true)]
-    vary: Vec<String>,
+    #[arg(long = "vary", required = true, value_parser = AxisSpec::parse)]
+    vary: Vec<AxisSpec>,
     /// Output directory (created).
     #[arg(long)]
     out: PathBuf,

@@ -37,19 +37,40 @@ pub enum Target {
     },
 }
 
-/// One axis: a parameter and its values.
-#[derive(Clone, Debug)]
-pub struct Axis {
-    /// The name as given (`gains.alpha`, `gains.alpha.3`, `obstacles.1.radius`).
-    pub name: String,
+/// How an axis's values are spaced.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Spacing {
+    /// Evenly.
+    #[default]
+    Linear,
+    /// Evenly in log10 (both ends > 0).
+    Log,
+}
+
+/// An axis as a person gives it: `NAME=FROM:TO:COUNT[:log]` on the command
+/// line (`--vary`, parsed by [`AxisSpec::parse`] as clap reads it) or the
+/// panel's fields. It is checked on its own ([`AxisSpec::check`]); the
+/// parameter it names is found in a scenario by [`Axis::resolve`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct AxisSpec {
+    /// The parameter's key as in the scenario file (`gains.alpha`,
+    /// `gains.alpha.3` for boid 3, `obstacles.1.radius`).
+    pub key: String,
     /// First value.
     pub from: f64,
     /// Last value.
     pub to: f64,
     /// How many values (≥ 1; 1 takes `from`).
     pub count: usize,
-    /// Spaced evenly in log10 (both ends > 0).
-    pub log: bool,
+    /// How they are spaced.
+    pub spacing: Spacing,
+}
+
+/// One axis: what a person asked for and the parameter it writes.
+#[derive(Clone, Debug)]
+pub struct Axis {
+    /// The axis as given.
+    pub spec: AxisSpec,
     /// What it writes.
     pub target: Target,
 }
@@ -60,14 +81,6 @@ pub fn sweepable_keys() -> impl Iterator<Item = &'static str> {
         .iter()
         .filter(|spec| !matches!(spec.slot, Slot::Count { .. }))
         .map(|spec| spec.key)
-}
-
-/// An axis as `NAME=FROM:TO:COUNT[:log]` (what `--vary` takes).
-pub fn axis_text(name: &str, from: f64, to: f64, count: usize, log: bool) -> String {
-    format!(
-        "{name}={from}:{to}:{count}{}",
-        if log { ":log" } else { "" }
-    )
 }
 
 /// The names an axis may take, for messages: every declared live number,
@@ -141,19 +154,17 @@ pub fn resolve(name: &str, boid_count: usize, obstacle_count: usize) -> Result<T
     })
 }
 
-impl Axis {
-    /// Parses `NAME=FROM:TO:COUNT[:log]` for a scenario of this size.
-    pub fn parse(text: &str, boid_count: usize, obstacle_count: usize) -> Result<Self, String> {
+impl AxisSpec {
+    /// Parses `NAME=FROM:TO:COUNT[:log]` and checks it ([`AxisSpec::check`]).
+    pub fn parse(text: &str) -> Result<Self, String> {
         let form = "give NAME=FROM:TO:COUNT or NAME=FROM:TO:COUNT:log, like gains.alpha=0.1:2:20";
         let (name, range) = text
             .split_once('=')
             .ok_or_else(|| format!("--vary {text}: {form}"))?;
-        let name = name.trim();
-        let target = resolve(name, boid_count, obstacle_count)?;
         let parts: Vec<&str> = range.split(':').map(str::trim).collect();
-        let (from, to, count, log) = match parts.as_slice() {
-            [from, to, count] => (*from, *to, *count, false),
-            [from, to, count, "log"] => (*from, *to, *count, true),
+        let (from, to, count, spacing) = match parts.as_slice() {
+            [from, to, count] => (*from, *to, *count, Spacing::Linear),
+            [from, to, count, "log"] => (*from, *to, *count, Spacing::Log),
             _ => return Err(format!("--vary {text}: {form}")),
         };
         let number = |part: &str, what: &str| {
@@ -164,60 +175,136 @@ impl Axis {
                     format!("--vary {text}: {what} `{part}` is not a finite number; {form}")
                 })
         };
-        let from = number(from, "FROM")?;
-        let to = number(to, "TO")?;
-        let count: usize = count
-            .parse()
-            .map_err(|_| format!("--vary {text}: COUNT `{count}` is not a whole number ≥ 1"))?;
+        let spec = Self {
+            key: name.trim().to_owned(),
+            from: number(from, "FROM")?,
+            to: number(to, "TO")?,
+            count: count
+                .parse()
+                .map_err(|_| format!("--vary {text}: COUNT `{count}` is not a whole number ≥ 1"))?,
+            spacing,
+        };
+        spec.check()?;
+        Ok(spec)
+    }
+
+    /// Its key, and "(log)" for a log axis: the caption of a map's axis.
+    pub fn caption(&self) -> String {
+        match self.spacing {
+            Spacing::Linear => self.key.clone(),
+            Spacing::Log => format!("{} (log)", self.key),
+        }
+    }
+
+    /// Whether its values make an axis: at least one, a range that is not
+    /// reversed nor empty, a log axis above 0.
+    pub fn check(&self) -> Result<(), String> {
+        let Self {
+            from, to, count, ..
+        } = *self;
         if count < 1 {
-            return Err(format!("--vary {text}: COUNT is 0; give at least 1"));
+            return Err(format!("--vary {self}: COUNT is 0; give at least 1"));
         }
         if count > 1 && from == to {
             return Err(format!(
-                "--vary {text}: the range {from}..{to} is empty; give FROM < TO (or COUNT 1)"
+                "--vary {self}: the range {from}..{to} is empty; give FROM < TO (or COUNT 1)"
             ));
         }
         if from > to {
             return Err(format!(
-                "--vary {text}: the range is reversed ({from} > {to}); give FROM < TO"
+                "--vary {self}: the range is reversed ({from} > {to}); give FROM < TO"
             ));
         }
-        if log && from <= 0.0 {
+        if self.spacing == Spacing::Log && from <= 0.0 {
             return Err(format!(
-                "--vary {text}: a log axis needs FROM > 0 (it is {from})"
+                "--vary {self}: a log axis needs FROM > 0 (it is {from})"
             ));
         }
-        Ok(Self {
-            name: name.to_owned(),
+        Ok(())
+    }
+}
+
+impl std::fmt::Display for AxisSpec {
+    /// `NAME=FROM:TO:COUNT[:log]`, as `--vary` takes it.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let Self {
+            key,
             from,
             to,
             count,
-            log,
-            target,
+            spacing,
+        } = self;
+        let log = if *spacing == Spacing::Log { ":log" } else { "" };
+        write!(f, "{key}={from}:{to}:{count}{log}")
+    }
+}
+
+/// Saved as its text (`summary.json`'s `axes`).
+impl serde::Serialize for AxisSpec {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(self)
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for AxisSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(deserializer)?;
+        Self::parse(&text).map_err(serde::de::Error::custom)
+    }
+}
+
+impl std::str::FromStr for AxisSpec {
+    type Err = String;
+
+    fn from_str(text: &str) -> Result<Self, String> {
+        Self::parse(text)
+    }
+}
+
+impl Axis {
+    /// `spec` checked and its parameter found in a scenario of `boid_count`
+    /// boids and `obstacle_count` obstacles.
+    pub fn resolve(
+        spec: &AxisSpec,
+        boid_count: usize,
+        obstacle_count: usize,
+    ) -> Result<Self, String> {
+        spec.check()?;
+        Ok(Self {
+            target: resolve(&spec.key, boid_count, obstacle_count)?,
+            spec: spec.clone(),
         })
     }
 
     /// The `k`-th value (0-based): evenly spaced, in log10 for a log axis;
     /// the ends exactly `from` and `to`.
     pub fn value(&self, k: usize) -> f64 {
-        if self.count == 1 || k == 0 {
-            return self.from;
+        let AxisSpec {
+            from,
+            to,
+            count,
+            spacing,
+            ..
+        } = self.spec;
+        if count == 1 || k == 0 {
+            return from;
         }
-        if k + 1 == self.count {
-            return self.to;
+        if k + 1 == count {
+            return to;
         }
-        let fraction = k as f64 / (self.count - 1) as f64;
-        if self.log {
-            let (a, b) = (self.from.log10(), self.to.log10());
-            10f64.powf(a + fraction * (b - a))
-        } else {
-            self.from + fraction * (self.to - self.from)
+        let fraction = k as f64 / (count - 1) as f64;
+        match spacing {
+            Spacing::Log => {
+                let (a, b) = (from.log10(), to.log10());
+                10f64.powf(a + fraction * (b - a))
+            }
+            Spacing::Linear => from + fraction * (to - from),
         }
     }
 
     /// The axis as typed back (for the sweep id and the summary).
     pub fn spec_text(&self) -> String {
-        axis_text(&self.name, self.from, self.to, self.count, self.log)
+        self.spec.to_string()
     }
 
     /// Writes `value` into `params` (a flock of `boid_count` boids).

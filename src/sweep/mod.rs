@@ -24,7 +24,7 @@ use std::time::{Duration, Instant};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-pub use axis::Axis;
+pub use axis::{Axis, AxisSpec, Spacing};
 
 use crate::quantity::{self as q, Quantity};
 use crate::sim::ending::{Ending, STALL_WINDOW_FRACTION, StallWatch};
@@ -257,11 +257,10 @@ fn file_error<E: std::fmt::Display + 'static>(path: &Path, error: E) -> SweepErr
 }
 
 impl Sweep {
-    /// A sweep of `scenario` over `axes` (parsed `NAME=FROM:TO:COUNT[:log]`),
-    /// refusing more than `max_cells` cells.
+    /// A sweep of `scenario` over `axes`, refusing more than `max_cells` cells.
     pub fn new(
         scenario: ValidScenario,
-        axes: &[String],
+        axes: &[AxisSpec],
         t_end_secs: f64,
         metric: Metric,
         max_cells: usize,
@@ -277,20 +276,20 @@ impl Sweep {
         let obstacles = scenario.scenario.params.obstacles.len();
         let axes = axes
             .iter()
-            .map(|text| Axis::parse(text, boids, obstacles))
+            .map(|spec| Axis::resolve(spec, boids, obstacles))
             .collect::<Result<Vec<_>, _>>()
             .map_err(SweepError::Options)?;
         for (i, a) in axes.iter().enumerate() {
-            if axes[..i].iter().any(|b| b.name == a.name) {
+            if axes[..i].iter().any(|b| b.spec.key == a.spec.key) {
                 return Err(SweepError::Options(format!(
                     "--vary {}: the parameter is on two axes",
-                    a.name
+                    a.spec.key
                 )));
             }
         }
         let cells = axes
             .iter()
-            .try_fold(1usize, |cells, axis| cells.checked_mul(axis.count))
+            .try_fold(1usize, |cells, axis| cells.checked_mul(axis.spec.count))
             .unwrap_or(usize::MAX);
         if cells > max_cells {
             return Err(SweepError::Options(format!(
@@ -307,7 +306,7 @@ impl Sweep {
 
     /// Cells in the whole grid.
     pub fn cell_count(&self) -> usize {
-        self.axes.iter().map(|axis| axis.count).product()
+        self.axes.iter().map(|axis| axis.spec.count).product()
     }
 
     /// The cells a shard runs: K, K + N, K + 2N, …
@@ -320,8 +319,8 @@ impl Sweep {
         let mut rest = cell;
         let mut indices = vec![0; self.axes.len()];
         for (slot, axis) in indices.iter_mut().zip(&self.axes).rev() {
-            *slot = rest % axis.count;
-            rest /= axis.count;
+            *slot = rest % axis.spec.count;
+            rest /= axis.spec.count;
         }
         indices
     }
@@ -448,7 +447,7 @@ impl Sweep {
     /// The CSV header.
     pub fn csv_header(&self) -> String {
         let mut columns: Vec<String> = vec!["cell".to_owned()];
-        columns.extend(self.axes.iter().map(|axis| axis.name.clone()));
+        columns.extend(self.axes.iter().map(|axis| axis.spec.key.clone()));
         columns.extend(
             [
                 "outcome",
@@ -533,7 +532,7 @@ pub struct SweepSummary {
     /// The scenario's name.
     pub scenario: String,
     /// The axes as given.
-    pub axes: Vec<String>,
+    pub axes: Vec<AxisSpec>,
     /// Simulated seconds per cell.
     pub t_end: f64,
     /// The picture's metric.
@@ -741,7 +740,7 @@ fn finish(
     let summary = SweepSummary {
         id: sweep.id(),
         scenario: sweep.scenario.scenario.scene.name.clone(),
-        axes: sweep.axes.iter().map(Axis::spec_text).collect(),
+        axes: sweep.axes.iter().map(|axis| axis.spec.clone()).collect(),
         t_end: sweep.t_end_secs,
         metric: sweep.metric,
         cells: sweep.cell_count(),
@@ -824,7 +823,12 @@ fn shards_of(sweep: &Sweep, dirs: &[PathBuf]) -> Result<Vec<(Shard, PathBuf)>, S
                 "{}: shard of another sweep (id {}, axes {}); this sweep is {id} ({})",
                 dir.display(),
                 summary.id,
-                summary.axes.join(" "),
+                summary
+                    .axes
+                    .iter()
+                    .map(AxisSpec::to_string)
+                    .collect::<Vec<_>>()
+                    .join(" "),
                 sweep
                     .axes
                     .iter()

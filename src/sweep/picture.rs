@@ -132,8 +132,8 @@ pub fn draw(sweep: &Sweep, points: &[Point]) -> Result<Canvas, String> {
     let two = sweep.axes.len() == 2;
     let (width, height) = (960u32, if two { 760u32 } else { 380u32 });
     let mut canvas = Canvas::new(width, height)?;
-    let columns = sweep.axes.last().map_or(1, |axis| axis.count);
-    let rows = if two { sweep.axes[0].count } else { 1 };
+    let columns = sweep.axes.last().map_or(1, |axis| axis.spec.count);
+    let rows = if two { sweep.axes[0].spec.count } else { 1 };
     let (left, right, top, bottom) = (
         120.0f32,
         width as f32 - 170.0,
@@ -251,7 +251,7 @@ impl Grid {
             canvas.text_centred(&label(last.value(k)), x, bottom + 22.0, 14.0, TEXT);
         }
         canvas.text_centred(
-            &format!("{}{}", last.name, if last.log { " (log)" } else { "" }),
+            &last.spec.caption(),
             0.5 * (left + self.right),
             bottom + 50.0,
             17.0,
@@ -265,11 +265,7 @@ impl Grid {
                 canvas.text_right(&label(first.value(k)), left - 8.0, y + 5.0, 14.0, TEXT);
             }
             canvas.text(
-                &format!(
-                    "rows: {}{}",
-                    first.name,
-                    if first.log { " (log)" } else { "" }
-                ),
+                &format!("rows: {}", first.spec.caption()),
                 8.0,
                 self.top - 14.0,
                 17.0,

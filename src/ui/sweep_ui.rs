@@ -10,39 +10,17 @@ use crate::render::colormap::viridis_srgb;
 use crate::runner::{SimCommand, SimSnapshot};
 use crate::sim::Ending;
 use crate::sweep::background::SweepJob;
-use crate::sweep::{Metric, Sweep};
+use crate::sweep::{AxisSpec, Metric, Spacing, Sweep};
 use crate::ui::number::format_exact;
 use crate::ui::{UiAction, UiState};
-
-/// One axis as edited in the panel.
-#[derive(Clone, Debug, PartialEq)]
-pub struct AxisEdit {
-    /// The parameter's key (`gains.alpha`).
-    pub name: String,
-    /// First value.
-    pub from: f64,
-    /// Last value.
-    pub to: f64,
-    /// Values.
-    pub count: usize,
-    /// Log spacing.
-    pub log: bool,
-}
-
-impl AxisEdit {
-    /// The `--vary` text of this axis.
-    pub fn text(&self) -> String {
-        crate::sweep::axis::axis_text(&self.name, self.from, self.to, self.count, self.log)
-    }
-}
 
 /// The section's state.
 #[derive(Clone, Debug)]
 pub struct SweepPanel {
     /// The first axis (columns of the map).
-    pub first: AxisEdit,
+    pub first: AxisSpec,
     /// The second axis (rows), when on.
-    pub second: Option<AxisEdit>,
+    pub second: Option<AxisSpec>,
     /// The map's metric.
     pub metric: Metric,
     /// Simulated seconds per cell.
@@ -56,19 +34,19 @@ pub struct SweepPanel {
 impl Default for SweepPanel {
     fn default() -> Self {
         Self {
-            first: AxisEdit {
-                name: "gains.alpha".to_owned(),
+            first: AxisSpec {
+                key: "gains.alpha".to_owned(),
                 from: 0.2,
                 to: 2.0,
                 count: 12,
-                log: false,
+                spacing: Spacing::Linear,
             },
-            second: Some(AxisEdit {
-                name: "gains.beta".to_owned(),
+            second: Some(AxisSpec {
+                key: "gains.beta".to_owned(),
                 from: 0.002,
                 to: 0.05,
                 count: 12,
-                log: true,
+                spacing: Spacing::Log,
             }),
             metric: Metric::ConvergedAt,
             t_end_secs: 300.0,
@@ -81,8 +59,8 @@ impl Default for SweepPanel {
 /// A sweep the panel asks the window to start.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepRequest {
-    /// The axes as `--vary` texts, columns first then rows.
-    pub axes: Vec<String>,
+    /// The axes, rows first then columns (the last axis runs fastest).
+    pub axes: Vec<AxisSpec>,
     /// Simulated seconds per cell.
     pub t_end_secs: f64,
     /// The map's metric.
@@ -103,19 +81,22 @@ pub fn axis_names(obstacle_count: usize) -> Vec<String> {
     names
 }
 
-fn axis_ui(ui: &mut egui::Ui, id: &str, axis: &mut AxisEdit, names: &[String]) {
+fn axis_ui(ui: &mut egui::Ui, id: &str, axis: &mut AxisSpec, names: &[String]) {
     ui.horizontal(|ui| {
         let label = ui.label("parameter");
         egui::ComboBox::from_id_salt(id)
-            .selected_text(axis.name.clone())
+            .selected_text(axis.key.clone())
             .show_ui(ui, |ui| {
                 for name in names {
-                    ui.selectable_value(&mut axis.name, name.clone(), name);
+                    ui.selectable_value(&mut axis.key, name.clone(), name);
                 }
             })
             .response
             .labelled_by(label.id);
-        ui.checkbox(&mut axis.log, "log");
+        let mut log = axis.spacing == Spacing::Log;
+        if ui.checkbox(&mut log, "log").changed() {
+            axis.spacing = if log { Spacing::Log } else { Spacing::Linear };
+        }
     });
     ui.horizontal(|ui| {
         let name = ui.label("from");
@@ -182,9 +163,9 @@ pub fn sweep_ui(
                     .on_hover_text("every cell is a whole run from the scenario's start with the values in force and the cell's values")
                     .clicked()
                 {
-                    let mut axes = vec![panel.first.text()];
+                    let mut axes = vec![panel.first.clone()];
                     if let Some(second) = &panel.second {
-                        axes.insert(0, second.text());
+                        axes.insert(0, second.clone());
                     }
                     actions.push(UiAction::StartSweep(SweepRequest {
                         axes,
@@ -278,9 +259,9 @@ impl MapLayout {
     /// the left and below, the names and units beside them, and room for the scroll
     /// bar. Returns the whole rect and the cells' layout (the cells alone take clicks).
     fn allocate(ui: &mut egui::Ui, sweep: &Sweep, text_height: f32) -> (egui::Rect, Self) {
-        let columns = sweep.axes.last().map_or(1, |a| a.count);
+        let columns = sweep.axes.last().map_or(1, |a| a.spec.count);
         let rows = if sweep.axes.len() >= 2 {
-            sweep.axes[0].count
+            sweep.axes[0].spec.count
         } else {
             1
         };
@@ -406,7 +387,7 @@ fn cell_text(job: &SweepJob, cell: usize) -> String {
                 .axes
                 .iter()
                 .zip(&row.values)
-                .map(|(axis, v)| format!("{} = {}", axis.name, crate::sweep::picture::label(*v)))
+                .map(|(axis, v)| format!("{} = {}", axis.spec.key, crate::sweep::picture::label(*v)))
                 .collect();
             let s = &row.summary;
             format!(
@@ -450,11 +431,12 @@ fn apply_cell(state: &mut UiState, sweep: &Sweep, cell: usize, actions: &mut Vec
 
 /// An axis's name with its unit: "gains.alpha (α)", "obstacles.1.x (length)".
 pub fn axis_title(axis: &crate::sweep::axis::Axis) -> String {
-    match crate::sim::params::spec::find(&axis.name) {
-        Some(spec) if spec.unit.is_empty() => format!("{} ({})", axis.name, spec.label),
-        Some(spec) => format!("{} ({}, {})", axis.name, spec.label, spec.unit),
-        None if axis.name.starts_with("obstacles.") => format!("{} (length)", axis.name),
-        None => axis.name.clone(),
+    let key = &axis.spec.key;
+    match crate::sim::params::spec::find(key) {
+        Some(spec) if spec.unit.is_empty() => format!("{key} ({})", spec.label),
+        Some(spec) => format!("{key} ({}, {})", spec.label, spec.unit),
+        None if key.starts_with("obstacles.") => format!("{key} (length)"),
+        None => key.clone(),
     }
 }
 
@@ -477,8 +459,8 @@ fn axes_ui(
         ticks
     };
     if let Some(x_axis) = axes.last() {
-        let cell = rect.width() / x_axis.count.max(1) as f32;
-        for k in ticks(x_axis.count) {
+        let cell = rect.width() / x_axis.spec.count.max(1) as f32;
+        for k in ticks(x_axis.spec.count) {
             let x = rect.left() + (k as f32 + 0.5) * cell;
             painter.line_segment(
                 [
@@ -506,8 +488,8 @@ fn axes_ui(
     }
     if axes.len() >= 2 {
         let y_axis = &axes[0];
-        let cell = rect.height() / y_axis.count.max(1) as f32;
-        for k in ticks(y_axis.count) {
+        let cell = rect.height() / y_axis.spec.count.max(1) as f32;
+        for k in ticks(y_axis.spec.count) {
             // Row k from the bottom.
             let y = rect.bottom() - (k as f32 + 0.5) * cell;
             painter.line_segment(
@@ -525,7 +507,7 @@ fn axes_ui(
         painter.text(
             egui::pos2(rect.left() - 44.0, rect.bottom() + 4.0 + text_height),
             egui::Align2::LEFT_TOP,
-            format!("y: {}", y_axis.name),
+            format!("y: {}", y_axis.spec.key),
             font,
             color,
         );

@@ -175,17 +175,15 @@ fn edit_to_prediction(c: &mut Criterion) {
 /// Sweep throughput: an 8 × 8 grid of the quadratic arrowhead to t = 300
 /// on one and on two worker threads (cells share nothing).
 fn sweeps(c: &mut Criterion) {
-    use flockfield::sweep::{Metric, Shard, Sweep, run_cells};
+    use flockfield::sweep::{AxisSpec, Metric, Shard, Sweep, run_cells};
     use std::sync::atomic::AtomicBool;
     let mut group = c.benchmark_group("sweep_8x8");
     group.sample_size(10);
     let valid = config::builtin("arrowhead")
         .expect("built-in")
         .expect("valid");
-    let axes = [
-        "gains.alpha=0.2:2:8".to_owned(),
-        "gains.beta=0.002:0.05:8:log".to_owned(),
-    ];
+    let axes = ["gains.alpha=0.2:2:8", "gains.beta=0.002:0.05:8:log"]
+        .map(|text| AxisSpec::parse(text).expect("an axis"));
     let sweep = Sweep::new(valid, &axes, 300.0, Metric::ConvergedAt, 100).expect("valid sweep");
     let stop = AtomicBool::new(false);
     group.throughput(Throughput::Elements(64));

@@ -12,10 +12,10 @@ use std::process::Output;
 
 use crate::common::flockfield;
 use flockfield::sim::Ending;
-use flockfield::sweep::{Metric, Sweep};
+use flockfield::sweep::{AxisSpec, Metric, Sweep};
 
 fn sweep_of(axes: &[&str], t_end: f64) -> Sweep {
-    let axes: Vec<String> = axes.iter().map(|a| (*a).to_owned()).collect();
+    let axes: Vec<AxisSpec> = axes.iter().map(|a| AxisSpec::parse(a).unwrap()).collect();
     Sweep::new(
         common::builtin("arrowhead"),
         &axes,
@@ -329,7 +329,7 @@ fn a_cell_with_invalid_values_is_an_error_row_and_the_stall_rule_holds() {
     // The printed log scheme stalls short of its target (the paper's finding).
     let log = Sweep::new(
         common::builtin("arrowhead-log"),
-        &["gains.alpha=0.6:0.6:1".to_owned()],
+        &[AxisSpec::parse("gains.alpha=0.6:0.6:1").unwrap()],
         120.0,
         Metric::FinalLeaderDistance,
         10,

@@ -13,7 +13,7 @@ use egui_kittest::kittest::{NodeT as _, Queryable as _};
 use flockfield::runner::{SimCommand, SimRunner};
 use flockfield::sim::params::PerPair;
 use flockfield::sweep::background::SweepJob;
-use flockfield::sweep::{Metric, Sweep};
+use flockfield::sweep::{AxisSpec, Metric, Sweep};
 use flockfield::ui::UiAction;
 
 use crate::harness::{Draws, Panel, build};
@@ -31,8 +31,8 @@ fn small_sweep(t_end: f64, counts: (usize, usize)) -> Sweep {
     Sweep::new(
         common::builtin("arrowhead"),
         &[
-            format!("gains.beta=0.005:0.02:{}", counts.0),
-            format!("gains.alpha=0.4:1.2:{}", counts.1),
+            AxisSpec::parse(&format!("gains.beta=0.005:0.02:{}", counts.0)).unwrap(),
+            AxisSpec::parse(&format!("gains.alpha=0.4:1.2:{}", counts.1)).unwrap(),
         ],
         t_end,
         Metric::FinalLeaderDistance,
@@ -56,8 +56,9 @@ fn run_sweep_asks_for_the_sweep_on_the_panel_axes() {
     assert_eq!(requests.len(), 1);
     let request = &requests[0];
     // Rows (the second parameter) first, then the columns.
+    let texts: Vec<String> = request.axes.iter().map(ToString::to_string).collect();
     assert_eq!(
-        request.axes,
+        texts,
         ["gains.beta=0.002:0.05:12:log", "gains.alpha=0.2:2:12"]
     );
     assert_eq!(request.metric, Metric::ConvergedAt);
