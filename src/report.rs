@@ -12,7 +12,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::figures::{self, DrawnFile, FiguresError, FiguresOptions, Format, Recording};
+use crate::figures::{self, DrawnFile, FiguresError, FiguresOptions, Format, SampledRun};
 use crate::headless::{self, RenderOptions};
 use crate::scene::ViewSettings;
 use crate::sim::ValidScenario;
@@ -53,7 +53,7 @@ const GIF_PLAY_SECS: f64 = 20.0;
 #[derive(Clone, Debug)]
 pub struct ReportOutcome {
     /// The run.
-    pub recording: Recording,
+    pub recording: SampledRun,
     /// `DIR/index.html`.
     pub page: PathBuf,
     /// Every file written, the page last.
@@ -158,7 +158,7 @@ pub fn run(
 /// stop), playing in [`GIF_PLAY_SECS`].
 fn animate(
     scenario: &ValidScenario,
-    recording: &Recording,
+    recording: &SampledRun,
     options: &ReportOptions,
     path: &Path,
 ) -> Result<(), String> {
@@ -207,7 +207,7 @@ fn animate(
     ))
 }
 
-fn moments_list(recording: &Recording) -> Vec<(f64, String)> {
+fn moments_list(recording: &SampledRun) -> Vec<(f64, String)> {
     let moments = recording.moments();
     let mut list: Vec<(f64, String)> = [
         (moments.formed_at, "the formation formed (error below 1)"),
@@ -250,7 +250,7 @@ pre{background:#f6f6f8;padding:1em;overflow:auto;font-size:.85em}.stop{color:#b0
 .columns{display:flex;flex-wrap:wrap;gap:0 3em;align-items:flex-start}";
 
 fn page(
-    recording: &Recording,
+    recording: &SampledRun,
     source: &str,
     panels: &[(usize, String)],
     toml: &str,
@@ -324,7 +324,7 @@ fn page(
 }
 
 /// "What happened": the moments, the events and a stop, in time order.
-fn what_happened(html: &mut String, recording: &Recording) {
+fn what_happened(html: &mut String, recording: &SampledRun) {
     html.push_str("<h2>What happened</h2>\n<ul id=\"happened\">\n");
     let list = moments_list(recording);
     if list.is_empty() {

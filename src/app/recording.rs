@@ -22,7 +22,7 @@ pub const RECORD_FPS: f64 = 10.0;
 
 /// A recording in progress: where the video goes and what it starts from.
 #[derive(Clone, Debug)]
-pub struct Recording {
+pub struct VideoRecording {
     /// The video file (`.mp4` or `.gif`).
     pub path: PathBuf,
     /// The sim time at Record.
@@ -33,7 +33,7 @@ pub struct Recording {
     pub trails: crate::scene::Trails,
 }
 
-impl Recording {
+impl VideoRecording {
     /// Starts from `snapshot` (its state and values) into `path`; refuses a
     /// path that is neither `.mp4` nor `.gif`, or a snapshot without values.
     pub fn start(

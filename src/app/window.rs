@@ -15,7 +15,7 @@ use crate::app::input::{self, Drag, KeyCommand, SceneDrag};
 use crate::app::job::FileJob;
 use crate::app::offscreen::screenshot;
 use crate::app::painter::{Chrome, Painter};
-use crate::app::recording::Recording;
+use crate::app::recording::VideoRecording;
 use crate::app::surface::{Acquired, WindowSurface};
 use crate::app::{AppError, PANEL_WIDTH_POINTS, Wake};
 use crate::config;
@@ -120,7 +120,7 @@ pub struct WindowState {
     rested: bool,
     /// The field terms per pixel of the last frame (for the scaler's budget).
     field_terms: usize,
-    recording: Option<Recording>,
+    recording: Option<VideoRecording>,
     jobs: Vec<FileJob>,
     /// Wakes the event loop from any thread, so background work (a sweep's
     /// chunk, a dialog's answer) refreshes the panel even while paused.
@@ -802,7 +802,7 @@ impl WindowState {
                 }
             }
             UiAction::Record(path) => {
-                match Recording::start(&self.snapshot, &self.scene, &self.trails, &path) {
+                match VideoRecording::start(&self.snapshot, &self.scene, &self.trails, &path) {
                     Ok(recording) => {
                         self.ui.recording_since = Some(recording.start_secs);
                         self.recording = Some(recording);

@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 pub use draw::Format;
-pub use record::{ParkingComparison, Recording, record};
+pub use record::{ParkingComparison, SampledRun, record};
 
 use crate::sim::ValidScenario;
 use crate::simulate::SimulateError;
@@ -109,13 +109,13 @@ pub struct DrawnFile {
 pub type Panels = Vec<(usize, String)>;
 
 /// One run drawn in memory: the run, its panels and its files.
-type Drawn = (Recording, Panels, Vec<DrawnFile>);
+type Drawn = (SampledRun, Panels, Vec<DrawnFile>);
 
 /// What `figures` made for one scenario.
 #[derive(Clone, Debug)]
-pub struct Outcome {
+pub struct FigureSet {
     /// The run drawn.
-    pub recording: Recording,
+    pub recording: SampledRun,
     /// The panels' sample indices and captions.
     pub panels: Panels,
     /// The files, written.
@@ -172,7 +172,7 @@ const QUIET_WEIGHT: f64 = 0.1;
 /// sample share a panel. Spare panels go to the middle of the longest gap,
 /// a gap after the arrival counting a tenth, captioned with their time
 /// alone. Each time is the nearest sample's.
-pub fn panels(recording: &Recording, at: Option<&[f64]>) -> Panels {
+pub fn panels(recording: &SampledRun, at: Option<&[f64]>) -> Panels {
     let end = recording.end_secs();
     let chosen: Panels = match at {
         Some(times) => {
@@ -204,7 +204,7 @@ pub fn panels(recording: &Recording, at: Option<&[f64]>) -> Panels {
         .collect()
 }
 
-fn default_panels(recording: &Recording) -> Panels {
+fn default_panels(recording: &SampledRun) -> Panels {
     let end = recording.end_secs();
     let moments = recording.moments();
     let mut merged = merged_moments(recording, story_moments(recording));
@@ -226,7 +226,7 @@ fn default_panels(recording: &Recording) -> Panels {
 
 /// The run's moments worth a panel, in time order: (time, name, preference: 0
 /// always kept, larger dropped first).
-fn story_moments(recording: &Recording) -> Vec<(f64, String, u8)> {
+fn story_moments(recording: &SampledRun) -> Vec<(f64, String, u8)> {
     let end = recording.end_secs();
     let moments = recording.moments();
     let last = if recording.stop().is_some() {
@@ -266,7 +266,7 @@ fn story_moments(recording: &Recording) -> Vec<(f64, String, u8)> {
 /// One panel a sample, its names joined (moments on the same sample, such as
 /// a rejoin and the arrival): (sample index, names, the strongest preference).
 fn merged_moments(
-    recording: &Recording,
+    recording: &SampledRun,
     candidates: Vec<(f64, String, u8)>,
 ) -> Vec<(usize, String, u8)> {
     let mut merged: Vec<(usize, String, u8)> = Vec::with_capacity(candidates.len());
@@ -286,7 +286,7 @@ fn merged_moments(
 
 /// Fills the panels up to [`DEFAULT_PANELS`], each new one in the middle of the
 /// widest gap, the time after `quiet` (the arrival) weighing less.
-fn fill_busy_gaps(recording: &Recording, merged: &mut Vec<(usize, String, u8)>, quiet: f64) {
+fn fill_busy_gaps(recording: &SampledRun, merged: &mut Vec<(usize, String, u8)>, quiet: f64) {
     let weight = |from: f64, to: f64| {
         let busy = (to.min(quiet) - from).max(0.0);
         let calm = (to - from.max(quiet)).max(0.0);
@@ -316,7 +316,7 @@ fn fill_busy_gaps(recording: &Recording, merged: &mut Vec<(usize, String, u8)>, 
 }
 
 /// The follower shown in the signal plots (0-based), checked.
-pub fn follower(recording: &Recording, asked: Option<usize>) -> Result<usize, FiguresError> {
+pub fn follower(recording: &SampledRun, asked: Option<usize>) -> Result<usize, FiguresError> {
     let count = recording
         .samples
         .first()
@@ -342,7 +342,7 @@ pub fn pick_follower(
 }
 
 /// The line a figure shows under its title when the run stopped early.
-pub fn stop_note(recording: &Recording) -> Option<String> {
+pub fn stop_note(recording: &SampledRun) -> Option<String> {
     recording.stop().map(|why| {
         let mut why = why.replace('\n', " ");
         if why.chars().count() > 160 {
@@ -358,7 +358,7 @@ pub fn stop_note(recording: &Recording) -> Option<String> {
 /// The two figures of `recording` in each of `formats`, and the summary
 /// table, drawn in memory (the panels and series are chosen once).
 pub fn draw_all(
-    recording: &Recording,
+    recording: &SampledRun,
     comparison: Option<&ParkingComparison>,
     options: &FiguresOptions,
     formats: &[Format],
@@ -448,7 +448,7 @@ pub fn write_files(dir: &Path, files: &[DrawnFile]) -> Result<Vec<PathBuf>, Figu
 pub fn record_both_parkings(
     scenario: &ValidScenario,
     options: &FiguresOptions,
-) -> Result<(Recording, Option<ParkingComparison>), FiguresError> {
+) -> Result<(SampledRun, Option<ParkingComparison>), FiguresError> {
     let (t_end, dt) = (options.t_end_secs, options.sample_dt_secs);
     let (recording, comparison) = rayon::join(
         || record(scenario, t_end, dt),
@@ -462,7 +462,7 @@ pub fn run(
     scenario: &ValidScenario,
     options: &FiguresOptions,
     dir: &Path,
-) -> Result<Outcome, FiguresError> {
+) -> Result<FigureSet, FiguresError> {
     check_options(options)?;
     pick_follower(
         scenario.model.boid_count,
@@ -473,7 +473,7 @@ pub fn run(
     let (recording, comparison) = record_both_parkings(scenario, options)?;
     let (panels, drawn) = draw_all(&recording, comparison.as_ref(), options, &[options.format])?;
     let files = write_files(dir, &drawn)?;
-    Ok(Outcome {
+    Ok(FigureSet {
         recording,
         panels,
         files,
@@ -486,7 +486,7 @@ pub fn run(
 pub fn run_paper(
     options: &FiguresOptions,
     dir: &Path,
-) -> Result<(Vec<Outcome>, PathBuf), FiguresError> {
+) -> Result<(Vec<FigureSet>, PathBuf), FiguresError> {
     check_options(options)?;
     if options.at.is_some() || options.follower.is_some() {
         return Err(FiguresError::Options(
@@ -514,7 +514,7 @@ pub fn run_paper(
             error,
         })?;
         let files = write_files(&sub, &files)?;
-        outcomes.push(Outcome {
+        outcomes.push(FigureSet {
             recording,
             panels,
             files,
@@ -563,7 +563,7 @@ fn comparison(drawn: &[Drawn], options: &FiguresOptions) -> Result<DrawnFile, Fi
         }
     }
     let columns = find("arrowhead")?.1.len().max(1);
-    let recordings: Vec<&Recording> = drawn.iter().map(|(recording, _, _)| recording).collect();
+    let recordings: Vec<&SampledRun> = drawn.iter().map(|(recording, _, _)| recording).collect();
     let figure = trajectories::Trajectories {
         title: "The printed log attraction (rows 1 and 3) and the quadratic form (rows 2 and 4), \
                 Tables 1 and 2's gains, at the quadratic runs' panel times"

@@ -60,7 +60,7 @@ pub struct Sample {
 
 /// A whole run: its samples, its moments and its summary.
 #[derive(Clone, Debug)]
-pub struct Recording {
+pub struct SampledRun {
     /// The scenario's name.
     pub name: String,
     /// Samples at t = 0, dt, 2 dt, … (and where the run stopped).
@@ -75,7 +75,7 @@ pub struct Recording {
     pub protective_radius: f64,
 }
 
-impl Recording {
+impl SampledRun {
     /// The run's moments.
     pub fn moments(&self) -> Moments {
         self.summary.moments
@@ -165,7 +165,7 @@ pub fn record(
     scenario: &ValidScenario,
     t_end_secs: f64,
     sample_dt_secs: f64,
-) -> Result<Recording, SimulateError> {
+) -> Result<SampledRun, SimulateError> {
     let options = SimulateOptions {
         t_end_secs,
         sample_dt_secs,
@@ -180,7 +180,7 @@ pub fn record(
         Err(SimulateError::Stopped { summary, .. }) => *summary,
         Err(error) => return Err(error),
     };
-    Ok(Recording {
+    Ok(SampledRun {
         name: scenario.scenario.scene.name.clone(),
         samples,
         summary,
@@ -199,7 +199,7 @@ pub struct ParkingComparison {
     /// The mode of the run beside it.
     pub other: ParkingMode,
     /// That run, or why the scenario refuses it (e.g. a slide that would cross a disk).
-    pub run: Result<Recording, String>,
+    pub run: Result<SampledRun, String>,
 }
 
 /// Where a final heading t_i3 is not 0 the parking mode decides whether it is

@@ -12,7 +12,7 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use crate::figures::draw::{self, Figure};
-use crate::figures::record::{BoidSample, ParkingComparison, Recording, Sample};
+use crate::figures::record::{BoidSample, ParkingComparison, Sample, SampledRun};
 
 /// One line of a chart.
 #[derive(Clone, Debug)]
@@ -61,7 +61,7 @@ pub struct Signals {
 
 /// The moments the signals mark: formed, split, passed, rejoined, arrived (and
 /// where a stopped run ended), one label per time.
-fn marks_of(recording: &Recording) -> Vec<(f64, String)> {
+fn marks_of(recording: &SampledRun) -> Vec<(f64, String)> {
     let moments = recording.moments();
     let mut marks: Vec<(f64, String)> = [
         (moments.formed_at, "formed"),
@@ -90,7 +90,7 @@ fn marks_of(recording: &Recording) -> Vec<(f64, String)> {
 
 /// The six charts: headings, the leader's controls, L, the follower's velocities and
 /// controls, and the formation error with the clearances.
-fn charts_of(recording: &Recording, leader: usize, follower: usize) -> Vec<Chart> {
+fn charts_of(recording: &SampledRun, leader: usize, follower: usize) -> Vec<Chart> {
     let series = |boid: usize, value: fn(&BoidSample) -> f64| {
         over_time(recording, |sample| sample.boids.get(boid).map(value))
     };
@@ -191,7 +191,7 @@ const CHART_ASPECT: f64 = 0.62;
 impl Signals {
     /// The figure for `recording`, with `follower` (0-based) as the follower
     /// shown beside the leader.
-    pub fn of(recording: &Recording, follower: usize, width: u32, note: Option<String>) -> Self {
+    pub fn of(recording: &SampledRun, follower: usize, width: u32, note: Option<String>) -> Self {
         let leader = recording.samples.first().map_or(0, |sample| sample.leader);
         let charts = charts_of(recording, leader, follower);
         let marks = marks_of(recording);
@@ -286,7 +286,7 @@ impl Figure for Signals {
 }
 
 /// (t, value) at every sample where `value` is there and finite.
-fn over_time(recording: &Recording, value: impl Fn(&Sample) -> Option<f64>) -> Vec<(f64, f64)> {
+fn over_time(recording: &SampledRun, value: impl Fn(&Sample) -> Option<f64>) -> Vec<(f64, f64)> {
     recording
         .samples
         .iter()

@@ -15,7 +15,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::figures::draw::{self, Figure};
-use crate::figures::record::Recording;
+use crate::figures::record::SampledRun;
 use crate::scene::steering_angle;
 
 /// A world rectangle.
@@ -44,7 +44,7 @@ impl Bounds {
 
     /// Everything the recordings show: every position, obstacle ring, wall
     /// ring and target, with a margin.
-    pub fn of(recordings: &[&Recording]) -> Self {
+    pub fn of(recordings: &[&SampledRun]) -> Self {
         let mut bounds = Self::empty();
         for recording in recordings {
             let body = recording.l1.hypot(recording.l2);
@@ -113,7 +113,7 @@ impl Bounds {
 #[derive(Clone, Debug)]
 pub struct Panel<'a> {
     /// The run.
-    pub recording: &'a Recording,
+    pub recording: &'a SampledRun,
     /// Which sample (index into its samples).
     pub sample: usize,
     /// The line under the panel, e.g. "(c) t = 12.3 s · split".

@@ -96,7 +96,7 @@ pub struct SimRunner {
     /// How the live run advances against the wall clock.
     playback: Playback,
     /// The recorded run and where the state shown is in it.
-    recording: Recording,
+    recording: RecordedRun,
     /// When the next prediction is due.
     predicting: PredictionSchedule,
 }
@@ -142,7 +142,7 @@ impl Playback {
 /// The recorded run: its history, the live end while the user looks at the
 /// past (a scrub), the branches, and the timeline built from them.
 #[derive(Debug)]
-struct Recording {
+struct RecordedRun {
     history: History,
     /// The live end while the user looks at the past (a scrub).
     head: Option<Keyframe>,
@@ -151,7 +151,7 @@ struct Recording {
     timeline: Option<Arc<Timeline>>,
 }
 
-impl Recording {
+impl RecordedRun {
     /// The timeline of the recorded run (rebuilt when the history changed).
     fn timeline(&mut self) -> Arc<Timeline> {
         if let Some(timeline) = &self.timeline {
@@ -236,7 +236,7 @@ impl SimRunner {
                 pacing: false,
                 manoeuvre: None,
             },
-            recording: Recording {
+            recording: RecordedRun {
                 history,
                 head: None,
                 branch: 0,

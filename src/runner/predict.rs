@@ -121,7 +121,7 @@ impl Stall {
 
 /// What a prediction says about the run.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Outcome {
+pub struct PredictedOutcome {
     /// When the flock converged (s), if it did.
     pub converged_at: Option<f64>,
     /// The moments (split, rejoin, arrival …) in the predicted future.
@@ -177,7 +177,7 @@ pub struct Prediction {
     /// The plotted series.
     pub series: PredictedSeries,
     /// What it says.
-    pub outcome: Outcome,
+    pub outcome: PredictedOutcome,
     /// The values it ran under.
     pub params: Arc<SimParams>,
     /// The state it started from (a pinned run saves it as a scenario).
@@ -304,7 +304,7 @@ impl Prediction {
             stop: None,
             paths: vec![Vec::new(); request.model.boid_count],
             series: PredictedSeries::default(),
-            outcome: Outcome {
+            outcome: PredictedOutcome {
                 converged_at: None,
                 moments: Moments::default(),
                 obstacle_approach: None,

@@ -150,7 +150,7 @@ impl SampleClock {
 /// Bounded plot history of the flock and of every boid, since the last reset.
 /// A scrub back shows it up to the state's time; a branch drops what came after.
 #[derive(Clone, Debug)]
-pub struct History {
+pub struct PlotHistory {
     generation: u64,
     branch: u64,
     /// The time of the state shown: the plots end there.
@@ -163,7 +163,7 @@ pub struct History {
     pub boids: Vec<BoidSeries>,
 }
 
-impl Default for History {
+impl Default for PlotHistory {
     fn default() -> Self {
         Self {
             generation: u64::MAX,
@@ -177,7 +177,7 @@ impl Default for History {
     }
 }
 
-impl History {
+impl PlotHistory {
     /// Number of boids recorded.
     pub fn boid_count(&self) -> usize {
         self.boids.len()

@@ -29,7 +29,7 @@ use crate::runner::{DEFAULT_SPEED, Prediction, SimCommand, SimEvent, SimSnapshot
 use crate::scene::ViewSettings;
 use crate::sim::SimParams;
 
-pub use history::History;
+pub use history::PlotHistory;
 pub use messages::{Level, Messages};
 
 /// What the panel asks for.
@@ -107,7 +107,7 @@ pub struct UiState {
     /// Keep the leader centred.
     pub follow_leader: bool,
     /// Plot history.
-    pub history: History,
+    pub history: PlotHistory,
     /// The status line's messages.
     pub messages: Messages,
     /// The plots in their own resizable window.
@@ -180,7 +180,7 @@ impl Default for UiState {
             speed: DEFAULT_SPEED,
             selected: 0,
             follow_leader: false,
-            history: History::default(),
+            history: PlotHistory::default(),
             messages: Messages::default(),
             plots_window: false,
             open_path: String::new(),

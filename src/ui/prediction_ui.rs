@@ -4,7 +4,7 @@
 //! scene's markers.
 
 use crate::quantity::{self as q, Quantity};
-use crate::runner::predict::{Outcome, Status};
+use crate::runner::predict::{PredictedOutcome, Status};
 use crate::runner::{Prediction, PredictionSettings, SimCommand, SimSnapshot};
 use crate::scene::marker_colors;
 use crate::sim::Ending;
@@ -172,7 +172,7 @@ fn difference(b: Option<f64>, a: Option<f64>) -> String {
 }
 
 /// Where the tightest approaches happen, for the table's notes.
-fn approaches_text(outcome: &Outcome) -> Vec<String> {
+fn approaches_text(outcome: &PredictedOutcome) -> Vec<String> {
     let mut lines = Vec::new();
     if let Some(a) = outcome.obstacle_approach {
         lines.push(format!(
@@ -208,7 +208,7 @@ fn approaches_text(outcome: &Outcome) -> Vec<String> {
 }
 
 /// `left 1,2,5 · right 3,4 · between 6` from the passages (sides of the route).
-pub fn passages_text(outcome: &Outcome) -> String {
+pub fn passages_text(outcome: &PredictedOutcome) -> String {
     let mut groups: Vec<(&str, Vec<String>)> = vec![
         ("left", Vec::new()),
         ("right", Vec::new()),

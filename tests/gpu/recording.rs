@@ -5,7 +5,7 @@
 
 use crate::common;
 
-use flockfield::app::recording::{RECORD_FPS, Recording};
+use flockfield::app::recording::{RECORD_FPS, VideoRecording};
 use flockfield::runner::SimRunner;
 use flockfield::scene::{self, PathOverlay, Style, Trails, ViewSettings};
 
@@ -17,11 +17,11 @@ fn a_recording_asks_render_for_the_span_and_the_view() {
     let snapshot = runner.snapshot();
     let scene = scenario.scenario.scene.clone();
     // Only video files.
-    let error =
-        Recording::start(&snapshot, &scene, &Trails::default(), "clip.avi".as_ref()).unwrap_err();
+    let error = VideoRecording::start(&snapshot, &scene, &Trails::default(), "clip.avi".as_ref())
+        .unwrap_err();
     assert!(error.contains(".mp4 or a .gif"), "{error}");
     let recording =
-        Recording::start(&snapshot, &scene, &Trails::default(), "clip.mp4".as_ref()).unwrap();
+        VideoRecording::start(&snapshot, &scene, &Trails::default(), "clip.mp4".as_ref()).unwrap();
     assert_eq!(recording.start_secs, snapshot.frame.sim_time_secs);
     // The flock as it was at Record.
     for (boid, recorded) in snapshot
@@ -67,7 +67,8 @@ fn a_recording_asks_render_for_the_span_and_the_view() {
         .options(&view, [640, 360], snapshot.frame.sim_time_secs, None)
         .unwrap_err();
     assert!(error.contains("nothing recorded"), "{error}");
-    let gif = Recording::start(&snapshot, &scene, &Trails::default(), "clip.GIF".as_ref()).unwrap();
+    let gif =
+        VideoRecording::start(&snapshot, &scene, &Trails::default(), "clip.GIF".as_ref()).unwrap();
     let options = gif.options(&view, [640, 360], 5.0, None).unwrap();
     assert!(options.gif.is_some() && options.mp4.is_none());
 }
@@ -85,7 +86,7 @@ fn stop_renders_the_same_video_every_time() {
     let mut files = Vec::new();
     for name in ["first.mp4", "second.mp4"] {
         let path = dir.path().join(name);
-        let recording = Recording::start(
+        let recording = VideoRecording::start(
             &snapshot,
             &scenario.scenario.scene,
             &Trails::default(),
@@ -128,7 +129,7 @@ fn bug_a_recording_started_without_the_windows_trails() {
     let snapshot = runner.snapshot();
     let window_points: Vec<usize> = (0..10).map(|i| trails.points(i).count()).collect();
     assert!(window_points.iter().all(|&n| n > 10), "{window_points:?}");
-    let recording = Recording::start(
+    let recording = VideoRecording::start(
         &snapshot,
         &scenario.scenario.scene,
         &trails,
