@@ -29,6 +29,9 @@ use crate::ui::dialogs::{FileDialogs, dialogs_available};
 use crate::ui::frame_times::{Stage, StageClock};
 use crate::ui::{Level, UiAction, UiState};
 
+#[path = "actions.rs"]
+mod actions;
+
 /// Cells a sweep from the panel may have.
 const SWEEP_MAX_CELLS: usize = 40_000;
 
@@ -114,12 +117,6 @@ pub struct WindowState {
     cursor: Vec2,
     trails: Trails,
     range: scene::RangeFollower,
-    frames: FrameCounter,
-    field_scaler: FieldScaler,
-    /// A frame was drawn at rest since the last frame-rate second (see `count_frame`).
-    rested: bool,
-    /// The field terms per pixel of the last frame (for the scaler's budget).
-    field_terms: usize,
     recording: Option<VideoRecording>,
     jobs: Vec<FileJob>,
     /// Wakes the event loop from any thread, so background work (a sweep's
@@ -128,6 +125,19 @@ pub struct WindowState {
     /// The platform's file dialogs (Open, Save, Render PNG, Record).
     dialogs: FileDialogs,
     snapshot: SimSnapshot,
+    /// When to draw, egui's refresh, and the frames' rate and cost.
+    pacer: FramePacer,
+}
+
+/// When the window draws and what each frame costs: the frame rate, the heat
+/// map's scale, egui's refresh and the wake-ups (the frame loop's pacing).
+struct FramePacer {
+    frames: FrameCounter,
+    field_scaler: FieldScaler,
+    /// A frame was drawn at rest since the last frame-rate second (see `count_frame`).
+    rested: bool,
+    /// The field terms per pixel of the last frame (for the scaler's budget).
+    field_terms: usize,
     /// Times the stages of each frame (the status line's breakdown).
     clock: StageClock,
     /// egui must run and draw this frame (input reached it, it animates, the
@@ -141,6 +151,22 @@ pub struct WindowState {
     /// (egui's own timers, a message to expire, a job to poll); `None`: not
     /// until something happens.
     wake_at: Option<Instant>,
+}
+
+impl FramePacer {
+    fn new() -> Self {
+        Self {
+            frames: FrameCounter::new(),
+            field_scaler: FieldScaler::default(),
+            rested: false,
+            field_terms: 0,
+            clock: StageClock::default(),
+            ui_due: true,
+            last_ui: Instant::now(),
+            egui_wake: None,
+            wake_at: None,
+        }
+    }
 }
 
 impl WindowState {
@@ -178,7 +204,7 @@ impl WindowState {
         let (scene_rect, camera) = initial_view(&window, &surface, &scenario);
         let focus = FocusRequester::new(&window);
         let mut ui = UiState::default();
-        ui.file_dialogs = dialogs_available();
+        ui.window.file_dialogs = dialogs_available();
         for note in &scenario.defaults_taken {
             ui.message(note.clone(), Level::Note);
         }
@@ -207,19 +233,11 @@ impl WindowState {
             cursor: Vec2::ZERO,
             trails: Trails::new(crate::headless::TRAIL_CAPACITY),
             range: scene::RangeFollower::default(),
-            frames: FrameCounter::new(),
-            field_scaler: FieldScaler::default(),
-            rested: false,
-            field_terms: 0,
             recording: None,
             jobs: Vec::new(),
             dialogs,
             snapshot: SimSnapshot::default(),
-            clock: StageClock::default(),
-            ui_due: true,
-            last_ui: Instant::now(),
-            egui_wake: None,
-            wake_at: None,
+            pacer: FramePacer::new(),
         };
         if state.presentation {
             // `--presentation`: the hint says how it is left, as P's does.
@@ -230,7 +248,7 @@ impl WindowState {
 
     /// Frames drawn so far.
     pub fn frame_count(&self) -> u64 {
-        self.frames.count
+        self.pacer.frames.count
     }
 
     /// Asks for a redraw (the simulation published a state, a prediction or a
@@ -238,7 +256,7 @@ impl WindowState {
     pub fn request_redraw(&mut self) {
         log::trace!("woken by the simulation");
         if self.snapshot.status.mode != RunMode::Running {
-            self.ui_due = true;
+            self.pacer.ui_due = true;
         }
         self.window.request_redraw();
     }
@@ -250,13 +268,13 @@ impl WindowState {
 
     /// When the window wants to draw again by itself (see `wake_at`).
     pub fn wake_at(&self) -> Option<Instant> {
-        self.wake_at
+        self.pacer.wake_at
     }
 
     /// The time it asked for came: draw.
     pub fn woken(&mut self) {
-        self.wake_at = None;
-        self.ui_due = true;
+        self.pacer.wake_at = None;
+        self.pacer.ui_due = true;
         self.window.request_redraw();
     }
 
@@ -270,7 +288,7 @@ impl WindowState {
         let response = self.egui_state.on_window_event(&self.window, event);
         if response.repaint && !matches!(event, WindowEvent::RedrawRequested) {
             log::trace!("egui repaints for {event:?}");
-            self.ui_due = true;
+            self.pacer.ui_due = true;
             self.window.request_redraw();
         }
         match event {
@@ -418,7 +436,7 @@ impl WindowState {
         } else {
             self.ui.hint = None;
         }
-        self.ui_due = true;
+        self.pacer.ui_due = true;
         self.window.request_redraw();
     }
 
@@ -431,13 +449,13 @@ impl WindowState {
     /// One frame, step by step. Paused and at rest it asks for no other: the
     /// next comes with input, a snapshot, a job's progress or a timer of egui's.
     fn redraw(&mut self) {
-        self.clock.start_frame();
+        self.pacer.clock.start_frame();
         self.receive_simulation();
         self.apply_drag();
         self.follow_leader();
-        self.clock.lap(Stage::Receive);
-        let fresh_ui = self.ui_due
-            || self.last_ui.elapsed() >= ui_refresh(self.ui.frames_per_sec)
+        self.pacer.clock.lap(Stage::Receive);
+        let fresh_ui = self.pacer.ui_due
+            || self.pacer.last_ui.elapsed() >= ui_refresh(self.ui.window.frames_per_sec)
             || !self.surface.can_copy_into();
         let output = fresh_ui.then(|| self.run_panel());
         let repaint = output
@@ -445,30 +463,31 @@ impl WindowState {
             .and_then(|output| output.viewport_output.get(&egui::ViewportId::ROOT))
             .map_or(Duration::MAX, |viewport| viewport.repaint_delay);
         if fresh_ui {
-            self.last_ui = Instant::now();
+            self.pacer.last_ui = Instant::now();
             // egui animates (a hover fading in): it runs again next frame.
-            self.ui_due = repaint.is_zero();
-            self.egui_wake = (repaint < Duration::MAX)
+            self.pacer.ui_due = repaint.is_zero();
+            self.pacer.egui_wake = (repaint < Duration::MAX)
                 .then(|| Instant::now().checked_add(repaint))
                 .flatten();
         }
-        self.clock.lap(Stage::Panel);
+        self.pacer.clock.lap(Stage::Panel);
         let mut frame = self.frame_data();
         // A large flock's field on every k-th drawn frame only (a screenshot,
         // which builds its own frame, always draws it).
-        frame.field_hold = self.ui.field_every > 1
+        frame.field_hold = self.ui.window.field_every > 1
             && !self
+                .pacer
                 .frames
                 .count
-                .is_multiple_of(u64::from(self.ui.field_every));
-        self.clock.lap(Stage::Extract);
+                .is_multiple_of(u64::from(self.ui.window.field_every));
+        self.pacer.clock.lap(Stage::Extract);
         self.draw(&frame, output);
-        self.clock.end_frame();
+        self.pacer.clock.end_frame();
         self.count_frame();
         // A job or a dialog that finished left a message or a change: the
         // panel shows it next frame, paused or not.
         if self.poll_jobs() | self.poll_dialogs() {
-            self.ui_due = true;
+            self.pacer.ui_due = true;
             self.window.request_redraw();
         }
         log::trace!(
@@ -480,10 +499,10 @@ impl WindowState {
             || self.drag.current().is_some()
             || repaint.is_zero()
         {
-            self.wake_at = None;
+            self.pacer.wake_at = None;
             self.window.request_redraw();
         } else {
-            self.wake_at = self.next_wake();
+            self.pacer.wake_at = self.next_wake();
         }
     }
 
@@ -493,7 +512,7 @@ impl WindowState {
         let jobs = (!self.jobs.is_empty() || self.recording.is_some())
             .then(|| Instant::now().checked_add(JOB_POLL))
             .flatten();
-        [self.egui_wake, jobs].into_iter().flatten().min()
+        [self.pacer.egui_wake, jobs].into_iter().flatten().min()
     }
 
     /// The simulation's events and newest snapshot, into the panel and the
@@ -572,7 +591,7 @@ impl WindowState {
         if std::mem::take(&mut self.fit_pending) {
             self.fit_camera();
         }
-        if self.frames.count == 0 {
+        if self.pacer.frames.count == 0 {
             // Keys reach the app at once, with or without a window manager.
             self.focus.request(&self.window);
         }
@@ -591,12 +610,12 @@ impl WindowState {
             Acquired::Frame(frame) => frame,
             Acquired::Skip => return,
             Acquired::Retry => {
-                self.ui_due = true;
+                self.pacer.ui_due = true;
                 self.window.request_redraw();
                 return;
             }
         };
-        self.clock.lap(Stage::Acquire);
+        self.pacer.clock.lap(Stage::Acquire);
         let pixels_per_point = self.window.scale_factor() as f32;
         let scene_points = egui::Rect::from_min_max(
             egui::pos2(self.scene_rect.min.x, self.scene_rect.min.y) / pixels_per_point,
@@ -610,7 +629,7 @@ impl WindowState {
                 // A tooltip, a menu or a window over the scene: egui is drawn
                 // straight into the frame, and runs again next frame.
                 self.painter.drop_kept_ui();
-                self.ui_due = true;
+                self.pacer.ui_due = true;
                 self.painter.paint(
                     &self.gpu,
                     &surface_frame.scene_view,
@@ -619,7 +638,7 @@ impl WindowState {
                     frame,
                     output,
                     pixels_per_point,
-                    &mut self.clock,
+                    &mut self.pacer.clock,
                 );
             }
             output => {
@@ -631,12 +650,12 @@ impl WindowState {
                     frame,
                     output.map(|output| (output, pixels_per_point)),
                     &panels,
-                    &mut self.clock,
+                    &mut self.pacer.clock,
                 );
             }
         }
         self.gpu.queue.present(surface_frame.texture);
-        self.clock.lap(Stage::Present);
+        self.pacer.clock.lap(Stage::Present);
         // A rejected command leaves the window blank or stale: say so, in the
         // status line and in the log (where a smoke test sees it).
         if let Err(error) = self.gpu.check_errors() {
@@ -646,22 +665,22 @@ impl WindowState {
     }
 
     fn count_frame(&mut self) {
-        if let Some(rate) = self.frames.tick() {
-            self.ui.frames_per_sec = rate;
-            let breakdown = self.clock.take();
+        if let Some(rate) = self.pacer.frames.tick() {
+            self.ui.window.frames_per_sec = rate;
+            let breakdown = self.pacer.clock.take();
             log::debug!(
                 "frame breakdown: {}",
                 breakdown.describe().replace('\n', "; ")
             );
-            self.ui.frame_breakdown = Some(breakdown);
+            self.ui.window.frame_breakdown = Some(breakdown);
             // Frames at rest come on input only and draw the field at its
             // budget's resolution: they say nothing of the running pace, nor
             // does the first second after them (it slept between frames).
             if self.at_rest() {
-                self.rested = true;
+                self.pacer.rested = true;
                 return;
             }
-            if std::mem::take(&mut self.rested) {
+            if std::mem::take(&mut self.pacer.rested) {
                 return;
             }
             let field = match self.ui.view.field {
@@ -670,18 +689,20 @@ impl WindowState {
             };
             // The budget's divisor for this view: a thousand boids start coarse.
             let floor =
-                crate::render::upsample::budget_scale(self.surface.size(), self.field_terms);
-            self.ui.field_scale =
-                self.field_scaler
+                crate::render::upsample::budget_scale(self.surface.size(), self.pacer.field_terms);
+            self.ui.window.field_scale =
+                self.pacer
+                    .field_scaler
                     .update(rate, self.surface.size(), field.as_deref(), floor);
-            self.ui.field_every = field_every(self.ui.field_every, self.ui.field_scale, rate);
+            self.ui.window.field_every =
+                field_every(self.ui.window.field_every, self.ui.window.field_scale, rate);
             let stats = self.sim.prediction_stats();
             let load = |counter: &std::sync::atomic::AtomicU64| {
                 counter.load(std::sync::atomic::Ordering::Relaxed)
             };
             log::debug!(
                 "{rate:.1} frames/s (field 1/{}); predictions so far: {} started, {} finished, {} cancelled; t = {:.2} s",
-                self.ui.field_scale,
+                self.ui.window.field_scale,
                 load(&stats.started),
                 load(&stats.finished),
                 load(&stats.cancelled),
@@ -728,15 +749,16 @@ impl WindowState {
             size,
             range,
         );
-        self.field_terms = frame.field_key.map_or(0, |key| key.terms_per_pixel());
+        self.pacer.field_terms = frame.field_key.map_or(0, |key| key.terms_per_pixel());
         if self.at_rest() {
             // Paused and untouched, a frame is drawn once per change: the
             // heat map as fine as its budget allows, whatever the running
             // window's frame rate asked for.
-            self.ui.field_scale = crate::render::upsample::budget_scale(size, self.field_terms);
-            self.ui.field_every = 1;
+            self.ui.window.field_scale =
+                crate::render::upsample::budget_scale(size, self.pacer.field_terms);
+            self.ui.window.field_every = 1;
         }
-        frame.field_scale = self.ui.field_scale;
+        frame.field_scale = self.ui.window.field_scale;
         if !self.presentation {
             // The panels are opaque: the heat map is drawn where the scene shows only.
             frame.field_area = Some(crate::app::painter::scene_pixels(self.scene_rect, size));
@@ -755,113 +777,6 @@ impl WindowState {
                 &self.ui.view,
                 self.scene_rect,
             ));
-        }
-    }
-
-    fn act(&mut self, action: UiAction) {
-        match action {
-            UiAction::Sim(command) => self.send(command),
-            UiAction::Open(path) => self.open(&path),
-            UiAction::Generate(spec) => {
-                let scenario = crate::sim::swarm::swarm_scenario(spec);
-                match scenario.validate() {
-                    Ok(valid) => self.load_valid(valid),
-                    Err(problems) => self.ui.message(
-                        format!("the generated swarm is not valid: {}", problems.headline()),
-                        Level::Error,
-                    ),
-                }
-            }
-            UiAction::Save(path) => self.save(&path),
-            UiAction::Screenshot(path) => {
-                let frame = self.frame_data();
-                let area = if self.presentation {
-                    ScreenRect::full(self.size())
-                } else {
-                    self.scene_rect
-                };
-                match screenshot(&self.gpu, &frame, self.surface.size(), area, &path) {
-                    Ok([width, height]) => self.ui.message(
-                        format!(
-                            "rendered {} (the scene as the window shows it, {width}×{height})",
-                            path.display()
-                        ),
-                        Level::Info,
-                    ),
-                    Err(error) => self.ui.message(error.to_string(), Level::Error),
-                }
-            }
-            UiAction::FitCamera => self.fit_camera(),
-            UiAction::SavePinned(path) => self.save_pinned(&path),
-            UiAction::ClearAbandoned => self.trails.clear_abandoned(),
-            UiAction::Presentation(on) => self.set_presentation(on),
-            UiAction::StartSweep(request) => self.start_sweep(&request),
-            UiAction::CancelSweep => {
-                if let Some(job) = &self.ui.sweep.job {
-                    job.cancel();
-                }
-            }
-            UiAction::Record(path) => {
-                match VideoRecording::start(&self.snapshot, &self.scene, &self.trails, &path) {
-                    Ok(recording) => {
-                        self.ui.recording_since = Some(recording.start_secs);
-                        self.recording = Some(recording);
-                    }
-                    Err(message) => self.ui.message(message, Level::Refusal),
-                }
-            }
-            UiAction::Report(dir) => self.report(&dir),
-            UiAction::Browse(purpose) => {
-                self.dialogs.request(purpose, self.ui.path_field(purpose));
-                self.ui.dialog_open = self.dialogs.open_now();
-            }
-            UiAction::StopRecording => self.stop_recording(),
-        }
-    }
-
-    /// Writes the web report of the run from t = 0 with the values in force, in
-    /// the background.
-    fn report(&mut self, dir: &std::path::Path) {
-        match self
-            .current_scenario(dir)
-            .and_then(|scenario| crate::app::job::report(&scenario, dir))
-        {
-            Ok(job) => {
-                self.ui.message(
-                    format!(
-                        "writing {} … (the run from t = 0 with the values in force)",
-                        job.what()
-                    ),
-                    Level::Info,
-                );
-                self.jobs.push(job);
-            }
-            Err(message) => self.ui.message(message, Level::Refusal),
-        }
-    }
-
-    /// Ends the recording and encodes it in the background, in the window's
-    /// colours and framing.
-    fn stop_recording(&mut self) {
-        self.ui.recording_since = None;
-        if let Some(recording) = self.recording.take() {
-            let size = [
-                self.scene_rect.size().x.max(16.0) as u32,
-                self.scene_rect.size().y.max(16.0) as u32,
-            ];
-            let camera = self.scene_camera();
-            // The colours of the window: its range, fixed or followed.
-            let view = scene::ViewSettings {
-                field_log10_range: Some(self.ui.fixed_range.unwrap_or_else(|| self.range.target())),
-                ..self.ui.view.clone()
-            };
-            match recording.finish(&view, size, self.snapshot.frame.sim_time_secs, Some(camera)) {
-                Ok(job) => {
-                    self.ui.message(format!("{} …", job.what()), Level::Info);
-                    self.jobs.push(job);
-                }
-                Err(message) => self.ui.message(message, Level::Refusal),
-            }
         }
     }
 
@@ -887,7 +802,7 @@ impl WindowState {
         let Some(answer) = self.dialogs.poll() else {
             return false;
         };
-        self.ui.dialog_open = None;
+        self.ui.window.dialog_open = None;
         let Some(path) = answer.path else {
             self.ui.message(
                 format!("{}: no file chosen", answer.purpose.title()),
@@ -918,145 +833,6 @@ impl WindowState {
             }
         }
         finished
-    }
-
-    /// Starts a sweep from the scenario's start with the values in force, on
-    /// every core but one (the window and the simulation keep theirs).
-    fn start_sweep(&mut self, request: &crate::ui::sweep_ui::SweepRequest) {
-        let Some(params) = self.snapshot.values.params.as_deref() else {
-            return;
-        };
-        let scenario = Scenario {
-            scene: self.scene.clone(),
-            params: params.clone(),
-            events: self.scenario_events(),
-        };
-        let result = scenario
-            .validate()
-            .map_err(|problems| {
-                format!("the sweep's scenario is not valid: {}", problems.headline())
-            })
-            .and_then(|valid| {
-                crate::sweep::Sweep::new(
-                    valid,
-                    &request.axes,
-                    request.t_end_secs,
-                    request.metric,
-                    SWEEP_MAX_CELLS,
-                )
-                .map_err(|error| error.to_string())
-            });
-        let sweep = match result {
-            Ok(sweep) => sweep,
-            Err(message) => {
-                self.ui.message(message, Level::Refusal);
-                return;
-            }
-        };
-        let jobs = std::thread::available_parallelism()
-            .map_or(1, usize::from)
-            .saturating_sub(1)
-            .max(1);
-        // Through the event loop, not `Window::request_redraw`: a redraw alone
-        // shows egui's kept drawing while paused, the wake runs the panel.
-        let proxy = self.proxy.clone();
-        match crate::sweep::background::SweepJob::start(
-            sweep,
-            jobs,
-            Box::new(move || {
-                proxy.send_event(Wake).ok();
-            }),
-        ) {
-            Ok(job) => {
-                self.ui.sweep.job = Some(job);
-                self.ui.sweep.applied = None;
-            }
-            Err(error) => self
-                .ui
-                .message(format!("cannot start the sweep: {error}"), Level::Error),
-        }
-    }
-
-    /// Saves the pinned run (A) as a scenario: its start state and values.
-    fn save_pinned(&mut self, path: &std::path::Path) {
-        let Some(pinned) = self.ui.pinned.clone() else {
-            self.ui.message(
-                "nothing is pinned: pin a prediction as A first",
-                Level::Error,
-            );
-            return;
-        };
-        let scenario = crate::ui::prediction_ui::pinned_scenario(&self.scene, &pinned);
-        match config::save(&scenario, path) {
-            Ok(()) => self
-                .ui
-                .message(format!("saved A as {}", path.display()), Level::Info),
-            Err(error) => self.ui.message(error.to_string(), Level::Error),
-        }
-    }
-
-    /// The scenario's scheduled events, as its file wrote them.
-    fn scenario_events(&self) -> Vec<crate::sim::EventSpec> {
-        self.snapshot
-            .values
-            .schedule
-            .as_ref()
-            .map(|schedule| schedule.specs_after(0.0))
-            .unwrap_or_default()
-    }
-
-    fn open(&mut self, path: &std::path::Path) {
-        match config::load(path) {
-            Ok(valid) => self.load_valid(valid),
-            Err(error) => self.ui.message(error.to_string(), Level::Error),
-        }
-    }
-
-    /// Runs a validated scenario in place of the current one.
-    fn load_valid(&mut self, valid: crate::sim::ValidScenario) {
-        // The camera fits the new flock when its first snapshot arrives.
-        self.scene = valid.scenario.scene.clone();
-        self.window
-            .set_title(&format!("flockfield — {}", valid.scenario.scene.name));
-        for note in &valid.defaults_taken {
-            self.ui.message(note.clone(), Level::Note);
-        }
-        self.send(SimCommand::Load(Box::new(valid.scenario)));
-    }
-
-    /// Saves the scene with the parameters in force; refuses when the
-    /// simulation has not published any yet (rather than saving defaults).
-    /// The scenario as the panel has it now: the scene, the values in force
-    /// and the events (what Save writes and a report runs).
-    fn current_scenario(&self, path: &std::path::Path) -> Result<Scenario, String> {
-        let Some(params) = self.snapshot.values.params.as_deref() else {
-            return Err(format!(
-                "the simulation has not reported its parameters yet; try {} again",
-                path.display()
-            ));
-        };
-        Ok(Scenario {
-            scene: self.scene.clone(),
-            params: params.clone(),
-            events: self.scenario_events(),
-        })
-    }
-
-    fn save(&mut self, path: &std::path::Path) {
-        let scenario = match self.current_scenario(path) {
-            Ok(scenario) => scenario,
-            Err(message) => {
-                self.ui
-                    .message(format!("not saved: {message}"), Level::Error);
-                return;
-            }
-        };
-        match config::save(&scenario, path) {
-            Ok(()) => self
-                .ui
-                .message(format!("saved {}", path.display()), Level::Info),
-            Err(error) => self.ui.message(error.to_string(), Level::Error),
-        }
     }
 }
 

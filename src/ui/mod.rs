@@ -85,19 +85,12 @@ pub struct UiState {
     synced: Option<Arc<SimParams>>,
     synced_generation: u64,
     synced_scenario: String,
-    undo: Vec<Arc<SimParams>>,
-    redo: Vec<Arc<SimParams>>,
-    travel: Option<Travel>,
+    /// The edits behind and ahead of the values in force.
+    edits: UndoHistory,
     /// The help (keys and colours) is open.
     pub help_open: bool,
     /// A hint over the scene and the egui time it goes at.
     pub hint: Option<(String, f64)>,
-    /// Drags begun in the panel so far: each is one gesture, one undo step.
-    drags: u64,
-    /// The drag the edits now being sent come from (`None`: typed, a click).
-    edit_drag: Option<u64>,
-    /// The drag the newest undo step came from.
-    undo_drag: Option<u64>,
     /// How the scene is drawn.
     pub view: ViewSettings,
     /// Requested speed (sim-seconds per second).
@@ -112,39 +105,12 @@ pub struct UiState {
     pub messages: Messages,
     /// The plots in their own resizable window.
     pub plots_window: bool,
-    /// Path field of "open".
-    pub open_path: String,
     /// The "swarm" row: how many boids and their layout.
     pub swarm: crate::sim::swarm::SwarmSpec,
-    /// Path field of "save scenario".
-    pub save_path: String,
-    /// Path field of "render PNG".
-    pub screenshot_path: String,
-    /// Path field of "record video".
-    pub record_path: String,
-    /// The folder of the "web report" row.
-    pub report_path: String,
-    /// The sim time a recording in progress started at.
-    pub recording_since: Option<f64>,
-    /// Whether the platform's file dialog can be shown ("…" beside the path fields).
-    pub file_dialogs: bool,
-    /// The file dialog open now, if any (its "…" buttons wait).
-    pub dialog_open: Option<dialogs::DialogPurpose>,
     /// Colour range fixed by the user (log10), if any.
     pub fixed_range: Option<[f32; 2]>,
-    /// Frames per second of the window, for the status line.
-    pub frames_per_sec: f64,
-    /// The heat map's resolution divisor the window chose (1: every pixel).
-    pub field_scale: u32,
-    /// The heat map is drawn on every this-many-th frame (1: every frame; a
-    /// large flock's field at its coarsest still below 15 frames/s).
-    pub field_every: u32,
-    /// Where the window's frames spent their time over the last second.
-    pub frame_breakdown: Option<frame_times::FrameBreakdown>,
     /// The pinned run (A) to compare predictions with.
     pub pinned: Option<Arc<Prediction>>,
-    /// Path field of "save A as".
-    pub pinned_path: String,
     /// The time the timeline's drag sent last (no repeats while the pointer rests).
     pub last_seek: Option<f64>,
     /// The time span the timeline bar shows, for the run (generation) it was
@@ -155,6 +121,88 @@ pub struct UiState {
     pub status_rows: (f32, usize),
     /// The Sweep section.
     pub sweep: sweep_ui::SweepPanel,
+    /// The path fields of the File section.
+    pub paths: PathFields,
+    /// What the window measured and holds, written back for the panel to show.
+    pub window: WindowReadings,
+}
+
+/// The undo and redo stacks, and which drag each step came from.
+#[derive(Default)]
+struct UndoHistory {
+    undo: Vec<Arc<SimParams>>,
+    redo: Vec<Arc<SimParams>>,
+    travel: Option<Travel>,
+    /// Drags begun in the panel so far: each is one gesture, one undo step.
+    drags: u64,
+    /// The drag the edits now being sent come from (`None`: typed, a click).
+    edit_drag: Option<u64>,
+    /// The drag the newest undo step came from.
+    undo_drag: Option<u64>,
+}
+
+/// The path fields of the File section and the what-if's "save A as".
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathFields {
+    /// "open".
+    pub open: String,
+    /// "save scenario".
+    pub save: String,
+    /// "render PNG".
+    pub screenshot: String,
+    /// "record video".
+    pub record: String,
+    /// The folder of "web report".
+    pub report: String,
+    /// "save A as".
+    pub pinned: String,
+}
+
+impl Default for PathFields {
+    fn default() -> Self {
+        Self {
+            open: String::new(),
+            save: "scenario.toml".to_owned(),
+            screenshot: "flockfield.png".to_owned(),
+            record: "flockfield.mp4".to_owned(),
+            report: "report".to_owned(),
+            pinned: "pinned.toml".to_owned(),
+        }
+    }
+}
+
+/// What the window measured and holds, for the panel and the status line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WindowReadings {
+    /// Frames per second of the window.
+    pub frames_per_sec: f64,
+    /// The heat map's resolution divisor the window chose (1: every pixel).
+    pub field_scale: u32,
+    /// The heat map is drawn on every this-many-th frame (1: every frame; a
+    /// large flock's field at its coarsest still below 15 frames/s).
+    pub field_every: u32,
+    /// Where the window's frames spent their time over the last second.
+    pub frame_breakdown: Option<frame_times::FrameBreakdown>,
+    /// The sim time a recording in progress started at.
+    pub recording_since: Option<f64>,
+    /// Whether the platform's file dialog can be shown ("…" beside the path fields).
+    pub file_dialogs: bool,
+    /// The file dialog open now, if any (its "…" buttons wait).
+    pub dialog_open: Option<dialogs::DialogPurpose>,
+}
+
+impl Default for WindowReadings {
+    fn default() -> Self {
+        Self {
+            frames_per_sec: 0.0,
+            field_scale: 1,
+            field_every: 1,
+            frame_breakdown: None,
+            recording_since: None,
+            file_dialogs: false,
+            dialog_open: None,
+        }
+    }
 }
 
 impl Default for UiState {
@@ -164,14 +212,9 @@ impl Default for UiState {
             synced: None,
             synced_generation: u64::MAX,
             synced_scenario: String::new(),
-            undo: Vec::new(),
-            redo: Vec::new(),
-            travel: None,
+            edits: UndoHistory::default(),
             help_open: false,
             hint: None,
-            drags: 0,
-            edit_drag: None,
-            undo_drag: None,
             // The window shows its legend from the start (what the colours are).
             view: ViewSettings {
                 legend: true,
@@ -183,30 +226,19 @@ impl Default for UiState {
             history: PlotHistory::default(),
             messages: Messages::default(),
             plots_window: false,
-            open_path: String::new(),
             swarm: crate::sim::swarm::SwarmSpec {
                 boids: 100,
                 layout: crate::sim::swarm::SwarmLayout::Lattice,
                 seed: 1,
             },
-            save_path: "scenario.toml".to_owned(),
-            screenshot_path: "flockfield.png".to_owned(),
-            record_path: "flockfield.mp4".to_owned(),
-            report_path: "report".to_owned(),
-            recording_since: None,
-            file_dialogs: false,
-            dialog_open: None,
             fixed_range: None,
-            frames_per_sec: 0.0,
-            field_scale: 1,
-            field_every: 1,
-            frame_breakdown: None,
             pinned: None,
-            pinned_path: "pinned.toml".to_owned(),
             last_seek: None,
             timeline_span: None,
             status_rows: (0.0, 1),
             sweep: sweep_ui::SweepPanel::default(),
+            paths: PathFields::default(),
+            window: WindowReadings::default(),
         }
     }
 }
@@ -229,11 +261,11 @@ impl UiState {
                 }
                 _ => {
                     // A new scenario (or a reset to the scenario's values): a new history.
-                    self.undo.clear();
-                    self.redo.clear();
+                    self.edits.undo.clear();
+                    self.edits.redo.clear();
                 }
             }
-            self.travel = None;
+            self.edits.travel = None;
             self.params = (**params).clone();
             self.synced = Some(params.clone());
         }
@@ -266,22 +298,22 @@ impl UiState {
     ///
     /// The edits of one drag are one step: the values before the drag.
     fn remember(&mut self, previous: Arc<SimParams>) {
-        let stack = match self.travel {
+        let stack = match self.edits.travel {
             Some(Travel::Undo) => {
-                self.undo_drag = None;
-                &mut self.redo
+                self.edits.undo_drag = None;
+                &mut self.edits.redo
             }
             Some(Travel::Redo) => {
-                self.undo_drag = None;
-                &mut self.undo
+                self.edits.undo_drag = None;
+                &mut self.edits.undo
             }
             None => {
-                self.redo.clear();
-                if self.edit_drag.is_some() && self.edit_drag == self.undo_drag {
+                self.edits.redo.clear();
+                if self.edits.edit_drag.is_some() && self.edits.edit_drag == self.edits.undo_drag {
                     return;
                 }
-                self.undo_drag = self.edit_drag;
-                &mut self.undo
+                self.edits.undo_drag = self.edits.edit_drag;
+                &mut self.edits.undo
             }
         };
         if stack.len() == UNDO_DEPTH {
@@ -292,21 +324,21 @@ impl UiState {
 
     /// The command that undoes the newest accepted edit, if any.
     pub fn undo(&mut self) -> Option<SimCommand> {
-        let previous = self.undo.pop()?;
-        self.travel = Some(Travel::Undo);
+        let previous = self.edits.undo.pop()?;
+        self.edits.travel = Some(Travel::Undo);
         Some(SimCommand::SetParams(Box::new((*previous).clone())))
     }
 
     /// The command that redoes the newest undone edit, if any.
     pub fn redo(&mut self) -> Option<SimCommand> {
-        let next = self.redo.pop()?;
-        self.travel = Some(Travel::Redo);
+        let next = self.edits.redo.pop()?;
+        self.edits.travel = Some(Travel::Redo);
         Some(SimCommand::SetParams(Box::new((*next).clone())))
     }
 
     /// Edits that can be undone and redone.
     pub fn undo_depth(&self) -> (usize, usize) {
-        (self.undo.len(), self.redo.len())
+        (self.edits.undo.len(), self.edits.redo.len())
     }
 
     /// Shows an event; a refused edit puts the panel back on the values in force.
@@ -317,7 +349,7 @@ impl UiState {
                     self.params = (**synced).clone();
                 }
                 // An undo or redo that is refused moves nothing.
-                self.travel = None;
+                self.edits.travel = None;
                 Level::Refusal
             }
             SimEvent::Error(_) | SimEvent::Crashed(_) => {
@@ -341,10 +373,10 @@ impl UiState {
     /// The path field of the row a file dialog serves.
     pub fn path_field(&mut self, purpose: dialogs::DialogPurpose) -> &mut String {
         match purpose {
-            dialogs::DialogPurpose::Open => &mut self.open_path,
-            dialogs::DialogPurpose::Save => &mut self.save_path,
-            dialogs::DialogPurpose::Screenshot => &mut self.screenshot_path,
-            dialogs::DialogPurpose::Record => &mut self.record_path,
+            dialogs::DialogPurpose::Open => &mut self.paths.open,
+            dialogs::DialogPurpose::Save => &mut self.paths.save,
+            dialogs::DialogPurpose::Screenshot => &mut self.paths.screenshot,
+            dialogs::DialogPurpose::Record => &mut self.paths.record,
         }
     }
 }
@@ -381,7 +413,7 @@ pub fn install_fonts(ctx: &egui::Context) {
 pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) -> Vec<UiAction> {
     let mut actions = Vec::new();
     if ui.ctx().drag_started_id().is_some() {
-        state.drags += 1;
+        state.edits.drags += 1;
     }
     undo_shortcuts(ui, state, &mut actions);
     egui::ScrollArea::vertical().show(ui, |ui| {
@@ -399,7 +431,7 @@ pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) 
             // A drag's edits are one undo step; any other edit is its own.
             let ctx = ui.ctx();
             let dragging = ctx.dragged_id().is_some() || ctx.drag_stopped_id().is_some();
-            state.edit_drag = dragging.then_some(state.drags);
+            state.edits.edit_drag = dragging.then_some(state.edits.drags);
             actions.push(UiAction::Sim(SimCommand::SetParams(Box::new(
                 state.params.clone(),
             ))));

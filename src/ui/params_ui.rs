@@ -140,19 +140,19 @@ fn file_rows(ui: &mut egui::Ui, state: &mut UiState, actions: &mut Vec<UiAction>
     let rows = [
         (
             "open file…",
-            &mut state.open_path,
+            &mut state.paths.open,
             "Open",
             DialogPurpose::Open,
         ),
         (
             "save scenario",
-            &mut state.save_path,
+            &mut state.paths.save,
             "Save",
             DialogPurpose::Save,
         ),
         (
             "render PNG",
-            &mut state.screenshot_path,
+            &mut state.paths.screenshot,
             "Render",
             DialogPurpose::Screenshot,
         ),
@@ -160,11 +160,11 @@ fn file_rows(ui: &mut egui::Ui, state: &mut UiState, actions: &mut Vec<UiAction>
     for (label, path, button, purpose) in rows {
         dialogs.row(ui, label, path, button, purpose, actions);
     }
-    match state.recording_since {
+    match state.window.recording_since {
         None => dialogs.row(
             ui,
             "record video",
-            &mut state.record_path,
+            &mut state.paths.record,
             "Record",
             DialogPurpose::Record,
             actions,
@@ -173,7 +173,7 @@ fn file_rows(ui: &mut egui::Ui, state: &mut UiState, actions: &mut Vec<UiAction>
             ui.horizontal(|ui| {
                 ui.label(format!(
                     "recording {} since t = {since:.1} s",
-                    state.record_path
+                    state.paths.record
                 ));
                 if ui.button("Stop").clicked() {
                     actions.push(UiAction::StopRecording);
@@ -182,7 +182,7 @@ fn file_rows(ui: &mut egui::Ui, state: &mut UiState, actions: &mut Vec<UiAction>
         }
     }
     // `flockfield report` of these values, from t = 0, into a folder.
-    path_row(ui, "web report", &mut state.report_path, "Write", |dir| {
+    path_row(ui, "web report", &mut state.paths.report, "Write", |dir| {
         actions.push(UiAction::Report(dir));
     });
 }
@@ -198,8 +198,8 @@ struct DialogButtons {
 impl DialogButtons {
     fn of(state: &UiState) -> Self {
         Self {
-            available: state.file_dialogs,
-            open: state.dialog_open,
+            available: state.window.file_dialogs,
+            open: state.window.dialog_open,
         }
     }
 

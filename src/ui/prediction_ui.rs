@@ -266,7 +266,7 @@ pub fn prediction_ui(
             buttons_ui(ui, state, snapshot, actions);
             outcome_table(ui, prediction, state.pinned.as_deref());
             if state.pinned.is_some() {
-                path_row(ui, "save A as", &mut state.pinned_path, "Save A", |path| {
+                path_row(ui, "save A as", &mut state.paths.pinned, "Save A", |path| {
                     actions.push(UiAction::SavePinned(path));
                 });
             }

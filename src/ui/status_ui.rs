@@ -147,36 +147,36 @@ fn numbers_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) {
 
 /// The window's frame rate; its tooltip says where a frame's time goes.
 fn frame_rate_ui(ui: &mut egui::Ui, state: &UiState) {
-    let (text, scaled) = if state.field_every > 1 {
+    let (text, scaled) = if state.window.field_every > 1 {
         (
             format!(
                 "{:.0} frames/s (field 1/{}, every {}th frame)",
-                state.frames_per_sec, state.field_scale, state.field_every
+                state.window.frames_per_sec, state.window.field_scale, state.window.field_every
             ),
             format!(
                 "the heat map is drawn at 1/{} resolution on every {}th frame (the boids on \
                  every frame): even that coarse, it kept the window below 15 frames/s\n\n",
-                state.field_scale, state.field_every
+                state.window.field_scale, state.window.field_every
             ),
         )
-    } else if state.field_scale > 1 {
+    } else if state.window.field_scale > 1 {
         (
             format!(
                 "{:.0} frames/s (field 1/{})",
-                state.frames_per_sec, state.field_scale
+                state.window.frames_per_sec, state.window.field_scale
             ),
             format!(
                 "the heat map is drawn at 1/{} resolution: the window is below 30 frames/s\n\n",
-                state.field_scale
+                state.window.field_scale
             ),
         )
     } else {
         (
-            format!("{:.0} frames/s", state.frames_per_sec),
+            format!("{:.0} frames/s", state.window.frames_per_sec),
             String::new(),
         )
     };
-    let breakdown = state.frame_breakdown.map_or_else(
+    let breakdown = state.window.frame_breakdown.map_or_else(
         || "where a frame's time goes shows after a second of drawing".to_owned(),
         |breakdown| breakdown.describe(),
     );

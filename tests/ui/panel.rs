@@ -267,7 +267,7 @@ fn save_scenario_writes_the_tuned_values_and_they_load_back() {
     assert_eq!(runner.apply(SimCommand::SetParams(Box::new(params))), None);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("tuned.toml");
-    harness.state_mut().state.save_path = path.display().to_string();
+    harness.state_mut().state.paths.save = path.display().to_string();
     harness.run();
     harness.get_by_label("Save").click();
     harness.run();
@@ -325,7 +325,7 @@ fn record_starts_and_stop_stops() {
         [UiAction::Record(std::path::PathBuf::from("flockfield.mp4"))]
     );
     // While recording (the window sets the start time), the row offers Stop.
-    harness.state_mut().state.recording_since = Some(2.5);
+    harness.state_mut().state.window.recording_since = Some(2.5);
     harness.run();
     assert!(harness.query_by_label("Record").is_none());
     harness.get_by_label("Stop").click();
@@ -360,7 +360,7 @@ fn file_dialog_buttons_open_the_dialog_for_their_row() {
     harness.run();
     assert!(harness.query_all_by_label("…").next().is_none());
 
-    harness.state_mut().state.file_dialogs = true;
+    harness.state_mut().state.window.file_dialogs = true;
     harness.run();
     let buttons: Vec<_> = harness.query_all_by_label("…").collect();
     assert_eq!(buttons.len(), 4, "Open, Save, Render PNG, Record");
@@ -379,7 +379,7 @@ fn file_dialog_buttons_open_the_dialog_for_their_row() {
     }
 
     // While a dialog is open the others wait: a click sends nothing.
-    harness.state_mut().state.dialog_open = Some(DialogPurpose::Save);
+    harness.state_mut().state.window.dialog_open = Some(DialogPurpose::Save);
     harness.run();
     harness.state_mut().actions.clear();
     harness.query_all_by_label("…").next().unwrap().click();
@@ -819,7 +819,7 @@ fn a_click_in_the_frame_of_the_last_key_acts_on_all_that_was_typed() {
         egui::vec2(1280.0, 800.0),
         Draws::Window(flockfield::app::painter::Chrome::ALL),
     );
-    harness.state_mut().state.save_path.clear();
+    harness.state_mut().state.paths.save.clear();
     harness.run();
     // As a person does it: a click into the field, keys, and a click on Save
     // right after the last key, that key and the click in one frame (as winit
