@@ -432,6 +432,16 @@ impl HeadlessScene {
             .target
             .render_and_read(gpu, &mut self.renderer, &frame)?)
     }
+
+    /// Renders the newest state on `gpu`, another adapter than the scene's
+    /// own (a backend comparison: one run, simulated once, drawn by each),
+    /// into a target of the same size made for it; RGBA8 (sRGB) pixels.
+    pub fn render_on(&self, gpu: &GpuContext) -> Result<Vec<u8>, HeadlessError> {
+        let [width, height] = self.target.size();
+        let mut target = OffscreenTarget::new(gpu, width, height, OFFSCREEN_FORMAT)?;
+        let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
+        Ok(target.render_and_read(gpu, &mut renderer, &self.frame())?)
+    }
 }
 
 /// A frame for the PNG worker.

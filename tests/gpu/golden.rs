@@ -18,12 +18,21 @@ fn check(name: &str) {
 
 /// [`check`] at the given (label, time) pairs.
 fn check_at(name: &str, times: &[(&str, f64)]) {
-    for (backend, gpu) in common::gpus() {
-        let scenario = common::builtin(name);
-        let mut scene = HeadlessScene::new(&gpu, &scenario, SIZE, ViewSettings::default()).unwrap();
-        for &(label, t) in times {
-            scene.advance_to(t).unwrap();
-            let pixels = scene.render(&gpu).unwrap();
+    let gpus = common::gpus();
+    let Some((_, first)) = gpus.first() else {
+        return;
+    };
+    // One run, simulated once, drawn by every backend.
+    let scenario = common::builtin(name);
+    let mut scene = HeadlessScene::new(first, &scenario, SIZE, ViewSettings::default()).unwrap();
+    for &(label, t) in times {
+        scene.advance_to(t).unwrap();
+        for (index, (backend, gpu)) in gpus.iter().enumerate() {
+            let pixels = if index == 0 {
+                scene.render(gpu).unwrap()
+            } else {
+                scene.render_on(gpu).unwrap()
+            };
             common::assert_snapshot_on(
                 backend,
                 &format!("{name}_{label}"),
