@@ -438,7 +438,7 @@ impl HeadlessScene {
     /// into a target of the same size made for it; RGBA8 (sRGB) pixels.
     pub fn render_on(&self, gpu: &GpuContext) -> Result<Vec<u8>, HeadlessError> {
         let [width, height] = self.target.size();
-        let mut target = OffscreenTarget::new(gpu, width, height, OFFSCREEN_FORMAT)?;
+        let target = OffscreenTarget::new(gpu, width, height, OFFSCREEN_FORMAT)?;
         let mut renderer = SceneRenderer::new(&gpu.device, OFFSCREEN_FORMAT);
         Ok(target.render_and_read(gpu, &mut renderer, &self.frame())?)
     }
