@@ -27,6 +27,7 @@ pub mod problem;
 pub mod random;
 pub mod reach;
 pub mod scenario;
+pub mod scene_edit;
 pub mod state;
 pub mod swarm;
 pub mod wall;
