@@ -50,7 +50,12 @@ impl WindowState {
                 }
             }
             UiAction::Record(path) => {
-                match VideoRecording::start(&self.snapshot, &self.scene, &self.trails, &path) {
+                match VideoRecording::start(
+                    &self.snapshot,
+                    &self.scene_in_force(),
+                    &self.trails,
+                    &path,
+                ) {
                     Ok(recording) => {
                         self.ui.window.recording_since = Some(recording.start_secs);
                         self.recording = Some(recording);
@@ -120,7 +125,7 @@ impl WindowState {
             return;
         };
         let scenario = Scenario {
-            scene: self.scene.clone(),
+            scene: self.scene_in_force(),
             params: params.clone(),
             events: self.scenario_events(),
         };
@@ -179,7 +184,7 @@ impl WindowState {
             );
             return;
         };
-        let scenario = crate::ui::prediction_ui::pinned_scenario(&self.scene, &pinned);
+        let scenario = crate::ui::prediction_ui::pinned_scenario(&self.scene_in_force(), &pinned);
         match config::save(&scenario, path) {
             Ok(()) => self
                 .ui
@@ -229,7 +234,7 @@ impl WindowState {
             ));
         };
         Ok(Scenario {
-            scene: self.scene.clone(),
+            scene: self.scene_in_force(),
             params: params.clone(),
             events: self.scenario_events(),
         })

@@ -246,6 +246,16 @@ impl WindowState {
         Ok(state)
     }
 
+    /// The scene (the initial flock) in force: the runner's, as it loaded
+    /// it (a scene edit from the panel is a load), else the one opened.
+    fn scene_in_force(&self) -> SceneConfig {
+        self.snapshot
+            .values
+            .scenario
+            .as_ref()
+            .map_or_else(|| self.scene.clone(), |scenario| scenario.scene.clone())
+    }
+
     /// Frames drawn so far.
     pub fn frame_count(&self) -> u64 {
         self.pacer.frames.count

@@ -85,6 +85,8 @@ pub enum RunnerError {
 #[derive(Debug)]
 pub struct SimRunner {
     scenario: ValidScenario,
+    /// The scenario as loaded (its scene, values and events), for the snapshot.
+    loaded: Arc<crate::sim::Scenario>,
     scenario_params: Arc<SimParams>,
     params: Arc<SimParams>,
     model: Arc<crate::sim::Model>,
@@ -221,6 +223,7 @@ impl SimRunner {
             scenario_params: params.clone(),
             params,
             model,
+            loaded: Arc::new(scenario.scenario.clone()),
             scenario,
             flock,
             sequence: 0,
@@ -425,6 +428,7 @@ impl SimRunner {
                     self.scenario_params = Arc::new(valid.scenario.params.clone());
                     self.params = self.scenario_params.clone();
                     self.model = Arc::new(valid.model.clone());
+                    self.loaded = Arc::new(valid.scenario.clone());
                     self.scenario = valid;
                     self.restart_with(flock);
                     None
@@ -785,6 +789,7 @@ impl SimRunner {
                 schedule: Some(self.scenario.schedule.clone()),
                 scenario_params: Some(self.scenario_params.clone()),
                 scenario_name: self.scenario.scenario.scene.name.clone(),
+                scenario: Some(self.loaded.clone()),
             }),
             status: RunStatus {
                 mode: self.playback.mode,

@@ -102,6 +102,9 @@ pub struct ValuesInForce {
     pub scenario_params: Option<Arc<SimParams>>,
     /// Name of the scenario.
     pub scenario_name: String,
+    /// The scenario as loaded: its scene (the initial flock), its values
+    /// and its events as written (what a scene edit starts from).
+    pub scenario: Option<Arc<crate::sim::Scenario>>,
 }
 
 /// How the run is going: playback, the recorded run, the prediction.

@@ -15,7 +15,7 @@
 
 use crate::sim::params::formation::FormationSpec;
 use crate::sim::params::per_boid::{PerBoid, PerPair};
-use crate::sim::params::{FormationPreset, SimParams};
+use crate::sim::params::{FormationPreset, MAX_BOIDS, SimParams};
 use crate::sim::scenario::{Scenario, SceneConfig};
 use crate::sim::state::BoidState;
 
@@ -23,9 +23,6 @@ use crate::sim::state::BoidState;
 pub const SNAP_GRID: f64 = 0.5;
 /// The headings a snapped heading lands on: every 15°.
 pub const SNAP_HEADING_DEG: f64 = 15.0;
-
-/// The most boids a scene may have (the loader's limit).
-pub const MAX_BOIDS: usize = 1000;
 
 /// A new, empty world: one leader at rest where Table 1's starts, Table 1's
 /// gains, limits and target, no obstacles, no walls, no events.
@@ -99,7 +96,7 @@ pub fn slot_position(scenario: &Scenario, count: usize, index: usize) -> Option<
     Some([leader.x - a, leader.y - b])
 }
 
-/// The scenario with `count` boids (1 ..= [`MAX_BOIDS`]): boids past the
+/// The scenario with `count` boids (1 ..= the loader's limit): boids past the
 /// count removed from the end (the leader stays), new ones added at rest in
 /// their formation slots behind the leader, facing its way. A custom
 /// formation gets a slot for each new follower one spacing behind the last.

@@ -18,6 +18,7 @@ pub mod number;
 pub mod params_ui;
 pub mod plots_ui;
 pub mod prediction_ui;
+pub mod scene_ui;
 pub mod status_ui;
 pub mod sweep_ui;
 pub mod timeline_ui;
@@ -85,6 +86,8 @@ pub struct UiState {
     synced: Option<Arc<SimParams>>,
     synced_generation: u64,
     synced_scenario: String,
+    /// The scenario as loaded when last synced (a scene edit replaces it).
+    synced_loaded: Option<Arc<crate::sim::Scenario>>,
     /// The edits behind and ahead of the values in force.
     edits: UndoHistory,
     /// The help (keys and colours) is open.
@@ -127,12 +130,35 @@ pub struct UiState {
     pub window: WindowReadings,
 }
 
+/// What an undo step puts back: the values in force, or a whole scenario
+/// (a scene edit: the start, the values and the events before it).
+#[derive(Clone, Debug)]
+enum UndoStep {
+    Values(Arc<SimParams>),
+    Scene(Arc<crate::sim::Scenario>),
+}
+
+impl UndoStep {
+    /// The command that puts it back.
+    fn command(&self) -> SimCommand {
+        match self {
+            Self::Values(params) => SimCommand::SetParams(Box::new((**params).clone())),
+            Self::Scene(scenario) => SimCommand::Load(Box::new((**scenario).clone())),
+        }
+    }
+}
+
 /// The undo and redo stacks, and which drag each step came from.
 #[derive(Default)]
 struct UndoHistory {
-    undo: Vec<Arc<SimParams>>,
-    redo: Vec<Arc<SimParams>>,
+    undo: Vec<UndoStep>,
+    redo: Vec<UndoStep>,
     travel: Option<Travel>,
+    /// A scene edit (or the undo of one) was sent: the load it causes is a
+    /// step of this history, not a new scenario.
+    scene_edit_sent: bool,
+    /// The scene edit sent last, until the scenario in force changes.
+    last_scene_edit: Option<crate::sim::Scenario>,
     /// Drags begun in the panel so far: each is one gesture, one undo step.
     drags: u64,
     /// The drag the edits now being sent come from (`None`: typed, a click).
@@ -212,6 +238,7 @@ impl Default for UiState {
             synced: None,
             synced_generation: u64::MAX,
             synced_scenario: String::new(),
+            synced_loaded: None,
             edits: UndoHistory::default(),
             help_open: false,
             hint: None,
@@ -246,6 +273,8 @@ impl Default for UiState {
 impl UiState {
     /// Adopts the snapshot's parameters if they changed there, and records history.
     pub fn sync(&mut self, snapshot: &SimSnapshot) {
+        let previous_params = self.synced.clone();
+        let scene_edit = self.edits.scene_edit_sent;
         if let Some(params) = &snapshot.values.params
             && self
                 .synced
@@ -256,20 +285,49 @@ impl UiState {
                 || (snapshot.frame.generation != self.synced_generation && self.synced.is_some());
             match (self.synced.take(), loaded) {
                 (Some(previous), false) => {
-                    self.remember(previous);
+                    self.remember(UndoStep::Values(previous));
                     self.messages.edit_accepted();
                 }
+                // A scene edit's load: its step is filed below, with the scene.
+                (Some(_), true) if scene_edit => {}
                 _ => {
                     // A new scenario (or a reset to the scenario's values): a new history.
                     self.edits.undo.clear();
                     self.edits.redo.clear();
                 }
             }
-            self.edits.travel = None;
+            if !scene_edit {
+                self.edits.travel = None;
+            }
             self.params = (**params).clone();
             self.synced = Some(params.clone());
         }
-        if snapshot.values.scenario_name != self.synced_scenario && !self.synced_scenario.is_empty()
+        if let Some(loaded) = &snapshot.values.scenario
+            && self
+                .synced_loaded
+                .as_ref()
+                .is_none_or(|synced| !Arc::ptr_eq(synced, loaded))
+        {
+            if let (true, Some(before), Some(values)) =
+                (scene_edit, self.synced_loaded.take(), previous_params)
+            {
+                // The scenario in force before the edit: its start and events
+                // as loaded, with the values then in force.
+                self.remember(UndoStep::Scene(Arc::new(crate::sim::Scenario {
+                    scene: before.scene.clone(),
+                    params: (*values).clone(),
+                    events: before.events.clone(),
+                })));
+                self.messages.edit_accepted();
+            }
+            self.edits.scene_edit_sent = false;
+            self.edits.last_scene_edit = None;
+            self.edits.travel = None;
+            self.synced_loaded = Some(loaded.clone());
+        }
+        if snapshot.values.scenario_name != self.synced_scenario
+            && !self.synced_scenario.is_empty()
+            && !scene_edit
         {
             // Another scenario: a pinned run of the old one compares with nothing here.
             self.pinned = None;
@@ -297,7 +355,7 @@ impl UiState {
     /// Files the values an accepted edit replaced on the right stack.
     ///
     /// The edits of one drag are one step: the values before the drag.
-    fn remember(&mut self, previous: Arc<SimParams>) {
+    fn remember(&mut self, previous: UndoStep) {
         let stack = match self.edits.travel {
             Some(Travel::Undo) => {
                 self.edits.undo_drag = None;
@@ -326,14 +384,33 @@ impl UiState {
     pub fn undo(&mut self) -> Option<SimCommand> {
         let previous = self.edits.undo.pop()?;
         self.edits.travel = Some(Travel::Undo);
-        Some(SimCommand::SetParams(Box::new((*previous).clone())))
+        self.edits.scene_edit_sent = matches!(previous, UndoStep::Scene(_));
+        Some(previous.command())
     }
 
     /// The command that redoes the newest undone edit, if any.
     pub fn redo(&mut self) -> Option<SimCommand> {
         let next = self.edits.redo.pop()?;
         self.edits.travel = Some(Travel::Redo);
-        Some(SimCommand::SetParams(Box::new((*next).clone())))
+        self.edits.scene_edit_sent = matches!(next, UndoStep::Scene(_));
+        Some(next.command())
+    }
+
+    /// Whether `edited` differs from the scene edit sent last for the scenario
+    /// in force (then it is remembered as sent).
+    pub fn scene_edit_is_new(&mut self, edited: &crate::sim::Scenario) -> bool {
+        if self.edits.last_scene_edit.as_ref() == Some(edited) {
+            return false;
+        }
+        self.edits.last_scene_edit = Some(edited.clone());
+        true
+    }
+
+    /// A scene edit is being sent (a load of the edited scenario): its load
+    /// becomes one undo step, the scenario before it.
+    pub fn scene_edit_sent(&mut self, dragging: bool) {
+        self.edits.scene_edit_sent = true;
+        self.edits.edit_drag = dragging.then_some(self.edits.drags);
     }
 
     /// Edits that can be undone and redone.
@@ -350,6 +427,7 @@ impl UiState {
                 }
                 // An undo or redo that is refused moves nothing.
                 self.edits.travel = None;
+                self.edits.scene_edit_sent = false;
                 Level::Refusal
             }
             SimEvent::Error(_) | SimEvent::Crashed(_) => {
@@ -418,6 +496,7 @@ pub fn panel_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) 
     undo_shortcuts(ui, state, &mut actions);
     egui::ScrollArea::vertical().show(ui, |ui| {
         params_ui::run_ui(ui, state, snapshot, &mut actions);
+        scene_ui::scene_ui(ui, state, snapshot, &mut actions);
         prediction_ui::prediction_ui(ui, state, snapshot, &mut actions);
         let before = state.params.clone();
         params_ui::edit_history_ui(ui, state, snapshot, &mut actions);

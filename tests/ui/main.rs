@@ -14,5 +14,6 @@ mod harness;
 mod panel;
 mod panel_numbers_and_messages;
 mod params_spec;
+mod scene_editor;
 mod sweep_section;
 mod timeline_and_whatif;

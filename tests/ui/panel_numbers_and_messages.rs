@@ -21,7 +21,7 @@ use crate::harness::{Draws, Panel, build};
 fn harness_on(runner: &mut SimRunner) -> Harness<'static, Panel> {
     build(
         runner.snapshot(),
-        egui::vec2(380.0, 1800.0),
+        egui::vec2(380.0, 2000.0),
         Draws::PanelAndStatus,
     )
 }

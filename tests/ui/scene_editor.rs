@@ -1,0 +1,229 @@
+//! Building a scene in the panel: a new empty world, the flock's size, each
+//! boid's start, undo of a scene edit, a refused one, and a saved file that
+//! simulates like the built-in it rebuilds.
+
+use egui::Key;
+use egui_kittest::Harness;
+use egui_kittest::kittest::{NodeT as _, Queryable as _};
+use flockfield::runner::{SimCommand, SimRunner};
+use flockfield::simulate::{self, SimulateOptions};
+use flockfield::ui::{Level, UiAction, scene_ui};
+
+use crate::common;
+use crate::harness::{Draws, Panel, build};
+
+fn harness_on(runner: &mut SimRunner) -> Harness<'static, Panel> {
+    let mut harness = build(
+        runner.snapshot(),
+        egui::vec2(520.0, 2400.0),
+        Draws::PanelAndStatus,
+    );
+    harness.run();
+    harness.get_by_label("Scene (the start)").click();
+    harness.run();
+    harness
+}
+
+/// Carries out what the panel asked for in the simulation, shows the panel
+/// the new snapshot, and returns how many commands there were.
+fn pump(runner: &mut SimRunner, harness: &mut Harness<'_, Panel>) -> usize {
+    let actions = std::mem::take(&mut harness.state_mut().actions);
+    let mut commands = 0;
+    for action in actions {
+        if let UiAction::Sim(command) = action {
+            commands += 1;
+            if let Some(event) = runner.apply(command) {
+                harness.state_mut().state.event(&event);
+            }
+        }
+    }
+    let snapshot = runner.snapshot();
+    let panel = harness.state_mut();
+    panel.state.sync(&snapshot);
+    panel.snapshot = snapshot;
+    harness.run();
+    commands
+}
+
+/// Types `text` into the field labelled `label`, presses Enter, and carries
+/// out what that asked for.
+fn enter(runner: &mut SimRunner, harness: &mut Harness<'_, Panel>, label: &str, text: &str) {
+    harness.get_by_label(label).focus();
+    harness.run();
+    harness.get_by_label(label).type_text(text);
+    harness.run();
+    harness.key_press(Key::Enter);
+    harness.run();
+    pump(runner, harness);
+}
+
+fn boids_of(runner: &mut SimRunner) -> Vec<flockfield::sim::state::BoidState> {
+    runner
+        .snapshot()
+        .values
+        .scenario
+        .as_ref()
+        .unwrap()
+        .scene
+        .boids
+        .clone()
+}
+
+#[test]
+fn table_1_typed_into_an_empty_world_saves_a_file_that_simulates_like_the_built_in() {
+    let mut runner = SimRunner::new(common::builtin("circular")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    harness.get_by_label("New scene").click();
+    harness.run();
+    pump(&mut runner, &mut harness);
+    assert_eq!(boids_of(&mut runner).len(), 1, "one leader");
+    assert!(
+        runner
+            .snapshot()
+            .values
+            .params
+            .as_ref()
+            .unwrap()
+            .obstacles
+            .is_empty()
+    );
+
+    enter(&mut runner, &mut harness, "boids", "10");
+    assert_eq!(boids_of(&mut runner).len(), 10);
+    let table_1 = flockfield::sim::Scenario::default();
+    for (i, boid) in table_1.scene.boids.iter().enumerate() {
+        for (axis, value) in [
+            ("x", boid.x),
+            ("y", boid.y),
+            ("v", boid.v),
+            ("ω", boid.omega),
+        ] {
+            enter(
+                &mut runner,
+                &mut harness,
+                &format!("boid {} start {axis}", i + 1),
+                &value.to_string(),
+            );
+        }
+    }
+    assert_eq!(boids_of(&mut runner), table_1.scene.boids);
+    // The two disks, in the Obstacles section.
+    harness.get_by_label("Obstacles").click();
+    harness.run();
+    for (k, obstacle) in table_1.params.obstacles.iter().enumerate() {
+        harness.get_by_label("add obstacle").click();
+        harness.run();
+        pump(&mut runner, &mut harness);
+        for (axis, value) in [("x", obstacle.x), ("y", obstacle.y), ("r", obstacle.radius)] {
+            // The obstacle table's fields are named by their column.
+            let spin = |node: &egui_kittest::Node<'_>| {
+                node.accesskit_node().role() == egui::accesskit::Role::SpinButton
+            };
+            harness
+                .query_all_by_label(axis)
+                .filter(spin)
+                .nth(k)
+                .unwrap()
+                .focus();
+            harness.run();
+            harness
+                .query_all_by_label(axis)
+                .filter(spin)
+                .nth(k)
+                .unwrap()
+                .type_text(&value.to_string());
+            harness.run();
+            harness.key_press(Key::Enter);
+            harness.run();
+            pump(&mut runner, &mut harness);
+        }
+    }
+    let snapshot = runner.snapshot();
+    let params = snapshot.values.params.as_deref().unwrap();
+    let built = scene_ui::scenario_in_force(&snapshot, params).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("built.toml");
+    flockfield::config::save(&built, &path).unwrap();
+    let reloaded = flockfield::config::load(&path).unwrap();
+    assert_eq!(reloaded.scenario.scene.boids, built.scene.boids);
+    assert_eq!(reloaded.scenario.params, built.params);
+    // The saved file runs as the built-in arrowhead does, row for row.
+    let csv_of = |valid: &flockfield::sim::ValidScenario, name: &str| {
+        let out = dir.path().join(name);
+        let options = SimulateOptions {
+            t_end_secs: 40.0,
+            sample_dt_secs: 0.5,
+            out: Some(out.clone()),
+            ..SimulateOptions::default()
+        };
+        simulate::run(valid, &options, |_| {}).unwrap();
+        std::fs::read(out).unwrap()
+    };
+    let built_csv = csv_of(&reloaded, "built.csv");
+    let builtin_csv = csv_of(&common::builtin("arrowhead"), "arrowhead.csv");
+    assert!(built_csv.len() > 10_000);
+    assert!(
+        built_csv == builtin_csv,
+        "the rebuilt Table 1 runs otherwise"
+    );
+}
+
+#[test]
+fn a_scene_edit_is_one_undo_step_and_redo_puts_it_back() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    enter(&mut runner, &mut harness, "boids", "12");
+    assert_eq!(boids_of(&mut runner).len(), 12);
+    let grown = boids_of(&mut runner);
+    // In their slots behind the leader, at rest.
+    assert!(grown[10..].iter().all(|b| b.x < 8.0 && b.v == 0.0));
+    assert_eq!(
+        runner.snapshot().frame.sim_time_secs,
+        0.0,
+        "a restart from t = 0"
+    );
+    let undo = harness
+        .state_mut()
+        .state
+        .undo()
+        .expect("the scene edit is undoable");
+    assert!(matches!(undo, SimCommand::Load(_)));
+    harness.state_mut().actions.push(UiAction::Sim(undo));
+    pump(&mut runner, &mut harness);
+    assert_eq!(boids_of(&mut runner).len(), 10);
+    let redo = harness.state_mut().state.redo().expect("and redone");
+    harness.state_mut().actions.push(UiAction::Sim(redo));
+    pump(&mut runner, &mut harness);
+    assert_eq!(boids_of(&mut runner), grown);
+}
+
+#[test]
+fn a_boid_placed_inside_a_ring_is_refused_once_with_the_loaders_words() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    let before = boids_of(&mut runner);
+    // Boid 2 from (8, 27) into the upper disk's ring at (25, 28), then
+    // the same again: one refusal.
+    enter(&mut runner, &mut harness, "boid 2 start x", "25");
+    enter(&mut runner, &mut harness, "boid 2 start x", "25");
+    let refusals: Vec<String> = harness
+        .state()
+        .state
+        .messages
+        .iter()
+        .filter(|m| m.level == Level::Refusal)
+        .map(|m| m.text.clone())
+        .collect();
+    assert_eq!(refusals.len(), 1, "{refusals:?}");
+    assert!(
+        refusals[0].contains("`scene.boids[1]` (boid 2 at x = 25, y = 27")
+            && refusals[0].contains("inside the avoidance ring of obstacle 1"),
+        "{}",
+        refusals[0]
+    );
+    assert_eq!(
+        boids_of(&mut runner),
+        before,
+        "the refused edit changed nothing"
+    );
+}
