@@ -299,6 +299,12 @@ pub enum KeyCommand {
     Presentation,
     /// L: hand the lead to the selected boid.
     Handover,
+    /// E: the scene editor's handles on or off.
+    EditScene,
+    /// B: a boid at the pointer (a scene edit).
+    AddBoid,
+    /// Delete: remove the selected boid (a scene edit).
+    RemoveBoid,
 }
 
 /// The command of a pressed key, if it has one.
@@ -306,6 +312,7 @@ pub fn key_command(key: &winit::keyboard::Key) -> Option<KeyCommand> {
     use winit::keyboard::{Key, NamedKey};
     match key {
         Key::Named(NamedKey::Space) => Some(KeyCommand::PlayPause),
+        Key::Named(NamedKey::Delete) => Some(KeyCommand::RemoveBoid),
         Key::Character(c) => match c.to_ascii_lowercase().as_str() {
             "s" => Some(KeyCommand::Step),
             "r" => Some(KeyCommand::Reset),
@@ -313,6 +320,8 @@ pub fn key_command(key: &winit::keyboard::Key) -> Option<KeyCommand> {
             "h" => Some(KeyCommand::TogglePanel),
             "p" => Some(KeyCommand::Presentation),
             "l" => Some(KeyCommand::Handover),
+            "e" => Some(KeyCommand::EditScene),
+            "b" => Some(KeyCommand::AddBoid),
             _ => None,
         },
         _ => None,

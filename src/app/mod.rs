@@ -18,6 +18,7 @@ pub mod job;
 pub mod offscreen;
 pub mod painter;
 pub mod recording;
+pub mod scene_handles;
 pub mod surface;
 pub mod window;
 

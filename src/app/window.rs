@@ -16,6 +16,7 @@ use crate::app::job::FileJob;
 use crate::app::offscreen::screenshot;
 use crate::app::painter::{Chrome, Painter};
 use crate::app::recording::VideoRecording;
+use crate::app::scene_handles::{self, HandleDrag};
 use crate::app::surface::{Acquired, WindowSurface};
 use crate::app::{AppError, PANEL_WIDTH_POINTS, Wake};
 use crate::config;
@@ -114,6 +115,10 @@ pub struct WindowState {
     /// Fit the camera once egui has laid out the first frame.
     fit_pending: bool,
     drag: SceneDrag,
+    /// A scene editor's handle being dragged (`app::scene_handles`).
+    handle_drag: Option<HandleDrag>,
+    /// Ctrl is held: a scene edit snaps.
+    snap: bool,
     cursor: Vec2,
     trails: Trails,
     range: scene::RangeFollower,
@@ -230,6 +235,8 @@ impl WindowState {
             scene_rect,
             fit_pending: true,
             drag: SceneDrag::default(),
+            handle_drag: None,
+            snap: false,
             cursor: Vec2::ZERO,
             trails: Trails::new(crate::headless::TRAIL_CAPACITY),
             range: scene::RangeFollower::default(),
@@ -303,6 +310,9 @@ impl WindowState {
         }
         match event {
             WindowEvent::Resized(size) => self.resized([size.width, size.height]),
+            WindowEvent::ModifiersChanged(modifiers) => {
+                self.snap = modifiers.state().control_key();
+            }
             WindowEvent::RedrawRequested => self.redraw(),
             WindowEvent::CursorMoved { position, .. } => {
                 self.cursor = Vec2::new(position.x as f32, position.y as f32);
@@ -321,6 +331,7 @@ impl WindowState {
                     self.press();
                 }
                 ElementState::Released => {
+                    self.handle_drag = None;
                     self.drag.release();
                     self.camera.end_pan();
                 }
@@ -386,6 +397,15 @@ impl WindowState {
         self.camera.pointer_moved(self.cursor, size);
         let world_per_pixel = f64::from(self.camera.camera.world_per_pixel(size.y));
         self.drag.moved(pixel_f64(self.cursor), world_per_pixel);
+        if let Some(drag) = &mut self.handle_drag {
+            let world = self.camera.camera.world_from_pixel(self.cursor, size);
+            drag.moved(
+                [f64::from(world.x), f64::from(world.y)],
+                world_per_pixel,
+                self.snap,
+            );
+            self.window.request_redraw();
+        }
         if self.drag.current().is_some() {
             self.window.request_redraw();
         }
@@ -397,6 +417,13 @@ impl WindowState {
             .camera
             .camera
             .world_from_pixel(self.cursor, self.size());
+        if self.ui.view.scene_handles
+            && let Some(drag) = self.press_handle([f64::from(world.x), f64::from(world.y)])
+        {
+            self.handle_drag = Some(drag);
+            self.ui.begin_scene_drag();
+            return;
+        }
         let picked = input::pick(world, &self.snapshot);
         if let input::Pick::Boid(index) = picked {
             self.ui.selected = index;
@@ -408,6 +435,50 @@ impl WindowState {
         let pixel = pixel_f64(self.cursor);
         if self.drag.press(picked, on_target, pixel, &self.snapshot) == Some(Drag::Pan) {
             self.camera.begin_pan(self.cursor);
+        }
+    }
+
+    /// The scene editor's handle under `world`, grabbed.
+    fn press_handle(&mut self, world: [f64; 2]) -> Option<HandleDrag> {
+        let scenario = self.snapshot.values.scenario.as_deref()?;
+        let model = self.snapshot.values.model.as_deref()?;
+        let handles =
+            crate::sim::scene_edit::handles(scenario, &model.offsets, model.protective_radius);
+        let world_per_pixel = f64::from(self.camera.camera.world_per_pixel(self.size().y));
+        let handle = scene_handles::pick(
+            world,
+            &handles,
+            model.protective_radius,
+            8.0 * world_per_pixel,
+        )?;
+        if let scene_handles::Handle::Start(i) | scene_handles::Handle::Heading(i) = handle {
+            self.ui.selected = i;
+        }
+        Some(HandleDrag::press(handle, world, &handles))
+    }
+
+    /// A scene edit from the view: the scenario in force edited by `edit`,
+    /// loaded (validated, one undo step).
+    fn edit_scene(
+        &mut self,
+        dragging: bool,
+        edit: impl FnOnce(&crate::sim::Scenario, &crate::sim::Model) -> Option<crate::sim::Scenario>,
+    ) {
+        let Some(model) = self.snapshot.values.model.clone() else {
+            return;
+        };
+        let Some(scenario) =
+            crate::ui::scene_ui::scenario_in_force(&self.snapshot, &self.ui.params)
+        else {
+            return;
+        };
+        let Some(edited) = edit(&scenario, &model) else {
+            return;
+        };
+        let mut actions = Vec::new();
+        crate::ui::scene_ui::load_edit_of(&mut self.ui, edited, dragging, &mut actions);
+        for action in actions {
+            self.act(action);
         }
     }
 
@@ -430,6 +501,57 @@ impl WindowState {
             KeyCommand::TogglePanel => self.panel_visible = !self.panel_visible,
             KeyCommand::Presentation => self.set_presentation(!self.presentation),
             KeyCommand::Handover => self.send(SimCommand::Handover(self.ui.selected)),
+            KeyCommand::EditScene => self.ui.view.scene_handles = !self.ui.view.scene_handles,
+            KeyCommand::AddBoid => {
+                let world = self
+                    .camera
+                    .camera
+                    .world_from_pixel(self.cursor, self.size());
+                let world_per_pixel = f64::from(self.camera.camera.world_per_pixel(self.size().y));
+                let snap = self.snap;
+                self.edit_scene(false, |scenario, model| {
+                    let p = [f64::from(world.x), f64::from(world.y)];
+                    let [x, y] = if snap {
+                        crate::sim::scene_edit::snap_position(p)
+                    } else {
+                        let step = input::view_resolution(world_per_pixel);
+                        [input::round_to(p[0], step), input::round_to(p[1], step)]
+                    };
+                    let heading = scenario
+                        .scene
+                        .boids
+                        .get(model.leader)
+                        .map_or(0.0, |leader| leader.theta);
+                    Some(crate::sim::scene_edit::add_boid(
+                        scenario,
+                        crate::sim::state::BoidState {
+                            x,
+                            y,
+                            theta: heading,
+                            v: 0.0,
+                            omega: 0.0,
+                        },
+                    ))
+                });
+            }
+            KeyCommand::RemoveBoid => {
+                let selected = self.ui.selected;
+                let mut refused = false;
+                self.edit_scene(false, |scenario, _| {
+                    let edited = crate::sim::scene_edit::remove_boid(scenario, selected);
+                    refused = edited.is_none();
+                    edited
+                });
+                if refused {
+                    self.ui.message(
+                        format!(
+                            "boid {} was not removed: a leader stays (hand the lead on first), and so does the last boid",
+                            selected + 1
+                        ),
+                        crate::ui::Level::Refusal,
+                    );
+                }
+            }
         }
     }
 
@@ -546,6 +668,11 @@ impl WindowState {
 
     /// One drag edit per frame (the simulation still checks and refuses what is invalid).
     fn apply_drag(&mut self) {
+        if let Some(mut drag) = self.handle_drag.take() {
+            self.edit_scene(true, |scenario, model| drag.take_edit(scenario, model));
+            self.handle_drag = Some(drag);
+            return;
+        }
         let state = scene::state_of(&self.snapshot);
         if let Some(params) = self.drag.take_edit(&self.ui.params, &state) {
             self.send(SimCommand::SetParams(Box::new(params)));

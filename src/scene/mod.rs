@@ -113,6 +113,7 @@ pub fn extract(
     scene.overlay(shapes, &overlay);
     scene.ghost_targets(shapes);
     scene.robots(shapes);
+    scene.editor_handles(shapes);
     scene.chrome(&mut frame, size, (ndc_scale, ndc_offset), range);
     frame
 }
@@ -475,6 +476,35 @@ impl Drawn<'_> {
                 linear_rgba(color, 0.45),
             ));
             shapes.push(ring(ghost, 0.3, self.line, linear_rgba(color, 0.95)));
+        }
+    }
+
+    /// The scene editor's handles over everything: each start (a ring of
+    /// r_v in the boid's colour), its heading (a line to a dot 2 r_v ahead),
+    /// and each follower's ghost slot at the start (a small square ring).
+    fn editor_handles(&self, shapes: &mut Vec<ShapeInstance>) {
+        let Some(scenario) = self.snapshot.values.scenario.as_deref() else {
+            return;
+        };
+        if !self.view.scene_handles {
+            return;
+        }
+        let r = self.model.protective_radius;
+        let handles = crate::sim::scene_edit::handles(scenario, &self.model.offsets, r);
+        for (i, start) in handles.starts.iter().enumerate() {
+            let color = linear_rgba(self.color_of(i), 1.0);
+            let start = v2(start[0], start[1]);
+            shapes.push(ring(start, r as f32, 1.2 * self.line, color));
+            if let Some(tip) = handles.headings.get(i) {
+                let tip = v2(tip[0], tip[1]);
+                shapes.push(world_segment(start, tip, self.line, color));
+                shapes.push(disk(tip, 5.0 * self.pixel_in_world, color));
+            }
+            if let Some(Some(slot)) = handles.slots.get(i) {
+                let slot = v2(slot[0], slot[1]);
+                shapes.push(ring(slot, 6.0 * self.pixel_in_world, self.line, color));
+                shapes.push(disk(slot, 2.0 * self.pixel_in_world, color));
+            }
         }
     }
 

@@ -51,6 +51,9 @@ pub struct ViewSettings {
     pub timestamp_offset_secs: f64,
     /// A legend at the bottom left.
     pub legend: bool,
+    /// The scene editor's handles: each boid's start and heading, each
+    /// follower's ghost slot (`app::scene_handles` drags them).
+    pub scene_handles: bool,
     /// The part of the target left visible by the window's panels (pixels):
     /// the colour bar and the legend are laid out inside it. `None`: the
     /// whole target (headless frames and videos).
@@ -152,6 +155,7 @@ impl Default for ViewSettings {
             timestamp: false,
             timestamp_offset_secs: 0.0,
             legend: false,
+            scene_handles: false,
             chrome_area: None,
         }
     }

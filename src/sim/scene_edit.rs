@@ -281,6 +281,57 @@ pub fn set_slot(
     edited
 }
 
+/// Where a scene's handles are: each boid's start, the tip of its heading
+/// handle, and each follower's ghost slot at the start (its leader's start
+/// less its offset), in boid order (a leader has no slot).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Handles {
+    /// The starts (x, y).
+    pub starts: Vec<[f64; 2]>,
+    /// The heading handles' tips.
+    pub headings: Vec<[f64; 2]>,
+    /// The ghost slots (`None` for a leader).
+    pub slots: Vec<Option<[f64; 2]>>,
+}
+
+/// How far from its start a boid's heading handle is, in protective radii.
+pub const HEADING_HANDLE_RADII: f64 = 2.0;
+
+/// The handles of `scenario`, whose formation's offsets (a_i, b_i) in force
+/// are `offsets` (one per boid), boids of protective radius `protective`.
+pub fn handles(scenario: &Scenario, offsets: &[[f64; 2]], protective: f64) -> Handles {
+    let boids = &scenario.scene.boids;
+    let reach = HEADING_HANDLE_RADII * protective;
+    let leaders: Vec<usize> = std::iter::once(scenario.params.leader)
+        .chain(scenario.params.flocks.iter().map(|flock| flock.leader))
+        .collect();
+    let leader_of = |i: usize| {
+        scenario
+            .params
+            .flocks
+            .iter()
+            .find(|flock| flock.boids.contains(&(i + 1)))
+            .map_or(scenario.params.leader, |flock| flock.leader)
+    };
+    Handles {
+        starts: boids.iter().map(|b| [b.x, b.y]).collect(),
+        headings: boids
+            .iter()
+            .map(|b| [b.x + reach * b.theta.cos(), b.y + reach * b.theta.sin()])
+            .collect(),
+        slots: (0..boids.len())
+            .map(|i| {
+                if leaders.contains(&(i + 1)) {
+                    return None;
+                }
+                let leader = boids.get(leader_of(i).checked_sub(1)?)?;
+                let [a, b] = *offsets.get(i)?;
+                Some([leader.x - a, leader.y - b])
+            })
+            .collect(),
+    }
+}
+
 /// One list with an entry per boid.
 enum List<'a> {
     /// One value per boid.

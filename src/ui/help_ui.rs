@@ -17,6 +17,19 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("H", "hide / show the panel"),
     ("P", "presentation mode (the scene alone) on / off"),
     ("L", "hand the lead to the selected boid"),
+    (
+        "E",
+        "the scene editor on / off: drag a boid's start, its heading dot, a slot's square",
+    ),
+    ("B", "a boid at the pointer (the run restarts from t = 0)"),
+    (
+        "Delete",
+        "remove the selected boid (the run restarts from t = 0)",
+    ),
+    (
+        "Ctrl while dragging",
+        "snap to the 0.5 grid and to 15° headings",
+    ),
     ("F1 or ?", "this help"),
     ("← / →", "previous / next keyframe (the timeline)"),
     ("Home / End", "the start / the newest state of the run"),

@@ -406,6 +406,11 @@ impl UiState {
         true
     }
 
+    /// A drag on the scene begins (one gesture, one undo step).
+    pub fn begin_scene_drag(&mut self) {
+        self.edits.drags += 1;
+    }
+
     /// A scene edit is being sent (a load of the edited scenario): its load
     /// becomes one undo step, the scenario before it.
     pub fn scene_edit_sent(&mut self, dragging: bool) {

@@ -34,6 +34,17 @@ pub fn scenario_in_force(snapshot: &SimSnapshot, params: &SimParams) -> Option<S
 /// Asks the runner to load `edited` (a scene edit); says so when the flock is
 /// larger than runs live.
 pub fn load_edit(state: &mut UiState, edited: Scenario, actions: &mut Vec<UiAction>) {
+    load_edit_of(state, edited, false, actions);
+}
+
+/// [`load_edit`] of a drag's frame (`dragging`: the edits of one drag are one
+/// undo step).
+pub fn load_edit_of(
+    state: &mut UiState,
+    edited: Scenario,
+    dragging: bool,
+    actions: &mut Vec<UiAction>,
+) {
     if !state.scene_edit_is_new(&edited) {
         // The same edit again (egui's next pass of the same commit, or a
         // refused edit retyped): sent once, refused once.
@@ -49,7 +60,7 @@ pub fn load_edit(state: &mut UiState, edited: Scenario, actions: &mut Vec<UiActi
             Level::Note,
         );
     }
-    state.scene_edit_sent(false);
+    state.scene_edit_sent(dragging);
     actions.push(UiAction::Sim(SimCommand::Load(Box::new(edited))));
 }
 
@@ -84,6 +95,12 @@ pub fn scene_ui(
                     load_edit(state, scene_edit::resize(&scenario, count), actions);
                 }
             });
+            ui.checkbox(&mut state.view.scene_handles, "edit in the view (E)")
+                .on_hover_text(
+                    "drag a boid's start, its heading dot or its slot's square (the formation \
+                     becomes custom); B adds a boid at the pointer, Delete removes the selected \
+                     one; hold Ctrl to snap to the 0.5 grid and to 15°",
+                );
             if let Some(edited) = start_rows(ui, state, &scenario) {
                 load_edit(state, edited, actions);
             }

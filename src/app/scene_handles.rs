@@ -1,0 +1,268 @@
+//! Building a scene in the view: the handles of the scene editor (each
+//! boid's start, its heading, each follower's ghost slot), what a press on
+//! one grabs and what dragging it edits. Like `app::input`, no window here.
+//!
+//! How it works: a drag turns the pointer into a scene edit
+//! (`sim::scene_edit`) once per frame: a start follows the pointer, stopped
+//! at the nearest ring as an obstacle's drag is (a bisection on the
+//! scenario's validity); a heading points at the pointer; a slot follows it
+//! and the formation becomes `custom`. Held Ctrl snaps a placement to the
+//! 0.5 grid and a heading to 15°; otherwise a coordinate is rounded to what
+//! the view resolves (`input::view_resolution`), so a drag never writes float
+//! noise into the file.
+
+use crate::app::input::{round_to, view_resolution};
+use crate::sim::scene_edit::{self, Handles};
+use crate::sim::state::BoidState;
+use crate::sim::{Model, Scenario};
+
+/// A handle of the scene editor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Handle {
+    /// Boid i's start (0-based).
+    Start(usize),
+    /// Boid i's start heading.
+    Heading(usize),
+    /// Follower i's ghost slot.
+    Slot(usize),
+}
+
+/// The handle under `world` (headings first, then slots, then starts),
+/// within `grab` world units (a start within its protective radius).
+pub fn pick(world: [f64; 2], handles: &Handles, protective: f64, grab: f64) -> Option<Handle> {
+    let near = |p: &[f64; 2], radius: f64| (world[0] - p[0]).hypot(world[1] - p[1]) <= radius;
+    if let Some(i) = handles.headings.iter().position(|p| near(p, grab)) {
+        return Some(Handle::Heading(i));
+    }
+    if let Some(i) = handles
+        .slots
+        .iter()
+        .position(|slot| slot.is_some_and(|p| near(&p, grab)))
+    {
+        return Some(Handle::Slot(i));
+    }
+    handles
+        .starts
+        .iter()
+        .position(|p| near(p, protective.max(grab)))
+        .map(Handle::Start)
+}
+
+/// A handle being dragged.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HandleDrag {
+    handle: Handle,
+    /// Where the pointer is (world), the view's resolution and Ctrl, when it
+    /// moved since the last edit.
+    pending: Option<([f64; 2], f64, bool)>,
+    /// Where the grabbed point was at the press and where the pointer was.
+    origin: [f64; 2],
+    press: [f64; 2],
+}
+
+impl HandleDrag {
+    /// A press at `world` on `handle` of `handles`.
+    pub fn press(handle: Handle, world: [f64; 2], handles: &Handles) -> Self {
+        let origin = match handle {
+            Handle::Start(i) => handles.starts.get(i).copied(),
+            Handle::Heading(i) => handles.headings.get(i).copied(),
+            Handle::Slot(i) => handles.slots.get(i).copied().flatten(),
+        }
+        .unwrap_or(world);
+        Self {
+            handle,
+            pending: None,
+            origin,
+            press: world,
+        }
+    }
+
+    /// What is grabbed.
+    pub fn handle(&self) -> Handle {
+        self.handle
+    }
+
+    /// The pointer is at `world` on a view of `world_per_pixel`; `snap`: Ctrl is held.
+    pub fn moved(&mut self, world: [f64; 2], world_per_pixel: f64, snap: bool) {
+        self.pending = Some((world, world_per_pixel, snap));
+    }
+
+    /// The scene edit of the pointer's newest position, once per frame:
+    /// `scenario` edited, or `None` when nothing moved or the edit would
+    /// leave the domain of L even where the drag began.
+    pub fn take_edit(&mut self, scenario: &Scenario, model: &Model) -> Option<Scenario> {
+        let (pointer, world_per_pixel, snap) = self.pending.take()?;
+        let step = view_resolution(world_per_pixel);
+        // The grabbed point moves by the pointer's motion since the press.
+        let aim = [
+            self.origin[0] + pointer[0] - self.press[0],
+            self.origin[1] + pointer[1] - self.press[1],
+        ];
+        let place = |p: [f64; 2]| {
+            if snap {
+                scene_edit::snap_position(p)
+            } else {
+                [round_to(p[0], step), round_to(p[1], step)]
+            }
+        };
+        let edited = match self.handle {
+            Handle::Start(i) => {
+                let boid = *scenario.scene.boids.get(i)?;
+                let with = |p: [f64; 2]| {
+                    scene_edit::set_boid(
+                        scenario,
+                        i,
+                        BoidState {
+                            x: p[0],
+                            y: p[1],
+                            ..boid
+                        },
+                    )
+                };
+                let stop =
+                    stop_at_the_ring([boid.x, boid.y], place(aim), |p| with(p).validate().is_ok())?;
+                with(place(stop))
+            }
+            Handle::Heading(i) => {
+                let boid = *scenario.scene.boids.get(i)?;
+                let angle = (aim[1] - boid.y).atan2(aim[0] - boid.x);
+                // The angle a pixel subtends at the handle's reach.
+                let reach = scene_edit::HEADING_HANDLE_RADII * model.protective_radius;
+                let theta = if snap {
+                    scene_edit::snap_heading(angle)
+                } else {
+                    round_to(angle, view_resolution(world_per_pixel / reach.max(1e-9)))
+                };
+                scene_edit::set_boid(scenario, i, BoidState { theta, ..boid })
+            }
+            Handle::Slot(i) => {
+                let leader = model.leader_of(i);
+                let start = scenario.scene.boids.get(leader)?;
+                let [x, y] = place(aim);
+                scene_edit::set_slot(scenario, &model.offsets, i, [start.x - x, start.y - y])
+            }
+        };
+        (edited != *scenario).then_some(edited)
+    }
+}
+
+/// The point of `from`–`to` nearest `to` at which `valid` holds, by
+/// bisection (`None` if not even `from`).
+fn stop_at_the_ring(
+    from: [f64; 2],
+    to: [f64; 2],
+    valid: impl Fn([f64; 2]) -> bool,
+) -> Option<[f64; 2]> {
+    let at = |t: f64| {
+        [
+            from[0] + t * (to[0] - from[0]),
+            from[1] + t * (to[1] - from[1]),
+        ]
+    };
+    if valid(to) {
+        return Some(to);
+    }
+    if !valid(from) {
+        return None;
+    }
+    let (mut good, mut bad) = (0.0, 1.0);
+    for _ in 0..30 {
+        let middle = 0.5 * (good + bad);
+        if valid(at(middle)) {
+            good = middle;
+        } else {
+            bad = middle;
+        }
+    }
+    Some(at(good))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn table_1() -> (Scenario, Model, Handles) {
+        let valid = Scenario::default().validate().unwrap();
+        let handles = scene_edit::handles(
+            &valid.scenario,
+            &valid.model.offsets,
+            valid.model.protective_radius,
+        );
+        (valid.scenario, valid.model, handles)
+    }
+
+    #[test]
+    fn a_press_grabs_a_heading_a_slot_or_a_start() {
+        let (_, model, handles) = table_1();
+        let r = model.protective_radius;
+        // Boid 2 starts at (8, 27) facing +x: its handle is 2 r_v ahead.
+        assert_eq!(
+            pick([8.0 + 2.0 * r, 27.0], &handles, r, 0.4),
+            Some(Handle::Heading(1))
+        );
+        assert_eq!(pick([8.0, 27.0], &handles, r, 0.4), Some(Handle::Start(1)));
+        // Boid 3's slot is at (8, 24) − (3, 3).
+        assert_eq!(pick([5.1, 21.0], &handles, r, 0.4), Some(Handle::Slot(2)));
+        // Boid 5 starts in its slot: the slot is grabbed at the body's
+        // centre, the start anywhere else on it.
+        assert_eq!(pick([2.0, 24.0], &handles, r, 0.4), Some(Handle::Slot(4)));
+        assert_eq!(pick([2.6, 24.6], &handles, r, 0.4), Some(Handle::Start(4)));
+        assert_eq!(pick([8.0, 24.0], &handles, r, 0.4), Some(Handle::Start(0)));
+        assert_eq!(pick([40.0, 40.0], &handles, r, 0.4), None);
+    }
+
+    #[test]
+    fn a_dragged_start_snaps_rounds_and_stops_at_the_ring() {
+        let (scenario, model, handles) = table_1();
+        // Boid 2 from (8, 27), grabbed 0.2 off its centre.
+        let mut drag = HandleDrag::press(Handle::Start(1), [8.2, 27.0], &handles);
+        drag.moved([10.46, 32.77], 0.05, true);
+        let edited = drag.take_edit(&scenario, &model).expect("moved");
+        assert_eq!(
+            [edited.scene.boids[1].x, edited.scene.boids[1].y],
+            [10.5, 33.0]
+        );
+        drag.moved([10.46, 32.77], 0.05, false);
+        let edited = drag.take_edit(&scenario, &model).unwrap();
+        assert_eq!(
+            [edited.scene.boids[1].x, edited.scene.boids[1].y],
+            [10.26, 32.77]
+        );
+        // Onto the upper disk at (25, 28): stopped outside its ring.
+        let mut drag = HandleDrag::press(Handle::Start(1), [8.0, 27.0], &handles);
+        drag.moved([25.0, 28.0], 0.05, false);
+        let edited = drag
+            .take_edit(&scenario, &model)
+            .expect("stopped, not refused");
+        let valid = edited.validate().expect("inside D(L)");
+        let boid = edited.scene.boids[1];
+        let ring = valid.model.obstacle_rings[0];
+        let clearance = (boid.x - 25.0).hypot(boid.y - 28.0) - ring;
+        assert!((0.0..0.05).contains(&clearance), "{clearance}");
+    }
+
+    #[test]
+    fn a_dragged_heading_points_at_the_pointer_and_snaps_to_15_degrees() {
+        let (scenario, model, handles) = table_1();
+        let mut drag = HandleDrag::press(Handle::Heading(0), handles.headings[0], &handles);
+        // Up and a little left of the leader at (8, 24).
+        drag.moved([7.7, 27.0], 0.05, true);
+        let edited = drag.take_edit(&scenario, &model).unwrap();
+        assert_eq!(
+            edited.scene.boids[0].theta,
+            std::f64::consts::FRAC_PI_2 + 0.0
+        );
+    }
+
+    #[test]
+    fn a_dragged_slot_makes_the_formation_custom() {
+        let (scenario, model, handles) = table_1();
+        let slot = handles.slots[3].unwrap();
+        let mut drag = HandleDrag::press(Handle::Slot(3), slot, &handles);
+        drag.moved([slot[0] - 1.0, slot[1] + 0.5], 0.05, true);
+        let edited = drag.take_edit(&scenario, &model).unwrap();
+        let offsets = edited.validate().unwrap().model.offsets;
+        let [a, b] = model.offsets[3];
+        assert_eq!(offsets[3], [a + 1.0, b - 0.5]);
+    }
+}
