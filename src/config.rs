@@ -564,6 +564,45 @@ pub fn to_toml(scenario: &Scenario) -> Result<String, ConfigError> {
     Ok(toml::to_string_pretty(scenario)?)
 }
 
+/// The scenario as TOML with only what differs from the defaults in
+/// `[params]` (a key left out is read back as its default, so the file reads
+/// back to an equal scenario): what the window's Save writes, a file a
+/// person reads without the forty keys they never set.
+pub fn to_toml_set(scenario: &Scenario) -> Result<String, ConfigError> {
+    let mut value = toml::Table::try_from(scenario)?;
+    let defaults = toml::Table::try_from(crate::sim::SimParams::default())?;
+    if let Some(toml::Value::Table(params)) = value.get_mut("params") {
+        drop_defaults(params, &defaults);
+    }
+    Ok(toml::to_string_pretty(&value)?)
+}
+
+/// Removes from `table` every entry equal to `defaults`' (tables entry by
+/// entry, so `[params.limits]` keeps only the limit that was changed).
+fn drop_defaults(table: &mut toml::Table, defaults: &toml::Table) {
+    table.retain(|key, value| match (value, defaults.get(key)) {
+        (toml::Value::Table(inner), Some(toml::Value::Table(default))) => {
+            drop_defaults(inner, default);
+            !inner.is_empty()
+        }
+        (value, Some(default)) => value != default,
+        (_, None) => true,
+    });
+}
+
+/// [`save`] of [`to_toml_set`]: only the values that differ from the defaults.
+pub fn save_set(scenario: &Scenario, path: &Path) -> Result<(), ConfigError> {
+    write_text(&to_toml_set(scenario)?, path)
+}
+
+/// Writes `text` to `path` through a temporary file and a rename.
+fn write_text(text: &str, path: &Path) -> Result<(), ConfigError> {
+    crate::io::write_atomically(path, text.as_bytes()).map_err(|error| ConfigError::Write {
+        path: path.to_owned(),
+        error,
+    })
+}
+
 /// Writes the scenario to `path` through a temporary file and a rename, so a
 /// failed write never leaves a half file under the final name.
 pub fn save(scenario: &Scenario, path: &Path) -> Result<(), ConfigError> {

@@ -185,7 +185,7 @@ impl WindowState {
             return;
         };
         let scenario = crate::ui::prediction_ui::pinned_scenario(&self.scene_in_force(), &pinned);
-        match config::save(&scenario, path) {
+        match config::save_set(&scenario, path) {
             Ok(()) => self
                 .ui
                 .message(format!("saved A as {}", path.display()), Level::Info),
@@ -249,7 +249,7 @@ impl WindowState {
                 return;
             }
         };
-        match config::save(&scenario, path) {
+        match config::save_set(&scenario, path) {
             Ok(()) => self
                 .ui
                 .message(format!("saved {}", path.display()), Level::Info),

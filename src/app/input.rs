@@ -118,34 +118,7 @@ pub struct SceneDrag {
     pending: Option<([f64; 2], f64)>,
 }
 
-/// The step a dragged coordinate is rounded to at `world_per_pixel`: the
-/// power of ten at or below one pixel (0.01 when a pixel is 0.06 units, 0.001
-/// zoomed in ten times), so a drag never shows more digits than it can place.
-pub fn view_resolution(world_per_pixel: f64) -> f64 {
-    if world_per_pixel.is_finite() && world_per_pixel > 0.0 {
-        10f64.powf(world_per_pixel.log10().floor())
-    } else {
-        1e-3
-    }
-}
-
-/// `value` rounded to a multiple of `step` (a power of ten), as the shortest
-/// decimal of that many places: `20.147895…` at 0.01 is `20.15`, not
-/// `20.150000000000002`.
-pub fn round_to(value: f64, step: f64) -> f64 {
-    if !(value.is_finite() && step.is_finite() && step > 0.0) {
-        return value;
-    }
-    let places = -step.log10().round();
-    if places > 0.0 {
-        // `+ 0.0` turns a rounded -0 into 0.
-        format!("{value:.*}", places.min(15.0) as usize)
-            .parse::<f64>()
-            .map_or(value, |rounded| rounded + 0.0)
-    } else {
-        (value / step).round() * step + 0.0
-    }
-}
+pub use crate::numbers::{round_to, view_resolution};
 
 impl SceneDrag {
     /// A press at `pixel` on `picked`: starts dragging it. A boid is selected,

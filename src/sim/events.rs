@@ -288,9 +288,10 @@ mod tests {
         assert_eq!(next.target.y, params.target.y, "the other keys stay");
         assert_eq!(model.target, [40.0, params.target.y]);
         assert_eq!(next.gains.alpha, params.gains.alpha);
+        // In the file's order.
         assert_eq!(
             schedule.events[0].describe(&params),
-            "gains.beta = 0.02; target.x = 40.0"
+            "target.x = 40.0; gains.beta = 0.02"
         );
     }
 

@@ -116,6 +116,8 @@ pub struct UiState {
     pub pinned: Option<Arc<Prediction>>,
     /// The time the timeline's drag sent last (no repeats while the pointer rests).
     pub last_seek: Option<f64>,
+    /// The time a right-click on the timeline chose, for its menu.
+    pub timeline_menu_secs: Option<f64>,
     /// The time span the timeline bar shows, for the run (generation) it was
     /// set for: it only grows, so the markers do not jump after an edit.
     pub timeline_span: Option<(u64, f64, f64)>,
@@ -261,6 +263,7 @@ impl Default for UiState {
             fixed_range: None,
             pinned: None,
             last_seek: None,
+            timeline_menu_secs: None,
             timeline_span: None,
             status_rows: (0.0, 1),
             sweep: sweep_ui::SweepPanel::default(),

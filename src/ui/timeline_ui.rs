@@ -306,7 +306,10 @@ fn bar(
     let head = snapshot.status.head_secs;
 
     // A press seeks at once, a drag follows the pointer.
-    if (response.is_pointer_button_down_on() || response.dragged() || response.clicked())
+    // (the primary button: a right-click opens the schedule menu instead).
+    let primary_down =
+        response.is_pointer_button_down_on() && ui.input(|input| input.pointer.primary_down());
+    if (primary_down || response.dragged_by(egui::PointerButton::Primary) || response.clicked())
         && let Some(pointer) = response.interact_pointer_pos()
     {
         let t = bar.t_of(pointer.x).clamp(timeline.start_secs, head);
@@ -318,6 +321,17 @@ fn bar(
     if response.drag_stopped() {
         state.last_seek = None;
     }
+    // A right-click schedules an event at its time (a scene edit: the run
+    // restarts from t = 0 and the what-if runs through it).
+    if response.secondary_clicked()
+        && let Some(pointer) = response.interact_pointer_pos()
+    {
+        let secs_per_point = (end - start) / f64::from(rect.width().max(1.0));
+        let step = crate::numbers::view_resolution(secs_per_point);
+        let t = crate::numbers::round_to(bar.t_of(pointer.x).clamp(0.0, end), step);
+        state.timeline_menu_secs = Some(t);
+    }
+    response.context_menu(|ui| schedule_menu(ui, state, snapshot, actions));
 
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 3.0, egui::Color32::from_gray(28));
@@ -355,6 +369,97 @@ fn bar(
     }
     if response.hovered() && !hover.is_empty() {
         response.on_hover_text_at_pointer(hover.join("\n"));
+    }
+}
+
+/// The menu of a right-click on the bar: schedule a handover, a formation or
+/// a gain change at its time, or remove the events there.
+fn schedule_menu(
+    ui: &mut egui::Ui,
+    state: &mut UiState,
+    snapshot: &SimSnapshot,
+    actions: &mut Vec<UiAction>,
+) {
+    use crate::sim::events::EventSpec;
+    let Some(at) = state.timeline_menu_secs else {
+        ui.close();
+        return;
+    };
+    let Some(scenario) = crate::ui::scene_ui::scenario_in_force(snapshot, &state.params) else {
+        ui.close();
+        return;
+    };
+    ui.label(format!("at t = {at} s:"));
+    let mut chosen: Option<EventSpec> = None;
+    let event = |changes: toml::Table, leader: Option<usize>| EventSpec {
+        at,
+        leader,
+        changes,
+    };
+    let selected = state.selected;
+    if ui
+        .button(format!("boid {} takes the lead", selected + 1))
+        .clicked()
+    {
+        chosen = Some(event(toml::Table::new(), Some(selected + 1)));
+    }
+    ui.menu_button("the formation becomes", |ui| {
+        for preset in crate::sim::FormationPreset::ALL {
+            if preset == crate::sim::FormationPreset::Custom {
+                continue;
+            }
+            if ui.button(preset.name()).clicked() {
+                let mut formation = toml::Table::new();
+                formation.insert("preset".into(), preset.name().into());
+                let mut changes = toml::Table::new();
+                changes.insert("formation".into(), formation.into());
+                chosen = Some(event(changes, None));
+            }
+        }
+    });
+    ui.menu_button("a gain changes", |ui| {
+        let gains = &state.params.gains;
+        for (key, name, value) in [
+            ("alpha", "α", gains.alpha.uniform()),
+            ("beta", "β", gains.beta.uniform()),
+        ] {
+            let Some(value) = value else { continue };
+            for factor in [0.5, 2.0] {
+                let new = value * factor;
+                if ui.button(format!("{name} × {factor} (→ {new})")).clicked() {
+                    let mut table = toml::Table::new();
+                    table.insert(key.into(), new.into());
+                    let mut changes = toml::Table::new();
+                    changes.insert("gains".into(), table.into());
+                    chosen = Some(event(changes, None));
+                }
+            }
+        }
+    });
+    let here = scenario
+        .events
+        .iter()
+        .filter(|event| (event.at - at).abs() < 1e-9)
+        .count();
+    let mut edited = None;
+    if here > 0
+        && ui
+            .button(format!("remove the {here} event(s) here"))
+            .clicked()
+    {
+        let mut without = scenario.clone();
+        without.events.retain(|event| (event.at - at).abs() >= 1e-9);
+        edited = Some(without);
+    }
+    if let Some(event) = chosen {
+        let mut with = scenario.clone();
+        with.events.push(event);
+        with.events.sort_by(|a, b| a.at.total_cmp(&b.at));
+        edited = Some(with);
+    }
+    if let Some(edited) = edited {
+        crate::ui::scene_ui::load_edit(state, edited, actions);
+        ui.close();
     }
 }
 

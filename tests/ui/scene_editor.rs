@@ -143,7 +143,14 @@ fn table_1_typed_into_an_empty_world_saves_a_file_that_simulates_like_the_built_
     let built = scene_ui::scenario_in_force(&snapshot, params).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("built.toml");
-    flockfield::config::save(&built, &path).unwrap();
+    // As the window's Save writes it: only what differs from the defaults.
+    flockfield::config::save_set(&built, &path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        !text.contains("gains") && !text.contains("limits"),
+        "{text}"
+    );
+    assert_eq!(text.matches("[[scene.boids]]").count(), 10, "{text}");
     let reloaded = flockfield::config::load(&path).unwrap();
     assert_eq!(reloaded.scenario.scene.boids, built.scene.boids);
     assert_eq!(reloaded.scenario.params, built.params);
@@ -225,5 +232,75 @@ fn a_boid_placed_inside_a_ring_is_refused_once_with_the_loaders_words() {
         boids_of(&mut runner),
         before,
         "the refused edit changed nothing"
+    );
+}
+
+#[test]
+fn a_handover_scheduled_on_the_timeline_at_60_s_is_saved_as_an_event() {
+    use flockfield::app::painter::Chrome;
+    use flockfield::ui::timeline_ui::shown_span;
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut snapshot = runner.snapshot();
+    snapshot.status.prediction = Some(std::sync::Arc::new(runner.predict_now()));
+    let mut harness = build(
+        snapshot,
+        egui::vec2(1200.0, 900.0),
+        Draws::Window(Chrome::ALL),
+    );
+    harness.run();
+    harness.state_mut().state.selected = 4;
+    let bar = harness.get_by_label("timeline").rect();
+    let (start, end) = shown_span(
+        harness.state().snapshot.status.timeline.as_ref().unwrap(),
+        &harness.state().snapshot,
+    );
+    let fraction = ((60.0 - start) / (end - start)) as f32;
+    let at = egui::pos2(bar.left() + fraction * bar.width(), bar.center().y);
+    // A right-click with the mouse at 60 s.
+    harness.event(egui::Event::PointerMoved(at));
+    for pressed in [true, false] {
+        harness.event(egui::Event::PointerButton {
+            pos: at,
+            button: egui::PointerButton::Secondary,
+            pressed,
+            modifiers: egui::Modifiers::default(),
+        });
+    }
+    harness.run();
+    harness.get_by_label_contains("at t = 60 s");
+    harness.get_by_label("boid 5 takes the lead").click();
+    harness.run();
+    assert_eq!(pump(&mut runner, &mut harness), 1, "one scene edit");
+    let snapshot = runner.snapshot();
+    let loaded = snapshot.values.scenario.as_deref().unwrap();
+    assert_eq!(loaded.events.len(), 1);
+    assert_eq!(
+        (loaded.events[0].at, loaded.events[0].leader),
+        (60.0, Some(5))
+    );
+    assert_eq!(
+        snapshot.frame.sim_time_secs, 0.0,
+        "the run restarts from t = 0"
+    );
+    let params = snapshot.values.params.as_deref().unwrap();
+    let scenario = scene_ui::scenario_in_force(&snapshot, params).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("handover.toml");
+    flockfield::config::save_set(&scenario, &path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        text.contains("[[events]]\nat = 60.0\nleader = 5\n"),
+        "{text}"
+    );
+    // The what-if runs through it: the predicted run hands the lead on at 60 s.
+    let prediction = runner.predict_now();
+    assert!(
+        prediction
+            .outcome
+            .events_passed
+            .iter()
+            .any(|event| event.time_secs == 60.0),
+        "{:?}",
+        prediction.outcome.events_passed
     );
 }
