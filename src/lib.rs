@@ -152,7 +152,11 @@
 //!   cancelled by a newer request.
 //! - [`ui`] is the egui panel: it reads the newest snapshot and returns
 //!   actions; it never touches the simulation's state. `ui::timeline_ui` is
-//!   the bar along the bottom, `ui::prediction_ui` the what-if section.
+//!   the bar along the bottom (a right-click schedules an event),
+//!   `ui::prediction_ui` the what-if section, `ui::scene_ui` the scene's start.
+//!   A scene edit (`sim::scene_edit`) is a load of the edited scenario: the
+//!   runner validates it as a file and restarts from t = 0; the panel files
+//!   it as one undo step (`UndoStep::Scene`).
 //! - [`scene`] turns a snapshot into a drawing ([`render::FrameData`]): the
 //!   only place where simulation data becomes f32/glam. Its parts are named
 //!   by what they draw: `view` (the settings the panel edits), `trails`,
@@ -176,8 +180,10 @@
 //!   naming the adapter.
 //! - [`app`] is the window, one room per job: `mod.rs` the winit
 //!   `ApplicationHandler` (wiring only), `window.rs` the frame as a list of
-//!   named steps, `surface.rs` the surface, `input.rs` what a click picks and
-//!   what a drag edits, `painter.rs` the scene then egui into one target,
+//!   named steps, `actions.rs` what it does for each of the panel's actions,
+//!   `surface.rs` the surface, `input.rs` what a click picks and what a drag
+//!   edits, `scene_handles.rs` the scene editor's handles (starts, headings,
+//!   slots) and their drags, `painter.rs` the scene then egui into one target,
 //!   `offscreen.rs` the same drawing offscreen (tests, screenshots, the PNG
 //!   export), `recording.rs` the Record button, `job.rs` the background jobs.
 //!   Closing the window drops the `SimHandle`, which sends `Shutdown` and

@@ -88,13 +88,13 @@ fn swarm_1000_golden() {
 }
 
 /// The looks a user picks, each at one state: the paper style, numbers and
-/// the legend on, another colour map with the hatched outside, and one
-/// 640 × 360 frame with the time stamp.
+/// the legend on, another colour map with the hatched outside, the scene
+/// editor's handles, and one 640 × 360 frame with the time stamp.
 #[test]
 fn style_goldens() {
     use flockfield::render::colormap::Colormap;
     use flockfield::scene::Style;
-    let looks: [(&str, [u32; 2], ViewSettings); 4] = [
+    let looks: [(&str, [u32; 2], ViewSettings); 5] = [
         (
             "look_paper",
             SIZE,
@@ -118,6 +118,15 @@ fn style_goldens() {
             ViewSettings {
                 colormap: Colormap::Magma,
                 outside: flockfield::scene::Outside::Hatch,
+                ..ViewSettings::default()
+            },
+        ),
+        (
+            // The scene editor's handles at the starts, the flock at 20 s.
+            "look_scene_editor",
+            SIZE,
+            ViewSettings {
+                scene_handles: true,
                 ..ViewSettings::default()
             },
         ),
