@@ -238,6 +238,58 @@ pub fn remove_boid(scenario: &Scenario, index: usize) -> Option<Scenario> {
     Some(edited)
 }
 
+/// How far below the flock a new flock starts, and its target below the
+/// first flock's (world units).
+pub const NEW_FLOCK_GAP: f64 = 12.0;
+
+/// The scenario with one more flock (`[[params.flocks]]`): a leader
+/// [`NEW_FLOCK_GAP`] below the lowest start, under the first leader, and
+/// `followers` boids at rest in its arrowhead's slots behind it; its target
+/// as far below the first flock's.
+pub fn add_flock(scenario: &Scenario, followers: usize) -> Scenario {
+    use crate::sim::params::FlockSpec;
+    let boids = &scenario.scene.boids;
+    let first = boids
+        .get(scenario.params.leader.saturating_sub(1))
+        .copied()
+        .unwrap_or_default();
+    let lowest = boids.iter().map(|b| b.y).fold(first.y, f64::min);
+    let leader = BoidState {
+        x: first.x,
+        y: lowest - NEW_FLOCK_GAP,
+        theta: first.theta,
+        v: 0.0,
+        omega: 0.0,
+    };
+    let formation = FormationSpec::default();
+    let offsets = formation
+        .offsets(followers + 1)
+        .unwrap_or_else(|_| vec![[0.0, 0.0]; followers + 1]);
+    let mut edited = add_boid(scenario, leader);
+    let number = edited.scene.boids.len();
+    for [a, b] in offsets.iter().skip(1) {
+        edited = add_boid(
+            &edited,
+            BoidState {
+                x: leader.x - a,
+                y: leader.y - b,
+                ..leader
+            },
+        );
+    }
+    let target = &scenario.params.target;
+    edited.params.flocks.push(FlockSpec {
+        boids: (number..=edited.scene.boids.len()).collect(),
+        leader: number,
+        target: crate::sim::params::Target {
+            y: target.y - (first.y - leader.y),
+            ..target.clone()
+        },
+        formation,
+    });
+    edited
+}
+
 /// The scenario with boid `index`'s start replaced by `boid`.
 pub fn set_boid(scenario: &Scenario, index: usize, boid: BoidState) -> Scenario {
     let mut edited = scenario.clone();
@@ -433,6 +485,21 @@ mod tests {
             };
             assert_eq!(*offset, expected, "boid {}", i + 1);
         }
+    }
+
+    #[test]
+    fn a_new_flock_has_its_own_leader_target_and_slots_and_is_valid() {
+        let scenario = Scenario::default();
+        let edited = add_flock(&scenario, 4);
+        assert_eq!(edited.scene.boids.len(), 15);
+        let flock = &edited.params.flocks[0];
+        assert_eq!(
+            (flock.boids.clone(), flock.leader),
+            ((11..=15).collect(), 11)
+        );
+        assert_eq!(flock.target.y, scenario.params.target.y - (24.0 - 6.0));
+        let valid = edited.validate().expect("a valid second flock");
+        assert_eq!(valid.model.flocks.len(), 2);
     }
 
     #[test]

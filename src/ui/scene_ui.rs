@@ -179,13 +179,25 @@ fn start_rows(ui: &mut egui::Ui, state: &mut UiState, scenario: &Scenario) -> Op
             boids.len()
         ));
     }
-    if ui
-        .button("add boid")
-        .on_hover_text("at rest in its slot behind the leader")
-        .clicked()
-    {
-        edited = Some(scene_edit::resize(scenario, boids.len() + 1));
-    }
+    ui.horizontal(|ui| {
+        if ui
+            .button("add boid")
+            .on_hover_text("at rest in its slot behind the leader")
+            .clicked()
+        {
+            edited = Some(scene_edit::resize(scenario, boids.len() + 1));
+        }
+        if ui
+            .button("add a flock")
+            .on_hover_text(
+                "a leader and four followers below the flock, with their own target \
+                 (edit it in the Flocks section)",
+            )
+            .clicked()
+        {
+            edited = Some(scene_edit::add_flock(scenario, 4));
+        }
+    });
     for note in notes {
         state.message(note, Level::Refusal);
     }

@@ -304,3 +304,20 @@ fn a_handover_scheduled_on_the_timeline_at_60_s_is_saved_as_an_event() {
         prediction.outcome.events_passed
     );
 }
+
+#[test]
+fn add_a_flock_gives_a_second_leader_its_own_target() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    harness.get_by_label("add a flock").click();
+    harness.run();
+    assert_eq!(pump(&mut runner, &mut harness), 1);
+    let snapshot = runner.snapshot();
+    let model = snapshot.values.model.as_deref().unwrap();
+    assert_eq!(model.boid_count, 15);
+    assert_eq!(model.flocks.len(), 2, "{:?}", model.flocks);
+    // The Flocks section now lists it, its target editable.
+    harness.get_by_label("Flocks").click();
+    harness.run();
+    harness.get_by_label_contains("flock 2: boids 11, 12, 13, 14, 15, led by boid 11");
+}
