@@ -25,6 +25,23 @@ pub enum Handle {
     Heading(usize),
     /// Follower i's ghost slot.
     Slot(usize),
+    /// Disk k's rim (its radius).
+    Rim(usize),
+}
+
+/// The rim of a disk of `scenario` (one that does not move) under `world`,
+/// within `grab` world units of it.
+pub fn pick_rim(world: [f64; 2], scenario: &Scenario, grab: f64) -> Option<Handle> {
+    scenario
+        .params
+        .obstacles
+        .iter()
+        .position(|o| {
+            o.velocity.is_none()
+                && o.orbit.is_none()
+                && ((world[0] - o.x).hypot(world[1] - o.y) - o.radius).abs() <= grab
+        })
+        .map(Handle::Rim)
 }
 
 /// The handle under `world` (headings first, then slots, then starts),
@@ -67,6 +84,7 @@ impl HandleDrag {
             Handle::Start(i) => handles.starts.get(i).copied(),
             Handle::Heading(i) => handles.headings.get(i).copied(),
             Handle::Slot(i) => handles.slots.get(i).copied().flatten(),
+            Handle::Rim(_) => None,
         }
         .unwrap_or(world);
         Self {
@@ -134,6 +152,36 @@ impl HandleDrag {
                     round_to(angle, view_resolution(world_per_pixel / reach.max(1e-9)))
                 };
                 scene_edit::set_boid(scenario, i, BoidState { theta, ..boid })
+            }
+            Handle::Rim(k) => {
+                let obstacle = scenario.params.obstacles.get(k)?;
+                let (centre, old) = ([obstacle.x, obstacle.y], obstacle.radius);
+                let with = |radius: f64| {
+                    let mut edited = scenario.clone();
+                    edited.params.obstacles[k].radius = radius;
+                    edited
+                };
+                let wanted = (aim[0] - centre[0]).hypot(aim[1] - centre[1]);
+                let radius = |r: f64| {
+                    if snap {
+                        (r / scene_edit::SNAP_GRID).round() * scene_edit::SNAP_GRID
+                    } else {
+                        round_to(r, step)
+                    }
+                };
+                let wanted = radius(wanted).max(step);
+                // A growing disk stops where its ring would reach a boid.
+                let stop = stop_at_the_ring([old, 0.0], [wanted, 0.0], |[r, _]| {
+                    with(r).validate().is_ok()
+                })?;
+                let rounded = radius(stop[0]).clamp(step.min(old), wanted.max(old));
+                // Rounded up past the stop, one step back.
+                let rounded = if with(rounded).validate().is_ok() {
+                    rounded
+                } else {
+                    (rounded - step).max(old.min(rounded))
+                };
+                with(rounded)
             }
             Handle::Slot(i) => {
                 let leader = model.leader_of(i);
@@ -252,6 +300,25 @@ mod tests {
             edited.scene.boids[0].theta,
             std::f64::consts::FRAC_PI_2 + 0.0
         );
+    }
+
+    #[test]
+    fn a_dragged_rim_resizes_the_disk_and_stops_before_a_boid() {
+        let (scenario, model, _) = table_1();
+        // The upper disk at (25, 28), radius 1.5: grabbed on its rim.
+        assert_eq!(pick_rim([26.5, 28.0], &scenario, 0.3), Some(Handle::Rim(0)));
+        assert_eq!(pick_rim([25.0, 28.0], &scenario, 0.3), None);
+        let handles = scene_edit::handles(&scenario, &model.offsets, model.protective_radius);
+        let mut drag = HandleDrag::press(Handle::Rim(0), [26.5, 28.0], &handles);
+        drag.moved([27.74, 28.0], 0.05, true);
+        let edited = drag.take_edit(&scenario, &model).unwrap();
+        assert_eq!(edited.params.obstacles[0].radius, 2.5);
+        // Out to the flock at x = 8: stopped where its ring clears the boids.
+        drag.moved([12.0, 28.0], 0.05, false);
+        let edited = drag.take_edit(&scenario, &model).unwrap();
+        let radius = edited.params.obstacles[0].radius;
+        assert!(radius > 10.0 && radius < 15.0, "{radius}");
+        edited.validate().expect("inside D(L)");
     }
 
     #[test]

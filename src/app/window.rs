@@ -445,12 +445,9 @@ impl WindowState {
         let handles =
             crate::sim::scene_edit::handles(scenario, &model.offsets, model.protective_radius);
         let world_per_pixel = f64::from(self.camera.camera.world_per_pixel(self.size().y));
-        let handle = scene_handles::pick(
-            world,
-            &handles,
-            model.protective_radius,
-            8.0 * world_per_pixel,
-        )?;
+        let grab = 8.0 * world_per_pixel;
+        let handle = scene_handles::pick(world, &handles, model.protective_radius, grab)
+            .or_else(|| scene_handles::pick_rim(world, scenario, grab))?;
         if let scene_handles::Handle::Start(i) | scene_handles::Handle::Heading(i) = handle {
             self.ui.selected = i;
         }
