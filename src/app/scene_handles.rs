@@ -27,7 +27,16 @@ pub enum Handle {
     Slot(usize),
     /// Disk k's rim (its radius).
     Rim(usize),
+    /// A new wall drawn from the press (Shift+drag on empty space): `walls`
+    /// is how many the scenario had before it.
+    NewWall {
+        /// Walls before the drag.
+        walls: usize,
+    },
 }
+
+/// Half-thickness of a wall drawn in the view (world units).
+pub const DRAWN_WALL_HALF_THICKNESS: f64 = 0.3;
 
 /// The rim of a disk of `scenario` (one that does not move) under `world`,
 /// within `grab` world units of it.
@@ -84,7 +93,7 @@ impl HandleDrag {
             Handle::Start(i) => handles.starts.get(i).copied(),
             Handle::Heading(i) => handles.headings.get(i).copied(),
             Handle::Slot(i) => handles.slots.get(i).copied().flatten(),
-            Handle::Rim(_) => None,
+            Handle::Rim(_) | Handle::NewWall { .. } => None,
         }
         .unwrap_or(world);
         Self {
@@ -182,6 +191,21 @@ impl HandleDrag {
                     (rounded - step).max(old.min(rounded))
                 };
                 with(rounded)
+            }
+            Handle::NewWall { walls } => {
+                let from = place(self.press);
+                let to = place(aim);
+                if from == to {
+                    return None;
+                }
+                let mut edited = scenario.clone();
+                let wall = crate::sim::params::Wall::fixed(from, to, DRAWN_WALL_HALF_THICKNESS);
+                // The drag's wall once: added by its first frame, moved after.
+                edited.params.walls.truncate(walls);
+                edited.params.walls.push(wall);
+                // Where the wall would take a boid's ring, it is refused (the
+                // loader's words); where it would not, it is drawn.
+                edited
             }
             Handle::Slot(i) => {
                 let leader = model.leader_of(i);
@@ -319,6 +343,26 @@ mod tests {
         let radius = edited.params.obstacles[0].radius;
         assert!(radius > 10.0 && radius < 15.0, "{radius}");
         edited.validate().expect("inside D(L)");
+    }
+
+    #[test]
+    fn a_shift_drag_draws_one_wall_that_follows_the_pointer() {
+        let (scenario, model, handles) = table_1();
+        let handle = Handle::NewWall { walls: 0 };
+        let mut drag = HandleDrag::press(handle, [30.1, 10.2], &handles);
+        drag.moved([40.2, 10.1], 0.05, true);
+        let first = drag.take_edit(&scenario, &model).unwrap();
+        assert_eq!(first.params.walls.len(), 1);
+        assert_eq!(
+            (first.params.walls[0].from, first.params.walls[0].to),
+            ([30.0, 10.0], [40.0, 10.0])
+        );
+        // The next frame moves the same wall (the scenario now has it).
+        drag.moved([40.2, 14.9], 0.05, true);
+        let second = drag.take_edit(&first, &model).unwrap();
+        assert_eq!(second.params.walls.len(), 1);
+        assert_eq!(second.params.walls[0].to, [40.0, 15.0]);
+        second.validate().expect("a wall clear of the flock");
     }
 
     #[test]

@@ -119,6 +119,8 @@ pub struct WindowState {
     handle_drag: Option<HandleDrag>,
     /// Ctrl is held: a scene edit snaps.
     snap: bool,
+    /// Shift is held: a drag on empty space draws a wall (scene editor).
+    shift: bool,
     cursor: Vec2,
     trails: Trails,
     range: scene::RangeFollower,
@@ -237,6 +239,7 @@ impl WindowState {
             drag: SceneDrag::default(),
             handle_drag: None,
             snap: false,
+            shift: false,
             cursor: Vec2::ZERO,
             trails: Trails::new(crate::headless::TRAIL_CAPACITY),
             range: scene::RangeFollower::default(),
@@ -312,6 +315,7 @@ impl WindowState {
             WindowEvent::Resized(size) => self.resized([size.width, size.height]),
             WindowEvent::ModifiersChanged(modifiers) => {
                 self.snap = modifiers.state().control_key();
+                self.shift = modifiers.state().shift_key();
             }
             WindowEvent::RedrawRequested => self.redraw(),
             WindowEvent::CursorMoved { position, .. } => {
@@ -418,7 +422,9 @@ impl WindowState {
             .camera
             .world_from_pixel(self.cursor, self.size());
         if self.ui.view.scene_handles
-            && let Some(drag) = self.press_handle([f64::from(world.x), f64::from(world.y)])
+            && let Some(drag) = self
+                .press_handle([f64::from(world.x), f64::from(world.y)])
+                .or_else(|| self.press_new_wall([f64::from(world.x), f64::from(world.y)]))
         {
             self.handle_drag = Some(drag);
             self.ui.begin_scene_drag();
@@ -452,6 +458,23 @@ impl WindowState {
             self.ui.selected = i;
         }
         Some(HandleDrag::press(handle, world, &handles))
+    }
+
+    /// Shift held on empty space: a wall is drawn from `world`.
+    fn press_new_wall(&self, world: [f64; 2]) -> Option<HandleDrag> {
+        if !self.shift {
+            return None;
+        }
+        let scenario = self.snapshot.values.scenario.as_deref()?;
+        let model = self.snapshot.values.model.as_deref()?;
+        let handles =
+            crate::sim::scene_edit::handles(scenario, &model.offsets, model.protective_radius);
+        let walls = self.ui.params.walls.len();
+        Some(HandleDrag::press(
+            scene_handles::Handle::NewWall { walls },
+            world,
+            &handles,
+        ))
     }
 
     /// A scene edit from the view: the scenario in force edited by `edit`,

@@ -30,6 +30,7 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
         "Ctrl while dragging",
         "snap to the 0.5 grid and to 15° headings",
     ),
+    ("Shift+drag (scene editor)", "draw a wall"),
     ("F1 or ?", "this help"),
     ("← / →", "previous / next keyframe (the timeline)"),
     ("Home / End", "the start / the newest state of the run"),

@@ -71,12 +71,15 @@ pub fn scene_ui(
     snapshot: &SimSnapshot,
     actions: &mut Vec<UiAction>,
 ) {
-    let Some(scenario) = scenario_in_force(snapshot, &state.params) else {
-        return;
-    };
+    // The header stands from the first frame (the panel's layout does not
+    // wait for the simulation's first snapshot).
     egui::CollapsingHeader::new("Scene (the start)")
         .default_open(false)
         .show(ui, |ui| {
+            let Some(scenario) = scenario_in_force(snapshot, &state.params) else {
+                ui.weak("waiting for the simulation…");
+                return;
+            };
             ui.horizontal(|ui| {
                 if ui
                     .button("New scene")
