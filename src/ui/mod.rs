@@ -118,6 +118,8 @@ pub struct UiState {
     pub last_seek: Option<f64>,
     /// The time a right-click on the timeline chose, for its menu.
     pub timeline_menu_secs: Option<f64>,
+    /// The scheduled event (its `[[events]]` index) a timeline drag moves.
+    pub timeline_event_drag: Option<usize>,
     /// The time span the timeline bar shows, for the run (generation) it was
     /// set for: it only grows, so the markers do not jump after an edit.
     pub timeline_span: Option<(u64, f64, f64)>,
@@ -264,6 +266,7 @@ impl Default for UiState {
             pinned: None,
             last_seek: None,
             timeline_menu_secs: None,
+            timeline_event_drag: None,
             timeline_span: None,
             status_rows: (0.0, 1),
             sweep: sweep_ui::SweepPanel::default(),

@@ -305,6 +305,34 @@ fn bar(
     bar.labels(&ui.painter_at(labels_rect), labels_rect);
     let head = snapshot.status.head_secs;
 
+    // A drag that begins on a scheduled event still ahead moves the event.
+    let recorded_until = timeline.head_secs.max(head);
+    if response.drag_started_by(egui::PointerButton::Primary)
+        && let (Some(pointer), Some(schedule)) = (
+            ui.input(|input| input.pointer.press_origin()),
+            &snapshot.values.schedule,
+        )
+    {
+        state.timeline_event_drag = schedule
+            .events
+            .iter()
+            .find(|event| {
+                event.at_secs > recorded_until && (bar.x_of(event.at_secs) - pointer.x).abs() <= 4.0
+            })
+            .map(|event| event.entry);
+    }
+    if let Some(entry) = state.timeline_event_drag {
+        if response.drag_stopped() {
+            state.timeline_event_drag = None;
+            if let Some(pointer) = response.interact_pointer_pos().or(response.hover_pos()) {
+                let secs_per_point = (end - start) / f64::from(rect.width().max(1.0));
+                let step = crate::numbers::view_resolution(secs_per_point);
+                let at = crate::numbers::round_to(bar.t_of(pointer.x).clamp(0.0, end), step);
+                move_event(state, snapshot, entry, at, actions);
+            }
+        }
+        return paint_bar(ui, snapshot, timeline, &bar, &response, rect);
+    }
     // A press seeks at once, a drag follows the pointer.
     // (the primary button: a right-click opens the schedule menu instead).
     let primary_down =
@@ -333,6 +361,21 @@ fn bar(
     }
     response.context_menu(|ui| schedule_menu(ui, state, snapshot, actions));
 
+    paint_bar(ui, snapshot, timeline, &bar, &response, rect);
+}
+
+/// Draws the bar: the spans, keyframes, events, moments, the branch point,
+/// the live end and the handle, and its tooltip.
+fn paint_bar(
+    ui: &egui::Ui,
+    snapshot: &SimSnapshot,
+    timeline: &Timeline,
+    bar: &Bar,
+    response: &egui::Response,
+    rect: egui::Rect,
+) {
+    let (start, end) = (bar.start, bar.end);
+    let head = snapshot.status.head_secs;
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 3.0, egui::Color32::from_gray(28));
     let marks = bar_marks(timeline, snapshot);
@@ -368,8 +411,30 @@ fn bar(
         hover.insert(0, format!("t = {:.2} s", bar.t_of(px).clamp(start, end)));
     }
     if response.hovered() && !hover.is_empty() {
-        response.on_hover_text_at_pointer(hover.join("\n"));
+        response.clone().on_hover_text_at_pointer(hover.join("\n"));
     }
+}
+
+/// Scheduled event `entry` (its index among the scenario's `[[events]]`)
+/// moved to `at` (a scene edit).
+fn move_event(
+    state: &mut UiState,
+    snapshot: &SimSnapshot,
+    entry: usize,
+    at: f64,
+    actions: &mut Vec<UiAction>,
+) {
+    let Some(mut edited) = crate::ui::scene_ui::scenario_in_force(snapshot, &state.params) else {
+        return;
+    };
+    let Some(event) = edited.events.get_mut(entry) else {
+        return;
+    };
+    if event.at == at {
+        return;
+    }
+    event.at = at;
+    crate::ui::scene_ui::load_edit(state, edited, actions);
 }
 
 /// The menu of a right-click on the bar: schedule a handover, a formation or

@@ -31,8 +31,17 @@ pub enum Draws {
 pub fn build(snapshot: SimSnapshot, size: egui::Vec2, draws: Draws) -> Harness<'static, Panel> {
     let mut state = UiState::default();
     state.sync(&snapshot);
+    // A whole window gets the window's fonts before it draws: they are set
+    // in the builder's first pass and take effect from the next (the builder
+    // runs passes at once), which is the first that draws.
+    let mut fonts_pending = matches!(draws, Draws::Window(_));
     let harness = Harness::builder().with_size(size).build_ui_state(
         move |ui, panel: &mut Panel| {
+            if std::mem::take(&mut fonts_pending) {
+                flockfield::ui::install_fonts(ui.ctx());
+                ui.ctx().request_repaint();
+                return;
+            }
             let actions = match draws {
                 Draws::Panel => panel_ui(ui, &mut panel.state, &panel.snapshot),
                 Draws::PanelAndStatus => {
@@ -50,10 +59,6 @@ pub fn build(snapshot: SimSnapshot, size: egui::Vec2, draws: Draws) -> Harness<'
             actions: Vec::new(),
         },
     );
-    if matches!(draws, Draws::Window(_)) {
-        // The window's fonts (the arrows of the help are not in egui's own).
-        flockfield::ui::install_fonts(&harness.ctx);
-    }
     harness
 }
 

@@ -321,3 +321,50 @@ fn add_a_flock_gives_a_second_leader_its_own_target() {
     harness.run();
     harness.get_by_label_contains("flock 2: boids 11, 12, 13, 14, 15, led by boid 11");
 }
+
+#[test]
+fn a_scheduled_event_dragged_along_the_timeline_moves_to_the_drop() {
+    use flockfield::app::painter::Chrome;
+    use flockfield::ui::timeline_ui::shown_span;
+    let mut scenario = common::builtin("arrowhead").scenario;
+    scenario.events = vec![flockfield::sim::events::EventSpec {
+        at: 60.0,
+        leader: Some(5),
+        changes: toml::Table::new(),
+    }];
+    let mut runner = SimRunner::new(scenario.validate().unwrap()).unwrap();
+    let mut snapshot = runner.snapshot();
+    snapshot.status.prediction = Some(std::sync::Arc::new(runner.predict_now()));
+    let mut harness = build(
+        snapshot,
+        egui::vec2(1200.0, 900.0),
+        Draws::Window(Chrome::ALL),
+    );
+    harness.run();
+    let bar = harness.get_by_label("timeline").rect();
+    let (start, end) = shown_span(
+        harness.state().snapshot.status.timeline.as_ref().unwrap(),
+        &harness.state().snapshot,
+    );
+    let at = |t: f64| {
+        let fraction = ((t - start) / (end - start)) as f32;
+        egui::pos2(bar.left() + fraction * bar.width(), bar.center().y)
+    };
+    harness.hover_at(at(60.0));
+    harness.run();
+    harness.drag_at(at(60.0));
+    harness.run();
+    for t in [65.0, 72.0, 80.0] {
+        harness.hover_at(at(t));
+        harness.run();
+    }
+    harness.drop_at(at(80.0));
+    harness.run();
+    pump(&mut runner, &mut harness);
+    let loaded = runner.snapshot().values.scenario.clone().unwrap();
+    assert_eq!(loaded.events.len(), 1);
+    assert_eq!(
+        (loaded.events[0].at, loaded.events[0].leader),
+        (80.0, Some(5))
+    );
+}
