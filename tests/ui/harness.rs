@@ -35,7 +35,7 @@ pub fn build(snapshot: SimSnapshot, size: egui::Vec2, draws: Draws) -> Harness<'
     // in the builder's first pass and take effect from the next (the builder
     // runs passes at once), which is the first that draws.
     let mut fonts_pending = matches!(draws, Draws::Window(_));
-    let harness = Harness::builder().with_size(size).build_ui_state(
+    Harness::builder().with_size(size).build_ui_state(
         move |ui, panel: &mut Panel| {
             if std::mem::take(&mut fonts_pending) {
                 flockfield::ui::install_fonts(ui.ctx());
@@ -58,8 +58,7 @@ pub fn build(snapshot: SimSnapshot, size: egui::Vec2, draws: Draws) -> Harness<'
             snapshot,
             actions: Vec::new(),
         },
-    );
-    harness
+    )
 }
 
 /// A press and release of the primary button at `at`, the pointer moved
