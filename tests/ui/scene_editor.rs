@@ -368,3 +368,88 @@ fn a_scheduled_event_dragged_along_the_timeline_moves_to_the_drop() {
         (80.0, Some(5))
     );
 }
+
+/// Table 1 rebuilt as a person does it in the view: every start dragged
+/// with Ctrl held from its slot to Table 1's position (the pointer a little
+/// off, the grid puts it right), the speeds typed, the disks added.
+#[test]
+fn table_1_dragged_into_place_with_snapping_simulates_like_the_built_in() {
+    use flockfield::app::scene_handles::{self, Handle, HandleDrag};
+    let mut runner = SimRunner::new(common::builtin("circular")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    harness.get_by_label("New scene").click();
+    harness.run();
+    pump(&mut runner, &mut harness);
+    enter(&mut runner, &mut harness, "boids", "10");
+    let table_1 = flockfield::sim::Scenario::default();
+    for (i, target) in table_1.scene.boids.iter().enumerate().skip(1) {
+        let snapshot = runner.snapshot();
+        let model = snapshot.values.model.clone().unwrap();
+        let scenario =
+            scene_ui::scenario_in_force(&snapshot, &harness.state().state.params).unwrap();
+        let handles = flockfield::sim::scene_edit::handles(
+            &scenario,
+            &model.offsets,
+            model.protective_radius,
+        );
+        // Grabbed 0.6 off the start's centre (the slot's square is at the centre).
+        let [x, y] = handles.starts[i];
+        if [x, y] == [target.x, target.y] {
+            // Boid 5's slot is its Table 1 start.
+            continue;
+        }
+        let grab = [x + 0.6, y];
+        let handle = scene_handles::pick(grab, &handles, model.protective_radius, 0.4);
+        assert_eq!(handle, Some(Handle::Start(i)), "boid {}", i + 1);
+        let mut drag = HandleDrag::press(Handle::Start(i), grab, &handles);
+        let pointer = [target.x + 0.6 + 0.17, target.y - 0.21];
+        drag.moved(pointer, 0.05, true);
+        let edited = drag.take_edit(&scenario, &model).expect("moved");
+        let mut actions = Vec::new();
+        scene_ui::load_edit_of(&mut harness.state_mut().state, edited, true, &mut actions);
+        harness.state_mut().actions.extend(actions);
+        pump(&mut runner, &mut harness);
+        let placed = boids_of(&mut runner)[i];
+        assert_eq!([placed.x, placed.y], [target.x, target.y], "boid {}", i + 1);
+    }
+    for (i, boid) in table_1.scene.boids.iter().enumerate() {
+        for (axis, value) in [("v", boid.v), ("ω", boid.omega)] {
+            enter(
+                &mut runner,
+                &mut harness,
+                &format!("boid {} start {axis}", i + 1),
+                &value.to_string(),
+            );
+        }
+    }
+    assert_eq!(boids_of(&mut runner), table_1.scene.boids);
+    let mut params = harness.state().state.params.clone();
+    params.obstacles = table_1.params.obstacles.clone();
+    harness
+        .state_mut()
+        .actions
+        .push(UiAction::Sim(SimCommand::SetParams(Box::new(params))));
+    pump(&mut runner, &mut harness);
+    let snapshot = runner.snapshot();
+    let built =
+        scene_ui::scenario_in_force(&snapshot, snapshot.values.params.as_deref().unwrap()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("dragged.toml");
+    flockfield::config::save_set(&built, &path).unwrap();
+    let reloaded = flockfield::config::load(&path).unwrap();
+    let csv_of = |valid: &flockfield::sim::ValidScenario, name: &str| {
+        let out = dir.path().join(name);
+        let options = SimulateOptions {
+            t_end_secs: 40.0,
+            sample_dt_secs: 0.5,
+            out: Some(out.clone()),
+            ..SimulateOptions::default()
+        };
+        simulate::run(valid, &options, |_| {}).unwrap();
+        std::fs::read(out).unwrap()
+    };
+    assert!(
+        csv_of(&reloaded, "dragged.csv") == csv_of(&common::builtin("arrowhead"), "arrowhead.csv"),
+        "the dragged Table 1 runs otherwise"
+    );
+}
