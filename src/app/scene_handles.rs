@@ -27,6 +27,8 @@ pub enum Handle {
     Slot(usize),
     /// Disk k's rim (its radius).
     Rim(usize),
+    /// Disk k's velocity: the tip of its arrow (at its centre when at rest).
+    Velocity(usize),
     /// A new wall drawn from the press (Shift+drag on empty space): `walls`
     /// is how many the scenario had before it.
     NewWall {
@@ -51,6 +53,16 @@ pub fn pick_rim(world: [f64; 2], scenario: &Scenario, grab: f64) -> Option<Handl
                 && ((world[0] - o.x).hypot(world[1] - o.y) - o.radius).abs() <= grab
         })
         .map(Handle::Rim)
+}
+
+/// The velocity handle of a disk of `scenario` under `world`, within `grab`.
+pub fn pick_velocity(world: [f64; 2], scenario: &Scenario, grab: f64) -> Option<Handle> {
+    (0..scenario.params.obstacles.len())
+        .find(|&k| {
+            scene_edit::velocity_handle(scenario, k)
+                .is_some_and(|tip| (world[0] - tip[0]).hypot(world[1] - tip[1]) <= grab)
+        })
+        .map(Handle::Velocity)
 }
 
 /// The handle under `world` (headings first, then slots, then starts),
@@ -94,6 +106,7 @@ impl HandleDrag {
             Handle::Heading(i) => handles.headings.get(i).copied(),
             Handle::Slot(i) => handles.slots.get(i).copied().flatten(),
             Handle::Rim(_) | Handle::NewWall { .. } => None,
+            Handle::Velocity(_) => None,
         }
         .unwrap_or(world);
         Self {
@@ -191,6 +204,16 @@ impl HandleDrag {
                     (rounded - step).max(old.min(rounded))
                 };
                 with(rounded)
+            }
+            Handle::Velocity(k) => {
+                let obstacle = scenario.params.obstacles.get(k)?;
+                let tip = place(aim);
+                let secs = scene_edit::VELOCITY_HANDLE_SECS;
+                let velocity = [(tip[0] - obstacle.x) / secs, (tip[1] - obstacle.y) / secs];
+                let mut edited = scenario.clone();
+                edited.params.obstacles[k].velocity =
+                    (velocity != [0.0, 0.0]).then_some(velocity.map(|v| v + 0.0));
+                edited
             }
             Handle::NewWall { walls } => {
                 let from = place(self.press);
@@ -343,6 +366,27 @@ mod tests {
         let radius = edited.params.obstacles[0].radius;
         assert!(radius > 10.0 && radius < 15.0, "{radius}");
         edited.validate().expect("inside D(L)");
+    }
+
+    #[test]
+    fn a_disks_velocity_is_its_arrow_dragged_out_of_its_centre() {
+        let (scenario, model, handles) = table_1();
+        // The lower disk at (25, 20) is at rest: its arrow's tip is its centre.
+        assert_eq!(
+            pick_velocity([25.1, 20.0], &scenario, 0.4),
+            Some(Handle::Velocity(1))
+        );
+        let mut drag = HandleDrag::press(Handle::Velocity(1), [25.1, 20.0], &handles);
+        drag.moved([25.1, 22.1], 0.05, true);
+        let edited = drag.take_edit(&scenario, &model).unwrap();
+        // The tip snapped to (25, 22): 2 units in 2 s.
+        assert_eq!(edited.params.obstacles[1].velocity, Some([0.0, 1.0]));
+        let valid = edited.validate().expect("a moving disk is valid");
+        assert!(valid.model.moving());
+        // Back onto the centre: at rest again.
+        drag.moved([25.1, 20.1], 0.05, true);
+        let rest = drag.take_edit(&edited, &model).unwrap();
+        assert_eq!(rest.params.obstacles[1].velocity, None);
     }
 
     #[test]

@@ -453,7 +453,8 @@ impl WindowState {
         let world_per_pixel = f64::from(self.camera.camera.world_per_pixel(self.size().y));
         let grab = 8.0 * world_per_pixel;
         let handle = scene_handles::pick(world, &handles, model.protective_radius, grab)
-            .or_else(|| scene_handles::pick_rim(world, scenario, grab))?;
+            .or_else(|| scene_handles::pick_rim(world, scenario, grab))
+            .or_else(|| scene_handles::pick_velocity(world, scenario, grab))?;
         if let scene_handles::Handle::Start(i) | scene_handles::Handle::Heading(i) = handle {
             self.ui.selected = i;
         }

@@ -490,6 +490,18 @@ impl Drawn<'_> {
             return;
         }
         let r = self.model.protective_radius;
+        // Each disk's velocity arrow (a dot at its centre when at rest).
+        let ink = linear_rgba(self.palette.ink, 0.9);
+        for (k, obstacle) in scenario.params.obstacles.iter().enumerate() {
+            let Some(tip) = crate::sim::scene_edit::velocity_handle(scenario, k) else {
+                continue;
+            };
+            let (centre, tip) = (v2(obstacle.x, obstacle.y), v2(tip[0], tip[1]));
+            if tip != centre {
+                shapes.push(world_segment(centre, tip, 1.5 * self.line, ink));
+            }
+            shapes.push(disk(tip, 4.0 * self.pixel_in_world, ink));
+        }
         let handles = crate::sim::scene_edit::handles(scenario, &self.model.offsets, r);
         for (i, start) in handles.starts.iter().enumerate() {
             let color = linear_rgba(self.color_of(i), 1.0);

@@ -346,6 +346,24 @@ pub struct Handles {
     pub slots: Vec<Option<[f64; 2]>>,
 }
 
+/// A disk's velocity handle sits where the disk is this many seconds on:
+/// at its centre for a disk at rest.
+pub const VELOCITY_HANDLE_SECS: f64 = 2.0;
+
+/// The tip of disk k's velocity handle, for a disk at rest or moving in a
+/// straight line (not one that bounces or orbits).
+pub fn velocity_handle(scenario: &Scenario, k: usize) -> Option<[f64; 2]> {
+    let o = scenario.params.obstacles.get(k)?;
+    if o.orbit.is_some() || o.bounce_to.is_some() {
+        return None;
+    }
+    let [vx, vy] = o.velocity.unwrap_or([0.0, 0.0]);
+    Some([
+        o.x + VELOCITY_HANDLE_SECS * vx,
+        o.y + VELOCITY_HANDLE_SECS * vy,
+    ])
+}
+
 /// How far from its start a boid's heading handle is, in protective radii.
 pub const HEADING_HANDLE_RADII: f64 = 2.0;
 

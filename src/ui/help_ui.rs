@@ -19,7 +19,7 @@ pub const SHORTCUTS: &[(&str, &str)] = &[
     ("L", "hand the lead to the selected boid"),
     (
         "E",
-        "the scene editor on / off: drag a boid's start, its heading dot, a slot's square, a disk's rim",
+        "the scene editor on / off: drag a boid's start, its heading dot, a slot's square, a disk's rim or the dot of its velocity",
     ),
     ("B", "a boid at the pointer (the run restarts from t = 0)"),
     (
