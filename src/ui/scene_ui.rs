@@ -101,8 +101,9 @@ pub fn scene_ui(
             ui.checkbox(&mut state.view.scene_handles, "edit in the view (E)")
                 .on_hover_text(
                     "drag a boid's start, its heading dot, its slot's square (the formation \
-                     becomes custom) a disk's rim (its radius) or its velocity dot (at its centre at rest); B adds a boid at the pointer, Delete removes the selected \
-                     one; hold Ctrl to snap to the 0.5 grid and to 15°",
+                     becomes custom), a disk's rim (its radius) or its velocity dot (at its \
+                     centre at rest); Shift+drag draws a wall; B adds a boid at the pointer, \
+                     Delete removes the selected one; hold Ctrl to snap to the 0.5 grid and 15°",
                 );
             if let Some(edited) = start_rows(ui, state, &scenario) {
                 load_edit(state, edited, actions);
