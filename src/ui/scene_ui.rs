@@ -125,57 +125,63 @@ fn start_rows(ui: &mut egui::Ui, state: &mut UiState, scenario: &Scenario) -> Op
     let speed = -10.0..=10.0;
     let mut edited = None;
     let mut notes = Vec::new();
-    egui::Grid::new("scene boids")
-        .num_columns(7)
+    // In its own horizontal scroll: the table is wider than the panel, which
+    // keeps its width.
+    egui::ScrollArea::horizontal()
+        .id_salt("scene boids scroll")
         .show(ui, |ui| {
-            ui.label("");
-            for axis in ["x", "y", "θ", "v", "ω"] {
-                ui.label(axis);
-            }
-            ui.end_row();
-            for &index in &listed {
-                let boid = boids[index];
-                ui.label(format!("{}", index + 1));
-                let mut values = [boid.x, boid.y, boid.theta, boid.v, boid.omega];
-                let names = ["x", "y", "θ", "v", "ω"];
-                let drags = [&coordinate, &coordinate, &angle, &speed, &speed];
-                for (k, value) in values.iter_mut().enumerate() {
-                    let name = format!("boid {} start {}", index + 1, names[k]);
-                    let rule = NumberRule {
-                        name: &name,
-                        valid: &Validity::Finite,
-                        drag: drags[k],
-                        mixed: false,
-                    };
-                    let (response, edit) = number_field(ui, value, rule);
-                    // Its own accessible name ("boid 2 start x"): the column's
-                    // header is the same for every row.
-                    ui.ctx().accesskit_node_builder(response.id, |node| {
-                        node.set_label(name.clone());
-                    });
-                    notes.extend(edit.refused);
-                }
-                let [x, y, theta, v, omega] = values;
-                let moved = BoidState {
-                    x,
-                    y,
-                    theta,
-                    v,
-                    omega,
-                };
-                if moved != boid {
-                    edited = Some(scene_edit::set_boid(scenario, index, moved));
-                }
-                let removable = boids.len() > 1 && scenario.params.leader != index + 1;
-                if ui
-                    .add_enabled(removable, egui::Button::new("remove").small())
-                    .on_disabled_hover_text("the leader stays (hand the lead on first)")
-                    .clicked()
-                {
-                    edited = scene_edit::remove_boid(scenario, index);
-                }
-                ui.end_row();
-            }
+            egui::Grid::new("scene boids")
+                .num_columns(7)
+                .show(ui, |ui| {
+                    ui.label("");
+                    for axis in ["x", "y", "θ", "v", "ω"] {
+                        ui.label(axis);
+                    }
+                    ui.end_row();
+                    for &index in &listed {
+                        let boid = boids[index];
+                        ui.label(format!("{}", index + 1));
+                        let mut values = [boid.x, boid.y, boid.theta, boid.v, boid.omega];
+                        let names = ["x", "y", "θ", "v", "ω"];
+                        let drags = [&coordinate, &coordinate, &angle, &speed, &speed];
+                        for (k, value) in values.iter_mut().enumerate() {
+                            let name = format!("boid {} start {}", index + 1, names[k]);
+                            let rule = NumberRule {
+                                name: &name,
+                                valid: &Validity::Finite,
+                                drag: drags[k],
+                                mixed: false,
+                            };
+                            let (response, edit) = number_field(ui, value, rule);
+                            // Its own accessible name ("boid 2 start x"): the column's
+                            // header is the same for every row.
+                            ui.ctx().accesskit_node_builder(response.id, |node| {
+                                node.set_label(name.clone());
+                            });
+                            notes.extend(edit.refused);
+                        }
+                        let [x, y, theta, v, omega] = values;
+                        let moved = BoidState {
+                            x,
+                            y,
+                            theta,
+                            v,
+                            omega,
+                        };
+                        if moved != boid {
+                            edited = Some(scene_edit::set_boid(scenario, index, moved));
+                        }
+                        let removable = boids.len() > 1 && scenario.params.leader != index + 1;
+                        if ui
+                            .add_enabled(removable, egui::Button::new("remove").small())
+                            .on_disabled_hover_text("the leader stays (hand the lead on first)")
+                            .clicked()
+                        {
+                            edited = scene_edit::remove_boid(scenario, index);
+                        }
+                        ui.end_row();
+                    }
+                });
         });
     if boids.len() > listed.len() {
         ui.weak(format!(
