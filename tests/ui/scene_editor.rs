@@ -453,3 +453,21 @@ fn table_1_dragged_into_place_with_snapping_simulates_like_the_built_in() {
         "the dragged Table 1 runs otherwise"
     );
 }
+
+#[test]
+fn a_flock_larger_than_runs_live_is_built_and_says_so_once() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    enter(&mut runner, &mut harness, "boids", "600");
+    assert_eq!(boids_of(&mut runner).len(), 600, "built, in its slots");
+    let notes: Vec<String> = harness
+        .state()
+        .state
+        .messages
+        .iter()
+        .filter(|m| m.text.contains("more than this machine runs live"))
+        .map(|m| m.text.clone())
+        .collect();
+    assert_eq!(notes.len(), 1, "{notes:?}");
+    assert!(notes[0].starts_with("600 boids"), "{}", notes[0]);
+}
