@@ -103,18 +103,20 @@ pub fn slot_position(scenario: &Scenario, count: usize, index: usize) -> Option<
 pub fn resize(scenario: &Scenario, count: usize) -> Scenario {
     let count = count.clamp(1, MAX_BOIDS);
     let mut edited = scenario.clone();
-    let leader = edited.params.leader.saturating_sub(1);
     while edited.scene.boids.len() > count {
-        let last = edited.scene.boids.len() - 1;
-        let index = if last == leader { last - 1 } else { last };
-        edited = remove_boid(&edited, index).unwrap_or(edited);
-        if edited.scene.boids.len() > count && edited.scene.boids.len() == 1 {
+        // The last boid that may go: a flock's leader stays.
+        let Some(fewer) = (0..edited.scene.boids.len())
+            .rev()
+            .find_map(|index| remove_boid(&edited, index))
+        else {
             break;
-        }
+        };
+        edited = fewer;
     }
     while edited.scene.boids.len() < count {
         let n = edited.scene.boids.len() + 1;
         extend_custom_slots(&mut edited.params.formation, n);
+        let leader = edited.params.leader.saturating_sub(1);
         let heading = edited
             .scene
             .boids
@@ -475,6 +477,25 @@ mod tests {
         };
         assert!(rows.len() == 4 && rows.iter().all(|row| row.len() == 4));
         shrunk.validate().expect("valid at 4");
+    }
+
+    #[test]
+    fn shrinking_keeps_every_flocks_leader_wherever_it_is_numbered() {
+        // The leader last, and a second flock led by its last boid.
+        let mut scenario = Scenario::default();
+        scenario.params.leader = 10;
+        let with_flock = add_flock(&scenario, 2);
+        assert_eq!(with_flock.params.flocks[0].leader, 11);
+        let shrunk = resize(&with_flock, 3);
+        assert_eq!(shrunk.scene.boids.len(), 3);
+        assert_eq!(shrunk.params.flocks[0].boids, [3]);
+        assert_eq!(
+            (shrunk.params.leader, shrunk.params.flocks[0].leader),
+            (2, 3)
+        );
+        shrunk.validate().expect("valid");
+        // Two leaders cannot be shrunk below two boids.
+        assert_eq!(resize(&with_flock, 1).scene.boids.len(), 2);
     }
 
     #[test]
