@@ -86,6 +86,17 @@ pub fn pick(world: [f64; 2], handles: &Handles, protective: f64, grab: f64) -> O
         .map(Handle::Start)
 }
 
+/// Where a placement at `p` lands: on the 0.5 grid with Ctrl (`snap`),
+/// else rounded to what a view of `world_per_pixel` resolves.
+pub fn place(p: [f64; 2], world_per_pixel: f64, snap: bool) -> [f64; 2] {
+    if snap {
+        scene_edit::snap_position(p)
+    } else {
+        let step = view_resolution(world_per_pixel);
+        [round_to(p[0], step), round_to(p[1], step)]
+    }
+}
+
 /// A handle being dragged.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HandleDrag {
@@ -105,8 +116,7 @@ impl HandleDrag {
             Handle::Start(i) => handles.starts.get(i).copied(),
             Handle::Heading(i) => handles.headings.get(i).copied(),
             Handle::Slot(i) => handles.slots.get(i).copied().flatten(),
-            Handle::Rim(_) | Handle::NewWall { .. } => None,
-            Handle::Velocity(_) => None,
+            Handle::Rim(_) | Handle::Velocity(_) | Handle::NewWall { .. } => None,
         }
         .unwrap_or(world);
         Self {
@@ -138,13 +148,7 @@ impl HandleDrag {
             self.origin[0] + pointer[0] - self.press[0],
             self.origin[1] + pointer[1] - self.press[1],
         ];
-        let place = |p: [f64; 2]| {
-            if snap {
-                scene_edit::snap_position(p)
-            } else {
-                [round_to(p[0], step), round_to(p[1], step)]
-            }
-        };
+        let place = |p: [f64; 2]| place(p, world_per_pixel, snap);
         let edited = match self.handle {
             Handle::Start(i) => {
                 let boid = *scenario.scene.boids.get(i)?;

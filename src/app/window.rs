@@ -532,12 +532,7 @@ impl WindowState {
                 let snap = self.snap;
                 self.edit_scene(false, |scenario, model| {
                     let p = [f64::from(world.x), f64::from(world.y)];
-                    let [x, y] = if snap {
-                        crate::sim::scene_edit::snap_position(p)
-                    } else {
-                        let step = input::view_resolution(world_per_pixel);
-                        [input::round_to(p[0], step), input::round_to(p[1], step)]
-                    };
+                    let [x, y] = scene_handles::place(p, world_per_pixel, snap);
                     let heading = scenario
                         .scene
                         .boids

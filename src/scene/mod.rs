@@ -483,12 +483,12 @@ impl Drawn<'_> {
     /// r_v in the boid's colour), its heading (a line to a dot 2 r_v ahead),
     /// and each follower's ghost slot at the start (a small square ring).
     fn editor_handles(&self, shapes: &mut Vec<ShapeInstance>) {
-        let Some(scenario) = self.snapshot.values.scenario.as_deref() else {
-            return;
-        };
         if !self.view.scene_handles {
             return;
         }
+        let Some(scenario) = self.snapshot.values.scenario.as_deref() else {
+            return;
+        };
         let r = self.model.protective_radius;
         // Each disk's velocity arrow (a dot at its centre when at rest).
         let ink = linear_rgba(self.palette.ink, 0.9);
