@@ -57,6 +57,20 @@ fn enter(runner: &mut SimRunner, harness: &mut Harness<'_, Panel>, label: &str, 
     pump(runner, harness);
 }
 
+/// The CSV `simulate` writes for `valid` (to 40 s, a row every 0.5 s), as
+/// `name` in `dir`.
+fn csv_of(valid: &flockfield::sim::ValidScenario, dir: &std::path::Path, name: &str) -> Vec<u8> {
+    let out = dir.join(name);
+    let options = SimulateOptions {
+        t_end_secs: 40.0,
+        sample_dt_secs: 0.5,
+        out: Some(out.clone()),
+        ..SimulateOptions::default()
+    };
+    simulate::run(valid, &options, |_| {}).unwrap();
+    std::fs::read(out).unwrap()
+}
+
 fn boids_of(runner: &mut SimRunner) -> Vec<flockfield::sim::state::BoidState> {
     runner
         .snapshot()
@@ -155,19 +169,8 @@ fn table_1_typed_into_an_empty_world_saves_a_file_that_simulates_like_the_built_
     assert_eq!(reloaded.scenario.scene.boids, built.scene.boids);
     assert_eq!(reloaded.scenario.params, built.params);
     // The saved file runs as the built-in arrowhead does, row for row.
-    let csv_of = |valid: &flockfield::sim::ValidScenario, name: &str| {
-        let out = dir.path().join(name);
-        let options = SimulateOptions {
-            t_end_secs: 40.0,
-            sample_dt_secs: 0.5,
-            out: Some(out.clone()),
-            ..SimulateOptions::default()
-        };
-        simulate::run(valid, &options, |_| {}).unwrap();
-        std::fs::read(out).unwrap()
-    };
-    let built_csv = csv_of(&reloaded, "built.csv");
-    let builtin_csv = csv_of(&common::builtin("arrowhead"), "arrowhead.csv");
+    let built_csv = csv_of(&reloaded, dir.path(), "built.csv");
+    let builtin_csv = csv_of(&common::builtin("arrowhead"), dir.path(), "arrowhead.csv");
     assert!(built_csv.len() > 10_000);
     assert!(
         built_csv == builtin_csv,
@@ -437,19 +440,9 @@ fn table_1_dragged_into_place_with_snapping_simulates_like_the_built_in() {
     let path = dir.path().join("dragged.toml");
     flockfield::config::save_set(&built, &path).unwrap();
     let reloaded = flockfield::config::load(&path).unwrap();
-    let csv_of = |valid: &flockfield::sim::ValidScenario, name: &str| {
-        let out = dir.path().join(name);
-        let options = SimulateOptions {
-            t_end_secs: 40.0,
-            sample_dt_secs: 0.5,
-            out: Some(out.clone()),
-            ..SimulateOptions::default()
-        };
-        simulate::run(valid, &options, |_| {}).unwrap();
-        std::fs::read(out).unwrap()
-    };
     assert!(
-        csv_of(&reloaded, "dragged.csv") == csv_of(&common::builtin("arrowhead"), "arrowhead.csv"),
+        csv_of(&reloaded, dir.path(), "dragged.csv")
+            == csv_of(&common::builtin("arrowhead"), dir.path(), "arrowhead.csv"),
         "the dragged Table 1 runs otherwise"
     );
 }
