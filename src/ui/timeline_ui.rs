@@ -325,10 +325,13 @@ fn bar(
         if response.drag_stopped() {
             state.timeline_event_drag = None;
             if let Some(pointer) = response.interact_pointer_pos().or(response.hover_pos()) {
-                let secs_per_point = (end - start) / f64::from(rect.width().max(1.0));
-                let step = crate::numbers::view_resolution(secs_per_point);
-                let at = crate::numbers::round_to(bar.t_of(pointer.x).clamp(0.0, end), step);
-                move_event(state, snapshot, entry, at, actions);
+                move_event(
+                    state,
+                    snapshot,
+                    entry,
+                    bar.event_time_at(pointer.x),
+                    actions,
+                );
             }
         }
         return paint_bar(ui, snapshot, timeline, &bar, &response, rect);
@@ -354,10 +357,7 @@ fn bar(
     if response.secondary_clicked()
         && let Some(pointer) = response.interact_pointer_pos()
     {
-        let secs_per_point = (end - start) / f64::from(rect.width().max(1.0));
-        let step = crate::numbers::view_resolution(secs_per_point);
-        let t = crate::numbers::round_to(bar.t_of(pointer.x).clamp(0.0, end), step);
-        state.timeline_menu_secs = Some(t);
+        state.timeline_menu_secs = Some(bar.event_time_at(pointer.x));
     }
     response.context_menu(|ui| schedule_menu(ui, state, snapshot, actions));
 
@@ -544,6 +544,14 @@ impl Bar {
     /// The time at pixel column `x`.
     fn t_of(&self, x: f32) -> f64 {
         self.start + f64::from((x - self.rect.left()) / self.rect.width()) * (self.end - self.start)
+    }
+
+    /// The time an event placed at pixel column `x` gets: within the bar's
+    /// span from t = 0, rounded to what a point of the bar resolves.
+    fn event_time_at(&self, x: f32) -> f64 {
+        let secs_per_point = (self.end - self.start) / f64::from(self.rect.width().max(1.0));
+        let step = crate::numbers::view_resolution(secs_per_point);
+        crate::numbers::round_to(self.t_of(x).clamp(0.0, self.end), step)
     }
 
     /// Round times under the bar, each under a tick ("0 s", "50", "100" …).
