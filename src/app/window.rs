@@ -422,9 +422,7 @@ impl WindowState {
             .camera
             .world_from_pixel(self.cursor, self.size());
         if self.ui.view.scene_handles
-            && let Some(drag) = self
-                .press_handle([f64::from(world.x), f64::from(world.y)])
-                .or_else(|| self.press_new_wall([f64::from(world.x), f64::from(world.y)]))
+            && let Some(drag) = self.press_handle([f64::from(world.x), f64::from(world.y)])
         {
             self.handle_drag = Some(drag);
             self.ui.begin_scene_drag();
@@ -444,7 +442,8 @@ impl WindowState {
         }
     }
 
-    /// The scene editor's handle under `world`, grabbed.
+    /// The scene editor's handle under `world`, grabbed (with Shift on
+    /// empty space, a new wall).
     fn press_handle(&mut self, world: [f64; 2]) -> Option<HandleDrag> {
         let scenario = self.snapshot.values.scenario.as_deref()?;
         let model = self.snapshot.values.model.as_deref()?;
@@ -454,28 +453,17 @@ impl WindowState {
         let grab = 8.0 * world_per_pixel;
         let handle = scene_handles::pick(world, &handles, model.protective_radius, grab)
             .or_else(|| scene_handles::pick_rim(world, scenario, grab))
-            .or_else(|| scene_handles::pick_velocity(world, scenario, grab))?;
+            .or_else(|| scene_handles::pick_velocity(world, scenario, grab))
+            // Shift on empty space draws a wall (the values in force have `walls`).
+            .or_else(|| {
+                let walls = self.ui.params.walls.len();
+                self.shift
+                    .then_some(scene_handles::Handle::NewWall { walls })
+            })?;
         if let scene_handles::Handle::Start(i) | scene_handles::Handle::Heading(i) = handle {
             self.ui.selected = i;
         }
         Some(HandleDrag::press(handle, world, &handles))
-    }
-
-    /// Shift held on empty space: a wall is drawn from `world`.
-    fn press_new_wall(&self, world: [f64; 2]) -> Option<HandleDrag> {
-        if !self.shift {
-            return None;
-        }
-        let scenario = self.snapshot.values.scenario.as_deref()?;
-        let model = self.snapshot.values.model.as_deref()?;
-        let handles =
-            crate::sim::scene_edit::handles(scenario, &model.offsets, model.protective_radius);
-        let walls = self.ui.params.walls.len();
-        Some(HandleDrag::press(
-            scene_handles::Handle::NewWall { walls },
-            world,
-            &handles,
-        ))
     }
 
     /// A scene edit from the view: the scenario in force edited by `edit`,
