@@ -652,7 +652,8 @@ impl WindowState {
     }
 
     /// The simulation's events and newest snapshot, into the panel and the
-    /// trails; a reset or a load fits the camera to the restarted flock.
+    /// trails; a reset or a load (not a scene edit) fits the camera to the
+    /// restarted flock.
     fn receive_simulation(&mut self) {
         for event in self.sim.drain_events(EVENT_BUDGET) {
             self.ui.event(&event);
@@ -662,7 +663,9 @@ impl WindowState {
         if self.snapshot.status.prediction_settings.enabled {
             self.snapshot.status.prediction = self.sim.prediction();
         }
-        if self.snapshot.frame.generation != generation {
+        // A scene edit is a load too, but the person is pointing into the
+        // view: the camera stays where it is.
+        if self.snapshot.frame.generation != generation && !self.ui.scene_edit_in_flight() {
             self.fit_pending = true;
         }
         self.ui.sync(&self.snapshot);

@@ -412,6 +412,11 @@ impl UiState {
         true
     }
 
+    /// Whether a scene edit (or its undo) was sent and its load not yet seen.
+    pub fn scene_edit_in_flight(&self) -> bool {
+        self.edits.scene_edit_sent
+    }
+
     /// A drag on the scene begins (one gesture, one undo step).
     pub fn begin_scene_drag(&mut self) {
         self.edits.drags += 1;
