@@ -573,6 +573,10 @@ pub fn to_toml_set(scenario: &Scenario) -> Result<String, ConfigError> {
     let defaults = toml::Table::try_from(crate::sim::SimParams::default())?;
     if let Some(toml::Value::Table(params)) = value.get_mut("params") {
         drop_defaults(params, &defaults);
+        if params.is_empty() {
+            // Every parameter is the default: no empty `[params]` header.
+            value.remove("params");
+        }
     }
     Ok(toml::to_string_pretty(&value)?)
 }
@@ -581,7 +585,11 @@ pub fn to_toml_set(scenario: &Scenario) -> Result<String, ConfigError> {
 /// entry, so `[params.limits]` keeps only the limit that was changed).
 fn drop_defaults(table: &mut toml::Table, defaults: &toml::Table) {
     table.retain(|key, value| match (value, defaults.get(key)) {
-        (toml::Value::Table(inner), Some(toml::Value::Table(default))) => {
+        // A `{ leader = …, followers = … }` value is one value, kept whole:
+        // without its default half it would not load.
+        (toml::Value::Table(inner), Some(toml::Value::Table(default)))
+            if !(inner.contains_key("leader") && inner.contains_key("followers")) =>
+        {
             drop_defaults(inner, default);
             !inner.is_empty()
         }
@@ -606,11 +614,7 @@ fn write_text(text: &str, path: &Path) -> Result<(), ConfigError> {
 /// Writes the scenario to `path` through a temporary file and a rename, so a
 /// failed write never leaves a half file under the final name.
 pub fn save(scenario: &Scenario, path: &Path) -> Result<(), ConfigError> {
-    let text = to_toml(scenario)?;
-    crate::io::write_atomically(path, text.as_bytes()).map_err(|error| ConfigError::Write {
-        path: path.to_owned(),
-        error,
-    })
+    write_text(&to_toml(scenario)?, path)
 }
 
 /// The deserialiser's message for `key`, in words: serde's own
@@ -766,5 +770,39 @@ mod tests {
         let mut scenario = crate::sim::Scenario::default();
         scenario.scene.description = file.scenario.scene.description.clone();
         assert_eq!(file.scenario, scenario);
+    }
+
+    #[test]
+    fn a_file_saved_with_only_what_was_set_reloads_the_same_and_names_no_default() {
+        for builtin in BUILTIN_SCENARIOS {
+            let valid = parse(builtin.text, Path::new(builtin.name)).unwrap();
+            let text = to_toml_set(&valid.scenario).unwrap();
+            let again = parse(&text, Path::new("again")).unwrap();
+            assert_eq!(again.scenario, valid.scenario, "{}", builtin.name);
+        }
+        // Table 1 is every default: its boids and its name, no `[params]` at all.
+        let text = to_toml_set(&crate::sim::Scenario::default()).unwrap();
+        assert!(!text.contains("[params"), "{text}");
+        // Random scenarios (any boids, disks, walls, per-boid gains, parking).
+        for seed in 1..=40 {
+            for parking in [
+                crate::sim::parking::ParkingMode::Paper,
+                crate::sim::parking::ParkingMode::Slide,
+            ] {
+                let spec = crate::sim::random::RandomSpec {
+                    parking,
+                    ..Default::default()
+                };
+                let scenario = crate::sim::random::random_scenario(seed, spec).unwrap();
+                let text = to_toml_set(&scenario).unwrap();
+                let again = parse(&text, Path::new("again")).unwrap();
+                assert_eq!(again.scenario, scenario, "seed {seed}\n{text}");
+            }
+        }
+        let mut faster = crate::sim::Scenario::default();
+        faster.params.limits.v_max = 4.0;
+        let text = to_toml_set(&faster).unwrap();
+        assert!(text.contains("[params.limits]\nv_max = 4.0\n"), "{text}");
+        assert!(!text.contains("rho_min"), "{text}");
     }
 }

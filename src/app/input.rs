@@ -113,9 +113,9 @@ pub struct SceneDrag {
     /// Where the dragged thing was at the press (its centre, its end or the
     /// target), from the values in force and the state shown.
     origin: [f64; 2],
-    /// The pointer's motion since the press (world units) and the view's
-    /// resolution, when it moved since the last edit.
-    pending: Option<([f64; 2], f64)>,
+    /// The pointer's motion since the press (world units), the view's
+    /// resolution and Ctrl (the 0.5 grid), when it moved since the last edit.
+    pending: Option<([f64; 2], f64, bool)>,
 }
 
 pub use crate::numbers::{round_to, view_resolution};
@@ -151,8 +151,10 @@ impl SceneDrag {
     }
 
     /// The pointer moved to `pixel` on a view of `world_per_pixel` (an
-    /// obstacle, wall end or target drag remembers the motion).
-    pub fn moved(&mut self, pixel: [f64; 2], world_per_pixel: f64) {
+    /// obstacle, wall end or target drag remembers the motion); `snap`: Ctrl
+    /// is held, and a moved coordinate goes to the 0.5 grid
+    /// ([`scene_edit::SNAP_GRID`](crate::sim::scene_edit::SNAP_GRID)).
+    pub fn moved(&mut self, pixel: [f64; 2], world_per_pixel: f64, snap: bool) {
         if matches!(
             self.drag,
             Some(Drag::Obstacle(_) | Drag::WallEnd(..) | Drag::Target)
@@ -162,7 +164,7 @@ impl SceneDrag {
                 (pixel[0] - self.press_pixel[0]) * world_per_pixel,
                 -(pixel[1] - self.press_pixel[1]) * world_per_pixel,
             ];
-            self.pending = Some((motion, view_resolution(world_per_pixel)));
+            self.pending = Some((motion, view_resolution(world_per_pixel), snap));
         }
     }
 
@@ -180,20 +182,26 @@ impl SceneDrag {
     /// The edit of the pointer's newest motion, once per frame: the target
     /// moves with the pointer; an obstacle or a wall end as far as keeps every
     /// boid of `state` outside its ring ([`obstacle_reach`]). Each moved
-    /// coordinate is rounded to the view's resolution; the other keeps its
-    /// value. `None` when nothing moved.
+    /// coordinate is rounded to the view's resolution (with Ctrl, to the 0.5
+    /// grid); the other keeps its value. `None` when nothing moved.
     pub fn take_edit(&mut self, params: &SimParams, state: &[f64]) -> Option<SimParams> {
-        let (motion, step) = self.pending.take()?;
+        let (motion, step, snap) = self.pending.take()?;
         let moved = [motion[0] != 0.0, motion[1] != 0.0];
+        let aim_step = if snap {
+            crate::sim::scene_edit::SNAP_GRID
+        } else {
+            step
+        };
         let aim: [f64; 2] = std::array::from_fn(|a| {
             if moved[a] {
-                round_to(self.origin[a] + motion[a], step)
+                round_to(self.origin[a] + motion[a], aim_step)
             } else {
                 self.origin[a]
             }
         });
-        // A stop short of the aim is rounded too; an axis the pointer did not
-        // move keeps the value in force.
+        // A stop short of the aim is rounded to the view's resolution (a
+        // grid point past the ring would leave the domain of L); an axis the
+        // pointer did not move keeps the value in force.
         let settle = |stop: [f64; 2], kept: [f64; 2]| -> [f64; 2] {
             std::array::from_fn(|a| {
                 if moved[a] {
@@ -330,7 +338,42 @@ mod tests {
         drag.moved(
             [world[0] / WORLD_PER_PIXEL, -world[1] / WORLD_PER_PIXEL],
             WORLD_PER_PIXEL,
+            false,
         );
+    }
+
+    #[test]
+    fn with_ctrl_an_obstacle_or_the_target_lands_on_the_grid_and_a_stop_at_a_ring_does_not() {
+        let snapshot = snapshot();
+        let scenario = Scenario::default().validate().unwrap();
+        let params = scenario.scenario.params.clone();
+        let state = &scenario.initial_state;
+        // The target from (50, 24) by (2.3, -1.1): (52.5, 23) on the grid.
+        let mut drag = SceneDrag::default();
+        drag.press(Pick::Target, false, [0.0, 0.0], &snapshot);
+        drag.moved([2.3 / 0.05, 1.1 / 0.05], 0.05, true);
+        let edited = drag.take_edit(&params, state).expect("moved");
+        assert_eq!([edited.target.x, edited.target.y], [52.5, 23.0]);
+        // The upper disk from (25, 28) up by 3.8: (25, 32) with 28 → 31.8 → 32.
+        let mut drag = SceneDrag::default();
+        drag.press(Pick::Obstacle(0), false, [0.0, 0.0], &snapshot);
+        drag.moved([0.0, -3.8 / 0.05], 0.05, true);
+        let edited = drag.take_edit(&params, state).expect("moved");
+        assert_eq!([edited.obstacles[0].x, edited.obstacles[0].y], [25.0, 32.0]);
+        // Onto the leader: stopped at its ring, rounded to the view (0.01),
+        // still inside the domain of L.
+        let mut drag = SceneDrag::default();
+        drag.press(Pick::Obstacle(0), false, [0.0, 0.0], &snapshot);
+        drag.moved([-17.0 / 0.05, 4.0 / 0.05], 0.05, true);
+        let edited = drag.take_edit(&params, state).expect("moved");
+        let stop = [edited.obstacles[0].x, edited.obstacles[0].y];
+        assert!(stop[0] > 8.0 && stop[0] < 25.0, "{stop:?}");
+        assert!(stop.iter().all(|&v| v == round_to(v, 0.01)), "{stop:?}");
+        edited
+            .validate(snapshot.frame.boids.len())
+            .unwrap()
+            .check_domain(state)
+            .expect("still inside the domain");
     }
 
     #[test]
@@ -381,7 +424,7 @@ mod tests {
         let press = [611.0, 203.0];
         drag.press(Pick::Obstacle(0), false, press, &snapshot);
         let world_per_pixel = 0.0537;
-        drag.moved([press[0], press[1] - 25.5], world_per_pixel);
+        drag.moved([press[0], press[1] - 25.5], world_per_pixel, false);
         let edited = drag.take_edit(&params, &state).expect("moved");
         let obstacle = &edited.obstacles[0];
         assert_eq!(obstacle.x.to_bits(), 25.0f64.to_bits());
@@ -395,7 +438,7 @@ mod tests {
         for picked in [Pick::WallEnd(0, 1), Pick::Target] {
             let mut drag = SceneDrag::default();
             drag.press(picked, false, press, &snapshot);
-            drag.moved([press[0] + 7.0, press[1]], world_per_pixel);
+            drag.moved([press[0] + 7.0, press[1]], world_per_pixel, false);
             let edited = drag
                 .take_edit(&params, &tunnel.initial_state)
                 .expect("moved");
@@ -426,7 +469,7 @@ mod tests {
         ] {
             let mut drag = SceneDrag::default();
             drag.press(picked, false, [100.0, 100.0], &snapshot);
-            drag.moved([100.0 + pixels[0], 100.0 + pixels[1]], 0.0731);
+            drag.moved([100.0 + pixels[0], 100.0 + pixels[1]], 0.0731, false);
             params = drag
                 .take_edit(&params, &scenario.initial_state)
                 .expect("moved");

@@ -40,27 +40,43 @@ pub enum Handle {
 /// Half-thickness of a wall drawn in the view (world units).
 pub const DRAWN_WALL_HALF_THICKNESS: f64 = 0.3;
 
+/// How far inside a disk of `radius` its handles reach (at most a third of
+/// the radius: the middle third of a small disk on screen still moves it).
+fn inner_grab(radius: f64, grab: f64) -> f64 {
+    grab.min(radius / 3.0)
+}
+
 /// The rim of a disk of `scenario` (one that does not move) under `world`,
-/// within `grab` world units of it.
+/// within `grab` world units outside it and [`inner_grab`] inside.
 pub fn pick_rim(world: [f64; 2], scenario: &Scenario, grab: f64) -> Option<Handle> {
     scenario
         .params
         .obstacles
         .iter()
         .position(|o| {
+            let past_rim = (world[0] - o.x).hypot(world[1] - o.y) - o.radius;
             o.velocity.is_none()
                 && o.orbit.is_none()
-                && ((world[0] - o.x).hypot(world[1] - o.y) - o.radius).abs() <= grab
+                && past_rim <= grab
+                && past_rim >= -inner_grab(o.radius, grab)
         })
         .map(Handle::Rim)
 }
 
-/// The velocity handle of a disk of `scenario` under `world`, within `grab`.
+/// The velocity handle of a disk of `scenario` under `world`, within `grab`
+/// (within [`inner_grab`] where the handle lies inside its disk: at rest, its centre).
 pub fn pick_velocity(world: [f64; 2], scenario: &Scenario, grab: f64) -> Option<Handle> {
     (0..scenario.params.obstacles.len())
         .find(|&k| {
-            scene_edit::velocity_handle(scenario, k)
-                .is_some_and(|tip| (world[0] - tip[0]).hypot(world[1] - tip[1]) <= grab)
+            let o = &scenario.params.obstacles[k];
+            scene_edit::velocity_handle(scenario, k).is_some_and(|tip| {
+                let reach = if (tip[0] - o.x).hypot(tip[1] - o.y) < o.radius {
+                    inner_grab(o.radius, grab)
+                } else {
+                    grab
+                };
+                (world[0] - tip[0]).hypot(world[1] - tip[1]) <= reach
+            })
         })
         .map(Handle::Velocity)
 }
@@ -370,6 +386,25 @@ mod tests {
         let radius = edited.params.obstacles[0].radius;
         assert!(radius > 10.0 && radius < 15.0, "{radius}");
         edited.validate().expect("inside D(L)");
+    }
+
+    #[test]
+    fn a_small_disks_middle_third_is_no_handle_so_a_press_there_moves_the_disk() {
+        let (scenario, _, _) = table_1();
+        // Radius 1.5 at 0.1 world per pixel: the handles grab 8 px (0.8) but
+        // reach only 0.5 into the disk, from its centre and from its rim.
+        let grab = 0.8;
+        let at = |dx: f64| [25.0 + dx, 20.0];
+        assert_eq!(
+            pick_velocity(at(0.45), &scenario, grab),
+            Some(Handle::Velocity(1))
+        );
+        assert_eq!(pick_rim(at(1.05), &scenario, grab), Some(Handle::Rim(1)));
+        assert_eq!(pick_rim(at(2.25), &scenario, grab), Some(Handle::Rim(1)));
+        for dx in [0.55, 0.75, 0.95] {
+            assert_eq!(pick_velocity(at(dx), &scenario, grab), None, "{dx}");
+            assert_eq!(pick_rim(at(dx), &scenario, grab), None, "{dx}");
+        }
     }
 
     #[test]

@@ -316,6 +316,7 @@ impl WindowState {
             WindowEvent::ModifiersChanged(modifiers) => {
                 self.snap = modifiers.state().control_key();
                 self.shift = modifiers.state().shift_key();
+                self.note_pointer_place();
             }
             WindowEvent::RedrawRequested => self.redraw(),
             WindowEvent::CursorMoved { position, .. } => {
@@ -400,7 +401,8 @@ impl WindowState {
         let size = self.size();
         self.camera.pointer_moved(self.cursor, size);
         let world_per_pixel = f64::from(self.camera.camera.world_per_pixel(size.y));
-        self.drag.moved(pixel_f64(self.cursor), world_per_pixel);
+        self.drag
+            .moved(pixel_f64(self.cursor), world_per_pixel, self.snap);
         if let Some(drag) = &mut self.handle_drag {
             let world = self.camera.camera.world_from_pixel(self.cursor, size);
             drag.moved(
@@ -411,6 +413,25 @@ impl WindowState {
             self.window.request_redraw();
         }
         if self.drag.current().is_some() {
+            self.window.request_redraw();
+        }
+        self.note_pointer_place();
+    }
+
+    /// Keeps the status line's pointer reading (scene editor) up to date.
+    fn note_pointer_place(&mut self) {
+        let place = (self.ui.view.scene_handles && !self.pointer_over_ui()).then(|| {
+            let size = self.size();
+            let world = self.camera.camera.world_from_pixel(self.cursor, size);
+            let world_per_pixel = f64::from(self.camera.camera.world_per_pixel(size.y));
+            scene_handles::place(
+                [f64::from(world.x), f64::from(world.y)],
+                world_per_pixel,
+                self.snap,
+            )
+        });
+        if place != self.ui.window.pointer_place {
+            self.ui.window.pointer_place = place;
             self.window.request_redraw();
         }
     }
@@ -445,7 +466,7 @@ impl WindowState {
     /// The scene editor's handle under `world`, grabbed (with Shift on
     /// empty space, a new wall).
     fn press_handle(&mut self, world: [f64; 2]) -> Option<HandleDrag> {
-        let scenario = self.snapshot.values.scenario.as_deref()?;
+        let scenario = &self.snapshot.values.scenario_in_force()?;
         let model = self.snapshot.values.model.as_deref()?;
         let handles =
             crate::sim::scene_edit::handles(scenario, &model.offsets, model.protective_radius);
@@ -510,7 +531,10 @@ impl WindowState {
             KeyCommand::TogglePanel => self.panel_visible = !self.panel_visible,
             KeyCommand::Presentation => self.set_presentation(!self.presentation),
             KeyCommand::Handover => self.send(SimCommand::Handover(self.ui.selected)),
-            KeyCommand::EditScene => self.ui.view.scene_handles = !self.ui.view.scene_handles,
+            KeyCommand::EditScene => {
+                self.ui.view.scene_handles = !self.ui.view.scene_handles;
+                self.note_pointer_place();
+            }
             KeyCommand::AddBoid => {
                 let world = self
                     .camera
@@ -730,6 +754,9 @@ impl WindowState {
             self.scene_rect = frame.scene;
             let new_visible = self.visible_scene();
             self.camera.recentred(self.size(), old_visible, new_visible);
+            self.scene_rect = frame.scene;
+            // The pointer may be over the panel now, or over another world point.
+            self.note_pointer_place();
         }
         self.scene_rect = frame.scene;
         if std::mem::take(&mut self.fit_pending) {

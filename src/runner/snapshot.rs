@@ -107,6 +107,20 @@ pub struct ValuesInForce {
     pub scenario: Option<Arc<crate::sim::Scenario>>,
 }
 
+impl ValuesInForce {
+    /// The scenario as loaded with the parameters in force: what the scene
+    /// editor's handles show and grab (a dragged disk's rim and velocity dot
+    /// are where the disk is now, not where it was loaded).
+    pub fn scenario_in_force(&self) -> Option<crate::sim::Scenario> {
+        let loaded = self.scenario.as_deref()?;
+        Some(crate::sim::Scenario {
+            scene: loaded.scene.clone(),
+            params: self.params.as_deref()?.clone(),
+            events: loaded.events.clone(),
+        })
+    }
+}
+
 /// How the run is going: playback, the recorded run, the prediction.
 #[derive(Clone, Debug, Default)]
 pub struct RunStatus {

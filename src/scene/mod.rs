@@ -486,7 +486,7 @@ impl Drawn<'_> {
         if !self.view.scene_handles {
             return;
         }
-        let Some(scenario) = self.snapshot.values.scenario.as_deref() else {
+        let Some(scenario) = &self.snapshot.values.scenario_in_force() else {
             return;
         };
         let r = self.model.protective_radius;

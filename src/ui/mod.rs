@@ -219,6 +219,10 @@ pub struct WindowReadings {
     pub file_dialogs: bool,
     /// The file dialog open now, if any (its "…" buttons wait).
     pub dialog_open: Option<dialogs::DialogPurpose>,
+    /// Where a placement under the pointer lands (world), while the scene
+    /// editor's handles are on and the pointer is over the scene: the status
+    /// line shows it, so a start can be put on a chosen point by hand.
+    pub pointer_place: Option<[f64; 2]>,
 }
 
 impl Default for WindowReadings {
@@ -231,6 +235,7 @@ impl Default for WindowReadings {
             recording_since: None,
             file_dialogs: false,
             dialog_open: None,
+            pointer_place: None,
         }
     }
 }

@@ -125,8 +125,10 @@ fn start_rows(ui: &mut egui::Ui, state: &mut UiState, scenario: &Scenario) -> Op
     let speed = -10.0..=10.0;
     let mut edited = None;
     let mut notes = Vec::new();
-    // In its own horizontal scroll: the table is wider than the panel, which
-    // keeps its width.
+    // In its own horizontal scroll: the table is wider than the panel at its
+    // default width (widen the panel to see it whole). The bar has its own
+    // row: a floating one covered the last boid's fields under the pointer.
+    ui.spacing_mut().scroll = egui::style::ScrollStyle::solid();
     egui::ScrollArea::horizontal()
         .id_salt("scene boids scroll")
         .show(ui, |ui| {

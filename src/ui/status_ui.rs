@@ -74,6 +74,11 @@ fn numbers_ui(ui: &mut egui::Ui, state: &mut UiState, snapshot: &SimSnapshot) {
                     kept * snapshot.status.speed,
                 ));
         }
+        if let Some([x, y]) = state.window.pointer_place {
+            ui.separator();
+            ui.label(format!("pointer x = {x}, y = {y}"))
+                .on_hover_text("where B or a drag would place a start (Ctrl: the 0.5 grid)");
+        }
         ui.separator();
         ui.label(format!("{:.0} steps/s", snapshot.status.steps_per_sec));
         ui.separator();

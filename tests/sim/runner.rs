@@ -464,3 +464,22 @@ fn a_run_that_keeps_its_speed_is_not_behind() {
     let share = kept.status.kept_speed.unwrap();
     assert!(share > 0.9, "arrowhead at speed 1 kept {share} of it");
 }
+
+#[test]
+fn the_scenario_in_force_has_the_loaded_start_and_the_live_values() {
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let loaded = runner.snapshot().values.scenario.clone().unwrap();
+    let mut params = (*runner.snapshot().values.params.clone().unwrap()).clone();
+    params.obstacles[0].y = 30.0;
+    params.obstacles[1].radius = 2.0;
+    runner.apply(SimCommand::SetParams(Box::new(params.clone())));
+    let in_force = runner.snapshot().values.scenario_in_force().unwrap();
+    assert_eq!(in_force.params, params, "the dragged disk where it is now");
+    assert_eq!(in_force.scene, loaded.scene, "the start as loaded");
+    assert_eq!(in_force.events, loaded.events);
+    let still = runner.snapshot().values.scenario.clone().unwrap();
+    assert_eq!(
+        still.params.obstacles[0].y, 28.0,
+        "the scenario as loaded keeps its values"
+    );
+}
