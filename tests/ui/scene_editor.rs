@@ -464,3 +464,67 @@ fn a_flock_larger_than_runs_live_is_built_and_says_so_once() {
     assert_eq!(notes.len(), 1, "{notes:?}");
     assert!(notes[0].starts_with("600 boids"), "{}", notes[0]);
 }
+
+#[test]
+fn a_dragged_ghost_slot_shows_its_offsets_in_the_panel_and_the_what_if_predicts_the_new_run() {
+    use flockfield::app::scene_handles::{Handle, HandleDrag};
+    let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
+    let mut harness = harness_on(&mut runner);
+    let before = runner.predict_now();
+    let snapshot = runner.snapshot();
+    let model = snapshot.values.model.clone().unwrap();
+    let scenario = snapshot.values.scenario_in_force().unwrap();
+    let handles =
+        flockfield::sim::scene_edit::handles(&scenario, &model.offsets, model.protective_radius);
+    // Boid 4's slot (a = 0, b = -6 in Table 1's arrowhead), dragged 1 left
+    // and 0.5 up with Ctrl.
+    let slot = handles.slots[3].unwrap();
+    let mut drag = HandleDrag::press(Handle::Slot(3), slot, &handles);
+    drag.moved([slot[0] - 1.1, slot[1] + 0.45], 0.05, true);
+    let edited = drag.take_edit(&scenario, &model).expect("moved");
+    let mut actions = Vec::new();
+    scene_ui::load_edit_of(
+        &mut harness.state_mut().state,
+        edited.clone(),
+        true,
+        &mut actions,
+    );
+    harness.state_mut().actions.extend(actions);
+    pump(&mut runner, &mut harness);
+    let [a, b] = model.offsets[3];
+    let offsets = runner
+        .snapshot()
+        .values
+        .model
+        .clone()
+        .unwrap()
+        .offsets
+        .clone();
+    assert_eq!(offsets[3], [a + 1.0, b - 0.5]);
+    assert_eq!(offsets[..3], model.offsets[..3], "the other slots stay");
+    let params = runner.snapshot().values.params.clone().unwrap();
+    assert_eq!(
+        params.formation.preset,
+        flockfield::sim::FormationPreset::Custom
+    );
+    // The panel's Formation table (open by default) shows them as numbers.
+    harness.get_by_label("offsets (a_i, b_i)").click();
+    harness.run();
+    for (name, value) in [("a_4", a + 1.0), ("b_4", b - 0.5)] {
+        let shown = harness.get_by_label(name).accesskit_node().numeric_value();
+        assert_eq!(shown, Some(value), "{name}");
+    }
+    // The what-if predicts the edited run from t = 0: what a fresh run of
+    // the saved scene predicts, bit for bit, and not what it predicted before.
+    let after = runner.predict_now();
+    assert_eq!(after.start_secs, 0.0);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("slot.toml");
+    flockfield::config::save_set(&edited, &path).unwrap();
+    let fresh = SimRunner::new(flockfield::config::load(&path).unwrap())
+        .unwrap()
+        .predict_now();
+    assert_eq!(after.end.state, fresh.end.state);
+    assert_eq!(after.outcome.converged_at, fresh.outcome.converged_at);
+    assert_ne!(after.end.state, before.end.state);
+}
