@@ -47,7 +47,7 @@ fn inner_grab(radius: f64, grab: f64) -> f64 {
 }
 
 /// The rim of a disk of `scenario` (one that does not move) under `world`,
-/// within `grab` world units outside it and [`inner_grab`] inside.
+/// within `grab` world units outside it and at most a third of its radius inside.
 pub fn pick_rim(world: [f64; 2], scenario: &Scenario, grab: f64) -> Option<Handle> {
     scenario
         .params
@@ -64,7 +64,7 @@ pub fn pick_rim(world: [f64; 2], scenario: &Scenario, grab: f64) -> Option<Handl
 }
 
 /// The velocity handle of a disk of `scenario` under `world`, within `grab`
-/// (within [`inner_grab`] where the handle lies inside its disk: at rest, its centre).
+/// (within a third of the radius where the handle lies inside its disk: at rest, its centre).
 pub fn pick_velocity(world: [f64; 2], scenario: &Scenario, grab: f64) -> Option<Handle> {
     (0..scenario.params.obstacles.len())
         .find(|&k| {
