@@ -70,8 +70,12 @@ pub enum Command {
     /// parameters is a full `simulate` run; writes DIR/sweep.csv,
     /// DIR/sweep.png (one or two axes) and DIR/summary.json.
     Sweep(SweepArgs),
-    /// Join the directories of a sharded sweep (`sweep --shard K/N`) into one.
+    /// Join the shards of a sweep (`sweep --shard K/N`, or a planned sweep's
+    /// directory) into one.
     SweepMerge(SweepMergeArgs),
+    /// How far a sharded or planned sweep has got: cells done per shard and
+    /// in all, the pace and the time left (read from its files).
+    SweepStatus(SweepStatusArgs),
     /// The paper's figures for a scenario: DIR/trajectories (six panels, like
     /// Figs. 4 and 6), DIR/signals (θ, σ, η, v, ω, L, formation error and
     /// clearances over time, like Figs. 5 and 7) and DIR/summary.md.
@@ -369,28 +373,60 @@ pub struct SweepArgs {
     /// Refuse grids of more cells than this.
     #[arg(long, default_value_t = crate::sweep::DEFAULT_MAX_CELLS)]
     max_cells: usize,
+    /// Plan the sweep for a batch system instead of running it: a pilot of
+    /// three cells, then OUT/sweep.sbatch (an array of --shards tasks),
+    /// OUT/plan.json and OUT/scenario.toml. `slurm` is the one system.
+    #[arg(long, value_parser = ["slurm"], conflicts_with = "shard")]
+    plan: Option<String>,
+    /// Array tasks of the plan.
+    #[arg(long, requires = "plan")]
+    shards: Option<usize>,
+    /// CPUs (worker threads) per array task of the plan.
+    #[arg(long, default_value_t = 1, requires = "plan")]
+    cpus_per_task: usize,
+    /// `#SBATCH --partition` of the plan.
+    #[arg(long, requires = "plan")]
+    partition: Option<String>,
+    /// `#SBATCH --account` of the plan.
+    #[arg(long, requires = "plan")]
+    account: Option<String>,
 }
 
 /// `flockfield sweep-merge`.
 #[derive(Debug, Args)]
 pub struct SweepMergeArgs {
-    /// The shards' directories.
+    /// The shards' directories, or one directory holding them (a planned sweep's).
     #[arg(required = true)]
     dirs: Vec<PathBuf>,
-    /// Output directory (created).
+    /// Output directory (created); default: the one directory given.
     #[arg(long)]
-    out: PathBuf,
+    out: Option<PathBuf>,
 }
 
 impl SweepMergeArgs {
     fn run(self) -> anyhow::Result<ExitCode> {
-        let summary = crate::sweep::merge_dirs(&self.dirs, &self.out)?;
-        out!(
-            "merged {} shards: {} cells into {}",
-            self.dirs.len(),
-            summary.rows,
-            self.out.display()
-        );
+        let out = match (&self.out, self.dirs.as_slice()) {
+            (Some(out), _) => out.clone(),
+            (None, [dir]) => dir.clone(),
+            (None, _) => anyhow::bail!("give --out DIR: where the merged sweep goes"),
+        };
+        let summary = crate::sweep::merge_dirs(&self.dirs, &out)?;
+        out!("merged {} cells into {}", summary.rows, out.display());
+        Ok(ExitCode::SUCCESS)
+    }
+}
+
+/// `flockfield sweep-status`.
+#[derive(Debug, Args)]
+pub struct SweepStatusArgs {
+    /// A planned sweep's directory, or one holding shard directories.
+    dir: PathBuf,
+}
+
+impl SweepStatusArgs {
+    fn run(self) -> anyhow::Result<ExitCode> {
+        let status = crate::sweep::status::read(&self.dir)?;
+        out!("{}", status.text().trim_end());
         Ok(ExitCode::SUCCESS)
     }
 }
@@ -760,6 +796,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Render(args) => args.run(),
         Command::Sweep(args) => sweep_command(args),
         Command::SweepMerge(args) => args.run(),
+        Command::SweepStatus(args) => args.run(),
         Command::Figures(args) => {
             let options = args.into_options();
             figures_command(args.scenario, args.paper, &options, &args.out)
@@ -874,7 +911,7 @@ fn sweep_command(args: SweepArgs) -> anyhow::Result<ExitCode> {
         Some(jobs) => jobs,
         None => std::thread::available_parallelism().map_or(1, usize::from),
     };
-    let (out, shard) = (args.out, args.shard);
+    let (out, shard) = (args.out.clone(), args.shard);
     let sweep = Sweep::new(
         scenario,
         &args.vary,
@@ -882,6 +919,9 @@ fn sweep_command(args: SweepArgs) -> anyhow::Result<ExitCode> {
         args.metric,
         args.max_cells,
     )?;
+    if args.plan.is_some() {
+        return plan_command(&sweep, &out, &args);
+    }
     let total = sweep.cells_of(shard).count();
     let progress = DelayedProgress::new(
         total as u64,
@@ -899,7 +939,15 @@ fn sweep_command(args: SweepArgs) -> anyhow::Result<ExitCode> {
         jobs,
         shard,
     };
-    let result = sweep::run(&sweep, &options, &stop, &|done, _| {
+    let resumed = |done: usize, total: usize| {
+        if done > 0 {
+            log::info!(
+                "resuming {}: {done} of {total} cells already done",
+                out.display()
+            );
+        }
+    };
+    let result = sweep::run(&sweep, &options, &stop, &resumed, &|done, _| {
         progress.update(done as u64, None);
     });
     progress.finish();
@@ -926,6 +974,54 @@ fn sweep_command(args: SweepArgs) -> anyhow::Result<ExitCode> {
         }
         Err(error) => Err(error.into()),
     }
+}
+
+/// `flockfield sweep … --plan slurm`: the pilot, the estimate, the files.
+fn plan_command(
+    sweep: &crate::sweep::Sweep,
+    out: &std::path::Path,
+    args: &SweepArgs,
+) -> anyhow::Result<ExitCode> {
+    use crate::sweep::plan::{self, PlanOptions};
+    let Some(shards) = args.shards else {
+        anyhow::bail!("--plan slurm: give --shards N, the number of array tasks");
+    };
+    let binary = std::env::current_exe()
+        .map_err(|error| anyhow::anyhow!("cannot tell where this flockfield is: {error}"))?;
+    let options = PlanOptions {
+        dir: out.to_owned(),
+        shards,
+        cpus_per_task: args.cpus_per_task,
+        partition: args.partition.clone(),
+        account: args.account.clone(),
+        binary,
+    };
+    let plan = plan::write(sweep, &options)?;
+    let dir = out.canonicalize().unwrap_or_else(|_| out.to_owned());
+    out!(
+        "planned {} cells in {} shards of ≤ {} cells into {}",
+        plan.cells,
+        plan.shards,
+        plan.cells.div_ceil(plan.shards),
+        dir.display()
+    );
+    out!(
+        "pilot of cells {:?}: {:.3} s a cell at most, {:.3} s on average (one core)",
+        plan.pilot_cells,
+        plan.secs_per_cell_max,
+        plan.secs_per_cell_mean
+    );
+    out!(
+        "estimate: {:.3} core-hours in all; a shard ≈ {} on {} CPUs; --time {}",
+        plan.core_hours,
+        crate::sweep::status::duration_text(plan.shard_wall_secs),
+        plan.cpus_per_task,
+        plan::slurm_time(plan.time_limit_secs)
+    );
+    out!("submit:   sbatch {}", dir.join(plan::SBATCH_FILE).display());
+    out!("progress: flockfield sweep-status {}", dir.display());
+    out!("merge:    flockfield sweep-merge {}", dir.display());
+    Ok(ExitCode::SUCCESS)
 }
 
 /// A progress bar on stderr (the one builder of `simulate` and `render`) that

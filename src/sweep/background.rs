@@ -83,26 +83,24 @@ impl SweepJob {
 
     fn run(&self, jobs: usize, waker: &dyn Fn()) {
         let started = Instant::now();
+        let cells: Vec<usize> = self.sweep.cells_of(Shard::ALL).collect();
         let result = run_cells(
             &self.sweep,
-            Shard::ALL,
+            &cells,
             jobs,
             &self.stop,
-            &|_, _| {},
-            &mut |chunk| {
+            &|_, _| waker(),
+            &|row| {
                 if let Ok(mut view) = self.view.lock() {
-                    for row in chunk {
-                        if let Some(slot) = view.points.get_mut(row.cell) {
-                            *slot = Some(Point::of(row));
-                        }
-                        if let Some(slot) = view.rows.get_mut(row.cell) {
-                            *slot = Some(row.clone());
-                        }
+                    if let Some(slot) = view.points.get_mut(row.cell) {
+                        *slot = Some(Point::of(row));
                     }
-                    view.done += chunk.len();
+                    if let Some(slot) = view.rows.get_mut(row.cell) {
+                        *slot = Some(row.clone());
+                    }
+                    view.done += 1;
                     view.wall = started.elapsed();
                 }
-                waker();
                 Ok(())
             },
         );
@@ -117,7 +115,7 @@ impl SweepJob {
         waker();
     }
 
-    /// Stops after the chunk in progress.
+    /// Stops: no further cell starts (those running finish).
     pub fn cancel(&self) {
         self.stop.store(true, Ordering::Relaxed);
     }

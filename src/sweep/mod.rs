@@ -5,18 +5,24 @@
 //!
 //! How it works: cells are numbered row-major (the last axis fastest) and
 //! are independent and deterministic, so a cell gives the same row whatever
-//! runs it. Cells run in chunks over rayon's threads; each chunk's rows are
-//! appended in cell order to a temporary file and flushed, so memory stays
-//! flat in the number of cells and an interrupt keeps every finished chunk
-//! (renamed `sweep.partial.csv`). `--shard K/N` runs the cells K, K+N, K+2N…;
-//! `merge` joins shards of one sweep (same id: a hash of the scenario, the
-//! axes and the times) into the file an unsharded run writes, byte for byte.
+//! runs it, and whenever. Cells run over rayon's threads; each row is
+//! appended to `sweep.partial.csv` as its cell finishes (one write of a whole
+//! line, flushed), so a Ctrl-C, a kill or a Slurm time limit loses no
+//! finished cell, and a rerun of the same command resumes ([`shard_dir`]).
+//! When every cell is done the rows go to `sweep.csv` in cell order: the same
+//! bytes however often the run was stopped. `--shard K/N` runs the cells K,
+//! K+N, K+2N…; `merge` joins shards of one sweep (same id: a hash of the
+//! scenario, the axes and the times) into the file an unsharded run writes,
+//! byte for byte. [`plan`] writes a Slurm array job for one; [`status`] reads
+//! how far the shards have got.
 
 pub mod axis;
 pub mod background;
 pub mod picture;
+pub mod plan;
+pub mod shard_dir;
+pub mod status;
 
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -553,6 +559,9 @@ pub struct SweepSummary {
     pub cells_per_sec: f64,
     /// Worker threads.
     pub jobs: usize,
+    /// Cells found done in the directory and not run again (a resumed shard).
+    #[serde(default)]
+    pub resumed: usize,
 }
 
 /// The best cell for a metric.
@@ -614,18 +623,21 @@ pub fn best_cells(sweep: &Sweep, points: &[Point]) -> std::collections::BTreeMap
 /// Progress of a running sweep (cells done of the run's total).
 pub type Progress<'a> = dyn Fn(usize, usize) + 'a;
 
-/// Runs the cells of `shard` on `jobs` threads, calling `sink` with each
-/// chunk's rows (in cell order) and `progress` after it, and stopping after
-/// the current chunk once `stop` is set; returns the compact points.
+/// What receives each finished row, on the worker thread that ran it (in
+/// any order).
+pub type RowSink<'a> = dyn Fn(&Row) -> Result<(), SweepError> + Sync + 'a;
+
+/// Runs `cells` on `jobs` threads, calling `sink` with each row as its cell
+/// finishes and `progress` after each chunk of [`CHUNK`] cells; once `stop` is
+/// set no further cell starts. Returns the compact points of the cells run.
 pub fn run_cells(
     sweep: &Sweep,
-    shard: Shard,
+    cells: &[usize],
     jobs: usize,
     stop: &AtomicBool,
     progress: &Progress<'_>,
-    sink: &mut dyn FnMut(&[Row]) -> Result<(), SweepError>,
+    sink: &RowSink<'_>,
 ) -> Result<Vec<Point>, SweepError> {
-    let cells: Vec<usize> = sweep.cells_of(shard).collect();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .thread_name(|i| format!("sweep-{i}"))
@@ -638,11 +650,21 @@ pub fn run_cells(
         if stop.load(Ordering::Relaxed) {
             break;
         }
-        let done: Vec<Row> =
-            pool.install(|| chunk.par_iter().map(|&cell| sweep.run_cell(cell)).collect());
-        sink(&done)?;
-        // Only the compact points stay in memory (for the picture and the summary).
-        points.extend(done.iter().map(Point::of));
+        let done: Vec<Option<Point>> = pool.install(|| {
+            chunk
+                .par_iter()
+                .map(|&cell| {
+                    if stop.load(Ordering::Relaxed) {
+                        return Ok(None);
+                    }
+                    let row = sweep.run_cell(cell);
+                    sink(&row)?;
+                    // Only the compact points stay in memory (for the picture and the summary).
+                    Ok(Some(Point::of(&row)))
+                })
+                .collect::<Result<_, SweepError>>()
+        })?;
+        points.extend(done.into_iter().flatten());
         progress(points.len(), cells.len());
     }
     Ok(points)
@@ -659,62 +681,97 @@ pub struct SweepOptions {
     pub shard: Shard,
 }
 
-/// Runs a sweep into `options.out_dir`: `sweep.csv`, `sweep.png` (one or two
-/// axes), `summary.json`. `stop` interrupts it after the current chunk.
+/// Runs a sweep (or its `options.shard`) into `options.out_dir`: `sweep.csv`,
+/// `sweep.png` (one or two axes), `summary.json`, resuming the rows a killed
+/// or interrupted run of the same sweep and shard left there
+/// ([`shard_dir`]). `resumed` is told how many cells were already done
+/// before any cell runs. `stop` interrupts it: no further cell starts, and
+/// every finished row stays in `sweep.partial.csv` for the next run.
 pub fn run(
     sweep: &Sweep,
     options: &SweepOptions,
     stop: &AtomicBool,
+    resumed: &dyn Fn(usize, usize),
     progress: &Progress<'_>,
 ) -> Result<SweepSummary, SweepError> {
     let started = Instant::now();
-    std::fs::create_dir_all(&options.out_dir).map_err(|e| file_error(&options.out_dir, e))?;
+    let dir = &options.out_dir;
+    let shard = options.shard;
+    std::fs::create_dir_all(dir).map_err(|e| file_error(dir, e))?;
+    let header = sweep.csv_header();
+    let on_disk = shard_dir::open(dir, sweep, shard)?;
+    let total = sweep.cells_of(shard).count();
+    let already = on_disk.lines.len();
+    resumed(already, total);
     // The swept scenario beside the rows: a merge (or a person) rebuilds the sweep from it.
-    let scenario_path = options.out_dir.join(SCENARIO_FILE);
+    let scenario_path = dir.join(SCENARIO_FILE);
     crate::config::save(&sweep.scenario.scenario, &scenario_path)?;
-    let csv_path = options.out_dir.join("sweep.csv");
-    let temp = crate::io::temporary_beside(&csv_path, ".csv.part")
-        .map_err(|e| file_error(&csv_path, e))?;
-    let mut file = std::io::BufWriter::new(temp);
-    writeln!(file, "{}", sweep.csv_header()).map_err(|e| file_error(&csv_path, e))?;
-    let rows = run_cells(
-        sweep,
-        options.shard,
-        options.jobs,
-        stop,
-        progress,
-        &mut |chunk| {
-            for row in chunk {
-                writeln!(file, "{}", row.csv()).map_err(|e| file_error(&csv_path, e))?;
-            }
-            file.flush().map_err(|e| file_error(&csv_path, e))
-        },
-    )?;
-    let total = sweep.cells_of(options.shard).count();
-    let temp = file
-        .into_inner()
-        .map_err(|e| file_error(&csv_path, e.into_error()))?;
-    if rows.len() < total {
-        let partial = options.out_dir.join("sweep.partial.csv");
-        temp.persist(&partial)
-            .map_err(|e| file_error(&partial, e.error))?;
-        return Err(SweepError::Interrupted {
-            done: rows.len(),
-            total,
-            path: partial,
-        });
+    shard_dir::write_state(dir, sweep, shard, already)?;
+    let remaining: Vec<usize> = sweep
+        .cells_of(shard)
+        .filter(|cell| !on_disk.lines.contains_key(cell))
+        .collect();
+    let mut lines = on_disk.lines.clone();
+    if !remaining.is_empty() {
+        let writer = std::sync::Mutex::new(shard_dir::RowWriter::open(dir, &header, &on_disk)?);
+        let new_lines = std::sync::Mutex::new(Vec::new());
+        let points = run_cells(
+            sweep,
+            &remaining,
+            options.jobs,
+            stop,
+            &|done, _| progress(already + done, total),
+            &|row| {
+                let line = row.csv();
+                writer
+                    .lock()
+                    .map_err(|_| SweepError::Options("a worker thread failed".to_owned()))?
+                    .append(&line)?;
+                if let Ok(mut new_lines) = new_lines.lock() {
+                    new_lines.push((row.cell, line));
+                }
+                Ok(())
+            },
+        )?;
+        let mut writer = writer
+            .into_inner()
+            .map_err(|_| SweepError::Options("a worker thread failed".to_owned()))?;
+        writer.sync()?;
+        if points.len() < remaining.len() {
+            return Err(SweepError::Interrupted {
+                done: already + points.len(),
+                total,
+                path: writer.path().to_owned(),
+            });
+        }
+        lines.extend(
+            new_lines
+                .into_inner()
+                .map_err(|_| SweepError::Options("a worker thread failed".to_owned()))?,
+        );
     }
-    temp.persist(&csv_path)
-        .map_err(|e| file_error(&csv_path, e.error))?;
-    let wall = started.elapsed();
-    finish(
-        sweep,
-        options.shard,
-        &rows,
-        &options.out_dir,
-        wall,
-        options.jobs,
-    )
+    shard_dir::complete(dir, &header, &lines)?;
+    // The picture and the summary from the rows as written (the resumed
+    // ones and the new alike).
+    let columns = PointColumns::of(&header);
+    let points: Vec<Point> = lines
+        .iter()
+        .map(|(cell, line)| columns.parse(*cell, line))
+        .collect();
+    let run = RunTiming {
+        wall: started.elapsed(),
+        jobs: options.jobs,
+        resumed: already,
+    };
+    finish(sweep, shard, &points, dir, run)
+}
+
+/// How a run of rows went: its wall time, threads, and the cells it found
+/// done (the pace counts the cells it ran).
+struct RunTiming {
+    wall: Duration,
+    jobs: usize,
+    resumed: usize,
 }
 
 /// Writes `sweep.png` and `summary.json` for `rows`.
@@ -723,9 +780,13 @@ fn finish(
     shard: Shard,
     rows: &[Point],
     out_dir: &Path,
-    wall: Duration,
-    jobs: usize,
+    run: RunTiming,
 ) -> Result<SweepSummary, SweepError> {
+    let RunTiming {
+        wall,
+        jobs,
+        resumed,
+    } = run;
     if sweep.axes.len() <= 2 {
         let path = out_dir.join("sweep.png");
         picture::write(sweep, rows, &path)?;
@@ -749,39 +810,53 @@ fn finish(
         outcomes,
         best: best_cells(sweep, rows),
         wall_secs: wall.as_secs_f64(),
-        cells_per_sec: rows.len() as f64 / wall.as_secs_f64().max(1e-9),
+        cells_per_sec: rows.len().saturating_sub(resumed) as f64 / wall.as_secs_f64().max(1e-9),
         jobs,
+        resumed,
     };
-    let path = out_dir.join("summary.json");
-    let json = serde_json::to_string_pretty(&summary).map_err(|e| file_error(&path, e))?;
-    crate::io::write_atomically(&path, json.as_bytes()).map_err(|e| file_error(&path, e))?;
+    write_summary(out_dir, &summary)?;
     Ok(summary)
+}
+
+/// Writes `DIR/summary.json`.
+fn write_summary(out_dir: &Path, summary: &SweepSummary) -> Result<(), SweepError> {
+    let path = out_dir.join("summary.json");
+    let json = serde_json::to_string_pretty(summary).map_err(|e| file_error(&path, e))?;
+    crate::io::write_atomically(&path, json.as_bytes()).map_err(|e| file_error(&path, e))
 }
 
 /// The swept scenario's file in a sweep's directory.
 pub const SCENARIO_FILE: &str = "scenario.toml";
 
-/// Joins the shard directories `dirs` of one sweep into `out_dir` (the
-/// `sweep.csv` an unsharded run writes, its picture and summary), the sweep
-/// rebuilt from the first directory's scenario and summary. Refuses shards
-/// of different sweeps, repeated or missing shards.
+/// Joins the shards of one sweep into `out_dir` (the `sweep.csv` an
+/// unsharded run writes, its picture and summary). Each of `dirs` is a shard's
+/// directory or one that holds them (a plan's: its `shard_K`); the sweep is
+/// rebuilt from the first shard's files. Refuses shards of different sweeps,
+/// repeated or missing shards, and incomplete ones (naming their missing
+/// cells).
 pub fn merge_dirs(dirs: &[PathBuf], out_dir: &Path) -> Result<SweepSummary, SweepError> {
-    let first = dirs
+    let mut shards = Vec::new();
+    for dir in dirs {
+        if !dir.is_dir() {
+            return Err(SweepError::Options(format!(
+                "{}: no such directory (give a shard's directory, or a planned sweep's)",
+                dir.display()
+            )));
+        }
+        let found = shard_dir::find_shards(dir)?;
+        if found.is_empty() {
+            return Err(SweepError::Options(format!(
+                "{}: no shard here (no shard.json, and no subdirectory with one)",
+                dir.display()
+            )));
+        }
+        shards.extend(found);
+    }
+    let first = shards
         .first()
         .ok_or_else(|| SweepError::Options("give the shards' directories to merge".to_owned()))?;
-    let path = first.join("summary.json");
-    let text = std::fs::read_to_string(&path).map_err(|e| file_error(&path, e))?;
-    let summary: SweepSummary = serde_json::from_str(&text).map_err(|e| file_error(&path, e))?;
-    let scenario_path = first.join(SCENARIO_FILE);
-    let scenario = crate::config::load(&scenario_path)?;
-    let sweep = Sweep::new(
-        scenario,
-        &summary.axes,
-        summary.t_end,
-        summary.metric,
-        usize::MAX,
-    )?;
-    merge(&sweep, dirs, out_dir)
+    let sweep = shard_dir::sweep_of(first)?;
+    merge(&sweep, &shards, out_dir)
 }
 
 /// Joins the shard directories `dirs` of `sweep` into `out_dir`.
@@ -805,7 +880,24 @@ pub fn merge(sweep: &Sweep, dirs: &[PathBuf], out_dir: &Path) -> Result<SweepSum
         .iter()
         .map(|(cell, line)| columns.parse(*cell, line))
         .collect();
-    finish(sweep, Shard::ALL, &rows, out_dir, started.elapsed(), 1)
+    let run = RunTiming {
+        wall: started.elapsed(),
+        jobs: 1,
+        resumed: 0,
+    };
+    finish(sweep, Shard::ALL, &rows, out_dir, run)
+}
+
+/// The id, axes and shard a shard's directory says it holds: its
+/// `shard.json`, or an older shard's `summary.json`.
+fn shard_identity(dir: &Path) -> Result<(String, Vec<AxisSpec>, Shard), SweepError> {
+    if let Some(state) = shard_dir::read_state(dir)? {
+        return Ok((state.id, state.axes, state.shard));
+    }
+    let path = dir.join("summary.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| file_error(&path, e))?;
+    let summary: SweepSummary = serde_json::from_str(&text).map_err(|e| file_error(&path, e))?;
+    Ok((summary.id, summary.axes, summary.shard))
 }
 
 /// Each directory's shard, checked: of this sweep (its id), none twice, all
@@ -814,18 +906,12 @@ fn shards_of(sweep: &Sweep, dirs: &[PathBuf]) -> Result<Vec<(Shard, PathBuf)>, S
     let id = sweep.id();
     let mut shards: Vec<(Shard, PathBuf)> = Vec::new();
     for dir in dirs {
-        let path = dir.join("summary.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| file_error(&path, e))?;
-        let summary: SweepSummary =
-            serde_json::from_str(&text).map_err(|e| file_error(&path, e))?;
-        if summary.id != id {
+        let (shard_id, axes, shard) = shard_identity(dir)?;
+        if shard_id != id {
             return Err(SweepError::Options(format!(
-                "{}: shard of another sweep (id {}, axes {}); this sweep is {id} ({})",
+                "{}: shard of another sweep (id {shard_id}, axes {}); this sweep is {id} ({})",
                 dir.display(),
-                summary.id,
-                summary
-                    .axes
-                    .iter()
+                axes.iter()
                     .map(AxisSpec::to_string)
                     .collect::<Vec<_>>()
                     .join(" "),
@@ -837,16 +923,16 @@ fn shards_of(sweep: &Sweep, dirs: &[PathBuf]) -> Result<Vec<(Shard, PathBuf)>, S
                     .join(" ")
             )));
         }
-        if let Some((_, other)) = shards.iter().find(|(s, _)| *s == summary.shard) {
+        if let Some((_, other)) = shards.iter().find(|(s, _)| *s == shard) {
             return Err(SweepError::Options(format!(
                 "{} and {} are the same shard {}/{}",
                 other.display(),
                 dir.display(),
-                summary.shard.index,
-                summary.shard.count
+                shard.index,
+                shard.count
             )));
         }
-        shards.push((summary.shard, dir.clone()));
+        shards.push((shard, dir.clone()));
     }
     let count = shards.first().map_or(1, |(s, _)| s.count);
     if let Some((s, dir)) = shards.iter().find(|(s, _)| s.count != count) {
@@ -864,35 +950,53 @@ fn shards_of(sweep: &Sweep, dirs: &[PathBuf]) -> Result<Vec<(Shard, PathBuf)>, S
         .collect();
     if !missing.is_empty() {
         return Err(SweepError::Options(format!(
-            "shards missing: {} (give every shard's directory)",
+            "shards missing: {} (give every shard's directory; a shard not started yet has none)",
             missing.join(", ")
         )));
     }
+    shards.sort_by_key(|(shard, _)| shard.index);
     Ok(shards)
 }
 
-/// Every shard's rows, back in cell order (re-read from the CSVs, one line
-/// per cell), checked to be the sweep's cells exactly once.
+/// Up to ten cells of `cells`, and how many there are: "3, 7, 11 (3 cells)".
+fn cells_text(cells: &[usize]) -> String {
+    let shown: Vec<String> = cells.iter().take(10).map(usize::to_string).collect();
+    let more = if cells.len() > 10 { ", …" } else { "" };
+    format!("{}{more} ({} cells)", shown.join(", "), cells.len())
+}
+
+/// Every shard's rows, back in cell order, checked to be the sweep's cells
+/// exactly once; an incomplete shard is refused with its missing cells.
 fn rows_of(sweep: &Sweep, shards: &[(Shard, PathBuf)]) -> Result<Vec<(usize, String)>, SweepError> {
     let mut lines: Vec<(usize, String)> = Vec::with_capacity(sweep.cell_count());
     let header = sweep.csv_header();
-    for (_, dir) in shards {
-        let path = dir.join("sweep.csv");
-        let text = std::fs::read_to_string(&path).map_err(|e| file_error(&path, e))?;
-        let mut it = text.lines();
-        if it.next() != Some(header.as_str()) {
-            return Err(file_error(&path, "its header is not this sweep's"));
+    let mut incomplete = Vec::new();
+    for (shard, dir) in shards {
+        let rows = shard_dir::read_rows(dir, &header)?;
+        let missing: Vec<usize> = sweep
+            .cells_of(*shard)
+            .filter(|cell| !rows.lines.contains_key(cell))
+            .collect();
+        if !rows.complete || !missing.is_empty() {
+            incomplete.push(format!(
+                "shard {}/{} ({}) has {} of {} cells; missing: {}",
+                shard.index,
+                shard.count,
+                dir.display(),
+                rows.lines.len(),
+                sweep.cells_of(*shard).count(),
+                cells_text(&missing)
+            ));
+            continue;
         }
-        for line in it {
-            let cell: usize = line
-                .split(',')
-                .next()
-                .and_then(|c| c.parse().ok())
-                .ok_or_else(|| {
-                    file_error(&path, format!("a row without its cell number: {line}"))
-                })?;
-            lines.push((cell, line.to_owned()));
-        }
+        lines.extend(rows.lines);
+    }
+    if !incomplete.is_empty() {
+        return Err(SweepError::Options(format!(
+            "{}\nrun those shards again with the same command (each resumes where it \
+             stopped; a planned sweep: sbatch --array=K DIR/sweep.sbatch)",
+            incomplete.join("\n")
+        )));
     }
     lines.sort_by_key(|(cell, _)| *cell);
     if lines.len() != sweep.cell_count()

@@ -186,13 +186,13 @@ fn sweeps(c: &mut Criterion) {
         .map(|text| AxisSpec::parse(text).expect("an axis"));
     let sweep = Sweep::new(valid, &axes, 300.0, Metric::ConvergedAt, 100).expect("valid sweep");
     let stop = AtomicBool::new(false);
+    let cells: Vec<usize> = sweep.cells_of(Shard::ALL).collect();
     group.throughput(Throughput::Elements(64));
     for jobs in [1usize, 2] {
         group.bench_function(format!("jobs{jobs}"), |b| {
             b.iter(|| {
                 black_box(
-                    run_cells(&sweep, Shard::ALL, jobs, &stop, &|_, _| {}, &mut |_| Ok(()))
-                        .expect("runs"),
+                    run_cells(&sweep, &cells, jobs, &stop, &|_, _| {}, &|_| Ok(())).expect("runs"),
                 )
             });
         });

@@ -1,7 +1,7 @@
 //! gain sweeps — cells equal `simulate` runs of scenario files
 //! written with their values, shards merge into the unsharded file byte for
 //! byte, `--jobs` does not change a row, every CLI error says what to fix,
-//! Ctrl-C keeps the finished rows.
+//! a stopped or killed sweep resumes to the same bytes.
 
 #![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
 
@@ -306,7 +306,12 @@ fn sweep_errors_name_the_problem_and_the_fix() {
             "--out",
             out,
         ],
-        &["summary.json"],
+        &["nothing: no such directory"],
+    );
+    std::fs::create_dir(dir.path().join("empty")).unwrap();
+    refused(
+        &["sweep-merge", dir.path().join("empty").to_str().unwrap()],
+        &["empty: no shard here (no shard.json"],
     );
 }
 
@@ -340,14 +345,20 @@ fn a_cell_with_invalid_values_is_an_error_row_and_the_stall_rule_holds() {
     assert!(row.summary.final_leader_distance > 1.0);
 }
 
-#[test]
-fn ctrl_c_keeps_the_finished_rows_under_a_partial_name() {
-    if cfg!(not(unix)) {
-        return;
-    }
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("big");
-    let child = flockfield()
+/// The rows in `dir`'s partial file (whole lines after the header).
+fn partial_rows(dir: &Path) -> usize {
+    std::fs::read(dir.join("sweep.partial.csv")).map_or(0, |bytes| {
+        bytes
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            .saturating_sub(1)
+    })
+}
+
+/// `flockfield sweep` of 900 Table-1 cells on one thread into `out`, started.
+fn big_sweep(out: &Path) -> std::process::Child {
+    flockfield()
         .args([
             "sweep",
             "arrowhead",
@@ -359,50 +370,115 @@ fn ctrl_c_keeps_the_finished_rows_under_a_partial_name() {
             "1",
         ])
         .arg("--out")
-        .arg(&out)
+        .arg(out)
         .stderr(std::process::Stdio::piped())
         .spawn()
-        .unwrap();
-    // Wait for the first chunk of rows, then interrupt.
-    let part_started = std::time::Instant::now();
-    loop {
-        let rows = std::fs::read_dir(&out).ok().and_then(|entries| {
-            entries
-                .filter_map(Result::ok)
-                .find(|e| e.file_name().to_string_lossy().ends_with(".csv.part"))
-                .and_then(|e| std::fs::read_to_string(e.path()).ok())
-                .map(|text| text.lines().count())
-        });
-        if rows.is_some_and(|rows| rows > 1) {
-            break;
-        }
-        assert!(
-            part_started.elapsed().as_secs() < 120,
-            "no rows were written"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(50));
+        .unwrap()
+}
+
+/// Waits until `out` holds more than `rows` finished rows.
+fn wait_for_rows(out: &Path, rows: usize) {
+    let started = std::time::Instant::now();
+    while partial_rows(out) <= rows {
+        assert!(started.elapsed().as_secs() < 120, "no rows were written");
+        std::thread::sleep(std::time::Duration::from_millis(20));
     }
+}
+
+fn signal(child: &std::process::Child, name: &str) {
     let status = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([name, &child.id().to_string()])
         .status()
         .unwrap();
     assert!(status.success());
+}
+
+#[test]
+fn a_sweep_stopped_by_ctrl_c_or_killed_resumes_and_writes_the_uninterrupted_csv() {
+    if cfg!(not(unix)) {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let whole = dir.path().join("whole");
+    let output = big_sweep(&whole).wait_with_output().unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+    let out = dir.path().join("big");
+
+    // Ctrl-C: the finished rows stay, nothing looks complete.
+    let child = big_sweep(&out);
+    wait_for_rows(&out, 20);
+    signal(&child, "-INT");
     let output = child.wait_with_output().unwrap();
     assert_eq!(output.status.code(), Some(130), "{}", stderr(&output));
     assert!(
         !out.join("sweep.csv").exists(),
         "a partial run must not look complete"
     );
-    let partial = std::fs::read_to_string(out.join("sweep.partial.csv")).unwrap();
-    let rows = partial.lines().count() - 1;
-    assert!((64..900).contains(&rows), "{rows} rows");
     assert!(
         stderr(&output).contains("interrupted after"),
         "{}",
         stderr(&output)
     );
-    // The rows kept are whole, in cell order.
-    for (index, line) in partial.lines().skip(1).enumerate() {
-        assert!(line.starts_with(&format!("{index},")), "{line}");
-    }
+    let after_interrupt = partial_rows(&out);
+    assert!(
+        (20..900).contains(&after_interrupt),
+        "{after_interrupt} rows"
+    );
+
+    // Rerun, then killed outright (a Slurm --time limit, a preemption).
+    let child = big_sweep(&out);
+    wait_for_rows(&out, after_interrupt + 20);
+    signal(&child, "-KILL");
+    let output = child.wait_with_output().unwrap();
+    assert!(
+        stderr(&output).contains(&format!(
+            "resuming {}: {after_interrupt} of 900 cells already done",
+            out.display()
+        )),
+        "{}",
+        stderr(&output)
+    );
+    let after_kill = partial_rows(&out);
+    assert!(after_kill > after_interrupt, "{after_kill} rows");
+    assert!(after_kill < 900, "the kill came after the last cell");
+    // A line cut short by a kill mid-write.
+    let mut file = std::fs::OpenOptions::new()
+        .append(true)
+        .open(out.join("sweep.partial.csv"))
+        .unwrap();
+    std::io::Write::write_all(&mut file, b"871,2.9,0.03,conv").unwrap();
+    drop(file);
+
+    // Rerun to the end: every finished cell kept, the cut line run again,
+    // the CSV the uninterrupted sweep wrote, byte for byte.
+    let output = big_sweep(&out).wait_with_output().unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+    assert!(
+        stderr(&output).contains(&format!("{after_kill} of 900 cells already done")),
+        "{}",
+        stderr(&output)
+    );
+    assert!(
+        std::fs::read(out.join("sweep.csv")).unwrap()
+            == std::fs::read(whole.join("sweep.csv")).unwrap(),
+        "the resumed sweep's CSV differs"
+    );
+    assert!(!out.join("sweep.partial.csv").exists());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["resumed"], after_kill);
+    assert_eq!(summary["rows"], 900);
+
+    // The directory is this sweep's: another sweep into it is refused.
+    refused(
+        &[
+            "sweep",
+            "arrowhead",
+            "--vary",
+            "gains.alpha=0.1:3:31",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        &["holds shard 0/1 of sweep", "Give another --out"],
+    );
 }
