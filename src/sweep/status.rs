@@ -70,7 +70,7 @@ pub struct SweepStatus {
 }
 
 /// A shard whose last row is older than this many of its own cells (and at
-/// least a minute) reads as stopped.
+/// least 10 s; a minute before its first rows) reads as stopped.
 const STOPPED_AFTER_CELLS: f64 = 20.0;
 
 impl SweepStatus {
@@ -245,7 +245,7 @@ pub fn read(dir: &Path) -> Result<SweepStatus, SweepError> {
             let new_cells = done.saturating_sub(state.session_resumed);
             let rate =
                 (new_cells > 0 && session_secs > 0.0).then(|| new_cells as f64 / session_secs);
-            let patience = rate.map_or(60.0, |rate| (STOPPED_AFTER_CELLS / rate).max(60.0));
+            let patience = rate.map_or(60.0, |rate| (STOPPED_AFTER_CELLS / rate).max(10.0));
             let progress = if done >= state.shard_cells {
                 ShardProgress::Done
             } else if idle_secs.is_some_and(|idle| idle <= patience) {

@@ -18,4 +18,5 @@ mod hostile_input;
 mod render;
 mod report;
 mod simulate;
+mod slurm;
 mod sweep;
