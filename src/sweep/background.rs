@@ -26,10 +26,12 @@ pub struct JobView {
     pub error: Option<String>,
 }
 
-/// A sweep on its own threads.
+/// A sweep on its own threads, or one read from a directory.
 pub struct SweepJob {
     /// The sweep (its axes, scenario and metric).
     pub sweep: Arc<Sweep>,
+    /// The directory it was read from (a sweep running elsewhere: a cluster's).
+    pub source: Option<std::path::PathBuf>,
     stop: Arc<AtomicBool>,
     view: Arc<Mutex<JobView>>,
 }
@@ -47,6 +49,7 @@ impl SweepJob {
         let cells = sweep.cell_count();
         Self {
             sweep: Arc::new(sweep),
+            source: None,
             stop: Arc::new(AtomicBool::new(false)),
             view: Arc::new(Mutex::new(JobView {
                 points: vec![None; cells],
@@ -71,6 +74,34 @@ impl SweepJob {
                 worker.run(jobs, &*waker);
             })?;
         Ok(job)
+    }
+
+    /// The sweep in `dir` (planned, sharded, a shard's or merged) with the
+    /// cells its files hold so far; nothing runs.
+    pub fn read_dir(dir: &std::path::Path) -> Result<Arc<Self>, crate::sweep::SweepError> {
+        let sweep = crate::sweep::shard_dir::sweep_of(dir)?;
+        if sweep.axes.len() > 2 {
+            return Err(crate::sweep::SweepError::Options(format!(
+                "{}: a sweep of {} axes; the map draws one or two",
+                dir.display(),
+                sweep.axes.len()
+            )));
+        }
+        let points = crate::sweep::points_in(dir, &sweep)?;
+        let mut job = Self::new(sweep);
+        job.source = Some(dir.to_owned());
+        if let Ok(mut view) = job.view.lock() {
+            view.done = points.len();
+            for point in points {
+                if let Some(slot) = view.points.get_mut(point.cell) {
+                    *slot = Some(point);
+                }
+            }
+            view.finished = true;
+            view.cancelled = view.done < job.sweep.cell_count();
+        }
+        job.stop.store(true, Ordering::Relaxed);
+        Ok(Arc::new(job))
     }
 
     /// Runs `sweep` on this thread to its end (tests, and the panel's

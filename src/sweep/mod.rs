@@ -888,6 +888,27 @@ pub fn merge(sweep: &Sweep, dirs: &[PathBuf], out_dir: &Path) -> Result<SweepSum
     finish(sweep, Shard::ALL, &rows, out_dir, run)
 }
 
+/// The points of the rows finished so far in `dir` (a planned sweep's, one
+/// holding shard directories, a shard's or a merged sweep's), complete
+/// shards and partial ones alike.
+pub fn points_in(dir: &Path, sweep: &Sweep) -> Result<Vec<Point>, SweepError> {
+    let header = sweep.csv_header();
+    let columns = PointColumns::of(&header);
+    // The shards' rows (a merged sweep's own `sweep.csv` when it has none).
+    let shards = shard_dir::find_shards(dir)?;
+    let mut points = Vec::new();
+    for shard in shards {
+        let rows = shard_dir::read_rows(&shard, &header)?;
+        points.extend(
+            rows.lines
+                .iter()
+                .map(|(cell, line)| columns.parse(*cell, line)),
+        );
+    }
+    points.retain(|point| point.cell < sweep.cell_count());
+    Ok(points)
+}
+
 /// The id, axes and shard a shard's directory says it holds: its
 /// `shard.json`, or an older shard's `summary.json`.
 fn shard_identity(dir: &Path) -> Result<(String, Vec<AxisSpec>, Shard), SweepError> {

@@ -307,13 +307,18 @@ pub fn complete(
 }
 
 /// The sweep a directory holds rows of (a shard's, a merged or a planned
-/// one): its `scenario.toml` with the axes, horizon and metric of its
-/// `shard.json`, `plan.json` or `summary.json`.
+/// one, or one holding shard directories): its `scenario.toml` with the
+/// axes, horizon and metric of its `shard.json`, `plan.json` or `summary.json`.
 pub fn sweep_of(dir: &Path) -> Result<Sweep, SweepError> {
     let (axes, t_end, metric) = if let Some(state) = read_state(dir)? {
         (state.axes, state.t_end, state.metric)
     } else if let Some(plan) = super::plan::read(dir)? {
         (plan.axes, plan.t_end, plan.metric)
+    } else if !dir.join("summary.json").is_file()
+        && let Some(first) = find_shards(dir)?.first().filter(|first| *first != dir)
+    {
+        // A directory of shard directories: the first one's sweep.
+        return sweep_of(first);
     } else {
         let path = dir.join("summary.json");
         let text = std::fs::read_to_string(&path).map_err(|_| {

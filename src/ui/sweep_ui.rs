@@ -29,6 +29,8 @@ pub struct SweepPanel {
     pub job: Option<Arc<SweepJob>>,
     /// The cell whose values were applied last (marked on the map).
     pub applied: Option<usize>,
+    /// The directory typed to open a sweep that runs elsewhere (a cluster's).
+    pub open_dir: String,
 }
 
 impl Default for SweepPanel {
@@ -52,6 +54,7 @@ impl Default for SweepPanel {
             t_end_secs: 300.0,
             job: None,
             applied: None,
+            open_dir: String::new(),
         }
     }
 }
@@ -177,11 +180,59 @@ pub fn sweep_ui(
                     actions.push(UiAction::CancelSweep);
                 }
             });
+            open_dir_ui(ui, state);
+            let panel = &mut state.sweep;
             let Some(job) = panel.job.clone() else {
                 return;
             };
             map_ui(ui, state, &job, actions);
         });
+}
+
+/// A sweep running elsewhere (a planned Slurm array's directory, a shard's,
+/// a merged one): typed, opened and reloaded; the map shows the cells its
+/// files hold so far.
+fn open_dir_ui(ui: &mut egui::Ui, state: &mut UiState) {
+    let source = state.sweep.job.as_ref().and_then(|job| job.source.clone());
+    let mut open = None;
+    ui.horizontal(|ui| {
+        let name = ui.label("sweep dir");
+        let field = ui
+            .add(egui::TextEdit::singleline(&mut state.sweep.open_dir).desired_width(120.0))
+            .labelled_by(name.id)
+            .on_hover_text("a planned sweep's directory (sweep --plan slurm), or a shard's");
+        let entered = field.lost_focus() && ui.input(|input| input.key_pressed(egui::Key::Enter));
+        if ui
+            .button("Open sweep")
+            .on_hover_text("draw the cells its files hold so far")
+            .clicked()
+            || entered
+        {
+            open = Some(std::path::PathBuf::from(state.sweep.open_dir.trim()));
+        }
+        if let Some(source) = &source
+            && ui
+                .button("Reload")
+                .on_hover_text(format!("read {} again", source.display()))
+                .clicked()
+        {
+            open = Some(source.clone());
+        }
+    });
+    let Some(dir) = open.filter(|dir| !dir.as_os_str().is_empty()) else {
+        return;
+    };
+    match SweepJob::read_dir(&dir) {
+        Ok(job) => {
+            state.sweep.metric = job.sweep.metric;
+            state.sweep.job = Some(job);
+            state.sweep.applied = None;
+        }
+        Err(error) => state.message(
+            format!("cannot open the sweep: {error}"),
+            crate::ui::Level::Error,
+        ),
+    }
 }
 
 /// The map of the running or finished sweep.
@@ -250,7 +301,11 @@ fn map_ui(ui: &mut egui::Ui, state: &mut UiState, job: &SweepJob, actions: &mut 
         response.clone().on_hover_text(cell_text(job, cell));
     }
     if let Some(cell) = clicked {
-        apply_cell(state, sweep, cell, actions);
+        if job.source.is_some() {
+            load_cell(state, sweep, cell, actions);
+        } else {
+            apply_cell(state, sweep, cell, actions);
+        }
     }
 }
 
@@ -299,7 +354,12 @@ fn progress_ui(ui: &mut egui::Ui, job: &SweepJob) -> bool {
     };
     let total = job.sweep.cell_count();
     let pace = crate::sweep::pace_text(done as f64 / wall.as_secs_f64().max(1e-9));
-    let status = if cancelled {
+    let status = if let Some(source) = &job.source {
+        format!(
+            "{done} of {total} cells done in {} (Reload for more)",
+            source.display()
+        )
+    } else if cancelled {
         format!("cancelled: {done} of {total} cells")
     } else if finished {
         format!("{total} cells in {:.1} s ({pace})", wall.as_secs_f64())
@@ -401,7 +461,32 @@ fn cell_text(job: &SweepJob, cell: usize) -> String {
                 s.steps.accepted
             )
         }
-        None => "not run yet".to_owned(),
+        None => match view.points.get(cell).and_then(Option::as_ref) {
+            // Read from a directory: the row's numbers, not its whole summary.
+            Some(point) => {
+                let values: Vec<String> = sweep
+                    .axes
+                    .iter()
+                    .zip(sweep.values(cell))
+                    .map(|(axis, v)| format!("{} = {}", axis.spec.key, crate::sweep::picture::label(v)))
+                    .collect();
+                let metrics: Vec<String> = Metric::ALL
+                    .iter()
+                    .filter_map(|&metric| {
+                        point
+                            .metric(metric)
+                            .map(|value| format!("{} {}", metric.name(), crate::sweep::picture::label(value)))
+                    })
+                    .collect();
+                format!(
+                    "{}\n{}; {}\nclick: load this cell's scenario",
+                    values.join(", "),
+                    point.outcome.name(),
+                    metrics.join(", ")
+                )
+            }
+            None => "not run yet".to_owned(),
+        },
     })
     .unwrap_or_default()
 }
@@ -427,6 +512,23 @@ fn apply_cell(state: &mut UiState, sweep: &Sweep, cell: usize, actions: &mut Vec
     );
     actions.push(UiAction::Sim(SimCommand::Reset));
     actions.push(UiAction::Sim(SimCommand::SetParams(Box::new(params))));
+}
+
+/// Loads a cell of a sweep read from a directory as its own scenario (that
+/// sweep's scenario with the cell's values: the run it was), which may not be
+/// the window's scenario.
+fn load_cell(state: &mut UiState, sweep: &Sweep, cell: usize, actions: &mut Vec<UiAction>) {
+    state.sweep.applied = Some(cell);
+    state.message(
+        format!(
+            "loaded cell {cell} of the sweep of `{}` (its run from t = 0)",
+            sweep.scenario.scenario.scene.name
+        ),
+        crate::ui::Level::Info,
+    );
+    actions.push(UiAction::Sim(SimCommand::Load(Box::new(
+        sweep.cell_scenario(cell),
+    ))));
 }
 
 /// An axis's name with its unit: "gains.alpha (α)", "obstacles.1.x (length)".

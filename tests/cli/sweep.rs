@@ -482,3 +482,166 @@ fn a_sweep_stopped_by_ctrl_c_or_killed_resumes_and_writes_the_uninterrupted_csv(
         &["holds shard 0/1 of sweep", "Give another --out"],
     );
 }
+
+#[test]
+fn a_plan_writes_the_array_job_and_status_and_merge_read_its_shards_as_they_come() {
+    let dir = tempfile::tempdir().unwrap();
+    let plan = dir.path().join("plan");
+    let axes = [
+        "--vary",
+        "gains.alpha=0.3:1.2:4",
+        "--vary",
+        "gains.beta=0.005:0.02:3",
+    ];
+    let output = flockfield()
+        .args(["sweep", "arrowhead", "--t-end", "20"])
+        .args(axes)
+        .args(["--plan", "slurm", "--shards", "2", "--cpus-per-task", "2"])
+        .args(["--partition", "short", "--account", "flock-lab", "--out"])
+        .arg(&plan)
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", stderr(&output));
+    let said = String::from_utf8_lossy(&output.stdout).into_owned();
+    assert!(
+        said.contains("planned 12 cells in 2 shards of ≤ 6 cells"),
+        "{said}"
+    );
+    assert!(said.contains("pilot of cells [0, 6, 11]"), "{said}");
+    let plan = plan.canonicalize().unwrap();
+    let script = std::fs::read_to_string(plan.join("sweep.sbatch")).unwrap();
+    for line in [
+        "#SBATCH --array=0-1",
+        "#SBATCH --cpus-per-task=2",
+        "#SBATCH --partition=short",
+        "#SBATCH --account=flock-lab",
+        "#SBATCH --requeue",
+        &format!("#SBATCH --output={}/logs/shard_%a.out", plan.display()),
+        "--vary 'gains.alpha=0.3:1.2:4' --vary 'gains.beta=0.005:0.02:3' --t-end 20",
+        "--shard \"${SLURM_ARRAY_TASK_ID}/2\"",
+    ] {
+        assert!(script.contains(line), "`{line}` not in:\n{script}");
+    }
+    let limit = script
+        .lines()
+        .find_map(|line| line.strip_prefix("#SBATCH --time="))
+        .unwrap();
+    // At least the pad of 5 min (the pilot's cells take milliseconds).
+    assert!(limit >= "00:05:00" && limit.len() == 8, "{limit}");
+    use std::os::unix::fs::PermissionsExt as _;
+    let mode = std::fs::metadata(plan.join("sweep.sbatch"))
+        .unwrap()
+        .permissions()
+        .mode();
+    assert_eq!(mode & 0o100, 0o100, "the script is executable");
+
+    let status = || {
+        let output = flockfield()
+            .arg("sweep-status")
+            .arg(&plan)
+            .output()
+            .unwrap();
+        assert!(output.status.success(), "{}", stderr(&output));
+        String::from_utf8_lossy(&output.stdout).into_owned()
+    };
+    assert!(status().contains("0 / 12"), "{}", status());
+    assert!(status().contains("not started"), "{}", status());
+    // What the array's tasks run, by hand: shard 0, then shard 1 cut short.
+    let task = |k: usize| {
+        flockfield()
+            .args(["sweep"])
+            .arg(plan.join("scenario.toml"))
+            .args(["--t-end", "20"])
+            .args(axes)
+            .args(["--shard", &format!("{k}/2"), "--out"])
+            .arg(plan.join(format!("shard_{k}")))
+            .output()
+            .unwrap()
+    };
+    assert!(task(0).status.success());
+    assert!(task(1).status.success());
+    let shard_1 = plan.join("shard_1");
+    let rows = std::fs::read_to_string(shard_1.join("sweep.csv")).unwrap();
+    let kept: Vec<&str> = rows.lines().take(3).collect();
+    std::fs::write(shard_1.join("sweep.partial.csv"), kept.join("\n") + "\n").unwrap();
+    std::fs::remove_file(shard_1.join("sweep.csv")).unwrap();
+    let now = status();
+    assert!(now.contains("8 / 12"), "{now}");
+    assert!(
+        now.lines()
+            .any(|l| l.starts_with("0 ") && l.contains("6 / 6") && l.contains("done")),
+        "{now}"
+    );
+    assert!(
+        now.lines()
+            .any(|l| l.starts_with("1 ") && l.contains("2 / 6")),
+        "{now}"
+    );
+    refused(
+        &["sweep-merge", plan.to_str().unwrap()],
+        &[
+            &format!(
+                "shard 1/2 ({}) has 2 of 6 cells; missing: 5, 7, 9, 11 (4 cells)",
+                shard_1.display()
+            ),
+            "sbatch --array=K",
+        ],
+    );
+    // The task again: it resumes; the merge is the one-process sweep's CSV.
+    let again = task(1);
+    assert!(
+        stderr(&again).contains("2 of 6 cells already done"),
+        "{}",
+        stderr(&again)
+    );
+    assert!(
+        status().contains("complete: flockfield sweep-merge"),
+        "{}",
+        status()
+    );
+    let merged = run_cli(&["sweep-merge", plan.to_str().unwrap()]);
+    assert!(merged.status.success(), "{}", stderr(&merged));
+    let whole = dir.path().join("whole");
+    let one = flockfield()
+        .args(["sweep", "arrowhead", "--t-end", "20"])
+        .args(axes)
+        .arg("--out")
+        .arg(&whole)
+        .output()
+        .unwrap();
+    assert!(one.status.success());
+    assert!(
+        std::fs::read(plan.join("sweep.csv")).unwrap()
+            == std::fs::read(whole.join("sweep.csv")).unwrap(),
+        "the merged plan differs from the one-process sweep"
+    );
+    // Planning the same directory for another sweep is refused.
+    refused(
+        &[
+            "sweep",
+            "arrowhead",
+            "--vary",
+            "gains.alpha=0.3:1.2:5",
+            "--plan",
+            "slurm",
+            "--shards",
+            "2",
+            "--out",
+            plan.to_str().unwrap(),
+        ],
+        &["planned for another sweep"],
+    );
+    refused(
+        &[
+            "sweep",
+            "arrowhead",
+            "--vary",
+            "gains.alpha=0.3:1.2:5",
+            "--plan",
+            "slurm",
+            "--out",
+            "x",
+        ],
+        &["give --shards N"],
+    );
+}

@@ -263,3 +263,104 @@ fn the_sweep_map_fits_the_panel_and_names_its_axes() {
         "room for the y ticks: {map:?}"
     );
 }
+
+/// A sweep "on a cluster": shard 0 of 2 complete, shard 1 stopped with its
+/// first `kept` rows (as a killed task leaves them), in `dir/shard_K`.
+fn sharded_on_disk(dir: &std::path::Path, sweep: &Sweep, kept: usize) {
+    use flockfield::sweep::{Shard, SweepOptions};
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    for index in 0..2 {
+        let options = SweepOptions {
+            out_dir: dir.join(format!("shard_{index}")),
+            jobs: 1,
+            shard: Shard { index, count: 2 },
+        };
+        flockfield::sweep::run(sweep, &options, &stop, &|_, _| {}, &|_, _| {}).unwrap();
+    }
+    let shard = dir.join("shard_1");
+    let text = std::fs::read_to_string(shard.join("sweep.csv")).unwrap();
+    let partial: Vec<&str> = text.lines().take(1 + kept).collect();
+    std::fs::write(shard.join("sweep.partial.csv"), partial.join("\n") + "\n").unwrap();
+    std::fs::remove_file(shard.join("sweep.csv")).unwrap();
+}
+
+#[test]
+fn a_sweep_directory_opened_in_the_panel_maps_the_cells_done_so_far_and_a_click_loads_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = small_sweep(20.0, (3, 4));
+    sharded_on_disk(dir.path(), &sweep, 2);
+    let mut harness = harness();
+    let path = dir.path().to_str().unwrap().to_owned();
+    harness.get_by_label("sweep dir").focus();
+    harness.run();
+    harness.get_by_label("sweep dir").type_text(&path);
+    harness.run();
+    harness.get_by_label("Open sweep").click();
+    harness.run();
+    // 6 cells of shard 0 and the first 2 of shard 1.
+    harness.get_by_label(&format!("8 of 12 cells done in {path} (Reload for more)"));
+    let job = harness.state().state.sweep.job.clone().unwrap();
+    assert_eq!(
+        job.sweep.id(),
+        sweep.id(),
+        "the sweep rebuilt from its files"
+    );
+    let view = job.view();
+    let done: Vec<usize> = (0..12)
+        .filter(|&cell| view.points[cell].is_some())
+        .collect();
+    // Shard 0 has the even cells, shard 1 kept its first two (1 and 3).
+    assert_eq!(done, [0, 1, 2, 3, 4, 6, 8, 10]);
+    // Each cell's numbers are those a run of the whole sweep gives.
+    let whole = SweepJob::run_here(small_sweep(20.0, (3, 4)), 2).view();
+    for &cell in &done {
+        assert_eq!(
+            format!("{:?}", view.points[cell]),
+            format!("{:?}", whole.points[cell]),
+            "cell {cell}"
+        );
+    }
+    // A click on cell 1 (bottom row, second column) loads that cell's scenario.
+    let map = harness.get_by_label("sweep map").rect();
+    let at = egui::pos2(
+        map.left() + 1.5 / 4.0 * map.width(),
+        map.bottom() - 0.5 / 3.0 * map.height(),
+    );
+    harness.hover_at(at);
+    harness.run();
+    harness.drag_at(at);
+    harness.run();
+    harness.drop_at(at);
+    harness.run();
+    let loads: Vec<flockfield::sim::Scenario> = std::mem::take(&mut harness.state_mut().actions)
+        .into_iter()
+        .filter_map(|a| match a {
+            UiAction::Sim(SimCommand::Load(scenario)) => Some(*scenario),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(loads, [sweep.cell_scenario(1)]);
+    // A directory that is no sweep says so.
+    harness.state_mut().state.sweep.open_dir.clear();
+    harness.run();
+    harness.get_by_label("sweep dir").focus();
+    harness.run();
+    harness
+        .get_by_label("sweep dir")
+        .type_text("/nonexistent/sweep");
+    harness.run();
+    harness.get_by_label("Open sweep").click();
+    harness.run();
+    let said: Vec<String> = harness
+        .state()
+        .state
+        .messages
+        .iter()
+        .map(|m| m.text.clone())
+        .collect();
+    assert!(
+        said.iter()
+            .any(|m| m.starts_with("cannot open the sweep: /nonexistent/sweep")),
+        "{said:?}"
+    );
+}
