@@ -34,7 +34,8 @@
 //!   everything a person reads, [`quantity`] the one table of what each
 //!   figure of a run is called, with its unit.
 //! - [`simulate`] runs a scenario to its summary and CSV, [`sweep`] maps the
-//!   gain space over many runs, [`figures`] and [`report`] draw the paper's
+//!   gain space over many runs (resumable shards on disk, a Slurm plan, a
+//!   status read from the shards' files), [`figures`] and [`report`] draw the paper's
 //!   figures and a web page, [`invariants`] checks random scenarios (a run
 //!   the simulation stops counts as broken, with its reason).
 //! - [`runner`] runs [`sim`] on a thread for the window; [`ui`] is the egui

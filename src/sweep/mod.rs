@@ -628,7 +628,7 @@ pub type Progress<'a> = dyn Fn(usize, usize) + 'a;
 pub type RowSink<'a> = dyn Fn(&Row) -> Result<(), SweepError> + Sync + 'a;
 
 /// Runs `cells` on `jobs` threads, calling `sink` with each row as its cell
-/// finishes and `progress` after each chunk of [`CHUNK`] cells; once `stop` is
+/// finishes and `progress` after each chunk of 64 cells; once `stop` is
 /// set no further cell starts. Returns the compact points of the cells run.
 pub fn run_cells(
     sweep: &Sweep,
