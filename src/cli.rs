@@ -818,6 +818,13 @@ fn dispatch(cli: Cli) -> anyhow::Result<ExitCode> {
 }
 
 fn simulate_command(path: PathBuf, options: SimulateOptions) -> anyhow::Result<ExitCode> {
+    // On a worker of rayon's pool: a large flock's pair rows then run on this
+    // thread and one other, not on two others while this one sleeps (each
+    // evaluation woke two threads; measured: swarm-1000 to 300 s ran faster).
+    rayon::join(move || simulate_here(path, options), || ()).0
+}
+
+fn simulate_here(path: PathBuf, options: SimulateOptions) -> anyhow::Result<ExitCode> {
     let scenario = load_scenario(&path)?;
     // Positions in milliseconds of simulated time.
     let progress = DelayedProgress::new(

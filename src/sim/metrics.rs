@@ -254,6 +254,138 @@ struct Scratch {
     r1: Vec<[f64; 2]>,
 }
 
+/// A pair's candidate for the tightest boid clearance of a step: the other
+/// boid j, the clearance, when and where (boid i's position).
+type PairCandidate = (usize, f64, f64, [f64; 2]);
+
+/// The boids' positions and position rates at a step's two ends, by coordinate.
+struct PairColumns {
+    p0: [Vec<f64>; 2],
+    p1: [Vec<f64>; 2],
+    r0: [Vec<f64>; 2],
+    r1: [Vec<f64>; 2],
+}
+
+/// The boids j > i whose pair with i a step's clearance pass must look at:
+/// closing at the start and opening at the end with a minimum inside the
+/// step that may beat `before` ([`may_beat`] for a ring of `two_rv`), or
+/// closer at the end than √`end_bound_squared` (−∞: none). The same
+/// operations in the same order as the scalar test, four pairs at a time,
+/// built for the CPU's vector units as the pair kernel is
+/// ([`crate::sim::potential::PairKernel`]).
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma"
+))]
+fn pair_row_flags_detected(
+    i: usize,
+    columns: &PairColumns,
+    two_h: f64,
+    limits: [f64; 2],
+    end_bound_squared: f64,
+    flagged: &mut Vec<usize>,
+) {
+    pair_row_flags(i, columns, two_h, limits, end_bound_squared, flagged);
+}
+
+/// [`pair_row_flags`] built for the baseline CPU (to compare).
+fn pair_row_flags_baseline(
+    i: usize,
+    columns: &PairColumns,
+    two_h: f64,
+    limits: [f64; 2],
+    end_bound_squared: f64,
+    flagged: &mut Vec<usize>,
+) {
+    pair_row_flags(i, columns, two_h, limits, end_bound_squared, flagged);
+}
+
+/// The body of [`pair_row_flags_detected`], inlined into each build.
+#[inline(always)]
+fn pair_row_flags(
+    i: usize,
+    columns: &PairColumns,
+    two_h: f64,
+    [before, two_rv]: [f64; 2],
+    end_bound_squared: f64,
+    flagged: &mut Vec<usize>,
+) {
+    const LANES: usize = 4;
+    let n = columns.p0[0].len();
+    let others = i + 1..n;
+    let (xi0, yi0) = (columns.p0[0][i], columns.p0[1][i]);
+    let (xi1, yi1) = (columns.p1[0][i], columns.p1[1][i]);
+    let (ui0, wi0) = (columns.r0[0][i], columns.r0[1][i]);
+    let (ui1, wi1) = (columns.r1[0][i], columns.r1[1][i]);
+    let x0 = &columns.p0[0][others.clone()];
+    let y0 = &columns.p0[1][others.clone()];
+    let x1 = &columns.p1[0][others.clone()];
+    let y1 = &columns.p1[1][others.clone()];
+    let u0 = &columns.r0[0][others.clone()];
+    let w0 = &columns.r0[1][others.clone()];
+    let u1 = &columns.r1[0][others.clone()];
+    let w1 = &columns.r1[1][others];
+    let limits = [before, two_rv, end_bound_squared];
+    let whole = x0.len() / LANES * LANES;
+    for start in (0..whole).step_by(LANES) {
+        let mut mask = [false; LANES];
+        for (lane, m) in mask.iter_mut().enumerate() {
+            let j = start + lane;
+            *m = pair_flag(
+                [xi0 - x0[j], yi0 - y0[j]],
+                [ui0 - u0[j], wi0 - w0[j]],
+                [xi1 - x1[j], yi1 - y1[j]],
+                [ui1 - u1[j], wi1 - w1[j]],
+                two_h,
+                limits,
+            );
+        }
+        if mask.contains(&true) {
+            for (lane, &m) in mask.iter().enumerate() {
+                if m {
+                    flagged.push(i + 1 + start + lane);
+                }
+            }
+        }
+    }
+    for j in whole..x0.len() {
+        if pair_flag(
+            [xi0 - x0[j], yi0 - y0[j]],
+            [ui0 - u0[j], wi0 - w0[j]],
+            [xi1 - x1[j], yi1 - y1[j]],
+            [ui1 - u1[j], wi1 - w1[j]],
+            two_h,
+            limits,
+        ) {
+            flagged.push(i + 1 + j);
+        }
+    }
+}
+
+/// One pair of [`pair_row_flags`]: its offsets and their rates at the
+/// step's ends (i − j).
+#[inline(always)]
+fn pair_flag(
+    d0: [f64; 2],
+    r0: [f64; 2],
+    d1: [f64; 2],
+    r1: [f64; 2],
+    two_h: f64,
+    [before, two_rv, end_bound_squared]: [f64; 3],
+) -> bool {
+    let s0 = two_h * (d0[0] * r0[0] + d0[1] * r0[1]);
+    let d1_squared = d1[0] * d1[0] + d1[1] * d1[1];
+    let s1 = two_h * (d1[0] * r1[0] + d1[1] * r1[1]);
+    let inside = s0 < 0.0
+        && s1 > 0.0
+        && may_beat(
+            before,
+            two_rv,
+            [d0[0] * d0[0] + d0[1] * d0[1], d1_squared, s0, s1],
+        );
+    inside || d1_squared < end_bound_squared
+}
+
 impl PartialEq for Scratch {
     fn eq(&self, _: &Self) -> bool {
         true
@@ -264,6 +396,7 @@ impl PartialEq for Scratch {
 /// values `d0`, `d1` and θ-rates `s0` < 0 < `s1` at the ends (its one
 /// interior minimum, in closed form): a cheap estimate of the interior
 /// minimum of the squared distance, to decide whether it is worth locating.
+#[inline(always)]
 fn hermite_minimum(d0: f64, d1: f64, s0: f64, s1: f64) -> f64 {
     // D(θ) = a θ³ + b θ² + s0 θ + d0; D'(θ) = 3a θ² + 2b θ + s0 changes sign once.
     let a = 2.0 * (d0 - d1) + s0 + s1;
@@ -285,6 +418,7 @@ fn hermite_minimum(d0: f64, d1: f64, s0: f64, s1: f64) -> f64 {
 /// Whether an interior minimum of the squared distance (values `d0`, `d1`,
 /// θ-rates `s0` < 0 < `s1`) may beat `minimum` for a `ring`: its cubic
 /// estimate, lowered by its own dip below the ends, is compared.
+#[inline(always)]
 fn may_beat(minimum: f64, ring: f64, [d0, d1, s0, s1]: [f64; 4]) -> bool {
     let estimate = hermite_minimum(d0, d1, s0, s1).max(0.0).sqrt();
     let ends = d0.min(d1).max(0.0).sqrt();
@@ -793,44 +927,78 @@ impl Metrics {
                 }
             }
         }
+        // The pairs: each row's candidates for the tightest boid clearance
+        // (at the end, or inside the step where the pair turns from closing
+        // to opening), filtered against the minimum before the step; rows on
+        // rayon's threads for a large flock. They are kept in row order, so
+        // the minimum and where it is come out as one sequential pass gives
+        // (a candidate looser than the running minimum is not kept).
         let two_rv = 2.0 * model.protective_radius;
-        for i in 0..n {
-            for j in i + 1..n {
+        let before = self.min_boid_clearance;
+        // The pair test's inputs by coordinate (structure of arrays, for the vector units).
+        let column = |points: &[[f64; 2]], axis: usize| -> Vec<f64> {
+            points.iter().map(|p| p[axis]).collect()
+        };
+        let columns = PairColumns {
+            p0: [column(p0, 0), column(p0, 1)],
+            p1: [column(p1, 0), column(p1, 1)],
+            r0: [column(r0, 0), column(r0, 1)],
+            r1: [column(r1, 0), column(r1, 1)],
+        };
+        let bound = before + two_rv;
+        let end_bound_squared = if boid_end_may_beat && bound > 0.0 {
+            bound * bound
+        } else {
+            f64::NEG_INFINITY
+        };
+        let row = |i: usize| -> Vec<PairCandidate> {
+            let mut flagged = Vec::new();
+            let flags = match ws.kernel {
+                crate::sim::potential::PairKernel::Baseline => pair_row_flags_baseline,
+                crate::sim::potential::PairKernel::Detected => pair_row_flags_detected,
+            };
+            flags(
+                i,
+                &columns,
+                2.0 * h,
+                [before, two_rv],
+                end_bound_squared,
+                &mut flagged,
+            );
+            let mut found = Vec::new();
+            // The flagged pairs again, one by one, as the scalar test reads them.
+            for j in flagged {
                 let d0 = minus(p0[i], p0[j]);
                 let s0 = 2.0 * h * dot(d0, minus(r0[i], r0[j]));
-                if !boid_end_may_beat && s0 >= 0.0 {
-                    // Not closing at the start, and not a new minimum at the end.
-                    continue;
-                }
                 let d1 = minus(p1[i], p1[j]);
                 let d1_squared = dot(d1, d1);
-                if boid_end_may_beat && Self::tighter(self.min_boid_clearance, d1_squared, two_rv) {
-                    self.keep(Other::Boid(j), i, d1_squared.sqrt() - two_rv, t1, p1[i]);
+                if boid_end_may_beat && Self::tighter(before, d1_squared, two_rv) {
+                    found.push((j, d1_squared.sqrt() - two_rv, t1, p1[i]));
                 }
                 if s0 >= 0.0 {
                     continue;
                 }
                 let s1 = 2.0 * h * dot(d1, minus(r1[i], r1[j]));
-                if s1 > 0.0
-                    && may_beat(
-                        self.min_boid_clearance,
-                        two_rv,
-                        [dot(d0, d0), d1_squared, s0, s1],
-                    )
-                {
+                if s1 > 0.0 && may_beat(before, two_rv, [dot(d0, d0), d1_squared, s0, s1]) {
                     let square = |theta: f64| {
                         let d = minus(at(i, theta), at(j, theta));
                         dot(d, d)
                     };
                     let (theta, d2) = locate_minimum(square);
-                    self.keep(
-                        Other::Boid(j),
-                        i,
-                        d2.sqrt() - two_rv,
-                        t0 + theta * h,
-                        at(i, theta),
-                    );
+                    found.push((j, d2.sqrt() - two_rv, t0 + theta * h, at(i, theta)));
                 }
+            }
+            found
+        };
+        let rows: Vec<Vec<PairCandidate>> = if n >= crate::sim::potential::PARALLEL_MIN_BOIDS {
+            use rayon::prelude::*;
+            (0..n).into_par_iter().map(row).collect()
+        } else {
+            (0..n).map(row).collect()
+        };
+        for (i, found) in rows.into_iter().enumerate() {
+            for (j, clearance, time_secs, position) in found {
+                self.keep(Other::Boid(j), i, clearance, time_secs, position);
             }
         }
         self.scratch = scratch;

@@ -44,9 +44,59 @@ use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
 /// `cargo bench --bench sim_step`, 2 cores).
 pub const PARALLEL_MIN_BOIDS: usize = 192;
 
+/// Which build of the pair kernel an evaluation runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PairKernel {
+    /// The baseline x86-64 (SSE2) build, or the only one on other CPUs.
+    Baseline,
+    /// The build for the vector units this CPU has, chosen at run time
+    /// (AVX-512 F/DQ/VL, else AVX2 with FMA, else the baseline): the same
+    /// operations in the same order, so the same bits (no FMA contraction).
+    Detected,
+}
+
+/// `FLOCKFIELD_PAIR_KERNEL=baseline` runs the baseline build (to compare).
+pub const PAIR_KERNEL_VARIABLE: &str = "FLOCKFIELD_PAIR_KERNEL";
+
+impl Default for PairKernel {
+    /// [`Self::Detected`], unless [`PAIR_KERNEL_VARIABLE`] says `baseline`.
+    fn default() -> Self {
+        static CHOSEN: std::sync::OnceLock<PairKernel> = std::sync::OnceLock::new();
+        *CHOSEN.get_or_init(|| match std::env::var(PAIR_KERNEL_VARIABLE).as_deref() {
+            Ok("baseline") => Self::Baseline,
+            _ => Self::Detected,
+        })
+    }
+}
+
+impl PairKernel {
+    /// The vector units the detected build uses on this CPU, in words.
+    pub fn detected_units() -> &'static str {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512dq")
+                && std::arch::is_x86_feature_detected!("avx512vl")
+                && std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                return "AVX-512 (F, DQ, VL)";
+            }
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                return "AVX2";
+            }
+        }
+        "baseline (no wider vector units found)"
+    }
+}
+
 /// Scratch space and results of one evaluation, reused between calls.
 #[derive(Clone, Debug, Default)]
 pub struct Workspace {
+    /// The pair kernel's build ([`PairKernel::default`]: the detected one).
+    pub kernel: PairKernel,
     /// L at the evaluated state.
     pub lyapunov: f64,
     /// Smallest V_ij over all pairs (∞ with fewer than two boids).
@@ -204,8 +254,14 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     ws.pair_tasks.resize_with(task_count, PairSums::default);
     {
         let (xs, ys, g, beta) = (&ws.xs, &ws.ys, &ws.g, &model.beta);
-        let run = |(task, sums): (usize, &mut PairSums)| {
-            pair_task(task, task_count, xs, ys, g, beta, four_rv2, sums);
+        let kernel = ws.kernel;
+        let run = |(task, sums): (usize, &mut PairSums)| match kernel {
+            PairKernel::Baseline => {
+                pair_task_baseline(task, task_count, xs, ys, g, beta, four_rv2, sums);
+            }
+            PairKernel::Detected => {
+                pair_task_detected(task, task_count, xs, ys, g, beta, four_rv2, sums);
+            }
         };
         if task_count > 1 {
             ws.pair_tasks.par_iter_mut().enumerate().for_each(run);
@@ -519,10 +575,48 @@ struct PairSums {
 
 // A numerical kernel, long on purpose: the four-lane pair loop of one task (split, the
 // lanes' accumulators would leave registers).
+/// [`pair_task`] built for the baseline CPU.
+#[allow(clippy::too_many_arguments)] // One structure-of-arrays view of the flock.
+fn pair_task_baseline(
+    task: usize,
+    task_count: usize,
+    xs: &[f64],
+    ys: &[f64],
+    g: &[f64],
+    beta: &BetaTable,
+    four_rv2: f64,
+    sums: &mut PairSums,
+) {
+    pair_task(task, task_count, xs, ys, g, beta, four_rv2, sums);
+}
+
+/// [`pair_task`] built for AVX-512 and for AVX2 + FMA as well as the
+/// baseline, the build chosen at run time by the CPU's features (the
+/// `multiversion` crate). The four lanes and their order are the source's;
+/// Rust contracts no multiply-add into an FMA, so every build gives the same bits.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512dq+avx512vl+avx2+fma",
+    "x86_64+avx2+fma"
+))]
+#[allow(clippy::too_many_arguments)] // One structure-of-arrays view of the flock.
+fn pair_task_detected(
+    task: usize,
+    task_count: usize,
+    xs: &[f64],
+    ys: &[f64],
+    g: &[f64],
+    beta: &BetaTable,
+    four_rv2: f64,
+    sums: &mut PairSums,
+) {
+    pair_task(task, task_count, xs, ys, g, beta, four_rv2, sums);
+}
+
 /// Task `task` of `task_count`: rows i in a zig-zag order (t, 2T−1−t, 2T+t, …)
 /// so that the triangle j > i splits into equal shares; each pair adds to
-/// both its boids.
+/// both its boids. Inlined into each build of [`pair_task_detected`].
 #[allow(clippy::too_many_arguments)] // One structure-of-arrays view of the flock.
+#[inline(always)]
 fn pair_task(
     task: usize,
     task_count: usize,
@@ -1530,6 +1624,60 @@ mod tests {
                 assert!(
                     error <= 1e-6,
                     "boid {i} component {component}: {expected} vs {numeric}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_vector_builds_of_the_pair_kernel_give_the_baseline_bits() {
+        // Uniform β on both paths (10 boids, and past the parallel threshold),
+        // and a dense β table.
+        let mut dense = Scenario::default();
+        let n = dense.scene.boids.len();
+        dense.params.gains.beta = PerPair::Each(
+            (0..n)
+                .map(|i| {
+                    (0..n)
+                        .map(|j| 0.005 + 0.001 * ((i * n + j) % 7) as f64)
+                        .collect()
+                })
+                .collect(),
+        );
+        for scenario in [
+            Scenario::default(),
+            Scenario::scaled_table_1(PARALLEL_MIN_BOIDS + 13),
+            dense,
+        ] {
+            let valid = scenario.validate().unwrap();
+            let model = &valid.model;
+            let mut rng = Rng(17);
+            for _ in 0..5 {
+                let state = random_state_within(model, &valid.initial_state, &mut rng, 0.25);
+                let mut results = Vec::new();
+                for kernel in [PairKernel::Baseline, PairKernel::Detected] {
+                    let mut ws = Workspace::new(model.boid_count);
+                    ws.kernel = kernel;
+                    evaluate(model, &state, &mut ws).unwrap();
+                    let bits =
+                        |values: &[f64]| values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    results.push((
+                        ws.lyapunov.to_bits(),
+                        ws.min_pair_v.to_bits(),
+                        [
+                            bits(&ws.f1),
+                            bits(&ws.f2),
+                            bits(&ws.f3),
+                            bits(&ws.f4),
+                            bits(&ws.f5),
+                        ],
+                    ));
+                }
+                assert!(
+                    results[0] == results[1],
+                    "{} boids: the {} build differs from the baseline",
+                    model.boid_count,
+                    PairKernel::detected_units()
                 );
             }
         }

@@ -320,3 +320,32 @@ fn a_closed_stdout_ends_a_command_quietly() {
         assert!(!stderr.contains("Broken pipe"), "{args:?}: {stderr}");
     }
 }
+
+#[test]
+fn the_vector_builds_give_the_baseline_csv_and_summary_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, t_end) in [
+        ("arrowhead", "300"),
+        ("swarm-100", "100"),
+        ("swarm-1000", "3"),
+    ] {
+        let mut outputs = Vec::new();
+        for kernel in ["baseline", "detected"] {
+            let csv = dir.path().join(format!("{name}-{kernel}.csv"));
+            let mut command = flockfield();
+            command
+                .args(["simulate", name, "--t-end", t_end, "--out"])
+                .arg(&csv);
+            if kernel == "baseline" {
+                command.env("FLOCKFIELD_PAIR_KERNEL", "baseline");
+            } else {
+                command.env_remove("FLOCKFIELD_PAIR_KERNEL");
+            }
+            let output = command.output().unwrap();
+            assert!(output.status.success(), "{name} {kernel}");
+            outputs.push((std::fs::read(&csv).unwrap(), output.stdout));
+        }
+        assert!(outputs[0].0 == outputs[1].0, "{name}: the CSVs differ");
+        assert!(outputs[0].1 == outputs[1].1, "{name}: the summaries differ");
+    }
+}
