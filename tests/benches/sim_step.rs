@@ -7,19 +7,30 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use flockfield::config;
 use flockfield::sim::{Flock, Scenario, Workspace, control};
 
+/// All controls of n boids (L's gradient, its O(n²) pair terms included):
+/// `controls/{baseline,detected}/{10,100,1000}` (the pair kernel's baseline
+/// build and the one for this CPU's vector units, see
+/// `PairKernel::detected_units`), and `controls_threads/{1,2}` of 1000 boids
+/// on a pool of that many threads. Throughput: pairs (n²/2).
 fn control_evaluation(c: &mut Criterion) {
+    use flockfield::sim::potential::PairKernel;
     let mut group = c.benchmark_group("controls");
-    for boid_count in [10usize, 100, 1000] {
-        let valid = Scenario::scaled_table_1(boid_count)
-            .validate()
-            .expect("valid scaled scenario");
-        let mut ws = Workspace::new(boid_count);
-        let mut out = vec![0.0; valid.initial_state.len()];
-        group.throughput(Throughput::Elements((boid_count * boid_count) as u64));
-        group.bench_with_input(
-            BenchmarkId::from_parameter(boid_count),
-            &valid,
-            |b, valid| {
+    for kernel in [PairKernel::Baseline, PairKernel::Detected] {
+        for boid_count in [10usize, 100, 1000] {
+            let valid = Scenario::scaled_table_1(boid_count)
+                .validate()
+                .expect("valid scaled scenario");
+            let mut ws = Workspace::new(boid_count);
+            ws.kernel = kernel;
+            let mut out = vec![0.0; valid.initial_state.len()];
+            group.throughput(Throughput::Elements(
+                (boid_count * (boid_count - 1) / 2) as u64,
+            ));
+            let name = match kernel {
+                PairKernel::Baseline => "baseline",
+                PairKernel::Detected => "detected",
+            };
+            group.bench_with_input(BenchmarkId::new(name, boid_count), &valid, |b, valid| {
                 b.iter(|| {
                     control::derivative(
                         &valid.model,
@@ -30,8 +41,61 @@ fn control_evaluation(c: &mut Criterion) {
                     .expect("inside D(L)");
                     black_box(&out);
                 });
-            },
-        );
+            });
+        }
+    }
+    group.finish();
+    let mut group = c.benchmark_group("controls_threads");
+    let valid = Scenario::scaled_table_1(1000)
+        .validate()
+        .expect("valid scaled scenario");
+    group.throughput(Throughput::Elements(1000 * 999 / 2));
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a pool");
+        let mut ws = Workspace::new(1000);
+        let mut out = vec![0.0; valid.initial_state.len()];
+        group.bench_function(BenchmarkId::from_parameter(threads), |b| {
+            pool.install(|| {
+                b.iter(|| {
+                    control::derivative(
+                        &valid.model,
+                        black_box(&valid.initial_state),
+                        &mut ws,
+                        &mut out,
+                    )
+                    .expect("inside D(L)");
+                    black_box(&out);
+                });
+            });
+        });
+    }
+    group.finish();
+}
+
+/// `simulate swarm-1000` to 3 s and `swarm-100` to 300 s in-process (the
+/// integrator, the metrics' per-step pair pass and the CSV rows as the
+/// command line runs them, on a rayon worker).
+fn swarms(c: &mut Criterion) {
+    use flockfield::simulate::{self, SimulateOptions};
+    let mut group = c.benchmark_group("swarm");
+    group.sample_size(10);
+    let dir = tempfile::tempdir().expect("a temporary directory");
+    for (name, t_end) in [("swarm-1000", 3.0), ("swarm-100", 300.0)] {
+        let valid = config::builtin(name).expect("built-in").expect("valid");
+        let options = SimulateOptions {
+            t_end_secs: t_end,
+            out: Some(dir.path().join("swarm.csv")),
+            ..SimulateOptions::default()
+        };
+        group.bench_function(format!("{name}_t{t_end}"), |b| {
+            b.iter(|| {
+                let summary = rayon::join(|| simulate::run(&valid, &options, |_| {}), || ()).0;
+                black_box(summary.expect("runs"));
+            });
+        });
     }
     group.finish();
 }
@@ -270,6 +334,7 @@ criterion_group!(
     figures,
     sweeps,
     control_evaluation,
+    swarms,
     full_runs,
     extract_frames,
     predictions,
