@@ -288,18 +288,6 @@ fn pair_row_flags_detected(
     pair_row_flags(i, columns, two_h, limits, end_bound_squared, flagged);
 }
 
-/// [`pair_row_flags`] built for the baseline CPU (to compare).
-fn pair_row_flags_baseline(
-    i: usize,
-    columns: &PairColumns,
-    two_h: f64,
-    limits: [f64; 2],
-    end_bound_squared: f64,
-    flagged: &mut Vec<usize>,
-) {
-    pair_row_flags(i, columns, two_h, limits, end_bound_squared, flagged);
-}
-
 /// The body of [`pair_row_flags_detected`], inlined into each build.
 #[inline(always)]
 fn pair_row_flags(
@@ -953,18 +941,28 @@ impl Metrics {
         };
         let row = |i: usize| -> Vec<PairCandidate> {
             let mut flagged = Vec::new();
-            let flags = match ws.kernel {
-                crate::sim::potential::PairKernel::Baseline => pair_row_flags_baseline,
-                crate::sim::potential::PairKernel::Detected => pair_row_flags_detected,
-            };
-            flags(
-                i,
-                &columns,
-                2.0 * h,
-                [before, two_rv],
-                end_bound_squared,
-                &mut flagged,
-            );
+            let limits = [before, two_rv];
+            match ws.kernel {
+                // The body inlined here, built for the baseline CPU.
+                crate::sim::potential::PairKernel::Baseline => {
+                    pair_row_flags(
+                        i,
+                        &columns,
+                        2.0 * h,
+                        limits,
+                        end_bound_squared,
+                        &mut flagged,
+                    );
+                }
+                crate::sim::potential::PairKernel::Detected => pair_row_flags_detected(
+                    i,
+                    &columns,
+                    2.0 * h,
+                    limits,
+                    end_bound_squared,
+                    &mut flagged,
+                ),
+            }
             let mut found = Vec::new();
             // The flagged pairs again, one by one, as the scalar test reads them.
             for j in flagged {

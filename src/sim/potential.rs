@@ -256,8 +256,9 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
         let (xs, ys, g, beta) = (&ws.xs, &ws.ys, &ws.g, &model.beta);
         let kernel = ws.kernel;
         let run = |(task, sums): (usize, &mut PairSums)| match kernel {
+            // The body inlined here, built for the baseline CPU.
             PairKernel::Baseline => {
-                pair_task_baseline(task, task_count, xs, ys, g, beta, four_rv2, sums);
+                pair_task(task, task_count, xs, ys, g, beta, four_rv2, sums);
             }
             PairKernel::Detected => {
                 pair_task_detected(task, task_count, xs, ys, g, beta, four_rv2, sums);
@@ -575,21 +576,6 @@ struct PairSums {
 
 // A numerical kernel, long on purpose: the four-lane pair loop of one task (split, the
 // lanes' accumulators would leave registers).
-/// [`pair_task`] built for the baseline CPU.
-#[allow(clippy::too_many_arguments)] // One structure-of-arrays view of the flock.
-fn pair_task_baseline(
-    task: usize,
-    task_count: usize,
-    xs: &[f64],
-    ys: &[f64],
-    g: &[f64],
-    beta: &BetaTable,
-    four_rv2: f64,
-    sums: &mut PairSums,
-) {
-    pair_task(task, task_count, xs, ys, g, beta, four_rv2, sums);
-}
-
 /// [`pair_task`] built for AVX-512 and for AVX2 + FMA as well as the
 /// baseline, the build chosen at run time by the CPU's features (the
 /// `multiversion` crate). The four lanes and their order are the source's;
@@ -614,7 +600,8 @@ fn pair_task_detected(
 
 /// Task `task` of `task_count`: rows i in a zig-zag order (t, 2T−1−t, 2T+t, …)
 /// so that the triangle j > i splits into equal shares; each pair adds to
-/// both its boids. Inlined into each build of [`pair_task_detected`].
+/// both its boids. Inlined into each build of [`pair_task_detected`] and,
+/// for the baseline, into [`evaluate`].
 #[allow(clippy::too_many_arguments)] // One structure-of-arrays view of the flock.
 #[inline(always)]
 fn pair_task(

@@ -79,14 +79,7 @@ pub struct PlanOptions {
 
 /// Reads `DIR/plan.json`, if there is one.
 pub fn read(dir: &Path) -> Result<Option<Plan>, SweepError> {
-    let path = dir.join(PLAN_FILE);
-    match std::fs::read_to_string(&path) {
-        Ok(text) => serde_json::from_str(&text)
-            .map(Some)
-            .map_err(|e| file_error(&path, format!("not a sweep plan ({e})"))),
-        Err(error) if error.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(error) => Err(file_error(&path, error)),
-    }
+    super::shard_dir::read_json(&dir.join(PLAN_FILE), "a sweep plan")
 }
 
 /// The pilot's cells: the grid's first, middle and last (fewer when the grid is).

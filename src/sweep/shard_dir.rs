@@ -63,16 +63,24 @@ pub fn unix_now() -> f64 {
         .map_or(0.0, |since| since.as_secs_f64())
 }
 
-/// Reads `DIR/shard.json`, if there is one.
-pub fn read_state(dir: &Path) -> Result<Option<ShardState>, SweepError> {
-    let path = dir.join(STATE_FILE);
-    match std::fs::read_to_string(&path) {
+/// Reads the JSON file `path` as a `T` (`what` it should be, for the
+/// error), if there is one.
+pub fn read_json<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    what: &str,
+) -> Result<Option<T>, SweepError> {
+    match std::fs::read_to_string(path) {
         Ok(text) => serde_json::from_str(&text)
             .map(Some)
-            .map_err(|e| file_error(&path, format!("not a shard's state ({e})"))),
+            .map_err(|e| file_error(path, format!("not {what} ({e})"))),
         Err(error) if error.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(error) => Err(file_error(&path, error)),
+        Err(error) => Err(file_error(path, error)),
     }
+}
+
+/// Reads `DIR/shard.json`, if there is one.
+pub fn read_state(dir: &Path) -> Result<Option<ShardState>, SweepError> {
+    read_json(&dir.join(STATE_FILE), "a shard's state")
 }
 
 /// The rows a shard's directory holds: from `sweep.csv` if it is complete,
