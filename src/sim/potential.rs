@@ -31,7 +31,9 @@
 //! structure-of-arrays data with four independent accumulator lanes so the
 //! compiler vectorises it, and split among rayon's threads (zig-zag rows, equal
 //! shares of the triangle, per-task sums added at the end) above
-//! [`PARALLEL_MIN_BOIDS`] boids.
+//! [`PARALLEL_MIN_BOIDS`] boids. The loop is built for AVX2 and AVX-512 as
+//! well as the baseline and the CPU picks at run time ([`PairKernel`]); every
+//! build gives the same bits.
 
 use rayon::prelude::*;
 
