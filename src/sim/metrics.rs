@@ -316,18 +316,23 @@ fn pair_row_flags(
     let limits = [before, two_rv, end_bound_squared];
     let whole = x0.len() / LANES * LANES;
     for start in (0..whole).step_by(LANES) {
-        let mut mask = [false; LANES];
-        for (lane, m) in mask.iter_mut().enumerate() {
-            let j = start + lane;
-            *m = pair_flag(
-                [xi0 - x0[j], yi0 - y0[j]],
-                [ui0 - u0[j], wi0 - w0[j]],
-                [xi1 - x1[j], yi1 - y1[j]],
-                [ui1 - u1[j], wi1 - w1[j]],
-                two_h,
-                limits,
-            );
-        }
+        let lanes =
+            |values: &[f64]| -> [f64; LANES] { std::array::from_fn(|lane| values[start + lane]) };
+        let mask = pair_flags(
+            [xi0, yi0, ui0, wi0, xi1, yi1, ui1, wi1],
+            [
+                lanes(x0),
+                lanes(y0),
+                lanes(u0),
+                lanes(w0),
+                lanes(x1),
+                lanes(y1),
+                lanes(u1),
+                lanes(w1),
+            ],
+            two_h,
+            limits,
+        );
         if mask.contains(&true) {
             for (lane, &m) in mask.iter().enumerate() {
                 if m {
@@ -348,6 +353,50 @@ fn pair_row_flags(
             flagged.push(i + 1 + j);
         }
     }
+}
+
+/// Four pairs (i, j..j+4) of [`pair_row_flags`], lane by lane as
+/// [`pair_flag`] computes one, without branches (every lane's interior
+/// estimate is computed and the masks combined), so that the lanes run on
+/// the vector units: `own` is i's x0, y0, u0, w0 (the rates), x1, y1, u1, w1
+/// and `theirs` the same of the four js.
+#[inline(always)]
+fn pair_flags(
+    own: [f64; 8],
+    theirs: [[f64; 4]; 8],
+    two_h: f64,
+    [before, two_rv, end_bound_squared]: [f64; 3],
+) -> [bool; 4] {
+    type L = [f64; 4];
+    #[inline(always)]
+    fn map(f: impl Fn(usize) -> f64) -> L {
+        std::array::from_fn(f)
+    }
+    let diff = |k: usize| -> L { map(|l| own[k] - theirs[k][l]) };
+    let (d0x, d0y, r0x, r0y) = (diff(0), diff(1), diff(2), diff(3));
+    let (d1x, d1y, r1x, r1y) = (diff(4), diff(5), diff(6), diff(7));
+    let s0 = map(|l| two_h * (d0x[l] * r0x[l] + d0y[l] * r0y[l]));
+    let d1_squared = map(|l| d1x[l] * d1x[l] + d1y[l] * d1y[l]);
+    let s1 = map(|l| two_h * (d1x[l] * r1x[l] + d1y[l] * r1y[l]));
+    let d0_squared = map(|l| d0x[l] * d0x[l] + d0y[l] * d0y[l]);
+    // The cheap tests on the vector lanes; the interior estimate (two
+    // divisions, a square root) only for a pair that turns inside the step.
+    // Loops, not `from_fn`: closures this large were not inlined.
+    let mut turning = [false; 4];
+    let mut flags = [false; 4];
+    for l in 0..4 {
+        turning[l] = (s0[l] < 0.0) & (s1[l] > 0.0);
+        flags[l] = d1_squared[l] < end_bound_squared;
+    }
+    if turning.contains(&true) {
+        for l in 0..4 {
+            if turning[l] && may_beat(before, two_rv, [d0_squared[l], d1_squared[l], s0[l], s1[l]])
+            {
+                flags[l] = true;
+            }
+        }
+    }
+    flags
 }
 
 /// One pair of [`pair_row_flags`]: its offsets and their rates at the
@@ -391,16 +440,20 @@ fn hermite_minimum(d0: f64, d1: f64, s0: f64, s1: f64) -> f64 {
     let b = 3.0 * (d1 - d0) - 2.0 * s0 - s1;
     let discriminant = (b * b - 3.0 * a * s0).max(0.0);
     let q = -(b + b.signum() * discriminant.sqrt());
-    let candidates = [
-        if a != 0.0 { q / (3.0 * a) } else { f64::NAN },
-        if q != 0.0 { s0 / q } else { f64::NAN },
-    ];
+    // Each candidate θ in [0, 1] lowers the ends' minimum: selects, not
+    // branches (the vector lanes of `pair_flags` take the same path).
+    let first = if a != 0.0 { q / (3.0 * a) } else { f64::NAN };
+    let second = if q != 0.0 { s0 / q } else { f64::NAN };
     let value = |t: f64| ((a * t + b) * t + s0) * t + d0;
-    candidates
-        .into_iter()
-        .filter(|t| (0.0..=1.0).contains(t))
-        .map(value)
-        .fold(d0.min(d1), f64::min)
+    let lower = |minimum: f64, t: f64| {
+        let at = value(t);
+        if (0.0..=1.0).contains(&t) {
+            minimum.min(at)
+        } else {
+            minimum
+        }
+    };
+    lower(lower(d0.min(d1), first), second)
 }
 
 /// Whether an interior minimum of the squared distance (values `d0`, `d1`,
