@@ -46,6 +46,14 @@ use crate::sim::state::{BOID_DIM, OMEGA, THETA, V, X, Y};
 /// `cargo bench --bench sim_step`, 2 cores).
 pub const PARALLEL_MIN_BOIDS: usize = 192;
 
+/// The pair rows of a flock of [`PARALLEL_MIN_BOIDS`] or more are split into
+/// this many tasks whatever the machine's threads: the tasks' sums are added
+/// in task order, so a fixed split gives the same bits on every machine (the
+/// split by rayon's thread count gave a 1-thread run other last bits than a
+/// 2-thread one). Two: on this project's 2 cores more tasks only cost, and a
+/// second thread already costs at 1000 boids about what it saves.
+pub const PAIR_TASKS: usize = 2;
+
 /// Which build of the pair kernel an evaluation runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PairKernel {
@@ -249,7 +257,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
     // The O(n²) pair terms, each unordered pair once.
     let four_rv2 = 4.0 * model.protective_radius * model.protective_radius;
     let task_count = if n >= PARALLEL_MIN_BOIDS {
-        rayon::current_num_threads().max(1)
+        PAIR_TASKS
     } else {
         1
     };
@@ -266,7 +274,7 @@ pub fn evaluate(model: &Model, state: &[f64], ws: &mut Workspace) -> Result<(), 
                 pair_task_detected(task, task_count, xs, ys, g, beta, four_rv2, sums);
             }
         };
-        if task_count > 1 {
+        if task_count > 1 && rayon::current_num_threads() > 1 {
             ws.pair_tasks.par_iter_mut().enumerate().for_each(run);
         } else {
             ws.pair_tasks.iter_mut().enumerate().for_each(run);
@@ -1673,6 +1681,34 @@ mod tests {
                     PairKernel::detected_units()
                 );
             }
+        }
+    }
+
+    #[test]
+    fn a_large_flocks_evaluation_has_the_same_bits_on_any_number_of_threads() {
+        let valid = Scenario::scaled_table_1(PARALLEL_MIN_BOIDS + 40)
+            .validate()
+            .unwrap();
+        let model = &valid.model;
+        let state = random_state_within(model, &valid.initial_state, &mut Rng(23), 0.25);
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut ws = Workspace::new(model.boid_count);
+                evaluate(model, &state, &mut ws).unwrap();
+                let bits = |values: &[f64]| values.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                (
+                    ws.lyapunov.to_bits(),
+                    [bits(&ws.f1), bits(&ws.f2), bits(&ws.f3)],
+                )
+            })
+        };
+        let one = on(1);
+        for threads in [2, 3, 4] {
+            assert!(on(threads) == one, "{threads} threads differ from one");
         }
     }
 
