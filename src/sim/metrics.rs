@@ -356,10 +356,10 @@ fn pair_row_flags(
 }
 
 /// Four pairs (i, j..j+4) of [`pair_row_flags`], lane by lane as
-/// [`pair_flag`] computes one, without branches (every lane's interior
-/// estimate is computed and the masks combined), so that the lanes run on
-/// the vector units: `own` is i's x0, y0, u0, w0 (the rates), x1, y1, u1, w1
-/// and `theirs` the same of the four js.
+/// [`pair_flag`] computes one: the cheap tests on the vector units, the
+/// interior estimate only for a lane that turns inside the step. `own` is
+/// i's x0, y0, u0, w0 (the rates), x1, y1, u1, w1 and `theirs` the same of
+/// the four js.
 #[inline(always)]
 fn pair_flags(
     own: [f64; 8],
@@ -440,8 +440,8 @@ fn hermite_minimum(d0: f64, d1: f64, s0: f64, s1: f64) -> f64 {
     let b = 3.0 * (d1 - d0) - 2.0 * s0 - s1;
     let discriminant = (b * b - 3.0 * a * s0).max(0.0);
     let q = -(b + b.signum() * discriminant.sqrt());
-    // Each candidate θ in [0, 1] lowers the ends' minimum: selects, not
-    // branches (the vector lanes of `pair_flags` take the same path).
+    // Each candidate θ in [0, 1] lowers the ends' minimum (selects rather
+    // than a filter over the two).
     let first = if a != 0.0 { q / (3.0 * a) } else { f64::NAN };
     let second = if q != 0.0 { s0 / q } else { f64::NAN };
     let value = |t: f64| ((a * t + b) * t + s0) * t + d0;

@@ -328,15 +328,13 @@ pub fn sweep_of(dir: &Path) -> Result<Sweep, SweepError> {
         // A directory of shard directories: the first one's sweep.
         return sweep_of(first);
     } else {
-        let path = dir.join("summary.json");
-        let text = std::fs::read_to_string(&path).map_err(|_| {
-            SweepError::Options(format!(
-                "{}: no sweep here (no shard.json, plan.json or summary.json)",
-                dir.display()
-            ))
-        })?;
-        let summary: SweepSummary =
-            serde_json::from_str(&text).map_err(|e| file_error(&path, e))?;
+        let summary: SweepSummary = read_json(&dir.join("summary.json"), "a sweep's summary")?
+            .ok_or_else(|| {
+                SweepError::Options(format!(
+                    "{}: no sweep here (no shard.json, plan.json or summary.json)",
+                    dir.display()
+                ))
+            })?;
         (summary.axes, summary.t_end, summary.metric)
     };
     let scenario = crate::config::load(&dir.join(SCENARIO_FILE))?;
