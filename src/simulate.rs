@@ -701,11 +701,65 @@ impl Sampler {
 }
 
 /// The trajectory CSV, written to a temporary file and renamed at the end.
+///
+/// The rows are formatted and written on a thread of their own while the
+/// run goes on (a float's shortest decimal costs about as much as the
+/// integration of a 100-boid swarm): each sample's numbers travel there
+/// whole, so the file is the same byte for byte.
 struct CsvWriter {
     path: PathBuf,
-    file: BufWriter<tempfile::NamedTempFile>,
+    /// The samples for the writer thread (`None` once it is finished).
+    rows: Option<crossbeam_channel::Sender<CsvSample>>,
+    /// The writer thread; it hands the file back at the end.
+    writer: Option<std::thread::JoinHandle<std::io::Result<CsvFile>>>,
     /// The extra states after the first columns.
     extras: Vec<ExtraColumn>,
+}
+
+/// The CSV's temporary file, buffered.
+type CsvFile = BufWriter<tempfile::NamedTempFile>;
+
+/// Samples in flight to the writer thread at most (then the run waits).
+const CSV_SAMPLES_IN_FLIGHT: usize = 64;
+
+/// One sample's numbers, owned, for the writer thread.
+struct CsvSample {
+    time_secs: f64,
+    lyapunov: f64,
+    /// The extra columns' values (`None`: a live edit took the state away).
+    extras: Vec<Option<f64>>,
+    /// (1-based boid, x, y, θ, v, ω, σ, η) per row.
+    boids: Vec<(usize, [f64; 7])>,
+}
+
+impl CsvSample {
+    /// Appends the sample's rows: `t,boid,x,y,theta,v,omega,sigma,eta,L` and
+    /// the extras, each number in Rust's shortest round-trip decimal. t, L and
+    /// the extras are the same on every row of a sample, so they are
+    /// formatted once.
+    fn write_to(&self, text: &mut String) {
+        use std::fmt::Write as _;
+        text.clear();
+        let mut tail = String::new();
+        // Writing to a String cannot fail.
+        let _ = write!(tail, "{}", self.lyapunov);
+        for value in &self.extras {
+            match value {
+                Some(value) => {
+                    let _ = write!(tail, ",{value}");
+                }
+                None => tail.push(','),
+            }
+        }
+        let mut time = String::new();
+        let _ = write!(time, "{}", self.time_secs);
+        for (boid, [x, y, theta, v, omega, sigma, eta]) in &self.boids {
+            let _ = writeln!(
+                text,
+                "{time},{boid},{x},{y},{theta},{v},{omega},{sigma},{eta},{tail}"
+            );
+        }
+    }
 }
 
 impl CsvWriter {
@@ -723,61 +777,108 @@ impl CsvWriter {
             .map(|column| format!(",{}", column.name()))
             .collect();
         writeln!(file, "{CSV_HEADER}{names}").map_err(write_error)?;
+        let (rows, receiver) = crossbeam_channel::bounded::<CsvSample>(CSV_SAMPLES_IN_FLIGHT);
+        let writer = std::thread::Builder::new()
+            .name("csv writer".to_owned())
+            .spawn(move || {
+                let mut text = String::new();
+                for sample in receiver {
+                    sample.write_to(&mut text);
+                    file.write_all(text.as_bytes())?;
+                }
+                Ok(file)
+            })
+            .map_err(write_error)?;
         Ok(Self {
             path: path.to_owned(),
-            file,
+            rows: Some(rows),
+            writer: Some(writer),
             extras,
         })
     }
 
     fn write_sample(&mut self, sample: &RunSample<'_>) -> Result<(), SimulateError> {
-        let t = sample.time_secs;
-        let lyapunov = sample.lyapunov();
-        for index in 0..sample.model.boid_count {
-            let Some(boid) = sample.boid(index) else {
-                continue;
-            };
-            let (sigma, eta) = sample.controls(index);
-            // An extra state a live edit took away is an empty field.
-            let extras: String = self
+        let boids = (0..sample.model.boid_count)
+            .filter_map(|index| {
+                let boid = sample.boid(index)?;
+                let (sigma, eta) = sample.controls(index);
+                Some((
+                    index + 1,
+                    [boid.x, boid.y, boid.theta, boid.v, boid.omega, sigma, eta],
+                ))
+            })
+            .collect();
+        let rows = CsvSample {
+            time_secs: sample.time_secs,
+            lyapunov: sample.lyapunov(),
+            extras: self
                 .extras
                 .iter()
-                .map(|column| match column.value(sample.model, sample.state) {
-                    Some(value) => format!(",{value}"),
-                    None => ",".to_owned(),
-                })
-                .collect();
-            writeln!(
-                self.file,
-                "{t},{},{},{},{},{},{},{sigma},{eta},{lyapunov}{extras}",
-                index + 1,
-                boid.x,
-                boid.y,
-                boid.theta,
-                boid.v,
-                boid.omega
-            )
-            .map_err(|error| SimulateError::Write {
-                path: self.path.clone(),
-                error,
-            })?;
+                .map(|column| column.value(sample.model, sample.state))
+                .collect(),
+            boids,
+        };
+        let sent = self
+            .rows
+            .as_ref()
+            .is_some_and(|channel| channel.send(rows).is_ok());
+        if !sent {
+            // The writer stopped: its error says why.
+            return Err(match self.stop_writer() {
+                Err(error) => error,
+                Ok(_) => SimulateError::Write {
+                    path: self.path.clone(),
+                    error: std::io::Error::other("the CSV writer stopped"),
+                },
+            });
         }
         Ok(())
     }
 
-    fn finish(self) -> Result<(), SimulateError> {
-        let path = self.path;
+    /// Closes the channel and takes the file back from the writer thread.
+    fn stop_writer(&mut self) -> Result<CsvFile, SimulateError> {
+        self.rows = None;
+        let write_error = |error| SimulateError::Write {
+            path: self.path.clone(),
+            error,
+        };
+        let Some(writer) = self.writer.take() else {
+            return Err(write_error(std::io::Error::other(
+                "the CSV writer already stopped",
+            )));
+        };
+        match writer.join() {
+            Ok(result) => result.map_err(write_error),
+            Err(panic) => std::panic::resume_unwind(panic),
+        }
+    }
+
+    fn finish(mut self) -> Result<(), SimulateError> {
+        let file = self.stop_writer()?;
+        let path = self.path.clone();
         let write_error = |error| SimulateError::Write {
             path: path.clone(),
             error,
         };
-        let temp = self
-            .file
+        let temp = file
             .into_inner()
             .map_err(|error| write_error(error.into_error()))?;
         temp.persist(&path)
             .map_err(|error| write_error(error.error))?;
         Ok(())
+    }
+}
+
+impl Drop for CsvWriter {
+    /// A run that ends early waits for its writer, so the temporary file is
+    /// gone when the error is reported.
+    fn drop(&mut self) {
+        self.rows = None;
+        if let Some(writer) = self.writer.take() {
+            // The run's own error is the one reported; a panic here would
+            // abort an unwinding thread.
+            let _ = writer.join();
+        }
     }
 }
 
