@@ -36,9 +36,17 @@ pub mod marker_colors {
 /// Smallest length (pixels) of one drawn piece of a predicted path.
 pub(crate) const PATH_PIECE_PX: f32 = 3.0;
 
+/// Pieces of the predicted paths drawn at most (about): past it every piece
+/// grows in proportion. A thousand boids' paths in 3-pixel pieces were
+/// 20 000–32 000 quads, 85 of a frame's 106 ms on lavapipe (`render swarm-1000
+/// --prediction on`, 1280×800); the paper's flocks (Table 1's paths, a few
+/// hundred pieces each) stay well inside it and keep their 3-pixel pieces.
+pub(crate) const PATH_PIECE_BUDGET: usize = 8_000;
+
 /// One thin line per boid from `from_secs` on, coloured by `color(boid,
 /// age)` (age 0 at the start of the prediction, 1 at its end), in pieces of
-/// at least [`PATH_PIECE_PX`].
+/// at least [`PATH_PIECE_PX`] (longer where the flock's paths would take
+/// more than [`PATH_PIECE_BUDGET`] of them).
 pub(crate) fn predicted_paths(
     shapes: &mut Vec<ShapeInstance>,
     prediction: &Prediction,
@@ -49,21 +57,9 @@ pub(crate) fn predicted_paths(
     let first = prediction.sample_at(from_secs);
     let times = &prediction.series.times;
     let span = (prediction.end_secs - prediction.start_secs).max(1e-9);
-    let piece = PATH_PIECE_PX * pixel_in_world;
+    let piece = path_piece_length(&prediction.paths, first, PATH_PIECE_PX * pixel_in_world);
     for (i, path) in prediction.paths.iter().enumerate() {
-        let mut last: Option<Vec2> = None;
-        for (sample, point) in path.iter().enumerate().skip(first) {
-            let point = Vec2::from_array(*point);
-            if !point.is_finite() {
-                continue;
-            }
-            let Some(from) = last else {
-                last = Some(point);
-                continue;
-            };
-            if from.distance(point) < piece && sample + 1 < path.len() {
-                continue;
-            }
+        path_pieces(path, first, piece, |sample, from, point| {
             let age = times
                 .get(sample)
                 .map_or(1.0, |t| ((t - prediction.start_secs) / span) as f32);
@@ -73,9 +69,53 @@ pub(crate) fn predicted_paths(
                 pixel_in_world,
                 color(i, age.clamp(0.0, 1.0)),
             ));
-            last = Some(point);
-        }
+        });
     }
+}
+
+/// The pieces' length for `paths` from sample `first` on: `smallest`, or
+/// longer in proportion where the paths would take more than
+/// [`PATH_PIECE_BUDGET`] pieces of it.
+pub(crate) fn path_piece_length(paths: &[Vec<[f32; 2]>], first: usize, smallest: f32) -> f32 {
+    let pieces: usize = paths
+        .iter()
+        .map(|path| path_pieces(path, first, smallest, |_, _, _| {}))
+        .sum();
+    if pieces > PATH_PIECE_BUDGET {
+        smallest * pieces as f32 / PATH_PIECE_BUDGET as f32
+    } else {
+        smallest
+    }
+}
+
+/// Walks `path` from sample `first` on in pieces of at least `piece` (the
+/// last one ends at the path's last point), calling `draw(sample, from, to)`
+/// for each; returns how many. Points that are not finite are skipped.
+pub(crate) fn path_pieces(
+    path: &[[f32; 2]],
+    first: usize,
+    piece: f32,
+    mut draw: impl FnMut(usize, Vec2, Vec2),
+) -> usize {
+    let mut last: Option<Vec2> = None;
+    let mut count = 0;
+    for (sample, point) in path.iter().enumerate().skip(first) {
+        let point = Vec2::from_array(*point);
+        if !point.is_finite() {
+            continue;
+        }
+        let Some(from) = last else {
+            last = Some(point);
+            continue;
+        };
+        if from.distance(point) < piece && sample + 1 < path.len() {
+            continue;
+        }
+        draw(sample, from, point);
+        count += 1;
+        last = Some(point);
+    }
+    count
 }
 
 /// The prediction's markers still ahead of `from_secs`: split and rejoin
@@ -142,5 +182,65 @@ pub(crate) fn markers(
     }
     if let Some(approach) = ahead(&outcome.boid_approach) {
         cross(shapes, approach.position, marker_colors::BOID_APPROACH);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `count` paths of `samples` points each, winding (a boid weaving
+    /// between its neighbours): 0.05 world units a sample.
+    fn winding_paths(count: usize, samples: usize) -> Vec<Vec<[f32; 2]>> {
+        (0..count)
+            .map(|i| {
+                (0..samples)
+                    .map(|k| {
+                        let t = k as f32 * 0.05;
+                        [t, i as f32 + 0.4 * (3.0 * t + i as f32).sin()]
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    fn total_pieces(paths: &[Vec<[f32; 2]>], piece: f32) -> usize {
+        paths
+            .iter()
+            .map(|path| path_pieces(path, 0, piece, |_, _, _| {}))
+            .sum()
+    }
+
+    #[test]
+    fn a_small_flocks_predicted_paths_keep_their_smallest_pieces() {
+        let paths = winding_paths(7, 1000);
+        let smallest = 0.1;
+        assert!(total_pieces(&paths, smallest) <= PATH_PIECE_BUDGET);
+        assert_eq!(path_piece_length(&paths, 0, smallest), smallest);
+    }
+
+    #[test]
+    fn a_thousand_predicted_paths_take_about_the_piece_budget_and_still_reach_their_ends() {
+        let paths = winding_paths(1000, 3000);
+        let smallest = 0.1;
+        assert!(total_pieces(&paths, smallest) > 10 * PATH_PIECE_BUDGET);
+        let piece = path_piece_length(&paths, 0, smallest);
+        assert!(piece > smallest);
+        let drawn = total_pieces(&paths, piece);
+        assert!(
+            (PATH_PIECE_BUDGET / 2..=PATH_PIECE_BUDGET * 5 / 4).contains(&drawn),
+            "{drawn} pieces against a budget of {PATH_PIECE_BUDGET}"
+        );
+        // Every path is drawn from its first point to its last, joined.
+        for path in &paths {
+            let mut pieces = Vec::new();
+            path_pieces(path, 0, piece, |_, from, to| pieces.push((from, to)));
+            assert_eq!(pieces[0].0, Vec2::from_array(path[0]));
+            assert_eq!(
+                pieces[pieces.len() - 1].1,
+                Vec2::from_array(path[path.len() - 1])
+            );
+            assert!(pieces.windows(2).all(|pair| pair[0].1 == pair[1].0));
+        }
     }
 }

@@ -292,7 +292,7 @@ fn figures(c: &mut Criterion) {
 /// One whole window frame drawn offscreen (egui's pass, the scene, egui's
 /// drawing, the readback) at 1280×800, Table 1 at 60 s with the leader's field:
 /// with the panel, status line and timeline, and the scene alone (presentation
-/// mode). Needs a GPU adapter (lavapipe will do); skipped without one.
+/// mode); and `swarm-1000` at 48 s, with and without them. Needs a GPU adapter (lavapipe will do); skipped without one.
 fn app_frames(c: &mut Criterion) {
     use flockfield::app::OffscreenApp;
     use flockfield::app::painter::Chrome;
@@ -320,6 +320,23 @@ fn app_frames(c: &mut Criterion) {
         let mut app = OffscreenApp::new(&gpu, &valid, [1280, 800]).expect("offscreen app");
         app.set_chrome(chrome);
         app.advance_to(60.0).expect("runs");
+        app.render(&gpu).expect("first frame");
+        group.bench_function(name, |b| {
+            b.iter(|| black_box(app.render(&gpu).expect("frame").len()));
+        });
+    }
+    // A thousand boids at 48 s (the window's frame: trails, predicted paths,
+    // the leader's field as fine as its budget of field terms allows).
+    let swarm = config::builtin("swarm-1000")
+        .expect("built-in")
+        .expect("valid");
+    for (name, chrome) in [
+        ("swarm1000_panel", Chrome::ALL),
+        ("swarm1000_scene_alone", Chrome::NONE),
+    ] {
+        let mut app = OffscreenApp::new(&gpu, &swarm, [1280, 800]).expect("offscreen app");
+        app.set_chrome(chrome);
+        app.advance_to(48.0).expect("runs");
         app.render(&gpu).expect("first frame");
         group.bench_function(name, |b| {
             b.iter(|| black_box(app.render(&gpu).expect("frame").len()));
