@@ -73,16 +73,29 @@ pub(crate) fn predicted_paths(
     }
 }
 
+/// Paths counted at most to estimate the flock's pieces (evenly spread over
+/// the flock): counting all of a thousand paths cost the window's frame 4 ms.
+const PATHS_COUNTED: usize = 64;
+
 /// The pieces' length for `paths` from sample `first` on: `smallest`, or
 /// longer in proportion where the paths would take more than
-/// [`PATH_PIECE_BUDGET`] pieces of it.
+/// [`PATH_PIECE_BUDGET`] pieces of it (estimated from every k-th path when
+/// there are more than [`PATHS_COUNTED`]).
 pub(crate) fn path_piece_length(paths: &[Vec<[f32; 2]>], first: usize, smallest: f32) -> f32 {
-    let pieces: usize = paths
-        .iter()
-        .map(|path| path_pieces(path, first, smallest, |_, _, _| {}))
-        .sum();
-    if pieces > PATH_PIECE_BUDGET {
-        smallest * pieces as f32 / PATH_PIECE_BUDGET as f32
+    let stride = paths.len().div_ceil(PATHS_COUNTED).max(1);
+    let (counted, pieces) =
+        paths
+            .iter()
+            .step_by(stride)
+            .fold((0_usize, 0_usize), |(counted, pieces), path| {
+                (
+                    counted + 1,
+                    pieces + path_pieces(path, first, smallest, |_, _, _| {}),
+                )
+            });
+    let estimate = pieces as f64 * paths.len() as f64 / counted.max(1) as f64;
+    if estimate > PATH_PIECE_BUDGET as f64 {
+        (f64::from(smallest) * estimate / PATH_PIECE_BUDGET as f64) as f32
     } else {
         smallest
     }
