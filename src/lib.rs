@@ -33,7 +33,8 @@
 //!   MP4 on worker threads); [`numbers`] is the one number formatter of
 //!   everything a person reads, [`quantity`] the one table of what each
 //!   figure of a run is called, with its unit.
-//! - [`simulate`] runs a scenario to its summary and CSV, [`sweep`] maps the
+//! - [`simulate`] runs a scenario to its summary and CSV (the rows formatted
+//!   and written on a thread of their own, fed by a bounded channel), [`sweep`] maps the
 //!   gain space over many runs (resumable shards on disk, a Slurm plan, a
 //!   status read from the shards' files), [`figures`] and [`report`] draw the paper's
 //!   figures and a web page, [`invariants`] checks random scenarios (a run
@@ -137,8 +138,9 @@
 //! Large flocks are held to budgets: the heat map's resolution to a budget of
 //! field terms per frame (`render::upsample::budget_scale`, `render
 //! --field-scale`), below 15 frames/s at its coarsest to every 4th frame
-//! (`FrameData::field_hold`), and the trails to a budget of points
-//! (`scene::TRAIL_POINT_BUDGET`).
+//! (`FrameData::field_hold`), the trails to a budget of points
+//! (`scene::TRAIL_POINT_BUDGET`) and the predicted paths to a budget of
+//! pieces (`scene::overlay::PATH_PIECE_BUDGET`: a longer piece each).
 //!
 //! - [`runner`] runs the core on a thread named `sim` with a capped clock (the
 //!   simulation slows down rather than spirals) and reports a panic through
