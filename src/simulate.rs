@@ -708,10 +708,12 @@ impl Sampler {
 /// whole, so the file is the same byte for byte.
 struct CsvWriter {
     path: PathBuf,
-    /// The samples for the writer thread (`None` once it is finished).
-    rows: Option<crossbeam_channel::Sender<CsvSample>>,
-    /// The writer thread; it hands the file back at the end.
-    writer: Option<std::thread::JoinHandle<std::io::Result<CsvFile>>>,
+    /// The channel of samples to the writer thread, and the thread, which
+    /// hands the file back at the end (`None` once it is stopped).
+    writer: Option<(
+        crossbeam_channel::Sender<CsvSample>,
+        std::thread::JoinHandle<std::io::Result<CsvFile>>,
+    )>,
     /// The extra states after the first columns.
     extras: Vec<ExtraColumn>,
 }
@@ -791,8 +793,7 @@ impl CsvWriter {
             .map_err(write_error)?;
         Ok(Self {
             path: path.to_owned(),
-            rows: Some(rows),
-            writer: Some(writer),
+            writer: Some((rows, writer)),
             extras,
         })
     }
@@ -819,52 +820,48 @@ impl CsvWriter {
             boids,
         };
         let sent = self
-            .rows
+            .writer
             .as_ref()
-            .is_some_and(|channel| channel.send(rows).is_ok());
+            .is_some_and(|(channel, _)| channel.send(rows).is_ok());
         if !sent {
             // The writer stopped: its error says why.
             return Err(match self.stop_writer() {
                 Err(error) => error,
-                Ok(_) => SimulateError::Write {
-                    path: self.path.clone(),
-                    error: std::io::Error::other("the CSV writer stopped"),
-                },
+                Ok(_) => self.write_error(std::io::Error::other("the CSV writer stopped")),
             });
         }
         Ok(())
     }
 
-    /// Closes the channel and takes the file back from the writer thread.
-    fn stop_writer(&mut self) -> Result<CsvFile, SimulateError> {
-        self.rows = None;
-        let write_error = |error| SimulateError::Write {
+    /// The error of a failed write of this CSV.
+    fn write_error(&self, error: std::io::Error) -> SimulateError {
+        SimulateError::Write {
             path: self.path.clone(),
             error,
+        }
+    }
+
+    /// Closes the channel and takes the file back from the writer thread.
+    fn stop_writer(&mut self) -> Result<CsvFile, SimulateError> {
+        let Some((rows, writer)) = self.writer.take() else {
+            return Err(self.write_error(std::io::Error::other("the CSV writer already stopped")));
         };
-        let Some(writer) = self.writer.take() else {
-            return Err(write_error(std::io::Error::other(
-                "the CSV writer already stopped",
-            )));
-        };
+        drop(rows);
         match writer.join() {
-            Ok(result) => result.map_err(write_error),
-            Err(panic) => std::panic::resume_unwind(panic),
+            Ok(result) => result.map_err(|error| self.write_error(error)),
+            Err(_) => {
+                Err(self.write_error(std::io::Error::other("the CSV writer thread panicked")))
+            }
         }
     }
 
     fn finish(mut self) -> Result<(), SimulateError> {
         let file = self.stop_writer()?;
-        let path = self.path.clone();
-        let write_error = |error| SimulateError::Write {
-            path: path.clone(),
-            error,
-        };
         let temp = file
             .into_inner()
-            .map_err(|error| write_error(error.into_error()))?;
-        temp.persist(&path)
-            .map_err(|error| write_error(error.error))?;
+            .map_err(|error| self.write_error(error.into_error()))?;
+        temp.persist(&self.path)
+            .map_err(|error| self.write_error(error.error))?;
         Ok(())
     }
 }
@@ -873,12 +870,8 @@ impl Drop for CsvWriter {
     /// A run that ends early waits for its writer, so the temporary file is
     /// gone when the error is reported.
     fn drop(&mut self) {
-        self.rows = None;
-        if let Some(writer) = self.writer.take() {
-            // The run's own error is the one reported; a panic here would
-            // abort an unwinding thread.
-            let _ = writer.join();
-        }
+        // The run's own error is the one reported.
+        let _ = self.stop_writer();
     }
 }
 
