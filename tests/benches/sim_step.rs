@@ -5,7 +5,14 @@ use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use flockfield::config;
-use flockfield::sim::{Flock, Scenario, Workspace, control};
+use flockfield::sim::{Flock, Scenario, ValidScenario, Workspace, control};
+
+/// The closed loop's derivative at the scenario's start (every control).
+fn derivative_at_start(valid: &ValidScenario, ws: &mut Workspace, out: &mut [f64]) {
+    control::derivative(&valid.model, black_box(&valid.initial_state), ws, out)
+        .expect("inside D(L)");
+    black_box(out);
+}
 
 /// All controls of n boids (L's gradient, its O(n²) pair terms included):
 /// `controls/{baseline,detected}/{10,100,1000}` (the pair kernel's baseline
@@ -31,16 +38,7 @@ fn control_evaluation(c: &mut Criterion) {
                 PairKernel::Detected => "detected",
             };
             group.bench_with_input(BenchmarkId::new(name, boid_count), &valid, |b, valid| {
-                b.iter(|| {
-                    control::derivative(
-                        &valid.model,
-                        black_box(&valid.initial_state),
-                        &mut ws,
-                        &mut out,
-                    )
-                    .expect("inside D(L)");
-                    black_box(&out);
-                });
+                b.iter(|| derivative_at_start(valid, &mut ws, &mut out));
             });
         }
     }
@@ -58,18 +56,7 @@ fn control_evaluation(c: &mut Criterion) {
         let mut ws = Workspace::new(1000);
         let mut out = vec![0.0; valid.initial_state.len()];
         group.bench_function(BenchmarkId::from_parameter(threads), |b| {
-            pool.install(|| {
-                b.iter(|| {
-                    control::derivative(
-                        &valid.model,
-                        black_box(&valid.initial_state),
-                        &mut ws,
-                        &mut out,
-                    )
-                    .expect("inside D(L)");
-                    black_box(&out);
-                });
-            });
+            pool.install(|| b.iter(|| derivative_at_start(&valid, &mut ws, &mut out)));
         });
     }
     group.finish();
@@ -300,9 +287,6 @@ fn app_frames(c: &mut Criterion) {
         eprintln!("app_frame: no GPU adapter, skipped");
         return;
     };
-    let valid = config::builtin("arrowhead")
-        .expect("built-in")
-        .expect("valid");
     let mut group = c.benchmark_group("app_frame_1280x800");
     group.sample_size(10);
     let only = |panel, status, timeline| Chrome {
@@ -310,33 +294,27 @@ fn app_frames(c: &mut Criterion) {
         status,
         timeline,
     };
-    for (name, chrome) in [
-        ("panel", Chrome::ALL),
-        ("scene_alone", Chrome::NONE),
-        ("side_panel_only", only(true, false, false)),
-        ("timeline_only", only(false, false, true)),
-        ("status_only", only(false, true, false)),
+    // Table 1 at 60 s; a thousand boids at 48 s (the window's frame: trails,
+    // predicted paths, the leader's field as fine as its budget of field
+    // terms allows).
+    for (name, scenario, t, chrome) in [
+        ("panel", "arrowhead", 60.0, Chrome::ALL),
+        ("scene_alone", "arrowhead", 60.0, Chrome::NONE),
+        (
+            "side_panel_only",
+            "arrowhead",
+            60.0,
+            only(true, false, false),
+        ),
+        ("timeline_only", "arrowhead", 60.0, only(false, false, true)),
+        ("status_only", "arrowhead", 60.0, only(false, true, false)),
+        ("swarm1000_panel", "swarm-1000", 48.0, Chrome::ALL),
+        ("swarm1000_scene_alone", "swarm-1000", 48.0, Chrome::NONE),
     ] {
+        let valid = config::builtin(scenario).expect("built-in").expect("valid");
         let mut app = OffscreenApp::new(&gpu, &valid, [1280, 800]).expect("offscreen app");
         app.set_chrome(chrome);
-        app.advance_to(60.0).expect("runs");
-        app.render(&gpu).expect("first frame");
-        group.bench_function(name, |b| {
-            b.iter(|| black_box(app.render(&gpu).expect("frame").len()));
-        });
-    }
-    // A thousand boids at 48 s (the window's frame: trails, predicted paths,
-    // the leader's field as fine as its budget of field terms allows).
-    let swarm = config::builtin("swarm-1000")
-        .expect("built-in")
-        .expect("valid");
-    for (name, chrome) in [
-        ("swarm1000_panel", Chrome::ALL),
-        ("swarm1000_scene_alone", Chrome::NONE),
-    ] {
-        let mut app = OffscreenApp::new(&gpu, &swarm, [1280, 800]).expect("offscreen app");
-        app.set_chrome(chrome);
-        app.advance_to(48.0).expect("runs");
+        app.advance_to(t).expect("runs");
         app.render(&gpu).expect("first frame");
         group.bench_function(name, |b| {
             b.iter(|| black_box(app.render(&gpu).expect("frame").len()));
