@@ -74,3 +74,26 @@ pub fn click_at(harness: &mut Harness<'_, Panel>, at: egui::Pos2) {
         });
     }
 }
+
+/// The pointer moved to `at`, pressed and released there, a frame after
+/// each step (as a person's click: egui sees the press start a drag and
+/// end it in place).
+pub fn press_and_release_at<State>(harness: &mut Harness<'_, State>, at: egui::Pos2) {
+    harness.hover_at(at);
+    harness.run();
+    harness.drag_at(at);
+    harness.run();
+    harness.drop_at(at);
+    harness.run();
+}
+
+/// Every message the panel shows, oldest first.
+pub fn messages(harness: &Harness<'_, Panel>) -> Vec<String> {
+    harness
+        .state()
+        .state
+        .messages
+        .iter()
+        .map(|m| m.text.clone())
+        .collect()
+}

@@ -16,7 +16,7 @@ use flockfield::sweep::background::SweepJob;
 use flockfield::sweep::{AxisSpec, Metric, Sweep};
 use flockfield::ui::UiAction;
 
-use crate::harness::{Draws, Panel, build};
+use crate::harness::{Draws, Panel, build, messages, press_and_release_at};
 
 fn harness() -> Harness<'static, Panel> {
     let mut runner = SimRunner::new(common::builtin("arrowhead")).unwrap();
@@ -118,12 +118,7 @@ fn clicking_a_cell_applies_its_values_as_one_edit() {
         map.right() - 0.5 * map.width() / 3.0,
         map.top() + 0.25 * map.height(),
     );
-    harness.hover_at(at);
-    harness.run();
-    harness.drag_at(at);
-    harness.run();
-    harness.drop_at(at);
-    harness.run();
+    press_and_release_at(&mut harness, at);
     let actions = std::mem::take(&mut harness.state_mut().actions);
     let commands: Vec<&SimCommand> = actions
         .iter()
@@ -164,13 +159,7 @@ fn clicking_a_cell_applies_its_values_as_one_edit() {
         .applied
         .expect("the applied cell");
     assert_eq!(job.sweep.values(cell), [0.02, 1.2]);
-    let said: Vec<String> = harness
-        .state()
-        .state
-        .messages
-        .iter()
-        .map(|m| m.text.clone())
-        .collect();
+    let said = messages(&harness);
     assert!(
         said.iter()
             .any(|m| m.contains("applied the sweep's cell from t = 0")
@@ -326,12 +315,7 @@ fn a_sweep_directory_opened_in_the_panel_maps_the_cells_done_so_far_and_a_click_
         map.left() + 1.5 / 4.0 * map.width(),
         map.bottom() - 0.5 / 3.0 * map.height(),
     );
-    harness.hover_at(at);
-    harness.run();
-    harness.drag_at(at);
-    harness.run();
-    harness.drop_at(at);
-    harness.run();
+    press_and_release_at(&mut harness, at);
     let loads: Vec<flockfield::sim::Scenario> = std::mem::take(&mut harness.state_mut().actions)
         .into_iter()
         .filter_map(|a| match a {
@@ -351,13 +335,7 @@ fn a_sweep_directory_opened_in_the_panel_maps_the_cells_done_so_far_and_a_click_
     harness.run();
     harness.get_by_label("Open sweep").click();
     harness.run();
-    let said: Vec<String> = harness
-        .state()
-        .state
-        .messages
-        .iter()
-        .map(|m| m.text.clone())
-        .collect();
+    let said = messages(&harness);
     assert!(
         said.iter()
             .any(|m| m.starts_with("cannot open the sweep: /nonexistent/sweep")),

@@ -5,6 +5,7 @@
 #![allow(clippy::unwrap_used)] // Test helpers: a panic is the failure report.
 
 use crate::common;
+use crate::harness::press_and_release_at;
 
 use std::sync::Arc;
 
@@ -455,12 +456,7 @@ fn bug_max_v_next_to_v_max_read_as_the_limit_itself() {
 fn seek_at(harness: &mut Harness<'_, Window>, runner: &mut SimRunner, fraction: f32) -> f64 {
     let bar = harness.get_by_label("timeline").rect();
     let at = egui::pos2(bar.left() + fraction * bar.width(), bar.center().y);
-    harness.hover_at(at);
-    harness.run();
-    harness.drag_at(at);
-    harness.run();
-    harness.drop_at(at);
-    harness.run();
+    press_and_release_at(harness, at);
     let seeks = deliver(runner, harness);
     *seeks.last().expect("the press sent no seek")
 }
