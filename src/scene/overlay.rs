@@ -81,7 +81,7 @@ const PATHS_COUNTED: usize = 64;
 /// longer in proportion where the paths would take more than
 /// [`PATH_PIECE_BUDGET`] pieces of it (estimated from every k-th path when
 /// there are more than [`PATHS_COUNTED`]).
-pub(crate) fn path_piece_length(paths: &[Vec<[f32; 2]>], first: usize, smallest: f32) -> f32 {
+fn path_piece_length(paths: &[Vec<[f32; 2]>], first: usize, smallest: f32) -> f32 {
     let stride = paths.len().div_ceil(PATHS_COUNTED).max(1);
     let (counted, pieces) =
         paths
@@ -104,7 +104,7 @@ pub(crate) fn path_piece_length(paths: &[Vec<[f32; 2]>], first: usize, smallest:
 /// Walks `path` from sample `first` on in pieces of at least `piece` (the
 /// last one ends at the path's last point), calling `draw(sample, from, to)`
 /// for each; returns how many. Points that are not finite are skipped.
-pub(crate) fn path_pieces(
+fn path_pieces(
     path: &[[f32; 2]],
     first: usize,
     piece: f32,

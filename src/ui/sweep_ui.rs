@@ -441,18 +441,22 @@ fn paint_cells(
 /// A cell's summary for its tooltip.
 fn cell_text(job: &SweepJob, cell: usize) -> String {
     let sweep = &job.sweep;
+    // "key = value, …" of the cell's axes.
+    let values_line = |values: &[f64]| -> String {
+        let values: Vec<String> = sweep
+            .axes
+            .iter()
+            .zip(values)
+            .map(|(axis, v)| format!("{} = {}", axis.spec.key, crate::sweep::picture::label(*v)))
+            .collect();
+        values.join(", ")
+    };
     job.with_view(|view| match view.rows.get(cell).and_then(Option::as_ref) {
         Some(row) => {
-            let values: Vec<String> = sweep
-                .axes
-                .iter()
-                .zip(&row.values)
-                .map(|(axis, v)| format!("{} = {}", axis.spec.key, crate::sweep::picture::label(*v)))
-                .collect();
             let s = &row.summary;
             format!(
                 "{}\n{}; converged at {}; min clearances: obstacle {}, boid {}; leader {:.3} from its target; {} steps\nclick: apply these values",
-                values.join(", "),
+                values_line(&row.values),
                 row.outcome.name(),
                 s.converged_at.map_or("—".to_owned(), |t| format!("{t:.1} s")),
                 s.min_obstacle_clearance.map_or("—".to_owned(), |c| format!("{c:.3}")),
@@ -464,12 +468,6 @@ fn cell_text(job: &SweepJob, cell: usize) -> String {
         None => match view.points.get(cell).and_then(Option::as_ref) {
             // Read from a directory: the row's numbers, not its whole summary.
             Some(point) => {
-                let values: Vec<String> = sweep
-                    .axes
-                    .iter()
-                    .zip(sweep.values(cell))
-                    .map(|(axis, v)| format!("{} = {}", axis.spec.key, crate::sweep::picture::label(v)))
-                    .collect();
                 let metrics: Vec<String> = Metric::ALL
                     .iter()
                     .filter_map(|&metric| {
@@ -480,7 +478,7 @@ fn cell_text(job: &SweepJob, cell: usize) -> String {
                     .collect();
                 format!(
                     "{}\n{}; {}\nclick: load this cell's scenario",
-                    values.join(", "),
+                    values_line(&sweep.values(cell)),
                     point.outcome.name(),
                     metrics.join(", ")
                 )
